@@ -1,0 +1,62 @@
+// Brings a fresh clone to a runnable state, skipping every step that is already up to date:
+// npm packages, the wasm32 target, the wasm-bindgen CLI matching Cargo.lock, the core built to WASM.
+// Usage: node web/scripts/prepare.mjs [--release]   (--release also runs wasm-opt for `npm run build`)
+import { existsSync, mkdirSync, statSync, writeFileSync, readFileSync } from 'node:fs';
+import { join } from 'node:path';
+import {
+  ROOT, CORE, TOOLS, GENERATED, WASM_TARGET, log, run, capture, lockedWasmBindgenVersion, wasmBindgenBin,
+} from './toolchain.mjs';
+
+const release = process.argv.includes('--release');
+
+function ensureNpmPackages() {
+  const marker = join(ROOT, 'node_modules', '.package-lock.json');
+  const lock = join(ROOT, 'package-lock.json');
+  if (existsSync(marker) && statSync(marker).mtimeMs >= statSync(lock).mtimeMs) return;
+  log('npm', 'installing npm packages');
+  run('npm', existsSync(lock) ? ['ci', '--no-audit', '--no-fund'] : ['install', '--no-audit', '--no-fund']);
+}
+
+function ensureWasmTarget() {
+  const installed = capture('rustup', ['target', 'list', '--installed']);
+  if (installed === null) throw new Error('rustup is not on PATH: install Rust with rustup (https://rustup.rs)');
+  if (installed.split('\n').includes(WASM_TARGET)) return;
+  log('rust', `adding the ${WASM_TARGET} target`);
+  run('rustup', ['target', 'add', WASM_TARGET]);
+}
+
+function ensureWasmBindgenCli() {
+  const want = lockedWasmBindgenVersion();
+  const have = capture(wasmBindgenBin(), ['--version'])?.trim().split(/\s+/)[1];
+  if (have === want) return;
+  log('wasm-bindgen', `installing wasm-bindgen-cli ${want} into .tools/ (once; takes a few minutes)`);
+  // No --locked: the CLI's own lock file names crate versions the registry may no longer serve.
+  run('cargo', ['install', 'wasm-bindgen-cli', '--version', want, '--root', TOOLS]);
+}
+
+function buildCore() {
+  log('core', `building core-rs for ${WASM_TARGET}`);
+  run('cargo', ['build', '--release', '--lib', '--target', WASM_TARGET, '--manifest-path', join(CORE, 'Cargo.toml')]);
+  const wasm = join(CORE, 'target', WASM_TARGET, 'release', 'emss_core.wasm');
+  const stamp = join(GENERATED, '.stamp');
+  const wanted = `${statSync(wasm).mtimeMs} ${release ? 'opt' : 'dev'}`;
+  if (existsSync(stamp) && readFileSync(stamp, 'utf8') === wanted) return;
+  mkdirSync(GENERATED, { recursive: true });
+  run(wasmBindgenBin(), [wasm, '--target', 'web', '--out-dir', GENERATED]);
+  if (release) {
+    log('core', 'optimising the .wasm with wasm-opt (binaryen from npm)');
+    const out = join(GENERATED, 'emss_core_bg.wasm');
+    run(join(ROOT, 'node_modules', '.bin', 'wasm-opt'), ['-O3', '--all-features', out, '-o', out]);
+  }
+  writeFileSync(stamp, wanted);
+}
+
+try {
+  ensureNpmPackages();
+  ensureWasmTarget();
+  ensureWasmBindgenCli();
+  buildCore();
+} catch (e) {
+  console.error(`\x1b[31m[emss prepare] ${e.message}\x1b[0m`);
+  process.exit(1);
+}

@@ -1,0 +1,46 @@
+// Shared helpers for the project's own scripts: run a command, find the repo, read versions.
+import { spawnSync } from 'node:child_process';
+import { existsSync, readFileSync } from 'node:fs';
+import { dirname, join } from 'node:path';
+import { fileURLToPath } from 'node:url';
+
+export const ROOT = join(dirname(fileURLToPath(import.meta.url)), '..', '..');
+export const CORE = join(ROOT, 'core-rs');
+export const TOOLS = join(ROOT, '.tools');
+export const GENERATED = join(ROOT, 'web', 'src', 'core', 'generated');
+export const WASM_TARGET = 'wasm32-unknown-unknown';
+
+export function log(step, msg) {
+  console.log(`\x1b[36m[emss ${step}]\x1b[0m ${msg}`);
+}
+
+/** Runs a command with inherited output; throws with the command line on failure. */
+export function run(cmd, args, opts = {}) {
+  const r = spawnSync(cmd, args, { stdio: 'inherit', cwd: ROOT, ...opts });
+  if (r.error) throw new Error(`${cmd} could not start: ${r.error.message}`);
+  if (r.status !== 0) throw new Error(`${cmd} ${args.join(' ')} failed with exit code ${r.status}`);
+}
+
+/** Runs a command and returns its stdout, or null when it cannot run or fails. */
+export function capture(cmd, args, opts = {}) {
+  const r = spawnSync(cmd, args, { encoding: 'utf8', cwd: ROOT, ...opts });
+  if (r.error || r.status !== 0) return null;
+  return r.stdout;
+}
+
+/** The exact wasm-bindgen crate version that Cargo.lock pins; the CLI must match it. */
+export function lockedWasmBindgenVersion() {
+  const lock = readFileSync(join(CORE, 'Cargo.lock'), 'utf8');
+  const m = lock.match(/name = "wasm-bindgen"\nversion = "([^"]+)"/);
+  if (!m) throw new Error('core-rs/Cargo.lock names no wasm-bindgen version');
+  return m[1];
+}
+
+export function wasmBindgenBin() {
+  return join(TOOLS, 'bin', process.platform === 'win32' ? 'wasm-bindgen.exe' : 'wasm-bindgen');
+}
+
+export function chromePath() {
+  const candidates = [process.env.CHROME_PATH, '/usr/bin/chromium', '/usr/bin/chromium-browser', '/usr/bin/google-chrome'];
+  return candidates.find((p) => p && existsSync(p)) ?? null;
+}
