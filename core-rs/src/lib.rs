@@ -6,6 +6,7 @@ pub mod spline;
 pub mod navigation;
 pub mod kinematics;
 pub mod oi;
+pub mod ir_range;
 pub mod emulator;
 pub mod maps;
 pub mod tracker;
