@@ -1,0 +1,6 @@
+//! (being built)
+use super::Workload;
+
+pub fn workloads() -> Vec<Workload> {
+    Vec::new()
+}
