@@ -1,0 +1,368 @@
+//! Typed OI commands, one variant per opcode of the original Create (128–158 as the manual lists them;
+//! 133 and 146 do not exist on it). `encode` checks every field against the spec and fails with the
+//! value and its allowed range — it never clamps silently. Decoding (the robot's side) lives in
+//! `decoder.rs` and is deliberately lenient where the robot is (e.g. a velocity of 600 is read as 600;
+//! the emulator then clamps it as the robot does).
+
+use super::packet::{packet_len, PacketId};
+use super::OiError;
+use serde::{Deserialize, Serialize};
+
+pub mod opcode {
+    pub const START: u8 = 128;
+    pub const BAUD: u8 = 129;
+    pub const CONTROL: u8 = 130;
+    pub const SAFE: u8 = 131;
+    pub const FULL: u8 = 132;
+    pub const SPOT: u8 = 134;
+    pub const COVER: u8 = 135;
+    pub const DEMO: u8 = 136;
+    pub const DRIVE: u8 = 137;
+    pub const LOW_SIDE_DRIVERS: u8 = 138;
+    pub const LEDS: u8 = 139;
+    pub const SONG: u8 = 140;
+    pub const PLAY_SONG: u8 = 141;
+    pub const SENSORS: u8 = 142;
+    pub const COVER_AND_DOCK: u8 = 143;
+    pub const PWM_LOW_SIDE_DRIVERS: u8 = 144;
+    pub const DRIVE_DIRECT: u8 = 145;
+    pub const DIGITAL_OUTPUTS: u8 = 147;
+    pub const STREAM: u8 = 148;
+    pub const QUERY_LIST: u8 = 149;
+    pub const PAUSE_RESUME_STREAM: u8 = 150;
+    pub const SEND_IR: u8 = 151;
+    pub const SCRIPT: u8 = 152;
+    pub const PLAY_SCRIPT: u8 = 153;
+    pub const SHOW_SCRIPT: u8 = 154;
+    pub const WAIT_TIME: u8 = 155;
+    pub const WAIT_DISTANCE: u8 = 156;
+    pub const WAIT_ANGLE: u8 = 157;
+    pub const WAIT_EVENT: u8 = 158;
+}
+
+/// Spec limits, named once.
+pub const MAX_WHEEL_SPEED_MM_S: i32 = 500;
+pub const MAX_RADIUS_MM: i32 = 2000;
+pub const MAX_SONG_NOTES: usize = 16;
+pub const MAX_SCRIPT_BYTES: usize = 100;
+/// Drive's radius for "straight". The spec allows 0x8000 or 0x7FFF; we emit 0x8000 (what the manual
+/// lists first and what public Create 1 clients send) and read both.
+pub const RADIUS_STRAIGHT: u16 = 0x8000;
+pub const RADIUS_STRAIGHT_ALT: u16 = 0x7FFF;
+pub const RADIUS_TURN_CW: u16 = 0xFFFF;
+pub const RADIUS_TURN_CCW: u16 = 0x0001;
+/// Wait Event ids: the sources list 20 or 22 events; we accept the wider list (±1…22).
+pub const MAX_EVENT_ID: i32 = 22;
+
+/// Drive's radius (opcode 137): a turning radius in mm or one of the special codes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum DriveRadius {
+    Straight,
+    TurnInPlaceCw,
+    TurnInPlaceCcw,
+    /// −2000…2000 mm; positive turns left (counter-clockwise). ±1 are the same bytes as the turn-in-place
+    /// codes and decode as those.
+    Mm(i32),
+}
+
+impl DriveRadius {
+    /// The two radius bytes' value. Errors for a radius outside −2000…2000 mm.
+    pub fn code(self) -> Result<u16, OiError> {
+        match self {
+            DriveRadius::Straight => Ok(RADIUS_STRAIGHT),
+            DriveRadius::TurnInPlaceCw => Ok(RADIUS_TURN_CW),
+            DriveRadius::TurnInPlaceCcw => Ok(RADIUS_TURN_CCW),
+            DriveRadius::Mm(r) => {
+                OiError::check("radius", r.into(), "mm", -MAX_RADIUS_MM as i64, MAX_RADIUS_MM as i64)?;
+                Ok(r as i16 as u16)
+            }
+        }
+    }
+
+    /// Reads any radius word as the robot does: both straight codes, both turn codes, else millimetres.
+    pub fn from_code(code: u16) -> DriveRadius {
+        match code {
+            RADIUS_STRAIGHT | RADIUS_STRAIGHT_ALT => DriveRadius::Straight,
+            RADIUS_TURN_CW => DriveRadius::TurnInPlaceCw,
+            RADIUS_TURN_CCW => DriveRadius::TurnInPlaceCcw,
+            r => DriveRadius::Mm(r as i16 as i32),
+        }
+    }
+}
+
+/// One note of a song: MIDI note 31–127 and its duration in 1/64 s.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub struct Note {
+    pub note: u8,
+    pub duration_64ths: u8,
+}
+
+/// Every command of the original Create OI.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+pub enum Command {
+    /// 128: into Passive mode.
+    Start,
+    /// 129: baud code 0–11 (10 = 57600, 11 = 115200).
+    Baud { code: u8 },
+    /// 130: old name of Safe.
+    Control,
+    /// 131
+    Safe,
+    /// 132
+    Full,
+    /// 134
+    Spot,
+    /// 135
+    Cover,
+    /// 136: demo 0–9, or 255 to abort the running demo.
+    Demo { demo: u8 },
+    /// 137: velocity −500…500 mm/s and a radius.
+    Drive { velocity_mm_s: i32, radius: DriveRadius },
+    /// 138: bits 0–2 switch low side drivers 0–2.
+    LowSideDrivers { bits: u8 },
+    /// 139: Play (bit 1) and Advance (bit 3) LEDs; power LED colour 0 green … 255 red, intensity.
+    Leds { play: bool, advance: bool, power_color: u8, power_intensity: u8 },
+    /// 140: song 0–15 of 1–16 notes.
+    Song { number: u8, notes: Vec<Note> },
+    /// 141: song 0–15.
+    PlaySong { number: u8 },
+    /// 142: one packet or group; the reply is its bytes alone.
+    Sensors { packet: PacketId },
+    /// 143
+    CoverAndDock,
+    /// 144: duty cycles 0–128 (128 = 100 %), in the spec's byte order LD2, LD1, LD0.
+    PwmLowSideDrivers { ld2: u8, ld1: u8, ld0: u8 },
+    /// 145: wheel velocities −500…500 mm/s each. The bytes carry the right wheel first.
+    DriveDirect { right_mm_s: i32, left_mm_s: i32 },
+    /// 147: bits 0–2 set digital outputs 0–2.
+    DigitalOutputs { bits: u8 },
+    /// 148: start streaming these packets every 15 ms.
+    Stream { packets: Vec<PacketId> },
+    /// 149: one reply with these packets back to back.
+    QueryList { packets: Vec<PacketId> },
+    /// 150: pause (false) or resume (true) the stream.
+    PauseResumeStream { resume: bool },
+    /// 151: one byte sent on the IR LED (cargo bay pin).
+    SendIr { byte: u8 },
+    /// 152: up to 100 bytes of commands to store as the script.
+    Script { bytes: Vec<u8> },
+    /// 153
+    PlayScript,
+    /// 154
+    ShowScript,
+    /// 155: wait, in tenths of a second.
+    WaitTime { tenths_s: u8 },
+    /// 156: wait until the robot has driven this far (s16 mm).
+    WaitDistance { distance_mm: i32 },
+    /// 157: wait until the robot has turned this far (s16 degrees, counter-clockwise positive).
+    WaitAngle { angle_deg: i32 },
+    /// 158: wait for event 1…22, or its inverse if negative.
+    WaitEvent { event: i32 },
+}
+
+impl Command {
+    /// Drive straight at `velocity_mm_s` (radius code 0x8000).
+    pub fn drive_straight(velocity_mm_s: i32) -> Command {
+        Command::Drive { velocity_mm_s, radius: DriveRadius::Straight }
+    }
+
+    /// Turn in place clockwise (radius code 0xFFFF) with wheel speed `velocity_mm_s`.
+    pub fn turn_in_place_cw(velocity_mm_s: i32) -> Command {
+        Command::Drive { velocity_mm_s, radius: DriveRadius::TurnInPlaceCw }
+    }
+
+    /// Turn in place counter-clockwise (radius code 0x0001) with wheel speed `velocity_mm_s`.
+    pub fn turn_in_place_ccw(velocity_mm_s: i32) -> Command {
+        Command::Drive { velocity_mm_s, radius: DriveRadius::TurnInPlaceCcw }
+    }
+
+    /// Drive on a radius in mm (positive = left / counter-clockwise).
+    pub fn drive_radius(velocity_mm_s: i32, radius_mm: i32) -> Command {
+        Command::Drive { velocity_mm_s, radius: DriveRadius::Mm(radius_mm) }
+    }
+
+    /// Set each wheel's speed. Arguments are left, right as people say it; the bytes put right first.
+    pub fn drive_direct(left_mm_s: i32, right_mm_s: i32) -> Command {
+        Command::DriveDirect { right_mm_s, left_mm_s }
+    }
+
+    /// Both stop commands public clients send; this one is `137 0 0 128 0` (straight at 0).
+    pub fn stop() -> Command {
+        Command::drive_straight(0)
+    }
+
+    pub fn opcode(&self) -> u8 {
+        use opcode::*;
+        match self {
+            Command::Start => START,
+            Command::Baud { .. } => BAUD,
+            Command::Control => CONTROL,
+            Command::Safe => SAFE,
+            Command::Full => FULL,
+            Command::Spot => SPOT,
+            Command::Cover => COVER,
+            Command::Demo { .. } => DEMO,
+            Command::Drive { .. } => DRIVE,
+            Command::LowSideDrivers { .. } => LOW_SIDE_DRIVERS,
+            Command::Leds { .. } => LEDS,
+            Command::Song { .. } => SONG,
+            Command::PlaySong { .. } => PLAY_SONG,
+            Command::Sensors { .. } => SENSORS,
+            Command::CoverAndDock => COVER_AND_DOCK,
+            Command::PwmLowSideDrivers { .. } => PWM_LOW_SIDE_DRIVERS,
+            Command::DriveDirect { .. } => DRIVE_DIRECT,
+            Command::DigitalOutputs { .. } => DIGITAL_OUTPUTS,
+            Command::Stream { .. } => STREAM,
+            Command::QueryList { .. } => QUERY_LIST,
+            Command::PauseResumeStream { .. } => PAUSE_RESUME_STREAM,
+            Command::SendIr { .. } => SEND_IR,
+            Command::Script { .. } => SCRIPT,
+            Command::PlayScript => PLAY_SCRIPT,
+            Command::ShowScript => SHOW_SCRIPT,
+            Command::WaitTime { .. } => WAIT_TIME,
+            Command::WaitDistance { .. } => WAIT_DISTANCE,
+            Command::WaitAngle { .. } => WAIT_ANGLE,
+            Command::WaitEvent { .. } => WAIT_EVENT,
+        }
+    }
+
+    /// The command's bytes, opcode first; an error names the first field outside the spec's range.
+    pub fn encode(&self) -> Result<Vec<u8>, OiError> {
+        let mut out = Vec::with_capacity(8);
+        self.encode_into(&mut out)?;
+        Ok(out)
+    }
+
+    /// Appends the command's bytes to `out`; on an error `out` is left as it was.
+    pub fn encode_into(&self, out: &mut Vec<u8>) -> Result<(), OiError> {
+        let start = out.len();
+        let result = self.encode_unchecked_tail(out);
+        if result.is_err() {
+            out.truncate(start);
+        }
+        result
+    }
+
+    fn encode_unchecked_tail(&self, out: &mut Vec<u8>) -> Result<(), OiError> {
+        out.push(self.opcode());
+        match self {
+            Command::Start
+            | Command::Control
+            | Command::Safe
+            | Command::Full
+            | Command::Spot
+            | Command::Cover
+            | Command::CoverAndDock
+            | Command::PlayScript
+            | Command::ShowScript => {}
+            Command::Baud { code } => {
+                OiError::check("baud code", (*code).into(), "", 0, 11)?;
+                out.push(*code);
+            }
+            Command::Demo { demo } => {
+                if *demo > 9 && *demo != 255 {
+                    return Err(OiError::range("demo", (*demo).into(), "", 0, 9));
+                }
+                out.push(*demo);
+            }
+            Command::Drive { velocity_mm_s, radius } => {
+                let v = wheel_speed("velocity", *velocity_mm_s)?;
+                out.extend_from_slice(&v.to_be_bytes());
+                out.extend_from_slice(&radius.code()?.to_be_bytes());
+            }
+            Command::LowSideDrivers { bits } | Command::DigitalOutputs { bits } => {
+                OiError::check("output bits", (*bits).into(), "", 0, 7)?;
+                out.push(*bits);
+            }
+            Command::Leds { play, advance, power_color, power_intensity } => {
+                out.push(((*play as u8) << 1) | ((*advance as u8) << 3));
+                out.push(*power_color);
+                out.push(*power_intensity);
+            }
+            Command::Song { number, notes } => {
+                OiError::check("song number", (*number).into(), "", 0, 15)?;
+                OiError::check("song length", notes.len() as i64, "notes", 1, MAX_SONG_NOTES as i64)?;
+                out.push(*number);
+                out.push(notes.len() as u8);
+                for n in notes {
+                    OiError::check("note", n.note.into(), "", 31, 127)?;
+                    out.push(n.note);
+                    out.push(n.duration_64ths);
+                }
+            }
+            Command::PlaySong { number } => {
+                OiError::check("song number", (*number).into(), "", 0, 15)?;
+                out.push(*number);
+            }
+            Command::Sensors { packet } => out.push(packet.id()),
+            Command::PwmLowSideDrivers { ld2, ld1, ld0 } => {
+                for duty in [ld2, ld1, ld0] {
+                    OiError::check("low side driver duty cycle", (*duty).into(), "", 0, 128)?;
+                    out.push(*duty);
+                }
+            }
+            Command::DriveDirect { right_mm_s, left_mm_s } => {
+                let r = wheel_speed("right velocity", *right_mm_s)?;
+                let l = wheel_speed("left velocity", *left_mm_s)?;
+                out.extend_from_slice(&r.to_be_bytes());
+                out.extend_from_slice(&l.to_be_bytes());
+            }
+            Command::Stream { packets } => {
+                OiError::check("stream packet count", packets.len() as i64, "ids", 0, 255)?;
+                // The frame's length byte must hold every requested packet with its id.
+                let body: usize = packets.iter().map(|p| 1 + packet_len(*p)).sum();
+                OiError::check("stream frame body", body as i64, "bytes", 0, 255)?;
+                out.push(packets.len() as u8);
+                out.extend(packets.iter().map(|p| p.id()));
+            }
+            Command::QueryList { packets } => {
+                OiError::check("query list packet count", packets.len() as i64, "ids", 0, 255)?;
+                out.push(packets.len() as u8);
+                out.extend(packets.iter().map(|p| p.id()));
+            }
+            Command::PauseResumeStream { resume } => out.push(*resume as u8),
+            Command::SendIr { byte } => out.push(*byte),
+            Command::Script { bytes } => {
+                OiError::check("script length", bytes.len() as i64, "bytes", 0, MAX_SCRIPT_BYTES as i64)?;
+                out.push(bytes.len() as u8);
+                out.extend_from_slice(bytes);
+            }
+            Command::WaitTime { tenths_s } => out.push(*tenths_s),
+            Command::WaitDistance { distance_mm } => {
+                let d = i16_field("wait distance", *distance_mm, "mm")?;
+                out.extend_from_slice(&d.to_be_bytes());
+            }
+            Command::WaitAngle { angle_deg } => {
+                let a = i16_field("wait angle", *angle_deg, "deg")?;
+                out.extend_from_slice(&a.to_be_bytes());
+            }
+            Command::WaitEvent { event } => {
+                let e = *event;
+                // The sign only asks for the inverse event, so the range is on the magnitude.
+                OiError::check("event id magnitude", i64::from(e).abs(), "", 1, MAX_EVENT_ID as i64)?;
+                out.push(e as i8 as u8);
+            }
+        }
+        Ok(())
+    }
+
+    /// A Script (152) holding these commands' bytes; errors if one is invalid or they exceed 100 bytes.
+    pub fn script(commands: &[Command]) -> Result<Command, OiError> {
+        let mut bytes = Vec::new();
+        for c in commands {
+            c.encode_into(&mut bytes)?;
+        }
+        OiError::check("script length", bytes.len() as i64, "bytes", 0, MAX_SCRIPT_BYTES as i64)?;
+        Ok(Command::Script { bytes })
+    }
+}
+
+fn wheel_speed(what: &'static str, v_mm_s: i32) -> Result<i16, OiError> {
+    let max = MAX_WHEEL_SPEED_MM_S as i64;
+    OiError::check(what, v_mm_s.into(), "mm/s", -max, max)?;
+    Ok(v_mm_s as i16)
+}
+
+fn i16_field(what: &'static str, v: i32, unit: &'static str) -> Result<i16, OiError> {
+    i16::try_from(v).map_err(|_| OiError::range(what, v.into(), unit, i16::MIN.into(), i16::MAX.into()))
+}

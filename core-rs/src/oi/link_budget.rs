@@ -1,0 +1,38 @@
+//! What a stream costs on the serial link. At 57600 baud with 8N1 framing each byte takes 10 bit
+//! times, so the link carries 5760 bytes/s = 86.4 bytes in each 15 ms stream slot. A stream that needs
+//! more than that cannot keep up and frames queue or get lost; request only the packets you use.
+
+use super::packet::{packet_len, PacketId};
+use serde::{Deserialize, Serialize};
+
+pub const BAUD_DEFAULT: u32 = 57600;
+/// Start bit + 8 data bits + stop bit.
+pub const BITS_PER_BYTE_8N1: u32 = 10;
+pub const STREAM_PERIOD_MS: f64 = 15.0;
+
+/// Bytes a 15 ms slot carries at `baud` with 8N1.
+pub fn bytes_per_slot(baud: u32) -> f64 {
+    baud as f64 / BITS_PER_BYTE_8N1 as f64 * STREAM_PERIOD_MS / 1000.0
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct LinkBudget {
+    /// Header, length byte, each id and its data, checksum.
+    pub bytes_per_frame: usize,
+    /// bytes_per_frame / 86.4 (1.0 = the whole 15 ms slot at 57600 baud).
+    pub share_of_57600: f64,
+    pub bytes_per_second: f64,
+    pub fits: bool,
+}
+
+/// The cost of streaming `ids` (as sent with opcode 148) at the default 57600 baud.
+pub fn link_budget(ids: &[PacketId]) -> LinkBudget {
+    let bytes_per_frame = 3 + ids.iter().map(|&p| 1 + packet_len(p)).sum::<usize>();
+    let share_of_57600 = bytes_per_frame as f64 / bytes_per_slot(BAUD_DEFAULT);
+    LinkBudget {
+        bytes_per_frame,
+        share_of_57600,
+        bytes_per_second: bytes_per_frame as f64 * 1000.0 / STREAM_PERIOD_MS,
+        fits: share_of_57600 <= 1.0,
+    }
+}

@@ -1,0 +1,1 @@
+//! OI tests: spec bytes, packet decodes, stream parser properties.
