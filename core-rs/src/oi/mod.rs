@@ -14,6 +14,7 @@
 
 pub mod command;
 pub mod decoder;
+pub mod fuzz;
 pub mod link_budget;
 pub mod packet;
 pub mod query;

@@ -141,6 +141,16 @@ impl StreamParser {
         self.stats
     }
 
+    /// Bytes held back as the possible start of a frame (never more than one frame's worth).
+    pub fn pending_len(&self) -> usize {
+        self.pending.len()
+    }
+
+    /// Forgets held bytes (e.g. after the port was reopened); keeps the merged state and stats.
+    pub fn reset(&mut self) {
+        self.pending.clear();
+    }
+
     /// Feeds bytes; returns the frames and bad frames they completed, in order.
     pub fn push(&mut self, bytes: &[u8]) -> Vec<StreamEvent> {
         let mut events = Vec::new();

@@ -1,0 +1,235 @@
+//! A random-input harness for the two byte-stream readers (`StreamParser`, `CommandDecoder`), since
+//! `cargo fuzz` needs a nightly toolchain. Inputs mix pure noise with well-formed frames and commands
+//! that are then damaged (flipped, dropped, inserted, duplicated bytes, truncation), fed in random
+//! chunk sizes. Checked on every input: no panic (the caller wraps it in `catch_unwind`), pending
+//! buffers stay within one frame/command, and undamaged inputs decode exactly (an oracle, so the
+//! harness can fail on wrong answers, not just crashes). Used by the `fuzz` tests (case count from
+//! `OI_FUZZ_CASES`) and `examples/fuzz_oi.rs` (millions of inputs).
+
+use super::command::opcode;
+use super::decoder::MAX_COMMAND_LEN;
+use super::packet::{decode_packet, PacketId, SensorFrame};
+use super::stream::{encode_stream_frame, StreamEvent, StreamParser, MAX_FRAME_LEN};
+use super::CommandDecoder;
+use rand::{Rng, SeedableRng};
+use rand_pcg::Pcg64Mcg;
+
+/// Totals over a run.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct FuzzReport {
+    pub inputs: u64,
+    pub bytes: u64,
+    pub stream_frames: u64,
+    pub stream_bad_frames: u64,
+    pub commands: u64,
+    pub command_errors: u64,
+    /// Undamaged inputs whose decode differed from what was encoded (must be 0).
+    pub oracle_failures: u64,
+    /// Times a pending buffer exceeded one frame / command (must be 0).
+    pub bound_violations: u64,
+}
+
+impl FuzzReport {
+    pub fn ok(&self) -> bool {
+        self.oracle_failures == 0 && self.bound_violations == 0
+    }
+}
+
+/// What one generated input is, so the oracle knows what to expect.
+enum Kind {
+    Noise,
+    /// `n` intact stream frames (undamaged: expect exactly n frames and no bad ones).
+    Frames { n: usize, damaged: bool },
+    /// `n` well-formed commands (undamaged: expect n commands, no errors).
+    Commands { n: usize, damaged: bool },
+}
+
+/// Runs `inputs` random inputs from `seed`. Deterministic for a given seed.
+pub fn run(seed: u64, inputs: u64) -> FuzzReport {
+    let mut rng = Pcg64Mcg::seed_from_u64(seed);
+    let mut report = FuzzReport::default();
+    let mut buf = Vec::with_capacity(2048);
+    for _ in 0..inputs {
+        buf.clear();
+        let kind = generate(&mut rng, &mut buf);
+        check_one(&mut rng, &buf, &kind, &mut report);
+    }
+    report
+}
+
+/// Feeds one input to a fresh parser and decoder, returning how it went in `report`.
+fn check_one(rng: &mut Pcg64Mcg, input: &[u8], kind: &Kind, report: &mut FuzzReport) {
+    report.inputs += 1;
+    report.bytes += input.len() as u64;
+    let max_chunk = 1 + rng.random_range(0..input.len().max(1));
+    let mut parser = StreamParser::new();
+    let mut decoder = CommandDecoder::new();
+    let (mut frames, mut bad, mut cmds, mut errs) = (0u64, 0u64, 0u64, 0u64);
+    let mut rest = input;
+    while !rest.is_empty() {
+        let take = rng.random_range(1..=max_chunk.min(rest.len()));
+        let (piece, later) = rest.split_at(take);
+        rest = later;
+        for e in parser.push(piece) {
+            match e {
+                StreamEvent::Frame(_) => frames += 1,
+                StreamEvent::BadFrame { .. } => bad += 1,
+            }
+        }
+        for c in decoder.push(piece) {
+            match c {
+                Ok(_) => cmds += 1,
+                Err(_) => errs += 1,
+            }
+        }
+        if parser.pending_len() >= MAX_FRAME_LEN || decoder.pending_len() >= MAX_COMMAND_LEN {
+            report.bound_violations += 1;
+        }
+    }
+    match *kind {
+        Kind::Frames { n, damaged: false } if frames != n as u64 || bad != 0 => report.oracle_failures += 1,
+        Kind::Commands { n, damaged: false } if cmds != n as u64 || errs != 0 || decoder.pending_len() != 0 => {
+            report.oracle_failures += 1
+        }
+        _ => {}
+    }
+    report.stream_frames += frames;
+    report.stream_bad_frames += bad;
+    report.commands += cmds;
+    report.command_errors += errs;
+}
+
+fn generate(rng: &mut Pcg64Mcg, out: &mut Vec<u8>) -> Kind {
+    match rng.random_range(0..10) {
+        0 => {
+            let len = rng.random_range(0..600);
+            out.extend((0..len).map(|_| rng.random::<u8>()));
+            Kind::Noise
+        }
+        1 => {
+            // Noise made of the bytes the readers branch on.
+            const HOT: [u8; 8] = [19, 0, 255, 128, 140, 148, 152, 6];
+            let len = rng.random_range(0..600);
+            out.extend((0..len).map(|_| if rng.random_bool(0.5) { HOT[rng.random_range(0..HOT.len())] } else { rng.random() }));
+            Kind::Noise
+        }
+        2..=5 => {
+            let n = rng.random_range(1..6);
+            random_frames(rng, n, out);
+            let damaged = rng.random_bool(0.7);
+            if damaged {
+                damage(rng, out);
+            }
+            Kind::Frames { n, damaged }
+        }
+        _ => {
+            let n = rng.random_range(1..12);
+            for _ in 0..n {
+                random_command_bytes(rng, out);
+            }
+            let damaged = rng.random_bool(0.7);
+            if damaged {
+                damage(rng, out);
+            }
+            Kind::Commands { n, damaged }
+        }
+    }
+}
+
+/// A sensor frame with every byte random except the two enumerations, which must be in range.
+pub fn random_sensor_frame(rng: &mut impl Rng) -> SensorFrame {
+    let mut data: [u8; 52] = std::array::from_fn(|_| rng.random());
+    data[16] = rng.random_range(0..=5); // packet 21, charging state
+    data[40] = rng.random_range(0..=3); // packet 35, OI mode
+    let mut f = SensorFrame::default();
+    // Valid by construction (right length, enumerations in range); a failure would leave f default.
+    let _ = decode_packet(PacketId::GROUP_6, &data, &mut f);
+    f
+}
+
+fn random_ids(rng: &mut impl Rng) -> Vec<PacketId> {
+    let count = rng.random_range(1..6);
+    let mut ids: Vec<PacketId> = (0..count).filter_map(|_| PacketId::new(rng.random_range(0..=42)).ok()).collect();
+    while ids.iter().map(|&p| 1 + p.len()).sum::<usize>() > 255 {
+        ids.pop();
+    }
+    ids
+}
+
+/// `n` frames of one random stream request, as the robot sends them.
+pub fn random_frames(rng: &mut impl Rng, n: usize, out: &mut Vec<u8>) {
+    let ids = random_ids(rng);
+    for _ in 0..n {
+        let f = random_sensor_frame(rng);
+        out.extend(encode_stream_frame(&ids, &f));
+    }
+}
+
+/// One well-framed command with random (possibly out-of-spec) values, as raw bytes.
+pub fn random_command_bytes(rng: &mut impl Rng, out: &mut Vec<u8>) {
+    use opcode::*;
+    const OPS: [u8; 29] = [
+        START, BAUD, CONTROL, SAFE, FULL, SPOT, COVER, DEMO, DRIVE, LOW_SIDE_DRIVERS, LEDS, SONG, PLAY_SONG, SENSORS,
+        COVER_AND_DOCK, PWM_LOW_SIDE_DRIVERS, DRIVE_DIRECT, DIGITAL_OUTPUTS, STREAM, QUERY_LIST,
+        PAUSE_RESUME_STREAM, SEND_IR, SCRIPT, PLAY_SCRIPT, SHOW_SCRIPT, WAIT_TIME, WAIT_DISTANCE, WAIT_ANGLE,
+        WAIT_EVENT,
+    ];
+    let op = OPS[rng.random_range(0..OPS.len())];
+    out.push(op);
+    match op {
+        START | CONTROL | SAFE | FULL | SPOT | COVER | COVER_AND_DOCK | PLAY_SCRIPT | SHOW_SCRIPT => {}
+        SENSORS => out.push(rng.random_range(0..=42)),
+        SONG => {
+            let notes = rng.random_range(1..=16usize);
+            out.push(rng.random_range(0..=15));
+            out.push(notes as u8);
+            push_random(rng, out, 2 * notes);
+        }
+        STREAM | QUERY_LIST => {
+            let ids = random_ids(rng);
+            out.push(ids.len() as u8);
+            out.extend(ids.iter().map(|p| p.id()));
+        }
+        SCRIPT => {
+            let n = rng.random_range(0..=100usize);
+            out.push(n as u8);
+            push_random(rng, out, n);
+        }
+        BAUD | DEMO | LOW_SIDE_DRIVERS | PLAY_SONG | DIGITAL_OUTPUTS | PAUSE_RESUME_STREAM | SEND_IR | WAIT_TIME
+        | WAIT_EVENT => push_random(rng, out, 1),
+        WAIT_DISTANCE | WAIT_ANGLE => push_random(rng, out, 2),
+        LEDS | PWM_LOW_SIDE_DRIVERS => push_random(rng, out, 3),
+        _ => push_random(rng, out, 4), // DRIVE, DRIVE_DIRECT
+    }
+}
+
+fn push_random(rng: &mut impl Rng, out: &mut Vec<u8>, n: usize) {
+    out.extend((0..n).map(|_| rng.random::<u8>()));
+}
+
+/// One to four random edits of the kinds a serial line produces.
+pub fn damage(rng: &mut impl Rng, v: &mut Vec<u8>) {
+    for _ in 0..rng.random_range(1..=4) {
+        if v.is_empty() {
+            v.push(rng.random());
+            continue;
+        }
+        let at = rng.random_range(0..v.len());
+        match rng.random_range(0..5) {
+            0 => v[at] ^= rng.random_range(1..=255u8),
+            1 => {
+                v.remove(at);
+            }
+            2 => {
+                let junk: Vec<u8> = (0..rng.random_range(1..40)).map(|_| rng.random()).collect();
+                v.splice(at..at, junk);
+            }
+            3 => {
+                let end = (at + rng.random_range(1..60)).min(v.len());
+                let copy = v[at..end].to_vec();
+                v.splice(at..at, copy);
+            }
+            _ => v.truncate(at),
+        }
+    }
+}

@@ -1,1 +1,0 @@
-//! OI tests: spec bytes, packet decodes, stream parser properties.
