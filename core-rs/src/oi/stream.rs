@@ -5,9 +5,14 @@
 //! ONE byte — not the whole claimed frame — so a corrupted length or a dropped byte cannot swallow the
 //! good frame that follows. It buffers at most one frame (≤ 258 bytes) between calls.
 //!
+//! A false header whose length byte claims a long frame would make the parser wait for up to 255
+//! bytes, holding back the real frames behind it. So while a candidate is incomplete, the parser looks
+//! further into the bytes it holds: a complete, valid frame with the same ids as the last good frame
+//! that starts inside the candidate proves the candidate false (a real frame of that layout cannot
+//! contain another one), and the parser moves on to it at once.
+//!
 //! If the parser is told which ids were requested ([`StreamParser::expecting`]), it also rejects any
-//! candidate whose length or ids differ, which makes a false header in noise far less likely to hold
-//! back the next real frame.
+//! candidate whose length or ids differ right at the length byte.
 
 use super::packet::{decode_packet, encode_packet, packet_len, PacketId, SensorFrame};
 use super::OiError;
@@ -59,6 +64,8 @@ pub enum BadFrameReason {
     Unexpected { n: u8, expected_n: usize },
     /// A value the packet cannot hold (e.g. OI mode 7).
     BadValue(OiError),
+    /// Incomplete, but a complete good frame of the last good frame's layout starts inside it.
+    Overlapped { n: u8, next_frame_at: usize },
 }
 
 impl fmt::Display for BadFrameReason {
@@ -73,6 +80,9 @@ impl fmt::Display for BadFrameReason {
                 write!(f, "length byte {n} or ids differ from the requested stream ({expected_n} bytes)")
             }
             BadFrameReason::BadValue(e) => write!(f, "{e}"),
+            BadFrameReason::Overlapped { n, next_frame_at } => {
+                write!(f, "length byte {n} would run over a good frame starting {next_frame_at} bytes later")
+            }
         }
     }
 }
@@ -97,10 +107,12 @@ pub struct StreamParser {
     pending: Vec<u8>,
     latest: SensorFrame,
     expected: Option<Expected>,
+    /// Ids of the last good frame, for the overlap check.
+    last_layout: Option<Expected>,
     stats: StreamStats,
 }
 
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, PartialEq)]
 struct Expected {
     ids: Vec<PacketId>,
     body_len: usize,
@@ -176,8 +188,16 @@ impl StreamParser {
             };
             self.stats.skipped_bytes += offset as u64;
             at += offset;
-            match self.candidate(&self.pending[at..]) {
-                Candidate::NeedMore => return at,
+            match candidate(&self.pending[at..], self.expected.as_ref(), &self.latest) {
+                Candidate::NeedMore => match self.overlapping_frame(at) {
+                    Some(reason) => {
+                        self.stats.bad_frames += 1;
+                        self.stats.skipped_bytes += 1;
+                        events.push(StreamEvent::BadFrame { reason });
+                        at += 1;
+                    }
+                    None => return at,
+                },
                 Candidate::Reject(reason) => {
                     self.stats.bad_frames += 1;
                     self.stats.skipped_bytes += 1;
@@ -186,6 +206,9 @@ impl StreamParser {
                 }
                 Candidate::Accept { len, frame } => {
                     self.stats.frames += 1;
+                    if self.last_layout.as_ref().map(|l| &l.ids) != Some(&frame.packets) {
+                        self.last_layout = Some(Expected { ids: frame.packets.clone(), body_len: len - 3 });
+                    }
                     self.latest = frame.sensors.clone();
                     events.push(StreamEvent::Frame(frame));
                     at += len;
@@ -194,62 +217,79 @@ impl StreamParser {
         }
     }
 
-    /// Judges the frame that would start at `buf[0]` (a header byte) with the bytes there are so far,
-    /// rejecting as early as the bytes allow.
-    fn candidate(&self, buf: &[u8]) -> Candidate {
-        let Some(&n) = buf.get(1) else { return Candidate::NeedMore };
-        let n_usize = n as usize;
-        if let Some(exp) = &self.expected {
-            if exp.body_len != n_usize {
+    /// For an incomplete candidate at `at`: a complete good frame of the last good layout starting
+    /// inside it, if the held bytes contain one.
+    fn overlapping_frame(&self, at: usize) -> Option<BadFrameReason> {
+        let layout = self.last_layout.as_ref()?;
+        let held = &self.pending[at..];
+        let n = *held.get(1)?;
+        let inside = &held[1..held.len().min(3 + n as usize)];
+        inside.iter().enumerate().filter(|&(_, &b)| b == STREAM_HEADER).find_map(|(i, _)| {
+            let start = 1 + i;
+            match candidate(&held[start..], Some(layout), &self.latest) {
+                Candidate::Accept { .. } => Some(BadFrameReason::Overlapped { n, next_frame_at: start }),
+                _ => None,
+            }
+        })
+    }
+}
+
+/// Judges the frame that would start at `buf[0]` (a header byte) with the bytes there are so far,
+/// rejecting as early as the bytes allow. `expected` pins the layout; `latest` is the state a good
+/// frame's packets are applied to.
+fn candidate(buf: &[u8], expected: Option<&Expected>, latest: &SensorFrame) -> Candidate {
+    let Some(&n) = buf.get(1) else { return Candidate::NeedMore };
+    let n_usize = n as usize;
+    if let Some(exp) = expected {
+        if exp.body_len != n_usize {
+            return Candidate::Reject(BadFrameReason::Unexpected { n, expected_n: exp.body_len });
+        }
+    }
+    // Walk id/data pairs over the body bytes present.
+    let body = &buf[2..buf.len().min(2 + n_usize)];
+    let mut i = 0;
+    let mut index = 0;
+    while i < body.len() {
+        let id = match PacketId::new(body[i]) {
+            Ok(id) => id,
+            Err(_) => return Candidate::Reject(BadFrameReason::UnknownPacket { id: body[i] }),
+        };
+        if let Some(exp) = expected {
+            if exp.ids.get(index) != Some(&id) {
                 return Candidate::Reject(BadFrameReason::Unexpected { n, expected_n: exp.body_len });
             }
         }
-        // Walk id/data pairs over the body bytes present.
-        let body = &buf[2..buf.len().min(2 + n_usize)];
-        let mut i = 0;
-        let mut index = 0;
-        while i < body.len() {
-            let id = match PacketId::new(body[i]) {
-                Ok(id) => id,
-                Err(_) => return Candidate::Reject(BadFrameReason::UnknownPacket { id: body[i] }),
-            };
-            if let Some(exp) = &self.expected {
-                if exp.ids.get(index) != Some(&id) {
-                    return Candidate::Reject(BadFrameReason::Unexpected { n, expected_n: exp.body_len });
-                }
-            }
-            i += 1 + packet_len(id);
-            index += 1;
-            if i > n_usize {
-                return Candidate::Reject(BadFrameReason::LengthMismatch { n, packets_end: i });
-            }
+        i += 1 + packet_len(id);
+        index += 1;
+        if i > n_usize {
+            return Candidate::Reject(BadFrameReason::LengthMismatch { n, packets_end: i });
         }
-        let len = 3 + n_usize;
-        if buf.len() < len {
-            return Candidate::NeedMore;
-        }
-        let frame_bytes = &buf[..len];
-        if !checksum_ok(frame_bytes) {
-            let sum = frame_bytes.iter().skip(usize::from(!CHECKSUM_INCLUDES_HEADER)).fold(0u8, |a, &b| a.wrapping_add(b));
-            return Candidate::Reject(BadFrameReason::Checksum { sum });
-        }
-        // Structure and checksum hold: decode onto a copy so a bad value leaves the state untouched.
-        let mut sensors = self.latest.clone();
-        let mut packets = Vec::with_capacity(index);
-        let body = &frame_bytes[2..2 + n_usize];
-        let mut i = 0;
-        while i < body.len() {
-            // Ids were validated by the walk above.
-            let Ok(id) = PacketId::new(body[i]) else { break };
-            let data = &body[i + 1..i + 1 + packet_len(id)];
-            if let Err(e) = decode_packet(id, data, &mut sensors) {
-                return Candidate::Reject(BadFrameReason::BadValue(e));
-            }
-            packets.push(id);
-            i += 1 + data.len();
-        }
-        Candidate::Accept { len, frame: StreamFrame { packets, sensors } }
     }
+    let len = 3 + n_usize;
+    if buf.len() < len {
+        return Candidate::NeedMore;
+    }
+    let frame_bytes = &buf[..len];
+    if !checksum_ok(frame_bytes) {
+        let sum = frame_bytes.iter().skip(usize::from(!CHECKSUM_INCLUDES_HEADER)).fold(0u8, |a, &b| a.wrapping_add(b));
+        return Candidate::Reject(BadFrameReason::Checksum { sum });
+    }
+    // Structure and checksum hold: decode onto a copy so a bad value leaves the state untouched.
+    let mut sensors = latest.clone();
+    let mut packets = Vec::with_capacity(index);
+    let body = &frame_bytes[2..2 + n_usize];
+    let mut i = 0;
+    while i < body.len() {
+        // Ids were validated by the walk above.
+        let Ok(id) = PacketId::new(body[i]) else { break };
+        let data = &body[i + 1..i + 1 + packet_len(id)];
+        if let Err(e) = decode_packet(id, data, &mut sensors) {
+            return Candidate::Reject(BadFrameReason::BadValue(e));
+        }
+        packets.push(id);
+        i += 1 + data.len();
+    }
+    Candidate::Accept { len, frame: StreamFrame { packets, sensors } }
 }
 
 /// A stream frame as the robot sends it for `ids` and `frame` (the emulator's side). The length byte

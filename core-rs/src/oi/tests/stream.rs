@@ -194,31 +194,52 @@ fn damaged(victim: &[u8], d: &Damage) -> Vec<u8> {
     v
 }
 
-fn arb_frames(max: usize) -> impl Strategy<Value = Vec<Vec<u8>>> {
-    (arb_stream_ids(), prop::collection::vec(arb_frame(), 1..=max))
+fn arb_frames(min: usize, max: usize) -> impl Strategy<Value = Vec<Vec<u8>>> {
+    (arb_stream_ids(), prop::collection::vec(arb_frame(), min..=max))
         .prop_map(|(ids, fs)| fs.iter().map(|f| encode_stream_frame(&ids, f)).collect())
 }
 
-fn check_resync(before: &[Vec<u8>], damage: &[u8], after: &[Vec<u8>], expect: Option<&[PacketId]>, chunk: usize) -> Result<(), TestCaseError> {
-    let mut bytes: Vec<u8> = before.concat();
-    bytes.extend_from_slice(damage);
-    bytes.extend(after.concat());
-    let mut p = match expect {
-        Some(ids) => StreamParser::expecting(ids),
-        None => StreamParser::new(),
-    };
+fn parse_in_chunks(p: &mut StreamParser, bytes: &[u8], chunk: usize) -> Result<Vec<Vec<u8>>, TestCaseError> {
     let mut events = Vec::new();
     for piece in bytes.chunks(chunk.max(1)) {
         events.extend(p.push(piece));
         prop_assert!(p.pending_len() < MAX_FRAME_LEN);
     }
-    let got = frames(&events);
-    let originals: Vec<&Vec<u8>> = before.iter().chain(after.iter()).collect();
+    Ok(frames(&events))
+}
+
+/// `before` good frames, the damage, then `after` good frames (at least one): every good frame must come
+/// out, in order. Checked twice: (1) with nothing after `after[0]`, when the parser already knows the
+/// layout (a good frame came before, or it was told the request) — the first intact frame is decoded
+/// as soon as its last byte is in; (2) with a tail of good frames at least one maximal frame long, as
+/// a live stream gives, when it is not.
+fn check_resync(before: &[Vec<u8>], damage: &[u8], after: &[Vec<u8>], expect: Option<&[PacketId]>, chunk: usize) -> Result<(), TestCaseError> {
+    let new_parser = || match expect {
+        Some(ids) => StreamParser::expecting(ids),
+        None => StreamParser::new(),
+    };
+    let mut tail = after.to_vec();
+    while tail.iter().map(Vec::len).sum::<usize>() < MAX_FRAME_LEN + after[0].len() {
+        tail.push(after[0].clone());
+    }
+    let mut bytes: Vec<u8> = before.concat();
+    bytes.extend_from_slice(damage);
+    bytes.extend(tail.concat());
+    let got = parse_in_chunks(&mut new_parser(), &bytes, chunk)?;
+    let originals: Vec<Vec<u8>> = before.iter().chain(tail.iter()).cloned().collect();
     // Noise can itself form a frame that passes the structure and checksum checks (a chance of about
     // 1 in 256 per false header that gets that far); such a case says nothing about resync.
-    prop_assume!(got.iter().all(|g| originals.contains(&g)));
-    let want: Vec<Vec<u8>> = originals.into_iter().cloned().collect();
-    prop_assert_eq!(got, want);
+    prop_assume!(got.iter().all(|g| originals.contains(g)));
+    prop_assert_eq!(got, originals);
+    if !before.is_empty() || expect.is_some() {
+        let mut upto: Vec<u8> = before.concat();
+        upto.extend_from_slice(damage);
+        upto.extend_from_slice(&after[0]);
+        let got = parse_in_chunks(&mut new_parser(), &upto, chunk)?;
+        let mut want = before.to_vec();
+        want.push(after[0].clone());
+        prop_assert_eq!(got, want, "first intact frame after the damage not decoded on arrival");
+    }
     Ok(())
 }
 
@@ -241,7 +262,7 @@ proptest! {
 
     /// A frame sequence split at any byte boundary decodes exactly as in one piece.
     #[test]
-    fn any_split_decodes_the_same(fs in arb_frames(3), cut in any::<prop::sample::Index>()) {
+    fn any_split_decodes_the_same(fs in arb_frames(1, 3), cut in any::<prop::sample::Index>()) {
         let bytes = fs.concat();
         let whole = StreamParser::new().push(&bytes);
         let c = cut.index(bytes.len() + 1);
@@ -252,15 +273,12 @@ proptest! {
     }
 
     /// Garbage, a flipped or dropped byte, a truncated frame or a corrupted length never panics, and
-    /// every intact frame after the damage is decoded — in particular the first one. Three more good
-    /// frames follow, as in a live 15 ms stream, so a false header that claims a long frame gets resolved.
+    /// every intact frame after the damage is decoded (see `check_resync`).
     #[test]
-    fn resyncs_on_the_next_intact_frame(fs in arb_frames(8), split in any::<prop::sample::Index>(), d in arb_damage(), chunk in 1usize..100) {
-        prop_assume!(fs.len() >= 2);
+    fn resyncs_on_the_next_intact_frame(fs in arb_frames(2, 8), split in any::<prop::sample::Index>(), d in arb_damage(), chunk in 1usize..100) {
         let k = split.index(fs.len() - 1); // victim index; at least one intact frame after it
         let victim = &fs[k];
-        let mut after = fs[k + 1..].to_vec();
-        after.extend(std::iter::repeat_n(fs[0].clone(), 3));
+        let after = fs[k + 1..].to_vec();
         let mut before = fs[..k].to_vec();
         if matches!(d, Damage::Garbage(_)) {
             before.push(victim.clone()); // garbage goes between frames; nothing is lost
@@ -273,7 +291,7 @@ proptest! {
     fn resyncs_when_expecting_the_request(ids in arb_stream_ids(), f in arb_frame(), d in arb_damage(), chunk in 1usize..100) {
         let frame = encode_stream_frame(&ids, &f);
         let before = vec![frame.clone()];
-        let after = vec![frame.clone(); 4];
+        let after = vec![frame.clone(); 2];
         check_resync(&before, &damaged(&frame, &d), &after, Some(&ids), chunk)?;
     }
 
@@ -290,4 +308,22 @@ proptest! {
         let s = p.stats();
         prop_assert!(s.skipped_bytes + p.pending_len() as u64 <= total);
     }
+}
+
+#[test]
+fn corrupted_length_does_not_hold_back_the_next_frame() {
+    let ids = [PacketId::DISTANCE, PacketId::ANGLE];
+    let good = |d: i16| encode_stream_frame(&ids, &SensorFrame { distance_mm: d, ..SensorFrame::default() });
+    let mut bytes = good(1);
+    let mut hurt = good(2);
+    hurt[1] = 200; // claims 200 body bytes: would swallow the next frames
+    bytes.extend(&hurt);
+    bytes.extend(good(3));
+    let events = StreamParser::new().push(&bytes);
+    let distances: Vec<i16> = events
+        .iter()
+        .filter_map(|e| if let StreamEvent::Frame(f) = e { Some(f.sensors.distance_mm) } else { None })
+        .collect();
+    assert_eq!(distances, vec![1, 3]);
+    assert!(events.iter().any(|e| matches!(e, StreamEvent::BadFrame { reason: BadFrameReason::Overlapped { n: 200, .. } })), "{events:?}");
 }
