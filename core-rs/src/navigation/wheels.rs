@@ -1,0 +1,292 @@
+//! Wheel nodes and wheel speeds along a navigation curve (report 4.5.1, Code 4-2, 5-14, 5-15).
+
+use nalgebra::Vector2;
+
+use super::{NavError, NavigationPath, NavigationSettings, WheelSpeedStep, INTERVAL_RANGE_MS, MAX_TICKS};
+use crate::geometry::{self, forward, heading_difference_deg, left_of, normalize_deg};
+use crate::kinematics::WheelSpeeds;
+
+/// Way points closer than this to the robot are the robot's own position (automatic start points).
+const SAME_PLACE_MM: f64 = 1.0;
+
+/// Where the robot's centre and wheels are at the start of a tick.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct WheelNode {
+    /// Arc length along the navigation curve, mm.
+    pub s_mm: f64,
+    /// The robot's heading at this node (the curve's, except while turning on the spot).
+    pub heading_deg: f64,
+    pub center: Vector2<f64>,
+    pub left: Vector2<f64>,
+    pub right: Vector2<f64>,
+}
+
+/// One tick: from node k to node k + 1.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct WheelStep {
+    pub s_start_mm: f64,
+    pub s_end_mm: f64,
+    /// Heading change over the tick, rad, counter-clockwise on screen positive.
+    pub turn_rad: f64,
+    /// The interval this tick was planned for.
+    pub interval_ms: f64,
+    pub speeds: WheelSpeeds,
+}
+
+/// The report's wheel splines: the navigation curve, the wheel nodes for every tick and the wheel
+/// speeds between them. Built once; `wheel_speed` answers per tick and may re-plan the rest of the
+/// path when the dynamic interval drifts.
+#[derive(Debug, Clone)]
+pub struct WheelSplines {
+    settings: NavigationSettings,
+    path: NavigationPath,
+    start_heading_deg: f64,
+    steps: Vec<WheelStep>,
+    nodes: Vec<WheelNode>,
+    rebuilds: u32,
+}
+
+impl WheelSplines {
+    /// Builds the navigation curve through `points_mm` and plans every tick.
+    pub fn build(points_mm: &[Vector2<f64>], settings: NavigationSettings) -> Result<WheelSplines, NavError> {
+        settings.validate()?;
+        let points = with_start_points(points_mm, &settings)?;
+        let kernel = settings.kernel.curve_kernel(settings.start_pose.map(|p| p.heading_deg));
+        let path = NavigationPath::new(&points, kernel, settings.chord_length)?;
+        let start_heading_deg = path.heading_at_arc_deg(0.0);
+        let nominal_mm = settings.target_speed_mm_s * settings.interval_ms / 1000.0;
+        let estimate = (path.length_mm() / nominal_mm).ceil();
+        if estimate > MAX_TICKS as f64 {
+            return Err(NavError::TooManyTicks { ticks: estimate as usize, max: MAX_TICKS });
+        }
+        let mut ws = WheelSplines { settings, path, start_heading_deg, steps: Vec::new(), nodes: Vec::new(), rebuilds: 0 };
+        ws.nodes.push(ws.node_at(0.0, start_heading_deg));
+        ws.plan_from(0, settings.interval_ms)?;
+        Ok(ws)
+    }
+
+    /// Wheel speeds for `tick` (counted from the tick offset), or Finished after the last node.
+    ///
+    /// `interval_ms` is the interval the caller actually runs at. Fixed interval: anything but the
+    /// planned interval returns Finished (the report's rule: never drive a plan at the wrong pace).
+    /// Dynamic interval: when it differs from the plan by more than the flexibility, the rest of the
+    /// path is re-planned from this node for the new interval, so the speeds stay right.
+    pub fn wheel_speed(&mut self, tick: u32, interval_ms: f64) -> WheelSpeedStep {
+        let (lo, hi) = INTERVAL_RANGE_MS;
+        if !(interval_ms >= lo && interval_ms <= hi) {
+            return WheelSpeedStep::Finished;
+        }
+        let node = self.settings.tick_offset as usize + tick as usize;
+        let Some(step) = self.steps.get(node) else {
+            return WheelSpeedStep::Finished;
+        };
+        if !self.settings.dynamic_interval {
+            if (interval_ms - self.settings.interval_ms).abs() > 1e-6 {
+                return WheelSpeedStep::Finished;
+            }
+        } else if (interval_ms - step.interval_ms).abs() > self.settings.interval_flexibility_ms {
+            if self.plan_from(node, interval_ms).is_err() {
+                return WheelSpeedStep::Finished;
+            }
+            self.rebuilds += 1;
+        }
+        match self.steps.get(node) {
+            Some(step) => WheelSpeedStep::Speeds(step.speeds),
+            None => WheelSpeedStep::Finished,
+        }
+    }
+
+    /// The signed turn, degrees, that aligns a robot heading `current_heading_deg` with the start
+    /// of the curve (the report's getAngleForSplineAlignment, already minus the current heading).
+    pub fn alignment_angle_deg(&self, current_heading_deg: f64) -> f64 {
+        heading_difference_deg(current_heading_deg, self.start_heading_deg)
+    }
+
+    pub fn start_heading_deg(&self) -> f64 {
+        self.start_heading_deg
+    }
+    pub fn settings(&self) -> &NavigationSettings {
+        &self.settings
+    }
+    pub fn path(&self) -> &NavigationPath {
+        &self.path
+    }
+    /// The way points the curve passes through, including automatic start points.
+    pub fn navigation_points(&self) -> &[Vector2<f64>] {
+        self.path.points()
+    }
+    pub fn path_length_mm(&self) -> f64 {
+        self.path.length_mm()
+    }
+    /// Ticks in the plan (nodes − 1).
+    pub fn tick_count(&self) -> usize {
+        self.steps.len()
+    }
+    pub fn tick_offset(&self) -> u32 {
+        self.settings.tick_offset
+    }
+    /// Start answering `wheel_speed(0)` at node `offset` (the report's setTickOffset).
+    pub fn set_tick_offset(&mut self, offset: u32) {
+        self.settings.tick_offset = offset;
+    }
+    /// How often the dynamic interval re-planned.
+    pub fn rebuild_count(&self) -> u32 {
+        self.rebuilds
+    }
+    pub fn steps(&self) -> &[WheelStep] {
+        &self.steps
+    }
+    pub fn nodes(&self) -> &[WheelNode] {
+        &self.nodes
+    }
+    pub fn speeds(&self) -> Vec<WheelSpeeds> {
+        self.steps.iter().map(|s| s.speeds).collect()
+    }
+    pub fn left_nodes(&self) -> Vec<Vector2<f64>> {
+        self.nodes.iter().map(|n| n.left).collect()
+    }
+    pub fn right_nodes(&self) -> Vec<Vector2<f64>> {
+        self.nodes.iter().map(|n| n.right).collect()
+    }
+    /// Largest |wheel speed| of the plan, mm/s.
+    pub fn max_wheel_speed_mm_s(&self) -> f64 {
+        self.steps.iter().map(|s| s.speeds.left_mm_s.abs().max(s.speeds.right_mm_s.abs())).fold(0.0, f64::max)
+    }
+    /// The navigation curve, `per_segment` points per segment.
+    pub fn curve_samples(&self, per_segment: u32) -> Vec<Vector2<f64>> {
+        self.path.sample(per_segment)
+    }
+    /// The left wheel's curve c(s) + b·left(θ(s)), sampled every `step_mm` of arc length (at least
+    /// 0.5 mm, at most 100 000 samples).
+    pub fn left_curve_samples(&self, step_mm: f64) -> Vec<Vector2<f64>> {
+        self.offset_samples(step_mm, self.settings.wheel_offset_mm)
+    }
+    pub fn right_curve_samples(&self, step_mm: f64) -> Vec<Vector2<f64>> {
+        self.offset_samples(step_mm, -self.settings.wheel_offset_mm)
+    }
+
+    fn offset_samples(&self, step_mm: f64, offset_mm: f64) -> Vec<Vector2<f64>> {
+        let total = self.path.length_mm();
+        let step = if step_mm.is_finite() { step_mm.max(0.5).max(total / 100_000.0) } else { 10.0 };
+        let n = (total / step).ceil().max(1.0) as usize;
+        (0..=n)
+            .map(|k| {
+                let s = total * k as f64 / n as f64;
+                self.path.at_arc(s).pos + offset_mm * left_of(self.path.heading_at_arc_deg(s))
+            })
+            .collect()
+    }
+
+    fn node_at(&self, s_mm: f64, heading_deg: f64) -> WheelNode {
+        let center = self.path.at_arc(s_mm).pos;
+        let side = self.settings.wheel_offset_mm * left_of(heading_deg);
+        WheelNode { s_mm, heading_deg, center, left: center + side, right: center - side }
+    }
+
+    /// Replaces the plan from node `from` on with one for `interval_ms`.
+    fn plan_from(&mut self, from: usize, interval_ms: f64) -> Result<(), NavError> {
+        let start = self.nodes[from];
+        let st = &self.settings;
+        let total = self.path.length_mm();
+        let dt_s = interval_ms / 1000.0;
+        let b = st.wheel_offset_mm;
+        let budget_mm = st.max_wheel_speed_mm_s * dt_s; // farthest a wheel may roll in one tick
+        let nominal_mm = st.target_speed_mm_s * dt_s;
+        let max_turn_rad = budget_mm / b;
+        // Progress that counts as moving on; below it a cusp is turned on the spot.
+        let min_progress_mm = (1e-3 * nominal_mm).max(1e-3);
+        let remaining_ticks = ((total - start.s_mm) / nominal_mm.min(budget_mm)).ceil();
+        if from as f64 + remaining_ticks > MAX_TICKS as f64 {
+            return Err(NavError::TooManyTicks { ticks: from + remaining_ticks as usize, max: MAX_TICKS });
+        }
+
+        let path = &self.path;
+        let (mut s, mut heading) = (start.s_mm, start.heading_deg);
+        let mut steps = Vec::with_capacity(remaining_ticks as usize + 1);
+        let mut nodes = Vec::with_capacity(remaining_ticks as usize + 1);
+        while total - s > 1e-6 {
+            if from + steps.len() >= MAX_TICKS {
+                return Err(NavError::TooManyTicks { ticks: MAX_TICKS + 1, max: MAX_TICKS });
+            }
+            let turn_to = |ds: f64| heading_difference_deg(heading, path.heading_at_arc_deg(s + ds)).to_radians();
+            // The faster wheel of an arc with centre distance ds and turn Δθ rolls ds + b·|Δθ|.
+            let fits = |ds: f64, turn: f64| ds + b * turn.abs() <= budget_mm * (1.0 + 1e-12);
+            let ds_max = nominal_mm.min(total - s);
+            let turn_max = turn_to(ds_max);
+            let (ds, turn) = if fits(ds_max, turn_max) {
+                (ds_max, turn_max)
+            } else {
+                // Too tight for the target speed: the longest tick that keeps the wheels in limit.
+                let (mut lo, mut hi) = (0.0, ds_max);
+                for _ in 0..40 {
+                    let mid = 0.5 * (lo + hi);
+                    if fits(mid, turn_to(mid)) {
+                        lo = mid;
+                    } else {
+                        hi = mid;
+                    }
+                }
+                if lo >= min_progress_mm.min(ds_max) {
+                    (lo, turn_to(lo))
+                } else {
+                    // The curve turns faster than the wheels can follow (a cusp, or a hairpin much
+                    // tighter than b): turn on the spot towards the heading a little further on.
+                    let ahead = min_progress_mm.min(ds_max);
+                    let turn = turn_to(ahead);
+                    if fits(ahead, turn) {
+                        (ahead, turn)
+                    } else {
+                        (0.0, turn.clamp(-max_turn_rad, max_turn_rad))
+                    }
+                }
+            };
+            steps.push(WheelStep {
+                s_start_mm: s,
+                s_end_mm: s + ds,
+                turn_rad: turn,
+                interval_ms,
+                speeds: WheelSpeeds { left_mm_s: (ds - b * turn) / dt_s, right_mm_s: (ds + b * turn) / dt_s },
+            });
+            s += ds;
+            heading = normalize_deg(heading + turn.to_degrees());
+            nodes.push((s, heading));
+        }
+        self.steps.truncate(from);
+        self.steps.extend(steps);
+        self.nodes.truncate(from + 1);
+        let new_nodes: Vec<WheelNode> = nodes.into_iter().map(|(s, h)| self.node_at(s, h)).collect();
+        self.nodes.extend(new_nodes);
+        Ok(())
+    }
+}
+
+/// The way points, preceded by the robot's position and a point a little ahead of it along its
+/// heading when automatic start points are on.
+fn with_start_points(points_mm: &[Vector2<f64>], st: &NavigationSettings) -> Result<Vec<Vector2<f64>>, NavError> {
+    if !st.auto_start_points {
+        if points_mm.len() < 2 {
+            return Err(NavError::TooFewPoints { count: points_mm.len() });
+        }
+        return Ok(points_mm.to_vec());
+    }
+    let pose = st.start_pose.ok_or(NavError::MissingStartPose)?;
+    let robot = Vector2::new(pose.x_mm, pose.y_mm);
+    // A way point where the robot already stands is the start point itself.
+    let rest: Vec<Vector2<f64>> =
+        points_mm.iter().copied().skip_while(|p| geometry::distance_mm(*p, robot) < SAME_PLACE_MM).collect();
+    let Some(first) = rest.first() else {
+        return Err(NavError::TooFewPoints { count: points_mm.len() });
+    };
+    let d = geometry::distance_mm(*first, robot);
+    if !d.is_finite() {
+        return Ok(rest); // the curve reports the non-finite way point with its index
+    }
+    // Close enough that the curve leaves along the heading, far enough from the first way point
+    // that the curve has room to bend towards it.
+    let lead = st.wheel_offset_mm.min(d / 3.0);
+    let mut out = Vec::with_capacity(rest.len() + 2);
+    out.push(robot);
+    out.push(robot + lead * forward(pose.heading_deg));
+    out.extend(rest);
+    Ok(out)
+}
