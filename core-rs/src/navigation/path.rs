@@ -59,6 +59,12 @@ impl NavigationPath {
         self.table_s_mm.last().copied().unwrap_or(0.0)
     }
 
+    /// Arc length from the start to way point `i` (clamped to the last point).
+    pub fn arc_at_point_mm(&self, i: usize) -> f64 {
+        let k = (i * SUBDIVISIONS).min(self.table_s_mm.len() - 1);
+        self.table_s_mm[k]
+    }
+
     /// Curve parameter u at arc length `s_mm` (clamped to the path).
     pub fn param_at_arc(&self, s_mm: f64) -> f64 {
         let total = self.length_mm();

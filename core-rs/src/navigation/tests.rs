@@ -205,6 +205,14 @@ fn alignment_angle_is_the_turn_onto_the_curve() {
     assert_abs_diff_eq!(ws.start_heading_deg(), 90.0, epsilon = 1e-9);
     assert_abs_diff_eq!(ws.alignment_angle_deg(0.0), 90.0, epsilon = 1e-9);
     assert_abs_diff_eq!(ws.alignment_angle_deg(-170.0), -100.0, epsilon = 1e-9);
+    // Resuming at a later node aligns with the curve there: a counter-clockwise quarter circle
+    // starts facing 90° and ends facing 180°.
+    let mut ws = WheelSplines::build(&circle(1000.0, 1.0, 1), settings(200.0, 100.0)).unwrap();
+    let last = ws.tick_count() as u32;
+    ws.set_tick_offset(last);
+    let end = ws.nodes().last().unwrap().heading_deg;
+    assert!((end - 180.0).abs() < 5.0, "{end}");
+    assert_abs_diff_eq!(ws.alignment_angle_deg(end), 0.0, epsilon = 1e-9);
 }
 
 #[test]
@@ -226,6 +234,25 @@ fn automatic_start_points_start_at_the_robot_along_its_heading() {
     // Without a start pose the option cannot work.
     let st3 = NavigationSettings { start_pose: None, ..st };
     assert_eq!(WheelSplines::build(&pts, st3).unwrap_err(), NavError::MissingStartPose);
+}
+
+#[test]
+fn rebuilding_from_the_real_pose_keeps_the_remaining_way_points() {
+    let pts = [v(0.0, 0.0), v(1000.0, 0.0), v(2000.0, 500.0), v(3000.0, 500.0)];
+    let ws = WheelSplines::build(&pts, settings(200.0, 100.0)).unwrap();
+    // At tick 60 (1200 mm along) the tracker says the robot is 30 mm off to its left, 5° off.
+    let node = ws.nodes()[60];
+    let off = node.center + 30.0 * left_of(node.heading_deg);
+    let pose = crate::geometry::Pose { x_mm: off.x, y_mm: off.y, heading_deg: node.heading_deg + 5.0 };
+    let again = ws.rebuilt_from_pose(pose, 60).unwrap();
+    let np = again.navigation_points();
+    assert_abs_diff_eq!(np[0], off, epsilon = 1e-9);
+    assert_eq!(&np[2..], &pts[2..], "way points not yet passed are kept");
+    assert!(again.alignment_angle_deg(pose.heading_deg).abs() < 10.0);
+    // Past the last way point nothing is left to drive.
+    let end = ws.nodes().last().unwrap().center;
+    let at_end = crate::geometry::Pose { x_mm: end.x, y_mm: end.y, heading_deg: 0.0 };
+    assert!(ws.rebuilt_from_pose(at_end, ws.tick_count() as u32).is_err());
 }
 
 #[test]

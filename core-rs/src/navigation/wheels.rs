@@ -96,10 +96,29 @@ impl WheelSplines {
         }
     }
 
-    /// The signed turn, degrees, that aligns a robot heading `current_heading_deg` with the start
-    /// of the curve (the report's getAngleForSplineAlignment, already minus the current heading).
+    /// NAVIGATION_DYNAMIC_SPLINE_NODE_ADJUST: a new plan for the rest of this path that starts where
+    /// the robot really is. `tick` is the tick the robot is at (counted like `wheel_speed`'s); the
+    /// way points not yet passed are kept and the robot's position and heading become the
+    /// automatic start points. The caller restarts its tick count at 0 for the new plan.
+    pub fn rebuilt_from_pose(&self, pose: crate::geometry::Pose, tick: u32) -> Result<WheelSplines, NavError> {
+        let node = (self.settings.tick_offset as usize + tick as usize).min(self.nodes.len() - 1);
+        let s_now = self.nodes[node].s_mm;
+        let points = self.path.points();
+        let remaining: Vec<Vector2<f64>> = (0..points.len())
+            .filter(|&i| self.path.arc_at_point_mm(i) > s_now + SAME_PLACE_MM)
+            .map(|i| points[i])
+            .collect();
+        let settings =
+            NavigationSettings { auto_start_points: true, start_pose: Some(pose), tick_offset: 0, ..self.settings };
+        WheelSplines::build(&remaining, settings)
+    }
+
+    /// The signed turn, degrees, that aligns a robot heading `current_heading_deg` with the curve
+    /// where driving starts — node `tick_offset`, node 0 unless resuming (the report's
+    /// getAngleForSplineAlignment, already minus the current heading as its task does).
     pub fn alignment_angle_deg(&self, current_heading_deg: f64) -> f64 {
-        heading_difference_deg(current_heading_deg, self.start_heading_deg)
+        let node = (self.settings.tick_offset as usize).min(self.nodes.len() - 1);
+        heading_difference_deg(current_heading_deg, self.nodes[node].heading_deg)
     }
 
     pub fn start_heading_deg(&self) -> f64 {
