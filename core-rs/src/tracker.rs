@@ -1,1 +1,295 @@
-//! (being built)
+//! Movement trackers (report 5.3.4): turn the Create's odometry readings (distance packet 19 = mean arc
+//! length of both wheels in mm, angle packet 20 = heading change in degrees, counter-clockwise) into a
+//! pose in the floor frame, and emit each move for the maps.
+//!
+//! * `Raw` is the report's Raw Movement Tracker (5.3.4.1). Its Controller emits the distance signal and
+//!   then the angle signal for every reading (Code 5-7), and the tracker appends a translation along the
+//!   current heading and then a rotation to its transformation (Code 5-13). So within one reading it
+//!   moves along the *old* heading, which is exact for straight motion and off by `d·Δθ/2` sideways
+//!   per reading on a curve.
+//! * `Arc` integrates the reading exactly, assuming the wheels ran at constant speeds during the
+//!   reading: the robot moved on a circular arc of length `d` turning by `Δθ`, so it ends up along the
+//!   chord of that arc, of length `d·sin(Δθ/2)/(Δθ/2)`, in the direction of the mid heading `θ + Δθ/2`.
+
+use crate::geometry::{forward, Pose};
+use serde::{Deserialize, Serialize};
+use thiserror::Error;
+
+/// Which integration a tracker uses.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum TrackerKind {
+    Raw,
+    Arc,
+}
+
+impl TrackerKind {
+    pub fn parse(name: &str) -> Result<Self, TrackerError> {
+        match name.to_ascii_lowercase().as_str() {
+            "raw" => Ok(TrackerKind::Raw),
+            "arc" => Ok(TrackerKind::Arc),
+            _ => Err(TrackerError::UnknownKind(name.to_string())),
+        }
+    }
+}
+
+#[derive(Debug, Error, PartialEq)]
+pub enum TrackerError {
+    #[error("unknown tracker kind {0:?}; allowed: \"raw\", \"arc\"")]
+    UnknownKind(String),
+}
+
+/// One tracked move from one odometry reading, for the maps (heat trail, exploration).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct TrackerMove {
+    pub from: Pose,
+    pub to: Pose,
+}
+
+/// Moves kept for the maps if nobody drains them; older ones are dropped (the pose is still right).
+const MAX_PENDING_MOVES: usize = 4096;
+
+/// The Create's distance packet is an s16 in mm and its angle packet an s16 in degrees: a reading
+/// beyond these bounds cannot come from the robot, and non-finite ones would poison the pose forever.
+const MAX_READING_MM: f64 = 32768.0;
+const MAX_READING_DEG: f64 = 32768.0;
+
+#[derive(Debug, Clone)]
+pub struct MovementTracker {
+    kind: TrackerKind,
+    pose: Pose,
+    moves: Vec<TrackerMove>,
+    total_distance_mm: f64,
+    rejected_readings: u32,
+}
+
+impl MovementTracker {
+    pub fn new(kind: TrackerKind, start: Pose) -> Self {
+        MovementTracker {
+            kind,
+            pose: Pose { heading_deg: normalize_heading_deg(start.heading_deg), ..start },
+            moves: Vec::new(),
+            total_distance_mm: 0.0,
+            rejected_readings: 0,
+        }
+    }
+
+    pub fn kind(&self) -> TrackerKind {
+        self.kind
+    }
+
+    /// Switching keeps the current pose: only future readings are integrated differently.
+    pub fn set_kind(&mut self, kind: TrackerKind) {
+        self.kind = kind;
+    }
+
+    pub fn pose(&self) -> Pose {
+        self.pose
+    }
+
+    pub fn total_distance_mm(&self) -> f64 {
+        self.total_distance_mm
+    }
+
+    /// Readings ignored because they were not finite or outside the packets' s16 range.
+    pub fn rejected_readings(&self) -> u32 {
+        self.rejected_readings
+    }
+
+    pub fn reset(&mut self, pose: Pose) {
+        self.pose = Pose { heading_deg: normalize_heading_deg(pose.heading_deg), ..pose };
+        self.moves.clear();
+        self.total_distance_mm = 0.0;
+    }
+
+    /// Integrates one odometry reading and returns the new pose. Invalid readings are counted and
+    /// ignored (the pose stays), never a panic.
+    pub fn update(&mut self, distance_mm: f64, angle_deg: f64) -> Pose {
+        let valid = distance_mm.is_finite()
+            && angle_deg.is_finite()
+            && distance_mm.abs() <= MAX_READING_MM
+            && angle_deg.abs() <= MAX_READING_DEG;
+        if !valid {
+            self.rejected_readings = self.rejected_readings.saturating_add(1);
+            return self.pose;
+        }
+        if distance_mm == 0.0 && angle_deg == 0.0 {
+            return self.pose;
+        }
+        let from = self.pose;
+        let to = match self.kind {
+            TrackerKind::Raw => raw_step(from, distance_mm, angle_deg),
+            TrackerKind::Arc => arc_step(from, distance_mm, angle_deg),
+        };
+        self.pose = to;
+        self.total_distance_mm += distance_mm.abs();
+        if self.moves.len() >= MAX_PENDING_MOVES {
+            self.moves.remove(0);
+        }
+        self.moves.push(TrackerMove { from, to });
+        to
+    }
+
+    /// The moves since the last call, oldest first.
+    pub fn take_moves(&mut self) -> Vec<TrackerMove> {
+        std::mem::take(&mut self.moves)
+    }
+}
+
+/// The report's order (Code 5-7 then 5-13): translate along the current heading, then rotate.
+fn raw_step(from: Pose, distance_mm: f64, angle_deg: f64) -> Pose {
+    let ahead = forward(from.heading_deg) * distance_mm;
+    Pose {
+        x_mm: from.x_mm + ahead.x,
+        y_mm: from.y_mm + ahead.y,
+        heading_deg: normalize_heading_deg(from.heading_deg + angle_deg),
+    }
+}
+
+/// Exact constant-curvature step: along the chord at the mid heading.
+fn arc_step(from: Pose, distance_mm: f64, angle_deg: f64) -> Pose {
+    let half_rad = angle_deg.to_radians() / 2.0;
+    // sin(x)/x, with its series near 0 so straight moves lose no precision.
+    let sinc = if half_rad.abs() < 1e-6 { 1.0 - half_rad * half_rad / 6.0 } else { half_rad.sin() / half_rad };
+    let chord = forward(from.heading_deg + angle_deg / 2.0) * (distance_mm * sinc);
+    Pose {
+        x_mm: from.x_mm + chord.x,
+        y_mm: from.y_mm + chord.y,
+        heading_deg: normalize_heading_deg(from.heading_deg + angle_deg),
+    }
+}
+
+/// Heading in (−180, 180].
+pub(crate) fn normalize_heading_deg(a: f64) -> f64 {
+    if !a.is_finite() {
+        return 0.0;
+    }
+    let mut r = a % 360.0;
+    if r <= -180.0 {
+        r += 360.0;
+    } else if r > 180.0 {
+        r -= 360.0;
+    }
+    r
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use approx::assert_abs_diff_eq;
+    use proptest::prelude::*;
+
+    fn origin() -> Pose {
+        Pose { x_mm: 1000.0, y_mm: 1000.0, heading_deg: 0.0 }
+    }
+
+    #[test]
+    fn straight_moves_are_exact_for_both_kinds() {
+        for kind in [TrackerKind::Raw, TrackerKind::Arc] {
+            let mut t = MovementTracker::new(kind, Pose { heading_deg: 90.0, ..origin() });
+            for _ in 0..10 {
+                t.update(10.0, 0.0);
+            }
+            // Heading 90° faces up the screen: y decreases.
+            assert_abs_diff_eq!(t.pose().x_mm, 1000.0, epsilon = 1e-9);
+            assert_abs_diff_eq!(t.pose().y_mm, 900.0, epsilon = 1e-9);
+        }
+    }
+
+    #[test]
+    fn arc_step_lands_on_the_circle() {
+        // Quarter circle of radius 500 mm counter-clockwise in one reading, starting facing +x.
+        // Centre is to the robot's left: (1000, 500); the end is at (1500, 500) facing 90°.
+        let mut t = MovementTracker::new(TrackerKind::Arc, origin());
+        let p = t.update(500.0 * std::f64::consts::FRAC_PI_2, 90.0);
+        assert_abs_diff_eq!(p.x_mm, 1500.0, epsilon = 1e-9);
+        assert_abs_diff_eq!(p.y_mm, 500.0, epsilon = 1e-9);
+        assert_abs_diff_eq!(p.heading_deg, 90.0, epsilon = 1e-12);
+    }
+
+    #[test]
+    fn raw_step_follows_the_old_heading() {
+        let mut t = MovementTracker::new(TrackerKind::Raw, origin());
+        let p = t.update(100.0, 30.0);
+        assert_abs_diff_eq!(p.x_mm, 1100.0, epsilon = 1e-9);
+        assert_abs_diff_eq!(p.y_mm, 1000.0, epsilon = 1e-9);
+        assert_abs_diff_eq!(p.heading_deg, 30.0, epsilon = 1e-12);
+    }
+
+    #[test]
+    fn arc_is_closer_than_raw_on_a_quarter_circle_with_coarse_readings() {
+        // 9 readings of 10° each on a circle of radius 300 mm (centre to the left, at (1000, 700)):
+        // the quarter ends at (1300, 700) facing 90°. A full circle would not do: Raw's regular
+        // polygon closes on itself too.
+        let step_mm = 300.0 * 10f64.to_radians();
+        let mut raw = MovementTracker::new(TrackerKind::Raw, origin());
+        let mut arc = MovementTracker::new(TrackerKind::Arc, origin());
+        for _ in 0..9 {
+            raw.update(step_mm, 10.0);
+            arc.update(step_mm, 10.0);
+        }
+        let err = |p: Pose| ((p.x_mm - 1300.0).powi(2) + (p.y_mm - 700.0).powi(2)).sqrt();
+        assert!(err(arc.pose()) < 1e-9, "arc error {}", err(arc.pose()));
+        // Raw is off by about d·Δθ/2 per reading, sideways: clearly more than a millimetre here.
+        assert!(err(raw.pose()) > 10.0, "raw error {}", err(raw.pose()));
+    }
+
+    #[test]
+    fn invalid_readings_are_ignored_and_counted() {
+        let mut t = MovementTracker::new(TrackerKind::Arc, origin());
+        t.update(f64::NAN, 0.0);
+        t.update(1e9, 0.0);
+        t.update(0.0, f64::INFINITY);
+        assert_eq!(t.pose(), origin());
+        assert_eq!(t.rejected_readings(), 3);
+        assert!(t.take_moves().is_empty());
+    }
+
+    #[test]
+    fn moves_are_emitted_in_order_and_drained() {
+        let mut t = MovementTracker::new(TrackerKind::Raw, origin());
+        t.update(10.0, 0.0);
+        t.update(0.0, 0.0); // no motion, no move
+        t.update(10.0, 0.0);
+        let m = t.take_moves();
+        assert_eq!(m.len(), 2);
+        assert_eq!(m[0].to, m[1].from);
+        assert!(t.take_moves().is_empty());
+        assert_abs_diff_eq!(t.total_distance_mm(), 20.0);
+    }
+
+    #[test]
+    fn kind_names_parse() {
+        assert_eq!(TrackerKind::parse("Arc"), Ok(TrackerKind::Arc));
+        assert!(TrackerKind::parse("kalman").unwrap_err().to_string().contains("\"raw\""));
+    }
+
+    proptest! {
+        #[test]
+        fn heading_stays_normalized(readings in proptest::collection::vec((-50.0f64..50.0, -40.0f64..40.0), 1..50)) {
+            for kind in [TrackerKind::Raw, TrackerKind::Arc] {
+                let mut t = MovementTracker::new(kind, origin());
+                for (d, a) in &readings {
+                    let p = t.update(*d, *a);
+                    prop_assert!(p.heading_deg > -180.0 && p.heading_deg <= 180.0);
+                }
+            }
+        }
+
+        #[test]
+        fn arc_reverses_exactly(d in -200.0f64..200.0, a in -90.0f64..90.0) {
+            // Driving an arc and then the same arc backwards returns to the start.
+            let mut t = MovementTracker::new(TrackerKind::Arc, origin());
+            t.update(d, a);
+            let p = t.update(-d, -a);
+            prop_assert!((p.x_mm - 1000.0).abs() < 1e-6 && (p.y_mm - 1000.0).abs() < 1e-6);
+        }
+
+        #[test]
+        fn step_length_never_exceeds_the_arc(d in -200.0f64..200.0, a in -180.0f64..180.0) {
+            let mut t = MovementTracker::new(TrackerKind::Arc, origin());
+            let p = t.update(d, a);
+            let chord = ((p.x_mm - 1000.0).powi(2) + (p.y_mm - 1000.0).powi(2)).sqrt();
+            prop_assert!(chord <= d.abs() + 1e-9);
+        }
+    }
+}
