@@ -11,7 +11,7 @@
 //!   reading: the robot moved on a circular arc of length `d` turning by `Δθ`, so it ends up along the
 //!   chord of that arc, of length `d·sin(Δθ/2)/(Δθ/2)`, in the direction of the mid heading `θ + Δθ/2`.
 
-use crate::geometry::{forward, Pose};
+use crate::geometry::{forward, normalize_deg, Pose};
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
@@ -158,18 +158,10 @@ fn arc_step(from: Pose, distance_mm: f64, angle_deg: f64) -> Pose {
     }
 }
 
-/// Heading in (−180, 180].
-pub(crate) fn normalize_heading_deg(a: f64) -> f64 {
-    if !a.is_finite() {
-        return 0.0;
-    }
-    let mut r = a % 360.0;
-    if r <= -180.0 {
-        r += 360.0;
-    } else if r > 180.0 {
-        r -= 360.0;
-    }
-    r
+/// Heading in (−180, 180]; readings are checked finite before they get here.
+fn normalize_heading_deg(a: f64) -> f64 {
+    let n = normalize_deg(a);
+    if n.is_finite() { n } else { 0.0 }
 }
 
 #[cfg(test)]

@@ -407,6 +407,7 @@ impl Controller {
     }
 
     fn on_latched(&mut self, reason: StopReason) {
+        self.last_output = WheelSpeeds::default();
         self.block = None;
         self.joystick = (0.0, 0.0);
         self.wheel_drive = WheelSpeeds::default();
@@ -421,6 +422,11 @@ impl Controller {
             self.set_mode(EmssMode::Idle);
         }
         r
+    }
+
+    /// Events from commands given since the last tick (mode changes, emergency stops), drained.
+    pub fn take_events(&mut self) -> Vec<ControllerEvent> {
+        std::mem::take(&mut self.pending)
     }
 
     pub fn tick(&mut self, input: &ControlInput) -> ControlOutput {
