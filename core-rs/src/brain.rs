@@ -340,7 +340,7 @@ impl Core {
                 StreamEvent::Frame(f) => self.on_frame(&f.packets, f.sensors),
                 StreamEvent::BadFrame { reason } => {
                     self.bad_frames += 1;
-                    if self.bad_frames <= BAD_FRAME_LOG_FIRST || self.bad_frames % 100 == 0 {
+                    if self.bad_frames <= BAD_FRAME_LOG_FIRST || self.bad_frames.is_multiple_of(100) {
                         self.log(LogLevel::Warning, "oi", format!("bad sensor frame #{}: {reason}", self.bad_frames));
                     }
                 }

@@ -17,6 +17,7 @@ use thiserror::Error;
 
 /// Which integration a tracker uses.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
 pub enum TrackerKind {
     Raw,
     Arc,

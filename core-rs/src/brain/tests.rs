@@ -309,7 +309,7 @@ fn settings_are_validated_and_applied() {
     c.import_settings_json(r#"{"emss_controller.ir_emergency_stop_buffer_mm": 300}"#).unwrap();
     assert_eq!(c.controller().settings().ir_emergency_buffer_mm, 300.0);
     assert!(Core::new(CoreConfig { heat_cell_mm: 0.0, ..Default::default() }).is_err());
-    let cfg: CoreConfig = serde_json::from_str(r#"{"controller":"fluid","tracker":"Raw","fullMode":true,"start_pose":null}"#).unwrap();
+    let cfg: CoreConfig = serde_json::from_str(r#"{"controller":"fluid","tracker":"raw","fullMode":true,"start_pose":null}"#).unwrap();
     assert_eq!((cfg.controller, cfg.tracker, cfg.full_mode), (ControllerKind::Fluid, Some(TrackerKind::Raw), true));
 }
 

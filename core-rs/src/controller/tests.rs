@@ -20,8 +20,10 @@ fn moving(w: WheelSpeeds) -> bool {
 
 const TASK: WheelSpeeds = WheelSpeeds { left_mm_s: 200.0, right_mm_s: 250.0 };
 
-/// Every way of making each kind move: (kind, name, action, task output).
-fn ways_to_move() -> Vec<(ControllerKind, &'static str, fn(&mut Controller), Option<WheelSpeeds>)> {
+/// One way of making a kind move: (kind, name, action, task output).
+type WayToMove = (ControllerKind, &'static str, fn(&mut Controller), Option<WheelSpeeds>);
+
+fn ways_to_move() -> Vec<WayToMove> {
     vec![
         (ControllerKind::Block, "block move", |c| c.block_move(1000.0, 200.0).unwrap(), None),
         (ControllerKind::Block, "block turn", |c| c.block_turn(-180.0, 90.0).unwrap(), None),
@@ -75,8 +77,7 @@ fn collision_stops_when_enabled_and_only_signals_when_not() {
     assert!(out.events.iter().any(|e| matches!(e, ControllerEvent::Safety(SafetyEvent::Collision { left: true, right: false }))));
     assert_eq!(c.emergency_stop_reason(), Some(&StopReason::Collision { left: true, right: false }));
 
-    let mut s = ControllerSettings::default();
-    s.emergency_stop_enabled = false;
+    let s = ControllerSettings { emergency_stop_enabled: false, ..Default::default() };
     let mut c = Controller::new(ControllerKind::Emss, s).unwrap();
     c.set_wheel_speeds(TASK).unwrap();
     let out = tick(&mut c, None, bump);
@@ -114,11 +115,11 @@ fn ir_obstacles_signal_below_cutoff_and_stop_inside_the_buffer_when_driving_ahea
     c.set_wheel_speeds(TASK).unwrap();
     // Beyond the 800 mm cutoff: nothing.
     let out = tick(&mut c, None, ir(900.0));
-    assert!(out.events.is_empty() || !out.events.iter().any(|e| matches!(e, ControllerEvent::Safety(_))));
+    assert!(!out.events.iter().any(|e| matches!(e, ControllerEvent::Safety(_))));
     // Below the cutoff: object detected, still driving.
     let out = tick(&mut c, None, ir(400.0));
     assert_eq!(out.wheels, TASK);
-    assert!(out.events.iter().any(|e| *e == ControllerEvent::Safety(SafetyEvent::ObjectDetected { range_mm: 400.0 })));
+    assert!(out.events.contains(&ControllerEvent::Safety(SafetyEvent::ObjectDetected { range_mm: 400.0 })));
     // Inside the 150 mm buffer: stop within this tick.
     let out = tick(&mut c, None, ir(120.0));
     assert_eq!(out.wheels, WheelSpeeds::default());

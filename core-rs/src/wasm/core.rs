@@ -1,1 +1,291 @@
-//! (being built)
+//! WASM binding of the Core (`brain::Core`): class `Core` for the core worker. JSON strings for
+//! snapshots and settings, `Uint8Array` for bytes, and heat-map tiles as typed arrays so the
+//! viewport only copies what changed. Nothing here decides anything.
+
+use crate::brain::{self, CoreConfig};
+use crate::controller::ControllerKind;
+use crate::geometry::Pose;
+use crate::kinematics::WheelSpeeds;
+use crate::maps::heat::{HeatChannel, TILE_SIZE_CELLS};
+use crate::tracker::TrackerKind;
+use wasm_bindgen::prelude::*;
+
+fn js<E: std::fmt::Display>(e: E) -> JsError {
+    JsError::new(&e.to_string())
+}
+
+/// Heat-map tiles changed since a version: tile `i` is at column `cols[i]`, row `rows[i]` (tile
+/// units; the tile covers `cols[i]·tile_cells·cell_mm` … mm), its pixels are
+/// `rgba[i·tile_cells²·4 .. (i+1)·tile_cells²·4]`, one RGBA pixel per cell, row-major, ready for
+/// `putImageData`. Pass `version` to the next `heat_tiles_since`.
+#[wasm_bindgen]
+pub struct HeatTiles {
+    version: f64,
+    cell_mm: f64,
+    tile_cells: u32,
+    cols: Vec<i32>,
+    rows: Vec<i32>,
+    rgba: Vec<u8>,
+}
+
+#[wasm_bindgen]
+impl HeatTiles {
+    #[wasm_bindgen(getter)]
+    pub fn version(&self) -> f64 {
+        self.version
+    }
+    #[wasm_bindgen(getter)]
+    pub fn cell_mm(&self) -> f64 {
+        self.cell_mm
+    }
+    #[wasm_bindgen(getter)]
+    pub fn tile_cells(&self) -> u32 {
+        self.tile_cells
+    }
+    #[wasm_bindgen(getter)]
+    pub fn cols(&self) -> Vec<i32> {
+        self.cols.clone()
+    }
+    #[wasm_bindgen(getter)]
+    pub fn rows(&self) -> Vec<i32> {
+        self.rows.clone()
+    }
+    #[wasm_bindgen(getter)]
+    pub fn rgba(&self) -> Vec<u8> {
+        self.rgba.clone()
+    }
+    #[wasm_bindgen(getter)]
+    pub fn count(&self) -> u32 {
+        self.cols.len() as u32
+    }
+}
+
+#[wasm_bindgen]
+pub struct Core {
+    inner: brain::Core,
+}
+
+#[wasm_bindgen]
+impl Core {
+    /// `settings_json`: `{ controller: "block"|"fluid"|"emss", tracker: "raw"|"arc", fullMode: bool,
+    /// start_pose: {x_mm, y_mm, heading_deg} | null, settings: { "<config key>": value, … },
+    /// heat_cell_mm: number }`, every field optional; "" means all defaults.
+    #[wasm_bindgen(constructor)]
+    pub fn new(settings_json: &str) -> Result<Core, JsError> {
+        let cfg: CoreConfig = if settings_json.trim().is_empty() {
+            CoreConfig::default()
+        } else {
+            let v: serde_json::Value = serde_json::from_str(settings_json).map_err(|e| js(format!("core settings are not valid JSON: {e}")))?;
+            parse_config(v)?
+        };
+        Ok(Core { inner: brain::Core::new(cfg).map_err(js)? })
+    }
+
+    pub fn startup_bytes(&mut self) -> Vec<u8> {
+        self.inner.startup_bytes()
+    }
+
+    pub fn full_mode_bytes(&mut self) -> Vec<u8> {
+        self.inner.full_mode_bytes()
+    }
+
+    pub fn disconnected(&mut self) {
+        self.inner.disconnected()
+    }
+
+    pub fn on_serial_bytes(&mut self, bytes: &[u8]) {
+        self.inner.on_serial_bytes(bytes)
+    }
+
+    pub fn tick(&mut self, now_ms: f64) -> Vec<u8> {
+        self.inner.tick(now_ms)
+    }
+
+    pub fn set_joystick(&mut self, x: f64, y: f64) -> Result<(), JsError> {
+        self.inner.set_joystick(x, y).map_err(js)
+    }
+
+    /// Returns the stop bytes to write at once.
+    pub fn emergency_stop(&mut self) -> Vec<u8> {
+        self.inner.emergency_stop()
+    }
+
+    pub fn release_emergency_stop(&mut self) {
+        self.inner.release_emergency_stop()
+    }
+
+    pub fn block_move(&mut self, distance_mm: f64, speed_mm_s: f64) -> Result<(), JsError> {
+        self.inner.block_move(distance_mm, speed_mm_s).map_err(js)
+    }
+
+    pub fn block_turn(&mut self, angle_deg: f64, speed_deg_s: f64) -> Result<(), JsError> {
+        self.inner.block_turn(angle_deg, speed_deg_s).map_err(js)
+    }
+
+    pub fn set_wheel_speeds(&mut self, left_mm_s: f64, right_mm_s: f64) -> Result<(), JsError> {
+        self.inner.set_wheel_speeds(WheelSpeeds { left_mm_s, right_mm_s }).map_err(js)
+    }
+
+    pub fn stop(&mut self) {
+        self.inner.stop()
+    }
+
+    pub fn set_controller(&mut self, kind: &str) -> Result<(), JsError> {
+        self.inner.set_controller(ControllerKind::parse(kind).map_err(js)?);
+        Ok(())
+    }
+
+    pub fn set_tracker(&mut self, kind: &str) -> Result<(), JsError> {
+        self.inner.set_tracker(TrackerKind::parse(kind).map_err(js)?);
+        Ok(())
+    }
+
+    pub fn reset_pose(&mut self, x_mm: f64, y_mm: f64, heading_deg: f64) -> Result<(), JsError> {
+        if !(x_mm.is_finite() && y_mm.is_finite() && heading_deg.is_finite()) {
+            return Err(js(format!("pose ({x_mm}, {y_mm}, {heading_deg}°) is not finite")));
+        }
+        self.inner.reset_pose(Pose { x_mm, y_mm, heading_deg });
+        Ok(())
+    }
+
+    pub fn set_wall_clock_ms(&mut self, wall_ms: f64) {
+        self.inner.set_wall_clock_ms(wall_ms)
+    }
+
+    /// `CoreSnapshot` as JSON (see docs/ARCHITECTURE.md); `log` holds entries since the last call.
+    pub fn snapshot_json(&mut self) -> String {
+        serde_json::to_string(&self.inner.snapshot()).unwrap_or_else(|e| format!("{{\"error\":\"{e}\"}}"))
+    }
+
+    /// Log entries with `seq > after_seq` (the last 2000 are kept), JSON array.
+    pub fn log_since_json(&self, after_seq: f64) -> String {
+        serde_json::to_string(&self.inner.log_since(after_seq.max(0.0) as u64)).unwrap_or_else(|_| "[]".into())
+    }
+
+    /// Every setting `{ key: value }` (config::Config).
+    pub fn settings_json(&self) -> String {
+        self.inner.config().to_json()
+    }
+
+    /// Imports `{ key: value }` settings, all or nothing; returns how many were set.
+    pub fn import_settings_json(&mut self, json: &str) -> Result<u32, JsError> {
+        self.inner.import_settings_json(json).map(|n| n as u32).map_err(js)
+    }
+
+    /// `{ bytes_per_frame, share_of_57600, bytes_per_second, fits }` of the requested stream.
+    pub fn link_budget_json(&self) -> String {
+        serde_json::to_string(&brain::Core::link_budget()).unwrap_or_default()
+    }
+
+    // ---- heat map ----
+
+    /// Channel "open" or "collision".
+    pub fn register_heat(&mut self, channel: &str, x_mm: f64, y_mm: f64, opacity: f64, size_mm: f64) -> Result<(), JsError> {
+        let ch = HeatChannel::parse(channel).map_err(js)?;
+        self.inner.register_heat(ch, x_mm, y_mm, opacity, size_mm).map_err(js)
+    }
+
+    /// Heat 0..=1 of a channel at a point.
+    pub fn channel_value(&self, channel: &str, x_mm: f64, y_mm: f64) -> Result<f64, JsError> {
+        Ok(self.inner.channel_value(HeatChannel::parse(channel).map_err(js)?, x_mm, y_mm))
+    }
+
+    pub fn heat_version(&self) -> f64 {
+        self.inner.heat().version() as f64
+    }
+
+    pub fn heat_tile_size_cells(&self) -> u32 {
+        TILE_SIZE_CELLS as u32
+    }
+
+    pub fn heat_cell_mm(&self) -> f64 {
+        self.inner.heat().cell_mm()
+    }
+
+    /// Changed tiles since `version` (0 = all), as RGBA in the configured heat colours.
+    pub fn heat_tiles_since(&self, version: f64) -> HeatTiles {
+        let heat = self.inner.heat();
+        let (open, hit) = self.inner.heat_colors();
+        let infos = heat.tiles_since(version.max(0.0) as u64);
+        let mut out = HeatTiles {
+            version: heat.version() as f64,
+            cell_mm: heat.cell_mm(),
+            tile_cells: TILE_SIZE_CELLS as u32,
+            cols: Vec::with_capacity(infos.len()),
+            rows: Vec::with_capacity(infos.len()),
+            rgba: Vec::with_capacity(infos.len() * TILE_SIZE_CELLS * TILE_SIZE_CELLS * 4),
+        };
+        for t in infos {
+            if let Some(px) = heat.tile_rgba(t.tx, t.ty, open, hit) {
+                out.cols.push(t.tx);
+                out.rows.push(t.ty);
+                out.rgba.extend_from_slice(&px);
+            }
+        }
+        out
+    }
+
+    /// Headers only: `{ version, cell_mm, tile_cells, tiles: [{tx, ty, version}, …] }`.
+    pub fn heat_tiles_since_json(&self, version: f64) -> String {
+        let heat = self.inner.heat();
+        serde_json::json!({
+            "version": heat.version(),
+            "cell_mm": heat.cell_mm(),
+            "tile_cells": TILE_SIZE_CELLS,
+            "tiles": heat.tiles_since(version.max(0.0) as u64),
+        })
+        .to_string()
+    }
+
+    /// Raw heat bytes (0–255 per cell, row-major) of one channel of one tile; empty if no heat.
+    pub fn heat_tile_values(&self, tx: i32, ty: i32, channel: &str) -> Result<Vec<u8>, JsError> {
+        let ch = HeatChannel::parse(channel).map_err(js)?;
+        Ok(self.inner.heat().tile_values(tx, ty, ch).map(|v| v.to_vec()).unwrap_or_default())
+    }
+
+    // ---- grid ----
+
+    /// `{ spacing_mm, vertical_x_mm: [...], horizontal_y_mm: [...] }` for a view rectangle.
+    pub fn grid_lines_json(&self, x0_mm: f64, y0_mm: f64, x1_mm: f64, y1_mm: f64, max_lines: u32) -> Result<String, JsError> {
+        let lines = self.inner.grid().lines_in(x0_mm, y0_mm, x1_mm, y1_mm, max_lines as usize).map_err(js)?;
+        serde_json::to_string(&lines).map_err(js)
+    }
+
+    pub fn grid_size_mm(&self) -> f64 {
+        self.inner.grid().size_mm()
+    }
+
+    // ---- task manager slot ----
+
+    /// The Task Manager's list (`TaskInfo` rows) as JSON.
+    pub fn tasks_json(&self) -> String {
+        self.inner.tasks().list_json()
+    }
+
+    pub fn start_tasks(&mut self) {
+        self.inner.tasks_mut().start()
+    }
+
+    pub fn stop_tasks(&mut self) {
+        self.inner.tasks_mut().stop()
+    }
+
+    pub fn clear_tasks(&mut self) {
+        self.inner.tasks_mut().clear()
+    }
+}
+
+/// Accepts the controller and tracker names case-insensitively ("Block Drive", "emss", "Raw").
+fn parse_config(mut v: serde_json::Value) -> Result<CoreConfig, JsError> {
+    if let Some(obj) = v.as_object_mut() {
+        if let Some(s) = obj.get("controller").and_then(|c| c.as_str()).map(str::to_string) {
+            let kind = ControllerKind::parse(&s).map_err(js)?;
+            obj.insert("controller".into(), serde_json::to_value(kind).map_err(js)?);
+        }
+        if let Some(s) = obj.get("tracker").and_then(|c| c.as_str()).map(str::to_string) {
+            let kind = TrackerKind::parse(&s).map_err(js)?;
+            obj.insert("tracker".into(), serde_json::to_value(kind).map_err(js)?);
+        }
+    }
+    serde_json::from_value(v).map_err(|e| js(format!("core settings: {e}")))
+}
