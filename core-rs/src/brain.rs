@@ -497,6 +497,11 @@ impl Core {
         for line in self.tasks.take_log() {
             self.log(LogLevel::Info, "tasks", line);
         }
+        // The manager answers a one-off zero when a task ends; the controller already stops a
+        // task's WheelDrive when the speeds stop coming, and must not override a user who took over.
+        if self.tasks.running().is_none() {
+            return None;
+        }
         speeds
     }
 
@@ -561,8 +566,23 @@ impl Core {
 
     // ---- commands from the user ------------------------------------------------------------
 
+    /// Joystick, x right / y forward, each −1..=1. A deflected joystick takes over from a running
+    /// task (the task is interrupted), so the user never fights a task for the wheels.
     pub fn set_joystick(&mut self, x_right: f64, y_forward: f64) -> Result<(), CoreError> {
-        Ok(self.controller.set_joystick(x_right, y_forward)?)
+        self.controller.set_joystick(x_right, y_forward)?;
+        if (x_right != 0.0 || y_forward != 0.0) && self.controller.emergency_stop_reason().is_none() {
+            self.take_over_from_task("the joystick");
+        }
+        Ok(())
+    }
+
+    fn take_over_from_task(&mut self, by: &str) {
+        if self.tasks.running().is_some() {
+            self.tasks.interrupt(&format!("the user took over with {by}"));
+            for line in self.tasks.take_log() {
+                self.log(LogLevel::Info, "tasks", line);
+            }
+        }
     }
 
     /// Latches the emergency stop and returns the stop bytes to write at once (the next tick sends
@@ -596,15 +616,21 @@ impl Core {
     }
 
     pub fn block_move(&mut self, distance_mm: f64, speed_mm_s: f64) -> Result<(), CoreError> {
-        Ok(self.controller.block_move(distance_mm, speed_mm_s)?)
+        self.controller.block_move(distance_mm, speed_mm_s)?;
+        self.take_over_from_task("a block move");
+        Ok(())
     }
 
     pub fn block_turn(&mut self, angle_deg: f64, speed_deg_s: f64) -> Result<(), CoreError> {
-        Ok(self.controller.block_turn(angle_deg, speed_deg_s)?)
+        self.controller.block_turn(angle_deg, speed_deg_s)?;
+        self.take_over_from_task("a block turn");
+        Ok(())
     }
 
     pub fn set_wheel_speeds(&mut self, w: WheelSpeeds) -> Result<(), CoreError> {
-        Ok(self.controller.set_wheel_speeds(w)?)
+        self.controller.set_wheel_speeds(w)?;
+        self.take_over_from_task("wheel drive");
+        Ok(())
     }
 
     pub fn stop(&mut self) {

@@ -325,3 +325,19 @@ proptest! {
         }
     }
 }
+
+#[test]
+fn the_joystick_takes_over_from_a_running_task() {
+    let mut c = connected();
+    c.tasks_mut().push(Box::new(Pusher));
+    c.tasks_mut().start();
+    c.on_serial_bytes(&frame_bytes(&quiet_frame()));
+    assert_eq!(drives(&c.tick(15.0)), vec![(250, 250)]);
+    c.set_joystick(0.0, 0.5).unwrap();
+    c.on_serial_bytes(&frame_bytes(&quiet_frame()));
+    let d = drives(&c.tick(30.0));
+    assert_eq!(d.len(), 1);
+    assert!(d[0].0 == d[0].1 && d[0].0 > 0 && d[0].0 < 250, "{d:?}");
+    assert!(!c.snapshot().task_running);
+    assert_eq!(c.controller().mode(), EmssMode::Joystick);
+}
