@@ -428,7 +428,7 @@ mod tests {
         m.mark_footprint(pose(250.0, 50.0, 0.0), 10.0).unwrap(); // cell (2,0) Open
         m.mark_ir_ray(pose(50.0, 50.0, 0.0), 0.0, Some(250.0), 800.0).unwrap();
         assert_eq!(m.get(2, 0), Cell::Open, "IR hit never overrides the robot's own footprint");
-        m.mark_ir_ray(pose(50.0, 50.0, 0.0), 0.0, Some(450.0), 800.0).unwrap();
+        m.mark_ir_ray(pose(50.0, 50.0, 0.0), 0.0, Some(400.0), 800.0).unwrap();
         assert_eq!(m.get(4, 0), Cell::Obstacle);
         m.mark_ir_ray(pose(50.0, 50.0, 0.0), 0.0, None, 800.0).unwrap();
         assert_eq!(m.get(4, 0), Cell::Obstacle, "a pass-through ray does not erase an obstacle");
