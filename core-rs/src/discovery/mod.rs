@@ -1,1 +1,186 @@
-//! (being built)
+//! Autonomous exploration (issue 6 §2–3): the report's height-map discovery with cut levels (4.7) and a
+//! frontier explorer after Yamauchi (1997) as the baseline, both working only on the robot's own
+//! `maps::exploration::ExplorationMap`.
+
+pub mod cut_level;
+pub mod frontier;
+pub mod height_map;
+pub mod path_sort;
+pub mod planner;
+
+use nalgebra::Vector2;
+use serde::{Deserialize, Serialize};
+use thiserror::Error;
+
+use crate::geometry::Pose;
+use crate::maps::exploration::ExplorationMap;
+use cut_level::{cut_lowering, is_explored, Termination};
+use height_map::{flood, window_origin, FloodMode, HeightMap, HeightMapError, StatusGrid};
+use path_sort::{leading_run, sort_nearest_neighbour, thin, Pt};
+
+/// The height-map part of the report's SPLINEDISCOVERYTASK_* settings (5.3.10.7), in the units named.
+/// The cell size of the local map is the exploration map's own (SPLINEDISCOVERYTASK_EXPLORATION_MAP_GRID_SIZE).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct CutPlanSettings {
+    /// SPLINEDISCOVERYTASK_RELATIVE_EXPLORATION_WIDTH_MM / _HEIGHT_MM: the local window around the robot.
+    pub relative_width_mm: f64,
+    pub relative_height_mm: f64,
+    /// SPLINEDISCOVERYTASK_TERRAIN_CUT_LEVEL, in height steps (cells).
+    pub cut_level: i32,
+    /// SPLINEDISCOVERYTASK_TERRAIN_MAP_MAX_HEIGHT.
+    pub max_height: u32,
+    /// SPLINEDISCOVERYTASK_TERRAIN_CUT_POINT_DISTANCE_MM.
+    pub cut_point_distance_mm: f64,
+    /// Fewest cut points worth a spline (the report's 3).
+    pub min_points: usize,
+    pub termination: Termination,
+    pub flood_mode: FloodMode,
+    /// Drive only the leading run of the sorted tour, up to the first jump longer than this (0 = off).
+    pub max_jump_mm: f64,
+}
+
+impl Default for CutPlanSettings {
+    fn default() -> Self {
+        Self {
+            relative_width_mm: 8000.0,
+            relative_height_mm: 8000.0,
+            cut_level: 5,
+            max_height: 50,
+            cut_point_distance_mm: 300.0,
+            min_points: 3,
+            termination: Termination::AtOrBelow(2),
+            flood_mode: FloodMode::ObstaclesBlock,
+            max_jump_mm: 600.0,
+        }
+    }
+}
+
+#[derive(Debug, Error, PartialEq)]
+pub enum DiscoveryError {
+    #[error(transparent)]
+    HeightMap(#[from] HeightMapError),
+    #[error("{name} = {value} is outside the allowed range {range}")]
+    Setting { name: &'static str, value: f64, range: &'static str },
+}
+
+/// What one re-plan produced.
+#[derive(Debug, Clone, PartialEq)]
+pub enum CutPlan {
+    /// Nothing above the termination level remains in the window: exploration is finished.
+    Explored,
+    /// Unknown space remains but no level ≥ 1 gives `min_points` cut points (the report looped forever
+    /// here); the caller decides (e.g. drive to the peak, or stop).
+    NoCut { peak_mm: Option<Vector2<f64>> },
+    /// Way points (floor/odometry frame, mm) for Navigation, and the level actually used.
+    Path { level: i32, waypoints_mm: Vec<Vector2<f64>> },
+}
+
+/// One re-plan of report 5.3.7.6 (Code 5-21 … 5-26): window, flood, cut, sort, thin.
+pub fn plan_cut_path(map: &ExplorationMap, pose: Pose, s: &CutPlanSettings) -> Result<(CutPlan, HeightMap), DiscoveryError> {
+    check_settings(s)?;
+    let cell = map.cell_mm();
+    let cols = ((s.relative_width_mm / cell).round() as usize).max(1);
+    let rows = ((s.relative_height_mm / cell).round() as usize).max(1);
+    let center = map.cell_of(pose.x_mm, pose.y_mm);
+    let grid = StatusGrid::window(map, center, cols, rows)?;
+    let start = (cols / 2, rows / 2);
+    let heights = flood(&grid, start, s.max_height, s.flood_mode)?;
+    let (c0, r0) = window_origin(center, cols, rows);
+    let to_mm = |(c, r): (usize, usize)| {
+        let (x, y) = map.cell_center_mm(c0 + c as i32, r0 + r as i32);
+        [x, y]
+    };
+    if is_explored(&heights, s.termination) {
+        return Ok((CutPlan::Explored, heights));
+    }
+    let Some(cut) = cut_lowering(&heights, s.cut_level, s.min_points) else {
+        let peak_mm = heights.peak.map(|p| {
+            let [x, y] = to_mm(p);
+            Vector2::new(x, y)
+        });
+        return Ok((CutPlan::NoCut { peak_mm }, heights));
+    };
+    let pts: Vec<Pt> = cut.points.iter().map(|&p| to_mm(p)).collect();
+    let sorted = sort_nearest_neighbour(&pts, Some([pose.x_mm, pose.y_mm]));
+    let run = if s.max_jump_mm > 0.0 { leading_run(&sorted, s.max_jump_mm) } else { sorted };
+    let thinned = thin(&run, s.cut_point_distance_mm);
+    let waypoints_mm = thinned.iter().map(|p| Vector2::new(p[0], p[1])).collect();
+    Ok((CutPlan::Path { level: cut.level, waypoints_mm }, heights))
+}
+
+fn check_settings(s: &CutPlanSettings) -> Result<(), DiscoveryError> {
+    let mm = |name, v: f64, lo: f64, hi: f64, range| {
+        if v.is_finite() && (lo..=hi).contains(&v) {
+            Ok(())
+        } else {
+            Err(DiscoveryError::Setting { name, value: v, range })
+        }
+    };
+    mm("relative_width_mm", s.relative_width_mm, 100.0, 50_000.0, "100..=50000 mm")?;
+    mm("relative_height_mm", s.relative_height_mm, 100.0, 50_000.0, "100..=50000 mm")?;
+    mm("cut_level", s.cut_level as f64, 1.0, 10_000.0, "1..=10000")?;
+    mm("cut_point_distance_mm", s.cut_point_distance_mm, 0.0, 10_000.0, "0..=10000 mm")?;
+    mm("max_jump_mm", s.max_jump_mm, 0.0, 100_000.0, "0..=100000 mm")?;
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::maps::exploration::Cell;
+
+    #[test]
+    fn plan_around_a_known_disc_is_a_contour_at_the_cut_level() {
+        // 100 mm cells; the robot's own footprint (radius 200 mm) is all that is known.
+        let mut m = ExplorationMap::new(100.0).unwrap();
+        let pose = Pose { x_mm: 50.0, y_mm: 50.0, heading_deg: 0.0 };
+        m.mark_footprint(pose, 200.0).unwrap();
+        let s = CutPlanSettings {
+            relative_width_mm: 2100.0,
+            relative_height_mm: 2100.0,
+            cut_level: 3,
+            cut_point_distance_mm: 0.0,
+            max_jump_mm: 0.0,
+            ..CutPlanSettings::default()
+        };
+        let (plan, h) = plan_cut_path(&m, pose, &s).unwrap();
+        assert_eq!(h.cols, 21);
+        let CutPlan::Path { level, waypoints_mm } = plan else { panic!("{plan:?}") };
+        assert_eq!(level, 3);
+        // Every way point is 3 Chebyshev steps from the nearest Open cell.
+        for w in &waypoints_mm {
+            let (c, r) = m.cell_of(w.x, w.y);
+            assert_eq!(m.get(c, r), Cell::Unknown);
+            let d = m
+                .known_cells()
+                .map(|(kc, kr, _)| (kc - c).abs().max((kr - r).abs()))
+                .min()
+                .unwrap();
+            assert_eq!(d, 3, "way point {w:?}");
+        }
+        // Steps along the tour are short: it walks around the contour, not across it.
+        let long = waypoints_mm.windows(2).filter(|w| (w[1] - w[0]).norm() > 150.0).count();
+        assert!(long <= 1, "{long} long steps");
+    }
+
+    #[test]
+    fn explored_and_no_cut_outcomes() {
+        let mut m = ExplorationMap::new(100.0).unwrap();
+        // A closed 5×5 box of walls, the inside known: nothing reachable is unknown.
+        for i in -2..=2 {
+            for j in -2..=2 {
+                let edge = i == -2 || i == 2 || j == -2 || j == 2;
+                m.set(i, j, if edge { Cell::Obstacle } else { Cell::Open });
+            }
+        }
+        let pose = Pose::default();
+        let s = CutPlanSettings { termination: Termination::AllKnown, ..CutPlanSettings::default() };
+        assert_eq!(plan_cut_path(&m, pose, &s).unwrap().0, CutPlan::Explored);
+        // Open one unknown cell inside: unknown remains but no level has 3 points.
+        m.set(1, 1, Cell::Unknown);
+        let (plan, _) = plan_cut_path(&m, pose, &s).unwrap();
+        assert_eq!(plan, CutPlan::NoCut { peak_mm: Some(Vector2::new(150.0, 150.0)) });
+        let bad = CutPlanSettings { cut_level: 0, ..s };
+        assert!(plan_cut_path(&m, pose, &bad).unwrap_err().to_string().contains("cut_level"));
+    }
+}

@@ -1,0 +1,250 @@
+//! Frontier-based exploration after Yamauchi (1997, "A frontier-based approach for autonomous
+//! exploration"): a frontier cell is a known-free cell with an unknown 4-neighbour; 8-connected frontier
+//! cells form a frontier; the robot goes to the nearest (or best) frontier it can reach on its own map and
+//! repeats until none is reachable.
+//!
+//! "Reachable" is decided on the inflated passability grid (`planner::PassGrid`). Frontier cells near a
+//! wall lie inside the inflated zone, so a frontier counts as reachable when some reachable cell lies
+//! within `approach_mm` of one of its cells; the robot's sensors see the rest from there.
+
+use serde::{Deserialize, Serialize};
+
+use super::planner::{astar, distance_field, GridPath, PassGrid};
+use crate::geometry::Pose;
+use crate::maps::exploration::{Cell, ExplorationMap};
+
+/// All frontier cells in the map, sorted (row, col) for determinism.
+pub fn frontier_cells(map: &ExplorationMap) -> Vec<(i32, i32)> {
+    let mut out: Vec<(i32, i32)> = map
+        .known_cells()
+        .filter(|&(c, r, s)| {
+            s.is_free() && [(1, 0), (-1, 0), (0, 1), (0, -1)].iter().any(|(dc, dr)| map.get(c + dc, r + dr) == Cell::Unknown)
+        })
+        .map(|(c, r, _)| (c, r))
+        .collect();
+    out.sort_unstable_by_key(|&(c, r)| (r, c));
+    out
+}
+
+/// Groups frontier cells into 8-connected frontiers; each group sorted (row, col), groups in the order of
+/// their first cell.
+pub fn group_frontiers(cells: &[(i32, i32)]) -> Vec<Vec<(i32, i32)>> {
+    use std::collections::{HashSet, VecDeque};
+    let set: HashSet<(i32, i32)> = cells.iter().copied().collect();
+    let mut seen: HashSet<(i32, i32)> = HashSet::new();
+    let mut sorted = cells.to_vec();
+    sorted.sort_unstable_by_key(|&(c, r)| (r, c));
+    let mut groups = Vec::new();
+    for &s in &sorted {
+        if !seen.insert(s) {
+            continue;
+        }
+        let mut group = vec![s];
+        let mut q = VecDeque::from([s]);
+        while let Some((c, r)) = q.pop_front() {
+            for dr in -1..=1 {
+                for dc in -1..=1 {
+                    let n = (c + dc, r + dr);
+                    if set.contains(&n) && seen.insert(n) {
+                        group.push(n);
+                        q.push_back(n);
+                    }
+                }
+            }
+        }
+        group.sort_unstable_by_key(|&(c, r)| (r, c));
+        groups.push(group);
+    }
+    groups
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub enum FrontierChoice {
+    /// Shortest path first (Yamauchi's rule).
+    Nearest,
+    /// Highest size / (path length + 1 m): prefers large frontiers unless they are much farther.
+    Best,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct FrontierSettings {
+    /// Obstacle inflation for planning; the robot's radius (165 mm) by default.
+    pub inflate_mm: f64,
+    /// Frontiers with fewer cells are ignored (noise, single-cell gaps).
+    pub min_size_cells: usize,
+    /// How close to a frontier cell the robot's centre must get for the frontier to count as reached.
+    pub approach_mm: f64,
+    pub choice: FrontierChoice,
+}
+
+impl Default for FrontierSettings {
+    fn default() -> Self {
+        Self { inflate_mm: 165.0, min_size_cells: 3, approach_mm: 250.0, choice: FrontierChoice::Nearest }
+    }
+}
+
+#[derive(Debug, Clone, PartialEq)]
+pub struct FrontierTarget {
+    pub cells: Vec<(i32, i32)>,
+    /// The reachable cell the robot drives to.
+    pub goal: (i32, i32),
+    pub path: GridPath,
+    /// Path way points in mm (cell centres), start first.
+    pub waypoints_mm: Vec<[f64; 2]>,
+    pub path_mm: f64,
+}
+
+/// The frontier to explore next from `pose`, with its planned path, or None when no frontier is reachable
+/// (exploration is over). `exclude` lists goal cells the caller gave up on.
+pub fn choose_frontier(map: &ExplorationMap, pose: Pose, s: &FrontierSettings, exclude: &[(i32, i32)]) -> Option<FrontierTarget> {
+    let cell_mm = map.cell_mm();
+    let grid = PassGrid::from_exploration(map, s.inflate_mm, 2, false);
+    let start = map.cell_of(pose.x_mm, pose.y_mm);
+    let field = distance_field(&grid, start);
+    let k = if s.approach_mm.is_finite() && s.approach_mm > 0.0 { (s.approach_mm / cell_mm).floor() as i32 } else { 0 };
+    let k = k.min(50);
+    let lim = (s.approach_mm / cell_mm).powi(2);
+    let mut best: Option<(f64, Vec<(i32, i32)>, (i32, i32), f64)> = None;
+    for group in group_frontiers(&frontier_cells(map)) {
+        if group.len() < s.min_size_cells.max(1) {
+            continue;
+        }
+        // Nearest reachable cell within the approach radius of any of the frontier's cells.
+        let mut goal: Option<((i32, i32), f64)> = None;
+        for &(c, r) in &group {
+            for dr in -k..=k {
+                for dc in -k..=k {
+                    if ((dc * dc + dr * dr) as f64) > lim {
+                        continue;
+                    }
+                    let n = (c + dc, r + dr);
+                    if exclude.contains(&n) {
+                        continue;
+                    }
+                    if let Some(d) = field.get(n.0, n.1) {
+                        if goal.is_none_or(|(g, gd)| d < gd || (d == gd && (n.1, n.0) < (g.1, g.0))) {
+                            goal = Some((n, d));
+                        }
+                    }
+                }
+            }
+        }
+        let Some((g, d)) = goal else { continue };
+        let score = match s.choice {
+            FrontierChoice::Nearest => d,
+            FrontierChoice::Best => -(group.len() as f64 * cell_mm) / (d * cell_mm + 1000.0),
+        };
+        if best.as_ref().is_none_or(|b| score < b.0) {
+            best = Some((score, group, g, d));
+        }
+    }
+    let (_, cells, goal, _) = best?;
+    let path = astar(&grid, start, goal)?;
+    let waypoints_mm = path
+        .cells
+        .iter()
+        .map(|&(c, r)| {
+            let (x, y) = map.cell_center_mm(c, r);
+            [x, y]
+        })
+        .collect();
+    let path_mm = path.length_cells * cell_mm;
+    Some(FrontierTarget { cells, goal, path, waypoints_mm, path_mm })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Builds a map from a picture: `.` Open, `s` SeenFree, `#` Obstacle, `?` Unknown, one cell per char.
+    fn map_from(pic: &str, cell_mm: f64) -> ExplorationMap {
+        let mut m = ExplorationMap::new(cell_mm).unwrap();
+        for (r, line) in pic.lines().map(str::trim).filter(|l| !l.is_empty()).enumerate() {
+            for (c, ch) in line.chars().enumerate() {
+                let cell = match ch {
+                    '.' => Cell::Open,
+                    's' => Cell::SeenFree,
+                    '#' => Cell::Obstacle,
+                    _ => Cell::Unknown,
+                };
+                m.set(c as i32, r as i32, cell);
+            }
+        }
+        m
+    }
+
+    #[test]
+    fn frontier_cells_and_groups() {
+        let m = map_from(
+            "######\n\
+             #...?#\n\
+             #...?#\n\
+             #.#.##\n\
+             ??#..#\n\
+             ######\n",
+            100.0,
+        );
+        let f = frontier_cells(&m);
+        // Free cells with an unknown 4-neighbour: (3,1),(3,2) next to the ? column; (1,3) above (1,4)→'?'.
+        assert_eq!(f, vec![(3, 1), (3, 2), (1, 3)]);
+        let groups = group_frontiers(&f);
+        assert_eq!(groups, vec![vec![(3, 1), (3, 2)], vec![(1, 3)]]);
+    }
+
+    #[test]
+    fn chooses_the_nearest_reachable_frontier_and_plans_around_the_wall() {
+        // A room 0..=11 × 0..=6 with a wall at x=5 (gap at the bottom, rows 5), an unknown doorway on the
+        // far right (x=11, rows 1..=3) and a small unknown pocket on the left (x=0, row 1..=3 behind no
+        // wall: cells (0,1..=3) unknown, so (1,1..=3) are frontier cells).
+        let pic = "\
+            ############\n\
+            ?....#.....?\n\
+            ?....#.....?\n\
+            ?....#.....?\n\
+            #....#.....#\n\
+            #..........#\n\
+            ############\n";
+        let m = map_from(pic, 100.0);
+        let settings = FrontierSettings { inflate_mm: 0.0, min_size_cells: 2, approach_mm: 0.0, choice: FrontierChoice::Nearest };
+        // Robot right of the wall at (7,2): the right doorway is 3 cells away, the left one only via the gap.
+        let pose = Pose { x_mm: 750.0, y_mm: 250.0, heading_deg: 0.0 };
+        let t = choose_frontier(&m, pose, &settings, &[]).unwrap();
+        assert_eq!(t.cells, vec![(10, 1), (10, 2), (10, 3)]);
+        assert_eq!(t.goal, (10, 2));
+        assert_eq!(t.path.cells, vec![(7, 2), (8, 2), (9, 2), (10, 2)]);
+        assert!((t.path_mm - 300.0).abs() < 1e-9);
+        assert_eq!(t.waypoints_mm[0], [750.0, 250.0]);
+        // Excluding that goal's whole frontier sends it to the left one, around the wall through row 5.
+        let ex: Vec<(i32, i32)> = (1..=3).map(|r| (10, r)).collect();
+        let t = choose_frontier(&m, pose, &settings, &ex).unwrap();
+        assert_eq!(t.cells, vec![(1, 1), (1, 2), (1, 3)]);
+        assert_eq!(t.goal, (1, 3));
+        assert!(t.path.cells.contains(&(5, 5)), "through the only gap: {:?}", t.path.cells);
+        // No corner cutting past (5,4) or (5,6): the gap is entered from (6,5) and left to (4,5).
+        // (7,2)→(6,5) is √2+2, through the gap 2, (4,5)→(1,3) is 2√2+1: in all 5 + 3√2.
+        assert!((t.path.length_cells - (5.0 + 3.0 * std::f64::consts::SQRT_2)).abs() < 1e-9, "{:?}", t.path);
+    }
+
+    #[test]
+    fn best_choice_prefers_larger_frontier_and_none_when_unreachable() {
+        let pic = "\
+            #########\n\
+            ?.......#\n\
+            #.......?\n\
+            #.......?\n\
+            #.......?\n\
+            #########\n";
+        let m = map_from(pic, 100.0);
+        let pose = Pose { x_mm: 250.0, y_mm: 250.0, heading_deg: 0.0 };
+        let mut s = FrontierSettings { inflate_mm: 0.0, min_size_cells: 1, approach_mm: 0.0, choice: FrontierChoice::Nearest };
+        assert_eq!(choose_frontier(&m, pose, &s, &[]).unwrap().cells, vec![(1, 1)]);
+        s.choice = FrontierChoice::Best;
+        assert_eq!(choose_frontier(&m, pose, &s, &[]).unwrap().cells, vec![(7, 2), (7, 3), (7, 4)]);
+        // Inflating by 2 cells closes the room's interior to a robot of that size: nothing is reachable.
+        s.inflate_mm = 250.0;
+        assert_eq!(choose_frontier(&m, pose, &s, &[]), None);
+        // A fully known room has no frontier.
+        let closed = map_from("####\n#..#\n####\n", 100.0);
+        assert_eq!(choose_frontier(&closed, Pose { x_mm: 150.0, y_mm: 150.0, heading_deg: 0.0 }, &FrontierSettings::default(), &[]), None);
+    }
+}

@@ -1,0 +1,331 @@
+//! Grid path planning on the robot's own map: a passability grid (obstacles inflated by the robot's
+//! radius), A* with the octile heuristic, and a Dijkstra distance field for "which cells can I reach and
+//! how far are they" (the frontier explorer asks that of every frontier at once).
+//!
+//! Moves are 8-connected, straight steps cost 1 cell and diagonal ones √2; a diagonal step may not cut the
+//! corner of a blocked cell, since the robot's body would sweep across it.
+
+use std::cmp::Ordering;
+use std::collections::BinaryHeap;
+
+use crate::maps::exploration::{Cell, ExplorationMap};
+
+/// Passability of a rectangle of exploration-map cells, addressed in map cell coordinates.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PassGrid {
+    pub origin: (i32, i32),
+    pub cols: usize,
+    pub rows: usize,
+    passable: Vec<bool>,
+}
+
+/// Largest grid the planner builds (cells); a 50 m × 50 m floor at 5 cm cells.
+pub const MAX_GRID_CELLS: usize = 1_000_000;
+
+impl PassGrid {
+    /// All cells blocked.
+    pub fn blocked(origin: (i32, i32), cols: usize, rows: usize) -> Self {
+        let cols = cols.max(1);
+        let rows = rows.max(1).min(MAX_GRID_CELLS / cols).max(1);
+        Self { origin, cols, rows, passable: vec![false; cols * rows] }
+    }
+
+    /// From an ASCII picture (`#` blocked, anything else passable), origin (0, 0). For tests.
+    pub fn from_ascii(s: &str) -> Self {
+        let lines: Vec<&str> = s.lines().map(str::trim).filter(|l| !l.is_empty()).collect();
+        let cols = lines.iter().map(|l| l.len()).max().unwrap_or(1);
+        let mut g = PassGrid::blocked((0, 0), cols, lines.len());
+        for (r, l) in lines.iter().enumerate() {
+            for (c, ch) in l.chars().enumerate() {
+                g.set(c as i32, r as i32, ch != '#');
+            }
+        }
+        g
+    }
+
+    /// The robot's map's known bounds plus `margin_cells`, free cells passable (and Unknown ones when
+    /// `unknown_passable`), then every cell whose centre is within `inflate_mm` of an Obstacle cell's
+    /// centre blocked: the robot's centre may go where its body fits.
+    pub fn from_exploration(map: &ExplorationMap, inflate_mm: f64, margin_cells: i32, unknown_passable: bool) -> Self {
+        let Some((c0, r0, c1, r1)) = map.bounds() else {
+            return PassGrid::blocked((0, 0), 1, 1);
+        };
+        let m = margin_cells.clamp(0, 1000);
+        let origin = (c0 - m, r0 - m);
+        let cols = (c1 - c0 + 1 + 2 * m) as usize;
+        let rows = (r1 - r0 + 1 + 2 * m) as usize;
+        let mut g = PassGrid::blocked(origin, cols, rows);
+        let mut obstacles = Vec::new();
+        for r in 0..g.rows as i32 {
+            for c in 0..g.cols as i32 {
+                let (mc, mr) = (origin.0 + c, origin.1 + r);
+                let cell = map.get(mc, mr);
+                g.set(mc, mr, cell.is_free() || (unknown_passable && cell == Cell::Unknown));
+                if cell == Cell::Obstacle {
+                    obstacles.push((mc, mr));
+                }
+            }
+        }
+        let k = if inflate_mm.is_finite() && inflate_mm > 0.0 { (inflate_mm / map.cell_mm()).ceil() as i32 } else { 0 };
+        let k = k.min(200);
+        let lim = (inflate_mm / map.cell_mm()).powi(2);
+        let offsets: Vec<(i32, i32)> = (-k..=k)
+            .flat_map(|dr| (-k..=k).map(move |dc| (dc, dr)))
+            .filter(|&(dc, dr)| ((dc * dc + dr * dr) as f64) < lim)
+            .collect();
+        for (oc, or) in obstacles {
+            g.set(oc, or, false);
+            for &(dc, dr) in &offsets {
+                g.set(oc + dc, or + dr, false);
+            }
+        }
+        g
+    }
+
+    fn index(&self, c: i32, r: i32) -> Option<usize> {
+        let lc = c.checked_sub(self.origin.0)?;
+        let lr = r.checked_sub(self.origin.1)?;
+        (lc >= 0 && lr >= 0 && (lc as usize) < self.cols && (lr as usize) < self.rows)
+            .then(|| lr as usize * self.cols + lc as usize)
+    }
+
+    pub fn passable(&self, c: i32, r: i32) -> bool {
+        self.index(c, r).is_some_and(|i| self.passable[i])
+    }
+
+    pub fn set(&mut self, c: i32, r: i32, passable: bool) {
+        if let Some(i) = self.index(c, r) {
+            self.passable[i] = passable;
+        }
+    }
+
+    pub fn contains(&self, c: i32, r: i32) -> bool {
+        self.index(c, r).is_some()
+    }
+
+    /// Allowed moves from (c, r): (neighbour, cost in cells).
+    fn moves(&self, c: i32, r: i32) -> impl Iterator<Item = ((i32, i32), f64)> + '_ {
+        const D: [(i32, i32); 8] = [(1, 0), (-1, 0), (0, 1), (0, -1), (1, 1), (1, -1), (-1, 1), (-1, -1)];
+        D.iter().filter_map(move |&(dc, dr)| {
+            let (nc, nr) = (c + dc, r + dr);
+            if !self.passable(nc, nr) {
+                return None;
+            }
+            if dc != 0 && dr != 0 {
+                if !self.passable(c + dc, r) || !self.passable(c, r + dr) {
+                    return None;
+                }
+                Some(((nc, nr), std::f64::consts::SQRT_2))
+            } else {
+                Some(((nc, nr), 1.0))
+            }
+        })
+    }
+}
+
+#[derive(Copy, Clone, PartialEq)]
+struct Entry {
+    f: f64,
+    g: f64,
+    cell: (i32, i32),
+}
+impl Eq for Entry {}
+impl Ord for Entry {
+    fn cmp(&self, o: &Self) -> Ordering {
+        // Min-heap on f; ties prefer larger g (deeper), then the cell for determinism.
+        o.f.total_cmp(&self.f).then(self.g.total_cmp(&o.g)).then(o.cell.cmp(&self.cell))
+    }
+}
+impl PartialOrd for Entry {
+    fn partial_cmp(&self, o: &Self) -> Option<Ordering> {
+        Some(self.cmp(o))
+    }
+}
+
+fn octile(a: (i32, i32), b: (i32, i32)) -> f64 {
+    let dx = (a.0 - b.0).abs() as f64;
+    let dy = (a.1 - b.1).abs() as f64;
+    dx.max(dy) + (std::f64::consts::SQRT_2 - 1.0) * dx.min(dy)
+}
+
+/// A path of cells from start to goal inclusive, with its length in cells.
+#[derive(Debug, Clone, PartialEq)]
+pub struct GridPath {
+    pub cells: Vec<(i32, i32)>,
+    pub length_cells: f64,
+}
+
+/// Shortest 8-connected path. The start cell is allowed even when blocked (odometry drift can put the
+/// robot's centre inside an inflated zone; it must still be able to leave); the goal must be passable.
+pub fn astar(g: &PassGrid, start: (i32, i32), goal: (i32, i32)) -> Option<GridPath> {
+    let (si, gi) = (g.index(start.0, start.1)?, g.index(goal.0, goal.1)?);
+    if start != goal && !g.passable[gi] {
+        return None;
+    }
+    let n = g.cols * g.rows;
+    let mut best = vec![f64::INFINITY; n];
+    let mut parent = vec![usize::MAX; n];
+    let mut heap = BinaryHeap::new();
+    best[si] = 0.0;
+    heap.push(Entry { f: octile(start, goal), g: 0.0, cell: start });
+    while let Some(Entry { g: gc, cell, .. }) = heap.pop() {
+        let Some(ci) = g.index(cell.0, cell.1) else { continue };
+        if gc > best[ci] {
+            continue;
+        }
+        if ci == gi {
+            let mut cells = vec![cell];
+            let mut i = ci;
+            while parent[i] != usize::MAX {
+                i = parent[i];
+                cells.push((g.origin.0 + (i % g.cols) as i32, g.origin.1 + (i / g.cols) as i32));
+            }
+            cells.reverse();
+            return Some(GridPath { cells, length_cells: gc });
+        }
+        for (nb, cost) in g.moves(cell.0, cell.1) {
+            let Some(ni) = g.index(nb.0, nb.1) else { continue };
+            let ng = gc + cost;
+            if ng < best[ni] - 1e-12 {
+                best[ni] = ng;
+                parent[ni] = ci;
+                heap.push(Entry { f: ng + octile(nb, goal), g: ng, cell: nb });
+            }
+        }
+    }
+    None
+}
+
+/// Path length in cells from `start` to every reachable cell (Dijkstra), same moves as `astar`.
+#[derive(Debug, Clone)]
+pub struct DistanceField {
+    grid_origin: (i32, i32),
+    cols: usize,
+    rows: usize,
+    dist: Vec<f64>,
+}
+
+impl DistanceField {
+    pub fn get(&self, c: i32, r: i32) -> Option<f64> {
+        let lc = c - self.grid_origin.0;
+        let lr = r - self.grid_origin.1;
+        if lc < 0 || lr < 0 || lc as usize >= self.cols || lr as usize >= self.rows {
+            return None;
+        }
+        let d = self.dist[lr as usize * self.cols + lc as usize];
+        d.is_finite().then_some(d)
+    }
+}
+
+pub fn distance_field(g: &PassGrid, start: (i32, i32)) -> DistanceField {
+    let mut dist = vec![f64::INFINITY; g.cols * g.rows];
+    let mut heap = BinaryHeap::new();
+    if let Some(si) = g.index(start.0, start.1) {
+        dist[si] = 0.0;
+        heap.push(Entry { f: 0.0, g: 0.0, cell: start });
+    }
+    while let Some(Entry { g: gc, cell, .. }) = heap.pop() {
+        let Some(ci) = g.index(cell.0, cell.1) else { continue };
+        if gc > dist[ci] {
+            continue;
+        }
+        for (nb, cost) in g.moves(cell.0, cell.1) {
+            let Some(ni) = g.index(nb.0, nb.1) else { continue };
+            if gc + cost < dist[ni] - 1e-12 {
+                dist[ni] = gc + cost;
+                heap.push(Entry { f: gc + cost, g: gc + cost, cell: nb });
+            }
+        }
+    }
+    DistanceField { grid_origin: g.origin, cols: g.cols, rows: g.rows, dist }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    #[test]
+    fn straight_and_diagonal_costs() {
+        let g = PassGrid::from_ascii("....\n....\n....\n");
+        let p = astar(&g, (0, 0), (3, 0)).unwrap();
+        assert_eq!(p.cells, vec![(0, 0), (1, 0), (2, 0), (3, 0)]);
+        assert_eq!(p.length_cells, 3.0);
+        let p = astar(&g, (0, 0), (2, 2)).unwrap();
+        assert_eq!(p.cells, vec![(0, 0), (1, 1), (2, 2)]);
+        assert!((p.length_cells - 2.0 * std::f64::consts::SQRT_2).abs() < 1e-12);
+    }
+
+    #[test]
+    fn goes_around_a_wall_through_the_only_gap() {
+        let g = PassGrid::from_ascii(
+            "..#..\n\
+             ..#..\n\
+             .....\n",
+        );
+        let p = astar(&g, (0, 0), (4, 0)).unwrap();
+        // Optimal: down the left, through (2,2), up the right: 1 + 2·√2 + ... check the length exactly:
+        // (0,0)→(1,1)√2 →(2,2)√2 →(3,1)√2 →(4,0)√2 would cut the wall's corner at (2,1); not allowed.
+        // Best legal: (0,0)→(0,1)? The legal optimum is (0,0)→(1,1)→(1,2)→(2,2)→(3,2)→(3,1)→(4,0):
+        // √2 + 1 + 1 + 1 + 1 + √2.
+        assert!((p.length_cells - (4.0 + 2.0 * std::f64::consts::SQRT_2)).abs() < 1e-9, "{p:?}");
+        assert!(p.cells.contains(&(2, 2)));
+        for w in p.cells.windows(2) {
+            let (a, b) = (w[0], w[1]);
+            assert!(g.passable(b.0, b.1));
+            assert!((a.0 - b.0).abs() <= 1 && (a.1 - b.1).abs() <= 1);
+        }
+        let closed = PassGrid::from_ascii("..#..\n..#..\n..#..\n");
+        assert_eq!(astar(&closed, (0, 0), (4, 0)), None);
+        assert_eq!(distance_field(&closed, (0, 0)).get(4, 0), None);
+    }
+
+    #[test]
+    fn inflation_blocks_cells_within_the_radius() {
+        let mut m = ExplorationMap::new(100.0).unwrap();
+        for c in -5..=5 {
+            for r in -5..=5 {
+                m.set(c, r, Cell::Open);
+            }
+        }
+        m.set(0, 0, Cell::Obstacle);
+        let g = PassGrid::from_exploration(&m, 150.0, 0, false);
+        // Centres within < 1.5 cells: the 3×3 block around (0,0) (diagonal 1.41 < 1.5), not (2,0) or (1,2)...
+        for (c, r) in [(0, 0), (1, 0), (1, 1), (-1, -1), (0, -1)] {
+            assert!(!g.passable(c, r), "({c},{r})");
+        }
+        for (c, r) in [(2, 0), (1, 2), (-2, 1), (5, 5)] {
+            assert!(g.passable(c, r), "({c},{r})");
+        }
+        assert!(!g.passable(6, 0), "outside the map's bounds is blocked");
+        let with_margin = PassGrid::from_exploration(&m, 150.0, 2, true);
+        assert!(with_margin.passable(6, 0), "unknown passable when asked");
+    }
+
+    proptest! {
+        /// A* length equals the Dijkstra distance, and the path is a legal chain of moves.
+        #[test]
+        fn astar_agrees_with_dijkstra(bits in prop::collection::vec(any::<bool>(), 64), gx in 0i32..8, gy in 0i32..8) {
+            let mut g = PassGrid::blocked((0, 0), 8, 8);
+            for (i, b) in bits.iter().enumerate() {
+                g.set(i as i32 % 8, i as i32 / 8, *b || i % 3 == 0);
+            }
+            g.set(0, 0, true);
+            let field = distance_field(&g, (0, 0));
+            match astar(&g, (0, 0), (gx, gy)) {
+                Some(p) => {
+                    let d = field.get(gx, gy).unwrap();
+                    prop_assert!((p.length_cells - d).abs() < 1e-9);
+                    let mut sum = 0.0;
+                    for w in p.cells.windows(2) {
+                        let step = g.moves(w[0].0, w[0].1).find(|(n, _)| *n == w[1]);
+                        prop_assert!(step.is_some());
+                        sum += step.unwrap().1;
+                    }
+                    prop_assert!((sum - p.length_cells).abs() < 1e-9);
+                }
+                None => prop_assert!(field.get(gx, gy).is_none() || !g.passable(gx, gy)),
+            }
+        }
+    }
+}
