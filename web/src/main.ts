@@ -1,1 +1,19 @@
-document.getElementById('app')!.textContent = 'emss';
+// The app shell: a toolbar with one link per page and a hash router.
+//
+// Adding a page is one line in `routes` below: a page module exports
+//   export function mount(host: HTMLElement): PageHandle | void | Promise<PageHandle | void>
+// (see app/routes.ts). Pages load on first visit and then stay mounted while hidden.
+import { Router } from './app/router';
+import type { Route } from './app/routes';
+
+const routes: Route[] = [
+  { path: '/interface', title: 'Interface', load: () => import('./ui/interface/page') },
+  { path: '/spline-lab', title: 'Spline Lab', load: () => import('./labs/spline-lab') },
+];
+
+new Router({
+  routes,
+  defaultPath: '/interface',
+  nav: document.getElementById('nav')!,
+  host: document.getElementById('pages')!,
+});
