@@ -51,10 +51,11 @@ export async function mount(host: HTMLElement): Promise<PageHandle> {
   try {
     lab = new SplineLabCore(await loadCore());
   } catch (error) {
+    host.classList.remove('spline-lab');
     renderError(host, {
       title: 'The Spline Lab cannot start: the emss core (WebAssembly) did not load',
       error,
-      hint: 'Run `npm start` again from the repository root: it rebuilds the core. The console has the details.',
+      hint: 'Reload the page once the core is rebuilt; the browser console has the details.',
     });
     return {};
   }
