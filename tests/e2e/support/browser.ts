@@ -40,7 +40,7 @@ export interface OpenOptions {
   /** Runs in every page before the app's scripts (e.g. a fake `navigator.serial`). */
   initScript?: string | (() => void);
   /** Called after the page exists and before navigation (e.g. `page.route(...)` to break the .wasm). */
-  beforeGoto?: (page: Page) => Promise<void>;
+  beforeGoto?: (page: Page) => Promise<unknown>;
   /** Console errors matching one of these are expected and not collected. */
   ignoreErrors?: RegExp[];
 }

@@ -1,0 +1,138 @@
+// `npm run bench`: every workload of core-rs/src/bench/ timed natively (the release `emss-bench`
+// binary) and as WASM under Node (the same code through `bench_run`), printed side by side.
+//
+// Usage: node web/scripts/bench.mjs [--min-ms N] [--json] [workload …]
+//   --min-ms N   time each workload for at least N ms on each side (default 1000)
+//   --json       print one JSON object per workload instead of the table
+//
+// Both sides measure the same way: one warm-up iteration, then timed samples until min-ms has passed
+// and at least 5 samples exist; the figure is the median time per iteration. The WASM side times a
+// batch of k iterations per sample when one iteration is very short (so that the cost of the JS→WASM
+// call and the timer's granularity do not dominate); the per-iteration figure is the batch time / k.
+import { spawnSync } from 'node:child_process';
+import { existsSync, readFileSync } from 'node:fs';
+import { cpus } from 'node:os';
+import { join } from 'node:path';
+import { performance } from 'node:perf_hooks';
+import { pathToFileURL } from 'node:url';
+import { CORE, GENERATED, ROOT, capture, log, run } from './toolchain.mjs';
+
+const args = process.argv.slice(2);
+let minMs = 1000;
+let asJson = false;
+const only = [];
+for (let i = 0; i < args.length; i++) {
+  const a = args[i];
+  if (a === '--min-ms') {
+    minMs = Number(args[++i]);
+    if (!Number.isFinite(minMs) || minMs <= 0) fail(`--min-ms needs a positive number of milliseconds, got '${args[i]}'`);
+  } else if (a === '--json') asJson = true;
+  else if (a.startsWith('-')) fail(`unknown option '${a}' (known: --min-ms N, --json)`);
+  else only.push(a);
+}
+
+function fail(msg) {
+  console.error(`\x1b[31m[emss bench] ${msg}\x1b[0m`);
+  process.exit(1);
+}
+
+/** The native figures: build emss-bench in release (LTO, as Cargo.toml's profile says) and run it. */
+function nativeRun() {
+  log('bench', 'building emss-bench (native, release)');
+  run('cargo', ['build', '--release', '--bin', 'emss-bench', '--manifest-path', join(CORE, 'Cargo.toml')]);
+  const bin = join(CORE, 'target', 'release', process.platform === 'win32' ? 'emss-bench.exe' : 'emss-bench');
+  log('bench', `timing natively (≥ ${minMs} ms per workload)`);
+  const r = spawnSync(bin, ['--min-ms', String(minMs), ...only], { encoding: 'utf8', cwd: ROOT, stdio: ['ignore', 'pipe', 'inherit'] });
+  if (r.error || r.status !== 0) fail(`emss-bench failed: ${r.error?.message ?? `exit code ${r.status}`}`);
+  const byName = new Map();
+  for (const line of r.stdout.split('\n')) {
+    if (!line.trim()) continue;
+    let row;
+    try {
+      row = JSON.parse(line);
+    } catch {
+      fail(`emss-bench printed a line that is not JSON: ${line}`);
+    }
+    byName.set(row.name, row);
+  }
+  return byName;
+}
+
+/** The WASM figures: the very build `npm start` serves (web/src/core/generated), in Node. */
+async function wasmRun() {
+  run('node', [join(ROOT, 'web', 'scripts', 'prepare.mjs')]);
+  const glue = await import(pathToFileURL(join(GENERATED, 'emss_core.js')).href);
+  glue.initSync({ module: readFileSync(join(GENERATED, 'emss_core_bg.wasm')) });
+  const names = glue.bench_names().filter((n) => only.length === 0 || only.includes(n));
+  log('bench', `timing in WASM under Node ${process.version} (≥ ${minMs} ms per workload)`);
+  const byName = new Map();
+  for (const name of names) {
+    let sink = glue.bench_run(name, 1); // warm-up (and the JIT's first compile of the call path)
+    const t0 = performance.now();
+    sink += glue.bench_run(name, 1);
+    const once = performance.now() - t0;
+    const k = once >= 0.02 ? 1 : Math.min(100_000, Math.ceil(0.2 / Math.max(once, 1e-4)));
+    const samples = [];
+    const started = performance.now();
+    while (performance.now() - started < minMs || samples.length < 5) {
+      const t = performance.now();
+      sink += glue.bench_run(name, k);
+      samples.push((performance.now() - t) / k);
+    }
+    samples.sort((a, b) => a - b);
+    byName.set(name, { name, iterations: samples.length * k, batch: k, median_ms: samples[samples.length >> 1], sink });
+  }
+  return byName;
+}
+
+function fmtTime(ms) {
+  if (ms === undefined) return '–';
+  if (ms >= 1000) return `${(ms / 1000).toFixed(2)} s`;
+  if (ms >= 1) return `${ms.toFixed(2)} ms`;
+  if (ms >= 1e-3) return `${(ms * 1e3).toFixed(2)} µs`;
+  return `${(ms * 1e6).toFixed(0)} ns`;
+}
+
+function table(rows) {
+  const head = ['workload', 'unit', 'native median', 'WASM median', 'WASM / native'];
+  const body = rows.map((r) => [r.name, r.unit, fmtTime(r.native_ms), fmtTime(r.wasm_ms), r.ratio === undefined ? '–' : `${r.ratio.toFixed(2)}×`]);
+  const widths = head.map((h, i) => Math.max(h.length, ...body.map((b) => b[i].length)));
+  const line = (cells) => cells.map((c, i) => (i < 2 ? c.padEnd(widths[i]) : c.padStart(widths[i]))).join('  ');
+  console.log(`\n${line(head)}\n${widths.map((w) => '─'.repeat(w)).join('  ')}`);
+  for (const b of body) console.log(line(b));
+}
+
+const native = nativeRun();
+const wasm = await wasmRun();
+const names = [...new Set([...native.keys(), ...wasm.keys()])];
+if (names.length === 0) {
+  console.log('\nNo benchmark workloads are registered yet (core-rs/src/bench/<area>.rs `workloads()`).');
+  process.exit(0);
+}
+const rows = names.map((name) => {
+  const n = native.get(name);
+  const w = wasm.get(name);
+  return {
+    name,
+    unit: n?.unit ?? '',
+    native_ms: n?.median_ms,
+    native_iterations: n?.iterations,
+    wasm_ms: w?.median_ms,
+    wasm_iterations: w?.iterations,
+    wasm_batch: w?.batch,
+    ratio: n && w ? w.median_ms / n.median_ms : undefined,
+  };
+});
+
+if (asJson) {
+  for (const r of rows) console.log(JSON.stringify(r));
+} else {
+  table(rows);
+  const stamp = join(GENERATED, '.stamp');
+  const optimised = existsSync(stamp) && readFileSync(stamp, 'utf8').endsWith('opt');
+  const rustc = capture('rustc', ['--version'])?.trim() ?? 'rustc ?';
+  console.log(
+    `\nmedian time per iteration; native: ${rustc}, release + LTO; WASM: Node ${process.version}, ` +
+      `${optimised ? 'wasm-opt -O3' : 'cargo release, no wasm-opt'}; CPU: ${cpus()[0]?.model ?? '?'} (${cpus().length} logical)`,
+  );
+}
