@@ -1,5 +1,7 @@
 // `npm test`: every test, in order, failing if any part fails.
-//   1. cargo test (the Rust core)   2. Vitest (TS units + the real WASM in Node)   3. e2e in headless Chromium
+//   1. cargo test (the Rust core)   2. build the core to WASM   3. tsc (types of web/ and tests/)
+//   4. Vitest (TS units + the real WASM in Node)   5. e2e in headless Chromium
+// A part that fails does not stop the later ones (one run shows every failure); the exit code does.
 import { join } from 'node:path';
 import { ROOT, CORE, log, run, chromePath } from './toolchain.mjs';
 
@@ -7,8 +9,7 @@ const parts = [];
 function part(name, fn) {
   log('test', `── ${name} ──`);
   try {
-    fn();
-    parts.push([name, 'passed']);
+    parts.push([name, fn() ?? 'passed']);
   } catch (e) {
     parts.push([name, `FAILED: ${e.message}`]);
   }
@@ -16,6 +17,7 @@ function part(name, fn) {
 
 part('rust core (cargo test)', () => run('cargo', ['test', '--manifest-path', join(CORE, 'Cargo.toml')]));
 part('prepare (wasm build)', () => run('node', [join(ROOT, 'web', 'scripts', 'prepare.mjs')]));
+part('typecheck (tsc)', () => run('npx', ['tsc', '--noEmit', '-p', 'tsconfig.json']));
 part('vitest (units + wasm integration)', () => run('npx', ['vitest', 'run', '--config', 'vitest.config.ts']));
 part('e2e (headless chromium)', () => {
   const chrome = chromePath();
@@ -23,13 +25,15 @@ part('e2e (headless chromium)', () => {
     const msg = 'NO CHROMIUM FOUND: set CHROME_PATH or `apt-get install -y chromium`; the e2e tests did not run';
     console.error(`\n\x1b[41m\x1b[97m ${msg} \x1b[0m\n`);
     if (process.env.CI) throw new Error(msg);
-    return;
+    return 'SKIPPED: no Chromium (set CHROME_PATH); fails when CI is set';
   }
   run('npx', ['vitest', 'run', '--config', 'vitest.e2e.config.ts'], { env: { ...process.env, CHROME_PATH: chrome } });
 });
 
 console.log('\nemss test summary:');
-for (const [name, result] of parts) console.log(`  ${result === 'passed' ? '✔' : '✘'} ${name}: ${result}`);
-const failed = parts.filter(([, r]) => r !== 'passed').length;
-console.log(`test parts: ${parts.length - failed} passed, ${failed} failed`);
+const mark = (r) => (r === 'passed' ? '✔' : r.startsWith('SKIPPED') ? '⚠' : '✘');
+for (const [name, result] of parts) console.log(`  ${mark(result)} ${name}: ${result}`);
+const failed = parts.filter(([, r]) => r.startsWith('FAILED')).length;
+const skipped = parts.filter(([, r]) => r.startsWith('SKIPPED')).length;
+console.log(`test parts: ${parts.length - failed - skipped} passed, ${skipped} skipped, ${failed} failed`);
 process.exit(failed ? 1 : 0);
