@@ -10,12 +10,10 @@ import { HiDpiCanvas } from './spline-lab/hidpi-canvas';
 import { buildLegend, buildReadouts } from './spline-lab/readouts';
 import { drawScene, WAYPOINT_RADIUS_PX } from './spline-lab/scene';
 import { drawSpeedPlot, tickAt, type PlotAxes } from './spline-lab/speed-plot';
-import { clampToRect, ViewTransform, type Rect } from './spline-lab/view';
+import { clampToRect, LAB_WORLD as WORLD, ViewTransform } from './spline-lab/view';
 import { WayPoints } from './spline-lab/waypoints';
 import { PALETTE } from './spline-lab/palette';
 
-/** The floor shown: 4 m × 2.8 m, room for a few metres of path at a scale where 129 mm is visible. */
-const WORLD: Rect = { x_mm: 0, y_mm: 0, width_mm: 4000, height_mm: 2800 };
 
 const EXAMPLE_PATH: PointMm[] = [
   [500, 2200],

@@ -8,6 +8,9 @@ export interface Rect {
   height_mm: number;
 }
 
+/** The Spline Lab's floor: 4 m × 2.8 m, room for a few metres of path at a scale where 129 mm shows. */
+export const LAB_WORLD: Rect = { x_mm: 0, y_mm: 0, width_mm: 4000, height_mm: 2800 };
+
 export class ViewTransform {
   constructor(
     /** CSS pixels per millimetre. */
