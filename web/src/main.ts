@@ -9,6 +9,7 @@ import type { Route } from './app/routes';
 const routes: Route[] = [
   { path: '/interface', title: 'Interface', load: () => import('./ui/interface/page') },
   { path: '/spline-lab', title: 'Spline Lab', load: () => import('./labs/spline-lab') },
+  { path: '/terrain-lab', title: 'Terrain Lab', load: () => import('./labs/terrain-lab') },
 ];
 
 new Router({

@@ -3,7 +3,8 @@
 //! only converts to and from JS.
 //!
 //! `compute(level)` answers JSON:
-//! `{ cols, rows, robot: [c,r], heights: [h…] (row-major, −1 = never reached), max_height (highest height
+//! `{ cols, rows, robot: [c,r], heights: [h…] (row-major, −1 = never reached), status: [0|1|2 …]
+//!   (row-major painted state: 0 unknown, 1 discovered, 2 obstacle), max_height (highest height
 //!   present, 0 when none), cap (the max-height setting), peak: [c,r] | null, level, cut_points: [[c,r]…]
 //!   (cells at exactly `level`, row-major), path: [[c,r]…] (those points sorted nearest-neighbour from the
 //!   robot and thinned to the cut-point distance), task_level: the level the Spline Discovery Task would
@@ -34,6 +35,7 @@ struct LabResult {
     rows: usize,
     robot: [usize; 2],
     heights: Vec<i32>,
+    status: Vec<u8>,
     max_height: i32,
     cap: u32,
     peak: Option<[usize; 2]>,
@@ -110,6 +112,19 @@ impl TerrainLabModel {
         }
     }
 
+    /// Painted state per cell, row-major: 0 unknown, 1 discovered, 2 obstacle.
+    fn status_bytes(&self) -> Vec<u8> {
+        let (cols, rows) = (self.grid.cols(), self.grid.rows());
+        (0..rows)
+            .flat_map(|r| (0..cols).map(move |c| (c, r)))
+            .map(|(c, r)| match self.grid.get(c, r) {
+                Some(Status::Discovered) => 1,
+                Some(Status::Obstacle) => 2,
+                _ => 0,
+            })
+            .collect()
+    }
+
     pub fn compute(&self, level: f64) -> Result<String, String> {
         if !level.is_finite() || !(0.0..=MAX_HEIGHT_LIMIT as f64).contains(&level) {
             return Err(format!("cut level {level} is outside the allowed range 0..={MAX_HEIGHT_LIMIT}"));
@@ -133,6 +148,7 @@ impl TerrainLabModel {
             task_level: cut_lowering(&h, level, self.min_points).map(|c| c.level),
             explored: is_explored(&h, Termination::AtOrBelow(self.termination_level)),
             heights: h.heights,
+            status: self.status_bytes(),
         };
         serde_json::to_string(&res).map_err(|e| e.to_string())
     }
@@ -196,6 +212,8 @@ mod tests {
         let v: Value = serde_json::from_str(&lab.compute(2.0).unwrap()).unwrap();
         assert_eq!(v["heights"].as_array().unwrap().len(), 25);
         assert_eq!(v["heights"][0], 0, "obstacle pinned to 0");
+        assert_eq!(v["status"][0], 2);
+        assert_eq!(v["status"][1], 0);
         assert_eq!(v["heights"][12], 0, "robot cell");
         assert_eq!(v["heights"][4], 2);
         assert_eq!(v["max_height"], 2);

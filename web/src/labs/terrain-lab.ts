@@ -1,0 +1,377 @@
+// Terrain Lab (report 5.4.6, "Terrain Map"): paint cells Obstacle / Discovered / Unknown with the mouse;
+// the core floods the height map from the robot's cell, finds the peak, the cut points at the slider's
+// level and the sorted, thinned path through them (core-rs/src/wasm/terrain_lab.rs). This page only
+// paints: unknown cells red, brighter the higher; the peak yellow; cut points blue; the path green.
+import { renderError, errorMessage } from '../app/error-panel';
+import type { PageHandle } from '../app/routes';
+import { loadCore, type Wasm } from '../core/load';
+
+const COLS = 48;
+const ROWS = 32;
+
+type Kind = 'obstacle' | 'discovered' | 'unknown';
+type Tool = Kind | 'robot';
+type Cell = [col: number, row: number];
+
+/** `TerrainLab.compute(level)`'s JSON (see the Rust file's header for each field). */
+export interface TerrainResult {
+  cols: number;
+  rows: number;
+  robot: Cell;
+  heights: number[];
+  /** Painted state per cell: 0 unknown, 1 discovered, 2 obstacle. */
+  status: number[];
+  max_height: number;
+  cap: number;
+  peak: Cell | null;
+  level: number;
+  cut_points: Cell[];
+  path: [number, number][];
+  task_level: number | null;
+  explored: boolean;
+}
+
+interface TerrainLabBinding {
+  set_cell(col: number, row: number, kind: string): void;
+  set_robot(col: number, row: number): void;
+  set_max_height(h: number): void;
+  set_cut_point_distance(cells: number): void;
+  set_flood_mode(mode: string): void;
+  clear(): void;
+  compute(level: number): string;
+  free(): void;
+}
+
+function terrainLab(wasm: Wasm, cols: number, rows: number): TerrainLabBinding {
+  const ctor = (wasm as unknown as { TerrainLab?: new (c: number, r: number) => TerrainLabBinding }).TerrainLab;
+  if (typeof ctor !== 'function') {
+    throw new Error('this build of the emss core has no TerrainLab class (core-rs/src/wasm/terrain_lab.rs); rebuild it with `npm start`');
+  }
+  return new ctor(cols, rows);
+}
+
+/** Parses the core's answer and checks the fields the page draws; throws naming the first bad field. */
+export function parseTerrainResult(json: string): TerrainResult {
+  const o = JSON.parse(json) as Record<string, unknown>;
+  for (const k of ['cols', 'rows', 'max_height', 'cap', 'level']) {
+    if (typeof o[k] !== 'number') throw new Error(`TerrainLab result field '${k}' should be a number, got ${JSON.stringify(o[k])}`);
+  }
+  for (const k of ['heights', 'status', 'cut_points', 'path']) {
+    if (!Array.isArray(o[k])) throw new Error(`TerrainLab result field '${k}' should be an array`);
+  }
+  const r = o as unknown as TerrainResult;
+  if (r.heights.length !== r.cols * r.rows) throw new Error(`TerrainLab heights has ${r.heights.length} values for ${r.cols}×${r.rows} cells`);
+  return r;
+}
+
+const COLOURS = {
+  obstacle: '#3b4a6b',
+  discovered: '#1d2a22',
+  peak: '#ffd400',
+  cut: '#3aa0ff',
+  path: '#3ddc84',
+  robot: '#ffffff',
+  grid: 'rgba(255,255,255,0.06)',
+};
+
+/** Unknown cells: red, from dark (height 0/low) to bright (the highest height present). */
+export function unknownColour(height: number, maxHeight: number): string {
+  const t = maxHeight > 0 ? Math.max(0, Math.min(1, height / maxHeight)) : 0;
+  const r = Math.round(70 + 185 * t);
+  const g = Math.round(20 + 150 * t * t);
+  const b = Math.round(20 + 130 * t * t);
+  return `rgb(${r},${g},${b})`;
+}
+
+export async function mount(host: HTMLElement): Promise<PageHandle> {
+  host.classList.add('terrain-lab');
+  host.style.display = 'flex';
+  host.innerHTML = `
+    <div class="lab-main"><div class="lab-floor" data-testid="terrain"><canvas class="terrain-canvas floor-canvas" style="width:100%;height:100%"></canvas></div></div>
+    <aside class="lab-side">
+      <h1>Terrain Lab</h1>
+      <p class="lab-help">Paint cells with the mouse. The core floods the height map from the robot (white):
+        unknown cells are red, brighter the higher; the peak is yellow; blue cells are the cut points at the
+        level below; the green line is the sorted, thinned path the Spline Discovery would drive.</p>
+      <div class="field-row"><label>Paint</label>
+        <select data-control="tool">
+          <option value="obstacle">Obstacle</option>
+          <option value="discovered">Discovered</option>
+          <option value="unknown">Unknown</option>
+          <option value="robot">Robot position</option>
+        </select></div>
+      <div class="field-row"><label for="tl-level">Cut level</label>
+        <span class="with-unit"><input id="tl-level" data-control="level" type="range" min="0" max="30" step="1" value="5">
+        <span class="unit" data-readout="level">5</span></span></div>
+      <div class="field-row"><label for="tl-max">Max height</label>
+        <input id="tl-max" data-control="max" type="number" min="1" max="500" value="30" style="width:70px"></div>
+      <div class="field-row"><label for="tl-dist">Cut point distance</label>
+        <span class="with-unit"><input id="tl-dist" data-control="dist" type="number" min="0" max="100" step="0.5" value="2" style="width:70px"><span class="unit">cells</span></span></div>
+      <div class="field-row"><label for="tl-mode">Flood</label>
+        <select id="tl-mode" data-control="mode">
+          <option value="report">through obstacles (report)</option>
+          <option value="block">stops at obstacles</option>
+        </select></div>
+      <div class="lab-buttons">
+        <button type="button" data-action="room">Example room</button>
+        <button type="button" data-action="clear">Clear</button>
+      </div>
+      <p class="lab-status" role="status" data-state="hint"></p>
+      <dl class="readouts">
+        <dt>Peak height</dt><dd data-readout="peak">–</dd>
+        <dt>Cut points</dt><dd data-readout="cuts">–</dd>
+        <dt>Path points</dt><dd data-readout="path">–</dd>
+        <dt>Task level</dt><dd data-readout="task-level">–</dd>
+      </dl>
+    </aside>`;
+
+  let lab: TerrainLabBinding;
+  try {
+    lab = terrainLab(await loadCore(), COLS, ROWS);
+  } catch (error) {
+    renderError(host, {
+      title: 'The Terrain Lab cannot start: the emss core (WebAssembly) did not load',
+      error,
+      hint: 'Reload the page once the core is rebuilt; the browser console has the details.',
+    });
+    return {};
+  }
+  return new TerrainLabPage(host, lab).handle();
+}
+
+class TerrainLabPage {
+  private readonly canvas: HTMLCanvasElement;
+  private readonly ctx: CanvasRenderingContext2D;
+  private readonly status: HTMLElement;
+  private readonly level: HTMLInputElement;
+  private result: TerrainResult | null = null;
+  private painting = false;
+  private lastPainted = '';
+  private frameQueued = false;
+  private needsCompute = true;
+
+  constructor(
+    private readonly host: HTMLElement,
+    private readonly lab: TerrainLabBinding,
+  ) {
+    this.canvas = host.querySelector('.terrain-canvas')!;
+    this.ctx = this.canvas.getContext('2d')!;
+    this.status = host.querySelector('.lab-status')!;
+    this.level = host.querySelector('[data-control="level"]')!;
+    this.wire();
+    new ResizeObserver(() => this.redraw()).observe(this.canvas.parentElement!);
+    this.recompute();
+  }
+
+  handle(): PageHandle {
+    return { show: () => this.redraw() };
+  }
+
+  private control<T extends HTMLElement>(name: string): T {
+    return this.host.querySelector(`[data-control="${name}"]`)!;
+  }
+
+  private wire(): void {
+    const c = this.canvas;
+    c.style.touchAction = 'none';
+    c.addEventListener('pointerdown', (e) => {
+      if (e.button !== 0) return;
+      this.painting = true;
+      this.lastPainted = '';
+      c.setPointerCapture(e.pointerId);
+      this.paintAt(e);
+    });
+    c.addEventListener('pointermove', (e) => {
+      if (this.painting) this.paintAt(e);
+    });
+    const stop = (): void => {
+      this.painting = false;
+    };
+    c.addEventListener('pointerup', stop);
+    c.addEventListener('pointercancel', stop);
+    c.addEventListener('contextmenu', (e) => e.preventDefault());
+
+    this.level.addEventListener('input', () => this.recompute());
+    this.control<HTMLInputElement>('max').addEventListener('change', (e) => {
+      const v = Number((e.target as HTMLInputElement).value);
+      this.apply(() => this.lab.set_max_height(v));
+      this.level.max = String(Math.max(1, v));
+    });
+    this.control<HTMLInputElement>('dist').addEventListener('change', (e) => {
+      this.apply(() => this.lab.set_cut_point_distance(Number((e.target as HTMLInputElement).value)));
+    });
+    this.control<HTMLSelectElement>('mode').addEventListener('change', (e) => {
+      this.apply(() => this.lab.set_flood_mode((e.target as HTMLSelectElement).value));
+    });
+    this.host.querySelector('[data-action="clear"]')!.addEventListener('click', () => this.apply(() => this.lab.clear()));
+    this.host.querySelector('[data-action="room"]')!.addEventListener('click', () => this.apply(() => this.exampleRoom()));
+  }
+
+  /** A walled room with a pillar, the robot's swept strip discovered: shows how the contour bends. */
+  private exampleRoom(): void {
+    this.lab.clear();
+    for (let c = 4; c < COLS - 4; c++) {
+      this.lab.set_cell(c, 3, 'obstacle');
+      this.lab.set_cell(c, ROWS - 4, 'obstacle');
+    }
+    for (let r = 3; r < ROWS - 3; r++) {
+      this.lab.set_cell(4, r, 'obstacle');
+      this.lab.set_cell(COLS - 5, r, 'obstacle');
+    }
+    for (let c = 30; c < 34; c++) for (let r = 8; r < 12; r++) this.lab.set_cell(c, r, 'obstacle');
+    for (let c = 14; c < 26; c++) for (let r = ROWS / 2 - 1; r <= ROWS / 2 + 1; r++) this.lab.set_cell(c, r, 'discovered');
+  }
+
+  private apply(f: () => void): void {
+    try {
+      f();
+      this.recompute();
+    } catch (error) {
+      this.setStatus('error', errorMessage(error));
+    }
+  }
+
+  private geometry(): { cell: number; ox: number; oy: number } {
+    const w = this.canvas.clientWidth;
+    const h = this.canvas.clientHeight;
+    const cell = Math.max(2, Math.floor(Math.min(w / COLS, h / ROWS)));
+    return { cell, ox: Math.floor((w - cell * COLS) / 2), oy: Math.floor((h - cell * ROWS) / 2) };
+  }
+
+  /** The grid cell under a pointer event, or null outside the grid. */
+  cellAt(e: MouseEvent): Cell | null {
+    const rect = this.canvas.getBoundingClientRect();
+    const { cell, ox, oy } = this.geometry();
+    const col = Math.floor((e.clientX - rect.left - ox) / cell);
+    const row = Math.floor((e.clientY - rect.top - oy) / cell);
+    return col >= 0 && row >= 0 && col < COLS && row < ROWS ? [col, row] : null;
+  }
+
+  private paintAt(e: PointerEvent): void {
+    const at = this.cellAt(e);
+    if (!at) return;
+    const key = `${at[0]},${at[1]}`;
+    if (key === this.lastPainted) return;
+    this.lastPainted = key;
+    const tool = this.control<HTMLSelectElement>('tool').value as Tool;
+    this.apply(() => (tool === 'robot' ? this.lab.set_robot(at[0], at[1]) : this.lab.set_cell(at[0], at[1], tool)));
+  }
+
+  private recompute(): void {
+    this.needsCompute = true;
+    this.redraw();
+  }
+
+  private redraw(): void {
+    if (this.frameQueued) return;
+    this.frameQueued = true;
+    requestAnimationFrame(() => {
+      this.frameQueued = false;
+      if (this.needsCompute) {
+        this.needsCompute = false;
+        this.compute();
+      }
+      this.draw();
+    });
+  }
+
+  private compute(): void {
+    const level = Number(this.level.value);
+    this.host.querySelector('[data-readout="level"]')!.textContent = String(level);
+    try {
+      this.result = parseTerrainResult(this.lab.compute(level));
+      const r = this.result;
+      this.setStatus('ok', r.explored ? 'Everything reachable is known: exploration would stop.' : `Peak ${r.max_height} at (${r.peak?.join(', ') ?? '–'}).`);
+      this.readout('peak', String(r.max_height));
+      this.readout('cuts', String(r.cut_points.length));
+      this.readout('path', String(r.path.length));
+      this.readout('task-level', r.task_level === null ? 'none' : String(r.task_level));
+      this.host.dataset.maxHeight = String(r.max_height);
+      this.host.dataset.cutPoints = String(r.cut_points.length);
+    } catch (error) {
+      this.result = null;
+      this.setStatus('error', errorMessage(error));
+    }
+  }
+
+  private draw(): void {
+    const dpr = window.devicePixelRatio || 1;
+    const w = this.canvas.clientWidth;
+    const h = this.canvas.clientHeight;
+    if (this.canvas.width !== Math.round(w * dpr) || this.canvas.height !== Math.round(h * dpr)) {
+      this.canvas.width = Math.round(w * dpr);
+      this.canvas.height = Math.round(h * dpr);
+    }
+    const ctx = this.ctx;
+    ctx.setTransform(dpr, 0, 0, dpr, 0, 0);
+    ctx.fillStyle = '#0d1117';
+    ctx.fillRect(0, 0, w, h);
+    const r = this.result;
+    if (!r) return;
+    const { cell, ox, oy } = this.geometry();
+    const at = (c: number, rr: number): [number, number] => [ox + c * cell, oy + rr * cell];
+    for (let row = 0; row < r.rows; row++) {
+      for (let col = 0; col < r.cols; col++) {
+        const i = row * r.cols + col;
+        const k = r.status[i];
+        ctx.fillStyle = k === 2 ? COLOURS.obstacle : k === 1 ? COLOURS.discovered : unknownColour(r.heights[i] ?? 0, r.max_height);
+        const [x, y] = at(col, row);
+        ctx.fillRect(x, y, cell, cell);
+      }
+    }
+    ctx.strokeStyle = COLOURS.grid;
+    ctx.lineWidth = 1;
+    ctx.beginPath();
+    for (let c = 0; c <= r.cols; c++) {
+      ctx.moveTo(ox + c * cell + 0.5, oy);
+      ctx.lineTo(ox + c * cell + 0.5, oy + r.rows * cell);
+    }
+    for (let rr = 0; rr <= r.rows; rr++) {
+      ctx.moveTo(ox, oy + rr * cell + 0.5);
+      ctx.lineTo(ox + r.cols * cell, oy + rr * cell + 0.5);
+    }
+    ctx.stroke();
+    ctx.fillStyle = COLOURS.cut;
+    for (const [c, rr] of r.cut_points) {
+      const [x, y] = at(c, rr);
+      ctx.fillRect(x + cell * 0.25, y + cell * 0.25, cell * 0.5, cell * 0.5);
+    }
+    if (r.path.length > 0) {
+      ctx.strokeStyle = COLOURS.path;
+      ctx.fillStyle = COLOURS.path;
+      ctx.lineWidth = Math.max(2, cell / 6);
+      ctx.beginPath();
+      r.path.forEach(([c, rr], i) => {
+        const [x, y] = at(c + 0.5, rr + 0.5);
+        if (i === 0) ctx.moveTo(x, y);
+        else ctx.lineTo(x, y);
+      });
+      ctx.stroke();
+      for (const [c, rr] of r.path) {
+        const [x, y] = at(c + 0.5, rr + 0.5);
+        ctx.beginPath();
+        ctx.arc(x, y, Math.max(2, cell / 5), 0, Math.PI * 2);
+        ctx.fill();
+      }
+    }
+    if (r.peak) {
+      const [x, y] = at(r.peak[0], r.peak[1]);
+      ctx.fillStyle = COLOURS.peak;
+      ctx.fillRect(x, y, cell, cell);
+    }
+    const [rx, ry] = at(r.robot[0] + 0.5, r.robot[1] + 0.5);
+    ctx.fillStyle = COLOURS.robot;
+    ctx.beginPath();
+    ctx.arc(rx, ry, cell * 0.4, 0, Math.PI * 2);
+    ctx.fill();
+  }
+
+  private readout(name: string, text: string): void {
+    this.host.querySelector(`[data-readout="${name}"]`)!.textContent = text;
+  }
+
+  private setStatus(state: 'hint' | 'ok' | 'error', text: string): void {
+    this.status.dataset.state = state;
+    this.status.textContent = text;
+  }
+}
