@@ -40,7 +40,8 @@ function buildCore() {
   const wasm = join(CORE, 'target', WASM_TARGET, 'release', 'emss_core.wasm');
   const stamp = join(GENERATED, '.stamp');
   const wanted = `${statSync(wasm).mtimeMs} ${release ? 'opt' : 'dev'}`;
-  if (existsSync(stamp) && readFileSync(stamp, 'utf8') === wanted) return;
+  const outputs = ['emss_core.js', 'emss_core_bg.wasm', 'emss_core.d.ts'].map((f) => join(GENERATED, f));
+  if (existsSync(stamp) && readFileSync(stamp, 'utf8') === wanted && outputs.every((f) => existsSync(f))) return;
   mkdirSync(GENERATED, { recursive: true });
   run(wasmBindgenBin(), [wasm, '--target', 'web', '--out-dir', GENERATED]);
   if (release) {
