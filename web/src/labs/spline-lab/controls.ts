@@ -12,10 +12,10 @@ export const DEFAULT_SETTINGS: SplineLabSettings = {
   chord_length: false,
 };
 
-const KERNEL_LABELS: Record<SplineKernel, string> = {
-  natural: 'Natural cubic (C², the report’s)',
-  clamped: 'Clamped (end slopes given)',
-  'catmull-rom': 'Centripetal Catmull-Rom (no overshoot)',
+const KERNEL_LABELS: Record<SplineKernel, [label: string, title: string]> = {
+  natural: ['Natural cubic', 'The report’s spline: C² continuous, zero curvature at both ends; may swing past the way points'],
+  clamped: ['Clamped cubic', 'C² continuous with the end slopes given: how a path starts along the robot’s current heading'],
+  'catmull-rom': ['Catmull-Rom', 'Centripetal Catmull-Rom: C¹, never overshoots between way points'],
 };
 
 type NumberKey = 'target_speed_mm_s' | 'interval_ms' | 'wheel_offset_mm';
@@ -51,9 +51,15 @@ export function buildControls(onChange: (s: SplineLabSettings) => void): Control
   const select = document.createElement('select');
   select.id = 'kernel';
   select.name = 'kernel';
-  for (const k of SPLINE_KERNELS) select.append(new Option(KERNEL_LABELS[k], k, k === current.kernel, k === current.kernel));
+  for (const k of SPLINE_KERNELS) {
+    const o = new Option(KERNEL_LABELS[k][0], k, k === current.kernel, k === current.kernel);
+    o.title = KERNEL_LABELS[k][1];
+    select.append(o);
+  }
+  select.title = KERNEL_LABELS[current.kernel][1];
   select.addEventListener('change', () => {
     current.kernel = select.value as SplineKernel;
+    select.title = KERNEL_LABELS[current.kernel][1];
     onChange({ ...current });
   });
   kernelRow.append(select);
