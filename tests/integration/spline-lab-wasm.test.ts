@@ -67,6 +67,8 @@ describe('SplineLab (navigation curve, wheel curves, wheel speeds)', () => {
       expect(rr).toBeCloseTo(200, 6);
     }
     expect(r.max_wheel_speed_mm_s).toBeCloseTo(200, 6);
+    expect(r.start_heading_deg).toBeCloseTo(0, 9);
+    expect(r.left_nodes).toHaveLength(r.ticks + 1); // a node per tick boundary
     // Heading 0 (+x), y down: the robot's left is (0, −1).
     for (const [, y] of r.left) expect(y).toBeCloseTo(-129, 6);
     for (const [, y] of r.right) expect(y).toBeCloseTo(129, 6);
@@ -90,6 +92,9 @@ describe('SplineLab (navigation curve, wheel curves, wheel speeds)', () => {
       expect((l + rr) / 2).toBeCloseTo(200, -0.5); // centre speed within ~1.6 mm/s of the target
     }
     expect(r.path_length_mm).toBeCloseTo(1.5 * Math.PI * R, -1); // within ~5 mm of 4712 mm
+    // Starting at (R, 0) going counter-clockwise on screen: the first heading is about 90° (facing −y,
+    // up); not exactly, because the natural end condition (S'' = 0) bends the first segment's tangent.
+    expect(Math.abs(r.start_heading_deg! - 90)).toBeLessThan(5);
   });
 
   it('a hairpin at full target speed never asks a wheel for more than 500 mm/s', () => {

@@ -18,6 +18,10 @@ describe('parseSplineLabResult', () => {
   it('accepts the contract shape', () => {
     expect(parseSplineLabResult(JSON.stringify(good)).speeds).toEqual([[200, 200]]);
   });
+  it('reads the optional start heading when the core sends it', () => {
+    expect(parseSplineLabResult(JSON.stringify(good)).start_heading_deg).toBeNull();
+    expect(parseSplineLabResult(JSON.stringify({ ...good, start_heading_deg: -30 })).start_heading_deg).toBe(-30);
+  });
   it('names a missing or mistyped field', () => {
     const { ticks: _t, ...noTicks } = good;
     expect(() => parseSplineLabResult(JSON.stringify(noTicks))).toThrow(/'ticks' should be a finite number/);

@@ -1,8 +1,10 @@
 // `npm run bench`: every workload of core-rs/src/bench/ timed natively (the release `emss-bench`
 // binary) and as WASM under Node (the same code through `bench_run`), printed side by side.
 //
-// Usage: node web/scripts/bench.mjs [--min-ms N] [--json] [workload …]
-//   --min-ms N   time each workload for at least N ms on each side (default 1000)
+// Usage: node web/scripts/bench.mjs [--min-ms N] [--rounds R] [--json] [workload …]
+//   --min-ms N   time each workload for at least N ms per side and round (default 500)
+//   --rounds R   alternate native and WASM runs R times (default 3) and report the median round, so
+//                that a burst of load from other processes on the machine does not favour one side
 //   --json       print one JSON object per workload instead of the table
 //
 // Both sides measure the same way: one warm-up iteration, then timed samples until min-ms has passed
@@ -18,7 +20,8 @@ import { pathToFileURL } from 'node:url';
 import { CORE, GENERATED, ROOT, capture, log, run } from './toolchain.mjs';
 
 const args = process.argv.slice(2);
-let minMs = 1000;
+let minMs = 500;
+let rounds = 3;
 let asJson = false;
 const only = [];
 for (let i = 0; i < args.length; i++) {
@@ -26,8 +29,11 @@ for (let i = 0; i < args.length; i++) {
   if (a === '--min-ms') {
     minMs = Number(args[++i]);
     if (!Number.isFinite(minMs) || minMs <= 0) fail(`--min-ms needs a positive number of milliseconds, got '${args[i]}'`);
+  } else if (a === '--rounds') {
+    rounds = Number(args[++i]);
+    if (!Number.isInteger(rounds) || rounds < 1 || rounds > 50) fail(`--rounds needs a whole number from 1 to 50, got '${args[i]}'`);
   } else if (a === '--json') asJson = true;
-  else if (a.startsWith('-')) fail(`unknown option '${a}' (known: --min-ms N, --json)`);
+  else if (a.startsWith('-')) fail(`unknown option '${a}' (known: --min-ms N, --rounds R, --json)`);
   else only.push(a);
 }
 
@@ -36,13 +42,17 @@ function fail(msg) {
   process.exit(1);
 }
 
-/** The native figures: build emss-bench in release (LTO, as Cargo.toml's profile says) and run it. */
-function nativeRun() {
+const NATIVE_BIN = join(CORE, 'target', 'release', process.platform === 'win32' ? 'emss-bench.exe' : 'emss-bench');
+
+/** Builds emss-bench in release (LTO, as Cargo.toml's profile says). */
+function nativeBuild() {
   log('bench', 'building emss-bench (native, release)');
   run('cargo', ['build', '--release', '--bin', 'emss-bench', '--manifest-path', join(CORE, 'Cargo.toml')]);
-  const bin = join(CORE, 'target', 'release', process.platform === 'win32' ? 'emss-bench.exe' : 'emss-bench');
-  log('bench', `timing natively (≥ ${minMs} ms per workload)`);
-  const r = spawnSync(bin, ['--min-ms', String(minMs), ...only], { encoding: 'utf8', cwd: ROOT, stdio: ['ignore', 'pipe', 'inherit'] });
+}
+
+/** One round of native figures: emss-bench prints a JSON line per workload. */
+function nativeRun() {
+  const r = spawnSync(NATIVE_BIN, ['--min-ms', String(minMs), ...only], { encoding: 'utf8', cwd: ROOT, stdio: ['ignore', 'pipe', 'inherit'] });
   if (r.error || r.status !== 0) fail(`emss-bench failed: ${r.error?.message ?? `exit code ${r.status}`}`);
   const byName = new Map();
   for (const line of r.stdout.split('\n')) {
@@ -58,13 +68,17 @@ function nativeRun() {
   return byName;
 }
 
-/** The WASM figures: the very build `npm start` serves (web/src/core/generated), in Node. */
-async function wasmRun() {
+/** The WASM build `npm start` serves (web/src/core/generated), loaded in Node. */
+async function wasmLoad() {
   run('node', [join(ROOT, 'web', 'scripts', 'prepare.mjs')]);
   const glue = await import(pathToFileURL(join(GENERATED, 'emss_core.js')).href);
   glue.initSync({ module: readFileSync(join(GENERATED, 'emss_core_bg.wasm')) });
+  return glue;
+}
+
+/** One round of WASM figures, timed like emss-bench times natively. */
+function wasmRun(glue) {
   const names = glue.bench_names().filter((n) => only.length === 0 || only.includes(n));
-  log('bench', `timing in WASM under Node ${process.version} (≥ ${minMs} ms per workload)`);
   const byName = new Map();
   for (const name of names) {
     let sink = glue.bench_run(name, 1); // warm-up (and the JIT's first compile of the call path)
@@ -102,8 +116,27 @@ function table(rows) {
   for (const b of body) console.log(line(b));
 }
 
-const native = nativeRun();
-const wasm = await wasmRun();
+/** Per workload, the round whose median is the median of the rounds' medians. */
+function medianRound(roundsOfMaps) {
+  const out = new Map();
+  for (const name of new Set(roundsOfMaps.flatMap((m) => [...m.keys()]))) {
+    const rows = roundsOfMaps.map((m) => m.get(name)).filter(Boolean).sort((a, b) => a.median_ms - b.median_ms);
+    out.set(name, { ...rows[rows.length >> 1], rounds: rows.map((r) => r.median_ms) });
+  }
+  return out;
+}
+
+nativeBuild();
+const glue = await wasmLoad();
+const nativeRounds = [];
+const wasmRounds = [];
+for (let round = 1; round <= rounds; round++) {
+  log('bench', `round ${round}/${rounds}: native, then WASM under Node ${process.version} (≥ ${minMs} ms per workload each)`);
+  nativeRounds.push(nativeRun());
+  wasmRounds.push(wasmRun(glue));
+}
+const native = medianRound(nativeRounds);
+const wasm = medianRound(wasmRounds);
 const names = [...new Set([...native.keys(), ...wasm.keys()])];
 if (names.length === 0) {
   console.log('\nNo benchmark workloads are registered yet (core-rs/src/bench/<area>.rs `workloads()`).');
@@ -121,6 +154,8 @@ const rows = names.map((name) => {
     wasm_iterations: w?.iterations,
     wasm_batch: w?.batch,
     ratio: n && w ? w.median_ms / n.median_ms : undefined,
+    native_rounds_ms: n?.rounds,
+    wasm_rounds_ms: w?.rounds,
   };
 });
 
@@ -132,7 +167,7 @@ if (asJson) {
   const optimised = existsSync(stamp) && readFileSync(stamp, 'utf8').endsWith('opt');
   const rustc = capture('rustc', ['--version'])?.trim() ?? 'rustc ?';
   console.log(
-    `\nmedian time per iteration; native: ${rustc}, release + LTO; WASM: Node ${process.version}, ` +
+    `\nmedian time per iteration (median of ${rounds} alternating rounds); native: ${rustc}, release + LTO; WASM: Node ${process.version}, ` +
       `${optimised ? 'wasm-opt -O3' : 'cargo release, no wasm-opt'}; CPU: ${cpus()[0]?.model ?? '?'} (${cpus().length} logical)`,
   );
 }

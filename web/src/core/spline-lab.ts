@@ -32,6 +32,8 @@ export interface SplineLabResult {
   path_length_mm: number;
   max_wheel_speed_mm_s: number;
   ticks: number;
+  /** Heading the robot must face before it starts (0 = +x, counter-clockwise on screen), if the core says. */
+  start_heading_deg: number | null;
 }
 
 /** What the facade needs of the generated class (the contract's names). */
@@ -109,6 +111,7 @@ export function parseSplineLabResult(json: string): SplineLabResult {
     path_length_mm: num(o, 'path_length_mm'),
     max_wheel_speed_mm_s: num(o, 'max_wheel_speed_mm_s'),
     ticks: num(o, 'ticks'),
+    start_heading_deg: o.start_heading_deg === undefined ? null : num(o, 'start_heading_deg'),
   };
 }
 

@@ -14,6 +14,7 @@ const FIELDS = [
   ['ticks', 'Ticks'],
   ['duration', 'Drive time'],
   ['max-speed', 'Max wheel speed'],
+  ['start-heading', 'Start heading'],
   ['compute', 'Core compute'],
 ] as const;
 
@@ -42,6 +43,7 @@ export function buildReadouts(): Readouts {
       set('duration', r ? `${fmt((r.ticks * interval_ms) / 1000, 1)} s` : '–');
       set('max-speed', r ? `${fmt(r.max_wheel_speed_mm_s, 1)} mm/s` : '–');
       dd.get('max-speed')!.classList.toggle('at-limit', !!r && r.max_wheel_speed_mm_s >= WHEEL_LIMIT_MM_S - 0.5);
+      set('start-heading', r && r.start_heading_deg !== null ? `${fmt(r.start_heading_deg, 1)}°` : '–');
       set('compute', compute_ms === null ? '–' : `${fmt(compute_ms, 2)} ms`);
     },
   };

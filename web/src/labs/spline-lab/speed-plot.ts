@@ -133,6 +133,16 @@ export function drawSpeedPlot(ctx: CanvasRenderingContext2D, w: number, h: numbe
     ctx.moveTo(x, box.top);
     ctx.lineTo(x, box.top + box.height);
     ctx.stroke();
+    const [l, r] = s.speeds[s.tick]!;
+    const text = `tick ${s.tick} · t = ${((s.tick * s.interval_ms) / 1000).toFixed(1)} s · left ${l.toFixed(1)} · right ${r.toFixed(1)} mm/s`;
+    ctx.font = '12px system-ui, sans-serif';
+    ctx.textBaseline = 'top';
+    const tw = ctx.measureText(text).width;
+    const tx = Math.min(Math.max(box.left + 4, x + 8), box.left + box.width - tw - 8);
+    ctx.fillStyle = 'rgba(14, 19, 24, 0.85)';
+    ctx.fillRect(tx - 4, box.top + 4, tw + 8, 18);
+    ctx.fillStyle = PALETTE.waypoint;
+    ctx.fillText(text, tx, box.top + 7);
   }
   return a;
 }
