@@ -1,0 +1,117 @@
+// Typed facade over the WASM `Core` (h/control, core-rs/src/wasm/core.rs) and `Emulator` (h/emulator,
+// core-rs/src/wasm/emulator.rs) for the workers. The generated glue is imported lazily so this module
+// type-checks and loads even in a build where a class is missing; the error then names the class.
+import type { CoreLike, CoreSettings, CoreSnapshot, HeatTiles } from '../runtime/core-api';
+import type { Pose, ToEmulator } from '../runtime/messages';
+
+interface WasmCore {
+  startup_bytes(): Uint8Array;
+  on_serial_bytes(bytes: Uint8Array): void;
+  tick(now_ms: number): Uint8Array;
+  set_joystick(x: number, y: number): void;
+  emergency_stop(): void;
+  release_emergency_stop(): void;
+  block_move(mm: number, mm_s: number): void;
+  block_turn(deg: number, deg_s: number): void;
+  snapshot_json(): string;
+  heat_tiles_since(version: number): HeatTilesRaw;
+  free(): void;
+}
+
+interface HeatTilesRaw {
+  version: number;
+  cell_mm: number;
+  tile_cells: number;
+  cols: Uint32Array | number[];
+  rows: Uint32Array | number[];
+  rgba: Uint8Array;
+}
+
+interface WasmEmulator {
+  write(bytes: Uint8Array): void;
+  advance(dt_ms: number): Uint8Array;
+  true_pose(): string | Pose;
+  state_json(): string;
+  free(): void;
+}
+
+interface WasmModule {
+  default: (input?: unknown) => Promise<unknown>;
+  Core?: new (settings_json: string) => WasmCore;
+  Emulator?: new (
+    rgba: Uint8Array,
+    width_px: number,
+    height_px: number,
+    mm_per_px: number,
+    x_mm: number,
+    y_mm: number,
+    heading_deg: number,
+    seed: number,
+    noise: boolean,
+  ) => WasmEmulator;
+}
+
+let loaded: Promise<WasmModule> | null = null;
+
+function wasm(): Promise<WasmModule> {
+  loaded ??= (async () => {
+    const path = './generated/emss_core.js';
+    const m = (await import(/* @vite-ignore */ path)) as WasmModule;
+    await m.default();
+    return m;
+  })();
+  return loaded;
+}
+
+export interface EmulatorLike {
+  write(bytes: Uint8Array): void;
+  advance(dtMs: number): Uint8Array;
+  truePose(): Pose;
+  state(): Record<string, unknown>;
+  free(): void;
+}
+
+export async function createEmulator(m: Extract<ToEmulator, { type: 'start' }>): Promise<EmulatorLike> {
+  const mod = await wasm();
+  if (!mod.Emulator) throw new Error('this build of the core has no Emulator class (core-rs/src/wasm/emulator.rs)');
+  const e = new mod.Emulator(m.rgba, m.width_px, m.height_px, m.mm_per_px, m.start.x_mm, m.start.y_mm, m.start.heading_deg, m.seed, m.noise);
+  return {
+    write: (b) => e.write(b),
+    advance: (dt) => e.advance(dt),
+    truePose: () => {
+      const p = e.true_pose();
+      return typeof p === 'string' ? (JSON.parse(p) as Pose) : p;
+    },
+    state: () => JSON.parse(e.state_json()) as Record<string, unknown>,
+    free: () => e.free(),
+  };
+}
+
+export async function createCore(settings: CoreSettings, startPose: Pose | null): Promise<CoreLike> {
+  const mod = await wasm();
+  if (!mod.Core) throw new Error('this build of the core has no Core class (core-rs/src/wasm/core.rs)');
+  const c = new mod.Core(JSON.stringify({ ...settings, start_pose: startPose }));
+  return {
+    startupBytes: () => c.startup_bytes(),
+    onSerialBytes: (b) => c.on_serial_bytes(b),
+    tick: (now) => c.tick(now),
+    setJoystick: (x, y) => c.set_joystick(x, y),
+    emergencyStop: () => c.emergency_stop(),
+    releaseEmergencyStop: () => c.release_emergency_stop(),
+    blockMove: (mm, v) => c.block_move(mm, v),
+    blockTurn: (deg, w) => c.block_turn(deg, w),
+    snapshot: () => JSON.parse(c.snapshot_json()) as CoreSnapshot,
+    heatTilesSince: (v) => splitTiles(c.heat_tiles_since(v)),
+    free: () => c.free(),
+  };
+}
+
+function splitTiles(raw: HeatTilesRaw): HeatTiles {
+  const n = raw.tile_cells * raw.tile_cells * 4;
+  const tiles = Array.from(raw.cols, (col, i) => ({
+    col,
+    row: raw.rows[i]!,
+    rgba: new Uint8ClampedArray(raw.rgba.slice(i * n, (i + 1) * n).buffer),
+  }));
+  return { version: raw.version, cell_mm: raw.cell_mm, tile_cells: raw.tile_cells, tiles };
+}

@@ -1,0 +1,54 @@
+// What the core worker needs from the Core (WASM, `web/src/core/robot.ts` adapts the generated class to
+// this). Kept as an interface so the worker loop is tested in Node against a scripted core.
+import type { Pose } from './messages';
+
+export type ControllerKind = 'block' | 'fluid' | 'emss';
+export type TrackerKind = 'raw' | 'arc';
+
+export interface CoreSettings {
+  controller: ControllerKind;
+  tracker: TrackerKind;
+  /** Full OI mode: cliff and wheel-drop safety of the robot itself are off. Only on explicit request. */
+  fullMode: boolean;
+}
+
+export interface LogEntry {
+  time_ms: number;
+  level: 'info' | 'warning' | 'error' | 'collision' | 'mode';
+  message: string;
+}
+
+/** The subset of the Core's snapshot the interface shows; unknown extra fields pass through. */
+export interface CoreSnapshot {
+  pose: Pose;
+  wheels: { left_mm_s: number; right_mm_s: number };
+  mode: string;
+  emergency_stop: boolean;
+  watchdog: { tripped: boolean; reason: string | null };
+  sensors: Record<string, number | boolean>;
+  log: LogEntry[];
+  frames: number;
+  [extra: string]: unknown;
+}
+
+/** Heat-map tiles that changed since a version: RGBA pixels, one per cell, ready for putImageData. */
+export interface HeatTiles {
+  version: number;
+  cell_mm: number;
+  tile_cells: number;
+  tiles: { col: number; row: number; rgba: Uint8ClampedArray }[];
+}
+
+export interface CoreLike {
+  startupBytes(): Uint8Array;
+  onSerialBytes(bytes: Uint8Array): void;
+  tick(nowMs: number): Uint8Array;
+  setJoystick(x: number, y: number): void;
+  emergencyStop(): void;
+  releaseEmergencyStop(): void;
+  blockMove(distanceMm: number, speedMmS: number): void;
+  blockTurn(angleDeg: number, speedDegS: number): void;
+  snapshot(): CoreSnapshot;
+  heatTilesSince(version: number): HeatTiles;
+  free(): void;
+}

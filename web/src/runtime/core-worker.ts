@@ -1,0 +1,94 @@
+/// <reference lib="webworker" />
+// The dedicated worker that owns the Core and the link to the robot. A page timer or a hidden tab does not
+// slow it: it advances on the robot's sensor bytes.
+import { createCore } from '../core/robot';
+import { CoreLoop } from './core-loop';
+import type { FromCore, ToCore } from './messages';
+import { WebSerialTransport, findGrantedPort } from '../transport/webserial';
+import { MessagePortTransport } from '../transport/emulator';
+import type { Transport } from '../transport/transport';
+import { classifySerialError } from '../transport/messages';
+import type { CoreLike } from './core-api';
+
+declare const self: DedicatedWorkerGlobalScope;
+
+let loop: CoreLoop | null = null;
+let core: CoreLike | null = null;
+
+const post = (m: FromCore): void => self.postMessage(m);
+const clock = {
+  now: () => performance.now(),
+  every: (ms: number, fn: () => void) => {
+    const id = setInterval(fn, ms);
+    return () => clearInterval(id);
+  },
+};
+
+async function connect(m: Extract<ToCore, { type: 'connect' }>): Promise<void> {
+  await disconnect();
+  let transport: Transport;
+  try {
+    transport =
+      m.transport.kind === 'emulator'
+        ? new MessagePortTransport(m.transport.port)
+        : new WebSerialTransport(await findGrantedPort(self.navigator, m.transport.info));
+    core = await createCore(m.settings, m.startPose);
+  } catch (e) {
+    const err = classifySerialError(e, 'open');
+    post({ type: 'link', state: 'error', kind: err.kind, message: err.message });
+    return;
+  }
+  loop = new CoreLoop(core, transport, clock, post);
+  await loop.start();
+}
+
+async function disconnect(): Promise<void> {
+  const l = loop;
+  loop = null;
+  if (l) await l.stop();
+  core?.free();
+  core = null;
+}
+
+self.onmessage = (ev: MessageEvent<ToCore>) => {
+  const m = ev.data;
+  switch (m.type) {
+    case 'connect':
+      void connect(m);
+      return;
+    case 'disconnect':
+      void disconnect().then(() => post({ type: 'link', state: 'idle' }));
+      return;
+    case 'frame': {
+      const reply = loop?.frame(m.heat_version);
+      if (!reply) return;
+      const transfer = [reply.serial.rx.buffer, reply.serial.tx.buffer, ...(reply.heat?.tiles.map((t) => t.rgba.buffer) ?? [])];
+      self.postMessage(reply, transfer as Transferable[]);
+      return;
+    }
+    default:
+      loop?.command((c) => applyCommand(c, m));
+  }
+};
+
+function applyCommand(c: CoreLike, m: ToCore): void {
+  switch (m.type) {
+    case 'joystick':
+      c.setJoystick(m.x, m.y);
+      break;
+    case 'estop':
+      c.emergencyStop();
+      break;
+    case 'release-estop':
+      c.releaseEmergencyStop();
+      break;
+    case 'block-move':
+      c.blockMove(m.distance_mm, m.speed_mm_s);
+      break;
+    case 'block-turn':
+      c.blockTurn(m.angle_deg, m.speed_deg_s);
+      break;
+    default:
+      break;
+  }
+}

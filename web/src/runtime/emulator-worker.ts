@@ -1,0 +1,65 @@
+/// <reference lib="webworker" />
+// The emulated Create in a worker of its own, paced in real time: it reads command bytes from its port and
+// writes the bytes a Create would send, exactly like the far end of a serial cable.
+import { createEmulator, type EmulatorLike } from '../core/robot';
+import type { FromEmulator, PortMessage, ToEmulator } from './messages';
+
+declare const self: DedicatedWorkerGlobalScope;
+
+const STEP_MS = 15;
+const TRUTH_EVERY_MS = 50;
+
+let emu: EmulatorLike | null = null;
+let port: MessagePort | null = null;
+let timer: ReturnType<typeof setInterval> | null = null;
+
+const post = (m: FromEmulator): void => self.postMessage(m);
+
+function stop(): void {
+  if (timer) clearInterval(timer);
+  timer = null;
+  port?.close();
+  port = null;
+  emu?.free();
+  emu = null;
+}
+
+async function start(m: Extract<ToEmulator, { type: 'start' }>): Promise<void> {
+  stop();
+  try {
+    emu = await createEmulator(m);
+  } catch (e) {
+    post({ type: 'error', message: `The emulator could not start: ${String(e)}` });
+    return;
+  }
+  port = m.port;
+  port.onmessage = (ev: MessageEvent<PortMessage>) => {
+    if (ev.data.type === 'bytes') emu?.write(ev.data.bytes);
+  };
+  port.start();
+  let last = performance.now();
+  let lastTruth = 0;
+  timer = setInterval(() => {
+    if (!emu || !port) return;
+    const now = performance.now();
+    // Advance by the real elapsed time (capped, so a stalled tab does not teleport the robot).
+    const out = emu.advance(Math.min(now - last, 250));
+    last = now;
+    if (out.length) port.postMessage({ type: 'bytes', bytes: out } satisfies PortMessage, [out.buffer]);
+    if (now - lastTruth >= TRUTH_EVERY_MS) {
+      lastTruth = now;
+      post({ type: 'truth', pose: emu.truePose(), state: emu.state() });
+    }
+  }, STEP_MS);
+}
+
+self.onmessage = (ev: MessageEvent<ToEmulator>) => {
+  const m = ev.data;
+  if (m.type === 'start') void start(m);
+  else if (m.type === 'stop') stop();
+  else if (m.type === 'unplug') {
+    // The emulator's "cable pulled": the core side sees the same disconnect a serial port would give.
+    port?.postMessage({ type: 'unplugged', reason: '' } satisfies PortMessage);
+    stop();
+  }
+};

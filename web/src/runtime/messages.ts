@@ -1,0 +1,65 @@
+// Messages between the page, the core worker and the emulator worker. Bytes travel as transferred
+// ArrayBuffers; snapshots are pulled by the page once per displayed frame so nothing queues up.
+import type { CoreSettings, CoreSnapshot, HeatTiles } from './core-api';
+import type { PortInfo } from '../transport/webserial';
+import type { TransportErrorKind } from '../transport/transport';
+
+export interface Pose {
+  x_mm: number;
+  y_mm: number;
+  heading_deg: number;
+}
+
+export type LinkState = 'idle' | 'connecting' | 'connected' | 'disconnected' | 'error';
+
+export type TransportChoice = { kind: 'serial'; info: PortInfo | null } | { kind: 'emulator'; port: MessagePort };
+
+export type ToCore =
+  | { type: 'connect'; transport: TransportChoice; settings: CoreSettings; startPose: Pose | null }
+  | { type: 'disconnect' }
+  | { type: 'joystick'; x: number; y: number }
+  | { type: 'estop' }
+  | { type: 'release-estop' }
+  | { type: 'block-move'; distance_mm: number; speed_mm_s: number }
+  | { type: 'block-turn'; angle_deg: number; speed_deg_s: number }
+  | { type: 'frame'; heat_version: number };
+
+export interface SerialTraffic {
+  /** Bytes since the previous frame, capped (the hex view shows the tail). */
+  rx: Uint8Array;
+  tx: Uint8Array;
+  rx_total: number;
+  tx_total: number;
+}
+
+export interface TickStats {
+  ticks: number;
+  /** Wall time of recent ticks inside the WASM core, ms. */
+  recent_ms: number[];
+}
+
+export type FromCore =
+  | { type: 'link'; state: LinkState; kind?: TransportErrorKind; message?: string }
+  | { type: 'frame'; snapshot: CoreSnapshot | null; heat: HeatTiles | null; serial: SerialTraffic; stats: TickStats };
+
+export type ToEmulator =
+  | {
+      type: 'start';
+      rgba: Uint8Array;
+      width_px: number;
+      height_px: number;
+      mm_per_px: number;
+      start: Pose;
+      seed: number;
+      noise: boolean;
+      port: MessagePort;
+    }
+  | { type: 'stop' }
+  | { type: 'unplug' };
+
+export type FromEmulator =
+  | { type: 'truth'; pose: Pose; state: Record<string, unknown> }
+  | { type: 'error'; message: string };
+
+/** On the emulator's byte port: raw bytes both ways, or the end of the link. */
+export type PortMessage = { type: 'bytes'; bytes: Uint8Array } | { type: 'unplugged'; reason: string };
