@@ -1,0 +1,125 @@
+// Sensors panel: every decoded sensor packet as a live table with units, and plots over the last minute
+// for distance/angle, IR range and the battery.
+
+const WINDOW_MS = 60_000;
+
+/** Units from the core's field-name suffixes (the project's naming rule), or known packet names. */
+export function unitOf(key: string): string {
+  const suffixes: [RegExp, string][] = [
+    [/_mm_s$/, 'mm/s'],
+    [/_deg_s$/, '°/s'],
+    [/_mm$/, 'mm'],
+    [/_deg$/, '°'],
+    [/_mv$/i, 'mV'],
+    [/_ma$/i, 'mA'],
+    [/_mah$/i, 'mAh'],
+    [/_c$/i, '°C'],
+    [/_ms$/, 'ms'],
+    [/_s$/, 's'],
+  ];
+  for (const [re, u] of suffixes) if (re.test(key)) return u;
+  return '';
+}
+
+export const PLOTS: { title: string; match: RegExp }[] = [
+  { title: 'Distance', match: /^distance/ },
+  { title: 'Angle', match: /^angle/ },
+  { title: 'IR range', match: /ir_range|range_mm|cargo_bay_analog|analog/ },
+  { title: 'Battery voltage', match: /voltage/ },
+  { title: 'Battery current', match: /current/ },
+  { title: 'Battery charge', match: /charge(?!r|_state|ing)/ },
+];
+
+export class SensorsPanel {
+  readonly root: HTMLElement;
+  private readonly table: HTMLTableSectionElement;
+  private readonly rows = new Map<string, HTMLTableCellElement>();
+  private readonly series = new Map<string, [number, number][]>();
+  private readonly plots: { title: string; match: RegExp; canvas: HTMLCanvasElement; key: string | null }[];
+  private latest: Record<string, number | boolean> = {};
+
+  constructor(private readonly doc: Document) {
+    this.root = doc.createElement('div');
+    this.root.className = 'panel sensors';
+    const t = doc.createElement('table');
+    t.className = 'sensor-table';
+    t.createTHead().innerHTML = '<tr><th>Sensor</th><th>Value</th><th>Unit</th></tr>';
+    this.table = t.createTBody();
+    const plotBox = doc.createElement('div');
+    plotBox.className = 'sensor-plots';
+    this.plots = PLOTS.map((p) => {
+      const canvas = doc.createElement('canvas');
+      canvas.width = 260;
+      canvas.height = 70;
+      canvas.title = p.title;
+      plotBox.append(canvas);
+      return { ...p, canvas, key: null };
+    });
+    this.root.append(t, plotBox);
+  }
+
+  add(sensors: Record<string, number | boolean>, nowMs: number): void {
+    this.latest = sensors;
+    for (const [k, v] of Object.entries(sensors)) {
+      if (typeof v !== 'number') continue;
+      let s = this.series.get(k);
+      if (!s) this.series.set(k, (s = []));
+      s.push([nowMs, v]);
+      while (s.length && nowMs - s[0]![0] > WINDOW_MS) s.shift();
+    }
+  }
+
+  render(visible: boolean): void {
+    if (!visible) return;
+    for (const [k, v] of Object.entries(this.latest)) {
+      let cell = this.rows.get(k);
+      if (!cell) {
+        const tr = this.table.insertRow();
+        tr.insertCell().textContent = k;
+        cell = tr.insertCell();
+        tr.insertCell().textContent = unitOf(k);
+        this.rows.set(k, cell);
+      }
+      cell.textContent = typeof v === 'number' ? (Number.isInteger(v) ? String(v) : v.toFixed(2)) : v ? 'yes' : 'no';
+    }
+    for (const p of this.plots) {
+      p.key ??= [...this.series.keys()].find((k) => p.match.test(k)) ?? null;
+      plot(p.canvas, `${p.title}${p.key ? ` (${p.key}${unitOf(p.key) ? ', ' + unitOf(p.key) : ''})` : ' — no data'}`, p.key ? this.series.get(p.key)! : []);
+    }
+  }
+}
+
+function plot(canvas: HTMLCanvasElement, title: string, pts: [number, number][]): void {
+  const ctx = canvas.getContext('2d')!;
+  const { width: w, height: h } = canvas;
+  ctx.clearRect(0, 0, w, h);
+  ctx.fillStyle = '#fff';
+  ctx.fillRect(0, 0, w, h);
+  ctx.fillStyle = '#333';
+  ctx.font = '11px system-ui, sans-serif';
+  ctx.fillText(title, 4, 12);
+  if (pts.length < 2) return;
+  const t1 = pts[pts.length - 1]![0];
+  let lo = Infinity;
+  let hi = -Infinity;
+  for (const [, v] of pts) {
+    lo = Math.min(lo, v);
+    hi = Math.max(hi, v);
+  }
+  if (hi === lo) {
+    hi += 1;
+    lo -= 1;
+  }
+  ctx.fillText(`${+hi.toPrecision(4)}`, w - 50, 12);
+  ctx.fillText(`${+lo.toPrecision(4)}`, w - 50, h - 3);
+  ctx.beginPath();
+  pts.forEach(([t, v], i) => {
+    const x = w - ((t1 - t) / WINDOW_MS) * w;
+    const y = h - 4 - ((v - lo) / (hi - lo)) * (h - 20);
+    if (i === 0) ctx.moveTo(x, y);
+    else ctx.lineTo(x, y);
+  });
+  ctx.strokeStyle = 'rgb(20, 90, 200)';
+  ctx.lineWidth = 1.5;
+  ctx.stroke();
+}

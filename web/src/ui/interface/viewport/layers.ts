@@ -1,0 +1,147 @@
+// The viewport's layers (report 5.3.8.1), each drawn from plain data through the camera: Grid, Physical
+// (the emulator's ground truth), Heat map (tiles from the core) and Objects (robot, ghost, path, nav points).
+import { toScreen, type Camera } from './camera';
+import type { HeatStore } from './heat-store';
+import type { Pose } from '../../../runtime/messages';
+
+export type Ctx = CanvasRenderingContext2D;
+
+export const ROBOT_RADIUS_MM = 165;
+
+export interface Scene {
+  grid_mm: number;
+  /** The floor's extent, mm (the physical map's size, or a default room). */
+  width_mm: number;
+  height_mm: number;
+  physical: { image: CanvasImageSource; mm_per_px: number } | null;
+  heat: HeatStore;
+  tracked: Pose | null;
+  truth: Pose | null;
+  path_mm: [number, number][];
+  nav_points_mm: [number, number][];
+  curves_mm: [number, number][][];
+}
+
+export function drawGrid(ctx: Ctx, c: Camera, s: Scene): void {
+  // Thin the grid so lines stay at least 8 px apart at any zoom.
+  let step = s.grid_mm;
+  while (step * c.px_per_mm < 8) step *= 5;
+  const [x0, y0] = [c.cx_mm - c.width_px / 2 / c.px_per_mm, c.cy_mm - c.height_px / 2 / c.px_per_mm];
+  const [x1, y1] = [c.cx_mm + c.width_px / 2 / c.px_per_mm, c.cy_mm + c.height_px / 2 / c.px_per_mm];
+  ctx.save();
+  ctx.strokeStyle = 'rgba(60, 80, 110, 0.25)';
+  ctx.lineWidth = 1;
+  ctx.beginPath();
+  for (let x = Math.floor(x0 / step) * step; x <= x1; x += step) {
+    const sx = Math.round(toScreen(c, x, 0)[0]) + 0.5;
+    ctx.moveTo(sx, 0);
+    ctx.lineTo(sx, c.height_px);
+  }
+  for (let y = Math.floor(y0 / step) * step; y <= y1; y += step) {
+    const sy = Math.round(toScreen(c, 0, y)[1]) + 0.5;
+    ctx.moveTo(0, sy);
+    ctx.lineTo(c.width_px, sy);
+  }
+  ctx.stroke();
+  ctx.restore();
+}
+
+export function drawPhysical(ctx: Ctx, c: Camera, s: Scene): void {
+  if (!s.physical) return;
+  const [sx, sy] = toScreen(c, 0, 0);
+  ctx.save();
+  ctx.imageSmoothingEnabled = false;
+  ctx.fillStyle = 'rgba(255,255,255,0.6)';
+  ctx.fillRect(sx, sy, s.width_mm * c.px_per_mm, s.height_mm * c.px_per_mm);
+  ctx.drawImage(s.physical.image, sx, sy, s.width_mm * c.px_per_mm, s.height_mm * c.px_per_mm);
+  ctx.restore();
+}
+
+export function drawHeat(ctx: Ctx, c: Camera, s: Scene): void {
+  const h = s.heat;
+  if (!h.tile_cells) return;
+  const tileMm = h.tile_mm;
+  const sizePx = tileMm * c.px_per_mm;
+  ctx.save();
+  ctx.imageSmoothingEnabled = false;
+  for (const t of h.tiles.values()) {
+    const [sx, sy] = toScreen(c, t.col * tileMm, t.row * tileMm);
+    if (sx > c.width_px || sy > c.height_px || sx + sizePx < 0 || sy + sizePx < 0) continue;
+    ctx.drawImage(t.canvas, sx, sy, sizePx, sizePx);
+  }
+  ctx.restore();
+}
+
+export function drawObjects(ctx: Ctx, c: Camera, s: Scene): void {
+  ctx.save();
+  if (s.path_mm.length > 1) polyline(ctx, c, s.path_mm, 'rgba(20, 90, 200, 0.7)', 1.5);
+  for (const curve of s.curves_mm) polyline(ctx, c, curve, 'rgba(160, 60, 200, 0.9)', 2);
+  ctx.fillStyle = 'rgb(160, 60, 200)';
+  for (const [x, y] of s.nav_points_mm) {
+    const [sx, sy] = toScreen(c, x, y);
+    ctx.fillRect(sx - 3, sy - 3, 6, 6);
+  }
+  if (s.truth) robot(ctx, c, s.truth, true);
+  if (s.tracked) robot(ctx, c, s.tracked, false);
+  ctx.restore();
+}
+
+/** The robot as a disc with a heading line; heading θ faces (cos θ, −sin θ) on screen (y down). */
+function robot(ctx: Ctx, c: Camera, p: Pose, ghost: boolean): void {
+  const [sx, sy] = toScreen(c, p.x_mm, p.y_mm);
+  const r = Math.max(ROBOT_RADIUS_MM * c.px_per_mm, 4);
+  const th = (p.heading_deg * Math.PI) / 180;
+  ctx.beginPath();
+  ctx.arc(sx, sy, r, 0, 2 * Math.PI);
+  if (ghost) {
+    ctx.setLineDash([4, 3]);
+    ctx.strokeStyle = 'rgba(90, 90, 90, 0.9)';
+    ctx.lineWidth = 1.5;
+    ctx.stroke();
+    ctx.setLineDash([]);
+  } else {
+    ctx.fillStyle = 'rgba(30, 120, 230, 0.55)';
+    ctx.fill();
+    ctx.strokeStyle = 'rgb(10, 50, 120)';
+    ctx.lineWidth = 2;
+    ctx.stroke();
+  }
+  ctx.beginPath();
+  ctx.moveTo(sx, sy);
+  ctx.lineTo(sx + Math.cos(th) * r, sy - Math.sin(th) * r);
+  ctx.strokeStyle = ghost ? 'rgba(90,90,90,0.9)' : 'rgb(255, 255, 255)';
+  ctx.lineWidth = 2;
+  ctx.stroke();
+}
+
+function polyline(ctx: Ctx, c: Camera, pts: [number, number][], color: string, width: number): void {
+  ctx.beginPath();
+  pts.forEach(([x, y], i) => {
+    const [sx, sy] = toScreen(c, x, y);
+    if (i === 0) ctx.moveTo(sx, sy);
+    else ctx.lineTo(sx, sy);
+  });
+  ctx.strokeStyle = color;
+  ctx.lineWidth = width;
+  ctx.stroke();
+}
+
+export function drawScaleBar(ctx: Ctx, c: Camera, bar: { length_px: number; label: string }): void {
+  const x = 12;
+  const y = c.height_px - 14;
+  ctx.save();
+  ctx.fillStyle = 'rgba(255,255,255,0.8)';
+  ctx.fillRect(x - 6, y - 20, bar.length_px + 12 + 40, 28);
+  ctx.strokeStyle = '#111';
+  ctx.lineWidth = 2;
+  ctx.beginPath();
+  ctx.moveTo(x, y - 5);
+  ctx.lineTo(x, y);
+  ctx.lineTo(x + bar.length_px, y);
+  ctx.lineTo(x + bar.length_px, y - 5);
+  ctx.stroke();
+  ctx.fillStyle = '#111';
+  ctx.font = '12px system-ui, sans-serif';
+  ctx.fillText(bar.label, x + 2, y - 8);
+  ctx.restore();
+}

@@ -1,0 +1,184 @@
+// One canvas viewport with its toolbar: layer toggles, follow (auto focus), Find Robot, Fit, Pop out.
+// It owns only its camera; the scene comes from the page's model, so several viewports (also in other
+// windows) show one robot.
+import { centreOn, fit, follow, pan, scaleBar, wheelFactor, zoomAt, type Camera } from './camera';
+import { drawGrid, drawHeat, drawObjects, drawPhysical, drawScaleBar, type Scene } from './layers';
+
+export type LayerName = 'grid' | 'physical' | 'heat' | 'objects';
+export const LAYERS: { name: LayerName; label: string }[] = [
+  { name: 'grid', label: 'Grid' },
+  { name: 'physical', label: 'Physical' },
+  { name: 'heat', label: 'Heat map' },
+  { name: 'objects', label: 'Objects' },
+];
+
+export interface ViewportOptions {
+  title: string;
+  onPopOut?: (v: Viewport) => void;
+  onClose?: (v: Viewport) => void;
+}
+
+export class Viewport {
+  readonly root: HTMLElement;
+  readonly canvas: HTMLCanvasElement;
+  camera: Camera = { cx_mm: 0, cy_mm: 0, px_per_mm: 0.1, width_px: 300, height_px: 200 };
+  readonly layers: Record<LayerName, boolean> = { grid: true, physical: true, heat: true, objects: true };
+  following = true;
+  /** Draw times of recent frames, ms (the browser benchmark reads these). */
+  readonly frameMs: number[] = [];
+  private fitted = false;
+  private drag: { id: number; x: number; y: number } | null = null;
+  private readonly followBox: HTMLInputElement;
+  private readonly physicalBox: HTMLInputElement;
+  private readonly observer: ResizeObserver;
+
+  constructor(
+    readonly doc: Document,
+    private readonly scene: () => Scene,
+    opts: ViewportOptions,
+  ) {
+    this.root = el(doc, 'section', 'viewport');
+    const bar = el(doc, 'div', 'viewport-toolbar');
+    bar.append(el(doc, 'strong', '', opts.title));
+    for (const { name, label } of LAYERS) {
+      const box = checkbox(doc, bar, label, this.layers[name], (on) => (this.layers[name] = on));
+      box.dataset.layer = name;
+      if (name === 'physical') this.physicalBox = box;
+    }
+    this.physicalBox ??= doc.createElement('input');
+    this.followBox = checkbox(doc, bar, 'Follow', true, (on) => {
+      this.following = on;
+    });
+    button(doc, bar, 'Find Robot', () => this.findRobot());
+    button(doc, bar, 'Fit map', () => this.fitMap());
+    if (opts.onPopOut) button(doc, bar, 'Pop out', () => opts.onPopOut!(this));
+    if (opts.onClose) button(doc, bar, '✕', () => opts.onClose!(this)).title = 'Close this viewport';
+    this.canvas = doc.createElement('canvas');
+    this.canvas.className = 'viewport-canvas';
+    this.canvas.style.touchAction = 'none';
+    const holder = el(doc, 'div', 'viewport-holder');
+    holder.append(this.canvas);
+    this.root.append(bar, holder);
+    this.listen();
+    const View = doc.defaultView!;
+    this.observer = new View.ResizeObserver(() => this.resize());
+    this.observer.observe(holder);
+  }
+
+  dispose(): void {
+    this.observer.disconnect();
+    this.root.remove();
+  }
+
+  findRobot(): void {
+    const s = this.scene();
+    const p = s.tracked ?? s.truth;
+    if (!p) return;
+    this.camera = centreOn(this.camera, p.x_mm, p.y_mm);
+    if (this.camera.px_per_mm < 0.05) this.camera = { ...this.camera, px_per_mm: 0.1 };
+    this.setFollow(true);
+  }
+
+  fitMap(): void {
+    const s = this.scene();
+    this.camera = fit(this.camera, s.width_mm, s.height_mm);
+    this.fitted = true;
+  }
+
+  /** Draw one frame (called from the owning window's requestAnimationFrame). */
+  frame(): void {
+    const t0 = performance.now();
+    const s = this.scene();
+    if (!this.fitted && s.width_mm > 0) this.fitMap();
+    const p = s.tracked;
+    if (this.following && p) this.camera = follow(this.camera, p.x_mm, p.y_mm);
+    this.physicalBox.disabled = !s.physical;
+    const ctx = this.canvas.getContext('2d')!;
+    const dpr = this.canvas.width / Math.max(1, this.camera.width_px);
+    ctx.setTransform(dpr, 0, 0, dpr, 0, 0);
+    ctx.fillStyle = '#f4f6f8';
+    ctx.fillRect(0, 0, this.camera.width_px, this.camera.height_px);
+    if (this.layers.physical) drawPhysical(ctx, this.camera, s);
+    if (this.layers.heat) drawHeat(ctx, this.camera, s);
+    if (this.layers.grid) drawGrid(ctx, this.camera, s);
+    if (this.layers.objects) drawObjects(ctx, this.camera, s);
+    drawScaleBar(ctx, this.camera, scaleBar(this.camera.px_per_mm, Math.min(160, this.camera.width_px / 3)));
+    this.frameMs.push(performance.now() - t0);
+    if (this.frameMs.length > 600) this.frameMs.splice(0, this.frameMs.length - 600);
+  }
+
+  private setFollow(on: boolean): void {
+    this.following = on;
+    this.followBox.checked = on;
+  }
+
+  private resize(): void {
+    const holder = this.canvas.parentElement!;
+    const w = Math.max(50, holder.clientWidth);
+    const h = Math.max(50, holder.clientHeight);
+    const dpr = this.doc.defaultView?.devicePixelRatio ?? 1;
+    this.canvas.width = Math.round(w * dpr);
+    this.canvas.height = Math.round(h * dpr);
+    this.canvas.style.width = `${w}px`;
+    this.canvas.style.height = `${h}px`;
+    this.camera = { ...this.camera, width_px: w, height_px: h };
+  }
+
+  private listen(): void {
+    const c = this.canvas;
+    c.addEventListener('pointerdown', (e) => {
+      this.drag = { id: e.pointerId, x: e.clientX, y: e.clientY };
+      c.setPointerCapture(e.pointerId);
+    });
+    c.addEventListener('pointermove', (e) => {
+      if (!this.drag || this.drag.id !== e.pointerId) return;
+      const dx = e.clientX - this.drag.x;
+      const dy = e.clientY - this.drag.y;
+      if (dx || dy) this.setFollow(false); // the user took the camera
+      this.camera = pan(this.camera, dx, dy);
+      this.drag = { id: e.pointerId, x: e.clientX, y: e.clientY };
+    });
+    const end = (e: PointerEvent): void => {
+      if (this.drag?.id === e.pointerId) this.drag = null;
+    };
+    c.addEventListener('pointerup', end);
+    c.addEventListener('pointercancel', end);
+    c.addEventListener(
+      'wheel',
+      (e) => {
+        e.preventDefault();
+        const r = c.getBoundingClientRect();
+        const px = e.deltaMode === 1 ? e.deltaY * 16 : e.deltaMode === 2 ? e.deltaY * 400 : e.deltaY;
+        this.camera = zoomAt(this.camera, wheelFactor(px), e.clientX - r.left, e.clientY - r.top);
+      },
+      { passive: false },
+    );
+  }
+}
+
+function el(doc: Document, tag: string, cls: string, text?: string): HTMLElement {
+  const e = doc.createElement(tag);
+  if (cls) e.className = cls;
+  if (text) e.textContent = text;
+  return e;
+}
+
+function checkbox(doc: Document, parent: HTMLElement, label: string, on: boolean, change: (on: boolean) => void): HTMLInputElement {
+  const l = doc.createElement('label');
+  const box = doc.createElement('input');
+  box.type = 'checkbox';
+  box.checked = on;
+  box.addEventListener('change', () => change(box.checked));
+  l.append(box, ` ${label}`);
+  parent.append(l);
+  return box;
+}
+
+function button(doc: Document, parent: HTMLElement, label: string, click: () => void): HTMLButtonElement {
+  const b = doc.createElement('button');
+  b.type = 'button';
+  b.textContent = label;
+  b.addEventListener('click', click);
+  parent.append(b);
+  return b;
+}
