@@ -38,7 +38,7 @@ export class SensorsPanel {
   private readonly plots: { title: string; match: RegExp; canvas: HTMLCanvasElement; key: string | null }[];
   private latest: Record<string, number | boolean> = {};
 
-  constructor(private readonly doc: Document) {
+  constructor(doc: Document) {
     this.root = doc.createElement('div');
     this.root.className = 'panel sensors';
     const t = doc.createElement('table');

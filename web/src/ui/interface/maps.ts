@@ -1,0 +1,68 @@
+// Floor plans for the emulator: the bundled ones listed in public/maps/index.json, or the user's own PNG
+// with its scale. The RGBA goes to the emulator worker; the image is the viewport's Physical layer.
+import type { Pose } from '../../runtime/messages';
+
+export interface BundledMap {
+  name: string;
+  file: string;
+  mm_per_px: number;
+  start_x_mm: number;
+  start_y_mm: number;
+  license?: string;
+}
+
+export interface FloorPlan {
+  name: string;
+  width_px: number;
+  height_px: number;
+  mm_per_px: number;
+  rgba: Uint8Array;
+  image: HTMLCanvasElement;
+  start: Pose;
+}
+
+export async function bundledMaps(base = import.meta.env?.BASE_URL ?? '/'): Promise<BundledMap[]> {
+  const r = await fetch(`${base}maps/index.json`);
+  if (!r.ok) throw new Error(`maps/index.json could not be loaded (HTTP ${r.status})`);
+  return ((await r.json()) as { maps: BundledMap[] }).maps;
+}
+
+export async function loadBundled(m: BundledMap, base = import.meta.env?.BASE_URL ?? '/'): Promise<FloorPlan> {
+  const r = await fetch(`${base}maps/${m.file}`);
+  if (!r.ok) throw new Error(`map ${m.file} could not be loaded (HTTP ${r.status})`);
+  return decode(m.name, await r.blob(), m.mm_per_px, { x_mm: m.start_x_mm, y_mm: m.start_y_mm, heading_deg: 0 });
+}
+
+/** The user's PNG: alpha 255 = wall, less = floor (the project's map convention). */
+export async function loadOwn(file: File, mm_per_px: number, start: Pose | null): Promise<FloorPlan> {
+  if (!(mm_per_px > 0 && mm_per_px <= 1000)) {
+    throw new Error(`map scale ${mm_per_px} mm per pixel is outside the allowed range (0, 1000]`);
+  }
+  return decode(file.name, file, mm_per_px, start);
+}
+
+async function decode(name: string, blob: Blob, mm_per_px: number, start: Pose | null): Promise<FloorPlan> {
+  let bitmap: ImageBitmap;
+  try {
+    bitmap = await createImageBitmap(blob, { premultiplyAlpha: 'none', colorSpaceConversion: 'none' });
+  } catch {
+    throw new Error(`${name} is not an image the browser can decode (a PNG is expected)`);
+  }
+  const { width, height } = bitmap;
+  if (width * height > 25_000_000) throw new Error(`${name} is ${width}×${height} px; at most 25 megapixels are allowed`);
+  const image = document.createElement('canvas');
+  image.width = width;
+  image.height = height;
+  const ctx = image.getContext('2d', { willReadFrequently: true })!;
+  ctx.drawImage(bitmap, 0, 0);
+  const rgba = new Uint8Array(ctx.getImageData(0, 0, width, height).data.buffer);
+  return {
+    name,
+    width_px: width,
+    height_px: height,
+    mm_per_px,
+    rgba,
+    image,
+    start: start ?? { x_mm: (width * mm_per_px) / 2, y_mm: (height * mm_per_px) / 2, heading_deg: 0 },
+  };
+}

@@ -1,0 +1,459 @@
+// The emss Interface (report 5.4.1): Connection, Controller and Data groups around one or more viewports.
+// The core runs in a worker (see session.ts); this page only turns user actions into messages and draws
+// the latest snapshot at display rate.
+import type { ControllerKind, CoreSettings, TrackerKind } from '../../runtime/core-api';
+import type { LinkState } from '../../runtime/messages';
+import { MESSAGES } from '../../transport/messages';
+import { TransportError } from '../../transport/transport';
+import { requestCreatePort, serialOf, type SerialPortLike } from '../../transport/webserial';
+import { btn, h, labelled, numberInput, select } from './dom';
+import { Driver } from './drive/driver';
+import { JoystickWidget } from './drive/joystick';
+import { bundledMaps, loadBundled, loadOwn, type BundledMap, type FloorPlan } from './maps';
+import { HistoryPanel } from './panels/history';
+import { SensorsPanel } from './panels/sensors';
+import { SerialPanel } from './panels/serial';
+import { Session } from './session';
+import { injectStyles } from './style';
+import type { Scene } from './viewport/layers';
+import { Viewport } from './viewport/viewport';
+
+export const GRID_SIZE_MM = 500;
+const DEFAULT_ROOM_MM = 10_000;
+
+export function mountInterface(root: HTMLElement): () => void {
+  injectStyles(document);
+  root.replaceChildren();
+  const ui = new InterfacePage(root);
+  return () => ui.dispose();
+}
+
+class InterfacePage {
+  private readonly session: Session;
+  private readonly history = new HistoryPanel(document);
+  private readonly serialPanel = new SerialPanel(document);
+  private readonly sensors = new SensorsPanel(document);
+  private readonly joystick = new JoystickWidget(document);
+  private readonly driver: Driver;
+  private readonly viewports: Viewport[] = [];
+  private readonly popouts = new Set<Window>();
+  private maps: BundledMap[] = [];
+  private wakeLock: { release(): Promise<void> } | null = null;
+  private raf = 0;
+  private tab: 'history' | 'serial' | 'sensors' = 'history';
+  private estopActive = false;
+  private disposed = false;
+
+  // controls
+  private readonly transportSel = select([['emulator', 'Emulator'], ['serial', 'Create (WebSerial)']], 'Transport');
+  private readonly mapSel = select([], 'Map');
+  private readonly ownFile = h('input', { type: 'file', accept: 'image/png', 'aria-label': 'Own map PNG' });
+  private readonly ownScale = numberInput(50, 1, 1000, 1, 'Own map mm per pixel');
+  private readonly noiseBox = h('input', { type: 'checkbox', 'aria-label': 'Odometry noise' });
+  private readonly portSel = select([['new', 'Choose a port…']], 'Serial port');
+  private readonly controllerSel = select([['emss', 'Emss Controller'], ['fluid', 'Fluid Drive'], ['block', 'Block Drive']], 'Controller', 'emss');
+  private readonly trackerSel = select([['arc', 'Arc (exact)'], ['raw', 'Raw (report)']], 'Movement tracker', 'arc');
+  private readonly fullBox = h('input', { type: 'checkbox', 'aria-label': 'Full mode' });
+  private readonly connectBtn = btn('Connect', () => void this.connect(), { id: 'connect' });
+  private readonly disconnectBtn = btn('Disconnect', () => this.disconnect(), { id: 'disconnect' });
+  private readonly status = h('div', { class: 'status', role: 'status', id: 'link-status', 'data-state': 'idle' }, 'Not connected.');
+  private readonly banner = h('div', { class: 'banner', role: 'alert', id: 'safety-banner' });
+  private readonly estopBtn = btn('E-STOP', () => this.emergencyStop(), { class: 'estop', id: 'estop', title: 'Emergency stop (Space or Escape)' });
+  private readonly releaseBtn = btn('Release E-STOP / resume', () => this.release(), { id: 'release-estop' });
+  private readonly exclusiveBox = h('input', { type: 'checkbox', 'aria-label': 'Exclusive yokes' });
+  private readonly accel = numberInput(2.5, 0, 50, 0.5, 'Acceleration (yoke per second, 0 = none)');
+  private readonly decel = numberInput(5, 0, 50, 0.5, 'Deceleration (yoke per second, 0 = none)');
+  private readonly blockDist = numberInput(500, 10, 5000, 10, 'Block distance mm');
+  private readonly blockAngle = numberInput(90, 1, 360, 1, 'Block angle deg');
+  private readonly blockSpeed = numberInput(200, 10, 500, 10, 'Block speed mm/s');
+  private readonly blockTurnSpeed = numberInput(45, 5, 180, 5, 'Block turn speed deg/s');
+  private readonly readout = h('div', { class: 'row', id: 'readout' });
+  private readonly views = h('div', { class: 'views' });
+  private readonly panelBox: HTMLElement;
+
+  constructor(private readonly root: HTMLElement) {
+    this.session = new Session({
+      link: (s, kind, msg) => this.onLink(s, kind, msg),
+      frame: (snap, serial, _stats) => {
+        const now = performance.now();
+        this.serialPanel.add(serial, now);
+        if (snap) {
+          this.history.add(snap.log ?? []);
+          this.sensors.add(snap.sensors ?? {}, now);
+        }
+      },
+      stalled: (ms) => this.setBanner(`The core worker has not answered for ${(ms / 1000).toFixed(1)} s.`),
+    });
+    this.driver = new Driver(window, this.joystick, {
+      yokes: (y) => this.session.send({ type: 'joystick', x: y.x, y: y.y }),
+      emergencyStop: () => this.emergencyStop(),
+    });
+    this.panelBox = h('div', { class: 'data' });
+    this.layout();
+    this.addViewport();
+    void this.init();
+    this.raf = requestAnimationFrame((t) => this.frame(t));
+    Object.assign(window, { __emss: this.debugHook() });
+  }
+
+  dispose(): void {
+    this.disposed = true;
+    cancelAnimationFrame(this.raf);
+    this.session.disconnect();
+    for (const w of this.popouts) w.close();
+    void this.wakeLock?.release().catch(() => undefined);
+  }
+
+  // ── layout ───────────────────────────────────────────────────────────────
+  private layout(): void {
+    this.fullBox.addEventListener('change', () => {
+      if (!this.fullBox.checked) return;
+      const ok = confirm(
+        'Full mode turns OFF the Create’s own cliff and wheel-drop protection: the robot will drive off a ' +
+          'stair edge if told to. Use it only on a flat floor with no drops, while watching the robot.',
+      );
+      if (!ok) this.fullBox.checked = false;
+    });
+    this.exclusiveBox.addEventListener('change', () => (this.joystick.exclusive = this.exclusiveBox.checked));
+    const ramp = (): void => {
+      this.driver.settings = { accel_per_s: Number(this.accel.value) || 0, decel_per_s: Number(this.decel.value) || 0 };
+    };
+    this.accel.addEventListener('change', ramp);
+    this.decel.addEventListener('change', ramp);
+    this.transportSel.addEventListener('change', () => this.showTransportOptions());
+
+    const emuOpts = h('div', { id: 'emulator-options' },
+      h('div', { class: 'row' }, labelled('Map ', this.mapSel)),
+      h('div', { class: 'row' }, labelled('Own PNG ', this.ownFile)),
+      h('div', { class: 'row' }, labelled('Scale ', this.ownScale), 'mm/px', labelled('', this.noiseBox), 'odometry noise'),
+    );
+    const serialOpts = h('div', { id: 'serial-options', hidden: '' },
+      h('div', { class: 'row' }, labelled('Port ', this.portSel)),
+      h('div', { class: 'row' }, '57600 baud, 8N1'),
+    );
+    const connection = h('fieldset', {}, h('legend', {}, 'Connection'),
+      h('div', { class: 'row' }, labelled('Transport ', this.transportSel)),
+      emuOpts, serialOpts,
+      h('div', { class: 'row' }, labelled('Controller ', this.controllerSel)),
+      h('div', { class: 'row' }, labelled('Tracker ', this.trackerSel)),
+      h('div', { class: 'row' }, labelled('', this.fullBox), 'Full mode (no cliff/wheel-drop safety)'),
+      h('div', { class: 'row' }, this.connectBtn, this.disconnectBtn),
+      this.status,
+    );
+    const block = h('div', { class: 'block-drive' },
+      h('div', { class: 'row' }, labelled('Distance ', this.blockDist), 'mm', labelled(' at ', this.blockSpeed), 'mm/s'),
+      h('div', { class: 'row' }, labelled('Angle ', this.blockAngle), '°', labelled(' at ', this.blockTurnSpeed), '°/s'),
+      h('div', { class: 'row' },
+        btn('▲ Forward', () => this.block('move', +1), { id: 'block-forward' }),
+        btn('▼ Back', () => this.block('move', -1), { id: 'block-back' }),
+        btn('⟲ Left', () => this.block('turn', +1), { id: 'block-left' }),
+        btn('⟳ Right', () => this.block('turn', -1), { id: 'block-right' }),
+      ),
+    );
+    const controller = h('fieldset', {}, h('legend', {}, 'Controller'),
+      this.estopBtn,
+      h('div', { class: 'row' }, this.releaseBtn),
+      this.banner,
+      this.joystick.root,
+      h('div', { class: 'row' }, labelled('', this.exclusiveBox), 'exclusive yokes'),
+      h('div', { class: 'row' }, labelled('Accel ', this.accel), labelled('Decel ', this.decel), '/s'),
+      h('div', { class: 'row' }, 'Keys: arrows/WASD drive, Space/Esc E-STOP. Gamepad: left stick, button B E-STOP.'),
+      h('div', { class: 'row' }, h('strong', {}, 'Block Drive')),
+      block,
+      this.readout,
+    );
+    const side = h('div', { class: 'side' }, h('h2', { style: 'margin:0 0 6px;font-size:16px' }, 'emss Interface'), connection, controller,
+      h('div', { class: 'row' }, btn('Add viewport', () => this.addViewport(), { id: 'add-viewport' })));
+    const tabs = h('div', { class: 'tabs', role: 'tablist' });
+    const panels = { history: this.history.root, serial: this.serialPanel.root, sensors: this.sensors.root };
+    for (const [key, label] of [['history', 'History'], ['serial', 'Serial Port'], ['sensors', 'Sensors']] as const) {
+      const b = btn(label, () => {
+        this.tab = key;
+        for (const [k, p] of Object.entries(panels)) p.hidden = k !== key;
+        for (const t of tabs.children) t.setAttribute('aria-selected', String(t === b));
+      }, { role: 'tab', 'aria-selected': String(key === 'history'), id: `tab-${key}` });
+      tabs.append(b);
+    }
+    this.serialPanel.root.hidden = true;
+    this.sensors.root.hidden = true;
+    this.panelBox.append(tabs, this.history.root, this.serialPanel.root, this.sensors.root);
+    const shell = h('div', { class: 'emss-if' }, side, this.views, this.panelBox);
+    this.root.append(shell);
+    this.showTransportOptions();
+    this.setConnected(false);
+  }
+
+  private showTransportOptions(): void {
+    const serial = this.transportSel.value === 'serial';
+    document.getElementById('emulator-options')!.hidden = serial;
+    document.getElementById('serial-options')!.hidden = !serial;
+    if (serial) void this.refreshPorts();
+  }
+
+  private async init(): Promise<void> {
+    const serial = serialOf(navigator) as (ReturnType<typeof serialOf> & EventTarget) | null;
+    if (serial && 'addEventListener' in serial) {
+      serial.addEventListener('connect', () => void this.refreshPorts());
+      serial.addEventListener('disconnect', () => void this.refreshPorts());
+    }
+    try {
+      this.maps = await bundledMaps();
+      for (const m of this.maps) this.mapSel.add(new Option(`${m.name} (${m.mm_per_px} mm/px)`, m.name));
+    } catch (e) {
+      this.log('error', String(e));
+    }
+    // Opens connected to the emulator, so the app shows something useful with no robot at hand.
+    const params = new URLSearchParams(location.hash.split('?')[1] ?? '');
+    if (params.get('autoconnect') !== '0' && this.maps.length) {
+      const want = params.get('map');
+      if (want && this.maps.some((m) => m.name === want)) this.mapSel.value = want;
+      await this.connect();
+    }
+  }
+
+  private async refreshPorts(): Promise<void> {
+    const serial = serialOf(navigator);
+    if (!serial) return;
+    const ports = await serial.getPorts().catch(() => [] as SerialPortLike[]);
+    const keep = this.portSel.value;
+    this.portSel.replaceChildren(new Option('Choose a port…', 'new'));
+    ports.forEach((p, i) => {
+      const info = p.getInfo?.() ?? {};
+      const id = info.usbVendorId !== undefined ? `USB ${hex4(info.usbVendorId)}:${hex4(info.usbProductId ?? 0)}` : `port ${i + 1}`;
+      this.portSel.add(new Option(`Granted before: ${id}`, String(i)));
+    });
+    this.portSel.value = [...this.portSel.options].some((o) => o.value === keep) ? keep : ports.length ? '0' : 'new';
+  }
+
+  // ── connection ───────────────────────────────────────────────────────────
+  private settings(): CoreSettings {
+    return {
+      controller: this.controllerSel.value as ControllerKind,
+      tracker: this.trackerSel.value as TrackerKind,
+      fullMode: this.fullBox.checked,
+    };
+  }
+
+  private async connect(): Promise<void> {
+    this.setBanner('');
+    this.connectBtn.disabled = true;
+    try {
+      if (this.transportSel.value === 'serial') await this.connectSerial();
+      else await this.connectEmulator();
+    } catch (e) {
+      const msg = e instanceof TransportError ? e.message : String((e as Error).message ?? e);
+      this.onLink('error', e instanceof TransportError ? e.kind : 'failed', msg);
+    }
+  }
+
+  private async connectSerial(): Promise<void> {
+    if (!serialOf(navigator)) throw new TransportError('no-webserial', MESSAGES['no-webserial']);
+    let port: SerialPortLike;
+    if (this.portSel.value === 'new') {
+      port = await requestCreatePort(navigator); // inside the click: the browser shows its chooser
+      await this.refreshPorts();
+    } else {
+      const ports = await serialOf(navigator)!.getPorts();
+      port = ports[Number(this.portSel.value)] ?? (await requestCreatePort(navigator));
+    }
+    this.session.connectSerial(port.getInfo?.() ?? null, this.settings(), { x_mm: DEFAULT_ROOM_MM / 2, y_mm: DEFAULT_ROOM_MM / 2, heading_deg: 90 });
+  }
+
+  private async connectEmulator(): Promise<void> {
+    let plan: FloorPlan;
+    const own = this.ownFile.files?.[0];
+    if (own) plan = await loadOwn(own, Number(this.ownScale.value), null);
+    else {
+      const m = this.maps.find((x) => x.name === this.mapSel.value) ?? this.maps[0];
+      if (!m) throw new Error('no bundled map is available (public/maps/index.json)');
+      plan = await loadBundled(m);
+    }
+    this.log('info', `Emulator on ${plan.name} (${plan.width_px}×${plan.height_px} px at ${plan.mm_per_px} mm/px)`);
+    await this.session.connectEmulator(plan, this.settings(), 1, this.noiseBox.checked);
+  }
+
+  private disconnect(): void {
+    this.session.send({ type: 'joystick', x: 0, y: 0 });
+    this.session.disconnect();
+  }
+
+  private onLink(state: LinkState, _kind: string | undefined, message: string | undefined): void {
+    const text: Record<LinkState, string> = {
+      idle: 'Not connected.',
+      connecting: 'Connecting…',
+      connected: `Connected (${this.transportSel.value === 'serial' ? 'Create over WebSerial' : 'emulator'}).`,
+      disconnected: message ?? MESSAGES.disconnected,
+      error: message ?? MESSAGES.failed,
+    };
+    this.status.textContent = text[state];
+    this.status.dataset.state = state;
+    if (message) this.log(state === 'error' || state === 'disconnected' ? 'error' : 'info', message);
+    else this.log('info', text[state]);
+    this.setConnected(state === 'connected' || state === 'connecting');
+    void this.updateWakeLock(state === 'connected');
+  }
+
+  private setConnected(on: boolean): void {
+    this.connectBtn.disabled = on;
+    this.disconnectBtn.disabled = !on;
+    // Controller and tracker are chosen while disconnected (they shape the core that is created).
+    for (const c of [this.transportSel, this.controllerSel, this.trackerSel, this.fullBox, this.mapSel, this.ownFile, this.ownScale, this.portSel]) {
+      c.disabled = on;
+    }
+  }
+
+  private async updateWakeLock(on: boolean): Promise<void> {
+    const wl = (navigator as Navigator & { wakeLock?: { request(t: 'screen'): Promise<{ release(): Promise<void> }> } }).wakeLock;
+    if (on && !this.wakeLock && wl && document.visibilityState === 'visible') {
+      try {
+        this.wakeLock = await wl.request('screen');
+      } catch {
+        this.log('warning', 'The screen wake lock was refused; set the laptop not to sleep during a run.');
+      }
+    } else if (!on && this.wakeLock) {
+      await this.wakeLock.release().catch(() => undefined);
+      this.wakeLock = null;
+    }
+  }
+
+  // ── driving ──────────────────────────────────────────────────────────────
+  private emergencyStop(): void {
+    this.session.send({ type: 'estop' });
+    this.estopActive = true;
+    this.estopBtn.dataset.active = 'true';
+    this.log('warning', 'Emergency stop by the user.');
+  }
+
+  private release(): void {
+    this.session.send({ type: 'release-estop' });
+    this.estopActive = false;
+    this.estopBtn.dataset.active = 'false';
+  }
+
+  private block(kind: 'move' | 'turn', sign: number): void {
+    if (kind === 'move') {
+      this.session.send({ type: 'block-move', distance_mm: sign * Number(this.blockDist.value), speed_mm_s: Number(this.blockSpeed.value) });
+    } else {
+      this.session.send({ type: 'block-turn', angle_deg: sign * Number(this.blockAngle.value), speed_deg_s: Number(this.blockTurnSpeed.value) });
+    }
+  }
+
+  // ── viewports ────────────────────────────────────────────────────────────
+  private scene = (): Scene => {
+    const s = this.session;
+    const plan = s.plan;
+    const snap = s.snapshot;
+    const emulating = !!plan;
+    return {
+      grid_mm: GRID_SIZE_MM,
+      width_mm: plan ? plan.width_px * plan.mm_per_px : DEFAULT_ROOM_MM,
+      height_mm: plan ? plan.height_px * plan.mm_per_px : DEFAULT_ROOM_MM,
+      physical: plan ? { image: plan.image, mm_per_px: plan.mm_per_px } : null,
+      heat: s.heat,
+      tracked: snap?.pose ?? null,
+      truth: emulating ? s.truth : null,
+      path_mm: s.path,
+      nav_points_mm: (snap?.nav_points_mm as [number, number][] | undefined) ?? [],
+      curves_mm: (snap?.curves_mm as [number, number][][] | undefined) ?? [],
+    };
+  };
+
+  private addViewport(doc: Document = document, into: HTMLElement = this.views): Viewport {
+    const n = this.viewports.length + 1;
+    const v = new Viewport(doc, this.scene, {
+      title: `Viewport ${n}`,
+      onPopOut: doc === document ? (vp) => this.popOut(vp) : undefined,
+      onClose: doc === document && n > 1 ? (vp) => this.removeViewport(vp) : undefined,
+    });
+    v.root.dataset.viewport = String(n);
+    into.append(v.root);
+    this.viewports.push(v);
+    return v;
+  }
+
+  private removeViewport(v: Viewport): void {
+    v.dispose();
+    this.viewports.splice(this.viewports.indexOf(v), 1);
+  }
+
+  /** A viewport in its own window, e.g. to share on a call while this window drives. */
+  private popOut(v: Viewport): void {
+    const w = window.open('', '', 'popup,width=900,height=650');
+    if (!w) {
+      this.log('warning', 'The browser blocked the pop-out window; allow pop-ups for this site.');
+      return;
+    }
+    w.document.title = 'emss viewport';
+    injectStyles(w.document);
+    w.document.body.className = 'emss-popout';
+    const moved = this.addViewport(w.document, w.document.body);
+    moved.camera = { ...v.camera };
+    moved.layers.grid = v.layers.grid;
+    this.popouts.add(w);
+    // The popped window draws on its own animation frames, so it keeps going when this one is hidden.
+    const loop = (): void => {
+      if (w.closed || this.disposed) return;
+      moved.frame();
+      w.requestAnimationFrame(loop);
+    };
+    w.requestAnimationFrame(loop);
+    w.addEventListener('pagehide', () => {
+      this.popouts.delete(w);
+      const i = this.viewports.indexOf(moved);
+      if (i >= 0) this.viewports.splice(i, 1);
+    });
+  }
+
+  // ── per frame ────────────────────────────────────────────────────────────
+  private frame(now: number): void {
+    if (this.disposed) return;
+    this.session.pump(now);
+    if (this.session.link === 'connected') this.driver.step(now);
+    for (const v of this.viewports) if (v.doc === document) v.frame();
+    this.history.render();
+    this.serialPanel.render(this.tab === 'serial');
+    this.sensors.render(this.tab === 'sensors');
+    this.renderReadout();
+    this.raf = requestAnimationFrame((t) => this.frame(t));
+  }
+
+  private renderReadout(): void {
+    const s = this.session.snapshot;
+    if (!s) return;
+    const p = s.pose;
+    this.readout.textContent =
+      `Tracked x ${p.x_mm.toFixed(0)} mm, y ${p.y_mm.toFixed(0)} mm, θ ${p.heading_deg.toFixed(1)}° · ` +
+      `wheels L ${s.wheels.left_mm_s.toFixed(0)} R ${s.wheels.right_mm_s.toFixed(0)} mm/s · mode ${s.mode}`;
+    const wd = s.watchdog;
+    if (wd?.tripped) this.setBanner(`Watchdog stop: ${wd.reason ?? 'no sensor frame for 200 ms'}. Press “Release E-STOP / resume” to drive again.`);
+    else if (s.emergency_stop) this.setBanner('Emergency stop is active. Press “Release E-STOP / resume” to drive again.');
+    else if (!this.estopActive && this.banner.textContent?.startsWith('Emergency')) this.setBanner('');
+  }
+
+  private setBanner(text: string): void {
+    if (this.banner.textContent !== text) this.banner.textContent = text;
+  }
+
+  private log(level: 'info' | 'warning' | 'error', message: string): void {
+    this.history.add([{ time_ms: performance.now(), level, message: `[interface] ${message}` }]);
+  }
+
+  /** What the e2e tests and the browser benchmark read; not an API for the app itself. */
+  private debugHook() {
+    return {
+      link: () => this.session.link,
+      snapshot: () => this.session.snapshot,
+      truth: () => this.session.truth,
+      stats: () => this.session.stats,
+      status: () => this.status.textContent,
+      unplug: () => this.session.unplugEmulator(),
+      viewports: () => this.viewports,
+      heat: () => this.session.heat,
+      history: () => this.history.text(),
+    };
+  }
+}
+
+function hex4(n: number): string {
+  return n.toString(16).padStart(4, '0');
+}

@@ -1,0 +1,148 @@
+// The page's side of the runtime: starts the core worker (and the emulator worker), pulls one frame per
+// displayed frame, and keeps what the viewports and panels draw. Nothing here decides how the robot moves.
+import type { CoreSettings, CoreSnapshot } from '../../runtime/core-api';
+import type { FromCore, FromEmulator, LinkState, Pose, SerialTraffic, TickStats, ToCore, ToEmulator } from '../../runtime/messages';
+import type { TransportErrorKind } from '../../transport/transport';
+import type { PortInfo } from '../../transport/webserial';
+import type { FloorPlan } from './maps';
+import { HeatStore } from './viewport/heat-store';
+
+/** The page warns when the core worker has not answered a frame request for this long. */
+export const WORKER_STALL_MS = 1000;
+const PATH_STEP_MM = 20;
+const PATH_MAX_POINTS = 20_000;
+
+export interface SessionEvents {
+  link(state: LinkState, kind: TransportErrorKind | undefined, message: string | undefined): void;
+  frame(snapshot: CoreSnapshot | null, serial: SerialTraffic, stats: TickStats): void;
+  stalled(ms: number): void;
+}
+
+export class Session {
+  link: LinkState = 'idle';
+  snapshot: CoreSnapshot | null = null;
+  truth: Pose | null = null;
+  emulatorState: Record<string, unknown> | null = null;
+  plan: FloorPlan | null = null;
+  readonly heat = new HeatStore((w, h) => Object.assign(document.createElement('canvas'), { width: w, height: h }));
+  readonly path: [number, number][] = [];
+  stats: TickStats = { ticks: 0, recent_ms: [] };
+  private core: Worker;
+  private emulator: Worker | null = null;
+  private waitingSince = 0;
+
+  constructor(private readonly events: SessionEvents) {
+    this.core = this.spawnCore();
+  }
+
+  async connectEmulator(plan: FloorPlan, settings: CoreSettings, seed: number, noise: boolean): Promise<void> {
+    this.resetView(plan);
+    this.emulator?.terminate();
+    const emu = new Worker(new URL('../../runtime/emulator-worker.ts', import.meta.url), { type: 'module', name: 'emss-emulator' });
+    this.emulator = emu;
+    emu.onmessage = (ev: MessageEvent<FromEmulator>) => {
+      if (ev.data.type === 'truth') {
+        this.truth = ev.data.pose;
+        this.emulatorState = ev.data.state;
+      } else this.events.link('error', 'failed', ev.data.message);
+    };
+    const ch = new MessageChannel();
+    const rgba = plan.rgba.slice();
+    const start: ToEmulator = {
+      type: 'start',
+      rgba,
+      width_px: plan.width_px,
+      height_px: plan.height_px,
+      mm_per_px: plan.mm_per_px,
+      start: plan.start,
+      seed,
+      noise,
+      port: ch.port1,
+    };
+    emu.postMessage(start, [ch.port1, rgba.buffer]);
+    this.toCore({ type: 'connect', transport: { kind: 'emulator', port: ch.port2 }, settings, startPose: plan.start }, [ch.port2]);
+  }
+
+  connectSerial(info: PortInfo | null, settings: CoreSettings, startPose: Pose): void {
+    this.resetView(null);
+    this.stopEmulator();
+    this.toCore({ type: 'connect', transport: { kind: 'serial', info }, settings, startPose });
+  }
+
+  disconnect(): void {
+    this.toCore({ type: 'disconnect' });
+    this.stopEmulator();
+  }
+
+  /** The emulator's cable pulled (the disconnect path, for tests and demos). */
+  unplugEmulator(): void {
+    this.emulator?.postMessage({ type: 'unplug' } satisfies ToEmulator);
+  }
+
+  send(m: ToCore): void {
+    this.toCore(m);
+  }
+
+  /** Once per displayed frame: ask the worker for the next frame unless one is still on its way. */
+  pump(nowMs: number): void {
+    if (this.link !== 'connected' && this.link !== 'connecting') return;
+    if (this.waitingSince) {
+      if (nowMs - this.waitingSince > WORKER_STALL_MS) this.events.stalled(nowMs - this.waitingSince);
+      return;
+    }
+    this.waitingSince = nowMs;
+    this.toCore({ type: 'frame', heat_version: this.heat.version });
+  }
+
+  private spawnCore(): Worker {
+    const w = new Worker(new URL('../../runtime/core-worker.ts', import.meta.url), { type: 'module', name: 'emss-core' });
+    w.onmessage = (ev: MessageEvent<FromCore>) => this.onCore(ev.data);
+    w.onerror = (ev) => this.events.link('error', 'failed', `The core worker failed: ${ev.message}`);
+    return w;
+  }
+
+  private onCore(m: FromCore): void {
+    if (m.type === 'link') {
+      this.link = m.state;
+      this.waitingSince = 0;
+      if (m.state !== 'connected' && m.state !== 'connecting') this.stopEmulator();
+      this.events.link(m.state, m.kind, m.message);
+      return;
+    }
+    this.waitingSince = 0;
+    if (m.heat) this.heat.apply(m.heat);
+    if (m.snapshot) {
+      this.snapshot = m.snapshot;
+      this.extendPath(m.snapshot.pose);
+    }
+    this.stats = m.stats;
+    this.events.frame(m.snapshot, m.serial, m.stats);
+  }
+
+  private extendPath(p: Pose): void {
+    const last = this.path[this.path.length - 1];
+    if (last && Math.hypot(p.x_mm - last[0], p.y_mm - last[1]) < PATH_STEP_MM) return;
+    this.path.push([p.x_mm, p.y_mm]);
+    if (this.path.length > PATH_MAX_POINTS) this.path.splice(0, this.path.length - PATH_MAX_POINTS);
+  }
+
+  private resetView(plan: FloorPlan | null): void {
+    this.plan = plan;
+    this.snapshot = null;
+    this.truth = null;
+    this.path.length = 0;
+    this.heat.clear();
+  }
+
+  private stopEmulator(): void {
+    if (!this.emulator) return;
+    this.emulator.postMessage({ type: 'stop' } satisfies ToEmulator);
+    const e = this.emulator;
+    this.emulator = null;
+    setTimeout(() => e.terminate(), 100);
+  }
+
+  private toCore(m: ToCore, transfer: Transferable[] = []): void {
+    this.core.postMessage(m, transfer);
+  }
+}
