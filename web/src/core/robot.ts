@@ -3,6 +3,7 @@
 // type-checks and loads even in a build where a class is missing; the error then names the class.
 import type { CoreLike, CoreSettings, CoreSnapshot, HeatTiles } from '../runtime/core-api';
 import type { Pose, ToEmulator } from '../runtime/messages';
+import { loadCore } from './load';
 
 interface WasmCore {
   startup_bytes(): Uint8Array;
@@ -36,7 +37,6 @@ interface WasmEmulator {
 }
 
 interface WasmModule {
-  default: (input?: unknown) => Promise<unknown>;
   Core?: new (settings_json: string) => WasmCore;
   Emulator?: new (
     rgba: Uint8Array,
@@ -51,16 +51,9 @@ interface WasmModule {
   ) => WasmEmulator;
 }
 
-let loaded: Promise<WasmModule> | null = null;
-
-function wasm(): Promise<WasmModule> {
-  loaded ??= (async () => {
-    const path = './generated/emss_core.js';
-    const m = (await import(/* @vite-ignore */ path)) as WasmModule;
-    await m.default();
-    return m;
-  })();
-  return loaded;
+/** The shared loader (load.ts), seen through the shapes this facade relies on. */
+async function wasm(): Promise<WasmModule> {
+  return (await loadCore()) as unknown as WasmModule;
 }
 
 export interface EmulatorLike {

@@ -55,7 +55,16 @@ async function decode(name: string, blob: Blob, mm_per_px: number, start: Pose |
   image.height = height;
   const ctx = image.getContext('2d', { willReadFrequently: true })!;
   ctx.drawImage(bitmap, 0, 0);
-  const rgba = new Uint8Array(ctx.getImageData(0, 0, width, height).data.buffer);
+  const pixels = ctx.getImageData(0, 0, width, height);
+  const rgba = new Uint8Array(pixels.data.slice().buffer);
+  // The Physical layer shows walls (alpha 255) light on the dark floor; open floor stays transparent.
+  const d = pixels.data;
+  for (let i = 0; i < d.length; i += 4) {
+    const wall = d[i + 3] === 255;
+    d[i] = d[i + 1] = d[i + 2] = wall ? 200 : 0;
+    d[i + 3] = wall ? 255 : 0;
+  }
+  ctx.putImageData(pixels, 0, 0);
   return {
     name,
     width_px: width,

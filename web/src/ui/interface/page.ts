@@ -17,15 +17,17 @@ import { Session } from './session';
 import { injectStyles } from './style';
 import type { Scene } from './viewport/layers';
 import { Viewport } from './viewport/viewport';
+import type { PageHandle } from '../../app/routes';
 
 export const GRID_SIZE_MM = 500;
 const DEFAULT_ROOM_MM = 10_000;
 
-export function mountInterface(root: HTMLElement): () => void {
+/** The shell's page entry (app/routes.ts). The page stays mounted while hidden: the robot keeps its link. */
+export function mount(host: HTMLElement): PageHandle {
   injectStyles(document);
-  root.replaceChildren();
-  const ui = new InterfacePage(root);
-  return () => ui.dispose();
+  host.replaceChildren();
+  new InterfacePage(host);
+  return {};
 }
 
 class InterfacePage {

@@ -29,7 +29,7 @@ export function drawGrid(ctx: Ctx, c: Camera, s: Scene): void {
   const [x0, y0] = [c.cx_mm - c.width_px / 2 / c.px_per_mm, c.cy_mm - c.height_px / 2 / c.px_per_mm];
   const [x1, y1] = [c.cx_mm + c.width_px / 2 / c.px_per_mm, c.cy_mm + c.height_px / 2 / c.px_per_mm];
   ctx.save();
-  ctx.strokeStyle = 'rgba(60, 80, 110, 0.25)';
+  ctx.strokeStyle = 'rgba(130, 150, 170, 0.22)';
   ctx.lineWidth = 1;
   ctx.beginPath();
   for (let x = Math.floor(x0 / step) * step; x <= x1; x += step) {
@@ -51,7 +51,7 @@ export function drawPhysical(ctx: Ctx, c: Camera, s: Scene): void {
   const [sx, sy] = toScreen(c, 0, 0);
   ctx.save();
   ctx.imageSmoothingEnabled = false;
-  ctx.fillStyle = 'rgba(255,255,255,0.6)';
+  ctx.fillStyle = 'rgb(24, 32, 40)'; // the floor; walls come from the recoloured plan image
   ctx.fillRect(sx, sy, s.width_mm * c.px_per_mm, s.height_mm * c.px_per_mm);
   ctx.drawImage(s.physical.image, sx, sy, s.width_mm * c.px_per_mm, s.height_mm * c.px_per_mm);
   ctx.restore();
@@ -74,7 +74,7 @@ export function drawHeat(ctx: Ctx, c: Camera, s: Scene): void {
 
 export function drawObjects(ctx: Ctx, c: Camera, s: Scene): void {
   ctx.save();
-  if (s.path_mm.length > 1) polyline(ctx, c, s.path_mm, 'rgba(20, 90, 200, 0.7)', 1.5);
+  if (s.path_mm.length > 1) polyline(ctx, c, s.path_mm, 'rgba(76, 201, 240, 0.8)', 1.5);
   for (const curve of s.curves_mm) polyline(ctx, c, curve, 'rgba(160, 60, 200, 0.9)', 2);
   ctx.fillStyle = 'rgb(160, 60, 200)';
   for (const [x, y] of s.nav_points_mm) {
@@ -95,12 +95,12 @@ function robot(ctx: Ctx, c: Camera, p: Pose, ghost: boolean): void {
   ctx.arc(sx, sy, r, 0, 2 * Math.PI);
   if (ghost) {
     ctx.setLineDash([4, 3]);
-    ctx.strokeStyle = 'rgba(90, 90, 90, 0.9)';
+    ctx.strokeStyle = 'rgba(230, 230, 230, 0.9)';
     ctx.lineWidth = 1.5;
     ctx.stroke();
     ctx.setLineDash([]);
   } else {
-    ctx.fillStyle = 'rgba(30, 120, 230, 0.55)';
+    ctx.fillStyle = 'rgba(76, 150, 240, 0.6)';
     ctx.fill();
     ctx.strokeStyle = 'rgb(10, 50, 120)';
     ctx.lineWidth = 2;
@@ -109,7 +109,7 @@ function robot(ctx: Ctx, c: Camera, p: Pose, ghost: boolean): void {
   ctx.beginPath();
   ctx.moveTo(sx, sy);
   ctx.lineTo(sx + Math.cos(th) * r, sy - Math.sin(th) * r);
-  ctx.strokeStyle = ghost ? 'rgba(90,90,90,0.9)' : 'rgb(255, 255, 255)';
+  ctx.strokeStyle = ghost ? 'rgba(230,230,230,0.9)' : 'rgb(255, 255, 255)';
   ctx.lineWidth = 2;
   ctx.stroke();
 }
@@ -130,9 +130,9 @@ export function drawScaleBar(ctx: Ctx, c: Camera, bar: { length_px: number; labe
   const x = 12;
   const y = c.height_px - 14;
   ctx.save();
-  ctx.fillStyle = 'rgba(255,255,255,0.8)';
+  ctx.fillStyle = 'rgba(10,14,18,0.75)';
   ctx.fillRect(x - 6, y - 20, bar.length_px + 12 + 40, 28);
-  ctx.strokeStyle = '#111';
+  ctx.strokeStyle = '#dbe3ea';
   ctx.lineWidth = 2;
   ctx.beginPath();
   ctx.moveTo(x, y - 5);
@@ -140,7 +140,7 @@ export function drawScaleBar(ctx: Ctx, c: Camera, bar: { length_px: number; labe
   ctx.lineTo(x + bar.length_px, y);
   ctx.lineTo(x + bar.length_px, y - 5);
   ctx.stroke();
-  ctx.fillStyle = '#111';
+  ctx.fillStyle = '#dbe3ea';
   ctx.font = '12px system-ui, sans-serif';
   ctx.fillText(bar.label, x + 2, y - 8);
   ctx.restore();

@@ -96,7 +96,7 @@ export class Viewport {
     const ctx = this.canvas.getContext('2d')!;
     const dpr = this.canvas.width / Math.max(1, this.camera.width_px);
     ctx.setTransform(dpr, 0, 0, dpr, 0, 0);
-    ctx.fillStyle = '#f4f6f8';
+    ctx.fillStyle = '#0b1015';
     ctx.fillRect(0, 0, this.camera.width_px, this.camera.height_px);
     if (this.layers.physical) drawPhysical(ctx, this.camera, s);
     if (this.layers.heat) drawHeat(ctx, this.camera, s);
