@@ -32,10 +32,15 @@ async function connect(m: Extract<ToCore, { type: 'connect' }>): Promise<void> {
       m.transport.kind === 'emulator'
         ? new MessagePortTransport(m.transport.port)
         : new WebSerialTransport(await findGrantedPort(self.navigator, m.transport.info));
-    core = await createCore(m.settings, m.startPose);
   } catch (e) {
     const err = classifySerialError(e, 'open');
     post({ type: 'link', state: 'error', kind: err.kind, message: err.message });
+    return;
+  }
+  try {
+    core = await createCore(m.settings, m.startPose);
+  } catch (e) {
+    post({ type: 'link', state: 'error', kind: 'failed', message: `The core could not start: ${(e as Error).message ?? String(e)}` });
     return;
   }
   loop = new CoreLoop(core, transport, clock, post);

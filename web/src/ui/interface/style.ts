@@ -1,6 +1,6 @@
 // The interface's styles, injected once per document (the pop-out windows get them too).
 export const INTERFACE_CSS = `
-.emss-if { display: grid; grid-template-columns: 330px 1fr; grid-template-rows: 1fr 260px; gap: 8px; height: 100%;
+.emss-if { display: grid; grid-template-columns: 330px minmax(0, 1fr); grid-template-rows: 1fr 260px; gap: 8px; height: 100%;
   box-sizing: border-box; padding: 8px; font: 13px/1.35 system-ui, sans-serif; color: var(--text, #dbe3ea); background: var(--bg, #0e1318); }
 .emss-if fieldset { border: 1px solid var(--line, #26323d); border-radius: 6px; margin: 0 0 8px; padding: 6px 8px 8px; background: var(--panel, #151c23); }
 .emss-if legend { font-weight: 600; padding: 0 4px; }
@@ -32,7 +32,7 @@ export const INTERFACE_CSS = `
 .emss-if .panel { flex: 1; overflow: auto; padding: 4px 8px; min-height: 0; }
 .emss-if .panel[hidden] { display: none; }
 .emss-if .panel-bar { display: flex; gap: 6px; align-items: center; margin-bottom: 4px; }
-.emss-if .history-list { margin: 0; font: 12px ui-monospace, monospace; }
+.emss-if .history-list { margin: 0; font: 12px ui-monospace, monospace; white-space: pre-wrap; word-break: break-word; }
 .emss-if .log-warning { color: var(--warn, #ffd166); } .emss-if .log-error, .emss-if .log-collision { color: var(--error, #ef476f); }
 .emss-if .log-mode { color: var(--accent, #4cc9f0); }
 .emss-if .serial-cols { display: grid; grid-template-columns: 1fr 1fr; gap: 12px; }

@@ -27,6 +27,9 @@ export class Viewport {
   /** Draw times of recent frames, ms (the browser benchmark reads these). */
   readonly frameMs: number[] = [];
   private fitted = false;
+  private fittedFor = 0;
+  /** Until the user pans or zooms, a resize re-fits the map (the first layout comes after the first frame). */
+  private userMoved = false;
   private drag: { id: number; x: number; y: number } | null = null;
   private readonly followBox: HTMLInputElement;
   private readonly physicalBox: HTMLInputElement;
@@ -83,13 +86,15 @@ export class Viewport {
     const s = this.scene();
     this.camera = fit(this.camera, s.width_mm, s.height_mm);
     this.fitted = true;
+    this.fittedFor = s.width_mm * 1e6 + s.height_mm;
   }
 
   /** Draw one frame (called from the owning window's requestAnimationFrame). */
   frame(): void {
     const t0 = performance.now();
     const s = this.scene();
-    if (!this.fitted && s.width_mm > 0) this.fitMap();
+    // A new floor (another map) is fitted once, whatever the user did on the previous one.
+    if ((!this.fitted || this.fittedFor !== s.width_mm * 1e6 + s.height_mm) && s.width_mm > 0) this.fitMap();
     const p = s.tracked;
     if (this.following && p) this.camera = follow(this.camera, p.x_mm, p.y_mm);
     this.physicalBox.disabled = !s.physical;
@@ -122,6 +127,7 @@ export class Viewport {
     this.canvas.style.width = `${w}px`;
     this.canvas.style.height = `${h}px`;
     this.camera = { ...this.camera, width_px: w, height_px: h };
+    if (!this.userMoved) this.fitted = false;
   }
 
   private listen(): void {
@@ -134,7 +140,10 @@ export class Viewport {
       if (!this.drag || this.drag.id !== e.pointerId) return;
       const dx = e.clientX - this.drag.x;
       const dy = e.clientY - this.drag.y;
-      if (dx || dy) this.setFollow(false); // the user took the camera
+      if (dx || dy) {
+        this.setFollow(false); // the user took the camera
+        this.userMoved = true;
+      }
       this.camera = pan(this.camera, dx, dy);
       this.drag = { id: e.pointerId, x: e.clientX, y: e.clientY };
     });
@@ -147,6 +156,7 @@ export class Viewport {
       'wheel',
       (e) => {
         e.preventDefault();
+        this.userMoved = true;
         const r = c.getBoundingClientRect();
         const px = e.deltaMode === 1 ? e.deltaY * 16 : e.deltaMode === 2 ? e.deltaY * 400 : e.deltaY;
         this.camera = zoomAt(this.camera, wheelFactor(px), e.clientX - r.left, e.clientY - r.top);
