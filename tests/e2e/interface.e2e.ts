@@ -1,0 +1,222 @@
+// The Interface in a real Chromium against the emulated Create (core and emulator in their workers):
+// it opens connected, the keyboard drives, the heat map paints, walls stop the robot, E-STOP stops it,
+// and a pulled cable is reported. Screenshots go to artifacts/e2e/.
+import { afterEach, describe, expect, it } from 'vitest';
+import { openApp, type AppPage, type CanvasPixels } from './support/browser';
+
+let app: AppPage | null = null;
+afterEach(async () => {
+  await app?.close();
+  app = null;
+});
+
+interface Pose {
+  x_mm: number;
+  y_mm: number;
+  heading_deg: number;
+}
+interface Sample {
+  t: number;
+  pose: Pose | null;
+  truth: Pose | null;
+  wheels: { left_mm_s: number; right_mm_s: number } | null;
+}
+
+async function openConnected(map: string): Promise<AppPage> {
+  const a = await openApp(`#/interface?map=${map}`);
+  await a.page.waitForFunction(() => (window as any).__emss?.link() === 'connected', undefined, { timeout: 30_000 });
+  // Wait for the first snapshot with a pose.
+  await a.page.waitForFunction(() => !!(window as any).__emss.snapshot()?.pose && !!(window as any).__emss.truth(), undefined, { timeout: 10_000 });
+  return a;
+}
+
+/** No ramp: the held key is full forward at once, so "as far as the speed says" is a clean product. */
+async function noRamp(a: AppPage): Promise<void> {
+  for (const label of ['Acceleration', 'Deceleration']) {
+    const input = a.page.locator(`input[aria-label^="${label}"]`);
+    await input.fill('0');
+    await input.dispatchEvent('change');
+  }
+}
+
+async function startSampling(a: AppPage): Promise<void> {
+  await a.page.evaluate(() => {
+    const w = window as any;
+    w.__samples = [];
+    w.__sampler = setInterval(() => {
+      const s = w.__emss.snapshot();
+      w.__samples.push({ t: performance.now(), pose: s?.pose ?? null, truth: w.__emss.truth(), wheels: s?.wheels ?? null });
+    }, 20);
+  });
+}
+
+async function stopSampling(a: AppPage): Promise<Sample[]> {
+  return a.page.evaluate(() => {
+    const w = window as any;
+    clearInterval(w.__sampler);
+    return w.__samples as Sample[];
+  });
+}
+
+const dist = (a: Pose, b: Pose): number => Math.hypot(a.x_mm - b.x_mm, a.y_mm - b.y_mm);
+
+/** Only the heat layer on viewport 1, so its pixels are the heat map's and nothing else. */
+async function onlyHeat(a: AppPage): Promise<void> {
+  for (const layer of ['grid', 'physical', 'objects']) {
+    const box = a.page.locator(`[data-viewport="1"] input[data-layer="${layer}"]`);
+    if (await box.isChecked()) await box.uncheck();
+  }
+  await a.page.waitForTimeout(100);
+}
+
+function count(p: CanvasPixels, pred: (r: number, g: number, b: number) => boolean): number {
+  let n = 0;
+  for (let i = 0; i < p.data.length; i += 4) if (pred(p.data[i]!, p.data[i + 1]!, p.data[i + 2]!)) n++;
+  return n;
+}
+const green = (r: number, g: number, b: number): boolean => g > 90 && g > r + 40 && g > b + 40;
+const red = (r: number, g: number, b: number): boolean => r > 90 && r > g + 50 && r > b + 50;
+
+describe('emss Interface on the emulator', () => {
+  it('opens connected to the emulator and shows the raw bytes in the Serial Port panel', async () => {
+    app = await openConnected('aws_small_house');
+    const { page } = app;
+    expect(await page.textContent('#link-status')).toContain('Connected (emulator)');
+    await page.click('#tab-serial');
+    await page.waitForFunction(() => (document.querySelector('pre.hex[data-dir="rx"]')?.textContent ?? '').length > 40);
+    const rx = (await page.textContent('pre.hex[data-dir="rx"]'))!;
+    const tx = (await page.textContent('pre.hex[data-dir="tx"]'))!;
+    expect(rx).toMatch(/\b13\b/); // 19 = 0x13, the stream frame header
+    expect(tx).toMatch(/^80 83/); // Start (128), Safe (131) first
+    expect(await page.textContent('.serial-rates')).toMatch(/rx [1-9]\d* B\/s/);
+    await app.screenshot('interface-connected-serial');
+    expect(app.errors).toEqual([]);
+  });
+
+  it('holding Up for one second drives about as far as the wheel speed says, and paints a green trail', async () => {
+    app = await openConnected('aws_small_house');
+    const { page } = app;
+    await noRamp(app);
+    await page.locator('[data-viewport="1"] canvas').click(); // focus the page, not a form control
+    await page.waitForTimeout(300);
+    await startSampling(app);
+    await page.keyboard.down('ArrowUp');
+    await page.waitForTimeout(1000);
+    await page.keyboard.up('ArrowUp');
+    await page.waitForTimeout(800);
+    const samples = (await stopSampling(app)).filter((s) => s.pose && s.wheels && s.truth);
+    const first = samples[0]!;
+    const last = samples[samples.length - 1]!;
+    // What the speed says: the integral of the commanded mean wheel speed over the samples.
+    let said = 0;
+    let vmax = 0;
+    for (let i = 1; i < samples.length; i++) {
+      const w = samples[i - 1]!.wheels!;
+      const v = (w.left_mm_s + w.right_mm_s) / 2;
+      vmax = Math.max(vmax, v);
+      said += (v * (samples[i]!.t - samples[i - 1]!.t)) / 1000;
+    }
+    const tracked = dist(first.pose!, last.pose!);
+    const truth = dist(first.truth!, last.truth!);
+    console.log(`Up for 1 s: top speed ${vmax.toFixed(0)} mm/s, speed × time ${said.toFixed(0)} mm, tracked ${tracked.toFixed(0)} mm, true ${truth.toFixed(0)} mm`);
+    expect(vmax).toBeGreaterThan(50);
+    expect(tracked).toBeGreaterThan(0.85 * vmax * 0.8); // held ≈1 s at top speed (minus message latency)
+    expect(tracked).toBeLessThan(1.15 * vmax * 1.2);
+    expect(Math.abs(tracked - said)).toBeLessThan(0.15 * said + 20);
+    expect(Math.abs(truth - tracked)).toBeLessThan(0.1 * tracked + 20);
+    // The robot drove forward: heading 0 is +x.
+    expect(last.pose!.x_mm - first.pose!.x_mm).toBeGreaterThan(0.9 * tracked);
+    // Green open area on the canvas along the path.
+    await onlyHeat(app);
+    const px = await app.canvasPixels('[data-viewport="1"] canvas');
+    const g = count(px, green);
+    console.log(`green heat pixels: ${g}`);
+    expect(g).toBeGreaterThan(50);
+    expect(count(px, red)).toBe(0);
+    await app.screenshot('interface-green-trail');
+    expect(app.errors).toEqual([]);
+  });
+
+  it('driving into a wall shows red and the robot stops', async () => {
+    app = await openConnected('nav2_depot'); // a wall 1.8 m ahead of the start
+    const { page } = app;
+    await noRamp(app);
+    await page.locator('[data-viewport="1"] canvas').click();
+    await page.keyboard.down('ArrowUp');
+    // Wait (holding Up) until the robot has stood still for half a second.
+    await page.waitForFunction(
+      () => {
+        const w = window as any;
+        const t = w.__emss.truth();
+        const now = performance.now();
+        w.__still ??= { t: now, p: t };
+        if (Math.hypot(t.x_mm - w.__still.p.x_mm, t.y_mm - w.__still.p.y_mm) > 2) w.__still = { t: now, p: t };
+        return now - w.__still.t > 500 && t.x_mm > 14675 + 500;
+      },
+      undefined,
+      { timeout: 30_000, polling: 50 },
+    );
+    const snap = await page.evaluate(() => (window as any).__emss.snapshot());
+    await page.keyboard.up('ArrowUp');
+    const history = await page.evaluate(() => (window as any).__emss.history() as string);
+    console.log(`stopped at x ${snap.pose.x_mm.toFixed(0)} mm, mode ${snap.mode}, e-stop ${snap.emergency_stop}`);
+    expect(Math.abs(snap.wheels.left_mm_s) + Math.abs(snap.wheels.right_mm_s)).toBeLessThan(1);
+    expect(history).toMatch(/COLLISION|IR|obstacle|bump/i);
+    await onlyHeat(app);
+    const px = await app.canvasPixels('[data-viewport="1"] canvas');
+    const r = count(px, red);
+    console.log(`red heat pixels: ${r}`);
+    expect(r).toBeGreaterThan(5);
+    await app.screenshot('interface-wall');
+    expect(app.errors).toEqual([]);
+  });
+
+  it('the E-STOP button stops a moving robot', async () => {
+    app = await openConnected('aws_small_house');
+    const { page } = app;
+    await noRamp(app);
+    await page.locator('[data-viewport="1"] canvas').click();
+    await page.keyboard.down('ArrowUp');
+    await page.waitForFunction(() => ((window as any).__emss.snapshot()?.wheels.left_mm_s ?? 0) > 50, undefined, { timeout: 5000 });
+    await page.waitForTimeout(300);
+    await page.click('#estop'); // the key is still held: the stop must win anyway
+    await page.waitForTimeout(400);
+    const a = await page.evaluate(() => (window as any).__emss.truth());
+    await page.waitForTimeout(500);
+    const b = await page.evaluate(() => (window as any).__emss.truth());
+    const snap = await page.evaluate(() => (window as any).__emss.snapshot());
+    await page.keyboard.up('ArrowUp');
+    expect(dist(a, b)).toBeLessThan(2);
+    expect(snap.emergency_stop).toBe(true);
+    expect(await page.textContent('#safety-banner')).toMatch(/[Ee]mergency stop/);
+    await app.screenshot('interface-estop');
+    expect(app.errors).toEqual([]);
+  });
+
+  it('a pulled cable shows its message, and Connect works again', async () => {
+    app = await openConnected('aws_small_house');
+    const { page } = app;
+    await page.evaluate(() => (window as any).__emss.unplug());
+    await page.waitForFunction(() => (window as any).__emss.link() === 'disconnected', undefined, { timeout: 5000 });
+    expect(await page.textContent('#link-status')).toMatch(/disconnected/i);
+    expect(await page.isEnabled('#connect')).toBe(true);
+    await app.screenshot('interface-disconnected');
+    await page.click('#connect');
+    await page.waitForFunction(() => (window as any).__emss.link() === 'connected', undefined, { timeout: 10_000 });
+    expect(app.errors).toEqual([]);
+  });
+
+  it('without WebSerial, choosing the Create names the browsers that have it', async () => {
+    app = await openApp('#/interface?autoconnect=0', {
+      initScript: () => Object.defineProperty(Navigator.prototype, 'serial', { get: () => undefined, configurable: true }),
+    });
+    const { page } = app;
+    await page.selectOption('select[aria-label="Transport"]', 'serial');
+    await page.click('#connect');
+    await page.waitForFunction(() => document.querySelector('#link-status')?.getAttribute('data-state') === 'error');
+    expect(await page.textContent('#link-status')).toMatch(/Chromium.*Chrome.*Edge/);
+    expect(await page.isEnabled('#connect')).toBe(true);
+    await app.screenshot('interface-no-webserial');
+    expect(app.errors).toEqual([]);
+  });
+});
