@@ -10,7 +10,7 @@ export const NO_ANSWER_MS = 1000;
 /** The idle tick keeps the core's 200 ms watchdog honest when no frame comes. */
 export const IDLE_TICK_MS = 50;
 const TRAFFIC_CAP_BYTES = 2048;
-const TICK_SAMPLES = 256;
+const TICK_SAMPLES = 2048; // ~30 s of 15 ms frames: enough for a p99
 
 export interface LoopClock {
   now(): number;

@@ -45,6 +45,8 @@ class InterfacePage {
   private tab: 'history' | 'serial' | 'sensors' = 'history';
   private estopActive = false;
   private disposed = false;
+  /** The browser benchmark draws viewports itself, timed, without the animation frame competing. */
+  private drawingPaused = false;
 
   // controls
   private readonly transportSel = select([['emulator', 'Emulator'], ['serial', 'Create (WebSerial)']], 'Transport');
@@ -411,7 +413,7 @@ class InterfacePage {
     if (this.disposed) return;
     this.session.pump(now);
     if (this.session.link === 'connected') this.driver.step(now);
-    for (const v of this.viewports) if (v.doc === document) v.frame();
+    if (!this.drawingPaused) for (const v of this.viewports) if (v.doc === document) v.frame();
     this.history.render();
     this.serialPanel.render(this.tab === 'serial');
     this.sensors.render(this.tab === 'sensors');
@@ -452,6 +454,8 @@ class InterfacePage {
       viewports: () => this.viewports,
       heat: () => this.session.heat,
       history: () => this.history.text(),
+      drive: (x: number, y: number) => this.session.send({ type: 'joystick', x, y }),
+      pauseDrawing: (on: boolean) => (this.drawingPaused = on),
     };
   }
 }

@@ -1,0 +1,110 @@
+// Browser measurements of the Interface in headless Chromium (issue 4 §8):
+//  1. the Core's tick time inside WASM (median, p99) while the emulator streams, as timed by the core
+//     worker around each `tick` (the Rust call only, not the message passing);
+//  2. the viewport's frame time with a 10 m × 10 m heat map at 10 mm per cell (1000 × 1000 cells in
+//     64-cell tiles), fitted whole and zoomed in, at 1280 × 800 CSS px — once as the JS submission time
+//     and once including rasterisation (a 1-pixel read-back forces the canvas to draw).
+// Usage: node web/scripts/bench-browser.mjs [--seconds 10]   (run `node web/scripts/prepare.mjs` first)
+import { createServer } from 'vite';
+import { chromium } from 'playwright-core';
+import { existsSync } from 'node:fs';
+import { fileURLToPath } from 'node:url';
+
+const ROOT = fileURLToPath(new URL('../..', import.meta.url));
+const seconds = Number(process.argv[process.argv.indexOf('--seconds') + 1]) || 10;
+const chrome = [process.env.CHROME_PATH, '/usr/bin/chromium', '/usr/bin/chromium-browser'].find((p) => p && existsSync(p));
+if (!chrome) throw new Error('no Chromium: set CHROME_PATH or `apt-get install -y chromium`');
+
+const server = await createServer({
+  configFile: `${ROOT}vite.config.ts`,
+  root: `${ROOT}web`,
+  logLevel: 'warn',
+  server: { host: '127.0.0.1', port: 0, hmr: false },
+});
+await server.listen();
+const addr = server.httpServer.address();
+const base = `http://127.0.0.1:${addr.port}/`;
+const browser = await chromium.launch({
+  executablePath: chrome,
+  args: ['--headless', '--no-sandbox', '--disable-gpu', '--disable-quic', '--no-first-run', '--disable-background-networking', '--disable-component-update', '--disable-sync'],
+});
+
+const pct = (xs, p) => {
+  const s = [...xs].sort((a, b) => a - b);
+  return s[Math.min(s.length - 1, Math.floor((p / 100) * s.length))];
+};
+const fmt = (x) => (x < 0.1 ? x.toFixed(4) : x.toFixed(3));
+
+try {
+  const page = await browser.newPage({ viewport: { width: 1280, height: 800 }, deviceScaleFactor: 1 });
+  page.on('pageerror', (e) => console.error('page error:', e.message));
+  await page.goto(`${base}#/interface?map=aws_small_house`);
+  await page.waitForFunction(() => window.__emss?.link() === 'connected', undefined, { timeout: 60_000 });
+
+  // 1. Tick time with the emulator streaming, the robot driving a slow curve.
+  await page.evaluate(() => {
+    const w = window;
+    w.__drive = setInterval(() => w.__emss.drive?.(0.2, 0.5), 100);
+  });
+  await page.waitForTimeout(seconds * 1000);
+  const stats = await page.evaluate(() => window.__emss.stats());
+  const ticks = stats.recent_ms;
+  console.log(`core tick in WASM (worker, emulator streaming, ${ticks.length} ticks of ${stats.ticks}):`);
+  console.log(`  median ${fmt(pct(ticks, 50))} ms   p99 ${fmt(pct(ticks, 99))} ms   max ${fmt(Math.max(...ticks))} ms`);
+
+  // 2. Viewport frame time with a full 10 m × 10 m heat map at 10 mm per cell.
+  const result = await page.evaluate(async () => {
+    const w = window;
+    w.__emss.pauseDrawing(true);
+    const heat = w.__emss.heat();
+    const cells = 64;
+    const tiles = [];
+    for (let row = 0; row < Math.ceil(1000 / cells); row++) {
+      for (let col = 0; col < Math.ceil(1000 / cells); col++) {
+        const rgba = new Uint8ClampedArray(cells * cells * 4);
+        for (let i = 0; i < cells * cells; i++) {
+          const hot = (i * 7 + row * 13 + col * 3) % 11 === 0;
+          rgba.set(hot ? [239, 71, 111, 200] : [128, 237, 153, 120], i * 4);
+        }
+        tiles.push({ col, row, rgba });
+      }
+    }
+    heat.apply({ version: 1e9, cell_mm: 10, tile_cells: cells, tiles });
+    const vp = w.__emss.viewports()[0];
+    const run = (label, setup) => {
+      setup();
+      const submit = [];
+      const full = [];
+      const ctx = vp.canvas.getContext('2d');
+      for (let i = 0; i < 120; i++) {
+        const t0 = performance.now();
+        vp.frame();
+        const t1 = performance.now();
+        ctx.getImageData(0, 0, 1, 1); // forces the raster of everything drawn
+        const t2 = performance.now();
+        submit.push(t1 - t0);
+        full.push(t2 - t0);
+      }
+      return { label, submit, full, tiles: heat.tiles.size };
+    };
+    vp.following = false;
+    const out = [
+      run('10 m × 10 m heat map fitted whole', () => {
+        vp.camera = { ...vp.camera, cx_mm: 5000, cy_mm: 5000, px_per_mm: Math.min(vp.camera.width_px, vp.camera.height_px) / 10500 };
+      }),
+      run('zoomed in (1 px = 10 mm cell ×2)', () => {
+        vp.camera = { ...vp.camera, cx_mm: 5000, cy_mm: 5000, px_per_mm: 0.2 };
+      }),
+    ];
+    w.__emss.pauseDrawing(false);
+    return { out, size: [vp.camera.width_px, vp.camera.height_px] };
+  });
+  console.log(`viewport frame time (${result.size[0]}×${result.size[1]} CSS px canvas, ${result.out[0].tiles} heat tiles of 64×64 cells):`);
+  for (const r of result.out) {
+    console.log(`  ${r.label}: draw calls median ${fmt(pct(r.submit, 50))} ms p99 ${fmt(pct(r.submit, 99))} ms; ` +
+      `with raster median ${fmt(pct(r.full, 50))} ms p99 ${fmt(pct(r.full, 99))} ms`);
+  }
+} finally {
+  await browser.close();
+  await server.close();
+}
