@@ -64,8 +64,15 @@ export interface EmulatorLike {
   free(): void;
 }
 
-export async function createEmulator(m: Extract<ToEmulator, { type: 'start' }>): Promise<EmulatorLike> {
-  const mod = await wasm();
+export type EmulatorParams = Omit<Extract<ToEmulator, { type: 'start' }>, 'type' | 'port'>;
+
+export async function createEmulator(m: EmulatorParams): Promise<EmulatorLike> {
+  return emulatorFrom(await wasm(), m);
+}
+
+/** The facade over an already loaded module (Node tests load it with initSync). */
+export function emulatorFrom(module: unknown, m: EmulatorParams): EmulatorLike {
+  const mod = module as WasmModule;
   if (!mod.Emulator) throw new Error('this build of the core has no Emulator class (core-rs/src/wasm/emulator.rs)');
   const e = new mod.Emulator(m.rgba, m.width_px, m.height_px, m.mm_per_px, m.start.x_mm, m.start.y_mm, m.start.heading_deg, m.seed, m.noise);
   return {
@@ -81,7 +88,11 @@ export async function createEmulator(m: Extract<ToEmulator, { type: 'start' }>):
 }
 
 export async function createCore(settings: CoreSettings, startPose: Pose | null): Promise<CoreLike> {
-  const mod = await wasm();
+  return coreFrom(await wasm(), settings, startPose);
+}
+
+export function coreFrom(module: unknown, settings: CoreSettings, startPose: Pose | null): CoreLike {
+  const mod = module as WasmModule;
   if (!mod.Core) throw new Error('this build of the core has no Core class (core-rs/src/wasm/core.rs)');
   const c = new mod.Core(JSON.stringify({ ...settings, start_pose: startPose }));
   return {
