@@ -1,0 +1,193 @@
+// The whole runtime path in Node, faster than real time: the real WASM Core in the worker loop (CoreLoop),
+// talking over a real MessageChannel (MessagePortTransport) to the real WASM Emulator, stepped in 15 ms
+// slices of simulated time. Truth is the emulator's pose and a room whose walls are known exactly.
+import { beforeAll, describe, expect, it } from 'vitest';
+import { loadWasmInNode } from '../support/wasm-node';
+import { coreFrom, emulatorFrom, type EmulatorLike } from '../../web/src/core/robot';
+import { CoreLoop } from '../../web/src/runtime/core-loop';
+import { MessagePortTransport } from '../../web/src/transport/emulator';
+import type { CoreSnapshot } from '../../web/src/runtime/core-api';
+import type { FromCore, PortMessage } from '../../web/src/runtime/messages';
+
+const MM_PER_PX = 20;
+const SIZE_PX = 200; // a 4 m × 4 m room
+const WALL_PX = 5; // walls 100 mm thick on every side
+const START = { x_mm: 1000, y_mm: 2000, heading_deg: 0 };
+const RADIUS_MM = 165;
+
+function room(): Uint8Array {
+  const rgba = new Uint8Array(SIZE_PX * SIZE_PX * 4);
+  for (let r = 0; r < SIZE_PX; r++) {
+    for (let c = 0; c < SIZE_PX; c++) {
+      const wall = r < WALL_PX || c < WALL_PX || r >= SIZE_PX - WALL_PX || c >= SIZE_PX - WALL_PX;
+      if (wall) rgba[(r * SIZE_PX + c) * 4 + 3] = 255;
+    }
+  }
+  return rgba;
+}
+
+let wasmMod: unknown = null;
+let available = false;
+beforeAll(async () => {
+  wasmMod = await loadWasmInNode();
+  const m = wasmMod as Record<string, unknown>;
+  available = typeof m.Core === 'function' && typeof m.Emulator === 'function';
+});
+
+class Rig {
+  t = 0;
+  posted: FromCore[] = [];
+  private timers: { every: number; next: number; fn: () => void; on: boolean }[] = [];
+  emu: EmulatorLike;
+  loop: CoreLoop;
+  private emuPort: MessagePort;
+  unplugged = false;
+
+  constructor() {
+    this.emu = emulatorFrom(wasmMod, {
+      rgba: room(), width_px: SIZE_PX, height_px: SIZE_PX, mm_per_px: MM_PER_PX, start: START, seed: 7, noise: false,
+    });
+    const ch = new MessageChannel();
+    this.emuPort = ch.port1;
+    this.emuPort.onmessage = (ev: MessageEvent<PortMessage>) => {
+      if (ev.data.type === 'bytes') this.emu.write(ev.data.bytes);
+    };
+    const core = coreFrom(wasmMod, { controller: 'emss', tracker: 'arc', fullMode: false }, START);
+    const clock = {
+      now: () => this.t,
+      every: (ms: number, fn: () => void) => {
+        const timer = { every: ms, next: this.t + ms, fn, on: true };
+        this.timers.push(timer);
+        return () => void (timer.on = false);
+      },
+    };
+    this.loop = new CoreLoop(core, new MessagePortTransport(ch.port2), clock, (m) => this.posted.push(m));
+  }
+
+  async start(): Promise<void> {
+    await this.loop.start();
+    await this.run(200);
+  }
+
+  /** Simulated time in 15 ms steps: the emulator speaks, the messages are delivered, timers fire. */
+  async run(ms: number): Promise<void> {
+    for (let done = 0; done < ms; done += 15) {
+      this.t += 15;
+      const out = this.emu.advance(15);
+      if (out.length && !this.unplugged) this.emuPort.postMessage({ type: 'bytes', bytes: out } satisfies PortMessage);
+      await new Promise((r) => setImmediate(r));
+      await new Promise((r) => setImmediate(r));
+      for (const timer of this.timers) {
+        while (timer.on && timer.next <= this.t) {
+          timer.next += timer.every;
+          timer.fn();
+        }
+      }
+    }
+  }
+
+  snap(): CoreSnapshot {
+    return this.loop.frame(0).snapshot!;
+  }
+}
+
+describe('core worker loop + WASM Core + WASM Emulator', () => {
+  it('connects: start-up bytes make the emulator stream and the link goes connected', async (ctx) => {
+    if (!available) return ctx.skip();
+    const rig = new Rig();
+    await rig.start();
+    expect(rig.loop.linkState).toBe('connected');
+    const s = rig.snap();
+    expect(s.frames).toBeGreaterThan(5); // a frame every 15 ms
+    expect(s.pose.x_mm).toBeCloseTo(START.x_mm, 6);
+  });
+
+  it('joystick forward for 1 s: tracked and true distance agree with the wheel speed', async (ctx) => {
+    if (!available) return ctx.skip();
+    const rig = new Rig();
+    await rig.start();
+    rig.loop.command((c) => c.setJoystick(0, 1));
+    let said = 0;
+    for (let i = 0; i < 1000 / 15; i++) {
+      await rig.run(15);
+      const w = rig.snap().wheels;
+      said += ((w.left_mm_s + w.right_mm_s) / 2) * 0.015;
+    }
+    rig.loop.command((c) => c.setJoystick(0, 0));
+    await rig.run(300);
+    const s = rig.snap();
+    const truth = rig.emu.truePose();
+    const tracked = s.pose.x_mm - START.x_mm;
+    const moved = truth.x_mm - START.x_mm;
+    console.log(`1 s forward: speed × time ${said.toFixed(1)} mm, tracked ${tracked.toFixed(1)} mm, true ${moved.toFixed(1)} mm`);
+    expect(said).toBeGreaterThan(50);
+    expect(Math.abs(tracked - said)).toBeLessThan(0.1 * said + 10);
+    expect(Math.abs(tracked - moved)).toBeLessThan(3); // noise off: odometry is exact up to packet rounding
+    expect(Math.abs(s.pose.y_mm - START.y_mm)).toBeLessThan(2);
+  });
+
+  it('driving at the wall: the robot stops outside it and the heat map turns red there', async (ctx) => {
+    if (!available) return ctx.skip();
+    const rig = new Rig();
+    await rig.start();
+    rig.loop.command((c) => c.setJoystick(0, 1));
+    let maxX = 0;
+    for (let i = 0; i < 40 && rig.snap().frames >= 0; i++) {
+      await rig.run(500);
+      maxX = Math.max(maxX, rig.emu.truePose().x_mm);
+      const w = rig.snap().wheels;
+      if (i > 2 && w.left_mm_s === 0 && w.right_mm_s === 0) break;
+    }
+    const wallX = (SIZE_PX - WALL_PX) * MM_PER_PX;
+    const s = rig.snap();
+    expect(s.wheels.left_mm_s).toBe(0);
+    expect(s.wheels.right_mm_s).toBe(0);
+    expect(maxX).toBeLessThanOrEqual(wallX - RADIUS_MM + 1);
+    expect(maxX).toBeGreaterThan(wallX - RADIUS_MM - 900); // it got near (IR buffer or bumper)
+    const heat = rig.loop.frame(0).heat!;
+    let red = 0;
+    let green = 0;
+    for (const t of heat.tiles) {
+      for (let i = 0; i < t.rgba.length; i += 4) {
+        if (t.rgba[i + 3]! > 0 && t.rgba[i]! > t.rgba[i + 1]! + 40) red++;
+        if (t.rgba[i + 3]! > 0 && t.rgba[i + 1]! > t.rgba[i]! + 40) green++;
+      }
+    }
+    console.log(`heat after the wall: ${heat.tiles.length} tiles, ${green} green cells, ${red} red cells`);
+    expect(green).toBeGreaterThan(100);
+    expect(red).toBeGreaterThan(0);
+  });
+
+  it('emergency stop: zero wheel speeds go out at once and the robot stops', async (ctx) => {
+    if (!available) return ctx.skip();
+    const rig = new Rig();
+    await rig.start();
+    rig.loop.command((c) => c.setJoystick(0, 1));
+    await rig.run(500);
+    rig.loop.command((c) => c.emergencyStop());
+    await rig.run(60);
+    const a = rig.emu.truePose();
+    await rig.run(500);
+    const b = rig.emu.truePose();
+    expect(Math.hypot(b.x_mm - a.x_mm, b.y_mm - a.y_mm)).toBeLessThan(1);
+    expect(rig.snap().emergency_stop).toBe(true);
+  });
+
+  it('the stream stops (cable pulled at the robot): the core watchdog stops the robot', async (ctx) => {
+    if (!available) return ctx.skip();
+    const rig = new Rig();
+    await rig.start();
+    rig.loop.command((c) => c.setJoystick(0, 1));
+    await rig.run(300);
+    rig.unplugged = true;
+    await rig.run(400);
+    const s = rig.snap();
+    expect(s.watchdog.tripped).toBe(true);
+    // The stop went to the robot: once bytes flow again it is standing.
+    rig.unplugged = false;
+    const a = rig.emu.truePose();
+    await rig.run(300);
+    const b = rig.emu.truePose();
+    expect(Math.hypot(b.x_mm - a.x_mm, b.y_mm - a.y_mm)).toBeLessThan(1);
+  });
+});
