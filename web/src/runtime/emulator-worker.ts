@@ -3,6 +3,7 @@
 // writes the bytes a Create would send, exactly like the far end of a serial cable.
 import { createEmulator, type EmulatorLike } from '../core/robot';
 import type { FromEmulator, PortMessage, ToEmulator } from './messages';
+import { STOP_BYTES } from '../transport/transport';
 
 declare const self: DedicatedWorkerGlobalScope;
 
@@ -57,6 +58,7 @@ self.onmessage = (ev: MessageEvent<ToEmulator>) => {
   const m = ev.data;
   if (m.type === 'start') void start(m);
   else if (m.type === 'stop') stop();
+  else if (m.type === 'halt') emu?.write(STOP_BYTES);
   else if (m.type === 'unplug') {
     // The emulator's "cable pulled": the core side sees the same disconnect a serial port would give.
     port?.postMessage({ type: 'unplugged', reason: '' } satisfies PortMessage);

@@ -55,7 +55,9 @@ export type ToEmulator =
       port: MessagePort;
     }
   | { type: 'stop' }
-  | { type: 'unplug' };
+  | { type: 'unplug' }
+  /** The page's last resort when the core worker hangs: the emulated robot gets a stop directly. */
+  | { type: 'halt' };
 
 export type FromEmulator =
   | { type: 'truth'; pose: Pose; state: Record<string, unknown> }

@@ -6,9 +6,11 @@ import type { TransportErrorKind } from '../../transport/transport';
 import type { PortInfo } from '../../transport/webserial';
 import type { FloorPlan } from './maps';
 import { HeatStore } from './viewport/heat-store';
+import { STOP_BYTES } from '../../transport/transport';
+import { findGrantedPort, CREATE_SERIAL_OPTIONS } from '../../transport/webserial';
 
 /** The page warns when the core worker has not answered a frame request for this long. */
-export const WORKER_STALL_MS = 1000;
+export const WORKER_STALL_MS = 1500;
 const PATH_STEP_MM = 20;
 const PATH_MAX_POINTS = 20_000;
 
@@ -30,6 +32,8 @@ export class Session {
   private core: Worker;
   private emulator: Worker | null = null;
   private waitingSince = 0;
+  private serialInfo: PortInfo | null = null;
+  private kind: 'emulator' | 'serial' | null = null;
 
   constructor(private readonly events: SessionEvents) {
     this.core = this.spawnCore();
@@ -37,6 +41,7 @@ export class Session {
 
   async connectEmulator(plan: FloorPlan, settings: CoreSettings, seed: number, noise: boolean): Promise<void> {
     this.resetView(plan);
+    this.kind = 'emulator';
     this.emulator?.terminate();
     const emu = new Worker(new URL('../../runtime/emulator-worker.ts', import.meta.url), { type: 'module', name: 'emss-emulator' });
     this.emulator = emu;
@@ -66,6 +71,8 @@ export class Session {
   connectSerial(info: PortInfo | null, settings: CoreSettings, startPose: Pose): void {
     this.resetView(null);
     this.stopEmulator();
+    this.kind = 'serial';
+    this.serialInfo = info;
     this.toCore({ type: 'connect', transport: { kind: 'serial', info }, settings, startPose });
   }
 
@@ -87,11 +94,49 @@ export class Session {
   pump(nowMs: number): void {
     if (this.link !== 'connected' && this.link !== 'connecting') return;
     if (this.waitingSince) {
-      if (nowMs - this.waitingSince > WORKER_STALL_MS) this.events.stalled(nowMs - this.waitingSince);
+      if (nowMs - this.waitingSince > WORKER_STALL_MS) {
+        this.events.stalled(nowMs - this.waitingSince);
+        void this.recoverStalledCore();
+      }
       return;
     }
     this.waitingSince = nowMs;
     this.toCore({ type: 'frame', heat_version: this.heat.version });
+  }
+
+  /**
+   * The core worker stopped answering (a hang in the core, or the worker died): the robot would keep its
+   * last command, so the page stops it itself — through the emulator directly, or by opening the serial
+   * port here once the worker is gone — and starts a fresh core worker for the next Connect.
+   */
+  private async recoverStalledCore(): Promise<void> {
+    this.core.terminate();
+    this.waitingSince = 0;
+    this.link = 'error';
+    if (this.kind === 'emulator') this.emulator?.postMessage({ type: 'halt' } satisfies ToEmulator);
+    let stopped = this.kind === 'emulator';
+    if (this.kind === 'serial') {
+      try {
+        const port = await findGrantedPort(navigator, this.serialInfo);
+        await port.open({ ...CREATE_SERIAL_OPTIONS });
+        const w = port.writable!.getWriter();
+        await w.write(STOP_BYTES);
+        w.releaseLock();
+        await port.close();
+        stopped = true;
+      } catch {
+        stopped = false;
+      }
+    }
+    this.stopEmulator();
+    this.core = this.spawnCore();
+    this.events.link(
+      'error',
+      'failed',
+      `The core stopped responding for over ${WORKER_STALL_MS / 1000} s. ` +
+        (stopped ? 'The robot was sent a stop from the page.' : 'The page could not send the stop: switch the robot off.') +
+        ' Click Connect to start again.',
+    );
   }
 
   private spawnCore(): Worker {
