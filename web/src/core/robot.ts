@@ -10,7 +10,8 @@ interface WasmCore {
   on_serial_bytes(bytes: Uint8Array): void;
   tick(now_ms: number): Uint8Array;
   set_joystick(x: number, y: number): void;
-  emergency_stop(): void;
+  emergency_stop(): Uint8Array;
+  disconnected?(): void;
   release_emergency_stop(): void;
   block_move(mm: number, mm_s: number): void;
   block_turn(deg: number, deg_s: number): void;
@@ -19,13 +20,15 @@ interface WasmCore {
   free(): void;
 }
 
+/** wasm-bindgen object: each getter copies out of WASM memory once; free() releases the Rust side. */
 interface HeatTilesRaw {
-  version: number;
-  cell_mm: number;
-  tile_cells: number;
-  cols: Uint32Array | number[];
-  rows: Uint32Array | number[];
-  rgba: Uint8Array;
+  readonly version: number;
+  readonly cell_mm: number;
+  readonly tile_cells: number;
+  readonly cols: Int32Array;
+  readonly rows: Int32Array;
+  readonly rgba: Uint8Array;
+  free?(): void;
 }
 
 interface WasmEmulator {
@@ -101,6 +104,7 @@ export function coreFrom(module: unknown, settings: CoreSettings, startPose: Pos
     tick: (now) => c.tick(now),
     setJoystick: (x, y) => c.set_joystick(x, y),
     emergencyStop: () => c.emergency_stop(),
+    disconnected: () => c.disconnected?.(),
     releaseEmergencyStop: () => c.release_emergency_stop(),
     blockMove: (mm, v) => c.block_move(mm, v),
     blockTurn: (deg, w) => c.block_turn(deg, w),
@@ -111,11 +115,19 @@ export function coreFrom(module: unknown, settings: CoreSettings, startPose: Pos
 }
 
 function splitTiles(raw: HeatTilesRaw): HeatTiles {
-  const n = raw.tile_cells * raw.tile_cells * 4;
-  const tiles = Array.from(raw.cols, (col, i) => ({
-    col,
-    row: raw.rows[i]!,
-    rgba: new Uint8ClampedArray(raw.rgba.slice(i * n, (i + 1) * n).buffer),
-  }));
-  return { version: raw.version, cell_mm: raw.cell_mm, tile_cells: raw.tile_cells, tiles };
+  try {
+    const cells = raw.tile_cells;
+    const n = cells * cells * 4;
+    const cols = raw.cols;
+    const rows = raw.rows;
+    const rgba = raw.rgba;
+    const tiles = Array.from(cols, (col, i) => ({
+      col,
+      row: rows[i]!,
+      rgba: new Uint8ClampedArray(rgba.slice(i * n, (i + 1) * n).buffer),
+    }));
+    return { version: raw.version, cell_mm: raw.cell_mm, tile_cells: cells, tiles };
+  } finally {
+    raw.free?.();
+  }
 }

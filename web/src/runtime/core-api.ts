@@ -44,7 +44,10 @@ export interface CoreLike {
   onSerialBytes(bytes: Uint8Array): void;
   tick(nowMs: number): Uint8Array;
   setJoystick(x: number, y: number): void;
-  emergencyStop(): void;
+  /** Returns the stop bytes to write at once (the next tick would send them too). */
+  emergencyStop(): Uint8Array | void;
+  /** The link is gone: the core logs it and holds the robot stopped. */
+  disconnected?(): void;
   releaseEmergencyStop(): void;
   blockMove(distanceMm: number, speedMmS: number): void;
   blockTurn(angleDeg: number, speedDegS: number): void;

@@ -69,9 +69,18 @@ export class CoreLoop {
   }
 
   /** Commands from the page act at once: the next bytes go out on this very call, not the next frame. */
-  command(fn: (core: CoreLike) => void): void {
-    fn(this.core);
-    if (this.state === 'connected' || this.state === 'connecting') this.advance();
+  command(fn: (core: CoreLike) => Uint8Array | void): void {
+    let out: Uint8Array | void;
+    try {
+      out = fn(this.core);
+    } catch (e) {
+      // A rejected command (a value out of range) is the user's to see, not a reason to drop the link.
+      this.post({ type: 'notice', level: 'warning', message: String((e as Error).message ?? e) });
+      return;
+    }
+    if (this.state !== 'connected' && this.state !== 'connecting') return;
+    if (out && out.length) this.send(out);
+    this.advance();
   }
 
   frame(heatVersion: number): Extract<FromCore, { type: 'frame' }> {
@@ -153,6 +162,11 @@ export class CoreLoop {
     this.stopTimer?.();
     this.stopTimer = null;
     this.state = kind === 'disconnected' ? 'disconnected' : 'error';
+    try {
+      this.core.disconnected?.();
+    } catch {
+      // the core's bookkeeping must not hide the link failure from the user
+    }
     this.post({ type: 'link', state: this.state, kind, message });
   }
 

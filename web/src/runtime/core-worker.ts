@@ -76,24 +76,19 @@ self.onmessage = (ev: MessageEvent<ToCore>) => {
   }
 };
 
-function applyCommand(c: CoreLike, m: ToCore): void {
+function applyCommand(c: CoreLike, m: ToCore): Uint8Array | void {
   switch (m.type) {
     case 'joystick':
-      c.setJoystick(m.x, m.y);
-      break;
+      return c.setJoystick(m.x, m.y);
     case 'estop':
-      c.emergencyStop();
-      break;
+      return c.emergencyStop();
     case 'release-estop':
-      c.releaseEmergencyStop();
-      break;
+      return c.releaseEmergencyStop();
     case 'block-move':
-      c.blockMove(m.distance_mm, m.speed_mm_s);
-      break;
+      return c.blockMove(m.distance_mm, m.speed_mm_s);
     case 'block-turn':
-      c.blockTurn(m.angle_deg, m.speed_deg_s);
-      break;
+      return c.blockTurn(m.angle_deg, m.speed_deg_s);
     default:
-      break;
+      return;
   }
 }

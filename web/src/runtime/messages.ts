@@ -40,6 +40,7 @@ export interface TickStats {
 
 export type FromCore =
   | { type: 'link'; state: LinkState; kind?: TransportErrorKind; message?: string }
+  | { type: 'notice'; level: 'info' | 'warning' | 'error'; message: string }
   | { type: 'frame'; snapshot: CoreSnapshot | null; heat: HeatTiles | null; serial: SerialTraffic; stats: TickStats };
 
 export type ToEmulator =

@@ -86,6 +86,7 @@ class InterfacePage {
           this.sensors.add(snap.sensors ?? {}, now);
         }
       },
+      notice: (level, message) => this.log(level, message),
       stalled: (ms) => this.setBanner(`The core worker has not answered for ${(ms / 1000).toFixed(1)} s.`),
     });
     this.driver = new Driver(window, this.joystick, {

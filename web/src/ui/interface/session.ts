@@ -18,6 +18,7 @@ export interface SessionEvents {
   link(state: LinkState, kind: TransportErrorKind | undefined, message: string | undefined): void;
   frame(snapshot: CoreSnapshot | null, serial: SerialTraffic, stats: TickStats): void;
   stalled(ms: number): void;
+  notice(level: 'info' | 'warning' | 'error', message: string): void;
 }
 
 export class Session {
@@ -147,6 +148,10 @@ export class Session {
   }
 
   private onCore(m: FromCore): void {
+    if (m.type === 'notice') {
+      this.events.notice(m.level, m.message);
+      return;
+    }
     if (m.type === 'link') {
       this.link = m.state;
       this.waitingSince = 0;
