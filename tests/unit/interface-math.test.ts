@@ -2,6 +2,8 @@ import { describe, expect, it } from 'vitest';
 import { fit, follow, pan, scaleBar, toFloor, toScreen, wheelFactor, zoomAt, type Camera } from '../../web/src/ui/interface/viewport/camera';
 import { deadzone, exclusiveOf, ramp, rampAxis, yokesFromKeys, yokesFromOffset } from '../../web/src/ui/interface/drive/yoke';
 import { ByteRate, hexRows } from '../../web/src/ui/interface/panels/hex';
+import { flatten, unitOf } from '../../web/src/ui/interface/panels/sensors';
+import { formatEntry } from '../../web/src/ui/interface/panels/history';
 
 const cam: Camera = { cx_mm: 1000, cy_mm: 2000, px_per_mm: 0.1, width_px: 800, height_px: 600 };
 
@@ -119,5 +121,30 @@ describe('serial panel helpers', () => {
     expect(r.perSecond()).toBe(5760);
     r.add(4000, 5760);
     expect(r.perSecond()).toBe(0);
+  });
+});
+
+describe('sensor and history panel helpers', () => {
+  it('units come from the name suffixes', () => {
+    expect(unitOf('velocity_mm_s')).toBe('mm/s');
+    expect(unitOf('distance_mm')).toBe('mm');
+    expect(unitOf('angle_deg')).toBe('°');
+    expect(unitOf('voltage_mv')).toBe('mV');
+    expect(unitOf('current_ma')).toBe('mA');
+    expect(unitOf('charge_mah')).toBe('mAh');
+    expect(unitOf('temperature_c')).toBe('°C');
+    expect(unitOf('bump_left')).toBe('');
+  });
+
+  it('nested packets flatten to dotted keys', () => {
+    expect(flatten({ bumps: { left: true, right: false }, distance_mm: -3, name: 'x', list: [1] })).toEqual({
+      'bumps.left': true,
+      'bumps.right': false,
+      distance_mm: -3,
+    });
+  });
+
+  it('history lines carry the time in seconds and the level', () => {
+    expect(formatEntry({ time_ms: 1234.5, level: 'collision', message: 'bump left' })).toBe('    1.234 s  COLLISION bump left');
   });
 });

@@ -58,7 +58,8 @@ export class SensorsPanel {
     this.root.append(t, plotBox);
   }
 
-  add(sensors: Record<string, number | boolean>, nowMs: number): void {
+  add(raw: Record<string, unknown>, nowMs: number): void {
+    const sensors = flatten(raw);
     this.latest = sensors;
     for (const [k, v] of Object.entries(sensors)) {
       if (typeof v !== 'number') continue;
@@ -87,6 +88,16 @@ export class SensorsPanel {
       plot(p.canvas, `${p.title}${p.key ? ` (${p.key}${unitOf(p.key) ? ', ' + unitOf(p.key) : ''})` : ' — no data'}`, p.key ? this.series.get(p.key)! : []);
     }
   }
+}
+
+/** Nested packets (`{ bumps: { left, right } }`) become `bumps.left`, `bumps.right`; other values drop. */
+export function flatten(v: Record<string, unknown>, prefix = '', out: Record<string, number | boolean> = {}): Record<string, number | boolean> {
+  for (const [k, x] of Object.entries(v)) {
+    const key = prefix ? `${prefix}.${k}` : k;
+    if (typeof x === 'number' || typeof x === 'boolean') out[key] = x;
+    else if (x && typeof x === 'object' && !Array.isArray(x)) flatten(x as Record<string, unknown>, key, out);
+  }
+  return out;
 }
 
 function plot(canvas: HTMLCanvasElement, title: string, pts: [number, number][]): void {
