@@ -137,10 +137,11 @@ describe('sensor and history panel helpers', () => {
   });
 
   it('nested packets flatten to dotted keys', () => {
-    expect(flatten({ bumps: { left: true, right: false }, distance_mm: -3, name: 'x', list: [1] })).toEqual({
+    expect(flatten({ bumps: { left: true, right: false }, distance_mm: -3, oi_mode: 'Safe', list: [1], none: null })).toEqual({
       'bumps.left': true,
       'bumps.right': false,
       distance_mm: -3,
+      oi_mode: 'Safe',
     });
   });
 

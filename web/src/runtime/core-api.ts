@@ -15,6 +15,8 @@ export interface CoreSettings {
 export interface LogEntry {
   time_ms: number;
   level: 'info' | 'warning' | 'error' | 'collision' | 'mode';
+  /** Which part of the core spoke (core, controller, tracker, …). */
+  source?: string;
   message: string;
 }
 

@@ -6,7 +6,8 @@ export const LEVELS: LogEntry['level'][] = ['info', 'warning', 'error', 'collisi
 const MAX_ENTRIES = 5000;
 
 export function formatEntry(e: LogEntry): string {
-  return `${(e.time_ms / 1000).toFixed(3).padStart(9)} s  ${e.level.toUpperCase().padEnd(9)} ${e.message}`;
+  const from = e.source ? `[${e.source}] ` : '';
+  return `${(e.time_ms / 1000).toFixed(3).padStart(9)} s  ${e.level.toUpperCase().padEnd(9)} ${from}${e.message}`;
 }
 
 export class HistoryPanel {

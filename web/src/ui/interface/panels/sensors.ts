@@ -3,6 +3,8 @@
 
 const WINDOW_MS = 60_000;
 
+export type Reading = number | boolean | string;
+
 /** Units from the core's field-name suffixes (the project's naming rule), or known packet names. */
 export function unitOf(key: string): string {
   const suffixes: [RegExp, string][] = [
@@ -36,7 +38,7 @@ export class SensorsPanel {
   private readonly rows = new Map<string, HTMLTableCellElement>();
   private readonly series = new Map<string, [number, number][]>();
   private readonly plots: { title: string; match: RegExp; canvas: HTMLCanvasElement; key: string | null }[];
-  private latest: Record<string, number | boolean> = {};
+  private latest: Record<string, Reading> = {};
 
   constructor(doc: Document) {
     this.root = doc.createElement('div');
@@ -81,7 +83,7 @@ export class SensorsPanel {
         tr.insertCell().textContent = unitOf(k);
         this.rows.set(k, cell);
       }
-      cell.textContent = typeof v === 'number' ? (Number.isInteger(v) ? String(v) : v.toFixed(2)) : v ? 'yes' : 'no';
+      cell.textContent = typeof v === 'number' ? (Number.isInteger(v) ? String(v) : v.toFixed(2)) : typeof v === 'string' ? v : v ? 'yes' : 'no';
     }
     for (const p of this.plots) {
       p.key ??= [...this.series.keys()].find((k) => p.match.test(k)) ?? null;
@@ -90,11 +92,11 @@ export class SensorsPanel {
   }
 }
 
-/** Nested packets (`{ bumps: { left, right } }`) become `bumps.left`, `bumps.right`; other values drop. */
-export function flatten(v: Record<string, unknown>, prefix = '', out: Record<string, number | boolean> = {}): Record<string, number | boolean> {
+/** Nested packets (`{ bumps: { left, right } }`) become `bumps.left`, `bumps.right`; arrays and nulls drop. */
+export function flatten(v: Record<string, unknown>, prefix = '', out: Record<string, Reading> = {}): Record<string, Reading> {
   for (const [k, x] of Object.entries(v)) {
     const key = prefix ? `${prefix}.${k}` : k;
-    if (typeof x === 'number' || typeof x === 'boolean') out[key] = x;
+    if (typeof x === 'number' || typeof x === 'boolean' || typeof x === 'string') out[key] = x;
     else if (x && typeof x === 'object' && !Array.isArray(x)) flatten(x as Record<string, unknown>, key, out);
   }
   return out;
