@@ -49,7 +49,8 @@ pub enum Kernel {
     Clamped { start_slope: f64, end_slope: f64 },
     /// Centripetal Catmull-Rom: C¹ only, local, no overshoot past flat steps. For 1-D data the
     /// centripetal knot gaps are |Δvalue|^½ (the public parameter stays 0, 1, 2, …); a [`Curve2D`]
-    /// uses the 2-D distances instead.
+    /// uses the 2-D distances instead. It is C¹ in that centripetal parameter, so `first_derivative`
+    /// (per local t) may jump at a node where neighbouring gaps differ; the tangent direction does not.
     CatmullRom,
 }
 
