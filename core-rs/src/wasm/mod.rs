@@ -6,3 +6,4 @@ pub mod emulator;
 pub mod core;
 pub mod terrain_lab;
 pub mod bench;
+pub mod tasks; // task manager, task editor and settings editor bindings (extra `impl Core` block)
