@@ -315,7 +315,10 @@ fn corrupted_length_does_not_hold_back_the_next_frame() {
     let ids = [PacketId::DISTANCE, PacketId::ANGLE];
     let good = |d: i16| encode_stream_frame(&ids, &SensorFrame { distance_mm: d, ..SensorFrame::default() });
     let mut bytes = good(1);
-    let mut hurt = good(2);
+    // Distance 192 makes the checksum 0 (19 + 6 + 19 + 192 + 20 = 256), which reads as id "group 0" when
+    // the length is wrong, so the structure walk alone cannot reject the candidate early.
+    let mut hurt = good(192);
+    assert_eq!(hurt[8], 0);
     hurt[1] = 200; // claims 200 body bytes: would swallow the next frames
     bytes.extend(&hurt);
     bytes.extend(good(3));
@@ -325,5 +328,6 @@ fn corrupted_length_does_not_hold_back_the_next_frame() {
         .filter_map(|e| if let StreamEvent::Frame(f) = e { Some(f.sensors.distance_mm) } else { None })
         .collect();
     assert_eq!(distances, vec![1, 3]);
+    assert_eq!(events.len(), 3);
     assert!(events.iter().any(|e| matches!(e, StreamEvent::BadFrame { reason: BadFrameReason::Overlapped { n: 200, .. } })), "{events:?}");
 }
