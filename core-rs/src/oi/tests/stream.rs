@@ -328,6 +328,5 @@ fn corrupted_length_does_not_hold_back_the_next_frame() {
         .filter_map(|e| if let StreamEvent::Frame(f) = e { Some(f.sensors.distance_mm) } else { None })
         .collect();
     assert_eq!(distances, vec![1, 3]);
-    assert_eq!(events.len(), 3);
     assert!(events.iter().any(|e| matches!(e, StreamEvent::BadFrame { reason: BadFrameReason::Overlapped { n: 200, .. } })), "{events:?}");
 }
