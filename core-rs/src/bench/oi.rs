@@ -31,7 +31,7 @@ pub fn group_6_megabyte() -> &'static [u8] {
         while out.len() < MEGABYTE {
             out.extend(encode_stream_frame(&[PacketId::GROUP_6], &random_sensor_frame(&mut rng)));
             n += 1;
-            if n % 20 == 0 {
+            if n.is_multiple_of(20) {
                 let junk = rng.random_range(1..=16);
                 out.extend((0..junk).map(|_| rng.random::<u8>()));
             }

@@ -37,16 +37,19 @@ impl CommandDecoder {
         let mut out = Vec::new();
         let mut rest = bytes;
         while !rest.is_empty() {
-            let room = BUFFER_CAP - self.pending.len();
-            let (now, later) = rest.split_at(room.min(rest.len()));
-            self.pending.extend_from_slice(now);
-            rest = later;
-            let mut at = 0;
-            while let Step::Item { consumed, item } = decode_one(&self.pending[at..]) {
-                at += consumed;
-                out.push(item);
+            if self.pending.is_empty() {
+                // Nothing held: decode straight from the caller's bytes, keep only the incomplete tail.
+                let used = decode_run(rest, &mut out);
+                self.pending.extend_from_slice(&rest[used..]);
+                rest = &[];
+            } else {
+                let room = BUFFER_CAP - self.pending.len();
+                let (now, later) = rest.split_at(room.min(rest.len()));
+                self.pending.extend_from_slice(now);
+                rest = later;
+                let used = decode_run(&self.pending, &mut out);
+                self.pending.drain(..used);
             }
-            self.pending.drain(..at);
         }
         out
     }
@@ -60,6 +63,17 @@ impl CommandDecoder {
     pub fn reset(&mut self) {
         self.pending.clear();
     }
+}
+
+/// Decodes every complete command at the start of `buf`; returns the bytes used. What is left is
+/// one incomplete command (shorter than `MAX_COMMAND_LEN`).
+fn decode_run(buf: &[u8], out: &mut Vec<Result<Command, OiError>>) -> usize {
+    let mut at = 0;
+    while let Step::Item { consumed, item } = decode_one(&buf[at..]) {
+        at += consumed;
+        out.push(item);
+    }
+    at
 }
 
 /// Data bytes after the opcode for fixed-size commands; None for variable-size or unknown ones.

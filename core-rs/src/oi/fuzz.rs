@@ -150,7 +150,7 @@ pub fn random_sensor_frame(rng: &mut impl Rng) -> SensorFrame {
 fn random_ids(rng: &mut impl Rng) -> Vec<PacketId> {
     let count = rng.random_range(1..6);
     let mut ids: Vec<PacketId> = (0..count).filter_map(|_| PacketId::new(rng.random_range(0..=42)).ok()).collect();
-    while ids.iter().map(|&p| 1 + p.len()).sum::<usize>() > 255 {
+    while ids.iter().map(|&p| 1 + p.data_len()).sum::<usize>() > 255 {
         ids.pop();
     }
     ids

@@ -75,7 +75,7 @@ impl PacketId {
     }
 
     /// Bytes this packet (or group) occupies in a reply or stream frame.
-    pub fn len(self) -> usize {
+    pub fn data_len(self) -> usize {
         packet_len(self)
     }
 
@@ -346,13 +346,23 @@ pub fn decode_packet(id: PacketId, data: &[u8], frame: &mut SensorFrame) -> Resu
         return Err(OiError::WrongLength { what: id.name(), expected, got: data.len() });
     }
     let mut next = frame.clone();
+    decode_in_place(id, data, &mut next)?;
+    *frame = next;
+    Ok(())
+}
+
+/// Like `decode_packet` for a caller that already works on a scratch copy: `data` must have the
+/// packet's length, and on an error `frame` may be partly updated.
+pub(crate) fn decode_in_place(id: PacketId, data: &[u8], frame: &mut SensorFrame) -> Result<(), OiError> {
     let mut at = 0;
     for m in group_members(id) {
         let n = SINGLE_LEN[(m.0 - 7) as usize] as usize;
-        decode_single(m.0, &data[at..at + n], &mut next)?;
+        let Some(bytes) = data.get(at..at + n) else {
+            return Err(OiError::WrongLength { what: id.name(), expected: packet_len(id), got: data.len() });
+        };
+        decode_single(m.0, bytes, frame)?;
         at += n;
     }
-    *frame = next;
     Ok(())
 }
 

@@ -14,7 +14,7 @@
 //! If the parser is told which ids were requested ([`StreamParser::expecting`]), it also rejects any
 //! candidate whose length or ids differ right at the length byte.
 
-use super::packet::{decode_packet, encode_packet, packet_len, PacketId, SensorFrame};
+use super::packet::{decode_in_place, encode_packet, packet_len, PacketId, SensorFrame};
 use super::OiError;
 use serde::{Deserialize, Serialize};
 use std::fmt;
@@ -167,29 +167,41 @@ impl StreamParser {
     pub fn push(&mut self, bytes: &[u8]) -> Vec<StreamEvent> {
         let mut events = Vec::new();
         let mut rest = bytes;
+        // Taken out so `scan` can borrow it while updating the rest of `self`.
+        let mut pending = std::mem::take(&mut self.pending);
         while !rest.is_empty() {
-            let room = BUFFER_CAP - self.pending.len();
-            let (now, later) = rest.split_at(room.min(rest.len()));
-            self.pending.extend_from_slice(now);
-            rest = later;
-            let used = self.scan(&mut events);
-            self.pending.drain(..used);
+            if pending.is_empty() {
+                // Nothing held: parse straight from the caller's bytes and keep only the incomplete
+                // tail, which is shorter than one frame.
+                let used = self.scan(rest, &mut events);
+                pending.extend_from_slice(&rest[used..]);
+                rest = &[];
+            } else {
+                let room = BUFFER_CAP - pending.len();
+                let (now, later) = rest.split_at(room.min(rest.len()));
+                pending.extend_from_slice(now);
+                rest = later;
+                let used = self.scan(&pending, &mut events);
+                pending.drain(..used);
+            }
         }
+        self.pending = pending;
         events
     }
 
-    /// Parses as much of `pending` as possible; returns how many bytes were used up.
-    fn scan(&mut self, events: &mut Vec<StreamEvent>) -> usize {
+    /// Parses as much of `buf` as possible; returns how many bytes were used up. What is left is
+    /// the start of one incomplete candidate frame.
+    fn scan(&mut self, buf: &[u8], events: &mut Vec<StreamEvent>) -> usize {
         let mut at = 0;
         loop {
-            let Some(offset) = self.pending[at..].iter().position(|&b| b == STREAM_HEADER) else {
-                self.stats.skipped_bytes += (self.pending.len() - at) as u64;
-                return self.pending.len();
+            let Some(offset) = buf[at..].iter().position(|&b| b == STREAM_HEADER) else {
+                self.stats.skipped_bytes += (buf.len() - at) as u64;
+                return buf.len();
             };
             self.stats.skipped_bytes += offset as u64;
             at += offset;
-            match candidate(&self.pending[at..], self.expected.as_ref(), &self.latest) {
-                Candidate::NeedMore => match self.overlapping_frame(at) {
+            match candidate(&buf[at..], self.expected.as_ref(), &self.latest) {
+                Candidate::NeedMore => match self.overlapping_frame(&buf[at..]) {
                     Some(reason) => {
                         self.stats.bad_frames += 1;
                         self.stats.skipped_bytes += 1;
@@ -217,11 +229,10 @@ impl StreamParser {
         }
     }
 
-    /// For an incomplete candidate at `at`: a complete good frame of the last good layout starting
+    /// For an incomplete candidate at `held[0]`: a complete good frame of the last good layout starting
     /// inside it, if the held bytes contain one.
-    fn overlapping_frame(&self, at: usize) -> Option<BadFrameReason> {
+    fn overlapping_frame(&self, held: &[u8]) -> Option<BadFrameReason> {
         let layout = self.last_layout.as_ref()?;
-        let held = &self.pending[at..];
         let n = *held.get(1)?;
         let inside = &held[1..held.len().min(3 + n as usize)];
         inside.iter().enumerate().filter(|&(_, &b)| b == STREAM_HEADER).find_map(|(i, _)| {
@@ -283,7 +294,7 @@ fn candidate(buf: &[u8], expected: Option<&Expected>, latest: &SensorFrame) -> C
         // Ids were validated by the walk above.
         let Ok(id) = PacketId::new(body[i]) else { break };
         let data = &body[i + 1..i + 1 + packet_len(id)];
-        if let Err(e) = decode_packet(id, data, &mut sensors) {
+        if let Err(e) = decode_in_place(id, data, &mut sensors) {
             return Candidate::Reject(BadFrameReason::BadValue(e));
         }
         packets.push(id);

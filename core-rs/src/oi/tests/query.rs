@@ -18,7 +18,7 @@ fn query_list_of_distance_and_angle() {
 fn sensors_group_6_reply_arriving_in_pieces() {
     // `142 6` → 52 bytes; OI mode (packet 35) is byte 40 of group 6 (26 bytes of group 0 + 14 of group 4).
     let ids = [PacketId::GROUP_6];
-    let mut reply = vec![0u8; 52];
+    let mut reply = [0u8; 52];
     reply[40] = 2;
     reply[12] = 0x01; // distance 0x0100 = 256
     let mut r = QueryReplyReader::new(&ids);

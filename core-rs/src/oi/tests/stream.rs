@@ -76,7 +76,7 @@ fn hand_built_group_6_frame_checksum_and_decode() {
 /// Create manual's prose. The same frame with the prose's checksum (the header left out: 88) is refused.
 #[test]
 fn checksum_rule_is_header_inclusive() {
-    assert!(CHECKSUM_INCLUDES_HEADER);
+    const { assert!(CHECKSUM_INCLUDES_HEADER) };
     let mut prose = hand_group_6();
     prose[55] = 88;
     let events = StreamParser::new().push(&prose);
