@@ -27,7 +27,7 @@ pub use packet::{
     decode_packet, encode_packet, group_members, packet_len, ChargingState, OiMode, PacketId,
     SensorFrame,
 };
-pub use query::{decode_query_reply, query_reply_len, QueryReplyReader};
+pub use query::{decode_query_reply, encode_query_reply, query_reply_len, QueryReplyReader};
 pub use stream::{
     encode_stream_frame, try_encode_stream_frame, BadFrameReason, StreamEvent, StreamFrame,
     StreamParser, StreamStats, CHECKSUM_INCLUDES_HEADER, STREAM_HEADER,

@@ -64,3 +64,12 @@ impl QueryReplyReader {
         self.expected - self.got.len()
     }
 }
+
+/// The reply bytes the robot sends for a 142 / 149 request of `ids` (the emulator's side).
+pub fn encode_query_reply(ids: &[PacketId], frame: &SensorFrame) -> Vec<u8> {
+    let mut out = Vec::with_capacity(query_reply_len(ids));
+    for &id in ids {
+        super::packet::encode_packet(id, frame, &mut out);
+    }
+    out
+}

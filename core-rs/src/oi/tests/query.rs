@@ -34,3 +34,16 @@ fn sensors_group_6_reply_arriving_in_pieces() {
     assert_eq!(f.distance_mm, 256);
     assert!(r.is_complete());
 }
+
+#[test]
+fn encoded_reply_reads_back() {
+    use crate::oi::encode_query_reply;
+    let ids = [PacketId::BUMPS_WHEEL_DROPS, PacketId::DISTANCE, PacketId::GROUP_3];
+    let f = SensorFrame { bump_left: true, distance_mm: -7, voltage_mv: 14000, current_ma: -900, ..SensorFrame::default() };
+    let bytes = encode_query_reply(&ids, &f);
+    assert_eq!(bytes.len(), 1 + 2 + 10);
+    assert_eq!(&bytes[..3], &[0b10, 0xFF, 0xF9]);
+    let mut back = SensorFrame::default();
+    decode_query_reply(&ids, &bytes, &mut back).expect("own reply");
+    assert_eq!(back, f);
+}
