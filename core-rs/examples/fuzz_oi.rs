@@ -34,6 +34,8 @@ fn main() {
         sum.command_errors += r.command_errors;
         sum.oracle_failures += r.oracle_failures;
         sum.bound_violations += r.bound_violations;
+        sum.resync_checked += r.resync_checked;
+        sum.resync_missed += r.resync_missed;
         if !r.ok() {
             eprintln!("fuzz_oi: failure in batch {batch} (seed {batch_seed}): {r:?}");
         }
@@ -41,9 +43,9 @@ fn main() {
     }
     let s = started.elapsed().as_secs_f64();
     println!(
-        "{{\"inputs\":{},\"bytes\":{},\"stream_frames\":{},\"stream_bad_frames\":{},\"commands\":{},\"command_errors\":{},\"oracle_failures\":{},\"bound_violations\":{},\"seconds\":{:.1}}}",
+        "{{\"inputs\":{},\"bytes\":{},\"stream_frames\":{},\"stream_bad_frames\":{},\"commands\":{},\"command_errors\":{},\"oracle_failures\":{},\"bound_violations\":{},\"resync_checked\":{},\"resync_missed\":{},\"seconds\":{:.1}}}",
         sum.inputs, sum.bytes, sum.stream_frames, sum.stream_bad_frames, sum.commands, sum.command_errors,
-        sum.oracle_failures, sum.bound_violations, s
+        sum.oracle_failures, sum.bound_violations, sum.resync_checked, sum.resync_missed, s
     );
     if !sum.ok() {
         std::process::exit(1);

@@ -27,6 +27,12 @@ pub struct FuzzReport {
     pub oracle_failures: u64,
     /// Times a pending buffer exceeded one frame / command (must be 0).
     pub bound_violations: u64,
+    /// Damaged frame inputs followed by intact frames of the same stream (at least one maximal frame
+    /// long, as a live stream gives): how many, and in how many the last intact frame did not come
+    /// out last. A miss means the damage itself formed a frame that passed the structure and checksum
+    /// checks and ran over the intact ones — expected to be rare, not impossible.
+    pub resync_checked: u64,
+    pub resync_missed: u64,
 }
 
 impl FuzzReport {
@@ -38,8 +44,9 @@ impl FuzzReport {
 /// What one generated input is, so the oracle knows what to expect.
 enum Kind {
     Noise,
-    /// `n` intact stream frames (undamaged: expect exactly n frames and no bad ones).
-    Frames { n: usize, damaged: bool },
+    /// `n` intact stream frames (undamaged: expect exactly n frames and no bad ones). If damaged,
+    /// followed by intact copies of `marker`, which must be the last frame out.
+    Frames { n: usize, damaged: bool, marker: Vec<u8> },
     /// `n` well-formed commands (undamaged: expect n commands, no errors).
     Commands { n: usize, damaged: bool },
 }
@@ -65,6 +72,7 @@ fn check_one(rng: &mut Pcg64Mcg, input: &[u8], kind: &Kind, report: &mut FuzzRep
     let mut parser = StreamParser::new();
     let mut decoder = CommandDecoder::new();
     let (mut frames, mut bad, mut cmds, mut errs) = (0u64, 0u64, 0u64, 0u64);
+    let mut last_frame = None;
     let mut rest = input;
     while !rest.is_empty() {
         let take = rng.random_range(1..=max_chunk.min(rest.len()));
@@ -72,7 +80,10 @@ fn check_one(rng: &mut Pcg64Mcg, input: &[u8], kind: &Kind, report: &mut FuzzRep
         rest = later;
         for e in parser.push(piece) {
             match e {
-                StreamEvent::Frame(_) => frames += 1,
+                StreamEvent::Frame(f) => {
+                    frames += 1;
+                    last_frame = Some(f);
+                }
                 StreamEvent::BadFrame { .. } => bad += 1,
             }
         }
@@ -86,9 +97,16 @@ fn check_one(rng: &mut Pcg64Mcg, input: &[u8], kind: &Kind, report: &mut FuzzRep
             report.bound_violations += 1;
         }
     }
-    match *kind {
-        Kind::Frames { n, damaged: false } if frames != n as u64 || bad != 0 => report.oracle_failures += 1,
-        Kind::Commands { n, damaged: false } if cmds != n as u64 || errs != 0 || decoder.pending_len() != 0 => {
+    match kind {
+        Kind::Frames { n, damaged: false, .. } if frames != *n as u64 || bad != 0 => report.oracle_failures += 1,
+        Kind::Frames { damaged: true, marker, .. } => {
+            report.resync_checked += 1;
+            let last = last_frame.map(|f| encode_stream_frame(&f.packets, &f.sensors));
+            if last.as_ref() != Some(marker) {
+                report.resync_missed += 1;
+            }
+        }
+        Kind::Commands { n, damaged: false } if cmds != *n as u64 || errs != 0 || decoder.pending_len() != 0 => {
             report.oracle_failures += 1
         }
         _ => {}
@@ -115,12 +133,19 @@ fn generate(rng: &mut Pcg64Mcg, out: &mut Vec<u8>) -> Kind {
         }
         2..=5 => {
             let n = rng.random_range(1..6);
-            random_frames(rng, n, out);
+            let ids = random_frames(rng, n, out);
             let damaged = rng.random_bool(0.7);
+            let mut marker = Vec::new();
             if damaged {
                 damage(rng, out);
+                marker = encode_stream_frame(&ids, &random_sensor_frame(rng));
+                let mut tail = 0;
+                while tail < MAX_FRAME_LEN + marker.len() {
+                    out.extend_from_slice(&marker);
+                    tail += marker.len();
+                }
             }
-            Kind::Frames { n, damaged }
+            Kind::Frames { n, damaged, marker }
         }
         _ => {
             let n = rng.random_range(1..12);
@@ -156,13 +181,14 @@ fn random_ids(rng: &mut impl Rng) -> Vec<PacketId> {
     ids
 }
 
-/// `n` frames of one random stream request, as the robot sends them.
-pub fn random_frames(rng: &mut impl Rng, n: usize, out: &mut Vec<u8>) {
+/// `n` frames of one random stream request, as the robot sends them; returns the request.
+pub fn random_frames(rng: &mut impl Rng, n: usize, out: &mut Vec<u8>) -> Vec<PacketId> {
     let ids = random_ids(rng);
     for _ in 0..n {
         let f = random_sensor_frame(rng);
         out.extend(encode_stream_frame(&ids, &f));
     }
+    ids
 }
 
 /// One well-framed command with random (possibly out-of-spec) values, as raw bytes.

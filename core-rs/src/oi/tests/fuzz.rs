@@ -16,6 +16,9 @@ fn stream_parser_and_command_decoder_survive_random_inputs() {
     assert_eq!(r.inputs, cases);
     assert_eq!(r.oracle_failures, 0, "{r:?}");
     assert_eq!(r.bound_violations, 0, "{r:?}");
+    // Resync after damage may only miss when the damage itself forms a valid frame (rare: about
+    // 1 in 256 false headers passes the checksum, and most fail the structure check first).
+    assert!(r.resync_missed * 100 <= r.resync_checked, "{r:?}");
     if cases >= 1000 {
         // The mix really reaches both readers' interesting paths.
         assert!(r.stream_frames > 0 && r.stream_bad_frames > 0 && r.commands > 0 && r.command_errors > 0, "{r:?}");
