@@ -8,6 +8,7 @@
 //!   and [`encode_stream_frame`] for the emulator.
 //! - [`query`]: replies to 142 (Sensors) and 149 (Query List) for a known request.
 //! - [`link_budget()`]: what a chosen stream costs on the 57600-baud link per 15 ms slot.
+//! - [`fuzz`]: the random-input harness for both byte readers (tests and `examples/fuzz_oi.rs`).
 //!
 //! Facts come from the OI manual as summarised in `shared/docs/create-oi.md`; where sources disagree
 //! (the stream checksum) the chosen rule is one constant with a test saying why.
