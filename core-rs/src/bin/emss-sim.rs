@@ -1,4 +1,33 @@
+//! emss-sim: the emulated Create as a native program.
+//!
+//! Subcommands live one per file in `src/bin/emss_sim/` (a folder without `main.rs`, so Cargo does not
+//! take it for another binary) and each exposes `pub fn main(args: &[String]) -> i32`:
+//! - `stdio` (`emss_sim/stdio.rs`): OI bytes on stdin, the robot's bytes on stdout, in real time.
+//! - `run` (to come, `emss_sim/run.rs`): tasks against the emulator faster than real time.
+
+#[path = "emss_sim/stdio.rs"]
+mod stdio;
+
+const USAGE: &str = "usage: emss-sim <subcommand> [options]\n\
+subcommands:\n  \
+stdio   serve an emulated Create on stdin/stdout (emss-sim stdio --help)\n";
+
 fn main() {
-    eprintln!("emss-sim: not built yet");
-    std::process::exit(2);
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let code = match args.first().map(String::as_str) {
+        Some("stdio") => stdio::main(&args[1..]),
+        Some("-h") | Some("--help") | Some("help") => {
+            print!("{USAGE}");
+            0
+        }
+        Some(other) => {
+            eprintln!("emss-sim: unknown subcommand {other:?}\n{USAGE}");
+            2
+        }
+        None => {
+            eprint!("{USAGE}");
+            2
+        }
+    };
+    std::process::exit(code);
 }
