@@ -48,6 +48,7 @@ const MAX_COMMANDS_PER_RUN: usize = 10_000;
 const MAX_RADIUS_MM: i32 = 2000;
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
 pub struct EmulatorConfig {
     /// True pose at start, floor frame (mm from the map's top-left, y down, heading CCW degrees).
     pub start: Pose,
@@ -501,6 +502,13 @@ impl EmulatedCreate {
     pub fn set_buttons(&mut self, play: bool, advance: bool) {
         self.play_button = play;
         self.advance_button = advance;
+    }
+
+    /// Put a Home Base down (or take it away). Its pose: the emitter, beams along its heading.
+    pub fn set_home_base(&mut self, dock: Option<Pose>) {
+        self.home_base = dock.map(|pose| HomeBase { pose });
+        self.config.dock = dock;
+        self.sense();
     }
 
     /// Plug the charger into the robot's own socket.
