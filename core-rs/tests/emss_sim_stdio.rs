@@ -15,7 +15,7 @@ fn room_png() -> PathBuf {
     path
 }
 
-fn spawn(map: &PathBuf, extra: &[&str]) -> Child {
+fn spawn(map: &std::path::Path, extra: &[&str]) -> Child {
     Command::new(env!("CARGO_BIN_EXE_emss-sim"))
         .arg("stdio")
         .args(["--map", map.to_str().unwrap(), "--mm-per-px", "20", "--start", "1000,1500,0"])

@@ -75,7 +75,7 @@ mod tests {
     fn workloads_do_real_work() {
         // A group-6 frame is 56 bytes; 1000 steps of 15 ms send 1000 of them.
         let v = emulator_1000_steps_group6();
-        assert!(v >= 56_000.0 && v < 56_000.0 + 15.0 * 500.0, "{v}");
+        assert!((56_000.0..56_000.0 + 15.0 * 500.0).contains(&v), "{v}");
         assert_eq!(emulator_1000_steps_group6(), v, "deterministic");
         assert!(physical_map_10000_ray_casts() > 0.0);
         let (_, emu) = drive_1000_steps().unwrap();

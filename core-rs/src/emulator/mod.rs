@@ -4,14 +4,20 @@
 //!
 //! Commands are decoded by `oi::CommandDecoder` and replies encoded by the `oi` encoders; this module
 //! only decides what the robot does. Submodules: `body` (motion against the physical map, contact
-//! sensors), `odometry` (packets 19/20), `battery` (21–26), `home_base` (packet 17 and charging).
+//! sensors), `odometry` (packets 19/20), `battery` (21–26), `home_base` (packet 17 and charging),
+//! `commands` (what each command does), `replies` (sensor frames out), `state` (the readable view).
 
 pub mod battery;
 pub mod body;
+mod commands;
 pub mod home_base;
 pub mod odometry;
+mod replies;
+mod state;
 #[cfg(test)]
 mod tests;
+
+pub use state::{EmulatorState, Leds};
 
 use std::collections::VecDeque;
 
@@ -95,65 +101,6 @@ enum Wait {
     Event { event: i32 },
 }
 
-#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
-pub struct Leds {
-    pub play: bool,
-    pub advance: bool,
-    pub power_color: u8,
-    pub power_intensity: u8,
-}
-
-/// Everything readable about the emulated robot, for the UI and tests (`state_json`).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct EmulatorState {
-    pub time_ms: f64,
-    pub mode: OiMode,
-    pub pose: Pose,
-    pub wheels: WheelSpeeds,
-    pub requested_wheels: WheelSpeeds,
-    pub bump_left: bool,
-    pub bump_right: bool,
-    pub wheel_drop_left: bool,
-    pub wheel_drop_right: bool,
-    pub wheel_drop_caster: bool,
-    pub fallen: bool,
-    pub cliffs: [bool; 4],
-    pub wall: bool,
-    pub stalled: bool,
-    pub ir_byte: u8,
-    pub ir_analog: u16,
-    pub ir_distance_mm: Option<f64>,
-    pub battery_charge_mah: f64,
-    pub battery_capacity_mah: f64,
-    pub battery_voltage_mv: f64,
-    pub battery_current_ma: f64,
-    pub battery_temperature_c: f64,
-    pub charging_state: oi::ChargingState,
-    pub docked: bool,
-    pub home_base_available: bool,
-    pub internal_charger_available: bool,
-    pub leds: Leds,
-    pub song_playing: Option<u8>,
-    pub songs_defined: Vec<u8>,
-    pub stream_packets: Vec<u8>,
-    pub stream_paused: bool,
-    pub waiting: bool,
-    pub script_len: usize,
-    pub low_side_drivers: u8,
-    pub pwm_low_side_drivers: [u8; 3],
-    pub digital_outputs: u8,
-    pub last_sent_ir: Option<u8>,
-    pub baud_code: Option<u8>,
-    pub demo: Option<String>,
-    pub collisions: u32,
-    pub path_mm: f64,
-    pub frames_sent: u64,
-    pub decode_errors: u32,
-    pub ignored_commands: u32,
-    pub dropped_commands: u32,
-    pub unread_distance_mm: f64,
-    pub unread_angle_deg: f64,
-}
 
 pub struct EmulatedCreate {
     map: PhysicalMap,
@@ -428,58 +375,6 @@ impl EmulatedCreate {
         (self.odometry.total_read_distance_mm, self.odometry.total_read_angle_deg)
     }
 
-    pub fn state(&self) -> EmulatorState {
-        let (unread_d, unread_a) = self.odometry.pending();
-        EmulatorState {
-            time_ms: self.time_ms(),
-            mode: self.mode,
-            pose: self.pose,
-            wheels: self.wheels,
-            requested_wheels: self.requested,
-            bump_left: self.bump_left,
-            bump_right: self.bump_right,
-            wheel_drop_left: self.lifted.0 || self.terrain_drop.0,
-            wheel_drop_right: self.lifted.1 || self.terrain_drop.1,
-            wheel_drop_caster: self.lifted.2 || self.terrain_drop.2,
-            fallen: self.fallen,
-            cliffs: self.cliffs,
-            wall: self.wall,
-            stalled: self.stalled,
-            ir_byte: self.ir_byte,
-            ir_analog: self.ir_analog,
-            ir_distance_mm: self.ir_distance_mm,
-            battery_charge_mah: self.battery.charge_mah,
-            battery_capacity_mah: self.battery.capacity_mah,
-            battery_voltage_mv: self.battery.voltage_mv(),
-            battery_current_ma: self.battery.current_ma,
-            battery_temperature_c: self.battery.temperature_c,
-            charging_state: self.battery.state,
-            docked: self.docked(),
-            home_base_available: self.docked(),
-            internal_charger_available: self.internal_charger,
-            leds: self.leds,
-            song_playing: self.song.map(|(n, _)| n),
-            songs_defined: (0..16u8).filter(|&i| self.songs[i as usize].is_some()).collect(),
-            stream_packets: self.stream.iter().map(|p| p.id()).collect(),
-            stream_paused: self.stream_paused,
-            waiting: self.wait.is_some(),
-            script_len: self.script.len(),
-            low_side_drivers: self.low_side_drivers,
-            pwm_low_side_drivers: self.pwm_low_side,
-            digital_outputs: self.digital_outputs,
-            last_sent_ir: self.last_sent_ir,
-            baud_code: self.baud_code,
-            demo: self.demo.clone(),
-            collisions: self.collisions,
-            path_mm: self.path_mm,
-            frames_sent: self.frames_sent,
-            decode_errors: self.decode_errors,
-            ignored_commands: self.ignored_commands,
-            dropped_commands: self.dropped_commands,
-            unread_distance_mm: unread_d,
-            unread_angle_deg: unread_a,
-        }
-    }
 
     // ---- the world acting on the robot (UI and tests) ---------------------------------------------
 
@@ -516,232 +411,21 @@ impl EmulatedCreate {
         self.internal_charger = plugged;
     }
 
-    // ---- commands ------------------------------------------------------------------------------------
-
-    fn run_queue(&mut self) {
-        let mut budget = MAX_COMMANDS_PER_RUN;
-        while self.wait.is_none() && budget > 0 {
-            let Some(cmd) = self.queue.pop_front() else { break };
-            self.execute(cmd);
-            budget -= 1;
-        }
-    }
-
-    fn actuators_enabled(&self) -> bool {
-        matches!(self.mode, OiMode::Safe | OiMode::Full)
-    }
-
-    fn stop_motors(&mut self) {
-        self.requested = WheelSpeeds::default();
-        self.requested_velocity = 0;
-        self.requested_radius = 0;
-        self.requested_right = 0;
-        self.requested_left = 0;
-    }
-
-    fn execute(&mut self, cmd: Command) {
-        if self.mode == OiMode::Off && cmd != Command::Start {
-            self.ignored_commands = self.ignored_commands.saturating_add(1);
-            return; // Off listens for Start only
-        }
-        let is_actuator = matches!(
-            cmd,
-            Command::Drive { .. }
-                | Command::DriveDirect { .. }
-                | Command::LowSideDrivers { .. }
-                | Command::Leds { .. }
-                | Command::PlaySong { .. }
-                | Command::PwmLowSideDrivers { .. }
-                | Command::DigitalOutputs { .. }
-                | Command::SendIr { .. }
-        );
-        if is_actuator && !self.actuators_enabled() {
-            self.ignored_commands = self.ignored_commands.saturating_add(1);
-            return;
-        }
-        match cmd {
-            Command::Start => {
-                self.mode = OiMode::Passive;
-                self.stop_motors();
-            }
-            Command::Baud { code } => self.baud_code = Some(code),
-            Command::Control | Command::Safe => {
-                self.mode = OiMode::Safe;
-                // Safe reacts to the charger being plugged in, not to it already being there.
-                self.charger_was_available = self.charger_available();
-            }
-            Command::Full => self.mode = OiMode::Full,
-            Command::Spot => self.start_demo("spot"),
-            Command::Cover => self.start_demo("cover"),
-            Command::CoverAndDock => self.start_demo("cover and dock"),
-            Command::Demo { demo } => {
-                if demo == 255 {
-                    self.demo = None;
-                } else {
-                    self.start_demo(&format!("demo {demo}"));
-                }
-            }
-            Command::Drive { velocity_mm_s, radius } => {
-                self.requested = drive_wheels(velocity_mm_s, radius, self.body.wheel_base_mm);
-                self.requested_velocity = velocity_mm_s.clamp(-500, 500) as i16;
-                self.requested_radius = radius_word(radius);
-                self.requested_right = clamp_i16(self.requested.right_mm_s);
-                self.requested_left = clamp_i16(self.requested.left_mm_s);
-            }
-            Command::DriveDirect { right_mm_s, left_mm_s } => {
-                self.requested = WheelSpeeds::new(f64::from(left_mm_s), f64::from(right_mm_s)).clamped(CREATE_MAX_WHEEL_SPEED_MM_S);
-                self.requested_right = clamp_i16(self.requested.right_mm_s);
-                self.requested_left = clamp_i16(self.requested.left_mm_s);
-            }
-            Command::LowSideDrivers { bits } => self.low_side_drivers = bits & 0x07,
-            Command::Leds { play, advance, power_color, power_intensity } => {
-                self.leds = Leds { play, advance, power_color, power_intensity }
-            }
-            Command::Song { number, notes } => {
-                if let Some(slot) = self.songs.get_mut(usize::from(number)) {
-                    *slot = Some(notes);
-                }
-            }
-            Command::PlaySong { number } => {
-                if let Some(Some(notes)) = self.songs.get(usize::from(number)) {
-                    let len_us: u64 = notes.iter().map(|n| u64::from(n.duration_64ths) * 1_000_000 / 64).sum();
-                    self.song = Some((number, self.time_us + len_us.max(1)));
-                    self.last_song = number;
-                }
-            }
-            Command::Sensors { packet } => {
-                let bytes = self.reply(&[packet]);
-                self.out.extend_from_slice(&bytes);
-            }
-            Command::QueryList { packets } => {
-                let bytes = self.reply(&packets);
-                self.out.extend_from_slice(&bytes);
-            }
-            Command::PwmLowSideDrivers { ld2, ld1, ld0 } => self.pwm_low_side = [ld2.min(128), ld1.min(128), ld0.min(128)],
-            Command::DigitalOutputs { bits } => self.digital_outputs = bits & 0x07,
-            Command::Stream { packets } => {
-                // An empty list stops the stream (there is nothing to send).
-                self.stream = packets;
-                self.stream_paused = false;
-                self.next_frame_us = self.time_us + STREAM_PERIOD_US;
-            }
-            Command::PauseResumeStream { resume } => {
-                if resume && self.stream_paused {
-                    self.next_frame_us = self.time_us + STREAM_PERIOD_US;
-                }
-                self.stream_paused = !resume;
-            }
-            Command::SendIr { byte } => self.last_sent_ir = Some(byte),
-            Command::Script { bytes } => self.script = bytes,
-            Command::PlayScript => {
-                // The script's commands run before anything received after Play Script.
-                let mut d = CommandDecoder::new();
-                let cmds: Vec<Command> = d.push(&self.script).into_iter().filter_map(Result::ok).collect();
-                for c in cmds.into_iter().rev() {
-                    if self.queue.len() < MAX_QUEUED_COMMANDS {
-                        self.queue.push_front(c);
-                    } else {
-                        self.dropped_commands = self.dropped_commands.saturating_add(1);
-                    }
-                }
-            }
-            Command::ShowScript => {
-                self.out.push(self.script.len().min(255) as u8);
-                self.out.extend_from_slice(&self.script);
-            }
-            Command::WaitTime { tenths_s } => {
-                self.wait = Some(Wait::Time { until_us: self.time_us + u64::from(tenths_s) * 100_000 });
-            }
-            Command::WaitDistance { distance_mm } => {
-                self.wait = Some(Wait::Distance { target_mm: f64::from(distance_mm), done_mm: 0.0 })
-            }
-            Command::WaitAngle { angle_deg } => {
-                self.wait = Some(Wait::Angle { target_deg: f64::from(angle_deg), done_deg: 0.0 })
-            }
-            Command::WaitEvent { event } => self.wait = Some(Wait::Event { event }),
-        }
-        self.check_wait();
-    }
-
-    fn start_demo(&mut self, name: &str) {
-        // Demos are accepted and recorded but not driven: the robot sits in Passive as a demo would
-        // leave it.
-        self.demo = Some(name.to_string());
-        self.mode = OiMode::Passive;
-        self.stop_motors();
-    }
-
-    fn check_wait(&mut self) {
-        let done = match self.wait {
-            None => return,
-            Some(Wait::Time { until_us }) => self.time_us >= until_us,
-            Some(Wait::Distance { target_mm, done_mm }) => {
-                if target_mm >= 0.0 {
-                    done_mm >= target_mm
-                } else {
-                    done_mm <= target_mm
-                }
-            }
-            Some(Wait::Angle { target_deg, done_deg }) => {
-                if target_deg >= 0.0 {
-                    done_deg >= target_deg
-                } else {
-                    done_deg <= target_deg
-                }
-            }
-            Some(Wait::Event { event }) => {
-                let happened = self.event(event.unsigned_abs());
-                if event < 0 {
-                    !happened
-                } else {
-                    happened
-                }
-            }
-        };
-        if done {
-            self.wait = None;
-        }
-    }
-
-    /// Wait Event ids of the OI spec; an id it does not define counts as having happened, so a
-    /// mistaken wait cannot hang the robot.
-    fn event(&self, id: u32) -> bool {
-        let drops = (self.lifted.0 || self.terrain_drop.0, self.lifted.1 || self.terrain_drop.1, self.lifted.2 || self.terrain_drop.2);
-        match id {
-            1 => drops.0 || drops.1 || drops.2,
-            2 => drops.2,
-            3 => drops.0,
-            4 => drops.1,
-            5 => self.bump_left || self.bump_right,
-            6 => self.bump_left,
-            7 => self.bump_right,
-            8 => false, // virtual wall: none in the emulated world
-            9 => self.wall,
-            10..=13 => self.cliffs[(id - 10) as usize],
-            14 => self.ir_byte != home_base::IR_NOTHING && self.ir_byte >= home_base::IR_HOME_BASE,
-            15 => self.advance_button,
-            16 => self.play_button,
-            17..=20 => false, // cargo bay digital inputs: nothing connected
-            21 => self.mode == OiMode::Passive,
-            _ => true,
-        }
-    }
-
     // ---- time ----------------------------------------------------------------------------------------
 
-    fn streaming(&self) -> bool {
+    pub(super) fn streaming(&self) -> bool {
         !self.stream.is_empty() && !self.stream_paused
     }
 
-    fn docked(&self) -> bool {
+    pub(super) fn docked(&self) -> bool {
         self.home_base.is_some_and(|b| b.is_docked(self.pose))
     }
 
-    fn charger_available(&self) -> bool {
+    pub(super) fn charger_available(&self) -> bool {
         self.docked() || self.internal_charger
     }
 
-    fn physics(&mut self, h_us: u64) {
+    pub(super) fn physics(&mut self, h_us: u64) {
         let dt_ms = h_us as f64 / 1000.0;
         let available = self.charger_available();
         if self.mode == OiMode::Safe && available && !self.charger_was_available {
@@ -794,7 +478,7 @@ impl EmulatedCreate {
     }
 
     /// Read every sensor from the current pose.
-    fn sense(&mut self) {
+    pub(super) fn sense(&mut self) {
         let b = self.body.bumps(&self.map, self.pose);
         self.bump_left = b.left;
         self.bump_right = b.right;
@@ -823,7 +507,7 @@ impl EmulatedCreate {
 
     /// Safe mode's reflexes: a wheel drop, or a cliff while moving forward (or turning tightly), stops
     /// the motors and drops to Passive.
-    fn safety(&mut self) {
+    pub(super) fn safety(&mut self) {
         if self.mode != OiMode::Safe {
             return;
         }
@@ -837,84 +521,10 @@ impl EmulatedCreate {
         }
     }
 
-    fn safety_stop(&mut self) {
+    pub(super) fn safety_stop(&mut self) {
         self.stop_motors();
         self.wheels = WheelSpeeds::default();
         self.mode = OiMode::Passive;
     }
 
-    // ---- replies -------------------------------------------------------------------------------------
-
-    /// The sensor frame as of now. Distance and angle are read (and reset) only when `ids` include
-    /// them, directly or through a group.
-    fn frame_for(&mut self, ids: &[PacketId]) -> SensorFrame {
-        let wants = |n: u8| ids.iter().any(|&id| oi::group_members(id).iter().any(|m| m.id() == n));
-        let distance = if wants(19) { self.odometry.take_distance_mm() } else { 0 };
-        let angle = if wants(20) { self.odometry.take_angle_deg() } else { 0 };
-        let drops = (self.lifted.0 || self.terrain_drop.0, self.lifted.1 || self.terrain_drop.1, self.lifted.2 || self.terrain_drop.2);
-        let overcurrent_wheels = if self.stalled { 0b1_1000 } else { 0 };
-        let cliff_signal = |c: bool| if c { body::CLIFF_SIGNAL_DROP } else { body::CLIFF_SIGNAL_FLOOR };
-        SensorFrame {
-            bump_right: self.bump_right,
-            bump_left: self.bump_left,
-            wheel_drop_right: drops.1,
-            wheel_drop_left: drops.0,
-            wheel_drop_caster: drops.2,
-            wall: self.wall,
-            cliff_left: self.cliffs[0],
-            cliff_front_left: self.cliffs[1],
-            cliff_front_right: self.cliffs[2],
-            cliff_right: self.cliffs[3],
-            virtual_wall: false,
-            overcurrents: overcurrent_wheels,
-            unused_15: 0,
-            unused_16: 0,
-            ir_byte: self.ir_byte,
-            play_button: self.play_button,
-            advance_button: self.advance_button,
-            distance_mm: distance,
-            angle_deg: angle,
-            charging_state: self.battery.state,
-            voltage_mv: self.battery.voltage_mv().round().clamp(0.0, 65535.0) as u16,
-            current_ma: clamp_i16(self.battery.current_ma),
-            battery_temperature_c: self.battery.temperature_c.round().clamp(-128.0, 127.0) as i8,
-            battery_charge_mah: self.battery.charge_mah.round().clamp(0.0, 65535.0) as u16,
-            battery_capacity_mah: self.battery.capacity_mah.round().clamp(0.0, 65535.0) as u16,
-            wall_signal: self.wall_signal,
-            cliff_left_signal: cliff_signal(self.cliffs[0]),
-            cliff_front_left_signal: cliff_signal(self.cliffs[1]),
-            cliff_front_right_signal: cliff_signal(self.cliffs[2]),
-            cliff_right_signal: cliff_signal(self.cliffs[3]),
-            cargo_bay_digital_inputs: 0,
-            cargo_bay_analog: self.ir_analog,
-            internal_charger_available: self.internal_charger,
-            home_base_available: self.docked(),
-            oi_mode: self.mode,
-            song_number: self.last_song,
-            song_playing: self.song.is_some(),
-            stream_packet_count: self.stream.len().min(255) as u8,
-            requested_velocity_mm_s: self.requested_velocity,
-            requested_radius_mm: self.requested_radius,
-            requested_right_velocity_mm_s: self.requested_right,
-            requested_left_velocity_mm_s: self.requested_left,
-        }
-    }
-
-    /// Reply to 142/149: the packets' bytes back to back, no header, no checksum.
-    fn reply(&mut self, ids: &[PacketId]) -> Vec<u8> {
-        let frame = self.frame_for(ids);
-        let mut out = Vec::new();
-        for &id in ids {
-            oi::encode_packet(id, &frame, &mut out);
-        }
-        out
-    }
-
-    fn emit_frame(&mut self) {
-        let ids = self.stream.clone();
-        let frame = self.frame_for(&ids);
-        let bytes = oi::encode_stream_frame(&ids, &frame);
-        self.out.extend_from_slice(&bytes);
-        self.frames_sent += 1;
-    }
 }

@@ -1,0 +1,78 @@
+//! The robot's replies: sensor frames built from its state, encoded by the `oi` encoders.
+
+use super::*;
+
+impl EmulatedCreate {
+    /// The sensor frame as of now. Distance and angle are read (and reset) only when `ids` include
+    /// them, directly or through a group.
+    pub(super) fn frame_for(&mut self, ids: &[PacketId]) -> SensorFrame {
+        let wants = |n: u8| ids.iter().any(|&id| oi::group_members(id).iter().any(|m| m.id() == n));
+        let distance = if wants(19) { self.odometry.take_distance_mm() } else { 0 };
+        let angle = if wants(20) { self.odometry.take_angle_deg() } else { 0 };
+        let drops = (self.lifted.0 || self.terrain_drop.0, self.lifted.1 || self.terrain_drop.1, self.lifted.2 || self.terrain_drop.2);
+        let overcurrent_wheels = if self.stalled { 0b1_1000 } else { 0 };
+        let cliff_signal = |c: bool| if c { body::CLIFF_SIGNAL_DROP } else { body::CLIFF_SIGNAL_FLOOR };
+        SensorFrame {
+            bump_right: self.bump_right,
+            bump_left: self.bump_left,
+            wheel_drop_right: drops.1,
+            wheel_drop_left: drops.0,
+            wheel_drop_caster: drops.2,
+            wall: self.wall,
+            cliff_left: self.cliffs[0],
+            cliff_front_left: self.cliffs[1],
+            cliff_front_right: self.cliffs[2],
+            cliff_right: self.cliffs[3],
+            virtual_wall: false,
+            overcurrents: overcurrent_wheels,
+            unused_15: 0,
+            unused_16: 0,
+            ir_byte: self.ir_byte,
+            play_button: self.play_button,
+            advance_button: self.advance_button,
+            distance_mm: distance,
+            angle_deg: angle,
+            charging_state: self.battery.state,
+            voltage_mv: self.battery.voltage_mv().round().clamp(0.0, 65535.0) as u16,
+            current_ma: clamp_i16(self.battery.current_ma),
+            battery_temperature_c: self.battery.temperature_c.round().clamp(-128.0, 127.0) as i8,
+            battery_charge_mah: self.battery.charge_mah.round().clamp(0.0, 65535.0) as u16,
+            battery_capacity_mah: self.battery.capacity_mah.round().clamp(0.0, 65535.0) as u16,
+            wall_signal: self.wall_signal,
+            cliff_left_signal: cliff_signal(self.cliffs[0]),
+            cliff_front_left_signal: cliff_signal(self.cliffs[1]),
+            cliff_front_right_signal: cliff_signal(self.cliffs[2]),
+            cliff_right_signal: cliff_signal(self.cliffs[3]),
+            cargo_bay_digital_inputs: 0,
+            cargo_bay_analog: self.ir_analog,
+            internal_charger_available: self.internal_charger,
+            home_base_available: self.docked(),
+            oi_mode: self.mode,
+            song_number: self.last_song,
+            song_playing: self.song.is_some(),
+            stream_packet_count: self.stream.len().min(255) as u8,
+            requested_velocity_mm_s: self.requested_velocity,
+            requested_radius_mm: self.requested_radius,
+            requested_right_velocity_mm_s: self.requested_right,
+            requested_left_velocity_mm_s: self.requested_left,
+        }
+    }
+
+    /// Reply to 142/149: the packets' bytes back to back, no header, no checksum.
+    pub(super) fn reply(&mut self, ids: &[PacketId]) -> Vec<u8> {
+        let frame = self.frame_for(ids);
+        let mut out = Vec::new();
+        for &id in ids {
+            oi::encode_packet(id, &frame, &mut out);
+        }
+        out
+    }
+
+    pub(super) fn emit_frame(&mut self) {
+        let ids = self.stream.clone();
+        let frame = self.frame_for(&ids);
+        let bytes = oi::encode_stream_frame(&ids, &frame);
+        self.out.extend_from_slice(&bytes);
+        self.frames_sent += 1;
+    }
+}
