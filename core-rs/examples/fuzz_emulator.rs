@@ -1,5 +1,5 @@
-//! Random-input fuzzing of the emulated Create: random OI byte soup (biased towards real opcodes so
-//! commands get through) in random chunks, with random time steps, on the generated test room.
+//! Random-input fuzzing of the emulated Create: random well-framed OI commands with random values and
+//! some raw byte soup, in random chunks, with random time steps, on the generated test room.
 //! Usage: cargo run --release --example fuzz_emulator -- [thousands of inputs, default 10] [seed]
 //! Oracles: no panic; the robot never ends inside a wall; simulated time is exactly what was asked;
 //! a query for group 6 in Passive/Safe/Full always gets 52 bytes. Prints inputs tried; exits 1 on a
@@ -8,7 +8,7 @@
 use emss_core::emulator::{EmulatedCreate, EmulatorConfig};
 use emss_core::geometry::Pose;
 use emss_core::maps::physical::PhysicalMap;
-use emss_core::oi::OiMode;
+use emss_core::oi::{fuzz, OiMode};
 use rand::{Rng, SeedableRng};
 use rand_pcg::Pcg64;
 use std::time::Instant;
@@ -21,7 +21,7 @@ fn main() {
     let map = PhysicalMap::test_room();
     let mut rng = Pcg64::seed_from_u64(seed);
     let started = Instant::now();
-    let (mut bytes_in, mut bytes_out, mut failures) = (0u64, 0u64, 0u64);
+    let (mut bytes_in, mut bytes_out, mut failures, mut replies_checked) = (0u64, 0u64, 0u64, 0u64);
     for input in 0..total {
         let config = EmulatorConfig {
             start: Pose { x_mm: rng.random_range(300.0..2500.0), y_mm: rng.random_range(300.0..2700.0), heading_deg: rng.random_range(-180.0..180.0) },
@@ -31,12 +31,26 @@ fn main() {
             ..EmulatorConfig::default()
         };
         let Ok(mut emu) = EmulatedCreate::new(map.clone(), config) else { continue };
+        // Most inputs start the robot as a client would, so the byte soup reaches every mode.
+        match rng.random_range(0..4) {
+            0 => {}
+            1 => emu.write(&[128]),
+            2 => emu.write(&[128, 131]),
+            _ => emu.write(&[128, 132]),
+        }
         let mut expected_ms = 0.0;
         for _ in 0..rng.random_range(1..20) {
-            let n = rng.random_range(0..40);
-            let chunk: Vec<u8> = (0..n)
-                .map(|_| if rng.random_bool(0.3) { rng.random_range(128..=158) } else { rng.random() })
-                .collect();
+            // Mostly well-framed commands with random values (the oi fuzzer's generator), sometimes
+            // raw byte soup.
+            let mut chunk = Vec::new();
+            if rng.random_bool(0.8) {
+                for _ in 0..rng.random_range(1..6) {
+                    fuzz::random_command_bytes(&mut rng, &mut chunk);
+                }
+            } else {
+                let n = rng.random_range(0..40);
+                chunk.extend((0..n).map(|_| if rng.random_bool(0.3) { rng.random_range(128..=158) } else { rng.random::<u8>() }));
+            }
             bytes_in += chunk.len() as u64;
             let outcome = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
                 emu.write(&chunk);
@@ -70,6 +84,7 @@ fn main() {
             emu.advance(0.0);
             emu.write(&[142, 6]);
             let r = emu.advance(0.0);
+            replies_checked += 1;
             if r.len() != 52 {
                 eprintln!("fuzz_emulator: input {input}: group 6 reply of {} bytes", r.len());
                 failures += 1;
@@ -77,7 +92,7 @@ fn main() {
         }
     }
     println!(
-        "fuzz_emulator: {total} inputs ({bytes_in} bytes in, {bytes_out} bytes out) in {:.1} s, {failures} failures",
+        "fuzz_emulator: {total} inputs ({bytes_in} bytes in, {bytes_out} bytes out, {replies_checked} group-6 replies checked) in {:.1} s, {failures} failures",
         started.elapsed().as_secs_f64()
     );
     if failures > 0 {
