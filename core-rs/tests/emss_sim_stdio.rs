@@ -89,6 +89,12 @@ fn sensors_group_6_through_a_pipe() {
     assert_eq!(f.battery_capacity_mah, 3000);
     assert_eq!(f.ir_byte, 255);
     assert!(!f.bump_left && !f.bump_right);
+    // Drive Direct (right 100, left 150 — right first on the wire), then group 6 again.
+    child.stdin.as_mut().unwrap().write_all(&[145, 0, 100, 0, 150, 142, 6]).unwrap();
+    child.stdin.as_mut().unwrap().flush().unwrap();
+    let reply = read_exactly(&rx, 52, Duration::from_secs(5));
+    decode_query_reply(&[PacketId::new(6).unwrap()], &reply, &mut f).unwrap();
+    assert_eq!((f.requested_right_velocity_mm_s, f.requested_left_velocity_mm_s), (100, 150));
     let log = finish(child);
     assert!(log.contains("emss-sim stdio: map"), "start-up log on stderr: {log}");
     let _ = std::fs::remove_file(map);
