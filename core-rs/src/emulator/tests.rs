@@ -449,3 +449,23 @@ proptest::proptest! {
         }
     }
 }
+
+proptest::proptest! {
+    #![proptest_config(proptest::prelude::ProptestConfig::with_cases(48))]
+    /// Driving straight from anywhere in any direction ends touching something: the final pose is
+    /// free, and 0.01 mm further along the heading the body would overlap an obstacle.
+    #[test]
+    fn straight_runs_end_at_contact(x in 200.0f64..3800.0, y in 200.0f64..2800.0, h in -180.0f64..180.0) {
+        let m = PhysicalMap::test_room();
+        proptest::prop_assume!(!m.disc_collides(x, y, R));
+        let mut e = emu_at(pose(x, y, h));
+        e.write(&[128, 132, 137, 1, 244, 0x80, 0x00]); // 500 mm/s
+        run_ms(&mut e, 12_000);
+        let p = e.true_pose();
+        proptest::prop_assert!(!m.disc_collides(p.x_mm, p.y_mm, R));
+        let f = crate::geometry::forward(p.heading_deg);
+        proptest::prop_assert!(m.disc_collides(p.x_mm + f.x * 0.01, p.y_mm + f.y * 0.01, R), "not at contact: {p:?}");
+        proptest::prop_assert!((p.heading_deg - crate::kinematics::wrap_deg(h)).abs() < 1e-9, "a straight run keeps its heading");
+        proptest::prop_assert_eq!(e.collisions(), 1);
+    }
+}
