@@ -61,11 +61,7 @@ impl EmulatedCreate {
     /// Reply to 142/149: the packets' bytes back to back, no header, no checksum.
     pub(super) fn reply(&mut self, ids: &[PacketId]) -> Vec<u8> {
         let frame = self.frame_for(ids);
-        let mut out = Vec::new();
-        for &id in ids {
-            oi::encode_packet(id, &frame, &mut out);
-        }
-        out
+        oi::encode_query_reply(ids, &frame)
     }
 
     pub(super) fn emit_frame(&mut self) {
