@@ -837,3 +837,6 @@ fn parse_rgb(s: &str) -> Option<[u8; 3]> {
 
 #[cfg(test)]
 mod tests;
+
+#[cfg(test)]
+mod closed_loop_tests;
