@@ -1,0 +1,148 @@
+//! End-to-end runs: Core ↔ emulated Create through the OI bytes, on the generated test room
+//! (4 m × 3 m, box at x 2800…3200, y 800…1200 mm) and on a bundled floor plan.
+
+use super::*;
+use crate::geometry::normalize_deg;
+use crate::maps::physical::{test_room_png, PhysicalMap};
+
+fn room() -> PhysicalMap {
+    PhysicalMap::test_room()
+}
+
+fn pose(x_mm: f64, y_mm: f64, heading_deg: f64) -> Pose {
+    Pose { x_mm, y_mm, heading_deg }
+}
+
+fn kv(pairs: &[(&str, &str)]) -> Vec<(String, String)> {
+    pairs.iter().map(|(k, v)| (k.to_string(), v.to_string())).collect()
+}
+
+fn run_quiet(map: PhysicalMap, opts: &RunOptions) -> RunResult {
+    match run_on_map(map, opts, &mut |_| {}) {
+        Ok(r) => r,
+        Err(e) => panic!("run failed: {e}"),
+    }
+}
+
+fn dist(a: Pose, b: Pose) -> f64 {
+    ((a.x_mm - b.x_mm).powi(2) + (a.y_mm - b.y_mm).powi(2)).sqrt()
+}
+
+#[test]
+fn square_and_rotate360_end_at_the_start_noise_off() {
+    let start = pose(800.0, 1800.0, 0.0);
+    for pattern in ["square", "rotate360"] {
+        let mut o = RunOptions::new("test-move", start);
+        o.params = kv(&[("pattern", pattern), ("size_mm", "1000"), ("speed_mm_s", "200")]);
+        o.max_sim_s = 120.0;
+        let r = run_quiet(room(), &o);
+        assert!(r.finished, "{pattern}: {:?}", r.state);
+        let d = dist(r.final_pose, start);
+        let h = normalize_deg(r.final_pose.heading_deg - start.heading_deg).abs();
+        assert!(d < 20.0 && h < 2.0, "{pattern}: ended {d:.1} mm and {h:.2}° from the start");
+        assert_eq!(r.collisions, 0);
+    }
+}
+
+#[test]
+fn straight_path_reaches_its_target_noise_off() {
+    for (x, y, h0) in [(3500.0, 2500.0, 0.0), (700.0, 600.0, 90.0)] {
+        let mut o = RunOptions::new("straight-path", pose(1500.0, 1800.0, h0));
+        o.params = kv(&[("x_mm", &x.to_string()), ("y_mm", &y.to_string())]);
+        o.max_sim_s = 60.0;
+        let r = run_quiet(room(), &o);
+        assert!(r.finished, "{:?}", r.state);
+        let d = dist(r.final_pose, pose(x, y, 0.0));
+        assert!(d < 20.0, "target ({x}, {y}) missed by {d:.1} mm");
+    }
+}
+
+fn five_points() -> Vec<Vector2<f64>> {
+    [(1500.0, 2500.0), (2500.0, 2100.0), (3400.0, 2400.0), (3500.0, 1600.0), (2200.0, 1500.0)]
+        .iter()
+        .map(|&(x, y)| Vector2::new(x, y))
+        .collect()
+}
+
+#[test]
+fn spline_navigation_passes_five_points_noise_off_and_on() {
+    for (noise, limit_mm) in [(false, 50.0), (true, 150.0)] {
+        let mut o = RunOptions::new("spline-navigation", pose(600.0, 2400.0, 0.0));
+        o.nav = five_points();
+        o.noise = noise;
+        o.seed = 7;
+        o.max_sim_s = 120.0;
+        let r = run_quiet(room(), &o);
+        assert!(r.finished, "noise {noise}: {:?}", r.state);
+        for (i, d) in r.nav_min_distance_mm.iter().enumerate() {
+            assert!(*d < limit_mm, "noise {noise}: point {i} passed at {d:.1} mm (limit {limit_mm})");
+        }
+        assert!(r.max_command_mm_s <= 500.0, "commanded {}", r.max_command_mm_s);
+        assert!(r.figures["max_command_mm_s"].as_f64().unwrap_or(999.0) <= 500.0);
+        assert_eq!(r.collisions, 0, "noise {noise}");
+    }
+}
+
+#[test]
+fn spline_navigation_replans_around_the_box() {
+    // The straight line from (600, 1000) to (3700, 1000) runs through the box (y 800…1200).
+    let mut o = RunOptions::new("spline-navigation", pose(600.0, 1000.0, 0.0));
+    o.nav = vec![Vector2::new(2000.0, 1000.0), Vector2::new(3700.0, 1000.0)];
+    o.max_sim_s = 120.0;
+    let r = run_quiet(room(), &o);
+    assert!(r.figures["replans"].as_u64().unwrap_or(0) >= 1, "{}", r.figures);
+    assert_eq!(r.collisions, 0, "{}", r.figures);
+    assert!(r.finished, "{:?}", r.state);
+    assert!(r.nav_min_distance_mm[1] < 150.0, "end point missed by {}", r.nav_min_distance_mm[1]);
+}
+
+#[test]
+fn discovery_ten_minutes_in_a_bundled_map_never_overlaps_a_wall() {
+    let png = include_bytes!("../../../../public/maps/turtlebot3_world.png");
+    let mut o = RunOptions::new("discovery", pose(2425.0, 2375.0, 0.0));
+    o.params = kv(&[("max_s", "600")]);
+    o.max_sim_s = 610.0;
+    o.noise = true;
+    o.seed = 3;
+    let r = match run(png, 50.0, &o, &mut |_| {}) {
+        Ok(r) => r,
+        Err(e) => panic!("{e}"),
+    };
+    assert!(r.finished, "{:?} {}", r.state, r.figures);
+    assert!(r.sim_s >= 600.0);
+    assert_eq!(r.overlap_steps, 0);
+    assert!(r.path_mm > 20_000.0, "only {} mm driven: {}", r.path_mm, r.figures);
+}
+
+#[test]
+fn weighted_reaches_its_points() {
+    let mut o = RunOptions::new("weighted", pose(600.0, 2400.0, 0.0));
+    o.nav = vec![Vector2::new(1800.0, 2400.0), Vector2::new(2400.0, 1800.0)];
+    o.max_sim_s = 60.0;
+    let r = run_quiet(room(), &o);
+    assert!(r.finished, "{:?}", r.state);
+    assert!(r.nav_min_distance_mm.iter().all(|d| *d < 200.0), "{:?}", r.nav_min_distance_mm);
+    assert_eq!(r.figures["weights"].as_array().map(|a| a.len()), Some(6));
+}
+
+#[test]
+fn trace_has_a_row_per_step_and_bad_input_is_refused() {
+    let png = test_room_png().unwrap_or_default();
+    let mut o = RunOptions::new("test-move", pose(800.0, 1800.0, 0.0));
+    o.params = kv(&[("pattern", "straight"), ("size_mm", "500")]);
+    let mut rows = Vec::new();
+    let r = run(&png, 20.0, &o, &mut |row| rows.push(row.to_csv())).unwrap();
+    assert!(r.finished);
+    assert!(rows.len() as f64 >= r.sim_s * 1000.0 / STEP_MS - 10.0);
+    assert_eq!(rows[0].split(',').count(), TRACE_HEADER.split(',').count());
+    // Start inside the wall, unknown task, unknown parameter.
+    let bad_start = RunOptions::new("discovery", pose(10.0, 10.0, 0.0));
+    assert!(matches!(run(&png, 20.0, &bad_start, &mut |_| {}), Err(HeadlessError::Start(_))));
+    let bad_task = RunOptions::new("fly", pose(800.0, 1800.0, 0.0));
+    assert!(matches!(run(&png, 20.0, &bad_task, &mut |_| {}), Err(HeadlessError::Task(_))));
+    let mut bad_param = RunOptions::new("discovery", pose(800.0, 1800.0, 0.0));
+    bad_param.params = kv(&[("speed", "1")]);
+    assert!(matches!(run(&png, 20.0, &bad_param, &mut |_| {}), Err(HeadlessError::Task(_))));
+    assert!(parse_start("1,2").is_err());
+    assert_eq!(parse_start("1, 2, -90").unwrap(), pose(1.0, 2.0, -90.0));
+}
