@@ -586,9 +586,35 @@ impl Config {
     }
 }
 
+/// The schema as a markdown table (for docs/ARCHITECTURE.md and the report's-name cross-reference).
+pub fn docs_markdown() -> String {
+    let mut out = String::from("| group | key | report name | unit | default | allowed | description |\n|---|---|---|---|---|---|---|\n");
+    for s in SCHEMA {
+        let default = match s.default.to_value() {
+            Value::Text(t) => t,
+            v => value_text(&v),
+        };
+        let report = if s.report_name.is_empty() { "(new)" } else { s.report_name };
+        out.push_str(&format!(
+            "| {} | `{}` | {} | {} | {} | {} | {} |\n",
+            s.group, s.key, report, s.unit, default, s.allowed().replace('|', "\\|"), s.description
+        ));
+    }
+    out
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn docs_table_has_a_row_per_setting() {
+        let md = docs_markdown();
+        assert_eq!(md.lines().count(), SCHEMA.len() + 2);
+        if std::env::var("EMSS_PRINT_CONFIG_DOCS").is_ok() {
+            println!("{md}");
+        }
+    }
 
     #[test]
     fn every_default_is_inside_its_own_range() {
