@@ -7,15 +7,19 @@
 
 #[path = "emss_sim/stdio.rs"]
 mod stdio;
+#[path = "emss_sim/run.rs"]
+mod run;
 
 const USAGE: &str = "usage: emss-sim <subcommand> [options]\n\
 subcommands:\n  \
-stdio   serve an emulated Create on stdin/stdout (emss-sim stdio --help)\n";
+stdio   serve an emulated Create on stdin/stdout (emss-sim stdio --help)\n  \
+run     run one task headless against the emulator (emss-sim run --help)\n";
 
 fn main() {
     let args: Vec<String> = std::env::args().skip(1).collect();
     let code = match args.first().map(String::as_str) {
         Some("stdio") => stdio::main(&args[1..]),
+        Some("run") => run::main(&args[1..]),
         Some("-h") | Some("--help") | Some("help") => {
             print!("{USAGE}");
             0

@@ -20,7 +20,7 @@ pub mod discovery_bounce;
 pub mod weights;
 pub mod weighted;
 pub mod registry;
-// pub mod headless; (enabled once the emulator lands)
+pub mod headless;
 
 /// What a task sees each tick. Built by the Core; construct with [`TaskContext::new`] and set the
 /// fields you have, so fields added later (e.g. an exploration map) do not break callers.

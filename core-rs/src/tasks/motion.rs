@@ -16,8 +16,9 @@ pub const MIN_SPEED_MM_S: f64 = 20.0;
 pub const DECEL_MM_S2: f64 = 400.0;
 /// A line is done when less than this remains along it.
 pub const LINE_DONE_MM: f64 = 0.5;
-/// A turn is done when the heading is within this of the target.
-pub const TURN_DONE_DEG: f64 = 0.25;
+/// A turn is done when the heading is within this of the target. The OI angle packet counts whole
+/// degrees, so the tracked heading moves in 1° steps: a tolerance under 0.5° could hunt forever.
+pub const TURN_DONE_DEG: f64 = 0.6;
 /// Heading-hold gain, (deg/s of turn rate) per degree of heading error.
 const HEADING_GAIN_PER_S: f64 = 4.0;
 /// How far ahead on a line the robot aims, mm (pure pursuit); short enough to converge quickly.

@@ -39,6 +39,10 @@ pub struct TaskSpec {
     pub report_section: &'static str,
     pub description: &'static str,
     pub params: &'static [ParamSpec],
+    /// The task expects to touch walls and handles its bumper itself (the bounce). Runners switch the
+    /// controller's latching collision stop (EMSSCONTROLLER_EMERGENCY_STOP_ENABLED) off for it unless
+    /// told otherwise; otherwise the first bump would hold the robot until a person releases it.
+    pub handles_bumps: bool,
 }
 
 const SPEED: ParamKind = ParamKind::Number { min: 20.0, max: 500.0 };
@@ -49,6 +53,7 @@ pub static TASKS: &[TaskSpec] = &[
         name: "test-move",
         report_section: "5.3.7.2",
         description: "Diagnostic test movements",
+        handles_bumps: false,
         params: &[
             ParamSpec { name: "pattern", unit: "", kind: ParamKind::Choice { choices: PATTERN_NAMES }, default: "square", default_setting: None, description: "Which test movement" },
             ParamSpec { name: "size_mm", unit: "mm", kind: ParamKind::Number { min: 10.0, max: 10000.0 }, default: "", default_setting: Some(keys::TEST_MOVE_SIZE_MM), description: "Side (square, triangle), length (straight) or diameter (circles)" },
@@ -59,6 +64,7 @@ pub static TASKS: &[TaskSpec] = &[
         name: "straight-path",
         report_section: "5.3.7.3",
         description: "Turn toward a point and drive straight to it",
+        handles_bumps: false,
         params: &[
             ParamSpec { name: "x_mm", unit: "mm", kind: COORD, default: "", default_setting: None, description: "Target x in the floor frame" },
             ParamSpec { name: "y_mm", unit: "mm", kind: COORD, default: "", default_setting: None, description: "Target y in the floor frame (down)" },
@@ -69,6 +75,7 @@ pub static TASKS: &[TaskSpec] = &[
         name: "spline-navigation",
         report_section: "5.3.7.4",
         description: "Follow the wheel splines through the navigation points",
+        handles_bumps: false,
         params: &[
             ParamSpec { name: "nav", unit: "mm", kind: ParamKind::Points { min_points: 1 }, default: "", default_setting: None, description: "Navigation points x,y;x,y;…" },
             ParamSpec { name: "speed_mm_s", unit: "mm/s", kind: SPEED, default: "", default_setting: Some(keys::NAV_TARGET_SPEED_MM_S), description: "Target speed along the curve" },
@@ -78,12 +85,14 @@ pub static TASKS: &[TaskSpec] = &[
         name: "discovery",
         report_section: "5.3.7.5",
         description: "Bounce: straight until an obstacle, turn away by the detour angle, go on",
+        handles_bumps: true,
         params: &[ParamSpec { name: "max_s", unit: "s", kind: ParamKind::Number { min: 0.0, max: 1.0e6 }, default: "0", default_setting: None, description: "Stop after this long (0 = until stopped)" }],
     },
     TaskSpec {
         name: "weighted",
         report_section: "4.5.2",
         description: "Steer through the navigation points with the system of weights",
+        handles_bumps: false,
         params: &[
             ParamSpec { name: "nav", unit: "mm", kind: ParamKind::Points { min_points: 1 }, default: "", default_setting: None, description: "Navigation points x,y;x,y;…" },
         ],

@@ -31,6 +31,8 @@ const MAX_REPLANS: u32 = 6;
 const REPLAN_COOLDOWN_MS: f64 = 1500.0;
 /// How far beside an obstacle the detour point goes, beyond the robot's radius.
 const DETOUR_CLEARANCE_MM: f64 = 250.0;
+/// An obstacle counts as on the curve when the planned centre passes closer than radius + this.
+const OBSTACLE_MARGIN_MM: f64 = 10.0;
 /// A way point counts as passed when the plan's reference comes this close.
 const PASSED_MM: f64 = 15.0;
 
@@ -161,7 +163,7 @@ impl SplineNavigationTask {
         let on_curve = nodes[from_node..]
             .iter()
             .take_while(|n| n.s_mm - s0 <= horizon_mm)
-            .any(|n| (n.center - obstacle).norm() < radius + 40.0);
+            .any(|n| (n.center - obstacle).norm() < radius + OBSTACLE_MARGIN_MM);
         if !on_curve {
             return None;
         }

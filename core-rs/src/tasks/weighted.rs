@@ -1,8 +1,9 @@
 //! Weighted steering task (report 4.5.2): drives through navigation points with the system of
 //! weights instead of splines, reacting only to the current state. The weight contributions of the
-//! latest tick are in `figures()["weights"]` for the UI.
+//! latest tick are in `figures()["weights"]` for the UI. The chain is the report's six weights plus
+//! an approach weight (see `weights::Approach`) that stops it orbiting a point.
 
-use super::weights::{report_system, Contribution, WeightInputs};
+use super::weights::{task_system, Contribution, WeightInputs};
 use super::{Task, TaskContext, TaskError, TaskStep};
 use crate::config::keys;
 use crate::geometry::{forward, heading_difference_deg, heading_of, Pose};
@@ -68,7 +69,9 @@ impl Task for WeightedTask {
             emergency_stop: ctx.emergency_stop,
             v_max_mm_s: v_max,
         };
-        let (out, contributions) = report_system(&inputs);
+        // Closeness for the approach weight: 0 beyond four arrival radii, 1 at the point.
+        let closeness = (1.0 - dist / (4.0 * arrival).max(1.0)).clamp(0.0, 1.0);
+        let (out, contributions) = task_system(&inputs, closeness);
         self.last = contributions;
         let w = WheelSpeeds { left_mm_s: out.v_left, right_mm_s: out.v_right };
         Ok(TaskStep::Drive(super::motion::limit_keep_ratio(w, s.f64(keys::ROBOT_MAX_WHEEL_SPEED_MM_S))))
@@ -105,7 +108,7 @@ mod tests {
         let last = pts[2];
         assert!((Vector2::new(r.pose.x_mm, r.pose.y_mm) - last).norm() < 70.0);
         let f = t.figures();
-        assert_eq!(f["weights"].as_array().map(|a| a.len()), Some(6));
+        assert_eq!(f["weights"].as_array().map(|a| a.len()), Some(7));
     }
 
     #[test]

@@ -60,6 +60,28 @@ impl Weight for Orientation {
     }
 }
 
+/// Not in the report: near a navigation point, take away forward speed in proportion to how far the
+/// point is off to the side, so the robot turns on the spot instead of orbiting it. Pure orientation
+/// steering has a fixed point: circling a point that sits inside the turning circle with α ≈ 90°.
+/// `closeness` is 1 at the point and 0 from the slow-down distance on.
+#[derive(Debug, Clone, Copy)]
+pub struct Approach {
+    pub alpha_deg: f64,
+    pub closeness: f64,
+}
+impl Weight for Approach {
+    fn name(&self) -> &'static str {
+        "approach"
+    }
+    fn apply(&self, v: Channel) -> Channel {
+        let c = if self.closeness.is_finite() { self.closeness.clamp(0.0, 1.0) } else { 0.0 };
+        let a = if self.alpha_deg.is_finite() { self.alpha_deg.abs().min(180.0) } else { 0.0 };
+        let k = (c * a / 45.0).min(1.0);
+        let mean = (v.v_left + v.v_right) / 2.0;
+        Channel { v_left: v.v_left - k * mean, v_right: v.v_right - k * mean }
+    }
+}
+
 /// w3: steer left away from an obstacle ahead; `s_collision_mm` = s_max when nothing is seen.
 #[derive(Debug, Clone, Copy)]
 pub struct CollisionAvoidance {
@@ -176,6 +198,20 @@ pub fn report_system(i: &WeightInputs) -> (Channel, Vec<Contribution>) {
     ])
 }
 
+/// The chain the Weighted task runs: the report's six with [`Approach`] after orientation.
+pub fn task_system(i: &WeightInputs, closeness: f64) -> (Channel, Vec<Contribution>) {
+    let (jx, jy) = i.joystick.unwrap_or((0.0, 0.0));
+    evaluate(&[
+        &FullSpeed,
+        &Orientation { alpha_deg: i.alpha_deg },
+        &Approach { alpha_deg: i.alpha_deg, closeness },
+        &CollisionAvoidance { s_collision_mm: i.s_collision_mm, s_max_mm: i.s_max_mm },
+        &Joystick { on: i.joystick.is_some(), x: jx, y: jy },
+        &EmergencyStop { engaged: i.emergency_stop },
+        &MaxSpeed { v_max_mm_s: i.v_max_mm_s },
+    ])
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -245,6 +281,18 @@ mod tests {
         i.joystick = Some((0.5, 1.0));
         let (v, _) = report_system(&i);
         assert_eq!((v.v_left, v.v_right), (1.5, 0.5));
+    }
+
+    #[test]
+    fn approach_turns_on_the_spot_when_close_and_is_neutral_when_far_or_ahead() {
+        let i = inputs(90.0);
+        let (far, _) = task_system(&i, 0.0);
+        let (report, _) = report_system(&i);
+        assert_eq!(far, report);
+        let (near, _) = task_system(&i, 1.0);
+        assert!((near.v_left + near.v_right).abs() < 1e-12 && near.v_right > 0.0, "{near:?}");
+        let (ahead, _) = task_system(&inputs(0.0), 1.0);
+        assert_eq!((ahead.v_left, ahead.v_right), (1.0, 1.0));
     }
 
     #[test]

@@ -122,7 +122,7 @@ fn weighted_reaches_its_points() {
     let r = run_quiet(room(), &o);
     assert!(r.finished, "{:?}", r.state);
     assert!(r.nav_min_distance_mm.iter().all(|d| *d < 200.0), "{:?}", r.nav_min_distance_mm);
-    assert_eq!(r.figures["weights"].as_array().map(|a| a.len()), Some(6));
+    assert_eq!(r.figures["weights"].as_array().map(|a| a.len()), Some(7));
 }
 
 #[test]
