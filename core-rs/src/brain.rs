@@ -14,18 +14,20 @@
 //! tracker's moves paint the heat map's open-area trail.
 
 use crate::config::{keys, Config, Value};
+use crate::controller::block::SlowStart;
 use crate::controller::safety::{SafetyEvent, SafetyInput};
 use crate::controller::{
-    ControlInput, Controller, ControllerError, ControllerEvent, ControllerKind, ControllerSettings, EmssMode,
-    StopReason,
+    ControlInput, Controller, ControllerError, ControllerEvent, ControllerKind, ControllerSettings,
+    EmssMode, StopReason,
 };
-use crate::controller::block::SlowStart;
 use crate::geometry::{forward, Pose};
 use crate::ir_range;
 use crate::kinematics::WheelSpeeds;
 use crate::maps::grid::GridMap;
 use crate::maps::heat::{HeatChannel, HeatError, HeatMap};
-use crate::oi::{link_budget, Command, LinkBudget, OiMode, PacketId, SensorFrame, StreamEvent, StreamParser};
+use crate::oi::{
+    link_budget, Command, LinkBudget, OiMode, PacketId, SensorFrame, StreamEvent, StreamParser,
+};
 use crate::tasks::{TaskContext, TaskManager};
 use crate::tracker::{MovementTracker, TrackerKind};
 use serde::{Deserialize, Serialize};
@@ -232,10 +234,15 @@ impl Core {
         let mut config = Config::new();
         // The issue asks for 200 ms; the schema's default may differ, an explicit setting wins.
         config
-            .set(keys::CONTROLLER_WATCHDOG_MS, Value::Int(DEFAULT_WATCHDOG_MS))
+            .set(
+                keys::CONTROLLER_WATCHDOG_MS,
+                Value::Int(DEFAULT_WATCHDOG_MS),
+            )
             .map_err(|e| CoreError::Settings(e.to_string()))?;
         if let Some(s) = &cfg.settings {
-            config.import_json(&s.to_string()).map_err(|e| CoreError::Settings(e.to_string()))?;
+            config
+                .import_json(&s.to_string())
+                .map_err(|e| CoreError::Settings(e.to_string()))?;
         }
         let tracker_kind = match cfg.tracker {
             Some(k) => k,
@@ -247,7 +254,9 @@ impl Core {
             heading_deg: config.f64(keys::ROBOT_START_HEADING_DEG),
         });
         if !(start.x_mm.is_finite() && start.y_mm.is_finite() && start.heading_deg.is_finite()) {
-            return Err(CoreError::Settings(format!("start pose {start:?} is not finite")));
+            return Err(CoreError::Settings(format!(
+                "start pose {start:?} is not finite"
+            )));
         }
         let controller = Controller::new(cfg.controller, controller_settings(&config))?;
         let heat = HeatMap::new(cfg.heat_cell_mm)?;
@@ -284,7 +293,14 @@ impl Core {
             heat_settings,
             config,
         };
-        core.log(LogLevel::Info, "core", format!("core ready: {:?} controller, {:?} tracker", cfg.controller, tracker_kind));
+        core.log(
+            LogLevel::Info,
+            "core",
+            format!(
+                "core ready: {:?} controller, {:?} tracker",
+                cfg.controller, tracker_kind
+            ),
+        );
         Ok(core)
     }
 
@@ -297,26 +313,56 @@ impl Core {
         self.last_frame_ms = None;
         self.last_sent = None;
         self.parser = StreamParser::expecting(&STREAM_PACKETS);
-        let mode = if self.full_mode { Command::Full } else { Command::Safe };
+        let mode = if self.full_mode {
+            Command::Full
+        } else {
+            Command::Safe
+        };
         if self.full_mode {
-            self.log(LogLevel::Warning, "core", "Full mode requested: the robot's cliff and wheel-drop protection is off".into());
+            self.log(
+                LogLevel::Warning,
+                "core",
+                "Full mode requested: the robot's cliff and wheel-drop protection is off".into(),
+            );
         }
         let mut out = Vec::new();
-        for c in [Command::Start, mode, Command::Stream { packets: STREAM_PACKETS.to_vec() }] {
+        for c in [
+            Command::Start,
+            mode,
+            Command::Stream {
+                packets: STREAM_PACKETS.to_vec(),
+            },
+        ] {
             // These fixed commands are always in range; an error would be a bug worth seeing.
             match c.encode() {
                 Ok(b) => out.extend(b),
-                Err(e) => self.log(LogLevel::Error, "oi", format!("could not encode start-up command: {e}")),
+                Err(e) => self.log(
+                    LogLevel::Error,
+                    "oi",
+                    format!("could not encode start-up command: {e}"),
+                ),
             }
         }
-        self.log(LogLevel::Info, "core", format!("start-up sent: Start, {}, stream of {} packets", if self.full_mode { "Full" } else { "Safe" }, STREAM_PACKETS.len()));
+        self.log(
+            LogLevel::Info,
+            "core",
+            format!(
+                "start-up sent: Start, {}, stream of {} packets",
+                if self.full_mode { "Full" } else { "Safe" },
+                STREAM_PACKETS.len()
+            ),
+        );
         out
     }
 
     /// Full mode (132), only on this explicit request; logs the warning.
     pub fn full_mode_bytes(&mut self) -> Vec<u8> {
         self.full_mode = true;
-        self.log(LogLevel::Warning, "core", "Full mode: the robot's cliff and wheel-drop protection is off".into());
+        self.log(
+            LogLevel::Warning,
+            "core",
+            "Full mode: the robot's cliff and wheel-drop protection is off".into(),
+        );
         Command::Full.encode().unwrap_or_default()
     }
 
@@ -340,8 +386,13 @@ impl Core {
                 StreamEvent::Frame(f) => self.on_frame(&f.packets, f.sensors),
                 StreamEvent::BadFrame { reason } => {
                     self.bad_frames += 1;
-                    if self.bad_frames <= BAD_FRAME_LOG_FIRST || self.bad_frames.is_multiple_of(100) {
-                        self.log(LogLevel::Warning, "oi", format!("bad sensor frame #{}: {reason}", self.bad_frames));
+                    if self.bad_frames <= BAD_FRAME_LOG_FIRST || self.bad_frames.is_multiple_of(100)
+                    {
+                        self.log(
+                            LogLevel::Warning,
+                            "oi",
+                            format!("bad sensor frame #{}: {reason}", self.bad_frames),
+                        );
                     }
                 }
             }
@@ -353,8 +404,16 @@ impl Core {
         self.since_tick.frames += 1;
         let has = |p: PacketId| packets.contains(&p);
         if has(PacketId::DISTANCE) || has(PacketId::ANGLE) {
-            let d = if has(PacketId::DISTANCE) { f64::from(s.distance_mm) } else { 0.0 };
-            let a = if has(PacketId::ANGLE) { f64::from(s.angle_deg) } else { 0.0 };
+            let d = if has(PacketId::DISTANCE) {
+                f64::from(s.distance_mm)
+            } else {
+                0.0
+            };
+            let a = if has(PacketId::ANGLE) {
+                f64::from(s.angle_deg)
+            } else {
+                0.0
+            };
             self.since_tick.distance_mm += d;
             self.since_tick.angle_deg += a;
             self.tracker.update(d, a);
@@ -363,11 +422,13 @@ impl Core {
         if has(PacketId::BUMPS_WHEEL_DROPS) {
             self.since_tick.bump_left |= s.bump_left;
             self.since_tick.bump_right |= s.bump_right;
-            self.since_tick.wheel_drop |= s.wheel_drop_left || s.wheel_drop_right || s.wheel_drop_caster;
+            self.since_tick.wheel_drop |=
+                s.wheel_drop_left || s.wheel_drop_right || s.wheel_drop_caster;
         }
         if has(PacketId::CARGO_BAY_ANALOG) {
             // Table 7-2 gives the distance from the sensor; the controller's limits are from the front.
-            self.ir_range_mm = ir_range::analog_to_mm(s.cargo_bay_analog).map(|mm| mm - ir_range::SENSOR_OFFSET_MM);
+            self.ir_range_mm = ir_range::analog_to_mm(s.cargo_bay_analog)
+                .map(|mm| mm - ir_range::SENSOR_OFFSET_MM);
         }
         if has(PacketId::OI_MODE) {
             self.on_robot_mode(s.oi_mode);
@@ -383,7 +444,10 @@ impl Core {
         self.log(LogLevel::Mode, "robot", format!("robot OI mode {:?}", mode));
         let was_driving = matches!(before, Some(OiMode::Safe | OiMode::Full));
         if was_driving && matches!(mode, OiMode::Passive | OiMode::Off) {
-            self.controller.emergency_stop(StopReason::RobotLeftControl { oi_mode: mode.code() });
+            self.controller
+                .emergency_stop(StopReason::RobotLeftControl {
+                    oi_mode: mode.code(),
+                });
         }
     }
 
@@ -403,7 +467,13 @@ impl Core {
             let n = ((dist / spacing).floor() as usize).min(64);
             for k in 1..=n {
                 let t = k as f64 / n as f64;
-                let _ = self.heat.register_heat(HeatChannel::OpenArea, lx + dx * t, ly + dy * t, h.open_opacity, h.spot_mm);
+                let _ = self.heat.register_heat(
+                    HeatChannel::OpenArea,
+                    lx + dx * t,
+                    ly + dy * t,
+                    h.open_opacity,
+                    h.spot_mm,
+                );
             }
             self.last_trail = Some((m.to.x_mm, m.to.y_mm));
         }
@@ -415,8 +485,14 @@ impl Core {
     /// write now (often none).
     pub fn tick(&mut self, now_ms: f64) -> Vec<u8> {
         if !now_ms.is_finite() {
-            self.log(LogLevel::Error, "core", format!("tick time {now_ms} ms is not finite; robot stopped"));
-            self.controller.emergency_stop(StopReason::Watchdog { detail: format!("invalid tick time {now_ms}") });
+            self.log(
+                LogLevel::Error,
+                "core",
+                format!("tick time {now_ms} ms is not finite; robot stopped"),
+            );
+            self.controller.emergency_stop(StopReason::Watchdog {
+                detail: format!("invalid tick time {now_ms}"),
+            });
             return self.drive_bytes(WheelSpeeds::default(), true);
         }
         let dt_ms = match self.last_tick_ms {
@@ -449,10 +525,22 @@ impl Core {
             self.on_controller_event(e);
         }
         // No drive command before the robot has answered: nothing is known about its surroundings.
-        let wheels = if self.last_frame_ms.is_some() { out.wheels } else { WheelSpeeds::default() };
+        let wheels = if self.last_frame_ms.is_some() {
+            out.wheels
+        } else {
+            WheelSpeeds::default()
+        };
         let mut bytes = Vec::new();
         if std::mem::take(&mut self.resend_mode) {
-            bytes.extend(if self.full_mode { Command::Full } else { Command::Safe }.encode().unwrap_or_default());
+            bytes.extend(
+                if self.full_mode {
+                    Command::Full
+                } else {
+                    Command::Safe
+                }
+                .encode()
+                .unwrap_or_default(),
+            );
         }
         if self.connected {
             let force = now_ms - self.last_sent_ms >= KEEP_ALIVE_MS;
@@ -467,16 +555,26 @@ impl Core {
         }
         let timeout = self.config.f64(keys::CONTROLLER_WATCHDOG_MS);
         let reason = if let Some(t) = self.last_frame_ms.filter(|t| now_ms - t > timeout) {
-            Some(format!("no valid sensor frame for {:.0} ms (limit {timeout:.0} ms)", now_ms - t))
+            Some(format!(
+                "no valid sensor frame for {:.0} ms (limit {timeout:.0} ms)",
+                now_ms - t
+            ))
         } else if self.last_tick_ms.is_some() && self.last_frame_ms.is_some() && dt_ms > timeout {
-            Some(format!("the core was not ticked for {dt_ms:.0} ms (limit {timeout:.0} ms)"))
+            Some(format!(
+                "the core was not ticked for {dt_ms:.0} ms (limit {timeout:.0} ms)"
+            ))
         } else {
             None
         };
         if let Some(detail) = reason {
             self.watchdog_reason = Some(detail.clone());
-            self.log(LogLevel::Error, "watchdog", format!("{detail}: robot stopped; release the emergency stop to drive again"));
-            self.controller.emergency_stop(StopReason::Watchdog { detail });
+            self.log(
+                LogLevel::Error,
+                "watchdog",
+                format!("{detail}: robot stopped; release the emergency stop to drive again"),
+            );
+            self.controller
+                .emergency_stop(StopReason::Watchdog { detail });
         }
     }
 
@@ -499,10 +597,7 @@ impl Core {
         }
         // The manager answers a one-off zero when a task ends; the controller already stops a
         // task's WheelDrive when the speeds stop coming, and must not override a user who took over.
-        if self.tasks.running().is_none() {
-            return None;
-        }
-        speeds
+        self.tasks.running().and(speeds)
     }
 
     fn on_controller_event(&mut self, e: ControllerEvent) {
@@ -516,29 +611,75 @@ impl Core {
                     (false, true) => -30.0,
                     _ => 0.0,
                 };
-                let at = forward(pose.heading_deg + side_deg) * self.config.f64(keys::ROBOT_BUMPER_OFFSET_MM);
-                let _ = self.heat.register_heat(HeatChannel::CollisionArea, pose.x_mm + at.x, pose.y_mm + at.y, h.collision_opacity, h.spot_mm);
-                let side = if left && right { "front" } else if left { "left" } else { "right" };
-                self.log(LogLevel::Collision, "controller", format!("collision ({side} bumper) at ({:.0}, {:.0}) mm", pose.x_mm, pose.y_mm));
+                let at = forward(pose.heading_deg + side_deg)
+                    * self.config.f64(keys::ROBOT_BUMPER_OFFSET_MM);
+                let _ = self.heat.register_heat(
+                    HeatChannel::CollisionArea,
+                    pose.x_mm + at.x,
+                    pose.y_mm + at.y,
+                    h.collision_opacity,
+                    h.spot_mm,
+                );
+                let side = if left && right {
+                    "front"
+                } else if left {
+                    "left"
+                } else {
+                    "right"
+                };
+                self.log(
+                    LogLevel::Collision,
+                    "controller",
+                    format!(
+                        "collision ({side} bumper) at ({:.0}, {:.0}) mm",
+                        pose.x_mm, pose.y_mm
+                    ),
+                );
             }
             ControllerEvent::Safety(SafetyEvent::ObjectDetected { range_mm }) => {
                 let reach = self.config.f64(keys::ROBOT_RADIUS_MM) + range_mm;
                 let at = forward(pose.heading_deg) * reach;
-                let _ = self.heat.register_heat(HeatChannel::CollisionArea, pose.x_mm + at.x, pose.y_mm + at.y, h.object_opacity, h.spot_mm);
+                let _ = self.heat.register_heat(
+                    HeatChannel::CollisionArea,
+                    pose.x_mm + at.x,
+                    pose.y_mm + at.y,
+                    h.object_opacity,
+                    h.spot_mm,
+                );
             }
             ControllerEvent::Safety(SafetyEvent::InvalidCommand) => {
-                self.log(LogLevel::Error, "controller", "a non-finite wheel speed was commanded and replaced by a stop".into());
+                self.log(
+                    LogLevel::Error,
+                    "controller",
+                    "a non-finite wheel speed was commanded and replaced by a stop".into(),
+                );
             }
             ControllerEvent::EmergencyStop { reason } => {
-                self.log(LogLevel::Warning, "controller", format!("EMERGENCY STOP: {reason}"));
+                self.log(
+                    LogLevel::Warning,
+                    "controller",
+                    format!("EMERGENCY STOP: {reason}"),
+                );
             }
             ControllerEvent::ModeChanged { from, to } => {
-                self.log(LogLevel::Mode, "controller", format!("mode {from:?} → {to:?}"));
+                self.log(
+                    LogLevel::Mode,
+                    "controller",
+                    format!("mode {from:?} → {to:?}"),
+                );
             }
             ControllerEvent::BlockFinished { kind, progress } => {
-                self.log(LogLevel::Info, "controller", format!("block {kind:?} done: {progress:.1}"));
+                self.log(
+                    LogLevel::Info,
+                    "controller",
+                    format!("block {kind:?} done: {progress:.1}"),
+                );
             }
-            ControllerEvent::BlockTimedOut { kind, progress, target } => {
+            ControllerEvent::BlockTimedOut {
+                kind,
+                progress,
+                target,
+            } => {
                 self.log(LogLevel::Warning, "controller", format!("block {kind:?} stopped: reached {progress:.1} of {target:.1} in three times the expected time"));
             }
         }
@@ -558,7 +699,11 @@ impl Core {
                 b
             }
             Err(e) => {
-                self.log(LogLevel::Error, "oi", format!("drive command not sent: {e}"));
+                self.log(
+                    LogLevel::Error,
+                    "oi",
+                    format!("drive command not sent: {e}"),
+                );
                 Vec::new()
             }
         }
@@ -570,7 +715,8 @@ impl Core {
     /// task (the task is interrupted), so the user never fights a task for the wheels.
     pub fn set_joystick(&mut self, x_right: f64, y_forward: f64) -> Result<(), CoreError> {
         self.controller.set_joystick(x_right, y_forward)?;
-        if (x_right != 0.0 || y_forward != 0.0) && self.controller.emergency_stop_reason().is_none() {
+        if (x_right != 0.0 || y_forward != 0.0) && self.controller.emergency_stop_reason().is_none()
+        {
             self.take_over_from_task("the joystick");
         }
         Ok(())
@@ -578,7 +724,8 @@ impl Core {
 
     fn take_over_from_task(&mut self, by: &str) {
         if self.tasks.running().is_some() {
-            self.tasks.interrupt(&format!("the user took over with {by}"));
+            self.tasks
+                .interrupt(&format!("the user took over with {by}"));
             for line in self.tasks.take_log() {
                 self.log(LogLevel::Info, "tasks", line);
             }
@@ -608,7 +755,11 @@ impl Core {
             if matches!(self.robot_mode, Some(OiMode::Passive)) && self.connected {
                 self.resend_mode = true;
             }
-            self.log(LogLevel::Info, "controller", format!("emergency stop released (was: {reason})"));
+            self.log(
+                LogLevel::Info,
+                "controller",
+                format!("emergency stop released (was: {reason})"),
+            );
             for e in self.controller.take_events() {
                 self.on_controller_event(e);
             }
@@ -670,9 +821,12 @@ impl Core {
     /// Imports `{ key: value }` settings (all-or-nothing) and re-derives the components' tuning.
     pub fn import_settings_json(&mut self, json: &str) -> Result<usize, CoreError> {
         let mut next = self.config.clone();
-        let n = next.import_json(json).map_err(|e| CoreError::Settings(e.to_string()))?;
+        let n = next
+            .import_json(json)
+            .map_err(|e| CoreError::Settings(e.to_string()))?;
         self.controller.set_settings(controller_settings(&next))?;
-        self.grid = GridMap::new(next.f64(keys::GENERAL_GRID_SIZE_MM)).map_err(|e| CoreError::Settings(e.to_string()))?;
+        self.grid = GridMap::new(next.f64(keys::GENERAL_GRID_SIZE_MM))
+            .map_err(|e| CoreError::Settings(e.to_string()))?;
         self.heat_settings = heat_settings(&next);
         self.config = next;
         Ok(n)
@@ -680,8 +834,17 @@ impl Core {
 
     // ---- maps --------------------------------------------------------------------------------
 
-    pub fn register_heat(&mut self, channel: HeatChannel, x_mm: f64, y_mm: f64, opacity: f64, size_mm: f64) -> Result<(), CoreError> {
-        Ok(self.heat.register_heat(channel, x_mm, y_mm, opacity, size_mm)?)
+    pub fn register_heat(
+        &mut self,
+        channel: HeatChannel,
+        x_mm: f64,
+        y_mm: f64,
+        opacity: f64,
+        size_mm: f64,
+    ) -> Result<(), CoreError> {
+        Ok(self
+            .heat
+            .register_heat(channel, x_mm, y_mm, opacity, size_mm)?)
     }
 
     pub fn channel_value(&self, channel: HeatChannel, x_mm: f64, y_mm: f64) -> f64 {
@@ -693,7 +856,10 @@ impl Core {
     }
 
     pub fn heat_colors(&self) -> ([u8; 3], [u8; 3]) {
-        (self.heat_settings.open_rgb, self.heat_settings.collision_rgb)
+        (
+            self.heat_settings.open_rgb,
+            self.heat_settings.collision_rgb,
+        )
     }
 
     pub fn grid(&self) -> &GridMap {
@@ -750,14 +916,21 @@ impl Core {
 
     /// Log entries with `seq > after_seq` still held (the last `LOG_CAPACITY`).
     pub fn log_since(&self, after_seq: u64) -> Vec<LogEntry> {
-        self.log.iter().filter(|e| e.seq > after_seq).cloned().collect()
+        self.log
+            .iter()
+            .filter(|e| e.seq > after_seq)
+            .cloned()
+            .collect()
     }
 
     /// The page's view of the core; `log` holds the entries since the previous snapshot.
     pub fn snapshot(&mut self) -> CoreSnapshot {
         let log = self.log_since(self.snapshot_seq);
         self.snapshot_seq = self.log_seq;
-        let reason = self.controller.emergency_stop_reason().map(|r| r.to_string());
+        let reason = self
+            .controller
+            .emergency_stop_reason()
+            .map(|r| r.to_string());
         CoreSnapshot {
             time_ms: self.now_ms,
             pose: self.tracker.pose(),
@@ -805,8 +978,12 @@ fn controller_settings(c: &Config) -> ControllerSettings {
             "square" => SlowStart::Square,
             _ => SlowStart::Off,
         },
-        movement_accuracy: d.movement_accuracy.min(c.f64(keys::EMSS_MOVEMENT_ACCURACY_MM)),
-        fluid_speed_mm_s: c.f64(keys::FLUID_SPEED_MM_S).min(c.f64(keys::ROBOT_MAX_WHEEL_SPEED_MM_S)),
+        movement_accuracy: d
+            .movement_accuracy
+            .min(c.f64(keys::EMSS_MOVEMENT_ACCURACY_MM)),
+        fluid_speed_mm_s: c
+            .f64(keys::FLUID_SPEED_MM_S)
+            .min(c.f64(keys::ROBOT_MAX_WHEEL_SPEED_MM_S)),
         emergency_stop_enabled: c.bool(keys::EMSS_EMERGENCY_STOP_ENABLED),
         ir_cutoff_mm: c.f64(keys::EMSS_IR_CUTOFF_MM),
         ir_emergency_buffer_mm: c.f64(keys::EMSS_IR_EMERGENCY_STOP_BUFFER_MM),

@@ -67,7 +67,10 @@ impl MovementTracker {
     pub fn new(kind: TrackerKind, start: Pose) -> Self {
         MovementTracker {
             kind,
-            pose: Pose { heading_deg: normalize_heading_deg(start.heading_deg), ..start },
+            pose: Pose {
+                heading_deg: normalize_heading_deg(start.heading_deg),
+                ..start
+            },
             moves: Vec::new(),
             total_distance_mm: 0.0,
             rejected_readings: 0,
@@ -97,7 +100,10 @@ impl MovementTracker {
     }
 
     pub fn reset(&mut self, pose: Pose) {
-        self.pose = Pose { heading_deg: normalize_heading_deg(pose.heading_deg), ..pose };
+        self.pose = Pose {
+            heading_deg: normalize_heading_deg(pose.heading_deg),
+            ..pose
+        };
         self.moves.clear();
         self.total_distance_mm = 0.0;
     }
@@ -150,7 +156,11 @@ fn raw_step(from: Pose, distance_mm: f64, angle_deg: f64) -> Pose {
 fn arc_step(from: Pose, distance_mm: f64, angle_deg: f64) -> Pose {
     let half_rad = angle_deg.to_radians() / 2.0;
     // sin(x)/x, with its series near 0 so straight moves lose no precision.
-    let sinc = if half_rad.abs() < 1e-6 { 1.0 - half_rad * half_rad / 6.0 } else { half_rad.sin() / half_rad };
+    let sinc = if half_rad.abs() < 1e-6 {
+        1.0 - half_rad * half_rad / 6.0
+    } else {
+        half_rad.sin() / half_rad
+    };
     let chord = forward(from.heading_deg + angle_deg / 2.0) * (distance_mm * sinc);
     Pose {
         x_mm: from.x_mm + chord.x,
@@ -162,7 +172,11 @@ fn arc_step(from: Pose, distance_mm: f64, angle_deg: f64) -> Pose {
 /// Heading in (−180, 180]; readings are checked finite before they get here.
 fn normalize_heading_deg(a: f64) -> f64 {
     let n = normalize_deg(a);
-    if n.is_finite() { n } else { 0.0 }
+    if n.is_finite() {
+        n
+    } else {
+        0.0
+    }
 }
 
 #[cfg(test)]
@@ -172,13 +186,23 @@ mod tests {
     use proptest::prelude::*;
 
     fn origin() -> Pose {
-        Pose { x_mm: 1000.0, y_mm: 1000.0, heading_deg: 0.0 }
+        Pose {
+            x_mm: 1000.0,
+            y_mm: 1000.0,
+            heading_deg: 0.0,
+        }
     }
 
     #[test]
     fn straight_moves_are_exact_for_both_kinds() {
         for kind in [TrackerKind::Raw, TrackerKind::Arc] {
-            let mut t = MovementTracker::new(kind, Pose { heading_deg: 90.0, ..origin() });
+            let mut t = MovementTracker::new(
+                kind,
+                Pose {
+                    heading_deg: 90.0,
+                    ..origin()
+                },
+            );
             for _ in 0..10 {
                 t.update(10.0, 0.0);
             }
@@ -253,7 +277,10 @@ mod tests {
     #[test]
     fn kind_names_parse() {
         assert_eq!(TrackerKind::parse("Arc"), Ok(TrackerKind::Arc));
-        assert!(TrackerKind::parse("kalman").unwrap_err().to_string().contains("\"raw\""));
+        assert!(TrackerKind::parse("kalman")
+            .unwrap_err()
+            .to_string()
+            .contains("\"raw\""));
     }
 
     proptest! {

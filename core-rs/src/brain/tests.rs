@@ -7,12 +7,24 @@ use proptest::prelude::*;
 const DRIVE_DIRECT: u8 = 145;
 
 fn core() -> Core {
-    Core::new(CoreConfig { start_pose: Some(Pose { x_mm: 1000.0, y_mm: 1000.0, heading_deg: 0.0 }), ..Default::default() }).unwrap()
+    Core::new(CoreConfig {
+        start_pose: Some(Pose {
+            x_mm: 1000.0,
+            y_mm: 1000.0,
+            heading_deg: 0.0,
+        }),
+        ..Default::default()
+    })
+    .unwrap()
 }
 
 /// A robot at rest in Safe mode, nothing ahead (IR saturated).
 fn quiet_frame() -> SensorFrame {
-    SensorFrame { oi_mode: OiMode::Safe, cargo_bay_analog: ir_range::SATURATED_ANALOG, ..Default::default() }
+    SensorFrame {
+        oi_mode: OiMode::Safe,
+        cargo_bay_analog: ir_range::SATURATED_ANALOG,
+        ..Default::default()
+    }
 }
 
 fn frame_bytes(f: &SensorFrame) -> Vec<u8> {
@@ -50,10 +62,21 @@ fn startup_is_start_safe_and_a_stream_of_the_used_packets() {
     let mut c = core();
     let b = c.startup_bytes();
     // OI spec: Start 128, Safe 131, Stream 148 N ids…
-    assert_eq!(b, vec![128, 131, 148, 12, 7, 19, 20, 33, 35, 22, 23, 25, 26, 21, 34, 17]);
-    let mut full = Core::new(CoreConfig { full_mode: true, ..Default::default() }).unwrap();
+    assert_eq!(
+        b,
+        vec![128, 131, 148, 12, 7, 19, 20, 33, 35, 22, 23, 25, 26, 21, 34, 17]
+    );
+    let mut full = Core::new(CoreConfig {
+        full_mode: true,
+        ..Default::default()
+    })
+    .unwrap();
     assert_eq!(&full.startup_bytes()[..2], &[128, 132]);
-    assert!(full.snapshot().log.iter().any(|e| e.level == LogLevel::Warning && e.message.contains("cliff")));
+    assert!(full
+        .snapshot()
+        .log
+        .iter()
+        .any(|e| e.level == LogLevel::Warning && e.message.contains("cliff")));
     assert_eq!(core().full_mode_bytes(), vec![132]);
 }
 
@@ -69,7 +92,10 @@ fn stream_fits_the_link_budget() {
     );
     // 3 framing bytes + 12 ids + data 1+2+2+2+1+2+2+2+2+1+1+1 = 34.
     assert_eq!(b.bytes_per_frame, 34);
-    assert!(b.share_of_57600 < 0.5, "the stream should leave room on the link");
+    assert!(
+        b.share_of_57600 < 0.5,
+        "the stream should leave room on the link"
+    );
 }
 
 #[test]
@@ -80,7 +106,10 @@ fn ir_reading_uses_table_7_2_at_the_tabulated_points_and_between() {
         let cols: Vec<f64> = line.split(',').map(|v| v.trim().parse().unwrap()).collect();
         let (measured_mm, analog) = (cols[0], cols[3] as u16);
         let mut c = connected();
-        c.on_serial_bytes(&frame_bytes(&SensorFrame { cargo_bay_analog: analog, ..quiet_frame() }));
+        c.on_serial_bytes(&frame_bytes(&SensorFrame {
+            cargo_bay_analog: analog,
+            ..quiet_frame()
+        }));
         c.tick(15.0);
         // The core reports the gap from the robot's front edge: the table's measured column.
         let got = c.snapshot().ir_range_mm.unwrap();
@@ -90,11 +119,17 @@ fn ir_reading_uses_table_7_2_at_the_tabulated_points_and_between() {
     assert_eq!(rows, 19);
     // Between points: 287 lies between (100 mm, 320) and (150 mm, 254): 100 + 33/66·50 = 125 mm.
     let mut c = connected();
-    c.on_serial_bytes(&frame_bytes(&SensorFrame { cargo_bay_analog: 287, ..quiet_frame() }));
+    c.on_serial_bytes(&frame_bytes(&SensorFrame {
+        cargo_bay_analog: 287,
+        ..quiet_frame()
+    }));
     c.tick(15.0);
     assert_abs_diff_eq!(c.ir_range_mm().unwrap(), 125.0, epsilon = 1e-9);
     // Fainter than the table: nothing in range.
-    c.on_serial_bytes(&frame_bytes(&SensorFrame { cargo_bay_analog: 60, ..quiet_frame() }));
+    c.on_serial_bytes(&frame_bytes(&SensorFrame {
+        cargo_bay_analog: 60,
+        ..quiet_frame()
+    }));
     c.tick(30.0);
     assert_eq!(c.ir_range_mm(), None);
 }
@@ -141,7 +176,15 @@ fn watchdog_stops_without_frames_and_resumes_only_on_release() {
     assert_eq!(drives(&c.tick(265.0)), vec![(0, 0)]);
     let s = c.snapshot();
     assert!(s.watchdog.tripped && s.emergency_stop);
-    assert!(s.watchdog.reason.as_deref().unwrap().contains("no valid sensor frame"), "{:?}", s.watchdog.reason);
+    assert!(
+        s.watchdog
+            .reason
+            .as_deref()
+            .unwrap()
+            .contains("no valid sensor frame"),
+        "{:?}",
+        s.watchdog.reason
+    );
     assert_eq!(s.mode, EmssMode::EmergencyStop);
     // Frames come back and the joystick is still held: the robot stays stopped.
     for k in 0..10 {
@@ -179,7 +222,10 @@ impl Task for Pusher {
         "pusher"
     }
     fn tick(&mut self, _: &TaskContext) -> Result<TaskStep, TaskError> {
-        Ok(TaskStep::Drive(WheelSpeeds { left_mm_s: 250.0, right_mm_s: 250.0 }))
+        Ok(TaskStep::Drive(WheelSpeeds {
+            left_mm_s: 250.0,
+            right_mm_s: 250.0,
+        }))
     }
     fn progress(&self) -> f64 {
         0.0
@@ -213,14 +259,21 @@ fn a_bump_stops_the_robot_and_paints_red_at_the_bumper() {
     c.set_joystick(0.0, 1.0).unwrap();
     c.on_serial_bytes(&frame_bytes(&quiet_frame()));
     c.tick(15.0);
-    c.on_serial_bytes(&frame_bytes(&SensorFrame { bump_left: true, bump_right: true, ..quiet_frame() }));
+    c.on_serial_bytes(&frame_bytes(&SensorFrame {
+        bump_left: true,
+        bump_right: true,
+        ..quiet_frame()
+    }));
     assert_eq!(drives(&c.tick(30.0)), vec![(0, 0)]);
     let s = c.snapshot();
     assert!(s.emergency_stop_reason.unwrap().contains("collision"));
     assert!(s.log.iter().any(|e| e.level == LogLevel::Collision));
     // Robot at (1000, 1000) facing +x: the bumper is 165 mm ahead.
     assert!(c.channel_value(HeatChannel::CollisionArea, 1165.0, 1000.0) > 0.0);
-    assert_eq!(c.channel_value(HeatChannel::CollisionArea, 1000.0, 1000.0), 0.0);
+    assert_eq!(
+        c.channel_value(HeatChannel::CollisionArea, 1000.0, 1000.0),
+        0.0
+    );
 }
 
 #[test]
@@ -228,11 +281,18 @@ fn an_ir_obstacle_inside_the_buffer_stops_and_is_painted_ahead() {
     let mut c = connected();
     c.set_joystick(0.0, 1.0).unwrap();
     // 50 mm from the front (analog 429), inside the 100 mm default buffer.
-    c.on_serial_bytes(&frame_bytes(&SensorFrame { cargo_bay_analog: 429, ..quiet_frame() }));
+    c.on_serial_bytes(&frame_bytes(&SensorFrame {
+        cargo_bay_analog: 429,
+        ..quiet_frame()
+    }));
     // The robot was standing (last command 0, 0), so the stop needs no new bytes: none may drive.
     assert!(drives(&c.tick(15.0)).iter().all(|&d| d == (0, 0)));
     assert_eq!(c.snapshot().wheels, WheelSpeeds::default());
-    assert!(c.snapshot().emergency_stop_reason.unwrap().contains("50 mm"));
+    assert!(c
+        .snapshot()
+        .emergency_stop_reason
+        .unwrap()
+        .contains("50 mm"));
     // Obstacle at centre + radius 165 + 50 ahead.
     assert!(c.channel_value(HeatChannel::CollisionArea, 1215.0, 1000.0) > 0.0);
 }
@@ -241,14 +301,20 @@ fn an_ir_obstacle_inside_the_buffer_stops_and_is_painted_ahead() {
 fn odometry_moves_the_tracked_pose_and_leaves_a_green_trail() {
     let mut c = connected();
     for k in 1..=50 {
-        c.on_serial_bytes(&frame_bytes(&SensorFrame { distance_mm: 10, ..quiet_frame() }));
+        c.on_serial_bytes(&frame_bytes(&SensorFrame {
+            distance_mm: 10,
+            ..quiet_frame()
+        }));
         c.tick(15.0 * k as f64);
     }
     let p = c.pose();
     assert_abs_diff_eq!(p.x_mm, 1500.0, epsilon = 1e-9);
     assert_abs_diff_eq!(p.y_mm, 1000.0, epsilon = 1e-9);
     for x in [1100.0, 1250.0, 1450.0] {
-        assert!(c.channel_value(HeatChannel::OpenArea, x, 1000.0) > 0.0, "x={x}");
+        assert!(
+            c.channel_value(HeatChannel::OpenArea, x, 1000.0) > 0.0,
+            "x={x}"
+        );
     }
     assert_eq!(c.channel_value(HeatChannel::OpenArea, 1250.0, 1200.0), 0.0);
     assert!(!c.heat().tiles_since(0).is_empty());
@@ -262,23 +328,37 @@ fn block_move_progresses_from_odometry_and_finishes() {
     for k in 1..200 {
         // Emulated odometry: what the last command would have driven in 15 ms.
         let d = ((last.0 + last.1) as f64 / 2.0 * 0.015).round() as i16;
-        c.on_serial_bytes(&frame_bytes(&SensorFrame { distance_mm: d, ..quiet_frame() }));
+        c.on_serial_bytes(&frame_bytes(&SensorFrame {
+            distance_mm: d,
+            ..quiet_frame()
+        }));
         if let Some(&cmd) = drives(&c.tick(15.0 * k as f64)).last() {
             last = cmd;
         }
     }
     assert_eq!(last, (0, 0));
     assert_eq!(c.snapshot().mode, EmssMode::Idle);
-    assert!((c.pose().x_mm - 1100.0).abs() <= 4.0, "x = {}", c.pose().x_mm);
+    assert!(
+        (c.pose().x_mm - 1100.0).abs() <= 4.0,
+        "x = {}",
+        c.pose().x_mm
+    );
 }
 
 #[test]
 fn robot_dropping_to_passive_stops_and_release_resends_safe() {
     let mut c = connected();
     c.set_joystick(0.0, 1.0).unwrap();
-    c.on_serial_bytes(&frame_bytes(&SensorFrame { oi_mode: OiMode::Passive, ..quiet_frame() }));
+    c.on_serial_bytes(&frame_bytes(&SensorFrame {
+        oi_mode: OiMode::Passive,
+        ..quiet_frame()
+    }));
     c.tick(15.0);
-    assert!(c.snapshot().emergency_stop_reason.unwrap().contains("left Safe mode"));
+    assert!(c
+        .snapshot()
+        .emergency_stop_reason
+        .unwrap()
+        .contains("left Safe mode"));
     c.release_emergency_stop();
     let b = c.tick(30.0);
     assert_eq!(b.first(), Some(&131));
@@ -292,10 +372,23 @@ fn snapshot_log_holds_new_entries_once_and_serializes() {
     assert!(!first.log.is_empty());
     c.emergency_stop();
     let second = c.snapshot();
-    assert!(second.log.iter().all(|e| e.seq > first.log.last().unwrap().seq));
-    assert!(second.log.iter().any(|e| e.message.contains("EMERGENCY STOP") && e.wall_ms == Some(1.7e12)));
+    assert!(second
+        .log
+        .iter()
+        .all(|e| e.seq > first.log.last().unwrap().seq));
+    assert!(second
+        .log
+        .iter()
+        .any(|e| e.message.contains("EMERGENCY STOP") && e.wall_ms == Some(1.7e12)));
     let json = serde_json::to_string(&second).unwrap();
-    for key in ["\"pose\"", "\"wheels\"", "\"mode\":\"EmergencyStop\"", "\"watchdog\"", "\"sensors\"", "\"level\":\"mode\""] {
+    for key in [
+        "\"pose\"",
+        "\"wheels\"",
+        "\"mode\":\"EmergencyStop\"",
+        "\"watchdog\"",
+        "\"sensors\"",
+        "\"level\":\"mode\"",
+    ] {
         assert!(json.contains(key), "{key} missing in {json}");
     }
     assert!(c.snapshot().log.is_empty());
@@ -304,13 +397,26 @@ fn snapshot_log_holds_new_entries_once_and_serializes() {
 #[test]
 fn settings_are_validated_and_applied() {
     let mut c = connected();
-    let e = c.import_settings_json(r#"{"emss_controller.ir_emergency_stop_buffer_mm": 5000}"#).unwrap_err();
+    let e = c
+        .import_settings_json(r#"{"emss_controller.ir_emergency_stop_buffer_mm": 5000}"#)
+        .unwrap_err();
     assert!(e.to_string().contains("5000"), "{e}");
-    c.import_settings_json(r#"{"emss_controller.ir_emergency_stop_buffer_mm": 300}"#).unwrap();
+    c.import_settings_json(r#"{"emss_controller.ir_emergency_stop_buffer_mm": 300}"#)
+        .unwrap();
     assert_eq!(c.controller().settings().ir_emergency_buffer_mm, 300.0);
-    assert!(Core::new(CoreConfig { heat_cell_mm: 0.0, ..Default::default() }).is_err());
-    let cfg: CoreConfig = serde_json::from_str(r#"{"controller":"fluid","tracker":"raw","fullMode":true,"start_pose":null}"#).unwrap();
-    assert_eq!((cfg.controller, cfg.tracker, cfg.full_mode), (ControllerKind::Fluid, Some(TrackerKind::Raw), true));
+    assert!(Core::new(CoreConfig {
+        heat_cell_mm: 0.0,
+        ..Default::default()
+    })
+    .is_err());
+    let cfg: CoreConfig = serde_json::from_str(
+        r#"{"controller":"fluid","tracker":"raw","fullMode":true,"start_pose":null}"#,
+    )
+    .unwrap();
+    assert_eq!(
+        (cfg.controller, cfg.tracker, cfg.full_mode),
+        (ControllerKind::Fluid, Some(TrackerKind::Raw), true)
+    );
 }
 
 proptest! {

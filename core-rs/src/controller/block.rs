@@ -74,7 +74,13 @@ pub struct BlockDrive {
 
 impl BlockDrive {
     pub fn new(kind: BlockKind, target: f64, speed: f64) -> Self {
-        BlockDrive { kind, target, speed: speed.abs(), progress: 0.0, elapsed_ms: 0.0 }
+        BlockDrive {
+            kind,
+            target,
+            speed: speed.abs(),
+            progress: 0.0,
+            elapsed_ms: 0.0,
+        }
     }
 
     /// Fraction done, 0..=1.
@@ -87,8 +93,18 @@ impl BlockDrive {
     }
 
     /// Adds this tick's odometry and returns the command for the next interval.
-    pub fn tick(&mut self, profile: &BlockProfile, dt_ms: f64, distance_mm: f64, angle_deg: f64) -> BlockStep {
-        let dt_ms = if dt_ms.is_finite() { dt_ms.max(0.0) } else { 0.0 };
+    pub fn tick(
+        &mut self,
+        profile: &BlockProfile,
+        dt_ms: f64,
+        distance_mm: f64,
+        angle_deg: f64,
+    ) -> BlockStep {
+        let dt_ms = if dt_ms.is_finite() {
+            dt_ms.max(0.0)
+        } else {
+            0.0
+        };
         self.elapsed_ms += dt_ms;
         self.progress += match self.kind {
             BlockKind::Move => distance_mm,
@@ -119,9 +135,15 @@ impl BlockDrive {
         }
         let s = self.target.signum();
         BlockStep::Drive(match self.kind {
-            BlockKind::Move => WheelSpeeds { left_mm_s: s * v_mm_s, right_mm_s: s * v_mm_s },
+            BlockKind::Move => WheelSpeeds {
+                left_mm_s: s * v_mm_s,
+                right_mm_s: s * v_mm_s,
+            },
             // Counter-clockwise (positive angle): right wheel forward, left wheel back.
-            BlockKind::Turn => WheelSpeeds { left_mm_s: -s * v_mm_s, right_mm_s: s * v_mm_s },
+            BlockKind::Turn => WheelSpeeds {
+                left_mm_s: -s * v_mm_s,
+                right_mm_s: s * v_mm_s,
+            },
         })
     }
 }
@@ -132,7 +154,13 @@ mod tests {
     use approx::assert_abs_diff_eq;
 
     fn profile(slow_start: SlowStart) -> BlockProfile {
-        BlockProfile { slow_start, ramp_ms: 1000.0, min_speed_mm_s: 20.0, wheel_offset_mm: 129.0, accuracy: 1.0 }
+        BlockProfile {
+            slow_start,
+            ramp_ms: 1000.0,
+            min_speed_mm_s: 20.0,
+            wheel_offset_mm: 129.0,
+            accuracy: 1.0,
+        }
     }
 
     /// Drives a block move against ideal odometry (each command lasts one interval) and records
@@ -142,7 +170,9 @@ mod tests {
         let mut last = WheelSpeeds::default();
         for _ in 0..10_000 {
             let d = (last.left_mm_s + last.right_mm_s) / 2.0 * dt_ms / 1000.0;
-            let a = ((last.right_mm_s - last.left_mm_s) / (2.0 * p.wheel_offset_mm)).to_degrees() * dt_ms / 1000.0;
+            let a = ((last.right_mm_s - last.left_mm_s) / (2.0 * p.wheel_offset_mm)).to_degrees()
+                * dt_ms
+                / 1000.0;
             match b.tick(p, dt_ms, d, a) {
                 BlockStep::Drive(w) => {
                     speeds.push(w.left_mm_s);
@@ -164,7 +194,11 @@ mod tests {
 
     #[test]
     fn linear_and_square_slow_starts_follow_their_profiles() {
-        for (kind, at_half) in [(SlowStart::Linear, 150.0), (SlowStart::Square, 75.0), (SlowStart::Off, 300.0)] {
+        for (kind, at_half) in [
+            (SlowStart::Linear, 150.0),
+            (SlowStart::Square, 75.0),
+            (SlowStart::Off, 300.0),
+        ] {
             let p = profile(kind);
             let mut b = BlockDrive::new(BlockKind::Move, 1000.0, 300.0);
             let (speeds, end) = run(&mut b, &p, 20.0);
@@ -173,8 +207,14 @@ mod tests {
             assert_abs_diff_eq!(speeds[24], at_half, epsilon = 1e-9);
             assert_abs_diff_eq!(speeds[60], 300.0, epsilon = 1e-9);
             // Speeds never fall below the minimum nor rise above the set speed.
-            assert!(speeds.iter().all(|&v| (20.0 - 1e-9..=300.0 + 1e-9).contains(&v)));
-            assert!((b.progress - 1000.0).abs() <= 1.0, "{kind:?} progress {}", b.progress);
+            assert!(speeds
+                .iter()
+                .all(|&v| (20.0 - 1e-9..=300.0 + 1e-9).contains(&v)));
+            assert!(
+                (b.progress - 1000.0).abs() <= 1.0,
+                "{kind:?} progress {}",
+                b.progress
+            );
         }
     }
 
@@ -185,7 +225,10 @@ mod tests {
             let mut b = BlockDrive::new(BlockKind::Move, -500.0, 200.0);
             let (speeds, end) = run(&mut b, &profile(kind), 15.0);
             assert_eq!(end, BlockStep::Finished);
-            assert!(speeds.iter().all(|&v| v < 0.0), "backwards move drives backwards");
+            assert!(
+                speeds.iter().all(|&v| v < 0.0),
+                "backwards move drives backwards"
+            );
             assert!((b.progress + 500.0).abs() <= 1.0);
             ticks.push(speeds.len());
         }

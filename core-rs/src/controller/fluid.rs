@@ -40,14 +40,23 @@ pub struct FluidSettings {
 pub fn joystick_wheel_speeds(x_right: f64, y_forward: f64, s: &FluidSettings) -> WheelSpeeds {
     let yoke_x = -x_right;
     if !s.turn_in_place {
-        return clamp_each(report_wheel_speeds(yoke_x, y_forward, s.speed_mm_s), s.max_wheel_mm_s);
+        return clamp_each(
+            report_wheel_speeds(yoke_x, y_forward, s.speed_mm_s),
+            s.max_wheel_mm_s,
+        );
     }
     let x = dead_band(yoke_x, s.dead_band);
     let y = dead_band(y_forward, s.dead_band);
     if y == 0.0 {
         // Forward yoke centred: rotate about the centre; yoke_x > 0 is counter-clockwise.
         let w = x * s.turn_speed_mm_s;
-        return scale_to_limit(WheelSpeeds { left_mm_s: -w, right_mm_s: w }, s.max_wheel_mm_s);
+        return scale_to_limit(
+            WheelSpeeds {
+                left_mm_s: -w,
+                right_mm_s: w,
+            },
+            s.max_wheel_mm_s,
+        );
     }
     scale_to_limit(report_wheel_speeds(x, y, s.speed_mm_s), s.max_wheel_mm_s)
 }
@@ -63,7 +72,10 @@ fn dead_band(v: f64, band: f64) -> f64 {
 }
 
 fn clamp_each(w: WheelSpeeds, limit: f64) -> WheelSpeeds {
-    WheelSpeeds { left_mm_s: w.left_mm_s.clamp(-limit, limit), right_mm_s: w.right_mm_s.clamp(-limit, limit) }
+    WheelSpeeds {
+        left_mm_s: w.left_mm_s.clamp(-limit, limit),
+        right_mm_s: w.right_mm_s.clamp(-limit, limit),
+    }
 }
 
 /// Scales both wheels by the same factor so the faster one is at the limit; keeps the turn radius.
@@ -73,7 +85,10 @@ pub fn scale_to_limit(w: WheelSpeeds, limit: f64) -> WheelSpeeds {
         return w;
     }
     let k = limit / m;
-    WheelSpeeds { left_mm_s: w.left_mm_s * k, right_mm_s: w.right_mm_s * k }
+    WheelSpeeds {
+        left_mm_s: w.left_mm_s * k,
+        right_mm_s: w.right_mm_s * k,
+    }
 }
 
 #[cfg(test)]
@@ -83,7 +98,13 @@ mod tests {
     use proptest::prelude::*;
 
     fn settings(turn_in_place: bool) -> FluidSettings {
-        FluidSettings { speed_mm_s: 400.0, turn_speed_mm_s: 120.0, dead_band: 0.05, turn_in_place, max_wheel_mm_s: 500.0 }
+        FluidSettings {
+            speed_mm_s: 400.0,
+            turn_speed_mm_s: 120.0,
+            dead_band: 0.05,
+            turn_in_place,
+            max_wheel_mm_s: 500.0,
+        }
     }
 
     #[test]
@@ -118,7 +139,10 @@ mod tests {
         assert!(w.left_mm_s < 0.0 && w.right_mm_s > 0.0);
         assert_abs_diff_eq!(w.left_mm_s + w.right_mm_s, 0.0);
         // Fully centred: stands still.
-        assert_eq!(joystick_wheel_speeds(0.02, -0.02, &settings(true)), WheelSpeeds::default());
+        assert_eq!(
+            joystick_wheel_speeds(0.02, -0.02, &settings(true)),
+            WheelSpeeds::default()
+        );
     }
 
     #[test]
@@ -127,7 +151,11 @@ mod tests {
         // Unlimited: yoke_x 0.5 (after the dead band 0.4737), y 1 → L 210.5, R 589.5 → scaled to 500.
         assert_abs_diff_eq!(w.right_mm_s, 500.0, epsilon = 1e-9);
         let x = (0.5 - 0.05) / 0.95;
-        assert_abs_diff_eq!(w.left_mm_s / w.right_mm_s, (1.0 - x) / (1.0 + x), epsilon = 1e-9);
+        assert_abs_diff_eq!(
+            w.left_mm_s / w.right_mm_s,
+            (1.0 - x) / (1.0 + x),
+            epsilon = 1e-9
+        );
     }
 
     proptest! {

@@ -30,7 +30,11 @@ pub enum ControllerKind {
 
 impl ControllerKind {
     pub fn parse(name: &str) -> Result<Self, ControllerError> {
-        match name.to_ascii_lowercase().replace([' ', '_', '-'], "").as_str() {
+        match name
+            .to_ascii_lowercase()
+            .replace([' ', '_', '-'], "")
+            .as_str()
+        {
             "block" | "blockdrive" => Ok(ControllerKind::Block),
             "fluid" | "fluiddrive" => Ok(ControllerKind::Fluid),
             "emss" => Ok(ControllerKind::Emss),
@@ -55,12 +59,21 @@ pub enum EmssMode {
 #[serde(tag = "type", rename_all = "snake_case")]
 pub enum StopReason {
     User,
-    Collision { left: bool, right: bool },
-    IrObstacle { range_mm: f64 },
+    Collision {
+        left: bool,
+        right: bool,
+    },
+    IrObstacle {
+        range_mm: f64,
+    },
     WheelDrop,
-    Watchdog { detail: String },
+    Watchdog {
+        detail: String,
+    },
     /// The robot left Safe/Full mode by itself (cliff, wheel drop, charger: it is in Passive now).
-    RobotLeftControl { oi_mode: u8 },
+    RobotLeftControl {
+        oi_mode: u8,
+    },
 }
 
 impl fmt::Display for StopReason {
@@ -76,7 +89,10 @@ impl fmt::Display for StopReason {
                 write!(f, "collision ({side})")
             }
             StopReason::IrObstacle { range_mm } => {
-                write!(f, "obstacle {range_mm:.0} mm ahead, inside the IR emergency-stop buffer")
+                write!(
+                    f,
+                    "obstacle {range_mm:.0} mm ahead, inside the IR emergency-stop buffer"
+                )
             }
             StopReason::WheelDrop => write!(f, "a wheel dropped"),
             StopReason::Watchdog { detail } => write!(f, "watchdog: {detail}"),
@@ -92,9 +108,17 @@ pub enum ControllerError {
     #[error("unknown controller kind {0:?}; allowed: \"block\", \"fluid\", \"emss\"")]
     UnknownKind(String),
     #[error("{what} = {value} is outside {range}")]
-    OutOfRange { what: &'static str, value: f64, range: String },
+    OutOfRange {
+        what: &'static str,
+        value: f64,
+        range: String,
+    },
     #[error("the {kind:?} controller does not support {what}; use {use_instead}")]
-    NotSupported { kind: ControllerKind, what: &'static str, use_instead: &'static str },
+    NotSupported {
+        kind: ControllerKind,
+        what: &'static str,
+        use_instead: &'static str,
+    },
     #[error("the robot is emergency-stopped ({0}); release the emergency stop first")]
     EmergencyStopped(String),
 }
@@ -151,7 +175,11 @@ fn check(what: &'static str, value: f64, lo: f64, hi: f64) -> Result<(), Control
     if value.is_finite() && value >= lo && value <= hi {
         Ok(())
     } else {
-        Err(ControllerError::OutOfRange { what, value, range: format!("[{lo}, {hi}]") })
+        Err(ControllerError::OutOfRange {
+            what,
+            value,
+            range: format!("[{lo}, {hi}]"),
+        })
     }
 }
 
@@ -160,13 +188,33 @@ impl ControllerSettings {
         check("wheel_offset_mm", self.wheel_offset_mm, 50.0, 500.0)?;
         check("max_wheel_mm_s", self.max_wheel_mm_s, 1.0, 500.0)?;
         check("slow_start_ms", self.slow_start_ms, 0.0, 10_000.0)?;
-        check("block_min_speed_mm_s", self.block_min_speed_mm_s, 0.0, 100.0)?;
+        check(
+            "block_min_speed_mm_s",
+            self.block_min_speed_mm_s,
+            0.0,
+            100.0,
+        )?;
         check("movement_accuracy", self.movement_accuracy, 0.0, 50.0)?;
-        check("fluid_speed_mm_s", self.fluid_speed_mm_s, 0.0, self.max_wheel_mm_s)?;
-        check("fluid_turn_speed_mm_s", self.fluid_turn_speed_mm_s, 0.0, self.max_wheel_mm_s)?;
+        check(
+            "fluid_speed_mm_s",
+            self.fluid_speed_mm_s,
+            0.0,
+            self.max_wheel_mm_s,
+        )?;
+        check(
+            "fluid_turn_speed_mm_s",
+            self.fluid_turn_speed_mm_s,
+            0.0,
+            self.max_wheel_mm_s,
+        )?;
         check("fluid_dead_band", self.fluid_dead_band, 0.0, 0.5)?;
         check("ir_cutoff_mm", self.ir_cutoff_mm, 0.0, 2000.0)?;
-        check("ir_emergency_buffer_mm", self.ir_emergency_buffer_mm, 0.0, 2000.0)?;
+        check(
+            "ir_emergency_buffer_mm",
+            self.ir_emergency_buffer_mm,
+            0.0,
+            2000.0,
+        )?;
         Ok(())
     }
 
@@ -222,10 +270,22 @@ pub struct ControlInput {
 #[serde(tag = "type", rename_all = "snake_case")]
 pub enum ControllerEvent {
     Safety(SafetyEvent),
-    EmergencyStop { reason: StopReason },
-    ModeChanged { from: EmssMode, to: EmssMode },
-    BlockFinished { kind: BlockKind, progress: f64 },
-    BlockTimedOut { kind: BlockKind, progress: f64, target: f64 },
+    EmergencyStop {
+        reason: StopReason,
+    },
+    ModeChanged {
+        from: EmssMode,
+        to: EmssMode,
+    },
+    BlockFinished {
+        kind: BlockKind,
+        progress: f64,
+    },
+    BlockTimedOut {
+        kind: BlockKind,
+        progress: f64,
+        target: f64,
+    },
 }
 
 #[derive(Debug, Clone, PartialEq)]
@@ -256,7 +316,10 @@ pub struct Controller {
 }
 
 impl Controller {
-    pub fn new(kind: ControllerKind, settings: ControllerSettings) -> Result<Self, ControllerError> {
+    pub fn new(
+        kind: ControllerKind,
+        settings: ControllerSettings,
+    ) -> Result<Self, ControllerError> {
         settings.validate()?;
         Ok(Controller {
             kind,
@@ -314,7 +377,10 @@ impl Controller {
 
     fn set_mode(&mut self, to: EmssMode) {
         if self.mode != to {
-            self.pending.push(ControllerEvent::ModeChanged { from: self.mode, to });
+            self.pending.push(ControllerEvent::ModeChanged {
+                from: self.mode,
+                to,
+            });
             self.mode = to;
         }
     }
@@ -346,7 +412,11 @@ impl Controller {
         check("joystick x", x_right, -1.0, 1.0)?;
         check("joystick y", y_forward, -1.0, 1.0)?;
         if self.kind == ControllerKind::Block {
-            return Err(ControllerError::NotSupported { kind: self.kind, what: "the joystick", use_instead: "block_move/block_turn" });
+            return Err(ControllerError::NotSupported {
+                kind: self.kind,
+                what: "the joystick",
+                use_instead: "block_move/block_turn",
+            });
         }
         if self.safety.latched().is_some() {
             return Ok(());
@@ -361,19 +431,39 @@ impl Controller {
 
     pub fn block_move(&mut self, distance_mm: f64, speed_mm_s: f64) -> Result<(), ControllerError> {
         check("block move distance_mm", distance_mm, -100_000.0, 100_000.0)?;
-        check("block move speed_mm_s", speed_mm_s, 1.0, self.settings.max_wheel_mm_s)?;
-        self.start_block(BlockDrive::new(BlockKind::Move, distance_mm, speed_mm_s), EmssMode::Move)
+        check(
+            "block move speed_mm_s",
+            speed_mm_s,
+            1.0,
+            self.settings.max_wheel_mm_s,
+        )?;
+        self.start_block(
+            BlockDrive::new(BlockKind::Move, distance_mm, speed_mm_s),
+            EmssMode::Move,
+        )
     }
 
     pub fn block_turn(&mut self, angle_deg: f64, speed_deg_s: f64) -> Result<(), ControllerError> {
         check("block turn angle_deg", angle_deg, -3600.0, 3600.0)?;
-        check("block turn speed_deg_s", speed_deg_s, 1.0, self.settings.max_turn_deg_s())?;
-        self.start_block(BlockDrive::new(BlockKind::Turn, angle_deg, speed_deg_s), EmssMode::Turn)
+        check(
+            "block turn speed_deg_s",
+            speed_deg_s,
+            1.0,
+            self.settings.max_turn_deg_s(),
+        )?;
+        self.start_block(
+            BlockDrive::new(BlockKind::Turn, angle_deg, speed_deg_s),
+            EmssMode::Turn,
+        )
     }
 
     fn start_block(&mut self, b: BlockDrive, mode: EmssMode) -> Result<(), ControllerError> {
         if self.kind == ControllerKind::Fluid {
-            return Err(ControllerError::NotSupported { kind: self.kind, what: "block moves", use_instead: "the joystick" });
+            return Err(ControllerError::NotSupported {
+                kind: self.kind,
+                what: "block moves",
+                use_instead: "the joystick",
+            });
         }
         self.refuse_if_stopped()?;
         self.joystick = (0.0, 0.0);
@@ -388,7 +478,11 @@ impl Controller {
         check("left_mm_s", w.left_mm_s, -m, m)?;
         check("right_mm_s", w.right_mm_s, -m, m)?;
         if self.kind != ControllerKind::Emss {
-            return Err(ControllerError::NotSupported { kind: self.kind, what: "wheel drive", use_instead: "the Emss controller" });
+            return Err(ControllerError::NotSupported {
+                kind: self.kind,
+                what: "wheel drive",
+                use_instead: "the Emss controller",
+            });
         }
         self.refuse_if_stopped()?;
         self.block = None;
@@ -433,7 +527,12 @@ impl Controller {
         let mut events = std::mem::take(&mut self.pending);
         let desired = self.desired(input, &mut events);
         let mut safety_events = Vec::new();
-        let (wheels, newly) = self.safety.apply(desired, &input.sensors, &self.settings.safety(), &mut safety_events);
+        let (wheels, newly) = self.safety.apply(
+            desired,
+            &input.sensors,
+            &self.settings.safety(),
+            &mut safety_events,
+        );
         events.extend(safety_events.into_iter().map(ControllerEvent::Safety));
         if let Some(reason) = newly {
             self.on_latched(reason);
@@ -469,7 +568,11 @@ impl Controller {
         match self.mode {
             EmssMode::Idle | EmssMode::EmergencyStop => WheelSpeeds::default(),
             EmssMode::WheelDrive => self.wheel_drive,
-            EmssMode::Joystick => fluid::joystick_wheel_speeds(self.joystick.0, self.joystick.1, &self.settings.fluid()),
+            EmssMode::Joystick => fluid::joystick_wheel_speeds(
+                self.joystick.0,
+                self.joystick.1,
+                &self.settings.fluid(),
+            ),
             EmssMode::Move | EmssMode::Turn => {
                 let profile = self.settings.block_profile();
                 let Some(b) = self.block.as_mut() else {
@@ -480,14 +583,21 @@ impl Controller {
                 match b.tick(&profile, input.dt_ms, input.distance_mm, input.angle_deg) {
                     BlockStep::Drive(w) => w,
                     BlockStep::Finished => {
-                        events.push(ControllerEvent::BlockFinished { kind: b.kind, progress: b.progress });
+                        events.push(ControllerEvent::BlockFinished {
+                            kind: b.kind,
+                            progress: b.progress,
+                        });
                         self.block = None;
                         self.set_mode(EmssMode::Idle);
                         events.append(&mut self.pending);
                         WheelSpeeds::default()
                     }
                     BlockStep::TimedOut => {
-                        events.push(ControllerEvent::BlockTimedOut { kind: b.kind, progress: b.progress, target: b.target });
+                        events.push(ControllerEvent::BlockTimedOut {
+                            kind: b.kind,
+                            progress: b.progress,
+                            target: b.target,
+                        });
                         self.block = None;
                         self.set_mode(EmssMode::Idle);
                         events.append(&mut self.pending);

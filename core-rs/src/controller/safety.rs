@@ -95,14 +95,27 @@ impl Safety {
             events.push(SafetyEvent::InvalidCommand);
             w = WheelSpeeds::default();
         }
-        w.left_mm_s = w.left_mm_s.clamp(-settings.max_wheel_mm_s, settings.max_wheel_mm_s);
-        w.right_mm_s = w.right_mm_s.clamp(-settings.max_wheel_mm_s, settings.max_wheel_mm_s);
+        w.left_mm_s = w
+            .left_mm_s
+            .clamp(-settings.max_wheel_mm_s, settings.max_wheel_mm_s);
+        w.right_mm_s = w
+            .right_mm_s
+            .clamp(-settings.max_wheel_mm_s, settings.max_wheel_mm_s);
 
         let pressed = input.bump_left || input.bump_right;
         if pressed && !self.bump_was_pressed {
-            events.push(SafetyEvent::Collision { left: input.bump_left, right: input.bump_right });
+            events.push(SafetyEvent::Collision {
+                left: input.bump_left,
+                right: input.bump_right,
+            });
             if settings.emergency_stop_enabled {
-                latch(self, StopReason::Collision { left: input.bump_left, right: input.bump_right });
+                latch(
+                    self,
+                    StopReason::Collision {
+                        left: input.bump_left,
+                        right: input.bump_right,
+                    },
+                );
             }
         }
         self.bump_was_pressed = pressed;
@@ -115,7 +128,10 @@ impl Safety {
         if let Some(range_mm) = input.ir_range_mm.filter(|r| r.is_finite()) {
             if range_mm < settings.ir_cutoff_mm {
                 events.push(SafetyEvent::ObjectDetected { range_mm });
-                if settings.emergency_stop_enabled && range_mm < settings.ir_emergency_buffer_mm && forward {
+                if settings.emergency_stop_enabled
+                    && range_mm < settings.ir_emergency_buffer_mm
+                    && forward
+                {
                     latch(self, StopReason::IrObstacle { range_mm });
                 }
             }

@@ -13,7 +13,12 @@ pub enum GridError {
     #[error("grid size {0} mm is outside [{MIN_GRID_MM}, {MAX_GRID_MM}] mm")]
     Size(f64),
     #[error("view rectangle ({x0_mm}, {y0_mm})–({x1_mm}, {y1_mm}) mm is not finite")]
-    View { x0_mm: f64, y0_mm: f64, x1_mm: f64, y1_mm: f64 },
+    View {
+        x0_mm: f64,
+        y0_mm: f64,
+        x1_mm: f64,
+        y1_mm: f64,
+    },
     #[error("max_lines {0} is outside 1..=10000")]
     MaxLines(usize),
 }
@@ -46,14 +51,29 @@ impl GridMap {
 
     /// The (column, row) of the cell containing a point; cell (0, 0) spans [0, size) in both axes.
     pub fn cell_of(&self, x_mm: f64, y_mm: f64) -> (i64, i64) {
-        ((x_mm / self.size_mm).floor() as i64, (y_mm / self.size_mm).floor() as i64)
+        (
+            (x_mm / self.size_mm).floor() as i64,
+            (y_mm / self.size_mm).floor() as i64,
+        )
     }
 
     /// Grid lines crossing the rectangle (corners in any order). If more than `max_lines` would be
     /// needed along an axis, the spacing doubles until they fit (every 2nd, 4th, … line stays).
-    pub fn lines_in(&self, x0_mm: f64, y0_mm: f64, x1_mm: f64, y1_mm: f64, max_lines: usize) -> Result<GridLines, GridError> {
+    pub fn lines_in(
+        &self,
+        x0_mm: f64,
+        y0_mm: f64,
+        x1_mm: f64,
+        y1_mm: f64,
+        max_lines: usize,
+    ) -> Result<GridLines, GridError> {
         if ![x0_mm, y0_mm, x1_mm, y1_mm].iter().all(|v| v.is_finite()) {
-            return Err(GridError::View { x0_mm, y0_mm, x1_mm, y1_mm });
+            return Err(GridError::View {
+                x0_mm,
+                y0_mm,
+                x1_mm,
+                y1_mm,
+            });
         }
         if !(1..=10_000).contains(&max_lines) {
             return Err(GridError::MaxLines(max_lines));
@@ -105,7 +125,10 @@ mod tests {
     fn cells_and_errors() {
         let g = GridMap::new(250.0).unwrap();
         assert_eq!(g.cell_of(-1.0, 250.0), (-1, 1));
-        assert!(GridMap::new(0.0).unwrap_err().to_string().contains("[1, 100000]"));
+        assert!(GridMap::new(0.0)
+            .unwrap_err()
+            .to_string()
+            .contains("[1, 100000]"));
         assert!(g.lines_in(f64::NAN, 0.0, 1.0, 1.0, 10).is_err());
         assert!(g.lines_in(0.0, 0.0, 1.0, 1.0, 0).is_err());
     }

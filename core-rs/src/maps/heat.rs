@@ -100,7 +100,11 @@ impl HeatMap {
         if !(MIN_CELL_MM..=MAX_CELL_MM).contains(&cell_mm) {
             return Err(HeatError::CellSize(cell_mm));
         }
-        Ok(HeatMap { cell_mm, version: 0, tiles: HashMap::new() })
+        Ok(HeatMap {
+            cell_mm,
+            version: 0,
+            tiles: HashMap::new(),
+        })
     }
 
     pub fn cell_mm(&self) -> f64 {
@@ -179,10 +183,10 @@ impl HeatMap {
         let idx = channel.index() * TILE_CELLS
             + row.rem_euclid(n) as usize * TILE_SIZE_CELLS
             + col.rem_euclid(n) as usize;
-        let tile = self
-            .tiles
-            .entry(key)
-            .or_insert_with(|| Tile { version, values: vec![0; CHANNELS * TILE_CELLS] });
+        let tile = self.tiles.entry(key).or_insert_with(|| Tile {
+            version,
+            values: vec![0; CHANNELS * TILE_CELLS],
+        });
         let v = tile.values[idx];
         if v == 255 {
             return;
@@ -223,7 +227,11 @@ impl HeatMap {
             .tiles
             .iter()
             .filter(|(_, t)| t.version > version)
-            .map(|(&(tx, ty), t)| TileInfo { tx, ty, version: t.version })
+            .map(|(&(tx, ty), t)| TileInfo {
+                tx,
+                ty,
+                version: t.version,
+            })
             .collect();
         out.sort_by_key(|t| (t.ty, t.tx));
         out
@@ -239,7 +247,13 @@ impl HeatMap {
 
     /// A tile as RGBA pixels (one per cell, row-major) for `putImageData`: open heat in `open_rgb`,
     /// collision heat in `collision_rgb` over it, each with alpha = heat. `None` if the tile is empty.
-    pub fn tile_rgba(&self, tx: i32, ty: i32, open_rgb: [u8; 3], collision_rgb: [u8; 3]) -> Option<Vec<u8>> {
+    pub fn tile_rgba(
+        &self,
+        tx: i32,
+        ty: i32,
+        open_rgb: [u8; 3],
+        collision_rgb: [u8; 3],
+    ) -> Option<Vec<u8>> {
         let t = self.tiles.get(&(tx, ty))?;
         let mut out = vec![0u8; TILE_CELLS * 4];
         for i in 0..TILE_CELLS {
@@ -251,7 +265,9 @@ impl HeatMap {
                 continue;
             }
             for k in 0..3 {
-                let c = (f64::from(collision_rgb[k]) * hit + f64::from(open_rgb[k]) * open * (1.0 - hit)) / alpha;
+                let c = (f64::from(collision_rgb[k]) * hit
+                    + f64::from(open_rgb[k]) * open * (1.0 - hit))
+                    / alpha;
                 out[i * 4 + k] = c.round().clamp(0.0, 255.0) as u8;
             }
             out[i * 4 + 3] = (alpha * 255.0).round() as u8;
@@ -261,7 +277,11 @@ impl HeatMap {
 }
 
 fn check_position(x_mm: f64, y_mm: f64) -> Result<(), HeatError> {
-    if x_mm.is_finite() && y_mm.is_finite() && x_mm.abs() <= MAX_COORD_MM && y_mm.abs() <= MAX_COORD_MM {
+    if x_mm.is_finite()
+        && y_mm.is_finite()
+        && x_mm.abs() <= MAX_COORD_MM
+        && y_mm.abs() <= MAX_COORD_MM
+    {
         Ok(())
     } else {
         Err(HeatError::Position { x_mm, y_mm })
@@ -276,24 +296,37 @@ mod tests {
     #[test]
     fn untouched_map_is_cold_everywhere() {
         let m = HeatMap::new(10.0).unwrap();
-        assert_eq!(m.channel_value(HeatChannel::CollisionArea, 123.0, -456.0), 0.0);
+        assert_eq!(
+            m.channel_value(HeatChannel::CollisionArea, 123.0, -456.0),
+            0.0
+        );
         assert!(m.tiles_since(0).is_empty());
     }
 
     #[test]
     fn spot_covers_its_disc_and_nothing_beyond() {
         let mut m = HeatMap::new(10.0).unwrap();
-        m.register_heat(HeatChannel::OpenArea, 500.0, 500.0, 1.0, 100.0).unwrap();
+        m.register_heat(HeatChannel::OpenArea, 500.0, 500.0, 1.0, 100.0)
+            .unwrap();
         // Inside the 50 mm radius: full heat; just outside: none; other channel untouched.
         assert_eq!(m.channel_value(HeatChannel::OpenArea, 500.0, 500.0), 1.0);
         assert_eq!(m.channel_value(HeatChannel::OpenArea, 544.0, 500.0), 1.0);
         assert_eq!(m.channel_value(HeatChannel::OpenArea, 560.0, 500.0), 0.0);
         assert_eq!(m.channel_value(HeatChannel::OpenArea, 540.0, 540.0), 0.0); // 56 mm away diagonally
-        assert_eq!(m.channel_value(HeatChannel::CollisionArea, 500.0, 500.0), 0.0);
+        assert_eq!(
+            m.channel_value(HeatChannel::CollisionArea, 500.0, 500.0),
+            0.0
+        );
         // Area: about π·50² / 10² ≈ 78.5 cells.
         let cells = (0..100)
             .flat_map(|r| (0..100).map(move |c| (c, r)))
-            .filter(|&(c, r)| m.channel_value(HeatChannel::OpenArea, c as f64 * 10.0 + 5.0, r as f64 * 10.0 + 5.0) > 0.0)
+            .filter(|&(c, r)| {
+                m.channel_value(
+                    HeatChannel::OpenArea,
+                    c as f64 * 10.0 + 5.0,
+                    r as f64 * 10.0 + 5.0,
+                ) > 0.0
+            })
             .count();
         assert!((70..=90).contains(&cells), "cells {cells}");
     }
@@ -301,14 +334,17 @@ mod tests {
     #[test]
     fn opacity_blends_toward_full() {
         let mut m = HeatMap::new(10.0).unwrap();
-        m.register_heat(HeatChannel::CollisionArea, 5.0, 5.0, 0.5, 10.0).unwrap();
+        m.register_heat(HeatChannel::CollisionArea, 5.0, 5.0, 0.5, 10.0)
+            .unwrap();
         let once = m.channel_value(HeatChannel::CollisionArea, 5.0, 5.0);
         assert!((once - 128.0 / 255.0).abs() < 1e-12, "{once}");
-        m.register_heat(HeatChannel::CollisionArea, 5.0, 5.0, 0.5, 10.0).unwrap();
+        m.register_heat(HeatChannel::CollisionArea, 5.0, 5.0, 0.5, 10.0)
+            .unwrap();
         let twice = m.channel_value(HeatChannel::CollisionArea, 5.0, 5.0);
         assert!((twice - 192.0 / 255.0).abs() < 1e-12, "{twice}"); // 128 + round(0.5·127)
         for _ in 0..400 {
-            m.register_heat(HeatChannel::CollisionArea, 5.0, 5.0, 0.01, 10.0).unwrap();
+            m.register_heat(HeatChannel::CollisionArea, 5.0, 5.0, 0.01, 10.0)
+                .unwrap();
         }
         assert_eq!(m.channel_value(HeatChannel::CollisionArea, 5.0, 5.0), 1.0);
     }
@@ -317,7 +353,8 @@ mod tests {
     fn negative_coordinates_and_tile_borders_work() {
         let mut m = HeatMap::new(10.0).unwrap();
         // Straddles tile (−1, −1), (0, −1), (−1, 0) and (0, 0).
-        m.register_heat(HeatChannel::OpenArea, 0.0, 0.0, 1.0, 40.0).unwrap();
+        m.register_heat(HeatChannel::OpenArea, 0.0, 0.0, 1.0, 40.0)
+            .unwrap();
         assert_eq!(m.channel_value(HeatChannel::OpenArea, -5.0, -5.0), 1.0);
         assert_eq!(m.channel_value(HeatChannel::OpenArea, 5.0, 5.0), 1.0);
         let tiles: Vec<(i32, i32)> = m.tiles_since(0).iter().map(|t| (t.tx, t.ty)).collect();
@@ -327,12 +364,15 @@ mod tests {
     #[test]
     fn only_changed_tiles_are_reported() {
         let mut m = HeatMap::new(10.0).unwrap();
-        m.register_heat(HeatChannel::OpenArea, 100.0, 100.0, 0.5, 20.0).unwrap();
-        m.register_heat(HeatChannel::OpenArea, 2000.0, 100.0, 0.5, 20.0).unwrap();
+        m.register_heat(HeatChannel::OpenArea, 100.0, 100.0, 0.5, 20.0)
+            .unwrap();
+        m.register_heat(HeatChannel::OpenArea, 2000.0, 100.0, 0.5, 20.0)
+            .unwrap();
         let seen = m.version();
         assert_eq!(m.tiles_since(0).len(), 2);
         assert!(m.tiles_since(seen).is_empty());
-        m.register_heat(HeatChannel::CollisionArea, 2000.0, 100.0, 0.5, 20.0).unwrap();
+        m.register_heat(HeatChannel::CollisionArea, 2000.0, 100.0, 0.5, 20.0)
+            .unwrap();
         let changed = m.tiles_since(seen);
         assert_eq!(changed.len(), 1);
         assert_eq!((changed[0].tx, changed[0].ty), (3, 0)); // 2000 mm / 640 mm per tile
@@ -342,26 +382,42 @@ mod tests {
     #[test]
     fn tile_rgba_colours_and_alpha() {
         let mut m = HeatMap::new(10.0).unwrap();
-        m.register_heat(HeatChannel::OpenArea, 5.0, 5.0, 1.0, 5.0).unwrap();
-        m.register_heat(HeatChannel::CollisionArea, 15.0, 5.0, 1.0, 5.0).unwrap();
+        m.register_heat(HeatChannel::OpenArea, 5.0, 5.0, 1.0, 5.0)
+            .unwrap();
+        m.register_heat(HeatChannel::CollisionArea, 15.0, 5.0, 1.0, 5.0)
+            .unwrap();
         let px = m.tile_rgba(0, 0, [0, 200, 0], [220, 0, 0]).unwrap();
         assert_eq!(&px[0..4], &[0, 200, 0, 255]);
         assert_eq!(&px[4..8], &[220, 0, 0, 255]);
         assert_eq!(&px[8..12], &[0, 0, 0, 0]);
         assert!(m.tile_rgba(5, 5, [0; 3], [0; 3]).is_none());
-        assert_eq!(m.tile_values(0, 0, HeatChannel::CollisionArea).unwrap()[1], 255);
+        assert_eq!(
+            m.tile_values(0, 0, HeatChannel::CollisionArea).unwrap()[1],
+            255
+        );
     }
 
     #[test]
     fn bad_input_is_an_error_naming_the_value() {
         let mut m = HeatMap::new(10.0).unwrap();
-        let e = m.register_heat(HeatChannel::OpenArea, 0.0, 0.0, 1.5, 10.0).unwrap_err();
+        let e = m
+            .register_heat(HeatChannel::OpenArea, 0.0, 0.0, 1.5, 10.0)
+            .unwrap_err();
         assert!(e.to_string().contains("1.5") && e.to_string().contains("0..=1"));
-        assert!(m.register_heat(HeatChannel::OpenArea, 0.0, 0.0, 0.5, 0.0).is_err());
-        assert!(m.register_heat(HeatChannel::OpenArea, f64::NAN, 0.0, 0.5, 10.0).is_err());
-        assert!(m.register_heat(HeatChannel::OpenArea, 2e6, 0.0, 0.5, 10.0).is_err());
+        assert!(m
+            .register_heat(HeatChannel::OpenArea, 0.0, 0.0, 0.5, 0.0)
+            .is_err());
+        assert!(m
+            .register_heat(HeatChannel::OpenArea, f64::NAN, 0.0, 0.5, 10.0)
+            .is_err());
+        assert!(m
+            .register_heat(HeatChannel::OpenArea, 2e6, 0.0, 0.5, 10.0)
+            .is_err());
         assert!(HeatMap::new(0.0).is_err());
-        assert!(HeatChannel::parse("lava").unwrap_err().to_string().contains("\"open\""));
+        assert!(HeatChannel::parse("lava")
+            .unwrap_err()
+            .to_string()
+            .contains("\"open\""));
         assert_eq!(m.version(), 0);
     }
 

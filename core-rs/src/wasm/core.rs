@@ -75,10 +75,13 @@ impl Core {
         let cfg: CoreConfig = if settings_json.trim().is_empty() {
             CoreConfig::default()
         } else {
-            let v: serde_json::Value = serde_json::from_str(settings_json).map_err(|e| js(format!("core settings are not valid JSON: {e}")))?;
+            let v: serde_json::Value = serde_json::from_str(settings_json)
+                .map_err(|e| js(format!("core settings are not valid JSON: {e}")))?;
             parse_config(v)?
         };
-        Ok(Core { inner: brain::Core::new(cfg).map_err(js)? })
+        Ok(Core {
+            inner: brain::Core::new(cfg).map_err(js)?,
+        })
     }
 
     pub fn startup_bytes(&mut self) -> Vec<u8> {
@@ -123,7 +126,12 @@ impl Core {
     }
 
     pub fn set_wheel_speeds(&mut self, left_mm_s: f64, right_mm_s: f64) -> Result<(), JsError> {
-        self.inner.set_wheel_speeds(WheelSpeeds { left_mm_s, right_mm_s }).map_err(js)
+        self.inner
+            .set_wheel_speeds(WheelSpeeds {
+                left_mm_s,
+                right_mm_s,
+            })
+            .map_err(js)
     }
 
     pub fn stop(&mut self) {
@@ -131,20 +139,28 @@ impl Core {
     }
 
     pub fn set_controller(&mut self, kind: &str) -> Result<(), JsError> {
-        self.inner.set_controller(ControllerKind::parse(kind).map_err(js)?);
+        self.inner
+            .set_controller(ControllerKind::parse(kind).map_err(js)?);
         Ok(())
     }
 
     pub fn set_tracker(&mut self, kind: &str) -> Result<(), JsError> {
-        self.inner.set_tracker(TrackerKind::parse(kind).map_err(js)?);
+        self.inner
+            .set_tracker(TrackerKind::parse(kind).map_err(js)?);
         Ok(())
     }
 
     pub fn reset_pose(&mut self, x_mm: f64, y_mm: f64, heading_deg: f64) -> Result<(), JsError> {
         if !(x_mm.is_finite() && y_mm.is_finite() && heading_deg.is_finite()) {
-            return Err(js(format!("pose ({x_mm}, {y_mm}, {heading_deg}°) is not finite")));
+            return Err(js(format!(
+                "pose ({x_mm}, {y_mm}, {heading_deg}°) is not finite"
+            )));
         }
-        self.inner.reset_pose(Pose { x_mm, y_mm, heading_deg });
+        self.inner.reset_pose(Pose {
+            x_mm,
+            y_mm,
+            heading_deg,
+        });
         Ok(())
     }
 
@@ -154,12 +170,14 @@ impl Core {
 
     /// `CoreSnapshot` as JSON (see docs/ARCHITECTURE.md); `log` holds entries since the last call.
     pub fn snapshot_json(&mut self) -> String {
-        serde_json::to_string(&self.inner.snapshot()).unwrap_or_else(|e| format!("{{\"error\":\"{e}\"}}"))
+        serde_json::to_string(&self.inner.snapshot())
+            .unwrap_or_else(|e| format!("{{\"error\":\"{e}\"}}"))
     }
 
     /// Log entries with `seq > after_seq` (the last 2000 are kept), JSON array.
     pub fn log_since_json(&self, after_seq: f64) -> String {
-        serde_json::to_string(&self.inner.log_since(after_seq.max(0.0) as u64)).unwrap_or_else(|_| "[]".into())
+        serde_json::to_string(&self.inner.log_since(after_seq.max(0.0) as u64))
+            .unwrap_or_else(|_| "[]".into())
     }
 
     /// Every setting `{ key: value }` (config::Config).
@@ -169,7 +187,10 @@ impl Core {
 
     /// Imports `{ key: value }` settings, all or nothing; returns how many were set.
     pub fn import_settings_json(&mut self, json: &str) -> Result<u32, JsError> {
-        self.inner.import_settings_json(json).map(|n| n as u32).map_err(js)
+        self.inner
+            .import_settings_json(json)
+            .map(|n| n as u32)
+            .map_err(js)
     }
 
     /// `{ bytes_per_frame, share_of_57600, bytes_per_second, fits }` of the requested stream.
@@ -180,14 +201,25 @@ impl Core {
     // ---- heat map ----
 
     /// Channel "open" or "collision".
-    pub fn register_heat(&mut self, channel: &str, x_mm: f64, y_mm: f64, opacity: f64, size_mm: f64) -> Result<(), JsError> {
+    pub fn register_heat(
+        &mut self,
+        channel: &str,
+        x_mm: f64,
+        y_mm: f64,
+        opacity: f64,
+        size_mm: f64,
+    ) -> Result<(), JsError> {
         let ch = HeatChannel::parse(channel).map_err(js)?;
-        self.inner.register_heat(ch, x_mm, y_mm, opacity, size_mm).map_err(js)
+        self.inner
+            .register_heat(ch, x_mm, y_mm, opacity, size_mm)
+            .map_err(js)
     }
 
     /// Heat 0..=1 of a channel at a point.
     pub fn channel_value(&self, channel: &str, x_mm: f64, y_mm: f64) -> Result<f64, JsError> {
-        Ok(self.inner.channel_value(HeatChannel::parse(channel).map_err(js)?, x_mm, y_mm))
+        Ok(self
+            .inner
+            .channel_value(HeatChannel::parse(channel).map_err(js)?, x_mm, y_mm))
     }
 
     pub fn heat_version(&self) -> f64 {
@@ -240,14 +272,30 @@ impl Core {
     /// Raw heat bytes (0–255 per cell, row-major) of one channel of one tile; empty if no heat.
     pub fn heat_tile_values(&self, tx: i32, ty: i32, channel: &str) -> Result<Vec<u8>, JsError> {
         let ch = HeatChannel::parse(channel).map_err(js)?;
-        Ok(self.inner.heat().tile_values(tx, ty, ch).map(|v| v.to_vec()).unwrap_or_default())
+        Ok(self
+            .inner
+            .heat()
+            .tile_values(tx, ty, ch)
+            .map(|v| v.to_vec())
+            .unwrap_or_default())
     }
 
     // ---- grid ----
 
     /// `{ spacing_mm, vertical_x_mm: [...], horizontal_y_mm: [...] }` for a view rectangle.
-    pub fn grid_lines_json(&self, x0_mm: f64, y0_mm: f64, x1_mm: f64, y1_mm: f64, max_lines: u32) -> Result<String, JsError> {
-        let lines = self.inner.grid().lines_in(x0_mm, y0_mm, x1_mm, y1_mm, max_lines as usize).map_err(js)?;
+    pub fn grid_lines_json(
+        &self,
+        x0_mm: f64,
+        y0_mm: f64,
+        x1_mm: f64,
+        y1_mm: f64,
+        max_lines: u32,
+    ) -> Result<String, JsError> {
+        let lines = self
+            .inner
+            .grid()
+            .lines_in(x0_mm, y0_mm, x1_mm, y1_mm, max_lines as usize)
+            .map_err(js)?;
         serde_json::to_string(&lines).map_err(js)
     }
 
@@ -278,11 +326,19 @@ impl Core {
 /// Accepts the controller and tracker names case-insensitively ("Block Drive", "emss", "Raw").
 fn parse_config(mut v: serde_json::Value) -> Result<CoreConfig, JsError> {
     if let Some(obj) = v.as_object_mut() {
-        if let Some(s) = obj.get("controller").and_then(|c| c.as_str()).map(str::to_string) {
+        if let Some(s) = obj
+            .get("controller")
+            .and_then(|c| c.as_str())
+            .map(str::to_string)
+        {
             let kind = ControllerKind::parse(&s).map_err(js)?;
             obj.insert("controller".into(), serde_json::to_value(kind).map_err(js)?);
         }
-        if let Some(s) = obj.get("tracker").and_then(|c| c.as_str()).map(str::to_string) {
+        if let Some(s) = obj
+            .get("tracker")
+            .and_then(|c| c.as_str())
+            .map(str::to_string)
+        {
             let kind = TrackerKind::parse(&s).map_err(js)?;
             obj.insert("tracker".into(), serde_json::to_value(kind).map_err(js)?);
         }
