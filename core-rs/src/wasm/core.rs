@@ -9,55 +9,27 @@ use crate::kinematics::WheelSpeeds;
 use crate::maps::heat::{HeatChannel, TILE_SIZE_CELLS};
 use crate::tracker::TrackerKind;
 use wasm_bindgen::prelude::*;
+use wasm_bindgen::Clamped;
 
 fn js<E: std::fmt::Display>(e: E) -> JsError {
     JsError::new(&e.to_string())
 }
 
-/// Heat-map tiles changed since a version: tile `i` is at column `cols[i]`, row `rows[i]` (tile
-/// units; the tile covers `cols[i]·tile_cells·cell_mm` … mm), its pixels are
-/// `rgba[i·tile_cells²·4 .. (i+1)·tile_cells²·4]`, one RGBA pixel per cell, row-major, ready for
-/// `putImageData`. Pass `version` to the next `heat_tiles_since`.
+// A plain JS object is built by hand (no js-sys): a wasm-bindgen struct with `Vec` getters would
+// copy the whole pixel buffer on every property access, and callers index `rgba` in a loop.
 #[wasm_bindgen]
-pub struct HeatTiles {
-    version: f64,
-    cell_mm: f64,
-    tile_cells: u32,
-    cols: Vec<i32>,
-    rows: Vec<i32>,
-    rgba: Vec<u8>,
+extern "C" {
+    #[wasm_bindgen(js_name = Object)]
+    type PlainObject;
+    #[wasm_bindgen(constructor, js_class = "Object")]
+    fn new() -> PlainObject;
+    #[wasm_bindgen(js_namespace = Reflect, js_name = set, catch)]
+    fn reflect_set(target: &JsValue, key: &JsValue, value: &JsValue) -> Result<bool, JsValue>;
 }
 
-#[wasm_bindgen]
-impl HeatTiles {
-    #[wasm_bindgen(getter)]
-    pub fn version(&self) -> f64 {
-        self.version
-    }
-    #[wasm_bindgen(getter)]
-    pub fn cell_mm(&self) -> f64 {
-        self.cell_mm
-    }
-    #[wasm_bindgen(getter)]
-    pub fn tile_cells(&self) -> u32 {
-        self.tile_cells
-    }
-    #[wasm_bindgen(getter)]
-    pub fn cols(&self) -> Vec<i32> {
-        self.cols.clone()
-    }
-    #[wasm_bindgen(getter)]
-    pub fn rows(&self) -> Vec<i32> {
-        self.rows.clone()
-    }
-    #[wasm_bindgen(getter)]
-    pub fn rgba(&self) -> Vec<u8> {
-        self.rgba.clone()
-    }
-    #[wasm_bindgen(getter)]
-    pub fn count(&self) -> u32 {
-        self.cols.len() as u32
-    }
+fn set(obj: &JsValue, key: &str, value: JsValue) {
+    // Reflect.set on a fresh plain object cannot fail; nothing to recover if it did.
+    let _ = reflect_set(obj, &JsValue::from_str(key), &value);
 }
 
 #[wasm_bindgen]
@@ -234,27 +206,35 @@ impl Core {
         self.inner.heat().cell_mm()
     }
 
-    /// Changed tiles since `version` (0 = all), as RGBA in the configured heat colours.
-    pub fn heat_tiles_since(&self, version: f64) -> HeatTiles {
+    /// Changed tiles since `version` (0 = all), as RGBA in the configured heat colours: a plain
+    /// object `{ version, cell_mm, tile_cells, count, cols: Int32Array, rows: Int32Array,
+    /// rgba: Uint8ClampedArray }`. Tile `i` is at tile column `cols[i]`, row `rows[i]` (it covers x
+    /// from `cols[i]·tile_cells·cell_mm` mm, likewise y; negative in the odometry frame is possible);
+    /// its pixels are `rgba[i·tile_cells²·4 .. (i+1)·tile_cells²·4]`, one per cell, row-major, ready
+    /// for `putImageData`. Pass `version` to the next call.
+    pub fn heat_tiles_since(&self, version: f64) -> JsValue {
         let heat = self.inner.heat();
         let (open, hit) = self.inner.heat_colors();
         let infos = heat.tiles_since(version.max(0.0) as u64);
-        let mut out = HeatTiles {
-            version: heat.version() as f64,
-            cell_mm: heat.cell_mm(),
-            tile_cells: TILE_SIZE_CELLS as u32,
-            cols: Vec::with_capacity(infos.len()),
-            rows: Vec::with_capacity(infos.len()),
-            rgba: Vec::with_capacity(infos.len() * TILE_SIZE_CELLS * TILE_SIZE_CELLS * 4),
-        };
+        let mut cols = Vec::with_capacity(infos.len());
+        let mut rows = Vec::with_capacity(infos.len());
+        let mut rgba = Vec::with_capacity(infos.len() * TILE_SIZE_CELLS * TILE_SIZE_CELLS * 4);
         for t in infos {
             if let Some(px) = heat.tile_rgba(t.tx, t.ty, open, hit) {
-                out.cols.push(t.tx);
-                out.rows.push(t.ty);
-                out.rgba.extend_from_slice(&px);
+                cols.push(t.tx);
+                rows.push(t.ty);
+                rgba.extend_from_slice(&px);
             }
         }
-        out
+        let obj: JsValue = PlainObject::new().into();
+        set(&obj, "version", JsValue::from_f64(heat.version() as f64));
+        set(&obj, "cell_mm", JsValue::from_f64(heat.cell_mm()));
+        set(&obj, "tile_cells", JsValue::from_f64(TILE_SIZE_CELLS as f64));
+        set(&obj, "count", JsValue::from_f64(cols.len() as f64));
+        set(&obj, "cols", JsValue::from(cols));
+        set(&obj, "rows", JsValue::from(rows));
+        set(&obj, "rgba", JsValue::from(Clamped(rgba)));
+        obj
     }
 
     /// Headers only: `{ version, cell_mm, tile_cells, tiles: [{tx, ty, version}, …] }`.
