@@ -69,6 +69,8 @@ pub enum CoreError {
     Controller(#[from] ControllerError),
     #[error(transparent)]
     Heat(#[from] HeatError),
+    #[error("task: {0}")]
+    Task(String),
     #[error("time {0} ms is not a finite number")]
     Time(f64),
 }
@@ -871,6 +873,25 @@ impl Core {
     /// The task-manager slot: queue, start and stop tasks here; the Core ticks it.
     pub fn tasks_mut(&mut self) -> &mut TaskManager {
         &mut self.tasks
+    }
+
+    /// Builds a task by its registry name with `(param, value)` pairs (and extra navigation
+    /// points) under the current settings, and queues it; returns its id.
+    pub fn add_task(
+        &mut self,
+        name: &str,
+        params: &[(String, String)],
+        nav: &[nalgebra::Vector2<f64>],
+    ) -> Result<crate::tasks::TaskId, CoreError> {
+        let task = crate::tasks::registry::build(name, params, nav, &self.config)
+            .map_err(|e| CoreError::Task(e.to_string()))?;
+        let id = self.tasks.push(task);
+        self.log(
+            LogLevel::Info,
+            "tasks",
+            format!("task {id} ({name}) queued"),
+        );
+        Ok(id)
     }
 
     pub fn tasks(&self) -> &TaskManager {

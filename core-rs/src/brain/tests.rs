@@ -447,3 +447,21 @@ fn the_joystick_takes_over_from_a_running_task() {
     assert!(!c.snapshot().task_running);
     assert_eq!(c.controller().mode(), EmssMode::Joystick);
 }
+
+#[test]
+fn tasks_are_added_by_registry_name_with_clear_errors() {
+    let mut c = connected();
+    let e = c.add_task("teleport", &[], &[]).unwrap_err().to_string();
+    assert!(e.contains("teleport"), "{e}");
+    let known = crate::tasks::registry::specs_json();
+    let first: serde_json::Value = serde_json::from_str(&known).unwrap();
+    let name = first[0]["name"].as_str().unwrap().to_string();
+    let params: Vec<(String, String)> =
+        if name == "spline-navigation" || first[0]["params"].to_string().contains("Points") {
+            vec![("nav".into(), "1500,1000;2000,1200".into())]
+        } else {
+            Vec::new()
+        };
+    let id = c.add_task(&name, &params, &[]).unwrap();
+    assert!(c.tasks().list().iter().any(|t| t.id == id));
+}

@@ -229,7 +229,11 @@ impl Core {
         let obj: JsValue = PlainObject::new().into();
         set(&obj, "version", JsValue::from_f64(heat.version() as f64));
         set(&obj, "cell_mm", JsValue::from_f64(heat.cell_mm()));
-        set(&obj, "tile_cells", JsValue::from_f64(TILE_SIZE_CELLS as f64));
+        set(
+            &obj,
+            "tile_cells",
+            JsValue::from_f64(TILE_SIZE_CELLS as f64),
+        );
         set(&obj, "count", JsValue::from_f64(cols.len() as f64));
         set(&obj, "cols", JsValue::from(cols));
         set(&obj, "rows", JsValue::from(rows));
@@ -290,6 +294,25 @@ impl Core {
         self.inner.tasks().list_json()
     }
 
+    /// The task registry: every task with its parameters, JSON (for the Task Editor).
+    pub fn task_specs_json(&self) -> String {
+        crate::tasks::registry::specs_json()
+    }
+
+    /// Queues a task: `params_json` is `{ "<param>": value, … }` (strings, numbers or booleans);
+    /// a `nav` parameter may be `"x,y;x,y"` or `[[x_mm, y_mm], …]`. Returns the task id.
+    pub fn add_task(&mut self, name: &str, params_json: &str) -> Result<f64, JsError> {
+        let params = parse_task_params(params_json)?;
+        self.inner
+            .add_task(name, &params, &[])
+            .map(|id| id as f64)
+            .map_err(js)
+    }
+
+    pub fn remove_task(&mut self, id: f64) -> bool {
+        id >= 0.0 && self.inner.tasks_mut().remove(id as u64)
+    }
+
     pub fn start_tasks(&mut self) {
         self.inner.tasks_mut().start()
     }
@@ -324,4 +347,45 @@ fn parse_config(mut v: serde_json::Value) -> Result<CoreConfig, JsError> {
         }
     }
     serde_json::from_value(v).map_err(|e| js(format!("core settings: {e}")))
+}
+
+fn parse_task_params(json: &str) -> Result<Vec<(String, String)>, JsError> {
+    if json.trim().is_empty() {
+        return Ok(Vec::new());
+    }
+    let v: serde_json::Value = serde_json::from_str(json)
+        .map_err(|e| js(format!("task parameters are not valid JSON: {e}")))?;
+    let obj = v
+        .as_object()
+        .ok_or_else(|| js("task parameters must be a JSON object { name: value }"))?;
+    let mut out = Vec::with_capacity(obj.len());
+    for (k, v) in obj {
+        let text = match v {
+            serde_json::Value::String(s) => s.clone(),
+            serde_json::Value::Number(n) => n.to_string(),
+            serde_json::Value::Bool(b) => b.to_string(),
+            serde_json::Value::Array(points) => points
+                .iter()
+                .map(|p| {
+                    match p.as_array().map(|xy| {
+                        (
+                            xy.first().and_then(|x| x.as_f64()),
+                            xy.get(1).and_then(|y| y.as_f64()),
+                        )
+                    }) {
+                        Some((Some(x), Some(y))) => Ok(format!("{x},{y}")),
+                        _ => Err(js(format!(
+                            "task parameter {k}: point {p} is not [x_mm, y_mm]"
+                        ))),
+                    }
+                })
+                .collect::<Result<Vec<_>, _>>()?
+                .join(";"),
+            other => return Err(js(format!(
+                "task parameter {k}: value {other} is not a string, number, boolean or point list"
+            ))),
+        };
+        out.push((k.clone(), text));
+    }
+    Ok(out)
 }
