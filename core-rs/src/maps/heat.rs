@@ -55,6 +55,8 @@ const TILE_CELLS: usize = TILE_SIZE_CELLS * TILE_SIZE_CELLS;
 pub const MIN_CELL_MM: f64 = 1.0;
 pub const MAX_CELL_MM: f64 = 1000.0;
 pub const MAX_SPOT_MM: f64 = 5000.0;
+/// A spot may cover at most this many cells across, so one call stays well under a millisecond.
+pub const MAX_SPOT_CELLS: f64 = 512.0;
 /// ±1 km around the origin: far beyond any room, small enough that tile indices stay sane.
 pub const MAX_COORD_MM: f64 = 1.0e6;
 
@@ -68,6 +70,8 @@ pub enum HeatError {
     SpotSize(f64),
     #[error("heat position ({x_mm}, {y_mm}) mm is outside ±{MAX_COORD_MM} mm")]
     Position { x_mm: f64, y_mm: f64 },
+    #[error("heat spot of {size_mm} mm spans {cells} cells at {cell_mm} mm per cell; at most {MAX_SPOT_CELLS} across")]
+    SpotCells { size_mm: f64, cell_mm: f64, cells: f64 },
     #[error("heat cell size {0} mm is outside [{MIN_CELL_MM}, {MAX_CELL_MM}] mm")]
     CellSize(f64),
 }
@@ -151,6 +155,10 @@ impl HeatMap {
             return Err(HeatError::SpotSize(size_mm));
         }
         check_position(x_mm, y_mm)?;
+        let cells = size_mm / self.cell_mm;
+        if cells > MAX_SPOT_CELLS {
+            return Err(HeatError::SpotCells { size_mm, cell_mm: self.cell_mm, cells });
+        }
         if opacity == 0.0 {
             return Ok(());
         }
@@ -414,6 +422,8 @@ mod tests {
             .register_heat(HeatChannel::OpenArea, 2e6, 0.0, 0.5, 10.0)
             .is_err());
         assert!(HeatMap::new(0.0).is_err());
+        let e = HeatMap::new(1.0).unwrap().register_heat(HeatChannel::OpenArea, 0.0, 0.0, 0.5, 4000.0).unwrap_err();
+        assert!(e.to_string().contains("4000 mm spans 4000 cells"), "{e}");
         assert!(HeatChannel::parse("lava")
             .unwrap_err()
             .to_string()
