@@ -342,7 +342,7 @@ pub static SCHEMA: &[SettingSpec] = &[
     s!("spline_navigation", SPLINE_NAV_INTERVAL_MS, "SPLINENAVIGATIONTASK_INTERVAL", "ms", int(15, 1000), D::Int(15), "Interval between commands (ticks of the wheel splines)"),
     s!("spline_navigation", SPLINE_NAV_RESET_WHEN_DONE, "SPLINENAVIGATIONTASK_RESET_NAV_POINTS_WHEN_DONE", "", Kind::Bool, D::Bool(true), "Delete the navigation points when done (else keep the tick offset)"),
     s!("spline_navigation", SPLINE_NAV_ALIGN, "SPLINENAVIGATIONTASK_ALIGN_ROBOT_WITH_SPLINE", "", Kind::Bool, D::Bool(true), "Turn the robot onto the spline's starting direction before traversal"),
-    s!("spline_navigation", SPLINE_NAV_CRITICAL_AREA_MM, "SPLINENAVIGATIONTASK_CRITICAL_AREA_DISTANCE_MM", "mm", float(50.0, 800.0), D::Float(350.0), "IR distance at which an obstacle on the curve triggers a re-plan"),
+    s!("spline_navigation", SPLINE_NAV_CRITICAL_AREA_MM, "SPLINENAVIGATIONTASK_CRITICAL_AREA_DISTANCE_MM", "mm", float(50.0, 800.0), D::Float(500.0), "IR distance at which an obstacle on the curve triggers a re-plan"),
     s!("spline_navigation", SPLINE_NAV_ALIGN_SPEED_MM_S, "SPLINENAVIGATIONTASK_ALIGN_ROBOT_WITH_SPLINE_SPEED", "mm/s", float(20.0, 500.0), D::Float(100.0), "Wheel speed of the alignment turn"),
     s!("spline_navigation", SPLINE_NAV_TRACKING_CORRECTION, "", "", Kind::Bool, D::Bool(true), "Correct the wheel speeds toward the curve from the tracked pose"),
     s!("spline_navigation", SPLINE_NAV_REPLAN, "", "", Kind::Bool, D::Bool(true), "Re-plan the curve around an obstacle seen on it"),

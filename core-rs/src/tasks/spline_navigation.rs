@@ -142,8 +142,11 @@ impl SplineNavigationTask {
         }
     }
 
-    /// If the IR sees an obstacle on the remaining curve inside the critical area, the detour point.
-    fn detour_point(&self, ctx: &TaskContext, from_node: usize) -> Option<Vector2<f64>> {
+    /// If the IR sees an obstacle on the remaining curve inside the critical area, the detour points:
+    /// one beside the obstacle before its near face and one five body radii further on, so the new
+    /// curve runs past the obstacle parallel to the old heading (a single forward beam cannot see how
+    /// deep the obstacle is; if it is deeper, the beam sees it again and the task re-plans again).
+    fn detour_points(&self, ctx: &TaskContext, from_node: usize) -> Option<[Vector2<f64>; 2]> {
         let s = ctx.settings;
         let range = ctx.ir_range_mm?;
         if !s.bool(keys::SPLINE_NAV_REPLAN) || range > s.f64(keys::SPLINE_NAV_CRITICAL_AREA_MM) {
@@ -154,8 +157,9 @@ impl SplineNavigationTask {
         }
         let radius = s.f64(keys::ROBOT_RADIUS_MM);
         let p = Vector2::new(ctx.pose.x_mm, ctx.pose.y_mm);
+        let ahead = forward(ctx.pose.heading_deg);
         // The IR reads from the robot's front; the obstacle surface is that far beyond the bumper.
-        let obstacle = p + forward(ctx.pose.heading_deg) * (radius + range);
+        let obstacle = p + ahead * (radius + range);
         let ws = self.splines.as_ref()?;
         let nodes = ws.nodes();
         let horizon_mm = radius + range + 2.0 * radius;
@@ -170,12 +174,15 @@ impl SplineNavigationTask {
         // Go around on the side the path continues toward (the next way point), left if level.
         let side = match self.points.first() {
             Some(next) => {
-                let to_next = next - p;
-                if to_next.dot(&left_of(ctx.pose.heading_deg)) >= 0.0 { 1.0 } else { -1.0 }
+                if (next - p).dot(&left_of(ctx.pose.heading_deg)) >= 0.0 { 1.0 } else { -1.0 }
             }
             None => 1.0,
         };
-        Some(obstacle + left_of(ctx.pose.heading_deg) * side * (radius + DETOUR_CLEARANCE_MM))
+        // Beside the obstacle a body radius before its face, so the robot is already clear of the
+        // face's corner when it gets there; the second point is far enough on to clear an obstacle
+        // as deep as two body diameters.
+        let beside = obstacle + left_of(ctx.pose.heading_deg) * side * (radius + DETOUR_CLEARANCE_MM) - ahead * radius;
+        Some([beside, beside + ahead * (5.0 * radius)])
     }
 }
 
@@ -240,8 +247,8 @@ impl Task for SplineNavigationTask {
                     };
                     self.last_reference = Some(reference);
                     self.mark_passed(&reference);
-                    if let Some(detour) = self.detour_point(ctx, node) {
-                        let mut pts = vec![detour];
+                    if let Some(detour) = self.detour_points(ctx, node) {
+                        let mut pts = detour.to_vec();
                         pts.extend(self.points.iter().copied());
                         self.replans += 1;
                         self.last_replan_ms = ctx.now_ms;
