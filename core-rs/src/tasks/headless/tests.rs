@@ -150,3 +150,78 @@ fn trace_has_a_row_per_step_and_bad_input_is_refused() {
     assert!(parse_start("1,2").is_err());
     assert_eq!(parse_start("1, 2, -90").unwrap(), pose(1.0, 2.0, -90.0));
 }
+
+/// The Task Manager inside the Core, against the emulator: the user's emergency stop interrupts
+/// the running task and the robot stops within a tick; a failing task is marked Failed, the robot
+/// stops and the next task does not start by itself.
+#[test]
+fn core_emergency_stop_and_failing_task_stop_the_robot() {
+    use crate::tasks::{Task, TaskContext, TaskStep};
+    struct FailsAfter(u32);
+    impl Task for FailsAfter {
+        fn name(&self) -> &str {
+            "fails-after"
+        }
+        fn tick(&mut self, _: &TaskContext) -> Result<TaskStep, TaskError> {
+            if self.0 == 0 {
+                return Err(TaskError::Failed("sensor check failed".into()));
+            }
+            self.0 -= 1;
+            Ok(TaskStep::Drive(crate::kinematics::WheelSpeeds { left_mm_s: 200.0, right_mm_s: 200.0 }))
+        }
+        fn progress(&self) -> f64 {
+            0.0
+        }
+        fn figures(&self) -> serde_json::Value {
+            serde_json::Value::Null
+        }
+    }
+    let start = pose(800.0, 1800.0, 0.0);
+    let cfg = crate::config::Config::new();
+    for case in ["emergency", "failure"] {
+        let mut emu = EmulatedCreate::new(room(), EmulatorConfig { start, ..EmulatorConfig::default() }).unwrap();
+        let mut core = Core::new(CoreConfig { start_pose: Some(start), ..CoreConfig::default() }).unwrap();
+        emu.write(&core.startup_bytes());
+        let first: Box<dyn Task> = if case == "emergency" {
+            registry::build("straight-path", &kv(&[("x_mm", "3500"), ("y_mm", "1800")]), &[], &cfg).unwrap()
+        } else {
+            Box::new(FailsAfter(100))
+        };
+        let a = core.tasks_mut().push(first);
+        let b = core.tasks_mut().push(registry::build("test-move", &kv(&[("pattern", "rotate90")]), &[], &cfg).unwrap());
+        core.tasks_mut().start();
+        let mut t = 0.0;
+        let mut step = |core: &mut Core, emu: &mut EmulatedCreate, t: &mut f64| {
+            let bytes = emu.advance(STEP_MS);
+            *t += STEP_MS;
+            core.on_serial_bytes(&bytes);
+            let out = core.tick(*t);
+            emu.write(&out);
+        };
+        for _ in 0..80 {
+            step(&mut core, &mut emu, &mut t);
+        }
+        let moving_at = emu.true_pose();
+        assert!(moving_at.x_mm > start.x_mm + 100.0, "{case}: robot did not drive");
+        if case == "emergency" {
+            let bytes = core.emergency_stop();
+            emu.write(&bytes);
+        }
+        for _ in 0..40 {
+            step(&mut core, &mut emu, &mut t);
+        }
+        let stopped_at = emu.true_pose();
+        for _ in 0..60 {
+            step(&mut core, &mut emu, &mut t);
+        }
+        let later = emu.true_pose();
+        assert!(dist(stopped_at, later) < 0.5, "{case}: robot still moving after the stop");
+        match (case, core.tasks().state(a)) {
+            ("emergency", Some(TaskState::Interrupted(r))) => assert!(r.contains("emergency"), "{r}"),
+            ("failure", Some(TaskState::Failed(r))) => assert!(r.contains("sensor check failed"), "{r}"),
+            (_, other) => panic!("{case}: first task in state {other:?}"),
+        }
+        assert_eq!(core.tasks().state(b), Some(&TaskState::Waiting), "{case}: next task started by itself");
+        assert!((later.heading_deg - stopped_at.heading_deg).abs() < 0.1);
+    }
+}
