@@ -191,7 +191,7 @@ fn core_emergency_stop_and_failing_task_stop_the_robot() {
         let b = core.tasks_mut().push(registry::build("test-move", &kv(&[("pattern", "rotate90")]), &[], &cfg).unwrap());
         core.tasks_mut().start();
         let mut t = 0.0;
-        let mut step = |core: &mut Core, emu: &mut EmulatedCreate, t: &mut f64| {
+        let step = |core: &mut Core, emu: &mut EmulatedCreate, t: &mut f64| {
             let bytes = emu.advance(STEP_MS);
             *t += STEP_MS;
             core.on_serial_bytes(&bytes);
