@@ -301,7 +301,7 @@ macro_rules! s {
 /// (speed limit ±500 mm/s, 15 ms sensor stream, 258 mm wheel base).
 pub static SCHEMA: &[SettingSpec] = &[
     s!("controller", CONTROLLER_STOP_REQUEST_INTERVAL_MS, "CONTROLLER_STOP_REQUEST_INTERVAL", "ms", int(0, 5000), D::Int(100), "How long the controller waits after a stop is requested"),
-    s!("controller", CONTROLLER_WATCHDOG_MS, "", "ms", int(50, 10000), D::Int(500), "Stop the robot when no sensor frame or tick arrived for this long"),
+    s!("controller", CONTROLLER_WATCHDOG_MS, "", "ms", int(50, 10000), D::Int(200), "Stop the robot when no sensor frame or tick arrived for this long"),
     s!("block_drive", BLOCK_ANGLE_DEG, "BLOCKDRIVECONTROLLER_ANGLE", "deg", float(-3600.0, 3600.0), D::Float(90.0), "Default angle to turn"),
     s!("block_drive", BLOCK_DISTANCE_MM, "BLOCKDRIVECONTROLLER_DISTANCE", "mm", float(-100000.0, 100000.0), D::Float(1000.0), "Default distance to move"),
     s!("block_drive", BLOCK_INTERVAL_MS, "BLOCKDRIVECONTROLLER_INTERVAL", "ms", int(15, 1000), D::Int(15), "Interval between commands"),
