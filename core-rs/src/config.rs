@@ -301,7 +301,7 @@ macro_rules! s {
 /// (speed limit ±500 mm/s, 15 ms sensor stream, 258 mm wheel base).
 pub static SCHEMA: &[SettingSpec] = &[
     s!("controller", CONTROLLER_STOP_REQUEST_INTERVAL_MS, "CONTROLLER_STOP_REQUEST_INTERVAL", "ms", int(0, 5000), D::Int(100), "How long the controller waits after a stop is requested"),
-    s!("controller", CONTROLLER_WATCHDOG_MS, "", "ms", int(50, 10000), D::Int(500), "Stop the robot when no sensor frame or tick arrived for this long"),
+    s!("controller", CONTROLLER_WATCHDOG_MS, "", "ms", int(50, 10000), D::Int(200), "Stop the robot when no sensor frame or tick arrived for this long"),
     s!("block_drive", BLOCK_ANGLE_DEG, "BLOCKDRIVECONTROLLER_ANGLE", "deg", float(-3600.0, 3600.0), D::Float(90.0), "Default angle to turn"),
     s!("block_drive", BLOCK_DISTANCE_MM, "BLOCKDRIVECONTROLLER_DISTANCE", "mm", float(-100000.0, 100000.0), D::Float(1000.0), "Default distance to move"),
     s!("block_drive", BLOCK_INTERVAL_MS, "BLOCKDRIVECONTROLLER_INTERVAL", "ms", int(15, 1000), D::Int(15), "Interval between commands"),
@@ -342,7 +342,7 @@ pub static SCHEMA: &[SettingSpec] = &[
     s!("spline_navigation", SPLINE_NAV_INTERVAL_MS, "SPLINENAVIGATIONTASK_INTERVAL", "ms", int(15, 1000), D::Int(15), "Interval between commands (ticks of the wheel splines)"),
     s!("spline_navigation", SPLINE_NAV_RESET_WHEN_DONE, "SPLINENAVIGATIONTASK_RESET_NAV_POINTS_WHEN_DONE", "", Kind::Bool, D::Bool(true), "Delete the navigation points when done (else keep the tick offset)"),
     s!("spline_navigation", SPLINE_NAV_ALIGN, "SPLINENAVIGATIONTASK_ALIGN_ROBOT_WITH_SPLINE", "", Kind::Bool, D::Bool(true), "Turn the robot onto the spline's starting direction before traversal"),
-    s!("spline_navigation", SPLINE_NAV_CRITICAL_AREA_MM, "SPLINENAVIGATIONTASK_CRITICAL_AREA_DISTANCE_MM", "mm", float(50.0, 800.0), D::Float(350.0), "IR distance at which an obstacle on the curve triggers a re-plan"),
+    s!("spline_navigation", SPLINE_NAV_CRITICAL_AREA_MM, "SPLINENAVIGATIONTASK_CRITICAL_AREA_DISTANCE_MM", "mm", float(50.0, 800.0), D::Float(500.0), "IR distance at which an obstacle on the curve triggers a re-plan"),
     s!("spline_navigation", SPLINE_NAV_ALIGN_SPEED_MM_S, "SPLINENAVIGATIONTASK_ALIGN_ROBOT_WITH_SPLINE_SPEED", "mm/s", float(20.0, 500.0), D::Float(100.0), "Wheel speed of the alignment turn"),
     s!("spline_navigation", SPLINE_NAV_TRACKING_CORRECTION, "", "", Kind::Bool, D::Bool(true), "Correct the wheel speeds toward the curve from the tracked pose"),
     s!("spline_navigation", SPLINE_NAV_REPLAN, "", "", Kind::Bool, D::Bool(true), "Re-plan the curve around an obstacle seen on it"),
