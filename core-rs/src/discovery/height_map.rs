@@ -34,12 +34,26 @@ pub enum Status {
 impl Status {
     /// Report Code 5-22: the open area wins over a collision at the same place.
     pub fn from_cell(c: Cell) -> Status {
-        match c {
-            Cell::Open | Cell::SeenFree => Status::Discovered,
-            Cell::Obstacle => Status::Obstacle,
-            Cell::Unknown => Status::Unknown,
+        Self::from_cell_as(c, Discovered::OpenOrSeen)
+    }
+
+    pub fn from_cell_as(c: Cell, d: Discovered) -> Status {
+        match (c, d) {
+            (Cell::Open, _) | (Cell::SeenFree, Discovered::OpenOrSeen) => Status::Discovered,
+            (Cell::Obstacle, _) => Status::Obstacle,
+            _ => Status::Unknown,
         }
     }
+}
+
+/// Which robot-map cells count as discovered for the height map.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+pub enum Discovered {
+    /// Swept or seen free: explore until the map is known (mapping).
+    #[default]
+    OpenOrSeen,
+    /// Only what the footprint swept: explore until the floor is covered (sweeping).
+    OpenOnly,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
@@ -133,11 +147,15 @@ impl StatusGrid {
     /// the exploration map). The window is aligned with the map's own cells (Code 5-22 resamples the heat
     /// map at the window's grid; aligning avoids the aliasing that resampling brings).
     pub fn window(map: &ExplorationMap, center: (i32, i32), cols: usize, rows: usize) -> Result<Self, HeightMapError> {
+        Self::window_as(map, center, cols, rows, Discovered::OpenOrSeen)
+    }
+
+    pub fn window_as(map: &ExplorationMap, center: (i32, i32), cols: usize, rows: usize, d: Discovered) -> Result<Self, HeightMapError> {
         let mut g = StatusGrid::new(cols, rows)?;
         let (c0, r0) = window_origin(center, cols, rows);
         for r in 0..rows {
             for c in 0..cols {
-                g.cells[r * cols + c] = Status::from_cell(map.get(c0 + c as i32, r0 + r as i32));
+                g.cells[r * cols + c] = Status::from_cell_as(map.get(c0 + c as i32, r0 + r as i32), d);
             }
         }
         Ok(g)

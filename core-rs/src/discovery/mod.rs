@@ -5,8 +5,11 @@
 pub mod cut_level;
 pub mod frontier;
 pub mod height_map;
+pub mod metrics;
 pub mod path_sort;
 pub mod planner;
+pub mod sensing;
+pub mod spline_discovery;
 
 use nalgebra::Vector2;
 use serde::{Deserialize, Serialize};
@@ -15,7 +18,7 @@ use thiserror::Error;
 use crate::geometry::Pose;
 use crate::maps::exploration::ExplorationMap;
 use cut_level::{cut_lowering, is_explored, Termination};
-use height_map::{flood, window_origin, FloodMode, HeightMap, HeightMapError, StatusGrid};
+use height_map::{flood, window_origin, Discovered, FloodMode, HeightMap, HeightMapError, StatusGrid};
 use path_sort::{leading_run, sort_nearest_neighbour, thin, Pt};
 
 /// The height-map part of the report's SPLINEDISCOVERYTASK_* settings (5.3.10.7), in the units named.
@@ -37,6 +40,12 @@ pub struct CutPlanSettings {
     pub flood_mode: FloodMode,
     /// Drive only the leading run of the sorted tour, up to the first jump longer than this (0 = off).
     pub max_jump_mm: f64,
+    /// Unknown cells within this distance of an obstacle count as obstacles for the flood: IR hits on a
+    /// wall are scattered dots, and without sealing the gaps between them the heights leak outside the
+    /// room. Gaps narrower than twice this are closed — narrower than the robot for the default.
+    pub seal_mm: f64,
+    /// Whether seen-free cells count as discovered (map the room) or only swept ones (cover its floor).
+    pub discovered: Discovered,
 }
 
 impl Default for CutPlanSettings {
@@ -51,6 +60,8 @@ impl Default for CutPlanSettings {
             termination: Termination::AtOrBelow(2),
             flood_mode: FloodMode::ObstaclesBlock,
             max_jump_mm: 600.0,
+            seal_mm: 150.0,
+            discovered: Discovered::OpenOrSeen,
         }
     }
 }
@@ -82,7 +93,8 @@ pub fn plan_cut_path(map: &ExplorationMap, pose: Pose, s: &CutPlanSettings) -> R
     let cols = ((s.relative_width_mm / cell).round() as usize).max(1);
     let rows = ((s.relative_height_mm / cell).round() as usize).max(1);
     let center = map.cell_of(pose.x_mm, pose.y_mm);
-    let grid = StatusGrid::window(map, center, cols, rows)?;
+    let mut grid = StatusGrid::window_as(map, center, cols, rows, s.discovered)?;
+    seal(&mut grid, (s.seal_mm / cell).round() as i64);
     let start = (cols / 2, rows / 2);
     let heights = flood(&grid, start, s.max_height, s.flood_mode)?;
     let (c0, r0) = window_origin(center, cols, rows);
@@ -108,6 +120,31 @@ pub fn plan_cut_path(map: &ExplorationMap, pose: Pose, s: &CutPlanSettings) -> R
     Ok((CutPlan::Path { level: cut.level, waypoints_mm }, heights))
 }
 
+/// Turns Unknown cells within `k` cells (Chebyshev) of an Obstacle into Obstacle.
+fn seal(grid: &mut StatusGrid, k: i64) {
+    use height_map::Status;
+    if k <= 0 {
+        return;
+    }
+    let (cols, rows) = (grid.cols() as i64, grid.rows() as i64);
+    let original = grid.clone();
+    for r in 0..rows {
+        for c in 0..cols {
+            if original.get(c as usize, r as usize) != Some(Status::Obstacle) {
+                continue;
+            }
+            for dr in -k..=k {
+                for dc in -k..=k {
+                    let (nc, nr) = (c + dc, r + dr);
+                    if nc >= 0 && nr >= 0 && nc < cols && nr < rows && original.get(nc as usize, nr as usize) == Some(Status::Unknown) {
+                        let _ = grid.set(nc, nr, Status::Obstacle);
+                    }
+                }
+            }
+        }
+    }
+}
+
 fn check_settings(s: &CutPlanSettings) -> Result<(), DiscoveryError> {
     let mm = |name, v: f64, lo: f64, hi: f64, range| {
         if v.is_finite() && (lo..=hi).contains(&v) {
@@ -121,6 +158,7 @@ fn check_settings(s: &CutPlanSettings) -> Result<(), DiscoveryError> {
     mm("cut_level", s.cut_level as f64, 1.0, 10_000.0, "1..=10000")?;
     mm("cut_point_distance_mm", s.cut_point_distance_mm, 0.0, 10_000.0, "0..=10000 mm")?;
     mm("max_jump_mm", s.max_jump_mm, 0.0, 100_000.0, "0..=100000 mm")?;
+    mm("seal_mm", s.seal_mm, 0.0, 1000.0, "0..=1000 mm")?;
     Ok(())
 }
 
@@ -141,6 +179,7 @@ mod tests {
             cut_level: 3,
             cut_point_distance_mm: 0.0,
             max_jump_mm: 0.0,
+            seal_mm: 0.0,
             ..CutPlanSettings::default()
         };
         let (plan, h) = plan_cut_path(&m, pose, &s).unwrap();
@@ -174,7 +213,7 @@ mod tests {
             }
         }
         let pose = Pose::default();
-        let s = CutPlanSettings { termination: Termination::AllKnown, ..CutPlanSettings::default() };
+        let s = CutPlanSettings { termination: Termination::AllKnown, seal_mm: 0.0, ..CutPlanSettings::default() };
         assert_eq!(plan_cut_path(&m, pose, &s).unwrap().0, CutPlan::Explored);
         // Open one unknown cell inside: unknown remains but no level has 3 points.
         m.set(1, 1, Cell::Unknown);
@@ -182,5 +221,30 @@ mod tests {
         assert_eq!(plan, CutPlan::NoCut { peak_mm: Some(Vector2::new(150.0, 150.0)) });
         let bad = CutPlanSettings { cut_level: 0, ..s };
         assert!(plan_cut_path(&m, pose, &bad).unwrap_err().to_string().contains("cut_level"));
+    }
+
+    #[test]
+    fn sealing_closes_gaps_between_wall_dots() {
+        // The robot's known disc inside a ring of obstacle dots every 3 cells, radius 6 cells. Unsealed,
+        // the flood leaks between the dots to the window's edge (heights up to the window's reach);
+        // sealed by 1 cell, the 2-cell gaps close and nothing outside the ring is reached.
+        let mut m = ExplorationMap::new(100.0).unwrap();
+        let pose = Pose { x_mm: 50.0, y_mm: 50.0, heading_deg: 0.0 };
+        m.mark_footprint(pose, 150.0).unwrap();
+        for c in -6i32..=6 {
+            for r in -6i32..=6 {
+                let ring = c.abs().max(r.abs()) == 6;
+                if ring && (c + r).rem_euclid(3) == 0 {
+                    m.set(c, r, Cell::Obstacle);
+                }
+            }
+        }
+        let open = CutPlanSettings { relative_width_mm: 2100.0, relative_height_mm: 2100.0, seal_mm: 0.0, ..CutPlanSettings::default() };
+        let (_, h) = plan_cut_path(&m, pose, &open).unwrap();
+        assert!(h.height(0, 0).is_some_and(|v| v > 0), "leaks to the corner: {:?}", h.height(0, 0));
+        let sealed = CutPlanSettings { seal_mm: 100.0, ..open };
+        let (_, h) = plan_cut_path(&m, pose, &sealed).unwrap();
+        assert_eq!(h.height(0, 0), Some(height_map::UNREACHED));
+        assert!(h.max_height() <= 4, "only the inside of the ring: {}", h.max_height());
     }
 }

@@ -1,0 +1,301 @@
+//! The Spline Discovery Task (report 5.3.7.6, Code 5-18 … 5-26): explore by driving splines along the
+//! cut level of the height map, re-planning as the robot's map grows.
+//!
+//! Each tick: update the robot's map from its senses; while following a spline, look ahead over the
+//! sweep angle and range on that map — an obstacle in the critical area stops the robot and turns it
+//! away, one farther ahead makes it re-plan; a bump backs off and turns. When a spline ends, re-plan:
+//! window, flood, cut, sort, thin (`plan_cut_path`). It finishes when no height above the termination
+//! level remains in the window.
+//!
+//! Guards the report lacks: the cut level can fail to give three points (then drive to the peak, or
+//! stop); and a stall guard ends the task when re-plans stop adding anything to the map, so it cannot
+//! re-plan forever.
+
+use nalgebra::Vector2;
+use serde::{Deserialize, Serialize};
+
+use super::cut_level::Termination;
+use super::sensing::{freer_side_deg, Recovery, Senses};
+use super::{plan_cut_path, CutPlan, CutPlanSettings};
+use crate::config::{keys, Config};
+use crate::maps::exploration::{Cell, ExplorationMap};
+use crate::tasks::spline_navigation::SplineNavigationTask;
+use crate::tasks::{Task, TaskContext, TaskError, TaskStep};
+
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct SplineDiscoverySettings {
+    pub plan: CutPlanSettings,
+    /// SPLINEDISCOVERYTASK_EXPLORATION_MAP_GRID_SIZE.
+    pub cell_mm: f64,
+    /// SPLINEDISCOVERYTASK_SWEEP_ANGLE, SPLINEDISCOVERYTASK_RANGE_MM (beyond the bumper).
+    pub sweep_deg: f64,
+    pub range_mm: f64,
+    /// SPLINENAVIGATIONTASK_CRITICAL_AREA_DISTANCE_MM, measured from the bumper here.
+    pub critical_mm: f64,
+    /// SPLINEDISCOVERYTASK_DETOUR_ANGLE: the turn after a critical obstacle or a bump (report: 90°).
+    pub detour_deg: f64,
+    pub robot_radius_mm: f64,
+    /// Re-plans in a row that add fewer than `stall_min_cells` known cells before the task gives up.
+    pub stall_replans: u32,
+    pub stall_min_cells: usize,
+    /// Turn once on the spot at the start so the IR paints a first circle of the room.
+    pub initial_scan: bool,
+}
+
+impl Default for SplineDiscoverySettings {
+    fn default() -> Self {
+        Self {
+            plan: CutPlanSettings {
+                relative_width_mm: 16_000.0,
+                relative_height_mm: 16_000.0,
+                cut_level: 3,
+                max_height: 60,
+                cut_point_distance_mm: 300.0,
+                min_points: 3,
+                termination: Termination::AtOrBelow(1),
+                flood_mode: super::height_map::FloodMode::ObstaclesBlock,
+                max_jump_mm: 500.0,
+                seal_mm: 150.0,
+                discovered: super::height_map::Discovered::OpenOrSeen,
+            },
+            cell_mm: 100.0,
+            sweep_deg: 30.0,
+            range_mm: 300.0,
+            critical_mm: 120.0,
+            detour_deg: 90.0,
+            robot_radius_mm: 165.0,
+            stall_replans: 12,
+            stall_min_cells: 4,
+            initial_scan: true,
+        }
+    }
+}
+
+impl SplineDiscoverySettings {
+    /// The defaults, with the keys of the configuration whose meaning and unit match this
+    /// implementation (grid size, sweep angle, range, cut-point distance, detour angle, robot radius).
+    /// The schema's cut level and maximum height are fractions of a real-valued height there, but steps
+    /// (cells) here, and its 4 m window is smaller than a room; those keep the defaults above.
+    pub fn from_config(c: &Config) -> Self {
+        let mut s = Self::default();
+        s.cell_mm = c.f64(keys::SPLINE_DISCOVERY_GRID_SIZE_MM);
+        s.sweep_deg = c.f64(keys::SPLINE_DISCOVERY_SWEEP_ANGLE_DEG);
+        s.range_mm = c.f64(keys::SPLINE_DISCOVERY_RANGE_MM);
+        s.plan.cut_point_distance_mm = c.f64(keys::SPLINE_DISCOVERY_CUT_POINT_DISTANCE_MM);
+        s.robot_radius_mm = c.f64(keys::ROBOT_RADIUS_MM);
+        s
+    }
+}
+
+enum Phase {
+    Start,
+    Scan(Recovery),
+    Plan,
+    Follow(Box<SplineNavigationTask>),
+    Recover(Recovery),
+    Done(String),
+}
+
+pub struct SplineDiscoveryTask {
+    s: SplineDiscoverySettings,
+    senses: Senses,
+    phase: Phase,
+    replans: u32,
+    stalled_replans: u32,
+    known_at_last_plan: usize,
+    /// The report's `lastProcessWasCollision`: a far obstacle re-plans once, not on every tick.
+    last_was_collision: bool,
+    last_replan_ms: f64,
+    bumps: u32,
+    critical_turns: u32,
+    peak_drives: u32,
+    last_level: Option<i32>,
+    last_plan_points: usize,
+}
+
+/// Shortest time between two look-ahead re-plans; a plan needs a moment to turn the robot away.
+const LOOKAHEAD_REPLAN_COOLDOWN_MS: f64 = 1000.0;
+
+impl SplineDiscoveryTask {
+    pub fn new(s: SplineDiscoverySettings) -> Result<Self, TaskError> {
+        let senses = Senses::new(s.cell_mm, s.robot_radius_mm)
+            .map_err(|e| TaskError::BadParameter { name: "cell_mm".into(), value: s.cell_mm.to_string(), allowed: e.to_string() })?;
+        Ok(Self {
+            phase: Phase::Start,
+            s,
+            senses,
+            replans: 0,
+            stalled_replans: 0,
+            known_at_last_plan: 0,
+            last_was_collision: false,
+            last_replan_ms: f64::NEG_INFINITY,
+            bumps: 0,
+            critical_turns: 0,
+            peak_drives: 0,
+            last_level: None,
+            last_plan_points: 0,
+        })
+    }
+
+    /// The robot's map (odometry frame), for drawing and for the exploration figures.
+    pub fn map(&self) -> &ExplorationMap {
+        &self.senses.map
+    }
+
+    fn known(&self) -> usize {
+        let m = &self.senses.map;
+        m.count(Cell::Open) + m.count(Cell::SeenFree) + m.count(Cell::Obstacle)
+    }
+
+    fn replan(&mut self, ctx: &TaskContext) -> Result<Phase, TaskError> {
+        self.replans += 1;
+        self.last_replan_ms = ctx.now_ms;
+        let known = self.known();
+        if known < self.known_at_last_plan + self.s.stall_min_cells {
+            self.stalled_replans += 1;
+        } else {
+            self.stalled_replans = 0;
+            self.known_at_last_plan = known;
+        }
+        if self.stalled_replans >= self.s.stall_replans {
+            return Ok(Phase::Done(format!("stalled: {} re-plans without new map cells", self.stalled_replans)));
+        }
+        let (plan, _) = plan_cut_path(&self.senses.map, ctx.pose, &self.s.plan).map_err(|e| TaskError::Failed(e.to_string()))?;
+        let points = match plan {
+            CutPlan::Explored => return Ok(Phase::Done("explored: no height above the termination level".into())),
+            CutPlan::NoCut { peak_mm: None } => return Ok(Phase::Done("explored: no cut level and no peak".into())),
+            CutPlan::NoCut { peak_mm: Some(p) } => {
+                self.peak_drives += 1;
+                self.last_level = None;
+                vec![p]
+            }
+            CutPlan::Path { level, waypoints_mm } => {
+                self.last_level = Some(level);
+                waypoints_mm
+            }
+        };
+        self.last_plan_points = points.len();
+        let here = Vector2::new(ctx.pose.x_mm, ctx.pose.y_mm);
+        let points: Vec<Vector2<f64>> = points.into_iter().filter(|p| (p - here).norm() > 1.0).collect();
+        if points.is_empty() {
+            return Ok(Phase::Recover(Recovery::without_backup(self.s.detour_deg, ctx.settings)));
+        }
+        Ok(Phase::Follow(Box::new(SplineNavigationTask::new(points, None)?)))
+    }
+}
+
+impl Task for SplineDiscoveryTask {
+    fn name(&self) -> &str {
+        "spline-discovery"
+    }
+
+    fn tick(&mut self, ctx: &TaskContext) -> Result<TaskStep, TaskError> {
+        self.senses.update(ctx).map_err(|e| TaskError::Failed(format!("robot map: {e}")))?;
+        if ctx.bumped() && !matches!(self.phase, Phase::Recover(_) | Phase::Done(_)) {
+            self.bumps += 1;
+            let both = freer_side_deg(&self.senses.map, ctx.pose, self.s.robot_radius_mm, self.s.detour_deg);
+            self.phase = Phase::Recover(Recovery::after_bump(ctx.bump_left, ctx.bump_right, self.s.detour_deg, both, ctx.settings));
+        }
+        for _ in 0..3 {
+            match &mut self.phase {
+                Phase::Done(_) => return Ok(TaskStep::Finished),
+                Phase::Scan(r) | Phase::Recover(r) => match r.tick(ctx) {
+                    Some(w) => return Ok(TaskStep::Drive(w)),
+                    None => self.phase = Phase::Plan,
+                },
+                Phase::Start => {
+                    self.phase = if self.s.initial_scan { Phase::Scan(Recovery::without_backup(360.0, ctx.settings)) } else { Phase::Plan };
+                }
+                Phase::Plan => self.phase = self.replan(ctx)?,
+                Phase::Follow(nav) => {
+                    let ahead = self.senses.obstacle_ahead(ctx.pose, self.s.sweep_deg, self.s.range_mm, 20.0);
+                    match ahead {
+                        Some(d) if d <= self.s.critical_mm => {
+                            self.critical_turns += 1;
+                            self.last_was_collision = true;
+                            let turn = freer_side_deg(&self.senses.map, ctx.pose, self.s.robot_radius_mm, self.s.detour_deg);
+                            self.phase = Phase::Recover(Recovery::without_backup(turn, ctx.settings));
+                            continue;
+                        }
+                        Some(_) if !self.last_was_collision && ctx.now_ms - self.last_replan_ms > LOOKAHEAD_REPLAN_COOLDOWN_MS => {
+                            self.last_was_collision = true;
+                            self.phase = Phase::Plan;
+                            continue;
+                        }
+                        Some(_) => {}
+                        None => self.last_was_collision = false,
+                    }
+                    match nav.tick(ctx)? {
+                        TaskStep::Drive(w) => return Ok(TaskStep::Drive(w)),
+                        TaskStep::Finished => self.phase = Phase::Plan,
+                    }
+                }
+            }
+        }
+        Ok(TaskStep::Drive(Default::default()))
+    }
+
+    fn progress(&self) -> f64 {
+        match self.phase {
+            Phase::Done(_) => 1.0,
+            _ => 0.0,
+        }
+    }
+
+    fn figures(&self) -> serde_json::Value {
+        let m = &self.senses.map;
+        serde_json::json!({
+            "replans": self.replans,
+            "bumps": self.bumps,
+            "critical_turns": self.critical_turns,
+            "peak_drives": self.peak_drives,
+            "cut_level": self.last_level,
+            "plan_points": self.last_plan_points,
+            "open_cells": m.count(Cell::Open),
+            "seen_free_cells": m.count(Cell::SeenFree),
+            "obstacle_cells": m.count(Cell::Obstacle),
+            "cell_mm": m.cell_mm(),
+            "finished_reason": match &self.phase { Phase::Done(r) => Some(r.clone()), _ => None },
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::metrics::exploration_figures;
+    use super::super::sensing::world;
+    use super::*;
+    use crate::geometry::Pose;
+    use crate::maps::physical::PhysicalMap;
+
+    #[test]
+    fn explores_the_test_room_without_overlapping_a_wall() {
+        // Measured: swept 0.57, mapped 0.91, walls 0.97, finished by the termination level in 134 s.
+        let f = run_room(SplineDiscoverySettings::default(), "map");
+        assert!(f.mapped_coverage > 0.85 && f.swept_coverage > 0.5 && f.wall_recall > 0.9, "{f:?}");
+    }
+
+    #[test]
+    fn sweeps_the_test_room_when_only_swept_cells_count() {
+        let mut s = SplineDiscoverySettings::default();
+        s.plan.discovered = super::super::height_map::Discovered::OpenOnly;
+        // Measured: swept 0.74, mapped 0.93 in 186 s (ends by the stall guard once the pockets left are
+        // narrower than the robot).
+        let f = run_room(s, "sweep");
+        assert!(f.swept_coverage > 0.68, "{f:?}");
+    }
+
+    fn run_room(s: SplineDiscoverySettings, label: &str) -> super::super::metrics::ExplorationFigures {
+        let room = PhysicalMap::test_room();
+        let cfg = Config::new();
+        let start = Pose { x_mm: 1000.0, y_mm: 1500.0, heading_deg: 0.0 };
+        let mut task = SplineDiscoveryTask::new(s).unwrap();
+        let out = world::run(&mut task, &room, start, 1800.0, &cfg);
+        let f = exploration_figures(&room, start, Pose { x_mm: 0.0, y_mm: 0.0, heading_deg: 0.0 }, task.map(), &out.trail, 165.0, 50.0);
+        eprintln!("spline discovery {label}: finished={} sim_s={:.0} bumps={} overlaps={} {:?} {}", out.finished, out.sim_s, out.bumps, out.overlaps, f, task.figures());
+        assert!(out.finished, "must terminate: {}", task.figures());
+        assert_eq!(out.overlaps, 0, "the body never overlaps a wall");
+        assert!(f.map_accuracy > 0.98, "{f:?}");
+        f
+    }
+}
