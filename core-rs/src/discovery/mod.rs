@@ -4,6 +4,7 @@
 
 pub mod cut_level;
 pub mod frontier;
+pub mod frontier_task;
 pub mod height_map;
 pub mod metrics;
 pub mod path_sort;

@@ -299,3 +299,76 @@ mod tests {
         f
     }
 }
+
+#[cfg(test)]
+mod comparison {
+    //! The three strategies on the same room, same start, same world: the figures the benchmark
+    //! reports, at test scale. The bounce Discovery has no map of its own; a wrapper builds one from
+    //! its senses exactly as the exploration tasks do, so mapped coverage is comparable.
+    use super::super::frontier_task::{FrontierTask, FrontierTaskSettings};
+    use super::super::height_map::Discovered;
+    use super::super::metrics::{exploration_figures, ExplorationFigures};
+    use super::super::sensing::{world, Senses};
+    use super::*;
+    use crate::geometry::Pose;
+    use crate::maps::physical::PhysicalMap;
+    use crate::tasks::discovery_bounce::DiscoveryTask;
+
+    struct Mapped<T: Task> {
+        inner: T,
+        senses: Senses,
+    }
+    impl<T: Task> Task for Mapped<T> {
+        fn name(&self) -> &str {
+            self.inner.name()
+        }
+        fn tick(&mut self, ctx: &TaskContext) -> Result<TaskStep, TaskError> {
+            self.senses.update(ctx).map_err(|e| TaskError::Failed(e.to_string()))?;
+            self.inner.tick(ctx)
+        }
+        fn progress(&self) -> f64 {
+            self.inner.progress()
+        }
+        fn figures(&self) -> serde_json::Value {
+            self.inner.figures()
+        }
+    }
+
+    fn score(room: &PhysicalMap, start: Pose, map: &ExplorationMap, trail: &[Pose]) -> ExplorationFigures {
+        exploration_figures(room, start, Pose::default(), map, trail, 165.0, 50.0)
+    }
+
+    #[test]
+    fn spline_discovery_sweeps_more_than_bounce_in_the_same_time() {
+        let room = PhysicalMap::test_room();
+        let cfg = Config::new();
+        let start = Pose { x_mm: 1000.0, y_mm: 1500.0, heading_deg: 0.0 };
+        let mut sweep = SplineDiscoverySettings::default();
+        sweep.plan.discovered = Discovered::OpenOnly;
+        let mut sd = SplineDiscoveryTask::new(sweep).unwrap();
+        let sd_out = world::run(&mut sd, &room, start, 1800.0, &cfg);
+        let sd_f = score(&room, start, sd.map(), &sd_out.trail);
+
+        let mut sdm = SplineDiscoveryTask::new(SplineDiscoverySettings::default()).unwrap();
+        let sdm_out = world::run(&mut sdm, &room, start, 1800.0, &cfg);
+        let sdm_f = score(&room, start, sdm.map(), &sdm_out.trail);
+
+        let mut fr = FrontierTask::new(FrontierTaskSettings::default()).unwrap();
+        let fr_out = world::run(&mut fr, &room, start, 1800.0, &cfg);
+        let fr_f = score(&room, start, fr.map(), &fr_out.trail);
+
+        // Bounce gets exactly the sweeping Spline Discovery's time.
+        let mut b = Mapped { inner: DiscoveryTask::new(None), senses: Senses::new(100.0, 165.0).unwrap() };
+        let b_out = world::run(&mut b, &room, start, sd_out.sim_s, &cfg);
+        let b_f = score(&room, start, &b.senses.map, &b_out.trail);
+
+        for (name, o, f) in [("spline-discovery (sweep)", &sd_out, &sd_f), ("spline-discovery (map)", &sdm_out, &sdm_f), ("frontier", &fr_out, &fr_f), ("bounce", &b_out, &b_f)] {
+            eprintln!(
+                "| {name} | swept {:.3} | mapped {:.3} | accuracy {:.3} | walls {:.3} | path {:.1} m | {:.0} s | bumps {} | finished {} |",
+                f.swept_coverage, f.mapped_coverage, f.map_accuracy, f.wall_recall, f.true_path_mm / 1000.0, o.sim_s, o.bumps, o.finished
+            );
+        }
+        assert!(sd_f.swept_coverage > b_f.swept_coverage, "sweep {sd_f:?} vs bounce {b_f:?}");
+        assert!(sdm_f.mapped_coverage > 0.85 && fr_f.mapped_coverage > 0.85);
+    }
+}
