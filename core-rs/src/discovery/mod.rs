@@ -47,6 +47,9 @@ pub struct CutPlanSettings {
     pub seal_mm: f64,
     /// Whether seen-free cells count as discovered (map the room) or only swept ones (cover its floor).
     pub discovered: Discovered,
+    /// > 0: keep only cut points a disc of this radius can reach on the robot's map and route to them
+    /// with A* (see `routed_plan`); 0: the report's plain geometric tour.
+    pub route_inflate_mm: f64,
 }
 
 impl Default for CutPlanSettings {
@@ -63,6 +66,7 @@ impl Default for CutPlanSettings {
             max_jump_mm: 600.0,
             seal_mm: 150.0,
             discovered: Discovered::OpenOrSeen,
+            route_inflate_mm: 0.0,
         }
     }
 }
@@ -106,6 +110,9 @@ pub fn plan_cut_path(map: &ExplorationMap, pose: Pose, s: &CutPlanSettings) -> R
     if is_explored(&heights, s.termination) {
         return Ok((CutPlan::Explored, heights));
     }
+    if s.route_inflate_mm > 0.0 {
+        return Ok((routed_plan(map, pose, s, &heights, (c0, r0)), heights));
+    }
     let Some(cut) = cut_lowering(&heights, s.cut_level, s.min_points) else {
         let peak_mm = heights.peak.map(|p| {
             let [x, y] = to_mm(p);
@@ -119,6 +126,69 @@ pub fn plan_cut_path(map: &ExplorationMap, pose: Pose, s: &CutPlanSettings) -> R
     let thinned = thin(&run, s.cut_point_distance_mm);
     let waypoints_mm = thinned.iter().map(|p| Vector2::new(p[0], p[1])).collect();
     Ok((CutPlan::Path { level: cut.level, waypoints_mm }, heights))
+}
+
+/// The cut path restricted to what the robot can reach: cut points are kept only when a disc of the
+/// inflation radius can get there on the robot's map (unknown space counted passable, obstacles
+/// inflated), the tour starts at the point nearest *along the way* rather than as the crow flies, and
+/// when that way bends around something, its A* path (thinned) is driven first. Levels are lowered until
+/// `min_points` reachable points exist; with none at any level, the reachable peak; with no reachable
+/// peak, the window is explored as far as the robot can tell.
+fn routed_plan(map: &ExplorationMap, pose: Pose, s: &CutPlanSettings, heights: &HeightMap, origin: (i32, i32)) -> CutPlan {
+    use planner::{astar, distance_field, PassGrid};
+    let cell = map.cell_mm();
+    let margin = (s.cut_level.max(1) + 3).min(200);
+    let grid = PassGrid::from_exploration(map, s.route_inflate_mm, margin, true);
+    let start = map.cell_of(pose.x_mm, pose.y_mm);
+    let field = distance_field(&grid, start);
+    let map_cell = |(c, r): (usize, usize)| (origin.0 + c as i32, origin.1 + r as i32);
+    let top = s.cut_level.min(heights.max_height());
+    let mut chosen: Option<(i32, Vec<(i32, i32)>)> = None;
+    for level in (1..=top).rev() {
+        let pts: Vec<(i32, i32)> =
+            cut_level::cut_points(heights, level).into_iter().map(map_cell).filter(|&(c, r)| field.get(c, r).is_some()).collect();
+        if pts.len() >= s.min_points.max(1) {
+            chosen = Some((level, pts));
+            break;
+        }
+    }
+    let center_mm = |(c, r): (i32, i32)| {
+        let (x, y) = map.cell_center_mm(c, r);
+        [x, y]
+    };
+    let Some((level, pts)) = chosen else {
+        // The highest reachable cell, if any is above 0.
+        let mut best: Option<((i32, i32), i32)> = None;
+        for (i, &h) in heights.heights.iter().enumerate() {
+            let c = map_cell((i % heights.cols, i / heights.cols));
+            if h > 0 && field.get(c.0, c.1).is_some() && best.is_none_or(|(_, bh)| h > bh) {
+                best = Some((c, h));
+            }
+        }
+        return match best {
+            Some((c, _)) => CutPlan::NoCut { peak_mm: Some(Vector2::from(center_mm(c))) },
+            None => CutPlan::Explored,
+        };
+    };
+    let first = pts
+        .iter()
+        .copied()
+        .min_by(|a, b| field.get(a.0, a.1).unwrap_or(f64::INFINITY).total_cmp(&field.get(b.0, b.1).unwrap_or(f64::INFINITY)))
+        .unwrap_or(pts[0]);
+    let pts_mm: Vec<Pt> = pts.iter().map(|&p| center_mm(p)).collect();
+    let sorted = sort_nearest_neighbour(&pts_mm, Some(center_mm(first)));
+    let run = if s.max_jump_mm > 0.0 { leading_run(&sorted, s.max_jump_mm) } else { sorted };
+    let mut way: Vec<Pt> = Vec::new();
+    let crow = ((first.0 - start.0) as f64).hypot((first.1 - start.1) as f64);
+    let along = field.get(first.0, first.1).unwrap_or(0.0);
+    if along > 1.2 * crow + 2.0 {
+        if let Some(p) = astar(&grid, start, first) {
+            way.extend(p.cells.iter().skip(1).map(|&c| center_mm(c)));
+        }
+    }
+    way.extend(run);
+    let thinned = thin(&way, s.cut_point_distance_mm.min(3.0 * cell));
+    CutPlan::Path { level, waypoints_mm: thinned.iter().map(|p| Vector2::new(p[0], p[1])).collect() }
 }
 
 /// Turns Unknown cells within `k` cells (Chebyshev) of an Obstacle into Obstacle.
@@ -160,6 +230,7 @@ fn check_settings(s: &CutPlanSettings) -> Result<(), DiscoveryError> {
     mm("cut_point_distance_mm", s.cut_point_distance_mm, 0.0, 10_000.0, "0..=10000 mm")?;
     mm("max_jump_mm", s.max_jump_mm, 0.0, 100_000.0, "0..=100000 mm")?;
     mm("seal_mm", s.seal_mm, 0.0, 1000.0, "0..=1000 mm")?;
+    mm("route_inflate_mm", s.route_inflate_mm, 0.0, 1000.0, "0..=1000 mm")?;
     Ok(())
 }
 

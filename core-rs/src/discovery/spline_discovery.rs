@@ -35,8 +35,9 @@ pub struct SplineDiscoverySettings {
     /// SPLINEDISCOVERYTASK_DETOUR_ANGLE: the turn after a critical obstacle or a bump (report: 90°).
     pub detour_deg: f64,
     pub robot_radius_mm: f64,
-    /// Re-plans in a row that add fewer than `stall_min_cells` known cells before the task gives up.
-    pub stall_replans: u32,
+    /// The task gives up when the map has not gained `stall_min_cells` known cells for `stall_s` seconds
+    /// (with at least a few re-plans tried meanwhile): nothing reachable is left to learn.
+    pub stall_s: f64,
     pub stall_min_cells: usize,
     /// Turn once on the spot at the start so the IR paints a first circle of the room.
     pub initial_scan: bool,
@@ -57,6 +58,7 @@ impl Default for SplineDiscoverySettings {
                 max_jump_mm: 500.0,
                 seal_mm: 150.0,
                 discovered: super::height_map::Discovered::OpenOrSeen,
+                route_inflate_mm: 130.0,
             },
             cell_mm: 100.0,
             sweep_deg: 30.0,
@@ -64,8 +66,8 @@ impl Default for SplineDiscoverySettings {
             critical_mm: 120.0,
             detour_deg: 90.0,
             robot_radius_mm: 165.0,
-            stall_replans: 12,
-            stall_min_cells: 4,
+            stall_s: 90.0,
+            stall_min_cells: 10,
             initial_scan: true,
         }
     }
@@ -101,8 +103,9 @@ pub struct SplineDiscoveryTask {
     senses: Senses,
     phase: Phase,
     replans: u32,
-    stalled_replans: u32,
-    known_at_last_plan: usize,
+    replans_since_progress: u32,
+    known_at_progress: usize,
+    progress_ms: Option<f64>,
     /// The report's `lastProcessWasCollision`: a far obstacle re-plans once, not on every tick.
     last_was_collision: bool,
     last_replan_ms: f64,
@@ -125,8 +128,9 @@ impl SplineDiscoveryTask {
             s,
             senses,
             replans: 0,
-            stalled_replans: 0,
-            known_at_last_plan: 0,
+            replans_since_progress: 0,
+            known_at_progress: 0,
+            progress_ms: None,
             last_was_collision: false,
             last_replan_ms: f64::NEG_INFINITY,
             bumps: 0,
@@ -149,16 +153,11 @@ impl SplineDiscoveryTask {
 
     fn replan(&mut self, ctx: &TaskContext) -> Result<Phase, TaskError> {
         self.replans += 1;
+        self.replans_since_progress += 1;
         self.last_replan_ms = ctx.now_ms;
-        let known = self.known();
-        if known < self.known_at_last_plan + self.s.stall_min_cells {
-            self.stalled_replans += 1;
-        } else {
-            self.stalled_replans = 0;
-            self.known_at_last_plan = known;
-        }
-        if self.stalled_replans >= self.s.stall_replans {
-            return Ok(Phase::Done(format!("stalled: {} re-plans without new map cells", self.stalled_replans)));
+        let since = ctx.now_ms - self.progress_ms.unwrap_or(ctx.now_ms);
+        if since > self.s.stall_s * 1000.0 && self.replans_since_progress >= 5 {
+            return Ok(Phase::Done(format!("stalled: the map gained nothing in {:.0} s over {} re-plans", since / 1000.0, self.replans_since_progress)));
         }
         let (plan, _) = plan_cut_path(&self.senses.map, ctx.pose, &self.s.plan).map_err(|e| TaskError::Failed(e.to_string()))?;
         let points = match plan {
@@ -191,6 +190,12 @@ impl Task for SplineDiscoveryTask {
 
     fn tick(&mut self, ctx: &TaskContext) -> Result<TaskStep, TaskError> {
         self.senses.update(ctx).map_err(|e| TaskError::Failed(format!("robot map: {e}")))?;
+        let known = self.known();
+        if self.progress_ms.is_none() || known >= self.known_at_progress + self.s.stall_min_cells {
+            self.known_at_progress = known;
+            self.progress_ms = Some(ctx.now_ms);
+            self.replans_since_progress = 0;
+        }
         if ctx.bumped() && !matches!(self.phase, Phase::Recover(_) | Phase::Done(_)) {
             self.bumps += 1;
             let both = freer_side_deg(&self.senses.map, ctx.pose, self.s.robot_radius_mm, self.s.detour_deg);
@@ -270,7 +275,7 @@ mod tests {
 
     #[test]
     fn explores_the_test_room_without_overlapping_a_wall() {
-        // Measured: swept 0.57, mapped 0.91, walls 0.97, finished by the termination level in 134 s.
+        // Measured: swept 0.67, mapped 0.93, walls 0.97, finished by the termination level in 241 s.
         let f = run_room(SplineDiscoverySettings::default(), "map");
         assert!(f.mapped_coverage > 0.85 && f.swept_coverage > 0.5 && f.wall_recall > 0.9, "{f:?}");
     }
@@ -279,10 +284,10 @@ mod tests {
     fn sweeps_the_test_room_when_only_swept_cells_count() {
         let mut s = SplineDiscoverySettings::default();
         s.plan.discovered = super::super::height_map::Discovered::OpenOnly;
-        // Measured: swept 0.74, mapped 0.93 in 186 s (ends by the stall guard once the pockets left are
-        // narrower than the robot).
+        // Measured: swept 0.78, mapped 0.93 in 200 s; on the bundled turtlebot3_world and aws_small_house
+        // plans 0.77 both. 0.7 leaves room for noise while still failing a strategy that only maps.
         let f = run_room(s, "sweep");
-        assert!(f.swept_coverage > 0.68, "{f:?}");
+        assert!(f.swept_coverage > 0.7, "{f:?}");
     }
 
     fn run_room(s: SplineDiscoverySettings, label: &str) -> super::super::metrics::ExplorationFigures {
@@ -370,5 +375,57 @@ mod comparison {
         }
         assert!(sd_f.swept_coverage > b_f.swept_coverage, "sweep {sd_f:?} vs bounce {b_f:?}");
         assert!(sdm_f.mapped_coverage > 0.85 && fr_f.mapped_coverage > 0.85);
+    }
+
+    /// Bundled floor plans, 3 strategies, a simulated-time budget: `cargo test --lib bundled_maps -- --ignored
+    /// --nocapture` (EMSS_MAP=name.png, EMSS_BUDGET_S to choose). Slow, so not part of the default run.
+    #[test]
+    #[ignore]
+    fn bundled_maps() {
+        let name = std::env::var("EMSS_MAP").unwrap_or_else(|_| "turtlebot3_world".into());
+        let budget: f64 = std::env::var("EMSS_BUDGET_S").ok().and_then(|v| v.parse().ok()).unwrap_or(1800.0);
+        let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/../public/maps");
+        let index: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(format!("{dir}/index.json")).unwrap()).unwrap();
+        let m = index["maps"].as_array().unwrap().iter().find(|m| m["name"] == name.as_str()).expect("map in index");
+        let bytes = std::fs::read(format!("{dir}/{}", m["file"].as_str().unwrap())).unwrap();
+        let room = PhysicalMap::from_png(&bytes, m["mm_per_px"].as_f64().unwrap()).unwrap();
+        let start = Pose { x_mm: m["start_x_mm"].as_f64().unwrap(), y_mm: m["start_y_mm"].as_f64().unwrap(), heading_deg: 0.0 };
+        let cfg = Config::new();
+        let mut sweep = SplineDiscoverySettings::default();
+        sweep.plan.discovered = Discovered::OpenOnly;
+        let mut rows = Vec::new();
+        let mut sd = SplineDiscoveryTask::new(sweep).unwrap();
+        let o = world::run(&mut sd, &room, start, budget, &cfg);
+        rows.push(("spline-discovery (sweep)", score(&room, start, sd.map(), &o.trail), o, sd.figures()));
+        let mut sdm = SplineDiscoveryTask::new(SplineDiscoverySettings::default()).unwrap();
+        let o = world::run(&mut sdm, &room, start, budget, &cfg);
+        if let Ok(path) = std::env::var("EMSS_DUMP") {
+            let trail: Vec<Pose> = o.trail.iter().map(|p| Pose { x_mm: p.x_mm - start.x_mm, y_mm: p.y_mm - start.y_mm, ..*p }).collect();
+            let (w, h, rgba, _) = super::super::metrics::robot_map_rgba(sdm.map(), &trail);
+            let k = 6u32;
+            let mut big = vec![0u8; (w * h * k * k * 4) as usize];
+            for y in 0..h * k {
+                for x in 0..w * k {
+                    let src = (((y / k) * w + x / k) * 4) as usize;
+                    let dst = ((y * w * k + x) * 4) as usize;
+                    big[dst..dst + 4].copy_from_slice(&rgba[src..src + 4]);
+                }
+            }
+            std::fs::write(path, crate::maps::physical::encode_png_rgba(w * k, h * k, &big).unwrap()).unwrap();
+        }
+        rows.push(("spline-discovery (map)", score(&room, start, sdm.map(), &o.trail), o, sdm.figures()));
+        let mut fr = FrontierTask::new(FrontierTaskSettings::default()).unwrap();
+        let o = world::run(&mut fr, &room, start, budget, &cfg);
+        rows.push(("frontier", score(&room, start, fr.map(), &o.trail), o, fr.figures()));
+        let mut b = Mapped { inner: DiscoveryTask::new(None), senses: Senses::new(100.0, 165.0).unwrap() };
+        let o = world::run(&mut b, &room, start, budget, &cfg);
+        rows.push(("bounce", score(&room, start, &b.senses.map, &o.trail), o, serde_json::Value::Null));
+        for (n, f, o, fig) in &rows {
+            eprintln!(
+                "| {name} | {n} | swept {:.3} | mapped {:.3} | acc {:.3} | walls {:.3} | path {:.1} m | path/bound {:.2} | {:.0} s | bumps {} | finished {} | {} |",
+                f.swept_coverage, f.mapped_coverage, f.map_accuracy, f.wall_recall, f.true_path_mm / 1000.0,
+                f.true_path_mm / f.sweep_lower_bound_mm, o.sim_s, o.bumps, o.finished, fig
+            );
+        }
     }
 }
