@@ -4,7 +4,7 @@
 import { existsSync, mkdirSync, statSync, writeFileSync, readFileSync } from 'node:fs';
 import { join } from 'node:path';
 import {
-  ROOT, CORE, TOOLS, GENERATED, WASM_TARGET, log, run, capture, lockedWasmBindgenVersion, wasmBindgenBin,
+  ROOT, CORE, TOOLS, GENERATED, WASM_TARGET, log, run, capture, lockedWasmBindgenVersion, wasmBindgenBin, optimiseWasm,
 } from './toolchain.mjs';
 
 const release = process.argv.includes('--release');
@@ -47,7 +47,7 @@ function buildCore() {
   if (release) {
     log('core', 'optimising the .wasm with wasm-opt (binaryen from npm)');
     const out = join(GENERATED, 'emss_core_bg.wasm');
-    run(join(ROOT, 'node_modules', '.bin', 'wasm-opt'), ['-O3', '--all-features', out, '-o', out]);
+    optimiseWasm(out, out);
   }
   writeFileSync(stamp, wanted);
 }

@@ -40,6 +40,18 @@ export function wasmBindgenBin() {
   return join(TOOLS, 'bin', process.platform === 'win32' ? 'wasm-bindgen.exe' : 'wasm-bindgen');
 }
 
+/**
+ * Optimises a wasm-bindgen output with wasm-opt from the npm `binaryen` package (never a distro's
+ * older binaryen, which breaks wasm-bindgen's externref table). No `--all-features`: that lets
+ * binaryen use proposals browsers do not ship yet (it emitted "compact imports" that Chromium
+ * rejects); the features come from the module's own target_features section instead.
+ */
+export const WASM_OPT_ARGS = ['-O3'];
+
+export function optimiseWasm(input, output) {
+  run(join(ROOT, 'node_modules', '.bin', process.platform === 'win32' ? 'wasm-opt.cmd' : 'wasm-opt'), [...WASM_OPT_ARGS, input, '-o', output]);
+}
+
 export function chromePath() {
   const candidates = [process.env.CHROME_PATH, '/usr/bin/chromium', '/usr/bin/chromium-browser', '/usr/bin/google-chrome'];
   return candidates.find((p) => p && existsSync(p)) ?? null;
