@@ -117,6 +117,17 @@ describe('Spline Lab', () => {
     await app.page.selectOption('#kernel', 'natural');
   });
 
+  it('plays the path back: the button toggles and the footprint moves over the floor', async () => {
+    const still = await floorPixels();
+    await app.page.click('[data-action="play"]');
+    expect(await app.page.textContent('[data-action="play"]')).toContain('Stop');
+    await app.page.waitForTimeout(400);
+    const playing = await floorPixels();
+    expect(changedPixels(still, playing)).toBeGreaterThan(50);
+    await app.page.click('[data-action="play"]');
+    expect(await app.page.textContent('[data-action="play"]')).toContain('Play');
+  });
+
   it('shows the core’s own message for a setting it rejects, and recovers', async () => {
     await app.page.fill('#target_speed_mm_s', '900');
     await app.page.waitForSelector('.lab-status[data-state="error"]');

@@ -109,6 +109,20 @@ describe('SplineLab (navigation curve, wheel curves, wheel speeds)', () => {
     }
   });
 
+  it('passes the kernel and chord-length choices through to the core', () => {
+    // Uneven spacing: uniform and chord-length parameters give different curves (equal spacing would not).
+    const pts: PointMm[] = [[0, 0], [100, 0], [1100, 600], [1200, 600]];
+    const len = (s: Partial<SplineLabSettings>) => withLab((lab) => lab.compute(pts, { ...SETTINGS, ...s }).path_length_mm);
+    const uniform = len({});
+    expect(len({ chord_length: true })).not.toBeCloseTo(uniform, 3);
+    expect(len({ kernel: 'catmull-rom' })).not.toBeCloseTo(uniform, 3);
+    expect(len({ kernel: 'clamped' })).not.toBeCloseTo(uniform, 3);
+    // Every curve through these points is at least as long as the polyline through them.
+    for (const s of [{}, { chord_length: true }, { kernel: 'catmull-rom' as const }]) {
+      expect(len(s)).toBeGreaterThanOrEqual(100 + Math.hypot(1000, 600) + 100 - 1e-6);
+    }
+  });
+
   it('rejects degenerate input with an error, not a crash, and keeps working afterwards', () => {
     withLab((lab) => {
       expect(() => lab.compute([[0, 0]], SETTINGS)).toThrow();

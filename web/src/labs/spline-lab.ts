@@ -264,7 +264,8 @@ class SplineLabPage {
       this.compute();
     }
     if (this.playStart !== null && this.result) {
-      this.playTick = (now - this.playStart) / this.settings.interval_ms;
+      // The frame's timestamp can precede the click's performance.now(): never a negative tick.
+      this.playTick = Math.max(0, (now - this.playStart) / this.settings.interval_ms);
       if (this.playTick >= this.result.ticks) this.stopPlayback();
       else this.redraw();
     }

@@ -126,7 +126,7 @@ export function drawSpeedPlot(ctx: CanvasRenderingContext2D, w: number, h: numbe
     series(ctx, a, s.speeds, 0, PALETTE.left);
     series(ctx, a, s.speeds, 1, PALETTE.right);
   }
-  if (s.tick !== null && s.tick < s.speeds.length) {
+  if (s.tick !== null && s.tick >= 0 && s.tick < s.speeds.length) {
     const x = Math.round(xOf(a, s.tick)) + 0.5;
     ctx.strokeStyle = PALETTE.selected;
     ctx.beginPath();
