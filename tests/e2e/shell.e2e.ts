@@ -30,9 +30,15 @@ describe('app shell', () => {
     await page.waitForSelector('section.page[data-route="/spline-lab"]:not([hidden])');
     expect(await page.$eval('section.page[data-route="/interface"]', (s) => (s as HTMLElement).hidden)).toBe(true);
     expect(await page.title()).toContain('Spline Lab');
+    await page.waitForSelector('.floor-canvas');
     await page.goBack();
     await page.waitForSelector('section.page[data-route="/interface"]:not([hidden])');
     expect(await page.$$eval('section.page', (s) => s.length)).toBe(2);
+    // Back on the lab: the same (not a re-mounted) page, its canvas sized to the page again.
+    await page.goForward();
+    await page.waitForSelector('section.page[data-route="/spline-lab"]:not([hidden])');
+    expect(await page.$$eval('.floor-canvas', (c) => c.length)).toBe(1);
+    await page.waitForFunction(() => (document.querySelector('.floor-canvas') as HTMLCanvasElement).width > 300);
   });
 
   it('sends an unknown route to the default page', async () => {

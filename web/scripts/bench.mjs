@@ -12,12 +12,12 @@
 // batch of k iterations per sample when one iteration is very short (so that the cost of the JS→WASM
 // call and the timer's granularity do not dominate); the per-iteration figure is the batch time / k.
 import { spawnSync } from 'node:child_process';
-import { existsSync, readFileSync } from 'node:fs';
-import { cpus } from 'node:os';
+import { mkdtempSync, readFileSync, rmSync } from 'node:fs';
+import { cpus, tmpdir } from 'node:os';
 import { join } from 'node:path';
 import { performance } from 'node:perf_hooks';
 import { pathToFileURL } from 'node:url';
-import { CORE, GENERATED, ROOT, capture, log, run } from './toolchain.mjs';
+import { CORE, GENERATED, ROOT, WASM_OPT_ARGS, capture, log, optimiseWasm, run } from './toolchain.mjs';
 
 const args = process.argv.slice(2);
 let minMs = 500;
@@ -68,12 +68,24 @@ function nativeRun() {
   return byName;
 }
 
-/** The WASM build `npm start` serves (web/src/core/generated), loaded in Node. */
+/**
+ * Two instances of the core in Node: the build `npm start` serves (web/src/core/generated, no
+ * wasm-opt) and the same module through wasm-opt as `npm run build` ships it. A query string makes
+ * Node load the glue twice, so each instance has its own memory.
+ */
 async function wasmLoad() {
   run('node', [join(ROOT, 'web', 'scripts', 'prepare.mjs')]);
-  const glue = await import(pathToFileURL(join(GENERATED, 'emss_core.js')).href);
-  glue.initSync({ module: readFileSync(join(GENERATED, 'emss_core_bg.wasm')) });
-  return glue;
+  const glueUrl = pathToFileURL(join(GENERATED, 'emss_core.js')).href;
+  const plain = await import(`${glueUrl}?plain`);
+  plain.initSync({ module: readFileSync(join(GENERATED, 'emss_core_bg.wasm')) });
+  const dir = mkdtempSync(join(tmpdir(), 'emss-bench-'));
+  const optPath = join(dir, 'emss_core_opt.wasm');
+  log('bench', 'optimising a copy of the core with wasm-opt, as `npm run build` does');
+  optimiseWasm(join(GENERATED, 'emss_core_bg.wasm'), optPath);
+  const opt = await import(`${glueUrl}?opt`);
+  opt.initSync({ module: readFileSync(optPath) });
+  rmSync(dir, { recursive: true, force: true });
+  return { plain, opt };
 }
 
 /** One round of WASM figures, timed like emss-bench times natively. */
@@ -107,9 +119,11 @@ function fmtTime(ms) {
   return `${(ms * 1e6).toFixed(0)} ns`;
 }
 
+const fmtRatio = (x) => (x === undefined ? '–' : `${x.toFixed(2)}×`);
+
 function table(rows) {
-  const head = ['workload', 'unit', 'native median', 'WASM median', 'WASM / native'];
-  const body = rows.map((r) => [r.name, r.unit, fmtTime(r.native_ms), fmtTime(r.wasm_ms), r.ratio === undefined ? '–' : `${r.ratio.toFixed(2)}×`]);
+  const head = ['workload', 'unit', 'native median', 'WASM median', 'WASM / native', 'wasm-opt median', 'wasm-opt / native'];
+  const body = rows.map((r) => [r.name, r.unit, fmtTime(r.native_ms), fmtTime(r.wasm_ms), fmtRatio(r.ratio), fmtTime(r.wasm_opt_ms), fmtRatio(r.ratio_opt)]);
   const widths = head.map((h, i) => Math.max(h.length, ...body.map((b) => b[i].length)));
   const line = (cells) => cells.map((c, i) => (i < 2 ? c.padEnd(widths[i]) : c.padStart(widths[i]))).join('  ');
   console.log(`\n${line(head)}\n${widths.map((w) => '─'.repeat(w)).join('  ')}`);
@@ -130,13 +144,16 @@ nativeBuild();
 const glue = await wasmLoad();
 const nativeRounds = [];
 const wasmRounds = [];
+const optRounds = [];
 for (let round = 1; round <= rounds; round++) {
-  log('bench', `round ${round}/${rounds}: native, then WASM under Node ${process.version} (≥ ${minMs} ms per workload each)`);
+  log('bench', `round ${round}/${rounds}: native, WASM, wasm-opt'd WASM under Node ${process.version} (≥ ${minMs} ms per workload each)`);
   nativeRounds.push(nativeRun());
-  wasmRounds.push(wasmRun(glue));
+  wasmRounds.push(wasmRun(glue.plain));
+  optRounds.push(wasmRun(glue.opt));
 }
 const native = medianRound(nativeRounds);
 const wasm = medianRound(wasmRounds);
+const wasmOpt = medianRound(optRounds);
 const names = [...new Set([...native.keys(), ...wasm.keys()])];
 if (names.length === 0) {
   console.log('\nNo benchmark workloads are registered yet (core-rs/src/bench/<area>.rs `workloads()`).');
@@ -145,6 +162,7 @@ if (names.length === 0) {
 const rows = names.map((name) => {
   const n = native.get(name);
   const w = wasm.get(name);
+  const o = wasmOpt.get(name);
   return {
     name,
     unit: n?.unit ?? '',
@@ -154,8 +172,11 @@ const rows = names.map((name) => {
     wasm_iterations: w?.iterations,
     wasm_batch: w?.batch,
     ratio: n && w ? w.median_ms / n.median_ms : undefined,
+    wasm_opt_ms: o?.median_ms,
+    ratio_opt: n && o ? o.median_ms / n.median_ms : undefined,
     native_rounds_ms: n?.rounds,
     wasm_rounds_ms: w?.rounds,
+    wasm_opt_rounds_ms: o?.rounds,
   };
 });
 
@@ -163,11 +184,9 @@ if (asJson) {
   for (const r of rows) console.log(JSON.stringify(r));
 } else {
   table(rows);
-  const stamp = join(GENERATED, '.stamp');
-  const optimised = existsSync(stamp) && readFileSync(stamp, 'utf8').endsWith('opt');
   const rustc = capture('rustc', ['--version'])?.trim() ?? 'rustc ?';
   console.log(
     `\nmedian time per iteration (median of ${rounds} alternating rounds); native: ${rustc}, release + LTO; WASM: Node ${process.version}, ` +
-      `${optimised ? 'wasm-opt -O3' : 'cargo release, no wasm-opt'}; CPU: ${cpus()[0]?.model ?? '?'} (${cpus().length} logical)`,
+      `cargo release, and the same through wasm-opt ${WASM_OPT_ARGS.join(' ')}; CPU: ${cpus()[0]?.model ?? '?'} (${cpus().length} logical)`,
   );
 }
