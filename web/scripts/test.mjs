@@ -2,11 +2,24 @@
 //   1. cargo test (the Rust core)   2. build the core to WASM   3. tsc (types of web/ and tests/)
 //   4. Vitest (TS units + the real WASM in Node)   5. e2e in headless Chromium
 // A part that fails does not stop the later ones (one run shows every failure); the exit code does.
+// `node web/scripts/test.mjs e2e vitest` (or `npm test -- e2e`) runs only the named parts:
+// rust, prepare, typecheck, vitest, e2e.
 import { join } from 'node:path';
 import { ROOT, CORE, log, run, chromePath } from './toolchain.mjs';
 
+const KEYS = ['rust', 'prepare', 'typecheck', 'vitest', 'e2e'];
+const only = process.argv.slice(2);
+for (const k of only) {
+  if (!KEYS.includes(k)) {
+    console.error(`[emss test] unknown part '${k}'; the parts are: ${KEYS.join(', ')}`);
+    process.exit(2);
+  }
+}
+
 const parts = [];
 function part(name, fn) {
+  const key = KEYS.find((k) => name.startsWith(k === 'rust' ? 'rust' : k));
+  if (only.length > 0 && !only.includes(key)) return;
   log('test', `── ${name} ──`);
   try {
     parts.push([name, fn() ?? 'passed']);
@@ -22,7 +35,8 @@ part('vitest (units + wasm integration)', () => run('npx', ['vitest', 'run', '--
 part('e2e (headless chromium)', () => {
   const chrome = chromePath();
   if (!chrome) {
-    const msg = 'NO CHROMIUM FOUND: set CHROME_PATH or `apt-get install -y chromium`; the e2e tests did not run';
+    const why = process.env.CHROME_PATH ? `CHROME_PATH=${process.env.CHROME_PATH} does not exist` : 'no system Chromium';
+    const msg = `NO CHROMIUM FOUND (${why}): set CHROME_PATH or \`apt-get install -y chromium\`; the e2e tests did not run`;
     console.error(`\n\x1b[41m\x1b[97m ${msg} \x1b[0m\n`);
     if (process.env.CI) throw new Error(msg);
     return 'SKIPPED: no Chromium (set CHROME_PATH); fails when CI is set';

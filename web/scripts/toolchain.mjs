@@ -52,7 +52,9 @@ export function optimiseWasm(input, output) {
   run(join(ROOT, 'node_modules', '.bin', process.platform === 'win32' ? 'wasm-opt.cmd' : 'wasm-opt'), [...WASM_OPT_ARGS, input, '-o', output]);
 }
 
+/** The Chromium for the e2e tests: CHROME_PATH when set (and then only it), else a system one, or null. */
 export function chromePath() {
-  const candidates = [process.env.CHROME_PATH, '/usr/bin/chromium', '/usr/bin/chromium-browser', '/usr/bin/google-chrome'];
-  return candidates.find((p) => p && existsSync(p)) ?? null;
+  if (process.env.CHROME_PATH) return existsSync(process.env.CHROME_PATH) ? process.env.CHROME_PATH : null;
+  const candidates = ['/usr/bin/chromium', '/usr/bin/chromium-browser', '/usr/bin/google-chrome'];
+  return candidates.find((p) => existsSync(p)) ?? null;
 }

@@ -27,9 +27,14 @@ export const CHROMIUM_ARGS = [
   '--disable-sync',
 ];
 
+/** CHROME_PATH when set (a wrong one is an error, not a silent fallback), else the system Chromium. */
 export function chromiumPath(): string {
-  const candidates = [process.env.CHROME_PATH, '/usr/bin/chromium', '/usr/bin/chromium-browser', '/usr/bin/google-chrome'];
-  const found = candidates.find((p) => p && existsSync(p));
+  const env = process.env.CHROME_PATH;
+  if (env) {
+    if (!existsSync(env)) throw new Error(`CHROME_PATH is ${env}, which does not exist`);
+    return env;
+  }
+  const found = ['/usr/bin/chromium', '/usr/bin/chromium-browser', '/usr/bin/google-chrome'].find((p) => existsSync(p));
   if (!found) throw new Error('no Chromium found: set CHROME_PATH or install it (`apt-get install -y chromium`)');
   return found;
 }
