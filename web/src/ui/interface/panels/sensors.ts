@@ -106,9 +106,9 @@ function plot(canvas: HTMLCanvasElement, title: string, pts: [number, number][])
   const ctx = canvas.getContext('2d')!;
   const { width: w, height: h } = canvas;
   ctx.clearRect(0, 0, w, h);
-  ctx.fillStyle = '#fff';
+  ctx.fillStyle = '#0b1015';
   ctx.fillRect(0, 0, w, h);
-  ctx.fillStyle = '#333';
+  ctx.fillStyle = '#8595a3';
   ctx.font = '11px system-ui, sans-serif';
   ctx.fillText(title, 4, 12);
   if (pts.length < 2) return;
@@ -132,7 +132,7 @@ function plot(canvas: HTMLCanvasElement, title: string, pts: [number, number][])
     if (i === 0) ctx.moveTo(x, y);
     else ctx.lineTo(x, y);
   });
-  ctx.strokeStyle = 'rgb(20, 90, 200)';
+  ctx.strokeStyle = 'rgb(76, 201, 240)';
   ctx.lineWidth = 1.5;
   ctx.stroke();
 }
