@@ -126,6 +126,7 @@ class InterfacePage {
     this.accel.addEventListener('change', ramp);
     this.decel.addEventListener('change', ramp);
     this.transportSel.addEventListener('change', () => this.showTransportOptions());
+    this.controllerSel.addEventListener('change', () => this.showControllerPanels());
 
     const emuOpts = h('div', { id: 'emulator-options' },
       h('div', { class: 'row' }, labelled('Map ', this.mapSel)),
@@ -145,7 +146,8 @@ class InterfacePage {
       h('div', { class: 'row' }, this.connectBtn, this.disconnectBtn),
       this.status,
     );
-    const block = h('div', { class: 'block-drive' },
+    const block = h('div', { class: 'block-drive', id: 'block-drive' },
+      h('div', { class: 'row' }, h('strong', {}, 'Block Drive')),
       h('div', { class: 'row' }, labelled('Distance ', this.blockDist), 'mm', labelled(' at ', this.blockSpeed), 'mm/s'),
       h('div', { class: 'row' }, labelled('Angle ', this.blockAngle), '°', labelled(' at ', this.blockTurnSpeed), '°/s'),
       h('div', { class: 'row' },
@@ -159,11 +161,12 @@ class InterfacePage {
       this.estopBtn,
       h('div', { class: 'row' }, this.releaseBtn),
       this.banner,
-      this.joystick.root,
-      h('div', { class: 'row' }, labelled('', this.exclusiveBox), 'exclusive yokes'),
-      h('div', { class: 'row' }, labelled('Accel ', this.accel), labelled('Decel ', this.decel), '/s'),
-      h('div', { class: 'row' }, 'Keys: arrows/WASD drive, Space/Esc E-STOP. Gamepad: left stick, button B E-STOP.'),
-      h('div', { class: 'row' }, h('strong', {}, 'Block Drive')),
+      h('div', { id: 'fluid-drive' },
+        this.joystick.root,
+        h('div', { class: 'row' }, labelled('', this.exclusiveBox), 'exclusive yokes'),
+        h('div', { class: 'row' }, labelled('Accel ', this.accel), labelled('Decel ', this.decel), '/s'),
+        h('div', { class: 'row' }, 'Keys: arrows/WASD drive, Space/Esc E-STOP. Gamepad: left stick, button B E-STOP.'),
+      ),
       block,
       this.readout,
     );
@@ -185,7 +188,15 @@ class InterfacePage {
     const shell = h('div', { class: 'emss-if' }, side, this.views, this.panelBox);
     this.root.append(shell);
     this.showTransportOptions();
+    this.showControllerPanels();
     this.setConnected(false);
+  }
+
+  /** The report's Controller tabs: Block Drive moves by steps, Fluid Drive by yokes, Emss does both. */
+  private showControllerPanels(): void {
+    const c = this.controllerSel.value;
+    document.getElementById('fluid-drive')!.hidden = c === 'block';
+    document.getElementById('block-drive')!.hidden = c === 'fluid';
   }
 
   private showTransportOptions(): void {
