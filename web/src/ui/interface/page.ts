@@ -40,7 +40,7 @@ class InterfacePage {
   private readonly viewports: Viewport[] = [];
   private readonly popouts = new Set<Window>();
   private maps: BundledMap[] = [];
-  private wakeLock: { release(): Promise<void> } | null = null;
+  private wakeLock: WakeLockLike | null = null;
   private raf = 0;
   private tab: 'history' | 'serial' | 'sensors' = 'history';
   private estopActive = false;
@@ -98,6 +98,9 @@ class InterfacePage {
     this.addViewport();
     void this.init();
     this.raf = requestAnimationFrame((t) => this.frame(t));
+    document.addEventListener('visibilitychange', () => {
+      if (document.visibilityState === 'visible') void this.updateWakeLock(this.session.link === 'connected');
+    });
     Object.assign(window, { __emss: this.debugHook() });
   }
 
@@ -319,10 +322,15 @@ class InterfacePage {
   }
 
   private async updateWakeLock(on: boolean): Promise<void> {
-    const wl = (navigator as Navigator & { wakeLock?: { request(t: 'screen'): Promise<{ release(): Promise<void> }> } }).wakeLock;
+    const wl = (navigator as Navigator & { wakeLock?: { request(t: 'screen'): Promise<WakeLockLike> } }).wakeLock;
     if (on && !this.wakeLock && wl && document.visibilityState === 'visible') {
       try {
-        this.wakeLock = await wl.request('screen');
+        const lock = await wl.request('screen');
+        this.wakeLock = lock;
+        // The browser drops the lock whenever the tab is hidden; it is asked for again on return.
+        lock.addEventListener?.('release', () => {
+          if (this.wakeLock === lock) this.wakeLock = null;
+        });
       } catch {
         this.log('warning', 'The screen wake lock was refused; set the laptop not to sleep during a run.');
       }
@@ -470,6 +478,11 @@ class InterfacePage {
       pauseDrawing: (on: boolean) => (this.drawingPaused = on),
     };
   }
+}
+
+interface WakeLockLike {
+  release(): Promise<void>;
+  addEventListener?(type: 'release', cb: () => void): void;
 }
 
 function hex4(n: number): string {
