@@ -60,13 +60,14 @@ async function stopSampling(a: AppPage): Promise<Sample[]> {
 
 const dist = (a: Pose, b: Pose): number => Math.hypot(a.x_mm - b.x_mm, a.y_mm - b.y_mm);
 
-/** Only the heat layer on viewport 1, so its pixels are the heat map's and nothing else. */
+/** Only the heat layer on viewport 1, centred on the robot at 0.1 px/mm or closer, so its pixels are the heat map's. */
 async function onlyHeat(a: AppPage): Promise<void> {
   for (const layer of ['grid', 'physical', 'objects']) {
     const box = a.page.locator(`[data-viewport="1"] input[data-layer="${layer}"]`);
     if (await box.isChecked()) await box.uncheck();
   }
-  await a.page.waitForTimeout(100);
+  await a.page.click('[data-viewport="1"] button:has-text("Find Robot")');
+  await a.page.waitForTimeout(150);
 }
 
 function count(p: CanvasPixels, pred: (r: number, g: number, b: number) => boolean): number {
@@ -74,8 +75,10 @@ function count(p: CanvasPixels, pred: (r: number, g: number, b: number) => boole
   for (let i = 0; i < p.data.length; i += 4) if (pred(p.data[i]!, p.data[i + 1]!, p.data[i + 2]!)) n++;
   return n;
 }
-const green = (r: number, g: number, b: number): boolean => g > 90 && g > r + 40 && g > b + 40;
-const red = (r: number, g: number, b: number): boolean => r > 90 && r > g + 50 && r > b + 50;
+// The heat is drawn with alpha = heat over the dark floor (#0b1015), so a faint spot is a small lift of
+// one channel: these say "clearly greener / redder than the floor", which the floor itself never is.
+const green = (r: number, g: number, b: number): boolean => g > r + 25 && g > b + 20;
+const red = (r: number, g: number, b: number): boolean => r > g + 25 && r > b + 20;
 
 describe('emss Interface on the emulator', () => {
   it('opens connected to the emulator and shows the raw bytes in the Serial Port panel', async () => {
@@ -100,9 +103,11 @@ describe('emss Interface on the emulator', () => {
     await page.locator('[data-viewport="1"] canvas').click(); // focus the page, not a form control
     await page.waitForTimeout(300);
     await startSampling(app);
+    const t0 = await page.evaluate(() => performance.now());
     await page.keyboard.down('ArrowUp');
     await page.waitForTimeout(1000);
     await page.keyboard.up('ArrowUp');
+    const held_s = ((await page.evaluate(() => performance.now())) - t0) / 1000;
     await page.waitForTimeout(800);
     const samples = (await stopSampling(app)).filter((s) => s.pose && s.wheels && s.truth);
     const first = samples[0]!;
@@ -120,9 +125,12 @@ describe('emss Interface on the emulator', () => {
     const truth = dist(first.truth!, last.truth!);
     console.log(`Up for 1 s: top speed ${vmax.toFixed(0)} mm/s, speed × time ${said.toFixed(0)} mm, tracked ${tracked.toFixed(0)} mm, true ${truth.toFixed(0)} mm`);
     expect(vmax).toBeGreaterThan(50);
-    expect(tracked).toBeGreaterThan(0.85 * vmax * 0.8); // held ≈1 s at top speed (minus message latency)
-    expect(tracked).toBeLessThan(1.15 * vmax * 1.2);
-    expect(Math.abs(tracked - said)).toBeLessThan(0.15 * said + 20);
+    // No ramp: top speed for as long as the key was held (the key-to-wheel latency is a frame or two).
+    const expected = vmax * held_s;
+    console.log(`held ${held_s.toFixed(3)} s → top speed × held time ${expected.toFixed(0)} mm`);
+    expect(Math.abs(tracked - expected)).toBeLessThan(0.2 * expected);
+    // The commanded speeds the page saw, integrated, tell the same story (coarser: display-rate samples).
+    expect(Math.abs(tracked - said)).toBeLessThan(0.25 * said + 30);
     expect(Math.abs(truth - tracked)).toBeLessThan(0.1 * tracked + 20);
     // The robot drove forward: heading 0 is +x.
     expect(last.pose!.x_mm - first.pose!.x_mm).toBeGreaterThan(0.9 * tracked);
@@ -166,7 +174,7 @@ describe('emss Interface on the emulator', () => {
     const px = await app.canvasPixels('[data-viewport="1"] canvas');
     const r = count(px, red);
     console.log(`red heat pixels: ${r}`);
-    expect(r).toBeGreaterThan(5);
+    expect(r).toBeGreaterThan(30);
     await app.screenshot('interface-wall');
     expect(app.errors).toEqual([]);
   });

@@ -147,5 +147,7 @@ describe('sensor and history panel helpers', () => {
 
   it('history lines carry the time in seconds and the level', () => {
     expect(formatEntry({ time_ms: 1234.5, level: 'collision', message: 'bump left' })).toBe('    1.234 s  COLLISION bump left');
+    const wall = new Date(2026, 0, 2, 3, 4, 5, 67).getTime();
+    expect(formatEntry({ time_ms: 0, wall_ms: wall, level: 'info', source: 'core', message: 'ready' })).toBe('03:04:05.067  INFO      [core] ready');
   });
 });

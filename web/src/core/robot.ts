@@ -12,6 +12,7 @@ interface WasmCore {
   set_joystick(x: number, y: number): void;
   emergency_stop(): Uint8Array;
   disconnected?(): void;
+  set_wall_clock_ms?(wall_ms: number): void;
   release_emergency_stop(): void;
   block_move(mm: number, mm_s: number): void;
   block_turn(deg: number, deg_s: number): void;
@@ -105,6 +106,7 @@ export function coreFrom(module: unknown, settings: CoreSettings, startPose: Pos
     setJoystick: (x, y) => c.set_joystick(x, y),
     emergencyStop: () => c.emergency_stop(),
     disconnected: () => c.disconnected?.(),
+    setWallClock: (ms) => c.set_wall_clock_ms?.(ms),
     releaseEmergencyStop: () => c.release_emergency_stop(),
     blockMove: (mm, v) => c.block_move(mm, v),
     blockTurn: (deg, w) => c.block_turn(deg, w),

@@ -15,6 +15,8 @@ export interface CoreSettings {
 export interface LogEntry {
   time_ms: number;
   level: 'info' | 'warning' | 'error' | 'collision' | 'mode';
+  /** The wall clock (ms since the epoch) when it was logged, if known: what the History shows. */
+  wall_ms?: number | null;
   /** Which part of the core spoke (core, controller, tracker, …). */
   source?: string;
   message: string;
@@ -55,5 +57,7 @@ export interface CoreLike {
   blockTurn(angleDeg: number, speedDegS: number): void;
   snapshot(): CoreSnapshot;
   heatTilesSince(version: number): HeatTiles;
+  /** The page's wall clock for the log's time stamps (the core's own clock is the worker's monotonic one). */
+  setWallClock?(wall_ms: number): void;
   free(): void;
 }

@@ -130,6 +130,7 @@ export class CoreLoop {
     const now = this.clock.now();
     let out: Uint8Array;
     try {
+      this.core.setWallClock?.(Date.now());
       out = this.core.tick(now);
     } catch (e) {
       // A panic in the core must still stop the robot.

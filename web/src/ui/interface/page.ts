@@ -459,7 +459,7 @@ class InterfacePage {
   }
 
   private log(level: 'info' | 'warning' | 'error', message: string): void {
-    this.history.add([{ time_ms: performance.now(), level, source: 'interface', message }]);
+    this.history.add([{ time_ms: performance.now(), wall_ms: Date.now(), level, source: 'interface', message }]);
   }
 
   /** What the e2e tests and the browser benchmark read; not an API for the app itself. */

@@ -5,9 +5,17 @@ import type { LogEntry } from '../../../runtime/core-api';
 export const LEVELS: LogEntry['level'][] = ['info', 'warning', 'error', 'collision', 'mode'];
 const MAX_ENTRIES = 5000;
 
+/** Wall-clock time of day when known (page and core entries then sort together), else the core's seconds. */
 export function formatEntry(e: LogEntry): string {
   const from = e.source ? `[${e.source}] ` : '';
-  return `${(e.time_ms / 1000).toFixed(3).padStart(9)} s  ${e.level.toUpperCase().padEnd(9)} ${from}${e.message}`;
+  const when = e.wall_ms ? timeOfDay(e.wall_ms) : `${(e.time_ms / 1000).toFixed(3).padStart(9)} s`;
+  return `${when}  ${e.level.toUpperCase().padEnd(9)} ${from}${e.message}`;
+}
+
+function timeOfDay(ms: number): string {
+  const d = new Date(ms);
+  const p = (n: number, w = 2): string => String(n).padStart(w, '0');
+  return `${p(d.getHours())}:${p(d.getMinutes())}:${p(d.getSeconds())}.${p(d.getMilliseconds(), 3)}`;
 }
 
 export class HistoryPanel {
