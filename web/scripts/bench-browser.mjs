@@ -19,7 +19,14 @@ const server = await createServer({
   configFile: `${ROOT}vite.config.ts`,
   root: `${ROOT}web`,
   logLevel: 'warn',
-  server: { host: '127.0.0.1', port: 0, hmr: false },
+  // Cross-origin isolation only for this run: it gives performance.now() 5 µs resolution instead of
+  // 100 µs, which a sub-millisecond tick needs.
+  server: {
+    host: '127.0.0.1',
+    port: 0,
+    hmr: false,
+    headers: { 'Cross-Origin-Opener-Policy': 'same-origin', 'Cross-Origin-Embedder-Policy': 'require-corp' },
+  },
 });
 await server.listen();
 const addr = server.httpServer.address();
@@ -44,13 +51,17 @@ try {
   // 1. Tick time with the emulator streaming, the robot driving a slow curve.
   await page.evaluate(() => {
     const w = window;
-    w.__drive = setInterval(() => w.__emss.drive?.(0.2, 0.5), 100);
+    w.__drive = setInterval(() => w.__emss.drive?.(0, 0.5), 100); // straight down the 7.8 m free run: streaming, tracking and heat all work
   });
   await page.waitForTimeout(seconds * 1000);
   const stats = await page.evaluate(() => window.__emss.stats());
+  const isolated = await page.evaluate(() => self.crossOriginIsolated);
   const ticks = stats.recent_ms;
-  console.log(`core tick in WASM (worker, emulator streaming, ${ticks.length} ticks of ${stats.ticks}):`);
-  console.log(`  median ${fmt(pct(ticks, 50))} ms   p99 ${fmt(pct(ticks, 99))} ms   max ${fmt(Math.max(...ticks))} ms`);
+  const frames = stats.recent_frame_ms;
+  const snap = await page.evaluate(() => window.__emss.snapshot());
+  console.log(`core in WASM (core worker, emulator worker streaming; timer resolution ${isolated ? '5 µs' : '100 µs'}; robot ${snap.mode}, ${snap.frames} frames, heat v${snap.heat_version}):`);
+  console.log(`  tick():                 median ${fmt(pct(ticks, 50))} ms   p99 ${fmt(pct(ticks, 99))} ms   max ${fmt(Math.max(...ticks))} ms  (${ticks.length} of ${stats.ticks} ticks)`);
+  console.log(`  per chunk (parse+tick): median ${fmt(pct(frames, 50))} ms   p99 ${fmt(pct(frames, 99))} ms   max ${fmt(Math.max(...frames))} ms  (${frames.length} chunks)`);
 
   // 2. Viewport frame time with a full 10 m × 10 m heat map at 10 mm per cell.
   const result = await page.evaluate(async () => {

@@ -29,6 +29,7 @@ export class CoreLoop {
   private txTotal = 0;
   private ticks = 0;
   private tickMs: number[] = [];
+  private frameMs: number[] = [];
   private writing: Promise<void> = Promise.resolve();
 
   constructor(
@@ -99,12 +100,13 @@ export class CoreLoop {
     };
     this.rx = [];
     this.tx = [];
-    const stats: TickStats = { ticks: this.ticks, recent_ms: this.tickMs.slice() };
+    const stats: TickStats = { ticks: this.ticks, recent_ms: this.tickMs.slice(), recent_frame_ms: this.frameMs.slice() };
     return { type: 'frame', snapshot, heat, serial, stats };
   }
 
   private onBytes(bytes: Uint8Array): void {
     if (this.state !== 'connecting' && this.state !== 'connected') return;
+    const t0 = performance.now();
     this.rxTotal += bytes.length;
     pushCapped(this.rx, bytes);
     this.core.onSerialBytes(bytes);
@@ -113,6 +115,7 @@ export class CoreLoop {
       this.setState('connected');
     }
     this.advance();
+    keepRecent(this.frameMs, performance.now() - t0);
   }
 
   private onTimer(): void {
@@ -140,8 +143,7 @@ export class CoreLoop {
     }
     this.lastTickMs = now;
     this.ticks += 1;
-    this.tickMs.push(performance.now() - t0);
-    if (this.tickMs.length > TICK_SAMPLES) this.tickMs.splice(0, this.tickMs.length - TICK_SAMPLES);
+    keepRecent(this.tickMs, performance.now() - t0);
     if (out.length) this.send(out);
   }
 
@@ -175,6 +177,11 @@ export class CoreLoop {
     this.state = s;
     this.post({ type: 'link', state: s });
   }
+}
+
+function keepRecent(into: number[], ms: number): void {
+  into.push(ms);
+  if (into.length > TICK_SAMPLES) into.splice(0, into.length - TICK_SAMPLES);
 }
 
 function pushCapped(into: number[], bytes: Uint8Array): void {

@@ -34,8 +34,10 @@ export interface SerialTraffic {
 
 export interface TickStats {
   ticks: number;
-  /** Wall time of recent ticks inside the WASM core, ms. */
+  /** Wall time of recent `tick` calls into the WASM core, ms. */
   recent_ms: number[];
+  /** Wall time of handling each chunk of robot bytes: parse (on_serial_bytes) + tick + queueing the write. */
+  recent_frame_ms: number[];
 }
 
 export type FromCore =

@@ -29,7 +29,7 @@ export class Session {
   plan: FloorPlan | null = null;
   readonly heat = new HeatStore((w, h) => Object.assign(document.createElement('canvas'), { width: w, height: h }));
   readonly path: [number, number][] = [];
-  stats: TickStats = { ticks: 0, recent_ms: [] };
+  stats: TickStats = { ticks: 0, recent_ms: [], recent_frame_ms: [] };
   private core: Worker;
   private emulator: Worker | null = null;
   private waitingSince = 0;
