@@ -214,6 +214,54 @@ describe('emss Interface on the emulator', () => {
     expect(app.errors).toEqual([]);
   });
 
+  it('the on-screen joystick drives on a drag and springs back on release', async () => {
+    app = await openConnected('aws_small_house');
+    const { page } = app;
+    await noRamp(app);
+    const box = (await page.locator('.joystick').boundingBox())!;
+    const cx = box.x + box.width / 2;
+    const cy = box.y + box.height / 2;
+    const start = await page.evaluate(() => (window as any).__emss.truth());
+    await page.mouse.move(cx, cy);
+    await page.mouse.down();
+    await page.mouse.move(cx, cy - box.height, { steps: 5 }); // full forward (clamped to the rim)
+    await page.waitForTimeout(800);
+    const during = await page.evaluate(() => (window as any).__emss.snapshot().wheels);
+    await page.mouse.up();
+    await page.waitForTimeout(600);
+    const after = await page.evaluate(() => (window as any).__emss.snapshot().wheels);
+    const end = await page.evaluate(() => (window as any).__emss.truth());
+    expect(during.left_mm_s).toBeGreaterThan(100);
+    expect(during.left_mm_s).toBeCloseTo(during.right_mm_s, 0); // straight up: no turn
+    expect(after.left_mm_s).toBe(0); // spring back to centre
+    expect(after.right_mm_s).toBe(0);
+    expect(end.x_mm - start.x_mm).toBeGreaterThan(100);
+    expect(app.errors).toEqual([]);
+  });
+
+  it('a gamepad drives with its left stick and its button 1 is an emergency stop', async () => {
+    app = await openApp('#/interface?map=aws_small_house', {
+      initScript: () => {
+        const pad = { id: 'fake pad', index: 0, connected: true, axes: [0, 0, 0, 0], buttons: Array.from({ length: 16 }, () => ({ pressed: false, value: 0 })) };
+        (window as any).__pad = pad;
+        Object.defineProperty(Navigator.prototype, 'getGamepads', { value: () => [pad], configurable: true });
+      },
+    });
+    const { page } = app;
+    await page.waitForFunction(() => (window as any).__emss?.link() === 'connected', undefined, { timeout: 30_000 });
+    await noRamp(app);
+    await page.evaluate(() => ((window as any).__pad.axes[1] = -1)); // stick pushed up
+    await page.waitForFunction(() => ((window as any).__emss.snapshot()?.wheels.left_mm_s ?? 0) > 100, undefined, { timeout: 5000 });
+    await page.evaluate(() => ((window as any).__pad.buttons[1] = { pressed: true, value: 1 }));
+    await page.waitForFunction(() => (window as any).__emss.snapshot()?.emergency_stop === true, undefined, { timeout: 2000 });
+    await page.waitForTimeout(300);
+    const a = await page.evaluate(() => (window as any).__emss.truth());
+    await page.waitForTimeout(400);
+    const b = await page.evaluate(() => (window as any).__emss.truth());
+    expect(dist(a, b)).toBeLessThan(2); // stick still pushed: the stop holds
+    expect(app.errors).toEqual([]);
+  });
+
   it('without WebSerial, choosing the Create names the browsers that have it', async () => {
     app = await openApp('#/interface?autoconnect=0', {
       initScript: () => Object.defineProperty(Navigator.prototype, 'serial', { get: () => undefined, configurable: true }),

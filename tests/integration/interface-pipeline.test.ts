@@ -173,6 +173,20 @@ describe('core worker loop + WASM Core + WASM Emulator', () => {
     expect(rig.snap().emergency_stop).toBe(true);
   });
 
+  it('Block Drive: a 500 mm move at 200 mm/s ends 500 mm ahead and stops by itself', async (ctx) => {
+    if (!available) return ctx.skip();
+    const rig = new Rig();
+    await rig.start();
+    rig.loop.command((c) => c.blockMove(500, 200));
+    await rig.run(4500);
+    const truth = rig.emu.truePose();
+    const s = rig.snap();
+    console.log(`block move 500 mm: true ${(truth.x_mm - START.x_mm).toFixed(1)} mm, tracked ${(s.pose.x_mm - START.x_mm).toFixed(1)} mm`);
+    expect(Math.abs(truth.x_mm - START.x_mm - 500)).toBeLessThan(15);
+    expect(s.wheels.left_mm_s).toBe(0);
+    expect(s.wheels.right_mm_s).toBe(0);
+  });
+
   it('the stream stops (cable pulled at the robot): the core watchdog stops the robot', async (ctx) => {
     if (!available) return ctx.skip();
     const rig = new Rig();
