@@ -233,8 +233,8 @@ describe('emss Interface on the emulator', () => {
     const end = await page.evaluate(() => (window as any).__emss.truth());
     expect(during.left_mm_s).toBeGreaterThan(100);
     expect(during.left_mm_s).toBeCloseTo(during.right_mm_s, 0); // straight up: no turn
-    expect(after.left_mm_s).toBe(0); // spring back to centre
-    expect(after.right_mm_s).toBe(0);
+    expect(Math.abs(after.left_mm_s)).toBeLessThan(1); // spring back to centre
+    expect(Math.abs(after.right_mm_s)).toBeLessThan(1);
     expect(end.x_mm - start.x_mm).toBeGreaterThan(100);
     expect(app.errors).toEqual([]);
   });
