@@ -201,6 +201,31 @@ describe('emss Interface on the emulator', () => {
     expect(app.errors).toEqual([]);
   });
 
+  it('the watchdog stops the robot when frames stop, says why, and driving resumes only on the user\'s action', async () => {
+    app = await openConnected('aws_small_house');
+    const { page } = app;
+    await noRamp(app);
+    await page.locator('[data-viewport="1"] canvas').click();
+    await page.keyboard.down('ArrowUp');
+    await page.waitForFunction(() => ((window as any).__emss.snapshot()?.wheels.left_mm_s ?? 0) > 100, undefined, { timeout: 5000 });
+    await page.evaluate(() => (window as any).__emss.mute(600)); // the robot falls silent for 0.6 s
+    await page.waitForFunction(() => (window as any).__emss.snapshot()?.watchdog.tripped === true, undefined, { timeout: 3000 });
+    await page.waitForFunction(() => /[Ww]atchdog/.test(document.querySelector('#safety-banner')?.textContent ?? ''), undefined, { timeout: 2000 });
+    await page.waitForTimeout(1000); // frames flow again; the key is still held
+    const a = await page.evaluate(() => (window as any).__emss.truth());
+    await page.waitForTimeout(400);
+    const b = await page.evaluate(() => (window as any).__emss.truth());
+    expect(dist(a, b)).toBeLessThan(2); // not resumed by itself
+    await app.screenshot('interface-watchdog');
+    await page.click('#release-estop');
+    await page.locator('[data-viewport="1"] canvas').click();
+    await page.waitForTimeout(700);
+    const c = await page.evaluate(() => (window as any).__emss.truth());
+    await page.keyboard.up('ArrowUp');
+    expect(dist(b, c)).toBeGreaterThan(50); // the user's release lets it drive again
+    expect(app.errors).toEqual([]);
+  });
+
   it('a pulled cable shows its message, and Connect works again', async () => {
     app = await openConnected('aws_small_house');
     const { page } = app;

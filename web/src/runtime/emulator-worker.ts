@@ -13,6 +13,7 @@ const TRUTH_EVERY_MS = 50;
 let emu: EmulatorLike | null = null;
 let port: MessagePort | null = null;
 let timer: ReturnType<typeof setInterval> | null = null;
+let mutedUntil = 0;
 
 const post = (m: FromEmulator): void => self.postMessage(m);
 
@@ -46,7 +47,7 @@ async function start(m: Extract<ToEmulator, { type: 'start' }>): Promise<void> {
     // Advance by the real elapsed time (capped, so a stalled tab does not teleport the robot).
     const out = emu.advance(Math.min(now - last, 250));
     last = now;
-    if (out.length) port.postMessage({ type: 'bytes', bytes: out } satisfies PortMessage, [out.buffer]);
+    if (out.length && now >= mutedUntil) port.postMessage({ type: 'bytes', bytes: out } satisfies PortMessage, [out.buffer]);
     if (now - lastTruth >= TRUTH_EVERY_MS) {
       lastTruth = now;
       post({ type: 'truth', pose: emu.truePose(), state: emu.state() });
@@ -59,6 +60,7 @@ self.onmessage = (ev: MessageEvent<ToEmulator>) => {
   if (m.type === 'start') void start(m);
   else if (m.type === 'stop') stop();
   else if (m.type === 'halt') emu?.write(STOP_BYTES);
+  else if (m.type === 'mute') mutedUntil = performance.now() + m.ms;
   else if (m.type === 'unplug') {
     // The emulator's "cable pulled": the core side sees the same disconnect a serial port would give.
     port?.postMessage({ type: 'unplugged', reason: '' } satisfies PortMessage);

@@ -60,7 +60,9 @@ export type ToEmulator =
   | { type: 'stop' }
   | { type: 'unplug' }
   /** The page's last resort when the core worker hangs: the emulated robot gets a stop directly. */
-  | { type: 'halt' };
+  | { type: 'halt' }
+  /** The robot goes silent for a while but stays connected (a glitching cable): the watchdog's case. */
+  | { type: 'mute'; ms: number };
 
 export type FromEmulator =
   | { type: 'truth'; pose: Pose; state: Record<string, unknown> }

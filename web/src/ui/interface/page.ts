@@ -471,6 +471,7 @@ class InterfacePage {
       stats: () => this.session.stats,
       status: () => this.status.textContent,
       unplug: () => this.session.unplugEmulator(),
+      mute: (ms: number) => this.session.muteEmulator(ms),
       viewports: () => this.viewports,
       heat: () => this.session.heat,
       history: () => this.history.text(),

@@ -87,6 +87,11 @@ export class Session {
     this.emulator?.postMessage({ type: 'unplug' } satisfies ToEmulator);
   }
 
+  /** The emulated robot stops talking for `ms` but stays connected (tests the watchdog path). */
+  muteEmulator(ms: number): void {
+    this.emulator?.postMessage({ type: 'mute', ms } satisfies ToEmulator);
+  }
+
   send(m: ToCore): void {
     this.toCore(m);
   }
