@@ -4,7 +4,7 @@
 import { existsSync, mkdirSync, statSync, writeFileSync, readFileSync } from 'node:fs';
 import { join } from 'node:path';
 import {
-  ROOT, CORE, TOOLS, GENERATED, WASM_TARGET, log, run, capture, lockedWasmBindgenVersion, wasmBindgenBin,
+  ROOT, CORE, TOOLS, GENERATED, WASM_TARGET, log, run, capture, lockedWasmBindgenVersion, wasmBindgenBin, optimiseWasm,
 } from './toolchain.mjs';
 
 const release = process.argv.includes('--release');
@@ -40,13 +40,14 @@ function buildCore() {
   const wasm = join(CORE, 'target', WASM_TARGET, 'release', 'emss_core.wasm');
   const stamp = join(GENERATED, '.stamp');
   const wanted = `${statSync(wasm).mtimeMs} ${release ? 'opt' : 'dev'}`;
-  if (existsSync(stamp) && readFileSync(stamp, 'utf8') === wanted) return;
+  const outputs = ['emss_core.js', 'emss_core_bg.wasm', 'emss_core.d.ts'].map((f) => join(GENERATED, f));
+  if (existsSync(stamp) && readFileSync(stamp, 'utf8') === wanted && outputs.every((f) => existsSync(f))) return;
   mkdirSync(GENERATED, { recursive: true });
   run(wasmBindgenBin(), [wasm, '--target', 'web', '--out-dir', GENERATED]);
   if (release) {
     log('core', 'optimising the .wasm with wasm-opt (binaryen from npm)');
     const out = join(GENERATED, 'emss_core_bg.wasm');
-    run(join(ROOT, 'node_modules', '.bin', 'wasm-opt'), ['-O3', '--all-features', out, '-o', out]);
+    optimiseWasm(out, out);
   }
   writeFileSync(stamp, wanted);
 }

@@ -18,7 +18,7 @@ fn query_list_of_distance_and_angle() {
 fn sensors_group_6_reply_arriving_in_pieces() {
     // `142 6` → 52 bytes; OI mode (packet 35) is byte 40 of group 6 (26 bytes of group 0 + 14 of group 4).
     let ids = [PacketId::GROUP_6];
-    let mut reply = vec![0u8; 52];
+    let mut reply = [0u8; 52];
     reply[40] = 2;
     reply[12] = 0x01; // distance 0x0100 = 256
     let mut r = QueryReplyReader::new(&ids);
@@ -33,4 +33,17 @@ fn sensors_group_6_reply_arriving_in_pieces() {
     assert_eq!(f.oi_mode, crate::oi::OiMode::Safe);
     assert_eq!(f.distance_mm, 256);
     assert!(r.is_complete());
+}
+
+#[test]
+fn encoded_reply_reads_back() {
+    use crate::oi::encode_query_reply;
+    let ids = [PacketId::BUMPS_WHEEL_DROPS, PacketId::DISTANCE, PacketId::GROUP_3];
+    let f = SensorFrame { bump_left: true, distance_mm: -7, voltage_mv: 14000, current_ma: -900, ..SensorFrame::default() };
+    let bytes = encode_query_reply(&ids, &f);
+    assert_eq!(bytes.len(), 1 + 2 + 10);
+    assert_eq!(&bytes[..3], &[0b10, 0xFF, 0xF9]);
+    let mut back = SensorFrame::default();
+    decode_query_reply(&ids, &bytes, &mut back).expect("own reply");
+    assert_eq!(back, f);
 }
