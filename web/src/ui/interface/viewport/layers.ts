@@ -64,6 +64,15 @@ export function drawHeat(ctx: Ctx, c: Camera, s: Scene): void {
   const sizePx = tileMm * c.px_per_mm;
   ctx.save();
   ctx.imageSmoothingEnabled = false;
+  // Zoomed out (a cell smaller than a pixel): one draw of the atlas instead of one per tile.
+  if (h.atlas && sizePx < h.tile_cells) {
+    const a = h.atlas;
+    const [sx, sy] = toScreen(c, a.col0 * tileMm, a.row0 * tileMm);
+    ctx.imageSmoothingEnabled = true; // averaging cells reads better than dropping them
+    ctx.drawImage(a.canvas, sx, sy, a.cols * sizePx, a.rows * sizePx);
+    ctx.restore();
+    return;
+  }
   for (const t of h.tiles.values()) {
     const [sx, sy] = toScreen(c, t.col * tileMm, t.row * tileMm);
     if (sx > c.width_px || sy > c.height_px || sx + sizePx < 0 || sy + sizePx < 0) continue;
