@@ -1,6 +1,9 @@
 // Floor plans for the emulator: the bundled ones listed in public/maps/index.json, or the user's own PNG
 // with its scale. The RGBA goes to the emulator worker; the image is the viewport's Physical layer.
 import type { Pose } from '../../runtime/messages';
+import { freeStart } from './free-start';
+
+const ROBOT_RADIUS_MM = 165;
 
 export interface BundledMap {
   name: string;
@@ -65,13 +68,16 @@ async function decode(name: string, blob: Blob, mm_per_px: number, start: Pose |
     d[i + 3] = wall ? 255 : 0;
   }
   ctx.putImageData(pixels, 0, 0);
-  return {
-    name,
-    width_px: width,
-    height_px: height,
-    mm_per_px,
-    rgba,
-    image,
-    start: start ?? { x_mm: (width * mm_per_px) / 2, y_mm: (height * mm_per_px) / 2, heading_deg: 0 },
-  };
+  if (!start) {
+    const free = freeStart(rgba, width, height, mm_per_px);
+    if (!free) throw new Error(`${name} has no open floor: every pixel is opaque (alpha 255 = wall; open floor needs alpha < 255)`);
+    if (free.clearance_mm < ROBOT_RADIUS_MM) {
+      throw new Error(
+        `${name} at ${mm_per_px} mm/px has no open spot wide enough for the robot: the widest has ` +
+          `${free.clearance_mm.toFixed(0)} mm to the nearest wall, the robot needs ${ROBOT_RADIUS_MM} mm. Check the scale.`,
+      );
+    }
+    start = { x_mm: free.x_mm, y_mm: free.y_mm, heading_deg: 0 };
+  }
+  return { name, width_px: width, height_px: height, mm_per_px, rgba, image, start };
 }
