@@ -287,6 +287,25 @@ describe('emss Interface on the emulator', () => {
     expect(app.errors).toEqual([]);
   });
 
+  it('an own PNG with its scale: the emulator runs on it from its most open spot', async () => {
+    app = await openApp('#/interface?autoconnect=0');
+    const { page } = app;
+    const png = new URL('../../public/maps/aws_small_house.png', import.meta.url).pathname;
+    await page.setInputFiles('input[aria-label="Own map PNG"]', png);
+    await page.fill('input[aria-label="Own map mm per pixel"]', '50');
+    await page.click('#connect');
+    await page.waitForFunction(() => (window as any).__emss?.link() === 'connected' && !!(window as any).__emss.truth(), undefined, { timeout: 30_000 });
+    const truth = await page.evaluate(() => (window as any).__emss.truth());
+    const history = await page.evaluate(() => (window as any).__emss.history() as string);
+    expect(history).toContain('Emulator on aws_small_house.png (376×224 px at 50 mm/px)');
+    // Inside the 18.8 m × 11.2 m plan and not at its (walled) edge.
+    expect(truth.x_mm).toBeGreaterThan(500);
+    expect(truth.x_mm).toBeLessThan(18_300);
+    expect(truth.y_mm).toBeGreaterThan(500);
+    expect(truth.y_mm).toBeLessThan(10_700);
+    expect(app.errors).toEqual([]);
+  });
+
   it('without WebSerial, choosing the Create names the browsers that have it', async () => {
     app = await openApp('#/interface?autoconnect=0', {
       initScript: () => Object.defineProperty(Navigator.prototype, 'serial', { get: () => undefined, configurable: true }),
