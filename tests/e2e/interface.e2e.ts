@@ -80,6 +80,68 @@ function count(p: CanvasPixels, pred: (r: number, g: number, b: number) => boole
 const green = (r: number, g: number, b: number): boolean => g > r + 25 && g > b + 20;
 const red = (r: number, g: number, b: number): boolean => r > g + 25 && r > b + 20;
 
+/**
+ * A fake `navigator.serial` for the page (the chooser) and, by rewriting the core worker's module as Vite
+ * serves it, for the core worker too (where the port is opened). `mode`: 'denied' → open fails as Chromium
+ * fails on a port without permission; 'silent' → the port opens and the robot never says a word.
+ */
+async function openWithFakeSerial(mode: 'denied' | 'silent'): Promise<AppPage> {
+  const fake = `
+    const __info = { usbVendorId: 0x0403, usbProductId: 0x6001 };
+    const __port = {
+      readable: null, writable: null, getInfo: () => __info,
+      addEventListener() {}, removeEventListener() {},
+      async open() {
+        if (${JSON.stringify(mode)} === 'denied') throw new DOMException('Failed to open serial port.', 'NetworkError');
+        this.readable = new ReadableStream({ start() {} });
+        this.writable = new WritableStream({ write() {} });
+      },
+      async close() { this.readable = null; this.writable = null; },
+    };
+    const __serial = { getPorts: async () => [__port], requestPort: async () => __port, addEventListener() {} };
+    Object.defineProperty(Object.getPrototypeOf(navigator), 'serial', { get: () => __serial, configurable: true });
+  `;
+  return openApp('#/interface?autoconnect=0', {
+    initScript: fake,
+    beforeGoto: (page) =>
+      page.route('**/src/runtime/core-worker.ts*', async (route) => {
+        const res = await route.fetch();
+        await route.fulfill({ response: res, body: fake + (await res.text()) });
+      }),
+  });
+}
+
+describe('emss Interface with a Create over (fake) WebSerial', () => {
+  it('a port that cannot be opened gives the permission/dialout message, and Connect works again', async () => {
+    app = await openWithFakeSerial('denied');
+    const { page } = app;
+    await page.selectOption('select[aria-label="Transport"]', 'serial');
+    await page.click('#connect');
+    await page.waitForFunction(() => document.querySelector('#link-status')?.getAttribute('data-state') === 'error', undefined, { timeout: 10_000 });
+    expect(await page.textContent('#link-status')).toMatch(/dialout/);
+    expect(await page.isEnabled('#connect')).toBe(true);
+    await app.screenshot('interface-serial-denied');
+    expect(app.errors).toEqual([]);
+  });
+
+  it('a robot that never answers: after a second, the power-and-cable message', async () => {
+    app = await openWithFakeSerial('silent');
+    const { page } = app;
+    await page.selectOption('select[aria-label="Transport"]', 'serial');
+    await page.click('#connect');
+    await page.waitForFunction(() => (window as any).__emss.link() === 'connecting', undefined, { timeout: 10_000 });
+    const t0 = Date.now();
+    await page.waitForFunction(() => document.querySelector('#link-status')?.getAttribute('data-state') === 'error', undefined, { timeout: 10_000 });
+    const waited = Date.now() - t0;
+    expect(waited).toBeGreaterThan(700);
+    expect(waited).toBeLessThan(3000);
+    expect(await page.textContent('#link-status')).toMatch(/did not answer within a second.*power.*cable/s);
+    expect(await page.isEnabled('#connect')).toBe(true);
+    await app.screenshot('interface-serial-silent');
+    expect(app.errors).toEqual([]);
+  });
+});
+
 describe('emss Interface on the emulator', () => {
   it('opens connected to the emulator and shows the raw bytes in the Serial Port panel', async () => {
     app = await openConnected('aws_small_house');
