@@ -9,9 +9,12 @@ export const MESSAGES: Record<TransportErrorKind, string> = {
   'permission-denied':
     'The serial port could not be opened: permission denied. On Linux add yourself to the dialout group ' +
     '(sudo usermod -aG dialout $USER, then log out and in), and make sure no other program holds the port.',
+  // Chromium on Linux reports a port held by another program and a port without permission alike
+  // ("NetworkError: Failed to open serial port."), so this message names both causes.
   'port-busy':
-    'The serial port is busy: another program (or another tab) has it open. Close it and click Connect again. ' +
-    'On Linux also check that you are in the dialout group.',
+    'The serial port could not be opened: another program (or another tab) has it open, or you lack ' +
+    'permission to use it. Close the other program and click Connect again; on Linux add yourself to the ' +
+    'dialout group (sudo usermod -aG dialout $USER, then log out and in).',
   'no-answer':
     'The robot did not answer within a second. Check that the Create is switched on (power LED lit), that the ' +
     'serial cable is plugged in at both ends, and that the battery is charged.',

@@ -241,7 +241,9 @@ class InterfacePage {
       const id = info.usbVendorId !== undefined ? `USB ${hex4(info.usbVendorId)}:${hex4(info.usbProductId ?? 0)}` : `port ${i + 1}`;
       this.portSel.add(new Option(`Granted before: ${id}`, String(i)));
     });
-    this.portSel.value = [...this.portSel.options].some((o) => o.value === keep) ? keep : ports.length ? '0' : 'new';
+    // Offer a port granted before (getPorts) rather than the chooser, unless the user picked otherwise.
+    const exists = [...this.portSel.options].some((o) => o.value === keep);
+    this.portSel.value = keep !== 'new' && exists ? keep : ports.length ? '0' : 'new';
   }
 
   // ── connection ───────────────────────────────────────────────────────────
