@@ -349,6 +349,27 @@ describe('emss Interface on the emulator', () => {
     expect(app.errors).toEqual([]);
   });
 
+  it('several viewports, one popped out into its own window that draws the same floor', async () => {
+    app = await openConnected('aws_small_house');
+    const { page, context } = app;
+    await page.click('#add-viewport');
+    expect(await page.locator('.viewport').count()).toBe(2);
+    const [popup] = await Promise.all([context.waitForEvent('page'), page.click('[data-viewport="1"] button:has-text("Pop out")')]);
+    await popup.waitForSelector('.viewport canvas');
+    await popup.waitForTimeout(500);
+    // The popped viewport paints the floor plan: light wall pixels on the dark floor.
+    const light = await popup.$eval('.viewport canvas', (el) => {
+      const c = el as HTMLCanvasElement;
+      const d = c.getContext('2d')!.getImageData(0, 0, c.width, c.height).data;
+      let n = 0;
+      for (let i = 0; i < d.length; i += 4) if (d[i]! > 150 && d[i + 1]! > 150 && d[i + 2]! > 150) n++;
+      return n;
+    });
+    expect(light).toBeGreaterThan(1000);
+    await popup.screenshot({ path: new URL('../../artifacts/e2e/interface-popout.png', import.meta.url).pathname });
+    expect(app.errors).toEqual([]);
+  });
+
   it('an own PNG with its scale: the emulator runs on it from its most open spot', async () => {
     app = await openApp('#/interface?autoconnect=0');
     const { page } = app;
