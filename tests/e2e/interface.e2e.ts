@@ -349,6 +349,39 @@ describe('emss Interface on the emulator', () => {
     expect(app.errors).toEqual([]);
   });
 
+  it('the viewport zooms with the wheel around the cursor and pans by dragging', async () => {
+    app = await openConnected('aws_small_house');
+    const { page } = app;
+    const canvas = page.locator('[data-viewport="1"] canvas');
+    const box = (await canvas.boundingBox())!;
+    const cam = () => page.evaluate(() => ({ ...(window as any).__emss.viewports()[0].camera }));
+    const sx = box.width * 0.3;
+    const sy = box.height * 0.4;
+    const before = await cam();
+    const under = [(sx - before.width_px / 2) / before.px_per_mm + before.cx_mm, (sy - before.height_px / 2) / before.px_per_mm + before.cy_mm];
+    await page.mouse.move(box.x + sx, box.y + sy);
+    await page.mouse.wheel(0, -300); // zoom in ×1.2³
+    await page.waitForTimeout(200);
+    const zoomed = await cam();
+    expect(zoomed.px_per_mm / before.px_per_mm).toBeCloseTo(1.728, 2);
+    const still = [(under[0]! - zoomed.cx_mm) * zoomed.px_per_mm + zoomed.width_px / 2, (under[1]! - zoomed.cy_mm) * zoomed.px_per_mm + zoomed.height_px / 2];
+    expect(still[0]).toBeCloseTo(sx, 0);
+    expect(still[1]).toBeCloseTo(sy, 0);
+    await page.mouse.down();
+    await page.mouse.move(box.x + sx + 100, box.y + sy + 40, { steps: 4 });
+    await page.mouse.up();
+    const panned = await cam();
+    expect((zoomed.cx_mm - panned.cx_mm) * zoomed.px_per_mm).toBeCloseTo(100, 0);
+    expect((zoomed.cy_mm - panned.cy_mm) * zoomed.px_per_mm).toBeCloseTo(40, 0);
+    expect(await page.isChecked('[data-viewport="1"] .viewport-toolbar label:has-text("Follow") input')).toBe(false);
+    await page.click('[data-viewport="1"] button:has-text("Find Robot")');
+    const found = await cam();
+    const truth = await page.evaluate(() => (window as any).__emss.snapshot().pose);
+    expect(found.cx_mm).toBeCloseTo(truth.x_mm, -1);
+    expect(found.cy_mm).toBeCloseTo(truth.y_mm, -1);
+    expect(app.errors).toEqual([]);
+  });
+
   it('several viewports, one popped out into its own window that draws the same floor', async () => {
     app = await openConnected('aws_small_house');
     const { page, context } = app;
