@@ -60,13 +60,14 @@ async function stopSampling(a: AppPage): Promise<Sample[]> {
 
 const dist = (a: Pose, b: Pose): number => Math.hypot(a.x_mm - b.x_mm, a.y_mm - b.y_mm);
 
-/** Only the heat layer on viewport 1, so its pixels are the heat map's and nothing else. */
+/** Only the heat layer on viewport 1, centred on the robot at 0.1 px/mm or closer, so its pixels are the heat map's. */
 async function onlyHeat(a: AppPage): Promise<void> {
   for (const layer of ['grid', 'physical', 'objects']) {
     const box = a.page.locator(`[data-viewport="1"] input[data-layer="${layer}"]`);
     if (await box.isChecked()) await box.uncheck();
   }
-  await a.page.waitForTimeout(100);
+  await a.page.click('[data-viewport="1"] button:has-text("Find Robot")');
+  await a.page.waitForTimeout(150);
 }
 
 function count(p: CanvasPixels, pred: (r: number, g: number, b: number) => boolean): number {
@@ -74,8 +75,72 @@ function count(p: CanvasPixels, pred: (r: number, g: number, b: number) => boole
   for (let i = 0; i < p.data.length; i += 4) if (pred(p.data[i]!, p.data[i + 1]!, p.data[i + 2]!)) n++;
   return n;
 }
-const green = (r: number, g: number, b: number): boolean => g > 90 && g > r + 40 && g > b + 40;
-const red = (r: number, g: number, b: number): boolean => r > 90 && r > g + 50 && r > b + 50;
+// The heat is drawn with alpha = heat over the dark floor (#0b1015), so a faint spot is a small lift of
+// one channel: these say "clearly greener / redder than the floor", which the floor itself never is.
+const green = (r: number, g: number, b: number): boolean => g > r + 25 && g > b + 20;
+const red = (r: number, g: number, b: number): boolean => r > g + 25 && r > b + 20;
+
+/**
+ * A fake `navigator.serial` for the page (the chooser) and, by rewriting the core worker's module as Vite
+ * serves it, for the core worker too (where the port is opened). `mode`: 'denied' → open fails as Chromium
+ * fails on a port without permission; 'silent' → the port opens and the robot never says a word.
+ */
+async function openWithFakeSerial(mode: 'denied' | 'silent'): Promise<AppPage> {
+  const fake = `
+    const __info = { usbVendorId: 0x0403, usbProductId: 0x6001 };
+    const __port = {
+      readable: null, writable: null, getInfo: () => __info,
+      addEventListener() {}, removeEventListener() {},
+      async open() {
+        if (${JSON.stringify(mode)} === 'denied') throw new DOMException('Failed to open serial port.', 'NetworkError');
+        this.readable = new ReadableStream({ start() {} });
+        this.writable = new WritableStream({ write() {} });
+      },
+      async close() { this.readable = null; this.writable = null; },
+    };
+    const __serial = { getPorts: async () => [__port], requestPort: async () => __port, addEventListener() {} };
+    Object.defineProperty(Object.getPrototypeOf(navigator), 'serial', { get: () => __serial, configurable: true });
+  `;
+  return openApp('#/interface?autoconnect=0', {
+    initScript: fake,
+    beforeGoto: (page) =>
+      page.route('**/src/runtime/core-worker.ts*', async (route) => {
+        const res = await route.fetch();
+        await route.fulfill({ response: res, body: fake + (await res.text()) });
+      }),
+  });
+}
+
+describe('emss Interface with a Create over (fake) WebSerial', () => {
+  it('a port that cannot be opened gives the permission/dialout message, and Connect works again', async () => {
+    app = await openWithFakeSerial('denied');
+    const { page } = app;
+    await page.selectOption('select[aria-label="Transport"]', 'serial');
+    await page.click('#connect');
+    await page.waitForFunction(() => document.querySelector('#link-status')?.getAttribute('data-state') === 'error', undefined, { timeout: 10_000 });
+    expect(await page.textContent('#link-status')).toMatch(/dialout/);
+    expect(await page.isEnabled('#connect')).toBe(true);
+    await app.screenshot('interface-serial-denied');
+    expect(app.errors).toEqual([]);
+  });
+
+  it('a robot that never answers: after a second, the power-and-cable message', async () => {
+    app = await openWithFakeSerial('silent');
+    const { page } = app;
+    await page.selectOption('select[aria-label="Transport"]', 'serial');
+    await page.click('#connect');
+    await page.waitForFunction(() => (window as any).__emss.link() === 'connecting', undefined, { timeout: 10_000 });
+    const t0 = Date.now();
+    await page.waitForFunction(() => document.querySelector('#link-status')?.getAttribute('data-state') === 'error', undefined, { timeout: 10_000 });
+    const waited = Date.now() - t0;
+    expect(waited).toBeGreaterThan(700);
+    expect(waited).toBeLessThan(3000);
+    expect(await page.textContent('#link-status')).toMatch(/did not answer within a second.*power.*cable/s);
+    expect(await page.isEnabled('#connect')).toBe(true);
+    await app.screenshot('interface-serial-silent');
+    expect(app.errors).toEqual([]);
+  });
+});
 
 describe('emss Interface on the emulator', () => {
   it('opens connected to the emulator and shows the raw bytes in the Serial Port panel', async () => {
@@ -100,9 +165,11 @@ describe('emss Interface on the emulator', () => {
     await page.locator('[data-viewport="1"] canvas').click(); // focus the page, not a form control
     await page.waitForTimeout(300);
     await startSampling(app);
+    const t0 = await page.evaluate(() => performance.now());
     await page.keyboard.down('ArrowUp');
     await page.waitForTimeout(1000);
     await page.keyboard.up('ArrowUp');
+    const held_s = ((await page.evaluate(() => performance.now())) - t0) / 1000;
     await page.waitForTimeout(800);
     const samples = (await stopSampling(app)).filter((s) => s.pose && s.wheels && s.truth);
     const first = samples[0]!;
@@ -120,9 +187,12 @@ describe('emss Interface on the emulator', () => {
     const truth = dist(first.truth!, last.truth!);
     console.log(`Up for 1 s: top speed ${vmax.toFixed(0)} mm/s, speed × time ${said.toFixed(0)} mm, tracked ${tracked.toFixed(0)} mm, true ${truth.toFixed(0)} mm`);
     expect(vmax).toBeGreaterThan(50);
-    expect(tracked).toBeGreaterThan(0.85 * vmax * 0.8); // held ≈1 s at top speed (minus message latency)
-    expect(tracked).toBeLessThan(1.15 * vmax * 1.2);
-    expect(Math.abs(tracked - said)).toBeLessThan(0.15 * said + 20);
+    // No ramp: top speed for as long as the key was held (the key-to-wheel latency is a frame or two).
+    const expected = vmax * held_s;
+    console.log(`held ${held_s.toFixed(3)} s → top speed × held time ${expected.toFixed(0)} mm`);
+    expect(Math.abs(tracked - expected)).toBeLessThan(0.2 * expected);
+    // The commanded speeds the page saw, integrated, tell the same story (coarser: display-rate samples).
+    expect(Math.abs(tracked - said)).toBeLessThan(0.25 * said + 30);
     expect(Math.abs(truth - tracked)).toBeLessThan(0.1 * tracked + 20);
     // The robot drove forward: heading 0 is +x.
     expect(last.pose!.x_mm - first.pose!.x_mm).toBeGreaterThan(0.9 * tracked);
@@ -166,7 +236,7 @@ describe('emss Interface on the emulator', () => {
     const px = await app.canvasPixels('[data-viewport="1"] canvas');
     const r = count(px, red);
     console.log(`red heat pixels: ${r}`);
-    expect(r).toBeGreaterThan(5);
+    expect(r).toBeGreaterThan(30);
     await app.screenshot('interface-wall');
     expect(app.errors).toEqual([]);
   });
@@ -193,6 +263,31 @@ describe('emss Interface on the emulator', () => {
     expect(app.errors).toEqual([]);
   });
 
+  it('the watchdog stops the robot when frames stop, says why, and driving resumes only on the user\'s action', async () => {
+    app = await openConnected('aws_small_house');
+    const { page } = app;
+    await noRamp(app);
+    await page.locator('[data-viewport="1"] canvas').click();
+    await page.keyboard.down('ArrowUp');
+    await page.waitForFunction(() => ((window as any).__emss.snapshot()?.wheels.left_mm_s ?? 0) > 100, undefined, { timeout: 5000 });
+    await page.evaluate(() => (window as any).__emss.mute(600)); // the robot falls silent for 0.6 s
+    await page.waitForFunction(() => (window as any).__emss.snapshot()?.watchdog.tripped === true, undefined, { timeout: 3000 });
+    await page.waitForFunction(() => /[Ww]atchdog/.test(document.querySelector('#safety-banner')?.textContent ?? ''), undefined, { timeout: 2000 });
+    await page.waitForTimeout(1000); // frames flow again; the key is still held
+    const a = await page.evaluate(() => (window as any).__emss.truth());
+    await page.waitForTimeout(400);
+    const b = await page.evaluate(() => (window as any).__emss.truth());
+    expect(dist(a, b)).toBeLessThan(2); // not resumed by itself
+    await app.screenshot('interface-watchdog');
+    await page.click('#release-estop');
+    await page.locator('[data-viewport="1"] canvas').click();
+    await page.waitForTimeout(700);
+    const c = await page.evaluate(() => (window as any).__emss.truth());
+    await page.keyboard.up('ArrowUp');
+    expect(dist(b, c)).toBeGreaterThan(50); // the user's release lets it drive again
+    expect(app.errors).toEqual([]);
+  });
+
   it('a pulled cable shows its message, and Connect works again', async () => {
     app = await openConnected('aws_small_house');
     const { page } = app;
@@ -203,6 +298,127 @@ describe('emss Interface on the emulator', () => {
     await app.screenshot('interface-disconnected');
     await page.click('#connect');
     await page.waitForFunction(() => (window as any).__emss.link() === 'connected', undefined, { timeout: 10_000 });
+    expect(app.errors).toEqual([]);
+  });
+
+  it('the on-screen joystick drives on a drag and springs back on release', async () => {
+    app = await openConnected('aws_small_house');
+    const { page } = app;
+    await noRamp(app);
+    const box = (await page.locator('.joystick').boundingBox())!;
+    const cx = box.x + box.width / 2;
+    const cy = box.y + box.height / 2;
+    const start = await page.evaluate(() => (window as any).__emss.truth());
+    await page.mouse.move(cx, cy);
+    await page.mouse.down();
+    await page.mouse.move(cx, cy - box.height, { steps: 5 }); // full forward (clamped to the rim)
+    await page.waitForTimeout(800);
+    const during = await page.evaluate(() => (window as any).__emss.snapshot().wheels);
+    await page.mouse.up();
+    await page.waitForTimeout(600);
+    const after = await page.evaluate(() => (window as any).__emss.snapshot().wheels);
+    const end = await page.evaluate(() => (window as any).__emss.truth());
+    expect(during.left_mm_s).toBeGreaterThan(100);
+    expect(during.left_mm_s).toBeCloseTo(during.right_mm_s, 0); // straight up: no turn
+    expect(Math.abs(after.left_mm_s)).toBeLessThan(1); // spring back to centre
+    expect(Math.abs(after.right_mm_s)).toBeLessThan(1);
+    expect(end.x_mm - start.x_mm).toBeGreaterThan(100);
+    expect(app.errors).toEqual([]);
+  });
+
+  it('a gamepad drives with its left stick and its button 1 is an emergency stop', async () => {
+    app = await openApp('#/interface?map=aws_small_house', {
+      initScript: () => {
+        const pad = { id: 'fake pad', index: 0, connected: true, axes: [0, 0, 0, 0], buttons: Array.from({ length: 16 }, () => ({ pressed: false, value: 0 })) };
+        (window as any).__pad = pad;
+        Object.defineProperty(Navigator.prototype, 'getGamepads', { value: () => [pad], configurable: true });
+      },
+    });
+    const { page } = app;
+    await page.waitForFunction(() => (window as any).__emss?.link() === 'connected', undefined, { timeout: 30_000 });
+    await noRamp(app);
+    await page.evaluate(() => ((window as any).__pad.axes[1] = -1)); // stick pushed up
+    await page.waitForFunction(() => ((window as any).__emss.snapshot()?.wheels.left_mm_s ?? 0) > 100, undefined, { timeout: 5000 });
+    await page.evaluate(() => ((window as any).__pad.buttons[1] = { pressed: true, value: 1 }));
+    await page.waitForFunction(() => (window as any).__emss.snapshot()?.emergency_stop === true, undefined, { timeout: 2000 });
+    await page.waitForTimeout(300);
+    const a = await page.evaluate(() => (window as any).__emss.truth());
+    await page.waitForTimeout(400);
+    const b = await page.evaluate(() => (window as any).__emss.truth());
+    expect(dist(a, b)).toBeLessThan(2); // stick still pushed: the stop holds
+    expect(app.errors).toEqual([]);
+  });
+
+  it('the viewport zooms with the wheel around the cursor and pans by dragging', async () => {
+    app = await openConnected('aws_small_house');
+    const { page } = app;
+    const canvas = page.locator('[data-viewport="1"] canvas');
+    const box = (await canvas.boundingBox())!;
+    const cam = () => page.evaluate(() => ({ ...(window as any).__emss.viewports()[0].camera }));
+    const sx = box.width * 0.3;
+    const sy = box.height * 0.4;
+    const before = await cam();
+    const under = [(sx - before.width_px / 2) / before.px_per_mm + before.cx_mm, (sy - before.height_px / 2) / before.px_per_mm + before.cy_mm];
+    await page.mouse.move(box.x + sx, box.y + sy);
+    await page.mouse.wheel(0, -300); // zoom in ×1.2³
+    await page.waitForTimeout(200);
+    const zoomed = await cam();
+    expect(zoomed.px_per_mm / before.px_per_mm).toBeCloseTo(1.728, 2);
+    const still = [(under[0]! - zoomed.cx_mm) * zoomed.px_per_mm + zoomed.width_px / 2, (under[1]! - zoomed.cy_mm) * zoomed.px_per_mm + zoomed.height_px / 2];
+    expect(still[0]).toBeCloseTo(sx, 0);
+    expect(still[1]).toBeCloseTo(sy, 0);
+    await page.mouse.down();
+    await page.mouse.move(box.x + sx + 100, box.y + sy + 40, { steps: 4 });
+    await page.mouse.up();
+    const panned = await cam();
+    expect((zoomed.cx_mm - panned.cx_mm) * zoomed.px_per_mm).toBeCloseTo(100, 0);
+    expect((zoomed.cy_mm - panned.cy_mm) * zoomed.px_per_mm).toBeCloseTo(40, 0);
+    expect(await page.isChecked('[data-viewport="1"] .viewport-toolbar label:has-text("Follow") input')).toBe(false);
+    await page.click('[data-viewport="1"] button:has-text("Find Robot")');
+    const found = await cam();
+    const truth = await page.evaluate(() => (window as any).__emss.snapshot().pose);
+    expect(found.cx_mm).toBeCloseTo(truth.x_mm, -1);
+    expect(found.cy_mm).toBeCloseTo(truth.y_mm, -1);
+    expect(app.errors).toEqual([]);
+  });
+
+  it('several viewports, one popped out into its own window that draws the same floor', async () => {
+    app = await openConnected('aws_small_house');
+    const { page, context } = app;
+    await page.click('#add-viewport');
+    expect(await page.locator('.viewport').count()).toBe(2);
+    const [popup] = await Promise.all([context.waitForEvent('page'), page.click('[data-viewport="1"] button:has-text("Pop out")')]);
+    await popup.waitForSelector('.viewport canvas');
+    await popup.waitForTimeout(500);
+    // The popped viewport paints the floor plan: light wall pixels on the dark floor.
+    const light = await popup.$eval('.viewport canvas', (el) => {
+      const c = el as HTMLCanvasElement;
+      const d = c.getContext('2d')!.getImageData(0, 0, c.width, c.height).data;
+      let n = 0;
+      for (let i = 0; i < d.length; i += 4) if (d[i]! > 150 && d[i + 1]! > 150 && d[i + 2]! > 150) n++;
+      return n;
+    });
+    expect(light).toBeGreaterThan(1000);
+    await popup.screenshot({ path: new URL('../../artifacts/e2e/interface-popout.png', import.meta.url).pathname });
+    expect(app.errors).toEqual([]);
+  });
+
+  it('an own PNG with its scale: the emulator runs on it from its most open spot', async () => {
+    app = await openApp('#/interface?autoconnect=0');
+    const { page } = app;
+    const png = new URL('../../public/maps/aws_small_house.png', import.meta.url).pathname;
+    await page.setInputFiles('input[aria-label="Own map PNG"]', png);
+    await page.fill('input[aria-label="Own map mm per pixel"]', '50');
+    await page.click('#connect');
+    await page.waitForFunction(() => (window as any).__emss?.link() === 'connected' && !!(window as any).__emss.truth(), undefined, { timeout: 30_000 });
+    const truth = await page.evaluate(() => (window as any).__emss.truth());
+    const history = await page.evaluate(() => (window as any).__emss.history() as string);
+    expect(history).toContain('Emulator on aws_small_house.png (376×224 px at 50 mm/px)');
+    // Inside the 18.8 m × 11.2 m plan and not at its (walled) edge.
+    expect(truth.x_mm).toBeGreaterThan(500);
+    expect(truth.x_mm).toBeLessThan(18_300);
+    expect(truth.y_mm).toBeGreaterThan(500);
+    expect(truth.y_mm).toBeLessThan(10_700);
     expect(app.errors).toEqual([]);
   });
 

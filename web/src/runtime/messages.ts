@@ -34,8 +34,10 @@ export interface SerialTraffic {
 
 export interface TickStats {
   ticks: number;
-  /** Wall time of recent ticks inside the WASM core, ms. */
+  /** Wall time of recent `tick` calls into the WASM core, ms. */
   recent_ms: number[];
+  /** Wall time of handling each chunk of robot bytes: parse (on_serial_bytes) + tick + queueing the write. */
+  recent_frame_ms: number[];
 }
 
 export type FromCore =
@@ -58,7 +60,9 @@ export type ToEmulator =
   | { type: 'stop' }
   | { type: 'unplug' }
   /** The page's last resort when the core worker hangs: the emulated robot gets a stop directly. */
-  | { type: 'halt' };
+  | { type: 'halt' }
+  /** The robot goes silent for a while but stays connected (a glitching cable): the watchdog's case. */
+  | { type: 'mute'; ms: number };
 
 export type FromEmulator =
   | { type: 'truth'; pose: Pose; state: Record<string, unknown> }

@@ -40,7 +40,7 @@ class InterfacePage {
   private readonly viewports: Viewport[] = [];
   private readonly popouts = new Set<Window>();
   private maps: BundledMap[] = [];
-  private wakeLock: { release(): Promise<void> } | null = null;
+  private wakeLock: WakeLockLike | null = null;
   private raf = 0;
   private tab: 'history' | 'serial' | 'sensors' = 'history';
   private estopActive = false;
@@ -98,6 +98,9 @@ class InterfacePage {
     this.addViewport();
     void this.init();
     this.raf = requestAnimationFrame((t) => this.frame(t));
+    document.addEventListener('visibilitychange', () => {
+      if (document.visibilityState === 'visible') void this.updateWakeLock(this.session.link === 'connected');
+    });
     Object.assign(window, { __emss: this.debugHook() });
   }
 
@@ -126,6 +129,7 @@ class InterfacePage {
     this.accel.addEventListener('change', ramp);
     this.decel.addEventListener('change', ramp);
     this.transportSel.addEventListener('change', () => this.showTransportOptions());
+    this.controllerSel.addEventListener('change', () => this.showControllerPanels());
 
     const emuOpts = h('div', { id: 'emulator-options' },
       h('div', { class: 'row' }, labelled('Map ', this.mapSel)),
@@ -145,7 +149,8 @@ class InterfacePage {
       h('div', { class: 'row' }, this.connectBtn, this.disconnectBtn),
       this.status,
     );
-    const block = h('div', { class: 'block-drive' },
+    const block = h('div', { class: 'block-drive', id: 'block-drive' },
+      h('div', { class: 'row' }, h('strong', {}, 'Block Drive')),
       h('div', { class: 'row' }, labelled('Distance ', this.blockDist), 'mm', labelled(' at ', this.blockSpeed), 'mm/s'),
       h('div', { class: 'row' }, labelled('Angle ', this.blockAngle), '°', labelled(' at ', this.blockTurnSpeed), '°/s'),
       h('div', { class: 'row' },
@@ -159,11 +164,12 @@ class InterfacePage {
       this.estopBtn,
       h('div', { class: 'row' }, this.releaseBtn),
       this.banner,
-      this.joystick.root,
-      h('div', { class: 'row' }, labelled('', this.exclusiveBox), 'exclusive yokes'),
-      h('div', { class: 'row' }, labelled('Accel ', this.accel), labelled('Decel ', this.decel), '/s'),
-      h('div', { class: 'row' }, 'Keys: arrows/WASD drive, Space/Esc E-STOP. Gamepad: left stick, button B E-STOP.'),
-      h('div', { class: 'row' }, h('strong', {}, 'Block Drive')),
+      h('div', { id: 'fluid-drive' },
+        this.joystick.root,
+        h('div', { class: 'row' }, labelled('', this.exclusiveBox), 'exclusive yokes'),
+        h('div', { class: 'row' }, labelled('Accel ', this.accel), labelled('Decel ', this.decel), '/s'),
+        h('div', { class: 'row' }, 'Keys: arrows/WASD drive, Space/Esc E-STOP. Gamepad: left stick, button B E-STOP.'),
+      ),
       block,
       this.readout,
     );
@@ -185,7 +191,15 @@ class InterfacePage {
     const shell = h('div', { class: 'emss-if' }, side, this.views, this.panelBox);
     this.root.append(shell);
     this.showTransportOptions();
+    this.showControllerPanels();
     this.setConnected(false);
+  }
+
+  /** The report's Controller tabs: Block Drive moves by steps, Fluid Drive by yokes, Emss does both. */
+  private showControllerPanels(): void {
+    const c = this.controllerSel.value;
+    document.getElementById('fluid-drive')!.hidden = c === 'block';
+    document.getElementById('block-drive')!.hidden = c === 'fluid';
   }
 
   private showTransportOptions(): void {
@@ -227,7 +241,9 @@ class InterfacePage {
       const id = info.usbVendorId !== undefined ? `USB ${hex4(info.usbVendorId)}:${hex4(info.usbProductId ?? 0)}` : `port ${i + 1}`;
       this.portSel.add(new Option(`Granted before: ${id}`, String(i)));
     });
-    this.portSel.value = [...this.portSel.options].some((o) => o.value === keep) ? keep : ports.length ? '0' : 'new';
+    // Offer a port granted before (getPorts) rather than the chooser, unless the user picked otherwise.
+    const exists = [...this.portSel.options].some((o) => o.value === keep);
+    this.portSel.value = keep !== 'new' && exists ? keep : ports.length ? '0' : 'new';
   }
 
   // ── connection ───────────────────────────────────────────────────────────
@@ -308,10 +324,15 @@ class InterfacePage {
   }
 
   private async updateWakeLock(on: boolean): Promise<void> {
-    const wl = (navigator as Navigator & { wakeLock?: { request(t: 'screen'): Promise<{ release(): Promise<void> }> } }).wakeLock;
+    const wl = (navigator as Navigator & { wakeLock?: { request(t: 'screen'): Promise<WakeLockLike> } }).wakeLock;
     if (on && !this.wakeLock && wl && document.visibilityState === 'visible') {
       try {
-        this.wakeLock = await wl.request('screen');
+        const lock = await wl.request('screen');
+        this.wakeLock = lock;
+        // The browser drops the lock whenever the tab is hidden; it is asked for again on return.
+        lock.addEventListener?.('release', () => {
+          if (this.wakeLock === lock) this.wakeLock = null;
+        });
       } catch {
         this.log('warning', 'The screen wake lock was refused; set the laptop not to sleep during a run.');
       }
@@ -440,7 +461,7 @@ class InterfacePage {
   }
 
   private log(level: 'info' | 'warning' | 'error', message: string): void {
-    this.history.add([{ time_ms: performance.now(), level, source: 'interface', message }]);
+    this.history.add([{ time_ms: performance.now(), wall_ms: Date.now(), level, source: 'interface', message }]);
   }
 
   /** What the e2e tests and the browser benchmark read; not an API for the app itself. */
@@ -452,6 +473,7 @@ class InterfacePage {
       stats: () => this.session.stats,
       status: () => this.status.textContent,
       unplug: () => this.session.unplugEmulator(),
+      mute: (ms: number) => this.session.muteEmulator(ms),
       viewports: () => this.viewports,
       heat: () => this.session.heat,
       history: () => this.history.text(),
@@ -459,6 +481,11 @@ class InterfacePage {
       pauseDrawing: (on: boolean) => (this.drawingPaused = on),
     };
   }
+}
+
+interface WakeLockLike {
+  release(): Promise<void>;
+  addEventListener?(type: 'release', cb: () => void): void;
 }
 
 function hex4(n: number): string {

@@ -29,7 +29,7 @@ export class Session {
   plan: FloorPlan | null = null;
   readonly heat = new HeatStore((w, h) => Object.assign(document.createElement('canvas'), { width: w, height: h }));
   readonly path: [number, number][] = [];
-  stats: TickStats = { ticks: 0, recent_ms: [] };
+  stats: TickStats = { ticks: 0, recent_ms: [], recent_frame_ms: [] };
   private core: Worker;
   private emulator: Worker | null = null;
   private waitingSince = 0;
@@ -85,6 +85,11 @@ export class Session {
   /** The emulator's cable pulled (the disconnect path, for tests and demos). */
   unplugEmulator(): void {
     this.emulator?.postMessage({ type: 'unplug' } satisfies ToEmulator);
+  }
+
+  /** The emulated robot stops talking for `ms` but stays connected (tests the watchdog path). */
+  muteEmulator(ms: number): void {
+    this.emulator?.postMessage({ type: 'mute', ms } satisfies ToEmulator);
   }
 
   send(m: ToCore): void {
