@@ -40,7 +40,7 @@ class InterfacePage {
   private readonly viewports: Viewport[] = [];
   private readonly popouts = new Set<Window>();
   private maps: BundledMap[] = [];
-  private wakeLock: { release(): Promise<void> } | null = null;
+  private wakeLock: WakeLockLike | null = null;
   private raf = 0;
   private tab: 'history' | 'serial' | 'sensors' = 'history';
   private estopActive = false;
@@ -98,6 +98,9 @@ class InterfacePage {
     this.addViewport();
     void this.init();
     this.raf = requestAnimationFrame((t) => this.frame(t));
+    document.addEventListener('visibilitychange', () => {
+      if (document.visibilityState === 'visible') void this.updateWakeLock(this.session.link === 'connected');
+    });
     Object.assign(window, { __emss: this.debugHook() });
   }
 
@@ -126,6 +129,7 @@ class InterfacePage {
     this.accel.addEventListener('change', ramp);
     this.decel.addEventListener('change', ramp);
     this.transportSel.addEventListener('change', () => this.showTransportOptions());
+    this.controllerSel.addEventListener('change', () => this.showControllerPanels());
 
     const emuOpts = h('div', { id: 'emulator-options' },
       h('div', { class: 'row' }, labelled('Map ', this.mapSel)),
@@ -145,7 +149,8 @@ class InterfacePage {
       h('div', { class: 'row' }, this.connectBtn, this.disconnectBtn),
       this.status,
     );
-    const block = h('div', { class: 'block-drive' },
+    const block = h('div', { class: 'block-drive', id: 'block-drive' },
+      h('div', { class: 'row' }, h('strong', {}, 'Block Drive')),
       h('div', { class: 'row' }, labelled('Distance ', this.blockDist), 'mm', labelled(' at ', this.blockSpeed), 'mm/s'),
       h('div', { class: 'row' }, labelled('Angle ', this.blockAngle), '°', labelled(' at ', this.blockTurnSpeed), '°/s'),
       h('div', { class: 'row' },
@@ -159,11 +164,12 @@ class InterfacePage {
       this.estopBtn,
       h('div', { class: 'row' }, this.releaseBtn),
       this.banner,
-      this.joystick.root,
-      h('div', { class: 'row' }, labelled('', this.exclusiveBox), 'exclusive yokes'),
-      h('div', { class: 'row' }, labelled('Accel ', this.accel), labelled('Decel ', this.decel), '/s'),
-      h('div', { class: 'row' }, 'Keys: arrows/WASD drive, Space/Esc E-STOP. Gamepad: left stick, button B E-STOP.'),
-      h('div', { class: 'row' }, h('strong', {}, 'Block Drive')),
+      h('div', { id: 'fluid-drive' },
+        this.joystick.root,
+        h('div', { class: 'row' }, labelled('', this.exclusiveBox), 'exclusive yokes'),
+        h('div', { class: 'row' }, labelled('Accel ', this.accel), labelled('Decel ', this.decel), '/s'),
+        h('div', { class: 'row' }, 'Keys: arrows/WASD drive, Space/Esc E-STOP. Gamepad: left stick, button B E-STOP.'),
+      ),
       block,
       this.readout,
     );
@@ -185,7 +191,15 @@ class InterfacePage {
     const shell = h('div', { class: 'emss-if' }, side, this.views, this.panelBox);
     this.root.append(shell);
     this.showTransportOptions();
+    this.showControllerPanels();
     this.setConnected(false);
+  }
+
+  /** The report's Controller tabs: Block Drive moves by steps, Fluid Drive by yokes, Emss does both. */
+  private showControllerPanels(): void {
+    const c = this.controllerSel.value;
+    document.getElementById('fluid-drive')!.hidden = c === 'block';
+    document.getElementById('block-drive')!.hidden = c === 'fluid';
   }
 
   private showTransportOptions(): void {
@@ -308,10 +322,15 @@ class InterfacePage {
   }
 
   private async updateWakeLock(on: boolean): Promise<void> {
-    const wl = (navigator as Navigator & { wakeLock?: { request(t: 'screen'): Promise<{ release(): Promise<void> }> } }).wakeLock;
+    const wl = (navigator as Navigator & { wakeLock?: { request(t: 'screen'): Promise<WakeLockLike> } }).wakeLock;
     if (on && !this.wakeLock && wl && document.visibilityState === 'visible') {
       try {
-        this.wakeLock = await wl.request('screen');
+        const lock = await wl.request('screen');
+        this.wakeLock = lock;
+        // The browser drops the lock whenever the tab is hidden; it is asked for again on return.
+        lock.addEventListener?.('release', () => {
+          if (this.wakeLock === lock) this.wakeLock = null;
+        });
       } catch {
         this.log('warning', 'The screen wake lock was refused; set the laptop not to sleep during a run.');
       }
@@ -459,6 +478,11 @@ class InterfacePage {
       pauseDrawing: (on: boolean) => (this.drawingPaused = on),
     };
   }
+}
+
+interface WakeLockLike {
+  release(): Promise<void>;
+  addEventListener?(type: 'release', cb: () => void): void;
 }
 
 function hex4(n: number): string {
