@@ -65,6 +65,12 @@ pub struct Core {
     inner: brain::Core,
 }
 
+// For the editors' bindings (wasm/tasks.rs, a second `impl Core` block in another module).
+impl Core {
+    pub(crate) fn brain(&self) -> &brain::Core { &self.inner }
+    pub(crate) fn brain_mut(&mut self) -> &mut brain::Core { &mut self.inner }
+}
+
 #[wasm_bindgen]
 impl Core {
     /// `settings_json`: `{ controller: "block"|"fluid"|"emss", tracker: "raw"|"arc", fullMode: bool,

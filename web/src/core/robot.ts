@@ -111,6 +111,7 @@ export function coreFrom(module: unknown, settings: CoreSettings, startPose: Pos
     snapshot: () => JSON.parse(c.snapshot_json()) as CoreSnapshot,
     heatTilesSince: (v) => splitTiles(c.heat_tiles_since(v)),
     free: () => c.free(),
+    wasm: c, // the editors' task/settings commands (runtime/editor-messages.ts)
   };
 }
 

@@ -10,6 +10,8 @@ export interface CoreSettings {
   tracker: TrackerKind;
   /** Full OI mode: cliff and wheel-drop safety of the robot itself are off. Only on explicit request. */
   fullMode: boolean;
+  /** The user's `{ config key: value }` overrides (the Settings Editor's, web/src/ui/editors/). */
+  settings?: Record<string, unknown>;
 }
 
 export interface LogEntry {
@@ -56,4 +58,6 @@ export interface CoreLike {
   snapshot(): CoreSnapshot;
   heatTilesSince(version: number): HeatTiles;
   free(): void;
+  /** The generated WASM object, for the editors' commands (runtime/editor-messages.ts). */
+  wasm?: unknown;
 }

@@ -9,6 +9,7 @@ import { MessagePortTransport } from '../transport/emulator';
 import type { Transport } from '../transport/transport';
 import { classifySerialError } from '../transport/messages';
 import type { CoreLike } from './core-api';
+import { handleEditorMessage } from './editor-messages';
 
 declare const self: DedicatedWorkerGlobalScope;
 
@@ -56,6 +57,7 @@ async function disconnect(): Promise<void> {
 }
 
 self.onmessage = (ev: MessageEvent<ToCore>) => {
+  if (handleEditorMessage(ev.data, { core: () => core, advance: () => loop?.command(() => undefined), post: (r) => self.postMessage(r) })) return;
   const m = ev.data;
   switch (m.type) {
     case 'connect':

@@ -18,6 +18,7 @@ import { injectStyles } from './style';
 import type { Scene } from './viewport/layers';
 import { Viewport } from './viewport/viewport';
 import type { PageHandle } from '../../app/routes';
+import { Editors } from '../editors/editors';
 
 export const GRID_SIZE_MM = 500;
 const DEFAULT_ROOM_MM = 10_000;
@@ -37,6 +38,7 @@ class InterfacePage {
   private readonly sensors = new SensorsPanel(document);
   private readonly joystick = new JoystickWidget(document);
   private readonly driver: Driver;
+  private readonly editors: Editors;
   private readonly viewports: Viewport[] = [];
   private readonly popouts = new Set<Window>();
   private maps: BundledMap[] = [];
@@ -93,6 +95,7 @@ class InterfacePage {
       yokes: (y) => this.session.send({ type: 'joystick', x: y.x, y: y.y }),
       emergencyStop: () => this.emergencyStop(),
     });
+    this.editors = new Editors(document, this.session, (level, msg) => this.log(level, msg));
     this.panelBox = h('div', { class: 'data' });
     this.layout();
     this.addViewport();
@@ -174,7 +177,7 @@ class InterfacePage {
       this.readout,
     );
     const side = h('div', { class: 'side' }, h('h2', { style: 'margin:0 0 6px;font-size:16px' }, 'emss Interface'), connection, controller,
-      h('div', { class: 'row' }, btn('Add viewport', () => this.addViewport(), { id: 'add-viewport' })));
+      h('div', { class: 'row' }, btn('Add viewport', () => this.addViewport(), { id: 'add-viewport' })), this.editors.root);
     const tabs = h('div', { class: 'tabs', role: 'tablist' });
     const panels = { history: this.history.root, serial: this.serialPanel.root, sensors: this.sensors.root };
     for (const [key, label] of [['history', 'History'], ['serial', 'Serial Port'], ['sensors', 'Sensors']] as const) {
@@ -250,12 +253,14 @@ class InterfacePage {
       controller: this.controllerSel.value as ControllerKind,
       tracker: this.trackerSel.value as TrackerKind,
       fullMode: this.fullBox.checked,
+      settings: this.editors.coreSettings(),
     };
   }
 
   private async connect(): Promise<void> {
     this.setBanner('');
     this.connectBtn.disabled = true;
+    await this.editors.ready; // the saved settings shape the core that is created
     try {
       if (this.transportSel.value === 'serial') await this.connectSerial();
       else await this.connectEmulator();
@@ -388,6 +393,7 @@ class InterfacePage {
       title: `Viewport ${n}`,
       onPopOut: doc === document ? (vp) => this.popOut(vp) : undefined,
       onClose: doc === document && n > 1 ? (vp) => this.removeViewport(vp) : undefined,
+      tools: this.editors.tools,
     });
     v.root.dataset.viewport = String(n);
     into.append(v.root);
@@ -438,6 +444,7 @@ class InterfacePage {
     this.serialPanel.render(this.tab === 'serial');
     this.sensors.render(this.tab === 'sensors');
     this.renderReadout();
+    this.editors.frame(now);
     this.raf = requestAnimationFrame((t) => this.frame(t));
   }
 

@@ -8,6 +8,7 @@ import type { FloorPlan } from './maps';
 import { HeatStore } from './viewport/heat-store';
 import { STOP_BYTES } from '../../transport/transport';
 import { findGrantedPort, CREATE_SERIAL_OPTIONS } from '../../transport/webserial';
+import { isEditorReply, type FromCoreEditor, type ToCoreEditor } from '../../runtime/editor-messages';
 
 /** The page warns when the core worker has not answered a frame request for this long. */
 export const WORKER_STALL_MS = 1500;
@@ -35,6 +36,8 @@ export class Session {
   private waitingSince = 0;
   private serialInfo: PortInfo | null = null;
   private kind: 'emulator' | 'serial' | null = null;
+  /** The editors' replies (web/src/ui/editors/editor-client.ts). */
+  onEditorReply: ((m: FromCoreEditor) => void) | null = null;
 
   constructor(private readonly events: SessionEvents) {
     this.core = this.spawnCore();
@@ -147,7 +150,13 @@ export class Session {
     return w;
   }
 
+  /** The Task and Settings editors' commands to the core worker. */
+  sendEditor(m: ToCoreEditor): void {
+    this.core.postMessage(m);
+  }
+
   private onCore(m: FromCore): void {
+    if (isEditorReply(m)) return void this.onEditorReply?.(m);
     if (m.type === 'notice') {
       this.events.notice(m.level, m.message);
       return;

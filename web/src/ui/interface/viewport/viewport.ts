@@ -3,6 +3,7 @@
 // windows) show one robot.
 import { centreOn, fit, follow, pan, scaleBar, wheelFactor, zoomAt, type Camera } from './camera';
 import { drawGrid, drawHeat, drawObjects, drawPhysical, drawScaleBar, type Scene } from './layers';
+import type { ViewportTools } from '../../editors/viewport-tools';
 
 export type LayerName = 'grid' | 'physical' | 'heat' | 'objects';
 export const LAYERS: { name: LayerName; label: string }[] = [
@@ -16,6 +17,8 @@ export interface ViewportOptions {
   title: string;
   onPopOut?: (v: Viewport) => void;
   onClose?: (v: Viewport) => void;
+  /** Nav Point / Task / Env Info tools (web/src/ui/editors/viewport-tools.ts). */
+  tools?: ViewportTools;
 }
 
 export class Viewport {
@@ -34,6 +37,7 @@ export class Viewport {
   private readonly followBox: HTMLInputElement;
   private readonly physicalBox: HTMLInputElement;
   private readonly observer: ResizeObserver;
+  private readonly tools: ViewportTools | undefined;
 
   constructor(
     readonly doc: Document,
@@ -53,6 +57,7 @@ export class Viewport {
       this.following = on;
     });
     button(doc, bar, 'Find Robot', () => this.findRobot());
+    this.tools = opts.tools;
     button(doc, bar, 'Fit map', () => this.fitMap());
     if (opts.onPopOut) button(doc, bar, 'Pop out', () => opts.onPopOut!(this));
     if (opts.onClose) button(doc, bar, '✕', () => opts.onClose!(this)).title = 'Close this viewport';
@@ -62,6 +67,7 @@ export class Viewport {
     const holder = el(doc, 'div', 'viewport-holder');
     holder.append(this.canvas);
     this.root.append(bar, holder);
+    this.tools?.attach(this, bar);
     this.listen();
     const View = doc.defaultView!;
     this.observer = new View.ResizeObserver(() => this.resize());
@@ -107,6 +113,7 @@ export class Viewport {
     if (this.layers.heat) drawHeat(ctx, this.camera, s);
     if (this.layers.grid) drawGrid(ctx, this.camera, s);
     if (this.layers.objects) drawObjects(ctx, this.camera, s);
+    this.tools?.draw(ctx, this);
     drawScaleBar(ctx, this.camera, scaleBar(this.camera.px_per_mm, Math.min(160, this.camera.width_px / 3)));
     this.frameMs.push(performance.now() - t0);
     if (this.frameMs.length > 600) this.frameMs.splice(0, this.frameMs.length - 600);
@@ -133,10 +140,12 @@ export class Viewport {
   private listen(): void {
     const c = this.canvas;
     c.addEventListener('pointerdown', (e) => {
+      if (this.tools?.pointerDown(this, e)) return;
       this.drag = { id: e.pointerId, x: e.clientX, y: e.clientY };
       c.setPointerCapture(e.pointerId);
     });
     c.addEventListener('pointermove', (e) => {
+      if (this.tools?.pointerMove(this, e)) return;
       if (!this.drag || this.drag.id !== e.pointerId) return;
       const dx = e.clientX - this.drag.x;
       const dy = e.clientY - this.drag.y;
@@ -148,6 +157,7 @@ export class Viewport {
       this.drag = { id: e.pointerId, x: e.clientX, y: e.clientY };
     });
     const end = (e: PointerEvent): void => {
+      if (this.tools?.pointerUp(this, e)) return;
       if (this.drag?.id === e.pointerId) this.drag = null;
     };
     c.addEventListener('pointerup', end);

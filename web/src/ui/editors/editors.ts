@@ -1,0 +1,133 @@
+// Wires the Task Editor, the Settings Editor and the viewport tools to the Interface page: the core's
+// validation and curve preview run on this thread (the WASM free functions), task and live-setting
+// commands go to the Core in the worker. The page creates one `Editors` and calls a few hooks.
+import { loadCore } from '../../core/load';
+import type { CoreSnapshot } from '../../runtime/core-api';
+import type { FromCoreEditor, TaskRow, ToCoreEditor } from '../../runtime/editor-messages';
+import { EditorClient } from './editor-client';
+import { EDITORS_CSS } from './editors-style';
+import { SettingsEditor } from './settings-editor';
+import { SettingsStore, message, type SettingsValidator } from './settings-store';
+import { TaskEditor } from './task-editor';
+import type { TaskSpec } from './task-form';
+import { EditorViewportTools, type NavCurve } from './viewport-tools';
+
+export interface EditorsHost {
+  sendEditor(m: ToCoreEditor): void;
+  onEditorReply: ((m: FromCoreEditor) => void) | null;
+  readonly link: string;
+  readonly snapshot: CoreSnapshot | null;
+  readonly plan: { rgba: Uint8Array; width_px: number; height_px: number; mm_per_px: number } | null;
+}
+
+type EditorWasm = SettingsValidator & {
+  task_specs_json(): string;
+  nav_preview_json(points_json: string, pose_json: string, settings_json: string): string;
+};
+
+export class Editors {
+  readonly root: HTMLElement;
+  readonly tools: EditorViewportTools;
+  /** Settles once the settings are loaded (or loading failed): the page connects after it. */
+  readonly ready: Promise<void>;
+  store: SettingsStore | null = null;
+  taskEditor: TaskEditor | null = null;
+  settingsEditor: SettingsEditor | null = null;
+  private wasm: EditorWasm | null = null;
+  private readonly client: EditorClient;
+
+  constructor(private readonly doc: Document, private readonly host: EditorsHost, private readonly log: (level: 'info' | 'warning' | 'error', msg: string) => void) {
+    injectEditorStyles(doc);
+    this.root = doc.createElement('div');
+    this.root.className = 'ed-root';
+    this.root.textContent = 'Loading the task and settings editors…';
+    this.client = new EditorClient(host);
+    this.tools = new EditorViewportTools({
+      preview: (points) => this.preview(points),
+      queueStraightPath: (x, y) => void this.taskEditor?.addTask('straight-path', { x_mm: x, y_mm: y }, true),
+      heatAt: async (x, y) => {
+        if (!this.connected()) return null;
+        return this.client.request<{ open: number; collision: number }>({ cmd: 'env-info', x_mm: x, y_mm: y }).catch(() => null);
+      },
+      plan: () => host.plan,
+      robot: () => host.snapshot?.pose ?? null,
+    });
+    this.ready = this.init().catch((e: unknown) => {
+      this.root.textContent = `The editors could not load the core: ${message(e)}`;
+    });
+    Object.assign(doc.defaultView ?? {}, { __emssEditors: this.debugHook() });
+  }
+
+  /** The user's overrides for the Core's constructor (CoreSettings.settings). */
+  coreSettings(): Record<string, unknown> {
+    return this.store?.overridesCopy() ?? {};
+  }
+
+  /** Once per displayed frame. */
+  frame(nowMs: number): void {
+    this.taskEditor?.frame(nowMs);
+  }
+
+  private connected(): boolean {
+    return this.host.link === 'connected' || this.host.link === 'connecting';
+  }
+
+  private async init(): Promise<void> {
+    const wasm = (await loadCore()) as unknown as EditorWasm;
+    this.wasm = wasm;
+    let storage: Storage | null = null;
+    try {
+      storage = this.doc.defaultView?.localStorage ?? null;
+    } catch {
+      storage = null; // storage disabled: settings still work for this session
+    }
+    const store = new SettingsStore(wasm, storage);
+    this.store = store;
+    for (const n of store.loadNotes) this.log('warning', n);
+    store.onChange((changed) => void this.applyLive(changed));
+    const specs = JSON.parse(wasm.task_specs_json()) as TaskSpec[];
+    this.taskEditor = new TaskEditor(this.doc, {
+      client: this.client,
+      specs,
+      settingValue: (k) => store.value(k),
+      navPoints: () => this.tools.nav.points,
+      connected: () => this.connected(),
+    });
+    this.settingsEditor = new SettingsEditor(this.doc, store);
+    this.root.replaceChildren(this.taskEditor.root, this.settingsEditor.root);
+  }
+
+  /** A changed setting reaches the running core at once; the core re-checks it. */
+  private async applyLive(changed: Record<string, unknown>): Promise<void> {
+    if (!this.connected()) return;
+    try {
+      await this.client.request({ cmd: 'import-settings', json: JSON.stringify(changed) });
+    } catch (e) {
+      this.log('error', `The running core refused the settings: ${message(e)}`);
+    }
+  }
+
+  private preview(points: [number, number][]): NavCurve {
+    if (!this.wasm) throw new Error('the core is still loading');
+    const pose = this.host.snapshot?.pose ?? null;
+    return JSON.parse(this.wasm.nav_preview_json(JSON.stringify(points), JSON.stringify(pose), JSON.stringify(this.coreSettings()))) as NavCurve;
+  }
+
+  private debugHook() {
+    return {
+      navPoints: () => this.tools.nav.points.map((p) => [...p]),
+      curve: () => this.tools.currentCurve(),
+      tasks: (): TaskRow[] => this.taskEditor?.rows ?? [],
+      settings: () => this.store?.overridesCopy() ?? null,
+      ready: () => this.ready.then(() => !!this.store),
+    };
+  }
+}
+
+export function injectEditorStyles(doc: Document): void {
+  if (doc.getElementById('emss-editors-css')) return;
+  const s = doc.createElement('style');
+  s.id = 'emss-editors-css';
+  s.textContent = EDITORS_CSS;
+  doc.head.append(s);
+}

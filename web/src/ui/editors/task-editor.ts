@@ -1,0 +1,202 @@
+// The Task Editor (report 5.3.8.5): the Task Manager's queue with live state and progress, a form per
+// task generated from its parameter schema, reorder, stop the running task, remove, clear. The list is
+// the core's (polled from the worker a few times a second); nothing here decides what runs.
+import type { TaskListReply, TaskRow } from '../../runtime/editor-messages';
+import type { EditorClient } from './editor-client';
+import { buildForm, formParams, type TaskSpec } from './task-form';
+import { message } from './settings-store';
+
+export const TASK_POLL_MS = 250;
+
+export interface TaskEditorDeps {
+  client: EditorClient;
+  specs: TaskSpec[];
+  /** The current value of a setting (for "default from setting" placeholders). */
+  settingValue(key: string): unknown;
+  /** The viewport's nav points (the Nav Point tool), used when a points field is left empty. */
+  navPoints(): [number, number][];
+  connected(): boolean;
+}
+
+export class TaskEditor {
+  readonly root: HTMLElement;
+  private readonly list: HTMLElement;
+  private readonly status: HTMLElement;
+  private readonly taskSel: HTMLSelectElement;
+  private readonly formHost: HTMLElement;
+  private readonly startNow: HTMLInputElement;
+  private form: ReturnType<typeof buildForm> | null = null;
+  private lastPoll = -Infinity;
+  private polling = false;
+  rows: TaskRow[] = [];
+  active = false;
+
+  constructor(private readonly doc: Document, private readonly deps: TaskEditorDeps) {
+    const el = <K extends keyof HTMLElementTagNameMap>(tag: K, cls = '', text = ''): HTMLElementTagNameMap[K] => {
+      const e = doc.createElement(tag);
+      if (cls) e.className = cls;
+      if (text) e.textContent = text;
+      return e;
+    };
+    this.root = el('fieldset', 'ed-tasks');
+    this.root.id = 'task-editor';
+    this.root.append(el('legend', '', 'Task Editor'));
+    this.list = el('div', 'ed-task-list');
+    this.list.setAttribute('role', 'list');
+    const controls = el('div', 'row');
+    controls.append(
+      this.button('Start queue', () => this.run({ cmd: 'start-tasks' }), 'tasks-start'),
+      this.button('Stop running task', () => this.run({ cmd: 'stop-tasks' }), 'tasks-stop'),
+      this.button('Clear', () => this.run({ cmd: 'clear-tasks' }), 'tasks-clear'),
+    );
+    this.taskSel = el('select');
+    this.taskSel.id = 'task-kind';
+    this.taskSel.setAttribute('aria-label', 'Task to add');
+    for (const s of deps.specs) this.taskSel.add(new Option(`${s.name} (${s.report_section})`, s.name));
+    this.taskSel.addEventListener('change', () => this.showForm());
+    this.formHost = el('div', 'ed-form');
+    this.startNow = el('input');
+    this.startNow.type = 'checkbox';
+    this.startNow.checked = true;
+    this.startNow.setAttribute('aria-label', 'Start the queue on add');
+    const startLabel = el('label', '', '');
+    startLabel.append(this.startNow, ' start the queue');
+    const add = el('div', 'row');
+    add.append(this.button('Add task', () => void this.add(), 'task-add'), startLabel);
+    this.status = el('div', 'ed-status');
+    this.status.setAttribute('role', 'status');
+    this.status.id = 'task-status';
+    const addBox = el('div', 'ed-add');
+    addBox.append(el('div', 'row'), this.formHost, add);
+    addBox.firstElementChild!.append('Add ', this.taskSel);
+    this.root.append(this.list, controls, addBox, this.status);
+    this.showForm();
+    this.render();
+  }
+
+  /** Called every displayed frame; polls the core's list at TASK_POLL_MS. */
+  frame(nowMs: number): void {
+    if (!this.deps.connected()) {
+      if (this.rows.length) {
+        this.rows = [];
+        this.render();
+      }
+      return;
+    }
+    if (this.polling || nowMs - this.lastPoll < TASK_POLL_MS) return;
+    this.lastPoll = nowMs;
+    void this.refresh();
+  }
+
+  async refresh(): Promise<void> {
+    this.polling = true;
+    try {
+      const r = await this.deps.client.request<TaskListReply>({ cmd: 'tasks' });
+      this.rows = r.list;
+      this.active = r.active;
+      this.render();
+    } catch {
+      // Not connected yet or a reconnect in progress; the next poll tries again.
+    } finally {
+      this.polling = false;
+    }
+  }
+
+  /** Queues a task (the Task tool and the form both come here); resolves with its id. */
+  async addTask(name: string, params: Record<string, unknown>, start: boolean): Promise<number | null> {
+    try {
+      const id = await this.deps.client.request<number>({ cmd: 'add-task', name, params, start });
+      this.say(`Queued ${name} as task ${id}${start ? '' : ' (press Start queue to run it)'}.`, false);
+      await this.refresh();
+      return id;
+    } catch (e) {
+      this.say(`Could not add ${name}: ${message(e)}`, true);
+      return null;
+    }
+  }
+
+  private async add(): Promise<void> {
+    const spec = this.deps.specs.find((s) => s.name === this.taskSel.value);
+    if (!spec || !this.form) return;
+    const problem = this.form.check();
+    if (problem) return this.say(problem, true);
+    await this.addTask(spec.name, formParams(spec, this.form.read(), this.deps.navPoints()), this.startNow.checked);
+  }
+
+  private showForm(): void {
+    const spec = this.deps.specs.find((s) => s.name === this.taskSel.value);
+    this.form = spec ? buildForm(this.doc, this.formHost, spec, (k) => this.deps.settingValue(k)) : null;
+    if (spec) this.formHost.prepend(Object.assign(this.doc.createElement('div'), { className: 'ed-desc', textContent: spec.description }));
+  }
+
+  private async run(command: Parameters<EditorClient['request']>[0]): Promise<void> {
+    try {
+      await this.deps.client.request(command);
+      await this.refresh();
+    } catch (e) {
+      this.say(message(e), true);
+    }
+  }
+
+  private render(): void {
+    const doc = this.doc;
+    if (!this.rows.length) {
+      const empty = doc.createElement('div');
+      empty.className = 'ed-empty';
+      empty.textContent = this.deps.connected() ? 'No tasks queued.' : 'Connect to use the task manager.';
+      this.list.replaceChildren(empty);
+      return;
+    }
+    this.list.replaceChildren(
+      ...this.rows.map((r, i) => {
+        const row = doc.createElement('div');
+        row.className = 'ed-task';
+        row.setAttribute('role', 'listitem');
+        row.dataset.taskId = String(r.id);
+        row.dataset.state = r.state;
+        const label = doc.createElement('span');
+        label.className = 'ed-task-name';
+        label.textContent = `${r.id}. ${r.name}`;
+        const state = doc.createElement('span');
+        state.className = 'ed-task-state';
+        state.textContent = r.reason ? `${r.state}: ${r.reason}` : r.state;
+        const bar = doc.createElement('progress');
+        bar.max = 1;
+        bar.value = r.progress;
+        bar.title = `${Math.round(r.progress * 100)} %`;
+        const pct = doc.createElement('span');
+        pct.className = 'ed-task-pct';
+        pct.textContent = `${Math.round(r.progress * 100)}%`;
+        row.append(
+          label,
+          state,
+          bar,
+          pct,
+          this.button('↑', () => this.run({ cmd: 'move-task', id: r.id, index: i - 1 }), '', i === 0, `Move task ${r.id} up`),
+          this.button('↓', () => this.run({ cmd: 'move-task', id: r.id, index: i + 1 }), '', i === this.rows.length - 1, `Move task ${r.id} down`),
+          this.button('✕', () => this.run({ cmd: 'remove-task', id: r.id }), '', false, `Remove task ${r.id}`),
+        );
+        return row;
+      }),
+    );
+  }
+
+  private say(text: string, error: boolean): void {
+    this.status.textContent = text;
+    this.status.dataset.error = String(error);
+  }
+
+  private button(label: string, click: () => void, id = '', disabled = false, title = ''): HTMLButtonElement {
+    const b = this.doc.createElement('button');
+    b.type = 'button';
+    b.textContent = label;
+    if (id) b.id = id;
+    if (title) {
+      b.title = title;
+      b.setAttribute('aria-label', title);
+    }
+    b.disabled = disabled;
+    b.addEventListener('click', click);
+    return b;
+  }
+}
