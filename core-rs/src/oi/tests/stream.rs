@@ -76,7 +76,7 @@ fn hand_built_group_6_frame_checksum_and_decode() {
 /// Create manual's prose. The same frame with the prose's checksum (the header left out: 88) is refused.
 #[test]
 fn checksum_rule_is_header_inclusive() {
-    assert!(CHECKSUM_INCLUDES_HEADER);
+    const { assert!(CHECKSUM_INCLUDES_HEADER) };
     let mut prose = hand_group_6();
     prose[55] = 88;
     let events = StreamParser::new().push(&prose);
@@ -315,7 +315,10 @@ fn corrupted_length_does_not_hold_back_the_next_frame() {
     let ids = [PacketId::DISTANCE, PacketId::ANGLE];
     let good = |d: i16| encode_stream_frame(&ids, &SensorFrame { distance_mm: d, ..SensorFrame::default() });
     let mut bytes = good(1);
-    let mut hurt = good(2);
+    // Distance 192 makes the checksum 0 (19 + 6 + 19 + 192 + 20 = 256), which reads as id "group 0" when
+    // the length is wrong, so the structure walk alone cannot reject the candidate early.
+    let mut hurt = good(192);
+    assert_eq!(hurt[8], 0);
     hurt[1] = 200; // claims 200 body bytes: would swallow the next frames
     bytes.extend(&hurt);
     bytes.extend(good(3));
