@@ -10,6 +10,8 @@ export interface CoreSettings {
   tracker: TrackerKind;
   /** Full OI mode: cliff and wheel-drop safety of the robot itself are off. Only on explicit request. */
   fullMode: boolean;
+  /** The user's `{ config key: value }` overrides (the Settings Editor's, web/src/ui/editors/). */
+  settings?: Record<string, unknown>;
 }
 
 export interface LogEntry {
@@ -60,4 +62,6 @@ export interface CoreLike {
   /** The page's wall clock for the log's time stamps (the core's own clock is the worker's monotonic one). */
   setWallClock?(wall_ms: number): void;
   free(): void;
+  /** The generated WASM object, for the editors' commands (runtime/editor-messages.ts). */
+  wasm?: unknown;
 }
