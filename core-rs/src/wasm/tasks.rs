@@ -209,18 +209,7 @@ pub fn nav_preview_json(points_json: &str, pose_json: &str, settings_json: &str)
 
 #[wasm_bindgen]
 impl Core {
-    /// Queues a task from the Task Editor's form; returns its id. Defaults come from the running
-    /// configuration; every error names the parameter, the value and the allowed range.
-    pub fn add_task(&mut self, name: &str, params_json: &str) -> Result<f64, JsError> {
-        let params = task_params(params_json).map_err(js)?;
-        let core = self.brain_mut();
-        let task = registry::build(name, &params, &[], core.config()).map_err(|e| js(e.to_string()))?;
-        Ok(core.tasks_mut().push(task) as f64)
-    }
-
-    pub fn remove_task(&mut self, id: f64) -> bool {
-        self.brain_mut().tasks_mut().remove(id.max(0.0) as u64)
-    }
+    // add_task / remove_task / start_tasks / stop_tasks live in wasm/core.rs.
 
     /// Moves a task to `index` in the queue (0 = first).
     pub fn move_task(&mut self, id: f64, index: u32) -> bool {
