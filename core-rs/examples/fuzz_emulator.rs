@@ -75,11 +75,11 @@ fn main() {
             eprintln!("fuzz_emulator: input {input}: time {} ms, asked for {expected_ms} ms", emu.time_ms());
             failures += 1;
         }
-        // Ask for group 6 once the line is clean (no half-received command, no Wait running), with
+        // Ask for group 6 once the line is clean (no half-received command, no Wait, no script loop), with
         // any stream paused so the reply stands alone.
         emu.advance(1.0);
         let s = emu.state();
-        if emu.mode() != OiMode::Off && !s.waiting && s.pending_command_bytes == 0 {
+        if emu.mode() != OiMode::Off && !s.waiting && s.pending_command_bytes == 0 && s.queued_commands == 0 {
             emu.write(&[150, 0]);
             emu.advance(0.0);
             emu.write(&[142, 6]);

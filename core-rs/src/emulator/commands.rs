@@ -3,12 +3,24 @@
 use super::*;
 
 impl EmulatedCreate {
+    /// Run queued commands until the queue is empty or a Wait starts. A script that ends with Play
+    /// Script loops as on the robot, but each further pass is queued behind whatever arrived on the
+    /// serial line and starts at the next step, so a loop can neither starve the client nor spin.
     pub(super) fn run_queue(&mut self) {
         let mut budget = MAX_COMMANDS_PER_RUN;
-        while self.wait.is_none() && budget > 0 {
-            let Some(cmd) = self.queue.pop_front() else { break };
-            self.execute(cmd);
+        self.yield_run = false;
+        while self.wait.is_none() && budget > 0 && !self.yield_run {
+            let Some((cmd, from_script)) = self.queue.pop_front() else { break };
+            self.execute(cmd, from_script);
             budget -= 1;
+        }
+    }
+
+    pub(super) fn enqueue_back(&mut self, item: (Command, bool)) {
+        if self.queue.len() < MAX_QUEUED_COMMANDS {
+            self.queue.push_back(item);
+        } else {
+            self.dropped_commands = self.dropped_commands.saturating_add(1);
         }
     }
 
@@ -24,7 +36,7 @@ impl EmulatedCreate {
         self.requested_left = 0;
     }
 
-    pub(super) fn execute(&mut self, cmd: Command) {
+    pub(super) fn execute(&mut self, cmd: Command, from_script: bool) {
         if self.mode == OiMode::Off && cmd != Command::Start {
             self.ignored_commands = self.ignored_commands.saturating_add(1);
             return; // Off listens for Start only
@@ -119,14 +131,22 @@ impl EmulatedCreate {
             Command::SendIr { byte } => self.last_sent_ir = Some(byte),
             Command::Script { bytes } => self.script = bytes,
             Command::PlayScript => {
-                // The script's commands run before anything received after Play Script.
                 let mut d = CommandDecoder::new();
                 let cmds: Vec<Command> = d.push(&self.script).into_iter().filter_map(Result::ok).collect();
-                for c in cmds.into_iter().rev() {
-                    if self.queue.len() < MAX_QUEUED_COMMANDS {
-                        self.queue.push_front(c);
-                    } else {
-                        self.dropped_commands = self.dropped_commands.saturating_add(1);
+                if from_script {
+                    // Another pass of a looping script: behind anything received meanwhile.
+                    for c in cmds {
+                        self.enqueue_back((c, true));
+                    }
+                    self.yield_run = true;
+                } else {
+                    // The script runs before anything received after Play Script.
+                    for c in cmds.into_iter().rev() {
+                        if self.queue.len() < MAX_QUEUED_COMMANDS {
+                            self.queue.push_front((c, true));
+                        } else {
+                            self.dropped_commands = self.dropped_commands.saturating_add(1);
+                        }
                     }
                 }
             }

@@ -47,8 +47,7 @@ const MAX_STEP_US: u64 = 15_000;
 pub const MAX_ADVANCE_MS: f64 = 600_000.0;
 /// Commands held while a Wait command runs; beyond this further commands are dropped (and counted).
 pub const MAX_QUEUED_COMMANDS: usize = 4096;
-/// Commands executed per `write`/step at most: a script that plays itself loops like on the robot,
-/// but cannot hang the caller.
+/// Commands executed per `write`/step at most, so no input can hang the caller.
 const MAX_COMMANDS_PER_RUN: usize = 10_000;
 /// Largest magnitude of a Drive radius, mm.
 const MAX_RADIUS_MM: i32 = 2000;
@@ -108,7 +107,10 @@ pub struct EmulatedCreate {
     body: Body,
     rng: Pcg64,
     decoder: CommandDecoder,
-    queue: VecDeque<Command>,
+    /// Commands to run, each marked whether it came from the script (see `commands::run_queue`).
+    queue: VecDeque<(Command, bool)>,
+    /// Set when a script plays itself again: the loop continues at the next step, not in this one.
+    yield_run: bool,
     wait: Option<Wait>,
     out: Vec<u8>,
     time_us: u64,
@@ -229,6 +231,7 @@ impl EmulatedCreate {
             rng: Pcg64::seed_from_u64(config.seed),
             decoder: CommandDecoder::new(),
             queue: VecDeque::new(),
+            yield_run: false,
             wait: None,
             out: Vec::new(),
             time_us: 0,
@@ -295,13 +298,7 @@ impl EmulatedCreate {
     pub fn write(&mut self, bytes: &[u8]) {
         for item in self.decoder.push(bytes) {
             match item {
-                Ok(cmd) => {
-                    if self.queue.len() < MAX_QUEUED_COMMANDS {
-                        self.queue.push_back(cmd);
-                    } else {
-                        self.dropped_commands = self.dropped_commands.saturating_add(1);
-                    }
-                }
+                Ok(cmd) => self.enqueue_back((cmd, false)),
                 Err(_) => self.decode_errors = self.decode_errors.saturating_add(1),
             }
         }

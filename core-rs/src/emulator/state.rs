@@ -50,6 +50,8 @@ pub struct EmulatorState {
     pub stream_packets: Vec<u8>,
     pub stream_paused: bool,
     pub waiting: bool,
+    /// Commands received (or from the script) and not yet run: behind a Wait, or a looping script.
+    pub queued_commands: usize,
     pub script_len: usize,
     pub low_side_drivers: u8,
     pub pwm_low_side_drivers: [u8; 3],
@@ -105,6 +107,7 @@ impl EmulatedCreate {
             stream_packets: self.stream.iter().map(|p| p.id()).collect(),
             stream_paused: self.stream_paused,
             waiting: self.wait.is_some(),
+            queued_commands: self.queue.len(),
             script_len: self.script.len(),
             low_side_drivers: self.low_side_drivers,
             pwm_low_side_drivers: self.pwm_low_side,

@@ -342,6 +342,28 @@ fn wait_time_and_scripts() {
 }
 
 #[test]
+fn a_looping_script_neither_hangs_nor_starves_the_client() {
+    let mut e = emu_at(pose(1000.0, 1500.0, 0.0));
+    safe(&mut e);
+    // Script: toggle the Play LED twice, then play itself again — forever.
+    let script = [139, 2, 0, 0, 139, 0, 0, 0, 153];
+    let mut bytes = vec![152, script.len() as u8];
+    bytes.extend_from_slice(&script);
+    bytes.push(153);
+    e.write(&bytes);
+    e.advance(150.0);
+    assert!(e.state().queued_commands > 0, "still looping");
+    // A query sent meanwhile is answered between two passes, within the next millisecond.
+    e.write(&[142, 35]);
+    assert_eq!(e.advance(1.0), vec![2]);
+    // Start breaks nothing: the loop goes on in Passive, where LEDs are refused and counted.
+    e.write(&[128]);
+    let ignored = e.state().ignored_commands;
+    e.advance(150.0);
+    assert!(e.state().ignored_commands > ignored);
+}
+
+#[test]
 fn songs_and_leds_are_readable() {
     let mut e = emu_at(pose(1000.0, 1500.0, 0.0));
     safe(&mut e);
