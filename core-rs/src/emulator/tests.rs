@@ -209,6 +209,11 @@ fn stream_frames_every_15_ms_with_valid_checksums() {
         assert_eq!(f.iter().fold(0u8, |s, &b| s.wrapping_add(b)), 0);
     }
     assert_eq!(parser.stats().frames, 20);
+    // 59 bytes fit the ~86 a 15 ms slot carries at 57600 baud; group 6 twice (109) does not.
+    assert!(e.state().stream_fits_link);
+    let mut g = emu_at(pose(1000.0, 1500.0, 0.0));
+    g.write(&[128, 148, 2, 6, 6]);
+    assert!(!g.state().stream_fits_link);
     // Pause stops frames, resume restarts them 15 ms later.
     e.write(&[150, 0]);
     assert!(e.advance(100.0).is_empty());

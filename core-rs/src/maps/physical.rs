@@ -411,6 +411,24 @@ mod tests {
     }
 
     #[test]
+    fn every_bundled_map_loads_with_a_free_start() {
+        let index: serde_json::Value = serde_json::from_str(include_str!("../../../public/maps/index.json")).unwrap();
+        let files: [(&str, &[u8]); 3] = [
+            ("turtlebot3_world.png", include_bytes!("../../../public/maps/turtlebot3_world.png")),
+            ("nav2_depot.png", include_bytes!("../../../public/maps/nav2_depot.png")),
+            ("aws_small_house.png", include_bytes!("../../../public/maps/aws_small_house.png")),
+        ];
+        for (file, bytes) in files {
+            let entry = index["maps"].as_array().unwrap().iter().find(|m| m["file"] == file).unwrap();
+            let m = PhysicalMap::from_png(bytes, entry["mm_per_px"].as_f64().unwrap()).unwrap();
+            assert_eq!(u64::from(m.width_px()), entry["width_px"].as_u64().unwrap(), "{file}");
+            assert_eq!(u64::from(m.height_px()), entry["height_px"].as_u64().unwrap(), "{file}");
+            let (x, y) = (entry["start_x_mm"].as_f64().unwrap(), entry["start_y_mm"].as_f64().unwrap());
+            assert!(!m.disc_collides(x, y, ROBOT_RADIUS_MM), "{file}: the robot fits at the start");
+        }
+    }
+
+    #[test]
     fn bundled_maps_load() {
         let bytes = include_bytes!("../../../public/maps/turtlebot3_world.png");
         let m = PhysicalMap::from_png(bytes, 50.0).unwrap();
