@@ -60,8 +60,24 @@ impl EmulatedCreate {
 
     /// Reply to 142/149: the packets' bytes back to back, no header, no checksum.
     pub(super) fn reply(&mut self, ids: &[PacketId]) -> Vec<u8> {
-        let frame = self.frame_for(ids);
-        oi::encode_query_reply(ids, &frame)
+        let mut frame = self.frame_for(ids);
+        if ids.len() == 1 {
+            return oi::encode_query_reply(ids, &frame);
+        }
+        // Each read resets the counters, so a list naming distance or angle twice (say 149 2 19 19)
+        // gets the movement once and 0 the second time.
+        let mut out = Vec::with_capacity(oi::query_reply_len(ids));
+        for &id in ids {
+            oi::encode_packet(id, &frame, &mut out);
+            let members = oi::group_members(id);
+            if members.iter().any(|m| m.id() == 19) {
+                frame.distance_mm = 0;
+            }
+            if members.iter().any(|m| m.id() == 20) {
+                frame.angle_deg = 0;
+            }
+        }
+        out
     }
 
     pub(super) fn emit_frame(&mut self) {

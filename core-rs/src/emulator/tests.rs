@@ -180,6 +180,15 @@ fn distance_and_angle_packets_sum_to_the_truth_with_noise_off() {
     assert!((sum_d as f64 - 360.0).abs() < 1.0, "distance sum {sum_d} vs 360 mm");
     assert!((sum_a as f64 - true_turn).abs() < 1.0, "angle sum {sum_a} vs {true_turn:.2}°");
     assert!((e.path_mm() - 360.0).abs() < 1e-9);
+    // Naming distance twice in one list reads the movement once.
+    e.advance(100.0);
+    e.write(&[149, 3, 19, 2, 19]);
+    let r = e.advance(0.0);
+    assert_eq!(r.len(), 2 + 6 + 2);
+    assert_eq!(i16_of(&r[0..2]), 20, "100 ms at 200 mm/s");
+    assert_eq!(i16_of(&r[4..6]), 0, "group 2's distance (17, 18, 19, 20): already read");
+    assert!(i16_of(&r[6..8]) > 0, "group 2's angle: first read of the turn");
+    assert_eq!(i16_of(&r[8..10]), 0);
 }
 
 #[test]
