@@ -180,6 +180,15 @@ fn distance_and_angle_packets_sum_to_the_truth_with_noise_off() {
     assert!((sum_d as f64 - 360.0).abs() < 1.0, "distance sum {sum_d} vs 360 mm");
     assert!((sum_a as f64 - true_turn).abs() < 1.0, "angle sum {sum_a} vs {true_turn:.2}°");
     assert!((e.path_mm() - 360.0).abs() < 1e-9);
+    // Naming distance twice in one list reads the movement once.
+    e.advance(100.0);
+    e.write(&[149, 3, 19, 2, 19]);
+    let r = e.advance(0.0);
+    assert_eq!(r.len(), 2 + 6 + 2);
+    assert_eq!(i16_of(&r[0..2]), 20, "100 ms at 200 mm/s");
+    assert_eq!(i16_of(&r[4..6]), 0, "group 2's distance (17, 18, 19, 20): already read");
+    assert!(i16_of(&r[6..8]) > 0, "group 2's angle: first read of the turn");
+    assert_eq!(i16_of(&r[8..10]), 0);
 }
 
 #[test]
@@ -209,6 +218,11 @@ fn stream_frames_every_15_ms_with_valid_checksums() {
         assert_eq!(f.iter().fold(0u8, |s, &b| s.wrapping_add(b)), 0);
     }
     assert_eq!(parser.stats().frames, 20);
+    // 59 bytes fit the ~86 a 15 ms slot carries at 57600 baud; group 6 twice (109) does not.
+    assert!(e.state().stream_fits_link);
+    let mut g = emu_at(pose(1000.0, 1500.0, 0.0));
+    g.write(&[128, 148, 2, 6, 6]);
+    assert!(!g.state().stream_fits_link);
     // Pause stops frames, resume restarts them 15 ms later.
     e.write(&[150, 0]);
     assert!(e.advance(100.0).is_empty());
@@ -339,6 +353,28 @@ fn wait_time_and_scripts() {
     run_ms(&mut e, 3000);
     let moved = e.true_pose().x_mm - 1000.0;
     assert!((150.0..150.0 + 1.5 + 1e-9).contains(&moved), "moved {moved}");
+}
+
+#[test]
+fn a_looping_script_neither_hangs_nor_starves_the_client() {
+    let mut e = emu_at(pose(1000.0, 1500.0, 0.0));
+    safe(&mut e);
+    // Script: toggle the Play LED twice, then play itself again — forever.
+    let script = [139, 2, 0, 0, 139, 0, 0, 0, 153];
+    let mut bytes = vec![152, script.len() as u8];
+    bytes.extend_from_slice(&script);
+    bytes.push(153);
+    e.write(&bytes);
+    e.advance(150.0);
+    assert!(e.state().queued_commands > 0, "still looping");
+    // A query sent meanwhile is answered between two passes, within the next millisecond.
+    e.write(&[142, 35]);
+    assert_eq!(e.advance(1.0), vec![2]);
+    // Start breaks nothing: the loop goes on in Passive, where LEDs are refused and counted.
+    e.write(&[128]);
+    let ignored = e.state().ignored_commands;
+    e.advance(150.0);
+    assert!(e.state().ignored_commands > ignored);
 }
 
 #[test]
