@@ -231,7 +231,6 @@ pub mod keys {
     pub const SPLINE_NAV_ALIGN: &str = "spline_navigation.align_robot_with_spline";
     pub const SPLINE_NAV_CRITICAL_AREA_MM: &str = "spline_navigation.critical_area_distance_mm";
     pub const SPLINE_NAV_ALIGN_SPEED_MM_S: &str = "spline_navigation.align_speed_mm_s";
-    pub const SPLINE_NAV_TRACKING_CORRECTION: &str = "spline_navigation.tracking_correction";
     pub const SPLINE_NAV_REPLAN: &str = "spline_navigation.replan_around_obstacles";
     pub const TEST_MOVE_INTERVAL_MS: &str = "test_move.interval_ms";
     pub const TEST_MOVE_SPEED_MM_S: &str = "test_move.speed_mm_s";
@@ -344,7 +343,6 @@ pub static SCHEMA: &[SettingSpec] = &[
     s!("spline_navigation", SPLINE_NAV_ALIGN, "SPLINENAVIGATIONTASK_ALIGN_ROBOT_WITH_SPLINE", "", Kind::Bool, D::Bool(true), "Turn the robot onto the spline's starting direction before traversal"),
     s!("spline_navigation", SPLINE_NAV_CRITICAL_AREA_MM, "SPLINENAVIGATIONTASK_CRITICAL_AREA_DISTANCE_MM", "mm", float(50.0, 800.0), D::Float(500.0), "IR distance at which an obstacle on the curve triggers a re-plan"),
     s!("spline_navigation", SPLINE_NAV_ALIGN_SPEED_MM_S, "SPLINENAVIGATIONTASK_ALIGN_ROBOT_WITH_SPLINE_SPEED", "mm/s", float(20.0, 500.0), D::Float(100.0), "Wheel speed of the alignment turn"),
-    s!("spline_navigation", SPLINE_NAV_TRACKING_CORRECTION, "", "", Kind::Bool, D::Bool(true), "Correct the wheel speeds toward the curve from the tracked pose"),
     s!("spline_navigation", SPLINE_NAV_REPLAN, "", "", Kind::Bool, D::Bool(true), "Re-plan the curve around an obstacle seen on it"),
     s!("test_move", TEST_MOVE_INTERVAL_MS, "TESTMOVETASK_INTERVAL", "ms", int(15, 1000), D::Int(15), "Interval between commands"),
     s!("test_move", TEST_MOVE_SPEED_MM_S, "", "mm/s", float(20.0, 500.0), D::Float(200.0), "Default test-move speed"),

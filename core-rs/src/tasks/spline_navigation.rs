@@ -257,7 +257,7 @@ impl Task for SplineNavigationTask {
                         self.phase = Phase::Follow { t0_ms: ctx.now_ms };
                         continue;
                     }
-                    let w = if s.bool(keys::SPLINE_NAV_TRACKING_CORRECTION) {
+                    let w = if s.bool(keys::NAV_DYNAMIC_NODE_ADJUST) {
                         let d = Vector2::new(reference.x_mm - ctx.pose.x_mm, reference.y_mm - ctx.pose.y_mm);
                         let e_x = d.dot(&forward(ctx.pose.heading_deg));
                         let e_y = d.dot(&left_of(ctx.pose.heading_deg));
