@@ -104,7 +104,9 @@ pub fn choose_frontier(map: &ExplorationMap, pose: Pose, s: &FrontierSettings, e
     let k = if s.approach_mm.is_finite() && s.approach_mm > 0.0 { (s.approach_mm / cell_mm).floor() as i32 } else { 0 };
     let k = k.min(50);
     let lim = (s.approach_mm / cell_mm).powi(2);
-    let mut best: Option<(f64, Vec<(i32, i32)>, (i32, i32), f64)> = None;
+    // (score, frontier cells, goal cell)
+    type Choice = (f64, Vec<(i32, i32)>, (i32, i32));
+    let mut best: Option<Choice> = None;
     for group in group_frontiers(&frontier_cells(map)) {
         if group.len() < s.min_size_cells.max(1) {
             continue;
@@ -135,10 +137,10 @@ pub fn choose_frontier(map: &ExplorationMap, pose: Pose, s: &FrontierSettings, e
             FrontierChoice::Best => -(group.len() as f64 * cell_mm) / (d * cell_mm + 1000.0),
         };
         if best.as_ref().is_none_or(|b| score < b.0) {
-            best = Some((score, group, g, d));
+            best = Some((score, group, g));
         }
     }
-    let (_, cells, goal, _) = best?;
+    let (_, cells, goal) = best?;
     let path = astar(&grid, start, goal)?;
     let waypoints_mm = path
         .cells

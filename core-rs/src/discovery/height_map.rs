@@ -272,7 +272,7 @@ pub(crate) fn neighbours8(c: usize, r: usize, cols: usize, rows: usize) -> impl 
         .filter_map(move |(dc, dr)| {
             let nc = c as i64 + dc;
             let nr = r as i64 + dr;
-            (nc >= 0 && nr >= 0 && (nc as usize) < cols && (nr as usize) < rows).then(|| (nc as usize, nr as usize))
+            (nc >= 0 && nr >= 0 && (nc as usize) < cols && (nr as usize) < rows).then_some((nc as usize, nr as usize))
         })
 }
 

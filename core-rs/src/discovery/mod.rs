@@ -47,7 +47,7 @@ pub struct CutPlanSettings {
     pub seal_mm: f64,
     /// Whether seen-free cells count as discovered (map the room) or only swept ones (cover its floor).
     pub discovered: Discovered,
-    /// > 0: keep only cut points a disc of this radius can reach on the robot's map and route to them
+    /// Positive: keep only cut points a disc of this radius can reach on the robot's map and route to them
     /// with A* (see `routed_plan`); 0: the report's plain geometric tour.
     pub route_inflate_mm: f64,
 }

@@ -79,13 +79,15 @@ impl SplineDiscoverySettings {
     /// The schema's cut level and maximum height are fractions of a real-valued height there, but steps
     /// (cells) here, and its 4 m window is smaller than a room; those keep the defaults above.
     pub fn from_config(c: &Config) -> Self {
-        let mut s = Self::default();
-        s.cell_mm = c.f64(keys::SPLINE_DISCOVERY_GRID_SIZE_MM);
-        s.sweep_deg = c.f64(keys::SPLINE_DISCOVERY_SWEEP_ANGLE_DEG);
-        s.range_mm = c.f64(keys::SPLINE_DISCOVERY_RANGE_MM);
-        s.plan.cut_point_distance_mm = c.f64(keys::SPLINE_DISCOVERY_CUT_POINT_DISTANCE_MM);
-        s.robot_radius_mm = c.f64(keys::ROBOT_RADIUS_MM);
-        s
+        let d = Self::default();
+        Self {
+            cell_mm: c.f64(keys::SPLINE_DISCOVERY_GRID_SIZE_MM),
+            sweep_deg: c.f64(keys::SPLINE_DISCOVERY_SWEEP_ANGLE_DEG),
+            range_mm: c.f64(keys::SPLINE_DISCOVERY_RANGE_MM),
+            plan: CutPlanSettings { cut_point_distance_mm: c.f64(keys::SPLINE_DISCOVERY_CUT_POINT_DISTANCE_MM), ..d.plan },
+            robot_radius_mm: c.f64(keys::ROBOT_RADIUS_MM),
+            ..d
+        }
     }
 }
 

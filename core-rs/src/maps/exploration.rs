@@ -258,7 +258,8 @@ impl ExplorationMap {
         let (mut col, mut row) = self.cell_of(x0_mm, y0_mm);
         out.push((col, row));
         let norm = dx.hypot(dy);
-        if !(norm > 0.0) || !(length_mm > 0.0) || !length_mm.is_finite() {
+        // NaN fails every comparison, so `>` rejects it too.
+        if norm.partial_cmp(&0.0) != Some(std::cmp::Ordering::Greater) || length_mm.partial_cmp(&0.0) != Some(std::cmp::Ordering::Greater) || !length_mm.is_finite() {
             return out;
         }
         let (ux, uy) = (dx / norm, dy / norm);
