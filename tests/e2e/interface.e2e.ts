@@ -229,7 +229,7 @@ describe('emss Interface on the emulator', () => {
     const snap = await page.evaluate(() => (window as any).__emss.snapshot());
     await page.keyboard.up('ArrowUp');
     const history = await page.evaluate(() => (window as any).__emss.history() as string);
-    console.log(`stopped at x ${snap.pose.x_mm.toFixed(0)} mm, mode ${snap.mode}, e-stop ${snap.emergency_stop}`);
+    console.log(`stopped at x ${snap.pose.x_mm.toFixed(0)} mm, mode ${snap.mode}, e-stop ${snap.emergency_stop}\n${history}`);
     expect(Math.abs(snap.wheels.left_mm_s) + Math.abs(snap.wheels.right_mm_s)).toBeLessThan(1);
     expect(history).toMatch(/COLLISION|IR|obstacle|bump/i);
     await onlyHeat(app);
