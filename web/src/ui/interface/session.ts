@@ -12,6 +12,8 @@ import { isEditorReply, type FromCoreEditor, type ToCoreEditor } from '../../run
 
 /** The page warns when the core worker has not answered a frame request for this long. */
 export const WORKER_STALL_MS = 1500;
+/** …and the page drew at least this many frames while waiting (about half a second at 60 Hz). */
+const STALL_MIN_PAGE_FRAMES = 30;
 const PATH_STEP_MM = 20;
 const PATH_MAX_POINTS = 20_000;
 
@@ -34,6 +36,7 @@ export class Session {
   private core: Worker;
   private emulator: Worker | null = null;
   private waitingSince = 0;
+  private framesWaited = 0;
   private serialInfo: PortInfo | null = null;
   private kind: 'emulator' | 'serial' | null = null;
   /** The editors' replies (web/src/ui/editors/editor-client.ts). */
@@ -103,13 +106,17 @@ export class Session {
   pump(nowMs: number): void {
     if (this.link !== 'connected' && this.link !== 'connecting') return;
     if (this.waitingSince) {
-      if (nowMs - this.waitingSince > WORKER_STALL_MS) {
+      this.framesWaited += 1;
+      // Blame the worker only if the page itself kept running meanwhile: when the whole machine is
+      // starved, the page's frames slow down too, and the core's own 200 ms watchdog still guards the robot.
+      if (nowMs - this.waitingSince > WORKER_STALL_MS && this.framesWaited >= STALL_MIN_PAGE_FRAMES) {
         this.events.stalled(nowMs - this.waitingSince);
         void this.recoverStalledCore();
       }
       return;
     }
     this.waitingSince = nowMs;
+    this.framesWaited = 0;
     this.toCore({ type: 'frame', heat_version: this.heat.version });
   }
 
