@@ -288,6 +288,34 @@ describe('emss Interface on the emulator', () => {
     expect(app.errors).toEqual([]);
   });
 
+  it('a hung core worker: the page stops the robot itself and says so', async () => {
+    // The core worker's module gets a test-only handler that blocks its thread for 5 s.
+    const hang = `self.addEventListener('message', (e) => { if (e.data && e.data.type === 'test-hang') { const t = Date.now(); while (Date.now() - t < 5000) {} } });\n`;
+    app = await openApp('#/interface?map=aws_small_house', {
+      beforeGoto: (page) =>
+        page.route('**/src/runtime/core-worker.ts*', async (route) => {
+          const res = await route.fetch();
+          await route.fulfill({ response: res, body: hang + (await res.text()) });
+        }),
+    });
+    const { page } = app;
+    await page.waitForFunction(() => (window as any).__emss?.link() === 'connected', undefined, { timeout: 30_000 });
+    await noRamp(app);
+    await page.locator('[data-viewport="1"] canvas').click();
+    await page.keyboard.down('ArrowUp');
+    await page.waitForFunction(() => ((window as any).__emss.snapshot()?.wheels.left_mm_s ?? 0) > 100, undefined, { timeout: 5000 });
+    await page.evaluate(() => (window as any).__emss.sendRaw({ type: 'test-hang' }));
+    await page.waitForFunction(() => /stopped responding/.test(document.querySelector('#link-status')?.textContent ?? ''), undefined, { timeout: 8000 });
+    expect(await page.textContent('#link-status')).toMatch(/robot was sent a stop from the page/);
+    await page.keyboard.up('ArrowUp');
+    expect(await page.isEnabled('#connect')).toBe(true);
+    await app.screenshot('interface-core-hung');
+    // Connect works again with the fresh core worker.
+    await page.click('#connect');
+    await page.waitForFunction(() => (window as any).__emss.link() === 'connected', undefined, { timeout: 10_000 });
+    expect(app.errors).toEqual([]);
+  });
+
   it('a pulled cable shows its message, and Connect works again', async () => {
     app = await openConnected('aws_small_house');
     const { page } = app;

@@ -481,6 +481,7 @@ class InterfacePage {
       status: () => this.status.textContent,
       unplug: () => this.session.unplugEmulator(),
       mute: (ms: number) => this.session.muteEmulator(ms),
+      sendRaw: (m: unknown) => this.session.sendRaw(m),
       viewports: () => this.viewports,
       heat: () => this.session.heat,
       history: () => this.history.text(),

@@ -98,6 +98,11 @@ export class Session {
     this.emulator?.postMessage({ type: 'mute', ms } satisfies ToEmulator);
   }
 
+  /** Test hook: post any message to the core worker (e2e tests inject a hang to test the backstop). */
+  sendRaw(m: unknown): void {
+    this.core.postMessage(m);
+  }
+
   send(m: ToCore): void {
     this.toCore(m);
   }
