@@ -10,8 +10,8 @@ use super::core::Core;
 use crate::config::{self, Config, Value};
 use crate::geometry::Pose;
 use crate::navigation::{NavKernel, NavigationSettings, WheelSplines};
-use crate::tasks::registry;
 use crate::config::keys;
+use crate::tasks::registry;
 use nalgebra::Vector2;
 use wasm_bindgen::prelude::*;
 
@@ -341,7 +341,7 @@ mod tests {
         // At least as long as the straight chords 0 → 1000 → (2000,1000) → 3000.
         let chords = 1000.0 + 2.0 * (2.0f64).sqrt() * 1000.0;
         assert!(v["path_length_mm"].as_f64().unwrap() >= chords - 1.0);
-        assert_eq!(nav_preview(&[], None, &Config::new()).unwrap().contains("\"curve\":[]"), true);
+        assert!(nav_preview(&[], None, &Config::new()).unwrap().contains("\"curve\":[]"));
         assert!(parse_points_json("[[1,2],[3]]").unwrap_err().contains("point 2"));
     }
 }
