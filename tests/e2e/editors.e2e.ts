@@ -106,9 +106,13 @@ describe('editors on the emulator', () => {
     await page.mouse.move(hx, hy);
     await expect.poll(() => vp.locator('[data-readout="env"]').textContent()).toMatch(/physical: floor · heat open \d+%, collision \d+% · 1\.0\d m from the robot/);
     await vp.locator('button[data-tool="task"]').click();
-    await page.mouse.click(hx, hy);
+    const [tx, ty] = await screenOf(app, start.x_mm + 1000, start.y_mm);
+    expect(Math.hypot(tx - hx, ty - hy)).toBeLessThan(0.5); // the toolbar kept its height: no shift
+    await page.mouse.click(tx, ty);
     await page.waitForFunction(() => (window as any).__emssEditors.tasks().some((t: any) => t.name === 'straight-path' && t.state === 'Finished'), undefined, { timeout: 30_000 });
     const truth = (await page.evaluate(() => (window as any).__emss.truth())) as Pose;
+    const task = (await page.evaluate(() => (window as any).__emssEditors.tasks()[0])) as { figures: Record<string, unknown> };
+    console.log(`Straight Path Move from (${start.x_mm}, ${start.y_mm}): true end (${truth.x_mm.toFixed(0)}, ${truth.y_mm.toFixed(0)}) mm; figures ${JSON.stringify(task.figures)}`);
     expect(Math.hypot(truth.x_mm - (start.x_mm + 1000), truth.y_mm - start.y_mm)).toBeLessThan(120);
     expect(app.errors).toEqual([]);
   });

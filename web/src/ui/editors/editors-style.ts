@@ -39,6 +39,6 @@ export const EDITORS_CSS = `
 .ed-error:empty { display: none; }
 .ed-tools { display: inline-flex; gap: 2px; }
 .ed-tools button[aria-pressed=true] { background: #1e6fd9; color: #fff; }
-.ed-readout { flex-basis: 100%; font: 11px ui-monospace, monospace; color: #cfe0ee; }
-.ed-readout:empty { display: none; }
+.ed-readout { flex-basis: 100%; font: 11px ui-monospace, monospace; color: #cfe0ee; white-space: nowrap; overflow: hidden;
+  text-overflow: ellipsis; height: 1.4em; }
 `;

@@ -194,6 +194,7 @@ export class EditorViewportTools implements ViewportTools {
     group.append(clear);
     state.readout.className = 'ed-readout';
     state.readout.dataset.readout = 'env';
+    state.readout.textContent = TOOLS[0]!.title;
     toolbar.append(group, state.readout);
     this.views.set(vp, state);
   }
@@ -204,7 +205,8 @@ export class EditorViewportTools implements ViewportTools {
     s.tool = tool;
     for (const [n, b] of s.buttons) b.setAttribute('aria-pressed', String(n === tool));
     vp.canvas.style.cursor = tool === 'pan' ? '' : tool === 'env' ? 'help' : 'crosshair';
-    s.readout.textContent = tool === 'env' ? 'Move the cursor over the map.' : '';
+    // Always one line of text, so the toolbar never changes height (the canvas would shift under the cursor).
+    s.readout.textContent = tool === 'env' ? 'Move the cursor over the map.' : TOOLS.find((t) => t.name === tool)!.title;
   }
 
   pointerDown(vp: ToolViewport, e: PointerEvent): boolean {
