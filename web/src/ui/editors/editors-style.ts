@@ -13,7 +13,7 @@ export const EDITORS_CSS = `
 .ed-add { border-top: 1px solid var(--line, #26323d); margin-top: 4px; padding-top: 4px; }
 .ed-form { display: flex; flex-direction: column; gap: 3px; }
 .ed-field { display: grid; grid-template-columns: 82px 1fr; gap: 2px 6px; align-items: center; }
-.ed-field input, .ed-field select { min-width: 0; width: auto; }
+.ed-root .ed-field input, .ed-root .ed-field select { min-width: 0; width: 100%; box-sizing: border-box; }
 .ed-field .ed-hint { grid-column: 2; }
 .ed-hint { color: #8a9aa8; font-size: 11px; }
 .ed-desc { color: #9fb0be; font-size: 11px; }
