@@ -4,9 +4,13 @@
 
 pub mod cut_level;
 pub mod frontier;
+pub mod frontier_task;
 pub mod height_map;
+pub mod metrics;
 pub mod path_sort;
 pub mod planner;
+pub mod sensing;
+pub mod spline_discovery;
 
 use nalgebra::Vector2;
 use serde::{Deserialize, Serialize};
@@ -15,7 +19,7 @@ use thiserror::Error;
 use crate::geometry::Pose;
 use crate::maps::exploration::ExplorationMap;
 use cut_level::{cut_lowering, is_explored, Termination};
-use height_map::{flood, window_origin, FloodMode, HeightMap, HeightMapError, StatusGrid};
+use height_map::{flood, window_origin, Discovered, FloodMode, HeightMap, HeightMapError, StatusGrid};
 use path_sort::{leading_run, sort_nearest_neighbour, thin, Pt};
 
 /// The height-map part of the report's SPLINEDISCOVERYTASK_* settings (5.3.10.7), in the units named.
@@ -37,6 +41,15 @@ pub struct CutPlanSettings {
     pub flood_mode: FloodMode,
     /// Drive only the leading run of the sorted tour, up to the first jump longer than this (0 = off).
     pub max_jump_mm: f64,
+    /// Unknown cells within this distance of an obstacle count as obstacles for the flood: IR hits on a
+    /// wall are scattered dots, and without sealing the gaps between them the heights leak outside the
+    /// room. Gaps narrower than twice this are closed — narrower than the robot for the default.
+    pub seal_mm: f64,
+    /// Whether seen-free cells count as discovered (map the room) or only swept ones (cover its floor).
+    pub discovered: Discovered,
+    /// > 0: keep only cut points a disc of this radius can reach on the robot's map and route to them
+    /// with A* (see `routed_plan`); 0: the report's plain geometric tour.
+    pub route_inflate_mm: f64,
 }
 
 impl Default for CutPlanSettings {
@@ -51,6 +64,9 @@ impl Default for CutPlanSettings {
             termination: Termination::AtOrBelow(2),
             flood_mode: FloodMode::ObstaclesBlock,
             max_jump_mm: 600.0,
+            seal_mm: 150.0,
+            discovered: Discovered::OpenOrSeen,
+            route_inflate_mm: 0.0,
         }
     }
 }
@@ -82,7 +98,8 @@ pub fn plan_cut_path(map: &ExplorationMap, pose: Pose, s: &CutPlanSettings) -> R
     let cols = ((s.relative_width_mm / cell).round() as usize).max(1);
     let rows = ((s.relative_height_mm / cell).round() as usize).max(1);
     let center = map.cell_of(pose.x_mm, pose.y_mm);
-    let grid = StatusGrid::window(map, center, cols, rows)?;
+    let mut grid = StatusGrid::window_as(map, center, cols, rows, s.discovered)?;
+    seal(&mut grid, (s.seal_mm / cell).round() as i64);
     let start = (cols / 2, rows / 2);
     let heights = flood(&grid, start, s.max_height, s.flood_mode)?;
     let (c0, r0) = window_origin(center, cols, rows);
@@ -92,6 +109,9 @@ pub fn plan_cut_path(map: &ExplorationMap, pose: Pose, s: &CutPlanSettings) -> R
     };
     if is_explored(&heights, s.termination) {
         return Ok((CutPlan::Explored, heights));
+    }
+    if s.route_inflate_mm > 0.0 {
+        return Ok((routed_plan(map, pose, s, &heights, (c0, r0)), heights));
     }
     let Some(cut) = cut_lowering(&heights, s.cut_level, s.min_points) else {
         let peak_mm = heights.peak.map(|p| {
@@ -108,6 +128,94 @@ pub fn plan_cut_path(map: &ExplorationMap, pose: Pose, s: &CutPlanSettings) -> R
     Ok((CutPlan::Path { level: cut.level, waypoints_mm }, heights))
 }
 
+/// The cut path restricted to what the robot can reach: cut points are kept only when a disc of the
+/// inflation radius can get there on the robot's map (unknown space counted passable, obstacles
+/// inflated), the tour starts at the point nearest *along the way* rather than as the crow flies, and
+/// when that way bends around something, its A* path (thinned) is driven first. Levels are lowered until
+/// `min_points` reachable points exist; with none at any level, the reachable peak; with no reachable
+/// peak, the window is explored as far as the robot can tell.
+fn routed_plan(map: &ExplorationMap, pose: Pose, s: &CutPlanSettings, heights: &HeightMap, origin: (i32, i32)) -> CutPlan {
+    use planner::{astar, distance_field, PassGrid};
+    let cell = map.cell_mm();
+    let margin = (s.cut_level.max(1) + 3).min(200);
+    let grid = PassGrid::from_exploration(map, s.route_inflate_mm, margin, true);
+    let start = map.cell_of(pose.x_mm, pose.y_mm);
+    let field = distance_field(&grid, start);
+    let map_cell = |(c, r): (usize, usize)| (origin.0 + c as i32, origin.1 + r as i32);
+    let top = s.cut_level.min(heights.max_height());
+    let mut chosen: Option<(i32, Vec<(i32, i32)>)> = None;
+    for level in (1..=top).rev() {
+        let pts: Vec<(i32, i32)> =
+            cut_level::cut_points(heights, level).into_iter().map(map_cell).filter(|&(c, r)| field.get(c, r).is_some()).collect();
+        if pts.len() >= s.min_points.max(1) {
+            chosen = Some((level, pts));
+            break;
+        }
+    }
+    let center_mm = |(c, r): (i32, i32)| {
+        let (x, y) = map.cell_center_mm(c, r);
+        [x, y]
+    };
+    let Some((level, pts)) = chosen else {
+        // The highest reachable cell, if any is above 0.
+        let mut best: Option<((i32, i32), i32)> = None;
+        for (i, &h) in heights.heights.iter().enumerate() {
+            let c = map_cell((i % heights.cols, i / heights.cols));
+            if h > 0 && field.get(c.0, c.1).is_some() && best.is_none_or(|(_, bh)| h > bh) {
+                best = Some((c, h));
+            }
+        }
+        return match best {
+            Some((c, _)) => CutPlan::NoCut { peak_mm: Some(Vector2::from(center_mm(c))) },
+            None => CutPlan::Explored,
+        };
+    };
+    let first = pts
+        .iter()
+        .copied()
+        .min_by(|a, b| field.get(a.0, a.1).unwrap_or(f64::INFINITY).total_cmp(&field.get(b.0, b.1).unwrap_or(f64::INFINITY)))
+        .unwrap_or(pts[0]);
+    let pts_mm: Vec<Pt> = pts.iter().map(|&p| center_mm(p)).collect();
+    let sorted = sort_nearest_neighbour(&pts_mm, Some(center_mm(first)));
+    let run = if s.max_jump_mm > 0.0 { leading_run(&sorted, s.max_jump_mm) } else { sorted };
+    let mut way: Vec<Pt> = Vec::new();
+    let crow = ((first.0 - start.0) as f64).hypot((first.1 - start.1) as f64);
+    let along = field.get(first.0, first.1).unwrap_or(0.0);
+    if along > 1.2 * crow + 2.0 {
+        if let Some(p) = astar(&grid, start, first) {
+            way.extend(p.cells.iter().skip(1).map(|&c| center_mm(c)));
+        }
+    }
+    way.extend(run);
+    let thinned = thin(&way, s.cut_point_distance_mm.min(3.0 * cell));
+    CutPlan::Path { level, waypoints_mm: thinned.iter().map(|p| Vector2::new(p[0], p[1])).collect() }
+}
+
+/// Turns Unknown cells within `k` cells (Chebyshev) of an Obstacle into Obstacle.
+fn seal(grid: &mut StatusGrid, k: i64) {
+    use height_map::Status;
+    if k <= 0 {
+        return;
+    }
+    let (cols, rows) = (grid.cols() as i64, grid.rows() as i64);
+    let original = grid.clone();
+    for r in 0..rows {
+        for c in 0..cols {
+            if original.get(c as usize, r as usize) != Some(Status::Obstacle) {
+                continue;
+            }
+            for dr in -k..=k {
+                for dc in -k..=k {
+                    let (nc, nr) = (c + dc, r + dr);
+                    if nc >= 0 && nr >= 0 && nc < cols && nr < rows && original.get(nc as usize, nr as usize) == Some(Status::Unknown) {
+                        let _ = grid.set(nc, nr, Status::Obstacle);
+                    }
+                }
+            }
+        }
+    }
+}
+
 fn check_settings(s: &CutPlanSettings) -> Result<(), DiscoveryError> {
     let mm = |name, v: f64, lo: f64, hi: f64, range| {
         if v.is_finite() && (lo..=hi).contains(&v) {
@@ -121,6 +229,8 @@ fn check_settings(s: &CutPlanSettings) -> Result<(), DiscoveryError> {
     mm("cut_level", s.cut_level as f64, 1.0, 10_000.0, "1..=10000")?;
     mm("cut_point_distance_mm", s.cut_point_distance_mm, 0.0, 10_000.0, "0..=10000 mm")?;
     mm("max_jump_mm", s.max_jump_mm, 0.0, 100_000.0, "0..=100000 mm")?;
+    mm("seal_mm", s.seal_mm, 0.0, 1000.0, "0..=1000 mm")?;
+    mm("route_inflate_mm", s.route_inflate_mm, 0.0, 1000.0, "0..=1000 mm")?;
     Ok(())
 }
 
@@ -141,6 +251,7 @@ mod tests {
             cut_level: 3,
             cut_point_distance_mm: 0.0,
             max_jump_mm: 0.0,
+            seal_mm: 0.0,
             ..CutPlanSettings::default()
         };
         let (plan, h) = plan_cut_path(&m, pose, &s).unwrap();
@@ -174,7 +285,7 @@ mod tests {
             }
         }
         let pose = Pose::default();
-        let s = CutPlanSettings { termination: Termination::AllKnown, ..CutPlanSettings::default() };
+        let s = CutPlanSettings { termination: Termination::AllKnown, seal_mm: 0.0, ..CutPlanSettings::default() };
         assert_eq!(plan_cut_path(&m, pose, &s).unwrap().0, CutPlan::Explored);
         // Open one unknown cell inside: unknown remains but no level has 3 points.
         m.set(1, 1, Cell::Unknown);
@@ -182,5 +293,30 @@ mod tests {
         assert_eq!(plan, CutPlan::NoCut { peak_mm: Some(Vector2::new(150.0, 150.0)) });
         let bad = CutPlanSettings { cut_level: 0, ..s };
         assert!(plan_cut_path(&m, pose, &bad).unwrap_err().to_string().contains("cut_level"));
+    }
+
+    #[test]
+    fn sealing_closes_gaps_between_wall_dots() {
+        // The robot's known disc inside a ring of obstacle dots every 3 cells, radius 6 cells. Unsealed,
+        // the flood leaks between the dots to the window's edge (heights up to the window's reach);
+        // sealed by 1 cell, the 2-cell gaps close and nothing outside the ring is reached.
+        let mut m = ExplorationMap::new(100.0).unwrap();
+        let pose = Pose { x_mm: 50.0, y_mm: 50.0, heading_deg: 0.0 };
+        m.mark_footprint(pose, 150.0).unwrap();
+        for c in -6i32..=6 {
+            for r in -6i32..=6 {
+                let ring = c.abs().max(r.abs()) == 6;
+                if ring && (c + r).rem_euclid(3) == 0 {
+                    m.set(c, r, Cell::Obstacle);
+                }
+            }
+        }
+        let open = CutPlanSettings { relative_width_mm: 2100.0, relative_height_mm: 2100.0, seal_mm: 0.0, ..CutPlanSettings::default() };
+        let (_, h) = plan_cut_path(&m, pose, &open).unwrap();
+        assert!(h.height(0, 0).is_some_and(|v| v > 0), "leaks to the corner: {:?}", h.height(0, 0));
+        let sealed = CutPlanSettings { seal_mm: 100.0, ..open };
+        let (_, h) = plan_cut_path(&m, pose, &sealed).unwrap();
+        assert_eq!(h.height(0, 0), Some(height_map::UNREACHED));
+        assert!(h.max_height() <= 4, "only the inside of the ring: {}", h.max_height());
     }
 }

@@ -244,7 +244,9 @@ class InterfacePage {
       const id = info.usbVendorId !== undefined ? `USB ${hex4(info.usbVendorId)}:${hex4(info.usbProductId ?? 0)}` : `port ${i + 1}`;
       this.portSel.add(new Option(`Granted before: ${id}`, String(i)));
     });
-    this.portSel.value = [...this.portSel.options].some((o) => o.value === keep) ? keep : ports.length ? '0' : 'new';
+    // Offer a port granted before (getPorts) rather than the chooser, unless the user picked otherwise.
+    const exists = [...this.portSel.options].some((o) => o.value === keep);
+    this.portSel.value = keep !== 'new' && exists ? keep : ports.length ? '0' : 'new';
   }
 
   // ── connection ───────────────────────────────────────────────────────────
@@ -466,7 +468,7 @@ class InterfacePage {
   }
 
   private log(level: 'info' | 'warning' | 'error', message: string): void {
-    this.history.add([{ time_ms: performance.now(), level, source: 'interface', message }]);
+    this.history.add([{ time_ms: performance.now(), wall_ms: Date.now(), level, source: 'interface', message }]);
   }
 
   /** What the e2e tests and the browser benchmark read; not an API for the app itself. */
@@ -478,6 +480,7 @@ class InterfacePage {
       stats: () => this.session.stats,
       status: () => this.status.textContent,
       unplug: () => this.session.unplugEmulator(),
+      mute: (ms: number) => this.session.muteEmulator(ms),
       viewports: () => this.viewports,
       heat: () => this.session.heat,
       history: () => this.history.text(),
