@@ -3,6 +3,7 @@
 //! Two halves: methods on the worker's `Core` (an extra `impl Core` block: the live task manager
 //! and the running configuration), and free functions over a fresh `config::Config` so the page
 //! can validate and persist settings, and preview a navigation curve, while no robot is connected.
+//! Queuing tasks (`add_task`, `remove_task`, start/stop/clear) is h/control's, in wasm/core.rs.
 //! The logic sits in plain functions returning `Result<_, String>` so it is tested natively; the
 //! `#[wasm_bindgen]` wrappers only turn the message into a `JsError`.
 
@@ -17,33 +18,6 @@ use wasm_bindgen::prelude::*;
 
 fn js(e: String) -> JsError {
     JsError::new(&e)
-}
-
-/// Task Editor form values → `(name, text)` pairs for `registry::build`. Numbers and strings are
-/// taken as text; `nav` may also be an array of `[x_mm, y_mm]` pairs (the viewport's points).
-pub fn task_params(params_json: &str) -> Result<Vec<(String, String)>, String> {
-    if params_json.trim().is_empty() {
-        return Ok(Vec::new());
-    }
-    let v: serde_json::Value =
-        serde_json::from_str(params_json).map_err(|e| format!("task parameters are not valid JSON: {e}"))?;
-    let obj = v.as_object().ok_or("task parameters must be a JSON object { name: value }")?;
-    let mut out = Vec::with_capacity(obj.len());
-    for (k, v) in obj {
-        let text = match v {
-            serde_json::Value::String(s) => s.trim().to_string(),
-            serde_json::Value::Number(n) => n.to_string(),
-            serde_json::Value::Bool(b) => b.to_string(),
-            serde_json::Value::Array(points) => points_text(k, points)?,
-            serde_json::Value::Null => continue, // an empty form field: the parameter's default
-            serde_json::Value::Object(_) => return Err(format!("task parameter {k}: an object is not a value")),
-        };
-        if text.is_empty() {
-            continue;
-        }
-        out.push((k.clone(), text));
-    }
-    Ok(out)
 }
 
 fn points_text(name: &str, points: &[serde_json::Value]) -> Result<String, String> {
@@ -209,18 +183,7 @@ pub fn nav_preview_json(points_json: &str, pose_json: &str, settings_json: &str)
 
 #[wasm_bindgen]
 impl Core {
-    /// Queues a task from the Task Editor's form; returns its id. Defaults come from the running
-    /// configuration; every error names the parameter, the value and the allowed range.
-    pub fn add_task(&mut self, name: &str, params_json: &str) -> Result<f64, JsError> {
-        let params = task_params(params_json).map_err(js)?;
-        let core = self.brain_mut();
-        let task = registry::build(name, &params, &[], core.config()).map_err(|e| js(e.to_string()))?;
-        Ok(core.tasks_mut().push(task) as f64)
-    }
-
-    pub fn remove_task(&mut self, id: f64) -> bool {
-        self.brain_mut().tasks_mut().remove(id.max(0.0) as u64)
-    }
+    // add_task, remove_task, start/stop/clear_tasks and tasks_json are in wasm/core.rs (h/control).
 
     /// Moves a task to `index` in the queue (0 = first).
     pub fn move_task(&mut self, id: f64, index: u32) -> bool {
@@ -265,32 +228,6 @@ impl Core {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::brain::{self, CoreConfig};
-    use crate::tasks::TaskState;
-
-    #[test]
-    fn form_values_become_registry_params() {
-        let p = task_params(r#"{"x_mm": 1200, "y_mm": "-50", "speed_mm_s": null, "note": ""}"#).unwrap();
-        assert_eq!(p, vec![("x_mm".to_string(), "1200".to_string()), ("y_mm".to_string(), "-50".to_string())]);
-        let p = task_params(r#"{"nav": [[1000, 500.5], [2000, 800]]}"#).unwrap();
-        assert_eq!(p, vec![("nav".to_string(), "1000,500.5;2000,800".to_string())]);
-        assert!(task_params(r#"{"nav": [[1, "a"]]}"#).unwrap_err().contains("point 1"));
-        assert!(task_params("[1]").unwrap_err().contains("JSON object"));
-        assert!(task_params("{").unwrap_err().contains("not valid JSON"));
-    }
-
-    #[test]
-    fn queued_from_the_form_through_the_core_with_the_registry_message_on_error() {
-        let cfg = Config::new();
-        let params = task_params(r#"{"nav": [[1000, 500], [2000, 800]], "speed_mm_s": 250}"#).unwrap();
-        let mut core = brain::Core::new(CoreConfig::default()).unwrap();
-        let task = registry::build("spline-navigation", &params, &[], &cfg).unwrap();
-        let id = core.tasks_mut().push(task);
-        assert_eq!(core.tasks().state(id), Some(&TaskState::Waiting));
-        let bad = task_params(r#"{"speed_mm_s": 900}"#).unwrap();
-        let msg = registry::build("test-move", &bad, &[], &cfg).err().map(|e| e.to_string()).unwrap_or_default();
-        assert!(msg.contains("900") && msg.contains("[20, 500] mm/s"), "{msg}");
-    }
 
     #[test]
     fn setting_text_is_validated_with_the_core_message() {
