@@ -39,8 +39,12 @@ pub struct Core {
 
 // For the editors' bindings (wasm/tasks.rs, a second `impl Core` block in another module).
 impl Core {
-    pub(crate) fn brain(&self) -> &brain::Core { &self.inner }
-    pub(crate) fn brain_mut(&mut self) -> &mut brain::Core { &mut self.inner }
+    pub(crate) fn brain(&self) -> &brain::Core {
+        &self.inner
+    }
+    pub(crate) fn brain_mut(&mut self) -> &mut brain::Core {
+        &mut self.inner
+    }
 }
 
 #[wasm_bindgen]
