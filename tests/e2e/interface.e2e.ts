@@ -393,8 +393,9 @@ describe('emss Interface on the emulator', () => {
     const zoomed = await cam();
     expect(zoomed.px_per_mm / before.px_per_mm).toBeCloseTo(1.728, 2);
     const still = [(under[0]! - zoomed.cx_mm) * zoomed.px_per_mm + zoomed.width_px / 2, (under[1]! - zoomed.cy_mm) * zoomed.px_per_mm + zoomed.height_px / 2];
-    expect(still[0]).toBeCloseTo(sx, 0);
-    expect(still[1]).toBeCloseTo(sy, 0);
+    // The pointer lands on whole CSS pixels while the canvas box may sit at a fraction: allow 1.5 px.
+    expect(Math.abs(still[0]! - sx)).toBeLessThan(1.5);
+    expect(Math.abs(still[1]! - sy)).toBeLessThan(1.5);
     await page.mouse.down();
     await page.mouse.move(box.x + sx + 100, box.y + sy + 40, { steps: 4 });
     await page.mouse.up();
