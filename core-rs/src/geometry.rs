@@ -35,7 +35,8 @@ pub fn left_of(heading_deg: f64) -> Vector2<f64> {
 
 /// Heading, in degrees in (−180, 180], of a direction vector in the floor frame.
 pub fn heading_of(direction: Vector2<f64>) -> f64 {
-    (-direction.y).atan2(direction.x).to_degrees()
+    // atan2 gives −180 for (−1, +0) (−y = −0); fold it into the documented (−180, 180].
+    normalize_deg((-direction.y).atan2(direction.x).to_degrees())
 }
 
 /// The report's `Trafo2D`: a rigid transform of the floor frame.
@@ -189,6 +190,20 @@ mod tests {
         assert_abs_diff_eq!(heading_difference_deg(170.0, -170.0), 20.0, epsilon = 1e-12);
     }
 
+    #[test]
+    fn heading_of_stays_in_the_half_open_range_on_the_negative_x_axis() {
+        // −x with y = +0 (and −0): atan2 yields −180 for one of the zeros; both must be +180.
+        for y in [0.0, -0.0] {
+            assert_eq!(heading_of(Vector2::new(-1.0, y)), 180.0, "y = {y:?}");
+        }
+        assert_eq!(heading_of(Vector2::new(1.0, 0.0)), 0.0);
+        assert_eq!(heading_of(Vector2::new(0.0, -1.0)), 90.0, "up on screen is +90");
+        assert_eq!(heading_of(Vector2::new(0.0, 1.0)), -90.0);
+        // heading_of(forward(180)) must also give 180, not −180 (forward(180).y is ±tiny).
+        let h = heading_of(forward(180.0));
+        assert!(h > 179.999_999 && h <= 180.0, "{h}");
+    }
+
     proptest! {
         #[test]
         fn normalize_range_and_congruence(a in -1.0e6f64..1.0e6) {
@@ -223,6 +238,8 @@ mod tests {
 
         #[test]
         fn heading_of_forward_round_trip(h in -179.99f64..180.0) {
+            let got = heading_of(forward(h));
+            prop_assert!(got > -180.0 && got <= 180.0, "{h} -> {got}");
             prop_assert!(heading_difference_deg(heading_of(forward(h)), h).abs() < 1e-9);
             prop_assert!((forward(h).dot(&left_of(h))).abs() < 1e-12);
             prop_assert!((heading_difference_deg(h, heading_of(left_of(h))) - 90.0).abs() < 1e-9);

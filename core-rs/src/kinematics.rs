@@ -9,7 +9,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::geometry::{forward, Pose};
+use crate::geometry::{forward, normalize_deg, Pose};
 
 /// Commanded or measured wheel speeds, mm/s, positive forward.
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
@@ -50,18 +50,6 @@ impl WheelSpeeds {
     }
 }
 
-/// Heading folded into (−180, 180].
-pub fn wrap_deg(a: f64) -> f64 {
-    if !a.is_finite() {
-        return a;
-    }
-    let r = a.rem_euclid(360.0); // [0, 360)
-    if r > 180.0 {
-        r - 360.0
-    } else {
-        r
-    }
-}
 
 /// Exact pose after driving with constant wheel speeds for `dt_ms`.
 ///
@@ -84,7 +72,7 @@ pub fn exact_step(pose: Pose, wheels: WheelSpeeds, dt_ms: f64, wheel_base_mm: f6
         let theta1 = theta0 + dtheta_rad;
         (pose.x_mm + r * (theta1.sin() - theta0.sin()), pose.y_mm + r * (theta1.cos() - theta0.cos()))
     };
-    Pose { x_mm: x, y_mm: y, heading_deg: wrap_deg(pose.heading_deg + dtheta_rad.to_degrees()) }
+    Pose { x_mm: x, y_mm: y, heading_deg: normalize_deg(pose.heading_deg + dtheta_rad.to_degrees()) }
 }
 
 /// Exact heading change, degrees counter-clockwise, for constant wheel speeds over `dt_ms`.
@@ -134,7 +122,7 @@ pub fn dead_reckon_step(pose: Pose, distance_mm: f64, angle_deg: f64) -> Pose {
     Pose {
         x_mm: pose.x_mm + f.x * distance_mm,
         y_mm: pose.y_mm + f.y * distance_mm,
-        heading_deg: wrap_deg(pose.heading_deg + angle_deg),
+        heading_deg: normalize_deg(pose.heading_deg + angle_deg),
     }
 }
 
@@ -151,7 +139,7 @@ mod tests {
     }
 
     fn heading_err(a: f64, b: f64) -> f64 {
-        wrap_deg(a - b).abs()
+        normalize_deg(a - b).abs()
     }
 
     #[test]

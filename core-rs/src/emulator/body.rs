@@ -3,9 +3,9 @@
 
 use nalgebra::Vector2;
 
-use crate::geometry::{forward, heading_of, left_of, Pose};
+use crate::geometry::{forward, heading_of, left_of, normalize_deg, Pose};
 use crate::ir_range;
-use crate::kinematics::{exact_step, wrap_deg, WheelSpeeds};
+use crate::kinematics::{exact_step, WheelSpeeds};
 use crate::maps::physical::PhysicalMap;
 
 /// Contacts within this shell around the body press the bumper, mm. The collision search ends far
@@ -101,7 +101,7 @@ impl Body {
             if d.norm() < 1e-9 {
                 continue;
             }
-            let phi = wrap_deg(heading_of(d) - pose.heading_deg);
+            let phi = normalize_deg(heading_of(d) - pose.heading_deg);
             if phi.abs() > BUMPER_HALF_ANGLE_DEG {
                 continue;
             }

@@ -10,8 +10,7 @@
 //! A robot is docked when its centre is within [`DOCK_TOLERANCE_MM`] of the charge point, which is
 //! [`CONTACT_OFFSET_MM`] in front of the emitter, facing the base within [`DOCK_HEADING_TOLERANCE_DEG`].
 
-use crate::geometry::{forward, heading_of, Pose};
-use crate::kinematics::wrap_deg;
+use crate::geometry::{forward, heading_of, normalize_deg, Pose};
 use crate::maps::physical::PhysicalMap;
 use nalgebra::Vector2;
 
@@ -52,13 +51,13 @@ impl HomeBase {
     /// The robot's pose when docked exactly.
     pub fn docked_pose(&self) -> Pose {
         let c = self.charge_point();
-        Pose { x_mm: c.x, y_mm: c.y, heading_deg: wrap_deg(self.pose.heading_deg + 180.0) }
+        Pose { x_mm: c.x, y_mm: c.y, heading_deg: normalize_deg(self.pose.heading_deg + 180.0) }
     }
 
     pub fn is_docked(&self, robot: Pose) -> bool {
         let c = self.charge_point();
         let d = ((robot.x_mm - c.x).powi(2) + (robot.y_mm - c.y).powi(2)).sqrt();
-        let facing = wrap_deg(robot.heading_deg - (self.pose.heading_deg + 180.0)).abs();
+        let facing = normalize_deg(robot.heading_deg - (self.pose.heading_deg + 180.0)).abs();
         d <= DOCK_TOLERANCE_MM && facing <= DOCK_HEADING_TOLERANCE_DEG
     }
 
@@ -73,7 +72,7 @@ impl HomeBase {
         }
         // Angle of the receiver as seen from the base, counter-clockwise from its heading: positive is
         // the base's left.
-        let phi = wrap_deg(heading_of(to_rx) - self.pose.heading_deg);
+        let phi = normalize_deg(heading_of(to_rx) - self.pose.heading_deg);
         let red = dist <= BUOY_RANGE_MM && (-BUOY_OVERLAP_DEG..=BUOY_SECTOR_DEG).contains(&phi);
         let green = dist <= BUOY_RANGE_MM && (-BUOY_SECTOR_DEG..=BUOY_OVERLAP_DEG).contains(&phi);
         let field = dist <= FORCE_FIELD_RANGE_MM && phi.abs() <= FORCE_FIELD_HALF_ANGLE_DEG;
@@ -113,7 +112,7 @@ mod tests {
         let b = base();
         let p = Vector2::new(b.pose.x_mm, b.pose.y_mm) + forward(phi_deg) * dist_mm;
         // Facing the base, so the receiver is 140 mm nearer along the same line.
-        let heading = wrap_deg(phi_deg + 180.0);
+        let heading = normalize_deg(phi_deg + 180.0);
         let c = p - forward(heading) * RECEIVER_FORWARD_MM;
         Pose { x_mm: c.x, y_mm: c.y, heading_deg: heading }
     }

@@ -28,9 +28,9 @@ use rand_pcg::Pcg64;
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
-use crate::geometry::Pose;
+use crate::geometry::{normalize_deg, Pose};
 use crate::ir_range;
-use crate::kinematics::{wrap_deg, WheelSpeeds, CREATE_MAX_WHEEL_SPEED_MM_S};
+use crate::kinematics::{WheelSpeeds, CREATE_MAX_WHEEL_SPEED_MM_S};
 use crate::maps::physical::PhysicalMap;
 use crate::oi::{self, Command, CommandDecoder, DriveRadius, Note, OiMode, PacketId, SensorFrame};
 
@@ -225,7 +225,7 @@ impl EmulatedCreate {
         let body = Body::default();
         check_pose(&map, &body, config.start)?;
         let mut start = config.start;
-        start.heading_deg = wrap_deg(start.heading_deg);
+        start.heading_deg = normalize_deg(start.heading_deg);
         let mut emu = EmulatedCreate {
             body,
             rng: Pcg64::seed_from_u64(config.seed),
@@ -378,7 +378,7 @@ impl EmulatedCreate {
     /// Pick the robot up and put it down elsewhere (it must fit there). Clears a fall.
     pub fn set_pose(&mut self, pose: Pose) -> Result<(), EmulatorError> {
         check_pose(&self.map, &self.body, pose)?;
-        self.pose = Pose { heading_deg: wrap_deg(pose.heading_deg), ..pose };
+        self.pose = Pose { heading_deg: normalize_deg(pose.heading_deg), ..pose };
         self.fallen = false;
         self.sense();
         Ok(())

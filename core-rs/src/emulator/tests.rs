@@ -501,7 +501,7 @@ proptest::proptest! {
         proptest::prop_assert!(!m.disc_collides(p.x_mm, p.y_mm, R));
         let f = crate::geometry::forward(p.heading_deg);
         proptest::prop_assert!(m.disc_collides(p.x_mm + f.x * 0.01, p.y_mm + f.y * 0.01, R), "not at contact: {p:?}");
-        proptest::prop_assert!((p.heading_deg - crate::kinematics::wrap_deg(h)).abs() < 1e-9, "a straight run keeps its heading");
+        proptest::prop_assert!((p.heading_deg - crate::geometry::normalize_deg(h)).abs() < 1e-9, "a straight run keeps its heading");
         proptest::prop_assert_eq!(e.collisions(), 1);
     }
 }
