@@ -7,7 +7,8 @@
 //! 2. the task manager gets a `TaskContext` built from the tracked pose and the sensors, and may
 //!    answer with wheel speeds;
 //! 3. the controller turns its mode (or the task's speeds) into wheel speeds and applies safety
-//!    last, so no task can bypass a bump, IR or user emergency stop;
+//!    last, so no task can bypass a bump, IR or user emergency stop (a task that handles contacts
+//!    is held back from the obstacle in the same tick but not latched nor interrupted);
 //! 4. Drive Direct goes out only when the speeds changed, or as a keep-alive.
 //!
 //! Odometry is integrated per sensor frame (each frame is one reading of packets 19/20), and the
@@ -516,12 +517,15 @@ impl Core {
             ir_range_mm: self.ir_range_mm,
         };
         let task_speeds = self.tick_tasks(now_ms, dt_ms, &sensors);
+        // Asked after the task's tick: a task that just ended no longer shields its contacts.
+        let task_handles_contacts = task_speeds.is_some() && self.tasks.running_handles_contacts();
         let out = self.controller.tick(&ControlInput {
             dt_ms,
             distance_mm: since.distance_mm,
             angle_deg: since.angle_deg,
             sensors,
             task_speeds,
+            task_handles_contacts,
         });
         for e in out.events {
             self.on_controller_event(e);
@@ -647,6 +651,24 @@ impl Core {
                     pose.y_mm + at.y,
                     h.object_opacity,
                     h.spot_mm,
+                );
+            }
+            ControllerEvent::Safety(
+                e @ (SafetyEvent::BumpLeftToTask { .. } | SafetyEvent::IrBufferLeftToTask { .. }),
+            ) => {
+                let reason = match e {
+                    SafetyEvent::BumpLeftToTask { left, right } => StopReason::Collision { left, right },
+                    SafetyEvent::IrBufferLeftToTask { range_mm } => StopReason::IrObstacle { range_mm },
+                    _ => return,
+                };
+                let task = match self.tasks.running_name() {
+                    Some((id, name)) => format!("{id} ({name})"),
+                    None => "?".into(),
+                };
+                self.log(
+                    LogLevel::Collision,
+                    "controller",
+                    format!("{reason}: motors held back, not latched; task {task} handles contacts and steers away"),
                 );
             }
             ControllerEvent::Safety(SafetyEvent::InvalidCommand) => {

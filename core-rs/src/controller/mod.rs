@@ -6,7 +6,8 @@
 //! WheelDrive, EmergencyStop). A task's wheel speeds arrive as WheelDrive. Whatever the mode or task
 //! produced goes through `Safety` last, every tick: a latched emergency stop (user, collision, IR
 //! obstacle, wheel drop, watchdog) outputs zero within the same tick and stays until
-//! `release_emergency_stop` is called on purpose.
+//! `release_emergency_stop` is called on purpose. A task that handles contacts (`ControlInput::
+//! task_handles_contacts`) is held back from a bump or the IR buffer without a latch.
 
 pub mod block;
 pub mod fluid;
@@ -264,6 +265,9 @@ pub struct ControlInput {
     pub sensors: SafetyInput,
     /// The running task's wheel speeds, if a task is driving.
     pub task_speeds: Option<WheelSpeeds>,
+    /// The driving task reacts to bumps and the IR buffer itself (`Task::handles_contacts`): those
+    /// hold its forward motion back but do not latch a stop. Ignored when no task speeds are given.
+    pub task_handles_contacts: bool,
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -527,10 +531,14 @@ impl Controller {
         let mut events = std::mem::take(&mut self.pending);
         let desired = self.desired(input, &mut events);
         let mut safety_events = Vec::new();
+        let task_handles_contacts = input.task_handles_contacts
+            && input.task_speeds.is_some()
+            && self.safety.latched().is_none();
         let (wheels, newly) = self.safety.apply(
             desired,
             &input.sensors,
             &self.settings.safety(),
+            task_handles_contacts,
             &mut safety_events,
         );
         events.extend(safety_events.into_iter().map(ControllerEvent::Safety));

@@ -10,6 +10,13 @@
 //! * A bump latches the stop on its rising edge. While the bumper stays pressed after the user
 //!   released the stop, forward motion is blocked but turning and reversing are allowed, so the user
 //!   can drive out of the corner (the report's reason for keeping manual modes).
+//! * A running task that handles contacts itself (the bounce, the exploration tasks) is not stopped
+//!   for good by a bump or the IR buffer: latching would hold it until a person releases the stop,
+//!   which defeats a task whose job is to touch walls. Safety still has the last word in the same
+//!   tick: on a new press, a command with a forward component is replaced by zero, and while the
+//!   bumper stays pressed or the IR reading is inside the buffer, forward motion is stripped (the
+//!   same filter a user gets after a release), so the task can only back off or turn away. The
+//!   user's stop, the watchdog and a wheel drop latch whatever the task says.
 
 use super::StopReason;
 use crate::kinematics::WheelSpeeds;
@@ -48,12 +55,19 @@ pub enum SafetyEvent {
     ObjectDetected { range_mm: f64 },
     /// A command was not finite; it was replaced by a stop.
     InvalidCommand,
+    /// A bump would have latched a stop, but the running task handles contacts: the motors were
+    /// held back from the obstacle this tick and the task steers away. Once per new press.
+    BumpLeftToTask { left: bool, right: bool },
+    /// The same for the IR emergency-stop buffer, once per entry into it.
+    IrBufferLeftToTask { range_mm: f64 },
 }
 
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct Safety {
     latched: Option<StopReason>,
     bump_was_pressed: bool,
+    /// The IR buffer held a handling task's forward motion back on the previous tick.
+    ir_was_blocking: bool,
 }
 
 impl Safety {
@@ -76,11 +90,14 @@ impl Safety {
     }
 
     /// Filters `desired` and returns what may go to the wheels, plus newly latched reason if any.
+    /// `task_handles_contacts`: a running task drives and reacts to bumps and the IR buffer itself,
+    /// so those do not latch (see the module notes); everything else is the same.
     pub fn apply(
         &mut self,
         desired: WheelSpeeds,
         input: &SafetyInput,
         settings: &SafetySettings,
+        task_handles_contacts: bool,
         events: &mut Vec<SafetyEvent>,
     ) -> (WheelSpeeds, Option<StopReason>) {
         let mut newly = None;
@@ -103,19 +120,18 @@ impl Safety {
             .clamp(-settings.max_wheel_mm_s, settings.max_wheel_mm_s);
 
         let pressed = input.bump_left || input.bump_right;
-        if pressed && !self.bump_was_pressed {
+        let new_press = pressed && !self.bump_was_pressed;
+        let enabled = settings.emergency_stop_enabled;
+        if new_press {
             events.push(SafetyEvent::Collision {
                 left: input.bump_left,
                 right: input.bump_right,
             });
-            if settings.emergency_stop_enabled {
-                latch(
-                    self,
-                    StopReason::Collision {
-                        left: input.bump_left,
-                        right: input.bump_right,
-                    },
-                );
+            let (left, right) = (input.bump_left, input.bump_right);
+            if enabled && task_handles_contacts {
+                events.push(SafetyEvent::BumpLeftToTask { left, right });
+            } else if enabled {
+                latch(self, StopReason::Collision { left, right });
             }
         }
         self.bump_was_pressed = pressed;
@@ -125,26 +141,40 @@ impl Safety {
         }
 
         let forward = w.left_mm_s + w.right_mm_s > 0.0;
+        let mut ir_blocking = false;
         if let Some(range_mm) = input.ir_range_mm.filter(|r| r.is_finite()) {
             if range_mm < settings.ir_cutoff_mm {
                 events.push(SafetyEvent::ObjectDetected { range_mm });
-                if settings.emergency_stop_enabled
-                    && range_mm < settings.ir_emergency_buffer_mm
-                    && forward
-                {
-                    latch(self, StopReason::IrObstacle { range_mm });
+                if enabled && range_mm < settings.ir_emergency_buffer_mm && forward {
+                    if task_handles_contacts {
+                        ir_blocking = true;
+                        if !self.ir_was_blocking {
+                            events.push(SafetyEvent::IrBufferLeftToTask { range_mm });
+                        }
+                    } else {
+                        latch(self, StopReason::IrObstacle { range_mm });
+                    }
                 }
             }
         }
+        self.ir_was_blocking = ir_blocking;
 
         if self.latched.is_some() {
             return (WheelSpeeds::default(), newly);
         }
-        if pressed && forward && settings.emergency_stop_enabled {
-            // Pressed bumper after a release: only turning in place or backing away.
-            let mean = (w.left_mm_s + w.right_mm_s) / 2.0;
-            w.left_mm_s -= mean;
-            w.right_mm_s -= mean;
+        if enabled && forward {
+            if new_press && task_handles_contacts {
+                // The task asked for these speeds before it could react to the press: none of
+                // them go out; from the next tick on it may back off or turn.
+                return (WheelSpeeds::default(), newly);
+            }
+            if pressed || ir_blocking {
+                // Pressed bumper (after a release, or under a handling task) or inside the IR
+                // buffer under a handling task: only turning in place or backing away.
+                let mean = (w.left_mm_s + w.right_mm_s) / 2.0;
+                w.left_mm_s -= mean;
+                w.right_mm_s -= mean;
+            }
         }
         (w, newly)
     }

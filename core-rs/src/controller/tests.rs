@@ -17,6 +17,7 @@ fn tick(c: &mut Controller, task: Option<WheelSpeeds>, sensors: SafetyInput) -> 
         angle_deg: a,
         sensors,
         task_speeds: task,
+        task_handles_contacts: false,
     })
 }
 
@@ -363,4 +364,93 @@ fn kinds_refuse_what_they_do_not_support_with_clear_errors() {
         .contains("speed_deg_s"));
     assert!(ControllerKind::parse("Fluid Drive").is_ok());
     assert!(ControllerKind::parse("pid").is_err());
+}
+
+fn task_tick(c: &mut Controller, task: WheelSpeeds, sensors: SafetyInput) -> ControlOutput {
+    c.tick(&ControlInput {
+        dt_ms: 15.0,
+        sensors,
+        task_speeds: Some(task),
+        task_handles_contacts: true,
+        ..Default::default()
+    })
+}
+
+#[test]
+fn a_task_that_handles_contacts_is_held_back_from_a_bump_without_a_latch() {
+    let bump = SafetyInput {
+        bump_left: true,
+        ..Default::default()
+    };
+    let back = WheelSpeeds {
+        left_mm_s: -100.0,
+        right_mm_s: -100.0,
+    };
+    let mut c = controller(ControllerKind::Emss);
+    assert_eq!(task_tick(&mut c, TASK, SafetyInput::default()).wheels, TASK);
+    // The press: the forward command of this tick does not go out, nothing latches, it is signalled.
+    let out = task_tick(&mut c, TASK, bump);
+    assert_eq!(out.wheels, WheelSpeeds::default());
+    assert!(c.emergency_stop_reason().is_none());
+    assert_eq!(c.mode(), EmssMode::WheelDrive);
+    assert!(out.events.iter().any(|e| matches!(
+        e,
+        ControllerEvent::Safety(SafetyEvent::Collision { left: true, right: false })
+    )));
+    assert!(out.events.contains(&ControllerEvent::Safety(SafetyEvent::BumpLeftToTask {
+        left: true,
+        right: false
+    })));
+    assert!(!out.events.iter().any(|e| matches!(e, ControllerEvent::EmergencyStop { .. })));
+    // Still pressed: pushing on is stripped to its turn (200/250 → −25/+25), reversing passes.
+    let w = task_tick(&mut c, TASK, bump).wheels;
+    assert_abs_diff_eq!(w.left_mm_s, -25.0, epsilon = 1e-9);
+    assert_abs_diff_eq!(w.right_mm_s, 25.0, epsilon = 1e-9);
+    assert_eq!(task_tick(&mut c, back, bump).wheels, back);
+    // Backing off on the very tick of a new press is allowed too.
+    task_tick(&mut c, back, SafetyInput::default());
+    assert_eq!(task_tick(&mut c, back, bump).wheels, back);
+    assert!(c.emergency_stop_reason().is_none());
+    // The same press without the flag (a task that does not handle contacts) latches.
+    task_tick(&mut c, TASK, SafetyInput::default());
+    let out = tick(&mut c, Some(TASK), bump);
+    assert_eq!(out.wheels, WheelSpeeds::default());
+    assert!(matches!(c.emergency_stop_reason(), Some(StopReason::Collision { .. })));
+}
+
+#[test]
+fn a_task_that_handles_contacts_cannot_drive_ahead_inside_the_ir_buffer() {
+    let ir = |mm: f64| SafetyInput {
+        ir_range_mm: Some(mm),
+        ..Default::default()
+    };
+    let ahead = WheelSpeeds {
+        left_mm_s: 200.0,
+        right_mm_s: 200.0,
+    };
+    let spin = WheelSpeeds {
+        left_mm_s: 100.0,
+        right_mm_s: -100.0,
+    };
+    let mut c = controller(ControllerKind::Emss);
+    assert_eq!(task_tick(&mut c, ahead, ir(400.0)).wheels, ahead);
+    let out = task_tick(&mut c, ahead, ir(120.0));
+    assert_eq!(out.wheels, WheelSpeeds::default());
+    assert!(c.emergency_stop_reason().is_none());
+    let left_to_task = |o: &ControlOutput| {
+        o.events
+            .iter()
+            .filter(|e| matches!(e, ControllerEvent::Safety(SafetyEvent::IrBufferLeftToTask { .. })))
+            .count()
+    };
+    assert_eq!(left_to_task(&out), 1);
+    // Held back every tick it tries, signalled once per entry into the buffer.
+    let out = task_tick(&mut c, ahead, ir(110.0));
+    assert_eq!(out.wheels, WheelSpeeds::default());
+    assert_eq!(left_to_task(&out), 0);
+    assert_eq!(task_tick(&mut c, spin, ir(110.0)).wheels, spin);
+    // A latch that is already there (the user's) still wins over the flag.
+    c.emergency_stop(StopReason::User);
+    assert_eq!(task_tick(&mut c, spin, ir(400.0)).wheels, WheelSpeeds::default());
+    assert_eq!(c.emergency_stop_reason(), Some(&StopReason::User));
 }

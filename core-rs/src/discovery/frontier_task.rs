@@ -244,6 +244,11 @@ impl Task for FrontierTask {
         }
     }
 
+    fn handles_contacts(&self) -> bool {
+        // A bump is part of exploring: it is mapped, and the task backs off and turns by itself.
+        true
+    }
+
     fn figures(&self) -> serde_json::Value {
         let m = &self.senses.map;
         serde_json::json!({

@@ -249,6 +249,11 @@ impl Task for SplineDiscoveryTask {
         }
     }
 
+    fn handles_contacts(&self) -> bool {
+        // A bump is part of exploring: it is mapped, and the task backs off and turns by itself.
+        true
+    }
+
     fn figures(&self) -> serde_json::Value {
         let m = &self.senses.map;
         serde_json::json!({
@@ -335,6 +340,9 @@ mod comparison {
         }
         fn progress(&self) -> f64 {
             self.inner.progress()
+        }
+        fn handles_contacts(&self) -> bool {
+            self.inner.handles_contacts()
         }
         fn figures(&self) -> serde_json::Value {
             self.inner.figures()

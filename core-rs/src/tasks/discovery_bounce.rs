@@ -132,6 +132,11 @@ impl Task for DiscoveryTask {
         }
     }
 
+    fn handles_contacts(&self) -> bool {
+        // Bouncing off walls is the task: it backs off and turns by itself after a bump.
+        true
+    }
+
     fn figures(&self) -> serde_json::Value {
         serde_json::json!({
             "bumps": self.bumps,

@@ -130,10 +130,6 @@ pub fn run_on_map(map: PhysicalMap, opts: &RunOptions, on_step: &mut dyn FnMut(&
         check.set(spec.key, value.clone()).map_err(|e| HeadlessError::Setting(e.to_string()))?;
         settings.insert(spec.key.to_string(), serde_json::to_value(&value).unwrap_or_default());
     }
-    let bump_key = crate::config::keys::EMSS_EMERGENCY_STOP_ENABLED;
-    if registry::task_spec(&opts.task).is_some_and(|t| t.handles_bumps) && !settings.contains_key(bump_key) {
-        settings.insert(bump_key.into(), serde_json::Value::Bool(false));
-    }
     // The emulator's noise switch follows the run's option.
     settings.insert(crate::config::keys::EMULATOR_NOISE.into(), serde_json::Value::Bool(opts.noise));
     let _ = check.set(crate::config::keys::EMULATOR_NOISE, Value::Bool(opts.noise));

@@ -36,7 +36,9 @@ pub struct TaskContext<'a> {
     /// IR range finder distance ahead, `None` when nothing is within range.
     pub ir_range_mm: Option<f64>,
     pub wheel_drop: bool,
-    /// The user's emergency stop is engaged (the controller already forces zero speed).
+    /// A latched emergency stop is engaged (the user's, the watchdog's, a wheel drop, or a bump /
+    /// IR-buffer stop under a task that does not handle contacts); the controller already forces
+    /// zero speed and the Task Manager interrupts the running task.
     pub emergency_stop: bool,
     /// Joystick yoke (x = left/right, y = forward/back), each in [-1, 1], when the joystick is active.
     pub joystick: Option<(f64, f64)>,
@@ -94,6 +96,13 @@ pub trait Task {
     fn figures(&self) -> serde_json::Value;
     /// Called once when the task is stopped before finishing (user stop or emergency stop).
     fn interrupted(&mut self) {}
+    /// True for a task that expects to touch walls and reacts to the bumpers and the IR reading
+    /// itself (back off, turn away). The controller then neither latches a collision / IR-buffer
+    /// stop nor interrupts the task for one; it still holds forward motion into the obstacle back
+    /// in the same tick. The user's emergency stop and the watchdog interrupt it as any other.
+    fn handles_contacts(&self) -> bool {
+        false
+    }
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -218,6 +227,21 @@ impl TaskManager {
         self.entries.clear();
         self.active = false;
         self.log.push("task list cleared".into());
+    }
+
+    /// Whether the running task handles bumps and the IR buffer itself (false when none runs).
+    pub fn running_handles_contacts(&self) -> bool {
+        self.entries
+            .iter()
+            .any(|e| e.state == TaskState::Running && e.task.handles_contacts())
+    }
+
+    /// Id and name of the running task, for log lines.
+    pub fn running_name(&self) -> Option<(TaskId, String)> {
+        self.entries
+            .iter()
+            .find(|e| e.state == TaskState::Running)
+            .map(|e| (e.id, e.task.name().to_string()))
     }
 
     pub fn running(&self) -> Option<TaskId> {

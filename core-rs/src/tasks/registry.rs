@@ -39,10 +39,9 @@ pub struct TaskSpec {
     pub report_section: &'static str,
     pub description: &'static str,
     pub params: &'static [ParamSpec],
-    /// The task expects to touch walls and handles its bumper itself (the bounce). Runners switch the
-    /// controller's latching collision stop (EMSSCONTROLLER_EMERGENCY_STOP_ENABLED) off for it unless
-    /// told otherwise; otherwise the first bump would hold the robot until a person releases it.
-    pub handles_bumps: bool,
+    /// The task expects to touch walls and handles its bumper itself (the bounce), for the Task
+    /// Editor. The Core asks the task itself (`Task::handles_contacts`); a test keeps the two equal.
+    pub handles_contacts: bool,
 }
 
 const SPEED: ParamKind = ParamKind::Number { min: 20.0, max: 500.0 };
@@ -53,7 +52,7 @@ pub static TASKS: &[TaskSpec] = &[
         name: "test-move",
         report_section: "5.3.7.2",
         description: "Diagnostic test movements",
-        handles_bumps: false,
+        handles_contacts: false,
         params: &[
             ParamSpec { name: "pattern", unit: "", kind: ParamKind::Choice { choices: PATTERN_NAMES }, default: "square", default_setting: None, description: "Which test movement" },
             ParamSpec { name: "size_mm", unit: "mm", kind: ParamKind::Number { min: 10.0, max: 10000.0 }, default: "", default_setting: Some(keys::TEST_MOVE_SIZE_MM), description: "Side (square, triangle), length (straight) or diameter (circles)" },
@@ -64,7 +63,7 @@ pub static TASKS: &[TaskSpec] = &[
         name: "straight-path",
         report_section: "5.3.7.3",
         description: "Turn toward a point and drive straight to it",
-        handles_bumps: false,
+        handles_contacts: false,
         params: &[
             ParamSpec { name: "x_mm", unit: "mm", kind: COORD, default: "", default_setting: None, description: "Target x in the floor frame" },
             ParamSpec { name: "y_mm", unit: "mm", kind: COORD, default: "", default_setting: None, description: "Target y in the floor frame (down)" },
@@ -75,7 +74,7 @@ pub static TASKS: &[TaskSpec] = &[
         name: "spline-navigation",
         report_section: "5.3.7.4",
         description: "Follow the wheel splines through the navigation points",
-        handles_bumps: false,
+        handles_contacts: false,
         params: &[
             ParamSpec { name: "nav", unit: "mm", kind: ParamKind::Points { min_points: 1 }, default: "", default_setting: None, description: "Navigation points x,y;x,y;…" },
             ParamSpec { name: "speed_mm_s", unit: "mm/s", kind: SPEED, default: "", default_setting: Some(keys::NAV_TARGET_SPEED_MM_S), description: "Target speed along the curve" },
@@ -85,14 +84,14 @@ pub static TASKS: &[TaskSpec] = &[
         name: "discovery",
         report_section: "5.3.7.5",
         description: "Bounce: straight until an obstacle, turn away by the detour angle, go on",
-        handles_bumps: true,
+        handles_contacts: true,
         params: &[ParamSpec { name: "max_s", unit: "s", kind: ParamKind::Number { min: 0.0, max: 1.0e6 }, default: "0", default_setting: None, description: "Stop after this long (0 = until stopped)" }],
     },
     TaskSpec {
         name: "weighted",
         report_section: "4.5.2",
         description: "Steer through the navigation points with the system of weights",
-        handles_bumps: false,
+        handles_contacts: false,
         params: &[
             ParamSpec { name: "nav", unit: "mm", kind: ParamKind::Points { min_points: 1 }, default: "", default_setting: None, description: "Navigation points x,y;x,y;…" },
         ],
@@ -262,6 +261,21 @@ mod tests {
         assert_eq!(build("spline-navigation", &kv(&[("nav", "10,20; 30,40")]), &[], &cfg).unwrap().name(), "spline-navigation");
         assert_eq!(build("discovery", &[], &[], &cfg).unwrap().name(), "discovery");
         assert_eq!(build("weighted", &[], &nav, &cfg).unwrap().name(), "weighted");
+    }
+
+    #[test]
+    fn the_spec_flag_matches_what_each_task_tells_the_core() {
+        let cfg = Config::new();
+        let nav = [Vector2::new(1000.0, 0.0)];
+        let params = kv(&[("x_mm", "100"), ("y_mm", "-50")]);
+        for spec in TASKS {
+            let p: &[(String, String)] = if spec.name == "straight-path" { &params } else { &[] };
+            let n: &[Vector2<f64>] = if matches!(spec.name, "spline-navigation" | "weighted") { &nav } else { &[] };
+            let task = build(spec.name, p, n, &cfg).unwrap();
+            assert_eq!(task.handles_contacts(), spec.handles_contacts, "{}", spec.name);
+        }
+        assert!(task_spec("discovery").is_some_and(|t| t.handles_contacts));
+        assert!(task_spec("straight-path").is_some_and(|t| !t.handles_contacts));
     }
 
     #[test]
