@@ -4,6 +4,7 @@
 use super::*;
 use crate::emulator::{EmulatedCreate, EmulatorConfig};
 use crate::maps::physical::PhysicalMap;
+use crate::tasks::TaskState;
 
 const FRAME_MS: f64 = 15.0;
 
@@ -255,4 +256,194 @@ fn a_glancing_bump_into_a_wall_stops_the_robot_and_paints_red() {
     });
     assert!(near_wall, "no collision heat near the wall above {p:?}");
     assert!(core.channel_value(HeatChannel::OpenArea, 1100.0, 343.0) > 0.0);
+}
+
+// ---- tasks that handle contacts vs. the latched collision stop ----------------------------------
+
+/// A core with the latching bump / IR stop explicitly on (the default, stated so the test keeps
+/// meaning it if the default ever changes).
+fn core_with_emergency_stop(start: Pose) -> Core {
+    core_with_settings(start, serde_json::json!({}))
+}
+
+fn core_with_settings(start: Pose, mut settings: serde_json::Value) -> Core {
+    settings[keys::EMSS_EMERGENCY_STOP_ENABLED] = serde_json::Value::Bool(true);
+    Core::new(CoreConfig {
+        start_pose: Some(start),
+        tracker: Some(TrackerKind::Arc),
+        settings: Some(settings),
+        ..Default::default()
+    })
+    .unwrap()
+}
+
+fn kv(pairs: &[(&str, &str)]) -> Vec<(String, String)> {
+    pairs
+        .iter()
+        .map(|(k, v)| (k.to_string(), v.to_string()))
+        .collect()
+}
+
+/// The body radius with half a millimetre of slack for contact, as the headless runner checks.
+const OVERLAP_RADIUS_MM: f64 = 164.5;
+
+#[test]
+fn discovery_bounces_for_two_minutes_with_the_emergency_stop_on_without_being_interrupted() {
+    let start = Pose {
+        x_mm: 1000.0,
+        y_mm: 1500.0,
+        heading_deg: 20.0,
+    };
+    let mut emu = emulator(start);
+    // The IR looks straight ahead: with the default 45° detour and 300 mm range it turns away from
+    // every wall of the empty test room before touching one (0 bumps in 120 s). A 10° detour and
+    // a 150 mm range make it leave walls at grazing angles, so the bumper's side finds them.
+    let mut core = core_with_settings(
+        start,
+        serde_json::json!({ keys::DISCOVERY_DETOUR_ANGLE_DEG: 10.0, keys::DISCOVERY_RANGE_MM: 150.0 }),
+    );
+    connect(&mut emu, &mut core, &mut []);
+    let mut t = 0.0;
+    run(&mut emu, &mut [&mut core], &mut t, 90.0, |_, _| {});
+    let id = core.add_task("discovery", &[], &[]).unwrap();
+    core.tasks_mut().start();
+    let mut overlaps = 0u32;
+    let mut latched_ticks = 0u32;
+    let mut log = Vec::new();
+    run(&mut emu, &mut [&mut core], &mut t, 120_000.0, |e, c| {
+        let p = e.true_pose();
+        if e.map().disc_collides(p.x_mm, p.y_mm, OVERLAP_RADIUS_MM) {
+            overlaps += 1;
+        }
+        if c[0].controller().emergency_stop_reason().is_some() {
+            latched_ticks += 1;
+        }
+    });
+    log.extend(core.snapshot().log);
+    let held_back = log
+        .iter()
+        .filter(|e| e.level == LogLevel::Collision && e.message.contains("handles contacts"))
+        .count();
+    let collision_lines = log
+        .iter()
+        .filter(|e| e.level == LogLevel::Collision && e.message.contains(" bumper) at ("))
+        .count();
+    let figures = core.tasks().figures(id).unwrap_or_default();
+    let bumps = figures["bumps"].as_u64().unwrap_or(0);
+    println!(
+        "discovery 120 s, emergency stop on: state {:?}; emulator collisions {}, task bumps {bumps}, \
+         held-back log lines {held_back}, collision log lines {collision_lines}, overlaps {overlaps}, \
+         true path {:.0} mm; figures {figures}",
+        core.tasks().state(id),
+        emu.collisions(),
+        emu.path_mm()
+    );
+    assert_eq!(core.tasks().state(id), Some(&TaskState::Running));
+    assert_eq!(latched_ticks, 0, "a bump latched a stop under a task that handles contacts");
+    assert!(bumps >= 3, "only {bumps} bumps handled: {figures}");
+    // The emulator counts body-against-wall contacts (fewer than bumper presses).
+    assert!(emu.collisions() >= 1);
+    // Every new press is logged both as a collision and as held back for the task.
+    assert!(
+        collision_lines as u64 >= bumps && held_back as u64 >= bumps,
+        "{collision_lines} / {held_back} vs {bumps}"
+    );
+    assert_eq!(overlaps, 0);
+    assert!(emu.path_mm() > 10_000.0, "only {:.0} mm driven", emu.path_mm());
+}
+
+#[test]
+fn a_straight_path_into_a_wall_is_still_interrupted_by_the_latched_collision_stop() {
+    // Target beyond the top wall (inner face y = 40) at a shallow angle: the side of the bumper
+    // touches first while the IR beam still sees the wall outside the buffer.
+    let start = Pose {
+        x_mm: 1000.0,
+        y_mm: 400.0,
+        heading_deg: 0.0,
+    };
+    let mut emu = emulator(start);
+    let mut core = core_with_emergency_stop(start);
+    connect(&mut emu, &mut core, &mut []);
+    let mut t = 0.0;
+    run(&mut emu, &mut [&mut core], &mut t, 90.0, |_, _| {});
+    let id = core
+        .add_task("straight-path", &kv(&[("x_mm", "2500"), ("y_mm", "-200")]), &[])
+        .unwrap();
+    core.tasks_mut().start();
+    run(&mut emu, &mut [&mut core], &mut t, 10_000.0, |_, _| {});
+    let reason = core.controller().emergency_stop_reason().cloned();
+    println!(
+        "straight path into the wall: state {:?}, latched {:?}, collisions {}",
+        core.tasks().state(id),
+        reason,
+        emu.collisions()
+    );
+    assert!(
+        matches!(reason, Some(StopReason::Collision { .. })),
+        "{reason:?}"
+    );
+    assert!(emu.collisions() >= 1);
+    match core.tasks().state(id) {
+        Some(TaskState::Interrupted(r)) => assert!(r.contains("emergency stop"), "{r}"),
+        other => panic!("expected Interrupted, got {other:?}"),
+    }
+    assert_eq!(emu.state().wheels, WheelSpeeds::default());
+    assert_eq!(core.controller().mode(), EmssMode::EmergencyStop);
+}
+
+#[test]
+fn the_users_emergency_stop_still_interrupts_discovery() {
+    let start = Pose {
+        x_mm: 1000.0,
+        y_mm: 1500.0,
+        heading_deg: 20.0,
+    };
+    let mut emu = emulator(start);
+    let mut core = core_with_emergency_stop(start);
+    connect(&mut emu, &mut core, &mut []);
+    let mut t = 0.0;
+    run(&mut emu, &mut [&mut core], &mut t, 90.0, |_, _| {});
+    let id = core.add_task("discovery", &[], &[]).unwrap();
+    core.tasks_mut().start();
+    run(&mut emu, &mut [&mut core], &mut t, 3000.0, |_, _| {});
+    assert_eq!(core.tasks().state(id), Some(&TaskState::Running));
+    assert!(emu.state().wheels != WheelSpeeds::default());
+    let bytes = core.emergency_stop();
+    emu.write(&bytes);
+    // The stop bytes go out at once; within one frame the wheels are at rest.
+    run(&mut emu, &mut [&mut core], &mut t, 15.0, |_, _| {});
+    assert_eq!(emu.state().wheels, WheelSpeeds::default());
+    let before = emu.true_pose();
+    run(&mut emu, &mut [&mut core], &mut t, 2000.0, |_, _| {});
+    assert!(dist(before, emu.true_pose()) < 1.0, "moved after the stop");
+    assert_eq!(
+        core.tasks().state(id),
+        Some(&TaskState::Interrupted("emergency stop".into()))
+    );
+    assert_eq!(core.controller().emergency_stop_reason(), Some(&StopReason::User));
+}
+
+#[test]
+fn discovery_with_a_range_below_the_ir_buffer_turns_instead_of_stalling_in_front_of_a_wall() {
+    // discovery.range_mm 50 < the 100 mm IR buffer: the controller holds forward motion back from
+    // 100 mm on; the task must treat the buffer as its obstacle distance, or it would sit there.
+    let start = Pose {
+        x_mm: 2000.0,
+        y_mm: 1000.0,
+        heading_deg: 0.0,
+    };
+    let mut emu = emulator(start);
+    let mut core = core_with_settings(start, serde_json::json!({ keys::DISCOVERY_RANGE_MM: 50.0 }));
+    connect(&mut emu, &mut core, &mut []);
+    let mut t = 0.0;
+    run(&mut emu, &mut [&mut core], &mut t, 90.0, |_, _| {});
+    let id = core.add_task("discovery", &[], &[]).unwrap();
+    core.tasks_mut().start();
+    run(&mut emu, &mut [&mut core], &mut t, 30_000.0, |_, _| {});
+    let figures = core.tasks().figures(id).unwrap_or_default();
+    println!("discovery range 50 mm: path {:.0} mm, {figures}", emu.path_mm());
+    assert_eq!(core.tasks().state(id), Some(&TaskState::Running));
+    assert!(core.controller().emergency_stop_reason().is_none());
+    assert!(figures["ir_stops"].as_u64().unwrap_or(0) >= 2, "{figures}");
+    assert!(emu.path_mm() > 3000.0, "stalled after {:.0} mm", emu.path_mm());
 }

@@ -71,7 +71,14 @@ impl Task for DiscoveryTask {
         let range = s.f64(keys::DISCOVERY_RANGE_MM);
         let detour = s.f64(keys::DISCOVERY_DETOUR_ANGLE_DEG);
         let turn_speed = s.f64(keys::DISCOVERY_TURN_SPEED_MM_S);
-        let ir_blocked = ctx.ir_range_mm.is_some_and(|d| d < range);
+        // Inside the IR emergency-stop buffer the controller holds forward motion back, so a range
+        // set below it would leave the task asking to go ahead forever: turn there too.
+        let buffer = if s.bool(keys::EMSS_EMERGENCY_STOP_ENABLED) {
+            s.f64(keys::EMSS_IR_EMERGENCY_STOP_BUFFER_MM) + 10.0
+        } else {
+            0.0
+        };
+        let ir_blocked = ctx.ir_range_mm.is_some_and(|d| d < range.max(buffer));
         // Turn away from the bumped side; the IR sees straight ahead, so turn left by default.
         let away = if ctx.bump_left && !ctx.bump_right { -1.0 } else { 1.0 };
         loop {
