@@ -657,8 +657,12 @@ impl Core {
                 e @ (SafetyEvent::BumpLeftToTask { .. } | SafetyEvent::IrBufferLeftToTask { .. }),
             ) => {
                 let reason = match e {
-                    SafetyEvent::BumpLeftToTask { left, right } => StopReason::Collision { left, right },
-                    SafetyEvent::IrBufferLeftToTask { range_mm } => StopReason::IrObstacle { range_mm },
+                    SafetyEvent::BumpLeftToTask { left, right } => {
+                        StopReason::Collision { left, right }
+                    }
+                    SafetyEvent::IrBufferLeftToTask { range_mm } => {
+                        StopReason::IrObstacle { range_mm }
+                    }
                     _ => return,
                 };
                 let task = match self.tasks.running_name() {

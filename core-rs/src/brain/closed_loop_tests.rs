@@ -339,7 +339,10 @@ fn discovery_bounces_for_two_minutes_with_the_emergency_stop_on_without_being_in
         emu.path_mm()
     );
     assert_eq!(core.tasks().state(id), Some(&TaskState::Running));
-    assert_eq!(latched_ticks, 0, "a bump latched a stop under a task that handles contacts");
+    assert_eq!(
+        latched_ticks, 0,
+        "a bump latched a stop under a task that handles contacts"
+    );
     assert!(bumps >= 3, "only {bumps} bumps handled: {figures}");
     // The emulator counts body-against-wall contacts (fewer than bumper presses).
     assert!(emu.collisions() >= 1);
@@ -349,7 +352,11 @@ fn discovery_bounces_for_two_minutes_with_the_emergency_stop_on_without_being_in
         "{collision_lines} / {held_back} vs {bumps}"
     );
     assert_eq!(overlaps, 0);
-    assert!(emu.path_mm() > 10_000.0, "only {:.0} mm driven", emu.path_mm());
+    assert!(
+        emu.path_mm() > 10_000.0,
+        "only {:.0} mm driven",
+        emu.path_mm()
+    );
 }
 
 #[test]
@@ -367,7 +374,11 @@ fn a_straight_path_into_a_wall_is_still_interrupted_by_the_latched_collision_sto
     let mut t = 0.0;
     run(&mut emu, &mut [&mut core], &mut t, 90.0, |_, _| {});
     let id = core
-        .add_task("straight-path", &kv(&[("x_mm", "2500"), ("y_mm", "-200")]), &[])
+        .add_task(
+            "straight-path",
+            &kv(&[("x_mm", "2500"), ("y_mm", "-200")]),
+            &[],
+        )
         .unwrap();
     core.tasks_mut().start();
     run(&mut emu, &mut [&mut core], &mut t, 10_000.0, |_, _| {});
@@ -420,7 +431,10 @@ fn the_users_emergency_stop_still_interrupts_discovery() {
         core.tasks().state(id),
         Some(&TaskState::Interrupted("emergency stop".into()))
     );
-    assert_eq!(core.controller().emergency_stop_reason(), Some(&StopReason::User));
+    assert_eq!(
+        core.controller().emergency_stop_reason(),
+        Some(&StopReason::User)
+    );
 }
 
 #[test]
@@ -441,9 +455,16 @@ fn discovery_with_a_range_below_the_ir_buffer_turns_instead_of_stalling_in_front
     core.tasks_mut().start();
     run(&mut emu, &mut [&mut core], &mut t, 30_000.0, |_, _| {});
     let figures = core.tasks().figures(id).unwrap_or_default();
-    println!("discovery range 50 mm: path {:.0} mm, {figures}", emu.path_mm());
+    println!(
+        "discovery range 50 mm: path {:.0} mm, {figures}",
+        emu.path_mm()
+    );
     assert_eq!(core.tasks().state(id), Some(&TaskState::Running));
     assert!(core.controller().emergency_stop_reason().is_none());
     assert!(figures["ir_stops"].as_u64().unwrap_or(0) >= 2, "{figures}");
-    assert!(emu.path_mm() > 3000.0, "stalled after {:.0} mm", emu.path_mm());
+    assert!(
+        emu.path_mm() > 3000.0,
+        "stalled after {:.0} mm",
+        emu.path_mm()
+    );
 }

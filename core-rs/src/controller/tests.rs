@@ -395,13 +395,21 @@ fn a_task_that_handles_contacts_is_held_back_from_a_bump_without_a_latch() {
     assert_eq!(c.mode(), EmssMode::WheelDrive);
     assert!(out.events.iter().any(|e| matches!(
         e,
-        ControllerEvent::Safety(SafetyEvent::Collision { left: true, right: false })
+        ControllerEvent::Safety(SafetyEvent::Collision {
+            left: true,
+            right: false
+        })
     )));
-    assert!(out.events.contains(&ControllerEvent::Safety(SafetyEvent::BumpLeftToTask {
-        left: true,
-        right: false
-    })));
-    assert!(!out.events.iter().any(|e| matches!(e, ControllerEvent::EmergencyStop { .. })));
+    assert!(out
+        .events
+        .contains(&ControllerEvent::Safety(SafetyEvent::BumpLeftToTask {
+            left: true,
+            right: false
+        })));
+    assert!(!out
+        .events
+        .iter()
+        .any(|e| matches!(e, ControllerEvent::EmergencyStop { .. })));
     // Still pressed: pushing on is stripped to its turn (200/250 → −25/+25), reversing passes.
     let w = task_tick(&mut c, TASK, bump).wheels;
     assert_abs_diff_eq!(w.left_mm_s, -25.0, epsilon = 1e-9);
@@ -415,7 +423,10 @@ fn a_task_that_handles_contacts_is_held_back_from_a_bump_without_a_latch() {
     task_tick(&mut c, TASK, SafetyInput::default());
     let out = tick(&mut c, Some(TASK), bump);
     assert_eq!(out.wheels, WheelSpeeds::default());
-    assert!(matches!(c.emergency_stop_reason(), Some(StopReason::Collision { .. })));
+    assert!(matches!(
+        c.emergency_stop_reason(),
+        Some(StopReason::Collision { .. })
+    ));
 }
 
 #[test]
@@ -440,7 +451,12 @@ fn a_task_that_handles_contacts_cannot_drive_ahead_inside_the_ir_buffer() {
     let left_to_task = |o: &ControlOutput| {
         o.events
             .iter()
-            .filter(|e| matches!(e, ControllerEvent::Safety(SafetyEvent::IrBufferLeftToTask { .. })))
+            .filter(|e| {
+                matches!(
+                    e,
+                    ControllerEvent::Safety(SafetyEvent::IrBufferLeftToTask { .. })
+                )
+            })
             .count()
     };
     assert_eq!(left_to_task(&out), 1);
@@ -451,6 +467,9 @@ fn a_task_that_handles_contacts_cannot_drive_ahead_inside_the_ir_buffer() {
     assert_eq!(task_tick(&mut c, spin, ir(110.0)).wheels, spin);
     // A latch that is already there (the user's) still wins over the flag.
     c.emergency_stop(StopReason::User);
-    assert_eq!(task_tick(&mut c, spin, ir(400.0)).wheels, WheelSpeeds::default());
+    assert_eq!(
+        task_tick(&mut c, spin, ir(400.0)).wheels,
+        WheelSpeeds::default()
+    );
     assert_eq!(c.emergency_stop_reason(), Some(&StopReason::User));
 }
