@@ -487,6 +487,25 @@ mod tests {
     }
 
     #[test]
+    fn running_handles_contacts_follows_the_running_task() {
+        let cfg = Config::new();
+        let ctx = TaskContext::new(&cfg);
+        let mut m = TaskManager::new();
+        m.push(Box::new(Scripted::new("a", 1, 10.0)));
+        m.push(Box::new(discovery_bounce::DiscoveryTask::new(None)));
+        assert!(!m.running_handles_contacts(), "nothing runs yet");
+        m.start();
+        m.tick(&ctx);
+        assert!(!m.running_handles_contacts(), "a scripted task keeps the default (false)");
+        m.tick(&ctx); // a finishes
+        m.tick(&ctx); // discovery starts
+        assert_eq!(m.running_name().map(|(_, n)| n), Some("discovery".to_string()));
+        assert!(m.running_handles_contacts());
+        m.stop();
+        assert!(!m.running_handles_contacts());
+    }
+
+    #[test]
     fn list_json_has_state_and_progress() {
         let cfg = Config::new();
         let ctx = TaskContext::new(&cfg);
