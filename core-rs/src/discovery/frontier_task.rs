@@ -167,6 +167,10 @@ impl FrontierTask {
 }
 
 impl Task for FrontierTask {
+    fn exploration_map(&self) -> Option<&ExplorationMap> {
+        Some(&self.senses.map)
+    }
+
     fn name(&self) -> &str {
         "frontier"
     }

@@ -74,17 +74,27 @@ impl Default for SplineDiscoverySettings {
 }
 
 impl SplineDiscoverySettings {
-    /// The defaults, with the keys of the configuration whose meaning and unit match this
-    /// implementation (grid size, sweep angle, range, cut-point distance, detour angle, robot radius).
-    /// The schema's cut level and maximum height are fractions of a real-valued height there, but steps
-    /// (cells) here, and its 4 m window is smaller than a room; those keep the defaults above.
+    /// The defaults, with every SPLINEDISCOVERYTASK_* key that means something here read from the
+    /// configuration (grid size, sweep angle, range, window, cut level and maximum height in flood steps,
+    /// cut-point distance, detour angle) plus the robot radius. Not read: the report's command interval
+    /// (the task ticks with the Core) and TERRAIN_UNKNOWN_HEIGHT (the report's sentinel for an unreached
+    /// cell; the flood here uses its own). `CutPlanSettings::check` still bounds them when planning.
     pub fn from_config(c: &Config) -> Self {
         let d = Self::default();
+        let steps = |key: &str| c.i64(key).clamp(1, i64::from(i32::MAX));
         Self {
             cell_mm: c.f64(keys::SPLINE_DISCOVERY_GRID_SIZE_MM),
             sweep_deg: c.f64(keys::SPLINE_DISCOVERY_SWEEP_ANGLE_DEG),
             range_mm: c.f64(keys::SPLINE_DISCOVERY_RANGE_MM),
-            plan: CutPlanSettings { cut_point_distance_mm: c.f64(keys::SPLINE_DISCOVERY_CUT_POINT_DISTANCE_MM), ..d.plan },
+            detour_deg: c.f64(keys::SPLINE_DISCOVERY_DETOUR_ANGLE_DEG),
+            plan: CutPlanSettings {
+                relative_width_mm: c.f64(keys::SPLINE_DISCOVERY_REL_WIDTH_MM),
+                relative_height_mm: c.f64(keys::SPLINE_DISCOVERY_REL_HEIGHT_MM),
+                cut_level: steps(keys::SPLINE_DISCOVERY_CUT_LEVEL) as i32,
+                max_height: steps(keys::SPLINE_DISCOVERY_MAX_HEIGHT) as u32,
+                cut_point_distance_mm: c.f64(keys::SPLINE_DISCOVERY_CUT_POINT_DISTANCE_MM),
+                ..d.plan
+            },
             robot_radius_mm: c.f64(keys::ROBOT_RADIUS_MM),
             ..d
         }
@@ -186,6 +196,10 @@ impl SplineDiscoveryTask {
 }
 
 impl Task for SplineDiscoveryTask {
+    fn exploration_map(&self) -> Option<&ExplorationMap> {
+        Some(&self.senses.map)
+    }
+
     fn name(&self) -> &str {
         "spline-discovery"
     }
@@ -274,6 +288,20 @@ mod tests {
     use super::*;
     use crate::geometry::Pose;
     use crate::maps::physical::PhysicalMap;
+
+    #[test]
+    fn the_schema_defaults_are_the_task_defaults_and_every_key_is_read() {
+        // The schema and the tuned defaults must agree, so the Settings Editor shows what runs.
+        assert_eq!(SplineDiscoverySettings::from_config(&Config::new()), SplineDiscoverySettings::default());
+        let mut c = Config::new();
+        c.import_key_values("SPLINEDISCOVERYTASK_TERRAIN_CUT_LEVEL=7\nSPLINEDISCOVERYTASK_TERRAIN_MAP_MAX_HEIGHT=40\nSPLINEDISCOVERYTASK_RELATIVE_EXPLORATION_WIDTH_MM=9000\nSPLINEDISCOVERYTASK_RELATIVE_EXPLORATION_HEIGHT_MM=7000\nSPLINEDISCOVERYTASK_DETOUR_ANGLE=45\n").unwrap();
+        let s = SplineDiscoverySettings::from_config(&c);
+        assert_eq!((s.plan.cut_level, s.plan.max_height), (7, 40));
+        assert_eq!((s.plan.relative_width_mm, s.plan.relative_height_mm, s.detour_deg), (9000.0, 7000.0, 45.0));
+        // Steps, not fractions: the report-style fraction 0.5 is refused with the range named.
+        let e = Config::new().import_key_values("SPLINEDISCOVERYTASK_TERRAIN_CUT_LEVEL=0.5\n").unwrap_err().to_string();
+        assert!(e.contains("0.5"), "{e}");
+    }
 
     #[test]
     fn explores_the_test_room_without_overlapping_a_wall() {

@@ -5,6 +5,8 @@
 use super::motion::{Plan, SegmentStep, Segment};
 use super::{Task, TaskContext, TaskError, TaskStep};
 use crate::config::keys;
+use crate::discovery::sensing::Senses;
+use crate::maps::exploration::ExplorationMap;
 use crate::geometry::Pose;
 use crate::kinematics::WheelSpeeds;
 
@@ -27,6 +29,10 @@ pub struct DiscoveryTask {
     max_s: Option<f64>,
     started_ms: Option<f64>,
     elapsed_s: f64,
+    /// The bounce steers by its sensors alone, but it keeps the robot's map with the same sensing rules
+    /// as the other explorers (tracked pose + IR + bumps) so the three can be scored alike. Built on
+    /// the first tick, when the settings (cell size, radius) are known; `None` if they are unusable.
+    senses: Option<Senses>,
 }
 
 impl DiscoveryTask {
@@ -41,6 +47,7 @@ impl DiscoveryTask {
             max_s,
             started_ms: None,
             elapsed_s: 0.0,
+            senses: None,
         }
     }
 
@@ -62,6 +69,13 @@ impl Task for DiscoveryTask {
             self.path_mm += ((ctx.pose.x_mm - last.x_mm).powi(2) + (ctx.pose.y_mm - last.y_mm).powi(2)).sqrt();
         }
         self.last_pose = Some(ctx.pose);
+        if self.senses.is_none() {
+            self.senses = Senses::new(s.f64(keys::SPLINE_DISCOVERY_GRID_SIZE_MM), s.f64(keys::ROBOT_RADIUS_MM)).ok();
+        }
+        if let Some(senses) = self.senses.as_mut() {
+            // A map update can only fail on a non-finite pose; the bounce itself does not need the map.
+            let _ = senses.update(ctx);
+        }
         if self.max_s.is_some_and(|m| self.elapsed_s >= m) {
             return Ok(TaskStep::Finished);
         }
@@ -140,6 +154,10 @@ impl Task for DiscoveryTask {
             "tracked_path_mm": self.path_mm,
             "elapsed_s": self.elapsed_s,
         })
+    }
+
+    fn exploration_map(&self) -> Option<&ExplorationMap> {
+        self.senses.as_ref().map(|s| &s.map)
     }
 }
 

@@ -8,6 +8,8 @@ use super::registry;
 use super::{TaskError, TaskId, TaskState};
 use crate::brain::{Core, CoreConfig};
 use crate::config::Value;
+use crate::discovery::metrics::{exploration_figures, ExplorationFigures};
+use crate::maps::exploration::ExplorationMap;
 use crate::emulator::{EmulatedCreate, EmulatorConfig};
 use crate::geometry::Pose;
 use crate::maps::physical::PhysicalMap;
@@ -17,6 +19,12 @@ use thiserror::Error;
 
 /// The Create streams a sensor frame every 15 ms; one step is one frame.
 pub const STEP_MS: f64 = 15.0;
+/// Cell of the evaluation grid the exploration figures are scored on (finer than the robot's 100 mm).
+const EVAL_CELL_MM: f64 = 50.0;
+/// Poses for the scoring path and the map trail are kept when the robot moved this far (or turned
+/// 10°) since the last kept one; the scorer interpolates between them.
+const TRAIL_STEP_MM: f64 = 20.0;
+
 /// The body radius the overlap check uses, with half a millimetre of slack for contact.
 const OVERLAP_RADIUS_MM: f64 = 165.0 - 0.5;
 
@@ -108,6 +116,17 @@ pub struct RunResult {
     /// For tasks with navigation points: closest true approach to each, mm.
     pub nav_min_distance_mm: Vec<f64>,
     pub figures: serde_json::Value,
+    /// Why the run ended: the task's own reason when it finished, the interruption or failure, or the
+    /// simulated-time budget.
+    pub stop_reason: String,
+    /// For tasks that keep a map of their own (`Task::exploration_map`): the robot's map scored against
+    /// the ground truth by `discovery::metrics::exploration_figures`.
+    pub exploration: Option<ExplorationFigures>,
+    /// The robot's final map and its tracked trail (odometry frame), for `--map-out`.
+    #[serde(skip)]
+    pub robot_map: Option<ExplorationMap>,
+    #[serde(skip)]
+    pub odo_trail: Vec<Pose>,
 }
 
 /// Runs one task to its end (or `max_sim_s`). `on_step` sees every step (for the trace).
@@ -166,6 +185,16 @@ pub fn run_on_map(map: PhysicalMap, opts: &RunOptions, on_step: &mut dyn FnMut(&
     let mut t_ms = 0.0;
     let steps = (opts.max_sim_s * 1000.0 / STEP_MS).ceil() as u64;
     let mut state = TaskState::Waiting;
+    let odom_start = core.pose();
+    let mut true_trail = vec![opts.start];
+    let mut odo_trail = vec![odom_start];
+    let keep = |trail: &mut Vec<Pose>, p: Pose| {
+        let last = trail[trail.len() - 1];
+        let turned = crate::geometry::normalize_deg(p.heading_deg - last.heading_deg).abs();
+        if (p.x_mm - last.x_mm).hypot(p.y_mm - last.y_mm) >= TRAIL_STEP_MM || turned >= 10.0 {
+            trail.push(p);
+        }
+    };
     for _ in 0..steps {
         let from_robot = emu.advance(STEP_MS);
         t_ms += STEP_MS;
@@ -183,6 +212,8 @@ pub fn run_on_map(map: PhysicalMap, opts: &RunOptions, on_step: &mut dyn FnMut(&
             *m = m.min((Vector2::new(truth.x_mm, truth.y_mm) - p).norm());
         }
         on_step(&TraceRow { t_ms, true_pose: truth, odo_pose: core.pose(), left_mm_s: cmd.left_mm_s, right_mm_s: cmd.right_mm_s });
+        keep(&mut true_trail, truth);
+        keep(&mut odo_trail, core.pose());
 
         state = core.tasks().state(id).cloned().unwrap_or(TaskState::Waiting);
         if matches!(state, TaskState::Finished | TaskState::Failed(_) | TaskState::Interrupted(_)) {
@@ -197,6 +228,24 @@ pub fn run_on_map(map: PhysicalMap, opts: &RunOptions, on_step: &mut dyn FnMut(&
         let to_robot = core.tick(t_ms);
         emu.write(&to_robot);
     }
+    true_trail.push(emu.true_pose());
+    odo_trail.push(core.pose());
+    let figures = core.tasks().figures(id).unwrap_or(serde_json::Value::Null);
+    let stop_reason = match &state {
+        TaskState::Finished => figures
+            .get("finished_reason")
+            .and_then(|r| r.as_str())
+            .map_or_else(|| "finished".to_string(), |r| r.to_string()),
+        TaskState::Interrupted(r) => format!("interrupted: {r}"),
+        TaskState::Failed(r) => format!("failed: {r}"),
+        TaskState::Waiting | TaskState::Running => format!("simulated-time budget reached: --max-sim-s {} s", opts.max_sim_s),
+    };
+    let robot_map = core.tasks().exploration_map(id).cloned();
+    // The judge's side: the robot's map against the ground truth, which the robot never read.
+    let radius = core.config().f64(crate::config::keys::ROBOT_RADIUS_MM);
+    let exploration = robot_map
+        .as_ref()
+        .map(|m| exploration_figures(emu.map(), opts.start, odom_start, m, &true_trail, radius, EVAL_CELL_MM));
     Ok(RunResult {
         task: opts.task.clone(),
         finished: state == TaskState::Finished,
@@ -210,7 +259,11 @@ pub fn run_on_map(map: PhysicalMap, opts: &RunOptions, on_step: &mut dyn FnMut(&
         final_tracked_pose: core.pose(),
         max_command_mm_s: max_cmd,
         nav_min_distance_mm: nav_min,
-        figures: core.tasks().figures(id).unwrap_or(serde_json::Value::Null),
+        figures,
+        stop_reason,
+        exploration,
+        robot_map,
+        odo_trail,
     })
 }
 

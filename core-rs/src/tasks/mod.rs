@@ -21,6 +21,7 @@ pub mod weights;
 pub mod weighted;
 pub mod registry;
 pub mod headless;
+pub mod time_limit;
 
 /// What a task sees each tick. Built by the Core; construct with [`TaskContext::new`] and set the
 /// fields you have, so fields added later (e.g. an exploration map) do not break callers.
@@ -94,6 +95,11 @@ pub trait Task {
     fn figures(&self) -> serde_json::Value;
     /// Called once when the task is stopped before finishing (user stop or emergency stop).
     fn interrupted(&mut self) {}
+    /// The robot's own map (odometry frame) for exploration tasks: drawn by `--map-out` and scored by
+    /// `discovery::metrics` against the ground truth. `None` for tasks that do not map.
+    fn exploration_map(&self) -> Option<&crate::maps::exploration::ExplorationMap> {
+        None
+    }
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -231,6 +237,10 @@ impl TaskManager {
     /// The figures of one task (e.g. weight contributions of the current tick).
     pub fn figures(&self, id: TaskId) -> Option<serde_json::Value> {
         self.entries.iter().find(|e| e.id == id).map(|e| e.task.figures())
+    }
+
+    pub fn exploration_map(&self, id: TaskId) -> Option<&crate::maps::exploration::ExplorationMap> {
+        self.entries.iter().find(|e| e.id == id).and_then(|e| e.task.exploration_map())
     }
 
     pub fn list(&self) -> Vec<TaskInfo> {

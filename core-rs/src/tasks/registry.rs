@@ -3,6 +3,11 @@
 //! JSON so the Task Editor generates its form (name, unit, default, range) from it.
 
 use super::discovery_bounce::DiscoveryTask;
+use super::time_limit::TimeLimited;
+use crate::discovery::frontier::FrontierChoice;
+use crate::discovery::frontier_task::{FrontierTask, FrontierTaskSettings};
+use crate::discovery::height_map::Discovered;
+use crate::discovery::spline_discovery::{SplineDiscoverySettings, SplineDiscoveryTask};
 use super::spline_navigation::SplineNavigationTask;
 use super::straight_path::StraightPathMoveTask;
 use super::test_move::{Pattern, TestMoveTask, PATTERN_NAMES};
@@ -46,6 +51,7 @@ pub struct TaskSpec {
 }
 
 const SPEED: ParamKind = ParamKind::Number { min: 20.0, max: 500.0 };
+const MAX_S: ParamKind = ParamKind::Number { min: 0.0, max: 1.0e6 };
 const COORD: ParamKind = ParamKind::Number { min: -1.0e6, max: 1.0e6 };
 
 pub static TASKS: &[TaskSpec] = &[
@@ -86,7 +92,29 @@ pub static TASKS: &[TaskSpec] = &[
         report_section: "5.3.7.5",
         description: "Bounce: straight until an obstacle, turn away by the detour angle, go on",
         handles_bumps: true,
-        params: &[ParamSpec { name: "max_s", unit: "s", kind: ParamKind::Number { min: 0.0, max: 1.0e6 }, default: "0", default_setting: None, description: "Stop after this long (0 = until stopped)" }],
+        params: &[ParamSpec { name: "max_s", unit: "s", kind: MAX_S, default: "0", default_setting: None, description: "Stop after this long (0 = until stopped)" }],
+    },
+    TaskSpec {
+        name: "spline-discovery",
+        report_section: "5.3.7.6",
+        description: "Explore by driving splines along the cut level of the height map, re-planning as the robot's map grows",
+        handles_bumps: true,
+        params: &[
+            ParamSpec { name: "max_s", unit: "s", kind: MAX_S, default: "0", default_setting: None, description: "Stop after this long (0 = until explored)" },
+            ParamSpec { name: "mode", unit: "", kind: ParamKind::Choice { choices: &["map", "sweep"] }, default: "map", default_setting: None, description: "map: done when the room is known (seen or swept); sweep: done when its floor is swept" },
+            ParamSpec { name: "stall_s", unit: "s", kind: ParamKind::Number { min: 5.0, max: 86_400.0 }, default: "90", default_setting: None, description: "Give up when the map gains nothing for this long" },
+        ],
+    },
+    TaskSpec {
+        name: "frontier",
+        report_section: "baseline (Yamauchi 1997)",
+        description: "Drive the A* path to the nearest (or best) reachable frontier of the robot's map, repeat",
+        handles_bumps: true,
+        params: &[
+            ParamSpec { name: "max_s", unit: "s", kind: MAX_S, default: "0", default_setting: None, description: "Stop after this long (0 = until no frontier is reachable)" },
+            ParamSpec { name: "choice", unit: "", kind: ParamKind::Choice { choices: &["nearest", "best"] }, default: "nearest", default_setting: None, description: "nearest: shortest path first; best: size / (path + 1 m)" },
+            ParamSpec { name: "speed_mm_s", unit: "mm/s", kind: SPEED, default: "", default_setting: Some(keys::NAV_TARGET_SPEED_MM_S), description: "Driving speed" },
+        ],
     },
     TaskSpec {
         name: "weighted",
@@ -239,6 +267,18 @@ pub fn build(name: &str, params: &[(String, String)], nav: &[Vector2<f64>], sett
             let max_s = p.required("max_s")?;
             Box::new(DiscoveryTask::new(if max_s > 0.0 { Some(max_s) } else { None }))
         }
+        "spline-discovery" => {
+            let mut s = SplineDiscoverySettings::from_config(settings);
+            s.plan.discovered = if p.choice("mode")? == "sweep" { Discovered::OpenOnly } else { Discovered::OpenOrSeen };
+            s.stall_s = p.required("stall_s")?;
+            Box::new(TimeLimited::new(Box::new(SplineDiscoveryTask::new(s)?), p.required("max_s")?))
+        }
+        "frontier" => {
+            let mut s = FrontierTaskSettings::from_config(settings);
+            s.frontier.choice = if p.choice("choice")? == "best" { FrontierChoice::Best } else { FrontierChoice::Nearest };
+            s.speed_mm_s = p.required("speed_mm_s")?;
+            Box::new(TimeLimited::new(Box::new(FrontierTask::new(s)?), p.required("max_s")?))
+        }
         "weighted" => Box::new(WeightedTask::new(p.points("nav", nav)?)?),
         other => return Err(TaskError::UnknownTask { name: other.into(), known: known_tasks() }),
     })
@@ -262,6 +302,27 @@ mod tests {
         assert_eq!(build("spline-navigation", &kv(&[("nav", "10,20; 30,40")]), &[], &cfg).unwrap().name(), "spline-navigation");
         assert_eq!(build("discovery", &[], &[], &cfg).unwrap().name(), "discovery");
         assert_eq!(build("weighted", &[], &nav, &cfg).unwrap().name(), "weighted");
+        for name in ["spline-discovery", "frontier"] {
+            let t = build(name, &[], &[], &cfg).unwrap();
+            assert_eq!(t.name(), name);
+            assert!(t.exploration_map().is_some(), "{name} keeps the robot's map");
+        }
+        let t = build("spline-discovery", &kv(&[("mode", "sweep"), ("max_s", "30"), ("stall_s", "20")]), &[], &cfg).unwrap();
+        assert_eq!(t.name(), "spline-discovery");
+        assert!(build("frontier", &kv(&[("choice", "best"), ("speed_mm_s", "300")]), &[], &cfg).is_ok());
+    }
+
+    #[test]
+    fn exploration_params_are_checked() {
+        let cfg = Config::new();
+        let e = |r: Result<Box<dyn Task>, TaskError>| r.err().map(|e| e.to_string()).unwrap_or_default();
+        let m = e(build("spline-discovery", &kv(&[("mode", "paint")]), &[], &cfg));
+        assert!(m.contains("paint") && m.contains("map | sweep"), "{m}");
+        let m = e(build("spline-discovery", &kv(&[("max_s", "-1")]), &[], &cfg));
+        assert!(m.contains("-1") && m.contains("[0, 1000000] s"), "{m}");
+        let m = e(build("frontier", &kv(&[("choice", "random")]), &[], &cfg));
+        assert!(m.contains("nearest | best"), "{m}");
+        assert!(build("frontier", &[], &[Vector2::new(1.0, 1.0)], &cfg).is_err(), "frontier takes no navigation points");
     }
 
     #[test]
@@ -291,7 +352,7 @@ mod tests {
     fn specs_json_lists_every_task_with_params() {
         let v: serde_json::Value = serde_json::from_str(&specs_json()).unwrap();
         let names: Vec<&str> = v.as_array().unwrap().iter().filter_map(|t| t["name"].as_str()).collect();
-        assert_eq!(names, ["test-move", "straight-path", "spline-navigation", "discovery", "weighted"]);
+        assert_eq!(names, ["test-move", "straight-path", "spline-navigation", "discovery", "spline-discovery", "frontier", "weighted"]);
         assert_eq!(v[0]["params"][1]["unit"], "mm");
         assert_eq!(v[0]["params"][2]["kind"]["max"], 500.0);
     }

@@ -8,7 +8,7 @@ use std::io::Write;
 
 pub const USAGE: &str = "emss-sim run --map <png> --mm-per-px <n> --start <x_mm>,<y_mm>,<heading_deg> --task <name> \
 [--param key=value …] [--nav <x_mm>,<y_mm>;…] [--seed <n>] [--noise on|off] [--max-sim-s <s>] \
-[--set setting=value …] [--trace <file.csv>] --json";
+[--set setting=value …] [--trace <file.csv>] [--map-out <file.png>] --json";
 
 fn fail(msg: &str) -> i32 {
     eprintln!("emss-sim run: {msg}");
@@ -35,6 +35,7 @@ pub fn main(args: &[String]) -> i32 {
     let mut noise = false;
     let mut max_sim_s = 600.0;
     let mut trace: Option<String> = None;
+    let mut map_out: Option<String> = None;
     let mut json = false;
     let mut i = 0;
     while i < args.len() {
@@ -90,6 +91,10 @@ pub fn main(args: &[String]) -> i32 {
                 .ok_or_else(|| format!("--max-sim-s {value:?} is outside the allowed range (0, 86400] s")),
             "--trace" => {
                 trace = Some(value);
+                Ok(())
+            }
+            "--map-out" => {
+                map_out = Some(value);
                 Ok(())
             }
             "--json" => {
@@ -157,7 +162,28 @@ pub fn main(args: &[String]) -> i32 {
         }
     }
     result.wall_s = Some(wall_s);
+    if let Some(path) = &map_out {
+        let Some(robot_map) = &result.robot_map else {
+            return fail(&format!("--map-out: task {task:?} keeps no map of its own (exploration tasks: discovery, spline-discovery, frontier)"));
+        };
+        let (w, h, rgba, _) = emss_core::discovery::metrics::robot_map_rgba(robot_map, &result.odo_trail);
+        let png = match emss_core::maps::physical::encode_png_rgba(w, h, &rgba) {
+            Ok(b) => b,
+            Err(e) => return fail(&format!("--map-out: cannot encode the map: {e}")),
+        };
+        if let Err(e) = std::fs::write(path, png) {
+            return fail(&format!("cannot write --map-out {path:?}: {e}"));
+        }
+    }
     let mut v = serde_json::to_value(&result).unwrap_or_default();
+    // The exploration figures sit at the top level (swept_coverage, mapped_coverage, …).
+    if let (Some(obj), Some(ex)) = (v.as_object_mut(), result.exploration.and_then(|e| serde_json::to_value(e).ok())) {
+        if let Some(ex) = ex.as_object() {
+            for (k, f) in ex {
+                obj.insert(k.clone(), f.clone());
+            }
+        }
+    }
     // The task's own figures sit beside the common ones, as the issue asks.
     if let (Some(obj), Some(figs)) = (v.as_object_mut(), result.figures.as_object()) {
         for (k, f) in figs {
