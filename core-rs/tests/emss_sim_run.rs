@@ -84,3 +84,46 @@ fn bad_input_exits_2_with_a_clear_message() {
         assert!(stdout.is_empty(), "{extra:?}: {stdout}");
     }
 }
+
+#[test]
+fn exploration_tasks_report_the_exploration_figures_and_write_the_robot_map() {
+    let map = room_png();
+    let map = map.to_str().unwrap();
+    for task in ["discovery", "spline-discovery", "frontier"] {
+        let png_out = temp(&format!("{task}_map.png"));
+        let (code, stdout, stderr) = run(&["--map", map, "--mm-per-px", "20", "--start", "1000,1500,0", "--task", task, "--noise", "on",
+            "--seed", "3", "--max-sim-s", "40", "--map-out", png_out.to_str().unwrap(), "--json"]);
+        assert_eq!(code, 0, "{task}: {stderr}");
+        let v: serde_json::Value = serde_json::from_str(stdout.trim()).unwrap_or_else(|e| panic!("{task}: not JSON ({e}): {stdout}"));
+        for key in ["swept_coverage", "mapped_coverage", "map_accuracy", "wall_recall"] {
+            let x = v[key].as_f64().unwrap_or_else(|| panic!("{task}: no {key} in {v}"));
+            assert!((0.0..=1.0).contains(&x), "{task}: {key} = {x}");
+        }
+        // The robot moved and sensed something in 40 s, and its map mostly agrees with the room.
+        assert!(v["swept_coverage"].as_f64().unwrap() > 0.05, "{task}: {v}");
+        assert!(v["mapped_coverage"].as_f64().unwrap() > 0.05, "{task}: {v}");
+        assert!(v["map_accuracy"].as_f64().unwrap() > 0.6, "{task}: {v}");
+        assert!(v["path_mm"].as_f64().unwrap() > 500.0, "{task}: {v}");
+        assert!(v["sim_s"].as_f64().unwrap() <= 40.2, "{task}: {v}");
+        assert!(v["collisions"].is_u64() && v["finished"].is_boolean(), "{task}: {v}");
+        let reason = v["stop_reason"].as_str().unwrap_or_default();
+        assert!(!reason.is_empty(), "{task}: {v}");
+        if v["finished"] == false {
+            assert!(reason.contains("--max-sim-s 40"), "{task}: {reason}");
+        }
+        // The scorer's true path and the emulator's odometer measure the same drive.
+        let (p, tp) = (v["path_mm"].as_f64().unwrap(), v["true_path_mm"].as_f64().unwrap());
+        assert!((p - tp).abs() < 0.05 * p + 50.0, "{task}: path {p} vs scored {tp}");
+        let bytes = std::fs::read(&png_out).unwrap_or_else(|e| panic!("{task}: no map written: {e}"));
+        let decoder = png::Decoder::new(std::io::Cursor::new(bytes));
+        let reader = decoder.read_info().expect("a valid PNG");
+        let info = reader.info();
+        // One pixel per 100 mm cell over what the robot knows: inside the 3.2 m × 3 m room plus a ray's reach.
+        assert!(info.width >= 5 && info.width <= 60 && info.height >= 5 && info.height <= 60, "{task}: {}×{}", info.width, info.height);
+        let _ = std::fs::remove_file(&png_out);
+    }
+    // A task without a map of its own cannot write one.
+    let (code, _, stderr) = run(&["--map", map, "--mm-per-px", "20", "--start", "1000,1500,0", "--task", "test-move", "--map-out", "/tmp/x.png", "--json"]);
+    assert_eq!(code, 2);
+    assert!(stderr.contains("keeps no map"), "{stderr}");
+}
