@@ -39,6 +39,10 @@ pub struct SplineDiscoverySettings {
     /// (with at least a few re-plans tried meanwhile): nothing reachable is left to learn.
     pub stall_s: f64,
     pub stall_min_cells: usize,
+    /// Add to `stall_s` the time the longest plan since the last gain takes to drive (its length over
+    /// the target speed): in a large open space the next unknown area can be a long drive across floor
+    /// already known, and a fixed 90 s would stop the robot on the way there.
+    pub stall_scales_with_drive: bool,
     /// Turn once on the spot at the start so the IR paints a first circle of the room.
     pub initial_scan: bool,
 }
@@ -68,6 +72,7 @@ impl Default for SplineDiscoverySettings {
             robot_radius_mm: 165.0,
             stall_s: 90.0,
             stall_min_cells: 10,
+            stall_scales_with_drive: true,
             initial_scan: true,
         }
     }
@@ -118,6 +123,8 @@ pub struct SplineDiscoveryTask {
     replans_since_progress: u32,
     known_at_progress: usize,
     progress_ms: Option<f64>,
+    /// Drive time of the longest plan made since the map last grew, ms (see `stall_scales_with_drive`).
+    stall_allowance_ms: f64,
     /// The report's `lastProcessWasCollision`: a far obstacle re-plans once, not on every tick.
     last_was_collision: bool,
     last_replan_ms: f64,
@@ -143,6 +150,7 @@ impl SplineDiscoveryTask {
             replans_since_progress: 0,
             known_at_progress: 0,
             progress_ms: None,
+            stall_allowance_ms: 0.0,
             last_was_collision: false,
             last_replan_ms: f64::NEG_INFINITY,
             bumps: 0,
@@ -168,7 +176,7 @@ impl SplineDiscoveryTask {
         self.replans_since_progress += 1;
         self.last_replan_ms = ctx.now_ms;
         let since = ctx.now_ms - self.progress_ms.unwrap_or(ctx.now_ms);
-        if since > self.s.stall_s * 1000.0 && self.replans_since_progress >= 5 {
+        if since > self.s.stall_s * 1000.0 + self.stall_allowance_ms && self.replans_since_progress >= 5 {
             return Ok(Phase::Done(format!("stalled: the map gained nothing in {:.0} s over {} re-plans", since / 1000.0, self.replans_since_progress)));
         }
         let (plan, _) = plan_cut_path(&self.senses.map, ctx.pose, &self.s.plan).map_err(|e| TaskError::Failed(e.to_string()))?;
@@ -191,6 +199,11 @@ impl SplineDiscoveryTask {
         if points.is_empty() {
             return Ok(Phase::Recover(Recovery::without_backup(self.s.detour_deg, ctx.settings)));
         }
+        if self.s.stall_scales_with_drive {
+            let speed_mm_s = ctx.settings.f64(keys::NAV_TARGET_SPEED_MM_S).max(20.0);
+            let length_mm: f64 = std::iter::once(here).chain(points.iter().copied()).collect::<Vec<_>>().windows(2).map(|w| (w[1] - w[0]).norm()).sum();
+            self.stall_allowance_ms = self.stall_allowance_ms.max(length_mm / speed_mm_s * 1000.0);
+        }
         Ok(Phase::Follow(Box::new(SplineNavigationTask::new(points, None)?)))
     }
 }
@@ -210,6 +223,7 @@ impl Task for SplineDiscoveryTask {
         if self.progress_ms.is_none() || known >= self.known_at_progress + self.s.stall_min_cells {
             self.known_at_progress = known;
             self.progress_ms = Some(ctx.now_ms);
+            self.stall_allowance_ms = 0.0;
             self.replans_since_progress = 0;
         }
         if ctx.bumped() && !matches!(self.phase, Phase::Recover(_) | Phase::Done(_)) {

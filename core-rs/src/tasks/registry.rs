@@ -103,6 +103,7 @@ pub static TASKS: &[TaskSpec] = &[
             ParamSpec { name: "max_s", unit: "s", kind: MAX_S, default: "0", default_setting: None, description: "Stop after this long (0 = until explored)" },
             ParamSpec { name: "mode", unit: "", kind: ParamKind::Choice { choices: &["map", "sweep"] }, default: "map", default_setting: None, description: "map: done when the room is known (seen or swept); sweep: done when its floor is swept" },
             ParamSpec { name: "stall_s", unit: "s", kind: ParamKind::Number { min: 5.0, max: 86_400.0 }, default: "90", default_setting: None, description: "Give up when the map gains nothing for this long" },
+            ParamSpec { name: "stall", unit: "", kind: ParamKind::Choice { choices: &["scaled", "fixed"] }, default: "scaled", default_setting: None, description: "scaled: stall_s plus the drive time of the longest plan since the map last grew; fixed: stall_s alone" },
         ],
     },
     TaskSpec {
@@ -271,6 +272,7 @@ pub fn build(name: &str, params: &[(String, String)], nav: &[Vector2<f64>], sett
             let mut s = SplineDiscoverySettings::from_config(settings);
             s.plan.discovered = if p.choice("mode")? == "sweep" { Discovered::OpenOnly } else { Discovered::OpenOrSeen };
             s.stall_s = p.required("stall_s")?;
+            s.stall_scales_with_drive = p.choice("stall")? == "scaled";
             Box::new(TimeLimited::new(Box::new(SplineDiscoveryTask::new(s)?), p.required("max_s")?))
         }
         "frontier" => {
