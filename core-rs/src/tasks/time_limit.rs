@@ -58,6 +58,10 @@ impl Task for TimeLimited {
     fn exploration_map(&self) -> Option<&ExplorationMap> {
         self.inner.exploration_map()
     }
+
+    fn handles_contacts(&self) -> bool {
+        self.inner.handles_contacts()
+    }
 }
 
 #[cfg(test)]
