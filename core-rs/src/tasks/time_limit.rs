@@ -16,8 +16,18 @@ pub struct TimeLimited {
 impl TimeLimited {
     /// `max_s` ≤ 0 or non-finite means no limit.
     pub fn new(inner: Box<dyn Task>, max_s: f64) -> Self {
-        let max_s = if max_s.is_finite() && max_s > 0.0 { max_s } else { f64::INFINITY };
-        Self { inner, max_s, started_ms: None, elapsed_s: 0.0, timed_out: false }
+        let max_s = if max_s.is_finite() && max_s > 0.0 {
+            max_s
+        } else {
+            f64::INFINITY
+        };
+        Self {
+            inner,
+            max_s,
+            started_ms: None,
+            elapsed_s: 0.0,
+            timed_out: false,
+        }
     }
 }
 
@@ -37,15 +47,26 @@ impl Task for TimeLimited {
     }
 
     fn progress(&self) -> f64 {
-        let own = if self.max_s.is_finite() { (self.elapsed_s / self.max_s).clamp(0.0, 1.0) } else { 0.0 };
-        if self.timed_out { 1.0 } else { own.max(self.inner.progress()) }
+        let own = if self.max_s.is_finite() {
+            (self.elapsed_s / self.max_s).clamp(0.0, 1.0)
+        } else {
+            0.0
+        };
+        if self.timed_out {
+            1.0
+        } else {
+            own.max(self.inner.progress())
+        }
     }
 
     fn figures(&self) -> serde_json::Value {
         let mut v = self.inner.figures();
         if self.timed_out {
             if let Some(o) = v.as_object_mut() {
-                o.insert("finished_reason".into(), serde_json::Value::String(format!("time limit: max_s = {} s", self.max_s)));
+                o.insert(
+                    "finished_reason".into(),
+                    serde_json::Value::String(format!("time limit: max_s = {} s", self.max_s)),
+                );
             }
         }
         v
@@ -76,7 +97,10 @@ mod tests {
             "forever"
         }
         fn tick(&mut self, _: &TaskContext) -> Result<TaskStep, TaskError> {
-            Ok(TaskStep::Drive(WheelSpeeds { left_mm_s: 100.0, right_mm_s: 100.0 }))
+            Ok(TaskStep::Drive(WheelSpeeds {
+                left_mm_s: 100.0,
+                right_mm_s: 100.0,
+            }))
         }
         fn progress(&self) -> f64 {
             0.0
@@ -93,10 +117,17 @@ mod tests {
         let mut ctx = TaskContext::new(&cfg);
         for (now, finished) in [(5_000.0, false), (6_999.0, false), (7_000.0, true)] {
             ctx.now_ms = now;
-            assert_eq!(t.tick(&ctx).unwrap() == TaskStep::Finished, finished, "at {now} ms");
+            assert_eq!(
+                t.tick(&ctx).unwrap() == TaskStep::Finished,
+                finished,
+                "at {now} ms"
+            );
         }
         assert_eq!(t.progress(), 1.0);
-        assert!(t.figures()["finished_reason"].as_str().unwrap().contains("max_s = 2"));
+        assert!(t.figures()["finished_reason"]
+            .as_str()
+            .unwrap()
+            .contains("max_s = 2"));
         // 0 = no limit.
         let mut t = TimeLimited::new(Box::new(Forever), 0.0);
         ctx.now_ms = 1.0e9;
