@@ -39,6 +39,10 @@ pub struct SplineDiscoverySettings {
     /// (with at least a few re-plans tried meanwhile): nothing reachable is left to learn.
     pub stall_s: f64,
     pub stall_min_cells: usize,
+    /// Add to `stall_s` the time the longest plan since the last gain takes to drive (its length over
+    /// the target speed): in a large open space the next unknown area can be a long drive across floor
+    /// already known, and a fixed 90 s would stop the robot on the way there.
+    pub stall_scales_with_drive: bool,
     /// Turn once on the spot at the start so the IR paints a first circle of the room.
     pub initial_scan: bool,
 }
@@ -68,23 +72,34 @@ impl Default for SplineDiscoverySettings {
             robot_radius_mm: 165.0,
             stall_s: 90.0,
             stall_min_cells: 10,
+            stall_scales_with_drive: true,
             initial_scan: true,
         }
     }
 }
 
 impl SplineDiscoverySettings {
-    /// The defaults, with the keys of the configuration whose meaning and unit match this
-    /// implementation (grid size, sweep angle, range, cut-point distance, detour angle, robot radius).
-    /// The schema's cut level and maximum height are fractions of a real-valued height there, but steps
-    /// (cells) here, and its 4 m window is smaller than a room; those keep the defaults above.
+    /// The defaults, with every SPLINEDISCOVERYTASK_* key that means something here read from the
+    /// configuration (grid size, sweep angle, range, window, cut level and maximum height in flood steps,
+    /// cut-point distance, detour angle) plus the robot radius. Not read: the report's command interval
+    /// (the task ticks with the Core) and TERRAIN_UNKNOWN_HEIGHT (the report's sentinel for an unreached
+    /// cell; the flood here uses its own). `CutPlanSettings::check` still bounds them when planning.
     pub fn from_config(c: &Config) -> Self {
         let d = Self::default();
+        let steps = |key: &str| c.i64(key).clamp(1, i64::from(i32::MAX));
         Self {
             cell_mm: c.f64(keys::SPLINE_DISCOVERY_GRID_SIZE_MM),
             sweep_deg: c.f64(keys::SPLINE_DISCOVERY_SWEEP_ANGLE_DEG),
             range_mm: c.f64(keys::SPLINE_DISCOVERY_RANGE_MM),
-            plan: CutPlanSettings { cut_point_distance_mm: c.f64(keys::SPLINE_DISCOVERY_CUT_POINT_DISTANCE_MM), ..d.plan },
+            detour_deg: c.f64(keys::SPLINE_DISCOVERY_DETOUR_ANGLE_DEG),
+            plan: CutPlanSettings {
+                relative_width_mm: c.f64(keys::SPLINE_DISCOVERY_REL_WIDTH_MM),
+                relative_height_mm: c.f64(keys::SPLINE_DISCOVERY_REL_HEIGHT_MM),
+                cut_level: steps(keys::SPLINE_DISCOVERY_CUT_LEVEL) as i32,
+                max_height: steps(keys::SPLINE_DISCOVERY_MAX_HEIGHT) as u32,
+                cut_point_distance_mm: c.f64(keys::SPLINE_DISCOVERY_CUT_POINT_DISTANCE_MM),
+                ..d.plan
+            },
             robot_radius_mm: c.f64(keys::ROBOT_RADIUS_MM),
             ..d
         }
@@ -108,6 +123,8 @@ pub struct SplineDiscoveryTask {
     replans_since_progress: u32,
     known_at_progress: usize,
     progress_ms: Option<f64>,
+    /// Drive time of the longest plan made since the map last grew, ms (see `stall_scales_with_drive`).
+    stall_allowance_ms: f64,
     /// The report's `lastProcessWasCollision`: a far obstacle re-plans once, not on every tick.
     last_was_collision: bool,
     last_replan_ms: f64,
@@ -133,6 +150,7 @@ impl SplineDiscoveryTask {
             replans_since_progress: 0,
             known_at_progress: 0,
             progress_ms: None,
+            stall_allowance_ms: 0.0,
             last_was_collision: false,
             last_replan_ms: f64::NEG_INFINITY,
             bumps: 0,
@@ -158,7 +176,7 @@ impl SplineDiscoveryTask {
         self.replans_since_progress += 1;
         self.last_replan_ms = ctx.now_ms;
         let since = ctx.now_ms - self.progress_ms.unwrap_or(ctx.now_ms);
-        if since > self.s.stall_s * 1000.0 && self.replans_since_progress >= 5 {
+        if since > self.s.stall_s * 1000.0 + self.stall_allowance_ms && self.replans_since_progress >= 5 {
             return Ok(Phase::Done(format!("stalled: the map gained nothing in {:.0} s over {} re-plans", since / 1000.0, self.replans_since_progress)));
         }
         let (plan, _) = plan_cut_path(&self.senses.map, ctx.pose, &self.s.plan).map_err(|e| TaskError::Failed(e.to_string()))?;
@@ -181,11 +199,20 @@ impl SplineDiscoveryTask {
         if points.is_empty() {
             return Ok(Phase::Recover(Recovery::without_backup(self.s.detour_deg, ctx.settings)));
         }
+        if self.s.stall_scales_with_drive {
+            let speed_mm_s = ctx.settings.f64(keys::NAV_TARGET_SPEED_MM_S).max(20.0);
+            let length_mm: f64 = std::iter::once(here).chain(points.iter().copied()).collect::<Vec<_>>().windows(2).map(|w| (w[1] - w[0]).norm()).sum();
+            self.stall_allowance_ms = self.stall_allowance_ms.max(length_mm / speed_mm_s * 1000.0);
+        }
         Ok(Phase::Follow(Box::new(SplineNavigationTask::new(points, None)?)))
     }
 }
 
 impl Task for SplineDiscoveryTask {
+    fn exploration_map(&self) -> Option<&ExplorationMap> {
+        Some(&self.senses.map)
+    }
+
     fn name(&self) -> &str {
         "spline-discovery"
     }
@@ -196,6 +223,7 @@ impl Task for SplineDiscoveryTask {
         if self.progress_ms.is_none() || known >= self.known_at_progress + self.s.stall_min_cells {
             self.known_at_progress = known;
             self.progress_ms = Some(ctx.now_ms);
+            self.stall_allowance_ms = 0.0;
             self.replans_since_progress = 0;
         }
         if ctx.bumped() && !matches!(self.phase, Phase::Recover(_) | Phase::Done(_)) {
@@ -279,6 +307,20 @@ mod tests {
     use super::*;
     use crate::geometry::Pose;
     use crate::maps::physical::PhysicalMap;
+
+    #[test]
+    fn the_schema_defaults_are_the_task_defaults_and_every_key_is_read() {
+        // The schema and the tuned defaults must agree, so the Settings Editor shows what runs.
+        assert_eq!(SplineDiscoverySettings::from_config(&Config::new()), SplineDiscoverySettings::default());
+        let mut c = Config::new();
+        c.import_key_values("SPLINEDISCOVERYTASK_TERRAIN_CUT_LEVEL=7\nSPLINEDISCOVERYTASK_TERRAIN_MAP_MAX_HEIGHT=40\nSPLINEDISCOVERYTASK_RELATIVE_EXPLORATION_WIDTH_MM=9000\nSPLINEDISCOVERYTASK_RELATIVE_EXPLORATION_HEIGHT_MM=7000\nSPLINEDISCOVERYTASK_DETOUR_ANGLE=45\n").unwrap();
+        let s = SplineDiscoverySettings::from_config(&c);
+        assert_eq!((s.plan.cut_level, s.plan.max_height), (7, 40));
+        assert_eq!((s.plan.relative_width_mm, s.plan.relative_height_mm, s.detour_deg), (9000.0, 7000.0, 45.0));
+        // Steps, not fractions: the report-style fraction 0.5 is refused with the range named.
+        let e = Config::new().import_key_values("SPLINEDISCOVERYTASK_TERRAIN_CUT_LEVEL=0.5\n").unwrap_err().to_string();
+        assert!(e.contains("0.5"), "{e}");
+    }
 
     #[test]
     fn explores_the_test_room_without_overlapping_a_wall() {

@@ -1,0 +1,240 @@
+#!/usr/bin/env node
+// Exploration benchmark (issue 6 §5): the bounce Discovery, Spline Discovery and the frontier baseline on
+// every bundled floor plan, noise on, several seeds, a simulated-time budget a Create's battery allows.
+// Each run is `emss-sim run --json` (release build); the figures come from the core's
+// `discovery::metrics::exploration_figures` (robot's map vs. ground truth). The table goes into
+// docs/BENCHMARKS.md between <!-- explore:start --> and <!-- explore:end --> (other sections untouched).
+//
+//   node web/scripts/bench-explore.mjs [--budget-s 7200] [--seeds 3] [--jobs <cpus>] [--maps a,b]
+//                                      [--strategies discovery,spline-discovery,frontier] [--no-build]
+//                                      [--param strategy:key=value …] [--noise on|off|both] [--out docs/BENCHMARKS.md]
+//
+// `--noise both` adds a second table with the emulator's odometry and IR noise off, to separate what a
+// strategy does from what the drifting odometry does to its map.
+
+import { spawn, spawnSync } from 'node:child_process';
+import { existsSync, readFileSync, writeFileSync, mkdirSync } from 'node:fs';
+import os from 'node:os';
+import path from 'node:path';
+import { fileURLToPath } from 'node:url';
+
+const repo = path.resolve(path.dirname(fileURLToPath(import.meta.url)), '..', '..');
+const START = '<!-- explore:start -->';
+const END = '<!-- explore:end -->';
+const STRATEGIES = ['discovery', 'spline-discovery', 'frontier'];
+
+function parseArgs(argv) {
+  const o = { noise: ['on'], budgetS: 7200, seeds: 3, jobs: os.cpus().length, maps: null, strategies: STRATEGIES, build: true, params: [], out: path.join(repo, 'docs', 'BENCHMARKS.md') };
+  const num = (flag, v, lo, hi) => {
+    const x = Number(v);
+    if (!Number.isFinite(x) || x < lo || x > hi) throw new Error(`${flag} ${JSON.stringify(v)} is outside the allowed range [${lo}, ${hi}]`);
+    return x;
+  };
+  for (let i = 0; i < argv.length; i++) {
+    const a = argv[i];
+    const v = () => {
+      if (i + 1 >= argv.length) throw new Error(`${a} needs a value`);
+      return argv[++i];
+    };
+    if (a === '--budget-s') o.budgetS = num(a, v(), 1, 86400);
+    else if (a === '--seeds') o.seeds = Math.round(num(a, v(), 1, 100));
+    else if (a === '--jobs') o.jobs = Math.round(num(a, v(), 1, 256));
+    else if (a === '--maps') o.maps = v().split(',').filter(Boolean);
+    else if (a === '--strategies') {
+      o.strategies = v().split(',').filter(Boolean);
+      for (const s of o.strategies) if (!STRATEGIES.includes(s)) throw new Error(`--strategies: ${s} is not one of ${STRATEGIES.join(', ')}`);
+    } else if (a === '--no-build') o.build = false;
+    else if (a === '--noise') {
+      const n = v();
+      if (!['on', 'off', 'both'].includes(n)) throw new Error(`--noise ${JSON.stringify(n)}: allowed on | off | both`);
+      o.noise = n === 'both' ? ['on', 'off'] : [n];
+    }
+    else if (a === '--param') {
+      const m = /^([a-z-]+):([a-z_]+=.+)$/.exec(v());
+      if (!m) throw new Error('--param wants strategy:key=value');
+      o.params.push({ strategy: m[1], kv: m[2] });
+    } else if (a === '--out') o.out = path.resolve(v());
+    else throw new Error(`unknown option ${a}`);
+  }
+  return o;
+}
+
+/** Maps of public/maps and, when present, ../shared/maps (same name: the first wins). */
+function loadMaps(filter) {
+  const dirs = [path.join(repo, 'public', 'maps'), path.resolve(repo, '..', 'shared', 'maps')];
+  // In a git worktree the shared folder sits beside the main checkout, not beside the worktree.
+  const common = spawnSync('git', ['rev-parse', '--path-format=absolute', '--git-common-dir'], { cwd: repo, encoding: 'utf8' });
+  if (common.status === 0 && common.stdout.trim()) dirs.push(path.resolve(common.stdout.trim(), '..', '..', 'shared', 'maps'));
+  const seen = new Map();
+  for (const dir of dirs) {
+    const index = path.join(dir, 'index.json');
+    if (!existsSync(index)) continue;
+    for (const m of JSON.parse(readFileSync(index, 'utf8')).maps) {
+      if (seen.has(m.name) || !existsSync(path.join(dir, m.file))) continue;
+      if (filter && !filter.includes(m.name)) continue;
+      seen.set(m.name, { ...m, png: path.join(dir, m.file) });
+    }
+  }
+  return [...seen.values()];
+}
+
+function runOne(bin, job) {
+  return new Promise((resolve) => {
+    const args = ['run', '--map', job.map.png, '--mm-per-px', String(job.map.mm_per_px), '--start', `${job.map.start_x_mm},${job.map.start_y_mm},0`,
+      '--task', job.strategy, '--noise', job.noise, '--seed', String(job.seed), '--max-sim-s', String(job.budgetS), '--json'];
+    for (const p of job.params) args.push('--param', p);
+    const child = spawn(bin, args, { stdio: ['ignore', 'pipe', 'pipe'] });
+    let out = '';
+    let err = '';
+    child.stdout.on('data', (d) => (out += d));
+    child.stderr.on('data', (d) => (err += d));
+    child.on('close', (code) => {
+      if (code !== 0) return resolve({ job, error: `exit ${code}: ${err.trim().split('\n')[0]}` });
+      try {
+        resolve({ job, r: JSON.parse(out) });
+      } catch (e) {
+        resolve({ job, error: `not JSON: ${e.message}` });
+      }
+    });
+  });
+}
+
+const mean = (xs) => xs.reduce((a, b) => a + b, 0) / xs.length;
+/** Sample standard deviation (0 for one value). */
+const sd = (xs) => (xs.length < 2 ? 0 : Math.sqrt(xs.reduce((a, x) => a + (x - mean(xs)) ** 2, 0) / (xs.length - 1)));
+const fmt = (xs, scale, digits) => `${(mean(xs) * scale).toFixed(digits)} ± ${(sd(xs) * scale).toFixed(digits)}`;
+
+function table(results, maps, strategies, opts, wallS, noise) {
+  const cpu = os.cpus()[0]?.model?.trim() ?? 'unknown CPU';
+  const lines = [];
+  lines.push(`### Noise ${noise}`);
+  lines.push('');
+  lines.push(`Generated by \`npm run bench:explore\` on ${new Date().toISOString().slice(0, 16).replace('T', ' ')} UTC, ` +
+    `${cpu} (${os.cpus().length} cores, shared), ${os.platform()} ${os.release()}, node ${process.version}; wall time ${(wallS / 60).toFixed(1)} min.`);
+  lines.push('');
+  lines.push(`Setup: the Core drives the emulated Create through the OI bytes (\`emss-sim run\`), noise ${noise}, start at each map's ` +
+    `\`start_*\` facing 0°, seeds 1…${opts.seeds}, simulated-time budget **${opts.budgetS} s** per run` +
+    (opts.budgetS < 7200 ? ` (shortened from the 7200 s a Create's battery allows, to fit the wall time on this machine)` : ' (about what a Create\'s battery allows)') +
+    (opts.params.length ? `; extra parameters: ${opts.params.map((p) => `\`${p.strategy}:${p.kv}\``).join(', ')}` : '') + '.');
+  lines.push('Figures (`discovery::metrics`, the robot\'s map against the ground truth, 50 mm evaluation cells): swept = share of the ' +
+    'sweepable floor the true 330 mm footprint passed over; mapped = share the robot\'s map marks free; accuracy = share of the robot\'s ' +
+    'classified cells the truth agrees with; wall recall = share of wall cells bordering the sweepable floor with a robot obstacle ' +
+    'cell within one cell; path / bound = true path length over (sweepable area / 330 mm), the length of a perfect sweep. ' +
+    'Mean ± sample standard deviation over the seeds; "ended" counts runs that finished by themselves before the budget.');
+  lines.push('');
+  lines.push('| map (sweepable m²) | strategy | swept | mapped | accuracy | wall recall | path m | sim s | collisions | path / bound | ended |');
+  lines.push('|---|---|---|---|---|---|---|---|---|---|---|');
+  for (const m of maps) {
+    for (const s of strategies) {
+      const rs = results.filter((x) => x.job.map.name === m.name && x.job.strategy === s && x.job.noise === noise);
+      const ok = rs.filter((x) => x.r).map((x) => x.r);
+      const bad = rs.filter((x) => x.error);
+      if (!ok.length) {
+        lines.push(`| ${m.name} | ${s} | failed: ${bad[0]?.error ?? 'no runs'} |||||||||`);
+        continue;
+      }
+      const col = (k) => ok.map((r) => Number(r[k]));
+      const area = ok[0].sweepable_area_m2;
+      const ratio = ok.map((r) => r.path_mm / r.sweep_lower_bound_mm);
+      const ended = ok.filter((r) => r.finished).length;
+      lines.push(`| ${m.name} (${area.toFixed(0)}) | ${s} | ${fmt(col('swept_coverage'), 1, 2)} | ${fmt(col('mapped_coverage'), 1, 2)} | ` +
+        `${fmt(col('map_accuracy'), 1, 2)} | ${fmt(col('wall_recall'), 1, 2)} | ${fmt(col('path_mm'), 0.001, 0)} | ${fmt(col('sim_s'), 1, 0)} | ` +
+        `${fmt(col('collisions'), 1, 1)} | ${fmt(ratio, 1, 2)} | ${ended}/${ok.length}${bad.length ? ` (${bad.length} failed)` : ''} |`);
+    }
+  }
+  lines.push('');
+  const reasons = new Map();
+  for (const x of results.filter((x) => x.r && x.job.noise === noise)) {
+    const key = `${x.job.strategy}: ${String(x.r.stop_reason).replace(/\d+(\.\d+)? s over \d+ re-plans/, 'N s over M re-plans').replace(/in \d+ s/, 'in N s')}`;
+    reasons.set(key, (reasons.get(key) ?? 0) + 1);
+  }
+  lines.push('Stop reasons: ' + [...reasons.entries()].sort().map(([k, n]) => `${k} (${n})`).join('; ') + '.');
+  return lines.join('\n');
+}
+
+function writeSection(out, body, notes) {
+  const section = `${START}\n${body}\n${notes ? `\n${notes}\n` : ''}${END}`;
+  let text = existsSync(out) ? readFileSync(out, 'utf8') : '';
+  const a = text.indexOf(START);
+  const b = text.indexOf(END);
+  if (a >= 0 && b > a) text = text.slice(0, a) + section + text.slice(b + END.length);
+  else text = (text.trim() ? text.trimEnd() + '\n\n' : '# Benchmarks\n\n') + section + '\n';
+  mkdirSync(path.dirname(out), { recursive: true });
+  writeFileSync(out, text);
+}
+
+/** Hand-written analysis kept across re-runs: whatever sits between these markers inside the section. */
+function keptNotes(out) {
+  if (!existsSync(out)) return '';
+  const text = readFileSync(out, 'utf8');
+  const a = text.indexOf('<!-- explore:notes:start -->');
+  const b = text.indexOf('<!-- explore:notes:end -->');
+  return a >= 0 && b > a ? text.slice(a, b + '<!-- explore:notes:end -->'.length) : '';
+}
+
+async function main() {
+  let opts;
+  try {
+    opts = parseArgs(process.argv.slice(2));
+  } catch (e) {
+    console.error(`bench-explore: ${e.message}`);
+    process.exit(2);
+  }
+  const manifest = path.join(repo, 'core-rs', 'Cargo.toml');
+  if (opts.build) {
+    console.log('bench-explore: cargo build --release --bin emss-sim …');
+    const b = spawnSync('cargo', ['build', '--release', '--bin', 'emss-sim', '--manifest-path', manifest], { stdio: 'inherit' });
+    if (b.status !== 0) process.exit(b.status ?? 1);
+  }
+  const bin = path.join(repo, 'core-rs', 'target', 'release', process.platform === 'win32' ? 'emss-sim.exe' : 'emss-sim');
+  if (!existsSync(bin)) {
+    console.error(`bench-explore: ${bin} not found (run without --no-build)`);
+    process.exit(2);
+  }
+  const maps = loadMaps(opts.maps);
+  if (!maps.length) {
+    console.error('bench-explore: no maps found (public/maps/index.json)');
+    process.exit(2);
+  }
+  const jobs = [];
+  for (const map of maps) {
+    for (const strategy of opts.strategies) {
+      for (const noise of opts.noise) {
+        for (let seed = 1; seed <= opts.seeds; seed++) {
+          const params = opts.params.filter((p) => p.strategy === strategy).map((p) => p.kv);
+          jobs.push({ map, strategy, seed, noise, budgetS: opts.budgetS, params });
+        }
+      }
+    }
+  }
+  // Big maps first: they take longest, so the pool does not end waiting on one.
+  jobs.sort((a, b) => (b.map.robot_sweepable_area_m2 ?? 0) - (a.map.robot_sweepable_area_m2 ?? 0));
+  console.log(`bench-explore: ${jobs.length} runs (${maps.map((m) => m.name).join(', ')} × ${opts.strategies.join(', ')} × ${opts.seeds} seeds), ` +
+    `budget ${opts.budgetS} s simulated, ${opts.jobs} in parallel`);
+  const t0 = Date.now();
+  const results = [];
+  let next = 0;
+  const worker = async () => {
+    while (next < jobs.length) {
+      const job = jobs[next++];
+      const res = await runOne(bin, job);
+      results.push(res);
+      const el = (Date.now() - t0) / 1000;
+      const eta = (el / results.length) * (jobs.length - results.length);
+      const what = res.r
+        ? `swept ${res.r.swept_coverage.toFixed(2)} mapped ${res.r.mapped_coverage.toFixed(2)} sim ${res.r.sim_s.toFixed(0)} s wall ${res.r.wall_s.toFixed(1)} s — ${res.r.stop_reason}`
+        : `ERROR ${res.error}`;
+      console.log(`[${results.length}/${jobs.length} ${el.toFixed(0)} s, ~${eta.toFixed(0)} s left] ${job.map.name} ${job.strategy} noise ${job.noise} seed ${job.seed}: ${what}`);
+    }
+  };
+  await Promise.all(Array.from({ length: Math.min(opts.jobs, jobs.length) }, worker));
+  const wallS = (Date.now() - t0) / 1000;
+  const body = ['## Exploration benchmark', '', ...opts.noise.map((n) => table(results, maps, opts.strategies, opts, wallS, n) + '\n')].join('\n').trimEnd();
+  writeSection(opts.out, body, keptNotes(opts.out));
+  const raw = path.join(repo, 'core-rs', 'target', 'bench-explore.json');
+  writeFileSync(raw, JSON.stringify(results.map((x) => ({ map: x.job.map.name, strategy: x.job.strategy, seed: x.job.seed, noise: x.job.noise, error: x.error, ...x.r })), null, 1));
+  console.log(`bench-explore: wrote ${path.relative(repo, opts.out)} (raw results: ${path.relative(repo, raw)}) in ${(wallS / 60).toFixed(1)} min`);
+  if (results.some((x) => x.error)) process.exitCode = 1;
+}
+
+main();
