@@ -44,10 +44,9 @@ pub struct TaskSpec {
     pub report_section: &'static str,
     pub description: &'static str,
     pub params: &'static [ParamSpec],
-    /// The task expects to touch walls and handles its bumper itself (the bounce). Runners switch the
-    /// controller's latching collision stop (EMSSCONTROLLER_EMERGENCY_STOP_ENABLED) off for it unless
-    /// told otherwise; otherwise the first bump would hold the robot until a person releases it.
-    pub handles_bumps: bool,
+    /// The task expects to touch walls and handles its bumper itself (the bounce), for the Task
+    /// Editor. The Core asks the task itself (`Task::handles_contacts`); a test keeps the two equal.
+    pub handles_contacts: bool,
 }
 
 const SPEED: ParamKind = ParamKind::Number { min: 20.0, max: 500.0 };
@@ -59,7 +58,7 @@ pub static TASKS: &[TaskSpec] = &[
         name: "test-move",
         report_section: "5.3.7.2",
         description: "Diagnostic test movements",
-        handles_bumps: false,
+        handles_contacts: false,
         params: &[
             ParamSpec { name: "pattern", unit: "", kind: ParamKind::Choice { choices: PATTERN_NAMES }, default: "square", default_setting: None, description: "Which test movement" },
             ParamSpec { name: "size_mm", unit: "mm", kind: ParamKind::Number { min: 10.0, max: 10000.0 }, default: "", default_setting: Some(keys::TEST_MOVE_SIZE_MM), description: "Side (square, triangle), length (straight) or diameter (circles)" },
@@ -70,7 +69,7 @@ pub static TASKS: &[TaskSpec] = &[
         name: "straight-path",
         report_section: "5.3.7.3",
         description: "Turn toward a point and drive straight to it",
-        handles_bumps: false,
+        handles_contacts: false,
         params: &[
             ParamSpec { name: "x_mm", unit: "mm", kind: COORD, default: "", default_setting: None, description: "Target x in the floor frame" },
             ParamSpec { name: "y_mm", unit: "mm", kind: COORD, default: "", default_setting: None, description: "Target y in the floor frame (down)" },
@@ -81,7 +80,7 @@ pub static TASKS: &[TaskSpec] = &[
         name: "spline-navigation",
         report_section: "5.3.7.4",
         description: "Follow the wheel splines through the navigation points",
-        handles_bumps: false,
+        handles_contacts: false,
         params: &[
             ParamSpec { name: "nav", unit: "mm", kind: ParamKind::Points { min_points: 1 }, default: "", default_setting: None, description: "Navigation points x,y;x,y;…" },
             ParamSpec { name: "speed_mm_s", unit: "mm/s", kind: SPEED, default: "", default_setting: Some(keys::NAV_TARGET_SPEED_MM_S), description: "Target speed along the curve" },
@@ -91,14 +90,14 @@ pub static TASKS: &[TaskSpec] = &[
         name: "discovery",
         report_section: "5.3.7.5",
         description: "Bounce: straight until an obstacle, turn away by the detour angle, go on",
-        handles_bumps: true,
+        handles_contacts: true,
         params: &[ParamSpec { name: "max_s", unit: "s", kind: MAX_S, default: "0", default_setting: None, description: "Stop after this long (0 = until stopped)" }],
     },
     TaskSpec {
         name: "spline-discovery",
         report_section: "5.3.7.6",
         description: "Explore by driving splines along the cut level of the height map, re-planning as the robot's map grows",
-        handles_bumps: true,
+        handles_contacts: true,
         params: &[
             ParamSpec { name: "max_s", unit: "s", kind: MAX_S, default: "0", default_setting: None, description: "Stop after this long (0 = until explored)" },
             ParamSpec { name: "mode", unit: "", kind: ParamKind::Choice { choices: &["map", "sweep"] }, default: "map", default_setting: None, description: "map: done when the room is known (seen or swept); sweep: done when its floor is swept" },
@@ -109,7 +108,7 @@ pub static TASKS: &[TaskSpec] = &[
         name: "frontier",
         report_section: "baseline (Yamauchi 1997)",
         description: "Drive the A* path to the nearest (or best) reachable frontier of the robot's map, repeat",
-        handles_bumps: true,
+        handles_contacts: true,
         params: &[
             ParamSpec { name: "max_s", unit: "s", kind: MAX_S, default: "0", default_setting: None, description: "Stop after this long (0 = until no frontier is reachable)" },
             ParamSpec { name: "choice", unit: "", kind: ParamKind::Choice { choices: &["nearest", "best"] }, default: "nearest", default_setting: None, description: "nearest: shortest path first; best: size / (path + 1 m)" },
@@ -120,7 +119,7 @@ pub static TASKS: &[TaskSpec] = &[
         name: "weighted",
         report_section: "4.5.2",
         description: "Steer through the navigation points with the system of weights",
-        handles_bumps: false,
+        handles_contacts: false,
         params: &[
             ParamSpec { name: "nav", unit: "mm", kind: ParamKind::Points { min_points: 1 }, default: "", default_setting: None, description: "Navigation points x,y;x,y;…" },
         ],
@@ -323,6 +322,21 @@ mod tests {
         let m = e(build("frontier", &kv(&[("choice", "random")]), &[], &cfg));
         assert!(m.contains("nearest | best"), "{m}");
         assert!(build("frontier", &[], &[Vector2::new(1.0, 1.0)], &cfg).is_err(), "frontier takes no navigation points");
+    }
+
+    #[test]
+    fn the_spec_flag_matches_what_each_task_tells_the_core() {
+        let cfg = Config::new();
+        let nav = [Vector2::new(1000.0, 0.0)];
+        let params = kv(&[("x_mm", "100"), ("y_mm", "-50")]);
+        for spec in TASKS {
+            let p: &[(String, String)] = if spec.name == "straight-path" { &params } else { &[] };
+            let n: &[Vector2<f64>] = if matches!(spec.name, "spline-navigation" | "weighted") { &nav } else { &[] };
+            let task = build(spec.name, p, n, &cfg).unwrap();
+            assert_eq!(task.handles_contacts(), spec.handles_contacts, "{}", spec.name);
+        }
+        assert!(task_spec("discovery").is_some_and(|t| t.handles_contacts));
+        assert!(task_spec("straight-path").is_some_and(|t| !t.handles_contacts));
     }
 
     #[test]
