@@ -175,6 +175,9 @@ pub struct CoreSnapshot {
     pub joystick: (f64, f64),
     pub task_running: bool,
     pub heat_version: u64,
+    /// Version and known-cell count of the Core's robot map (`Core::exploration`).
+    pub exploration_version: u64,
+    pub exploration_known_cells: usize,
     /// Log entries since the previous snapshot.
     pub log: Vec<LogEntry>,
 }
@@ -208,6 +211,8 @@ pub struct Core {
     tracker: MovementTracker,
     controller: Controller,
     heat: HeatMap,
+    /// The robot's own map, fed every sensor frame whatever drives (issue 6 §1).
+    exploration: RobotMap,
     grid: GridMap,
     tasks: TaskManager,
     sensors: SensorFrame,
@@ -266,12 +271,15 @@ impl Core {
         let grid = GridMap::new(config.f64(keys::GENERAL_GRID_SIZE_MM))
             .map_err(|e| CoreError::Settings(e.to_string()))?;
         let heat_settings = heat_settings(&config);
+        let exploration =
+            RobotMap::from_config(&config).map_err(|e| CoreError::Settings(e.to_string()))?;
         let mut core = Core {
             full_mode: cfg.full_mode,
             parser: StreamParser::expecting(&STREAM_PACKETS),
             tracker: MovementTracker::new(tracker_kind, start),
             controller,
             heat,
+            exploration,
             grid,
             tasks: TaskManager::new(),
             sensors: SensorFrame::default(),
@@ -597,7 +605,12 @@ impl Core {
         ctx.wheel_drop = s.wheel_drop;
         ctx.emergency_stop = self.controller.emergency_stop_reason().is_some();
         ctx.joystick = (self.controller.mode() == EmssMode::Joystick).then_some(joystick);
+        // Only a tick that brought sensor frames carries new evidence for the robot's map.
+        let map_error = if self.last_frame_ms == Some(now_ms) { self.exploration.update(&ctx) } else { None };
         let speeds = self.tasks.tick(&ctx);
+        if let Some(e) = map_error {
+            self.log(LogLevel::Error, "exploration", format!("robot map not updated: {e}"));
+        }
         for line in self.tasks.take_log() {
             self.log(LogLevel::Info, "tasks", line);
         }
@@ -852,6 +865,12 @@ impl Core {
         self.grid = GridMap::new(next.f64(keys::GENERAL_GRID_SIZE_MM))
             .map_err(|e| CoreError::Settings(e.to_string()))?;
         self.heat_settings = heat_settings(&next);
+        let geometry = |c: &Config| (c.f64(keys::SPLINE_DISCOVERY_GRID_SIZE_MM), c.f64(keys::ROBOT_RADIUS_MM));
+        if geometry(&next) != geometry(&self.config) {
+            // A new cell size cannot reinterpret the old cells; the map starts over.
+            self.exploration =
+                RobotMap::from_config(&next).map_err(|e| CoreError::Settings(e.to_string()))?;
+        }
         self.config = next;
         Ok(n)
     }
@@ -877,6 +896,11 @@ impl Core {
 
     pub fn heat(&self) -> &HeatMap {
         &self.heat
+    }
+
+    /// The Core's robot map (odometry frame = the tracker's, like the heat map).
+    pub fn exploration(&self) -> &RobotMap {
+        &self.exploration
     }
 
     pub fn heat_colors(&self) -> ([u8; 3], [u8; 3]) {
@@ -1005,6 +1029,8 @@ impl Core {
             joystick: self.controller.joystick(),
             task_running: self.tasks.running().is_some(),
             heat_version: self.heat.version(),
+            exploration_version: self.exploration.map().version(),
+            exploration_known_cells: self.exploration.known_cells(),
             log,
         }
     }
@@ -1054,6 +1080,9 @@ fn parse_rgb(s: &str) -> Option<[u8; 3]> {
     let byte = |i: usize| u8::from_str_radix(&h[i..i + 2], 16).ok();
     Some([byte(0)?, byte(2)?, byte(4)?])
 }
+
+mod exploration;
+pub use exploration::{cell_rgba, tile_rgba as exploration_tile_rgba, RobotMap};
 
 #[cfg(test)]
 mod tests;

@@ -6,6 +6,8 @@ use crate::brain::{self, CoreConfig};
 use crate::controller::ControllerKind;
 use crate::geometry::Pose;
 use crate::kinematics::WheelSpeeds;
+use crate::brain::exploration_tile_rgba;
+use crate::maps::exploration::TILE_CELLS as EXPLORATION_TILE_CELLS;
 use crate::maps::heat::{HeatChannel, TILE_SIZE_CELLS};
 use crate::tracker::TrackerKind;
 use wasm_bindgen::prelude::*;
@@ -245,6 +247,41 @@ impl Core {
             JsValue::from_f64(TILE_SIZE_CELLS as f64),
         );
         set(&obj, "count", JsValue::from_f64(cols.len() as f64));
+        set(&obj, "cols", JsValue::from(cols));
+        set(&obj, "rows", JsValue::from(rows));
+        set(&obj, "rgba", JsValue::from(Clamped(rgba)));
+        obj
+    }
+
+    // ---- robot exploration map ----
+
+    pub fn exploration_version(&self) -> f64 {
+        self.inner.exploration().map().version() as f64
+    }
+
+    /// The Core's robot map, changed tiles since `version` (0 = all), like `heat_tiles_since`: a plain
+    /// object `{ version, cell_mm, tile_cells, count, known_cells, cols: Int32Array, rows: Int32Array,
+    /// rgba: Uint8ClampedArray }`, `tile_cells`² RGBA pixels per tile in order (Unknown transparent,
+    /// Open green, Seen-free pale cyan, Obstacle dark red). Tile (c, r) starts at cell (c·tile_cells,
+    /// r·tile_cells), cell (0, 0) spans [0, cell_mm) mm on both axes of the tracker's frame.
+    pub fn exploration_tiles_since(&self, version: f64) -> JsValue {
+        let robot = self.inner.exploration();
+        let map = robot.map();
+        let tiles = map.changed_tiles_since(version.max(0.0) as u64);
+        let mut cols = Vec::with_capacity(tiles.len());
+        let mut rows = Vec::with_capacity(tiles.len());
+        let mut rgba = Vec::with_capacity(tiles.len() * (EXPLORATION_TILE_CELLS * EXPLORATION_TILE_CELLS * 4) as usize);
+        for (tc, tr) in tiles {
+            cols.push(tc);
+            rows.push(tr);
+            rgba.extend_from_slice(&exploration_tile_rgba(map, tc, tr));
+        }
+        let obj: JsValue = PlainObject::new().into();
+        set(&obj, "version", JsValue::from_f64(map.version() as f64));
+        set(&obj, "cell_mm", JsValue::from_f64(map.cell_mm()));
+        set(&obj, "tile_cells", JsValue::from_f64(EXPLORATION_TILE_CELLS as f64));
+        set(&obj, "count", JsValue::from_f64(cols.len() as f64));
+        set(&obj, "known_cells", JsValue::from_f64(robot.known_cells() as f64));
         set(&obj, "cols", JsValue::from(cols));
         set(&obj, "rows", JsValue::from(rows));
         set(&obj, "rgba", JsValue::from(Clamped(rgba)));
