@@ -10,14 +10,14 @@ use crate::discovery::sensing::Senses;
 use crate::maps::exploration::{Cell, ExplorationError, ExplorationMap};
 use crate::tasks::TaskContext;
 
-/// RGBA per cell state, chosen to read over the physical map (white floor, black walls): Unknown is
-/// transparent so the floor plan shows through; the footprint is a clear green, IR-seen floor a pale
-/// cyan (lighter: weaker evidence than the body passing), obstacles a saturated dark red that stays
-/// distinct from the plan's black walls it should sit on.
+/// RGBA per cell state, chosen to read over the Interface's physical layer (dark floor, light walls):
+/// Unknown is transparent so the floor plan shows through; the footprint a clear green, IR-seen floor a
+/// fainter pale cyan (weaker evidence than the body passing), obstacles a medium red that stands out on
+/// the dark floor and on the light walls it should coincide with.
 pub const UNKNOWN_RGBA: [u8; 4] = [0, 0, 0, 0];
-pub const OPEN_RGBA: [u8; 4] = [40, 170, 80, 130];
-pub const SEEN_FREE_RGBA: [u8; 4] = [120, 200, 230, 90];
-pub const OBSTACLE_RGBA: [u8; 4] = [150, 0, 20, 230];
+pub const OPEN_RGBA: [u8; 4] = [60, 200, 110, 115];
+pub const SEEN_FREE_RGBA: [u8; 4] = [170, 215, 235, 70];
+pub const OBSTACLE_RGBA: [u8; 4] = [205, 35, 35, 235];
 
 pub fn cell_rgba(c: Cell) -> [u8; 4] {
     match c {

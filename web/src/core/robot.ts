@@ -1,7 +1,7 @@
 // Typed facade over the WASM `Core` (h/control, core-rs/src/wasm/core.rs) and `Emulator` (h/emulator,
 // core-rs/src/wasm/emulator.rs) for the workers. The generated glue is imported lazily so this module
 // type-checks and loads even in a build where a class is missing; the error then names the class.
-import type { CoreLike, CoreSettings, CoreSnapshot, HeatTiles } from '../runtime/core-api';
+import type { CoreLike, CoreSettings, CoreSnapshot, ExplorationTiles, HeatTiles } from '../runtime/core-api';
 import type { Pose, ToEmulator } from '../runtime/messages';
 import { loadCore } from './load';
 
@@ -18,6 +18,7 @@ interface WasmCore {
   block_turn(deg: number, deg_s: number): void;
   snapshot_json(): string;
   heat_tiles_since(version: number): HeatTilesRaw;
+  exploration_tiles_since?(version: number): HeatTilesRaw & { readonly known_cells: number };
   free(): void;
 }
 
@@ -112,6 +113,15 @@ export function coreFrom(module: unknown, settings: CoreSettings, startPose: Pos
     blockTurn: (deg, w) => c.block_turn(deg, w),
     snapshot: () => JSON.parse(c.snapshot_json()) as CoreSnapshot,
     heatTilesSince: (v) => splitTiles(c.heat_tiles_since(v)),
+    ...(c.exploration_tiles_since
+      ? {
+          explorationTilesSince: (v: number): ExplorationTiles => {
+            const raw = c.exploration_tiles_since!(v);
+            const known_cells = raw.known_cells; // read before splitTiles frees the object
+            return { ...splitTiles(raw), known_cells };
+          },
+        }
+      : {}),
     free: () => c.free(),
     wasm: c, // the editors' task/settings commands (runtime/editor-messages.ts)
   };

@@ -45,6 +45,12 @@ export interface HeatTiles {
   tiles: { col: number; row: number; rgba: Uint8ClampedArray }[];
 }
 
+/** The Core's robot exploration map, changed tiles since a version, in the same shape as the heat tiles
+ * (Unknown cells transparent), plus the number of known (Open, Seen-free, Obstacle) cells. */
+export interface ExplorationTiles extends HeatTiles {
+  known_cells: number;
+}
+
 export interface CoreLike {
   startupBytes(): Uint8Array;
   onSerialBytes(bytes: Uint8Array): void;
@@ -59,6 +65,8 @@ export interface CoreLike {
   blockTurn(angleDeg: number, speedDegS: number): void;
   snapshot(): CoreSnapshot;
   heatTilesSince(version: number): HeatTiles;
+  /** Optional so a core build (or a test double) without the robot map still runs. */
+  explorationTilesSince?(version: number): ExplorationTiles;
   /** The page's wall clock for the log's time stamps (the core's own clock is the worker's monotonic one). */
   setWallClock?(wall_ms: number): void;
   free(): void;

@@ -1,7 +1,7 @@
 // The core worker's loop, free of worker globals so it runs in Node tests: bytes from the transport go
 // into the core and each chunk advances it (the sensor stream is the heartbeat); a slow timer ticks the
 // core when bytes stop so its watchdog can stop the robot, and checks that the robot answered at all.
-import type { CoreLike, CoreSnapshot, HeatTiles } from './core-api';
+import type { CoreLike, CoreSnapshot, ExplorationTiles, HeatTiles } from './core-api';
 import type { FromCore, LinkState, SerialTraffic, TickStats } from './messages';
 import { STOP_BYTES, TransportError, type Transport } from '../transport/transport';
 import { MESSAGES, classifySerialError } from '../transport/messages';
@@ -84,13 +84,15 @@ export class CoreLoop {
     this.advance();
   }
 
-  frame(heatVersion: number): Extract<FromCore, { type: 'frame' }> {
+  frame(heatVersion: number, explorationVersion?: number): Extract<FromCore, { type: 'frame' }> {
     let snapshot: CoreSnapshot | null = null;
     let heat: HeatTiles | null = null;
+    let exploration: ExplorationTiles | null = null;
     if (this.ticks > 0) {
       // Only frames take snapshots, so the core's "log entries since the last snapshot" all reach the page.
       snapshot = this.core.snapshot();
       heat = this.core.heatTilesSince(heatVersion);
+      if (explorationVersion !== undefined) exploration = this.core.explorationTilesSince?.(explorationVersion) ?? null;
     }
     const serial: SerialTraffic = {
       rx: Uint8Array.from(this.rx),
@@ -101,7 +103,7 @@ export class CoreLoop {
     this.rx = [];
     this.tx = [];
     const stats: TickStats = { ticks: this.ticks, recent_ms: this.tickMs.slice(), recent_frame_ms: this.frameMs.slice() };
-    return { type: 'frame', snapshot, heat, serial, stats };
+    return { type: 'frame', snapshot, heat, exploration, serial, stats };
   }
 
   private onBytes(bytes: Uint8Array): void {

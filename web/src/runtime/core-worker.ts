@@ -67,9 +67,14 @@ self.onmessage = (ev: MessageEvent<ToCore>) => {
       void disconnect().then(() => post({ type: 'link', state: 'idle' }));
       return;
     case 'frame': {
-      const reply = loop?.frame(m.heat_version);
+      const reply = loop?.frame(m.heat_version, m.exploration_version);
       if (!reply) return;
-      const transfer = [reply.serial.rx.buffer, reply.serial.tx.buffer, ...(reply.heat?.tiles.map((t) => t.rgba.buffer) ?? [])];
+      const transfer = [
+        reply.serial.rx.buffer,
+        reply.serial.tx.buffer,
+        ...(reply.heat?.tiles.map((t) => t.rgba.buffer) ?? []),
+        ...(reply.exploration?.tiles.map((t) => t.rgba.buffer) ?? []),
+      ];
       self.postMessage(reply, transfer as Transferable[]);
       return;
     }

@@ -1,6 +1,6 @@
 // Messages between the page, the core worker and the emulator worker. Bytes travel as transferred
 // ArrayBuffers; snapshots are pulled by the page once per displayed frame so nothing queues up.
-import type { CoreSettings, CoreSnapshot, HeatTiles } from './core-api';
+import type { CoreSettings, CoreSnapshot, ExplorationTiles, HeatTiles } from './core-api';
 import type { PortInfo } from '../transport/webserial';
 import type { TransportErrorKind } from '../transport/transport';
 
@@ -22,7 +22,7 @@ export type ToCore =
   | { type: 'release-estop' }
   | { type: 'block-move'; distance_mm: number; speed_mm_s: number }
   | { type: 'block-turn'; angle_deg: number; speed_deg_s: number }
-  | { type: 'frame'; heat_version: number };
+  | { type: 'frame'; heat_version: number; exploration_version?: number };
 
 export interface SerialTraffic {
   /** Bytes since the previous frame, capped (the hex view shows the tail). */
@@ -43,7 +43,15 @@ export interface TickStats {
 export type FromCore =
   | { type: 'link'; state: LinkState; kind?: TransportErrorKind; message?: string }
   | { type: 'notice'; level: 'info' | 'warning' | 'error'; message: string }
-  | { type: 'frame'; snapshot: CoreSnapshot | null; heat: HeatTiles | null; serial: SerialTraffic; stats: TickStats };
+  | {
+      type: 'frame';
+      snapshot: CoreSnapshot | null;
+      heat: HeatTiles | null;
+      /** The robot's exploration map, tiles changed since the page's `exploration_version` (absent without one). */
+      exploration?: ExplorationTiles | null;
+      serial: SerialTraffic;
+      stats: TickStats;
+    };
 
 export type ToEmulator =
   | {

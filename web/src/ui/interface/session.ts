@@ -31,6 +31,10 @@ export class Session {
   emulatorState: Record<string, unknown> | null = null;
   plan: FloorPlan | null = null;
   readonly heat = new HeatStore((w, h) => Object.assign(document.createElement('canvas'), { width: w, height: h }));
+  /** The robot's exploration map (the Core's, fed from its senses), kept like the heat tiles. */
+  readonly exploration = new HeatStore((w, h) => Object.assign(document.createElement('canvas'), { width: w, height: h }));
+  /** Known cells of the robot's map at the last frame (the e2e test and the status read it). */
+  explorationKnownCells = 0;
   readonly path: [number, number][] = [];
   stats: TickStats = { ticks: 0, recent_ms: [], recent_frame_ms: [] };
   private core: Worker;
@@ -122,7 +126,7 @@ export class Session {
     }
     this.waitingSince = nowMs;
     this.framesWaited = 0;
-    this.toCore({ type: 'frame', heat_version: this.heat.version });
+    this.toCore({ type: 'frame', heat_version: this.heat.version, exploration_version: this.exploration.version });
   }
 
   /**
@@ -187,6 +191,10 @@ export class Session {
     }
     this.waitingSince = 0;
     if (m.heat) this.heat.apply(m.heat);
+    if (m.exploration) {
+      this.exploration.apply(m.exploration);
+      this.explorationKnownCells = m.exploration.known_cells;
+    }
     if (m.snapshot) {
       this.snapshot = m.snapshot;
       this.extendPath(m.snapshot.pose);
@@ -208,6 +216,8 @@ export class Session {
     this.truth = null;
     this.path.length = 0;
     this.heat.clear();
+    this.exploration.clear();
+    this.explorationKnownCells = 0;
   }
 
   private stopEmulator(): void {

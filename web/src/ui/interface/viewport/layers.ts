@@ -1,5 +1,6 @@
 // The viewport's layers (report 5.3.8.1), each drawn from plain data through the camera: Grid, Physical
-// (the emulator's ground truth), Heat map (tiles from the core) and Objects (robot, ghost, path, nav points).
+// (the emulator's ground truth), Exploration (the robot's own map from the core), Heat map (tiles from the
+// core) and Objects (robot, ghost, path, nav points).
 import { toScreen, type Camera } from './camera';
 import type { HeatStore } from './heat-store';
 import type { Pose } from '../../../runtime/messages';
@@ -15,6 +16,8 @@ export interface Scene {
   height_mm: number;
   physical: { image: CanvasImageSource; mm_per_px: number } | null;
   heat: HeatStore;
+  /** The robot's exploration map (odometry frame, drawn like the heat map); absent in older callers. */
+  exploration?: HeatStore;
   tracked: Pose | null;
   truth: Pose | null;
   path_mm: [number, number][];
@@ -58,7 +61,15 @@ export function drawPhysical(ctx: Ctx, c: Camera, s: Scene): void {
 }
 
 export function drawHeat(ctx: Ctx, c: Camera, s: Scene): void {
-  const h = s.heat;
+  drawTiles(ctx, c, s.heat);
+}
+
+/** The robot's map. Unknown cells are transparent, so the floor plan shows where nothing is known yet. */
+export function drawExploration(ctx: Ctx, c: Camera, s: Scene): void {
+  if (s.exploration) drawTiles(ctx, c, s.exploration);
+}
+
+function drawTiles(ctx: Ctx, c: Camera, h: HeatStore): void {
   if (!h.tile_cells) return;
   const tileMm = h.tile_mm;
   const sizePx = tileMm * c.px_per_mm;

@@ -2,13 +2,14 @@
 // It owns only its camera; the scene comes from the page's model, so several viewports (also in other
 // windows) show one robot.
 import { centreOn, fit, follow, pan, scaleBar, wheelFactor, zoomAt, type Camera } from './camera';
-import { drawGrid, drawHeat, drawObjects, drawPhysical, drawScaleBar, type Scene } from './layers';
+import { drawExploration, drawGrid, drawHeat, drawObjects, drawPhysical, drawScaleBar, type Scene } from './layers';
 import type { ViewportTools } from '../../editors/viewport-tools';
 
-export type LayerName = 'grid' | 'physical' | 'heat' | 'objects';
+export type LayerName = 'grid' | 'physical' | 'exploration' | 'heat' | 'objects';
 export const LAYERS: { name: LayerName; label: string }[] = [
   { name: 'grid', label: 'Grid' },
   { name: 'physical', label: 'Physical' },
+  { name: 'exploration', label: 'Exploration' },
   { name: 'heat', label: 'Heat map' },
   { name: 'objects', label: 'Objects' },
 ];
@@ -25,7 +26,7 @@ export class Viewport {
   readonly root: HTMLElement;
   readonly canvas: HTMLCanvasElement;
   camera: Camera = { cx_mm: 0, cy_mm: 0, px_per_mm: 0.1, width_px: 300, height_px: 200 };
-  readonly layers: Record<LayerName, boolean> = { grid: true, physical: true, heat: true, objects: true };
+  readonly layers: Record<LayerName, boolean> = { grid: true, physical: true, exploration: true, heat: true, objects: true };
   following = true;
   /** Draw times of recent frames, ms (the browser benchmark reads these). */
   readonly frameMs: number[] = [];
@@ -110,6 +111,8 @@ export class Viewport {
     ctx.fillStyle = '#0b1015';
     ctx.fillRect(0, 0, this.camera.width_px, this.camera.height_px);
     if (this.layers.physical) drawPhysical(ctx, this.camera, s);
+    // Under the heat map: the heat's trail and red spots stay readable on top of the robot's map.
+    if (this.layers.exploration) drawExploration(ctx, this.camera, s);
     if (this.layers.heat) drawHeat(ctx, this.camera, s);
     if (this.layers.grid) drawGrid(ctx, this.camera, s);
     if (this.layers.objects) drawObjects(ctx, this.camera, s);
