@@ -62,7 +62,7 @@ const dist = (a: Pose, b: Pose): number => Math.hypot(a.x_mm - b.x_mm, a.y_mm - 
 
 /** Only the heat layer on viewport 1, centred on the robot at 0.1 px/mm or closer, so its pixels are the heat map's. */
 async function onlyHeat(a: AppPage): Promise<void> {
-  for (const layer of ['grid', 'physical', 'objects']) {
+  for (const layer of ['grid', 'physical', 'exploration', 'objects']) {
     const box = a.page.locator(`[data-viewport="1"] input[data-layer="${layer}"]`);
     if (await box.isChecked()) await box.uncheck();
   }
