@@ -171,4 +171,22 @@ describe('the core worker loop', () => {
     expect(f2.snapshot).not.toBeNull();
     await loop.stop();
   });
+
+  it('frames carry the robot map tiles since the version the page asked for, and none without one', async () => {
+    const { port, core, loop } = await setup();
+    const asked: number[] = [];
+    const rgba = new Uint8ClampedArray(2 * 2 * 4).fill(7);
+    (core as ScriptedCore & Pick<CoreLike, 'explorationTilesSince'>).explorationTilesSince = (v: number) => {
+      asked.push(v);
+      return { version: v + 3, cell_mm: 100, tile_cells: 2, known_cells: 4, tiles: [{ col: -1, row: 2, rgba }] };
+    };
+    port.send([1]);
+    await tick();
+    expect(loop.frame(0).exploration).toBeNull(); // a page that does not ask gets nothing
+    const f = loop.frame(0, 5);
+    expect(asked).toEqual([5]);
+    expect(f.exploration).toMatchObject({ version: 8, known_cells: 4, tiles: [{ col: -1, row: 2 }] });
+    expect([...f.exploration!.tiles[0]!.rgba]).toEqual([...rgba]);
+    await loop.stop();
+  });
 });
