@@ -158,6 +158,49 @@ describe('core worker loop + WASM Core + WASM Emulator', () => {
     expect(red).toBeGreaterThan(0);
   });
 
+  it("driving at the wall: the robot's map (real WASM tiles) is Open along the path and Obstacle at the wall", async (ctx) => {
+    if (!available) return ctx.skip();
+    const rig = new Rig();
+    await rig.start();
+    rig.loop.command((c) => c.setJoystick(0, 1));
+    for (let i = 0; i < 40; i++) {
+      await rig.run(500);
+      const w = rig.snap().wheels;
+      if (i > 2 && w.left_mm_s === 0 && w.right_mm_s === 0) break;
+    }
+    const end = rig.emu.truePose();
+    const map = rig.loop.frame(0, 0).exploration!;
+    expect(map.known_cells).toBeGreaterThan(0);
+    // Rebuild cell centres from the tiles' placement and pixel order, then compare with the room.
+    const n = map.tile_cells;
+    const open: [number, number][] = [];
+    const obstacles: [number, number][] = [];
+    let painted = 0;
+    for (const t of map.tiles) {
+      for (let i = 0; i < n * n; i++) {
+        const [r, g, b, a] = [t.rgba[4 * i]!, t.rgba[4 * i + 1]!, t.rgba[4 * i + 2]!, t.rgba[4 * i + 3]!];
+        if (a === 0) continue;
+        painted++;
+        const centre: [number, number] = [(t.col * n + (i % n) + 0.5) * map.cell_mm, (t.row * n + Math.floor(i / n) + 0.5) * map.cell_mm];
+        if (r > g + 100 && r > b + 100) obstacles.push(centre);
+        else if (g > r + 100 && g > b + 50) open.push(centre);
+      }
+    }
+    expect(painted).toBe(map.known_cells); // every known cell drawn once, Unknown transparent
+    const wallX = (SIZE_PX - WALL_PX) * MM_PER_PX;
+    console.log(`robot map: ${map.known_cells} known, ${open.length} open, ${obstacles.length} obstacle cells; end x ${end.x_mm.toFixed(0)}, wall ${wallX}`);
+    for (let x = START.x_mm; x <= end.x_mm; x += map.cell_mm) {
+      expect(open.some(([cx, cy]) => Math.abs(cx - x) <= map.cell_mm / 2 && Math.abs(cy - START.y_mm) <= map.cell_mm / 2), `open at x ${x}`).toBe(true);
+    }
+    expect(obstacles.length).toBeGreaterThan(0);
+    for (const [cx, cy] of obstacles) {
+      expect(Math.abs(cx - wallX), `obstacle (${cx}, ${cy})`).toBeLessThanOrEqual(150);
+      expect(Math.abs(cy - START.y_mm), `obstacle (${cx}, ${cy})`).toBeLessThanOrEqual(300);
+    }
+    // Asking again from the current version: nothing changed while standing still.
+    expect(rig.loop.frame(0, map.version).exploration!.tiles.length).toBe(0);
+  });
+
   it('emergency stop: zero wheel speeds go out at once and the robot stops', async (ctx) => {
     if (!available) return ctx.skip();
     const rig = new Rig();
