@@ -55,10 +55,6 @@ impl Task for TimeLimited {
         self.inner.interrupted();
     }
 
-    fn handles_contacts(&self) -> bool {
-        self.inner.handles_contacts()
-    }
-
     fn exploration_map(&self) -> Option<&ExplorationMap> {
         self.inner.exploration_map()
     }
