@@ -191,7 +191,10 @@ export class Session {
     }
     this.waitingSince = 0;
     if (m.heat) this.heat.apply(m.heat);
-    if (m.exploration) {
+    if (m.exploration && m.exploration.version < this.exploration.version) {
+      // The core started its map over (a new cell size): drop ours; the next frame asks for all of it.
+      this.exploration.clear();
+    } else if (m.exploration) {
       this.exploration.apply(m.exploration);
       this.explorationKnownCells = m.exploration.known_cells;
     }
