@@ -606,10 +606,18 @@ impl Core {
         ctx.emergency_stop = self.controller.emergency_stop_reason().is_some();
         ctx.joystick = (self.controller.mode() == EmssMode::Joystick).then_some(joystick);
         // Only a tick that brought sensor frames carries new evidence for the robot's map.
-        let map_error = if self.last_frame_ms == Some(now_ms) { self.exploration.update(&ctx) } else { None };
+        let map_error = if self.last_frame_ms == Some(now_ms) {
+            self.exploration.update(&ctx)
+        } else {
+            None
+        };
         let speeds = self.tasks.tick(&ctx);
         if let Some(e) = map_error {
-            self.log(LogLevel::Error, "exploration", format!("robot map not updated: {e}"));
+            self.log(
+                LogLevel::Error,
+                "exploration",
+                format!("robot map not updated: {e}"),
+            );
         }
         for line in self.tasks.take_log() {
             self.log(LogLevel::Info, "tasks", line);
@@ -869,7 +877,12 @@ impl Core {
         self.grid = GridMap::new(next.f64(keys::GENERAL_GRID_SIZE_MM))
             .map_err(|e| CoreError::Settings(e.to_string()))?;
         self.heat_settings = heat_settings(&next);
-        let geometry = |c: &Config| (c.f64(keys::SPLINE_DISCOVERY_GRID_SIZE_MM), c.f64(keys::ROBOT_RADIUS_MM));
+        let geometry = |c: &Config| {
+            (
+                c.f64(keys::SPLINE_DISCOVERY_GRID_SIZE_MM),
+                c.f64(keys::ROBOT_RADIUS_MM),
+            )
+        };
         if geometry(&next) != geometry(&self.config) {
             // A new cell size cannot reinterpret the old cells; the map starts over.
             self.exploration =

@@ -3,8 +3,8 @@
 
 use super::*;
 use crate::emulator::{EmulatedCreate, EmulatorConfig};
-use crate::maps::physical::PhysicalMap;
 use crate::maps::exploration::Cell;
+use crate::maps::physical::PhysicalMap;
 use crate::tasks::TaskState;
 
 const FRAME_MS: f64 = 15.0;
@@ -474,10 +474,18 @@ fn discovery_with_a_range_below_the_ir_buffer_turns_instead_of_stalling_in_front
 fn the_cores_robot_map_marks_the_driven_path_open_and_the_wall_the_ir_saw_as_obstacle() {
     // Joystick straight along y = 1500 towards the east wall (inner face x = 3960); the box
     // (y 800…1200) is beside the path, not on it. The IR stop ends the drive in front of the wall.
-    let start = Pose { x_mm: 1000.0, y_mm: 1500.0, heading_deg: 0.0 };
+    let start = Pose {
+        x_mm: 1000.0,
+        y_mm: 1500.0,
+        heading_deg: 0.0,
+    };
     let mut emu = emulator(start);
     let mut core = core_at(start, TrackerKind::Arc);
-    assert_eq!(core.exploration().known_cells(), 0, "nothing known before the robot answers");
+    assert_eq!(
+        core.exploration().known_cells(),
+        0,
+        "nothing known before the robot answers"
+    );
     connect(&mut emu, &mut core, &mut []);
     let mut t = 0.0;
     run(&mut emu, &mut [&mut core], &mut t, 90.0, |_, _| {});
@@ -487,13 +495,22 @@ fn the_cores_robot_map_marks_the_driven_path_open_and_the_wall_the_ir_saw_as_obs
     run(&mut emu, &mut [&mut core], &mut t, 8000.0, |_, _| {});
     let s = core.snapshot();
     let end = emu.true_pose();
-    assert!(end.x_mm > 3300.0, "drove up to the IR stop before the wall: {end:?}");
-    assert!(s.exploration_version > v0 && s.exploration_known_cells == core.exploration().known_cells());
+    assert!(
+        end.x_mm > 3300.0,
+        "drove up to the IR stop before the wall: {end:?}"
+    );
+    assert!(
+        s.exploration_version > v0 && s.exploration_known_cells == core.exploration().known_cells()
+    );
 
     let map = core.exploration().map();
     let mut x = start.x_mm;
     while x <= end.x_mm {
-        assert_eq!(map.get_at_mm(x, 1500.0), Cell::Open, "path cell at x = {x} mm");
+        assert_eq!(
+            map.get_at_mm(x, 1500.0),
+            Cell::Open,
+            "path cell at x = {x} mm"
+        );
         x += 100.0;
     }
     // Off the path by more than the body radius nothing was swept.
@@ -507,12 +524,21 @@ fn the_cores_robot_map_marks_the_driven_path_open_and_the_wall_the_ir_saw_as_obs
     assert!(!obstacles.is_empty(), "the IR saw the wall");
     for (cx, cy) in &obstacles {
         // Every obstacle is the east wall's face (within a cell and the tracker's drift), in the IR's line.
-        assert!((cx - 3960.0).abs() <= 150.0, "obstacle at ({cx}, {cy}) is not on the wall");
-        assert!((cy - 1500.0).abs() <= 150.0, "obstacle at ({cx}, {cy}) is off the IR's line");
+        assert!(
+            (cx - 3960.0).abs() <= 150.0,
+            "obstacle at ({cx}, {cy}) is not on the wall"
+        );
+        assert!(
+            (cy - 1500.0).abs() <= 150.0,
+            "obstacle at ({cx}, {cy}) is off the IR's line"
+        );
     }
     // Between the robot's front and the wall the IR saw free floor.
     let front_x = end.x_mm + 165.0;
     let gap_cell = map.get_at_mm((front_x + 3960.0) / 2.0, 1500.0);
-    assert!(gap_cell.is_free(), "floor between front ({front_x}) and wall is {gap_cell:?}");
+    assert!(
+        gap_cell.is_free(),
+        "floor between front ({front_x}) and wall is {gap_cell:?}"
+    );
     assert_eq!(emu.collisions(), 0);
 }

@@ -54,7 +54,13 @@ pub struct RobotMap {
 impl RobotMap {
     /// Cell size from the Spline Discovery's exploration-grid setting, body radius from the robot's.
     pub fn from_config(c: &Config) -> Result<Self, ExplorationError> {
-        Ok(Self { senses: Senses::new(c.f64(keys::SPLINE_DISCOVERY_GRID_SIZE_MM), c.f64(keys::ROBOT_RADIUS_MM))?, last_error: None })
+        Ok(Self {
+            senses: Senses::new(
+                c.f64(keys::SPLINE_DISCOVERY_GRID_SIZE_MM),
+                c.f64(keys::ROBOT_RADIUS_MM),
+            )?,
+            last_error: None,
+        })
     }
 
     /// One sensor frame's evidence. Returns an error's message only when it differs from the last one.
@@ -109,6 +115,10 @@ mod tests {
         assert_eq!(at(&tile_rgba(&m, 1, 0), 1, 0), SEEN_FREE_RGBA);
         // Unknown must stay see-through; the three known states must differ from each other.
         assert_eq!(UNKNOWN_RGBA[3], 0);
-        assert!(OPEN_RGBA != SEEN_FREE_RGBA && SEEN_FREE_RGBA != OBSTACLE_RGBA && OPEN_RGBA != OBSTACLE_RGBA);
+        assert!(
+            OPEN_RGBA != SEEN_FREE_RGBA
+                && SEEN_FREE_RGBA != OBSTACLE_RGBA
+                && OPEN_RGBA != OBSTACLE_RGBA
+        );
     }
 }

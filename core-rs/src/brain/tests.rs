@@ -470,12 +470,16 @@ fn tasks_are_added_by_registry_name_with_clear_errors() {
 fn the_robot_map_starts_over_only_when_its_cell_size_changes() {
     let mut c = Core::new(CoreConfig::default()).unwrap();
     assert_eq!(c.exploration().map().cell_mm(), 100.0); // the schema's exploration grid default
-    c.import_settings_json(r#"{"emss_controller.ir_emergency_stop_buffer_mm": 300}"#).unwrap();
+    c.import_settings_json(r#"{"emss_controller.ir_emergency_stop_buffer_mm": 300}"#)
+        .unwrap();
     assert_eq!(c.exploration().map().cell_mm(), 100.0);
-    c.import_settings_json(r#"{"spline_discovery.exploration_grid_size_mm": 50}"#).unwrap();
+    c.import_settings_json(r#"{"spline_discovery.exploration_grid_size_mm": 50}"#)
+        .unwrap();
     assert_eq!(c.exploration().map().cell_mm(), 50.0);
     // Out of the schema's range: refused with the value named, and the map keeps its cells.
-    let e = c.import_settings_json(r#"{"spline_discovery.exploration_grid_size_mm": 5}"#).unwrap_err();
+    let e = c
+        .import_settings_json(r#"{"spline_discovery.exploration_grid_size_mm": 5}"#)
+        .unwrap_err();
     assert!(e.to_string().contains('5'), "{e}");
     assert_eq!(c.exploration().map().cell_mm(), 50.0);
 }

@@ -2,11 +2,11 @@
 //! snapshots and settings, `Uint8Array` for bytes, and heat-map tiles as typed arrays so the
 //! viewport only copies what changed. Nothing here decides anything.
 
+use crate::brain::exploration_tile_rgba;
 use crate::brain::{self, CoreConfig};
 use crate::controller::ControllerKind;
 use crate::geometry::Pose;
 use crate::kinematics::WheelSpeeds;
-use crate::brain::exploration_tile_rgba;
 use crate::maps::exploration::TILE_CELLS as EXPLORATION_TILE_CELLS;
 use crate::maps::heat::{HeatChannel, TILE_SIZE_CELLS};
 use crate::tracker::TrackerKind;
@@ -270,7 +270,9 @@ impl Core {
         let tiles = map.changed_tiles_since(version.max(0.0) as u64);
         let mut cols = Vec::with_capacity(tiles.len());
         let mut rows = Vec::with_capacity(tiles.len());
-        let mut rgba = Vec::with_capacity(tiles.len() * (EXPLORATION_TILE_CELLS * EXPLORATION_TILE_CELLS * 4) as usize);
+        let mut rgba = Vec::with_capacity(
+            tiles.len() * (EXPLORATION_TILE_CELLS * EXPLORATION_TILE_CELLS * 4) as usize,
+        );
         for (tc, tr) in tiles {
             cols.push(tc);
             rows.push(tr);
