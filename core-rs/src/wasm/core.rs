@@ -281,7 +281,11 @@ impl Core {
         let obj: JsValue = PlainObject::new().into();
         set(&obj, "version", JsValue::from_f64(map.version() as f64));
         set(&obj, "cell_mm", JsValue::from_f64(map.cell_mm()));
-        set(&obj, "tile_cells", JsValue::from_f64(EXPLORATION_TILE_CELLS as f64));
+        set(
+            &obj,
+            "tile_cells",
+            JsValue::from_f64(EXPLORATION_TILE_CELLS as f64),
+        );
         set(&obj, "count", JsValue::from_f64(cols.len() as f64));
         set(&obj, "known_cells", JsValue::from_f64(robot.known_cells() as f64));
         set(&obj, "cols", JsValue::from(cols));
