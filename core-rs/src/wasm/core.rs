@@ -287,7 +287,11 @@ impl Core {
             JsValue::from_f64(EXPLORATION_TILE_CELLS as f64),
         );
         set(&obj, "count", JsValue::from_f64(cols.len() as f64));
-        set(&obj, "known_cells", JsValue::from_f64(robot.known_cells() as f64));
+        set(
+            &obj,
+            "known_cells",
+            JsValue::from_f64(robot.known_cells() as f64),
+        );
         set(&obj, "cols", JsValue::from(cols));
         set(&obj, "rows", JsValue::from(rows));
         set(&obj, "rgba", JsValue::from(Clamped(rgba)));
