@@ -238,19 +238,7 @@ impl Core {
                 rgba.extend_from_slice(&px);
             }
         }
-        let obj: JsValue = PlainObject::new().into();
-        set(&obj, "version", JsValue::from_f64(heat.version() as f64));
-        set(&obj, "cell_mm", JsValue::from_f64(heat.cell_mm()));
-        set(
-            &obj,
-            "tile_cells",
-            JsValue::from_f64(TILE_SIZE_CELLS as f64),
-        );
-        set(&obj, "count", JsValue::from_f64(cols.len() as f64));
-        set(&obj, "cols", JsValue::from(cols));
-        set(&obj, "rows", JsValue::from(rows));
-        set(&obj, "rgba", JsValue::from(Clamped(rgba)));
-        obj
+        tile_batch(heat.version(), heat.cell_mm(), TILE_SIZE_CELLS, cols, rows, rgba)
     }
 
     // ---- robot exploration map ----
@@ -278,23 +266,9 @@ impl Core {
             rows.push(tr);
             rgba.extend_from_slice(&exploration_tile_rgba(map, tc, tr));
         }
-        let obj: JsValue = PlainObject::new().into();
-        set(&obj, "version", JsValue::from_f64(map.version() as f64));
-        set(&obj, "cell_mm", JsValue::from_f64(map.cell_mm()));
-        set(
-            &obj,
-            "tile_cells",
-            JsValue::from_f64(EXPLORATION_TILE_CELLS as f64),
-        );
-        set(&obj, "count", JsValue::from_f64(cols.len() as f64));
-        set(
-            &obj,
-            "known_cells",
-            JsValue::from_f64(robot.known_cells() as f64),
-        );
-        set(&obj, "cols", JsValue::from(cols));
-        set(&obj, "rows", JsValue::from(rows));
-        set(&obj, "rgba", JsValue::from(Clamped(rgba)));
+        let cells = EXPLORATION_TILE_CELLS as usize;
+        let obj = tile_batch(map.version(), map.cell_mm(), cells, cols, rows, rgba);
+        set(&obj, "known_cells", JsValue::from_f64(robot.known_cells() as f64));
         obj
     }
 
@@ -445,4 +419,25 @@ fn parse_task_params(json: &str) -> Result<Vec<(String, String)>, JsError> {
         out.push((k.clone(), text));
     }
     Ok(out)
+}
+
+/// The plain object both tile feeds (heat map, robot map) hand the page: `{ version, cell_mm,
+/// tile_cells, count, cols: Int32Array, rows: Int32Array, rgba: Uint8ClampedArray }`.
+fn tile_batch(
+    version: u64,
+    cell_mm: f64,
+    tile_cells: usize,
+    cols: Vec<i32>,
+    rows: Vec<i32>,
+    rgba: Vec<u8>,
+) -> JsValue {
+    let obj: JsValue = PlainObject::new().into();
+    set(&obj, "version", JsValue::from_f64(version as f64));
+    set(&obj, "cell_mm", JsValue::from_f64(cell_mm));
+    set(&obj, "tile_cells", JsValue::from_f64(tile_cells as f64));
+    set(&obj, "count", JsValue::from_f64(cols.len() as f64));
+    set(&obj, "cols", JsValue::from(cols));
+    set(&obj, "rows", JsValue::from(rows));
+    set(&obj, "rgba", JsValue::from(Clamped(rgba)));
+    obj
 }
