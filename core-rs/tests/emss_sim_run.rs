@@ -11,8 +11,10 @@ fn temp(name: &str) -> PathBuf {
     std::env::temp_dir().join(format!("emss_run_{}_{name}", std::process::id()))
 }
 
-fn room_png() -> PathBuf {
-    let path = temp("room.png");
+/// Each test writes its own copy: tests run in parallel in one process, and a shared file could be
+/// read while another test is still rewriting it.
+fn room_png(test: &str) -> PathBuf {
+    let path = temp(&format!("room_{test}.png"));
     std::fs::write(&path, test_room_png().expect("encode test room")).expect("write temp map");
     path
 }
@@ -24,7 +26,7 @@ fn run(args: &[&str]) -> (i32, String, String) {
 
 #[test]
 fn every_task_prints_json_and_writes_a_trace() {
-    let map = room_png();
+    let map = room_png("every_task");
     let map = map.to_str().unwrap();
     let cases: &[(&str, &[&str])] = &[
         ("test-move", &["--param", "pattern=triangle", "--param", "size_mm=600", "--param", "speed_mm_s=250"]),
@@ -62,7 +64,7 @@ fn every_task_prints_json_and_writes_a_trace() {
 
 #[test]
 fn bad_input_exits_2_with_a_clear_message() {
-    let map = room_png();
+    let map = room_png("bad_input");
     let map = map.to_str().unwrap();
     let base = ["--map", map, "--mm-per-px", "20", "--json"];
     let cases: &[(&[&str], &str)] = &[
@@ -87,7 +89,7 @@ fn bad_input_exits_2_with_a_clear_message() {
 
 #[test]
 fn exploration_tasks_report_the_exploration_figures_and_write_the_robot_map() {
-    let map = room_png();
+    let map = room_png("exploration");
     let map = map.to_str().unwrap();
     for task in ["discovery", "spline-discovery", "frontier"] {
         let png_out = temp(&format!("{task}_map.png"));
