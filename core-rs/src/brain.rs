@@ -30,17 +30,20 @@ use crate::oi::{
     link_budget, Command, LinkBudget, OiMode, PacketId, SensorFrame, StreamEvent, StreamParser,
 };
 use crate::tasks::{TaskContext, TaskManager};
+use crate::odometry_error::{CalibrationKind, OdometryCalibration};
 use crate::tracker::{MovementTracker, TrackerKind};
 use serde::{Deserialize, Serialize};
 use std::collections::VecDeque;
 use thiserror::Error;
 
-/// The packets the core uses, streamed with opcode 148, in this order. 34 bytes per 15 ms frame
-/// (39 % of the 57600-baud link; the test `stream_fits_the_link_budget` prints it).
-pub const STREAM_PACKETS: [PacketId; 12] = [
+/// The packets the core uses, streamed with opcode 148, in this order. 40 bytes per 15 ms frame
+/// (46 % of the 57600-baud link; the test `stream_fits_the_link_budget` prints it).
+pub const STREAM_PACKETS: [PacketId; 14] = [
     PacketId::BUMPS_WHEEL_DROPS, // 7: bumps (collision) and wheel drops
     PacketId::DISTANCE,          // 19: odometry for the tracker and block moves
     PacketId::ANGLE,             // 20
+    PacketId::REQUESTED_LEFT_VELOCITY, // 42, 41: the wheel speeds a reading was taken at, which
+    PacketId::REQUESTED_RIGHT_VELOCITY, // the tracker's table 7-1 calibration needs
     PacketId::CARGO_BAY_ANALOG,  // 33: the Sharp IR range finder
     PacketId::OI_MODE,           // 35: did the robot leave Safe mode by itself?
     PacketId::VOLTAGE,           // 22–26: battery panel
@@ -77,7 +80,7 @@ pub enum CoreError {
 }
 
 /// What the Core is created with (JSON from the page: `{ controller, tracker, fullMode, start_pose,
-/// settings, heat_cell_mm }`, every field optional).
+/// settings, heat_cell_mm, exactEncoders }`, every field optional).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default)]
 pub struct CoreConfig {
@@ -94,6 +97,10 @@ pub struct CoreConfig {
     pub settings: Option<serde_json::Value>,
     #[serde(alias = "heatCellMm")]
     pub heat_cell_mm: f64,
+    /// The robot is an emulator with noise off: its encoders are exact, so the `auto` odometry
+    /// calibration applies none. A real Create (the default) gets table 7-1's.
+    #[serde(alias = "exactEncoders")]
+    pub exact_encoders: bool,
 }
 
 impl Default for CoreConfig {
@@ -105,6 +112,7 @@ impl Default for CoreConfig {
             start_pose: None,
             settings: None,
             heat_cell_mm: 10.0,
+            exact_encoders: false,
         }
     }
 }
@@ -209,6 +217,9 @@ pub struct Core {
     full_mode: bool,
     parser: StreamParser,
     tracker: MovementTracker,
+    exact_encoders: bool,
+    /// Packets 42 and 41 of the last frame (left, right), mm/s.
+    requested_wheels_mm_s: (f64, f64),
     controller: Controller,
     heat: HeatMap,
     /// The robot's own map, fed every sensor frame whatever drives (issue 6 §1).
@@ -277,6 +288,8 @@ impl Core {
             full_mode: cfg.full_mode,
             parser: StreamParser::expecting(&STREAM_PACKETS),
             tracker: MovementTracker::new(tracker_kind, start),
+            requested_wheels_mm_s: (0.0, 0.0),
+            exact_encoders: cfg.exact_encoders,
             controller,
             heat,
             exploration,
@@ -304,12 +317,15 @@ impl Core {
             heat_settings,
             config,
         };
+        core.tracker.set_calibration(tracker_calibration(&core.config, core.exact_encoders));
         core.log(
             LogLevel::Info,
             "core",
             format!(
-                "core ready: {:?} controller, {:?} tracker",
-                cfg.controller, tracker_kind
+                "core ready: {:?} controller, {:?} tracker, odometry calibration {}",
+                cfg.controller,
+                tracker_kind,
+                core.config.text(keys::TRACKER_CALIBRATION)
             ),
         );
         Ok(core)
@@ -425,6 +441,8 @@ impl Core {
             } else {
                 0.0
             };
+            let (left_mm_s, right_mm_s) = self.reading_wheel_speeds(packets, &s);
+            let (d, a) = self.tracker.corrected(d, a, left_mm_s, right_mm_s);
             self.since_tick.distance_mm += d;
             self.since_tick.angle_deg += a;
             self.tracker.update(d, a);
@@ -445,6 +463,20 @@ impl Core {
             self.on_robot_mode(s.oi_mode);
         }
         self.sensors = s;
+    }
+
+    /// The wheel speeds a reading was driven at. The distance and angle cover the time since the last
+    /// frame, the requested velocities are the robot's now: across a speed change the larger of the two
+    /// is the one the wheels mostly ran at (a start or a stop mid-interval moved only at the fast one).
+    fn reading_wheel_speeds(&mut self, packets: &[PacketId], s: &SensorFrame) -> (f64, f64) {
+        let prev = self.requested_wheels_mm_s;
+        let cur = (
+            if packets.contains(&PacketId::REQUESTED_LEFT_VELOCITY) { f64::from(s.requested_left_velocity_mm_s) } else { prev.0 },
+            if packets.contains(&PacketId::REQUESTED_RIGHT_VELOCITY) { f64::from(s.requested_right_velocity_mm_s) } else { prev.1 },
+        );
+        self.requested_wheels_mm_s = cur;
+        let larger = |a: f64, b: f64| if a.abs() >= b.abs() { a } else { b };
+        (larger(prev.0, cur.0), larger(prev.1, cur.1))
     }
 
     fn on_robot_mode(&mut self, mode: OiMode) {
@@ -888,6 +920,7 @@ impl Core {
             self.exploration =
                 RobotMap::from_config(&next).map_err(|e| CoreError::Settings(e.to_string()))?;
         }
+        self.tracker.set_calibration(tracker_calibration(&next, self.exact_encoders));
         self.config = next;
         Ok(n)
     }
@@ -1054,6 +1087,16 @@ impl Core {
 }
 
 /// The controller's tuning from the typed configuration (report 5.3.10.1–4 and robot settings).
+fn tracker_calibration(c: &Config, exact_encoders: bool) -> Option<OdometryCalibration> {
+    match CalibrationKind::parse(c.text(keys::TRACKER_CALIBRATION)) {
+        Some(CalibrationKind::Auto) if exact_encoders => None,
+        Some(CalibrationKind::Table7_1 | CalibrationKind::Auto) => Some(OdometryCalibration::table_7_1(
+            2.0 * c.f64(keys::ROBOT_WHEEL_OFFSET_MM),
+        )),
+        _ => None,
+    }
+}
+
 fn controller_settings(c: &Config) -> ControllerSettings {
     let d = ControllerSettings::default();
     ControllerSettings {

@@ -6,6 +6,7 @@
 //! validated against it, and an invalid value never reaches the running core. The same schema drives
 //! the Settings Editor, JSON export/import and the report-style `KEY=VALUE` import.
 
+use crate::odometry_error::CalibrationKind;
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use thiserror::Error;
@@ -270,6 +271,7 @@ pub mod keys {
     pub const ROBOT_BUMPER_OFFSET_MM: &str = "robot.bumper_collision_offset_mm";
     pub const ROBOT_MAX_WHEEL_SPEED_MM_S: &str = "robot.max_wheel_speed_mm_s";
     pub const TRACKER_KIND: &str = "tracker.kind";
+    pub const TRACKER_CALIBRATION: &str = "tracker.odometry_calibration";
     pub const GENERAL_MOVEMENT_SCALE: &str = "general.movement_scale";
     pub const GENERAL_GRID_SIZE_MM: &str = "general.grid_size_mm";
     pub const GENERAL_MAP_HEIGHT_MM: &str = "general.map_height_mm";
@@ -382,6 +384,7 @@ pub static SCHEMA: &[SettingSpec] = &[
     s!("robot", ROBOT_BUMPER_OFFSET_MM, "ROBOT BUMPER_COLLISION_OFFSET_MM", "mm", float(0.0, 500.0), D::Float(165.0), "Distance from the bumper to the robot's centre"),
     s!("robot", ROBOT_MAX_WHEEL_SPEED_MM_S, "", "mm/s", float(20.0, 500.0), D::Float(500.0), "Wheel speed limit (the OI allows ±500 mm/s)"),
     s!("tracker", TRACKER_KIND, "", "", Kind::Choice { choices: &["raw", "arc"] }, D::Text("arc"), "Movement tracker: the report's raw update or the exact arc"),
+    s!("tracker", TRACKER_CALIBRATION, "", "", Kind::Choice { choices: &CalibrationKind::NAMES }, D::Text("auto"), "Undo the encoders' speed-dependent under-reporting measured in table 7-1 (auto: unless the emulator's encoders are exact), or take readings as they are"),
     s!("general", GENERAL_MOVEMENT_SCALE, "MOVEMENT_SCALE", "px/mm", float(0.001, 100.0), D::Float(0.1), "Scale between the robot's movement in mm and the drawing on screen"),
     s!("general", GENERAL_GRID_SIZE_MM, "GRID_SIZE_MM", "mm", float(10.0, 10000.0), D::Float(1000.0), "Grid size"),
     s!("general", GENERAL_MAP_HEIGHT_MM, "MAP_HEIGHT_MM", "mm", float(1000.0, 1.0e6), D::Float(20000.0), "Height of the whole map"),

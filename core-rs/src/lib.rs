@@ -7,6 +7,7 @@ pub mod navigation;
 pub mod kinematics;
 pub mod oi;
 pub mod ir_range;
+pub mod odometry_error;
 pub mod emulator;
 pub mod maps;
 pub mod tracker;

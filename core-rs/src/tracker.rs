@@ -12,6 +12,7 @@
 //!   chord of that arc, of length `d·sin(Δθ/2)/(Δθ/2)`, in the direction of the mid heading `θ + Δθ/2`.
 
 use crate::geometry::{forward, normalize_deg, Pose};
+use crate::odometry_error::OdometryCalibration;
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
@@ -61,6 +62,7 @@ pub struct MovementTracker {
     moves: Vec<TrackerMove>,
     total_distance_mm: f64,
     rejected_readings: u32,
+    calibration: Option<OdometryCalibration>,
 }
 
 impl MovementTracker {
@@ -74,6 +76,7 @@ impl MovementTracker {
             moves: Vec::new(),
             total_distance_mm: 0.0,
             rejected_readings: 0,
+            calibration: None,
         }
     }
 
@@ -84,6 +87,31 @@ impl MovementTracker {
     /// Switching keeps the current pose: only future readings are integrated differently.
     pub fn set_kind(&mut self, kind: TrackerKind) {
         self.kind = kind;
+    }
+
+    /// `None` takes readings as they come; otherwise [`update_at_wheel_speeds`](Self::update_at_wheel_speeds)
+    /// corrects them first.
+    pub fn set_calibration(&mut self, calibration: Option<OdometryCalibration>) {
+        self.calibration = calibration;
+    }
+
+    pub fn calibration(&self) -> Option<&OdometryCalibration> {
+        self.calibration.as_ref()
+    }
+
+    /// The reading as the tracker integrates it: corrected by the calibration for the wheel speeds
+    /// it was taken at, if there is one.
+    pub fn corrected(&self, distance_mm: f64, angle_deg: f64, left_mm_s: f64, right_mm_s: f64) -> (f64, f64) {
+        match &self.calibration {
+            Some(c) => c.correct(distance_mm, angle_deg, left_mm_s, right_mm_s),
+            None => (distance_mm, angle_deg),
+        }
+    }
+
+    /// [`update`](Self::update) with the reading first corrected for the wheel speeds it was taken at.
+    pub fn update_at_wheel_speeds(&mut self, distance_mm: f64, angle_deg: f64, left_mm_s: f64, right_mm_s: f64) -> Pose {
+        let (d, a) = self.corrected(distance_mm, angle_deg, left_mm_s, right_mm_s);
+        self.update(d, a)
     }
 
     pub fn pose(&self) -> Pose {
@@ -272,6 +300,17 @@ mod tests {
         assert_eq!(m[0].to, m[1].from);
         assert!(t.take_moves().is_empty());
         assert_abs_diff_eq!(t.total_distance_mm(), 20.0);
+    }
+
+    #[test]
+    fn calibration_applies_only_when_set() {
+        let mut t = MovementTracker::new(TrackerKind::Arc, origin());
+        t.update_at_wheel_speeds(100.0, 0.0, 300.0, 300.0);
+        assert_abs_diff_eq!(t.pose().x_mm, 1100.0, epsilon = 1e-9);
+        t.set_calibration(Some(OdometryCalibration::table_7_1(258.0)));
+        t.update_at_wheel_speeds(100.0, 0.0, 300.0, 300.0);
+        // Table 7-1 at 300 mm/s: 2354 mm reported of 2983 mm driven.
+        assert_abs_diff_eq!(t.pose().x_mm, 1200.0 + 100.0 * (2983.0 / 2354.0 - 1.0), epsilon = 1e-9);
     }
 
     #[test]

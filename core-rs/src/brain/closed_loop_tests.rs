@@ -5,6 +5,7 @@ use super::*;
 use crate::emulator::{EmulatedCreate, EmulatorConfig};
 use crate::maps::exploration::Cell;
 use crate::maps::physical::PhysicalMap;
+use crate::geometry::normalize_deg;
 use crate::tasks::TaskState;
 
 const FRAME_MS: f64 = 15.0;
@@ -24,6 +25,7 @@ fn core_at(start: Pose, tracker: TrackerKind) -> Core {
     Core::new(CoreConfig {
         start_pose: Some(start),
         tracker: Some(tracker),
+        exact_encoders: true, // `emulator()` runs with noise off
         ..Default::default()
     })
     .unwrap()
@@ -273,6 +275,7 @@ fn core_with_settings(start: Pose, mut settings: serde_json::Value) -> Core {
         start_pose: Some(start),
         tracker: Some(TrackerKind::Arc),
         settings: Some(settings),
+        exact_encoders: true,
         ..Default::default()
     })
     .unwrap()
@@ -541,4 +544,71 @@ fn the_cores_robot_map_marks_the_driven_path_open_and_the_wall_the_ir_saw_as_obs
         "floor between front ({front_x}) and wall is {gap_cell:?}"
     );
     assert_eq!(emu.collisions(), 0);
+}
+
+/// Curves and spins on the spot for a minute against the emulator with noise on (table 7-1's
+/// under-reporting plus jitter), with the given `tracker.odometry_calibration`. Returns the final
+/// heading error (deg) and position error (mm) against the true pose.
+fn drift_with_noise(calibration: &str, seed: u64) -> (f64, f64) {
+    let start = Pose {
+        x_mm: 1300.0,
+        y_mm: 1500.0,
+        heading_deg: 0.0,
+    };
+    let mut emu = EmulatedCreate::new(
+        PhysicalMap::test_room(),
+        EmulatorConfig {
+            start,
+            seed,
+            noise: true,
+            ..Default::default()
+        },
+    )
+    .unwrap();
+    let mut core = Core::new(CoreConfig {
+        start_pose: Some(start),
+        tracker: Some(TrackerKind::Arc),
+        settings: Some(serde_json::json!({ keys::TRACKER_CALIBRATION: calibration })),
+        ..Default::default()
+    })
+    .unwrap();
+    connect(&mut emu, &mut core, &mut []);
+    let mut t = 0.0;
+    run(&mut emu, &mut [&mut core], &mut t, 90.0, |_, _| {});
+    // Left and right circles of 387 mm radius around the start, and spins at two speeds.
+    for (l, r, ms) in [
+        (150.0, 300.0, 16_000.0),
+        (200.0, -200.0, 6_000.0),
+        (300.0, 150.0, 16_000.0),
+        (-80.0, 80.0, 10_000.0),
+        (150.0, 300.0, 12_000.0),
+    ] {
+        core.set_wheel_speeds(WheelSpeeds {
+            left_mm_s: l,
+            right_mm_s: r,
+        })
+        .unwrap();
+        run(&mut emu, &mut [&mut core], &mut t, ms, |_, _| {});
+    }
+    assert_eq!(emu.collisions(), 0, "the manoeuvre must stay clear of the walls");
+    let heading_err = normalize_deg(core.pose().heading_deg - emu.true_pose().heading_deg).abs();
+    (heading_err, dist(core.pose(), emu.true_pose()))
+}
+
+#[test]
+fn table_7_1_calibration_keeps_the_tracked_pose_close_with_noise_on() {
+    let (mut none_sum, mut cal_sum) = (0.0, 0.0);
+    for seed in 1..=3 {
+        let (h_none, p_none) = drift_with_noise("none", seed);
+        let (h_cal, p_cal) = drift_with_noise("auto", seed);
+        println!(
+            "seed {seed}: after 60 s of curves and spins, heading error {h_none:.1}° uncalibrated vs \
+             {h_cal:.1}° calibrated; position error {p_none:.0} mm vs {p_cal:.0} mm"
+        );
+        // The jitter alone is left: a few degrees a minute at most.
+        assert!(h_cal < 6.0 && p_cal < 100.0, "seed {seed}: {h_cal}° {p_cal} mm");
+        none_sum += h_none;
+        cal_sum += h_cal;
+    }
+    assert!(cal_sum < none_sum / 4.0, "calibrated {cal_sum}° vs uncalibrated {none_sum}°");
 }

@@ -13,6 +13,8 @@ fn core() -> Core {
             y_mm: 1000.0,
             heading_deg: 0.0,
         }),
+        // Synthetic frames carry exact readings.
+        exact_encoders: true,
         ..Default::default()
     })
     .unwrap()
@@ -64,7 +66,7 @@ fn startup_is_start_safe_and_a_stream_of_the_used_packets() {
     // OI spec: Start 128, Safe 131, Stream 148 N ids…
     assert_eq!(
         b,
-        vec![128, 131, 148, 12, 7, 19, 20, 33, 35, 22, 23, 25, 26, 21, 34, 17]
+        vec![128, 131, 148, 14, 7, 19, 20, 42, 41, 33, 35, 22, 23, 25, 26, 21, 34, 17]
     );
     let mut full = Core::new(CoreConfig {
         full_mode: true,
@@ -90,8 +92,8 @@ fn stream_fits_the_link_budget() {
         b.share_of_57600 * 100.0,
         b.bytes_per_second
     );
-    // 3 framing bytes + 12 ids + data 1+2+2+2+1+2+2+2+2+1+1+1 = 34.
-    assert_eq!(b.bytes_per_frame, 34);
+    // 3 framing bytes + 14 ids + data 1+2+2+2+2+2+1+2+2+2+2+1+1+1 = 40.
+    assert_eq!(b.bytes_per_frame, 40);
     assert!(
         b.share_of_57600 < 0.5,
         "the stream should leave room on the link"

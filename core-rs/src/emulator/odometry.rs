@@ -13,85 +13,11 @@ use rand::Rng;
 use rand_distr::StandardNormal;
 use rand_pcg::Pcg64;
 
-/// Table 7-1 as (speed_mm_s, distance_reported_mm, actual_distance_mm). Checked against
-/// `core-rs/data/odometry_accuracy_table_7_1.csv` by `tests::table_matches_csv`.
-pub const TABLE_7_1: [(f64, f64, f64); 35] = [
-    (20.0, 103.0, 111.0),
-    (20.0, 200.0, 210.0),
-    (20.0, 403.0, 416.0),
-    (20.0, 504.0, 519.0),
-    (20.0, 1002.0, 1025.0),
-    (40.0, 111.0, 122.0),
-    (40.0, 207.0, 223.0),
-    (40.0, 409.0, 430.0),
-    (40.0, 506.0, 528.0),
-    (40.0, 1009.0, 1036.0),
-    (60.0, 118.0, 140.0),
-    (60.0, 201.0, 229.0),
-    (60.0, 411.0, 438.0),
-    (60.0, 515.0, 544.0),
-    (60.0, 1019.0, 1057.0),
-    (80.0, 104.0, 132.0),
-    (80.0, 215.0, 240.0),
-    (80.0, 411.0, 430.0),
-    (80.0, 522.0, 539.0),
-    (80.0, 1026.0, 1030.0),
-    (100.0, 130.0, 163.0),
-    (100.0, 230.0, 260.0),
-    (100.0, 401.0, 428.0),
-    (100.0, 502.0, 528.0),
-    (100.0, 1010.0, 1031.0),
-    (150.0, 151.0, 205.0),
-    (150.0, 203.0, 254.0),
-    (150.0, 412.0, 461.0),
-    (150.0, 513.0, 564.0),
-    (150.0, 1033.0, 1082.0),
-    (300.0, 106.0, 318.0),
-    (300.0, 214.0, 312.0),
-    (300.0, 429.0, 535.0),
-    (300.0, 535.0, 643.0),
-    (300.0, 1070.0, 1175.0),
-];
+use crate::odometry_error::{fitted_ratios, ratio_at};
 
 /// Relative standard deviation of the per-step encoder jitter with noise on. Not from the table (its
 /// runs are too few to separate jitter from the stop overshoot); small enough to average out over a run.
 pub const ENCODER_JITTER: f64 = 0.03;
-
-/// Reported / actual distance for each measured speed: Σ reported / Σ actual over that speed's runs
-/// (the aggregate under-reporting, 0.97 at 20 mm/s down to 0.79 at 300 mm/s).
-pub fn fitted_ratios() -> Vec<(f64, f64)> {
-    let mut out: Vec<(f64, f64, f64)> = Vec::new();
-    for &(v, rep, act) in TABLE_7_1.iter() {
-        match out.last_mut() {
-            Some(last) if last.0 == v => {
-                last.1 += rep;
-                last.2 += act;
-            }
-            _ => out.push((v, rep, act)),
-        }
-    }
-    out.into_iter().map(|(v, rep, act)| (v, rep / act)).collect()
-}
-
-/// The fitted ratio at `speed_mm_s` (magnitude), linear between the measured speeds and held
-/// constant outside 20…300 mm/s.
-pub fn ratio_at(ratios: &[(f64, f64)], speed_mm_s: f64) -> f64 {
-    let v = speed_mm_s.abs();
-    let (Some(first), Some(last)) = (ratios.first(), ratios.last()) else { return 1.0 };
-    if v <= first.0 {
-        return first.1;
-    }
-    if v >= last.0 {
-        return last.1;
-    }
-    for w in ratios.windows(2) {
-        let ((v0, r0), (v1, r1)) = (w[0], w[1]);
-        if v >= v0 && v <= v1 {
-            return r0 + (v - v0) / (v1 - v0) * (r1 - r0);
-        }
-    }
-    1.0
-}
 
 #[derive(Debug, Clone)]
 pub struct Odometry {
@@ -176,35 +102,6 @@ fn take(acc: &mut f64, drop_fraction: bool) -> i16 {
 mod tests {
     use super::*;
     use rand::SeedableRng;
-
-    const CSV: &str = include_str!("../../data/odometry_accuracy_table_7_1.csv");
-
-    #[test]
-    fn table_matches_csv() {
-        let rows: Vec<Vec<f64>> = CSV
-            .lines()
-            .skip(1)
-            .filter(|l| !l.trim().is_empty())
-            .map(|l| l.split(',').map(|c| c.trim().parse().expect("numeric")).collect())
-            .collect();
-        assert_eq!(rows.len(), TABLE_7_1.len());
-        for (row, &(v, rep, act)) in rows.iter().zip(TABLE_7_1.iter()) {
-            assert_eq!((row[0], row[2], row[3]), (v, rep, act));
-            assert_eq!(row[7 - 1], act - rep, "actual_error_mm column");
-        }
-    }
-
-    #[test]
-    fn fitted_ratios_follow_the_table() {
-        let r = fitted_ratios();
-        assert_eq!(r.len(), 7);
-        // Independently: at 300 mm/s the runs reported 2354 mm of 2983 mm driven.
-        assert!((ratio_at(&r, 300.0) - 2354.0 / 2983.0).abs() < 1e-12);
-        assert!((ratio_at(&r, 20.0) - 2212.0 / 2281.0).abs() < 1e-12);
-        assert!((ratio_at(&r, 500.0) - ratio_at(&r, 300.0)).abs() < 1e-12, "held beyond the table");
-        let mid = ratio_at(&r, 225.0);
-        assert!(mid < ratio_at(&r, 150.0) && mid > ratio_at(&r, 300.0));
-    }
 
     #[test]
     fn carried_fraction_never_drifts() {

@@ -168,7 +168,12 @@ pub fn run_on_map(map: PhysicalMap, opts: &RunOptions, on_step: &mut dyn FnMut(&
 
     let emu_cfg = EmulatorConfig { start: opts.start, seed: opts.seed, noise: opts.noise, ..EmulatorConfig::default() };
     let mut emu = EmulatedCreate::new(map, emu_cfg).map_err(|e| HeadlessError::Start(e.to_string()))?;
-    let core_cfg = CoreConfig { start_pose: Some(opts.start), settings: Some(serde_json::Value::Object(settings)), ..CoreConfig::default() };
+    let core_cfg = CoreConfig {
+        start_pose: Some(opts.start),
+        settings: Some(serde_json::Value::Object(settings)),
+        exact_encoders: !opts.noise,
+        ..CoreConfig::default()
+    };
     let mut core = Core::new(core_cfg).map_err(|e| HeadlessError::Core(e.to_string()))?;
 
     emu.write(&core.startup_bytes());

@@ -180,7 +180,7 @@ fn core_emergency_stop_and_failing_task_stop_the_robot() {
     let cfg = crate::config::Config::new();
     for case in ["emergency", "failure"] {
         let mut emu = EmulatedCreate::new(room(), EmulatorConfig { start, ..EmulatorConfig::default() }).unwrap();
-        let mut core = Core::new(CoreConfig { start_pose: Some(start), ..CoreConfig::default() }).unwrap();
+        let mut core = Core::new(CoreConfig { start_pose: Some(start), exact_encoders: true, ..CoreConfig::default() }).unwrap();
         emu.write(&core.startup_bytes());
         let first: Box<dyn Task> = if case == "emergency" {
             registry::build("straight-path", &kv(&[("x_mm", "3500"), ("y_mm", "1800")]), &[], &cfg).unwrap()
