@@ -8,8 +8,10 @@
 //! level remains in the window.
 //!
 //! Guards the report lacks: the cut level can fail to give three points (then drive to the peak, or
-//! stop); and a stall guard ends the task when re-plans stop adding anything to the map, so it cannot
-//! re-plan forever.
+//! stop); and a stall guard notices when re-plans stop adding anything to the map. A stall first sends
+//! the robot on an escape — a spell of the bounce Discovery, which needs no plan and so is not misled by
+//! a map that odometry drift has bent out of shape — and ends the task only when escapes stop helping
+//! too, so it cannot re-plan forever.
 
 use nalgebra::Vector2;
 use serde::{Deserialize, Serialize};
@@ -19,6 +21,7 @@ use super::sensing::{freer_side_deg, Recovery, Senses};
 use super::{plan_cut_path, CutPlan, CutPlanSettings};
 use crate::config::{keys, Config};
 use crate::maps::exploration::{Cell, ExplorationMap};
+use crate::tasks::discovery_bounce::DiscoveryTask;
 use crate::tasks::spline_navigation::SplineNavigationTask;
 use crate::tasks::{Task, TaskContext, TaskError, TaskStep};
 
@@ -45,6 +48,13 @@ pub struct SplineDiscoverySettings {
     pub stall_scales_with_drive: bool,
     /// Turn once on the spot at the start so the IR paints a first circle of the room.
     pub initial_scan: bool,
+    /// Length of one escape (bounce Discovery) after a stall, s.
+    pub escape_s: f64,
+    /// Stalls in a row, each followed by an escape that taught the map nothing, before the task ends.
+    pub max_escapes: u32,
+    /// Take the termination criterion's word only after one escape has failed to find anything new:
+    /// with odometry drift a room can look closed in the robot's map while a doorway is still open.
+    pub confirm_explored: bool,
 }
 
 impl Default for SplineDiscoverySettings {
@@ -70,10 +80,13 @@ impl Default for SplineDiscoverySettings {
             critical_mm: 120.0,
             detour_deg: 90.0,
             robot_radius_mm: 165.0,
-            stall_s: 90.0,
+            stall_s: 60.0,
             stall_min_cells: 10,
             stall_scales_with_drive: true,
             initial_scan: true,
+            escape_s: 45.0,
+            max_escapes: 3,
+            confirm_explored: true,
         }
     }
 }
@@ -112,6 +125,7 @@ enum Phase {
     Plan,
     Follow(Box<SplineNavigationTask>),
     Recover(Recovery),
+    Escape(Box<DiscoveryTask>),
     Done(String),
 }
 
@@ -133,6 +147,11 @@ pub struct SplineDiscoveryTask {
     peak_drives: u32,
     last_level: Option<i32>,
     last_plan_points: usize,
+    escapes: u32,
+    /// Escapes since the map last grew.
+    escapes_since_progress: u32,
+    /// The termination criterion was met and an escape is checking it (reset when the map grows).
+    confirming_explored: bool,
 }
 
 /// Shortest time between two look-ahead re-plans; a plan needs a moment to turn the robot away.
@@ -158,6 +177,9 @@ impl SplineDiscoveryTask {
             peak_drives: 0,
             last_level: None,
             last_plan_points: 0,
+            escapes: 0,
+            escapes_since_progress: 0,
+            confirming_explored: false,
         })
     }
 
@@ -171,16 +193,36 @@ impl SplineDiscoveryTask {
         m.count(Cell::Open) + m.count(Cell::SeenFree) + m.count(Cell::Obstacle)
     }
 
+    fn escape(&mut self) -> Phase {
+        self.escapes += 1;
+        self.escapes_since_progress += 1;
+        // The next stall window starts after the escape.
+        self.progress_ms = None;
+        Phase::Escape(Box::new(DiscoveryTask::new(Some(self.s.escape_s))))
+    }
+
     fn replan(&mut self, ctx: &TaskContext) -> Result<Phase, TaskError> {
         self.replans += 1;
         self.replans_since_progress += 1;
         self.last_replan_ms = ctx.now_ms;
         let since = ctx.now_ms - self.progress_ms.unwrap_or(ctx.now_ms);
         if since > self.s.stall_s * 1000.0 + self.stall_allowance_ms && self.replans_since_progress >= 5 {
-            return Ok(Phase::Done(format!("stalled: the map gained nothing in {:.0} s over {} re-plans", since / 1000.0, self.replans_since_progress)));
+            if self.escapes_since_progress >= self.s.max_escapes {
+                return Ok(Phase::Done(format!(
+                    "stalled: the map gained nothing in {:.0} s over {} re-plans and {} escapes",
+                    since / 1000.0,
+                    self.replans_since_progress,
+                    self.escapes_since_progress
+                )));
+            }
+            return Ok(self.escape());
         }
         let (plan, _) = plan_cut_path(&self.senses.map, ctx.pose, &self.s.plan).map_err(|e| TaskError::Failed(e.to_string()))?;
         let points = match plan {
+            CutPlan::Explored if self.s.confirm_explored && !self.confirming_explored => {
+                self.confirming_explored = true;
+                return Ok(self.escape());
+            }
             CutPlan::Explored => return Ok(Phase::Done("explored: no height above the termination level".into())),
             CutPlan::NoCut { peak_mm: None } => return Ok(Phase::Done("explored: no cut level and no peak".into())),
             CutPlan::NoCut { peak_mm: Some(p) } => {
@@ -220,13 +262,18 @@ impl Task for SplineDiscoveryTask {
     fn tick(&mut self, ctx: &TaskContext) -> Result<TaskStep, TaskError> {
         self.senses.update(ctx).map_err(|e| TaskError::Failed(format!("robot map: {e}")))?;
         let known = self.known();
-        if self.progress_ms.is_none() || known >= self.known_at_progress + self.s.stall_min_cells {
+        let grew = known >= self.known_at_progress + self.s.stall_min_cells;
+        if grew {
+            self.escapes_since_progress = 0;
+            self.confirming_explored = false;
+        }
+        if self.progress_ms.is_none() || grew {
             self.known_at_progress = known;
             self.progress_ms = Some(ctx.now_ms);
             self.stall_allowance_ms = 0.0;
             self.replans_since_progress = 0;
         }
-        if ctx.bumped() && !matches!(self.phase, Phase::Recover(_) | Phase::Done(_)) {
+        if ctx.bumped() && !matches!(self.phase, Phase::Recover(_) | Phase::Escape(_) | Phase::Done(_)) {
             self.bumps += 1;
             let both = freer_side_deg(&self.senses.map, ctx.pose, self.s.robot_radius_mm, self.s.detour_deg);
             self.phase = Phase::Recover(Recovery::after_bump(ctx.bump_left, ctx.bump_right, self.s.detour_deg, both, ctx.settings));
@@ -242,6 +289,10 @@ impl Task for SplineDiscoveryTask {
                     self.phase = if self.s.initial_scan { Phase::Scan(Recovery::without_backup(360.0, ctx.settings)) } else { Phase::Plan };
                 }
                 Phase::Plan => self.phase = self.replan(ctx)?,
+                Phase::Escape(bounce) => match bounce.tick(ctx)? {
+                    TaskStep::Drive(w) => return Ok(TaskStep::Drive(w)),
+                    TaskStep::Finished => self.phase = Phase::Plan,
+                },
                 Phase::Follow(nav) => {
                     let ahead = self.senses.obstacle_ahead(ctx.pose, self.s.sweep_deg, self.s.range_mm, 20.0);
                     match ahead {
@@ -289,6 +340,7 @@ impl Task for SplineDiscoveryTask {
             "bumps": self.bumps,
             "critical_turns": self.critical_turns,
             "peak_drives": self.peak_drives,
+            "escapes": self.escapes,
             "cut_level": self.last_level,
             "plan_points": self.last_plan_points,
             "open_cells": m.count(Cell::Open),
