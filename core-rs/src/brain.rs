@@ -322,9 +322,10 @@ impl Core {
             LogLevel::Info,
             "core",
             format!(
-                "core ready: {:?} controller, {:?} tracker, odometry calibration {}",
+                "core ready: {:?} controller, {:?} tracker, odometry calibration {} ({})",
                 cfg.controller,
                 tracker_kind,
+                if core.tracker.calibration().is_some() { "table 7-1" } else { "none" },
                 core.config.text(keys::TRACKER_CALIBRATION)
             ),
         );

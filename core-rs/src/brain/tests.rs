@@ -485,3 +485,27 @@ fn the_robot_map_starts_over_only_when_its_cell_size_changes() {
     assert!(e.to_string().contains('5'), "{e}");
     assert_eq!(c.exploration().map().cell_mm(), 50.0);
 }
+
+#[test]
+fn auto_calibration_follows_the_page_s_exact_encoders_flag() {
+    let ready = |json: &str| {
+        let cfg: CoreConfig = serde_json::from_str(json).unwrap();
+        let mut c = Core::new(cfg).unwrap();
+        let line = c.snapshot().log.iter().find(|l| l.message.starts_with("core ready")).map(|l| l.message.clone());
+        (c.tracker().calibration().is_some(), line.unwrap_or_default())
+    };
+    let (on, line) = ready("{}");
+    assert!(on && line.contains("odometry calibration table 7-1 (auto)"), "{line}");
+    let (on, line) = ready(r#"{"exactEncoders": true}"#);
+    assert!(!on && line.contains("odometry calibration none (auto)"), "{line}");
+    // An explicit choice wins over the flag.
+    let (on, _) = ready(r#"{"exactEncoders": true, "settings": {"tracker.odometry_calibration": "table_7_1"}}"#);
+    assert!(on);
+    let (on, _) = ready(r#"{"settings": {"tracker.odometry_calibration": "none"}}"#);
+    assert!(!on);
+    let err = Core::new(serde_json::from_str(r#"{"settings": {"tracker.odometry_calibration": "kalman"}}"#).unwrap())
+        .err()
+        .map(|e| e.to_string())
+        .unwrap_or_default();
+    assert!(err.contains("kalman") && err.contains("table_7_1"), "{err}");
+}

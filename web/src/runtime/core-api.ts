@@ -12,6 +12,8 @@ export interface CoreSettings {
   fullMode: boolean;
   /** The user's `{ config key: value }` overrides (the Settings Editor's, web/src/ui/editors/). */
   settings?: Record<string, unknown>;
+  /** The robot is the emulator with noise off: the `auto` odometry calibration then applies none. */
+  exactEncoders?: boolean;
 }
 
 export interface LogEntry {

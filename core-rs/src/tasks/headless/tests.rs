@@ -225,3 +225,24 @@ fn core_emergency_stop_and_failing_task_stop_the_robot() {
         assert!((later.heading_deg - stopped_at.heading_deg).abs() < 0.1);
     }
 }
+
+#[test]
+fn spline_discovery_with_noise_on_terminates_in_the_test_room_without_overlapping_a_wall() {
+    // Table 7-1's odometry noise, the calibrated tracker, three seeds. Measured: swept 0.56–0.67,
+    // mapped 0.88–0.91, finished in 150–270 s of simulated time after 1–3 escapes (one confirms
+    // "explored"; the others follow stalls). 0.5 swept / 0.75 mapped fail a strategy that stalls
+    // against a wall or finishes after its first plan.
+    for seed in 1..=3 {
+        let mut o = RunOptions::new("spline-discovery", pose(1000.0, 1500.0, 0.0));
+        o.max_sim_s = 1800.0;
+        o.noise = true;
+        o.seed = seed;
+        let r = run_quiet(room(), &o);
+        let f = r.exploration.expect("exploration figures");
+        eprintln!("seed {seed}: {:.0} s, swept {:.2} mapped {:.2}, {} — {}", r.sim_s, f.swept_coverage, f.mapped_coverage, r.stop_reason, r.figures);
+        assert!(r.finished, "seed {seed}: {}", r.stop_reason);
+        assert_eq!(r.overlap_steps, 0);
+        assert!(r.figures["escapes"].as_u64().is_some_and(|e| e >= 1), "the 'explored' verdict is confirmed by an escape");
+        assert!(f.swept_coverage > 0.5 && f.mapped_coverage > 0.75, "seed {seed}: {f:?}");
+    }
+}

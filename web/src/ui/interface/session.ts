@@ -76,7 +76,8 @@ export class Session {
       port: ch.port1,
     };
     emu.postMessage(start, [ch.port1, rgba.buffer]);
-    this.toCore({ type: 'connect', transport: { kind: 'emulator', port: ch.port2 }, settings, startPose: plan.start }, [ch.port2]);
+    const core: CoreSettings = { ...settings, exactEncoders: !noise };
+    this.toCore({ type: 'connect', transport: { kind: 'emulator', port: ch.port2 }, settings: core, startPose: plan.start }, [ch.port2]);
   }
 
   connectSerial(info: PortInfo | null, settings: CoreSettings, startPose: Pose): void {
