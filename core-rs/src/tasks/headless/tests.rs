@@ -67,9 +67,10 @@ fn five_points() -> Vec<Vector2<f64>> {
 #[test]
 fn spline_navigation_passes_five_points_noise_off_and_on() {
     // A 2.9 m curve. With noise on the emulator under-reports each wheel by its table 7-1 factor,
-    // which grows with speed, so turns are under-reported and the tracked pose drifts; at 100 mm/s
-    // the drift stays inside 150 mm over this curve (at 200 mm/s it reaches about 210 mm).
-    for (noise, speed, limit_mm) in [(false, "200", 50.0), (true, "100", 150.0)] {
+    // which grows with speed, so uncorrected turns are under-reported and the tracked pose drifts
+    // (about 210 mm off at 200 mm/s). The tracker's table 7-1 calibration undoes that; the jitter left
+    // keeps every point within 11 mm at 200 mm/s and 25 mm at 300 mm/s (measured, seed 7).
+    for (noise, speed, limit_mm) in [(false, "200", 50.0), (true, "100", 50.0), (true, "200", 50.0), (true, "300", 50.0)] {
         let mut o = RunOptions::new("spline-navigation", pose(600.0, 2200.0, 0.0));
         o.nav = five_points();
         o.params = kv(&[("speed_mm_s", speed)]);
