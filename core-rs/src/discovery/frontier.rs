@@ -98,8 +98,9 @@ pub struct FrontierTarget {
 /// (exploration is over). `exclude` lists goal cells the caller gave up on.
 pub fn choose_frontier(map: &ExplorationMap, pose: Pose, s: &FrontierSettings, exclude: &[(i32, i32)]) -> Option<FrontierTarget> {
     let cell_mm = map.cell_mm();
-    let grid = PassGrid::from_exploration(map, s.inflate_mm, 2, false);
+    let mut grid = PassGrid::from_exploration(map, s.inflate_mm, 2, false);
     let start = map.cell_of(pose.x_mm, pose.y_mm);
+    grid.open_way_out(start, super::WAY_OUT_STEPS);
     let field = distance_field(&grid, start);
     let k = if s.approach_mm.is_finite() && s.approach_mm > 0.0 { (s.approach_mm / cell_mm).floor() as i32 } else { 0 };
     let k = k.min(50);

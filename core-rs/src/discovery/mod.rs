@@ -91,6 +91,13 @@ pub enum CutPlan {
     Path { level: i32, waypoints_mm: Vec<Vector2<f64>> },
 }
 
+/// How far (cells, 8 neighbours) a plan may lead the robot out of a blocked cell: 3 cells of 100 mm is
+/// about a robot radius, as far as a margin around an obstacle can reach past the body.
+pub(crate) const WAY_OUT_STEPS: usize = 3;
+/// A reachable region smaller than this many cells (about three footprints of 100 mm cells) means
+/// the robot is boxed in by the inflated margins rather than done.
+const TRAPPED_CELLS: usize = 30;
+
 /// One re-plan of report 5.3.7.6 (Code 5-21 … 5-26): window, flood, cut, sort, thin.
 pub fn plan_cut_path(map: &ExplorationMap, pose: Pose, s: &CutPlanSettings) -> Result<(CutPlan, HeightMap), DiscoveryError> {
     check_settings(s)?;
@@ -138,9 +145,17 @@ fn routed_plan(map: &ExplorationMap, pose: Pose, s: &CutPlanSettings, heights: &
     use planner::{astar, distance_field, PassGrid};
     let cell = map.cell_mm();
     let margin = (s.cut_level.max(1) + 3).min(200);
-    let grid = PassGrid::from_exploration(map, s.route_inflate_mm, margin, true);
     let start = map.cell_of(pose.x_mm, pose.y_mm);
-    let field = distance_field(&grid, start);
+    let mut grid = PassGrid::from_exploration(map, s.route_inflate_mm, margin, true);
+    grid.open_way_out(start, WAY_OUT_STEPS);
+    let mut field = distance_field(&grid, start);
+    if field.reached() < TRAPPED_CELLS {
+        // Boxed in by margins (chair legs, or wall cells drift moved): the robot got in, so it can get
+        // out with less clearance than it plans with in the open. Plan on the bare obstacles.
+        grid = PassGrid::from_exploration(map, 0.0, margin, true);
+        grid.open_way_out(start, WAY_OUT_STEPS);
+        field = distance_field(&grid, start);
+    }
     let map_cell = |(c, r): (usize, usize)| (origin.0 + c as i32, origin.1 + r as i32);
     let top = s.cut_level.min(heights.max_height());
     let mut chosen: Option<(i32, Vec<(i32, i32)>)> = None;
@@ -293,6 +308,39 @@ mod tests {
         assert_eq!(plan, CutPlan::NoCut { peak_mm: Some(Vector2::new(150.0, 150.0)) });
         let bad = CutPlanSettings { cut_level: 0, ..s };
         assert!(plan_cut_path(&m, pose, &bad).unwrap_err().to_string().contains("cut_level"));
+    }
+
+    #[test]
+    fn a_robot_boxed_in_by_margins_still_plans_its_way_out() {
+        // Obstacle dots on every other cell of a ring 2 cells out, unknown beyond: with the 130 mm
+        // margin the 1-cell gaps close and the robot's pocket is a few cells, so the margined plan
+        // would call the room explored. The robot is in there, so it plans on the bare dots instead.
+        let mut m = ExplorationMap::new(100.0).unwrap();
+        let pose = Pose { x_mm: 50.0, y_mm: 50.0, heading_deg: 0.0 };
+        m.mark_footprint(pose, 150.0).unwrap();
+        for c in -2i32..=2 {
+            for r in -2i32..=2 {
+                if c.abs().max(r.abs()) == 2 && (c + r).rem_euclid(2) == 0 {
+                    m.set(c, r, Cell::Obstacle);
+                }
+            }
+        }
+        let s = CutPlanSettings {
+            relative_width_mm: 2100.0,
+            relative_height_mm: 2100.0,
+            seal_mm: 0.0,
+            route_inflate_mm: 130.0,
+            ..CutPlanSettings::default()
+        };
+        let margined = planner::PassGrid::from_exploration(&m, 130.0, 4, true);
+        assert!(planner::distance_field(&margined, (0, 0)).reached() < TRAPPED_CELLS, "the margins box the robot in");
+        let (plan, _) = plan_cut_path(&m, pose, &s).unwrap();
+        let points = match plan {
+            CutPlan::Path { waypoints_mm, .. } => waypoints_mm,
+            CutPlan::NoCut { peak_mm: Some(p) } => vec![p],
+            other => panic!("boxed in, the robot gave up: {other:?}"),
+        };
+        assert!(points.iter().any(|p| p.x.abs().max(p.y.abs()) > 250.0), "a way point beyond the ring: {points:?}");
     }
 
     #[test]

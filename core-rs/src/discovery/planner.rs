@@ -93,6 +93,46 @@ impl PassGrid {
         self.index(c, r).is_some_and(|i| self.passable[i])
     }
 
+    /// When `start` is blocked — the robot stands inside an inflated margin, say after drift put a wall
+    /// cell too close — opens the shortest way (8 neighbours) from it to the nearest passable cell at
+    /// most `max_steps` away. The robot is physically there, so it can get out; without this every
+    /// plan from such a cell finds nothing reachable. True when `start` is passable afterwards.
+    pub fn open_way_out(&mut self, start: (i32, i32), max_steps: usize) -> bool {
+        if self.passable(start.0, start.1) {
+            return true;
+        }
+        if self.index(start.0, start.1).is_none() {
+            return false;
+        }
+        let mut parent: std::collections::HashMap<(i32, i32), (i32, i32)> = std::collections::HashMap::new();
+        let mut frontier = vec![start];
+        parent.insert(start, start);
+        for _ in 0..max_steps {
+            let mut next = Vec::new();
+            for &(c, r) in &frontier {
+                for (dc, dr) in [(1, 0), (-1, 0), (0, 1), (0, -1), (1, 1), (1, -1), (-1, 1), (-1, -1)] {
+                    let nb = (c + dc, r + dr);
+                    if self.index(nb.0, nb.1).is_none() || parent.contains_key(&nb) {
+                        continue;
+                    }
+                    parent.insert(nb, (c, r));
+                    if self.passable(nb.0, nb.1) {
+                        let mut at = (c, r);
+                        while at != start {
+                            self.set(at.0, at.1, true);
+                            at = parent[&at];
+                        }
+                        self.set(start.0, start.1, true);
+                        return true;
+                    }
+                    next.push(nb);
+                }
+            }
+            frontier = next;
+        }
+        false
+    }
+
     pub fn set(&mut self, c: i32, r: i32, passable: bool) {
         if let Some(i) = self.index(c, r) {
             self.passable[i] = passable;
@@ -215,6 +255,11 @@ impl DistanceField {
         let d = self.dist[lr as usize * self.cols + lc as usize];
         d.is_finite().then_some(d)
     }
+
+    /// How many cells the start reaches (itself included).
+    pub fn reached(&self) -> usize {
+        self.dist.iter().filter(|d| d.is_finite()).count()
+    }
 }
 
 pub fn distance_field(g: &PassGrid, start: (i32, i32)) -> DistanceField {
@@ -244,6 +289,18 @@ pub fn distance_field(g: &PassGrid, start: (i32, i32)) -> DistanceField {
 mod tests {
     use super::*;
     use proptest::prelude::*;
+
+    #[test]
+    fn a_blocked_start_gets_a_way_out_to_the_nearest_free_cell() {
+        let mut g = PassGrid::from_ascii("....\n####\n####\n####\n");
+        // Two rows of blocked cells between the start (row 3) and the free row 0.
+        assert!(distance_field(&g, (1, 3)).get(1, 0).is_none());
+        assert!(!g.clone().open_way_out((1, 3), 2), "too far");
+        assert!(g.open_way_out((1, 3), 3));
+        assert!(distance_field(&g, (1, 3)).get(1, 0).is_some());
+        // Only the way out was opened, not the whole margin.
+        assert!(!g.passable(3, 3) && !g.passable(0, 2));
+    }
 
     #[test]
     fn straight_and_diagonal_costs() {

@@ -17,6 +17,7 @@ use nalgebra::Vector2;
 use serde::{Deserialize, Serialize};
 
 use super::cut_level::Termination;
+use super::height_map::Discovered;
 use super::sensing::{freer_side_deg, Recovery, Senses};
 use super::{plan_cut_path, CutPlan, CutPlanSettings};
 use crate::config::{keys, Config};
@@ -55,6 +56,9 @@ pub struct SplineDiscoverySettings {
     /// Take the termination criterion's word only after one escape has failed to find anything new:
     /// with odometry drift a room can look closed in the robot's map while a doorway is still open.
     pub confirm_explored: bool,
+    /// Once the room is mapped (seen or swept), go on until its floor is swept too: plan again with
+    /// only swept cells counting as discovered. A no-op when `plan.discovered` is already `OpenOnly`.
+    pub then_sweep: bool,
 }
 
 impl Default for SplineDiscoverySettings {
@@ -87,6 +91,7 @@ impl Default for SplineDiscoverySettings {
             escape_s: 45.0,
             max_escapes: 3,
             confirm_explored: true,
+            then_sweep: true,
         }
     }
 }
@@ -152,6 +157,9 @@ pub struct SplineDiscoveryTask {
     escapes_since_progress: u32,
     /// The termination criterion was met and an escape is checking it (reset when the map grows).
     confirming_explored: bool,
+    /// When the mapping phase ended (then_sweep), ms since the task started.
+    mapped_at_ms: Option<f64>,
+    started_ms: Option<f64>,
 }
 
 /// Shortest time between two look-ahead re-plans; a plan needs a moment to turn the robot away.
@@ -180,6 +188,8 @@ impl SplineDiscoveryTask {
             escapes: 0,
             escapes_since_progress: 0,
             confirming_explored: false,
+            mapped_at_ms: None,
+            started_ms: None,
         })
     }
 
@@ -188,9 +198,31 @@ impl SplineDiscoveryTask {
         &self.senses.map
     }
 
+    /// What the stall guard watches grow: the known cells while mapping; while sweeping also the swept
+    /// ones, since sweeping turns known Seen-free cells into Open without learning a new cell.
     fn known(&self) -> usize {
         let m = &self.senses.map;
-        m.count(Cell::Open) + m.count(Cell::SeenFree) + m.count(Cell::Obstacle)
+        let known = m.count(Cell::Open) + m.count(Cell::SeenFree) + m.count(Cell::Obstacle);
+        if self.s.plan.discovered == Discovered::OpenOnly {
+            known + m.count(Cell::Open)
+        } else {
+            known
+        }
+    }
+
+    /// The mapping phase is over: with `then_sweep`, plan on swept cells only from now on. False when
+    /// there is no sweep phase to start (not asked for, or already sweeping).
+    fn start_sweeping(&mut self, ctx: &TaskContext) -> bool {
+        if !self.s.then_sweep || self.s.plan.discovered != Discovered::OpenOrSeen {
+            return false;
+        }
+        self.s.plan.discovered = Discovered::OpenOnly;
+        self.mapped_at_ms = Some(ctx.now_ms - self.started_ms.unwrap_or(ctx.now_ms));
+        self.confirming_explored = false;
+        self.escapes_since_progress = 0;
+        self.replans_since_progress = 0;
+        self.progress_ms = None;
+        true
     }
 
     fn escape(&mut self) -> Phase {
@@ -207,6 +239,10 @@ impl SplineDiscoveryTask {
         self.last_replan_ms = ctx.now_ms;
         let since = ctx.now_ms - self.progress_ms.unwrap_or(ctx.now_ms);
         if since > self.s.stall_s * 1000.0 + self.stall_allowance_ms && self.replans_since_progress >= 5 {
+            if self.escapes_since_progress >= self.s.max_escapes && self.start_sweeping(ctx) {
+                // What is left unknown cannot be reached or seen: the map is as good as it gets.
+                return Ok(Phase::Plan);
+            }
             if self.escapes_since_progress >= self.s.max_escapes {
                 return Ok(Phase::Done(format!(
                     "stalled: the map gained nothing in {:.0} s over {} re-plans and {} escapes",
@@ -217,12 +253,21 @@ impl SplineDiscoveryTask {
             }
             return Ok(self.escape());
         }
-        let (plan, _) = plan_cut_path(&self.senses.map, ctx.pose, &self.s.plan).map_err(|e| TaskError::Failed(e.to_string()))?;
+        let mut plan = plan_cut_path(&self.senses.map, ctx.pose, &self.s.plan).map_err(|e| TaskError::Failed(e.to_string()))?.0;
+        if plan == CutPlan::Explored {
+            // The window is local (the report's relative exploration size): a room larger than it can
+            // be finished around the robot and not at its far end. Look over the whole map first.
+            if let Some(whole) = whole_map_window(&self.senses.map, ctx.pose, &self.s.plan) {
+                plan = plan_cut_path(&self.senses.map, ctx.pose, &whole).map_err(|e| TaskError::Failed(e.to_string()))?.0;
+            }
+        }
         let points = match plan {
             CutPlan::Explored if self.s.confirm_explored && !self.confirming_explored => {
                 self.confirming_explored = true;
                 return Ok(self.escape());
             }
+            CutPlan::Explored if self.start_sweeping(ctx) => return Ok(Phase::Plan),
+            CutPlan::Explored if self.mapped_at_ms.is_some() => return Ok(Phase::Done("explored and swept: no height above the termination level".into())),
             CutPlan::Explored => return Ok(Phase::Done("explored: no height above the termination level".into())),
             CutPlan::NoCut { peak_mm: None } => return Ok(Phase::Done("explored: no cut level and no peak".into())),
             CutPlan::NoCut { peak_mm: Some(p) } => {
@@ -250,6 +295,24 @@ impl SplineDiscoveryTask {
     }
 }
 
+/// `s` with its window grown to cover every cell the map has written, centred on the robot, or `None`
+/// when the window already does.
+fn whole_map_window(map: &ExplorationMap, pose: crate::geometry::Pose, s: &CutPlanSettings) -> Option<CutPlanSettings> {
+    let (c0, r0, c1, r1) = map.bounds()?;
+    let cell = map.cell_mm();
+    let (x0, y0) = map.cell_center_mm(c0, r0);
+    let (x1, y1) = map.cell_center_mm(c1, r1);
+    // Two cells of margin so the flood sees the unknown just outside what is known.
+    let half_w = (pose.x_mm - x0).abs().max((x1 - pose.x_mm).abs()) + 2.0 * cell;
+    let half_h = (pose.y_mm - y0).abs().max((y1 - pose.y_mm).abs()) + 2.0 * cell;
+    // 50 m is the most `CutPlanSettings::check` accepts.
+    let (w, h) = ((2.0 * half_w).min(50_000.0), (2.0 * half_h).min(50_000.0));
+    if w <= s.relative_width_mm && h <= s.relative_height_mm {
+        return None;
+    }
+    Some(CutPlanSettings { relative_width_mm: w.max(s.relative_width_mm), relative_height_mm: h.max(s.relative_height_mm), ..*s })
+}
+
 impl Task for SplineDiscoveryTask {
     fn exploration_map(&self) -> Option<&ExplorationMap> {
         Some(&self.senses.map)
@@ -261,6 +324,7 @@ impl Task for SplineDiscoveryTask {
 
     fn tick(&mut self, ctx: &TaskContext) -> Result<TaskStep, TaskError> {
         self.senses.update(ctx).map_err(|e| TaskError::Failed(format!("robot map: {e}")))?;
+        self.started_ms.get_or_insert(ctx.now_ms);
         let known = self.known();
         let grew = known >= self.known_at_progress + self.s.stall_min_cells;
         if grew {
@@ -341,6 +405,8 @@ impl Task for SplineDiscoveryTask {
             "critical_turns": self.critical_turns,
             "peak_drives": self.peak_drives,
             "escapes": self.escapes,
+            "phase": if self.s.plan.discovered == Discovered::OpenOnly { "sweep" } else { "map" },
+            "mapped_at_s": self.mapped_at_ms.map(|ms| ms / 1000.0),
             "cut_level": self.last_level,
             "plan_points": self.last_plan_points,
             "open_cells": m.count(Cell::Open),
@@ -376,7 +442,7 @@ mod tests {
 
     #[test]
     fn explores_the_test_room_without_overlapping_a_wall() {
-        // Measured: swept 0.67, mapped 0.93, walls 0.97, finished by the termination level in 241 s.
+        // Measured (map, then sweep): swept 0.87, mapped 0.93, walls 1.00, done in 413 s (mapped at 249 s).
         let f = run_room(SplineDiscoverySettings::default(), "map");
         assert!(f.mapped_coverage > 0.85 && f.swept_coverage > 0.5 && f.wall_recall > 0.9, "{f:?}");
     }
@@ -391,7 +457,42 @@ mod tests {
         assert!(f.swept_coverage > 0.7, "{f:?}");
     }
 
+    #[test]
+    fn map_then_sweep_sweeps_more_than_mapping_alone() {
+        let mut map_only = SplineDiscoverySettings::default();
+        map_only.then_sweep = false;
+        let (mapped, mapped_task) = run_room_task(map_only, "map only");
+        let (both, both_task) = run_room_task(SplineDiscoverySettings::default(), "map then sweep");
+        let figs = both_task.figures();
+        assert_eq!(figs["phase"], "sweep", "{figs}");
+        assert!(figs["mapped_at_s"].as_f64().is_some_and(|s| s > 0.0), "{figs}");
+        assert_eq!(mapped_task.figures()["phase"], "map");
+        assert!(both.swept_coverage > mapped.swept_coverage + 0.05, "{both:?} vs {mapped:?}");
+        assert!(both.mapped_coverage >= mapped.mapped_coverage - 0.02, "{both:?} vs {mapped:?}");
+    }
+
+    #[test]
+    fn the_whole_map_window_covers_every_known_cell_around_the_robot() {
+        let mut m = ExplorationMap::new(100.0).unwrap();
+        m.set(-10, 0, Cell::Open);
+        m.set(250, 30, Cell::Open);
+        let s = SplineDiscoverySettings::default().plan;
+        let at = |x_mm: f64| Pose { x_mm, y_mm: 0.0, heading_deg: 0.0 };
+        // From x = 0 the far cell is 25 m away: the 16 m window grows to reach it both ways.
+        let w = whole_map_window(&m, at(0.0), &s).expect("a larger window");
+        assert!(w.relative_width_mm >= 2.0 * 25_050.0 - 1.0 || w.relative_width_mm == 50_000.0, "{}", w.relative_width_mm);
+        assert_eq!(w.relative_height_mm, s.relative_height_mm, "the map is only 3 m tall");
+        // A small map fits the window already.
+        let mut small = ExplorationMap::new(100.0).unwrap();
+        small.set(5, 5, Cell::Open);
+        assert!(whole_map_window(&small, at(0.0), &s).is_none());
+    }
+
     fn run_room(s: SplineDiscoverySettings, label: &str) -> super::super::metrics::ExplorationFigures {
+        run_room_task(s, label).0
+    }
+
+    fn run_room_task(s: SplineDiscoverySettings, label: &str) -> (super::super::metrics::ExplorationFigures, SplineDiscoveryTask) {
         let room = PhysicalMap::test_room();
         let cfg = Config::new();
         let start = Pose { x_mm: 1000.0, y_mm: 1500.0, heading_deg: 0.0 };
@@ -402,7 +503,7 @@ mod tests {
         assert!(out.finished, "must terminate: {}", task.figures());
         assert_eq!(out.overlaps, 0, "the body never overlaps a wall");
         assert!(f.map_accuracy > 0.98, "{f:?}");
-        f
+        (f, task)
     }
 }
 

@@ -100,8 +100,8 @@ pub static TASKS: &[TaskSpec] = &[
         handles_contacts: true,
         params: &[
             ParamSpec { name: "max_s", unit: "s", kind: MAX_S, default: "0", default_setting: None, description: "Stop after this long (0 = until explored)" },
-            ParamSpec { name: "mode", unit: "", kind: ParamKind::Choice { choices: &["map", "sweep"] }, default: "map", default_setting: None, description: "map: done when the room is known (seen or swept); sweep: done when its floor is swept" },
-            ParamSpec { name: "stall_s", unit: "s", kind: ParamKind::Number { min: 5.0, max: 86_400.0 }, default: "90", default_setting: None, description: "Give up when the map gains nothing for this long" },
+            ParamSpec { name: "mode", unit: "", kind: ParamKind::Choice { choices: &["map_then_sweep", "map", "sweep"] }, default: "map_then_sweep", default_setting: None, description: "map: done when the room is known (seen or swept); sweep: done when its floor is swept; map_then_sweep: map first, then sweep the floor it has only seen" },
+            ParamSpec { name: "stall_s", unit: "s", kind: ParamKind::Number { min: 5.0, max: 86_400.0 }, default: "60", default_setting: None, description: "Escape (bounce for a while) when the map gains nothing for this long; give up after three escapes in a row that gain nothing" },
             ParamSpec { name: "stall", unit: "", kind: ParamKind::Choice { choices: &["scaled", "fixed"] }, default: "scaled", default_setting: None, description: "scaled: stall_s plus the drive time of the longest plan since the map last grew; fixed: stall_s alone" },
         ],
     },
@@ -269,7 +269,9 @@ pub fn build(name: &str, params: &[(String, String)], nav: &[Vector2<f64>], sett
         }
         "spline-discovery" => {
             let mut s = SplineDiscoverySettings::from_config(settings);
-            s.plan.discovered = if p.choice("mode")? == "sweep" { Discovered::OpenOnly } else { Discovered::OpenOrSeen };
+            let mode = p.choice("mode")?;
+            s.plan.discovered = if mode == "sweep" { Discovered::OpenOnly } else { Discovered::OpenOrSeen };
+            s.then_sweep = mode == "map_then_sweep";
             s.stall_s = p.required("stall_s")?;
             s.stall_scales_with_drive = p.choice("stall")? == "scaled";
             Box::new(TimeLimited::new(Box::new(SplineDiscoveryTask::new(s)?), p.required("max_s")?))
