@@ -94,9 +94,6 @@ pub enum CutPlan {
 /// How far (cells, 8 neighbours) a plan may lead the robot out of a blocked cell: 3 cells of 100 mm is
 /// about a robot radius, as far as a margin around an obstacle can reach past the body.
 pub(crate) const WAY_OUT_STEPS: usize = 3;
-/// A reachable region smaller than this many cells (about three footprints of 100 mm cells) means
-/// the robot is boxed in by the inflated margins rather than done.
-const TRAPPED_CELLS: usize = 30;
 
 /// One re-plan of report 5.3.7.6 (Code 5-21 … 5-26): window, flood, cut, sort, thin.
 pub fn plan_cut_path(map: &ExplorationMap, pose: Pose, s: &CutPlanSettings) -> Result<(CutPlan, HeightMap), DiscoveryError> {
@@ -146,32 +143,30 @@ fn routed_plan(map: &ExplorationMap, pose: Pose, s: &CutPlanSettings, heights: &
     let cell = map.cell_mm();
     let margin = (s.cut_level.max(1) + 3).min(200);
     let start = map.cell_of(pose.x_mm, pose.y_mm);
-    let mut grid = PassGrid::from_exploration(map, s.route_inflate_mm, margin, true);
-    grid.open_way_out(start, WAY_OUT_STEPS);
-    let mut field = distance_field(&grid, start);
-    if field.reached() < TRAPPED_CELLS {
-        // Boxed in by margins (chair legs, or wall cells drift moved): the robot got in, so it can get
-        // out with less clearance than it plans with in the open. Plan on the bare obstacles.
-        grid = PassGrid::from_exploration(map, 0.0, margin, true);
-        grid.open_way_out(start, WAY_OUT_STEPS);
-        field = distance_field(&grid, start);
-    }
     let map_cell = |(c, r): (usize, usize)| (origin.0 + c as i32, origin.1 + r as i32);
     let top = s.cut_level.min(heights.max_height());
-    let mut chosen: Option<(i32, Vec<(i32, i32)>)> = None;
-    for level in (1..=top).rev() {
-        let pts: Vec<(i32, i32)> =
-            cut_level::cut_points(heights, level).into_iter().map(map_cell).filter(|&(c, r)| field.get(c, r).is_some()).collect();
-        if pts.len() >= s.min_points.max(1) {
-            chosen = Some((level, pts));
-            break;
-        }
-    }
     let center_mm = |(c, r): (i32, i32)| {
         let (x, y) = map.cell_center_mm(c, r);
         [x, y]
     };
-    let Some((level, pts)) = chosen else {
+    // With the margins first; when they leave nothing reachable — the robot boxed in between chair
+    // legs, or behind wall cells that drift moved — on the bare obstacles: the robot got in, so it can
+    // get out with less clearance than it keeps in the open.
+    let mut peak: Option<(i32, i32)> = None;
+    let mut found = None;
+    for inflate_mm in [s.route_inflate_mm, 0.0] {
+        let mut grid = PassGrid::from_exploration(map, inflate_mm, margin, true);
+        grid.open_way_out(start, WAY_OUT_STEPS);
+        let field = distance_field(&grid, start);
+        let chosen = (1..=top).rev().find_map(|level| {
+            let pts: Vec<(i32, i32)> =
+                cut_level::cut_points(heights, level).into_iter().map(map_cell).filter(|&(c, r)| field.get(c, r).is_some()).collect();
+            (pts.len() >= s.min_points.max(1)).then_some((level, pts))
+        });
+        if let Some(c) = chosen {
+            found = Some((c, grid, field));
+            break;
+        }
         // The highest reachable cell, if any is above 0.
         let mut best: Option<((i32, i32), i32)> = None;
         for (i, &h) in heights.heights.iter().enumerate() {
@@ -180,8 +175,17 @@ fn routed_plan(map: &ExplorationMap, pose: Pose, s: &CutPlanSettings, heights: &
                 best = Some((c, h));
             }
         }
-        return match best {
-            Some((c, _)) => CutPlan::NoCut { peak_mm: Some(Vector2::from(center_mm(c))) },
+        if let Some((c, _)) = best {
+            peak = Some(c);
+            break;
+        }
+        if inflate_mm <= 0.0 {
+            break;
+        }
+    }
+    let Some(((level, pts), grid, field)) = found else {
+        return match peak {
+            Some(c) => CutPlan::NoCut { peak_mm: Some(Vector2::from(center_mm(c))) },
             None => CutPlan::Explored,
         };
     };
@@ -333,7 +337,7 @@ mod tests {
             ..CutPlanSettings::default()
         };
         let margined = planner::PassGrid::from_exploration(&m, 130.0, 4, true);
-        assert!(planner::distance_field(&margined, (0, 0)).reached() < TRAPPED_CELLS, "the margins box the robot in");
+        assert!(planner::distance_field(&margined, (0, 0)).reached() < 10, "the margins box the robot in");
         let (plan, _) = plan_cut_path(&m, pose, &s).unwrap();
         let points = match plan {
             CutPlan::Path { waypoints_mm, .. } => waypoints_mm,
