@@ -130,7 +130,9 @@ enum Phase {
     Plan,
     Follow(Box<SplineNavigationTask>),
     Recover(Recovery),
-    Escape(Box<DiscoveryTask>),
+    /// Back along the robot's own recent path first (it was driven, so it is free — the way out of a
+    /// pocket the map's margins close), then the bounce.
+    Escape { back: Option<Box<SplineNavigationTask>>, bounce: Box<DiscoveryTask> },
     Done(String),
 }
 
@@ -157,6 +159,8 @@ pub struct SplineDiscoveryTask {
     escapes_since_progress: u32,
     /// The termination criterion was met and an escape is checking it (reset when the map grows).
     confirming_explored: bool,
+    /// Tracked positions at least `TRAIL_SPACING_MM` apart, newest last (the backtrack's way out).
+    trail: std::collections::VecDeque<Vector2<f64>>,
     /// When the mapping phase ended (then_sweep), ms since the task started.
     mapped_at_ms: Option<f64>,
     started_ms: Option<f64>,
@@ -164,6 +168,12 @@ pub struct SplineDiscoveryTask {
 
 /// Shortest time between two look-ahead re-plans; a plan needs a moment to turn the robot away.
 const LOOKAHEAD_REPLAN_COOLDOWN_MS: f64 = 1000.0;
+/// The trail kept for backtracking: a point every 100 mm, the last 20 m.
+const TRAIL_SPACING_MM: f64 = 100.0;
+const TRAIL_POINTS: usize = 200;
+/// How far one escape backs along the trail, and the spacing of its way points.
+const BACKTRACK_MM: f64 = 2000.0;
+const BACKTRACK_SPACING_MM: f64 = 250.0;
 
 impl SplineDiscoveryTask {
     pub fn new(s: SplineDiscoverySettings) -> Result<Self, TaskError> {
@@ -190,6 +200,7 @@ impl SplineDiscoveryTask {
             confirming_explored: false,
             mapped_at_ms: None,
             started_ms: None,
+            trail: std::collections::VecDeque::new(),
         })
     }
 
@@ -230,7 +241,34 @@ impl SplineDiscoveryTask {
         self.escapes_since_progress += 1;
         // The next stall window starts after the escape.
         self.progress_ms = None;
-        Phase::Escape(Box::new(DiscoveryTask::new(Some(self.s.escape_s))))
+        let back = self.backtrack_points();
+        let back = (!back.is_empty()).then(|| SplineNavigationTask::new(back, None).ok().map(Box::new)).flatten();
+        Phase::Escape { back, bounce: Box::new(DiscoveryTask::new(Some(self.s.escape_s))) }
+    }
+
+    /// Up to `BACKTRACK_MM` of the trail, newest first, thinned, and taken off the trail so that the
+    /// next backtrack reaches farther back.
+    fn backtrack_points(&mut self) -> Vec<Vector2<f64>> {
+        let mut out: Vec<Vector2<f64>> = Vec::new();
+        let mut walked = 0.0;
+        let mut prev: Option<Vector2<f64>> = None;
+        while let Some(p) = self.trail.pop_back() {
+            if let Some(q) = prev {
+                walked += (p - q).norm();
+            }
+            prev = Some(p);
+            if out.last().is_none_or(|l| (p - l).norm() >= BACKTRACK_SPACING_MM) && walked >= BACKTRACK_SPACING_MM {
+                out.push(p);
+            }
+            if walked >= BACKTRACK_MM {
+                // The farthest point always ends the way back, however close to the one before.
+                if out.last() != Some(&p) {
+                    out.push(p);
+                }
+                break;
+            }
+        }
+        out
     }
 
     fn replan(&mut self, ctx: &TaskContext) -> Result<Phase, TaskError> {
@@ -325,6 +363,14 @@ impl Task for SplineDiscoveryTask {
     fn tick(&mut self, ctx: &TaskContext) -> Result<TaskStep, TaskError> {
         self.senses.update(ctx).map_err(|e| TaskError::Failed(format!("robot map: {e}")))?;
         self.started_ms.get_or_insert(ctx.now_ms);
+        let here = Vector2::new(ctx.pose.x_mm, ctx.pose.y_mm);
+        let backtracking = matches!(&self.phase, Phase::Escape { back: Some(_), .. });
+        if !backtracking && self.trail.back().is_none_or(|p| (here - p).norm() >= TRAIL_SPACING_MM) {
+            if self.trail.len() >= TRAIL_POINTS {
+                self.trail.pop_front();
+            }
+            self.trail.push_back(here);
+        }
         let known = self.known();
         let grew = known >= self.known_at_progress + self.s.stall_min_cells;
         if grew {
@@ -337,7 +383,7 @@ impl Task for SplineDiscoveryTask {
             self.stall_allowance_ms = 0.0;
             self.replans_since_progress = 0;
         }
-        if ctx.bumped() && !matches!(self.phase, Phase::Recover(_) | Phase::Escape(_) | Phase::Done(_)) {
+        if ctx.bumped() && !matches!(self.phase, Phase::Recover(_) | Phase::Escape { .. } | Phase::Done(_)) {
             self.bumps += 1;
             let both = freer_side_deg(&self.senses.map, ctx.pose, self.s.robot_radius_mm, self.s.detour_deg);
             self.phase = Phase::Recover(Recovery::after_bump(ctx.bump_left, ctx.bump_right, self.s.detour_deg, both, ctx.settings));
@@ -353,10 +399,21 @@ impl Task for SplineDiscoveryTask {
                     self.phase = if self.s.initial_scan { Phase::Scan(Recovery::without_backup(360.0, ctx.settings)) } else { Phase::Plan };
                 }
                 Phase::Plan => self.phase = self.replan(ctx)?,
-                Phase::Escape(bounce) => match bounce.tick(ctx)? {
-                    TaskStep::Drive(w) => return Ok(TaskStep::Drive(w)),
-                    TaskStep::Finished => self.phase = Phase::Plan,
-                },
+                Phase::Escape { back, bounce } => {
+                    if let Some(nav) = back {
+                        // A bump ends the backtrack; the bounce deals with it on this very tick.
+                        if !ctx.bumped() {
+                            if let TaskStep::Drive(w) = nav.tick(ctx)? {
+                                return Ok(TaskStep::Drive(w));
+                            }
+                        }
+                        *back = None;
+                    }
+                    match bounce.tick(ctx)? {
+                        TaskStep::Drive(w) => return Ok(TaskStep::Drive(w)),
+                        TaskStep::Finished => self.phase = Phase::Plan,
+                    }
+                }
                 Phase::Follow(nav) => {
                     let ahead = self.senses.obstacle_ahead(ctx.pose, self.s.sweep_deg, self.s.range_mm, 20.0);
                     match ahead {
@@ -469,6 +526,22 @@ mod tests {
         assert_eq!(mapped_task.figures()["phase"], "map");
         assert!(both.swept_coverage > mapped.swept_coverage + 0.05, "{both:?} vs {mapped:?}");
         assert!(both.mapped_coverage >= mapped.mapped_coverage - 0.02, "{both:?} vs {mapped:?}");
+    }
+
+    #[test]
+    fn an_escape_backs_along_the_trail_newest_first_and_uses_it_up() {
+        let mut t = SplineDiscoveryTask::new(SplineDiscoverySettings::default()).unwrap();
+        // 3 m driven along +x in 100 mm steps: the robot stands at x = 3000.
+        t.trail = (0..=30).map(|i| Vector2::new(f64::from(i) * 100.0, 0.0)).collect();
+        let back = t.backtrack_points();
+        let xs: Vec<f64> = back.iter().map(|p| p.x).collect();
+        // Every 250 mm or more (trail points of 100 mm: 300 mm), newest first, ending 2 m behind.
+        assert_eq!(xs, vec![2700.0, 2400.0, 2100.0, 1800.0, 1500.0, 1200.0, 1000.0]);
+        // What was backtracked over is gone; the next escape starts from there.
+        assert_eq!(t.trail.back().map(|p| p.x), Some(900.0));
+        // No trail, no backtrack (the escape is the bounce alone).
+        t.trail.clear();
+        assert!(t.backtrack_points().is_empty());
     }
 
     #[test]
