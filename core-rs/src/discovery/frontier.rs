@@ -108,6 +108,8 @@ pub fn choose_frontier(map: &ExplorationMap, pose: Pose, s: &FrontierSettings, e
     // (score, frontier cells, goal cell)
     type Choice = (f64, Vec<(i32, i32)>, (i32, i32));
     let mut best: Option<Choice> = None;
+    // Looked up for every cell around every frontier cell: a set, not the caller's list.
+    let exclude: std::collections::HashSet<(i32, i32)> = exclude.iter().copied().collect();
     for group in group_frontiers(&frontier_cells(map)) {
         if group.len() < s.min_size_cells.max(1) {
             continue;
