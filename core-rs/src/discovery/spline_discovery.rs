@@ -261,10 +261,6 @@ impl SplineDiscoveryTask {
                 out.push(p);
             }
             if walked >= BACKTRACK_MM {
-                // The farthest point always ends the way back, however close to the one before.
-                if out.last() != Some(&p) {
-                    out.push(p);
-                }
                 break;
             }
         }
@@ -535,8 +531,8 @@ mod tests {
         t.trail = (0..=30).map(|i| Vector2::new(f64::from(i) * 100.0, 0.0)).collect();
         let back = t.backtrack_points();
         let xs: Vec<f64> = back.iter().map(|p| p.x).collect();
-        // Every 250 mm or more (trail points of 100 mm: 300 mm), newest first, ending 2 m behind.
-        assert_eq!(xs, vec![2700.0, 2400.0, 2100.0, 1800.0, 1500.0, 1200.0, 1000.0]);
+        // Every 250 mm or more (trail points of 100 mm: 300 mm), newest first, up to 2 m behind.
+        assert_eq!(xs, vec![2700.0, 2400.0, 2100.0, 1800.0, 1500.0, 1200.0]);
         // What was backtracked over is gone; the next escape starts from there.
         assert_eq!(t.trail.back().map(|p| p.x), Some(900.0));
         // No trail, no backtrack (the escape is the bounce alone).
