@@ -52,7 +52,9 @@ class Rig {
     this.emuPort.onmessage = (ev: MessageEvent<PortMessage>) => {
       if (ev.data.type === 'bytes') this.emu.write(ev.data.bytes);
     };
-    const core = coreFrom(wasmMod, { controller: 'emss', tracker: 'arc', fullMode: false }, START);
+    // As the page's Session does: the emulator's noise is off, so its encoders are exact and the
+    // tracker's `auto` calibration must apply none.
+    const core = coreFrom(wasmMod, { controller: 'emss', tracker: 'arc', fullMode: false, exactEncoders: true }, START);
     const clock = {
       now: () => this.t,
       every: (ms: number, fn: () => void) => {
