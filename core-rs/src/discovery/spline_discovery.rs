@@ -541,6 +541,18 @@ mod tests {
     }
 
     #[test]
+    fn an_escape_starts_with_the_backtrack_when_there_is_a_trail() {
+        let mut t = SplineDiscoverySettings::default();
+        t.escape_s = 30.0;
+        let mut t = SplineDiscoveryTask::new(t).unwrap();
+        t.trail = (0..=30).map(|i| Vector2::new(f64::from(i) * 100.0, 0.0)).collect();
+        assert!(matches!(t.escape(), Phase::Escape { back: Some(_), .. }), "backs along the trail first");
+        assert_eq!(t.escapes, 1);
+        t.trail.clear();
+        assert!(matches!(t.escape(), Phase::Escape { back: None, .. }), "no trail: the bounce alone");
+    }
+
+    #[test]
     fn the_whole_map_window_covers_every_known_cell_around_the_robot() {
         let mut m = ExplorationMap::new(100.0).unwrap();
         m.set(-10, 0, Cell::Open);

@@ -229,10 +229,11 @@ fn core_emergency_stop_and_failing_task_stop_the_robot() {
 
 #[test]
 fn spline_discovery_with_noise_on_terminates_in_the_test_room_without_overlapping_a_wall() {
-    // Table 7-1's odometry noise, the calibrated tracker, three seeds. Measured: swept 0.56–0.67,
-    // mapped 0.88–0.91, finished in 150–270 s of simulated time after 1–3 escapes (one confirms
-    // "explored"; the others follow stalls). 0.5 swept / 0.75 mapped fail a strategy that stalls
-    // against a wall or finishes after its first plan.
+    // Table 7-1's odometry noise, the calibrated tracker, three seeds, the default map-then-sweep mode.
+    // Measured: swept 0.79–0.92, mapped 0.89–0.90, finished in 409–1163 s of simulated time after
+    // 4–17 escapes (one confirms "explored"; the others follow stalls). Mapping alone measured swept
+    // 0.56–0.67, mapped 0.88–0.91; 0.5 swept / 0.75 mapped fail a strategy that stalls against a wall
+    // or finishes after its first plan.
     for seed in 1..=3 {
         let mut o = RunOptions::new("spline-discovery", pose(1000.0, 1500.0, 0.0));
         o.max_sim_s = 1800.0;
