@@ -660,6 +660,13 @@ impl Core {
         self.tasks.running().and(speeds)
     }
 
+    /// A collision-area heat spot `reach_mm` from the robot's centre, `angle_deg` off its heading.
+    fn collision_heat(&mut self, pose: Pose, angle_deg: f64, reach_mm: f64, opacity: f64) {
+        let at = forward(pose.heading_deg + angle_deg) * reach_mm;
+        let spot_mm = self.heat_settings.spot_mm;
+        let _ = self.heat.register_heat(HeatChannel::CollisionArea, pose.x_mm + at.x, pose.y_mm + at.y, opacity, spot_mm);
+    }
+
     fn on_controller_event(&mut self, e: ControllerEvent) {
         let pose = self.tracker.pose();
         let h = self.heat_settings;
@@ -671,15 +678,8 @@ impl Core {
                     (false, true) => -30.0,
                     _ => 0.0,
                 };
-                let at = forward(pose.heading_deg + side_deg)
-                    * self.config.f64(keys::ROBOT_BUMPER_OFFSET_MM);
-                let _ = self.heat.register_heat(
-                    HeatChannel::CollisionArea,
-                    pose.x_mm + at.x,
-                    pose.y_mm + at.y,
-                    h.collision_opacity,
-                    h.spot_mm,
-                );
+                let reach = self.config.f64(keys::ROBOT_BUMPER_OFFSET_MM);
+                self.collision_heat(pose, side_deg, reach, h.collision_opacity);
                 let side = if left && right {
                     "front"
                 } else if left {
@@ -698,14 +698,7 @@ impl Core {
             }
             ControllerEvent::Safety(SafetyEvent::ObjectDetected { range_mm }) => {
                 let reach = self.config.f64(keys::ROBOT_RADIUS_MM) + range_mm;
-                let at = forward(pose.heading_deg) * reach;
-                let _ = self.heat.register_heat(
-                    HeatChannel::CollisionArea,
-                    pose.x_mm + at.x,
-                    pose.y_mm + at.y,
-                    h.object_opacity,
-                    h.spot_mm,
-                );
+                self.collision_heat(pose, 0.0, reach, h.object_opacity);
             }
             ControllerEvent::Safety(
                 e @ (SafetyEvent::BumpLeftToTask { .. } | SafetyEvent::IrBufferLeftToTask { .. }),

@@ -89,8 +89,8 @@ impl MovementTracker {
         self.kind = kind;
     }
 
-    /// `None` takes readings as they come; otherwise [`update_at_wheel_speeds`](Self::update_at_wheel_speeds)
-    /// corrects them first.
+    /// `None` takes readings as they come; otherwise [`corrected`](Self::corrected) undoes the
+    /// encoders' bias before the caller integrates the reading with [`update`](Self::update).
     pub fn set_calibration(&mut self, calibration: Option<OdometryCalibration>) {
         self.calibration = calibration;
     }
@@ -106,12 +106,6 @@ impl MovementTracker {
             Some(c) => c.correct(distance_mm, angle_deg, left_mm_s, right_mm_s),
             None => (distance_mm, angle_deg),
         }
-    }
-
-    /// [`update`](Self::update) with the reading first corrected for the wheel speeds it was taken at.
-    pub fn update_at_wheel_speeds(&mut self, distance_mm: f64, angle_deg: f64, left_mm_s: f64, right_mm_s: f64) -> Pose {
-        let (d, a) = self.corrected(distance_mm, angle_deg, left_mm_s, right_mm_s);
-        self.update(d, a)
     }
 
     pub fn pose(&self) -> Pose {
@@ -305,10 +299,14 @@ mod tests {
     #[test]
     fn calibration_applies_only_when_set() {
         let mut t = MovementTracker::new(TrackerKind::Arc, origin());
-        t.update_at_wheel_speeds(100.0, 0.0, 300.0, 300.0);
+        let step = |t: &mut MovementTracker| {
+            let (d, a) = t.corrected(100.0, 0.0, 300.0, 300.0);
+            t.update(d, a);
+        };
+        step(&mut t);
         assert_abs_diff_eq!(t.pose().x_mm, 1100.0, epsilon = 1e-9);
         t.set_calibration(Some(OdometryCalibration::table_7_1(258.0)));
-        t.update_at_wheel_speeds(100.0, 0.0, 300.0, 300.0);
+        step(&mut t);
         // Table 7-1 at 300 mm/s: 2354 mm reported of 2983 mm driven.
         assert_abs_diff_eq!(t.pose().x_mm, 1200.0 + 100.0 * (2983.0 / 2354.0 - 1.0), epsilon = 1e-9);
     }

@@ -11,10 +11,16 @@ use crate::tasks::TaskState;
 const FRAME_MS: f64 = 15.0;
 
 fn emulator(start: Pose) -> EmulatedCreate {
+    noisy_emulator(start, EmulatorConfig::default().seed, false)
+}
+
+fn noisy_emulator(start: Pose, seed: u64, noise: bool) -> EmulatedCreate {
     EmulatedCreate::new(
         PhysicalMap::test_room(),
         EmulatorConfig {
             start,
+            seed,
+            noise,
             ..Default::default()
         },
     )
@@ -555,16 +561,7 @@ fn drift_with_noise(calibration: &str, seed: u64) -> (f64, f64) {
         y_mm: 1500.0,
         heading_deg: 0.0,
     };
-    let mut emu = EmulatedCreate::new(
-        PhysicalMap::test_room(),
-        EmulatorConfig {
-            start,
-            seed,
-            noise: true,
-            ..Default::default()
-        },
-    )
-    .unwrap();
+    let mut emu = noisy_emulator(start, seed, true);
     let mut core = Core::new(CoreConfig {
         start_pose: Some(start),
         tracker: Some(TrackerKind::Arc),

@@ -241,8 +241,8 @@ impl SplineDiscoveryTask {
         self.escapes_since_progress += 1;
         // The next stall window starts after the escape.
         self.progress_ms = None;
-        let back = self.backtrack_points();
-        let back = (!back.is_empty()).then(|| SplineNavigationTask::new(back, None).ok().map(Box::new)).flatten();
+        let points = self.backtrack_points();
+        let back = if points.is_empty() { None } else { SplineNavigationTask::new(points, None).ok().map(Box::new) };
         Phase::Escape { back, bounce: Box::new(DiscoveryTask::new(Some(self.s.escape_s))) }
     }
 
