@@ -4,7 +4,8 @@
 import { existsSync, mkdirSync, statSync, writeFileSync, readFileSync } from 'node:fs';
 import { join } from 'node:path';
 import {
-  ROOT, CORE, TOOLS, GENERATED, WASM_TARGET, log, run, capture, lockedWasmBindgenVersion, wasmBindgenBin, optimiseWasm,
+  ROOT, CORE, GENERATED, WASM_TARGET, log, run, capture, lockedWasmBindgenVersion, wasmBindgenBin, wasmBindgenVersion,
+  userToolsRoot, optimiseWasm,
 } from './toolchain.mjs';
 
 const release = process.argv.includes('--release');
@@ -27,11 +28,11 @@ function ensureWasmTarget() {
 
 function ensureWasmBindgenCli() {
   const want = lockedWasmBindgenVersion();
-  const have = capture(wasmBindgenBin(), ['--version'])?.trim().split(/\s+/)[1];
-  if (have === want) return;
-  log('wasm-bindgen', `installing wasm-bindgen-cli ${want} into .tools/ (once; takes a few minutes)`);
+  if (wasmBindgenVersion(wasmBindgenBin(want)) === want) return;
+  const root = userToolsRoot(want);
+  log('wasm-bindgen', `installing wasm-bindgen-cli ${want} into ${root} (once per user and version; takes a few minutes)`);
   // No --locked: the CLI's own lock file names crate versions the registry may no longer serve.
-  run('cargo', ['install', 'wasm-bindgen-cli', '--version', want, '--root', TOOLS]);
+  run('cargo', ['install', 'wasm-bindgen-cli', '--version', want, '--root', root]);
 }
 
 function buildCore() {

@@ -1,6 +1,7 @@
 // Shared helpers for the project's own scripts: run a command, find the repo, read versions.
 import { spawnSync } from 'node:child_process';
 import { existsSync, readFileSync } from 'node:fs';
+import { homedir } from 'node:os';
 import { dirname, join } from 'node:path';
 import { fileURLToPath } from 'node:url';
 
@@ -36,8 +37,29 @@ export function lockedWasmBindgenVersion() {
   return m[1];
 }
 
-export function wasmBindgenBin() {
-  return join(TOOLS, 'bin', process.platform === 'win32' ? 'wasm-bindgen.exe' : 'wasm-bindgen');
+const WASM_BINDGEN_EXE = process.platform === 'win32' ? 'wasm-bindgen.exe' : 'wasm-bindgen';
+
+/**
+ * Where the wasm-bindgen CLI of `version` is installed for this user, shared by every clone on the
+ * machine: compiling the CLI is most of a first start (about 10 minutes on two cores), so a second
+ * clone must not pay for it again. `EMSS_TOOLS_CACHE` moves it; otherwise the XDG cache directory.
+ */
+export function userToolsRoot(version) {
+  const cache = process.env.EMSS_TOOLS_CACHE
+    ?? join(process.env.XDG_CACHE_HOME ?? join(homedir(), '.cache'), 'emss');
+  return join(cache, `wasm-bindgen-${version}`);
+}
+
+/** The wasm-bindgen CLI for `version`: a clone-local `.tools/` one (older clones) or the user's. */
+export function wasmBindgenBin(version = lockedWasmBindgenVersion()) {
+  const local = join(TOOLS, 'bin', WASM_BINDGEN_EXE);
+  if (existsSync(local) && wasmBindgenVersion(local) === version) return local;
+  return join(userToolsRoot(version), 'bin', WASM_BINDGEN_EXE);
+}
+
+/** The version a wasm-bindgen binary reports, or null when it cannot run. */
+export function wasmBindgenVersion(bin) {
+  return capture(bin, ['--version'])?.trim().split(/\s+/)[1] ?? null;
 }
 
 /**
