@@ -37,14 +37,16 @@ function ensureWasmBindgenCli() {
 
 function buildCore() {
   log('core', `building core-rs for ${WASM_TARGET}`);
-  run('cargo', ['build', '--release', '--lib', '--target', WASM_TARGET, '--manifest-path', join(CORE, 'Cargo.toml')]);
-  const wasm = join(CORE, 'target', WASM_TARGET, 'release', 'emss_core.wasm');
+  run('cargo', ['build', '--release', '-p', 'emss-wasm', '--lib', '--target', WASM_TARGET, '--manifest-path', join(CORE, 'Cargo.toml')]);
+  const wasm = join(CORE, 'target', WASM_TARGET, 'release', 'emss_wasm.wasm');
   const stamp = join(GENERATED, '.stamp');
   const wanted = `${statSync(wasm).mtimeMs} ${release ? 'opt' : 'dev'}`;
   const outputs = ['emss_core.js', 'emss_core_bg.wasm', 'emss_core.d.ts'].map((f) => join(GENERATED, f));
   if (existsSync(stamp) && readFileSync(stamp, 'utf8') === wanted && outputs.every((f) => existsSync(f))) return;
   mkdirSync(GENERATED, { recursive: true });
-  run(wasmBindgenBin(), [wasm, '--target', 'web', '--out-dir', GENERATED]);
+  // The page imports the bindings as `emss_core.js`: the core as the page sees it, whatever crate
+  // carries the bindings.
+  run(wasmBindgenBin(), [wasm, '--target', 'web', '--out-dir', GENERATED, '--out-name', 'emss_core']);
   if (release) {
     log('core', 'optimising the .wasm with wasm-opt (binaryen from npm)');
     const out = join(GENERATED, 'emss_core_bg.wasm');

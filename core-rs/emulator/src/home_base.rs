@@ -1,0 +1,156 @@
+//! The Home Base (report 3.2): two IR beams and a force field in packet 17, and charging contacts.
+//!
+//! The base sits at `pose` (x, y of its emitter, heading = the direction its beams point into the
+//! room). Seen from the base looking out, the red buoy covers the left sector and the green buoy the
+//! right, overlapping in a narrow strip on the centre line where a robot sees both, which is how the
+//! report's robot tells whether to steer left or right until it is centred.
+//! The force field is a short-range field in front of the base. Every signal needs a clear line of
+//! sight from the emitter to the robot's omnidirectional receiver on the front of the bumper.
+//!
+//! A robot is docked when its centre is within [`DOCK_TOLERANCE_MM`] of the charge point, which is
+//! [`CONTACT_OFFSET_MM`] in front of the emitter, facing the base within [`DOCK_HEADING_TOLERANCE_DEG`].
+
+use emss_engine::geometry::{forward, heading_of, normalize_deg, Pose};
+use crate::physical::PhysicalMap;
+use nalgebra::Vector2;
+
+/// Packet 17 codes (Create OI): base value and flags.
+pub const IR_NOTHING: u8 = 255;
+pub const IR_HOME_BASE: u8 = 240;
+pub const IR_FORCE_FIELD: u8 = 2;
+pub const IR_GREEN_BUOY: u8 = 4;
+pub const IR_RED_BUOY: u8 = 8;
+
+/// Half-width of the strip around the centre line where both buoys overlap, degrees.
+pub const BUOY_OVERLAP_DEG: f64 = 6.0;
+/// How far each buoy sector reaches to its side of the centre line, degrees.
+pub const BUOY_SECTOR_DEG: f64 = 60.0;
+/// Range of the buoys, mm.
+pub const BUOY_RANGE_MM: f64 = 2500.0;
+/// Range and half-angle of the force field, mm and degrees.
+pub const FORCE_FIELD_RANGE_MM: f64 = 600.0;
+pub const FORCE_FIELD_HALF_ANGLE_DEG: f64 = 90.0;
+/// Charge point distance in front of the emitter, mm (robot's radius plus the base's tower).
+pub const CONTACT_OFFSET_MM: f64 = 200.0;
+pub const DOCK_TOLERANCE_MM: f64 = 40.0;
+pub const DOCK_HEADING_TOLERANCE_DEG: f64 = 30.0;
+/// The IR receiver sits on top of the bumper, this far forward of the robot's centre, mm.
+pub const RECEIVER_FORWARD_MM: f64 = 140.0;
+
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct HomeBase {
+    pub pose: Pose,
+}
+
+impl HomeBase {
+    /// Where the robot's centre is when it sits on the contacts.
+    pub fn charge_point(&self) -> Vector2<f64> {
+        Vector2::new(self.pose.x_mm, self.pose.y_mm) + forward(self.pose.heading_deg) * CONTACT_OFFSET_MM
+    }
+
+    /// The robot's pose when docked exactly.
+    pub fn docked_pose(&self) -> Pose {
+        let c = self.charge_point();
+        Pose { x_mm: c.x, y_mm: c.y, heading_deg: normalize_deg(self.pose.heading_deg + 180.0) }
+    }
+
+    pub fn is_docked(&self, robot: Pose) -> bool {
+        let c = self.charge_point();
+        let d = ((robot.x_mm - c.x).powi(2) + (robot.y_mm - c.y).powi(2)).sqrt();
+        let facing = normalize_deg(robot.heading_deg - (self.pose.heading_deg + 180.0)).abs();
+        d <= DOCK_TOLERANCE_MM && facing <= DOCK_HEADING_TOLERANCE_DEG
+    }
+
+    /// Packet 17's value for a robot at `robot`: 255 when nothing is received.
+    pub fn ir_byte(&self, robot: Pose, map: &PhysicalMap) -> u8 {
+        let rx = Vector2::new(robot.x_mm, robot.y_mm) + forward(robot.heading_deg) * RECEIVER_FORWARD_MM;
+        let emitter = Vector2::new(self.pose.x_mm, self.pose.y_mm);
+        let to_rx = rx - emitter;
+        let dist = to_rx.norm();
+        if dist < 1e-9 {
+            return IR_HOME_BASE | IR_FORCE_FIELD | IR_GREEN_BUOY | IR_RED_BUOY;
+        }
+        // Angle of the receiver as seen from the base, counter-clockwise from its heading: positive is
+        // the base's left.
+        let phi = normalize_deg(heading_of(to_rx) - self.pose.heading_deg);
+        let red = dist <= BUOY_RANGE_MM && (-BUOY_OVERLAP_DEG..=BUOY_SECTOR_DEG).contains(&phi);
+        let green = dist <= BUOY_RANGE_MM && (-BUOY_SECTOR_DEG..=BUOY_OVERLAP_DEG).contains(&phi);
+        let field = dist <= FORCE_FIELD_RANGE_MM && phi.abs() <= FORCE_FIELD_HALF_ANGLE_DEG;
+        if !(red || green || field) {
+            return IR_NOTHING;
+        }
+        // Line of sight: nothing solid between emitter and receiver.
+        if let Some(hit) = map.ray_cast(emitter.x, emitter.y, heading_of(to_rx), dist) {
+            if hit < dist - 1e-6 && hit > 0.0 {
+                return IR_NOTHING;
+            }
+        }
+        let mut code = IR_HOME_BASE;
+        if red {
+            code |= IR_RED_BUOY;
+        }
+        if green {
+            code |= IR_GREEN_BUOY;
+        }
+        if field {
+            code |= IR_FORCE_FIELD;
+        }
+        code
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn base() -> HomeBase {
+        // On the test room's west wall, beams pointing east (+x).
+        HomeBase { pose: Pose { x_mm: 60.0, y_mm: 1500.0, heading_deg: 0.0 } }
+    }
+
+    fn robot_at_phi(phi_deg: f64, dist_mm: f64) -> Pose {
+        let b = base();
+        let p = Vector2::new(b.pose.x_mm, b.pose.y_mm) + forward(phi_deg) * dist_mm;
+        // Facing the base, so the receiver is 140 mm nearer along the same line.
+        let heading = normalize_deg(phi_deg + 180.0);
+        let c = p - forward(heading) * RECEIVER_FORWARD_MM;
+        Pose { x_mm: c.x, y_mm: c.y, heading_deg: heading }
+    }
+
+    #[test]
+    fn beams_by_sector() {
+        let m = PhysicalMap::test_room();
+        let b = base();
+        // Codes from the OI spec: 248 red, 244 green, 252 red + green, 254 + force field, 242 field only.
+        assert_eq!(b.ir_byte(robot_at_phi(30.0, 1500.0), &m), 248, "base's left (up the screen): red");
+        assert_eq!(b.ir_byte(robot_at_phi(-30.0, 1500.0), &m), 244, "base's right: green");
+        assert_eq!(b.ir_byte(robot_at_phi(0.0, 1500.0), &m), 252, "centre line: both");
+        assert_eq!(b.ir_byte(robot_at_phi(0.0, 400.0), &m), 254, "close on the centre line: both + field");
+        assert_eq!(b.ir_byte(robot_at_phi(80.0, 400.0), &m), 242, "close, off to the side: field only");
+        assert_eq!(b.ir_byte(robot_at_phi(80.0, 1500.0), &m), 255, "outside every sector");
+        assert_eq!(b.ir_byte(robot_at_phi(0.0, 3000.0), &m), 255, "out of range");
+    }
+
+    #[test]
+    fn walls_block_the_beams() {
+        // Base west of the box (x 2800…3200, y 800…1200), robot east of it, both at y = 1000.
+        let m = PhysicalMap::test_room();
+        let b = HomeBase { pose: Pose { x_mm: 1500.0, y_mm: 1000.0, heading_deg: 0.0 } };
+        let robot = Pose { x_mm: 3600.0, y_mm: 1000.0, heading_deg: 180.0 };
+        assert_eq!(b.ir_byte(robot, &m), 255);
+        let robot = Pose { x_mm: 2600.0, y_mm: 1000.0, heading_deg: 180.0 };
+        assert_eq!(b.ir_byte(robot, &m), 252);
+    }
+
+    #[test]
+    fn docked_pose_is_docked() {
+        let b = base();
+        assert!(b.is_docked(b.docked_pose()));
+        let mut p = b.docked_pose();
+        p.x_mm += 50.0;
+        assert!(!b.is_docked(p));
+        let mut p = b.docked_pose();
+        p.heading_deg = 0.0;
+        assert!(!b.is_docked(p), "facing away");
+    }
+}

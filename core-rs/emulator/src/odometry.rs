@@ -1,0 +1,152 @@
+//! The distance (19) and angle (20) packets: wheel-encoder travel since the last read, as integers.
+//!
+//! The robot resets its counters on every read, so a client that sums the readings gets the total. To
+//! keep that true with integer packets the fraction left over at a read is carried into the next one
+//! (truncated toward zero, so a slow movement reads 0, 0, 1, 0, …), and the sum of all readings stays
+//! within one unit of the true total — no drift however often it is read.
+//!
+//! With noise on, each wheel's encoder travel is scaled by the under-reporting fitted to table 7-1 for
+//! that wheel's speed, times a small seeded jitter. With `coarse_angle` the angle's fraction is dropped
+//! at every read instead of carried, which is how the Create 1 loses small turns when polled often.
+
+use rand::Rng;
+use rand_distr::StandardNormal;
+use rand_pcg::Pcg64;
+
+use emss_engine::odometry_error::{fitted_ratios, ratio_at};
+
+/// Relative standard deviation of the per-step encoder jitter with noise on. Not from the table (its
+/// runs are too few to separate jitter from the stop overshoot); small enough to average out over a run.
+pub const ENCODER_JITTER: f64 = 0.03;
+
+#[derive(Debug, Clone)]
+pub struct Odometry {
+    wheel_base_mm: f64,
+    noise: bool,
+    coarse_angle: bool,
+    ratios: Vec<(f64, f64)>,
+    /// Reported travel not yet read, mm and degrees.
+    distance_acc_mm: f64,
+    angle_acc_deg: f64,
+    /// Everything ever reported by reads (for tests and the state view).
+    pub total_read_distance_mm: i64,
+    pub total_read_angle_deg: i64,
+}
+
+impl Odometry {
+    pub fn new(wheel_base_mm: f64, noise: bool, coarse_angle: bool) -> Self {
+        Odometry {
+            wheel_base_mm,
+            noise,
+            coarse_angle,
+            ratios: fitted_ratios(),
+            distance_acc_mm: 0.0,
+            angle_acc_deg: 0.0,
+            total_read_distance_mm: 0,
+            total_read_angle_deg: 0,
+        }
+    }
+
+    /// Record wheel travel (mm, signed) done at wheel speeds (mm/s) — what the encoders count.
+    pub fn record(&mut self, left_mm: f64, right_mm: f64, left_mm_s: f64, right_mm_s: f64, rng: &mut Pcg64) {
+        let (l, r) = if self.noise {
+            let jl = ENCODER_JITTER * rng.sample::<f64, _>(StandardNormal);
+            let jr = ENCODER_JITTER * rng.sample::<f64, _>(StandardNormal);
+            (
+                left_mm * ratio_at(&self.ratios, left_mm_s) * (1.0 + jl),
+                right_mm * ratio_at(&self.ratios, right_mm_s) * (1.0 + jr),
+            )
+        } else {
+            (left_mm, right_mm)
+        };
+        self.distance_acc_mm += (l + r) / 2.0;
+        self.angle_acc_deg += ((r - l) / self.wheel_base_mm).to_degrees();
+    }
+
+    /// Read-and-reset the distance packet.
+    pub fn take_distance_mm(&mut self) -> i16 {
+        let v = take(&mut self.distance_acc_mm, false);
+        self.total_read_distance_mm += i64::from(v);
+        v
+    }
+
+    /// Read-and-reset the angle packet.
+    pub fn take_angle_deg(&mut self) -> i16 {
+        let v = take(&mut self.angle_acc_deg, self.coarse_angle);
+        self.total_read_angle_deg += i64::from(v);
+        v
+    }
+
+    /// Unread distance and angle (for the state view).
+    pub fn pending(&self) -> (f64, f64) {
+        (self.distance_acc_mm, self.angle_acc_deg)
+    }
+}
+
+/// Integer part toward zero, saturated to the packet's s16; the fraction stays for the next read
+/// unless `drop_fraction`. Travel beyond the s16 range is lost, as on the robot.
+fn take(acc: &mut f64, drop_fraction: bool) -> i16 {
+    if !acc.is_finite() {
+        *acc = 0.0;
+        return 0;
+    }
+    let whole = acc.trunc().clamp(f64::from(i16::MIN), f64::from(i16::MAX));
+    *acc -= whole;
+    if drop_fraction || acc.abs() >= 1.0 {
+        *acc = 0.0;
+    }
+    whole as i16
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::SeedableRng;
+
+    #[test]
+    fn carried_fraction_never_drifts() {
+        let mut o = Odometry::new(258.0, false, false);
+        let mut rng = Pcg64::seed_from_u64(1);
+        let mut sum = 0i64;
+        // 0.37 mm per step, read every step: each read is 0 or 1, but the sum tracks the truth.
+        for i in 1..=10_000 {
+            o.record(0.37, 0.37, 24.7, 24.7, &mut rng);
+            sum += i64::from(o.take_distance_mm());
+            assert!((0.37 * i as f64 - sum as f64) < 1.0 + 1e-9);
+            assert!((0.37 * i as f64 - sum as f64) > -1e-9);
+        }
+        // Negative travel truncates toward zero too.
+        let mut o = Odometry::new(258.0, false, false);
+        o.record(-2.5, -2.5, -100.0, -100.0, &mut rng);
+        assert_eq!(o.take_distance_mm(), -2);
+        o.record(-0.6, -0.6, -100.0, -100.0, &mut rng);
+        assert_eq!(o.take_distance_mm(), -1);
+    }
+
+    #[test]
+    fn coarse_angle_loses_small_turns() {
+        let mut rng = Pcg64::seed_from_u64(1);
+        let mut fine = Odometry::new(258.0, false, false);
+        let mut coarse = Odometry::new(258.0, false, true);
+        let (mut sf, mut sc) = (0i64, 0i64);
+        for _ in 0..100 {
+            // 0.5° per step.
+            let d = 258.0 * 0.5f64.to_radians() / 2.0;
+            fine.record(-d, d, -10.0, 10.0, &mut rng);
+            coarse.record(-d, d, -10.0, 10.0, &mut rng);
+            sf += i64::from(fine.take_angle_deg());
+            sc += i64::from(coarse.take_angle_deg());
+        }
+        assert!((sf - 50).abs() <= 1, "{sf}");
+        assert_eq!(sc, 0);
+    }
+
+    #[test]
+    fn saturates_at_s16() {
+        let mut rng = Pcg64::seed_from_u64(1);
+        let mut o = Odometry::new(258.0, false, false);
+        o.record(40_000.0, 40_000.0, 500.0, 500.0, &mut rng);
+        assert_eq!(o.take_distance_mm(), i16::MAX);
+        assert_eq!(o.take_distance_mm(), 0);
+    }
+}

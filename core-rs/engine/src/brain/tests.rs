@@ -1,0 +1,511 @@
+use super::*;
+use emss_oi::encode_stream_frame;
+use crate::tasks::{Task, TaskError, TaskStep};
+use approx::assert_abs_diff_eq;
+use proptest::prelude::*;
+
+const DRIVE_DIRECT: u8 = 145;
+
+fn core() -> Core {
+    Core::new(CoreConfig {
+        start_pose: Some(Pose {
+            x_mm: 1000.0,
+            y_mm: 1000.0,
+            heading_deg: 0.0,
+        }),
+        // Synthetic frames carry exact readings.
+        exact_encoders: true,
+        ..Default::default()
+    })
+    .unwrap()
+}
+
+/// A robot at rest in Safe mode, nothing ahead (IR saturated).
+fn quiet_frame() -> SensorFrame {
+    SensorFrame {
+        oi_mode: OiMode::Safe,
+        cargo_bay_analog: ir_range::SATURATED_ANALOG,
+        ..Default::default()
+    }
+}
+
+fn frame_bytes(f: &SensorFrame) -> Vec<u8> {
+    encode_stream_frame(&STREAM_PACKETS, f)
+}
+
+/// Decodes the Drive Direct commands in `bytes` as (left, right).
+fn drives(bytes: &[u8]) -> Vec<(i32, i32)> {
+    let mut out = Vec::new();
+    let mut i = 0;
+    while i < bytes.len() {
+        if bytes[i] == DRIVE_DIRECT && i + 4 < bytes.len() {
+            let right = i16::from_be_bytes([bytes[i + 1], bytes[i + 2]]) as i32;
+            let left = i16::from_be_bytes([bytes[i + 3], bytes[i + 4]]) as i32;
+            out.push((left, right));
+            i += 5;
+        } else {
+            i += 1;
+        }
+    }
+    out
+}
+
+/// Connects and feeds one quiet frame at t = 0.
+fn connected() -> Core {
+    let mut c = core();
+    c.startup_bytes();
+    c.on_serial_bytes(&frame_bytes(&quiet_frame()));
+    c.tick(0.0);
+    c
+}
+
+#[test]
+fn startup_is_start_safe_and_a_stream_of_the_used_packets() {
+    let mut c = core();
+    let b = c.startup_bytes();
+    // OI spec: Start 128, Safe 131, Stream 148 N ids…
+    assert_eq!(
+        b,
+        vec![128, 131, 148, 14, 7, 19, 20, 42, 41, 33, 35, 22, 23, 25, 26, 21, 34, 17]
+    );
+    let mut full = Core::new(CoreConfig {
+        full_mode: true,
+        ..Default::default()
+    })
+    .unwrap();
+    assert_eq!(&full.startup_bytes()[..2], &[128, 132]);
+    assert!(full
+        .snapshot()
+        .log
+        .iter()
+        .any(|e| e.level == LogLevel::Warning && e.message.contains("cliff")));
+    assert_eq!(core().full_mode_bytes(), vec![132]);
+}
+
+#[test]
+fn stream_fits_the_link_budget() {
+    let b = Core::link_budget();
+    println!(
+        "core stream: {} packets, {} bytes per 15 ms frame, {:.1} % of 57600 baud ({:.0} B/s)",
+        STREAM_PACKETS.len(),
+        b.bytes_per_frame,
+        b.share_of_57600 * 100.0,
+        b.bytes_per_second
+    );
+    // 3 framing bytes + 14 ids + data 1+2+2+2+2+2+1+2+2+2+2+1+1+1 = 40.
+    assert_eq!(b.bytes_per_frame, 40);
+    assert!(
+        b.share_of_57600 < 0.5,
+        "the stream should leave room on the link"
+    );
+}
+
+#[test]
+fn ir_reading_uses_table_7_2_at_the_tabulated_points_and_between() {
+    let csv = include_str!("../../../data/ir_range_finder_table_7_2.csv");
+    let mut rows = 0;
+    for line in csv.lines().skip(1) {
+        let cols: Vec<f64> = line.split(',').map(|v| v.trim().parse().unwrap()).collect();
+        let (measured_mm, analog) = (cols[0], cols[3] as u16);
+        let mut c = connected();
+        c.on_serial_bytes(&frame_bytes(&SensorFrame {
+            cargo_bay_analog: analog,
+            ..quiet_frame()
+        }));
+        c.tick(15.0);
+        // The core reports the gap from the robot's front edge: the table's measured column.
+        let got = c.snapshot().ir_range_mm.unwrap();
+        assert_abs_diff_eq!(got, measured_mm, epsilon = 1e-9);
+        rows += 1;
+    }
+    assert_eq!(rows, 19);
+    // Between points: 287 lies between (100 mm, 320) and (150 mm, 254): 100 + 33/66·50 = 125 mm.
+    let mut c = connected();
+    c.on_serial_bytes(&frame_bytes(&SensorFrame {
+        cargo_bay_analog: 287,
+        ..quiet_frame()
+    }));
+    c.tick(15.0);
+    assert_abs_diff_eq!(c.ir_range_mm().unwrap(), 125.0, epsilon = 1e-9);
+    // Fainter than the table: nothing in range.
+    c.on_serial_bytes(&frame_bytes(&SensorFrame {
+        cargo_bay_analog: 60,
+        ..quiet_frame()
+    }));
+    c.tick(30.0);
+    assert_eq!(c.ir_range_mm(), None);
+}
+
+#[test]
+fn drive_commands_go_out_only_on_change_and_as_keep_alive() {
+    let mut c = connected();
+    c.set_joystick(0.0, 1.0).unwrap();
+    let mut sent = Vec::new();
+    for k in 1..=100 {
+        let t = k as f64 * 15.0;
+        c.on_serial_bytes(&frame_bytes(&quiet_frame()));
+        let b = c.tick(t);
+        for d in drives(&b) {
+            sent.push((t, d));
+        }
+    }
+    // First tick after the joystick: 300 mm/s both wheels; then silence until the 1 s keep-alive.
+    assert_eq!(sent[0], (15.0, (300, 300)));
+    assert_eq!(sent.len(), 2, "{sent:?}");
+    assert!(sent[1].0 >= 1015.0 && sent[1].1 == (300, 300));
+}
+
+#[test]
+fn no_drive_command_before_the_robot_answered() {
+    let mut c = core();
+    c.startup_bytes();
+    c.set_joystick(0.0, 1.0).unwrap();
+    let b = c.tick(0.0);
+    assert!(drives(&b).iter().all(|&d| d == (0, 0)), "{:?}", drives(&b));
+}
+
+#[test]
+fn watchdog_stops_without_frames_and_resumes_only_on_release() {
+    let mut c = connected();
+    c.set_joystick(0.0, 1.0).unwrap();
+    c.on_serial_bytes(&frame_bytes(&quiet_frame()));
+    assert_eq!(drives(&c.tick(15.0)), vec![(300, 300)]);
+    // Frames stop. Within 200 ms nothing happens…
+    for t in [65.0, 115.0, 165.0, 215.0] {
+        assert!(drives(&c.tick(t)).is_empty(), "t={t}");
+    }
+    // …past it, the stop goes out and the snapshot says why.
+    assert_eq!(drives(&c.tick(265.0)), vec![(0, 0)]);
+    let s = c.snapshot();
+    assert!(s.watchdog.tripped && s.emergency_stop);
+    assert!(
+        s.watchdog
+            .reason
+            .as_deref()
+            .unwrap()
+            .contains("no valid sensor frame"),
+        "{:?}",
+        s.watchdog.reason
+    );
+    assert_eq!(s.mode, EmssMode::EmergencyStop);
+    // Frames come back and the joystick is still held: the robot stays stopped.
+    for k in 0..10 {
+        c.on_serial_bytes(&frame_bytes(&quiet_frame()));
+        let _ = c.set_joystick(0.0, 1.0);
+        let b = c.tick(280.0 + 15.0 * k as f64);
+        assert!(drives(&b).iter().all(|&d| d == (0, 0)));
+    }
+    // The user's release, then the joystick drives again.
+    c.release_emergency_stop();
+    c.set_joystick(0.0, 1.0).unwrap();
+    c.on_serial_bytes(&frame_bytes(&quiet_frame()));
+    assert_eq!(drives(&c.tick(450.0)), vec![(300, 300)]);
+    assert!(!c.snapshot().watchdog.tripped);
+}
+
+#[test]
+fn watchdog_stops_when_the_core_was_not_ticked() {
+    let mut c = connected();
+    c.set_joystick(0.0, 1.0).unwrap();
+    c.on_serial_bytes(&frame_bytes(&quiet_frame()));
+    c.tick(15.0);
+    // The worker stalled for 300 ms; frames piled up meanwhile.
+    for _ in 0..20 {
+        c.on_serial_bytes(&frame_bytes(&quiet_frame()));
+    }
+    assert_eq!(drives(&c.tick(315.0)), vec![(0, 0)]);
+    assert!(c.snapshot().watchdog.reason.unwrap().contains("not ticked"));
+}
+
+/// A task that always wants to drive ahead at 250 mm/s.
+struct Pusher;
+impl Task for Pusher {
+    fn name(&self) -> &str {
+        "pusher"
+    }
+    fn tick(&mut self, _: &TaskContext) -> Result<TaskStep, TaskError> {
+        Ok(TaskStep::Drive(WheelSpeeds {
+            left_mm_s: 250.0,
+            right_mm_s: 250.0,
+        }))
+    }
+    fn progress(&self) -> f64 {
+        0.0
+    }
+    fn figures(&self) -> serde_json::Value {
+        serde_json::Value::Null
+    }
+}
+
+#[test]
+fn tasks_drive_through_the_controller_and_cannot_bypass_the_emergency_stop() {
+    let mut c = connected();
+    c.tasks_mut().push(Box::new(Pusher));
+    c.tasks_mut().start();
+    c.on_serial_bytes(&frame_bytes(&quiet_frame()));
+    assert_eq!(drives(&c.tick(15.0)), vec![(250, 250)]);
+    assert_eq!(c.snapshot().mode, EmssMode::WheelDrive);
+    // The button: stop bytes at once, and every later tick stays stopped.
+    assert_eq!(drives(&c.emergency_stop()), vec![(0, 0)]);
+    for k in 2..50 {
+        c.on_serial_bytes(&frame_bytes(&quiet_frame()));
+        let b = c.tick(15.0 * k as f64);
+        assert!(drives(&b).iter().all(|&d| d == (0, 0)));
+    }
+    assert!(!c.snapshot().task_running);
+}
+
+#[test]
+fn a_bump_stops_the_robot_and_paints_red_at_the_bumper() {
+    let mut c = connected();
+    c.set_joystick(0.0, 1.0).unwrap();
+    c.on_serial_bytes(&frame_bytes(&quiet_frame()));
+    c.tick(15.0);
+    c.on_serial_bytes(&frame_bytes(&SensorFrame {
+        bump_left: true,
+        bump_right: true,
+        ..quiet_frame()
+    }));
+    assert_eq!(drives(&c.tick(30.0)), vec![(0, 0)]);
+    let s = c.snapshot();
+    assert!(s.emergency_stop_reason.unwrap().contains("collision"));
+    assert!(s.log.iter().any(|e| e.level == LogLevel::Collision));
+    // Robot at (1000, 1000) facing +x: the bumper is 165 mm ahead.
+    assert!(c.channel_value(HeatChannel::CollisionArea, 1165.0, 1000.0) > 0.0);
+    assert_eq!(
+        c.channel_value(HeatChannel::CollisionArea, 1000.0, 1000.0),
+        0.0
+    );
+}
+
+#[test]
+fn an_ir_obstacle_inside_the_buffer_stops_and_is_painted_ahead() {
+    let mut c = connected();
+    c.set_joystick(0.0, 1.0).unwrap();
+    // 50 mm from the front (analog 429), inside the 100 mm default buffer.
+    c.on_serial_bytes(&frame_bytes(&SensorFrame {
+        cargo_bay_analog: 429,
+        ..quiet_frame()
+    }));
+    // The robot was standing (last command 0, 0), so the stop needs no new bytes: none may drive.
+    assert!(drives(&c.tick(15.0)).iter().all(|&d| d == (0, 0)));
+    assert_eq!(c.snapshot().wheels, WheelSpeeds::default());
+    assert!(c
+        .snapshot()
+        .emergency_stop_reason
+        .unwrap()
+        .contains("50 mm"));
+    // Obstacle at centre + radius 165 + 50 ahead.
+    assert!(c.channel_value(HeatChannel::CollisionArea, 1215.0, 1000.0) > 0.0);
+}
+
+#[test]
+fn odometry_moves_the_tracked_pose_and_leaves_a_green_trail() {
+    let mut c = connected();
+    for k in 1..=50 {
+        c.on_serial_bytes(&frame_bytes(&SensorFrame {
+            distance_mm: 10,
+            ..quiet_frame()
+        }));
+        c.tick(15.0 * k as f64);
+    }
+    let p = c.pose();
+    assert_abs_diff_eq!(p.x_mm, 1500.0, epsilon = 1e-9);
+    assert_abs_diff_eq!(p.y_mm, 1000.0, epsilon = 1e-9);
+    for x in [1100.0, 1250.0, 1450.0] {
+        assert!(
+            c.channel_value(HeatChannel::OpenArea, x, 1000.0) > 0.0,
+            "x={x}"
+        );
+    }
+    assert_eq!(c.channel_value(HeatChannel::OpenArea, 1250.0, 1200.0), 0.0);
+    assert!(!c.heat().tiles_since(0).is_empty());
+}
+
+#[test]
+fn block_move_progresses_from_odometry_and_finishes() {
+    let mut c = connected();
+    c.block_move(100.0, 200.0).unwrap();
+    let mut last = (0, 0);
+    for k in 1..200 {
+        // Emulated odometry: what the last command would have driven in 15 ms.
+        let d = ((last.0 + last.1) as f64 / 2.0 * 0.015).round() as i16;
+        c.on_serial_bytes(&frame_bytes(&SensorFrame {
+            distance_mm: d,
+            ..quiet_frame()
+        }));
+        if let Some(&cmd) = drives(&c.tick(15.0 * k as f64)).last() {
+            last = cmd;
+        }
+    }
+    assert_eq!(last, (0, 0));
+    assert_eq!(c.snapshot().mode, EmssMode::Idle);
+    assert!(
+        (c.pose().x_mm - 1100.0).abs() <= 4.0,
+        "x = {}",
+        c.pose().x_mm
+    );
+}
+
+#[test]
+fn robot_dropping_to_passive_stops_and_release_resends_safe() {
+    let mut c = connected();
+    c.set_joystick(0.0, 1.0).unwrap();
+    c.on_serial_bytes(&frame_bytes(&SensorFrame {
+        oi_mode: OiMode::Passive,
+        ..quiet_frame()
+    }));
+    c.tick(15.0);
+    assert!(c
+        .snapshot()
+        .emergency_stop_reason
+        .unwrap()
+        .contains("left Safe mode"));
+    c.release_emergency_stop();
+    let b = c.tick(30.0);
+    assert_eq!(b.first(), Some(&131));
+}
+
+#[test]
+fn snapshot_log_holds_new_entries_once_and_serializes() {
+    let mut c = connected();
+    c.set_wall_clock_ms(1.7e12);
+    let first = c.snapshot();
+    assert!(!first.log.is_empty());
+    c.emergency_stop();
+    let second = c.snapshot();
+    assert!(second
+        .log
+        .iter()
+        .all(|e| e.seq > first.log.last().unwrap().seq));
+    assert!(second
+        .log
+        .iter()
+        .any(|e| e.message.contains("EMERGENCY STOP") && e.wall_ms == Some(1.7e12)));
+    let json = serde_json::to_string(&second).unwrap();
+    for key in [
+        "\"pose\"",
+        "\"wheels\"",
+        "\"mode\":\"EmergencyStop\"",
+        "\"watchdog\"",
+        "\"sensors\"",
+        "\"level\":\"mode\"",
+    ] {
+        assert!(json.contains(key), "{key} missing in {json}");
+    }
+    assert!(c.snapshot().log.is_empty());
+}
+
+#[test]
+fn settings_are_validated_and_applied() {
+    let mut c = connected();
+    let e = c
+        .import_settings_json(r#"{"emss_controller.ir_emergency_stop_buffer_mm": 5000}"#)
+        .unwrap_err();
+    assert!(e.to_string().contains("5000"), "{e}");
+    c.import_settings_json(r#"{"emss_controller.ir_emergency_stop_buffer_mm": 300}"#)
+        .unwrap();
+    assert_eq!(c.controller().settings().ir_emergency_buffer_mm, 300.0);
+    assert!(Core::new(CoreConfig {
+        heat_cell_mm: 0.0,
+        ..Default::default()
+    })
+    .is_err());
+    let cfg: CoreConfig = serde_json::from_str(
+        r#"{"controller":"fluid","tracker":"raw","fullMode":true,"start_pose":null}"#,
+    )
+    .unwrap();
+    assert_eq!(
+        (cfg.controller, cfg.tracker, cfg.full_mode),
+        (ControllerKind::Fluid, Some(TrackerKind::Raw), true)
+    );
+}
+
+proptest! {
+    #[test]
+    fn garbage_bytes_never_panic_nor_move_the_robot(chunks in proptest::collection::vec(proptest::collection::vec(any::<u8>(), 0..64), 1..20)) {
+        let mut c = connected();
+        for (k, chunk) in chunks.iter().enumerate() {
+            c.on_serial_bytes(chunk);
+            let b = c.tick(15.0 * (k + 1) as f64);
+            // Nobody asked to drive: whatever the bytes, only stops (or nothing) go out.
+            prop_assert!(drives(&b).iter().all(|&d| d == (0, 0)));
+        }
+    }
+}
+
+#[test]
+fn the_joystick_takes_over_from_a_running_task() {
+    let mut c = connected();
+    c.tasks_mut().push(Box::new(Pusher));
+    c.tasks_mut().start();
+    c.on_serial_bytes(&frame_bytes(&quiet_frame()));
+    assert_eq!(drives(&c.tick(15.0)), vec![(250, 250)]);
+    c.set_joystick(0.0, 0.5).unwrap();
+    c.on_serial_bytes(&frame_bytes(&quiet_frame()));
+    let d = drives(&c.tick(30.0));
+    assert_eq!(d.len(), 1);
+    assert!(d[0].0 == d[0].1 && d[0].0 > 0 && d[0].0 < 250, "{d:?}");
+    assert!(!c.snapshot().task_running);
+    assert_eq!(c.controller().mode(), EmssMode::Joystick);
+}
+
+#[test]
+fn tasks_are_added_by_registry_name_with_clear_errors() {
+    let mut c = connected();
+    let e = c.add_task("teleport", &[], &[]).unwrap_err().to_string();
+    assert!(e.contains("teleport"), "{e}");
+    let known = crate::registry::specs_json();
+    let first: serde_json::Value = serde_json::from_str(&known).unwrap();
+    let name = first[0]["name"].as_str().unwrap().to_string();
+    let params: Vec<(String, String)> =
+        if name == "spline-navigation" || first[0]["params"].to_string().contains("Points") {
+            vec![("nav".into(), "1500,1000;2000,1200".into())]
+        } else {
+            Vec::new()
+        };
+    let id = c.add_task(&name, &params, &[]).unwrap();
+    assert!(c.tasks().list().iter().any(|t| t.id == id));
+}
+
+#[test]
+fn the_robot_map_starts_over_only_when_its_cell_size_changes() {
+    let mut c = Core::new(CoreConfig::default()).unwrap();
+    assert_eq!(c.exploration().map().cell_mm(), 100.0); // the schema's exploration grid default
+    c.import_settings_json(r#"{"emss_controller.ir_emergency_stop_buffer_mm": 300}"#)
+        .unwrap();
+    assert_eq!(c.exploration().map().cell_mm(), 100.0);
+    c.import_settings_json(r#"{"spline_discovery.exploration_grid_size_mm": 50}"#)
+        .unwrap();
+    assert_eq!(c.exploration().map().cell_mm(), 50.0);
+    // Out of the schema's range: refused with the value named, and the map keeps its cells.
+    let e = c
+        .import_settings_json(r#"{"spline_discovery.exploration_grid_size_mm": 5}"#)
+        .unwrap_err();
+    assert!(e.to_string().contains('5'), "{e}");
+    assert_eq!(c.exploration().map().cell_mm(), 50.0);
+}
+
+#[test]
+fn auto_calibration_follows_the_page_s_exact_encoders_flag() {
+    let ready = |json: &str| {
+        let cfg: CoreConfig = serde_json::from_str(json).unwrap();
+        let mut c = Core::new(cfg).unwrap();
+        let line = c.snapshot().log.iter().find(|l| l.message.starts_with("core ready")).map(|l| l.message.clone());
+        (c.tracker().calibration().is_some(), line.unwrap_or_default())
+    };
+    let (on, line) = ready("{}");
+    assert!(on && line.contains("odometry calibration table 7-1 (auto)"), "{line}");
+    let (on, line) = ready(r#"{"exactEncoders": true}"#);
+    assert!(!on && line.contains("odometry calibration none (auto)"), "{line}");
+    // An explicit choice wins over the flag.
+    let (on, _) = ready(r#"{"exactEncoders": true, "settings": {"tracker.odometry_calibration": "table_7_1"}}"#);
+    assert!(on);
+    let (on, _) = ready(r#"{"settings": {"tracker.odometry_calibration": "none"}}"#);
+    assert!(!on);
+    let err = Core::new(serde_json::from_str(r#"{"settings": {"tracker.odometry_calibration": "kalman"}}"#).unwrap())
+        .err()
+        .map(|e| e.to_string())
+        .unwrap_or_default();
+    assert!(err.contains("kalman") && err.contains("table_7_1"), "{err}");
+}

@@ -1,0 +1,538 @@
+//! The Spline Discovery Task (report 5.3.7.6, Code 5-18 … 5-26): explore by driving splines along the
+//! cut level of the height map, re-planning as the robot's map grows.
+//!
+//! Each tick: update the robot's map from its senses; while following a spline, look ahead over the
+//! sweep angle and range on that map — an obstacle in the critical area stops the robot and turns it
+//! away, one farther ahead makes it re-plan; a bump backs off and turns. When a spline ends, re-plan:
+//! window, flood, cut, sort, thin (`plan_cut_path`). It finishes when no height above the termination
+//! level remains in the window.
+//!
+//! Guards the report lacks: the cut level can fail to give three points (then drive to the peak, or
+//! stop); and a stall guard notices when re-plans stop adding anything to the map. A stall first sends
+//! the robot on an escape — a spell of the bounce Discovery, which needs no plan and so is not misled by
+//! a map that odometry drift has bent out of shape — and ends the task only when escapes stop helping
+//! too, so it cannot re-plan forever.
+
+use nalgebra::Vector2;
+use serde::{Deserialize, Serialize};
+
+use super::cut_level::Termination;
+use super::height_map::Discovered;
+use super::recovery::{freer_side_deg, Recovery};
+use crate::sensing::Senses;
+use super::{plan_cut_path, CutPlan, CutPlanSettings};
+use crate::config::{keys, Config};
+use crate::maps::exploration::{Cell, ExplorationMap};
+use crate::discovery::bounce::DiscoveryTask;
+use crate::tasks::spline_navigation::SplineNavigationTask;
+use crate::tasks::{Task, TaskContext, TaskError, TaskStep};
+
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct SplineDiscoverySettings {
+    pub plan: CutPlanSettings,
+    /// SPLINEDISCOVERYTASK_EXPLORATION_MAP_GRID_SIZE.
+    pub cell_mm: f64,
+    /// SPLINEDISCOVERYTASK_SWEEP_ANGLE, SPLINEDISCOVERYTASK_RANGE_MM (beyond the bumper).
+    pub sweep_deg: f64,
+    pub range_mm: f64,
+    /// SPLINENAVIGATIONTASK_CRITICAL_AREA_DISTANCE_MM, measured from the bumper here.
+    pub critical_mm: f64,
+    /// SPLINEDISCOVERYTASK_DETOUR_ANGLE: the turn after a critical obstacle or a bump (report: 90°).
+    pub detour_deg: f64,
+    pub robot_radius_mm: f64,
+    /// The task gives up when the map has not gained `stall_min_cells` known cells for `stall_s` seconds
+    /// (with at least a few re-plans tried meanwhile): nothing reachable is left to learn.
+    pub stall_s: f64,
+    pub stall_min_cells: usize,
+    /// Add to `stall_s` the time the longest plan since the last gain takes to drive (its length over
+    /// the target speed): in a large open space the next unknown area can be a long drive across floor
+    /// already known, and a fixed 90 s would stop the robot on the way there.
+    pub stall_scales_with_drive: bool,
+    /// Turn once on the spot at the start so the IR paints a first circle of the room.
+    pub initial_scan: bool,
+    /// Length of one escape (bounce Discovery) after a stall, s.
+    pub escape_s: f64,
+    /// Stalls in a row, each followed by an escape that taught the map nothing, before the task ends.
+    pub max_escapes: u32,
+    /// Take the termination criterion's word only after one escape has failed to find anything new:
+    /// with odometry drift a room can look closed in the robot's map while a doorway is still open.
+    pub confirm_explored: bool,
+    /// Once the room is mapped (seen or swept), go on until its floor is swept too: plan again with
+    /// only swept cells counting as discovered. A no-op when `plan.discovered` is already `OpenOnly`.
+    pub then_sweep: bool,
+}
+
+impl Default for SplineDiscoverySettings {
+    fn default() -> Self {
+        Self {
+            plan: CutPlanSettings {
+                relative_width_mm: 16_000.0,
+                relative_height_mm: 16_000.0,
+                cut_level: 3,
+                max_height: 60,
+                cut_point_distance_mm: 300.0,
+                min_points: 3,
+                termination: Termination::AtOrBelow(1),
+                flood_mode: super::height_map::FloodMode::ObstaclesBlock,
+                max_jump_mm: 500.0,
+                seal_mm: 150.0,
+                discovered: super::height_map::Discovered::OpenOrSeen,
+                route_inflate_mm: 130.0,
+            },
+            cell_mm: 100.0,
+            sweep_deg: 30.0,
+            range_mm: 300.0,
+            critical_mm: 120.0,
+            detour_deg: 90.0,
+            robot_radius_mm: 165.0,
+            stall_s: 60.0,
+            stall_min_cells: 10,
+            stall_scales_with_drive: true,
+            initial_scan: true,
+            escape_s: 45.0,
+            max_escapes: 3,
+            confirm_explored: true,
+            then_sweep: true,
+        }
+    }
+}
+
+impl SplineDiscoverySettings {
+    /// The defaults, with every SPLINEDISCOVERYTASK_* key that means something here read from the
+    /// configuration (grid size, sweep angle, range, window, cut level and maximum height in flood steps,
+    /// cut-point distance, detour angle) plus the robot radius. Not read: the report's command interval
+    /// (the task ticks with the Core) and TERRAIN_UNKNOWN_HEIGHT (the report's sentinel for an unreached
+    /// cell; the flood here uses its own). `CutPlanSettings::check` still bounds them when planning.
+    pub fn from_config(c: &Config) -> Self {
+        let d = Self::default();
+        let steps = |key: &str| c.i64(key).clamp(1, i64::from(i32::MAX));
+        Self {
+            cell_mm: c.f64(keys::SPLINE_DISCOVERY_GRID_SIZE_MM),
+            sweep_deg: c.f64(keys::SPLINE_DISCOVERY_SWEEP_ANGLE_DEG),
+            range_mm: c.f64(keys::SPLINE_DISCOVERY_RANGE_MM),
+            detour_deg: c.f64(keys::SPLINE_DISCOVERY_DETOUR_ANGLE_DEG),
+            plan: CutPlanSettings {
+                relative_width_mm: c.f64(keys::SPLINE_DISCOVERY_REL_WIDTH_MM),
+                relative_height_mm: c.f64(keys::SPLINE_DISCOVERY_REL_HEIGHT_MM),
+                cut_level: steps(keys::SPLINE_DISCOVERY_CUT_LEVEL) as i32,
+                max_height: steps(keys::SPLINE_DISCOVERY_MAX_HEIGHT) as u32,
+                cut_point_distance_mm: c.f64(keys::SPLINE_DISCOVERY_CUT_POINT_DISTANCE_MM),
+                ..d.plan
+            },
+            robot_radius_mm: c.f64(keys::ROBOT_RADIUS_MM),
+            ..d
+        }
+    }
+}
+
+enum Phase {
+    Start,
+    Scan(Recovery),
+    Plan,
+    Follow(Box<SplineNavigationTask>),
+    Recover(Recovery),
+    /// Back along the robot's own recent path first (it was driven, so it is free — the way out of a
+    /// pocket the map's margins close), then the bounce.
+    Escape { back: Option<Box<SplineNavigationTask>>, bounce: Box<DiscoveryTask> },
+    Done(String),
+}
+
+pub struct SplineDiscoveryTask {
+    s: SplineDiscoverySettings,
+    senses: Senses,
+    phase: Phase,
+    replans: u32,
+    replans_since_progress: u32,
+    known_at_progress: usize,
+    progress_ms: Option<f64>,
+    /// Drive time of the longest plan made since the map last grew, ms (see `stall_scales_with_drive`).
+    stall_allowance_ms: f64,
+    /// The report's `lastProcessWasCollision`: a far obstacle re-plans once, not on every tick.
+    last_was_collision: bool,
+    last_replan_ms: f64,
+    bumps: u32,
+    critical_turns: u32,
+    peak_drives: u32,
+    last_level: Option<i32>,
+    last_plan_points: usize,
+    escapes: u32,
+    /// Escapes since the map last grew.
+    escapes_since_progress: u32,
+    /// The termination criterion was met and an escape is checking it (reset when the map grows).
+    confirming_explored: bool,
+    /// Tracked positions at least `TRAIL_SPACING_MM` apart, newest last (the backtrack's way out).
+    trail: std::collections::VecDeque<Vector2<f64>>,
+    /// When the mapping phase ended (then_sweep), ms since the task started.
+    mapped_at_ms: Option<f64>,
+    started_ms: Option<f64>,
+}
+
+/// Shortest time between two look-ahead re-plans; a plan needs a moment to turn the robot away.
+const LOOKAHEAD_REPLAN_COOLDOWN_MS: f64 = 1000.0;
+/// The trail kept for backtracking: a point every 100 mm, the last 20 m.
+const TRAIL_SPACING_MM: f64 = 100.0;
+const TRAIL_POINTS: usize = 200;
+/// How far one escape backs along the trail, and the spacing of its way points.
+const BACKTRACK_MM: f64 = 2000.0;
+const BACKTRACK_SPACING_MM: f64 = 250.0;
+
+impl SplineDiscoveryTask {
+    pub fn new(s: SplineDiscoverySettings) -> Result<Self, TaskError> {
+        let senses = Senses::new(s.cell_mm, s.robot_radius_mm)
+            .map_err(|e| TaskError::BadParameter { name: "cell_mm".into(), value: s.cell_mm.to_string(), allowed: e.to_string() })?;
+        Ok(Self {
+            phase: Phase::Start,
+            s,
+            senses,
+            replans: 0,
+            replans_since_progress: 0,
+            known_at_progress: 0,
+            progress_ms: None,
+            stall_allowance_ms: 0.0,
+            last_was_collision: false,
+            last_replan_ms: f64::NEG_INFINITY,
+            bumps: 0,
+            critical_turns: 0,
+            peak_drives: 0,
+            last_level: None,
+            last_plan_points: 0,
+            escapes: 0,
+            escapes_since_progress: 0,
+            confirming_explored: false,
+            mapped_at_ms: None,
+            started_ms: None,
+            trail: std::collections::VecDeque::new(),
+        })
+    }
+
+    /// The robot's map (odometry frame), for drawing and for the exploration figures.
+    pub fn map(&self) -> &ExplorationMap {
+        &self.senses.map
+    }
+
+    /// What the stall guard watches grow: the known cells while mapping; while sweeping also the swept
+    /// ones, since sweeping turns known Seen-free cells into Open without learning a new cell.
+    fn known(&self) -> usize {
+        let m = &self.senses.map;
+        let known = m.count(Cell::Open) + m.count(Cell::SeenFree) + m.count(Cell::Obstacle);
+        if self.s.plan.discovered == Discovered::OpenOnly {
+            known + m.count(Cell::Open)
+        } else {
+            known
+        }
+    }
+
+    /// The mapping phase is over: with `then_sweep`, plan on swept cells only from now on. False when
+    /// there is no sweep phase to start (not asked for, or already sweeping).
+    fn start_sweeping(&mut self, ctx: &TaskContext) -> bool {
+        if !self.s.then_sweep || self.s.plan.discovered != Discovered::OpenOrSeen {
+            return false;
+        }
+        self.s.plan.discovered = Discovered::OpenOnly;
+        self.mapped_at_ms = Some(ctx.now_ms - self.started_ms.unwrap_or(ctx.now_ms));
+        self.confirming_explored = false;
+        self.escapes_since_progress = 0;
+        self.replans_since_progress = 0;
+        self.progress_ms = None;
+        true
+    }
+
+    fn escape(&mut self) -> Phase {
+        self.escapes += 1;
+        self.escapes_since_progress += 1;
+        // The next stall window starts after the escape.
+        self.progress_ms = None;
+        let points = self.backtrack_points();
+        let back = if points.is_empty() { None } else { SplineNavigationTask::new(points, None).ok().map(Box::new) };
+        Phase::Escape { back, bounce: Box::new(DiscoveryTask::new(Some(self.s.escape_s))) }
+    }
+
+    /// Up to `BACKTRACK_MM` of the trail, newest first, thinned, and taken off the trail so that the
+    /// next backtrack reaches farther back.
+    fn backtrack_points(&mut self) -> Vec<Vector2<f64>> {
+        let mut out: Vec<Vector2<f64>> = Vec::new();
+        let mut walked = 0.0;
+        let mut prev: Option<Vector2<f64>> = None;
+        while let Some(p) = self.trail.pop_back() {
+            if let Some(q) = prev {
+                walked += (p - q).norm();
+            }
+            prev = Some(p);
+            if out.last().is_none_or(|l| (p - l).norm() >= BACKTRACK_SPACING_MM) && walked >= BACKTRACK_SPACING_MM {
+                out.push(p);
+            }
+            if walked >= BACKTRACK_MM {
+                break;
+            }
+        }
+        out
+    }
+
+    fn replan(&mut self, ctx: &TaskContext) -> Result<Phase, TaskError> {
+        self.replans += 1;
+        self.replans_since_progress += 1;
+        self.last_replan_ms = ctx.now_ms;
+        let since = ctx.now_ms - self.progress_ms.unwrap_or(ctx.now_ms);
+        if since > self.s.stall_s * 1000.0 + self.stall_allowance_ms && self.replans_since_progress >= 5 {
+            if self.escapes_since_progress >= self.s.max_escapes && self.start_sweeping(ctx) {
+                // What is left unknown cannot be reached or seen: the map is as good as it gets.
+                return Ok(Phase::Plan);
+            }
+            if self.escapes_since_progress >= self.s.max_escapes {
+                return Ok(Phase::Done(format!(
+                    "stalled: the map gained nothing in {:.0} s over {} re-plans and {} escapes",
+                    since / 1000.0,
+                    self.replans_since_progress,
+                    self.escapes_since_progress
+                )));
+            }
+            return Ok(self.escape());
+        }
+        let mut plan = plan_cut_path(&self.senses.map, ctx.pose, &self.s.plan).map_err(|e| TaskError::Failed(e.to_string()))?.0;
+        if plan == CutPlan::Explored {
+            // The window is local (the report's relative exploration size): a room larger than it can
+            // be finished around the robot and not at its far end. Look over the whole map first.
+            if let Some(whole) = whole_map_window(&self.senses.map, ctx.pose, &self.s.plan) {
+                plan = plan_cut_path(&self.senses.map, ctx.pose, &whole).map_err(|e| TaskError::Failed(e.to_string()))?.0;
+            }
+        }
+        let points = match plan {
+            CutPlan::Explored if self.s.confirm_explored && !self.confirming_explored => {
+                self.confirming_explored = true;
+                return Ok(self.escape());
+            }
+            CutPlan::Explored if self.start_sweeping(ctx) => return Ok(Phase::Plan),
+            CutPlan::Explored if self.mapped_at_ms.is_some() => return Ok(Phase::Done("explored and swept: no height above the termination level".into())),
+            CutPlan::Explored => return Ok(Phase::Done("explored: no height above the termination level".into())),
+            CutPlan::NoCut { peak_mm: None } => return Ok(Phase::Done("explored: no cut level and no peak".into())),
+            CutPlan::NoCut { peak_mm: Some(p) } => {
+                self.peak_drives += 1;
+                self.last_level = None;
+                vec![p]
+            }
+            CutPlan::Path { level, waypoints_mm } => {
+                self.last_level = Some(level);
+                waypoints_mm
+            }
+        };
+        self.last_plan_points = points.len();
+        let here = Vector2::new(ctx.pose.x_mm, ctx.pose.y_mm);
+        let points: Vec<Vector2<f64>> = points.into_iter().filter(|p| (p - here).norm() > 1.0).collect();
+        if points.is_empty() {
+            return Ok(Phase::Recover(Recovery::without_backup(self.s.detour_deg, ctx.settings)));
+        }
+        if self.s.stall_scales_with_drive {
+            let speed_mm_s = ctx.settings.f64(keys::NAV_TARGET_SPEED_MM_S).max(20.0);
+            let length_mm: f64 = std::iter::once(here).chain(points.iter().copied()).collect::<Vec<_>>().windows(2).map(|w| (w[1] - w[0]).norm()).sum();
+            self.stall_allowance_ms = self.stall_allowance_ms.max(length_mm / speed_mm_s * 1000.0);
+        }
+        Ok(Phase::Follow(Box::new(SplineNavigationTask::new(points, None)?)))
+    }
+}
+
+/// `s` with its window grown to cover every cell the map has written, centred on the robot, or `None`
+/// when the window already does.
+fn whole_map_window(map: &ExplorationMap, pose: crate::geometry::Pose, s: &CutPlanSettings) -> Option<CutPlanSettings> {
+    let (c0, r0, c1, r1) = map.bounds()?;
+    let cell = map.cell_mm();
+    let (x0, y0) = map.cell_center_mm(c0, r0);
+    let (x1, y1) = map.cell_center_mm(c1, r1);
+    // Two cells of margin so the flood sees the unknown just outside what is known.
+    let half_w = (pose.x_mm - x0).abs().max((x1 - pose.x_mm).abs()) + 2.0 * cell;
+    let half_h = (pose.y_mm - y0).abs().max((y1 - pose.y_mm).abs()) + 2.0 * cell;
+    // 50 m is the most `CutPlanSettings::check` accepts.
+    let (w, h) = ((2.0 * half_w).min(50_000.0), (2.0 * half_h).min(50_000.0));
+    if w <= s.relative_width_mm && h <= s.relative_height_mm {
+        return None;
+    }
+    Some(CutPlanSettings { relative_width_mm: w.max(s.relative_width_mm), relative_height_mm: h.max(s.relative_height_mm), ..*s })
+}
+
+impl Task for SplineDiscoveryTask {
+    fn exploration_map(&self) -> Option<&ExplorationMap> {
+        Some(&self.senses.map)
+    }
+
+    fn name(&self) -> &str {
+        "spline-discovery"
+    }
+
+    fn tick(&mut self, ctx: &TaskContext) -> Result<TaskStep, TaskError> {
+        self.senses.update(ctx).map_err(|e| TaskError::Failed(format!("robot map: {e}")))?;
+        self.started_ms.get_or_insert(ctx.now_ms);
+        let here = Vector2::new(ctx.pose.x_mm, ctx.pose.y_mm);
+        let backtracking = matches!(&self.phase, Phase::Escape { back: Some(_), .. });
+        if !backtracking && self.trail.back().is_none_or(|p| (here - p).norm() >= TRAIL_SPACING_MM) {
+            if self.trail.len() >= TRAIL_POINTS {
+                self.trail.pop_front();
+            }
+            self.trail.push_back(here);
+        }
+        let known = self.known();
+        let grew = known >= self.known_at_progress + self.s.stall_min_cells;
+        if grew {
+            self.escapes_since_progress = 0;
+            self.confirming_explored = false;
+        }
+        if self.progress_ms.is_none() || grew {
+            self.known_at_progress = known;
+            self.progress_ms = Some(ctx.now_ms);
+            self.stall_allowance_ms = 0.0;
+            self.replans_since_progress = 0;
+        }
+        if ctx.bumped() && !matches!(self.phase, Phase::Recover(_) | Phase::Escape { .. } | Phase::Done(_)) {
+            self.bumps += 1;
+            let both = freer_side_deg(&self.senses.map, ctx.pose, self.s.robot_radius_mm, self.s.detour_deg);
+            self.phase = Phase::Recover(Recovery::after_bump(ctx.bump_left, ctx.bump_right, self.s.detour_deg, both, ctx.settings));
+        }
+        for _ in 0..3 {
+            match &mut self.phase {
+                Phase::Done(_) => return Ok(TaskStep::Finished),
+                Phase::Scan(r) | Phase::Recover(r) => match r.tick(ctx) {
+                    Some(w) => return Ok(TaskStep::Drive(w)),
+                    None => self.phase = Phase::Plan,
+                },
+                Phase::Start => {
+                    self.phase = if self.s.initial_scan { Phase::Scan(Recovery::without_backup(360.0, ctx.settings)) } else { Phase::Plan };
+                }
+                Phase::Plan => self.phase = self.replan(ctx)?,
+                Phase::Escape { back, bounce } => {
+                    if let Some(nav) = back {
+                        // A bump ends the backtrack; the bounce deals with it on this very tick.
+                        if !ctx.bumped() {
+                            if let TaskStep::Drive(w) = nav.tick(ctx)? {
+                                return Ok(TaskStep::Drive(w));
+                            }
+                        }
+                        *back = None;
+                    }
+                    match bounce.tick(ctx)? {
+                        TaskStep::Drive(w) => return Ok(TaskStep::Drive(w)),
+                        TaskStep::Finished => self.phase = Phase::Plan,
+                    }
+                }
+                Phase::Follow(nav) => {
+                    let ahead = self.senses.obstacle_ahead(ctx.pose, self.s.sweep_deg, self.s.range_mm, 20.0);
+                    match ahead {
+                        Some(d) if d <= self.s.critical_mm => {
+                            self.critical_turns += 1;
+                            self.last_was_collision = true;
+                            let turn = freer_side_deg(&self.senses.map, ctx.pose, self.s.robot_radius_mm, self.s.detour_deg);
+                            self.phase = Phase::Recover(Recovery::without_backup(turn, ctx.settings));
+                            continue;
+                        }
+                        Some(_) if !self.last_was_collision && ctx.now_ms - self.last_replan_ms > LOOKAHEAD_REPLAN_COOLDOWN_MS => {
+                            self.last_was_collision = true;
+                            self.phase = Phase::Plan;
+                            continue;
+                        }
+                        Some(_) => {}
+                        None => self.last_was_collision = false,
+                    }
+                    match nav.tick(ctx)? {
+                        TaskStep::Drive(w) => return Ok(TaskStep::Drive(w)),
+                        TaskStep::Finished => self.phase = Phase::Plan,
+                    }
+                }
+            }
+        }
+        Ok(TaskStep::Drive(Default::default()))
+    }
+
+    fn progress(&self) -> f64 {
+        match self.phase {
+            Phase::Done(_) => 1.0,
+            _ => 0.0,
+        }
+    }
+
+    fn handles_contacts(&self) -> bool {
+        // A bump is part of exploring: it is mapped, and the task backs off and turns by itself.
+        true
+    }
+
+    fn figures(&self) -> serde_json::Value {
+        let m = &self.senses.map;
+        serde_json::json!({
+            "replans": self.replans,
+            "bumps": self.bumps,
+            "critical_turns": self.critical_turns,
+            "peak_drives": self.peak_drives,
+            "escapes": self.escapes,
+            "phase": if self.s.plan.discovered == Discovered::OpenOnly { "sweep" } else { "map" },
+            "mapped_at_s": self.mapped_at_ms.map(|ms| ms / 1000.0),
+            "cut_level": self.last_level,
+            "plan_points": self.last_plan_points,
+            "open_cells": m.count(Cell::Open),
+            "seen_free_cells": m.count(Cell::SeenFree),
+            "obstacle_cells": m.count(Cell::Obstacle),
+            "cell_mm": m.cell_mm(),
+            "finished_reason": match &self.phase { Phase::Done(r) => Some(r.clone()), _ => None },
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::geometry::Pose;
+
+    #[test]
+    fn the_schema_defaults_are_the_task_defaults_and_every_key_is_read() {
+        // The schema and the tuned defaults must agree, so the Settings Editor shows what runs.
+        assert_eq!(SplineDiscoverySettings::from_config(&Config::new()), SplineDiscoverySettings::default());
+        let mut c = Config::new();
+        c.import_key_values("SPLINEDISCOVERYTASK_TERRAIN_CUT_LEVEL=7\nSPLINEDISCOVERYTASK_TERRAIN_MAP_MAX_HEIGHT=40\nSPLINEDISCOVERYTASK_RELATIVE_EXPLORATION_WIDTH_MM=9000\nSPLINEDISCOVERYTASK_RELATIVE_EXPLORATION_HEIGHT_MM=7000\nSPLINEDISCOVERYTASK_DETOUR_ANGLE=45\n").unwrap();
+        let s = SplineDiscoverySettings::from_config(&c);
+        assert_eq!((s.plan.cut_level, s.plan.max_height), (7, 40));
+        assert_eq!((s.plan.relative_width_mm, s.plan.relative_height_mm, s.detour_deg), (9000.0, 7000.0, 45.0));
+        // Steps, not fractions: the report-style fraction 0.5 is refused with the range named.
+        let e = Config::new().import_key_values("SPLINEDISCOVERYTASK_TERRAIN_CUT_LEVEL=0.5\n").unwrap_err().to_string();
+        assert!(e.contains("0.5"), "{e}");
+    }
+
+    #[test]
+    fn an_escape_backs_along_the_trail_newest_first_and_uses_it_up() {
+        let mut t = SplineDiscoveryTask::new(SplineDiscoverySettings::default()).unwrap();
+        // 3 m driven along +x in 100 mm steps: the robot stands at x = 3000.
+        t.trail = (0..=30).map(|i| Vector2::new(f64::from(i) * 100.0, 0.0)).collect();
+        let back = t.backtrack_points();
+        let xs: Vec<f64> = back.iter().map(|p| p.x).collect();
+        // Every 250 mm or more (trail points of 100 mm: 300 mm), newest first, up to 2 m behind.
+        assert_eq!(xs, vec![2700.0, 2400.0, 2100.0, 1800.0, 1500.0, 1200.0]);
+        // What was backtracked over is gone; the next escape starts from there.
+        assert_eq!(t.trail.back().map(|p| p.x), Some(900.0));
+        // No trail, no backtrack (the escape is the bounce alone).
+        t.trail.clear();
+        assert!(t.backtrack_points().is_empty());
+    }
+
+    #[test]
+    fn an_escape_starts_with_the_backtrack_when_there_is_a_trail() {
+        let mut t = SplineDiscoverySettings::default();
+        t.escape_s = 30.0;
+        let mut t = SplineDiscoveryTask::new(t).unwrap();
+        t.trail = (0..=30).map(|i| Vector2::new(f64::from(i) * 100.0, 0.0)).collect();
+        assert!(matches!(t.escape(), Phase::Escape { back: Some(_), .. }), "backs along the trail first");
+        assert_eq!(t.escapes, 1);
+        t.trail.clear();
+        assert!(matches!(t.escape(), Phase::Escape { back: None, .. }), "no trail: the bounce alone");
+    }
+
+    #[test]
+    fn the_whole_map_window_covers_every_known_cell_around_the_robot() {
+        let mut m = ExplorationMap::new(100.0).unwrap();
+        m.set(-10, 0, Cell::Open);
+        m.set(250, 30, Cell::Open);
+        let s = SplineDiscoverySettings::default().plan;
+        let at = |x_mm: f64| Pose { x_mm, y_mm: 0.0, heading_deg: 0.0 };
+        // From x = 0 the far cell is 25 m away: the 16 m window grows to reach it both ways.
+        let w = whole_map_window(&m, at(0.0), &s).expect("a larger window");
+        assert!(w.relative_width_mm >= 2.0 * 25_050.0 - 1.0 || w.relative_width_mm == 50_000.0, "{}", w.relative_width_mm);
+        assert_eq!(w.relative_height_mm, s.relative_height_mm, "the map is only 3 m tall");
+        // A small map fits the window already.
+        let mut small = ExplorationMap::new(100.0).unwrap();
+        small.set(5, 5, Cell::Open);
+        assert!(whole_map_window(&small, at(0.0), &s).is_none());
+    }
+}

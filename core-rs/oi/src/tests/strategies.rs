@@ -1,0 +1,122 @@
+//! proptest strategies: valid sensor frames, stream requests and commands.
+
+use crate::command::{DriveRadius, Note};
+use crate::{packet_len, ChargingState, Command, OiMode, PacketId, SensorFrame};
+use proptest::prelude::*;
+
+pub(crate) fn arb_packet_id() -> impl Strategy<Value = PacketId> {
+    (0u8..=42).prop_map(|i| PacketId::new(i).expect("0–42 are valid"))
+}
+
+/// A non-empty stream request whose frame body fits the length byte.
+pub(crate) fn arb_stream_ids() -> impl Strategy<Value = Vec<PacketId>> {
+    prop::collection::vec(arb_packet_id(), 1..8).prop_map(|mut ids| {
+        while ids.iter().map(|&p| 1 + packet_len(p)).sum::<usize>() > 255 {
+            ids.pop();
+        }
+        ids
+    })
+}
+
+/// A frame the robot could send: flags are 0/1, enumerations in range, everything else any value.
+pub(crate) fn arb_frame() -> impl Strategy<Value = SensorFrame> {
+    let flags = prop::collection::vec(any::<bool>(), 19);
+    let bytes = prop::collection::vec(any::<u8>(), 8);
+    let words = prop::collection::vec(any::<u16>(), 16);
+    (flags, bytes, words, 0u8..=5, 0u8..=3, any::<i8>()).prop_map(|(b, u8s, w, charging, mode, temp)| SensorFrame {
+        bump_right: b[0],
+        bump_left: b[1],
+        wheel_drop_right: b[2],
+        wheel_drop_left: b[3],
+        wheel_drop_caster: b[4],
+        wall: b[5],
+        cliff_left: b[6],
+        cliff_front_left: b[7],
+        cliff_front_right: b[8],
+        cliff_right: b[9],
+        virtual_wall: b[10],
+        overcurrents: u8s[0] & 0x1F,
+        unused_15: u8s[1],
+        unused_16: u8s[2],
+        ir_byte: u8s[3],
+        play_button: b[11],
+        advance_button: b[12],
+        distance_mm: w[0] as i16,
+        angle_deg: w[1] as i16,
+        charging_state: ChargingState::from_code(charging).expect("0–5"),
+        voltage_mv: w[2],
+        current_ma: w[3] as i16,
+        battery_temperature_c: temp,
+        battery_charge_mah: w[4],
+        battery_capacity_mah: w[5],
+        wall_signal: w[6],
+        cliff_left_signal: w[7],
+        cliff_front_left_signal: w[8],
+        cliff_front_right_signal: w[9],
+        cliff_right_signal: w[10],
+        cargo_bay_digital_inputs: u8s[4],
+        cargo_bay_analog: w[11],
+        internal_charger_available: b[13],
+        home_base_available: b[14],
+        oi_mode: OiMode::from_code(mode).expect("0–3"),
+        song_number: u8s[5],
+        song_playing: b[15],
+        stream_packet_count: u8s[6],
+        requested_velocity_mm_s: w[12] as i16,
+        requested_radius_mm: w[13] as i16,
+        requested_right_velocity_mm_s: w[14] as i16,
+        requested_left_velocity_mm_s: w[15] as i16,
+    })
+}
+
+fn arb_radius() -> impl Strategy<Value = DriveRadius> {
+    prop_oneof![
+        Just(DriveRadius::Straight),
+        Just(DriveRadius::TurnInPlaceCw),
+        Just(DriveRadius::TurnInPlaceCcw),
+        // ±1 are the turn codes and decode as those, so the plain radii leave them out.
+        (-2000i32..=2000).prop_filter("±1 are turn codes", |r| r.abs() != 1).prop_map(DriveRadius::Mm),
+    ]
+}
+
+fn speed() -> impl Strategy<Value = i32> {
+    -500i32..=500
+}
+
+/// Any command that encodes without error, in the form the decoder gives back.
+pub(crate) fn arb_command() -> impl Strategy<Value = Command> {
+    let notes = prop::collection::vec((31u8..=127, any::<u8>()).prop_map(|(note, d)| Note { note, duration_64ths: d }), 1..=16);
+    prop_oneof![
+        Just(Command::Start),
+        (0u8..=11).prop_map(|code| Command::Baud { code }),
+        Just(Command::Control),
+        Just(Command::Safe),
+        Just(Command::Full),
+        Just(Command::Spot),
+        Just(Command::Cover),
+        prop_oneof![0u8..=9, Just(255u8)].prop_map(|demo| Command::Demo { demo }),
+        (speed(), arb_radius()).prop_map(|(v, radius)| Command::Drive { velocity_mm_s: v, radius }),
+        (0u8..=7).prop_map(|bits| Command::LowSideDrivers { bits }),
+        (any::<bool>(), any::<bool>(), any::<u8>(), any::<u8>()).prop_map(|(play, advance, power_color, power_intensity)| {
+            Command::Leds { play, advance, power_color, power_intensity }
+        }),
+        (0u8..=15, notes).prop_map(|(number, notes)| Command::Song { number, notes }),
+        (0u8..=15).prop_map(|number| Command::PlaySong { number }),
+        arb_packet_id().prop_map(|packet| Command::Sensors { packet }),
+        Just(Command::CoverAndDock),
+        (0u8..=128, 0u8..=128, 0u8..=128).prop_map(|(ld2, ld1, ld0)| Command::PwmLowSideDrivers { ld2, ld1, ld0 }),
+        (speed(), speed()).prop_map(|(l, r)| Command::drive_direct(l, r)),
+        (0u8..=7).prop_map(|bits| Command::DigitalOutputs { bits }),
+        arb_stream_ids().prop_map(|packets| Command::Stream { packets }),
+        prop::collection::vec(arb_packet_id(), 0..20).prop_map(|packets| Command::QueryList { packets }),
+        any::<bool>().prop_map(|resume| Command::PauseResumeStream { resume }),
+        any::<u8>().prop_map(|byte| Command::SendIr { byte }),
+        prop::collection::vec(any::<u8>(), 0..=100).prop_map(|bytes| Command::Script { bytes }),
+        Just(Command::PlayScript),
+        Just(Command::ShowScript),
+        any::<u8>().prop_map(|tenths_s| Command::WaitTime { tenths_s }),
+        any::<i16>().prop_map(|d| Command::WaitDistance { distance_mm: d.into() }),
+        any::<i16>().prop_map(|a| Command::WaitAngle { angle_deg: a.into() }),
+        prop_oneof![1i32..=22, -22i32..=-1].prop_map(|event| Command::WaitEvent { event }),
+    ]
+}

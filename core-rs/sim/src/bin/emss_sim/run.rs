@@ -1,0 +1,199 @@
+//! `emss-sim run`: one task, headless, the Core against the emulated Create through the OI bytes.
+//! Parses the arguments, calls `tasks::headless::run`, times it and prints one JSON object.
+//! Every input error is a message on stderr and exit code 2.
+
+use emss_sim::headless::{self, RunOptions, TRACE_HEADER};
+use emss_engine::registry;
+use std::io::Write;
+
+pub const USAGE: &str = "emss-sim run --map <png> --mm-per-px <n> --start <x_mm>,<y_mm>,<heading_deg> --task <name> \
+[--param key=value …] [--nav <x_mm>,<y_mm>;…] [--seed <n>] [--noise on|off] [--max-sim-s <s>] \
+[--set setting=value …] [--trace <file.csv>] [--map-out <file.png>] --json";
+
+fn fail(msg: &str) -> i32 {
+    eprintln!("emss-sim run: {msg}");
+    eprintln!("usage: {USAGE}");
+    2
+}
+
+fn split_kv(s: &str, flag: &str) -> Result<(String, String), String> {
+    s.split_once('=')
+        .map(|(k, v)| (k.trim().to_string(), v.trim().to_string()))
+        .ok_or_else(|| format!("{flag} {s:?} is not key=value"))
+}
+
+/// Runs the subcommand with the arguments after `run`; returns the process exit code.
+pub fn main(args: &[String]) -> i32 {
+    let mut map: Option<String> = None;
+    let mut mm_per_px: Option<f64> = None;
+    let mut start: Option<String> = None;
+    let mut task: Option<String> = None;
+    let mut params = Vec::new();
+    let mut settings = Vec::new();
+    let mut nav = Vec::new();
+    let mut seed = 1u64;
+    let mut noise = false;
+    let mut max_sim_s = 600.0;
+    let mut trace: Option<String> = None;
+    let mut map_out: Option<String> = None;
+    let mut json = false;
+    let mut i = 0;
+    while i < args.len() {
+        let flag = args[i].as_str();
+        let needs_value = !matches!(flag, "--json" | "--help" | "-h");
+        let value = if needs_value {
+            match args.get(i + 1) {
+                Some(v) => v.clone(),
+                None => return fail(&format!("{flag} needs a value")),
+            }
+        } else {
+            String::new()
+        };
+        let r: Result<(), String> = match flag {
+            "--map" => {
+                map = Some(value);
+                Ok(())
+            }
+            "--mm-per-px" => value
+                .parse::<f64>()
+                .ok()
+                .filter(|v| v.is_finite() && *v > 0.0 && *v <= 1000.0)
+                .map(|v| mm_per_px = Some(v))
+                .ok_or_else(|| format!("--mm-per-px {value:?} is outside the allowed range (0, 1000] mm/px")),
+            "--start" => {
+                start = Some(value);
+                Ok(())
+            }
+            "--task" => {
+                task = Some(value);
+                Ok(())
+            }
+            "--param" => split_kv(&value, "--param").map(|kv| params.push(kv)),
+            "--set" => split_kv(&value, "--set").map(|kv| settings.push(kv)),
+            "--nav" => registry::parse_points(&value).map(|p| nav.extend(p)).map_err(|e| e.to_string()),
+            "--seed" => value.parse::<u64>().map(|s| seed = s).map_err(|_| format!("--seed {value:?} is not a whole number in [0, 2^64)")),
+            "--noise" => match value.as_str() {
+                "on" => {
+                    noise = true;
+                    Ok(())
+                }
+                "off" => {
+                    noise = false;
+                    Ok(())
+                }
+                _ => Err(format!("--noise {value:?}: allowed on | off")),
+            },
+            "--max-sim-s" => value
+                .parse::<f64>()
+                .ok()
+                .filter(|v| v.is_finite() && *v > 0.0 && *v <= 86_400.0)
+                .map(|v| max_sim_s = v)
+                .ok_or_else(|| format!("--max-sim-s {value:?} is outside the allowed range (0, 86400] s")),
+            "--trace" => {
+                trace = Some(value);
+                Ok(())
+            }
+            "--map-out" => {
+                map_out = Some(value);
+                Ok(())
+            }
+            "--json" => {
+                json = true;
+                Ok(())
+            }
+            "--help" | "-h" => {
+                println!("usage: {USAGE}\ntasks: {}", registry::specs_json());
+                return 0;
+            }
+            other => Err(format!("unknown option {other:?}")),
+        };
+        if let Err(e) = r {
+            return fail(&e);
+        }
+        i += if needs_value { 2 } else { 1 };
+    }
+    let (Some(map), Some(mm_per_px), Some(start), Some(task)) = (map, mm_per_px, start, task) else {
+        return fail("--map, --mm-per-px, --start and --task are required");
+    };
+    let start = match headless::parse_start(&start) {
+        Ok(p) => p,
+        Err(e) => return fail(&e.to_string()),
+    };
+    let png = match std::fs::read(&map) {
+        Ok(b) => b,
+        Err(e) => return fail(&format!("cannot read map {map:?}: {e}")),
+    };
+    let mut opts = RunOptions::new(&task, start);
+    opts.params = params;
+    opts.settings = settings;
+    opts.nav = nav;
+    opts.seed = seed;
+    opts.noise = noise;
+    opts.max_sim_s = max_sim_s;
+
+    let mut trace_out = match &trace {
+        Some(path) => match std::fs::File::create(path) {
+            Ok(f) => {
+                let mut w = std::io::BufWriter::new(f);
+                if writeln!(w, "{TRACE_HEADER}").is_err() {
+                    return fail(&format!("cannot write trace {path:?}"));
+                }
+                Some(w)
+            }
+            Err(e) => return fail(&format!("cannot create trace {path:?}: {e}")),
+        },
+        None => None,
+    };
+    let mut write_err = false;
+    let t0 = std::time::Instant::now();
+    let result = headless::run(&png, mm_per_px, &opts, &mut |row| {
+        if let Some(w) = trace_out.as_mut() {
+            write_err |= writeln!(w, "{}", row.to_csv()).is_err();
+        }
+    });
+    let wall_s = t0.elapsed().as_secs_f64();
+    let mut result = match result {
+        Ok(r) => r,
+        Err(e) => return fail(&e.to_string()),
+    };
+    if let Some(mut w) = trace_out {
+        if write_err || w.flush().is_err() {
+            return fail("writing the trace failed");
+        }
+    }
+    result.wall_s = Some(wall_s);
+    if let Some(path) = &map_out {
+        let Some(robot_map) = &result.robot_map else {
+            return fail(&format!("--map-out: task {task:?} keeps no map of its own (exploration tasks: discovery, spline-discovery, frontier)"));
+        };
+        let (w, h, rgba, _) = emss_sim::metrics::robot_map_rgba(robot_map, &result.odo_trail);
+        let png = match emss_emulator::physical::encode_png_rgba(w, h, &rgba) {
+            Ok(b) => b,
+            Err(e) => return fail(&format!("--map-out: cannot encode the map: {e}")),
+        };
+        if let Err(e) = std::fs::write(path, png) {
+            return fail(&format!("cannot write --map-out {path:?}: {e}"));
+        }
+    }
+    let mut v = serde_json::to_value(&result).unwrap_or_default();
+    // The exploration figures sit at the top level (swept_coverage, mapped_coverage, …).
+    if let (Some(obj), Some(ex)) = (v.as_object_mut(), result.exploration.and_then(|e| serde_json::to_value(e).ok())) {
+        if let Some(ex) = ex.as_object() {
+            for (k, f) in ex {
+                obj.insert(k.clone(), f.clone());
+            }
+        }
+    }
+    // The task's own figures sit beside the common ones, as the issue asks.
+    if let (Some(obj), Some(figs)) = (v.as_object_mut(), result.figures.as_object()) {
+        for (k, f) in figs {
+            obj.entry(k.clone()).or_insert_with(|| f.clone());
+        }
+    }
+    if json {
+        println!("{v}");
+    } else {
+        println!("{}", serde_json::to_string_pretty(&v).unwrap_or_default());
+    }
+    0
+}

@@ -1,0 +1,289 @@
+//! Headless runs (`emss-sim run`, benchmarks, tests): the Core drives the emulated Create through
+//! the real OI bytes — startup bytes and drive commands into the emulator, its sensor stream back
+//! into the Core — as fast as the machine can, one 15 ms stream frame per step.
+//!
+//! No clock here (the core has none): the caller measures wall time.
+
+use emss_engine::registry;
+use emss_engine::tasks::{TaskError, TaskId, TaskState};
+use emss_engine::brain::{Core, CoreConfig};
+use emss_engine::config::Value;
+use crate::metrics::{exploration_figures, ExplorationFigures};
+use emss_engine::maps::exploration::ExplorationMap;
+use emss_emulator::{EmulatedCreate, EmulatorConfig};
+use emss_engine::geometry::Pose;
+use emss_emulator::physical::PhysicalMap;
+use nalgebra::Vector2;
+use serde::Serialize;
+use thiserror::Error;
+
+/// The Create streams a sensor frame every 15 ms; one step is one frame.
+pub const STEP_MS: f64 = 15.0;
+/// Cell of the evaluation grid the exploration figures are scored on (finer than the robot's 100 mm).
+const EVAL_CELL_MM: f64 = 50.0;
+/// Poses for the scoring path and the map trail are kept when the robot moved this far (or turned
+/// 10°) since the last kept one; the scorer interpolates between them.
+const TRAIL_STEP_MM: f64 = 20.0;
+
+/// The body radius the overlap check uses, with half a millimetre of slack for contact.
+const OVERLAP_RADIUS_MM: f64 = 165.0 - 0.5;
+
+#[derive(Debug, Error)]
+pub enum HeadlessError {
+    #[error("map: {0}")]
+    Map(String),
+    #[error("start pose: {0}")]
+    Start(String),
+    #[error(transparent)]
+    Task(#[from] TaskError),
+    #[error("setting: {0}")]
+    Setting(String),
+    #[error("core: {0}")]
+    Core(String),
+    #[error("--max-sim-s {0} is outside the allowed range (0, 86400] s")]
+    MaxSim(f64),
+}
+
+#[derive(Debug, Clone)]
+pub struct RunOptions {
+    pub start: Pose,
+    pub task: String,
+    pub params: Vec<(String, String)>,
+    pub nav: Vec<Vector2<f64>>,
+    pub seed: u64,
+    pub noise: bool,
+    pub max_sim_s: f64,
+    /// Extra settings `key=value` (schema keys or the report's names).
+    pub settings: Vec<(String, String)>,
+}
+
+impl RunOptions {
+    pub fn new(task: &str, start: Pose) -> Self {
+        RunOptions {
+            start,
+            task: task.to_string(),
+            params: Vec::new(),
+            nav: Vec::new(),
+            seed: 1,
+            noise: false,
+            max_sim_s: 600.0,
+            settings: Vec::new(),
+        }
+    }
+}
+
+/// One row of the `--trace` CSV.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct TraceRow {
+    pub t_ms: f64,
+    pub true_pose: Pose,
+    pub odo_pose: Pose,
+    pub left_mm_s: f64,
+    pub right_mm_s: f64,
+}
+
+pub const TRACE_HEADER: &str =
+    "t_ms,true_x_mm,true_y_mm,true_heading_deg,odo_x_mm,odo_y_mm,odo_heading_deg,left_mm_s,right_mm_s";
+
+impl TraceRow {
+    pub fn to_csv(&self) -> String {
+        let (t, o) = (self.true_pose, self.odo_pose);
+        format!(
+            "{:.0},{:.2},{:.2},{:.3},{:.2},{:.2},{:.3},{:.1},{:.1}",
+            self.t_ms, t.x_mm, t.y_mm, t.heading_deg, o.x_mm, o.y_mm, o.heading_deg, self.left_mm_s, self.right_mm_s
+        )
+    }
+}
+
+#[derive(Debug, Clone, Serialize)]
+pub struct RunResult {
+    pub task: String,
+    pub finished: bool,
+    /// Waiting / Running / Finished / Interrupted / Failed, with the reason.
+    pub state: TaskState,
+    pub sim_s: f64,
+    /// Filled in by the caller, which owns the clock.
+    pub wall_s: Option<f64>,
+    /// True distance driven, mm.
+    pub path_mm: f64,
+    pub collisions: u32,
+    /// Steps on which the true body overlapped a wall (must be 0: the emulator stops bodies at walls).
+    pub overlap_steps: u64,
+    pub final_pose: Pose,
+    pub final_tracked_pose: Pose,
+    /// Largest wheel speed the Core commanded, mm/s.
+    pub max_command_mm_s: f64,
+    /// For tasks with navigation points: closest true approach to each, mm.
+    pub nav_min_distance_mm: Vec<f64>,
+    pub figures: serde_json::Value,
+    /// Why the run ended: the task's own reason when it finished, the interruption or failure, or the
+    /// simulated-time budget.
+    pub stop_reason: String,
+    /// For tasks that keep a map of their own (`Task::exploration_map`): the robot's map scored against
+    /// the ground truth by `discovery::metrics::exploration_figures`.
+    pub exploration: Option<ExplorationFigures>,
+    /// The robot's final map and its tracked trail (odometry frame), for `--map-out`.
+    #[serde(skip)]
+    pub robot_map: Option<ExplorationMap>,
+    #[serde(skip)]
+    pub odo_trail: Vec<Pose>,
+}
+
+/// Runs one task to its end (or `max_sim_s`). `on_step` sees every step (for the trace).
+pub fn run(map_png: &[u8], mm_per_px: f64, opts: &RunOptions, on_step: &mut dyn FnMut(&TraceRow)) -> Result<RunResult, HeadlessError> {
+    let map = PhysicalMap::from_png(map_png, mm_per_px).map_err(|e| HeadlessError::Map(e.to_string()))?;
+    run_on_map(map, opts, on_step)
+}
+
+pub fn run_on_map(map: PhysicalMap, opts: &RunOptions, on_step: &mut dyn FnMut(&TraceRow)) -> Result<RunResult, HeadlessError> {
+    if !(opts.max_sim_s > 0.0 && opts.max_sim_s <= 86_400.0) {
+        return Err(HeadlessError::MaxSim(opts.max_sim_s));
+    }
+    let mut settings = serde_json::Map::new();
+    // Validate settings against the schema first so a bad one is named before anything runs.
+    let mut check = emss_engine::config::Config::new();
+    for (k, v) in &opts.settings {
+        let spec = emss_engine::config::spec_by_any_name(k)
+            .ok_or_else(|| HeadlessError::Setting(format!("unknown setting {k:?}")))?;
+        let value = spec.parse(v).map_err(|e| HeadlessError::Setting(e.to_string()))?;
+        check.set(spec.key, value.clone()).map_err(|e| HeadlessError::Setting(e.to_string()))?;
+        settings.insert(spec.key.to_string(), serde_json::to_value(&value).unwrap_or_default());
+    }
+    // The emulator's noise switch follows the run's option.
+    settings.insert(emss_engine::config::keys::EMULATOR_NOISE.into(), serde_json::Value::Bool(opts.noise));
+    let _ = check.set(emss_engine::config::keys::EMULATOR_NOISE, Value::Bool(opts.noise));
+    // Build the task before anything runs, so a bad name or parameter is a clear error.
+    let task = registry::build(&opts.task, &opts.params, &opts.nav, &check)?;
+    let nav_points: Vec<Vector2<f64>> = {
+        let mut pts = opts
+            .params
+            .iter()
+            .filter(|(k, _)| k == "nav")
+            .map(|(_, v)| registry::parse_points(v))
+            .collect::<Result<Vec<_>, _>>()?
+            .concat();
+        pts.extend_from_slice(&opts.nav);
+        pts
+    };
+
+    let emu_cfg = EmulatorConfig { start: opts.start, seed: opts.seed, noise: opts.noise, ..EmulatorConfig::default() };
+    let mut emu = EmulatedCreate::new(map, emu_cfg).map_err(|e| HeadlessError::Start(e.to_string()))?;
+    let core_cfg = CoreConfig {
+        start_pose: Some(opts.start),
+        settings: Some(serde_json::Value::Object(settings)),
+        exact_encoders: !opts.noise,
+        ..CoreConfig::default()
+    };
+    let mut core = Core::new(core_cfg).map_err(|e| HeadlessError::Core(e.to_string()))?;
+
+    emu.write(&core.startup_bytes());
+    let id: TaskId = core.tasks_mut().push(task);
+    core.tasks_mut().start();
+
+    let mut nav_min = vec![f64::INFINITY; nav_points.len()];
+    let mut overlap_steps = 0u64;
+    let mut max_cmd = 0.0f64;
+    let mut t_ms = 0.0;
+    let steps = (opts.max_sim_s * 1000.0 / STEP_MS).ceil() as u64;
+    let mut state = TaskState::Waiting;
+    let odom_start = core.pose();
+    let mut true_trail = vec![opts.start];
+    let mut odo_trail = vec![odom_start];
+    let keep = |trail: &mut Vec<Pose>, p: Pose| {
+        let last = trail[trail.len() - 1];
+        let turned = emss_engine::geometry::normalize_deg(p.heading_deg - last.heading_deg).abs();
+        if (p.x_mm - last.x_mm).hypot(p.y_mm - last.y_mm) >= TRAIL_STEP_MM || turned >= 10.0 {
+            trail.push(p);
+        }
+    };
+    for _ in 0..steps {
+        let from_robot = emu.advance(STEP_MS);
+        t_ms += STEP_MS;
+        core.on_serial_bytes(&from_robot);
+        let to_robot = core.tick(t_ms);
+        emu.write(&to_robot);
+
+        let truth = emu.true_pose();
+        let cmd = core.controller().last_output();
+        max_cmd = max_cmd.max(cmd.left_mm_s.abs()).max(cmd.right_mm_s.abs());
+        if emu.map().disc_collides(truth.x_mm, truth.y_mm, OVERLAP_RADIUS_MM) {
+            overlap_steps += 1;
+        }
+        for (m, p) in nav_min.iter_mut().zip(&nav_points) {
+            *m = m.min((Vector2::new(truth.x_mm, truth.y_mm) - p).norm());
+        }
+        on_step(&TraceRow { t_ms, true_pose: truth, odo_pose: core.pose(), left_mm_s: cmd.left_mm_s, right_mm_s: cmd.right_mm_s });
+        keep(&mut true_trail, truth);
+        keep(&mut odo_trail, core.pose());
+
+        state = core.tasks().state(id).cloned().unwrap_or(TaskState::Waiting);
+        if matches!(state, TaskState::Finished | TaskState::Failed(_) | TaskState::Interrupted(_)) {
+            break;
+        }
+    }
+    // Let the stop command reach the wheels and the robot come to rest before the final pose.
+    for _ in 0..4 {
+        let from_robot = emu.advance(STEP_MS);
+        t_ms += STEP_MS;
+        core.on_serial_bytes(&from_robot);
+        let to_robot = core.tick(t_ms);
+        emu.write(&to_robot);
+    }
+    true_trail.push(emu.true_pose());
+    odo_trail.push(core.pose());
+    let figures = core.tasks().figures(id).unwrap_or(serde_json::Value::Null);
+    let stop_reason = match &state {
+        TaskState::Finished => figures
+            .get("finished_reason")
+            .and_then(|r| r.as_str())
+            .map_or_else(|| "finished".to_string(), |r| r.to_string()),
+        TaskState::Interrupted(r) => format!("interrupted: {r}"),
+        TaskState::Failed(r) => format!("failed: {r}"),
+        TaskState::Waiting | TaskState::Running => format!("simulated-time budget reached: --max-sim-s {} s", opts.max_sim_s),
+    };
+    let robot_map = core.tasks().exploration_map(id).cloned();
+    // The judge's side: the robot's map against the ground truth, which the robot never read.
+    let radius = core.config().f64(emss_engine::config::keys::ROBOT_RADIUS_MM);
+    let exploration = robot_map
+        .as_ref()
+        .map(|m| exploration_figures(emu.map(), opts.start, odom_start, m, &true_trail, radius, EVAL_CELL_MM));
+    Ok(RunResult {
+        task: opts.task.clone(),
+        finished: state == TaskState::Finished,
+        state,
+        sim_s: t_ms / 1000.0,
+        wall_s: None,
+        path_mm: emu.path_mm(),
+        collisions: emu.collisions(),
+        overlap_steps,
+        final_pose: emu.true_pose(),
+        final_tracked_pose: core.pose(),
+        max_command_mm_s: max_cmd,
+        nav_min_distance_mm: nav_min,
+        figures,
+        stop_reason,
+        exploration,
+        robot_map,
+        odo_trail,
+    })
+}
+
+/// Parses `x_mm,y_mm,heading_deg`.
+pub fn parse_start(text: &str) -> Result<Pose, HeadlessError> {
+    let parts: Vec<&str> = text.split(',').map(str::trim).collect();
+    let bad = || HeadlessError::Start(format!("{text:?} is not x_mm,y_mm,heading_deg (three finite numbers)"));
+    if parts.len() != 3 {
+        return Err(bad());
+    }
+    let mut v = [0.0; 3];
+    for (slot, p) in v.iter_mut().zip(&parts) {
+        *slot = p.parse::<f64>().map_err(|_| bad())?;
+        if !slot.is_finite() {
+            return Err(bad());
+        }
+    }
+    Ok(Pose { x_mm: v[0], y_mm: v[1], heading_deg: v[2] })
+}
+
+#[cfg(test)]
+mod tests;

@@ -1,0 +1,13 @@
+//! Simulation: the robot's side (`emss-engine`) against the robot's world (`emss-emulator`), through the
+//! real OI bytes. This is the only crate that sees both, so it is where runs are scored against the
+//! ground truth.
+//!
+//! - [`headless`]: a task run of the Core against the emulated Create (`emss-sim run`, tests, benches)
+//! - [`metrics`]: exploration figures of a run against the physical map
+//! - [`world`]: an ideal kinematic world for testing exploration tasks without the OI layer
+//! - [`bench`]: the benchmark workloads, shared by `emss-bench` and the WASM build
+
+pub mod bench;
+pub mod headless;
+pub mod metrics;
+pub mod world;

@@ -1,0 +1,443 @@
+//! WASM binding of the Core (`brain::Core`): class `Core` for the core worker. JSON strings for
+//! snapshots and settings, `Uint8Array` for bytes, and heat-map tiles as typed arrays so the
+//! viewport only copies what changed. Nothing here decides anything.
+
+use emss_engine::brain::exploration_tile_rgba;
+use emss_engine::brain::{self, CoreConfig};
+use emss_engine::controller::ControllerKind;
+use emss_engine::geometry::Pose;
+use emss_engine::kinematics::WheelSpeeds;
+use emss_engine::maps::exploration::TILE_CELLS as EXPLORATION_TILE_CELLS;
+use emss_engine::maps::heat::{HeatChannel, TILE_SIZE_CELLS};
+use emss_engine::tracker::TrackerKind;
+use wasm_bindgen::prelude::*;
+use wasm_bindgen::Clamped;
+
+fn js<E: std::fmt::Display>(e: E) -> JsError {
+    JsError::new(&e.to_string())
+}
+
+// A plain JS object is built by hand (no js-sys): a wasm-bindgen struct with `Vec` getters would
+// copy the whole pixel buffer on every property access, and callers index `rgba` in a loop.
+#[wasm_bindgen]
+extern "C" {
+    #[wasm_bindgen(js_name = Object)]
+    type PlainObject;
+    #[wasm_bindgen(constructor, js_class = "Object")]
+    fn new() -> PlainObject;
+    #[wasm_bindgen(js_namespace = Reflect, js_name = set, catch)]
+    fn reflect_set(target: &JsValue, key: &JsValue, value: &JsValue) -> Result<bool, JsValue>;
+}
+
+fn set(obj: &JsValue, key: &str, value: JsValue) {
+    // Reflect.set on a fresh plain object cannot fail; nothing to recover if it did.
+    let _ = reflect_set(obj, &JsValue::from_str(key), &value);
+}
+
+#[wasm_bindgen]
+pub struct Core {
+    inner: brain::Core,
+}
+
+// For the editors' bindings (wasm/tasks.rs, a second `impl Core` block in another module).
+impl Core {
+    pub(crate) fn brain(&self) -> &brain::Core {
+        &self.inner
+    }
+    pub(crate) fn brain_mut(&mut self) -> &mut brain::Core {
+        &mut self.inner
+    }
+}
+
+#[wasm_bindgen]
+impl Core {
+    /// `settings_json`: `{ controller: "block"|"fluid"|"emss", tracker: "raw"|"arc", fullMode: bool,
+    /// start_pose: {x_mm, y_mm, heading_deg} | null, settings: { "<config key>": value, … },
+    /// heat_cell_mm: number }`, every field optional; "" means all defaults.
+    #[wasm_bindgen(constructor)]
+    pub fn new(settings_json: &str) -> Result<Core, JsError> {
+        let cfg: CoreConfig = if settings_json.trim().is_empty() {
+            CoreConfig::default()
+        } else {
+            let v: serde_json::Value = serde_json::from_str(settings_json)
+                .map_err(|e| js(format!("core settings are not valid JSON: {e}")))?;
+            parse_config(v)?
+        };
+        Ok(Core {
+            inner: brain::Core::new(cfg).map_err(js)?,
+        })
+    }
+
+    pub fn startup_bytes(&mut self) -> Vec<u8> {
+        self.inner.startup_bytes()
+    }
+
+    pub fn full_mode_bytes(&mut self) -> Vec<u8> {
+        self.inner.full_mode_bytes()
+    }
+
+    pub fn disconnected(&mut self) {
+        self.inner.disconnected()
+    }
+
+    pub fn on_serial_bytes(&mut self, bytes: &[u8]) {
+        self.inner.on_serial_bytes(bytes)
+    }
+
+    pub fn tick(&mut self, now_ms: f64) -> Vec<u8> {
+        self.inner.tick(now_ms)
+    }
+
+    pub fn set_joystick(&mut self, x: f64, y: f64) -> Result<(), JsError> {
+        self.inner.set_joystick(x, y).map_err(js)
+    }
+
+    /// Returns the stop bytes to write at once.
+    pub fn emergency_stop(&mut self) -> Vec<u8> {
+        self.inner.emergency_stop()
+    }
+
+    pub fn release_emergency_stop(&mut self) {
+        self.inner.release_emergency_stop()
+    }
+
+    pub fn block_move(&mut self, distance_mm: f64, speed_mm_s: f64) -> Result<(), JsError> {
+        self.inner.block_move(distance_mm, speed_mm_s).map_err(js)
+    }
+
+    pub fn block_turn(&mut self, angle_deg: f64, speed_deg_s: f64) -> Result<(), JsError> {
+        self.inner.block_turn(angle_deg, speed_deg_s).map_err(js)
+    }
+
+    pub fn set_wheel_speeds(&mut self, left_mm_s: f64, right_mm_s: f64) -> Result<(), JsError> {
+        self.inner
+            .set_wheel_speeds(WheelSpeeds {
+                left_mm_s,
+                right_mm_s,
+            })
+            .map_err(js)
+    }
+
+    pub fn stop(&mut self) {
+        self.inner.stop()
+    }
+
+    pub fn set_controller(&mut self, kind: &str) -> Result<(), JsError> {
+        self.inner
+            .set_controller(ControllerKind::parse(kind).map_err(js)?);
+        Ok(())
+    }
+
+    pub fn set_tracker(&mut self, kind: &str) -> Result<(), JsError> {
+        self.inner
+            .set_tracker(TrackerKind::parse(kind).map_err(js)?);
+        Ok(())
+    }
+
+    pub fn reset_pose(&mut self, x_mm: f64, y_mm: f64, heading_deg: f64) -> Result<(), JsError> {
+        if !(x_mm.is_finite() && y_mm.is_finite() && heading_deg.is_finite()) {
+            return Err(js(format!(
+                "pose ({x_mm}, {y_mm}, {heading_deg}°) is not finite"
+            )));
+        }
+        self.inner.reset_pose(Pose {
+            x_mm,
+            y_mm,
+            heading_deg,
+        });
+        Ok(())
+    }
+
+    pub fn set_wall_clock_ms(&mut self, wall_ms: f64) {
+        self.inner.set_wall_clock_ms(wall_ms)
+    }
+
+    /// `CoreSnapshot` as JSON (see docs/ARCHITECTURE.md); `log` holds entries since the last call.
+    pub fn snapshot_json(&mut self) -> String {
+        serde_json::to_string(&self.inner.snapshot())
+            .unwrap_or_else(|e| format!("{{\"error\":\"{e}\"}}"))
+    }
+
+    /// Log entries with `seq > after_seq` (the last 2000 are kept), JSON array.
+    pub fn log_since_json(&self, after_seq: f64) -> String {
+        serde_json::to_string(&self.inner.log_since(after_seq.max(0.0) as u64))
+            .unwrap_or_else(|_| "[]".into())
+    }
+
+    /// Every setting `{ key: value }` (config::Config).
+    pub fn settings_json(&self) -> String {
+        self.inner.config().to_json()
+    }
+
+    /// Imports `{ key: value }` settings, all or nothing; returns how many were set.
+    pub fn import_settings_json(&mut self, json: &str) -> Result<u32, JsError> {
+        self.inner
+            .import_settings_json(json)
+            .map(|n| n as u32)
+            .map_err(js)
+    }
+
+    /// `{ bytes_per_frame, share_of_57600, bytes_per_second, fits }` of the requested stream.
+    pub fn link_budget_json(&self) -> String {
+        serde_json::to_string(&brain::Core::link_budget()).unwrap_or_default()
+    }
+
+    // ---- heat map ----
+
+    /// Channel "open" or "collision".
+    pub fn register_heat(
+        &mut self,
+        channel: &str,
+        x_mm: f64,
+        y_mm: f64,
+        opacity: f64,
+        size_mm: f64,
+    ) -> Result<(), JsError> {
+        let ch = HeatChannel::parse(channel).map_err(js)?;
+        self.inner
+            .register_heat(ch, x_mm, y_mm, opacity, size_mm)
+            .map_err(js)
+    }
+
+    /// Heat 0..=1 of a channel at a point.
+    pub fn channel_value(&self, channel: &str, x_mm: f64, y_mm: f64) -> Result<f64, JsError> {
+        Ok(self
+            .inner
+            .channel_value(HeatChannel::parse(channel).map_err(js)?, x_mm, y_mm))
+    }
+
+    pub fn heat_version(&self) -> f64 {
+        self.inner.heat().version() as f64
+    }
+
+    pub fn heat_tile_size_cells(&self) -> u32 {
+        TILE_SIZE_CELLS as u32
+    }
+
+    pub fn heat_cell_mm(&self) -> f64 {
+        self.inner.heat().cell_mm()
+    }
+
+    /// Changed tiles since `version` (0 = all), as RGBA in the configured heat colours: a plain
+    /// object `{ version, cell_mm, tile_cells, count, cols: Int32Array, rows: Int32Array,
+    /// rgba: Uint8ClampedArray }`. Tile `i` is at tile column `cols[i]`, row `rows[i]` (it covers x
+    /// from `cols[i]·tile_cells·cell_mm` mm, likewise y; negative in the odometry frame is possible);
+    /// its pixels are `rgba[i·tile_cells²·4 .. (i+1)·tile_cells²·4]`, one per cell, row-major, ready
+    /// for `putImageData`. Pass `version` to the next call.
+    pub fn heat_tiles_since(&self, version: f64) -> JsValue {
+        let heat = self.inner.heat();
+        let (open, hit) = self.inner.heat_colors();
+        let infos = heat.tiles_since(version.max(0.0) as u64);
+        let mut cols = Vec::with_capacity(infos.len());
+        let mut rows = Vec::with_capacity(infos.len());
+        let mut rgba = Vec::with_capacity(infos.len() * TILE_SIZE_CELLS * TILE_SIZE_CELLS * 4);
+        for t in infos {
+            if let Some(px) = heat.tile_rgba(t.tx, t.ty, open, hit) {
+                cols.push(t.tx);
+                rows.push(t.ty);
+                rgba.extend_from_slice(&px);
+            }
+        }
+        tile_batch(heat.version(), heat.cell_mm(), TILE_SIZE_CELLS, cols, rows, rgba)
+    }
+
+    // ---- robot exploration map ----
+
+    pub fn exploration_version(&self) -> f64 {
+        self.inner.exploration().map().version() as f64
+    }
+
+    /// The Core's robot map, changed tiles since `version` (0 = all), like `heat_tiles_since`: a plain
+    /// object `{ version, cell_mm, tile_cells, count, known_cells, cols: Int32Array, rows: Int32Array,
+    /// rgba: Uint8ClampedArray }`, `tile_cells`² RGBA pixels per tile in order (Unknown transparent,
+    /// Open green, Seen-free pale cyan, Obstacle dark red). Tile (c, r) starts at cell (c·tile_cells,
+    /// r·tile_cells), cell (0, 0) spans [0, cell_mm) mm on both axes of the tracker's frame.
+    pub fn exploration_tiles_since(&self, version: f64) -> JsValue {
+        let robot = self.inner.exploration();
+        let map = robot.map();
+        let tiles = map.changed_tiles_since(version.max(0.0) as u64);
+        let mut cols = Vec::with_capacity(tiles.len());
+        let mut rows = Vec::with_capacity(tiles.len());
+        let mut rgba = Vec::with_capacity(
+            tiles.len() * (EXPLORATION_TILE_CELLS * EXPLORATION_TILE_CELLS * 4) as usize,
+        );
+        for (tc, tr) in tiles {
+            cols.push(tc);
+            rows.push(tr);
+            rgba.extend_from_slice(&exploration_tile_rgba(map, tc, tr));
+        }
+        let cells = EXPLORATION_TILE_CELLS as usize;
+        let obj = tile_batch(map.version(), map.cell_mm(), cells, cols, rows, rgba);
+        set(&obj, "known_cells", JsValue::from_f64(robot.known_cells() as f64));
+        obj
+    }
+
+    /// Headers only: `{ version, cell_mm, tile_cells, tiles: [{tx, ty, version}, …] }`.
+    pub fn heat_tiles_since_json(&self, version: f64) -> String {
+        let heat = self.inner.heat();
+        serde_json::json!({
+            "version": heat.version(),
+            "cell_mm": heat.cell_mm(),
+            "tile_cells": TILE_SIZE_CELLS,
+            "tiles": heat.tiles_since(version.max(0.0) as u64),
+        })
+        .to_string()
+    }
+
+    /// Raw heat bytes (0–255 per cell, row-major) of one channel of one tile; empty if no heat.
+    pub fn heat_tile_values(&self, tx: i32, ty: i32, channel: &str) -> Result<Vec<u8>, JsError> {
+        let ch = HeatChannel::parse(channel).map_err(js)?;
+        Ok(self
+            .inner
+            .heat()
+            .tile_values(tx, ty, ch)
+            .map(|v| v.to_vec())
+            .unwrap_or_default())
+    }
+
+    // ---- grid ----
+
+    /// `{ spacing_mm, vertical_x_mm: [...], horizontal_y_mm: [...] }` for a view rectangle.
+    pub fn grid_lines_json(
+        &self,
+        x0_mm: f64,
+        y0_mm: f64,
+        x1_mm: f64,
+        y1_mm: f64,
+        max_lines: u32,
+    ) -> Result<String, JsError> {
+        let lines = self
+            .inner
+            .grid()
+            .lines_in(x0_mm, y0_mm, x1_mm, y1_mm, max_lines as usize)
+            .map_err(js)?;
+        serde_json::to_string(&lines).map_err(js)
+    }
+
+    pub fn grid_size_mm(&self) -> f64 {
+        self.inner.grid().size_mm()
+    }
+
+    // ---- task manager slot ----
+
+    /// The Task Manager's list (`TaskInfo` rows) as JSON.
+    pub fn tasks_json(&self) -> String {
+        self.inner.tasks().list_json()
+    }
+
+    /// The task registry: every task with its parameters, JSON (for the Task Editor).
+    pub fn task_specs_json(&self) -> String {
+        emss_engine::registry::specs_json()
+    }
+
+    /// Queues a task: `params_json` is `{ "<param>": value, … }` (strings, numbers or booleans);
+    /// a `nav` parameter may be `"x,y;x,y"` or `[[x_mm, y_mm], …]`. Returns the task id.
+    pub fn add_task(&mut self, name: &str, params_json: &str) -> Result<f64, JsError> {
+        let params = parse_task_params(params_json)?;
+        self.inner
+            .add_task(name, &params, &[])
+            .map(|id| id as f64)
+            .map_err(js)
+    }
+
+    pub fn remove_task(&mut self, id: f64) -> bool {
+        id >= 0.0 && self.inner.tasks_mut().remove(id as u64)
+    }
+
+    pub fn start_tasks(&mut self) {
+        self.inner.tasks_mut().start()
+    }
+
+    pub fn stop_tasks(&mut self) {
+        self.inner.tasks_mut().stop()
+    }
+
+    pub fn clear_tasks(&mut self) {
+        self.inner.tasks_mut().clear()
+    }
+}
+
+/// Accepts the controller and tracker names case-insensitively ("Block Drive", "emss", "Raw").
+fn parse_config(mut v: serde_json::Value) -> Result<CoreConfig, JsError> {
+    if let Some(obj) = v.as_object_mut() {
+        if let Some(s) = obj
+            .get("controller")
+            .and_then(|c| c.as_str())
+            .map(str::to_string)
+        {
+            let kind = ControllerKind::parse(&s).map_err(js)?;
+            obj.insert("controller".into(), serde_json::to_value(kind).map_err(js)?);
+        }
+        if let Some(s) = obj
+            .get("tracker")
+            .and_then(|c| c.as_str())
+            .map(str::to_string)
+        {
+            let kind = TrackerKind::parse(&s).map_err(js)?;
+            obj.insert("tracker".into(), serde_json::to_value(kind).map_err(js)?);
+        }
+    }
+    serde_json::from_value(v).map_err(|e| js(format!("core settings: {e}")))
+}
+
+fn parse_task_params(json: &str) -> Result<Vec<(String, String)>, JsError> {
+    if json.trim().is_empty() {
+        return Ok(Vec::new());
+    }
+    let v: serde_json::Value = serde_json::from_str(json)
+        .map_err(|e| js(format!("task parameters are not valid JSON: {e}")))?;
+    let obj = v
+        .as_object()
+        .ok_or_else(|| js("task parameters must be a JSON object { name: value }"))?;
+    let mut out = Vec::with_capacity(obj.len());
+    for (k, v) in obj {
+        let text = match v {
+            serde_json::Value::String(s) => s.clone(),
+            serde_json::Value::Number(n) => n.to_string(),
+            serde_json::Value::Bool(b) => b.to_string(),
+            serde_json::Value::Array(points) => points
+                .iter()
+                .map(|p| {
+                    match p.as_array().map(|xy| {
+                        (
+                            xy.first().and_then(|x| x.as_f64()),
+                            xy.get(1).and_then(|y| y.as_f64()),
+                        )
+                    }) {
+                        Some((Some(x), Some(y))) => Ok(format!("{x},{y}")),
+                        _ => Err(js(format!(
+                            "task parameter {k}: point {p} is not [x_mm, y_mm]"
+                        ))),
+                    }
+                })
+                .collect::<Result<Vec<_>, _>>()?
+                .join(";"),
+            other => return Err(js(format!(
+                "task parameter {k}: value {other} is not a string, number, boolean or point list"
+            ))),
+        };
+        out.push((k.clone(), text));
+    }
+    Ok(out)
+}
+
+/// The plain object both tile feeds (heat map, robot map) hand the page: `{ version, cell_mm,
+/// tile_cells, count, cols: Int32Array, rows: Int32Array, rgba: Uint8ClampedArray }`.
+fn tile_batch(
+    version: u64,
+    cell_mm: f64,
+    tile_cells: usize,
+    cols: Vec<i32>,
+    rows: Vec<i32>,
+    rgba: Vec<u8>,
+) -> JsValue {
+    let obj: JsValue = PlainObject::new().into();
+    set(&obj, "version", JsValue::from_f64(version as f64));
+    set(&obj, "cell_mm", JsValue::from_f64(cell_mm));
+    set(&obj, "tile_cells", JsValue::from_f64(tile_cells as f64));
+    set(&obj, "count", JsValue::from_f64(cols.len() as f64));
+    set(&obj, "cols", JsValue::from(cols));
+    set(&obj, "rows", JsValue::from(rows));
+    set(&obj, "rgba", JsValue::from(Clamped(rgba)));
+    obj
+}
