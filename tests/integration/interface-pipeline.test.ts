@@ -3,11 +3,11 @@
 // slices of simulated time. Truth is the emulator's pose and a room whose walls are known exactly.
 import { beforeAll, describe, expect, it } from 'vitest';
 import { loadWasmInNode } from '../support/wasm-node';
-import { coreFrom, emulatorFrom, type EmulatorLike } from '../../web/src/core/robot';
+import { coreFrom, emulatorFrom } from '../../web/src/core/robot';
 import { CoreLoop } from '../../web/src/runtime/core-loop';
 import { MessagePortTransport } from '../../web/src/transport/emulator';
-import type { CoreSnapshot } from '../../web/src/runtime/core-api';
-import type { FromCore, PortMessage } from '../../web/src/runtime/messages';
+import type { CoreSnapshot, EmulatorLike, PortMessage } from '../../web/src/core/types';
+import type { FromCore } from '../../web/src/runtime/messages';
 
 const MM_PER_PX = 20;
 const SIZE_PX = 200; // a 4 m × 4 m room

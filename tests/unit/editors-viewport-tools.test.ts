@@ -3,7 +3,8 @@
 // click (not a drag); the curve is re-planned when the points change; the physical map reading.
 import { describe, expect, it, vi } from 'vitest';
 import { toScreen, type Camera } from '../../web/src/ui/interface/viewport/camera';
-import { EditorViewportTools, NavPoints, envText, physicalAt, type ToolDeps, type ToolViewport } from '../../web/src/ui/editors/viewport-tools';
+import { EditorViewportTools, NavPoints, envText, physicalAt, type ToolDeps } from '../../web/src/ui/editors/viewport-tools';
+import type { ToolViewport } from '../../web/src/ui/interface/viewport/tools';
 
 function fakeElement(): HTMLElement {
   const children: unknown[] = [];

@@ -1,6 +1,6 @@
 import { describe, expect, it } from 'vitest';
 import { CoreLoop, NO_ANSWER_MS } from '../../web/src/runtime/core-loop';
-import type { CoreLike, CoreSnapshot } from '../../web/src/runtime/core-api';
+import type { CoreLike, CoreSnapshot } from '../../web/src/core/types';
 import type { FromCore } from '../../web/src/runtime/messages';
 import { WebSerialTransport } from '../../web/src/transport/webserial';
 import { STOP_BYTES } from '../../web/src/transport/transport';

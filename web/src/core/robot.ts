@@ -1,8 +1,7 @@
 // Typed facade over the WASM `Core` (h/control, core-rs/src/wasm/core.rs) and `Emulator` (h/emulator,
 // core-rs/src/wasm/emulator.rs) for the workers. The generated glue is imported lazily so this module
 // type-checks and loads even in a build where a class is missing; the error then names the class.
-import type { CoreLike, CoreSettings, CoreSnapshot, ExplorationTiles, HeatTiles } from '../runtime/core-api';
-import type { Pose, ToEmulator } from '../runtime/messages';
+import type { CoreLike, CoreSettings, CoreSnapshot, EmulatorLike, EmulatorParams, ExplorationTiles, HeatTiles, Pose } from './types';
 import { loadCore } from './load';
 
 interface WasmCore {
@@ -60,16 +59,6 @@ interface WasmModule {
 async function wasm(): Promise<WasmModule> {
   return (await loadCore()) as unknown as WasmModule;
 }
-
-export interface EmulatorLike {
-  write(bytes: Uint8Array): void;
-  advance(dtMs: number): Uint8Array;
-  truePose(): Pose;
-  state(): Record<string, unknown>;
-  free(): void;
-}
-
-export type EmulatorParams = Omit<Extract<ToEmulator, { type: 'start' }>, 'type' | 'port'>;
 
 export async function createEmulator(m: EmulatorParams): Promise<EmulatorLike> {
   return emulatorFrom(await wasm(), m);

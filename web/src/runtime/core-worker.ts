@@ -8,7 +8,7 @@ import { WebSerialTransport, findGrantedPort } from '../transport/webserial';
 import { MessagePortTransport } from '../transport/emulator';
 import type { Transport } from '../transport/transport';
 import { classifySerialError } from '../transport/messages';
-import type { CoreLike } from './core-api';
+import type { CoreLike } from '../core/types';
 import { handleEditorMessage } from './editor-messages';
 
 declare const self: DedicatedWorkerGlobalScope;

@@ -1,7 +1,7 @@
 // The Task and Settings editors' commands to the Core in the core worker, and the worker's replies.
 // A request/reply pair carries an id so the page can await each answer; every error reply carries the
 // core's own message (the parameter or setting, the value, the allowed range).
-import type { CoreLike } from './core-api';
+import type { CoreLike } from '../core/types';
 
 export type EditorCommand =
   | { cmd: 'tasks' }

@@ -1,8 +1,9 @@
 /// <reference lib="webworker" />
 // The emulated Create in a worker of its own, paced in real time: it reads command bytes from its port and
 // writes the bytes a Create would send, exactly like the far end of a serial cable.
-import { createEmulator, type EmulatorLike } from '../core/robot';
-import type { FromEmulator, PortMessage, ToEmulator } from './messages';
+import { createEmulator } from '../core/robot';
+import type { EmulatorLike, PortMessage } from '../core/types';
+import type { FromEmulator, ToEmulator } from './messages';
 import { STOP_BYTES } from '../transport/transport';
 
 declare const self: DedicatedWorkerGlobalScope;

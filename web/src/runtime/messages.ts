@@ -1,14 +1,8 @@
 // Messages between the page, the core worker and the emulator worker. Bytes travel as transferred
 // ArrayBuffers; snapshots are pulled by the page once per displayed frame so nothing queues up.
-import type { CoreSettings, CoreSnapshot, ExplorationTiles, HeatTiles } from './core-api';
+import type { CoreSettings, CoreSnapshot, EmulatorParams, ExplorationTiles, HeatTiles, Pose } from '../core/types';
 import type { PortInfo } from '../transport/webserial';
 import type { TransportErrorKind } from '../transport/transport';
-
-export interface Pose {
-  x_mm: number;
-  y_mm: number;
-  heading_deg: number;
-}
 
 export type LinkState = 'idle' | 'connecting' | 'connected' | 'disconnected' | 'error';
 
@@ -54,17 +48,7 @@ export type FromCore =
     };
 
 export type ToEmulator =
-  | {
-      type: 'start';
-      rgba: Uint8Array;
-      width_px: number;
-      height_px: number;
-      mm_per_px: number;
-      start: Pose;
-      seed: number;
-      noise: boolean;
-      port: MessagePort;
-    }
+  | ({ type: 'start'; port: MessagePort } & EmulatorParams)
   | { type: 'stop' }
   | { type: 'unplug' }
   /** The page's last resort when the core worker hangs: the emulated robot gets a stop directly. */
@@ -75,6 +59,3 @@ export type ToEmulator =
 export type FromEmulator =
   | { type: 'truth'; pose: Pose; state: Record<string, unknown> }
   | { type: 'error'; message: string };
-
-/** On the emulator's byte port: raw bytes both ways, or the end of the link. */
-export type PortMessage = { type: 'bytes'; bytes: Uint8Array } | { type: 'unplugged'; reason: string };

@@ -2,7 +2,7 @@
 // emulator worker. Same Transport as the WebSerial one, so the core cannot tell them apart.
 import { STOP_BYTES, TransportError, type Transport } from './transport';
 import { MESSAGES } from './messages';
-import type { PortMessage } from '../runtime/messages';
+import type { PortMessage } from '../core/types';
 
 export class MessagePortTransport implements Transport {
   private open_ = false;

@@ -2,7 +2,7 @@
 // validation and curve preview run on this thread (the WASM free functions), task and live-setting
 // commands go to the Core in the worker. The page creates one `Editors` and calls a few hooks.
 import { loadCore } from '../../core/load';
-import type { CoreSnapshot } from '../../runtime/core-api';
+import type { CoreSnapshot } from '../../core/types';
 import type { FromCoreEditor, TaskRow, ToCoreEditor } from '../../runtime/editor-messages';
 import { EditorClient } from './editor-client';
 import { EDITORS_CSS } from './editors-style';

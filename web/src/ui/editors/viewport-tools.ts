@@ -3,6 +3,7 @@
 // there), Environment Info (what the maps hold under the cursor). Find Robot is the viewport's own.
 // The viewport calls in through `ViewportTools`; the nav points are one list shared by every viewport.
 import { toFloor, toScreen, type Camera } from '../interface/viewport/camera';
+import type { ToolViewport, ViewportTools } from '../interface/viewport/tools';
 
 export type ToolName = 'pan' | 'nav' | 'task' | 'env';
 export const TOOLS: { name: ToolName; label: string; title: string }[] = [
@@ -11,22 +12,6 @@ export const TOOLS: { name: ToolName; label: string; title: string }[] = [
   { name: 'task', label: 'Task', title: 'Click to queue a Straight Path Move to that point' },
   { name: 'env', label: 'Env Info', title: 'Shows the map values under the cursor' },
 ];
-
-/** What the tools need of a viewport (viewport.ts's `Viewport` has these). */
-export interface ToolViewport {
-  readonly doc: Document;
-  readonly canvas: HTMLCanvasElement;
-  camera: Camera;
-}
-
-/** The hook the viewport calls; every pointer handler returns true when it used the event (no pan). */
-export interface ViewportTools {
-  attach(vp: ToolViewport, toolbar: HTMLElement): void;
-  pointerDown(vp: ToolViewport, e: PointerEvent): boolean;
-  pointerMove(vp: ToolViewport, e: PointerEvent): boolean;
-  pointerUp(vp: ToolViewport, e: PointerEvent): boolean;
-  draw(ctx: CanvasRenderingContext2D, vp: ToolViewport): void;
-}
 
 export interface NavCurve {
   curve: [number, number][];

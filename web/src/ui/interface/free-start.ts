@@ -1,6 +1,6 @@
 // Where to put the emulated robot on a user's own floor plan: the open pixel farthest from any wall
 // (ties: nearest the image centre). A two-pass chamfer distance transform, O(pixels), no allocation per pixel.
-import type { Pose } from '../../runtime/messages';
+import type { Pose } from '../../core/types';
 
 /** alpha 255 = wall (the project's map convention); `null` when the plan has no open pixel at all. */
 export function freeStart(rgba: Uint8Array | Uint8ClampedArray, width_px: number, height_px: number, mm_per_px: number): (Pose & { clearance_mm: number }) | null {

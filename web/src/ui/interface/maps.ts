@@ -1,6 +1,6 @@
 // Floor plans for the emulator: the bundled ones listed in public/maps/index.json, or the user's own PNG
 // with its scale. The RGBA goes to the emulator worker; the image is the viewport's Physical layer.
-import type { Pose } from '../../runtime/messages';
+import type { Pose } from '../../core/types';
 import { freeStart } from './free-start';
 
 const ROBOT_RADIUS_MM = 165;

@@ -1,7 +1,7 @@
 // The emss Interface (report 5.4.1): Connection, Controller and Data groups around one or more viewports.
 // The core runs in a worker (see session.ts); this page only turns user actions into messages and draws
 // the latest snapshot at display rate.
-import type { ControllerKind, CoreSettings, TrackerKind } from '../../runtime/core-api';
+import type { ControllerKind, CoreSettings, TrackerKind } from '../../core/types';
 import type { LinkState } from '../../runtime/messages';
 import { MESSAGES } from '../../transport/messages';
 import { TransportError } from '../../transport/transport';

@@ -1,7 +1,7 @@
 // The page's side of the runtime: starts the core worker (and the emulator worker), pulls one frame per
 // displayed frame, and keeps what the viewports and panels draw. Nothing here decides how the robot moves.
-import type { CoreSettings, CoreSnapshot } from '../../runtime/core-api';
-import type { FromCore, FromEmulator, LinkState, Pose, SerialTraffic, TickStats, ToCore, ToEmulator } from '../../runtime/messages';
+import type { CoreSettings, CoreSnapshot, Pose } from '../../core/types';
+import type { FromCore, FromEmulator, LinkState, SerialTraffic, TickStats, ToCore, ToEmulator } from '../../runtime/messages';
 import type { TransportErrorKind } from '../../transport/transport';
 import type { PortInfo } from '../../transport/webserial';
 import type { FloorPlan } from './maps';

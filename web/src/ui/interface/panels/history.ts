@@ -1,6 +1,6 @@
 // History (report 5.4.1): the core's log plus the page's own connection events, time-stamped, filtered
 // by level, downloadable as a text file.
-import type { LogEntry } from '../../../runtime/core-api';
+import type { LogEntry } from '../../../core/types';
 
 export const LEVELS: LogEntry['level'][] = ['info', 'warning', 'error', 'collision', 'mode'];
 const MAX_ENTRIES = 5000;

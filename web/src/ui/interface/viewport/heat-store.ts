@@ -2,7 +2,7 @@
 // hold; each is kept as a small canvas (drawn one by one when zoomed in, where few are visible), and also
 // copied into one atlas canvas at one pixel per cell (drawn with a single drawImage when zoomed out, where
 // hundreds of per-tile draws would cost far more than the pixels they cover).
-import type { HeatTiles } from '../../../runtime/core-api';
+import type { HeatTiles } from '../../../core/types';
 
 export interface HeatTileImage {
   col: number;

@@ -3,7 +3,7 @@
 // core) and Objects (robot, ghost, path, nav points).
 import { toScreen, type Camera } from './camera';
 import type { HeatStore } from './heat-store';
-import type { Pose } from '../../../runtime/messages';
+import type { Pose } from '../../../core/types';
 
 export type Ctx = CanvasRenderingContext2D;
 

@@ -3,7 +3,7 @@
 // windows) show one robot.
 import { centreOn, fit, follow, pan, scaleBar, wheelFactor, zoomAt, type Camera } from './camera';
 import { drawExploration, drawGrid, drawHeat, drawObjects, drawPhysical, drawScaleBar, type Scene } from './layers';
-import type { ViewportTools } from '../../editors/viewport-tools';
+import type { ViewportTools } from './tools';
 
 export type LayerName = 'grid' | 'physical' | 'exploration' | 'heat' | 'objects';
 export const LAYERS: { name: LayerName; label: string }[] = [

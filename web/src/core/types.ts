@@ -1,6 +1,17 @@
+// The TypeScript types shared by the Core facade (core/), the workers (runtime/), the transports
+// (transport/) and the pages (ui/, labs/): the pose, the hand-written views of the Core's snapshot and
+// tiles, the Core and emulator facades, and the byte-port message. It imports nothing, so every layer
+// can use it without an import cycle. The snapshot interfaces stay together here: they are meant to be
+// replaced by types generated from the Rust side.
+
+export interface Pose {
+  x_mm: number;
+  y_mm: number;
+  heading_deg: number;
+}
+
 // What the core worker needs from the Core (WASM, `web/src/core/robot.ts` adapts the generated class to
 // this). Kept as an interface so the worker loop is tested in Node against a scripted core.
-import type { Pose } from './messages';
 
 export type ControllerKind = 'block' | 'fluid' | 'emss';
 export type TrackerKind = 'raw' | 'arc';
@@ -75,3 +86,25 @@ export interface CoreLike {
   /** The generated WASM object, for the editors' commands (runtime/editor-messages.ts). */
   wasm?: unknown;
 }
+
+/** What the emulator needs to start: the floor plan's pixels and scale, the start pose, seed and noise. */
+export interface EmulatorParams {
+  rgba: Uint8Array;
+  width_px: number;
+  height_px: number;
+  mm_per_px: number;
+  start: Pose;
+  seed: number;
+  noise: boolean;
+}
+
+export interface EmulatorLike {
+  write(bytes: Uint8Array): void;
+  advance(dtMs: number): Uint8Array;
+  truePose(): Pose;
+  state(): Record<string, unknown>;
+  free(): void;
+}
+
+/** On the emulator's byte port: raw bytes both ways, or the end of the link. */
+export type PortMessage = { type: 'bytes'; bytes: Uint8Array } | { type: 'unplugged'; reason: string };
