@@ -1,4 +1,5 @@
 // A visible, readable failure instead of a blank page: what failed, why, and what to do about it.
+import { h } from '../ui/dom';
 
 export interface ErrorReport {
   title: string;
@@ -19,21 +20,13 @@ export function errorMessage(error: unknown): string {
 
 /** Replaces the host's content with an error panel; returns the panel element. */
 export function renderError(host: HTMLElement, report: ErrorReport): HTMLElement {
-  const panel = document.createElement('div');
-  panel.className = 'error-panel';
-  panel.setAttribute('role', 'alert');
-  const h = document.createElement('h2');
-  h.textContent = report.title;
-  const msg = document.createElement('pre');
-  msg.className = 'error-message';
-  msg.textContent = errorMessage(report.error);
-  panel.append(h, msg);
-  if (report.hint) {
-    const hint = document.createElement('p');
-    hint.className = 'error-hint';
-    hint.textContent = report.hint;
-    panel.append(hint);
-  }
+  const panel = h(
+    'div',
+    { class: 'error-panel', role: 'alert' },
+    h('h2', {}, report.title),
+    h('pre', { class: 'error-message' }, errorMessage(report.error)),
+  );
+  if (report.hint) panel.append(h('p', { class: 'error-hint' }, report.hint));
   host.replaceChildren(panel);
   console.error(`[emss] ${report.title}:`, report.error);
   return panel;

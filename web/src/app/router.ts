@@ -3,6 +3,7 @@
 // look at another page.
 import { renderError } from './error-panel';
 import { checkRoutes, resolveRoute, type PageHandle, type Route } from './routes';
+import { h } from '../ui/dom';
 
 export interface RouterOptions {
   routes: readonly Route[];
@@ -26,7 +27,7 @@ export class Router {
   constructor(private readonly opts: RouterOptions) {
     checkRoutes(opts.routes);
     for (const r of opts.routes) {
-      const a = document.createElement('a');
+      const a = h('a');
       a.href = `#${r.path}`;
       a.textContent = r.title;
       a.dataset.route = r.path;
@@ -62,7 +63,7 @@ export class Router {
   }
 
   private mount(route: Route): MountedPage {
-    const section = document.createElement('section');
+    const section = h('section');
     section.className = 'page';
     section.dataset.route = route.path;
     section.innerHTML = '<p class="page-loading">Loading…</p>';

@@ -2,6 +2,7 @@
 // acceptable is the core's decision (its error names the value and the allowed range), so the
 // HTML min/max only guide the spinner buttons.
 import { SPLINE_KERNELS, type SplineKernel, type SplineLabSettings } from '../../core/spline-lab';
+import { h } from '../../ui/dom';
 
 export const DEFAULT_SETTINGS: SplineLabSettings = {
   kernel: 'natural',
@@ -43,12 +44,12 @@ export interface Controls {
 
 export function buildControls(onChange: (s: SplineLabSettings) => void): Controls {
   const current: SplineLabSettings = { ...DEFAULT_SETTINGS };
-  const form = document.createElement('form');
+  const form = h('form');
   form.className = 'lab-controls';
   form.addEventListener('submit', (e) => e.preventDefault());
 
   const kernelRow = row('Kernel', 'kernel');
-  const select = document.createElement('select');
+  const select = h('select');
   select.id = 'kernel';
   select.name = 'kernel';
   for (const k of SPLINE_KERNELS) {
@@ -64,9 +65,9 @@ export function buildControls(onChange: (s: SplineLabSettings) => void): Control
   });
   kernelRow.append(select);
 
-  const chordRow = document.createElement('label');
+  const chordRow = h('label');
   chordRow.className = 'check-row';
-  const chord = document.createElement('input');
+  const chord = h('input');
   chord.type = 'checkbox';
   chord.id = 'chord-length';
   chord.name = 'chord_length';
@@ -83,9 +84,9 @@ export function buildControls(onChange: (s: SplineLabSettings) => void): Control
   const numberRows = NUMBER_FIELDS.map((spec) => {
     const r = row(spec.label, spec.key);
     r.title = spec.title;
-    const wrap = document.createElement('span');
+    const wrap = h('span');
     wrap.className = 'with-unit';
-    const input = document.createElement('input');
+    const input = h('input');
     input.type = 'number';
     input.id = spec.key;
     input.name = spec.key;
@@ -94,7 +95,7 @@ export function buildControls(onChange: (s: SplineLabSettings) => void): Control
     input.step = String(spec.step);
     input.value = String(current[spec.key]);
     input.inputMode = 'decimal';
-    const unit = document.createElement('span');
+    const unit = h('span');
     unit.className = 'unit';
     unit.textContent = spec.unit;
     wrap.append(input, unit);
@@ -114,9 +115,9 @@ export function buildControls(onChange: (s: SplineLabSettings) => void): Control
 }
 
 function row(label: string, forId: string): HTMLElement {
-  const r = document.createElement('div');
+  const r = h('div');
   r.className = 'field-row';
-  const l = document.createElement('label');
+  const l = h('label');
   l.htmlFor = forId;
   l.textContent = label;
   r.append(l);
@@ -124,8 +125,8 @@ function row(label: string, forId: string): HTMLElement {
 }
 
 function group(legend: string, ...children: HTMLElement[]): HTMLFieldSetElement {
-  const fs = document.createElement('fieldset');
-  const lg = document.createElement('legend');
+  const fs = h('fieldset');
+  const lg = h('legend');
   lg.textContent = legend;
   fs.append(lg, ...children);
   return fs;

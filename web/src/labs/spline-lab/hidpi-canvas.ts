@@ -1,4 +1,5 @@
 // A canvas that fills its container and draws in CSS pixels at the screen's real resolution.
+import { h } from '../../ui/dom';
 
 export class HiDpiCanvas {
   readonly canvas: HTMLCanvasElement;
@@ -8,7 +9,7 @@ export class HiDpiCanvas {
   private readonly observer: ResizeObserver;
 
   constructor(container: HTMLElement, onResize: () => void, className = '') {
-    this.canvas = document.createElement('canvas');
+    this.canvas = h('canvas');
     this.canvas.className = className;
     container.append(this.canvas);
     const ctx = this.canvas.getContext('2d');

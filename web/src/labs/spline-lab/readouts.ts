@@ -2,6 +2,7 @@
 import type { SplineLabResult } from '../../core/spline-lab';
 import { PALETTE } from './palette';
 import { WHEEL_LIMIT_MM_S } from './speed-plot';
+import { h } from '../../ui/dom';
 
 export interface Readouts {
   readonly element: HTMLElement;
@@ -19,13 +20,13 @@ const FIELDS = [
 ] as const;
 
 export function buildReadouts(): Readouts {
-  const dl = document.createElement('dl');
+  const dl = h('dl');
   dl.className = 'readouts';
   const dd = new Map<string, HTMLElement>();
   for (const [id, label] of FIELDS) {
-    const t = document.createElement('dt');
+    const t = h('dt');
     t.textContent = label;
-    const d = document.createElement('dd');
+    const d = h('dd');
     d.dataset.readout = id;
     d.textContent = '–';
     dl.append(t, d);
@@ -50,7 +51,7 @@ export function buildReadouts(): Readouts {
 }
 
 export function buildLegend(): HTMLElement {
-  const ul = document.createElement('ul');
+  const ul = h('ul');
   ul.className = 'legend';
   const items: [string, string, string][] = [
     [PALETTE.curve, 'line', 'Navigation curve'],
@@ -60,8 +61,8 @@ export function buildLegend(): HTMLElement {
     [PALETTE.robot, 'ring', 'Create footprint (Ø 330 mm)'],
   ];
   for (const [colour, kind, text] of items) {
-    const li = document.createElement('li');
-    const sw = document.createElement('span');
+    const li = h('li');
+    const sw = h('span');
     sw.className = `swatch ${kind}`;
     sw.style.setProperty('--c', colour);
     li.append(sw, text);

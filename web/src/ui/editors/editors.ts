@@ -11,6 +11,7 @@ import { SettingsStore, message, type SettingsValidator } from './settings-store
 import { TaskEditor } from './task-editor';
 import type { TaskSpec } from './task-form';
 import { EditorViewportTools, type NavCurve } from './viewport-tools';
+import { hIn } from '../dom';
 
 export interface EditorsHost {
   sendEditor(m: ToCoreEditor): void;
@@ -38,7 +39,7 @@ export class Editors {
 
   constructor(private readonly doc: Document, private readonly host: EditorsHost, private readonly log: (level: 'info' | 'warning' | 'error', msg: string) => void) {
     injectEditorStyles(doc);
-    this.root = doc.createElement('div');
+    this.root = hIn(doc, 'div');
     this.root.className = 'ed-root';
     this.root.textContent = 'Loading the task and settings editors…';
     this.client = new EditorClient(host);
@@ -126,7 +127,7 @@ export class Editors {
 
 export function injectEditorStyles(doc: Document): void {
   if (doc.getElementById('emss-editors-css')) return;
-  const s = doc.createElement('style');
+  const s = hIn(doc, 'style');
   s.id = 'emss-editors-css';
   s.textContent = EDITORS_CSS;
   doc.head.append(s);

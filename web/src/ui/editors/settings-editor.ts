@@ -2,6 +2,7 @@
 // field per setting with its unit and allowed range; a refused value shows the core's message beside the
 // field and changes nothing. Reset per key and for all; export and import (JSON or report KEY=VALUE).
 import { filterSettings, groupSettings, message, type SettingSpec, type SettingsStore } from './settings-store';
+import { hIn } from '../dom';
 
 export class SettingsEditor {
   readonly root: HTMLElement;
@@ -12,29 +13,23 @@ export class SettingsEditor {
   private readonly rows = new Map<string, { input: HTMLInputElement | HTMLSelectElement; error: HTMLElement; row: HTMLElement }>();
 
   constructor(private readonly doc: Document, private readonly store: SettingsStore) {
-    const el = <K extends keyof HTMLElementTagNameMap>(tag: K, cls = '', text = ''): HTMLElementTagNameMap[K] => {
-      const e = doc.createElement(tag);
-      if (cls) e.className = cls;
-      if (text) e.textContent = text;
-      return e;
-    };
-    this.root = el('details', 'ed-settings');
+    this.root = hIn(doc, 'details', { class: 'ed-settings' });
     this.root.id = 'settings-editor';
-    const summary = el('summary', '', 'Settings Editor');
-    this.search = el('input');
+    const summary = hIn(doc, 'summary', {}, 'Settings Editor');
+    this.search = hIn(doc, 'input');
     this.search.type = 'search';
     this.search.placeholder = 'Search settings (key, report name, description)…';
     this.search.setAttribute('aria-label', 'Search settings');
     this.search.addEventListener('input', () => this.filter());
-    this.body = el('div', 'ed-settings-body');
-    this.status = el('div', 'ed-status');
+    this.body = hIn(doc, 'div', { class: 'ed-settings-body' });
+    this.status = hIn(doc, 'div', { class: 'ed-status' });
     this.status.id = 'settings-status';
     this.status.setAttribute('role', 'status');
-    this.importBox = el('textarea');
+    this.importBox = hIn(doc, 'textarea');
     this.importBox.rows = 3;
     this.importBox.placeholder = 'Paste settings JSON or report-style KEY=VALUE lines, then Import';
     this.importBox.setAttribute('aria-label', 'Settings to import');
-    const file = el('input');
+    const file = hIn(doc, 'input');
     file.type = 'file';
     file.accept = '.json,.config,.txt,.cfg';
     file.setAttribute('aria-label', 'Import settings file');
@@ -43,7 +38,7 @@ export class SettingsEditor {
       if (f) this.importText(await f.text(), f.name);
       file.value = '';
     });
-    const actions = el('div', 'row');
+    const actions = hIn(doc, 'div', { class: 'row' });
     actions.append(
       this.button('Reset all', () => {
         this.store.resetAll();
@@ -52,7 +47,7 @@ export class SettingsEditor {
       this.button('Export JSON', () => this.download('emss-settings.json', this.store.exportJson(), 'application/json'), 'settings-export-json'),
       this.button('Export KEY=VALUE', () => this.download('emssCore.config', this.store.exportKeyValues(), 'text/plain'), 'settings-export-kv'),
     );
-    const importRow = el('div', 'row');
+    const importRow = hIn(doc, 'div', { class: 'row' });
     importRow.append(this.button('Import', () => this.importText(this.importBox.value, 'the pasted text'), 'settings-import'), file);
     this.root.append(summary, this.search, this.body, actions, this.importBox, importRow, this.status);
     this.build();
@@ -65,10 +60,10 @@ export class SettingsEditor {
   private build(): void {
     const doc = this.doc;
     for (const [group, specs] of groupSettings(this.store.schema)) {
-      const box = doc.createElement('details');
+      const box = hIn(doc, 'details');
       box.className = 'ed-group';
       box.dataset.group = group;
-      const sum = doc.createElement('summary');
+      const sum = hIn(doc, 'summary');
       sum.textContent = `${group} (${specs.length})`;
       box.append(sum);
       for (const s of specs) box.append(this.row(s));
@@ -78,24 +73,24 @@ export class SettingsEditor {
 
   private row(s: SettingSpec): HTMLElement {
     const doc = this.doc;
-    const row = doc.createElement('div');
+    const row = hIn(doc, 'div');
     row.className = 'ed-setting';
     row.dataset.key = s.key;
-    const name = doc.createElement('span');
+    const name = hIn(doc, 'span');
     name.className = 'ed-name';
     name.textContent = s.key.slice(s.group.length + 1) || s.key;
     name.title = `${s.key}${s.report_name ? ` (report: ${s.report_name})` : ''}\n${s.description}`;
     let input: HTMLInputElement | HTMLSelectElement;
     if (s.kind.type === 'bool') {
-      const box = doc.createElement('input');
+      const box = hIn(doc, 'input');
       box.type = 'checkbox';
       input = box;
     } else if (s.kind.type === 'choice') {
-      const sel = doc.createElement('select');
+      const sel = hIn(doc, 'select');
       for (const c of s.kind.choices) sel.add(new Option(c, c));
       input = sel;
     } else {
-      const t = doc.createElement('input');
+      const t = hIn(doc, 'input');
       t.type = 'text';
       t.inputMode = s.kind.type === 'text' ? 'text' : 'decimal';
       input = t;
@@ -103,14 +98,14 @@ export class SettingsEditor {
     input.setAttribute('aria-label', s.key);
     input.dataset.setting = s.key;
     input.addEventListener('change', () => this.commit(s.key));
-    const unit = doc.createElement('span');
+    const unit = hIn(doc, 'span');
     unit.className = 'ed-hint';
     unit.textContent = s.allowed;
     const reset = this.button('↺', () => this.store.reset(s.key), '', `Reset ${s.key} to ${String(s.default)}`);
-    const error = doc.createElement('div');
+    const error = hIn(doc, 'div');
     error.className = 'ed-error';
     error.setAttribute('role', 'alert');
-    const desc = doc.createElement('div');
+    const desc = hIn(doc, 'div');
     desc.className = 'ed-desc';
     desc.textContent = s.description + (s.report_name ? ` — report: ${s.report_name}` : '');
     row.append(name, input, unit, reset, desc, error);
@@ -171,7 +166,7 @@ export class SettingsEditor {
   private download(name: string, text: string, type: string): void {
     try {
       const url = URL.createObjectURL(new Blob([text], { type }));
-      const a = Object.assign(this.doc.createElement('a'), { href: url, download: name });
+      const a = Object.assign(hIn(this.doc, 'a'), { href: url, download: name });
       a.click();
       setTimeout(() => URL.revokeObjectURL(url), 1000);
       this.say(`Exported ${name}.`, false);
@@ -186,7 +181,7 @@ export class SettingsEditor {
   }
 
   private button(label: string, click: () => void, id = '', title = ''): HTMLButtonElement {
-    const b = this.doc.createElement('button');
+    const b = hIn(this.doc, 'button');
     b.type = 'button';
     b.textContent = label;
     if (id) b.id = id;

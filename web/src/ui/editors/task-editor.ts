@@ -5,6 +5,7 @@ import type { TaskListReply, TaskRow } from '../../runtime/editor-messages';
 import type { EditorClient } from './editor-client';
 import { buildForm, formParams, type TaskSpec } from './task-form';
 import { message } from './settings-store';
+import { hIn } from '../dom';
 
 export const TASK_POLL_MS = 250;
 
@@ -32,42 +33,36 @@ export class TaskEditor {
   active = false;
 
   constructor(private readonly doc: Document, private readonly deps: TaskEditorDeps) {
-    const el = <K extends keyof HTMLElementTagNameMap>(tag: K, cls = '', text = ''): HTMLElementTagNameMap[K] => {
-      const e = doc.createElement(tag);
-      if (cls) e.className = cls;
-      if (text) e.textContent = text;
-      return e;
-    };
-    this.root = el('fieldset', 'ed-tasks');
+    this.root = hIn(doc, 'fieldset', { class: 'ed-tasks' });
     this.root.id = 'task-editor';
-    this.root.append(el('legend', '', 'Task Editor'));
-    this.list = el('div', 'ed-task-list');
+    this.root.append(hIn(doc, 'legend', {}, 'Task Editor'));
+    this.list = hIn(doc, 'div', { class: 'ed-task-list' });
     this.list.setAttribute('role', 'list');
-    const controls = el('div', 'row');
+    const controls = hIn(doc, 'div', { class: 'row' });
     controls.append(
       this.button('Start queue', () => this.run({ cmd: 'start-tasks' }), 'tasks-start'),
       this.button('Stop running task', () => this.run({ cmd: 'stop-tasks' }), 'tasks-stop'),
       this.button('Clear', () => this.run({ cmd: 'clear-tasks' }), 'tasks-clear'),
     );
-    this.taskSel = el('select');
+    this.taskSel = hIn(doc, 'select');
     this.taskSel.id = 'task-kind';
     this.taskSel.setAttribute('aria-label', 'Task to add');
     for (const s of deps.specs) this.taskSel.add(new Option(`${s.name} (${s.report_section})`, s.name));
     this.taskSel.addEventListener('change', () => this.showForm());
-    this.formHost = el('div', 'ed-form');
-    this.startNow = el('input');
+    this.formHost = hIn(doc, 'div', { class: 'ed-form' });
+    this.startNow = hIn(doc, 'input');
     this.startNow.type = 'checkbox';
     this.startNow.checked = true;
     this.startNow.setAttribute('aria-label', 'Start the queue on add');
-    const startLabel = el('label', '', '');
+    const startLabel = hIn(doc, 'label');
     startLabel.append(this.startNow, ' start the queue');
-    const add = el('div', 'row');
+    const add = hIn(doc, 'div', { class: 'row' });
     add.append(this.button('Add task', () => void this.add(), 'task-add'), startLabel);
-    this.status = el('div', 'ed-status');
+    this.status = hIn(doc, 'div', { class: 'ed-status' });
     this.status.setAttribute('role', 'status');
     this.status.id = 'task-status';
-    const addBox = el('div', 'ed-add');
-    addBox.append(el('div', 'row'), this.formHost, add);
+    const addBox = hIn(doc, 'div', { class: 'ed-add' });
+    addBox.append(hIn(doc, 'div', { class: 'row' }), this.formHost, add);
     addBox.firstElementChild!.append('Add ', this.taskSel);
     this.root.append(this.list, controls, addBox, this.status);
     this.showForm();
@@ -126,7 +121,7 @@ export class TaskEditor {
   private showForm(): void {
     const spec = this.deps.specs.find((s) => s.name === this.taskSel.value);
     this.form = spec ? buildForm(this.doc, this.formHost, spec, (k) => this.deps.settingValue(k)) : null;
-    if (spec) this.formHost.prepend(Object.assign(this.doc.createElement('div'), { className: 'ed-desc', textContent: spec.description }));
+    if (spec) this.formHost.prepend(Object.assign(hIn(this.doc, 'div'), { className: 'ed-desc', textContent: spec.description }));
   }
 
   private async run(command: Parameters<EditorClient['request']>[0]): Promise<void> {
@@ -141,7 +136,7 @@ export class TaskEditor {
   private render(): void {
     const doc = this.doc;
     if (!this.rows.length) {
-      const empty = doc.createElement('div');
+      const empty = hIn(doc, 'div');
       empty.className = 'ed-empty';
       empty.textContent = this.deps.connected() ? 'No tasks queued.' : 'Connect to use the task manager.';
       this.list.replaceChildren(empty);
@@ -149,22 +144,22 @@ export class TaskEditor {
     }
     this.list.replaceChildren(
       ...this.rows.map((r, i) => {
-        const row = doc.createElement('div');
+        const row = hIn(doc, 'div');
         row.className = 'ed-task';
         row.setAttribute('role', 'listitem');
         row.dataset.taskId = String(r.id);
         row.dataset.state = r.state;
-        const label = doc.createElement('span');
+        const label = hIn(doc, 'span');
         label.className = 'ed-task-name';
         label.textContent = `${r.id}. ${r.name}`;
-        const state = doc.createElement('span');
+        const state = hIn(doc, 'span');
         state.className = 'ed-task-state';
         state.textContent = r.reason ? `${r.state}: ${r.reason}` : r.state;
-        const bar = doc.createElement('progress');
+        const bar = hIn(doc, 'progress');
         bar.max = 1;
         bar.value = r.progress;
         bar.title = `${Math.round(r.progress * 100)} %`;
-        const pct = doc.createElement('span');
+        const pct = hIn(doc, 'span');
         pct.className = 'ed-task-pct';
         pct.textContent = `${Math.round(r.progress * 100)}%`;
         row.append(
@@ -187,7 +182,7 @@ export class TaskEditor {
   }
 
   private button(label: string, click: () => void, id = '', disabled = false, title = ''): HTMLButtonElement {
-    const b = this.doc.createElement('button');
+    const b = hIn(this.doc, 'button');
     b.type = 'button';
     b.textContent = label;
     if (id) b.id = id;

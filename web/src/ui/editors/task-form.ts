@@ -1,6 +1,7 @@
 // A task's form, generated from its parameter schema (`tasks::registry::TaskSpec`): one field per
 // parameter with its unit and allowed range, the default (or the setting the default comes from) as
 // the placeholder. The core validates again on add; the hints here only save a round trip.
+import { hIn } from '../dom';
 
 export type ParamKind =
   | { type: 'number'; min: number; max: number }
@@ -87,19 +88,19 @@ export function buildForm(
   host.replaceChildren();
   const inputs = new Map<string, HTMLInputElement | HTMLSelectElement>();
   for (const p of spec.params) {
-    const row = doc.createElement('label');
+    const row = hIn(doc, 'label');
     row.className = 'ed-field';
     row.title = p.description;
-    const name = doc.createElement('span');
+    const name = hIn(doc, 'span');
     name.className = 'ed-name';
     name.textContent = p.name;
     let input: HTMLInputElement | HTMLSelectElement;
     if (p.kind.type === 'choice') {
-      const sel = doc.createElement('select');
+      const sel = hIn(doc, 'select');
       for (const c of p.kind.choices) sel.add(new Option(c, c, c === p.default, c === p.default));
       input = sel;
     } else {
-      const i = doc.createElement('input');
+      const i = hIn(doc, 'input');
       i.type = p.kind.type === 'number' ? 'number' : 'text';
       if (p.kind.type === 'number') {
         i.min = String(p.kind.min);
@@ -111,7 +112,7 @@ export function buildForm(
     }
     input.dataset.param = p.name;
     input.setAttribute('aria-label', `${spec.name} ${p.name}`);
-    const hint = doc.createElement('span');
+    const hint = hIn(doc, 'span');
     hint.className = 'ed-hint';
     hint.textContent = allowedText(p);
     row.append(name, input, hint);

@@ -4,6 +4,7 @@
 // The viewport calls in through `ViewportTools`; the nav points are one list shared by every viewport.
 import { toFloor, toScreen, type Camera } from '../interface/viewport/camera';
 import type { ToolViewport, ViewportTools } from '../interface/viewport/tools';
+import { hIn } from '../dom';
 
 export type ToolName = 'pan' | 'nav' | 'task' | 'env';
 export const TOOLS: { name: ToolName; label: string; title: string }[] = [
@@ -154,14 +155,14 @@ export class EditorViewportTools implements ViewportTools {
 
   attach(vp: ToolViewport, toolbar: HTMLElement): void {
     const doc = vp.doc;
-    const group = doc.createElement('span');
+    const group = hIn(doc, 'span');
     group.className = 'ed-tools';
     group.setAttribute('role', 'radiogroup');
     group.setAttribute('aria-label', 'Viewport tool');
     const buttons = new Map<ToolName, HTMLButtonElement>();
-    const state: PerViewport = { tool: 'pan', buttons, readout: doc.createElement('div'), drag: null, press: null, env: null, cursor: null };
+    const state: PerViewport = { tool: 'pan', buttons, readout: hIn(doc, 'div'), drag: null, press: null, env: null, cursor: null };
     for (const t of TOOLS) {
-      const b = doc.createElement('button');
+      const b = hIn(doc, 'button');
       b.type = 'button';
       b.textContent = t.label;
       b.title = t.title;
@@ -171,7 +172,7 @@ export class EditorViewportTools implements ViewportTools {
       buttons.set(t.name, b);
       group.append(b);
     }
-    const clear = doc.createElement('button');
+    const clear = hIn(doc, 'button');
     clear.type = 'button';
     clear.textContent = 'Clear points';
     clear.dataset.tool = 'clear-points';

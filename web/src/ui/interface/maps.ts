@@ -2,6 +2,7 @@
 // with its scale. The RGBA goes to the emulator worker; the image is the viewport's Physical layer.
 import type { Pose } from '../../core/types';
 import { freeStart } from './free-start';
+import { h } from '../dom';
 
 const ROBOT_RADIUS_MM = 165;
 
@@ -53,7 +54,7 @@ async function decode(name: string, blob: Blob, mm_per_px: number, start: Pose |
   }
   const { width, height } = bitmap;
   if (width * height > 25_000_000) throw new Error(`${name} is ${width}×${height} px; at most 25 megapixels are allowed`);
-  const image = document.createElement('canvas');
+  const image = h('canvas');
   image.width = width;
   image.height = height;
   const ctx = image.getContext('2d', { willReadFrequently: true })!;

@@ -6,7 +6,7 @@ import type { LinkState } from '../../runtime/messages';
 import { MESSAGES } from '../../transport/messages';
 import { TransportError } from '../../transport/transport';
 import { requestCreatePort, serialOf, type SerialPortLike } from '../../transport/webserial';
-import { btn, h, labelled, numberInput, select } from './dom';
+import { btn, h, labelled, numberInput, select } from '../dom';
 import { Driver } from './drive/driver';
 import { JoystickWidget } from './drive/joystick';
 import { bundledMaps, loadBundled, loadOwn, type BundledMap, type FloorPlan } from './maps';

@@ -9,6 +9,7 @@ import { HeatStore } from './viewport/heat-store';
 import { STOP_BYTES } from '../../transport/transport';
 import { findGrantedPort, CREATE_SERIAL_OPTIONS } from '../../transport/webserial';
 import { isEditorReply, type FromCoreEditor, type ToCoreEditor } from '../../runtime/editor-messages';
+import { h } from '../dom';
 
 /** The page warns when the core worker has not answered a frame request for this long. */
 export const WORKER_STALL_MS = 1500;
@@ -30,9 +31,9 @@ export class Session {
   truth: Pose | null = null;
   emulatorState: Record<string, unknown> | null = null;
   plan: FloorPlan | null = null;
-  readonly heat = new HeatStore((w, h) => Object.assign(document.createElement('canvas'), { width: w, height: h }));
+  readonly heat = new HeatStore((width, height) => Object.assign(h('canvas'), { width, height }));
   /** The robot's exploration map (the Core's, fed from its senses), kept like the heat tiles. */
-  readonly exploration = new HeatStore((w, h) => Object.assign(document.createElement('canvas'), { width: w, height: h }));
+  readonly exploration = new HeatStore((width, height) => Object.assign(h('canvas'), { width, height }));
   /** Known cells of the robot's map at the last frame (the e2e test and the status read it). */
   explorationKnownCells = 0;
   readonly path: [number, number][] = [];

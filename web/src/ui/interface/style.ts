@@ -1,4 +1,5 @@
 // The interface's styles, injected once per document (the pop-out windows get them too).
+import { hIn } from '../dom';
 export const INTERFACE_CSS = `
 .emss-if { display: grid; grid-template-columns: 330px minmax(0, 1fr); grid-template-rows: 1fr 260px; gap: 8px; height: 100%;
   box-sizing: border-box; padding: 8px; font: 13px/1.35 system-ui, sans-serif; color: var(--text, #dbe3ea); background: var(--bg, #0e1318); }
@@ -51,7 +52,7 @@ body.emss-popout { margin: 0; background: #0e1318; color: #dbe3ea; font: 13px sy
 
 export function injectStyles(doc: Document): void {
   if (doc.getElementById('emss-interface-css')) return;
-  const s = doc.createElement('style');
+  const s = hIn(doc, 'style');
   s.id = 'emss-interface-css';
   s.textContent = INTERFACE_CSS;
   doc.head.append(s);

@@ -1,6 +1,7 @@
 // The on-screen joystick (report 5.3.8.2): pointer and touch through Pointer Events, springs back to the
 // centre on release. It reports target yokes; the Driver applies acceleration and deceleration.
 import { yokesFromOffset, type Yokes } from './yoke';
+import { hIn } from '../../dom';
 
 export class JoystickWidget {
   readonly root: HTMLElement;
@@ -11,13 +12,13 @@ export class JoystickWidget {
   private shown: Yokes = { x: 0, y: 0 };
 
   constructor(doc: Document, private readonly size_px = 160) {
-    this.root = doc.createElement('div');
+    this.root = hIn(doc, 'div');
     this.root.className = 'joystick';
     this.root.style.width = this.root.style.height = `${size_px}px`;
     this.root.style.touchAction = 'none';
     this.root.setAttribute('role', 'slider');
     this.root.setAttribute('aria-label', 'Joystick: drag up to drive forward, sideways to turn');
-    this.knob = doc.createElement('div');
+    this.knob = hIn(doc, 'div');
     this.knob.className = 'joystick-knob';
     this.root.append(this.knob);
     this.root.addEventListener('pointerdown', (e) => {

@@ -1,6 +1,7 @@
 // History (report 5.4.1): the core's log plus the page's own connection events, time-stamped, filtered
 // by level, downloadable as a text file.
 import type { LogEntry } from '../../../core/types';
+import { hIn } from '../../dom';
 
 export const LEVELS: LogEntry['level'][] = ['info', 'warning', 'error', 'collision', 'mode'];
 const MAX_ENTRIES = 5000;
@@ -26,19 +27,19 @@ export class HistoryPanel {
   private dirty = true;
 
   constructor(private readonly doc: Document) {
-    this.root = doc.createElement('div');
+    this.root = hIn(doc, 'div');
     this.root.className = 'panel history';
-    const bar = doc.createElement('div');
+    const bar = hIn(doc, 'div');
     bar.className = 'panel-bar';
-    this.filter = doc.createElement('select');
+    this.filter = hIn(doc, 'select');
     this.filter.setAttribute('aria-label', 'History level filter');
     for (const v of ['all', ...LEVELS]) this.filter.add(new Option(v === 'all' ? 'All levels' : v, v));
     this.filter.addEventListener('change', () => (this.dirty = true));
-    const dl = doc.createElement('button');
+    const dl = hIn(doc, 'button');
     dl.type = 'button';
     dl.textContent = 'Download';
     dl.addEventListener('click', () => this.download());
-    const clear = doc.createElement('button');
+    const clear = hIn(doc, 'button');
     clear.type = 'button';
     clear.textContent = 'Clear';
     clear.addEventListener('click', () => {
@@ -46,7 +47,7 @@ export class HistoryPanel {
       this.dirty = true;
     });
     bar.append('Level ', this.filter, dl, clear);
-    this.list = doc.createElement('pre');
+    this.list = hIn(doc, 'pre');
     this.list.className = 'history-list';
     this.root.append(bar, this.list);
   }
@@ -65,7 +66,7 @@ export class HistoryPanel {
     const shown = this.entries.filter((e) => level === 'all' || e.level === level).slice(-300);
     this.list.replaceChildren(
       ...shown.map((e) => {
-        const line = this.doc.createElement('div');
+        const line = hIn(this.doc, 'div');
         line.className = `log-${e.level}`;
         line.textContent = formatEntry(e);
         return line;
@@ -80,7 +81,7 @@ export class HistoryPanel {
 
   private download(): void {
     const url = URL.createObjectURL(new Blob([this.text()], { type: 'text/plain' }));
-    const a = this.doc.createElement('a');
+    const a = hIn(this.doc, 'a');
     a.href = url;
     a.download = `emss-history-${new Date().toISOString().replace(/[:.]/g, '-')}.txt`;
     a.click();

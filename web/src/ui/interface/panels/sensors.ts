@@ -1,5 +1,6 @@
 // Sensors panel: every decoded sensor packet as a live table with units, and plots over the last minute
 // for distance/angle, IR range and the battery.
+import { hIn } from '../../dom';
 
 const WINDOW_MS = 60_000;
 
@@ -41,16 +42,16 @@ export class SensorsPanel {
   private latest: Record<string, Reading> = {};
 
   constructor(doc: Document) {
-    this.root = doc.createElement('div');
+    this.root = hIn(doc, 'div');
     this.root.className = 'panel sensors';
-    const t = doc.createElement('table');
+    const t = hIn(doc, 'table');
     t.className = 'sensor-table';
     t.createTHead().innerHTML = '<tr><th>Sensor</th><th>Value</th><th>Unit</th></tr>';
     this.table = t.createTBody();
-    const plotBox = doc.createElement('div');
+    const plotBox = hIn(doc, 'div');
     plotBox.className = 'sensor-plots';
     this.plots = PLOTS.map((p) => {
-      const canvas = doc.createElement('canvas');
+      const canvas = hIn(doc, 'canvas');
       canvas.width = 260;
       canvas.height = 70;
       canvas.title = p.title;

@@ -1,6 +1,7 @@
 // Serial Port panel: the last bytes in each direction as hex, byte rates, and Pause (freeze the view).
 import { ByteRate, hexRows } from './hex';
 import type { SerialTraffic } from '../../../runtime/messages';
+import { hIn } from '../../dom';
 
 const KEEP_BYTES = 512;
 
@@ -17,28 +18,28 @@ export class SerialPanel {
   private totals = { rx: 0, tx: 0 };
 
   constructor(doc: Document) {
-    this.root = doc.createElement('div');
+    this.root = hIn(doc, 'div');
     this.root.className = 'panel serial';
-    const bar = doc.createElement('div');
+    const bar = hIn(doc, 'div');
     bar.className = 'panel-bar';
-    const pause = doc.createElement('button');
+    const pause = hIn(doc, 'button');
     pause.type = 'button';
     pause.textContent = 'Pause';
     pause.addEventListener('click', () => {
       this.paused = !this.paused;
       pause.textContent = this.paused ? 'Resume' : 'Pause';
     });
-    this.rates = doc.createElement('span');
+    this.rates = hIn(doc, 'span');
     this.rates.className = 'serial-rates';
     bar.append(pause, this.rates);
-    const cols = doc.createElement('div');
+    const cols = hIn(doc, 'div');
     cols.className = 'serial-cols';
     const col = (title: string): HTMLElement => {
-      const c = doc.createElement('div');
-      const h = doc.createElement('div');
+      const c = hIn(doc, 'div');
+      const h = hIn(doc, 'div');
       h.className = 'serial-title';
       h.textContent = title;
-      const pre = doc.createElement('pre');
+      const pre = hIn(doc, 'pre');
       pre.className = 'hex';
       c.append(h, pre);
       cols.append(c);

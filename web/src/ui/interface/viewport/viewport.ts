@@ -4,6 +4,7 @@
 import { centreOn, fit, follow, pan, scaleBar, wheelFactor, zoomAt, type Camera } from './camera';
 import { drawExploration, drawGrid, drawHeat, drawObjects, drawPhysical, drawScaleBar, type Scene } from './layers';
 import type { ViewportTools } from './tools';
+import { btn, checkbox, hIn } from '../../dom';
 
 export type LayerName = 'grid' | 'physical' | 'exploration' | 'heat' | 'objects';
 export const LAYERS: { name: LayerName; label: string }[] = [
@@ -45,27 +46,32 @@ export class Viewport {
     private readonly scene: () => Scene,
     opts: ViewportOptions,
   ) {
-    this.root = el(doc, 'section', 'viewport');
-    const bar = el(doc, 'div', 'viewport-toolbar');
-    bar.append(el(doc, 'strong', '', opts.title));
+    this.root = hIn(doc, 'section', { class: 'viewport' });
+    const bar = hIn(doc, 'div', { class: 'viewport-toolbar' });
+    bar.append(hIn(doc, 'strong', {}, opts.title));
+    const box = (label: string, on: boolean, change: (on: boolean) => void): HTMLInputElement => {
+      const c = checkbox(doc, label, on, change);
+      bar.append(c.label);
+      return c.box;
+    };
+    const button = (label: string, click: () => void): HTMLButtonElement => bar.appendChild(btn(label, click, {}, doc));
     for (const { name, label } of LAYERS) {
-      const box = checkbox(doc, bar, label, this.layers[name], (on) => (this.layers[name] = on));
-      box.dataset.layer = name;
-      if (name === 'physical') this.physicalBox = box;
+      const b = box(label, this.layers[name], (on) => (this.layers[name] = on));
+      b.dataset.layer = name;
+      if (name === 'physical') this.physicalBox = b;
     }
-    this.physicalBox ??= doc.createElement('input');
-    this.followBox = checkbox(doc, bar, 'Follow', true, (on) => {
+    this.physicalBox ??= hIn(doc, 'input');
+    this.followBox = box('Follow', true, (on) => {
       this.following = on;
     });
-    button(doc, bar, 'Find Robot', () => this.findRobot());
+    button('Find Robot', () => this.findRobot());
     this.tools = opts.tools;
-    button(doc, bar, 'Fit map', () => this.fitMap());
-    if (opts.onPopOut) button(doc, bar, 'Pop out', () => opts.onPopOut!(this));
-    if (opts.onClose) button(doc, bar, '✕', () => opts.onClose!(this)).title = 'Close this viewport';
-    this.canvas = doc.createElement('canvas');
-    this.canvas.className = 'viewport-canvas';
+    button('Fit map', () => this.fitMap());
+    if (opts.onPopOut) button('Pop out', () => opts.onPopOut!(this));
+    if (opts.onClose) button('✕', () => opts.onClose!(this)).title = 'Close this viewport';
+    this.canvas = hIn(doc, 'canvas', { class: 'viewport-canvas' });
     this.canvas.style.touchAction = 'none';
-    const holder = el(doc, 'div', 'viewport-holder');
+    const holder = hIn(doc, 'div', { class: 'viewport-holder' });
     holder.append(this.canvas);
     this.root.append(bar, holder);
     this.tools?.attach(this, bar);
@@ -177,31 +183,4 @@ export class Viewport {
       { passive: false },
     );
   }
-}
-
-function el(doc: Document, tag: string, cls: string, text?: string): HTMLElement {
-  const e = doc.createElement(tag);
-  if (cls) e.className = cls;
-  if (text) e.textContent = text;
-  return e;
-}
-
-function checkbox(doc: Document, parent: HTMLElement, label: string, on: boolean, change: (on: boolean) => void): HTMLInputElement {
-  const l = doc.createElement('label');
-  const box = doc.createElement('input');
-  box.type = 'checkbox';
-  box.checked = on;
-  box.addEventListener('change', () => change(box.checked));
-  l.append(box, ` ${label}`);
-  parent.append(l);
-  return box;
-}
-
-function button(doc: Document, parent: HTMLElement, label: string, click: () => void): HTMLButtonElement {
-  const b = doc.createElement('button');
-  b.type = 'button';
-  b.textContent = label;
-  b.addEventListener('click', click);
-  parent.append(b);
-  return b;
 }
