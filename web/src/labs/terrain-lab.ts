@@ -87,7 +87,7 @@ export async function mount(host: HTMLElement): Promise<PageHandle> {
   host.classList.add('terrain-lab');
   host.style.display = 'flex';
   host.innerHTML = `
-    <div class="lab-main"><div class="lab-floor" data-testid="terrain"><canvas class="terrain-canvas floor-canvas" style="width:100%;height:100%"></canvas></div></div>
+    <div class="lab-main"><div class="lab-floor" data-testid="terrain"><canvas class="terrain-canvas floor-canvas"></canvas></div></div>
     <aside class="lab-side">
       <h1>Terrain Lab</h1>
       <p class="lab-help">Paint cells with the mouse. The core floods the height map from the robot (white):
@@ -104,9 +104,9 @@ export async function mount(host: HTMLElement): Promise<PageHandle> {
         <span class="with-unit"><input id="tl-level" data-control="level" type="range" min="0" max="30" step="1" value="5">
         <span class="unit" data-readout="level">5</span></span></div>
       <div class="field-row"><label for="tl-max">Max height</label>
-        <input id="tl-max" data-control="max" type="number" min="1" max="500" value="30" style="width:70px"></div>
+        <input id="tl-max" data-control="max" type="number" min="1" max="500" value="30"></div>
       <div class="field-row"><label for="tl-dist">Cut point distance</label>
-        <span class="with-unit"><input id="tl-dist" data-control="dist" type="number" min="0" max="100" step="0.5" value="2" style="width:70px"><span class="unit">cells</span></span></div>
+        <span class="with-unit"><input id="tl-dist" data-control="dist" type="number" min="0" max="100" step="0.5" value="2"><span class="unit">cells</span></span></div>
       <div class="field-row"><label for="tl-mode">Flood</label>
         <select id="tl-mode" data-control="mode">
           <option value="report">through obstacles (report)</option>

@@ -48,3 +48,18 @@ export function checkbox(doc: Document, text: string, on: boolean, change: (on: 
   box.addEventListener('change', () => change(box.checked));
   return { label: hIn(doc, 'label', {}, box, ` ${text}`), box };
 }
+
+/** Gives another window's document (a popped-out viewport's) the style sheets of this one: the rules are
+ * copied, so they apply at once; a sheet whose rules cannot be read is linked by its absolute URL. */
+export function copyStyleSheets(from: Document, to: Document): void {
+  for (const sheet of Array.from(from.styleSheets)) {
+    let text: string | null = null;
+    try {
+      text = Array.from(sheet.cssRules, (r) => r.cssText).join('\n');
+    } catch {
+      text = null; // not readable (another origin): link it instead
+    }
+    if (text !== null) to.head.append(hIn(to, 'style', {}, text));
+    else if (sheet.href) to.head.append(hIn(to, 'link', { rel: 'stylesheet', href: sheet.href }));
+  }
+}

@@ -5,7 +5,6 @@ import { loadCore } from '../../core/load';
 import type { CoreSnapshot } from '../../core/types';
 import type { FromCoreEditor, TaskRow, ToCoreEditor } from '../../runtime/editor-messages';
 import { EditorClient } from './editor-client';
-import { EDITORS_CSS } from './editors-style';
 import { SettingsEditor } from './settings-editor';
 import { SettingsStore, message, type SettingsValidator } from './settings-store';
 import { TaskEditor } from './task-editor';
@@ -38,7 +37,6 @@ export class Editors {
   private readonly client: EditorClient;
 
   constructor(private readonly doc: Document, private readonly host: EditorsHost, private readonly log: (level: 'info' | 'warning' | 'error', msg: string) => void) {
-    injectEditorStyles(doc);
     this.root = hIn(doc, 'div');
     this.root.className = 'ed-root';
     this.root.textContent = 'Loading the task and settings editors…';
@@ -123,12 +121,4 @@ export class Editors {
       ready: () => this.ready.then(() => !!this.store),
     };
   }
-}
-
-export function injectEditorStyles(doc: Document): void {
-  if (doc.getElementById('emss-editors-css')) return;
-  const s = hIn(doc, 'style');
-  s.id = 'emss-editors-css';
-  s.textContent = EDITORS_CSS;
-  doc.head.append(s);
 }

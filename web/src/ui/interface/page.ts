@@ -6,7 +6,7 @@ import type { LinkState } from '../../runtime/messages';
 import { MESSAGES } from '../../transport/messages';
 import { TransportError } from '../../transport/transport';
 import { requestCreatePort, serialOf, type SerialPortLike } from '../../transport/webserial';
-import { btn, h, labelled, numberInput, select } from '../dom';
+import { btn, copyStyleSheets, h, labelled, numberInput, select } from '../dom';
 import { Driver } from './drive/driver';
 import { JoystickWidget } from './drive/joystick';
 import { bundledMaps, loadBundled, loadOwn, type BundledMap, type FloorPlan } from './maps';
@@ -14,7 +14,6 @@ import { HistoryPanel } from './panels/history';
 import { SensorsPanel } from './panels/sensors';
 import { SerialPanel } from './panels/serial';
 import { Session } from './session';
-import { injectStyles } from './style';
 import type { Scene } from './viewport/layers';
 import { Viewport } from './viewport/viewport';
 import type { PageHandle } from '../../app/routes';
@@ -25,7 +24,6 @@ const DEFAULT_ROOM_MM = 10_000;
 
 /** The shell's page entry (app/routes.ts). The page stays mounted while hidden: the robot keeps its link. */
 export function mount(host: HTMLElement): PageHandle {
-  injectStyles(document);
   host.replaceChildren();
   new InterfacePage(host);
   return {};
@@ -417,7 +415,7 @@ class InterfacePage {
       return;
     }
     w.document.title = 'emss viewport';
-    injectStyles(w.document);
+    copyStyleSheets(document, w.document); // the app's CSS (web/src/app/app.css), as this page has it
     w.document.body.className = 'emss-popout';
     const moved = this.addViewport(w.document, w.document.body);
     moved.camera = { ...v.camera };
