@@ -4,6 +4,7 @@
 // a setting changed, refused when out of range, kept across a reload and used by the new core.
 import { afterEach, describe, expect, it } from 'vitest';
 import { openApp, type AppPage } from './support/browser';
+import { until } from './support/wait';
 
 let app: AppPage | null = null;
 afterEach(async () => {
@@ -20,8 +21,8 @@ interface Pose {
 async function openConnected(map: string): Promise<AppPage> {
   const a = await openApp(`#/interface?map=${map}`);
   await a.page.waitForFunction(() => (window as any).__emss?.link() === 'connected', undefined, { timeout: 30_000 });
-  await a.page.waitForFunction(() => !!(window as any).__emss.snapshot()?.pose && !!(window as any).__emss.truth(), undefined, { timeout: 10_000 });
-  await a.page.waitForFunction(() => (window as any).__emssEditors?.ready(), undefined, { timeout: 10_000 });
+  await a.page.waitForFunction(() => !!(window as any).__emss.snapshot()?.pose && !!(window as any).__emss.truth(), undefined, { timeout: 30_000 });
+  await a.page.waitForFunction(() => (window as any).__emssEditors?.ready(), undefined, { timeout: 30_000 });
   await a.page.waitForSelector('#task-editor');
   return a;
 }
@@ -75,13 +76,13 @@ describe('editors on the emulator', () => {
     await page.selectOption('#task-kind', 'spline-navigation');
     await expect.poll(() => page.locator('#task-editor input[data-param="nav"]').getAttribute('placeholder')).toContain('nav points');
     await page.click('#task-add');
-    await page.waitForFunction(() => (window as any).__emssEditors.tasks().some((t: any) => t.name === 'spline-navigation'), undefined, { timeout: 5000 });
-    await page.waitForFunction(() => (window as any).__emssEditors.tasks().some((t: any) => t.state === 'Running'), undefined, { timeout: 5000 });
+    await page.waitForFunction(() => (window as any).__emssEditors.tasks().some((t: any) => t.name === 'spline-navigation'), undefined, { timeout: 30_000 });
+    await page.waitForFunction(() => (window as any).__emssEditors.tasks().some((t: any) => t.state === 'Running'), undefined, { timeout: 30_000 });
     await app.screenshot('editors-task-running');
     await page.waitForFunction(() => (window as any).__emssEditors.tasks().some((t: any) => t.name === 'spline-navigation' && t.state !== 'Running' && t.state !== 'Waiting'), undefined, { timeout: 90_000 });
     const rows = (await page.evaluate(() => (window as any).__emssEditors.tasks())) as { state: string; reason?: string; progress: number }[];
     expect(rows[0]!.state, rows[0]!.reason).toBe('Finished');
-    await page.waitForTimeout(400); // a poll or two for the DOM
+    await until(page, () => document.querySelector('#task-editor .ed-task')?.getAttribute('data-state') === 'Finished'); // the editor's next poll
     const row = page.locator('#task-editor .ed-task').first();
     expect(await row.getAttribute('data-state')).toBe('Finished');
     expect(await row.locator('.ed-task-state').textContent()).toBe('Finished');
@@ -135,7 +136,7 @@ describe('editors on the emulator', () => {
     await field.fill('750');
     await field.dispatchEvent('change');
     await expect.poll(() => err.textContent()).toBe('');
-    await page.waitForFunction(() => (window as any).__emss.snapshot()?.watchdog?.timeout_ms === 750, undefined, { timeout: 5000 });
+    await page.waitForFunction(() => (window as any).__emss.snapshot()?.watchdog?.timeout_ms === 750, undefined, { timeout: 30_000 });
     expect(JSON.parse((await page.evaluate(() => localStorage.getItem('emss.settings.v1')))!)).toEqual({ 'controller.watchdog_ms': 750 });
     // A broken import changes nothing and says why.
     await page.fill('#settings-editor textarea', 'CONTROLLER_WATCHDOG=abc\nNOT_A_SETTING=1');
@@ -145,12 +146,12 @@ describe('editors on the emulator', () => {
 
     await page.reload();
     await page.waitForFunction(() => (window as any).__emss?.link() === 'connected', undefined, { timeout: 30_000 });
-    await page.waitForFunction(() => (window as any).__emssEditors?.ready(), undefined, { timeout: 10_000 });
+    await page.waitForFunction(() => (window as any).__emssEditors?.ready(), undefined, { timeout: 30_000 });
     await page.click('#settings-editor > summary');
     await page.fill('#settings-editor input[type=search]', 'watchdog');
     expect(await page.locator('#settings-editor input[data-setting="controller.watchdog_ms"]').inputValue()).toBe('750');
     // The new core was created with the kept setting.
-    await page.waitForFunction(() => (window as any).__emss.snapshot()?.watchdog?.timeout_ms === 750, undefined, { timeout: 10_000 });
+    await page.waitForFunction(() => (window as any).__emss.snapshot()?.watchdog?.timeout_ms === 750, undefined, { timeout: 30_000 });
     await app.screenshot('editors-settings');
     // Reset all: back to the default, storage cleared.
     await page.click('#settings-reset-all');

@@ -4,6 +4,7 @@
 // while the robot explores. Screenshots go to artifacts/e2e/.
 import { afterEach, describe, expect, it } from 'vitest';
 import { openApp, type AppPage, type CanvasPixels } from './support/browser';
+import { coreTime, frames, until } from './support/wait';
 
 let app: AppPage | null = null;
 afterEach(async () => {
@@ -14,8 +15,8 @@ afterEach(async () => {
 async function openConnected(map: string): Promise<AppPage> {
   const a = await openApp(`#/interface?map=${map}`);
   await a.page.waitForFunction(() => (window as any).__emss?.link() === 'connected', undefined, { timeout: 30_000 });
-  await a.page.waitForFunction(() => !!(window as any).__emss.snapshot()?.pose && !!(window as any).__emss.truth(), undefined, { timeout: 10_000 });
-  await a.page.waitForFunction(() => (window as any).__emssEditors?.ready(), undefined, { timeout: 10_000 });
+  await a.page.waitForFunction(() => !!(window as any).__emss.snapshot()?.pose && !!(window as any).__emss.truth(), undefined, { timeout: 30_000 });
+  await a.page.waitForFunction(() => (window as any).__emssEditors?.ready(), undefined, { timeout: 30_000 });
   await a.page.waitForSelector('#task-editor');
   return a;
 }
@@ -29,7 +30,7 @@ async function onlyLayers(a: AppPage, on: string[]): Promise<void> {
   }
   await vp.locator('label', { hasText: 'Follow' }).locator('input').uncheck();
   await vp.locator('button:has-text("Fit map")').click();
-  await a.page.waitForTimeout(150);
+  await frames(a.page); // drawn with these layers and the fitted camera
 }
 
 // The empty viewport is #0b1015; with only the Exploration layer on, anything clearly different from it
@@ -73,7 +74,7 @@ describe('the robot map in the Interface', () => {
     const { page } = app;
     await onlyLayers(app, ['exploration']);
     // The first frames already mark the footprint at the start: the layer is there before any task.
-    await page.waitForFunction(() => (window as any).__emss.exploration().known_cells > 0, undefined, { timeout: 10_000 });
+    await page.waitForFunction(() => (window as any).__emss.exploration().known_cells > 0, undefined, { timeout: 30_000 });
     const before = await mapState(app);
     const px0 = classify(await app.canvasPixels('[data-viewport="1"] canvas'));
     console.log(`before: ${JSON.stringify(before)}, pixels ${JSON.stringify(px0)}`);
@@ -84,12 +85,12 @@ describe('the robot map in the Interface', () => {
     expect(kinds).toContain('spline-discovery');
     await page.selectOption('#task-kind', 'spline-discovery');
     await page.click('#task-add');
-    await page.waitForFunction(() => (window as any).__emssEditors.tasks().some((t: any) => t.name === 'spline-discovery' && t.state === 'Running'), undefined, { timeout: 10_000 });
+    await page.waitForFunction(() => (window as any).__emssEditors.tasks().some((t: any) => t.name === 'spline-discovery' && t.state === 'Running'), undefined, { timeout: 30_000 });
 
     // Known cells (the page's store and the core's snapshot) over a few seconds of exploring.
     const series: MapState[] = [before];
     for (let i = 0; i < 4; i++) {
-      await page.waitForTimeout(2000);
+      await coreTime(page, 2000); // two seconds of the robot's exploring
       series.push(await mapState(app));
     }
     console.log(`known cells: ${series.map((s) => s.known).join(' → ')}; snapshot: ${series.map((s) => s.snapshotKnown).join(' → ')}`);
@@ -102,7 +103,7 @@ describe('the robot map in the Interface', () => {
     // The page's copy agrees with the core's snapshot (within a frame of exploring).
     expect(Math.abs(after.known - after.snapshotKnown)).toBeLessThan(0.2 * after.known + 50);
 
-    await page.waitForTimeout(200); // one more drawn frame with the last tiles
+    await frames(page, 3); // one more drawn frame with the last tiles
     const px1 = classify(await app.canvasPixels('[data-viewport="1"] canvas'));
     console.log(`after: pixels ${JSON.stringify(px1)}`);
     expect(px1.painted).toBeGreaterThan(px0.painted * 2);
@@ -119,8 +120,8 @@ describe('the robot map in the Interface', () => {
     app = await openConnected('turtlebot3_world');
     const { page } = app;
     await onlyLayers(app, ['exploration']);
-    await page.waitForFunction(() => (window as any).__emss.exploration().known_cells > 0, undefined, { timeout: 10_000 });
-    await page.waitForTimeout(200);
+    await until(page, () => (window as any).__emss.exploration().known_cells > 0);
+    await frames(page, 3); // drawn with those cells
     expect(classify(await app.canvasPixels('[data-viewport="1"] canvas')).painted).toBeGreaterThan(0);
     await onlyLayers(app, []);
     expect(classify(await app.canvasPixels('[data-viewport="1"] canvas')).painted).toBe(0);

@@ -4,6 +4,7 @@ import { afterAll, beforeAll, describe, expect, it } from 'vitest';
 import { PALETTE } from '../../web/src/labs/spline-lab/palette';
 import { LAB_WORLD, ViewTransform } from '../../web/src/labs/spline-lab/view';
 import { changedPixels, colourNear, hexRgb, openApp, type AppPage, type CanvasPixels } from './support/browser';
+import { WAIT_MS, poll } from './support/wait';
 
 let app: AppPage;
 let view: ViewTransform;
@@ -121,8 +122,7 @@ describe('Spline Lab', () => {
     const still = await floorPixels();
     await app.page.click('[data-action="play"]');
     expect(await app.page.textContent('[data-action="play"]')).toContain('Stop');
-    await app.page.waitForTimeout(400);
-    const playing = await floorPixels();
+    const playing = await poll(floorPixels, (p) => changedPixels(still, p) > 50, WAIT_MS, 'the footprint to move');
     expect(changedPixels(still, playing)).toBeGreaterThan(50);
     await app.page.click('[data-action="play"]');
     expect(await app.page.textContent('[data-action="play"]')).toContain('Play');
