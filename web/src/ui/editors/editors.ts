@@ -2,15 +2,15 @@
 // validation and curve preview run on this thread (the WASM free functions), task and live-setting
 // commands go to the Core in the worker. The page creates one `Editors` and calls a few hooks.
 import { loadCore } from '../../core/load';
-import type { CoreSnapshot } from '../../runtime/core-api';
+import type { CoreSnapshot } from '../../core/types';
 import type { FromCoreEditor, TaskRow, ToCoreEditor } from '../../runtime/editor-messages';
 import { EditorClient } from './editor-client';
-import { EDITORS_CSS } from './editors-style';
 import { SettingsEditor } from './settings-editor';
 import { SettingsStore, message, type SettingsValidator } from './settings-store';
 import { TaskEditor } from './task-editor';
 import type { TaskSpec } from './task-form';
 import { EditorViewportTools, type NavCurve } from './viewport-tools';
+import { hIn } from '../dom';
 
 export interface EditorsHost {
   sendEditor(m: ToCoreEditor): void;
@@ -37,8 +37,7 @@ export class Editors {
   private readonly client: EditorClient;
 
   constructor(private readonly doc: Document, private readonly host: EditorsHost, private readonly log: (level: 'info' | 'warning' | 'error', msg: string) => void) {
-    injectEditorStyles(doc);
-    this.root = doc.createElement('div');
+    this.root = hIn(doc, 'div');
     this.root.className = 'ed-root';
     this.root.textContent = 'Loading the task and settings editors…';
     this.client = new EditorClient(host);
@@ -122,12 +121,4 @@ export class Editors {
       ready: () => this.ready.then(() => !!this.store),
     };
   }
-}
-
-export function injectEditorStyles(doc: Document): void {
-  if (doc.getElementById('emss-editors-css')) return;
-  const s = doc.createElement('style');
-  s.id = 'emss-editors-css';
-  s.textContent = EDITORS_CSS;
-  doc.head.append(s);
 }
