@@ -12,7 +12,8 @@
 //!   chord of that arc, of length `d·sin(Δθ/2)/(Δθ/2)`, in the direction of the mid heading `θ + Δθ/2`.
 
 use crate::geometry::{forward, normalize_deg, Pose};
-use crate::odometry_error::OdometryCalibration;
+use crate::config::{keys, Config};
+use crate::odometry_error::{CalibrationKind, OdometryCalibration};
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
@@ -63,6 +64,18 @@ pub struct MovementTracker {
     total_distance_mm: f64,
     rejected_readings: u32,
     calibration: Option<OdometryCalibration>,
+}
+
+/// The odometry calibration the `tracker.calibration` setting asks for. `auto` applies table 7-1
+/// except when the robot's encoders are known to be exact (an emulator with noise off).
+pub fn calibration_from_config(c: &Config, exact_encoders: bool) -> Option<OdometryCalibration> {
+    match CalibrationKind::parse(c.text(keys::TRACKER_CALIBRATION)) {
+        Some(CalibrationKind::Auto) if exact_encoders => None,
+        Some(CalibrationKind::Table7_1 | CalibrationKind::Auto) => {
+            Some(OdometryCalibration::table_7_1(2.0 * c.f64(keys::ROBOT_WHEEL_OFFSET_MM)))
+        }
+        _ => None,
+    }
 }
 
 impl MovementTracker {

@@ -1,5 +1,5 @@
 use super::*;
-use emss_oi::encode_stream_frame;
+use emss_oi::{encode_stream_frame, OiMode};
 use crate::tasks::{Task, TaskError, TaskStep};
 use approx::assert_abs_diff_eq;
 use proptest::prelude::*;

@@ -13,6 +13,7 @@ pub mod block;
 pub mod fluid;
 pub mod safety;
 
+use crate::config::{keys, Config};
 use crate::kinematics::WheelSpeeds;
 use block::{BlockDrive, BlockKind, BlockProfile, BlockStep, SlowStart};
 use fluid::FluidSettings;
@@ -149,6 +150,28 @@ pub struct ControllerSettings {
     /// EMSSCONTROLLER_SHARP_IR_SENSOR_EMERGENCYSTOP_BUFFER_MM.
     pub ir_emergency_buffer_mm: f64,
     pub stop_on_wheel_drop: bool,
+}
+
+impl ControllerSettings {
+    /// The controller's tuning from the typed configuration (report 5.3.10.1–4 and robot settings).
+    pub fn from_config(c: &Config) -> Self {
+        let d = ControllerSettings::default();
+        ControllerSettings {
+            wheel_offset_mm: c.f64(keys::ROBOT_WHEEL_OFFSET_MM),
+            max_wheel_mm_s: c.f64(keys::ROBOT_MAX_WHEEL_SPEED_MM_S),
+            slow_start: match c.text(keys::BLOCK_SLOW_START) {
+                "linear" => SlowStart::Linear,
+                "square" => SlowStart::Square,
+                _ => SlowStart::Off,
+            },
+            movement_accuracy: d.movement_accuracy.min(c.f64(keys::EMSS_MOVEMENT_ACCURACY_MM)),
+            fluid_speed_mm_s: c.f64(keys::FLUID_SPEED_MM_S).min(c.f64(keys::ROBOT_MAX_WHEEL_SPEED_MM_S)),
+            emergency_stop_enabled: c.bool(keys::EMSS_EMERGENCY_STOP_ENABLED),
+            ir_cutoff_mm: c.f64(keys::EMSS_IR_CUTOFF_MM),
+            ir_emergency_buffer_mm: c.f64(keys::EMSS_IR_EMERGENCY_STOP_BUFFER_MM),
+            ..d
+        }
+    }
 }
 
 impl Default for ControllerSettings {
