@@ -6,11 +6,10 @@
 
 use emss_engine::registry;
 use emss_engine::tasks::{TaskError, TaskId, TaskState};
-use emss_engine::brain::{Core, CoreConfig};
 use emss_engine::config::Value;
 use crate::metrics::{exploration_figures, ExplorationFigures};
 use emss_engine::maps::exploration::ExplorationMap;
-use emss_emulator::{EmulatedCreate, EmulatorConfig};
+use crate::fixture::{ClosedLoop, FixtureError};
 use emss_engine::geometry::Pose;
 use emss_emulator::physical::PhysicalMap;
 use nalgebra::Vector2;
@@ -18,7 +17,7 @@ use serde::Serialize;
 use thiserror::Error;
 
 /// The Create streams a sensor frame every 15 ms; one step is one frame.
-pub const STEP_MS: f64 = 15.0;
+pub use crate::fixture::STEP_MS;
 /// Cell of the evaluation grid the exploration figures are scored on (finer than the robot's 100 mm).
 const EVAL_CELL_MM: f64 = 50.0;
 /// Poses for the scoring path and the map trail are kept when the robot moved this far (or turned
@@ -166,27 +165,26 @@ pub fn run_on_map(map: PhysicalMap, opts: &RunOptions, on_step: &mut dyn FnMut(&
         pts
     };
 
-    let emu_cfg = EmulatorConfig { start: opts.start, seed: opts.seed, noise: opts.noise, ..EmulatorConfig::default() };
-    let mut emu = EmulatedCreate::new(map, emu_cfg).map_err(|e| HeadlessError::Start(e.to_string()))?;
-    let core_cfg = CoreConfig {
-        start_pose: Some(opts.start),
-        settings: Some(serde_json::Value::Object(settings)),
-        exact_encoders: !opts.noise,
-        ..CoreConfig::default()
+    let built = ClosedLoop::at(opts.start)
+        .map(map)
+        .seed(opts.seed)
+        .noise(opts.noise)
+        .settings(serde_json::Value::Object(settings))
+        .build();
+    let mut lp = match built {
+        Ok(lp) => lp,
+        Err(FixtureError::Emulator(e)) => return Err(HeadlessError::Start(e.to_string())),
+        Err(FixtureError::Core(e)) => return Err(HeadlessError::Core(e.to_string())),
     };
-    let mut core = Core::new(core_cfg).map_err(|e| HeadlessError::Core(e.to_string()))?;
-
-    emu.write(&core.startup_bytes());
-    let id: TaskId = core.tasks_mut().push(task);
-    core.tasks_mut().start();
+    lp.connect();
+    let id: TaskId = lp.core.tasks_mut().push(task);
+    lp.core.tasks_mut().start();
 
     let mut nav_min = vec![f64::INFINITY; nav_points.len()];
     let mut overlap_steps = 0u64;
     let mut max_cmd = 0.0f64;
-    let mut t_ms = 0.0;
-    let steps = (opts.max_sim_s * 1000.0 / STEP_MS).ceil() as u64;
     let mut state = TaskState::Waiting;
-    let odom_start = core.pose();
+    let odom_start = lp.tracked_pose();
     let mut true_trail = vec![opts.start];
     let mut odo_trail = vec![odom_start];
     let keep = |trail: &mut Vec<Pose>, p: Pose| {
@@ -196,13 +194,8 @@ pub fn run_on_map(map: PhysicalMap, opts: &RunOptions, on_step: &mut dyn FnMut(&
             trail.push(p);
         }
     };
-    for _ in 0..steps {
-        let from_robot = emu.advance(STEP_MS);
-        t_ms += STEP_MS;
-        core.on_serial_bytes(&from_robot);
-        let to_robot = core.tick(t_ms);
-        emu.write(&to_robot);
-
+    lp.run_until(opts.max_sim_s * 1000.0, |lp| {
+        let (emu, core) = (&lp.emu, &lp.core);
         let truth = emu.true_pose();
         let cmd = core.controller().last_output();
         max_cmd = max_cmd.max(cmd.left_mm_s.abs()).max(cmd.right_mm_s.abs());
@@ -212,23 +205,18 @@ pub fn run_on_map(map: PhysicalMap, opts: &RunOptions, on_step: &mut dyn FnMut(&
         for (m, p) in nav_min.iter_mut().zip(&nav_points) {
             *m = m.min((Vector2::new(truth.x_mm, truth.y_mm) - p).norm());
         }
-        on_step(&TraceRow { t_ms, true_pose: truth, odo_pose: core.pose(), left_mm_s: cmd.left_mm_s, right_mm_s: cmd.right_mm_s });
+        on_step(&TraceRow { t_ms: lp.t_ms, true_pose: truth, odo_pose: core.pose(), left_mm_s: cmd.left_mm_s, right_mm_s: cmd.right_mm_s });
         keep(&mut true_trail, truth);
         keep(&mut odo_trail, core.pose());
 
         state = core.tasks().state(id).cloned().unwrap_or(TaskState::Waiting);
-        if matches!(state, TaskState::Finished | TaskState::Failed(_) | TaskState::Interrupted(_)) {
-            break;
-        }
-    }
+        matches!(state, TaskState::Finished | TaskState::Failed(_) | TaskState::Interrupted(_))
+    });
     // Let the stop command reach the wheels and the robot come to rest before the final pose.
     for _ in 0..4 {
-        let from_robot = emu.advance(STEP_MS);
-        t_ms += STEP_MS;
-        core.on_serial_bytes(&from_robot);
-        let to_robot = core.tick(t_ms);
-        emu.write(&to_robot);
+        lp.step();
     }
+    let ClosedLoop { emu, core, t_ms } = lp;
     true_trail.push(emu.true_pose());
     odo_trail.push(core.pose());
     let figures = core.tasks().figures(id).unwrap_or(serde_json::Value::Null);
