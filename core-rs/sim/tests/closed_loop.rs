@@ -1,80 +1,28 @@
 //! The Core against the emulated Create, byte for byte: Core command bytes → emulator → sensor
 //! stream bytes → Core. The emulator's true pose is the independent truth.
 
-use emss_engine::brain::{Core, CoreConfig, LogLevel};
+use emss_engine::brain::{Core, LogLevel};
 use emss_engine::config::keys;
 use emss_engine::controller::{EmssMode, StopReason};
 use emss_engine::kinematics::WheelSpeeds;
 use emss_engine::maps::heat::HeatChannel;
 use emss_engine::geometry::Pose;
 use emss_engine::tracker::TrackerKind;
-use emss_emulator::{EmulatedCreate, EmulatorConfig};
 use emss_engine::maps::exploration::Cell;
-use emss_emulator::physical::PhysicalMap;
 use emss_engine::geometry::normalize_deg;
 use emss_engine::tasks::TaskState;
+use emss_sim::fixture::{steps_in, ClosedLoop, ClosedLoopBuilder};
 
-const FRAME_MS: f64 = 15.0;
-
-fn emulator(start: Pose) -> EmulatedCreate {
-    noisy_emulator(start, EmulatorConfig::default().seed, false)
-}
-
-fn noisy_emulator(start: Pose, seed: u64, noise: bool) -> EmulatedCreate {
-    EmulatedCreate::new(
-        PhysicalMap::test_room(),
-        EmulatorConfig {
-            start,
-            seed,
-            noise,
-            ..Default::default()
-        },
-    )
-    .unwrap()
-}
-
-fn core_at(start: Pose, tracker: TrackerKind) -> Core {
-    Core::new(CoreConfig {
-        start_pose: Some(start),
-        tracker: Some(tracker),
-        exact_encoders: true, // `emulator()` runs with noise off
-        ..Default::default()
-    })
-    .unwrap()
-}
-
-/// Runs the loop for `ms`: every 15 ms the emulator advances, its bytes go to every core, each core
-/// ticks, and the first core's command bytes go back to the robot. Calls `each` after every step.
-fn run(
-    emu: &mut EmulatedCreate,
-    cores: &mut [&mut Core],
-    t_ms: &mut f64,
-    ms: f64,
-    mut each: impl FnMut(&EmulatedCreate, &[&mut Core]),
-) {
-    let steps = (ms / FRAME_MS).round() as usize;
-    for _ in 0..steps {
-        let rx = emu.advance(FRAME_MS);
-        *t_ms += FRAME_MS;
-        let mut first_tx = Vec::new();
-        for (i, c) in cores.iter_mut().enumerate() {
-            c.on_serial_bytes(&rx);
-            let tx = c.tick(*t_ms);
-            if i == 0 {
-                first_tx = tx;
-            }
-        }
-        emu.write(&first_tx);
-        each(emu, cores);
+/// The tracker comparison feeds a second core the very same bytes (its commands are dropped), which
+/// `ClosedLoop` does not model: this small loop steps the fixture and hands the second core each
+/// step's bytes. Calls `each` after every step.
+fn run_with_shadow(lp: &mut ClosedLoop, shadow: &mut Core, ms: f64, mut each: impl FnMut(&ClosedLoop, &Core)) {
+    for _ in 0..steps_in(ms) {
+        let rx = lp.step();
+        shadow.on_serial_bytes(&rx);
+        shadow.tick(lp.t_ms);
+        each(lp, shadow);
     }
-}
-
-fn connect(emu: &mut EmulatedCreate, core: &mut Core, others: &mut [&mut Core]) {
-    let start = core.startup_bytes();
-    for o in others.iter_mut() {
-        o.startup_bytes();
-    }
-    emu.write(&start);
 }
 
 fn dist(a: Pose, b: Pose) -> f64 {
@@ -88,19 +36,18 @@ fn joystick_for_one_second_moves_the_tracked_pose_about_speed_times_time() {
         y_mm: 1500.0,
         heading_deg: 0.0,
     };
-    let mut emu = emulator(start);
-    let mut core = core_at(start, TrackerKind::Arc);
-    connect(&mut emu, &mut core, &mut []);
-    let mut t = 0.0;
-    run(&mut emu, &mut [&mut core], &mut t, 150.0, |_, _| {});
+    let mut lp = ClosedLoop::at(start).tracker(TrackerKind::Arc).build().unwrap();
+    lp.connect();
+    lp.run_ms(150.0, |_| {});
     // Full forward yoke: FLUIDDRIVECONTROLLER_SPEED = 300 mm/s (the setting's default).
-    core.set_joystick(0.0, 1.0).unwrap();
-    let before = core.pose();
-    run(&mut emu, &mut [&mut core], &mut t, 1000.0, |_, _| {});
-    core.set_joystick(0.0, 0.0).unwrap();
-    let moved = core.pose().x_mm - before.x_mm;
-    run(&mut emu, &mut [&mut core], &mut t, 300.0, |_, _| {});
-    let coasted = core.pose().x_mm - before.x_mm - moved;
+    lp.core.set_joystick(0.0, 1.0).unwrap();
+    let before = lp.tracked_pose();
+    lp.run_ms(1000.0, |_| {});
+    lp.core.set_joystick(0.0, 0.0).unwrap();
+    let moved = lp.tracked_pose().x_mm - before.x_mm;
+    lp.run_ms(300.0, |_| {});
+    let coasted = lp.tracked_pose().x_mm - before.x_mm - moved;
+    let (core, emu) = (&lp.core, &lp.emu);
     println!("joystick 1 s at 300 mm/s: tracked {moved:.1} mm, then {coasted:.1} mm after release; true x {:.1}", emu.true_pose().x_mm);
     // One frame of latency each way is 4.5 mm at 300 mm/s.
     assert!((moved - 300.0).abs() <= 12.0, "moved {moved} mm");
@@ -125,13 +72,13 @@ fn compare_trackers(left_mm_s: f64, right_mm_s: f64, ms: f64) -> (f64, f64, f64,
         y_mm: 1500.0,
         heading_deg: 0.0,
     };
-    let mut emu = emulator(start);
-    let mut raw = core_at(start, TrackerKind::Raw);
-    let mut arc = core_at(start, TrackerKind::Arc);
-    connect(&mut emu, &mut raw, &mut [&mut arc]);
-    let mut t = 0.0;
-    run(&mut emu, &mut [&mut raw, &mut arc], &mut t, 90.0, |_, _| {});
-    raw.set_wheel_speeds(WheelSpeeds {
+    let loop_at = ClosedLoop::at(start);
+    let mut lp = loop_at.clone().tracker(TrackerKind::Raw).build().unwrap();
+    let mut arc = loop_at.tracker(TrackerKind::Arc).core().unwrap();
+    lp.connect();
+    arc.startup_bytes();
+    run_with_shadow(&mut lp, &mut arc, 90.0, |_, _| {});
+    lp.core.set_wheel_speeds(WheelSpeeds {
         left_mm_s,
         right_mm_s,
     })
@@ -142,17 +89,12 @@ fn compare_trackers(left_mm_s: f64, right_mm_s: f64, ms: f64) -> (f64, f64, f64,
     })
     .unwrap();
     let (mut raw_sum, mut arc_sum, mut n) = (0.0, 0.0, 0.0);
-    run(
-        &mut emu,
-        &mut [&mut raw, &mut arc],
-        &mut t,
-        ms,
-        |e, cores| {
-            raw_sum += dist(cores[0].pose(), e.true_pose());
-            arc_sum += dist(cores[1].pose(), e.true_pose());
-            n += 1.0;
-        },
-    );
+    run_with_shadow(&mut lp, &mut arc, ms, |lp, arc| {
+        raw_sum += dist(lp.tracked_pose(), lp.true_pose());
+        arc_sum += dist(arc.pose(), lp.true_pose());
+        n += 1.0;
+    });
+    let (raw, emu) = (&lp.core, &lp.emu);
     assert_eq!(
         emu.collisions(),
         0,
@@ -199,14 +141,13 @@ fn an_obstacle_ahead_stops_the_robot_inside_the_ir_buffer_before_it_touches() {
         y_mm: 1000.0,
         heading_deg: 0.0,
     };
-    let mut emu = emulator(start);
-    let mut core = core_at(start, TrackerKind::Arc);
-    connect(&mut emu, &mut core, &mut []);
-    let mut t = 0.0;
-    run(&mut emu, &mut [&mut core], &mut t, 90.0, |_, _| {});
-    core.set_joystick(0.0, 1.0).unwrap();
-    run(&mut emu, &mut [&mut core], &mut t, 4000.0, |_, _| {});
-    let s = core.snapshot();
+    let mut lp = ClosedLoop::at(start).tracker(TrackerKind::Arc).build().unwrap();
+    lp.connect();
+    lp.run_ms(90.0, |_| {});
+    lp.core.set_joystick(0.0, 1.0).unwrap();
+    lp.run_ms(4000.0, |_| {});
+    let s = lp.core.snapshot();
+    let (core, emu) = (&lp.core, &lp.emu);
     let gap_mm = 2800.0 - (emu.true_pose().x_mm + 165.0);
     println!(
         "IR stop: front edge {gap_mm:.1} mm from the box; reason: {:?}",
@@ -214,10 +155,7 @@ fn an_obstacle_ahead_stops_the_robot_inside_the_ir_buffer_before_it_touches() {
     );
     assert_eq!(emu.collisions(), 0);
     assert!(
-        s.emergency_stop_reason
-            .as_deref()
-            .unwrap_or("")
-            .contains("IR"),
+        matches!(core.controller().emergency_stop_reason(), Some(StopReason::IrObstacle { .. })),
         "{:?}",
         s.emergency_stop_reason
     );
@@ -239,14 +177,13 @@ fn a_glancing_bump_into_a_wall_stops_the_robot_and_paints_red() {
         y_mm: 400.0,
         heading_deg: 30.0,
     };
-    let mut emu = emulator(start);
-    let mut core = core_at(start, TrackerKind::Arc);
-    connect(&mut emu, &mut core, &mut []);
-    let mut t = 0.0;
-    run(&mut emu, &mut [&mut core], &mut t, 90.0, |_, _| {});
-    core.set_joystick(0.0, 0.7).unwrap();
-    run(&mut emu, &mut [&mut core], &mut t, 3000.0, |_, _| {});
-    let s = core.snapshot();
+    let mut lp = ClosedLoop::at(start).tracker(TrackerKind::Arc).build().unwrap();
+    lp.connect();
+    lp.run_ms(90.0, |_| {});
+    lp.core.set_joystick(0.0, 0.7).unwrap();
+    lp.run_ms(3000.0, |_| {});
+    let s = lp.core.snapshot();
+    let (core, emu) = (&lp.core, &lp.emu);
     println!(
         "bump: reason {:?}, collisions {}, true {:?}",
         s.emergency_stop_reason,
@@ -255,10 +192,7 @@ fn a_glancing_bump_into_a_wall_stops_the_robot_and_paints_red() {
     );
     assert!(emu.collisions() >= 1);
     assert!(
-        s.emergency_stop_reason
-            .as_deref()
-            .unwrap_or("")
-            .contains("collision"),
+        matches!(core.controller().emergency_stop_reason(), Some(StopReason::Collision { .. })),
         "{:?}",
         s.emergency_stop_reason
     );
@@ -275,22 +209,12 @@ fn a_glancing_bump_into_a_wall_stops_the_robot_and_paints_red() {
 
 // ---- tasks that handle contacts vs. the latched collision stop ----------------------------------
 
-/// A core with the latching bump / IR stop explicitly on (the default, stated so the test keeps
-/// meaning it if the default ever changes).
-fn core_with_emergency_stop(start: Pose) -> Core {
-    core_with_settings(start, serde_json::json!({}))
-}
-
-fn core_with_settings(start: Pose, mut settings: serde_json::Value) -> Core {
-    settings[keys::EMSS_EMERGENCY_STOP_ENABLED] = serde_json::Value::Bool(true);
-    Core::new(CoreConfig {
-        start_pose: Some(start),
-        tracker: Some(TrackerKind::Arc),
-        settings: Some(settings),
-        exact_encoders: true,
-        ..Default::default()
-    })
-    .unwrap()
+/// A loop (Arc tracker, noise off) whose core has the latching bump / IR stop explicitly on (the
+/// default, stated so the test keeps meaning it if the default ever changes); `.settings(..)` adds more.
+fn with_emergency_stop(start: Pose) -> ClosedLoopBuilder {
+    ClosedLoop::at(start)
+        .tracker(TrackerKind::Arc)
+        .settings(serde_json::json!({ keys::EMSS_EMERGENCY_STOP_ENABLED: true }))
 }
 
 fn kv(pairs: &[(&str, &str)]) -> Vec<(String, String)> {
@@ -310,32 +234,31 @@ fn discovery_bounces_for_two_minutes_with_the_emergency_stop_on_without_being_in
         y_mm: 1500.0,
         heading_deg: 20.0,
     };
-    let mut emu = emulator(start);
     // The IR looks straight ahead: with the default 45° detour and 300 mm range it turns away from
     // every wall of the empty test room before touching one (0 bumps in 120 s). A 10° detour and
     // a 150 mm range make it leave walls at grazing angles, so the bumper's side finds them.
-    let mut core = core_with_settings(
-        start,
-        serde_json::json!({ keys::DISCOVERY_DETOUR_ANGLE_DEG: 10.0, keys::DISCOVERY_RANGE_MM: 150.0 }),
-    );
-    connect(&mut emu, &mut core, &mut []);
-    let mut t = 0.0;
-    run(&mut emu, &mut [&mut core], &mut t, 90.0, |_, _| {});
-    let id = core.add_task("discovery", &[], &[]).unwrap();
-    core.tasks_mut().start();
+    let mut lp = with_emergency_stop(start)
+        .settings(serde_json::json!({ keys::DISCOVERY_DETOUR_ANGLE_DEG: 10.0, keys::DISCOVERY_RANGE_MM: 150.0 }))
+        .build()
+        .unwrap();
+    lp.connect();
+    lp.run_ms(90.0, |_| {});
+    let id = lp.core.add_task("discovery", &[], &[]).unwrap();
+    lp.core.tasks_mut().start();
     let mut overlaps = 0u32;
     let mut latched_ticks = 0u32;
     let mut log = Vec::new();
-    run(&mut emu, &mut [&mut core], &mut t, 120_000.0, |e, c| {
-        let p = e.true_pose();
-        if e.map().disc_collides(p.x_mm, p.y_mm, OVERLAP_RADIUS_MM) {
+    lp.run_ms(120_000.0, |lp| {
+        let p = lp.true_pose();
+        if lp.emu.map().disc_collides(p.x_mm, p.y_mm, OVERLAP_RADIUS_MM) {
             overlaps += 1;
         }
-        if c[0].controller().emergency_stop_reason().is_some() {
+        if lp.core.controller().emergency_stop_reason().is_some() {
             latched_ticks += 1;
         }
     });
-    log.extend(core.snapshot().log);
+    log.extend(lp.core.snapshot().log);
+    let (core, emu) = (&lp.core, &lp.emu);
     let held_back = log
         .iter()
         .filter(|e| e.level == LogLevel::Collision && e.message.contains("handles contacts"))
@@ -384,20 +307,20 @@ fn a_straight_path_into_a_wall_is_still_interrupted_by_the_latched_collision_sto
         y_mm: 400.0,
         heading_deg: 0.0,
     };
-    let mut emu = emulator(start);
-    let mut core = core_with_emergency_stop(start);
-    connect(&mut emu, &mut core, &mut []);
-    let mut t = 0.0;
-    run(&mut emu, &mut [&mut core], &mut t, 90.0, |_, _| {});
-    let id = core
+    let mut lp = with_emergency_stop(start).build().unwrap();
+    lp.connect();
+    lp.run_ms(90.0, |_| {});
+    let id = lp
+        .core
         .add_task(
             "straight-path",
             &kv(&[("x_mm", "2500"), ("y_mm", "-200")]),
             &[],
         )
         .unwrap();
-    core.tasks_mut().start();
-    run(&mut emu, &mut [&mut core], &mut t, 10_000.0, |_, _| {});
+    lp.core.tasks_mut().start();
+    lp.run_ms(10_000.0, |_| {});
+    let (core, emu) = (&lp.core, &lp.emu);
     let reason = core.controller().emergency_stop_reason().cloned();
     println!(
         "straight path into the wall: state {:?}, latched {:?}, collisions {}",
@@ -425,24 +348,23 @@ fn the_users_emergency_stop_still_interrupts_discovery() {
         y_mm: 1500.0,
         heading_deg: 20.0,
     };
-    let mut emu = emulator(start);
-    let mut core = core_with_emergency_stop(start);
-    connect(&mut emu, &mut core, &mut []);
-    let mut t = 0.0;
-    run(&mut emu, &mut [&mut core], &mut t, 90.0, |_, _| {});
-    let id = core.add_task("discovery", &[], &[]).unwrap();
-    core.tasks_mut().start();
-    run(&mut emu, &mut [&mut core], &mut t, 3000.0, |_, _| {});
-    assert_eq!(core.tasks().state(id), Some(&TaskState::Running));
-    assert!(emu.state().wheels != WheelSpeeds::default());
-    let bytes = core.emergency_stop();
-    emu.write(&bytes);
+    let mut lp = with_emergency_stop(start).build().unwrap();
+    lp.connect();
+    lp.run_ms(90.0, |_| {});
+    let id = lp.core.add_task("discovery", &[], &[]).unwrap();
+    lp.core.tasks_mut().start();
+    lp.run_ms(3000.0, |_| {});
+    assert_eq!(lp.core.tasks().state(id), Some(&TaskState::Running));
+    assert!(lp.emu.state().wheels != WheelSpeeds::default());
+    let bytes = lp.core.emergency_stop();
+    lp.emu.write(&bytes);
     // The stop bytes go out at once; within one frame the wheels are at rest.
-    run(&mut emu, &mut [&mut core], &mut t, 15.0, |_, _| {});
-    assert_eq!(emu.state().wheels, WheelSpeeds::default());
-    let before = emu.true_pose();
-    run(&mut emu, &mut [&mut core], &mut t, 2000.0, |_, _| {});
-    assert!(dist(before, emu.true_pose()) < 1.0, "moved after the stop");
+    lp.step();
+    assert_eq!(lp.emu.state().wheels, WheelSpeeds::default());
+    let before = lp.true_pose();
+    lp.run_ms(2000.0, |_| {});
+    assert!(dist(before, lp.true_pose()) < 1.0, "moved after the stop");
+    let core = &lp.core;
     assert_eq!(
         core.tasks().state(id),
         Some(&TaskState::Interrupted("emergency stop".into()))
@@ -462,14 +384,16 @@ fn discovery_with_a_range_below_the_ir_buffer_turns_instead_of_stalling_in_front
         y_mm: 1000.0,
         heading_deg: 0.0,
     };
-    let mut emu = emulator(start);
-    let mut core = core_with_settings(start, serde_json::json!({ keys::DISCOVERY_RANGE_MM: 50.0 }));
-    connect(&mut emu, &mut core, &mut []);
-    let mut t = 0.0;
-    run(&mut emu, &mut [&mut core], &mut t, 90.0, |_, _| {});
-    let id = core.add_task("discovery", &[], &[]).unwrap();
-    core.tasks_mut().start();
-    run(&mut emu, &mut [&mut core], &mut t, 30_000.0, |_, _| {});
+    let mut lp = with_emergency_stop(start)
+        .settings(serde_json::json!({ keys::DISCOVERY_RANGE_MM: 50.0 }))
+        .build()
+        .unwrap();
+    lp.connect();
+    lp.run_ms(90.0, |_| {});
+    let id = lp.core.add_task("discovery", &[], &[]).unwrap();
+    lp.core.tasks_mut().start();
+    lp.run_ms(30_000.0, |_| {});
+    let (core, emu) = (&lp.core, &lp.emu);
     let figures = core.tasks().figures(id).unwrap_or_default();
     println!(
         "discovery range 50 mm: path {:.0} mm, {figures}",
@@ -494,21 +418,20 @@ fn the_cores_robot_map_marks_the_driven_path_open_and_the_wall_the_ir_saw_as_obs
         y_mm: 1500.0,
         heading_deg: 0.0,
     };
-    let mut emu = emulator(start);
-    let mut core = core_at(start, TrackerKind::Arc);
+    let mut lp = ClosedLoop::at(start).tracker(TrackerKind::Arc).build().unwrap();
     assert_eq!(
-        core.exploration().known_cells(),
+        lp.core.exploration().known_cells(),
         0,
         "nothing known before the robot answers"
     );
-    connect(&mut emu, &mut core, &mut []);
-    let mut t = 0.0;
-    run(&mut emu, &mut [&mut core], &mut t, 90.0, |_, _| {});
-    let v0 = core.snapshot().exploration_version;
+    lp.connect();
+    lp.run_ms(90.0, |_| {});
+    let v0 = lp.core.snapshot().exploration_version;
     assert!(v0 > 0, "the first frames mark the footprint at the start");
-    core.set_joystick(0.0, 1.0).unwrap();
-    run(&mut emu, &mut [&mut core], &mut t, 8000.0, |_, _| {});
-    let s = core.snapshot();
+    lp.core.set_joystick(0.0, 1.0).unwrap();
+    lp.run_ms(8000.0, |_| {});
+    let s = lp.core.snapshot();
+    let (core, emu) = (&lp.core, &lp.emu);
     let end = emu.true_pose();
     assert!(
         end.x_mm > 3300.0,
@@ -567,17 +490,16 @@ fn drift_with_noise(calibration: &str, seed: u64) -> (f64, f64) {
         y_mm: 1500.0,
         heading_deg: 0.0,
     };
-    let mut emu = noisy_emulator(start, seed, true);
-    let mut core = Core::new(CoreConfig {
-        start_pose: Some(start),
-        tracker: Some(TrackerKind::Arc),
-        settings: Some(serde_json::json!({ keys::TRACKER_CALIBRATION: calibration })),
-        ..Default::default()
-    })
-    .unwrap();
-    connect(&mut emu, &mut core, &mut []);
-    let mut t = 0.0;
-    run(&mut emu, &mut [&mut core], &mut t, 90.0, |_, _| {});
+    // Noise on: the core's encoders are not exact (the fixture sets `exact_encoders: !noise`).
+    let mut lp = ClosedLoop::at(start)
+        .seed(seed)
+        .noise(true)
+        .tracker(TrackerKind::Arc)
+        .settings(serde_json::json!({ keys::TRACKER_CALIBRATION: calibration }))
+        .build()
+        .unwrap();
+    lp.connect();
+    lp.run_ms(90.0, |_| {});
     // Left and right circles of 387 mm radius around the start, and spins at two speeds.
     for (l, r, ms) in [
         (150.0, 300.0, 16_000.0),
@@ -586,13 +508,15 @@ fn drift_with_noise(calibration: &str, seed: u64) -> (f64, f64) {
         (-80.0, 80.0, 10_000.0),
         (150.0, 300.0, 12_000.0),
     ] {
-        core.set_wheel_speeds(WheelSpeeds {
-            left_mm_s: l,
-            right_mm_s: r,
-        })
-        .unwrap();
-        run(&mut emu, &mut [&mut core], &mut t, ms, |_, _| {});
+        lp.core
+            .set_wheel_speeds(WheelSpeeds {
+                left_mm_s: l,
+                right_mm_s: r,
+            })
+            .unwrap();
+        lp.run_ms(ms, |_| {});
     }
+    let (core, emu) = (&lp.core, &lp.emu);
     assert_eq!(emu.collisions(), 0, "the manoeuvre must stay clear of the walls");
     let heading_err = normalize_deg(core.pose().heading_deg - emu.true_pose().heading_deg).abs();
     (heading_err, dist(core.pose(), emu.true_pose()))

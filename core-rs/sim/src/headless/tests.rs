@@ -2,6 +2,7 @@
 //! (4 m × 3 m, box at x 2800…3200, y 800…1200 mm) and on a bundled floor plan.
 
 use super::*;
+use crate::fixture::ClosedLoop;
 use emss_engine::geometry::normalize_deg;
 use emss_emulator::physical::{test_room_png, PhysicalMap};
 
@@ -180,43 +181,29 @@ fn core_emergency_stop_and_failing_task_stop_the_robot() {
     let start = pose(800.0, 1800.0, 0.0);
     let cfg = emss_engine::config::Config::new();
     for case in ["emergency", "failure"] {
-        let mut emu = EmulatedCreate::new(room(), EmulatorConfig { start, ..EmulatorConfig::default() }).unwrap();
-        let mut core = Core::new(CoreConfig { start_pose: Some(start), exact_encoders: true, ..CoreConfig::default() }).unwrap();
-        emu.write(&core.startup_bytes());
+        let mut lp = ClosedLoop::at(start).build().unwrap();
+        lp.connect();
         let first: Box<dyn Task> = if case == "emergency" {
             registry::build("straight-path", &kv(&[("x_mm", "3500"), ("y_mm", "1800")]), &[], &cfg).unwrap()
         } else {
             Box::new(FailsAfter(100))
         };
-        let a = core.tasks_mut().push(first);
-        let b = core.tasks_mut().push(registry::build("test-move", &kv(&[("pattern", "rotate90")]), &[], &cfg).unwrap());
-        core.tasks_mut().start();
-        let mut t = 0.0;
-        let step = |core: &mut Core, emu: &mut EmulatedCreate, t: &mut f64| {
-            let bytes = emu.advance(STEP_MS);
-            *t += STEP_MS;
-            core.on_serial_bytes(&bytes);
-            let out = core.tick(*t);
-            emu.write(&out);
-        };
-        for _ in 0..80 {
-            step(&mut core, &mut emu, &mut t);
-        }
-        let moving_at = emu.true_pose();
+        let a = lp.core.tasks_mut().push(first);
+        let b = lp.core.tasks_mut().push(registry::build("test-move", &kv(&[("pattern", "rotate90")]), &[], &cfg).unwrap());
+        lp.core.tasks_mut().start();
+        lp.run_ms(80.0 * STEP_MS, |_| {});
+        let moving_at = lp.true_pose();
         assert!(moving_at.x_mm > start.x_mm + 100.0, "{case}: robot did not drive");
         if case == "emergency" {
-            let bytes = core.emergency_stop();
-            emu.write(&bytes);
+            let bytes = lp.core.emergency_stop();
+            lp.emu.write(&bytes);
         }
-        for _ in 0..40 {
-            step(&mut core, &mut emu, &mut t);
-        }
-        let stopped_at = emu.true_pose();
-        for _ in 0..60 {
-            step(&mut core, &mut emu, &mut t);
-        }
-        let later = emu.true_pose();
+        lp.run_ms(40.0 * STEP_MS, |_| {});
+        let stopped_at = lp.true_pose();
+        lp.run_ms(60.0 * STEP_MS, |_| {});
+        let later = lp.true_pose();
         assert!(dist(stopped_at, later) < 0.5, "{case}: robot still moving after the stop");
+        let core = &lp.core;
         match (case, core.tasks().state(a)) {
             ("emergency", Some(TaskState::Interrupted(r))) => assert!(r.contains("emergency"), "{r}"),
             ("failure", Some(TaskState::Failed(r))) => assert!(r.contains("sensor check failed"), "{r}"),
