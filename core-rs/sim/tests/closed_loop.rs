@@ -76,7 +76,7 @@ fn compare_trackers(left_mm_s: f64, right_mm_s: f64, ms: f64) -> (f64, f64, f64,
     let mut lp = loop_at.clone().tracker(TrackerKind::Raw).build().unwrap();
     let mut arc = loop_at.tracker(TrackerKind::Arc).core().unwrap();
     lp.connect();
-    arc.startup_bytes();
+    arc.startup_bytes(); // the shadow connects too; its bytes are dropped like all it sends
     run_with_shadow(&mut lp, &mut arc, 90.0, |_, _| {});
     lp.core.set_wheel_speeds(WheelSpeeds {
         left_mm_s,
