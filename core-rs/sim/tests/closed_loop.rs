@@ -10,7 +10,7 @@ use emss_engine::geometry::Pose;
 use emss_engine::tracker::TrackerKind;
 use emss_engine::maps::exploration::Cell;
 use emss_engine::geometry::normalize_deg;
-use emss_engine::tasks::TaskState;
+use emss_engine::tasks::{Interruption, TaskState};
 use emss_sim::fixture::{steps_in, ClosedLoop, ClosedLoopBuilder};
 
 /// The tracker comparison feeds a second core the very same bytes (its commands are dropped), which
@@ -247,7 +247,6 @@ fn discovery_bounces_for_two_minutes_with_the_emergency_stop_on_without_being_in
     lp.core.tasks_mut().start();
     let mut overlaps = 0u32;
     let mut latched_ticks = 0u32;
-    let mut log = Vec::new();
     lp.run_ms(120_000.0, |lp| {
         let p = lp.true_pose();
         if lp.emu.map().disc_collides(p.x_mm, p.y_mm, OVERLAP_RADIUS_MM) {
@@ -257,21 +256,14 @@ fn discovery_bounces_for_two_minutes_with_the_emergency_stop_on_without_being_in
             latched_ticks += 1;
         }
     });
-    log.extend(lp.core.snapshot().log);
     let (core, emu) = (&lp.core, &lp.emu);
-    let held_back = log
-        .iter()
-        .filter(|e| e.level == LogLevel::Collision && e.message.contains("handles contacts"))
-        .count();
-    let collision_lines = log
-        .iter()
-        .filter(|e| e.level == LogLevel::Collision && e.message.contains(" bumper) at ("))
-        .count();
+    let tally = core.safety_tally();
+    let (held_back, collision_lines) = (tally.left_to_task, tally.collisions);
     let figures = core.tasks().figures(id).unwrap_or_default();
     let bumps = figures["bumps"].as_u64().unwrap_or(0);
     println!(
         "discovery 120 s, emergency stop on: state {:?}; emulator collisions {}, task bumps {bumps}, \
-         held-back log lines {held_back}, collision log lines {collision_lines}, overlaps {overlaps}, \
+         held back {held_back}, collisions {collision_lines}, overlaps {overlaps}, \
          true path {:.0} mm; figures {figures}",
         core.tasks().state(id),
         emu.collisions(),
@@ -285,9 +277,9 @@ fn discovery_bounces_for_two_minutes_with_the_emergency_stop_on_without_being_in
     assert!(bumps >= 3, "only {bumps} bumps handled: {figures}");
     // The emulator counts body-against-wall contacts (fewer than bumper presses).
     assert!(emu.collisions() >= 1);
-    // Every new press is logged both as a collision and as held back for the task.
+    // Every new press counts both as a collision and as held back for the task.
     assert!(
-        collision_lines as u64 >= bumps && held_back as u64 >= bumps,
+        collision_lines >= bumps && held_back >= bumps,
         "{collision_lines} / {held_back} vs {bumps}"
     );
     assert_eq!(overlaps, 0);
@@ -334,7 +326,7 @@ fn a_straight_path_into_a_wall_is_still_interrupted_by_the_latched_collision_sto
     );
     assert!(emu.collisions() >= 1);
     match core.tasks().state(id) {
-        Some(TaskState::Interrupted(r)) => assert!(r.contains("emergency stop"), "{r}"),
+        Some(TaskState::Interrupted(r)) => assert_eq!(*r, Interruption::EmergencyStop),
         other => panic!("expected Interrupted, got {other:?}"),
     }
     assert_eq!(emu.state().wheels, WheelSpeeds::default());
@@ -367,7 +359,7 @@ fn the_users_emergency_stop_still_interrupts_discovery() {
     let core = &lp.core;
     assert_eq!(
         core.tasks().state(id),
-        Some(&TaskState::Interrupted("emergency stop".into()))
+        Some(&TaskState::Interrupted(Interruption::EmergencyStop))
     );
     assert_eq!(
         core.controller().emergency_stop_reason(),

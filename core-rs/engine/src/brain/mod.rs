@@ -24,7 +24,7 @@ use crate::ir_range;
 use crate::kinematics::WheelSpeeds;
 use crate::maps::grid::GridMap;
 use crate::maps::heat::{HeatChannel, HeatError, HeatMap};
-use crate::tasks::{TaskContext, TaskManager};
+use crate::tasks::{Interruption, TaskContext, TaskManager};
 use crate::tracker::{calibration_from_config, MovementTracker, TrackerKind};
 use emss_oi::{LinkBudget, PacketId, SensorFrame};
 use serde::{Deserialize, Serialize};
@@ -103,8 +103,18 @@ impl Default for CoreConfig {
     }
 }
 
+/// How often safety acted since the Core started, by kind (for tests and figures).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct SafetyTally {
+    /// Bumper presses seen as collisions (latched or held back).
+    pub collisions: u64,
+    /// Bumps or IR-buffer stops left to a task that handles contacts (motors held back, not latched).
+    pub left_to_task: u64,
+}
+
 pub struct Core {
     config: Config,
+    tally: SafetyTally,
     session: OiSession,
     watchdog: Watchdog,
     intake: Intake,
@@ -164,6 +174,7 @@ impl Core {
             now_ms: 0.0,
             log: LogRing::default(),
             snapshot_seq: 0,
+            tally: SafetyTally::default(),
             config,
         };
         let message = format!(
@@ -309,6 +320,7 @@ impl Core {
         let pose = self.tracker.pose();
         match e {
             ControllerEvent::Safety(SafetyEvent::Collision { left, right }) => {
+                self.tally.collisions += 1;
                 let reach = self.config.f64(keys::ROBOT_BUMPER_OFFSET_MM);
                 self.painter.collision(&mut self.heat, pose, left, right, reach);
                 let side = match (left, right) {
@@ -348,6 +360,7 @@ impl Core {
 
     /// A bump or an IR-buffer stop under a task that handles contacts: held back, not latched.
     fn log_left_to_task(&mut self, reason: StopReason) {
+        self.tally.left_to_task += 1;
         let task = match self.tasks.running_name() {
             Some((id, name)) => format!("{id} ({name})"),
             None => "?".into(),
@@ -368,10 +381,9 @@ impl Core {
         Ok(())
     }
 
-    fn take_over_from_task(&mut self, by: &str) {
+    fn take_over_from_task(&mut self, by: &'static str) {
         if self.tasks.running().is_some() {
-            self.tasks
-                .interrupt(&format!("the user took over with {by}"));
+            self.tasks.interrupt(Interruption::TakenOver { by });
             self.drain_task_log();
         }
     }
@@ -380,7 +392,7 @@ impl Core {
     /// them too if the caller ignores these).
     pub fn emergency_stop(&mut self) -> Vec<u8> {
         self.controller.emergency_stop(StopReason::User);
-        self.tasks.interrupt("emergency stop");
+        self.tasks.interrupt(Interruption::EmergencyStop);
         for e in self.controller.take_events() {
             self.on_controller_event(e);
         }
@@ -566,6 +578,10 @@ impl Core {
 
     pub fn sensors(&self) -> &SensorFrame {
         &self.sensors
+    }
+
+    pub fn safety_tally(&self) -> SafetyTally {
+        self.tally
     }
 
     pub fn ir_range_mm(&self) -> Option<f64> {

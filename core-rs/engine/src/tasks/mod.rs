@@ -71,8 +71,36 @@ pub enum TaskState {
     Waiting,
     Running,
     Finished,
-    Interrupted(String),
+    Interrupted(Interruption),
+    /// The task's own error (or panic) message.
     Failed(String),
+}
+
+/// Why a running task was stopped before it finished. Shown to the user as its sentence.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Interruption {
+    /// Stop in the Task Editor.
+    UserStop,
+    /// A latched emergency stop: the user's, the watchdog's, a bump or IR stop, a wheel drop.
+    EmergencyStop,
+    /// The user drove by hand; names the control (joystick, block move, wheel drive).
+    TakenOver { by: &'static str },
+}
+
+impl std::fmt::Display for Interruption {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Interruption::UserStop => write!(f, "stopped by the user"),
+            Interruption::EmergencyStop => write!(f, "emergency stop"),
+            Interruption::TakenOver { by } => write!(f, "the user took over with {by}"),
+        }
+    }
+}
+
+impl Serialize for Interruption {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        s.collect_str(self)
+    }
 }
 
 pub type TaskId = u64;
@@ -137,15 +165,15 @@ impl TaskManager {
 
     /// Stops the running task (state Interrupted) and switches the manager off.
     pub fn stop(&mut self) {
-        self.interrupt("stopped by the user");
+        self.interrupt(Interruption::UserStop);
     }
 
-    /// Interrupts the running task with a reason (e.g. emergency stop) and switches the manager off.
-    pub fn interrupt(&mut self, reason: &str) {
+    /// Interrupts the running task with a reason and switches the manager off.
+    pub fn interrupt(&mut self, reason: Interruption) {
         self.active = false;
         if let Some(e) = self.entries.iter_mut().find(|e| e.state == TaskState::Running) {
             e.task.interrupted();
-            e.state = TaskState::Interrupted(reason.to_string());
+            e.state = TaskState::Interrupted(reason);
             self.log.push(format!("task {} ({}) interrupted: {reason}", e.id, e.task.name()));
             self.stop_pending = true;
         }
@@ -248,7 +276,7 @@ impl TaskManager {
     /// (the controller's other drive modes, e.g. the joystick, are free to act).
     pub fn tick(&mut self, ctx: &TaskContext) -> Option<WheelSpeeds> {
         if ctx.emergency_stop && self.running().is_some() {
-            self.interrupt("emergency stop");
+            self.interrupt(Interruption::EmergencyStop);
         }
         if self.active && self.running().is_none() {
             if let Some(e) = self.entries.iter_mut().find(|e| e.state == TaskState::Waiting) {
@@ -395,7 +423,7 @@ mod tests {
         assert_eq!(speed(m.tick(&ctx)), Some(10.0));
         ctx.emergency_stop = true;
         assert_eq!(speed(m.tick(&ctx)), Some(0.0));
-        assert_eq!(m.state(a), Some(&TaskState::Interrupted("emergency stop".into())));
+        assert_eq!(m.state(a), Some(&TaskState::Interrupted(Interruption::EmergencyStop)));
         ctx.emergency_stop = false;
         assert_eq!(m.tick(&ctx), None);
         assert_eq!(m.state(b), Some(&TaskState::Waiting));

@@ -158,7 +158,7 @@ fn trace_has_a_row_per_step_and_bad_input_is_refused() {
 /// stops and the next task does not start by itself.
 #[test]
 fn core_emergency_stop_and_failing_task_stop_the_robot() {
-    use emss_engine::tasks::{Task, TaskContext, TaskStep};
+    use emss_engine::tasks::{Interruption, Task, TaskContext, TaskStep};
     struct FailsAfter(u32);
     impl Task for FailsAfter {
         fn name(&self) -> &str {
@@ -205,7 +205,7 @@ fn core_emergency_stop_and_failing_task_stop_the_robot() {
         assert!(dist(stopped_at, later) < 0.5, "{case}: robot still moving after the stop");
         let core = &lp.core;
         match (case, core.tasks().state(a)) {
-            ("emergency", Some(TaskState::Interrupted(r))) => assert!(r.contains("emergency"), "{r}"),
+            ("emergency", Some(TaskState::Interrupted(r))) => assert_eq!(*r, Interruption::EmergencyStop),
             ("failure", Some(TaskState::Failed(r))) => assert!(r.contains("sensor check failed"), "{r}"),
             (_, other) => panic!("{case}: first task in state {other:?}"),
         }
