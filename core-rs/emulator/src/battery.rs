@@ -6,29 +6,29 @@
 use emss_oi::ChargingState;
 
 /// Pack capacity, mAh (packet 26).
-pub const CAPACITY_MAH: f64 = 3000.0;
+pub(crate) const CAPACITY_MAH: f64 = 3000.0;
 /// Electronics with the motors off, mA.
-pub const IDLE_MA: f64 = 200.0;
+pub(crate) const IDLE_MA: f64 = 200.0;
 /// Extra draw per mm/s of each wheel's speed, mA: 200 + 2·(200 + 200) = 1000 mA at 200 mm/s.
-pub const MA_PER_WHEEL_MM_S: f64 = 2.0;
+pub(crate) const MA_PER_WHEEL_MM_S: f64 = 2.0;
 /// Extra draw of a wheel pushing against an obstacle (stalled motor), mA.
-pub const STALL_MA: f64 = 400.0;
+pub(crate) const STALL_MA: f64 = 400.0;
 /// Charge current of the Home Base in its fast ("full charging") state, mA.
-pub const FAST_CHARGE_MA: f64 = 1500.0;
+pub(crate) const FAST_CHARGE_MA: f64 = 1500.0;
 /// Trickle current once full, mA.
-pub const TRICKLE_MA: f64 = 50.0;
+pub(crate) const TRICKLE_MA: f64 = 50.0;
 /// Empty and full terminal voltage, mV (12 cells of NiMH).
-pub const EMPTY_MV: f64 = 13_000.0;
-pub const FULL_MV: f64 = 16_800.0;
+pub(crate) const EMPTY_MV: f64 = 13_000.0;
+pub(crate) const FULL_MV: f64 = 16_800.0;
 /// Internal resistance, Ω — voltage sags under load (mV = mA × Ω).
-pub const INTERNAL_OHM: f64 = 0.15;
+pub(crate) const INTERNAL_OHM: f64 = 0.15;
 /// Temperature the pack settles to at rest, °C, and how fast it follows the load.
-pub const AMBIENT_C: f64 = 22.0;
-pub const C_PER_AMP: f64 = 6.0;
-pub const THERMAL_TIME_CONSTANT_S: f64 = 120.0;
+pub(crate) const AMBIENT_C: f64 = 22.0;
+pub(crate) const C_PER_AMP: f64 = 6.0;
+pub(crate) const THERMAL_TIME_CONSTANT_S: f64 = 120.0;
 
 #[derive(Debug, Clone)]
-pub struct Battery {
+pub(crate) struct Battery {
     pub charge_mah: f64,
     pub capacity_mah: f64,
     /// Signed pack current, mA: negative discharging (packet 23's convention).
@@ -38,7 +38,7 @@ pub struct Battery {
 }
 
 impl Battery {
-    pub fn new(initial_charge_mah: f64) -> Self {
+    pub(crate) fn new(initial_charge_mah: f64) -> Self {
         let charge = if initial_charge_mah.is_finite() { initial_charge_mah.clamp(0.0, CAPACITY_MAH) } else { CAPACITY_MAH };
         Battery {
             charge_mah: charge,
@@ -51,7 +51,7 @@ impl Battery {
 
     /// Advance by `dt_ms` with the wheels at these speeds; `charging` when a charger is connected and
     /// the OI mode lets the robot charge (Off or Passive).
-    pub fn step(&mut self, dt_ms: f64, left_mm_s: f64, right_mm_s: f64, stalled_wheels: u32, charging: bool) {
+    pub(crate) fn step(&mut self, dt_ms: f64, left_mm_s: f64, right_mm_s: f64, stalled_wheels: u32, charging: bool) {
         let load_ma = IDLE_MA + MA_PER_WHEEL_MM_S * (left_mm_s.abs() + right_mm_s.abs()) + STALL_MA * f64::from(stalled_wheels);
         let (state, supply_ma) = if !charging {
             (ChargingState::NotCharging, 0.0)
@@ -69,12 +69,12 @@ impl Battery {
         self.temperature_c += (target_c - self.temperature_c) * k;
     }
 
-    pub fn is_empty(&self) -> bool {
+    pub(crate) fn is_empty(&self) -> bool {
         self.charge_mah <= 0.0
     }
 
     /// Terminal voltage, mV: linear in state of charge, sagging under discharge and rising on charge.
-    pub fn voltage_mv(&self) -> f64 {
+    pub(crate) fn voltage_mv(&self) -> f64 {
         let soc = self.charge_mah / self.capacity_mah;
         EMPTY_MV + (FULL_MV - EMPTY_MV) * soc + self.current_ma * INTERNAL_OHM
     }

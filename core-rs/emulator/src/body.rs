@@ -10,29 +10,29 @@ use crate::physical::PhysicalMap;
 
 /// Contacts within this shell around the body press the bumper, mm. The collision search ends far
 /// closer than this to the wall, so a robot stopped by a wall always reports the bump.
-pub const CONTACT_SHELL_MM: f64 = 0.5;
+pub(crate) const CONTACT_SHELL_MM: f64 = 0.5;
 /// Contacts within ± this angle of straight ahead press both bumper switches, degrees.
-pub const BUMP_BOTH_HALF_ANGLE_DEG: f64 = 15.0;
+pub(crate) const BUMP_BOTH_HALF_ANGLE_DEG: f64 = 15.0;
 /// The bumper covers the front half; contacts behind ±90° press nothing.
-pub const BUMPER_HALF_ANGLE_DEG: f64 = 90.0;
+pub(crate) const BUMPER_HALF_ANGLE_DEG: f64 = 90.0;
 /// Cliff sensors: angle from straight ahead (left positive) and distance from the centre, for
 /// left, front left, front right, right.
-pub const CLIFF_SENSORS: [(f64, f64); 4] = [(60.0, 150.0), (20.0, 155.0), (-20.0, 155.0), (-60.0, 150.0)];
+pub(crate) const CLIFF_SENSORS: [(f64, f64); 4] = [(60.0, 150.0), (20.0, 155.0), (-20.0, 155.0), (-60.0, 150.0)];
 /// Wheel contact points half the wheel base to either side; the caster this far ahead, mm.
-pub const CASTER_FORWARD_MM: f64 = 130.0;
+pub(crate) const CASTER_FORWARD_MM: f64 = 130.0;
 /// Wall sensor: on the right front of the bumper, looking to the right.
-pub const WALL_SENSOR_ANGLE_DEG: f64 = -60.0;
-pub const WALL_DETECT_MM: f64 = 50.0;
-pub const WALL_SIGNAL_RANGE_MM: f64 = 150.0;
-pub const WALL_SIGNAL_MAX: f64 = 1023.0;
+pub(crate) const WALL_SENSOR_ANGLE_DEG: f64 = -60.0;
+pub(crate) const WALL_DETECT_MM: f64 = 50.0;
+pub(crate) const WALL_SIGNAL_RANGE_MM: f64 = 150.0;
+pub(crate) const WALL_SIGNAL_MAX: f64 = 1023.0;
 /// Cliff signal (packets 28–31) over floor and over a drop.
-pub const CLIFF_SIGNAL_FLOOR: u16 = 1200;
-pub const CLIFF_SIGNAL_DROP: u16 = 8;
+pub(crate) const CLIFF_SIGNAL_FLOOR: u16 = 1200;
+pub(crate) const CLIFF_SIGNAL_DROP: u16 = 8;
 /// Bisection steps when a sub-step ends inside an obstacle: 2⁻⁴⁰ of a ≤ 5 mm step is far below a nm.
 const BISECT_STEPS: u32 = 40;
 
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Body {
+pub(crate) struct Body {
     pub wheel_base_mm: f64,
     pub radius_mm: f64,
     /// The IR range finder's distance ahead of the centre: the body's front less the 75 mm offset.
@@ -47,7 +47,7 @@ impl Default for Body {
 
 /// Outcome of one motion step.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Moved {
+pub(crate) struct Moved {
     pub pose: Pose,
     /// Share of the step actually driven, 0…1 (1 unless an obstacle stopped it).
     pub fraction: f64,
@@ -55,7 +55,7 @@ pub struct Moved {
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
-pub struct Bumps {
+pub(crate) struct Bumps {
     pub left: bool,
     pub right: bool,
 }
@@ -64,7 +64,7 @@ impl Body {
     /// Drive from `pose` at `wheels` for `dt_ms`, stopping at the first contact with an obstacle. The
     /// path is checked in sub-steps no longer than half a map pixel (≤ 5 mm), so no wall is skipped,
     /// and the sub-step that would overlap is bisected: the robot ends touching the wall, never in it.
-    pub fn drive(&self, map: &PhysicalMap, pose: Pose, wheels: WheelSpeeds, dt_ms: f64) -> Moved {
+    pub(crate) fn drive(&self, map: &PhysicalMap, pose: Pose, wheels: WheelSpeeds, dt_ms: f64) -> Moved {
         let path_mm = wheels.linear_mm_s().abs() * dt_ms / 1000.0;
         let max_sub_mm = (map.mm_per_px() / 2.0).min(5.0);
         let n = (path_mm / max_sub_mm).ceil().clamp(1.0, 1e6) as u32;
@@ -93,7 +93,7 @@ impl Body {
     }
 
     /// Which bumper switches the walls touching the body press.
-    pub fn bumps(&self, map: &PhysicalMap, pose: Pose) -> Bumps {
+    pub(crate) fn bumps(&self, map: &PhysicalMap, pose: Pose) -> Bumps {
         let c = Vector2::new(pose.x_mm, pose.y_mm);
         let mut b = Bumps::default();
         for q in map.contact_points(pose.x_mm, pose.y_mm, self.radius_mm + CONTACT_SHELL_MM) {
@@ -122,7 +122,7 @@ impl Body {
     }
 
     /// Cliff sensors left, front left, front right, right: over a cliff pixel?
-    pub fn cliffs(&self, map: &PhysicalMap, pose: Pose) -> [bool; 4] {
+    pub(crate) fn cliffs(&self, map: &PhysicalMap, pose: Pose) -> [bool; 4] {
         CLIFF_SENSORS.map(|(a, d)| {
             let p = self.point(pose, a, d);
             map.is_cliff(p.x, p.y)
@@ -130,7 +130,7 @@ impl Body {
     }
 
     /// Wheel-drop switches (left, right, caster) from the floor under each wheel.
-    pub fn terrain_drops(&self, map: &PhysicalMap, pose: Pose) -> (bool, bool, bool) {
+    pub(crate) fn terrain_drops(&self, map: &PhysicalMap, pose: Pose) -> (bool, bool, bool) {
         let c = Vector2::new(pose.x_mm, pose.y_mm);
         let l = c + left_of(pose.heading_deg) * (self.wheel_base_mm / 2.0);
         let r = c - left_of(pose.heading_deg) * (self.wheel_base_mm / 2.0);
@@ -139,7 +139,7 @@ impl Body {
     }
 
     /// Wall sensor (packet 8) and wall signal (27).
-    pub fn wall(&self, map: &PhysicalMap, pose: Pose) -> (bool, u16) {
+    pub(crate) fn wall(&self, map: &PhysicalMap, pose: Pose) -> (bool, u16) {
         let p = self.point(pose, WALL_SENSOR_ANGLE_DEG, self.radius_mm - 5.0);
         let look = pose.heading_deg - 90.0;
         match map.ray_cast(p.x, p.y, look, WALL_SIGNAL_RANGE_MM) {
@@ -153,7 +153,7 @@ impl Body {
 
     /// Distance from the IR range finder to the first obstacle straight ahead, mm, if within its
     /// reach (875 mm from the sensor).
-    pub fn ir_distance_mm(&self, map: &PhysicalMap, pose: Pose) -> Option<f64> {
+    pub(crate) fn ir_distance_mm(&self, map: &PhysicalMap, pose: Pose) -> Option<f64> {
         let s = self.point(pose, 0.0, self.ir_forward_mm);
         map.ray_cast(s.x, s.y, pose.heading_deg, ir_range::SATURATION_ACTUAL_MM)
     }

@@ -15,27 +15,27 @@ use crate::physical::PhysicalMap;
 use nalgebra::Vector2;
 
 /// Packet 17 codes (Create OI): base value and flags.
-pub const IR_NOTHING: u8 = 255;
-pub const IR_HOME_BASE: u8 = 240;
-pub const IR_FORCE_FIELD: u8 = 2;
-pub const IR_GREEN_BUOY: u8 = 4;
-pub const IR_RED_BUOY: u8 = 8;
+pub(crate) const IR_NOTHING: u8 = 255;
+pub(crate) const IR_HOME_BASE: u8 = 240;
+pub(crate) const IR_FORCE_FIELD: u8 = 2;
+pub(crate) const IR_GREEN_BUOY: u8 = 4;
+pub(crate) const IR_RED_BUOY: u8 = 8;
 
 /// Half-width of the strip around the centre line where both buoys overlap, degrees.
-pub const BUOY_OVERLAP_DEG: f64 = 6.0;
+pub(crate) const BUOY_OVERLAP_DEG: f64 = 6.0;
 /// How far each buoy sector reaches to its side of the centre line, degrees.
-pub const BUOY_SECTOR_DEG: f64 = 60.0;
+pub(crate) const BUOY_SECTOR_DEG: f64 = 60.0;
 /// Range of the buoys, mm.
-pub const BUOY_RANGE_MM: f64 = 2500.0;
+pub(crate) const BUOY_RANGE_MM: f64 = 2500.0;
 /// Range and half-angle of the force field, mm and degrees.
-pub const FORCE_FIELD_RANGE_MM: f64 = 600.0;
-pub const FORCE_FIELD_HALF_ANGLE_DEG: f64 = 90.0;
+pub(crate) const FORCE_FIELD_RANGE_MM: f64 = 600.0;
+pub(crate) const FORCE_FIELD_HALF_ANGLE_DEG: f64 = 90.0;
 /// Charge point distance in front of the emitter, mm (robot's radius plus the base's tower).
-pub const CONTACT_OFFSET_MM: f64 = 200.0;
-pub const DOCK_TOLERANCE_MM: f64 = 40.0;
-pub const DOCK_HEADING_TOLERANCE_DEG: f64 = 30.0;
+pub(crate) const CONTACT_OFFSET_MM: f64 = 200.0;
+pub(crate) const DOCK_TOLERANCE_MM: f64 = 40.0;
+pub(crate) const DOCK_HEADING_TOLERANCE_DEG: f64 = 30.0;
 /// The IR receiver sits on top of the bumper, this far forward of the robot's centre, mm.
-pub const RECEIVER_FORWARD_MM: f64 = 140.0;
+pub(crate) const RECEIVER_FORWARD_MM: f64 = 140.0;
 
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct HomeBase {

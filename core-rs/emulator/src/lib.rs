@@ -10,11 +10,14 @@
 //! sensors), `odometry` (packets 19/20), `battery` (21–26), `home_base` (packet 17 and charging),
 //! `commands` (what each command does), `replies` (sensor frames out), `state` (the readable view).
 
-pub mod battery;
-pub mod body;
+// Everything is crate-private unless the crate root exports it.
+#![warn(unreachable_pub)]
+
+mod battery;
+mod body;
 mod commands;
-pub mod home_base;
-pub mod odometry;
+mod home_base;
+mod odometry;
 pub mod physical;
 mod replies;
 mod state;

@@ -17,10 +17,10 @@ use emss_engine::odometry_error::{fitted_ratios, ratio_at};
 
 /// Relative standard deviation of the per-step encoder jitter with noise on. Not from the table (its
 /// runs are too few to separate jitter from the stop overshoot); small enough to average out over a run.
-pub const ENCODER_JITTER: f64 = 0.03;
+pub(crate) const ENCODER_JITTER: f64 = 0.03;
 
 #[derive(Debug, Clone)]
-pub struct Odometry {
+pub(crate) struct Odometry {
     wheel_base_mm: f64,
     noise: bool,
     coarse_angle: bool,
@@ -34,7 +34,7 @@ pub struct Odometry {
 }
 
 impl Odometry {
-    pub fn new(wheel_base_mm: f64, noise: bool, coarse_angle: bool) -> Self {
+    pub(crate) fn new(wheel_base_mm: f64, noise: bool, coarse_angle: bool) -> Self {
         Odometry {
             wheel_base_mm,
             noise,
@@ -48,7 +48,7 @@ impl Odometry {
     }
 
     /// Record wheel travel (mm, signed) done at wheel speeds (mm/s) — what the encoders count.
-    pub fn record(&mut self, left_mm: f64, right_mm: f64, left_mm_s: f64, right_mm_s: f64, rng: &mut Pcg64) {
+    pub(crate) fn record(&mut self, left_mm: f64, right_mm: f64, left_mm_s: f64, right_mm_s: f64, rng: &mut Pcg64) {
         let (l, r) = if self.noise {
             let jl = ENCODER_JITTER * rng.sample::<f64, _>(StandardNormal);
             let jr = ENCODER_JITTER * rng.sample::<f64, _>(StandardNormal);
@@ -64,21 +64,21 @@ impl Odometry {
     }
 
     /// Read-and-reset the distance packet.
-    pub fn take_distance_mm(&mut self) -> i16 {
+    pub(crate) fn take_distance_mm(&mut self) -> i16 {
         let v = take(&mut self.distance_acc_mm, false);
         self.total_read_distance_mm += i64::from(v);
         v
     }
 
     /// Read-and-reset the angle packet.
-    pub fn take_angle_deg(&mut self) -> i16 {
+    pub(crate) fn take_angle_deg(&mut self) -> i16 {
         let v = take(&mut self.angle_acc_deg, self.coarse_angle);
         self.total_read_angle_deg += i64::from(v);
         v
     }
 
     /// Unread distance and angle (for the state view).
-    pub fn pending(&self) -> (f64, f64) {
+    pub(crate) fn pending(&self) -> (f64, f64) {
         (self.distance_acc_mm, self.angle_acc_deg)
     }
 }

@@ -8,51 +8,51 @@ use super::packet::{packet_len, PacketId};
 use super::OiError;
 use serde::{Deserialize, Serialize};
 
-pub mod opcode {
-    pub const START: u8 = 128;
-    pub const BAUD: u8 = 129;
-    pub const CONTROL: u8 = 130;
-    pub const SAFE: u8 = 131;
-    pub const FULL: u8 = 132;
-    pub const SPOT: u8 = 134;
-    pub const COVER: u8 = 135;
-    pub const DEMO: u8 = 136;
-    pub const DRIVE: u8 = 137;
-    pub const LOW_SIDE_DRIVERS: u8 = 138;
-    pub const LEDS: u8 = 139;
-    pub const SONG: u8 = 140;
-    pub const PLAY_SONG: u8 = 141;
-    pub const SENSORS: u8 = 142;
-    pub const COVER_AND_DOCK: u8 = 143;
-    pub const PWM_LOW_SIDE_DRIVERS: u8 = 144;
-    pub const DRIVE_DIRECT: u8 = 145;
-    pub const DIGITAL_OUTPUTS: u8 = 147;
-    pub const STREAM: u8 = 148;
-    pub const QUERY_LIST: u8 = 149;
-    pub const PAUSE_RESUME_STREAM: u8 = 150;
-    pub const SEND_IR: u8 = 151;
-    pub const SCRIPT: u8 = 152;
-    pub const PLAY_SCRIPT: u8 = 153;
-    pub const SHOW_SCRIPT: u8 = 154;
-    pub const WAIT_TIME: u8 = 155;
-    pub const WAIT_DISTANCE: u8 = 156;
-    pub const WAIT_ANGLE: u8 = 157;
-    pub const WAIT_EVENT: u8 = 158;
+pub(crate) mod opcode {
+    pub(crate) const START: u8 = 128;
+    pub(crate) const BAUD: u8 = 129;
+    pub(crate) const CONTROL: u8 = 130;
+    pub(crate) const SAFE: u8 = 131;
+    pub(crate) const FULL: u8 = 132;
+    pub(crate) const SPOT: u8 = 134;
+    pub(crate) const COVER: u8 = 135;
+    pub(crate) const DEMO: u8 = 136;
+    pub(crate) const DRIVE: u8 = 137;
+    pub(crate) const LOW_SIDE_DRIVERS: u8 = 138;
+    pub(crate) const LEDS: u8 = 139;
+    pub(crate) const SONG: u8 = 140;
+    pub(crate) const PLAY_SONG: u8 = 141;
+    pub(crate) const SENSORS: u8 = 142;
+    pub(crate) const COVER_AND_DOCK: u8 = 143;
+    pub(crate) const PWM_LOW_SIDE_DRIVERS: u8 = 144;
+    pub(crate) const DRIVE_DIRECT: u8 = 145;
+    pub(crate) const DIGITAL_OUTPUTS: u8 = 147;
+    pub(crate) const STREAM: u8 = 148;
+    pub(crate) const QUERY_LIST: u8 = 149;
+    pub(crate) const PAUSE_RESUME_STREAM: u8 = 150;
+    pub(crate) const SEND_IR: u8 = 151;
+    pub(crate) const SCRIPT: u8 = 152;
+    pub(crate) const PLAY_SCRIPT: u8 = 153;
+    pub(crate) const SHOW_SCRIPT: u8 = 154;
+    pub(crate) const WAIT_TIME: u8 = 155;
+    pub(crate) const WAIT_DISTANCE: u8 = 156;
+    pub(crate) const WAIT_ANGLE: u8 = 157;
+    pub(crate) const WAIT_EVENT: u8 = 158;
 }
 
 /// Spec limits, named once.
-pub const MAX_WHEEL_SPEED_MM_S: i32 = 500;
-pub const MAX_RADIUS_MM: i32 = 2000;
-pub const MAX_SONG_NOTES: usize = 16;
-pub const MAX_SCRIPT_BYTES: usize = 100;
+pub(crate) const MAX_WHEEL_SPEED_MM_S: i32 = 500;
+pub(crate) const MAX_RADIUS_MM: i32 = 2000;
+pub(crate) const MAX_SONG_NOTES: usize = 16;
+pub(crate) const MAX_SCRIPT_BYTES: usize = 100;
 /// Drive's radius for "straight". The spec allows 0x8000 or 0x7FFF; we emit 0x8000 (what the manual
 /// lists first and what public Create 1 clients send) and read both.
-pub const RADIUS_STRAIGHT: u16 = 0x8000;
-pub const RADIUS_STRAIGHT_ALT: u16 = 0x7FFF;
-pub const RADIUS_TURN_CW: u16 = 0xFFFF;
-pub const RADIUS_TURN_CCW: u16 = 0x0001;
+pub(crate) const RADIUS_STRAIGHT: u16 = 0x8000;
+pub(crate) const RADIUS_STRAIGHT_ALT: u16 = 0x7FFF;
+pub(crate) const RADIUS_TURN_CW: u16 = 0xFFFF;
+pub(crate) const RADIUS_TURN_CCW: u16 = 0x0001;
 /// Wait Event ids: the sources list 20 or 22 events; we accept the wider list (±1…22).
-pub const MAX_EVENT_ID: i32 = 22;
+pub(crate) const MAX_EVENT_ID: i32 = 22;
 
 /// Drive's radius (opcode 137): a turning radius in mm or one of the special codes.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]

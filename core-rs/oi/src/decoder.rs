@@ -13,7 +13,7 @@ use super::packet::PacketId;
 use super::OiError;
 
 /// Longest command: Stream/Query List with 255 ids.
-pub const MAX_COMMAND_LEN: usize = 2 + 255;
+pub(crate) const MAX_COMMAND_LEN: usize = 2 + 255;
 /// The pending buffer never grows beyond this, whatever the caller pushes at once.
 const BUFFER_CAP: usize = 2 * MAX_COMMAND_LEN;
 

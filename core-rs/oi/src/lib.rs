@@ -13,14 +13,17 @@
 //! Facts come from the OI manual as summarised in `shared/docs/create-oi.md`; where sources disagree
 //! (the stream checksum) the chosen rule is one constant with a test saying why.
 
-pub mod command;
-pub mod decoder;
+// Everything is crate-private unless the crate root exports it.
+#![warn(unreachable_pub)]
+
+mod command;
+mod decoder;
 #[cfg(any(test, feature = "fuzz"))]
 pub mod fuzz;
-pub mod link_budget;
-pub mod packet;
-pub mod query;
-pub mod stream;
+mod link_budget;
+mod packet;
+mod query;
+mod stream;
 
 pub use command::{Command, DriveRadius, Note};
 pub use decoder::CommandDecoder;

@@ -5,13 +5,13 @@
 use super::packet::{packet_len, PacketId};
 use serde::{Deserialize, Serialize};
 
-pub const BAUD_DEFAULT: u32 = 57600;
+pub(crate) const BAUD_DEFAULT: u32 = 57600;
 /// Start bit + 8 data bits + stop bit.
-pub const BITS_PER_BYTE_8N1: u32 = 10;
-pub const STREAM_PERIOD_MS: f64 = 15.0;
+pub(crate) const BITS_PER_BYTE_8N1: u32 = 10;
+pub(crate) const STREAM_PERIOD_MS: f64 = 15.0;
 
 /// Bytes a 15 ms slot carries at `baud` with 8N1.
-pub fn bytes_per_slot(baud: u32) -> f64 {
+pub(crate) fn bytes_per_slot(baud: u32) -> f64 {
     baud as f64 / BITS_PER_BYTE_8N1 as f64 * STREAM_PERIOD_MS / 1000.0
 }
 

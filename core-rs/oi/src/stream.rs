@@ -29,11 +29,11 @@ pub const STREAM_HEADER: u8 = 19;
 pub const CHECKSUM_INCLUDES_HEADER: bool = true;
 
 /// Longest possible frame: header, n = 255, 255 body bytes, checksum.
-pub const MAX_FRAME_LEN: usize = 3 + 255;
+pub(crate) const MAX_FRAME_LEN: usize = 3 + 255;
 const BUFFER_CAP: usize = 2 * MAX_FRAME_LEN;
 
 /// The checksum byte that makes `frame_without_checksum` (header first) a valid frame.
-pub fn checksum_for(frame_without_checksum: &[u8]) -> u8 {
+pub(crate) fn checksum_for(frame_without_checksum: &[u8]) -> u8 {
     let summed = if CHECKSUM_INCLUDES_HEADER { frame_without_checksum } else { &frame_without_checksum[1.min(frame_without_checksum.len())..] };
     let sum = summed.iter().fold(0u8, |acc, &b| acc.wrapping_add(b));
     sum.wrapping_neg()
