@@ -1,6 +1,6 @@
 //! What the sensor frames between two ticks add up to: odometry readings for the tracker (with the
-//! wheel speeds each was driven at, for the table 7-1 calibration), and bumps and wheel drops that
-//! count even if they came and went between two ticks.
+//! wheel speeds each was driven at, for the table 7-1 calibration), and bumps, wheel drops and cliffs
+//! that count even if they came and went between two ticks.
 
 use emss_oi::{PacketId, SensorFrame};
 
@@ -22,6 +22,7 @@ pub struct SinceTick {
     pub bump_left: bool,
     pub bump_right: bool,
     pub wheel_drop: bool,
+    pub cliffs: [bool; 4],
 }
 
 #[derive(Debug, Default)]
@@ -40,6 +41,17 @@ impl Intake {
             self.since.bump_left |= s.bump_left;
             self.since.bump_right |= s.bump_right;
             self.since.wheel_drop |= s.wheel_drop_left || s.wheel_drop_right || s.wheel_drop_caster;
+        }
+        for (i, (id, seen)) in [
+            (PacketId::CLIFF_LEFT, s.cliff_left),
+            (PacketId::CLIFF_FRONT_LEFT, s.cliff_front_left),
+            (PacketId::CLIFF_FRONT_RIGHT, s.cliff_front_right),
+            (PacketId::CLIFF_RIGHT, s.cliff_right),
+        ]
+        .into_iter()
+        .enumerate()
+        {
+            self.since.cliffs[i] |= has(id) && seen;
         }
         if !(has(PacketId::DISTANCE) || has(PacketId::ANGLE)) {
             return None;

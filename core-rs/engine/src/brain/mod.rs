@@ -264,6 +264,7 @@ impl Core {
             bump_left: since.bump_left || (since.frames == 0 && self.sensors.bump_left),
             bump_right: since.bump_right || (since.frames == 0 && self.sensors.bump_right),
             wheel_drop: since.wheel_drop,
+            cliffs: if since.frames == 0 { self.last_cliffs() } else { since.cliffs },
             ir_range_mm: self.ir_range_mm,
         };
         let task_speeds = self.tick_tasks(now_ms, dt_ms, &sensors);
@@ -283,6 +284,12 @@ impl Core {
         // No drive command before the robot has answered: nothing is known about its surroundings.
         let wheels = if self.watchdog.heard_robot() { out.wheels } else { WheelSpeeds::default() };
         self.session.tick_bytes(wheels, now_ms, &mut self.log)
+    }
+
+    /// The cliff sensors of the last frame (a tick without frames keeps what was last seen).
+    fn last_cliffs(&self) -> [bool; 4] {
+        let s = &self.sensors;
+        [s.cliff_left, s.cliff_front_left, s.cliff_front_right, s.cliff_right]
     }
 
     fn tick_tasks(&mut self, now_ms: f64, dt_ms: f64, s: &SafetyInput) -> Option<WheelSpeeds> {

@@ -6,10 +6,18 @@ use super::log::{LogLevel, LogRing};
 use crate::kinematics::WheelSpeeds;
 use emss_oi::{link_budget, Command, LinkBudget, OiMode, PacketId, StreamEvent, StreamFrame, StreamParser};
 
-/// The packets the core uses, streamed with opcode 148, in this order. 40 bytes per 15 ms frame
-/// (46 % of the 57600-baud link; the test `stream_fits_the_link_budget` prints it).
-pub const STREAM_PACKETS: [PacketId; 14] = [
+/// The packets the core uses, streamed with opcode 148, in this order. 54 bytes per 15 ms frame
+/// (62.5 % of the 57600-baud link, under the 70 % the issue allows; the test
+/// `stream_fits_the_link_budget` checks it).
+pub const STREAM_PACKETS: [PacketId; 21] = [
     PacketId::BUMPS_WHEEL_DROPS, // 7: bumps (collision) and wheel drops
+    PacketId::CLIFF_LEFT,        // 9–12: cliffs latch a stop in every mode, Full included
+    PacketId::CLIFF_FRONT_LEFT,
+    PacketId::CLIFF_FRONT_RIGHT,
+    PacketId::CLIFF_RIGHT,
+    PacketId::WALL,              // 8, 13, 18: the sensors panel
+    PacketId::VIRTUAL_WALL,
+    PacketId::BUTTONS,
     PacketId::DISTANCE,          // 19: odometry for the tracker and block moves
     PacketId::ANGLE,             // 20
     PacketId::REQUESTED_LEFT_VELOCITY, // 42, 41: the wheel speeds a reading was taken at, which

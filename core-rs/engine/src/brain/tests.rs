@@ -66,7 +66,7 @@ fn startup_is_start_safe_and_a_stream_of_the_used_packets() {
     // OI spec: Start 128, Safe 131, Stream 148 N ids…
     assert_eq!(
         b,
-        vec![128, 131, 148, 14, 7, 19, 20, 42, 41, 33, 35, 22, 23, 25, 26, 21, 34, 17]
+        vec![128, 131, 148, 21, 7, 9, 10, 11, 12, 8, 13, 18, 19, 20, 42, 41, 33, 35, 22, 23, 25, 26, 21, 34, 17]
     );
     let mut full = Core::new(CoreConfig {
         full_mode: true,
@@ -92,12 +92,11 @@ fn stream_fits_the_link_budget() {
         b.share_of_57600 * 100.0,
         b.bytes_per_second
     );
-    // 3 framing bytes + 14 ids + data 1+2+2+2+2+2+1+2+2+2+2+1+1+1 = 40.
-    assert_eq!(b.bytes_per_frame, 40);
-    assert!(
-        b.share_of_57600 < 0.5,
-        "the stream should leave room on the link"
-    );
+    // 3 framing bytes + 21 ids + data 1 + 4×1 (cliffs) + 3×1 (wall, virtual wall, buttons)
+    // + 2+2+2+2+2+1+2+2+2+2+1+1+1 = 54.
+    assert_eq!(b.bytes_per_frame, 54);
+    // The limit: the stream keeps 30 % of the link free for commands and retries.
+    assert!(b.share_of_57600 <= 0.70, "{:.1} % of the link", b.share_of_57600 * 100.0);
 }
 
 #[test]
@@ -508,4 +507,56 @@ fn auto_calibration_follows_the_page_s_exact_encoders_flag() {
         .map(|e| e.to_string())
         .unwrap_or_default();
     assert!(err.contains("kalman") && err.contains("table_7_1"), "{err}");
+}
+
+#[test]
+fn a_cliff_latches_a_stop_in_the_same_tick_also_in_full_mode() {
+    for full_mode in [false, true] {
+        let mut c = Core::new(CoreConfig { full_mode, exact_encoders: true, ..Default::default() }).unwrap();
+        c.startup_bytes();
+        c.on_serial_bytes(&frame_bytes(&quiet_frame()));
+        c.tick(0.0);
+        c.set_joystick(0.0, 1.0).unwrap();
+        let mut t = 0.0;
+        for _ in 0..20 {
+            t += 15.0;
+            c.on_serial_bytes(&frame_bytes(&quiet_frame()));
+            c.tick(t);
+        }
+        assert!(c.controller().last_output().left_mm_s > 0.0, "driving before the cliff");
+        let edge = SensorFrame { cliff_front_right: true, oi_mode: if full_mode { OiMode::Full } else { OiMode::Safe }, ..quiet_frame() };
+        c.on_serial_bytes(&frame_bytes(&edge));
+        let bytes = c.tick(t + 15.0);
+        assert_eq!(drives(&bytes), vec![(0, 0)], "full mode {full_mode}: the stop goes out in the tick that saw the cliff");
+        assert_eq!(
+            c.controller().emergency_stop_reason(),
+            Some(&StopReason::Cliff { left: false, front_left: false, front_right: true, right: false })
+        );
+    }
+}
+
+#[test]
+fn after_a_cliff_stop_is_released_the_robot_may_back_away_but_not_drive_on() {
+    let mut c = connected();
+    let edge = SensorFrame { cliff_left: true, ..quiet_frame() };
+    c.on_serial_bytes(&frame_bytes(&edge));
+    c.tick(15.0);
+    assert!(matches!(c.controller().emergency_stop_reason(), Some(StopReason::Cliff { left: true, .. })));
+    c.release_emergency_stop();
+    let mut t = 15.0;
+    let mut run = |c: &mut Core, x: f64, y: f64| {
+        c.set_joystick(x, y).unwrap();
+        let mut last = WheelSpeeds::default();
+        for _ in 0..40 {
+            t += 15.0;
+            c.on_serial_bytes(&frame_bytes(&edge));
+            c.tick(t);
+            last = c.controller().last_output();
+        }
+        last
+    };
+    let forward = run(&mut c, 0.0, 1.0);
+    assert!(forward.left_mm_s + forward.right_mm_s <= 1e-9, "no forward motion over the edge: {forward:?}");
+    let back = run(&mut c, 0.0, -1.0);
+    assert!(back.left_mm_s < 0.0 && back.right_mm_s < 0.0, "backing away is allowed: {back:?}");
 }

@@ -69,6 +69,13 @@ pub enum StopReason {
         range_mm: f64,
     },
     WheelDrop,
+    /// A cliff sensor saw a drop (which of left, front left, front right, right).
+    Cliff {
+        left: bool,
+        front_left: bool,
+        front_right: bool,
+        right: bool,
+    },
     Watchdog {
         detail: String,
     },
@@ -97,6 +104,13 @@ impl fmt::Display for StopReason {
                 )
             }
             StopReason::WheelDrop => write!(f, "a wheel dropped"),
+            StopReason::Cliff { left, front_left, front_right, right } => {
+                let sides: Vec<&str> = [(*left, "left"), (*front_left, "front left"), (*front_right, "front right"), (*right, "right")]
+                    .into_iter()
+                    .filter_map(|(on, name)| on.then_some(name))
+                    .collect();
+                write!(f, "cliff ({} sensor)", sides.join(", "))
+            }
             StopReason::Watchdog { detail } => write!(f, "watchdog: {detail}"),
             StopReason::RobotLeftControl { oi_mode } => {
                 write!(f, "the robot left Safe mode by itself (OI mode {oi_mode}: cliff, wheel drop or charger)")

@@ -16,7 +16,9 @@
 //!   tick: on a new press, a command with a forward component is replaced by zero, and while the
 //!   bumper stays pressed or the IR reading is inside the buffer, forward motion is stripped (the
 //!   same filter a user gets after a release), so the task can only back off or turn away. The
-//!   user's stop, the watchdog and a wheel drop latch whatever the task says.
+//!   user's stop, the watchdog, a wheel drop and a cliff latch whatever the task says.
+//! * A cliff (packets 9–12) latches in every OI mode, Full included, where the Create's own reflex is
+//!   off; after a release only backing away or turning is allowed while the edge is still seen.
 
 use super::StopReason;
 use crate::kinematics::WheelSpeeds;
@@ -41,6 +43,8 @@ pub struct SafetyInput {
     pub bump_left: bool,
     pub bump_right: bool,
     pub wheel_drop: bool,
+    /// Cliff sensors (packets 9–12): left, front left, front right, right.
+    pub cliffs: [bool; 4],
     /// IR range in mm, `None` when nothing is in range or the reading is off the table.
     pub ir_range_mm: Option<f64>,
 }
@@ -66,6 +70,7 @@ pub enum SafetyEvent {
 pub struct Safety {
     latched: Option<StopReason>,
     bump_was_pressed: bool,
+    cliff_was_seen: bool,
     /// The IR buffer held a handling task's forward motion back on the previous tick.
     ir_was_blocking: bool,
 }
@@ -140,6 +145,16 @@ impl Safety {
             latch(self, StopReason::WheelDrop);
         }
 
+        // A cliff latches in every OI mode and under every task: in Full mode the Create's own
+        // reflex is off, and a drop is the one fault a bump cannot warn of. Latched on the edge, so
+        // after a release the robot may back away from the edge (forward stays blocked below).
+        let cliff = input.cliffs.iter().any(|c| *c);
+        if cliff && !self.cliff_was_seen {
+            let [left, front_left, front_right, right] = input.cliffs;
+            latch(self, StopReason::Cliff { left, front_left, front_right, right });
+        }
+        self.cliff_was_seen = cliff;
+
         let forward = w.left_mm_s + w.right_mm_s > 0.0;
         let mut ir_blocking = false;
         if let Some(range_mm) = input.ir_range_mm.filter(|r| r.is_finite()) {
@@ -161,6 +176,13 @@ impl Safety {
 
         if self.latched.is_some() {
             return (WheelSpeeds::default(), newly);
+        }
+        if cliff && forward {
+            // Over an edge after a release: only backing away or turning.
+            let mean = (w.left_mm_s + w.right_mm_s) / 2.0;
+            w.left_mm_s -= mean;
+            w.right_mm_s -= mean;
+            return (w, newly);
         }
         if enabled && forward {
             if new_press && task_handles_contacts {
