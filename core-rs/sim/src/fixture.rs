@@ -9,7 +9,7 @@
 //! let mut lp = ClosedLoop::at(Pose { x_mm: 1000.0, y_mm: 1500.0, heading_deg: 0.0 }).build().unwrap();
 //! lp.connect();
 //! lp.run_ms(90.0, |_| {}); // the first frames reach the Core
-//! lp.core.set_joystick(0.0, 1.0).unwrap();
+//! lp.hold_joystick(0.0, 1.0).unwrap();
 //! let hit = lp.run_until(4000.0, |lp| lp.core.controller().emergency_stop_reason().is_some());
 //! ```
 //!
@@ -97,7 +97,7 @@ impl ClosedLoopBuilder {
         let map = self.map.clone().unwrap_or_else(PhysicalMap::test_room);
         let emu = EmulatedCreate::new(map, config)?;
         let core = self.core()?;
-        Ok(ClosedLoop { emu, core, t_ms: 0.0 })
+        Ok(ClosedLoop { emu, core, t_ms: 0.0, held_joystick: None })
     }
 }
 
@@ -108,6 +108,9 @@ pub struct ClosedLoop {
     pub core: Core,
     /// The Core's time: 0 at build, +15 ms per step.
     pub t_ms: f64,
+    /// A joystick deflection held by [`ClosedLoop::hold_joystick`], repeated every step as the page
+    /// repeats a held control (the Core drops one not repeated within its dead-man time).
+    held_joystick: Option<(f64, f64)>,
 }
 
 impl ClosedLoop {
@@ -130,10 +133,21 @@ impl ClosedLoop {
         self
     }
 
+    /// Holds the joystick at (x right, y forward) until told otherwise; (0, 0) lets go.
+    pub fn hold_joystick(&mut self, x_right: f64, y_forward: f64) -> Result<(), CoreError> {
+        self.core.set_joystick(x_right, y_forward)?;
+        self.held_joystick = (x_right != 0.0 || y_forward != 0.0).then_some((x_right, y_forward));
+        Ok(())
+    }
+
     /// One 15 ms frame. Returns the bytes the robot sent (already fed to the Core).
     pub fn step(&mut self) -> Vec<u8> {
         let from_robot = self.emu.advance(STEP_MS);
         self.t_ms += STEP_MS;
+        if let Some((x, y)) = self.held_joystick {
+            // A refused repeat (an emergency stop, a block controller) is what the Core decided.
+            let _ = self.core.set_joystick(x, y);
+        }
         self.core.on_serial_bytes(&from_robot);
         let to_robot = self.core.tick(self.t_ms);
         self.emu.write(&to_robot);

@@ -216,7 +216,7 @@ pub fn run_on_map(map: PhysicalMap, opts: &RunOptions, on_step: &mut dyn FnMut(&
     for _ in 0..4 {
         lp.step();
     }
-    let ClosedLoop { emu, core, t_ms } = lp;
+    let ClosedLoop { emu, core, t_ms, .. } = lp;
     true_trail.push(emu.true_pose());
     odo_trail.push(core.pose());
     let figures = core.tasks().figures(id).unwrap_or(serde_json::Value::Null);

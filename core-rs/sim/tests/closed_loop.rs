@@ -40,10 +40,10 @@ fn joystick_for_one_second_moves_the_tracked_pose_about_speed_times_time() {
     lp.connect();
     lp.run_ms(150.0, |_| {});
     // Full forward yoke: FLUIDDRIVECONTROLLER_SPEED = 300 mm/s (the setting's default).
-    lp.core.set_joystick(0.0, 1.0).unwrap();
+    lp.hold_joystick(0.0, 1.0).unwrap();
     let before = lp.tracked_pose();
     lp.run_ms(1000.0, |_| {});
-    lp.core.set_joystick(0.0, 0.0).unwrap();
+    lp.hold_joystick(0.0, 0.0).unwrap();
     let moved = lp.tracked_pose().x_mm - before.x_mm;
     lp.run_ms(300.0, |_| {});
     let coasted = lp.tracked_pose().x_mm - before.x_mm - moved;
@@ -144,7 +144,7 @@ fn an_obstacle_ahead_stops_the_robot_inside_the_ir_buffer_before_it_touches() {
     let mut lp = ClosedLoop::at(start).tracker(TrackerKind::Arc).build().unwrap();
     lp.connect();
     lp.run_ms(90.0, |_| {});
-    lp.core.set_joystick(0.0, 1.0).unwrap();
+    lp.hold_joystick(0.0, 1.0).unwrap();
     lp.run_ms(4000.0, |_| {});
     let s = lp.core.snapshot();
     let (core, emu) = (&lp.core, &lp.emu);
@@ -180,7 +180,7 @@ fn a_glancing_bump_into_a_wall_stops_the_robot_and_paints_red() {
     let mut lp = ClosedLoop::at(start).tracker(TrackerKind::Arc).build().unwrap();
     lp.connect();
     lp.run_ms(90.0, |_| {});
-    lp.core.set_joystick(0.0, 0.7).unwrap();
+    lp.hold_joystick(0.0, 0.7).unwrap();
     lp.run_ms(3000.0, |_| {});
     let s = lp.core.snapshot();
     let (core, emu) = (&lp.core, &lp.emu);
@@ -420,7 +420,7 @@ fn the_cores_robot_map_marks_the_driven_path_open_and_the_wall_the_ir_saw_as_obs
     lp.run_ms(90.0, |_| {});
     let v0 = lp.core.snapshot().exploration_version;
     assert!(v0 > 0, "the first frames mark the footprint at the start");
-    lp.core.set_joystick(0.0, 1.0).unwrap();
+    lp.hold_joystick(0.0, 1.0).unwrap();
     lp.run_ms(8000.0, |_| {});
     let s = lp.core.snapshot();
     let (core, emu) = (&lp.core, &lp.emu);

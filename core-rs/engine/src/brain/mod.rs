@@ -45,6 +45,7 @@ pub use session::{KEEP_ALIVE_MS, STREAM_PACKETS};
 pub use snapshot::{BlockView, CoreSnapshot};
 pub use watchdog::{WatchdogView, DEFAULT_WATCHDOG_MS};
 
+
 use heat_painter::HeatPainter;
 use intake::Intake;
 use log::LogRing;
@@ -112,9 +113,16 @@ pub struct SafetyTally {
     pub left_to_task: u64,
 }
 
+/// Manual driving is a dead-man's control: a joystick deflection that is not repeated within this
+/// long is dropped (the page re-sends while a control is held). A hidden tab, a stalled page or a
+/// lost message then ends in a stop, not in a robot obeying its last command.
+pub const MANUAL_DEADMAN_MS: f64 = 300.0;
+
 pub struct Core {
     config: Config,
     tally: SafetyTally,
+    /// When the joystick was last deflected (Core time), while it is.
+    joystick_at_ms: Option<f64>,
     session: OiSession,
     watchdog: Watchdog,
     intake: Intake,
@@ -175,6 +183,7 @@ impl Core {
             log: LogRing::default(),
             snapshot_seq: 0,
             tally: SafetyTally::default(),
+            joystick_at_ms: None,
             config,
         };
         let message = format!(
@@ -259,6 +268,7 @@ impl Core {
             self.log(LogLevel::Error, "watchdog", format!("{detail}: robot stopped; release the emergency stop to drive again"));
             self.controller.emergency_stop(StopReason::Watchdog { detail });
         }
+        self.expire_manual_driving(now_ms);
 
         let sensors = SafetyInput {
             bump_left: since.bump_left || (since.frames == 0 && self.sensors.bump_left),
@@ -284,6 +294,22 @@ impl Core {
         // No drive command before the robot has answered: nothing is known about its surroundings.
         let wheels = if self.watchdog.heard_robot() { out.wheels } else { WheelSpeeds::default() };
         self.session.tick_bytes(wheels, now_ms, &mut self.log)
+    }
+
+    /// The dead-man: a joystick deflection not repeated within `MANUAL_DEADMAN_MS` is dropped.
+    fn expire_manual_driving(&mut self, now_ms: f64) {
+        let Some(at) = self.joystick_at_ms else { return };
+        let silent_ms = now_ms - at;
+        if silent_ms > MANUAL_DEADMAN_MS {
+            self.joystick_at_ms = None;
+            if self.controller.set_joystick(0.0, 0.0).is_ok() {
+                self.log(
+                    LogLevel::Warning,
+                    "controller",
+                    format!("joystick silent for {silent_ms:.0} ms (limit {MANUAL_DEADMAN_MS:.0} ms): robot stopped; hold the control to drive"),
+                );
+            }
+        }
     }
 
     /// The cliff sensors of the last frame (a tick without frames keeps what was last seen).
@@ -379,8 +405,11 @@ impl Core {
 
     /// Joystick, x right / y forward, each −1..=1. A deflected joystick takes over from a running
     /// task (the task is interrupted), so the user never fights a task for the wheels.
+    /// Manual driving is a dead-man's control: repeat the call at least every `MANUAL_DEADMAN_MS`
+    /// while the control is held, or the Core drops the deflection.
     pub fn set_joystick(&mut self, x_right: f64, y_forward: f64) -> Result<(), CoreError> {
         self.controller.set_joystick(x_right, y_forward)?;
+        self.joystick_at_ms = (x_right != 0.0 || y_forward != 0.0).then_some(self.now_ms);
         if (x_right != 0.0 || y_forward != 0.0) && self.controller.emergency_stop_reason().is_none()
         {
             self.take_over_from_task("the joystick");

@@ -142,6 +142,10 @@ fn drive_commands_go_out_only_on_change_and_as_keep_alive() {
     let mut sent = Vec::new();
     for k in 1..=100 {
         let t = k as f64 * 15.0;
+        if k % 10 == 0 {
+            // The page repeats a held control (the Core's dead-man); an unchanged yoke sends nothing new.
+            c.set_joystick(0.0, 1.0).unwrap();
+        }
         c.on_serial_bytes(&frame_bytes(&quiet_frame()));
         let b = c.tick(t);
         for d in drives(&b) {
@@ -545,9 +549,9 @@ fn after_a_cliff_stop_is_released_the_robot_may_back_away_but_not_drive_on() {
     c.release_emergency_stop();
     let mut t = 15.0;
     let mut run = |c: &mut Core, x: f64, y: f64| {
-        c.set_joystick(x, y).unwrap();
         let mut last = WheelSpeeds::default();
         for _ in 0..40 {
+            c.set_joystick(x, y).unwrap();
             t += 15.0;
             c.on_serial_bytes(&frame_bytes(&edge));
             c.tick(t);
@@ -559,4 +563,27 @@ fn after_a_cliff_stop_is_released_the_robot_may_back_away_but_not_drive_on() {
     assert!(forward.left_mm_s + forward.right_mm_s <= 1e-9, "no forward motion over the edge: {forward:?}");
     let back = run(&mut c, 0.0, -1.0);
     assert!(back.left_mm_s < 0.0 && back.right_mm_s < 0.0, "backing away is allowed: {back:?}");
+}
+
+#[test]
+fn a_joystick_deflection_that_is_not_repeated_stops_the_robot_after_the_dead_man_time() {
+    let mut c = connected();
+    c.set_joystick(0.0, 1.0).unwrap();
+    let mut stopped_at = None;
+    for k in 1..=40 {
+        let t = k as f64 * 15.0;
+        c.on_serial_bytes(&frame_bytes(&quiet_frame()));
+        let b = c.tick(t);
+        if stopped_at.is_none() && drives(&b).contains(&(0, 0)) {
+            stopped_at = Some(t);
+        }
+    }
+    let t = stopped_at.expect("the robot was stopped");
+    assert!(t > MANUAL_DEADMAN_MS && t <= MANUAL_DEADMAN_MS + 15.0, "stopped at {t} ms");
+    assert_eq!(c.controller().joystick(), (0.0, 0.0));
+    assert!(c.snapshot().log.iter().any(|e| e.source == "controller" && e.level == LogLevel::Warning));
+    // Not latched: the next deflection drives again.
+    c.set_joystick(0.0, 1.0).unwrap();
+    c.on_serial_bytes(&frame_bytes(&quiet_frame()));
+    assert_eq!(drives(&c.tick(615.0)), vec![(300, 300)]);
 }

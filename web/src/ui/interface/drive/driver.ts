@@ -5,6 +5,11 @@ import type { JoystickWidget } from './joystick';
 
 export const GAMEPAD_ESTOP_BUTTON = 1; // B on an Xbox-style pad, ○ on a PlayStation pad
 const GAMEPAD_DEADZONE = 0.12;
+/**
+ * How often a held control is repeated. The Core is a dead-man's switch: it drops a deflection that
+ * is not repeated within 300 ms (`MANUAL_DEADMAN_MS`), so a hidden tab or a stalled page stops the robot.
+ */
+export const RESEND_MS = 100;
 
 export interface DriverSinks {
   yokes(y: Yokes): void;
@@ -28,10 +33,11 @@ export class Driver {
   ) {
     win.addEventListener('keydown', (e) => this.key(e, true));
     win.addEventListener('keyup', (e) => this.key(e, false));
-    // Keys released while the window had no focus never send keyup: forget them.
-    win.addEventListener('blur', () => this.held.clear());
+    // Keys released while the window had no focus never send keyup, and a hidden tab gets no
+    // animation frames: let go of everything and tell the core at once.
+    win.addEventListener('blur', () => this.release());
     win.document.addEventListener('visibilitychange', () => {
-      if (win.document.hidden) this.held.clear();
+      if (win.document.hidden) this.release();
     });
   }
 
@@ -49,10 +55,22 @@ export class Driver {
     this.current = ramp(this.current, target, dt, this.settings);
     this.joystick.show(this.current);
     const changed = Math.abs(this.current.x - this.sent.x) > 1e-3 || Math.abs(this.current.y - this.sent.y) > 1e-3;
-    // Re-send now and then even when unchanged, so a lost message cannot leave a stale command.
-    if (changed || (nowMs - this.lastSentMs > 500 && (this.current.x || this.current.y))) {
+    // A held control is repeated: the core stops a deflection it does not hear again within 300 ms.
+    if (changed || (nowMs - this.lastSentMs >= RESEND_MS && (this.current.x || this.current.y))) {
       this.sent = { ...this.current };
       this.lastSentMs = nowMs;
+      this.sinks.yokes(this.sent);
+    }
+  }
+
+  /** Lets go of every control and sends a zero yoke now (not at the next frame, which may never come). */
+  release(): void {
+    this.held.clear();
+    this.joystick.release();
+    this.current = { x: 0, y: 0 };
+    this.joystick.show(this.current);
+    if (this.sent.x || this.sent.y) {
+      this.sent = { x: 0, y: 0 };
       this.sinks.yokes(this.sent);
     }
   }

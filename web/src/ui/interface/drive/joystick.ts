@@ -39,6 +39,12 @@ export class JoystickWidget {
     this.root.addEventListener('lostpointercapture', release);
   }
 
+  /** Springs back to the centre (the window lost focus or the tab was hidden). */
+  release(): void {
+    this.pointer = null;
+    this.target = { x: 0, y: 0 };
+  }
+
   get held(): boolean {
     return this.pointer !== null;
   }
