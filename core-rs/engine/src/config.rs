@@ -2,16 +2,23 @@
 //!
 //! The report kept its constants in `emssCore.config` as untyped `KEY=VALUE` lines read through
 //! `intSetting(key)`, `boolSetting(key)`… Here every setting has a schema entry (group, key, default,
-//! unit, allowed range or choices, one-line description, and the report's own name), every change is
-//! validated against it, and an invalid value never reaches the running core. The same schema drives
-//! the Settings Editor, JSON export/import and the report-style `KEY=VALUE` import.
+//! unit, allowed range or choices, one-line description, the report's own name, and when a change
+//! applies), every change is validated against it, and an invalid value never reaches the running
+//! core. The same schema drives the Settings Editor, JSON export/import and the report-style
+//! `KEY=VALUE` import.
+//!
+//! The rules (docs/ARCHITECTURE.md, "Settings"): every key is read by the component its group names
+//! (`tests/settings_readers.rs` fails otherwise); reads are typed (`keys::*` are `FloatKey`,
+//! `IntKey`, `BoolKey`, `ChoiceKey`, `ColorKey`, and `Config::f64` takes only a `FloatKey`…); each
+//! key says whether a change applies `now` (the running core uses it without a reconnect) or at the
+//! next `connect` (read only when the core is created).
 
 use crate::odometry_error::CalibrationKind;
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use thiserror::Error;
 
-/// A setting's value. `Choice` values are stored as `Text`.
+/// A setting's value. `Choice` and `Color` values are stored as `Text`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(untagged)]
 pub enum Value {
@@ -29,7 +36,28 @@ pub enum Kind {
     Int { min: i64, max: i64 },
     Float { min: f64, max: f64 },
     Choice { choices: &'static [&'static str] },
-    Text { max_len: usize },
+    /// A colour, `#rrggbb` (six hex digits; stored in lower case).
+    Color,
+}
+
+/// When a changed setting takes effect in a running core.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Applies {
+    /// At once: read on every tick, task start or plan, or re-derived by
+    /// `Core::import_settings_json`.
+    Now,
+    /// At the next connect: read only when the core is created (or by the page when it connects).
+    Connect,
+}
+
+impl Applies {
+    pub fn name(self) -> &'static str {
+        match self {
+            Applies::Now => "now",
+            Applies::Connect => "connect",
+        }
+    }
 }
 
 /// One schema entry.
@@ -42,6 +70,7 @@ pub struct SettingSpec {
     pub unit: &'static str,
     pub kind: Kind,
     pub default: DefaultValue,
+    pub applies: Applies,
     pub description: &'static str,
 }
 
@@ -74,6 +103,8 @@ pub enum ConfigError {
     OutOfRange { key: String, value: String, allowed: String },
     #[error("setting {key}: value {value} has the wrong type, expected {expected}")]
     WrongType { key: String, value: String, expected: String },
+    #[error("setting {key}: value {value} is not a colour; expected the form #rrggbb (six hex digits, e.g. #00c000)")]
+    BadColor { key: String, value: String },
     #[error("import failed, nothing was changed: {reason}")]
     Import { reason: String },
 }
@@ -86,7 +117,7 @@ impl SettingSpec {
             Kind::Int { min, max } => format!("[{min}, {max}] {}", self.unit).trim_end().to_string(),
             Kind::Float { min, max } => format!("[{min}, {max}] {}", self.unit).trim_end().to_string(),
             Kind::Choice { choices } => choices.join(" | "),
-            Kind::Text { max_len } => format!("text of at most {max_len} characters"),
+            Kind::Color => "#rrggbb".to_string(),
         }
     }
 
@@ -134,14 +165,11 @@ impl SettingSpec {
                 }
             }
             (Kind::Choice { .. }, _) => Err(wrong("one of the listed choices")),
-            (Kind::Text { max_len }, Value::Text(t)) => {
-                if t.chars().count() <= max_len {
-                    Ok(Value::Text(t.clone()))
-                } else {
-                    Err(out_of_range())
-                }
-            }
-            (Kind::Text { .. }, _) => Err(wrong("text")),
+            (Kind::Color, Value::Text(t)) => match parse_rgb(t) {
+                Some(_) => Ok(Value::Text(t.to_ascii_lowercase())),
+                None => Err(ConfigError::BadColor { key: self.key.to_string(), value: format!("{t:?}") }),
+            },
+            (Kind::Color, _) => Err(wrong("a colour #rrggbb")),
         }
     }
 
@@ -170,10 +198,20 @@ impl SettingSpec {
                 Ok(f) => Value::Float(f),
                 Err(_) => return Err(wrong("a number")),
             },
-            Kind::Choice { .. } | Kind::Text { .. } => Value::Text(t.to_string()),
+            Kind::Choice { .. } | Kind::Color => Value::Text(t.to_string()),
         };
         self.check(&v)
     }
+}
+
+/// "#rrggbb" (either case) → [r, g, b]; `None` for anything else.
+pub fn parse_rgb(s: &str) -> Option<[u8; 3]> {
+    let h = s.strip_prefix('#')?;
+    if h.len() != 6 || !h.bytes().all(|b| b.is_ascii_hexdigit()) {
+        return None;
+    }
+    let byte = |i: usize| u8::from_str_radix(&h[i..i + 2], 16).ok();
+    Some([byte(0)?, byte(2)?, byte(4)?])
 }
 
 fn value_text(v: &Value) -> String {
@@ -185,213 +223,303 @@ fn value_text(v: &Value) -> String {
     }
 }
 
-/// Setting keys the core reads, as constants so a typo is a compile error (and a test checks every
-/// constant is in the schema).
+/// Typed setting keys: one type per kind, so reading a setting as the wrong kind is a compile error
+/// (`config.f64(keys::TRACKER_KIND)` does not build). Only this module makes them, and each schema
+/// row is built from its key (`FloatKey::range`, `BoolKey::flag`…), so a key's type and its schema
+/// kind cannot disagree. Imports (JSON, `KEY=VALUE`) stay string-keyed and are validated against the
+/// schema; `name()` is the string.
+macro_rules! typed_keys {
+    ($($(#[$m:meta])* $ty:ident),* $(,)?) => { $(
+        $(#[$m])*
+        #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+        pub struct $ty(&'static str);
+        impl $ty {
+            pub const fn name(self) -> &'static str {
+                self.0
+            }
+        }
+        impl AsRef<str> for $ty {
+            fn as_ref(&self) -> &str {
+                self.0
+            }
+        }
+        impl std::fmt::Display for $ty {
+            fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+                f.write_str(self.0)
+            }
+        }
+        impl From<$ty> for String {
+            fn from(k: $ty) -> String {
+                k.0.to_string()
+            }
+        }
+        impl Serialize for $ty {
+            fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+                s.serialize_str(self.0)
+            }
+        }
+    )* };
+}
+
+typed_keys!(
+    /// A number setting (`Kind::Float`), read with `Config::f64`.
+    FloatKey,
+    /// An integer setting (`Kind::Int`), read with `Config::i64`.
+    IntKey,
+    /// A switch (`Kind::Bool`), read with `Config::bool`.
+    BoolKey,
+    /// One of a fixed list of names (`Kind::Choice`), read with `Config::choice`.
+    ChoiceKey,
+    /// A colour `#rrggbb` (`Kind::Color`), read with `Config::color` as `[r, g, b]`.
+    ColorKey,
+);
+
+/// A schema row's key, kind and default, made only from a typed key of the matching type.
+#[derive(Debug, Clone, Copy)]
+pub struct TypedSpec {
+    key: &'static str,
+    kind: Kind,
+    default: DefaultValue,
+}
+
+impl FloatKey {
+    pub const fn range(self, min: f64, max: f64, default: f64) -> TypedSpec {
+        TypedSpec { key: self.0, kind: Kind::Float { min, max }, default: DefaultValue::Float(default) }
+    }
+}
+impl IntKey {
+    pub const fn range(self, min: i64, max: i64, default: i64) -> TypedSpec {
+        TypedSpec { key: self.0, kind: Kind::Int { min, max }, default: DefaultValue::Int(default) }
+    }
+}
+impl BoolKey {
+    pub const fn flag(self, default: bool) -> TypedSpec {
+        TypedSpec { key: self.0, kind: Kind::Bool, default: DefaultValue::Bool(default) }
+    }
+}
+impl ChoiceKey {
+    pub const fn among(self, choices: &'static [&'static str], default: &'static str) -> TypedSpec {
+        TypedSpec { key: self.0, kind: Kind::Choice { choices }, default: DefaultValue::Text(default) }
+    }
+}
+impl ColorKey {
+    pub const fn color(self, default: &'static str) -> TypedSpec {
+        TypedSpec { key: self.0, kind: Kind::Color, default: DefaultValue::Text(default) }
+    }
+}
+
+/// Setting keys, as typed constants (a typo or a wrong-kind read is a compile error). Every key
+/// here is read by the component its group names — the test `tests/settings_readers.rs` fails
+/// when one has no reader outside this file.
 pub mod keys {
-    pub const CONTROLLER_STOP_REQUEST_INTERVAL_MS: &str = "controller.stop_request_interval_ms";
-    pub const CONTROLLER_WATCHDOG_MS: &str = "controller.watchdog_ms";
-    pub const BLOCK_ANGLE_DEG: &str = "block_drive.angle_deg";
-    pub const BLOCK_DISTANCE_MM: &str = "block_drive.distance_mm";
-    pub const BLOCK_INTERVAL_MS: &str = "block_drive.interval_ms";
-    pub const BLOCK_SPEED_MM_S: &str = "block_drive.speed_mm_s";
-    pub const BLOCK_SLOW_START: &str = "block_drive.slow_start";
-    pub const FLUID_INTERVAL_MS: &str = "fluid_drive.interval_ms";
-    pub const FLUID_SPEED_MM_S: &str = "fluid_drive.speed_mm_s";
-    pub const EMSS_INTERVAL_MS: &str = "emss_controller.interval_ms";
-    pub const EMSS_MOVEMENT_ACCURACY_MM: &str = "emss_controller.movement_accuracy_mm";
-    pub const EMSS_IR_CUTOFF_MM: &str = "emss_controller.ir_cutoff_mm";
-    pub const EMSS_SPEED_MM_S: &str = "emss_controller.speed_mm_s";
-    pub const EMSS_EMERGENCY_STOP_ENABLED: &str = "emss_controller.emergency_stop_enabled";
-    pub const EMSS_IR_EMERGENCY_STOP_BUFFER_MM: &str = "emss_controller.ir_emergency_stop_buffer_mm";
-    pub const EMSS_WAIT_FOR_EVENT_DELAY_MS: &str = "emss_controller.wait_for_event_delay_ms";
-    pub const EMULATOR_INTERVAL_MS: &str = "emulator.interval_ms";
-    pub const EMULATOR_SPEED_MM_S: &str = "emulator.speed_mm_s";
-    pub const EMULATOR_ANGLE_FROM_ROTATIONAL_SPEED: &str = "emulator.angle_from_rotational_speed";
-    pub const EMULATOR_NOISE: &str = "emulator.noise";
-    pub const EMULATOR_SEED: &str = "emulator.seed";
-    pub const DISCOVERY_INTERVAL_MS: &str = "discovery.interval_ms";
-    pub const DISCOVERY_DETOUR_ANGLE_DEG: &str = "discovery.detour_angle_deg";
-    pub const DISCOVERY_RANGE_MM: &str = "discovery.range_mm";
-    pub const DISCOVERY_SWEEP_ANGLE_DEG: &str = "discovery.sweep_angle_deg";
-    pub const DISCOVERY_SPEED_MM_S: &str = "discovery.speed_mm_s";
-    pub const DISCOVERY_TURN_SPEED_MM_S: &str = "discovery.turn_speed_mm_s";
-    pub const DISCOVERY_BACKUP_MM: &str = "discovery.backup_mm";
-    pub const SPLINE_DISCOVERY_INTERVAL_MS: &str = "spline_discovery.interval_ms";
-    pub const SPLINE_DISCOVERY_DETOUR_ANGLE_DEG: &str = "spline_discovery.detour_angle_deg";
-    pub const SPLINE_DISCOVERY_GRID_SIZE_MM: &str = "spline_discovery.exploration_grid_size_mm";
-    pub const SPLINE_DISCOVERY_SWEEP_ANGLE_DEG: &str = "spline_discovery.sweep_angle_deg";
-    pub const SPLINE_DISCOVERY_RANGE_MM: &str = "spline_discovery.range_mm";
-    pub const SPLINE_DISCOVERY_REL_HEIGHT_MM: &str = "spline_discovery.relative_exploration_height_mm";
-    pub const SPLINE_DISCOVERY_REL_WIDTH_MM: &str = "spline_discovery.relative_exploration_width_mm";
-    pub const SPLINE_DISCOVERY_CUT_LEVEL: &str = "spline_discovery.terrain_cut_level";
-    pub const SPLINE_DISCOVERY_MAX_HEIGHT: &str = "spline_discovery.terrain_max_height";
-    pub const SPLINE_DISCOVERY_UNKNOWN_HEIGHT: &str = "spline_discovery.terrain_unknown_height";
-    pub const SPLINE_DISCOVERY_CUT_POINT_DISTANCE_MM: &str = "spline_discovery.cut_point_distance_mm";
-    pub const SPLINE_NAV_INTERVAL_MS: &str = "spline_navigation.interval_ms";
-    pub const SPLINE_NAV_RESET_WHEN_DONE: &str = "spline_navigation.reset_nav_points_when_done";
-    pub const SPLINE_NAV_ALIGN: &str = "spline_navigation.align_robot_with_spline";
-    pub const SPLINE_NAV_CRITICAL_AREA_MM: &str = "spline_navigation.critical_area_distance_mm";
-    pub const SPLINE_NAV_ALIGN_SPEED_MM_S: &str = "spline_navigation.align_speed_mm_s";
-    pub const SPLINE_NAV_REPLAN: &str = "spline_navigation.replan_around_obstacles";
-    pub const TEST_MOVE_INTERVAL_MS: &str = "test_move.interval_ms";
-    pub const TEST_MOVE_SPEED_MM_S: &str = "test_move.speed_mm_s";
-    pub const TEST_MOVE_SIZE_MM: &str = "test_move.size_mm";
-    pub const STRAIGHT_PATH_INTERVAL_MS: &str = "straight_path.interval_ms";
-    pub const STRAIGHT_PATH_SPEED_MM_S: &str = "straight_path.speed_mm_s";
-    pub const STRAIGHT_PATH_TURN_SPEED_MM_S: &str = "straight_path.turn_speed_mm_s";
-    pub const STRAIGHT_PATH_ACCURACY_MM: &str = "straight_path.accuracy_mm";
-    pub const WEIGHTED_MAX_SPEED_MM_S: &str = "weighted.max_speed_mm_s";
-    pub const WEIGHTED_SENSOR_MAX_MM: &str = "weighted.sensor_max_mm";
-    pub const WEIGHTED_ARRIVAL_RADIUS_MM: &str = "weighted.arrival_radius_mm";
-    pub const TASK_MANAGER_INTERVAL_MS: &str = "task_manager.interval_ms";
-    pub const HEAT_OPEN_AREA_COLOR: &str = "heat_map.open_area_color";
-    pub const HEAT_COLLISION_AREA_COLOR: &str = "heat_map.collision_area_color";
-    pub const HEAT_OPACITY_PERCENT: &str = "heat_map.heat_opacity_percent";
-    pub const HEAT_SIZE_MM: &str = "heat_map.heat_size_mm";
-    pub const HEAT_OPACITY_COLLISION: &str = "heat_map.register_opacity_collision";
-    pub const HEAT_OPACITY_OBJECT: &str = "heat_map.register_opacity_object";
-    pub const HEAT_OPACITY_OPEN_AREA: &str = "heat_map.register_opacity_open_area";
-    pub const HEAT_SPOT_SIZE_MM: &str = "heat_map.spot_size_mm";
-    pub const PHYSICAL_MAP_FILE: &str = "physical_map.file";
-    pub const PHYSICAL_MAP_MM_PER_PX: &str = "physical_map.mm_per_px";
-    pub const NAV_INTERVAL_MS: &str = "navigation.interval_ms";
-    pub const NAV_WHEEL_KERNEL: &str = "navigation.wheel_spline_kernel";
-    pub const NAV_POINTS_KERNEL: &str = "navigation.nav_points_spline_kernel";
-    pub const NAV_TARGET_SPEED_MM_S: &str = "navigation.target_speed_mm_s";
-    pub const NAV_DYNAMIC_INTERVAL: &str = "navigation.dynamic_interval_enabled";
-    pub const NAV_DYNAMIC_INTERVAL_FLEX_MS: &str = "navigation.dynamic_interval_flexibility_ms";
-    pub const NAV_AUTO_START_POINTS: &str = "navigation.auto_add_starting_nav_points";
-    pub const NAV_DYNAMIC_NODE_ADJUST: &str = "navigation.dynamic_spline_node_adjust";
-    pub const NAV_CHORD_LENGTH: &str = "navigation.chord_length_parameter";
-    pub const ROBOT_WHEEL_OFFSET_MM: &str = "robot.wheel_offset_mm";
-    pub const ROBOT_RADIUS_MM: &str = "robot.radius_mm";
-    pub const ROBOT_START_X_MM: &str = "robot.start_x_mm";
-    pub const ROBOT_START_Y_MM: &str = "robot.start_y_mm";
-    pub const ROBOT_START_HEADING_DEG: &str = "robot.start_heading_deg";
-    pub const ROBOT_BUMPER_OFFSET_MM: &str = "robot.bumper_collision_offset_mm";
-    pub const ROBOT_MAX_WHEEL_SPEED_MM_S: &str = "robot.max_wheel_speed_mm_s";
-    pub const TRACKER_KIND: &str = "tracker.kind";
-    pub const TRACKER_CALIBRATION: &str = "tracker.odometry_calibration";
-    pub const GENERAL_MOVEMENT_SCALE: &str = "general.movement_scale";
-    pub const GENERAL_GRID_SIZE_MM: &str = "general.grid_size_mm";
-    pub const GENERAL_MAP_HEIGHT_MM: &str = "general.map_height_mm";
-    pub const GENERAL_MAP_WIDTH_MM: &str = "general.map_width_mm";
-    pub const GENERAL_TERRAIN_RAISE_INCREMENT: &str = "general.terrain_raise_lower_increment";
-    pub const GENERAL_TERRAIN_RAISE_SIZE: &str = "general.terrain_raise_lower_size";
+    use super::{BoolKey, ChoiceKey, ColorKey, FloatKey, IntKey};
+
+    pub const CONTROLLER_KIND: ChoiceKey = ChoiceKey("controller.kind");
+    pub const CONTROLLER_WATCHDOG_MS: IntKey = IntKey("controller.watchdog_ms");
+    pub const BLOCK_ANGLE_DEG: FloatKey = FloatKey("block_drive.angle_deg");
+    pub const BLOCK_TURN_SPEED_DEG_S: FloatKey = FloatKey("block_drive.turn_speed_deg_s");
+    pub const BLOCK_DISTANCE_MM: FloatKey = FloatKey("block_drive.distance_mm");
+    pub const BLOCK_SPEED_MM_S: FloatKey = FloatKey("block_drive.speed_mm_s");
+    pub const BLOCK_SLOW_START: ChoiceKey = ChoiceKey("block_drive.slow_start");
+    pub const FLUID_SPEED_MM_S: FloatKey = FloatKey("fluid_drive.speed_mm_s");
+    pub const FLUID_ACCELERATION_PER_S: FloatKey = FloatKey("fluid_drive.acceleration_per_s");
+    pub const FLUID_DECELERATION_PER_S: FloatKey = FloatKey("fluid_drive.deceleration_per_s");
+    pub const EMSS_MOVEMENT_ACCURACY_MM: FloatKey = FloatKey("emss_controller.movement_accuracy_mm");
+    pub const EMSS_IR_CUTOFF_MM: FloatKey = FloatKey("emss_controller.ir_cutoff_mm");
+    pub const EMSS_EMERGENCY_STOP_ENABLED: BoolKey = BoolKey("emss_controller.emergency_stop_enabled");
+    pub const EMSS_IR_EMERGENCY_STOP_BUFFER_MM: FloatKey = FloatKey("emss_controller.ir_emergency_stop_buffer_mm");
+    pub const EMULATOR_NOISE: BoolKey = BoolKey("emulator.noise");
+    pub const EMULATOR_SEED: IntKey = IntKey("emulator.seed");
+    pub const DISCOVERY_DETOUR_ANGLE_DEG: FloatKey = FloatKey("discovery.detour_angle_deg");
+    pub const DISCOVERY_RANGE_MM: FloatKey = FloatKey("discovery.range_mm");
+    pub const DISCOVERY_SPEED_MM_S: FloatKey = FloatKey("discovery.speed_mm_s");
+    pub const DISCOVERY_TURN_SPEED_MM_S: FloatKey = FloatKey("discovery.turn_speed_mm_s");
+    pub const DISCOVERY_BACKUP_MM: FloatKey = FloatKey("discovery.backup_mm");
+    pub const SPLINE_DISCOVERY_DETOUR_ANGLE_DEG: FloatKey = FloatKey("spline_discovery.detour_angle_deg");
+    pub const SPLINE_DISCOVERY_GRID_SIZE_MM: FloatKey = FloatKey("spline_discovery.exploration_grid_size_mm");
+    pub const SPLINE_DISCOVERY_SWEEP_ANGLE_DEG: FloatKey = FloatKey("spline_discovery.sweep_angle_deg");
+    pub const SPLINE_DISCOVERY_RANGE_MM: FloatKey = FloatKey("spline_discovery.range_mm");
+    pub const SPLINE_DISCOVERY_REL_HEIGHT_MM: FloatKey = FloatKey("spline_discovery.relative_exploration_height_mm");
+    pub const SPLINE_DISCOVERY_REL_WIDTH_MM: FloatKey = FloatKey("spline_discovery.relative_exploration_width_mm");
+    pub const SPLINE_DISCOVERY_CUT_LEVEL: IntKey = IntKey("spline_discovery.terrain_cut_level");
+    pub const SPLINE_DISCOVERY_MAX_HEIGHT: IntKey = IntKey("spline_discovery.terrain_max_height");
+    pub const SPLINE_DISCOVERY_CUT_POINT_DISTANCE_MM: FloatKey = FloatKey("spline_discovery.cut_point_distance_mm");
+    pub const SPLINE_NAV_INTERVAL_MS: IntKey = IntKey("spline_navigation.interval_ms");
+    pub const SPLINE_NAV_RESET_WHEN_DONE: BoolKey = BoolKey("spline_navigation.reset_nav_points_when_done");
+    pub const SPLINE_NAV_ALIGN: BoolKey = BoolKey("spline_navigation.align_robot_with_spline");
+    pub const SPLINE_NAV_CRITICAL_AREA_MM: FloatKey = FloatKey("spline_navigation.critical_area_distance_mm");
+    pub const SPLINE_NAV_ALIGN_SPEED_MM_S: FloatKey = FloatKey("spline_navigation.align_speed_mm_s");
+    pub const SPLINE_NAV_REPLAN: BoolKey = BoolKey("spline_navigation.replan_around_obstacles");
+    pub const TEST_MOVE_SPEED_MM_S: FloatKey = FloatKey("test_move.speed_mm_s");
+    pub const TEST_MOVE_SIZE_MM: FloatKey = FloatKey("test_move.size_mm");
+    pub const STRAIGHT_PATH_SPEED_MM_S: FloatKey = FloatKey("straight_path.speed_mm_s");
+    pub const STRAIGHT_PATH_TURN_SPEED_MM_S: FloatKey = FloatKey("straight_path.turn_speed_mm_s");
+    pub const STRAIGHT_PATH_ACCURACY_MM: FloatKey = FloatKey("straight_path.accuracy_mm");
+    pub const WEIGHTED_MAX_SPEED_MM_S: FloatKey = FloatKey("weighted.max_speed_mm_s");
+    pub const WEIGHTED_SENSOR_MAX_MM: FloatKey = FloatKey("weighted.sensor_max_mm");
+    pub const WEIGHTED_ARRIVAL_RADIUS_MM: FloatKey = FloatKey("weighted.arrival_radius_mm");
+    pub const HEAT_OPEN_AREA_COLOR: ColorKey = ColorKey("heat_map.open_area_color");
+    pub const HEAT_COLLISION_AREA_COLOR: ColorKey = ColorKey("heat_map.collision_area_color");
+    pub const HEAT_OPACITY_COLLISION: FloatKey = FloatKey("heat_map.register_opacity_collision");
+    pub const HEAT_OPACITY_OBJECT: FloatKey = FloatKey("heat_map.register_opacity_object");
+    pub const HEAT_OPACITY_OPEN_AREA: FloatKey = FloatKey("heat_map.register_opacity_open_area");
+    pub const HEAT_SPOT_SIZE_MM: FloatKey = FloatKey("heat_map.spot_size_mm");
+    pub const NAV_POINTS_KERNEL: ChoiceKey = ChoiceKey("navigation.nav_points_spline_kernel");
+    pub const NAV_TARGET_SPEED_MM_S: FloatKey = FloatKey("navigation.target_speed_mm_s");
+    pub const NAV_AUTO_START_POINTS: BoolKey = BoolKey("navigation.auto_add_starting_nav_points");
+    pub const NAV_DYNAMIC_NODE_ADJUST: BoolKey = BoolKey("navigation.dynamic_spline_node_adjust");
+    pub const NAV_CHORD_LENGTH: BoolKey = BoolKey("navigation.chord_length_parameter");
+    pub const ROBOT_WHEEL_OFFSET_MM: FloatKey = FloatKey("robot.wheel_offset_mm");
+    pub const ROBOT_RADIUS_MM: FloatKey = FloatKey("robot.radius_mm");
+    pub const ROBOT_START_X_MM: FloatKey = FloatKey("robot.start_x_mm");
+    pub const ROBOT_START_Y_MM: FloatKey = FloatKey("robot.start_y_mm");
+    pub const ROBOT_START_HEADING_DEG: FloatKey = FloatKey("robot.start_heading_deg");
+    pub const ROBOT_BUMPER_OFFSET_MM: FloatKey = FloatKey("robot.bumper_collision_offset_mm");
+    pub const ROBOT_MAX_WHEEL_SPEED_MM_S: FloatKey = FloatKey("robot.max_wheel_speed_mm_s");
+    pub const TRACKER_KIND: ChoiceKey = ChoiceKey("tracker.kind");
+    pub const TRACKER_CALIBRATION: ChoiceKey = ChoiceKey("tracker.odometry_calibration");
+    pub const GENERAL_GRID_SIZE_MM: FloatKey = FloatKey("general.grid_size_mm");
 }
 
 use keys::*;
-use DefaultValue as D;
+use Applies::{Connect, Now};
 
-const fn int(min: i64, max: i64) -> Kind {
-    Kind::Int { min, max }
-}
-const fn float(min: f64, max: f64) -> Kind {
-    Kind::Float { min, max }
-}
 const KERNELS: &[&str] = &["natural", "clamped", "catmull-rom"];
 
+const fn row(
+    group: &'static str,
+    t: TypedSpec,
+    report_name: &'static str,
+    unit: &'static str,
+    applies: Applies,
+    description: &'static str,
+) -> SettingSpec {
+    SettingSpec { group, key: t.key, report_name, unit, kind: t.kind, default: t.default, applies, description }
+}
+
 macro_rules! s {
-    ($g:expr, $k:expr, $r:expr, $u:expr, $kind:expr, $d:expr, $desc:expr) => {
-        SettingSpec { group: $g, key: $k, report_name: $r, unit: $u, kind: $kind, default: $d, description: $desc }
+    ($g:expr, $t:expr, $r:expr, $u:expr, $a:expr, $desc:expr) => {
+        row($g, $t, $r, $u, $a, $desc)
     };
 }
 
-/// The schema, grouped as report 5.3.10 (plus a few settings the report did not have, with
-/// `report_name` empty). Defaults: the report's where it gives one, otherwise chosen for the Create
-/// (speed limit ±500 mm/s, 15 ms sensor stream, 258 mm wheel base).
+/// The schema, grouped as report 5.3.10 (plus settings the report did not have, with `report_name`
+/// empty). Defaults: the report's where it gives one, otherwise chosen for the Create (speed limit
+/// ±500 mm/s, 15 ms sensor stream, 258 mm wheel base). `applies` is what the Core really does:
+/// `Now` keys are read on every tick, task start or plan, or re-derived by
+/// `Core::import_settings_json`; `Connect` keys only when the core is created (the page connects).
 pub static SCHEMA: &[SettingSpec] = &[
-    s!("controller", CONTROLLER_STOP_REQUEST_INTERVAL_MS, "CONTROLLER_STOP_REQUEST_INTERVAL", "ms", int(0, 5000), D::Int(100), "How long the controller waits after a stop is requested"),
-    s!("controller", CONTROLLER_WATCHDOG_MS, "", "ms", int(50, 10000), D::Int(200), "Stop the robot when no sensor frame or tick arrived for this long"),
-    s!("block_drive", BLOCK_ANGLE_DEG, "BLOCKDRIVECONTROLLER_ANGLE", "deg", float(-3600.0, 3600.0), D::Float(90.0), "Default angle to turn"),
-    s!("block_drive", BLOCK_DISTANCE_MM, "BLOCKDRIVECONTROLLER_DISTANCE", "mm", float(-100000.0, 100000.0), D::Float(1000.0), "Default distance to move"),
-    s!("block_drive", BLOCK_INTERVAL_MS, "BLOCKDRIVECONTROLLER_INTERVAL", "ms", int(15, 1000), D::Int(15), "Interval between commands"),
-    s!("block_drive", BLOCK_SPEED_MM_S, "BLOCKDRIVECONTROLLER_SPEED", "mm/s", float(20.0, 500.0), D::Float(200.0), "Default speed"),
-    s!("block_drive", BLOCK_SLOW_START, "", "", Kind::Choice { choices: &["off", "linear", "square"] }, D::Text("off"), "Ramp the speed up linearly or squarely at the start of a block move"),
-    s!("fluid_drive", FLUID_INTERVAL_MS, "FLUIDDRIVECONTROLLER_INTERVAL", "ms", int(15, 1000), D::Int(15), "Interval between commands"),
-    s!("fluid_drive", FLUID_SPEED_MM_S, "FLUIDDRIVECONTROLLER_SPEED", "mm/s", float(20.0, 500.0), D::Float(300.0), "Speed at full joystick deflection"),
-    s!("emss_controller", EMSS_INTERVAL_MS, "EMSSCONTROLLER_INTERVAL", "ms", int(15, 1000), D::Int(15), "Interval between commands"),
-    s!("emss_controller", EMSS_MOVEMENT_ACCURACY_MM, "EMSSCONTROLLER_MOVEMENT_ACCURACY", "mm", float(0.0, 500.0), D::Float(10.0), "Tolerance within which a movement counts as done"),
-    s!("emss_controller", EMSS_IR_CUTOFF_MM, "EMSSCONTROLLER_SHARP_IR_SENSOR_CUTOFF_VALUE", "mm", float(100.0, 1500.0), D::Float(800.0), "Maximum distance the IR range finder reports"),
-    s!("emss_controller", EMSS_SPEED_MM_S, "EMSSCONTROLLER_SPEED", "mm/s", float(20.0, 500.0), D::Float(200.0), "Movement speed"),
-    s!("emss_controller", EMSS_EMERGENCY_STOP_ENABLED, "EMSSCONTROLLER_EMERGENCY_STOP_ENABLED", "", Kind::Bool, D::Bool(true), "Stop immediately on a bump or an IR obstacle inside the buffer"),
-    s!("emss_controller", EMSS_IR_EMERGENCY_STOP_BUFFER_MM, "EMSSCONTROLLER_SHARP_IR_SENSOR_EMERGENCYSTOP_BUFFER_MM", "mm", float(0.0, 1000.0), D::Float(100.0), "IR distance below which the emergency stop triggers"),
-    s!("emss_controller", EMSS_WAIT_FOR_EVENT_DELAY_MS, "EMSSCONTROLLER_WAIT_FOR_EVENT_INTERVAL_DELAY", "ms", int(0, 10000), D::Int(15), "Time the controller waits for an event"),
-    s!("emulator", EMULATOR_INTERVAL_MS, "EMULATEDEMSSCONTROLLER_INTERVAL", "ms", int(1, 1000), D::Int(15), "Emulator step (the Create streams a frame every 15 ms)"),
-    s!("emulator", EMULATOR_SPEED_MM_S, "EMULATEDEMSSCONTROLLER_SPEED", "mm/s", float(20.0, 500.0), D::Float(200.0), "Default speed"),
-    s!("emulator", EMULATOR_ANGLE_FROM_ROTATIONAL_SPEED, "EMULATEDEMSSCONTROLLER_CALCULATE_ANGLE_BASED_ON_ROTATIONAL_SPEED", "", Kind::Bool, D::Bool(false), "Emulate the angle packet from the rotational speed (the report's getAngle() variant)"),
-    s!("emulator", EMULATOR_NOISE, "", "", Kind::Bool, D::Bool(true), "Add the odometry error of table 7-1 to the emulated sensors"),
-    s!("emulator", EMULATOR_SEED, "", "", int(0, u32::MAX as i64), D::Int(1), "Seed of the emulator's noise generator"),
-    s!("discovery", DISCOVERY_INTERVAL_MS, "DISCOVERYTASK_INTERVAL", "ms", int(15, 1000), D::Int(15), "Interval between commands"),
-    s!("discovery", DISCOVERY_DETOUR_ANGLE_DEG, "DISCOVERYTASK_DETOUR_ANGLE", "deg", float(5.0, 180.0), D::Float(45.0), "Angle to turn when an obstacle is detected"),
-    s!("discovery", DISCOVERY_RANGE_MM, "DISCOVERYTASK_RANGE_MM", "mm", float(50.0, 800.0), D::Float(300.0), "Distance ahead within which an IR reading counts as an obstacle"),
-    s!("discovery", DISCOVERY_SWEEP_ANGLE_DEG, "DISCOVERYTASK_SWEEP_ANGLE", "deg", float(0.0, 180.0), D::Float(30.0), "Angle to scan for obstacles"),
-    s!("discovery", DISCOVERY_SPEED_MM_S, "", "mm/s", float(20.0, 500.0), D::Float(200.0), "Straight-ahead speed"),
-    s!("discovery", DISCOVERY_TURN_SPEED_MM_S, "", "mm/s", float(20.0, 500.0), D::Float(100.0), "Wheel speed while turning away"),
-    s!("discovery", DISCOVERY_BACKUP_MM, "", "mm", float(0.0, 500.0), D::Float(50.0), "Distance to back off after a bump before turning"),
-    s!("spline_discovery", SPLINE_DISCOVERY_INTERVAL_MS, "SPLINEDISCOVERYTASK_INTERVAL", "ms", int(15, 1000), D::Int(100), "Interval between commands"),
-    s!("spline_discovery", SPLINE_DISCOVERY_DETOUR_ANGLE_DEG, "SPLINEDISCOVERYTASK_DETOUR_ANGLE", "deg", float(5.0, 180.0), D::Float(90.0), "Angle to turn when an obstacle is detected (90: turn to run along the wall)"),
-    s!("spline_discovery", SPLINE_DISCOVERY_GRID_SIZE_MM, "SPLINEDISCOVERYTASK_EXPLORATION_MAP_GRID_SIZE", "mm", float(20.0, 1000.0), D::Float(100.0), "Cell size of the exploration map"),
-    s!("spline_discovery", SPLINE_DISCOVERY_SWEEP_ANGLE_DEG, "SPLINEDISCOVERYTASK_SWEEP_ANGLE", "deg", float(0.0, 180.0), D::Float(30.0), "Angle to scan for obstacles"),
-    s!("spline_discovery", SPLINE_DISCOVERY_RANGE_MM, "SPLINEDISCOVERYTASK_RANGE_MM", "mm", float(50.0, 800.0), D::Float(300.0), "Distance ahead scanned for obstacles"),
-    s!("spline_discovery", SPLINE_DISCOVERY_REL_HEIGHT_MM, "SPLINEDISCOVERYTASK_RELATIVE_EXPLORATION_HEIGHT_MM", "mm", float(500.0, 50000.0), D::Float(16000.0), "Height of the local exploration map centred on the robot (16 m: a whole flat, so the plan is not blind beyond a small room)"),
-    s!("spline_discovery", SPLINE_DISCOVERY_REL_WIDTH_MM, "SPLINEDISCOVERYTASK_RELATIVE_EXPLORATION_WIDTH_MM", "mm", float(500.0, 50000.0), D::Float(16000.0), "Width of the local exploration map centred on the robot (16 m: a whole flat, so the plan is not blind beyond a small room)"),
-    s!("spline_discovery", SPLINE_DISCOVERY_CUT_LEVEL, "SPLINEDISCOVERYTASK_TERRAIN_CUT_LEVEL", "steps", int(1, 10000), D::Int(3), "Height of the terrain cut points, in flood steps (cells) from the known area; lowered when it gives too few points"),
-    s!("spline_discovery", SPLINE_DISCOVERY_MAX_HEIGHT, "SPLINEDISCOVERYTASK_TERRAIN_MAP_MAX_HEIGHT", "steps", int(1, 10000), D::Int(60), "Maximum height of the terrain points, in flood steps (cells); the flood caps here"),
-    s!("spline_discovery", SPLINE_DISCOVERY_UNKNOWN_HEIGHT, "SPLINEDISCOVERYTASK_TERRAIN_UNKNOWN_HEIGHT", "", float(0.0, 1000.0), D::Float(0.0), "Height given to unknown cells"),
-    s!("spline_discovery", SPLINE_DISCOVERY_CUT_POINT_DISTANCE_MM, "SPLINEDISCOVERYTASK_TERRAIN_CUT_POINT_DISTANCE_MM", "mm", float(10.0, 5000.0), D::Float(300.0), "Minimum distance between two terrain cut points"),
-    s!("spline_navigation", SPLINE_NAV_INTERVAL_MS, "SPLINENAVIGATIONTASK_INTERVAL", "ms", int(15, 1000), D::Int(15), "Interval between commands (ticks of the wheel splines)"),
-    s!("spline_navigation", SPLINE_NAV_RESET_WHEN_DONE, "SPLINENAVIGATIONTASK_RESET_NAV_POINTS_WHEN_DONE", "", Kind::Bool, D::Bool(true), "Delete the navigation points when done (else keep the tick offset)"),
-    s!("spline_navigation", SPLINE_NAV_ALIGN, "SPLINENAVIGATIONTASK_ALIGN_ROBOT_WITH_SPLINE", "", Kind::Bool, D::Bool(true), "Turn the robot onto the spline's starting direction before traversal"),
-    s!("spline_navigation", SPLINE_NAV_CRITICAL_AREA_MM, "SPLINENAVIGATIONTASK_CRITICAL_AREA_DISTANCE_MM", "mm", float(50.0, 800.0), D::Float(500.0), "IR distance at which an obstacle on the curve triggers a re-plan"),
-    s!("spline_navigation", SPLINE_NAV_ALIGN_SPEED_MM_S, "SPLINENAVIGATIONTASK_ALIGN_ROBOT_WITH_SPLINE_SPEED", "mm/s", float(20.0, 500.0), D::Float(100.0), "Wheel speed of the alignment turn"),
-    s!("spline_navigation", SPLINE_NAV_REPLAN, "", "", Kind::Bool, D::Bool(true), "Re-plan the curve around an obstacle seen on it"),
-    s!("test_move", TEST_MOVE_INTERVAL_MS, "TESTMOVETASK_INTERVAL", "ms", int(15, 1000), D::Int(15), "Interval between commands"),
-    s!("test_move", TEST_MOVE_SPEED_MM_S, "", "mm/s", float(20.0, 500.0), D::Float(200.0), "Default test-move speed"),
-    s!("test_move", TEST_MOVE_SIZE_MM, "", "mm", float(10.0, 10000.0), D::Float(1000.0), "Default test-move size (side, diameter or length)"),
-    s!("straight_path", STRAIGHT_PATH_INTERVAL_MS, "STRAIGHTPATHMOVETASK_INTERVAL", "ms", int(15, 1000), D::Int(15), "Interval between commands"),
-    s!("straight_path", STRAIGHT_PATH_SPEED_MM_S, "", "mm/s", float(20.0, 500.0), D::Float(200.0), "Driving speed"),
-    s!("straight_path", STRAIGHT_PATH_TURN_SPEED_MM_S, "", "mm/s", float(20.0, 500.0), D::Float(100.0), "Wheel speed of the turn toward the target"),
-    s!("straight_path", STRAIGHT_PATH_ACCURACY_MM, "", "mm", float(1.0, 200.0), D::Float(5.0), "Distance to the target at which the move is done"),
-    s!("weighted", WEIGHTED_MAX_SPEED_MM_S, "", "mm/s", float(20.0, 500.0), D::Float(250.0), "v_max of the last weight (report 4.5.2)"),
-    s!("weighted", WEIGHTED_SENSOR_MAX_MM, "", "mm", float(100.0, 1500.0), D::Float(800.0), "s_max sensor of the collision weight (report 4.5.2)"),
-    s!("weighted", WEIGHTED_ARRIVAL_RADIUS_MM, "", "mm", float(5.0, 1000.0), D::Float(60.0), "Distance at which a navigation point counts as reached"),
-    s!("task_manager", TASK_MANAGER_INTERVAL_MS, "TASKMANAGER_INTERVAL", "ms", int(15, 1000), D::Int(15), "Interval between task ticks"),
-    s!("heat_map", HEAT_OPEN_AREA_COLOR, "HEATMAP_OPENAREA_COLOR", "", Kind::Text { max_len: 32 }, D::Text("#00c000"), "Colour of an open-area heat object"),
-    s!("heat_map", HEAT_COLLISION_AREA_COLOR, "HEATMAP_COLLISIONAREA_COLOR", "", Kind::Text { max_len: 32 }, D::Text("#e00000"), "Colour of a collision-area heat object"),
-    s!("heat_map", HEAT_OPACITY_PERCENT, "HEATMAP_HEAT_OPACITY", "%", float(0.0, 100.0), D::Float(20.0), "Opacity of a heat object"),
-    s!("heat_map", HEAT_SIZE_MM, "HEATMAP_HEAT_SIZE", "mm", float(1.0, 2000.0), D::Float(100.0), "Size of a heat object"),
-    s!("heat_map", HEAT_OPACITY_COLLISION, "REGISTERHEAT_OPACITY_COLLISION", "%", float(0.0, 100.0), D::Float(40.0), "Opacity of a collision-area object"),
-    s!("heat_map", HEAT_OPACITY_OBJECT, "REGISTERHEAT_OPACITY_OBJECT", "%", float(0.0, 100.0), D::Float(30.0), "Opacity of an object"),
-    s!("heat_map", HEAT_OPACITY_OPEN_AREA, "REGISTERHEAT_OPACITY_OPENAREA", "%", float(0.0, 100.0), D::Float(10.0), "Opacity of an open-area object"),
-    s!("heat_map", HEAT_SPOT_SIZE_MM, "HEAT_SPOT_SIZE_MM", "mm", float(1.0, 2000.0), D::Float(100.0), "Size of a collision or open-area heat spot"),
-    s!("physical_map", PHYSICAL_MAP_FILE, "PHYSICALMAP_FILENAME", "", Kind::Text { max_len: 512 }, D::Text("maps/turtlebot3_world.png"), "Path of the physical map image"),
-    s!("physical_map", PHYSICAL_MAP_MM_PER_PX, "PHYSICALMAP_SCALE", "mm/px", float(0.1, 1000.0), D::Float(10.0), "Scale of the physical map image"),
-    s!("navigation", NAV_INTERVAL_MS, "NAVIGATION_INTERVAL", "ms", int(15, 1000), D::Int(15), "Interval of the wheel-speed ticks"),
-    s!("navigation", NAV_WHEEL_KERNEL, "NAVIGATION_WHEEL_SPLINE_KERNEL", "", Kind::Choice { choices: KERNELS }, D::Text("natural"), "Spline kernel of the wheel splines"),
-    s!("navigation", NAV_POINTS_KERNEL, "NAVIGATION_NAVPOINTS_SPLINE_KERNEL", "", Kind::Choice { choices: KERNELS }, D::Text("natural"), "Spline kernel of the navigation-point curve"),
-    s!("navigation", NAV_TARGET_SPEED_MM_S, "NAVIGATION_TARGET_SPEED_MMPS", "mm/s", float(20.0, 500.0), D::Float(200.0), "Target speed used by the spline calculation"),
-    s!("navigation", NAV_DYNAMIC_INTERVAL, "NAVIGATION_DYNAMIC_INTERVAL_ENABLED", "", Kind::Bool, D::Bool(false), "Allow a dynamic interval when querying the wheel speed"),
-    s!("navigation", NAV_DYNAMIC_INTERVAL_FLEX_MS, "NAVIGATION_DYNAMIC_INTERVAL_FLEXIBILITY_MS", "ms", int(0, 1000), D::Int(20), "Interval deviation that makes the dynamic mode rebuild the wheel splines"),
-    s!("navigation", NAV_AUTO_START_POINTS, "NAVIGATION_AUTOMATICALLY_ADD_STARTING_NAV_POINTS", "", Kind::Bool, D::Bool(true), "Add start points automatically for a smoother spline start"),
-    s!("navigation", NAV_DYNAMIC_NODE_ADJUST, "NAVIGATION_DYNAMIC_SPLINE_NODE_ADJUST", "", Kind::Bool, D::Bool(true), "Adjust to the robot's tracked pose while traversing the spline"),
-    s!("navigation", NAV_CHORD_LENGTH, "", "", Kind::Bool, D::Bool(true), "Parametrise the navigation curve by chord length (else by point index)"),
-    s!("robot", ROBOT_WHEEL_OFFSET_MM, "ROBOT_WHEEL_OFFSET_MM", "mm", float(50.0, 300.0), D::Float(129.0), "Distance between a wheel and the robot's centre"),
-    s!("robot", ROBOT_RADIUS_MM, "ROBOT_SIZE_MM", "mm", float(50.0, 500.0), D::Float(165.0), "Radius of the robot"),
-    s!("robot", ROBOT_START_X_MM, "ROBOT_STARTING_POSITION_X_MM", "mm", float(-1.0e6, 1.0e6), D::Float(0.0), "Start point of the robot in the map (x)"),
-    s!("robot", ROBOT_START_Y_MM, "ROBOT_STARTING_POSITION_Y_MM", "mm", float(-1.0e6, 1.0e6), D::Float(0.0), "Start point of the robot in the map (y)"),
-    s!("robot", ROBOT_START_HEADING_DEG, "", "deg", float(-180.0, 180.0), D::Float(0.0), "Start heading of the robot"),
-    s!("robot", ROBOT_BUMPER_OFFSET_MM, "ROBOT BUMPER_COLLISION_OFFSET_MM", "mm", float(0.0, 500.0), D::Float(165.0), "Distance from the bumper to the robot's centre"),
-    s!("robot", ROBOT_MAX_WHEEL_SPEED_MM_S, "", "mm/s", float(20.0, 500.0), D::Float(500.0), "Wheel speed limit (the OI allows ±500 mm/s)"),
-    s!("tracker", TRACKER_KIND, "", "", Kind::Choice { choices: &["raw", "arc"] }, D::Text("arc"), "Movement tracker: the report's raw update or the exact arc"),
-    s!("tracker", TRACKER_CALIBRATION, "", "", Kind::Choice { choices: &CalibrationKind::NAMES }, D::Text("auto"), "Undo the encoders' speed-dependent under-reporting measured in table 7-1 (auto: unless the emulator's encoders are exact), or take readings as they are"),
-    s!("general", GENERAL_MOVEMENT_SCALE, "MOVEMENT_SCALE", "px/mm", float(0.001, 100.0), D::Float(0.1), "Scale between the robot's movement in mm and the drawing on screen"),
-    s!("general", GENERAL_GRID_SIZE_MM, "GRID_SIZE_MM", "mm", float(10.0, 10000.0), D::Float(1000.0), "Grid size"),
-    s!("general", GENERAL_MAP_HEIGHT_MM, "MAP_HEIGHT_MM", "mm", float(1000.0, 1.0e6), D::Float(20000.0), "Height of the whole map"),
-    s!("general", GENERAL_MAP_WIDTH_MM, "MAP_WIDTH_MM", "mm", float(1000.0, 1.0e6), D::Float(20000.0), "Width of the whole map"),
-    s!("general", GENERAL_TERRAIN_RAISE_INCREMENT, "TERRAINMAP_RAISE_LOWER_INCREMENT", "", float(0.001, 10.0), D::Float(0.1), "Amount to raise or lower the terrain map by"),
-    s!("general", GENERAL_TERRAIN_RAISE_SIZE, "TERRAINMAP_RAISE_LOWER_SIZE", "px", int(1, 1000), D::Int(40), "Surface size raised or lowered on the terrain map"),
+    s!("controller", CONTROLLER_KIND.among(&["emss", "fluid", "block"], "emss"), "", "", Connect, "Drive mode the core starts in: the Emss Controller (joystick, block moves and tasks), Fluid Drive (joystick) or Block Drive (steps)"),
+    s!("controller", CONTROLLER_WATCHDOG_MS.range(50, 10000, 200), "", "ms", Now, "Stop the robot when no sensor frame or tick arrived for this long"),
+    s!("block_drive", BLOCK_ANGLE_DEG.range(1.0, 360.0, 90.0), "BLOCKDRIVECONTROLLER_ANGLE", "deg", Now, "Angle of one block turn (the ⟲/⟳ buttons)"),
+    s!("block_drive", BLOCK_TURN_SPEED_DEG_S.range(5.0, 180.0, 45.0), "", "deg/s", Now, "Turn rate of a block turn"),
+    s!("block_drive", BLOCK_DISTANCE_MM.range(10.0, 10000.0, 500.0), "BLOCKDRIVECONTROLLER_DISTANCE", "mm", Now, "Distance of one block move (the ▲/▼ buttons)"),
+    s!("block_drive", BLOCK_SPEED_MM_S.range(20.0, 500.0, 200.0), "BLOCKDRIVECONTROLLER_SPEED", "mm/s", Now, "Speed of a block move"),
+    s!("block_drive", BLOCK_SLOW_START.among(&["off", "linear", "square"], "off"), "", "", Now, "Ramp the speed up linearly or squarely at the start of a block move"),
+    s!("fluid_drive", FLUID_SPEED_MM_S.range(20.0, 500.0, 300.0), "FLUIDDRIVECONTROLLER_SPEED", "mm/s", Now, "Speed at full joystick deflection"),
+    s!("fluid_drive", FLUID_ACCELERATION_PER_S.range(0.0, 50.0, 2.5), "", "yoke/s", Now, "How fast the joystick's command rises toward the stick (1 = full deflection in a second; 0 = at once)"),
+    s!("fluid_drive", FLUID_DECELERATION_PER_S.range(0.0, 50.0, 5.0), "", "yoke/s", Now, "How fast the joystick's command falls back toward the stick (0 = at once)"),
+    s!("emss_controller", EMSS_MOVEMENT_ACCURACY_MM.range(0.0, 500.0, 10.0), "EMSSCONTROLLER_MOVEMENT_ACCURACY", "mm", Now, "Tolerance within which a movement counts as done"),
+    s!("emss_controller", EMSS_IR_CUTOFF_MM.range(100.0, 1500.0, 800.0), "EMSSCONTROLLER_SHARP_IR_SENSOR_CUTOFF_VALUE", "mm", Now, "Maximum distance the IR range finder reports"),
+    s!("emss_controller", EMSS_EMERGENCY_STOP_ENABLED.flag(true), "EMSSCONTROLLER_EMERGENCY_STOP_ENABLED", "", Now, "Stop immediately on a bump or an IR obstacle inside the buffer"),
+    s!("emss_controller", EMSS_IR_EMERGENCY_STOP_BUFFER_MM.range(0.0, 1000.0, 100.0), "EMSSCONTROLLER_SHARP_IR_SENSOR_EMERGENCYSTOP_BUFFER_MM", "mm", Now, "IR distance below which the emergency stop triggers"),
+    s!("emulator", EMULATOR_NOISE.flag(false), "", "", Connect, "Add the odometry error of table 7-1 (and IR jitter) to the emulated Create's sensors"),
+    s!("emulator", EMULATOR_SEED.range(0, u32::MAX as i64, 1), "", "", Connect, "Seed of the emulated Create's noise generator"),
+    s!("discovery", DISCOVERY_DETOUR_ANGLE_DEG.range(5.0, 180.0, 45.0), "DISCOVERYTASK_DETOUR_ANGLE", "deg", Now, "Angle to turn when an obstacle is detected"),
+    s!("discovery", DISCOVERY_RANGE_MM.range(50.0, 800.0, 300.0), "DISCOVERYTASK_RANGE_MM", "mm", Now, "Distance ahead within which an IR reading counts as an obstacle"),
+    s!("discovery", DISCOVERY_SPEED_MM_S.range(20.0, 500.0, 200.0), "", "mm/s", Now, "Straight-ahead speed"),
+    s!("discovery", DISCOVERY_TURN_SPEED_MM_S.range(20.0, 500.0, 100.0), "", "mm/s", Now, "Wheel speed while turning away"),
+    s!("discovery", DISCOVERY_BACKUP_MM.range(0.0, 500.0, 50.0), "", "mm", Now, "Distance to back off after a bump before turning"),
+    s!("spline_discovery", SPLINE_DISCOVERY_DETOUR_ANGLE_DEG.range(5.0, 180.0, 90.0), "SPLINEDISCOVERYTASK_DETOUR_ANGLE", "deg", Now, "Angle to turn when an obstacle is detected (90: turn to run along the wall)"),
+    s!("spline_discovery", SPLINE_DISCOVERY_GRID_SIZE_MM.range(20.0, 1000.0, 100.0), "SPLINEDISCOVERYTASK_EXPLORATION_MAP_GRID_SIZE", "mm", Now, "Cell size of the exploration map (a change starts the robot's map over)"),
+    s!("spline_discovery", SPLINE_DISCOVERY_SWEEP_ANGLE_DEG.range(0.0, 180.0, 30.0), "SPLINEDISCOVERYTASK_SWEEP_ANGLE", "deg", Now, "Angle to scan for obstacles"),
+    s!("spline_discovery", SPLINE_DISCOVERY_RANGE_MM.range(50.0, 800.0, 300.0), "SPLINEDISCOVERYTASK_RANGE_MM", "mm", Now, "Distance ahead scanned for obstacles"),
+    s!("spline_discovery", SPLINE_DISCOVERY_REL_HEIGHT_MM.range(500.0, 50000.0, 16000.0), "SPLINEDISCOVERYTASK_RELATIVE_EXPLORATION_HEIGHT_MM", "mm", Now, "Height of the local exploration map centred on the robot (16 m: a whole flat, so the plan is not blind beyond a small room)"),
+    s!("spline_discovery", SPLINE_DISCOVERY_REL_WIDTH_MM.range(500.0, 50000.0, 16000.0), "SPLINEDISCOVERYTASK_RELATIVE_EXPLORATION_WIDTH_MM", "mm", Now, "Width of the local exploration map centred on the robot (16 m: a whole flat, so the plan is not blind beyond a small room)"),
+    s!("spline_discovery", SPLINE_DISCOVERY_CUT_LEVEL.range(1, 10000, 3), "SPLINEDISCOVERYTASK_TERRAIN_CUT_LEVEL", "steps", Now, "Height of the terrain cut points, in flood steps (cells) from the known area; lowered when it gives too few points"),
+    s!("spline_discovery", SPLINE_DISCOVERY_MAX_HEIGHT.range(1, 10000, 60), "SPLINEDISCOVERYTASK_TERRAIN_MAP_MAX_HEIGHT", "steps", Now, "Maximum height of the terrain points, in flood steps (cells); the flood caps here"),
+    s!("spline_discovery", SPLINE_DISCOVERY_CUT_POINT_DISTANCE_MM.range(10.0, 5000.0, 300.0), "SPLINEDISCOVERYTASK_TERRAIN_CUT_POINT_DISTANCE_MM", "mm", Now, "Minimum distance between two terrain cut points"),
+    s!("spline_navigation", SPLINE_NAV_INTERVAL_MS.range(15, 1000, 15), "SPLINENAVIGATIONTASK_INTERVAL", "ms", Now, "Interval between commands (ticks of the wheel splines)"),
+    s!("spline_navigation", SPLINE_NAV_RESET_WHEN_DONE.flag(true), "SPLINENAVIGATIONTASK_RESET_NAV_POINTS_WHEN_DONE", "", Now, "Delete the navigation points when done (else keep the tick offset)"),
+    s!("spline_navigation", SPLINE_NAV_ALIGN.flag(true), "SPLINENAVIGATIONTASK_ALIGN_ROBOT_WITH_SPLINE", "", Now, "Turn the robot onto the spline's starting direction before traversal"),
+    s!("spline_navigation", SPLINE_NAV_CRITICAL_AREA_MM.range(50.0, 800.0, 500.0), "SPLINENAVIGATIONTASK_CRITICAL_AREA_DISTANCE_MM", "mm", Now, "IR distance at which an obstacle on the curve triggers a re-plan"),
+    s!("spline_navigation", SPLINE_NAV_ALIGN_SPEED_MM_S.range(20.0, 500.0, 100.0), "SPLINENAVIGATIONTASK_ALIGN_ROBOT_WITH_SPLINE_SPEED", "mm/s", Now, "Wheel speed of the alignment turn"),
+    s!("spline_navigation", SPLINE_NAV_REPLAN.flag(true), "", "", Now, "Re-plan the curve around an obstacle seen on it"),
+    s!("test_move", TEST_MOVE_SPEED_MM_S.range(20.0, 500.0, 200.0), "", "mm/s", Now, "Default test-move speed"),
+    s!("test_move", TEST_MOVE_SIZE_MM.range(10.0, 10000.0, 1000.0), "", "mm", Now, "Default test-move size (side, diameter or length)"),
+    s!("straight_path", STRAIGHT_PATH_SPEED_MM_S.range(20.0, 500.0, 200.0), "", "mm/s", Now, "Driving speed"),
+    s!("straight_path", STRAIGHT_PATH_TURN_SPEED_MM_S.range(20.0, 500.0, 100.0), "", "mm/s", Now, "Wheel speed of the turn toward the target"),
+    s!("straight_path", STRAIGHT_PATH_ACCURACY_MM.range(1.0, 200.0, 5.0), "", "mm", Now, "Distance to the target at which the move is done"),
+    s!("weighted", WEIGHTED_MAX_SPEED_MM_S.range(20.0, 500.0, 250.0), "", "mm/s", Now, "v_max of the last weight (report 4.5.2)"),
+    s!("weighted", WEIGHTED_SENSOR_MAX_MM.range(100.0, 1500.0, 800.0), "", "mm", Now, "s_max sensor of the collision weight (report 4.5.2)"),
+    s!("weighted", WEIGHTED_ARRIVAL_RADIUS_MM.range(5.0, 1000.0, 60.0), "", "mm", Now, "Distance at which a navigation point counts as reached"),
+    s!("heat_map", HEAT_OPEN_AREA_COLOR.color("#00c000"), "HEATMAP_OPENAREA_COLOR", "", Now, "Colour of the open-area heat"),
+    s!("heat_map", HEAT_COLLISION_AREA_COLOR.color("#e00000"), "HEATMAP_COLLISIONAREA_COLOR", "", Now, "Colour of the collision-area heat"),
+    s!("heat_map", HEAT_OPACITY_COLLISION.range(0.0, 100.0, 40.0), "REGISTERHEAT_OPACITY_COLLISION", "%", Now, "Opacity of a collision-area object"),
+    s!("heat_map", HEAT_OPACITY_OBJECT.range(0.0, 100.0, 30.0), "REGISTERHEAT_OPACITY_OBJECT", "%", Now, "Opacity of an object"),
+    s!("heat_map", HEAT_OPACITY_OPEN_AREA.range(0.0, 100.0, 10.0), "REGISTERHEAT_OPACITY_OPENAREA", "%", Now, "Opacity of an open-area object"),
+    s!("heat_map", HEAT_SPOT_SIZE_MM.range(1.0, 2000.0, 100.0), "HEAT_SPOT_SIZE_MM", "mm", Now, "Size of a collision or open-area heat spot"),
+    s!("navigation", NAV_POINTS_KERNEL.among(KERNELS, "natural"), "NAVIGATION_NAVPOINTS_SPLINE_KERNEL", "", Now, "Spline kernel of the navigation-point curve"),
+    s!("navigation", NAV_TARGET_SPEED_MM_S.range(20.0, 500.0, 200.0), "NAVIGATION_TARGET_SPEED_MMPS", "mm/s", Now, "Target speed used by the spline calculation"),
+    s!("navigation", NAV_AUTO_START_POINTS.flag(true), "NAVIGATION_AUTOMATICALLY_ADD_STARTING_NAV_POINTS", "", Now, "Add start points automatically for a smoother spline start"),
+    s!("navigation", NAV_DYNAMIC_NODE_ADJUST.flag(true), "NAVIGATION_DYNAMIC_SPLINE_NODE_ADJUST", "", Now, "Adjust to the robot's tracked pose while traversing the spline"),
+    s!("navigation", NAV_CHORD_LENGTH.flag(true), "", "", Now, "Parametrise the navigation curve by chord length (else by point index)"),
+    s!("robot", ROBOT_WHEEL_OFFSET_MM.range(50.0, 300.0, 129.0), "ROBOT_WHEEL_OFFSET_MM", "mm", Now, "Distance between a wheel and the robot's centre"),
+    s!("robot", ROBOT_RADIUS_MM.range(50.0, 500.0, 165.0), "ROBOT_SIZE_MM", "mm", Now, "Radius of the robot"),
+    s!("robot", ROBOT_START_X_MM.range(-1.0e6, 1.0e6, 0.0), "ROBOT_STARTING_POSITION_X_MM", "mm", Connect, "Start point of the robot in the map (x), when the page gives none"),
+    s!("robot", ROBOT_START_Y_MM.range(-1.0e6, 1.0e6, 0.0), "ROBOT_STARTING_POSITION_Y_MM", "mm", Connect, "Start point of the robot in the map (y), when the page gives none"),
+    s!("robot", ROBOT_START_HEADING_DEG.range(-180.0, 180.0, 0.0), "", "deg", Connect, "Start heading of the robot, when the page gives none"),
+    s!("robot", ROBOT_BUMPER_OFFSET_MM.range(0.0, 500.0, 165.0), "ROBOT BUMPER_COLLISION_OFFSET_MM", "mm", Now, "Distance from the bumper to the robot's centre"),
+    s!("robot", ROBOT_MAX_WHEEL_SPEED_MM_S.range(20.0, 500.0, 500.0), "", "mm/s", Now, "Wheel speed limit (the OI allows ±500 mm/s)"),
+    s!("tracker", TRACKER_KIND.among(&["raw", "arc"], "arc"), "", "", Connect, "Movement tracker: the report's raw update or the exact arc"),
+    s!("tracker", TRACKER_CALIBRATION.among(&CalibrationKind::NAMES, "auto"), "", "", Now, "Undo the encoders' speed-dependent under-reporting measured in table 7-1 (auto: unless the emulator's encoders are exact), or take readings as they are"),
+    s!("general", GENERAL_GRID_SIZE_MM.range(10.0, 10000.0, 500.0), "GRID_SIZE_MM", "mm", Now, "Grid size (the core's grid map and the viewport's Grid layer)"),
 ];
+
+/// The report's names (5.3.10) of settings this core does not have, because nothing here would read
+/// them: the per-component command intervals (the Core ticks with the 15 ms sensor stream), the
+/// emulator's own step and speed, the screen scale and map extent (the viewport's camera and the
+/// floor plan decide them), the Terrain Lab's brush, the physical map (chosen on the page), and the
+/// wheel-spline kernel (the wheel curves are offsets of the navigation curve, not splines of their
+/// own). A report-style `KEY=VALUE` file naming them still imports: those lines are skipped.
+pub static RETIRED_REPORT_NAMES: &[&str] = &[
+    "CONTROLLER_STOP_REQUEST_INTERVAL",
+    "BLOCKDRIVECONTROLLER_INTERVAL",
+    "FLUIDDRIVECONTROLLER_INTERVAL",
+    "EMSSCONTROLLER_INTERVAL",
+    "EMSSCONTROLLER_SPEED",
+    "EMSSCONTROLLER_WAIT_FOR_EVENT_INTERVAL_DELAY",
+    "EMULATEDEMSSCONTROLLER_INTERVAL",
+    "EMULATEDEMSSCONTROLLER_SPEED",
+    "EMULATEDEMSSCONTROLLER_CALCULATE_ANGLE_BASED_ON_ROTATIONAL_SPEED",
+    "DISCOVERYTASK_INTERVAL",
+    "DISCOVERYTASK_SWEEP_ANGLE",
+    "SPLINEDISCOVERYTASK_INTERVAL",
+    "SPLINEDISCOVERYTASK_TERRAIN_UNKNOWN_HEIGHT",
+    "TESTMOVETASK_INTERVAL",
+    "STRAIGHTPATHMOVETASK_INTERVAL",
+    "TASKMANAGER_INTERVAL",
+    "HEATMAP_HEAT_OPACITY",
+    "HEATMAP_HEAT_SIZE",
+    "PHYSICALMAP_FILENAME",
+    "PHYSICALMAP_SCALE",
+    "NAVIGATION_INTERVAL",
+    "NAVIGATION_WHEEL_SPLINE_KERNEL",
+    "NAVIGATION_DYNAMIC_INTERVAL_ENABLED",
+    "NAVIGATION_DYNAMIC_INTERVAL_FLEXIBILITY_MS",
+    "MOVEMENT_SCALE",
+    "MAP_HEIGHT_MM",
+    "MAP_WIDTH_MM",
+    "TERRAINMAP_RAISE_LOWER_INCREMENT",
+    "TERRAINMAP_RAISE_LOWER_SIZE",
+];
+
+/// Is `name` (a `KEY=VALUE` line's key) one of the report's settings this core retired?
+pub fn is_retired_report_name(name: &str) -> bool {
+    let upper = name.trim().to_ascii_uppercase();
+    let trimmed = upper.trim_end_matches('_');
+    RETIRED_REPORT_NAMES.contains(&trimmed)
+}
 
 pub fn spec(key: &str) -> Option<&'static SettingSpec> {
     SCHEMA.iter().find(|s| s.key == key)
@@ -430,41 +558,55 @@ impl Config {
         SCHEMA
     }
 
+    /// The stored value by its string key (for export and imports; components read typed, below).
     pub fn get(&self, key: &str) -> Option<&Value> {
         self.values.get(key)
     }
 
-    /// Number setting (float or int) by key; 0.0 for a key not in the schema (a programming error
-    /// caught by the test that checks every `keys::` constant).
-    pub fn f64(&self, key: &str) -> f64 {
-        match self.values.get(key) {
+    // Typed reads. Every typed key is in the schema with its own kind (the schema rows are built
+    // from the keys, and `every_key_constant_has_a_schema_row_of_its_kind` checks the constants), and
+    // every stored value passed `SettingSpec::check`, so the fallbacks below are never taken.
+
+    /// A number setting.
+    pub fn f64(&self, key: FloatKey) -> f64 {
+        match self.values.get(key.0) {
             Some(Value::Float(f)) => *f,
-            Some(Value::Int(i)) => *i as f64,
             _ => 0.0,
         }
     }
 
-    pub fn i64(&self, key: &str) -> i64 {
-        match self.values.get(key) {
+    /// An integer setting.
+    pub fn i64(&self, key: IntKey) -> i64 {
+        match self.values.get(key.0) {
             Some(Value::Int(i)) => *i,
-            Some(Value::Float(f)) => *f as i64,
             _ => 0,
         }
     }
 
-    pub fn bool(&self, key: &str) -> bool {
-        matches!(self.values.get(key), Some(Value::Bool(true)))
+    /// A switch.
+    pub fn bool(&self, key: BoolKey) -> bool {
+        matches!(self.values.get(key.0), Some(Value::Bool(true)))
     }
 
-    pub fn text(&self, key: &str) -> &str {
-        match self.values.get(key) {
+    /// A choice: one of the names its schema row lists.
+    pub fn choice(&self, key: ChoiceKey) -> &str {
+        match self.values.get(key.0) {
             Some(Value::Text(t)) => t,
             _ => "",
         }
     }
 
+    /// A colour as `[r, g, b]`.
+    pub fn color(&self, key: ColorKey) -> [u8; 3] {
+        match self.values.get(key.0) {
+            Some(Value::Text(t)) => parse_rgb(t).unwrap_or_default(),
+            _ => [0, 0, 0],
+        }
+    }
+
     /// Sets one value after validating it; on error nothing changes.
-    pub fn set(&mut self, key: &str, value: Value) -> Result<(), ConfigError> {
+    pub fn set(&mut self, key: impl AsRef<str>, value: Value) -> Result<(), ConfigError> {
+        let key = key.as_ref();
         let spec = spec(key).ok_or_else(|| ConfigError::UnknownKey { key: key.to_string() })?;
         let v = spec.check(&value)?;
         self.values.insert(spec.key, v);
@@ -472,14 +614,16 @@ impl Config {
     }
 
     /// Sets one value from its text form (editor text field).
-    pub fn set_text(&mut self, key: &str, text: &str) -> Result<(), ConfigError> {
+    pub fn set_text(&mut self, key: impl AsRef<str>, text: &str) -> Result<(), ConfigError> {
+        let key = key.as_ref();
         let spec = spec(key).ok_or_else(|| ConfigError::UnknownKey { key: key.to_string() })?;
         let v = spec.parse(text)?;
         self.values.insert(spec.key, v);
         Ok(())
     }
 
-    pub fn reset(&mut self, key: &str) -> Result<(), ConfigError> {
+    pub fn reset(&mut self, key: impl AsRef<str>) -> Result<(), ConfigError> {
+        let key = key.as_ref();
         let spec = spec(key).ok_or_else(|| ConfigError::UnknownKey { key: key.to_string() })?;
         self.values.insert(spec.key, spec.default.to_value());
         Ok(())
@@ -546,7 +690,8 @@ impl Config {
     }
 
     /// Imports a report-style config file: `KEY=VALUE` lines using the report's names (or the new
-    /// keys); blank lines, `#`/`;` comments and `[section]` headers are skipped. All-or-nothing.
+    /// keys); blank lines, `#`/`;` comments, `[section]` headers and the report's settings this core
+    /// retired (`RETIRED_REPORT_NAMES`) are skipped. All-or-nothing.
     pub fn import_key_values(&mut self, text: &str) -> Result<usize, ConfigError> {
         let mut next = self.clone();
         let mut n = 0;
@@ -558,6 +703,9 @@ impl Config {
             let (name, value) = line.split_once('=').ok_or_else(|| ConfigError::Import {
                 reason: format!("line {}: {line:?} is not KEY=VALUE", i + 1),
             })?;
+            if spec_by_any_name(name).is_none() && is_retired_report_name(name) {
+                continue;
+            }
             let spec = spec_by_any_name(name).ok_or_else(|| ConfigError::Import {
                 reason: format!("line {}: unknown setting {:?}", i + 1, name.trim()),
             })?;
@@ -587,9 +735,29 @@ impl Config {
     }
 }
 
+/// The `keys` constants as written in `config.rs`'s source: `(CONST_NAME, KeyType, "key")` per
+/// `pub const NAME: FloatKey = FloatKey("group.key");` line. For the tests that check every key has a
+/// schema row of its kind and a reader (`tests/settings_readers.rs`).
+#[doc(hidden)]
+pub fn key_constants(config_rs_source: &str) -> Vec<(String, String, String)> {
+    config_rs_source
+        .lines()
+        .filter_map(|l| {
+            let rest = l.trim().strip_prefix("pub const ")?;
+            let (name, rest) = rest.split_once(": ")?;
+            let (ty, rest) = rest.split_once(" = ")?;
+            if !ty.ends_with("Key") {
+                return None;
+            }
+            let key = rest.strip_prefix(ty)?.strip_prefix("(\"")?.strip_suffix("\");")?;
+            Some((name.to_string(), ty.to_string(), key.to_string()))
+        })
+        .collect()
+}
+
 /// The schema as a markdown table (for docs/ARCHITECTURE.md and the report's-name cross-reference).
 pub fn docs_markdown() -> String {
-    let mut out = String::from("| group | key | report name | unit | default | allowed | description |\n|---|---|---|---|---|---|---|\n");
+    let mut out = String::from("| group | key | report name | unit | default | allowed | applies | description |\n|---|---|---|---|---|---|---|---|\n");
     for s in SCHEMA {
         let default = match s.default.to_value() {
             Value::Text(t) => t,
@@ -597,8 +765,8 @@ pub fn docs_markdown() -> String {
         };
         let report = if s.report_name.is_empty() { "(new)" } else { s.report_name };
         out.push_str(&format!(
-            "| {} | `{}` | {} | {} | {} | {} | {} |\n",
-            s.group, s.key, report, s.unit, default, s.allowed().replace('|', "\\|"), s.description
+            "| {} | `{}` | {} | {} | {} | {} | {} | {} |\n",
+            s.group, s.key, report, s.unit, default, s.allowed().replace('|', "\\|"), s.applies.name(), s.description
         ));
     }
     out
@@ -638,25 +806,86 @@ mod tests {
 
     #[test]
     fn every_report_group_is_present() {
+        // The report's groups that still have a setting something reads (task_manager and
+        // physical_map had none: the Core ticks the task manager; the page picks the floor plan).
         let groups = [
             "controller", "block_drive", "fluid_drive", "emss_controller", "emulator", "discovery",
-            "spline_discovery", "spline_navigation", "test_move", "straight_path", "task_manager",
-            "heat_map", "physical_map", "navigation", "robot", "general",
+            "spline_discovery", "spline_navigation", "test_move", "straight_path",
+            "heat_map", "navigation", "robot", "general",
         ];
         for g in groups {
             assert!(SCHEMA.iter().any(|s| s.group == g), "{g}");
         }
         // Every setting the report lists in 5.3.10 has a home (spot checks across groups).
-        for name in ["CONTROLLER_STOP_REQUEST_INTERVAL", "NAVIGATION_DYNAMIC_SPLINE_NODE_ADJUST",
+        // Every setting the report lists in 5.3.10 has a home, or is retired on purpose.
+        for name in ["BLOCKDRIVECONTROLLER_DISTANCE", "NAVIGATION_DYNAMIC_SPLINE_NODE_ADJUST",
             "SPLINEDISCOVERYTASK_TERRAIN_CUT_POINT_DISTANCE_MM", "ROBOT BUMPER_COLLISION_OFFSET_MM",
-            "TERRAINMAP_RAISE_LOWER_SIZE", "REGISTERHEAT_OPACITY_OPENAREA"] {
+            "GRID_SIZE_MM", "REGISTERHEAT_OPACITY_OPENAREA"] {
             assert!(SCHEMA.iter().any(|s| s.report_name == name), "{name}");
+        }
+        for name in RETIRED_REPORT_NAMES {
+            assert!(spec_by_any_name(name).is_none(), "{name} is retired but still in the schema");
         }
         // The report's own defaults where it gives them.
         let c = Config::new();
-        assert_eq!(c.i64(SPLINE_DISCOVERY_INTERVAL_MS), 100);
-        assert_eq!(c.f64(GENERAL_TERRAIN_RAISE_INCREMENT), 0.1);
-        assert_eq!(c.i64(GENERAL_TERRAIN_RAISE_SIZE), 40);
+        assert_eq!(c.i64(SPLINE_DISCOVERY_CUT_LEVEL), 3);
+        assert_eq!(c.i64(SPLINE_DISCOVERY_MAX_HEIGHT), 60);
+    }
+
+    /// Every constant in `keys` has a schema row, and the row's kind is the constant's type (the
+    /// typed reads' fallbacks are then dead code). The constants are read from this file's source,
+    /// as `tests/settings_readers.rs` does.
+    #[test]
+    fn every_key_constant_has_a_schema_row_of_its_kind() {
+        let consts = key_constants(include_str!("config.rs"));
+        assert_eq!(consts.len(), SCHEMA.len(), "one constant per schema row");
+        for (name, ty, key) in consts {
+            let s = spec(&key).unwrap_or_else(|| panic!("{name} = {key:?} has no schema row"));
+            let ok = matches!(
+                (ty.as_str(), s.kind),
+                ("FloatKey", Kind::Float { .. })
+                    | ("IntKey", Kind::Int { .. })
+                    | ("BoolKey", Kind::Bool)
+                    | ("ChoiceKey", Kind::Choice { .. })
+                    | ("ColorKey", Kind::Color)
+            );
+            assert!(ok, "{name}: {ty} but the schema says {:?}", s.kind);
+        }
+    }
+
+    #[test]
+    fn colours_are_validated_and_a_bad_one_is_refused_naming_value_and_form() {
+        let mut c = Config::new();
+        c.set(HEAT_OPEN_AREA_COLOR, Value::Text("#12AbEf".into())).unwrap();
+        assert_eq!(c.color(HEAT_OPEN_AREA_COLOR), [0x12, 0xab, 0xef]);
+        assert_eq!(c.get(HEAT_OPEN_AREA_COLOR.name()), Some(&Value::Text("#12abef".into())));
+        for bad in ["red", "#12345", "#1234567", "12abef", "#12abeg", ""] {
+            let e = c.set(HEAT_COLLISION_AREA_COLOR, Value::Text(bad.into())).unwrap_err().to_string();
+            assert!(e.contains(&format!("{bad:?}")) && e.contains("#rrggbb") && e.contains(HEAT_COLLISION_AREA_COLOR.name()), "{e}");
+        }
+        assert!(c.set(HEAT_COLLISION_AREA_COLOR, Value::Int(3)).is_err());
+        assert_eq!(c.color(HEAT_COLLISION_AREA_COLOR), [0xe0, 0, 0]);
+        let before = c.clone();
+        let e = c.import_json(r##"{"heat_map.open_area_color": "#000000", "heat_map.collision_area_color": "blue"}"##).unwrap_err();
+        assert!(e.to_string().contains("\"blue\""), "{e}");
+        assert!(c.import_key_values("HEATMAP_COLLISIONAREA_COLOR=#zz0000\n").is_err());
+        assert_eq!(c, before);
+        c.import_key_values("HEATMAP_COLLISIONAREA_COLOR=#0000FF\n").unwrap();
+        assert_eq!(c.color(HEAT_COLLISION_AREA_COLOR), [0, 0, 255]);
+    }
+
+    #[test]
+    fn every_setting_says_when_it_applies_and_the_schema_json_carries_it() {
+        let v: serde_json::Value = serde_json::from_str(&Config::new().schema_json()).unwrap();
+        for row in v.as_array().unwrap() {
+            assert!(matches!(row["applies"].as_str(), Some("now" | "connect")), "{row}");
+        }
+        let applies = |k: &str| spec(k).unwrap().applies;
+        assert_eq!(applies(TRACKER_KIND.name()), Applies::Connect);
+        assert_eq!(applies(EMULATOR_SEED.name()), Applies::Connect);
+        assert_eq!(applies(CONTROLLER_WATCHDOG_MS.name()), Applies::Now);
+        let colour = v.as_array().unwrap().iter().find(|r| r["key"] == HEAT_OPEN_AREA_COLOR.name()).unwrap();
+        assert_eq!(colour["kind"]["type"], "color");
     }
 
     #[test]
@@ -664,9 +893,9 @@ mod tests {
         let mut c = Config::new();
         let err = c.set(NAV_TARGET_SPEED_MM_S, Value::Float(900.0)).unwrap_err();
         let msg = err.to_string();
-        assert!(msg.contains(NAV_TARGET_SPEED_MM_S) && msg.contains("900") && msg.contains("[20, 500] mm/s"), "{msg}");
+        assert!(msg.contains(NAV_TARGET_SPEED_MM_S.name()) && msg.contains("900") && msg.contains("[20, 500] mm/s"), "{msg}");
         assert_eq!(c.f64(NAV_TARGET_SPEED_MM_S), 200.0);
-        let err = c.set(NAV_WHEEL_KERNEL, Value::Text("cubic".into())).unwrap_err();
+        let err = c.set(NAV_POINTS_KERNEL, Value::Text("cubic".into())).unwrap_err();
         assert!(err.to_string().contains("natural | clamped | catmull-rom"));
         assert!(c.set(SPLINE_NAV_ALIGN, Value::Int(1)).is_err());
         assert!(c.set("no.such.key", Value::Bool(true)).is_err());
@@ -680,7 +909,8 @@ mod tests {
         let mut a = Config::new();
         a.set(NAV_TARGET_SPEED_MM_S, Value::Float(123.5)).unwrap();
         a.set(SPLINE_NAV_ALIGN, Value::Bool(false)).unwrap();
-        a.set(NAV_WHEEL_KERNEL, Value::Text("catmull-rom".into())).unwrap();
+        a.set(NAV_POINTS_KERNEL, Value::Text("catmull-rom".into())).unwrap();
+        a.set(HEAT_OPEN_AREA_COLOR, Value::Text("#123456".into())).unwrap();
         a.set(EMULATOR_SEED, Value::Int(42)).unwrap();
         a.set(ROBOT_START_X_MM, Value::Float(1000.0)).unwrap();
         let json = a.to_json();
@@ -713,11 +943,11 @@ mod tests {
     #[test]
     fn report_style_file_imports() {
         let mut c = Config::new();
-        let text = "[emss]\n# comment\nSPLINEDISCOVERYTASK_INTERVAL=200\nSPLINENAVIGATIONTASK_ALIGN_ROBOT_WITH_SPLINE_=false\nNAVIGATION_WHEEL_SPLINE_KERNEL=clamped\nROBOT_BUMPER_COLLISION_OFFSET_MM=170\n";
-        assert_eq!(c.import_key_values(text).unwrap(), 4);
-        assert_eq!(c.i64(SPLINE_DISCOVERY_INTERVAL_MS), 200);
+        // SPLINEDISCOVERYTASK_INTERVAL and NAVIGATION_WHEEL_SPLINE_KERNEL are retired: skipped.
+        let text = "[emss]\n# comment\nSPLINEDISCOVERYTASK_INTERVAL=200\nSPLINENAVIGATIONTASK_ALIGN_ROBOT_WITH_SPLINE_=false\nNAVIGATION_WHEEL_SPLINE_KERNEL=clamped\nNAVIGATION_NAVPOINTS_SPLINE_KERNEL=clamped\nROBOT_BUMPER_COLLISION_OFFSET_MM=170\n";
+        assert_eq!(c.import_key_values(text).unwrap(), 3);
         assert!(!c.bool(SPLINE_NAV_ALIGN));
-        assert_eq!(c.text(NAV_WHEEL_KERNEL), "clamped");
+        assert_eq!(c.choice(NAV_POINTS_KERNEL), "clamped");
         assert_eq!(c.f64(ROBOT_BUMPER_OFFSET_MM), 170.0);
     }
 
@@ -725,7 +955,7 @@ mod tests {
     fn schema_json_lists_every_setting() {
         let v: serde_json::Value = serde_json::from_str(&Config::new().schema_json()).unwrap();
         assert_eq!(v.as_array().map(|a| a.len()), Some(SCHEMA.len()));
-        assert_eq!(v[0]["key"], CONTROLLER_STOP_REQUEST_INTERVAL_MS);
+        assert_eq!(v[0]["key"], CONTROLLER_KIND.name());
         assert!(v[0]["allowed"].as_str().is_some());
     }
 }

@@ -13,7 +13,7 @@ use crate::tasks::straight_path::StraightPathMoveTask;
 use crate::tasks::test_move::{Pattern, TestMoveTask, PATTERN_NAMES};
 use crate::tasks::weighted::WeightedTask;
 use crate::tasks::{Task, TaskError};
-use crate::config::{keys, Config};
+use crate::config::{keys, Config, FloatKey};
 use nalgebra::Vector2;
 use serde::Serialize;
 
@@ -34,7 +34,7 @@ pub struct ParamSpec {
     /// Default as text; "" = required (or, for numbers, "from the settings": see `default_setting`).
     pub default: &'static str,
     /// A setting whose current value is the default, when the default is not fixed.
-    pub default_setting: Option<&'static str>,
+    pub default_setting: Option<FloatKey>,
     pub description: &'static str,
 }
 

@@ -69,7 +69,7 @@ pub struct MovementTracker {
 /// The odometry calibration the `tracker.calibration` setting asks for. `auto` applies table 7-1
 /// except when the robot's encoders are known to be exact (an emulator with noise off).
 pub fn calibration_from_config(c: &Config, exact_encoders: bool) -> Option<OdometryCalibration> {
-    match CalibrationKind::parse(c.text(keys::TRACKER_CALIBRATION)) {
+    match CalibrationKind::parse(c.choice(keys::TRACKER_CALIBRATION)) {
         Some(CalibrationKind::Auto) if exact_encoders => None,
         Some(CalibrationKind::Table7_1 | CalibrationKind::Auto) => {
             Some(OdometryCalibration::table_7_1(2.0 * c.f64(keys::ROBOT_WHEEL_OFFSET_MM)))

@@ -282,7 +282,7 @@ fn core_with_emergency_stop(start: Pose) -> Core {
 }
 
 fn core_with_settings(start: Pose, mut settings: serde_json::Value) -> Core {
-    settings[keys::EMSS_EMERGENCY_STOP_ENABLED] = serde_json::Value::Bool(true);
+    settings[keys::EMSS_EMERGENCY_STOP_ENABLED.name()] = serde_json::Value::Bool(true);
     Core::new(CoreConfig {
         start_pose: Some(start),
         tracker: Some(TrackerKind::Arc),

@@ -8,10 +8,9 @@
 //! `#[wasm_bindgen]` wrappers only turn the message into a `JsError`.
 
 use super::core::Core;
-use emss_engine::config::keys;
 use emss_engine::config::{self, Config, Value};
 use emss_engine::geometry::Pose;
-use emss_engine::navigation::{NavKernel, NavigationSettings, WheelSplines};
+use emss_engine::navigation::WheelSplines;
 use emss_engine::registry;
 use nalgebra::Vector2;
 use wasm_bindgen::prelude::*;
@@ -104,19 +103,7 @@ pub fn nav_preview(
     if points.is_empty() {
         return Ok(r#"{"curve":[],"left":[],"right":[],"path_length_mm":0}"#.into());
     }
-    let settings = NavigationSettings {
-        target_speed_mm_s: cfg.f64(keys::NAV_TARGET_SPEED_MM_S),
-        interval_ms: cfg.f64(keys::SPLINE_NAV_INTERVAL_MS),
-        wheel_offset_mm: cfg.f64(keys::ROBOT_WHEEL_OFFSET_MM),
-        max_wheel_speed_mm_s: cfg.f64(keys::ROBOT_MAX_WHEEL_SPEED_MM_S),
-        kernel: NavKernel::from_name(cfg.text(keys::NAV_POINTS_KERNEL)).unwrap_or_default(),
-        chord_length: cfg.bool(keys::NAV_CHORD_LENGTH),
-        dynamic_interval: false,
-        interval_flexibility_ms: cfg.f64(keys::NAV_DYNAMIC_INTERVAL_FLEX_MS),
-        auto_start_points: cfg.bool(keys::NAV_AUTO_START_POINTS),
-        start_pose: start,
-        tick_offset: 0,
-    };
+    let settings = emss_engine::tasks::spline_navigation::navigation_settings(cfg, None, start);
     let ws = WheelSplines::build(points, settings).map_err(|e| format!("navigation curve: {e}"))?;
     let xy = |v: Vec<Vector2<f64>>| v.into_iter().map(|p| [p.x, p.y]).collect::<Vec<_>>();
     Ok(serde_json::json!({
@@ -269,10 +256,11 @@ impl Core {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use emss_engine::config::keys;
 
     #[test]
     fn setting_text_is_validated_with_the_core_message() {
-        let key = keys::EMSS_SPEED_MM_S;
+        let key = keys::FLUID_SPEED_MM_S.name();
         let spec = config::spec(key).unwrap();
         let config::Kind::Float { max, .. } = spec.kind else {
             panic!("{key} is a float setting")
@@ -292,18 +280,18 @@ mod tests {
     #[test]
     fn json_import_is_all_or_nothing_and_normalised() {
         let ok =
-            validate_settings_json(&format!(r#"{{"{}": 300}}"#, keys::EMSS_SPEED_MM_S)).unwrap();
+            validate_settings_json(&format!(r#"{{"{}": 300}}"#, keys::FLUID_SPEED_MM_S)).unwrap();
         let v: serde_json::Value = serde_json::from_str(&ok).unwrap();
-        assert_eq!(v[keys::EMSS_SPEED_MM_S], 300.0);
+        assert_eq!(v[keys::FLUID_SPEED_MM_S.name()], 300.0);
         assert_eq!(v.as_object().unwrap().len(), 1);
         let bad = format!(
             r#"{{"{}": 300, "{}": -5}}"#,
-            keys::EMSS_SPEED_MM_S,
+            keys::FLUID_SPEED_MM_S,
             keys::CONTROLLER_WATCHDOG_MS
         );
         let e = validate_settings_json(&bad).unwrap_err();
         assert!(
-            e.contains("nothing was changed") && e.contains(keys::CONTROLLER_WATCHDOG_MS),
+            e.contains("nothing was changed") && e.contains(keys::CONTROLLER_WATCHDOG_MS.name()),
             "{e}"
         );
         assert!(validate_settings_json("not json")

@@ -23,20 +23,11 @@ impl HeatSettings {
             open_opacity: c.f64(keys::HEAT_OPACITY_OPEN_AREA) / 100.0,
             collision_opacity: c.f64(keys::HEAT_OPACITY_COLLISION) / 100.0,
             object_opacity: c.f64(keys::HEAT_OPACITY_OBJECT) / 100.0,
-            open_rgb: parse_rgb(c.text(keys::HEAT_OPEN_AREA_COLOR)).unwrap_or([0, 192, 0]),
-            collision_rgb: parse_rgb(c.text(keys::HEAT_COLLISION_AREA_COLOR)).unwrap_or([224, 0, 0]),
+            // Colours are validated on set and import (`Kind::Color`): no fallback needed here.
+            open_rgb: c.color(keys::HEAT_OPEN_AREA_COLOR),
+            collision_rgb: c.color(keys::HEAT_COLLISION_AREA_COLOR),
         }
     }
-}
-
-/// "#rrggbb" → [r, g, b].
-fn parse_rgb(s: &str) -> Option<[u8; 3]> {
-    let h = s.strip_prefix('#')?;
-    if h.len() != 6 || !h.is_ascii() {
-        return None;
-    }
-    let byte = |i: usize| u8::from_str_radix(&h[i..i + 2], 16).ok();
-    Some([byte(0)?, byte(2)?, byte(4)?])
 }
 
 #[derive(Debug)]

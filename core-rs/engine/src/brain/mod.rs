@@ -14,7 +14,7 @@
 //! Odometry is integrated per sensor frame (each frame is one reading of packets 19/20), and the
 //! tracker's moves paint the heat map's open-area trail.
 
-use crate::config::{keys, Config, Value};
+use crate::config::{keys, Applies, Config};
 use crate::controller::safety::{SafetyEvent, SafetyInput};
 use crate::controller::{
     ControlInput, Controller, ControllerError, ControllerEvent, ControllerKind, ControllerSettings, EmssMode, StopReason,
@@ -43,7 +43,7 @@ pub use heat_painter::HeatSettings;
 pub use log::{LogEntry, LogLevel, LOG_CAPACITY};
 pub use session::{KEEP_ALIVE_MS, STREAM_PACKETS};
 pub use snapshot::{BlockView, CoreSnapshot};
-pub use watchdog::{WatchdogView, DEFAULT_WATCHDOG_MS};
+pub use watchdog::WatchdogView;
 
 use heat_painter::HeatPainter;
 use intake::Intake;
@@ -128,14 +128,12 @@ impl Core {
     pub fn new(cfg: CoreConfig) -> Result<Core, CoreError> {
         let settings_error = |e: &dyn std::fmt::Display| CoreError::Settings(e.to_string());
         let mut config = Config::new();
-        // The issue asks for 200 ms; the schema's default may differ, an explicit setting wins.
-        config.set(keys::CONTROLLER_WATCHDOG_MS, Value::Int(DEFAULT_WATCHDOG_MS)).map_err(|e| settings_error(&e))?;
         if let Some(s) = &cfg.settings {
             config.import_json(&s.to_string()).map_err(|e| settings_error(&e))?;
         }
         let tracker_kind = match cfg.tracker {
             Some(k) => k,
-            None => TrackerKind::parse(config.text(keys::TRACKER_KIND)).unwrap_or(TrackerKind::Arc),
+            None => TrackerKind::parse(config.choice(keys::TRACKER_KIND)).unwrap_or(TrackerKind::Arc),
         };
         let start = cfg.start_pose.unwrap_or(Pose {
             x_mm: config.f64(keys::ROBOT_START_X_MM),
@@ -171,7 +169,7 @@ impl Core {
             cfg.controller,
             tracker_kind,
             if core.tracker.calibration().is_some() { "table 7-1" } else { "none" },
-            core.config.text(keys::TRACKER_CALIBRATION)
+            core.config.choice(keys::TRACKER_CALIBRATION)
         );
         core.log(LogLevel::Info, "core", message);
         Ok(core)
@@ -243,7 +241,7 @@ impl Core {
         if since.frames > 0 {
             self.watchdog.frame_seen(now_ms);
         }
-        let timeout_ms = self.config.f64(keys::CONTROLLER_WATCHDOG_MS);
+        let timeout_ms = self.config.i64(keys::CONTROLLER_WATCHDOG_MS) as f64;
         if let Some(detail) = self.watchdog.tick(now_ms, dt_ms, self.session.connected(), timeout_ms) {
             self.log(LogLevel::Error, "watchdog", format!("{detail}: robot stopped; release the emergency stop to drive again"));
             self.controller.emergency_stop(StopReason::Watchdog { detail });
@@ -461,6 +459,11 @@ impl Core {
     }
 
     /// Imports `{ key: value }` settings (all-or-nothing) and re-derives the components' tuning.
+    ///
+    /// What this re-derives, or reads afresh on every tick, task start or plan, is what the schema
+    /// marks `Applies::Now`; the `Applies::Connect` keys (tracker kind, start pose, the page's
+    /// controller and emulator choices) are only read when a core is created, so a change to one is
+    /// stored and logged as waiting for the next connect.
     pub fn import_settings_json(&mut self, json: &str) -> Result<usize, CoreError> {
         let mut next = self.config.clone();
         let n = next
@@ -482,7 +485,15 @@ impl Core {
                 RobotMap::from_config(&next).map_err(|e| CoreError::Settings(e.to_string()))?;
         }
         self.tracker.set_calibration(calibration_from_config(&next, self.exact_encoders));
+        let waiting: Vec<&str> = Config::schema()
+            .iter()
+            .filter(|s| s.applies == Applies::Connect && next.get(s.key) != self.config.get(s.key))
+            .map(|s| s.key)
+            .collect();
         self.config = next;
+        if !waiting.is_empty() {
+            self.log(LogLevel::Info, "core", format!("settings stored, applied at the next connect: {}", waiting.join(", ")));
+        }
         Ok(n)
     }
 
@@ -597,7 +608,7 @@ impl Core {
             mode: self.controller.mode(),
             emergency_stop: reason.is_some(),
             emergency_stop_reason: reason,
-            watchdog: self.watchdog.view(self.now_ms, self.config.f64(keys::CONTROLLER_WATCHDOG_MS)),
+            watchdog: self.watchdog.view(self.now_ms, self.config.i64(keys::CONTROLLER_WATCHDOG_MS) as f64),
             connected: self.session.connected(),
             full_mode: self.session.full_mode(),
             sensors: serde_json::to_value(&self.sensors).unwrap_or(serde_json::Value::Null),

@@ -1,11 +1,8 @@
-//! The watchdog: no valid sensor frame, or no tick, for `controller.watchdog_ms` while connected
-//! latches a stop. A Create obeys its last command until told otherwise, so a silent link or a
+//! The watchdog: no valid sensor frame, or no tick, for `controller.watchdog_ms` (whose one default,
+//! 200 ms, is the schema's) while connected latches a stop. A Create obeys its last command until told otherwise, so a silent link or a
 //! stalled host must end in a stop.
 
 use serde::{Deserialize, Serialize};
-
-/// The default timeout; the `controller.watchdog_ms` setting overrides it.
-pub const DEFAULT_WATCHDOG_MS: i64 = 200;
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct WatchdogView {

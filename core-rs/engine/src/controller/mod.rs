@@ -159,7 +159,7 @@ impl ControllerSettings {
         ControllerSettings {
             wheel_offset_mm: c.f64(keys::ROBOT_WHEEL_OFFSET_MM),
             max_wheel_mm_s: c.f64(keys::ROBOT_MAX_WHEEL_SPEED_MM_S),
-            slow_start: match c.text(keys::BLOCK_SLOW_START) {
+            slow_start: match c.choice(keys::BLOCK_SLOW_START) {
                 "linear" => SlowStart::Linear,
                 "square" => SlowStart::Square,
                 _ => SlowStart::Off,

@@ -21,7 +21,7 @@ use super::height_map::Discovered;
 use super::recovery::{freer_side_deg, Recovery};
 use crate::sensing::Senses;
 use super::{plan_cut_path, CutPlan, CutPlanSettings};
-use crate::config::{keys, Config};
+use crate::config::{keys, Config, IntKey};
 use crate::maps::exploration::{Cell, ExplorationMap};
 use crate::discovery::bounce::DiscoveryTask;
 use crate::tasks::spline_navigation::SplineNavigationTask;
@@ -105,7 +105,7 @@ impl SplineDiscoverySettings {
     /// cell; the flood here uses its own). `CutPlanSettings::check` still bounds them when planning.
     pub fn from_config(c: &Config) -> Self {
         let d = Self::default();
-        let steps = |key: &str| c.i64(key).clamp(1, i64::from(i32::MAX));
+        let steps = |key: IntKey| c.i64(key).clamp(1, i64::from(i32::MAX));
         Self {
             cell_mm: c.f64(keys::SPLINE_DISCOVERY_GRID_SIZE_MM),
             sweep_deg: c.f64(keys::SPLINE_DISCOVERY_SWEEP_ANGLE_DEG),

@@ -62,6 +62,26 @@ pub struct SplineNavigationTask {
     last_reference: Option<Pose>,
 }
 
+/// The navigation settings the Spline Navigation task plans with (and the editor's curve preview
+/// shows): `speed_mm_s` overrides `navigation.target_speed_mm_s`. The task picks the tick from
+/// elapsed time at the fixed interval, so the plan never re-plans for a jittery interval
+/// (`dynamic_interval` off, the report's NAVIGATION_DYNAMIC_INTERVAL_* are not settings here).
+pub fn navigation_settings(s: &Config, speed_mm_s: Option<f64>, start: Option<Pose>) -> NavigationSettings {
+    NavigationSettings {
+        target_speed_mm_s: speed_mm_s.unwrap_or_else(|| s.f64(keys::NAV_TARGET_SPEED_MM_S)),
+        interval_ms: s.i64(keys::SPLINE_NAV_INTERVAL_MS) as f64,
+        wheel_offset_mm: s.f64(keys::ROBOT_WHEEL_OFFSET_MM),
+        max_wheel_speed_mm_s: s.f64(keys::ROBOT_MAX_WHEEL_SPEED_MM_S),
+        kernel: NavKernel::from_name(s.choice(keys::NAV_POINTS_KERNEL)).unwrap_or_default(),
+        chord_length: s.bool(keys::NAV_CHORD_LENGTH),
+        dynamic_interval: false,
+        auto_start_points: s.bool(keys::NAV_AUTO_START_POINTS),
+        start_pose: start,
+        tick_offset: 0,
+        ..NavigationSettings::default()
+    }
+}
+
 impl SplineNavigationTask {
     /// `speed_mm_s: None` uses `navigation.target_speed_mm_s`.
     pub fn new(points_mm: Vec<Vector2<f64>>, speed_mm_s: Option<f64>) -> Result<Self, TaskError> {
@@ -94,21 +114,7 @@ impl SplineNavigationTask {
     }
 
     fn nav_settings(&self, s: &Config, start: Pose) -> NavigationSettings {
-        NavigationSettings {
-            target_speed_mm_s: self.speed_mm_s.unwrap_or_else(|| s.f64(keys::NAV_TARGET_SPEED_MM_S)),
-            interval_ms: s.f64(keys::SPLINE_NAV_INTERVAL_MS),
-            wheel_offset_mm: s.f64(keys::ROBOT_WHEEL_OFFSET_MM),
-            max_wheel_speed_mm_s: s.f64(keys::ROBOT_MAX_WHEEL_SPEED_MM_S),
-            kernel: NavKernel::from_name(s.text(keys::NAV_POINTS_KERNEL)).unwrap_or_default(),
-            chord_length: s.bool(keys::NAV_CHORD_LENGTH),
-            // The task picks the tick from elapsed time at the fixed interval, so the plan never has
-            // to re-plan for a jittery interval.
-            dynamic_interval: false,
-            interval_flexibility_ms: s.f64(keys::NAV_DYNAMIC_INTERVAL_FLEX_MS),
-            auto_start_points: s.bool(keys::NAV_AUTO_START_POINTS),
-            start_pose: Some(start),
-            tick_offset: 0,
-        }
+        navigation_settings(s, self.speed_mm_s, Some(start))
     }
 
     fn build(&mut self, s: &Config, start: Pose, points: &[Vector2<f64>]) -> Result<(), TaskError> {
@@ -193,7 +199,7 @@ impl Task for SplineNavigationTask {
 
     fn tick(&mut self, ctx: &TaskContext) -> Result<TaskStep, TaskError> {
         let s = ctx.settings;
-        let interval = s.f64(keys::SPLINE_NAV_INTERVAL_MS).max(1.0);
+        let interval = (s.i64(keys::SPLINE_NAV_INTERVAL_MS) as f64).max(1.0);
         loop {
             match &mut self.phase {
                 Phase::Start => {

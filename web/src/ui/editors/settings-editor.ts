@@ -1,5 +1,6 @@
 // The Settings Editor (report 5.3.8.4): every setting of the core's schema, grouped and searchable, one
-// field per setting with its unit and allowed range; a refused value shows the core's message beside the
+// field per setting with its unit and allowed range (a colour picker for colours) and when a change
+// takes effect (at once, or at the next connect); a refused value shows the core's message beside the
 // field and changes nothing. Reset per key and for all; export and import (JSON or report KEY=VALUE).
 import { filterSettings, groupSettings, message, type SettingSpec, type SettingsStore } from './settings-store';
 import { hIn } from '../dom';
@@ -89,10 +90,14 @@ export class SettingsEditor {
       const sel = hIn(doc, 'select');
       for (const c of s.kind.choices) sel.add(new Option(c, c));
       input = sel;
+    } else if (s.kind.type === 'color') {
+      const c = hIn(doc, 'input');
+      c.type = 'color';
+      input = c;
     } else {
       const t = hIn(doc, 'input');
       t.type = 'text';
-      t.inputMode = s.kind.type === 'text' ? 'text' : 'decimal';
+      t.inputMode = 'decimal';
       input = t;
     }
     input.setAttribute('aria-label', s.key);
@@ -101,6 +106,14 @@ export class SettingsEditor {
     const unit = hIn(doc, 'span');
     unit.className = 'ed-hint';
     unit.textContent = s.allowed;
+    const applies = hIn(doc, 'span');
+    applies.className = 'ed-applies';
+    applies.dataset.applies = s.applies;
+    applies.textContent = s.applies === 'now' ? 'now' : 'at connect';
+    applies.title = s.applies === 'now'
+      ? 'Takes effect at once: the running core uses the new value without reconnecting.'
+      : 'Takes effect at the next connect: the core reads it only when it is created.';
+    row.dataset.applies = s.applies;
     const reset = this.button('↺', () => this.store.reset(s.key), '', `Reset ${s.key} to ${String(s.default)}`);
     const error = hIn(doc, 'div');
     error.className = 'ed-error';
@@ -108,6 +121,7 @@ export class SettingsEditor {
     const desc = hIn(doc, 'div');
     desc.className = 'ed-desc';
     desc.textContent = s.description + (s.report_name ? ` — report: ${s.report_name}` : '');
+    unit.append(' · ', applies);
     row.append(name, input, unit, reset, desc, error);
     this.rows.set(s.key, { input, error, row });
     this.showValue(s.key);

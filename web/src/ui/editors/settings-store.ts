@@ -10,7 +10,14 @@ export type SettingKind =
   | { type: 'int'; min: number; max: number }
   | { type: 'float'; min: number; max: number }
   | { type: 'choice'; choices: string[] }
-  | { type: 'text'; max_len: number };
+  /** `#rrggbb`; the core refuses anything else. */
+  | { type: 'color' };
+
+/**
+ * When a change takes effect: `now` in the running core (no reconnect), or at the next `connect`
+ * (read only when a core is created). The core's schema says which, true to what the Core does.
+ */
+export type SettingApplies = 'now' | 'connect';
 
 /** One row of the core's schema (`config::SettingSpec` + `value` and `allowed`). */
 export interface SettingSpec {
@@ -20,6 +27,7 @@ export interface SettingSpec {
   unit: string;
   kind: SettingKind;
   default: SettingValue;
+  applies: SettingApplies;
   description: string;
   allowed: string;
 }

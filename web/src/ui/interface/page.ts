@@ -18,8 +18,8 @@ import type { Scene } from './viewport/layers';
 import { Viewport } from './viewport/viewport';
 import type { PageHandle } from '../../app/routes';
 import { Editors } from '../editors/editors';
+import { PAGE_KEYS, PageSettings } from './page-settings';
 
-export const GRID_SIZE_MM = 500;
 const DEFAULT_ROOM_MM = 10_000;
 
 /** The shell's page entry (app/routes.ts). The page stays mounted while hidden: the robot keeps its link. */
@@ -37,6 +37,10 @@ class InterfacePage {
   private readonly joystick = new JoystickWidget(document);
   private readonly driver: Driver;
   private readonly editors: Editors;
+  /** The page's controls that are core settings; set once the settings are loaded. */
+  private pageSettings: PageSettings | null = null;
+  /** Settles once the setting controls are bound (or the settings could not load). */
+  private readonly bound: Promise<void>;
   private readonly viewports: Viewport[] = [];
   private readonly popouts = new Set<Window>();
   private maps: BundledMap[] = [];
@@ -53,10 +57,13 @@ class InterfacePage {
   private readonly mapSel = select([], 'Map');
   private readonly ownFile = h('input', { type: 'file', accept: 'image/png', 'aria-label': 'Own map PNG' });
   private readonly ownScale = numberInput(50, 1, 1000, 1, 'Own map mm per pixel');
-  private readonly noiseBox = h('input', { type: 'checkbox', 'aria-label': 'Odometry noise' });
+  // The controls below that are settings start empty and disabled: `bindSettings` shows the user's
+  // settings in them once loaded (the schema in core-rs/engine/src/config.rs holds the defaults).
+  private readonly noiseBox = h('input', { type: 'checkbox', 'aria-label': 'Odometry noise', disabled: '' });
+  private readonly seedInput = settingInput(1, 'Emulator noise seed');
   private readonly portSel = select([['new', 'Choose a port…']], 'Serial port');
-  private readonly controllerSel = select([['emss', 'Emss Controller'], ['fluid', 'Fluid Drive'], ['block', 'Block Drive']], 'Controller', 'emss');
-  private readonly trackerSel = select([['arc', 'Arc (exact)'], ['raw', 'Raw (report)']], 'Movement tracker', 'arc');
+  private readonly controllerSel = select([['emss', 'Emss Controller'], ['fluid', 'Fluid Drive'], ['block', 'Block Drive']], 'Controller');
+  private readonly trackerSel = select([['arc', 'Arc (exact)'], ['raw', 'Raw (report)']], 'Movement tracker');
   private readonly fullBox = h('input', { type: 'checkbox', 'aria-label': 'Full mode' });
   private readonly connectBtn = btn('Connect', () => void this.connect(), { id: 'connect' });
   private readonly disconnectBtn = btn('Disconnect', () => this.disconnect(), { id: 'disconnect' });
@@ -65,12 +72,12 @@ class InterfacePage {
   private readonly estopBtn = btn('E-STOP', () => this.emergencyStop(), { class: 'estop', id: 'estop', title: 'Emergency stop (Space or Escape)' });
   private readonly releaseBtn = btn('Release E-STOP / resume', () => this.release(), { id: 'release-estop' });
   private readonly exclusiveBox = h('input', { type: 'checkbox', 'aria-label': 'Exclusive yokes' });
-  private readonly accel = numberInput(2.5, 0, 50, 0.5, 'Acceleration (yoke per second, 0 = none)');
-  private readonly decel = numberInput(5, 0, 50, 0.5, 'Deceleration (yoke per second, 0 = none)');
-  private readonly blockDist = numberInput(500, 10, 5000, 10, 'Block distance mm');
-  private readonly blockAngle = numberInput(90, 1, 360, 1, 'Block angle deg');
-  private readonly blockSpeed = numberInput(200, 10, 500, 10, 'Block speed mm/s');
-  private readonly blockTurnSpeed = numberInput(45, 5, 180, 5, 'Block turn speed deg/s');
+  private readonly accel = settingInput(0.5, 'Acceleration (yoke per second, 0 = none)');
+  private readonly decel = settingInput(0.5, 'Deceleration (yoke per second, 0 = none)');
+  private readonly blockDist = settingInput(10, 'Block distance mm');
+  private readonly blockAngle = settingInput(1, 'Block angle deg');
+  private readonly blockSpeed = settingInput(10, 'Block speed mm/s');
+  private readonly blockTurnSpeed = settingInput(5, 'Block turn speed deg/s');
   private readonly readout = h('div', { class: 'row', id: 'readout' });
   private readonly views = h('div', { class: 'views' });
   private readonly panelBox: HTMLElement;
@@ -97,6 +104,7 @@ class InterfacePage {
     this.panelBox = h('div', { class: 'data' });
     this.layout();
     this.addViewport();
+    this.bound = this.bindSettings();
     void this.init();
     this.raf = requestAnimationFrame((t) => this.frame(t));
     document.addEventListener('visibilitychange', () => {
@@ -124,18 +132,14 @@ class InterfacePage {
       if (!ok) this.fullBox.checked = false;
     });
     this.exclusiveBox.addEventListener('change', () => (this.joystick.exclusive = this.exclusiveBox.checked));
-    const ramp = (): void => {
-      this.driver.settings = { accel_per_s: Number(this.accel.value) || 0, decel_per_s: Number(this.decel.value) || 0 };
-    };
-    this.accel.addEventListener('change', ramp);
-    this.decel.addEventListener('change', ramp);
     this.transportSel.addEventListener('change', () => this.showTransportOptions());
     this.controllerSel.addEventListener('change', () => this.showControllerPanels());
 
     const emuOpts = h('div', { id: 'emulator-options' },
       h('div', { class: 'row' }, labelled('Map ', this.mapSel)),
       h('div', { class: 'row' }, labelled('Own PNG ', this.ownFile)),
-      h('div', { class: 'row' }, labelled('Scale ', this.ownScale), 'mm/px', labelled('', this.noiseBox), 'odometry noise'),
+      h('div', { class: 'row' }, labelled('Scale ', this.ownScale), 'mm/px'),
+      h('div', { class: 'row' }, labelled('', this.noiseBox), 'odometry noise', labelled(', seed ', this.seedInput)),
     );
     const serialOpts = h('div', { id: 'serial-options', hidden: '' },
       h('div', { class: 'row' }, labelled('Port ', this.portSel)),
@@ -210,7 +214,31 @@ class InterfacePage {
     if (serial) void this.refreshPorts();
   }
 
+  /** The page's setting controls show the user's settings and save changes (page-settings.ts). */
+  private async bindSettings(): Promise<void> {
+    await this.editors.ready;
+    const store = this.editors.store;
+    if (!store) return; // the editors say why the core could not load
+    const ps = new PageSettings(store, (msg) => this.log('warning', msg));
+    const ramp = (): void => {
+      this.driver.settings = { accel_per_s: ps.number(PAGE_KEYS.accel), decel_per_s: ps.number(PAGE_KEYS.decel) };
+    };
+    ps.bind(this.controllerSel, PAGE_KEYS.controller, () => this.showControllerPanels());
+    ps.bind(this.trackerSel, PAGE_KEYS.tracker);
+    ps.bind(this.noiseBox, PAGE_KEYS.noise);
+    ps.bind(this.seedInput, PAGE_KEYS.seed);
+    ps.bind(this.accel, PAGE_KEYS.accel, ramp);
+    ps.bind(this.decel, PAGE_KEYS.decel, ramp);
+    ps.bind(this.blockDist, PAGE_KEYS.blockDistance);
+    ps.bind(this.blockSpeed, PAGE_KEYS.blockSpeed);
+    ps.bind(this.blockAngle, PAGE_KEYS.blockAngle);
+    ps.bind(this.blockTurnSpeed, PAGE_KEYS.blockTurnSpeed);
+    this.pageSettings = ps;
+    this.setConnected(this.session.link === 'connected' || this.session.link === 'connecting');
+  }
+
   private async init(): Promise<void> {
+    await this.bound;
     const serial = serialOf(navigator) as (ReturnType<typeof serialOf> & EventTarget) | null;
     if (serial && 'addEventListener' in serial) {
       serial.addEventListener('connect', () => void this.refreshPorts());
@@ -249,9 +277,11 @@ class InterfacePage {
 
   // ── connection ───────────────────────────────────────────────────────────
   private settings(): CoreSettings {
+    const ps = this.pageSettings;
+    if (!ps) throw new Error('the core\'s settings are not loaded, so no core can be created');
     return {
-      controller: this.controllerSel.value as ControllerKind,
-      tracker: this.trackerSel.value as TrackerKind,
+      controller: ps.text(PAGE_KEYS.controller) as ControllerKind,
+      tracker: ps.text(PAGE_KEYS.tracker) as TrackerKind,
       fullMode: this.fullBox.checked,
       settings: this.editors.coreSettings(),
     };
@@ -261,6 +291,7 @@ class InterfacePage {
     this.setBanner('');
     this.connectBtn.disabled = true;
     await this.editors.ready; // the saved settings shape the core that is created
+    await this.bound;
     try {
       if (this.transportSel.value === 'serial') await this.connectSerial();
       else await this.connectEmulator();
@@ -293,7 +324,9 @@ class InterfacePage {
       plan = await loadBundled(m);
     }
     this.log('info', `Emulator on ${plan.name} (${plan.width_px}×${plan.height_px} px at ${plan.mm_per_px} mm/px)`);
-    await this.session.connectEmulator(plan, this.settings(), 1, this.noiseBox.checked);
+    const ps = this.pageSettings;
+    const settings = this.settings();
+    await this.session.connectEmulator(plan, settings, ps!.number(PAGE_KEYS.seed), ps!.bool(PAGE_KEYS.noise));
   }
 
   private disconnect(): void {
@@ -321,8 +354,12 @@ class InterfacePage {
     this.connectBtn.disabled = on;
     this.disconnectBtn.disabled = !on;
     // Controller and tracker are chosen while disconnected (they shape the core that is created).
-    for (const c of [this.transportSel, this.controllerSel, this.trackerSel, this.fullBox, this.mapSel, this.ownFile, this.ownScale, this.portSel]) {
+    for (const c of [this.transportSel, this.fullBox, this.mapSel, this.ownFile, this.ownScale, this.portSel]) {
       c.disabled = on;
+    }
+    // The settings read at connect; before the settings are loaded they stay disabled.
+    for (const c of [this.controllerSel, this.trackerSel, this.noiseBox, this.seedInput]) {
+      c.disabled = on || !this.pageSettings;
     }
   }
 
@@ -360,10 +397,12 @@ class InterfacePage {
   }
 
   private block(kind: 'move' | 'turn', sign: number): void {
+    const ps = this.pageSettings;
+    if (!ps) return;
     if (kind === 'move') {
-      this.session.send({ type: 'block-move', distance_mm: sign * Number(this.blockDist.value), speed_mm_s: Number(this.blockSpeed.value) });
+      this.session.send({ type: 'block-move', distance_mm: sign * ps.number(PAGE_KEYS.blockDistance), speed_mm_s: ps.number(PAGE_KEYS.blockSpeed) });
     } else {
-      this.session.send({ type: 'block-turn', angle_deg: sign * Number(this.blockAngle.value), speed_deg_s: Number(this.blockTurnSpeed.value) });
+      this.session.send({ type: 'block-turn', angle_deg: sign * ps.number(PAGE_KEYS.blockAngle), speed_deg_s: ps.number(PAGE_KEYS.blockTurnSpeed) });
     }
   }
 
@@ -374,7 +413,7 @@ class InterfacePage {
     const snap = s.snapshot;
     const emulating = !!plan;
     return {
-      grid_mm: GRID_SIZE_MM,
+      grid_mm: this.pageSettings?.number(PAGE_KEYS.grid) ?? NaN,
       width_mm: plan ? plan.width_px * plan.mm_per_px : DEFAULT_ROOM_MM,
       height_mm: plan ? plan.height_px * plan.mm_per_px : DEFAULT_ROOM_MM,
       physical: plan ? { image: plan.image, mm_per_px: plan.mm_per_px } : null,
@@ -494,6 +533,11 @@ class InterfacePage {
 interface WakeLockLike {
   release(): Promise<void>;
   addEventListener?(type: 'release', cb: () => void): void;
+}
+
+/** A number input for a setting: empty and disabled until `PageSettings.bind` fills in the value and range. */
+function settingInput(step: number, aria: string): HTMLInputElement {
+  return h('input', { type: 'number', step: String(step), 'aria-label': aria, disabled: '' });
 }
 
 function hex4(n: number): string {

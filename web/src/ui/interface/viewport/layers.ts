@@ -27,6 +27,7 @@ export interface Scene {
 
 export function drawGrid(ctx: Ctx, c: Camera, s: Scene): void {
   // Thin the grid so lines stay at least 8 px apart at any zoom.
+  if (!(s.grid_mm > 0)) return; // the grid size (a setting) is not loaded yet
   let step = s.grid_mm;
   while (step * c.px_per_mm < 8) step *= 5;
   const [x0, y0] = [c.cx_mm - c.width_px / 2 / c.px_per_mm, c.cy_mm - c.height_px / 2 / c.px_per_mm];
