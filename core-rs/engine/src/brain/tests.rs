@@ -509,3 +509,49 @@ fn auto_calibration_follows_the_page_s_exact_encoders_flag() {
         .unwrap_or_default();
     assert!(err.contains("kalman") && err.contains("table_7_1"), "{err}");
 }
+
+/// `applies: now` is true: a setting imported into a running core changes what it does from the
+/// next tick, with no reconnect; `applies: connect` ones are stored and wait for the next core.
+#[test]
+fn now_settings_change_the_running_core_and_connect_settings_wait() {
+    let mut c = connected();
+    c.set_joystick(0.0, 1.0).unwrap();
+    c.on_serial_bytes(&frame_bytes(&quiet_frame()));
+    assert_eq!(drives(&c.tick(15.0)), vec![(300, 300)]);
+    // Fluid speed (now): the held joystick drives slower from the next tick.
+    assert_eq!(crate::config::spec("fluid_drive.speed_mm_s").unwrap().applies, Applies::Now);
+    c.import_settings_json(r#"{"fluid_drive.speed_mm_s": 150}"#).unwrap();
+    c.on_serial_bytes(&frame_bytes(&quiet_frame()));
+    assert_eq!(drives(&c.tick(30.0)), vec![(150, 150)]);
+    // Watchdog (now): a longer limit lets 300 ms of silence pass, and trips past it.
+    c.import_settings_json(r#"{"controller.watchdog_ms": 400}"#).unwrap();
+    for t in [100.0, 200.0, 330.0, 420.0] {
+        assert!(drives(&c.tick(t)).is_empty(), "t={t}");
+    }
+    assert_eq!(drives(&c.tick(450.0)), vec![(0, 0)]);
+    assert_eq!(c.snapshot().watchdog.timeout_ms, 400.0);
+    // Heat colour (now), and a bad colour is refused with nothing changed.
+    c.import_settings_json(r##"{"heat_map.open_area_color": "#0000FF"}"##).unwrap();
+    assert_eq!(c.heat_colors().0, [0, 0, 255]);
+    let e = c.import_settings_json(r#"{"heat_map.open_area_color": "blue"}"#).unwrap_err().to_string();
+    assert!(e.contains("\"blue\"") && e.contains("#rrggbb"), "{e}");
+    assert_eq!(c.heat_colors().0, [0, 0, 255]);
+    // Tracker kind (connect): stored, logged as waiting, and only a new core uses it.
+    assert_eq!(crate::config::spec("tracker.kind").unwrap().applies, Applies::Connect);
+    let before = c.tracker().kind();
+    c.import_settings_json(r#"{"tracker.kind": "raw"}"#).unwrap();
+    assert_eq!(c.tracker().kind(), before);
+    assert_eq!(c.config().choice(keys::TRACKER_KIND), "raw");
+    assert!(c.snapshot().log.iter().any(|l| l.message.contains("next connect: tracker.kind")));
+    let next = Core::new(CoreConfig { settings: Some(serde_json::json!({ "tracker.kind": "raw" })), ..Default::default() }).unwrap();
+    assert_eq!(next.tracker().kind(), TrackerKind::Raw);
+}
+
+/// The watchdog's one default is the schema's.
+#[test]
+fn the_watchdog_default_is_the_schema_s() {
+    let mut c = core();
+    let schema = crate::config::spec("controller.watchdog_ms").unwrap().default;
+    assert_eq!(schema, crate::config::DefaultValue::Int(200));
+    assert_eq!(c.snapshot().watchdog.timeout_ms, 200.0);
+}
