@@ -23,7 +23,7 @@ class MemoryStorage implements KeyValueStorage {
   }
 }
 
-const SPEED = 'emss_controller.speed_mm_s';
+const SPEED = 'fluid_drive.speed_mm_s';
 const WATCHDOG = 'controller.watchdog_ms';
 
 function floatSpec(store: SettingsStore, key: string) {
@@ -122,7 +122,7 @@ describe('settings store', () => {
     const st = new SettingsStore(wasm, storage);
     const seen: Record<string, unknown>[] = [];
     st.onChange((c) => seen.push(c));
-    st.set(SPEED, '300');
+    st.set(SPEED, '310'); // not the default (fluid_drive.speed_mm_s is 300)
     st.set(WATCHDOG, '900');
     st.reset(SPEED);
     expect(st.value(SPEED)).toBe(st.spec(SPEED)!.default);
@@ -131,6 +131,26 @@ describe('settings store', () => {
     expect(st.overridesCopy()).toEqual({});
     expect(storage.getItem(STORAGE_KEY)).toBeNull();
     expect(seen.at(-1)).toEqual({ [WATCHDOG]: st.spec(WATCHDOG)!.default });
+  });
+
+  it('colours are their own kind: #rrggbb, a bad one refused naming the value and the form', () => {
+    const st = new SettingsStore(wasm, new MemoryStorage());
+    const key = 'heat_map.open_area_color';
+    expect(st.spec(key)!.kind).toEqual({ type: 'color' });
+    expect(st.set(key, '#12AB34')).toEqual({ ok: true, value: '#12ab34' });
+    const bad = st.set(key, 'green');
+    expect(bad.ok).toBe(false);
+    if (!bad.ok) expect(bad.error).toMatch(/"green".*#rrggbb/);
+    expect(st.value(key)).toBe('#12ab34');
+    expect(st.importJson(JSON.stringify({ [key]: '#00c00' })).ok).toBe(false);
+  });
+
+  it('every setting says whether it applies now or at the next connect', () => {
+    const st = new SettingsStore(wasm, new MemoryStorage());
+    for (const s of st.schema) expect(['now', 'connect']).toContain(s.applies);
+    expect(st.spec(WATCHDOG)!.applies).toBe('now');
+    expect(st.spec('tracker.kind')!.applies).toBe('connect');
+    expect(st.spec('emulator.seed')!.applies).toBe('connect');
   });
 
   it('search matches key, report name and description words; groups keep schema order', () => {

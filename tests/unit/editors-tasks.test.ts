@@ -72,7 +72,7 @@ describe('editor commands on the real Core', () => {
       expect(() => runEditorCommand(core, { cmd: 'add-task', name: 'test-move', params: { speed_mm_s: 900 } })).toThrow(/900.*\[20, 500\] mm\/s/);
       expect(() => runEditorCommand(core, { cmd: 'add-task', name: 'dance', params: {} })).toThrow(/dance.*spline-navigation/);
       expect(() => runEditorCommand(core, { cmd: 'add-task', name: 'spline-navigation', params: {} })).toThrow(/nav/);
-      expect(runEditorCommand(core, { cmd: 'set-setting', key: 'emss_controller.speed_mm_s', text: '250' })).toBe(250);
+      expect(runEditorCommand(core, { cmd: 'set-setting', key: 'fluid_drive.speed_mm_s', text: '250' })).toBe(250);
       expect(() => runEditorCommand(core, { cmd: 'set-setting', key: 'controller.watchdog_ms', text: '5' })).toThrow(/controller\.watchdog_ms.*5/);
       expect(() => runEditorCommand(core, { cmd: 'import-settings', json: '{"controller.watchdog_ms": 5}' })).toThrow(/nothing was changed/);
       const env = runEditorCommand(core, { cmd: 'env-info', x_mm: 100, y_mm: 100 }) as { open: number; collision: number };
