@@ -496,7 +496,7 @@ class InterfacePage {
       `Tracked x ${p.x_mm.toFixed(0)} mm, y ${p.y_mm.toFixed(0)} mm, θ ${p.heading_deg.toFixed(1)}° · ` +
       `wheels L ${s.wheels.left_mm_s.toFixed(0)} R ${s.wheels.right_mm_s.toFixed(0)} mm/s · mode ${s.mode}`;
     const wd = s.watchdog;
-    if (wd?.tripped) this.setBanner(`Watchdog stop: ${wd.reason ?? 'no sensor frame for 200 ms'}. Press “Release E-STOP / resume” to drive again.`);
+    if (wd?.tripped) this.setBanner(`Watchdog stop: ${wd.reason ?? 'no sensor frame within controller.watchdog_ms'}. Press “Release E-STOP / resume” to drive again.`);
     else if (s.emergency_stop) this.setBanner('Emergency stop is active. Press “Release E-STOP / resume” to drive again.');
     else if (!this.estopActive && this.banner.textContent?.startsWith('Emergency')) this.setBanner('');
   }
