@@ -159,4 +159,23 @@ describe('editors on the emulator', () => {
     expect(await page.evaluate(() => localStorage.getItem('emss.settings.v1'))).toBeNull();
     expect(app.errors).toEqual([]);
   });
+
+  it('shows when each setting applies, colours as a colour input, and the page controls are settings', async () => {
+    app = await openConnected('turtlebot3_world');
+    const { page } = app;
+    await page.click('#settings-editor > summary');
+    const applies = (key: string) => page.getAttribute(`#settings-editor [data-key="${key}"] .ed-applies`, 'data-applies');
+    expect(await applies('controller.watchdog_ms')).toBe('now');
+    expect(await applies('tracker.kind')).toBe('connect');
+    expect(await page.locator('#settings-editor input[type=color][data-setting="heat_map.open_area_color"]').inputValue()).toBe('#00c000');
+    // The page's block distance is the setting: changed on the page, it shows in the editor and is saved.
+    const dist = page.locator('input[aria-label="Block distance mm"]');
+    expect(await dist.inputValue()).toBe('500');
+    await dist.fill('700');
+    await dist.dispatchEvent('change');
+    await page.fill('#settings-editor input[type=search]', 'block distance');
+    await expect.poll(() => page.locator('#settings-editor input[data-setting="block_drive.distance_mm"]').inputValue()).toBe('700');
+    expect(JSON.parse((await page.evaluate(() => localStorage.getItem('emss.settings.v1')))!)).toEqual({ 'block_drive.distance_mm': 700 });
+    expect(app.errors).toEqual([]);
+  });
 });
