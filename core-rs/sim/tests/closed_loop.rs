@@ -214,7 +214,7 @@ fn a_glancing_bump_into_a_wall_stops_the_robot_and_paints_red() {
 fn with_emergency_stop(start: Pose) -> ClosedLoopBuilder {
     ClosedLoop::at(start)
         .tracker(TrackerKind::Arc)
-        .settings(serde_json::json!({ keys::EMSS_EMERGENCY_STOP_ENABLED: true }))
+        .settings(serde_json::json!({ keys::EMSS_EMERGENCY_STOP_ENABLED.name(): true }))
 }
 
 fn kv(pairs: &[(&str, &str)]) -> Vec<(String, String)> {
@@ -238,7 +238,7 @@ fn discovery_bounces_for_two_minutes_with_the_emergency_stop_on_without_being_in
     // every wall of the empty test room before touching one (0 bumps in 120 s). A 10° detour and
     // a 150 mm range make it leave walls at grazing angles, so the bumper's side finds them.
     let mut lp = with_emergency_stop(start)
-        .settings(serde_json::json!({ keys::DISCOVERY_DETOUR_ANGLE_DEG: 10.0, keys::DISCOVERY_RANGE_MM: 150.0 }))
+        .settings(serde_json::json!({ keys::DISCOVERY_DETOUR_ANGLE_DEG.name(): 10.0, keys::DISCOVERY_RANGE_MM.name(): 150.0 }))
         .build()
         .unwrap();
     lp.connect();
@@ -377,7 +377,7 @@ fn discovery_with_a_range_below_the_ir_buffer_turns_instead_of_stalling_in_front
         heading_deg: 0.0,
     };
     let mut lp = with_emergency_stop(start)
-        .settings(serde_json::json!({ keys::DISCOVERY_RANGE_MM: 50.0 }))
+        .settings(serde_json::json!({ keys::DISCOVERY_RANGE_MM.name(): 50.0 }))
         .build()
         .unwrap();
     lp.connect();
@@ -487,7 +487,7 @@ fn drift_with_noise(calibration: &str, seed: u64) -> (f64, f64) {
         .seed(seed)
         .noise(true)
         .tracker(TrackerKind::Arc)
-        .settings(serde_json::json!({ keys::TRACKER_CALIBRATION: calibration }))
+        .settings(serde_json::json!({ keys::TRACKER_CALIBRATION.name(): calibration }))
         .build()
         .unwrap();
     lp.connect();
