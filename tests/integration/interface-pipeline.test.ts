@@ -8,6 +8,7 @@ import { CoreLoop } from '../../web/src/runtime/core-loop';
 import { MessagePortTransport } from '../../web/src/transport/emulator';
 import type { CoreSnapshot, EmulatorLike, PortMessage } from '../../web/src/core/types';
 import type { FromCore } from '../../web/src/runtime/messages';
+import { RESEND_MS } from '../../web/src/ui/interface/drive/driver';
 
 const MM_PER_PX = 20;
 const SIZE_PX = 200; // a 4 m × 4 m room
@@ -71,10 +72,25 @@ class Rig {
     await this.run(200);
   }
 
+  private held: { x: number; y: number } | null = null;
+  private heldSentAt = 0;
+
+  /** Holds the joystick as the page's driver does: repeated every RESEND_MS (the Core's dead-man). */
+  holdJoystick(x: number, y: number): void {
+    this.held = x || y ? { x, y } : null;
+    this.heldSentAt = this.t;
+    this.loop.command((c) => c.setJoystick(x, y));
+  }
+
   /** Simulated time in 15 ms steps: the emulator speaks, the messages are delivered, timers fire. */
   async run(ms: number): Promise<void> {
     for (let done = 0; done < ms; done += 15) {
       this.t += 15;
+      if (this.held && this.t - this.heldSentAt >= RESEND_MS) {
+        const { x, y } = this.held;
+        this.heldSentAt = this.t;
+        this.loop.command((c) => c.setJoystick(x, y));
+      }
       const out = this.emu.advance(15);
       if (out.length && !this.unplugged) this.emuPort.postMessage({ type: 'bytes', bytes: out } satisfies PortMessage);
       await new Promise((r) => setImmediate(r));
@@ -108,14 +124,14 @@ describe('core worker loop + WASM Core + WASM Emulator', () => {
     if (!available) return ctx.skip();
     const rig = new Rig();
     await rig.start();
-    rig.loop.command((c) => c.setJoystick(0, 1));
+    rig.holdJoystick(0, 1);
     let said = 0;
     for (let i = 0; i < 1000 / 15; i++) {
       await rig.run(15);
       const w = rig.snap().wheels;
       said += ((w.left_mm_s + w.right_mm_s) / 2) * 0.015;
     }
-    rig.loop.command((c) => c.setJoystick(0, 0));
+    rig.holdJoystick(0, 0);
     await rig.run(300);
     const s = rig.snap();
     const truth = rig.emu.truePose();
@@ -132,7 +148,7 @@ describe('core worker loop + WASM Core + WASM Emulator', () => {
     if (!available) return ctx.skip();
     const rig = new Rig();
     await rig.start();
-    rig.loop.command((c) => c.setJoystick(0, 1));
+    rig.holdJoystick(0, 1);
     let maxX = 0;
     for (let i = 0; i < 40 && rig.snap().frames >= 0; i++) {
       await rig.run(500);
@@ -164,7 +180,7 @@ describe('core worker loop + WASM Core + WASM Emulator', () => {
     if (!available) return ctx.skip();
     const rig = new Rig();
     await rig.start();
-    rig.loop.command((c) => c.setJoystick(0, 1));
+    rig.holdJoystick(0, 1);
     for (let i = 0; i < 40; i++) {
       await rig.run(500);
       const w = rig.snap().wheels;
@@ -207,7 +223,7 @@ describe('core worker loop + WASM Core + WASM Emulator', () => {
     if (!available) return ctx.skip();
     const rig = new Rig();
     await rig.start();
-    rig.loop.command((c) => c.setJoystick(0, 1));
+    rig.holdJoystick(0, 1);
     await rig.run(500);
     rig.loop.command((c) => c.emergencyStop());
     await rig.run(60);
@@ -236,7 +252,7 @@ describe('core worker loop + WASM Core + WASM Emulator', () => {
     if (!available) return ctx.skip();
     const rig = new Rig();
     await rig.start();
-    rig.loop.command((c) => c.setJoystick(0, 1));
+    rig.holdJoystick(0, 1);
     await rig.run(300);
     rig.unplugged = true;
     await rig.run(400);
