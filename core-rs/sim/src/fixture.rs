@@ -140,14 +140,21 @@ impl ClosedLoop {
         Ok(())
     }
 
-    /// One 15 ms frame. Returns the bytes the robot sent (already fed to the Core).
-    pub fn step(&mut self) -> Vec<u8> {
+    /// The robot's half of a step: 15 ms of the emulator, the Core's clock and the held joystick.
+    /// Returns the robot's bytes and the Core time to tick at; [`ClosedLoop::step`] does the rest.
+    pub fn advance_robot(&mut self) -> (Vec<u8>, f64) {
         let from_robot = self.emu.advance(STEP_MS);
         self.t_ms += STEP_MS;
         if let Some((x, y)) = self.held_joystick {
             // A refused repeat (an emergency stop, a block controller) is what the Core decided.
             let _ = self.core.set_joystick(x, y);
         }
+        (from_robot, self.t_ms)
+    }
+
+    /// One 15 ms frame. Returns the bytes the robot sent (already fed to the Core).
+    pub fn step(&mut self) -> Vec<u8> {
+        let (from_robot, _) = self.advance_robot();
         self.core.on_serial_bytes(&from_robot);
         let to_robot = self.core.tick(self.t_ms);
         self.emu.write(&to_robot);

@@ -5,6 +5,7 @@ pub mod navigation;
 pub mod emulator;
 pub mod oi;
 pub mod tasks;
+pub mod tick_budget;
 
 /// One named workload. `run` does one iteration and returns a value derived from the work, so the
 /// optimiser cannot drop it. `unit` says what one iteration is (for the printed table).

@@ -1,6 +1,7 @@
 //! Native side of `npm run bench`: times every workload and prints one JSON line per workload, so the
 //! Node script can put native and WASM figures side by side.
 //! Usage: emss-bench [--min-ms N] [name …]
+//!        emss-bench --ticks [simulated s]   the Core's step times during exploration on nav2_depot
 
 use std::time::Instant;
 
@@ -8,6 +9,21 @@ fn main() {
     let args: Vec<String> = std::env::args().skip(1).collect();
     let mut min_ms = 1000.0;
     let mut names = Vec::new();
+    if args.first().is_some_and(|a| a == "--ticks") {
+        let sim_s = args.get(1).and_then(|v| v.parse().ok()).unwrap_or(1800.0);
+        let started = Instant::now();
+        let mut now_ms = || started.elapsed().as_secs_f64() * 1000.0;
+        for task in ["spline-discovery", "frontier"] {
+            match emss_sim::bench::tick_budget::exploration_tick_times(task, sim_s, &mut now_ms) {
+                Ok(t) => println!("{}", serde_json::to_string(&t).unwrap_or_default()),
+                Err(e) => {
+                    eprintln!("emss-bench: {task}: {e}");
+                    std::process::exit(1)
+                }
+            }
+        }
+        return;
+    }
     let mut it = args.iter();
     while let Some(a) = it.next() {
         if a == "--min-ms" {

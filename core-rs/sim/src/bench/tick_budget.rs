@@ -1,0 +1,58 @@
+//! The tick budget: how long one 15 ms step of the Core (its serial bytes in, then `tick`) takes
+//! while an exploration task plans on the largest bundled floor plan. Safety (the watchdog, an
+//! E-STOP, a cliff) is handled inside `tick`, so a slow tick delays it; the budget is 10 ms.
+//! The caller passes the clock (native `Instant`, or `performance.now()` in WASM).
+
+use crate::fixture::ClosedLoop;
+use emss_emulator::physical::PhysicalMap;
+use emss_engine::geometry::Pose;
+
+const DEPOT_PNG: &[u8] = include_bytes!("../../../../public/maps/nav2_depot.png");
+const DEPOT_MM_PER_PX: f64 = 50.0;
+/// nav2_depot's listed start (index.json).
+const DEPOT_START: Pose = Pose { x_mm: 14675.0, y_mm: 7475.0, heading_deg: 0.0 };
+
+/// Step times of one run, ms.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct TickTimes {
+    pub task: &'static str,
+    pub steps: usize,
+    pub median_ms: f64,
+    pub p99_ms: f64,
+    pub max_ms: f64,
+    /// Simulated time of the slowest step, s.
+    pub max_at_s: f64,
+}
+
+/// Runs `task` on nav2_depot (noise on, seed 1) for `sim_s` simulated seconds, timing every step's
+/// Core work with `now_ms`.
+pub fn exploration_tick_times(task: &'static str, sim_s: f64, now_ms: &mut dyn FnMut() -> f64) -> Result<TickTimes, String> {
+    let map = PhysicalMap::from_png(DEPOT_PNG, DEPOT_MM_PER_PX).map_err(|e| e.to_string())?;
+    let mut lp = ClosedLoop::at(DEPOT_START).map(map).noise(true).seed(1).build().map_err(|e| e.to_string())?;
+    lp.connect();
+    lp.run_ms(90.0, |_| {});
+    lp.core.add_task(task, &[], &[]).map_err(|e| e.to_string())?;
+    lp.core.tasks_mut().start();
+    let steps = (sim_s * 1000.0 / crate::fixture::STEP_MS) as usize;
+    let mut times = Vec::with_capacity(steps);
+    let (mut max_ms, mut max_at_s) = (0.0, 0.0);
+    for _ in 0..steps {
+        let (from_robot, t) = lp.advance_robot();
+        let started = now_ms();
+        lp.core.on_serial_bytes(&from_robot);
+        let to_robot = lp.core.tick(t);
+        let took = now_ms() - started;
+        lp.emu.write(&to_robot);
+        if took > max_ms {
+            max_ms = took;
+            max_at_s = t / 1000.0;
+        }
+        times.push(took);
+        if lp.core.tasks().running().is_none() {
+            break;
+        }
+    }
+    times.sort_by(f64::total_cmp);
+    let at = |q: f64| times.get(((times.len() as f64 - 1.0) * q).round() as usize).copied().unwrap_or(0.0);
+    Ok(TickTimes { task, steps: times.len(), median_ms: at(0.5), p99_ms: at(0.99), max_ms, max_at_s })
+}
