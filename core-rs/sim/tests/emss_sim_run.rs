@@ -129,3 +129,24 @@ fn exploration_tasks_report_the_exploration_figures_and_write_the_robot_map() {
     assert_eq!(code, 2);
     assert!(stderr.contains("keeps no map"), "{stderr}");
 }
+
+#[test]
+fn a_flag_is_never_another_flags_value_and_a_closed_stdout_is_no_crash() {
+    let (code, _, stderr) = run(&["--map", "--json", "--mm-per-px", "20"]);
+    assert_eq!(code, 2, "{stderr}");
+    assert!(stderr.contains("--map needs a value, found the option \"--json\""), "{stderr}");
+    // stdout closed before the result is printed: a message and a clean exit, no panic.
+    let map = room_png("closed_stdout");
+    let mut child = Command::new(env!("CARGO_BIN_EXE_emss-sim"))
+        .args(["run", "--map", map.to_str().unwrap(), "--mm-per-px", "20", "--start", "1000,1500,0", "--task", "test-move", "--max-sim-s", "2", "--json"])
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    drop(child.stdout.take());
+    let out = child.wait_with_output().unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(!stderr.contains("panicked"), "{stderr}");
+    assert_eq!(out.status.code(), Some(1), "{stderr}");
+    let _ = std::fs::remove_file(map);
+}

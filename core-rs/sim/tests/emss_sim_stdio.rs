@@ -150,7 +150,15 @@ fn bad_arguments_are_named() {
         .args(["stdio", "--map", map.to_str().unwrap(), "--mm-per-px", "20", "--start", "10,10,0"])
         .output()
         .unwrap();
-    assert_eq!(out.status.code(), Some(1));
+    // Every input error exits with 2, in both subcommands.
+    assert_eq!(out.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&out.stderr).contains("obstacle"));
+    // A flag is never another flag's value.
+    let out = Command::new(env!("CARGO_BIN_EXE_emss-sim"))
+        .args(["stdio", "--map", "--mm-per-px", "20", "--start", "10,10,0"])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("--map needs a value, found the option \"--mm-per-px\""));
     let _ = std::fs::remove_file(map);
 }

@@ -3,7 +3,9 @@
 //! Subcommands live one per file in `src/bin/emss_sim/` (a folder without `main.rs`, so Cargo does not
 //! take it for another binary) and each exposes `pub fn main(args: &[String]) -> i32`:
 //! - `stdio` (`emss_sim/stdio.rs`): OI bytes on stdin, the robot's bytes on stdout, in real time.
-//! - `run` (to come, `emss_sim/run.rs`): tasks against the emulator faster than real time.
+//! - `run` (`emss_sim/run.rs`): tasks against the emulator faster than real time.
+//!
+//! Every input error, in either subcommand, is a message on stderr and exit code 2.
 
 #[path = "emss_sim/stdio.rs"]
 mod stdio;
@@ -21,7 +23,9 @@ fn main() {
         Some("stdio") => stdio::main(&args[1..]),
         Some("run") => run::main(&args[1..]),
         Some("-h") | Some("--help") | Some("help") => {
-            print!("{USAGE}");
+            // `print!` would panic on a closed stdout.
+            use std::io::Write;
+            let _ = std::io::stdout().write_all(USAGE.as_bytes());
             0
         }
         Some(other) => {

@@ -43,6 +43,8 @@ pub fn main(args: &[String]) -> i32 {
         let needs_value = !matches!(flag, "--json" | "--help" | "-h");
         let value = if needs_value {
             match args.get(i + 1) {
+                // A flag is never another flag's value: `--map --json` says --map has none.
+                Some(v) if v.starts_with("--") => return fail(&format!("{flag} needs a value, found the option {v:?}")),
                 Some(v) => v.clone(),
                 None => return fail(&format!("{flag} needs a value")),
             }
@@ -102,7 +104,7 @@ pub fn main(args: &[String]) -> i32 {
                 Ok(())
             }
             "--help" | "-h" => {
-                println!("usage: {USAGE}\ntasks: {}", registry::specs_json());
+                let _ = writeln!(std::io::stdout(), "usage: {USAGE}\ntasks: {}", registry::specs_json());
                 return 0;
             }
             other => Err(format!("unknown option {other:?}")),
@@ -190,10 +192,12 @@ pub fn main(args: &[String]) -> i32 {
             obj.entry(k.clone()).or_insert_with(|| f.clone());
         }
     }
-    if json {
-        println!("{v}");
-    } else {
-        println!("{}", serde_json::to_string_pretty(&v).unwrap_or_default());
+    let text = if json { v.to_string() } else { serde_json::to_string_pretty(&v).unwrap_or_default() };
+    // A closed stdout (`| head`) is the reader's choice, not a crash: say so and exit cleanly.
+    let mut out = std::io::stdout().lock();
+    if writeln!(out, "{text}").and_then(|_| out.flush()).is_err() {
+        eprintln!("emss-sim run: stdout is closed; the result was not printed");
+        return 1;
     }
     0
 }

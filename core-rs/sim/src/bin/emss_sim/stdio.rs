@@ -57,7 +57,12 @@ fn parse_args(args: &[String]) -> Result<Option<Args>, String> {
     };
     let mut it = args.iter();
     while let Some(flag) = it.next() {
-        let mut value = || it.next().cloned().ok_or_else(|| format!("{flag} needs a value"));
+        // A flag is never another flag's value: `--map --seed 3` says --map has none.
+        let mut value = || match it.next() {
+            Some(v) if v.starts_with("--") => Err(format!("{flag} needs a value, found the option {v:?}")),
+            Some(v) => Ok(v.clone()),
+            None => Err(format!("{flag} needs a value")),
+        };
         match flag.as_str() {
             "-h" | "--help" => return Ok(None),
             "--map" => map = Some(value()?),
@@ -113,14 +118,14 @@ pub fn main(args: &[String]) -> i32 {
         Ok(b) => b,
         Err(e) => {
             eprintln!("emss-sim stdio: cannot read map {:?}: {e}", a.map);
-            return 1;
+            return 2;
         }
     };
     let map = match PhysicalMap::from_png_with_cliffs(&bytes, a.mm_per_px, a.cliff) {
         Ok(m) => m,
         Err(e) => {
             eprintln!("emss-sim stdio: map {:?}: {e}", a.map);
-            return 1;
+            return 2;
         }
     };
     let (w_mm, h_mm) = (map.width_mm(), map.height_mm());
@@ -136,7 +141,7 @@ pub fn main(args: &[String]) -> i32 {
         Ok(e) => e,
         Err(e) => {
             eprintln!("emss-sim stdio: --start: {e}");
-            return 1;
+            return 2;
         }
     };
     eprintln!(
