@@ -48,6 +48,8 @@ export interface OpenOptions {
   beforeGoto?: (page: Page) => Promise<unknown>;
   /** Console errors matching one of these are expected and not collected. */
   ignoreErrors?: RegExp[];
+  /** Another server than the suite's dev server (e.g. a preview of the built app), ending with `/`. */
+  baseUrl?: string;
 }
 
 export interface CanvasPixels {
@@ -72,8 +74,8 @@ export interface AppPage {
 }
 
 /** The app's URL for a route: the server from tests/e2e/support/server.ts plus the hash. */
-export function appUrl(route = ''): string {
-  const base = inject('baseUrl');
+export function appUrl(route = '', baseUrl?: string): string {
+  const base = baseUrl ?? inject('baseUrl');
   if (!base) throw new Error("inject('baseUrl') is empty: run e2e tests with vitest.e2e.config.ts (its globalSetup starts the server)");
   return base + (route.startsWith('#') || route === '' ? route : `#${route.startsWith('/') ? route : `/${route}`}`);
 }
@@ -111,7 +113,7 @@ export async function openApp(route: string, options: OpenOptions = {}): Promise
     context,
     errors,
     async goto(r) {
-      await page.goto(appUrl(r), { waitUntil: 'load' });
+      await page.goto(appUrl(r, options.baseUrl), { waitUntil: 'load' });
     },
     async screenshot(name) {
       mkdirSync(ARTIFACTS_DIR, { recursive: true });

@@ -54,7 +54,9 @@ export class Editors {
     this.ready = this.init().catch((e: unknown) => {
       this.root.textContent = `The editors could not load the core: ${message(e)}`;
     });
-    Object.assign(doc.defaultView ?? {}, { __emssEditors: this.debugHook() });
+    // The e2e tests' handle on the editors: never in a production build.
+    const view = doc.defaultView;
+    if (view && (import.meta.env.DEV || import.meta.env.MODE === 'test')) view.__emssEditors = this.debugHook();
   }
 
   /** The user's overrides for the Core's constructor (CoreSettings.settings). */
@@ -112,7 +114,8 @@ export class Editors {
     return JSON.parse(this.wasm.nav_preview_json(JSON.stringify(points), JSON.stringify(pose), JSON.stringify(this.coreSettings()))) as NavCurve;
   }
 
-  private debugHook() {
+  /** What the e2e tests read (development builds and tests only). */
+  debugHook() {
     return {
       navPoints: () => this.tools.nav.points.map((p) => [...p]),
       curve: () => this.tools.currentCurve(),
@@ -120,5 +123,12 @@ export class Editors {
       settings: () => this.store?.overridesCopy() ?? null,
       ready: () => this.ready.then(() => !!this.store),
     };
+  }
+}
+
+declare global {
+  interface Window {
+    /** The editors' test handle: present in development builds and tests, never in production. */
+    __emssEditors?: ReturnType<Editors['debugHook']>;
   }
 }

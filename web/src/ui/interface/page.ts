@@ -110,7 +110,35 @@ class InterfacePage {
     document.addEventListener('visibilitychange', () => {
       if (document.visibilityState === 'visible') void this.updateWakeLock(this.session.link === 'connected');
     });
-    Object.assign(window, { __emss: this.debugHook() });
+    this.guardPageLifecycle();
+    // The e2e tests' and the browser benchmark's handle on the page: never in a production build.
+    if (import.meta.env.DEV || import.meta.env.MODE === 'test') window.__emss = this.debugHook();
+  }
+
+  /**
+   * A Create obeys its last command until told otherwise, so leaving the page must stop it: a
+   * best-effort stop on pagehide (close, reload, navigation) and freeze (a discarded or sleeping tab),
+   * and a "leave the page?" prompt while the robot is connected and moving. The Create's power button
+   * stays the last line (README).
+   */
+  private guardPageLifecycle(): void {
+    const stop = (): void => {
+      if (this.session.link === 'connected' || this.session.link === 'connecting') this.session.send({ type: 'estop' });
+    };
+    window.addEventListener('pagehide', stop);
+    document.addEventListener('freeze', stop);
+    window.addEventListener('beforeunload', (e) => {
+      if (!this.robotMoving()) return;
+      e.preventDefault();
+      e.returnValue = ''; // older Chromium needs it to show the prompt
+    });
+  }
+
+  /** Connected, and the wheels are commanded to turn or a task is running. */
+  private robotMoving(): boolean {
+    const s = this.session.snapshot;
+    if (this.session.link !== 'connected' || !s) return false;
+    return s.task_running === true || Math.abs(s.wheels.left_mm_s) > 0 || Math.abs(s.wheels.right_mm_s) > 0;
   }
 
   dispose(): void {
@@ -456,6 +484,15 @@ class InterfacePage {
     w.document.title = 'emss viewport';
     copyStyleSheets(document, w.document); // the app's CSS (web/src/app/app.css), as this page has it
     w.document.body.className = 'emss-popout';
+    // Every window that shows the robot can stop it: its own E-STOP button and keys.
+    const estop = btn('E-STOP', () => this.emergencyStop(), { class: 'estop popout-estop', title: 'Emergency stop (Space or Escape)' });
+    w.document.body.append(estop);
+    w.addEventListener('keydown', (e) => {
+      if (e.code === 'Escape' || e.code === 'Space') {
+        e.preventDefault();
+        this.emergencyStop();
+      }
+    });
     const moved = this.addViewport(w.document, w.document.body);
     moved.camera = { ...v.camera };
     moved.layers.grid = v.layers.grid;
@@ -509,8 +546,8 @@ class InterfacePage {
     this.history.add([{ time_ms: performance.now(), wall_ms: Date.now(), level, source: 'interface', message }]);
   }
 
-  /** What the e2e tests and the browser benchmark read; not an API for the app itself. */
-  private debugHook() {
+  /** What the e2e tests and the browser benchmark read (development builds and tests only). */
+  debugHook() {
     return {
       link: () => this.session.link,
       snapshot: () => this.session.snapshot,
@@ -527,6 +564,13 @@ class InterfacePage {
       drive: (x: number, y: number) => this.session.send({ type: 'joystick', x, y }),
       pauseDrawing: (on: boolean) => (this.drawingPaused = on),
     };
+  }
+}
+
+declare global {
+  interface Window {
+    /** The Interface's test handle: present in development builds and tests, never in production. */
+    __emss?: ReturnType<InterfacePage['debugHook']>;
   }
 }
 

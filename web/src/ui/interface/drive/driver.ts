@@ -76,9 +76,15 @@ export class Driver {
   }
 
   private key(e: KeyboardEvent, down: boolean): void {
+    // Escape stops from anywhere, also while typing in a field.
+    if (e.code === 'Escape') {
+      if (down) this.sinks.emergencyStop();
+      e.preventDefault();
+      return;
+    }
     const t = e.target as HTMLElement | null;
     if (t && /^(INPUT|SELECT|TEXTAREA)$/.test(t.tagName) && (t as HTMLInputElement).type !== 'checkbox') return;
-    if (e.code === 'Space' || e.code === 'Escape') {
+    if (e.code === 'Space') {
       if (down) this.sinks.emergencyStop();
       e.preventDefault();
       return;
