@@ -29,7 +29,7 @@ pub use command::{Command, DriveRadius, Note};
 pub use decoder::CommandDecoder;
 pub use link_budget::{link_budget, LinkBudget};
 pub use packet::{
-    decode_packet, encode_packet, group_members, packet_len, ChargingState, OiMode, PacketId,
+    decode_packet, encode_packet, fields_of, group_members, packet_len, ChargingState, OiMode, PacketId,
     SensorFrame,
 };
 pub use query::{decode_query_reply, encode_query_reply, query_reply_len, QueryReplyReader};

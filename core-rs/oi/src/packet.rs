@@ -201,6 +201,50 @@ impl ChargingState {
     }
 }
 
+/// The [`SensorFrame`] fields (their serialised names) that single packet `id` (7–42) fills; empty for
+/// a group or an unknown id. Lets a reader show only what was actually received.
+pub fn fields_of(id: PacketId) -> &'static [&'static str] {
+    match id.0 {
+        7 => &["bump_right", "bump_left", "wheel_drop_right", "wheel_drop_left", "wheel_drop_caster"],
+        8 => &["wall"],
+        9 => &["cliff_left"],
+        10 => &["cliff_front_left"],
+        11 => &["cliff_front_right"],
+        12 => &["cliff_right"],
+        13 => &["virtual_wall"],
+        14 => &["overcurrents"],
+        15 => &["unused_15"],
+        16 => &["unused_16"],
+        17 => &["ir_byte"],
+        18 => &["play_button", "advance_button"],
+        19 => &["distance_mm"],
+        20 => &["angle_deg"],
+        21 => &["charging_state"],
+        22 => &["voltage_mv"],
+        23 => &["current_ma"],
+        24 => &["battery_temperature_c"],
+        25 => &["battery_charge_mah"],
+        26 => &["battery_capacity_mah"],
+        27 => &["wall_signal"],
+        28 => &["cliff_left_signal"],
+        29 => &["cliff_front_left_signal"],
+        30 => &["cliff_front_right_signal"],
+        31 => &["cliff_right_signal"],
+        32 => &["cargo_bay_digital_inputs"],
+        33 => &["cargo_bay_analog"],
+        34 => &["internal_charger_available", "home_base_available"],
+        35 => &["oi_mode"],
+        36 => &["song_number"],
+        37 => &["song_playing"],
+        38 => &["stream_packet_count"],
+        39 => &["requested_velocity_mm_s"],
+        40 => &["requested_radius_mm"],
+        41 => &["requested_right_velocity_mm_s"],
+        42 => &["requested_left_velocity_mm_s"],
+        _ => &[],
+    }
+}
+
 /// Every sensor packet 7–42 of the Create as one typed value, in the spec's units. No Options: a packet
 /// that was never read is 0/false, so a frame is always complete and merging updates is a copy.
 #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]

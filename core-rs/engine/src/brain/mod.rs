@@ -123,6 +123,8 @@ pub struct Core {
     tally: SafetyTally,
     /// When the joystick was last deflected (Core time), while it is.
     joystick_at_ms: Option<f64>,
+    /// Which single packets (by id) have arrived in a frame: the snapshot shows only their fields.
+    received: [bool; 43],
     session: OiSession,
     watchdog: Watchdog,
     intake: Intake,
@@ -182,6 +184,7 @@ impl Core {
             snapshot_seq: 0,
             tally: SafetyTally::default(),
             joystick_at_ms: None,
+            received: [false; 43],
             config,
         };
         let message = format!(
@@ -227,6 +230,11 @@ impl Core {
     }
 
     fn on_frame(&mut self, packets: &[PacketId], s: SensorFrame) {
+        for p in packets {
+            if let Some(seen) = self.received.get_mut(usize::from(u8::from(*p))) {
+                *seen = true;
+            }
+        }
         if let Some(r) = self.intake.frame(packets, &s) {
             let (d, a) = self.tracker.corrected(r.distance_mm, r.angle_deg, r.left_mm_s, r.right_mm_s);
             self.intake.add_motion(d, a);
@@ -637,6 +645,24 @@ impl Core {
 
     // ---- log and snapshot --------------------------------------------------------------------
 
+    /// The latest value of every sensor field whose packet has arrived; a packet never streamed is
+    /// absent rather than shown as 0 or "no".
+    fn received_sensors(&self) -> serde_json::Value {
+        let serde_json::Value::Object(all) = serde_json::to_value(&self.sensors).unwrap_or_default() else {
+            return serde_json::Value::Null;
+        };
+        let mut shown = serde_json::Map::new();
+        for (id, _) in self.received.iter().enumerate().filter(|(_, seen)| **seen) {
+            let Some(p) = u8::try_from(id).ok().and_then(|i| PacketId::new(i).ok()) else { continue };
+            for f in emss_oi::fields_of(p) {
+                if let Some(v) = all.get(*f) {
+                    shown.insert((*f).to_string(), v.clone());
+                }
+            }
+        }
+        serde_json::Value::Object(shown)
+    }
+
     fn log(&mut self, level: LogLevel, source: &str, message: String) {
         self.log.push(level, source, message);
     }
@@ -663,7 +689,7 @@ impl Core {
             watchdog: self.watchdog.view(self.now_ms, self.config.i64(keys::CONTROLLER_WATCHDOG_MS) as f64),
             connected: self.session.connected(),
             full_mode: self.session.full_mode(),
-            sensors: serde_json::to_value(&self.sensors).unwrap_or(serde_json::Value::Null),
+            sensors: self.received_sensors(),
             ir_range_mm: self.ir_range_mm,
             frames: self.session.frames(),
             bad_frames: self.session.bad_frames(),

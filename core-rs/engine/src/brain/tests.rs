@@ -634,3 +634,18 @@ fn the_watchdog_default_is_the_schema_s() {
     assert_eq!(schema, crate::config::DefaultValue::Int(200));
     assert_eq!(c.snapshot().watchdog.timeout_ms, 200.0);
 }
+
+#[test]
+fn the_snapshot_shows_only_the_sensor_fields_that_were_streamed() {
+    let mut c = connected();
+    let s = c.snapshot();
+    let sensors = s.sensors.as_object().expect("an object");
+    for streamed in ["bump_left", "cliff_front_right", "wall", "virtual_wall", "play_button", "cargo_bay_analog", "oi_mode"] {
+        assert!(sensors.contains_key(streamed), "{streamed} missing: {sensors:?}");
+    }
+    for never in ["wall_signal", "cliff_left_signal", "overcurrents", "song_number", "battery_temperature_c"] {
+        assert!(!sensors.contains_key(never), "{never} is not streamed but shown: {sensors:?}");
+    }
+    // Before any frame there is nothing to show.
+    assert!(core().snapshot().sensors.as_object().is_some_and(|m| m.is_empty()));
+}

@@ -160,3 +160,18 @@ proptest! {
         }
     }
 }
+
+#[test]
+fn fields_of_names_every_frame_field_exactly_once_and_each_changes_with_its_packet() {
+    let all = serde_json::to_value(SensorFrame::default()).unwrap();
+    let keys: std::collections::BTreeSet<String> = all.as_object().unwrap().keys().cloned().collect();
+    let mut named = std::collections::BTreeSet::new();
+    for i in 7..=42u8 {
+        for f in crate::fields_of(id(i)) {
+            assert!(named.insert(f.to_string()), "{f} named twice");
+            assert!(keys.contains(*f), "packet {i}: {f} is not a SensorFrame field");
+        }
+    }
+    assert_eq!(named, keys, "every SensorFrame field belongs to one packet");
+    assert!(crate::fields_of(id(6)).is_empty(), "a group has no fields of its own");
+}
