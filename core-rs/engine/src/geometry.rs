@@ -9,6 +9,7 @@ use serde::{Deserialize, Serialize};
 
 /// A robot pose in the floor's frame: millimetres and degrees, heading 0 = +x, counter-clockwise
 /// positive (see docs/ARCHITECTURE.md for how this meets the screen's downward y).
+#[cfg_attr(feature = "ts", derive(ts_rs::TS))]
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
 pub struct Pose {
     pub x_mm: f64,

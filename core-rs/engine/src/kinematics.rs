@@ -12,6 +12,7 @@ use serde::{Deserialize, Serialize};
 use crate::geometry::{forward, normalize_deg, Pose};
 
 /// Commanded or measured wheel speeds, mm/s, positive forward.
+#[cfg_attr(feature = "ts", derive(ts_rs::TS))]
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
 pub struct WheelSpeeds {
     pub left_mm_s: f64,

@@ -17,6 +17,7 @@ use crate::config::{keys, Config};
 use nalgebra::Vector2;
 use serde::Serialize;
 
+#[cfg_attr(feature = "ts", derive(ts_rs::TS))]
 #[derive(Debug, Clone, Copy, Serialize)]
 #[serde(tag = "type", rename_all = "snake_case")]
 pub enum ParamKind {
@@ -26,6 +27,7 @@ pub enum ParamKind {
     Points { min_points: usize },
 }
 
+#[cfg_attr(feature = "ts", derive(ts_rs::TS))]
 #[derive(Debug, Clone, Serialize)]
 pub struct ParamSpec {
     pub name: &'static str,
@@ -38,6 +40,7 @@ pub struct ParamSpec {
     pub description: &'static str,
 }
 
+#[cfg_attr(feature = "ts", derive(ts_rs::TS))]
 #[derive(Debug, Clone, Serialize)]
 pub struct TaskSpec {
     pub name: &'static str,

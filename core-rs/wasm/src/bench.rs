@@ -1,4 +1,6 @@
 //! Benchmark entry points for `npm run bench`: the JS side times `bench_run` with performance.now().
+//! Only with the crate's `bench` feature: bench.mjs builds that module on its own, so the app's
+//! module carries neither these exports nor emss-sim.
 
 use wasm_bindgen::prelude::*;
 

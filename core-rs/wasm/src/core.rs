@@ -5,8 +5,6 @@
 use emss_engine::brain::exploration_tile_rgba;
 use emss_engine::brain::{self, CoreConfig};
 use emss_engine::controller::ControllerKind;
-use emss_engine::geometry::Pose;
-use emss_engine::kinematics::WheelSpeeds;
 use emss_engine::maps::exploration::TILE_CELLS as EXPLORATION_TILE_CELLS;
 use emss_engine::maps::heat::{HeatChannel, TILE_SIZE_CELLS};
 use emss_engine::tracker::TrackerKind;
@@ -28,6 +26,27 @@ extern "C" {
     #[wasm_bindgen(js_namespace = Reflect, js_name = set, catch)]
     fn reflect_set(target: &JsValue, key: &JsValue, value: &JsValue) -> Result<bool, JsValue>;
 }
+
+// The declarations of the two tile objects below, written into the generated emss_core.d.ts so that
+// `heat_tiles_since` and `exploration_tiles_since` are typed there (not `any`).
+#[wasm_bindgen(typescript_custom_section)]
+const TILE_BATCH_TS: &'static str = r#"
+/** Changed tiles of a map since a version: `count` tiles, tile `i` at tile column `cols[i]`, row
+ * `rows[i]`, its `tile_cells`² RGBA pixels at `rgba[i·tile_cells²·4 ..]`, row-major. */
+export interface TileBatch {
+  readonly version: number;
+  readonly cell_mm: number;
+  readonly tile_cells: number;
+  readonly count: number;
+  readonly cols: Int32Array;
+  readonly rows: Int32Array;
+  readonly rgba: Uint8ClampedArray;
+}
+/** The robot map's tile batch, with the number of known (Open, Seen-free, Obstacle) cells. */
+export interface ExplorationTileBatch extends TileBatch {
+  readonly known_cells: number;
+}
+"#;
 
 fn set(obj: &JsValue, key: &str, value: JsValue) {
     // Reflect.set on a fresh plain object cannot fail; nothing to recover if it did.
@@ -72,10 +91,6 @@ impl Core {
         self.inner.startup_bytes()
     }
 
-    pub fn full_mode_bytes(&mut self) -> Vec<u8> {
-        self.inner.full_mode_bytes()
-    }
-
     pub fn disconnected(&mut self) {
         self.inner.disconnected()
     }
@@ -109,45 +124,6 @@ impl Core {
         self.inner.block_turn(angle_deg, speed_deg_s).map_err(js)
     }
 
-    pub fn set_wheel_speeds(&mut self, left_mm_s: f64, right_mm_s: f64) -> Result<(), JsError> {
-        self.inner
-            .set_wheel_speeds(WheelSpeeds {
-                left_mm_s,
-                right_mm_s,
-            })
-            .map_err(js)
-    }
-
-    pub fn stop(&mut self) {
-        self.inner.stop()
-    }
-
-    pub fn set_controller(&mut self, kind: &str) -> Result<(), JsError> {
-        self.inner
-            .set_controller(ControllerKind::parse(kind).map_err(js)?);
-        Ok(())
-    }
-
-    pub fn set_tracker(&mut self, kind: &str) -> Result<(), JsError> {
-        self.inner
-            .set_tracker(TrackerKind::parse(kind).map_err(js)?);
-        Ok(())
-    }
-
-    pub fn reset_pose(&mut self, x_mm: f64, y_mm: f64, heading_deg: f64) -> Result<(), JsError> {
-        if !(x_mm.is_finite() && y_mm.is_finite() && heading_deg.is_finite()) {
-            return Err(js(format!(
-                "pose ({x_mm}, {y_mm}, {heading_deg}°) is not finite"
-            )));
-        }
-        self.inner.reset_pose(Pose {
-            x_mm,
-            y_mm,
-            heading_deg,
-        });
-        Ok(())
-    }
-
     pub fn set_wall_clock_ms(&mut self, wall_ms: f64) {
         self.inner.set_wall_clock_ms(wall_ms)
     }
@@ -158,17 +134,6 @@ impl Core {
             .unwrap_or_else(|e| format!("{{\"error\":\"{e}\"}}"))
     }
 
-    /// Log entries with `seq > after_seq` (the last 2000 are kept), JSON array.
-    pub fn log_since_json(&self, after_seq: f64) -> String {
-        serde_json::to_string(&self.inner.log_since(after_seq.max(0.0) as u64))
-            .unwrap_or_else(|_| "[]".into())
-    }
-
-    /// Every setting `{ key: value }` (config::Config).
-    pub fn settings_json(&self) -> String {
-        self.inner.config().to_json()
-    }
-
     /// Imports `{ key: value }` settings, all or nothing; returns how many were set.
     pub fn import_settings_json(&mut self, json: &str) -> Result<u32, JsError> {
         self.inner
@@ -177,27 +142,7 @@ impl Core {
             .map_err(js)
     }
 
-    /// `{ bytes_per_frame, share_of_57600, bytes_per_second, fits }` of the requested stream.
-    pub fn link_budget_json(&self) -> String {
-        serde_json::to_string(&brain::Core::link_budget()).unwrap_or_default()
-    }
-
     // ---- heat map ----
-
-    /// Channel "open" or "collision".
-    pub fn register_heat(
-        &mut self,
-        channel: &str,
-        x_mm: f64,
-        y_mm: f64,
-        opacity: f64,
-        size_mm: f64,
-    ) -> Result<(), JsError> {
-        let ch = HeatChannel::parse(channel).map_err(js)?;
-        self.inner
-            .register_heat(ch, x_mm, y_mm, opacity, size_mm)
-            .map_err(js)
-    }
 
     /// Heat 0..=1 of a channel at a point.
     pub fn channel_value(&self, channel: &str, x_mm: f64, y_mm: f64) -> Result<f64, JsError> {
@@ -206,24 +151,13 @@ impl Core {
             .channel_value(HeatChannel::parse(channel).map_err(js)?, x_mm, y_mm))
     }
 
-    pub fn heat_version(&self) -> f64 {
-        self.inner.heat().version() as f64
-    }
-
-    pub fn heat_tile_size_cells(&self) -> u32 {
-        TILE_SIZE_CELLS as u32
-    }
-
-    pub fn heat_cell_mm(&self) -> f64 {
-        self.inner.heat().cell_mm()
-    }
-
     /// Changed tiles since `version` (0 = all), as RGBA in the configured heat colours: a plain
     /// object `{ version, cell_mm, tile_cells, count, cols: Int32Array, rows: Int32Array,
     /// rgba: Uint8ClampedArray }`. Tile `i` is at tile column `cols[i]`, row `rows[i]` (it covers x
     /// from `cols[i]·tile_cells·cell_mm` mm, likewise y; negative in the odometry frame is possible);
     /// its pixels are `rgba[i·tile_cells²·4 .. (i+1)·tile_cells²·4]`, one per cell, row-major, ready
     /// for `putImageData`. Pass `version` to the next call.
+    #[wasm_bindgen(unchecked_return_type = "TileBatch")]
     pub fn heat_tiles_since(&self, version: f64) -> JsValue {
         let heat = self.inner.heat();
         let (open, hit) = self.inner.heat_colors();
@@ -243,15 +177,12 @@ impl Core {
 
     // ---- robot exploration map ----
 
-    pub fn exploration_version(&self) -> f64 {
-        self.inner.exploration().map().version() as f64
-    }
-
     /// The Core's robot map, changed tiles since `version` (0 = all), like `heat_tiles_since`: a plain
     /// object `{ version, cell_mm, tile_cells, count, known_cells, cols: Int32Array, rows: Int32Array,
     /// rgba: Uint8ClampedArray }`, `tile_cells`² RGBA pixels per tile in order (Unknown transparent,
     /// Open green, Seen-free pale cyan, Obstacle dark red). Tile (c, r) starts at cell (c·tile_cells,
     /// r·tile_cells), cell (0, 0) spans [0, cell_mm) mm on both axes of the tracker's frame.
+    #[wasm_bindgen(unchecked_return_type = "ExplorationTileBatch")]
     pub fn exploration_tiles_since(&self, version: f64) -> JsValue {
         let robot = self.inner.exploration();
         let map = robot.map();
@@ -272,62 +203,11 @@ impl Core {
         obj
     }
 
-    /// Headers only: `{ version, cell_mm, tile_cells, tiles: [{tx, ty, version}, …] }`.
-    pub fn heat_tiles_since_json(&self, version: f64) -> String {
-        let heat = self.inner.heat();
-        serde_json::json!({
-            "version": heat.version(),
-            "cell_mm": heat.cell_mm(),
-            "tile_cells": TILE_SIZE_CELLS,
-            "tiles": heat.tiles_since(version.max(0.0) as u64),
-        })
-        .to_string()
-    }
-
-    /// Raw heat bytes (0–255 per cell, row-major) of one channel of one tile; empty if no heat.
-    pub fn heat_tile_values(&self, tx: i32, ty: i32, channel: &str) -> Result<Vec<u8>, JsError> {
-        let ch = HeatChannel::parse(channel).map_err(js)?;
-        Ok(self
-            .inner
-            .heat()
-            .tile_values(tx, ty, ch)
-            .map(|v| v.to_vec())
-            .unwrap_or_default())
-    }
-
-    // ---- grid ----
-
-    /// `{ spacing_mm, vertical_x_mm: [...], horizontal_y_mm: [...] }` for a view rectangle.
-    pub fn grid_lines_json(
-        &self,
-        x0_mm: f64,
-        y0_mm: f64,
-        x1_mm: f64,
-        y1_mm: f64,
-        max_lines: u32,
-    ) -> Result<String, JsError> {
-        let lines = self
-            .inner
-            .grid()
-            .lines_in(x0_mm, y0_mm, x1_mm, y1_mm, max_lines as usize)
-            .map_err(js)?;
-        serde_json::to_string(&lines).map_err(js)
-    }
-
-    pub fn grid_size_mm(&self) -> f64 {
-        self.inner.grid().size_mm()
-    }
-
     // ---- task manager slot ----
 
     /// The Task Manager's list (`TaskInfo` rows) as JSON.
     pub fn tasks_json(&self) -> String {
         self.inner.tasks().list_json()
-    }
-
-    /// The task registry: every task with its parameters, JSON (for the Task Editor).
-    pub fn task_specs_json(&self) -> String {
-        emss_engine::registry::specs_json()
     }
 
     /// Queues a task: `params_json` is `{ "<param>": value, … }` (strings, numbers or booleans);

@@ -1,7 +1,6 @@
 //! WASM binding of the emulated Create (runs in the interface's Web Worker). Bytes in and out as
 //! `Uint8Array`; state as JSON strings.
 
-use serde::Deserialize;
 use wasm_bindgen::prelude::*;
 
 use emss_emulator::{EmulatedCreate, EmulatorConfig};
@@ -11,16 +10,6 @@ use emss_emulator::physical::PhysicalMap;
 #[wasm_bindgen]
 pub struct Emulator {
     inner: EmulatedCreate,
-}
-
-/// Options for [`Emulator::with_options`]: every field of `EmulatorConfig` (all optional) plus the
-/// cliff colour.
-#[derive(Deserialize, Default)]
-#[serde(default)]
-struct Options {
-    #[serde(flatten)]
-    config: EmulatorConfig,
-    cliff_rgba: Option<[u8; 4]>,
 }
 
 fn js_err(e: impl std::fmt::Display) -> JsError {
@@ -57,15 +46,6 @@ impl Emulator {
         Ok(Emulator { inner: EmulatedCreate::new(map, config).map_err(js_err)? })
     }
 
-    /// Like the constructor with a JSON options object: `{ "start": {x_mm, y_mm, heading_deg}, "seed",
-    /// "noise", "coarse_angle", "dock": {x_mm, y_mm, heading_deg} | null, "initial_charge_mah",
-    /// "start_mode": "Off" | "Passive" | "Safe" | "Full", "cliff_rgba": [r, g, b, a] | null }`.
-    pub fn with_options(rgba: &[u8], width_px: u32, height_px: u32, mm_per_px: f64, options_json: &str) -> Result<Emulator, JsError> {
-        let opts: Options = serde_json::from_str(options_json).map_err(|e| js_err(format!("emulator options: {e}")))?;
-        let map = PhysicalMap::from_rgba_with_cliffs(width_px, height_px, rgba, mm_per_px, opts.cliff_rgba).map_err(js_err)?;
-        Ok(Emulator { inner: EmulatedCreate::new(map, opts.config).map_err(js_err)? })
-    }
-
     /// OI command bytes from the client.
     pub fn write(&mut self, bytes: &[u8]) {
         self.inner.write(bytes);
@@ -87,49 +67,6 @@ impl Emulator {
         to_json(&self.inner.state())
     }
 
-    pub fn time_ms(&self) -> f64 {
-        self.inner.time_ms()
-    }
-
-    /// Packet 35's code: 0 Off, 1 Passive, 2 Safe, 3 Full.
-    pub fn mode(&self) -> u8 {
-        self.inner.mode().code()
-    }
-
-    pub fn collisions(&self) -> u32 {
-        self.inner.collisions()
-    }
-
-    pub fn path_mm(&self) -> f64 {
-        self.inner.path_mm()
-    }
-
-    /// Pick the robot up and put it down elsewhere; errors if it does not fit there.
-    pub fn set_pose(&mut self, x_mm: f64, y_mm: f64, heading_deg: f64) -> Result<(), JsError> {
-        self.inner.set_pose(Pose { x_mm, y_mm, heading_deg }).map_err(js_err)
-    }
-
-    /// Place the Home Base (emitter position, beams along heading).
-    pub fn set_dock(&mut self, x_mm: f64, y_mm: f64, heading_deg: f64) {
-        self.inner.set_home_base(Some(Pose { x_mm, y_mm, heading_deg }));
-    }
-
-    pub fn clear_dock(&mut self) {
-        self.inner.set_home_base(None);
-    }
-
-    /// Hold wheels off the floor (wheel-drop switches).
-    pub fn lift(&mut self, left: bool, right: bool, caster: bool) {
-        self.inner.lift(left, right, caster);
-    }
-
-    pub fn set_buttons(&mut self, play: bool, advance: bool) {
-        self.inner.set_buttons(play, advance);
-    }
-
-    pub fn set_internal_charger(&mut self, plugged: bool) {
-        self.inner.set_internal_charger(plugged);
-    }
 }
 
 #[cfg(test)]
@@ -152,11 +89,5 @@ mod tests {
         let state: serde_json::Value = serde_json::from_str(&e.state_json()).unwrap();
         assert_eq!(state["mode"], "Safe");
         assert_eq!(state["battery_capacity_mah"], 3000.0);
-
-        let opts = r#"{"start": {"x_mm": 1000, "y_mm": 1500, "heading_deg": 180}, "dock": {"x_mm": 60, "y_mm": 1500, "heading_deg": 0}, "start_mode": "Passive", "cliff_rgba": [255, 0, 0, 255]}"#;
-        let mut e = Emulator::with_options(&rgba, w, h, 20.0, opts).unwrap();
-        assert_eq!(e.mode(), 1);
-        e.write(&[142, 17]);
-        assert_eq!(e.advance(0.0), vec![252], "on the Home Base's centre line: both buoys");
     }
 }

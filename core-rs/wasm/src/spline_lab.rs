@@ -21,7 +21,9 @@ pub struct SplineLab {
 }
 
 #[derive(Serialize)]
-struct LabResult {
+#[cfg_attr(test, derive(ts_rs::TS))]
+#[cfg_attr(test, ts(rename = "SplineLabResult"))]
+pub(crate) struct LabResult {
     curve: Vec<[f64; 2]>,
     left: Vec<[f64; 2]>,
     right: Vec<[f64; 2]>,

@@ -14,6 +14,7 @@ use emss_engine::geometry::Pose;
 use emss_engine::navigation::{NavKernel, NavigationSettings, WheelSplines};
 use emss_engine::registry;
 use nalgebra::Vector2;
+use serde::Serialize;
 use wasm_bindgen::prelude::*;
 
 fn js(e: String) -> JsError {
@@ -94,6 +95,20 @@ pub fn validate_key_values(text: &str) -> Result<String, String> {
     Ok(subset_json(&cfg, named))
 }
 
+/// `nav_preview_json`'s answer: the curve and the two wheel curves as `[x_mm, y_mm]` samples (all empty,
+/// and no top wheel speed, for no points).
+#[derive(Serialize, Default)]
+#[cfg_attr(test, derive(ts_rs::TS))]
+pub struct NavPreview {
+    pub curve: Vec<[f64; 2]>,
+    pub left: Vec<[f64; 2]>,
+    pub right: Vec<[f64; 2]>,
+    pub path_length_mm: f64,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    #[cfg_attr(test, ts(optional))]
+    pub max_wheel_speed_mm_s: Option<f64>,
+}
+
 /// The navigation curve the Spline Navigation task would plan from `start` through `points`, with
 /// the settings `overrides` (the same mapping of settings as the task's own).
 pub fn nav_preview(
@@ -102,7 +117,7 @@ pub fn nav_preview(
     cfg: &Config,
 ) -> Result<String, String> {
     if points.is_empty() {
-        return Ok(r#"{"curve":[],"left":[],"right":[],"path_length_mm":0}"#.into());
+        return serde_json::to_string(&NavPreview::default()).map_err(|e| e.to_string());
     }
     let settings = NavigationSettings {
         target_speed_mm_s: cfg.f64(keys::NAV_TARGET_SPEED_MM_S),
@@ -119,14 +134,14 @@ pub fn nav_preview(
     };
     let ws = WheelSplines::build(points, settings).map_err(|e| format!("navigation curve: {e}"))?;
     let xy = |v: Vec<Vector2<f64>>| v.into_iter().map(|p| [p.x, p.y]).collect::<Vec<_>>();
-    Ok(serde_json::json!({
-        "curve": xy(ws.curve_samples(24)),
-        "left": xy(ws.left_curve_samples(20.0)),
-        "right": xy(ws.right_curve_samples(20.0)),
-        "path_length_mm": ws.path_length_mm(),
-        "max_wheel_speed_mm_s": ws.max_wheel_speed_mm_s(),
-    })
-    .to_string())
+    let preview = NavPreview {
+        curve: xy(ws.curve_samples(24)),
+        left: xy(ws.left_curve_samples(20.0)),
+        right: xy(ws.right_curve_samples(20.0)),
+        path_length_mm: ws.path_length_mm(),
+        max_wheel_speed_mm_s: Some(ws.max_wheel_speed_mm_s()),
+    };
+    serde_json::to_string(&preview).map_err(|e| e.to_string())
 }
 
 fn parse_points_json(points_json: &str) -> Result<Vec<Vector2<f64>>, String> {
@@ -228,11 +243,6 @@ impl Core {
         self.brain().tasks().is_active()
     }
 
-    /// The running configuration's schema with current values.
-    pub fn settings_schema_json(&self) -> String {
-        self.brain().config().schema_json()
-    }
-
     /// Sets one setting from its text form; the running core re-derives its components' tuning.
     /// Returns the normalised value as JSON; on error nothing changes and the message says why.
     pub fn set_setting(&mut self, key: &str, text: &str) -> Result<String, JsError> {
@@ -252,18 +262,6 @@ impl Core {
             .map_err(|e| js(e.to_string()))
     }
 
-    /// Report-style `KEY=VALUE` import into the running core, all-or-nothing.
-    pub fn import_settings_key_values(&mut self, text: &str) -> Result<u32, JsError> {
-        let subset = validate_key_values(text).map_err(js)?;
-        self.brain_mut()
-            .import_settings_json(&subset)
-            .map(|n| n as u32)
-            .map_err(|e| js(e.to_string()))
-    }
-
-    pub fn export_settings_key_values(&self) -> String {
-        self.brain().config().export_key_values()
-    }
 }
 
 #[cfg(test)]

@@ -30,7 +30,9 @@ pub struct TerrainLabModel {
 }
 
 #[derive(Serialize)]
-struct LabResult {
+#[cfg_attr(test, derive(ts_rs::TS))]
+#[cfg_attr(test, ts(rename = "TerrainLabResult"))]
+pub(crate) struct LabResult {
     cols: usize,
     rows: usize,
     robot: [usize; 2],

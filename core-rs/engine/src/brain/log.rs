@@ -7,6 +7,7 @@ use std::collections::VecDeque;
 /// How many entries the ring keeps; older ones are dropped first.
 pub const LOG_CAPACITY: usize = 2000;
 
+#[cfg_attr(feature = "ts", derive(ts_rs::TS))]
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum LogLevel {
@@ -18,6 +19,7 @@ pub enum LogLevel {
     Mode,
 }
 
+#[cfg_attr(feature = "ts", derive(ts_rs::TS))]
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct LogEntry {
     pub seq: u64,

@@ -8,6 +8,7 @@ use crate::kinematics::WheelSpeeds;
 use crate::tracker::TrackerKind;
 use serde::{Deserialize, Serialize};
 
+#[cfg_attr(feature = "ts", derive(ts_rs::TS))]
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct BlockView {
     pub kind: String,
@@ -17,6 +18,7 @@ pub struct BlockView {
 }
 
 /// Everything the page shows, at display rate.
+#[cfg_attr(feature = "ts", derive(ts_rs::TS))]
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct CoreSnapshot {
     pub time_ms: f64,
@@ -32,6 +34,7 @@ pub struct CoreSnapshot {
     pub connected: bool,
     pub full_mode: bool,
     /// Every decoded field of the latest merged sensor frame (units in the names).
+    #[cfg_attr(feature = "ts", ts(type = "Record<string, number | boolean>"))]
     pub sensors: serde_json::Value,
     /// IR range from the robot's front edge, mm (table 7-2); `None` = nothing in range.
     pub ir_range_mm: Option<f64>,

@@ -7,6 +7,7 @@ use serde::{Deserialize, Serialize};
 /// The default timeout; the `controller.watchdog_ms` setting overrides it.
 pub const DEFAULT_WATCHDOG_MS: i64 = 200;
 
+#[cfg_attr(feature = "ts", derive(ts_rs::TS))]
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct WatchdogView {
     pub tripped: bool,

@@ -65,6 +65,7 @@ pub trait Task {
     }
 }
 
+#[cfg_attr(feature = "ts", derive(ts_rs::TS))]
 #[derive(Debug, Clone, PartialEq, Serialize)]
 #[serde(tag = "state", content = "reason")]
 pub enum TaskState {
@@ -84,6 +85,7 @@ struct Entry {
 }
 
 /// One row of the Task Editor's list.
+#[cfg_attr(feature = "ts", derive(ts_rs::TS))]
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct TaskInfo {
     pub id: TaskId,
@@ -91,6 +93,7 @@ pub struct TaskInfo {
     #[serde(flatten)]
     pub state: TaskState,
     pub progress: f64,
+    #[cfg_attr(feature = "ts", ts(type = "Record<string, unknown>"))]
     pub figures: serde_json::Value,
 }
 
