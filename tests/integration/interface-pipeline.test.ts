@@ -3,10 +3,11 @@
 // slices of simulated time. Truth is the emulator's pose and a room whose walls are known exactly.
 import { beforeAll, describe, expect, it } from 'vitest';
 import { loadWasmInNode } from '../support/wasm-node';
-import { coreFrom, emulatorFrom } from '../../web/src/core/robot';
+import type { Wasm } from '../../web/src/core/load';
+import { coreFrom, emulatorFrom, type EmulatorLike } from '../../web/src/core/robot';
 import { CoreLoop } from '../../web/src/runtime/core-loop';
 import { MessagePortTransport } from '../../web/src/transport/emulator';
-import type { CoreSnapshot, EmulatorLike, PortMessage } from '../../web/src/core/types';
+import type { CoreSnapshot, PortMessage } from '../../web/src/core/types';
 import type { FromCore } from '../../web/src/runtime/messages';
 
 const MM_PER_PX = 20;
@@ -26,12 +27,11 @@ function room(): Uint8Array {
   return rgba;
 }
 
-let wasmMod: unknown = null;
+let wasmMod: Wasm;
 let available = false;
 beforeAll(async () => {
   wasmMod = await loadWasmInNode();
-  const m = wasmMod as Record<string, unknown>;
-  available = typeof m.Core === 'function' && typeof m.Emulator === 'function';
+  available = typeof wasmMod.Core === 'function' && typeof wasmMod.Emulator === 'function';
 });
 
 class Rig {

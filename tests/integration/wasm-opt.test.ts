@@ -20,7 +20,7 @@ describe('the wasm-opt build of the core', () => {
     const bytes = readFileSync(out);
     await expect(WebAssembly.compile(bytes)).resolves.toBeInstanceOf(WebAssembly.Module);
     // This file's own module instance of the glue (Vitest isolates test files), fed the optimised bytes.
-    const glue = (await import(/* @vite-ignore */ `${GENERATED}emss_core.js`)) as Wasm;
+    const glue: Wasm = await import(/* @vite-ignore */ `${GENERATED}emss_core.js`);
     glue.initSync({ module: bytes });
     const s = Array.from(glue.spline_sample(new Float64Array([0, 1, 0, 1]), 'natural', 2));
     [0, 0.75, 1, 0.5, 0, 0.25, 1].forEach((v, i) => expect(s[i]).toBeCloseTo(v, 12));

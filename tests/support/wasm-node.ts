@@ -13,7 +13,7 @@ export async function loadWasmInNode(): Promise<Wasm> {
   if (wasm) return wasm;
   const glue = `${GENERATED}emss_core.js`;
   if (!existsSync(glue)) throw new Error(`${glue} is missing: run \`node web/scripts/prepare.mjs\` (npm test does) first`);
-  const mod = (await import(/* @vite-ignore */ glue)) as Wasm;
+  const mod: Wasm = await import(/* @vite-ignore */ glue);
   mod.initSync({ module: readFileSync(`${GENERATED}emss_core_bg.wasm`) });
   wasm = mod;
   return mod;

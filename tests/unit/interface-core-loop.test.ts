@@ -1,6 +1,7 @@
 import { describe, expect, it } from 'vitest';
 import { CoreLoop, NO_ANSWER_MS } from '../../web/src/runtime/core-loop';
-import type { CoreLike, CoreSnapshot } from '../../web/src/core/types';
+import type { CoreLike } from '../../web/src/core/robot';
+import type { CoreSnapshot } from '../../web/src/core/types';
 import type { FromCore } from '../../web/src/runtime/messages';
 import { WebSerialTransport } from '../../web/src/transport/webserial';
 import { STOP_BYTES } from '../../web/src/transport/transport';
@@ -27,14 +28,29 @@ class ScriptedCore implements CoreLike {
   blockMove = (): void => undefined;
   blockTurn = (): void => undefined;
   snapshot = (): CoreSnapshot => ({
+    time_ms: 0,
     pose: { x_mm: 0, y_mm: 0, heading_deg: 0 },
     wheels: { left_mm_s: 0, right_mm_s: 0 },
-    mode: 'idle',
+    controller: 'emss',
+    tracker: 'arc',
+    mode: 'Idle',
     emergency_stop: this.estop,
-    watchdog: { tripped: false, reason: null },
+    emergency_stop_reason: null,
+    watchdog: { tripped: false, reason: null, timeout_ms: 200, frame_age_ms: null },
+    connected: true,
+    full_mode: false,
     sensors: {},
-    log: [],
+    ir_range_mm: null,
     frames: 0,
+    bad_frames: 0,
+    distance_total_mm: 0,
+    block: null,
+    joystick: [0, 0],
+    task_running: false,
+    heat_version: 0,
+    exploration_version: 0,
+    exploration_known_cells: 0,
+    log: [],
   });
   heatTilesSince = (v: number) => ({ version: v, cell_mm: 10, tile_cells: 64, tiles: [] });
   free = (): void => undefined;

@@ -1,11 +1,24 @@
-// Loads the WASM core exactly once per JS realm (page or worker) and says clearly when it cannot.
+// The raw module: the only file that imports the wasm-bindgen output (core/generated/, built by
+// web/scripts/prepare.mjs). It loads the WASM core exactly once per JS realm (page or worker), says
+// clearly when it cannot, and re-exposes the generated classes' types as they are: the `.d.ts` that
+// wasm-bindgen writes from the Rust signatures is the contract, nothing here re-declares it. The
+// facades (robot.ts, spline-lab.ts, terrain-lab.ts, tasks.ts) take the module from here.
 //
-// The wasm-bindgen glue is imported dynamically so that a missing build (no `generated/` folder)
-// surfaces here as a CoreLoadError the page can show, not as a module-graph failure that leaves a
-// blank screen.
+// The glue is imported dynamically so that a missing build (no `generated/` folder) surfaces here as a
+// CoreLoadError the page can show, not as a module-graph failure that leaves a blank screen.
 
 /** The wasm-bindgen module namespace: every exported function and class of the core. */
 export type Wasm = typeof import('./generated/emss_core.js');
+
+/** The generated classes and the tile objects, under the names the facades use. */
+export type {
+  Core as WasmCore,
+  Emulator as WasmEmulator,
+  SplineLab as WasmSplineLab,
+  TerrainLab as WasmTerrainLab,
+  TileBatch,
+  ExplorationTileBatch,
+} from './generated/emss_core.js';
 
 export class CoreLoadError extends Error {
   constructor(message: string, options?: { cause?: unknown }) {
@@ -54,4 +67,10 @@ async function instantiate(): Promise<Wasm> {
 
 function describe(e: unknown): string {
   return e instanceof Error ? e.message : String(e);
+}
+
+/** Parses JSON the core wrote from a Rust struct whose TypeScript declaration is `T` (core/rust-types/). */
+export function fromCoreJson<T>(json: string): T {
+  const value: T = JSON.parse(json);
+  return value;
 }

@@ -1,7 +1,8 @@
-// Typed facade over the core's `SplineLab` class (core-rs/src/wasm/spline_lab.rs). All the maths is
+// Typed facade over the core's `SplineLab` class (core-rs/wasm/src/spline_lab.rs). All the maths is
 // in Rust; this file only converts arguments and checks that the JSON answer has the agreed shape,
 // so that a drift in the contract fails loudly here instead of drawing nonsense.
-import type { Wasm } from './load';
+import type { Wasm, WasmSplineLab } from './load';
+import type { SplineLabResult as CoreSplineLabResult } from './rust-types/SplineLabResult';
 
 export type SplineKernel = 'natural' | 'clamped' | 'catmull-rom';
 export const SPLINE_KERNELS: readonly SplineKernel[] = ['natural', 'clamped', 'catmull-rom'];
@@ -18,53 +19,21 @@ export interface SplineLabSettings {
   chord_length: boolean;
 }
 
-export interface SplineLabResult {
-  /** Samples of the navigation curve through the way points. */
-  curve: PointMm[];
-  /** Samples of the left and right wheel curves. */
-  left: PointMm[];
-  right: PointMm[];
-  /** Wheel nodes: where each wheel is at each tick. */
-  left_nodes: PointMm[];
-  right_nodes: PointMm[];
-  /** One `[left_mm_s, right_mm_s]` per tick. */
-  speeds: (readonly [left_mm_s: number, right_mm_s: number])[];
-  path_length_mm: number;
-  max_wheel_speed_mm_s: number;
-  ticks: number;
+/**
+ * `SplineLab.compute()`'s answer as the page uses it: the Rust `LabResult` (core/rust-types/, points as
+ * `[x_mm, y_mm]`, `speeds` one `[left_mm_s, right_mm_s]` per tick), with the heading optional.
+ */
+export type SplineLabResult = Omit<CoreSplineLabResult, 'interval_ms' | 'start_heading_deg'> & {
   /** Heading the robot must face before it starts (0 = +x, counter-clockwise on screen), if the core says. */
   start_heading_deg: number | null;
-}
-
-/** What the facade needs of the generated class (the contract's names). */
-interface SplineLabBinding {
-  set_points(xs_mm: Float64Array, ys_mm: Float64Array): void;
-  set_kernel(name: string): void;
-  set_params(target_speed_mm_s: number, interval_ms: number, wheel_offset_mm: number): void;
-  set_chord_length(on: boolean): void;
-  compute(): string;
-  free(): void;
-}
-
-interface SplineLabExports {
-  SplineLab?: new () => SplineLabBinding;
-  spline_sample?: (values: Float64Array, kernel: string, samples_per_segment: number) => Float64Array;
-}
-
-function exportsOf(wasm: Wasm): SplineLabExports {
-  return wasm as unknown as SplineLabExports;
-}
+};
 
 /** One long-lived Spline Lab in the core. Call `free()` when done (it owns WASM memory). */
 export class SplineLabCore {
-  private readonly lab: SplineLabBinding;
+  private readonly lab: WasmSplineLab;
 
   constructor(wasm: Wasm) {
-    const ctor = exportsOf(wasm).SplineLab;
-    if (typeof ctor !== 'function') {
-      throw new Error('this build of the emss core has no SplineLab class (core-rs/src/wasm/spline_lab.rs); rebuild it with `npm start`');
-    }
-    this.lab = new ctor();
+    this.lab = new wasm.SplineLab();
   }
 
   /**
@@ -86,9 +55,7 @@ export class SplineLabCore {
 
 /** The core's 1-D spline through `values` (nodes at 0, 1, 2, …), `samplesPerSegment` samples per segment. */
 export function splineSample(wasm: Wasm, values: readonly number[], kernel: SplineKernel, samplesPerSegment: number): Float64Array {
-  const f = exportsOf(wasm).spline_sample;
-  if (typeof f !== 'function') throw new Error('this build of the emss core has no spline_sample function');
-  return f(Float64Array.from(values), kernel, samplesPerSegment);
+  return wasm.spline_sample(Float64Array.from(values), kernel, samplesPerSegment);
 }
 
 /** Parses and shape-checks `SplineLab.compute()`'s JSON. Throws naming the first field that is wrong. */

@@ -1,10 +1,11 @@
 // Terrain Lab (report 5.4.6, "Terrain Map"): paint cells Obstacle / Discovered / Unknown with the mouse;
 // the core floods the height map from the robot's cell, finds the peak, the cut points at the slider's
-// level and the sorted, thinned path through them (core-rs/src/wasm/terrain_lab.rs). This page only
+// level and the sorted, thinned path through them (core-rs/wasm/src/terrain_lab.rs). This page only
 // paints: unknown cells red, brighter the higher; the peak yellow; cut points blue; the path green.
 import { renderError, errorMessage } from '../app/error-panel';
 import type { PageHandle } from '../app/routes';
-import { loadCore, type Wasm } from '../core/load';
+import { loadCore } from '../core/load';
+import { TerrainLabCore, type TerrainResult } from '../core/terrain-lab';
 
 const COLS = 48;
 const ROWS = 32;
@@ -12,57 +13,6 @@ const ROWS = 32;
 type Kind = 'obstacle' | 'discovered' | 'unknown';
 type Tool = Kind | 'robot';
 type Cell = [col: number, row: number];
-
-/** `TerrainLab.compute(level)`'s JSON (see the Rust file's header for each field). */
-export interface TerrainResult {
-  cols: number;
-  rows: number;
-  robot: Cell;
-  heights: number[];
-  /** Painted state per cell: 0 unknown, 1 discovered, 2 obstacle. */
-  status: number[];
-  max_height: number;
-  cap: number;
-  peak: Cell | null;
-  level: number;
-  cut_points: Cell[];
-  path: [number, number][];
-  task_level: number | null;
-  explored: boolean;
-}
-
-interface TerrainLabBinding {
-  set_cell(col: number, row: number, kind: string): void;
-  set_robot(col: number, row: number): void;
-  set_max_height(h: number): void;
-  set_cut_point_distance(cells: number): void;
-  set_flood_mode(mode: string): void;
-  clear(): void;
-  compute(level: number): string;
-  free(): void;
-}
-
-function terrainLab(wasm: Wasm, cols: number, rows: number): TerrainLabBinding {
-  const ctor = (wasm as unknown as { TerrainLab?: new (c: number, r: number) => TerrainLabBinding }).TerrainLab;
-  if (typeof ctor !== 'function') {
-    throw new Error('this build of the emss core has no TerrainLab class (core-rs/src/wasm/terrain_lab.rs); rebuild it with `npm start`');
-  }
-  return new ctor(cols, rows);
-}
-
-/** Parses the core's answer and checks the fields the page draws; throws naming the first bad field. */
-export function parseTerrainResult(json: string): TerrainResult {
-  const o = JSON.parse(json) as Record<string, unknown>;
-  for (const k of ['cols', 'rows', 'max_height', 'cap', 'level']) {
-    if (typeof o[k] !== 'number') throw new Error(`TerrainLab result field '${k}' should be a number, got ${JSON.stringify(o[k])}`);
-  }
-  for (const k of ['heights', 'status', 'cut_points', 'path']) {
-    if (!Array.isArray(o[k])) throw new Error(`TerrainLab result field '${k}' should be an array`);
-  }
-  const r = o as unknown as TerrainResult;
-  if (r.heights.length !== r.cols * r.rows) throw new Error(`TerrainLab heights has ${r.heights.length} values for ${r.cols}×${r.rows} cells`);
-  return r;
-}
 
 const COLOURS = {
   obstacle: '#3b4a6b',
@@ -125,9 +75,9 @@ export async function mount(host: HTMLElement): Promise<PageHandle> {
       </dl>
     </aside>`;
 
-  let lab: TerrainLabBinding;
+  let lab: TerrainLabCore;
   try {
-    lab = terrainLab(await loadCore(), COLS, ROWS);
+    lab = new TerrainLabCore(await loadCore(), COLS, ROWS);
   } catch (error) {
     renderError(host, {
       title: 'The Terrain Lab cannot start: the emss core (WebAssembly) did not load',
@@ -152,7 +102,7 @@ class TerrainLabPage {
 
   constructor(
     private readonly host: HTMLElement,
-    private readonly lab: TerrainLabBinding,
+    private readonly lab: TerrainLabCore,
   ) {
     this.canvas = host.querySelector('.terrain-canvas')!;
     this.ctx = this.canvas.getContext('2d')!;
@@ -194,14 +144,14 @@ class TerrainLabPage {
     this.level.addEventListener('input', () => this.recompute());
     this.control<HTMLInputElement>('max').addEventListener('change', (e) => {
       const v = Number((e.target as HTMLInputElement).value);
-      this.apply(() => this.lab.set_max_height(v));
+      this.apply(() => this.lab.setMaxHeight(v));
       this.level.max = String(Math.max(1, v));
     });
     this.control<HTMLInputElement>('dist').addEventListener('change', (e) => {
-      this.apply(() => this.lab.set_cut_point_distance(Number((e.target as HTMLInputElement).value)));
+      this.apply(() => this.lab.setCutPointDistance(Number((e.target as HTMLInputElement).value)));
     });
     this.control<HTMLSelectElement>('mode').addEventListener('change', (e) => {
-      this.apply(() => this.lab.set_flood_mode((e.target as HTMLSelectElement).value));
+      this.apply(() => this.lab.setFloodMode((e.target as HTMLSelectElement).value));
     });
     this.host.querySelector('[data-action="clear"]')!.addEventListener('click', () => this.apply(() => this.lab.clear()));
     this.host.querySelector('[data-action="room"]')!.addEventListener('click', () => this.apply(() => this.exampleRoom()));
@@ -211,15 +161,15 @@ class TerrainLabPage {
   private exampleRoom(): void {
     this.lab.clear();
     for (let c = 4; c < COLS - 4; c++) {
-      this.lab.set_cell(c, 3, 'obstacle');
-      this.lab.set_cell(c, ROWS - 4, 'obstacle');
+      this.lab.setCell(c, 3, 'obstacle');
+      this.lab.setCell(c, ROWS - 4, 'obstacle');
     }
     for (let r = 3; r < ROWS - 3; r++) {
-      this.lab.set_cell(4, r, 'obstacle');
-      this.lab.set_cell(COLS - 5, r, 'obstacle');
+      this.lab.setCell(4, r, 'obstacle');
+      this.lab.setCell(COLS - 5, r, 'obstacle');
     }
-    for (let c = 30; c < 34; c++) for (let r = 8; r < 12; r++) this.lab.set_cell(c, r, 'obstacle');
-    for (let c = 14; c < 26; c++) for (let r = ROWS / 2 - 1; r <= ROWS / 2 + 1; r++) this.lab.set_cell(c, r, 'discovered');
+    for (let c = 30; c < 34; c++) for (let r = 8; r < 12; r++) this.lab.setCell(c, r, 'obstacle');
+    for (let c = 14; c < 26; c++) for (let r = ROWS / 2 - 1; r <= ROWS / 2 + 1; r++) this.lab.setCell(c, r, 'discovered');
   }
 
   private apply(f: () => void): void {
@@ -254,7 +204,7 @@ class TerrainLabPage {
     if (key === this.lastPainted) return;
     this.lastPainted = key;
     const tool = this.control<HTMLSelectElement>('tool').value as Tool;
-    this.apply(() => (tool === 'robot' ? this.lab.set_robot(at[0], at[1]) : this.lab.set_cell(at[0], at[1], tool)));
+    this.apply(() => (tool === 'robot' ? this.lab.setRobot(at[0], at[1]) : this.lab.setCell(at[0], at[1], tool)));
   }
 
   private recompute(): void {
@@ -279,7 +229,7 @@ class TerrainLabPage {
     const level = Number(this.level.value);
     this.host.querySelector('[data-readout="level"]')!.textContent = String(level);
     try {
-      this.result = parseTerrainResult(this.lab.compute(level));
+      this.result = this.lab.compute(level);
       const r = this.result;
       this.setStatus('ok', r.explored ? 'Everything reachable is known: exploration would stop.' : `Peak ${r.max_height} at (${r.peak?.join(', ') ?? '–'}).`);
       this.readout('peak', String(r.max_height));

@@ -1,7 +1,8 @@
 // The core worker's loop, free of worker globals so it runs in Node tests: bytes from the transport go
 // into the core and each chunk advances it (the sensor stream is the heartbeat); a slow timer ticks the
 // core when bytes stop so its watchdog can stop the robot, and checks that the robot answered at all.
-import type { CoreLike, CoreSnapshot, ExplorationTiles, HeatTiles } from '../core/types';
+import type { CoreLike } from '../core/robot';
+import type { CoreSnapshot, ExplorationTiles, HeatTiles } from '../core/types';
 import type { FromCore, LinkState, SerialTraffic, TickStats } from './messages';
 import { STOP_BYTES, TransportError, type Transport } from '../transport/transport';
 import { MESSAGES, classifySerialError } from '../transport/messages';

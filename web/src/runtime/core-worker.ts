@@ -1,20 +1,19 @@
 /// <reference lib="webworker" />
 // The dedicated worker that owns the Core and the link to the robot. A page timer or a hidden tab does not
 // slow it: it advances on the robot's sensor bytes.
-import { createCore } from '../core/robot';
+import { createCore, type CoreLike, type RobotCore } from '../core/robot';
 import { CoreLoop } from './core-loop';
 import type { FromCore, ToCore } from './messages';
 import { WebSerialTransport, findGrantedPort } from '../transport/webserial';
 import { MessagePortTransport } from '../transport/emulator';
 import type { Transport } from '../transport/transport';
 import { classifySerialError } from '../transport/messages';
-import type { CoreLike } from '../core/types';
 import { handleEditorMessage } from './editor-messages';
 
 declare const self: DedicatedWorkerGlobalScope;
 
 let loop: CoreLoop | null = null;
-let core: CoreLike | null = null;
+let core: RobotCore | null = null;
 
 const post = (m: FromCore): void => self.postMessage(m);
 const clock = {

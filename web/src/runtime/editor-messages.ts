@@ -1,7 +1,10 @@
 // The Task and Settings editors' commands to the Core in the core worker, and the worker's replies.
 // A request/reply pair carries an id so the page can await each answer; every error reply carries the
 // core's own message (the parameter or setting, the value, the allowed range).
-import type { CoreLike } from '../core/types';
+import type { CoreLike } from '../core/robot';
+import type { WasmCore } from '../core/load';
+import { taskList } from '../core/tasks';
+import type { TaskInfo } from '../core/types';
 
 export type EditorCommand =
   | { cmd: 'tasks' }
@@ -24,15 +27,8 @@ export interface ToCoreEditor {
 
 export type FromCoreEditor = { type: 'editor-reply'; id: number } & ({ ok: true; result: unknown } | { ok: false; error: string });
 
-/** One row of the Task Manager's list (`tasks::TaskInfo`). */
-export interface TaskRow {
-  id: number;
-  name: string;
-  state: 'Waiting' | 'Running' | 'Finished' | 'Interrupted' | 'Failed';
-  reason?: string;
-  progress: number;
-  figures: Record<string, unknown>;
-}
+/** One row of the Task Manager's list (`tasks::TaskInfo`, declared from the Rust struct). */
+export type TaskRow = TaskInfo;
 
 export interface TaskListReply {
   list: TaskRow[];
@@ -47,21 +43,8 @@ export function isEditorReply(m: unknown): m is FromCoreEditor {
   return typeof m === 'object' && m !== null && (m as { type?: unknown }).type === 'editor-reply';
 }
 
-/** The generated WASM `Core` methods the editors use (core-rs/src/wasm/core.rs and wasm/tasks.rs). */
-export interface WasmEditorCore {
-  tasks_json(): string;
-  tasks_active(): boolean;
-  add_task(name: string, params_json: string): number;
-  remove_task(id: number): boolean;
-  move_task(id: number, index: number): boolean;
-  start_tasks(): void;
-  stop_tasks(): void;
-  clear_tasks(): void;
-  set_setting(key: string, text: string): string;
-  import_settings_json(json: string): number;
-  reset_all_settings(): void;
-  channel_value(channel: string, x_mm: number, y_mm: number): number;
-}
+/** The generated WASM `Core` (core-rs/wasm/src/core.rs and wasm/tasks.rs), whose methods the editors use. */
+export type WasmEditorCore = WasmCore;
 
 /** Commands that change what the robot does: the core is ticked at once so the bytes go out now. */
 const MOVES = new Set<EditorCommand['cmd']>(['add-task', 'remove-task', 'start-tasks', 'stop-tasks', 'clear-tasks']);
@@ -70,7 +53,7 @@ const MOVES = new Set<EditorCommand['cmd']>(['add-task', 'remove-task', 'start-t
 export function runEditorCommand(c: WasmEditorCore, command: EditorCommand): unknown {
   switch (command.cmd) {
     case 'tasks':
-      return { list: JSON.parse(c.tasks_json()) as TaskRow[], active: c.tasks_active() } satisfies TaskListReply;
+      return { list: taskList(c), active: c.tasks_active() } satisfies TaskListReply;
     case 'add-task': {
       const id = c.add_task(command.name, JSON.stringify(command.params));
       if (command.start) c.start_tasks();
@@ -107,8 +90,7 @@ export interface EditorWorkerEnv {
 /** The worker's hook: answers an editor message and returns true, or returns false for any other message. */
 export function handleEditorMessage(m: unknown, env: EditorWorkerEnv): boolean {
   if (!isEditorMessage(m)) return false;
-  const core = env.core();
-  const wasm = (core as { wasm?: unknown } | null)?.wasm as WasmEditorCore | undefined;
+  const wasm = env.core()?.wasm;
   if (!wasm) {
     env.post({ type: 'editor-reply', id: m.id, ok: false, error: 'No robot is connected: connect (the emulator or a Create) to use the task manager.' });
     return true;

@@ -1,8 +1,8 @@
 /// <reference lib="webworker" />
 // The emulated Create in a worker of its own, paced in real time: it reads command bytes from its port and
 // writes the bytes a Create would send, exactly like the far end of a serial cable.
-import { createEmulator } from '../core/robot';
-import type { EmulatorLike, PortMessage } from '../core/types';
+import { createEmulator, type RobotEmulator } from '../core/robot';
+import type { PortMessage } from '../core/types';
 import type { FromEmulator, ToEmulator } from './messages';
 import { STOP_BYTES } from '../transport/transport';
 
@@ -11,7 +11,7 @@ declare const self: DedicatedWorkerGlobalScope;
 const STEP_MS = 15;
 const TRUTH_EVERY_MS = 50;
 
-let emu: EmulatorLike | null = null;
+let emu: RobotEmulator | null = null;
 let port: MessagePort | null = null;
 let timer: ReturnType<typeof setInterval> | null = null;
 let mutedUntil = 0;

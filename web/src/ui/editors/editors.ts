@@ -1,14 +1,14 @@
 // Wires the Task Editor, the Settings Editor and the viewport tools to the Interface page: the core's
 // validation and curve preview run on this thread (the WASM free functions), task and live-setting
 // commands go to the Core in the worker. The page creates one `Editors` and calls a few hooks.
-import { loadCore } from '../../core/load';
+import { loadCore, type Wasm } from '../../core/load';
+import { navPreview, taskSpecs } from '../../core/tasks';
 import type { CoreSnapshot } from '../../core/types';
 import type { FromCoreEditor, TaskRow, ToCoreEditor } from '../../runtime/editor-messages';
 import { EditorClient } from './editor-client';
 import { SettingsEditor } from './settings-editor';
-import { SettingsStore, message, type SettingsValidator } from './settings-store';
+import { SettingsStore, message } from './settings-store';
 import { TaskEditor } from './task-editor';
-import type { TaskSpec } from './task-form';
 import { EditorViewportTools, type NavCurve } from './viewport-tools';
 import { hIn } from '../dom';
 
@@ -20,11 +20,6 @@ export interface EditorsHost {
   readonly plan: { rgba: Uint8Array; width_px: number; height_px: number; mm_per_px: number } | null;
 }
 
-type EditorWasm = SettingsValidator & {
-  task_specs_json(): string;
-  nav_preview_json(points_json: string, pose_json: string, settings_json: string): string;
-};
-
 export class Editors {
   readonly root: HTMLElement;
   readonly tools: EditorViewportTools;
@@ -33,7 +28,7 @@ export class Editors {
   store: SettingsStore | null = null;
   taskEditor: TaskEditor | null = null;
   settingsEditor: SettingsEditor | null = null;
-  private wasm: EditorWasm | null = null;
+  private wasm: Wasm | null = null;
   private readonly client: EditorClient;
 
   constructor(private readonly doc: Document, private readonly host: EditorsHost, private readonly log: (level: 'info' | 'warning' | 'error', msg: string) => void) {
@@ -72,7 +67,7 @@ export class Editors {
   }
 
   private async init(): Promise<void> {
-    const wasm = (await loadCore()) as unknown as EditorWasm;
+    const wasm = await loadCore();
     this.wasm = wasm;
     let storage: Storage | null = null;
     try {
@@ -84,7 +79,7 @@ export class Editors {
     this.store = store;
     for (const n of store.loadNotes) this.log('warning', n);
     store.onChange((changed) => void this.applyLive(changed));
-    const specs = JSON.parse(wasm.task_specs_json()) as TaskSpec[];
+    const specs = taskSpecs(wasm);
     this.taskEditor = new TaskEditor(this.doc, {
       client: this.client,
       specs,
@@ -109,7 +104,7 @@ export class Editors {
   private preview(points: [number, number][]): NavCurve {
     if (!this.wasm) throw new Error('the core is still loading');
     const pose = this.host.snapshot?.pose ?? null;
-    return JSON.parse(this.wasm.nav_preview_json(JSON.stringify(points), JSON.stringify(pose), JSON.stringify(this.coreSettings()))) as NavCurve;
+    return navPreview(this.wasm, points, pose, this.coreSettings());
   }
 
   private debugHook() {

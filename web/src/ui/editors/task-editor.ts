@@ -154,7 +154,7 @@ export class TaskEditor {
         label.textContent = `${r.id}. ${r.name}`;
         const state = hIn(doc, 'span');
         state.className = 'ed-task-state';
-        state.textContent = r.reason ? `${r.state}: ${r.reason}` : r.state;
+        state.textContent = 'reason' in r && r.reason ? `${r.state}: ${r.reason}` : r.state;
         const bar = hIn(doc, 'progress');
         bar.max = 1;
         bar.value = r.progress;

@@ -3,26 +3,9 @@
 // the placeholder. The core validates again on add; the hints here only save a round trip.
 import { hIn } from '../dom';
 
-export type ParamKind =
-  | { type: 'number'; min: number; max: number }
-  | { type: 'choice'; choices: string[] }
-  | { type: 'points'; min_points: number };
-
-export interface ParamSpec {
-  name: string;
-  unit: string;
-  kind: ParamKind;
-  default: string;
-  default_setting: string | null;
-  description: string;
-}
-
-export interface TaskSpec {
-  name: string;
-  report_section: string;
-  description: string;
-  params: ParamSpec[];
-}
+// The schema's types are declared from the Rust structs (core/rust-types/, via core/types.ts).
+export type { ParamKind, ParamSpec, TaskSpec } from '../../core/types';
+import type { ParamSpec, TaskSpec } from '../../core/types';
 
 /** The allowed values as text, e.g. "20 – 500 mm/s", "square | circle", "≥ 1 point". */
 export function allowedText(p: ParamSpec): string {

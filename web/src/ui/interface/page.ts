@@ -383,8 +383,10 @@ class InterfacePage {
       tracked: snap?.pose ?? null,
       truth: emulating ? s.truth : null,
       path_mm: s.path,
-      nav_points_mm: (snap?.nav_points_mm as [number, number][] | undefined) ?? [],
-      curves_mm: (snap?.curves_mm as [number, number][][] | undefined) ?? [],
+      // The Core's snapshot (CoreSnapshot, declared from the Rust struct) carries no planned path:
+      // these layers stay empty; the editors' viewport tools draw the nav points and their curve.
+      nav_points_mm: [],
+      curves_mm: [],
     };
   };
 
