@@ -1,5 +1,7 @@
-// `npm run bench`: every workload of core-rs/src/bench/ timed natively (the release `emss-bench`
+// `npm run bench`: every workload of core-rs/sim/src/bench/ timed natively (the release `emss-bench`
 // binary) and as WASM under Node (the same code through `bench_run`), printed side by side.
+// The WASM side is a module of its own: emss-wasm built with its `bench` feature (in
+// core-rs/target/bench-wasm/), so the app's module does not carry the workloads.
 //
 // Usage: node web/scripts/bench.mjs [--min-ms N] [--rounds R] [--json] [workload …]
 //   --min-ms N   time each workload for at least N ms per side and round (default 500)
@@ -12,12 +14,12 @@
 // batch of k iterations per sample when one iteration is very short (so that the cost of the JS→WASM
 // call and the timer's granularity do not dominate); the per-iteration figure is the batch time / k.
 import { spawnSync } from 'node:child_process';
-import { mkdtempSync, readFileSync, rmSync } from 'node:fs';
+import { mkdirSync, mkdtempSync, readFileSync, rmSync } from 'node:fs';
 import { cpus, tmpdir } from 'node:os';
 import { join } from 'node:path';
 import { performance } from 'node:perf_hooks';
 import { pathToFileURL } from 'node:url';
-import { CORE, GENERATED, ROOT, WASM_OPT_ARGS, capture, log, optimiseWasm, run } from './toolchain.mjs';
+import { CORE, ROOT, WASM_OPT_ARGS, WASM_TARGET, capture, log, optimiseWasm, run, wasmBindgenBin } from './toolchain.mjs';
 
 const args = process.argv.slice(2);
 let minMs = 500;
@@ -68,20 +70,38 @@ function nativeRun() {
   return byName;
 }
 
+const BENCH_TARGET = join(CORE, 'target', 'bench-wasm');
+const BENCH_BINDINGS = join(BENCH_TARGET, 'bindings');
+
 /**
- * Two instances of the core in Node: the build `npm start` serves (web/src/core/generated, no
- * wasm-opt) and the same module through wasm-opt as `npm run build` ships it. A query string makes
+ * The bench module: the same release build as the app's (profile, LTO), plus the `bench` feature's
+ * `bench_names` / `bench_run`, in a target folder of its own so the app's build is left as it is.
+ */
+function wasmBuild() {
+  run('node', [join(ROOT, 'web', 'scripts', 'prepare.mjs')]); // the toolchain (wasm target, wasm-bindgen CLI)
+  log('bench', 'building emss-wasm with the `bench` feature (its own module; the app\'s has no workloads)');
+  run('cargo', [
+    'build', '--release', '-p', 'emss-wasm', '--lib', '--features', 'bench', '--target', WASM_TARGET,
+    '--target-dir', BENCH_TARGET, '--manifest-path', join(CORE, 'Cargo.toml'),
+  ]);
+  mkdirSync(BENCH_BINDINGS, { recursive: true });
+  run(wasmBindgenBin(), [join(BENCH_TARGET, WASM_TARGET, 'release', 'emss_wasm.wasm'), '--target', 'web', '--out-dir', BENCH_BINDINGS, '--out-name', 'emss_core']);
+}
+
+/**
+ * Two instances of the bench module in Node: as cargo and wasm-bindgen build it (as `npm start`
+ * serves the app's) and the same through wasm-opt as `npm run build` ships it. A query string makes
  * Node load the glue twice, so each instance has its own memory.
  */
 async function wasmLoad() {
-  run('node', [join(ROOT, 'web', 'scripts', 'prepare.mjs')]);
-  const glueUrl = pathToFileURL(join(GENERATED, 'emss_core.js')).href;
+  wasmBuild();
+  const glueUrl = pathToFileURL(join(BENCH_BINDINGS, 'emss_core.js')).href;
   const plain = await import(`${glueUrl}?plain`);
-  plain.initSync({ module: readFileSync(join(GENERATED, 'emss_core_bg.wasm')) });
+  plain.initSync({ module: readFileSync(join(BENCH_BINDINGS, 'emss_core_bg.wasm')) });
   const dir = mkdtempSync(join(tmpdir(), 'emss-bench-'));
   const optPath = join(dir, 'emss_core_opt.wasm');
   log('bench', 'optimising a copy of the core with wasm-opt, as `npm run build` does');
-  optimiseWasm(join(GENERATED, 'emss_core_bg.wasm'), optPath);
+  optimiseWasm(join(BENCH_BINDINGS, 'emss_core_bg.wasm'), optPath);
   const opt = await import(`${glueUrl}?opt`);
   opt.initSync({ module: readFileSync(optPath) });
   rmSync(dir, { recursive: true, force: true });
