@@ -17,6 +17,7 @@ use crate::config::{keys, Config, FloatKey};
 use nalgebra::Vector2;
 use serde::Serialize;
 
+#[cfg_attr(feature = "ts", derive(ts_rs::TS))]
 #[derive(Debug, Clone, Copy, Serialize)]
 #[serde(tag = "type", rename_all = "snake_case")]
 pub enum ParamKind {
@@ -26,6 +27,7 @@ pub enum ParamKind {
     Points { min_points: usize },
 }
 
+#[cfg_attr(feature = "ts", derive(ts_rs::TS))]
 #[derive(Debug, Clone, Serialize)]
 pub struct ParamSpec {
     pub name: &'static str,
@@ -34,10 +36,12 @@ pub struct ParamSpec {
     /// Default as text; "" = required (or, for numbers, "from the settings": see `default_setting`).
     pub default: &'static str,
     /// A setting whose current value is the default, when the default is not fixed.
+    #[cfg_attr(feature = "ts", ts(type = "string | null"))]
     pub default_setting: Option<FloatKey>,
     pub description: &'static str,
 }
 
+#[cfg_attr(feature = "ts", derive(ts_rs::TS))]
 #[derive(Debug, Clone, Serialize)]
 pub struct TaskSpec {
     pub name: &'static str,

@@ -65,13 +65,14 @@ pub trait Task {
     }
 }
 
+#[cfg_attr(feature = "ts", derive(ts_rs::TS))]
 #[derive(Debug, Clone, PartialEq, Serialize)]
 #[serde(tag = "state", content = "reason")]
 pub enum TaskState {
     Waiting,
     Running,
     Finished,
-    Interrupted(Interruption),
+    Interrupted(#[cfg_attr(feature = "ts", ts(type = "string"))] Interruption),
     /// The task's own error (or panic) message.
     Failed(String),
 }
@@ -112,6 +113,7 @@ struct Entry {
 }
 
 /// One row of the Task Editor's list.
+#[cfg_attr(feature = "ts", derive(ts_rs::TS))]
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct TaskInfo {
     pub id: TaskId,
@@ -119,6 +121,7 @@ pub struct TaskInfo {
     #[serde(flatten)]
     pub state: TaskState,
     pub progress: f64,
+    #[cfg_attr(feature = "ts", ts(type = "Record<string, unknown>"))]
     pub figures: serde_json::Value,
 }
 
