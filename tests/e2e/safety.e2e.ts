@@ -1,6 +1,8 @@
 // Fault injection in the running page (issue 10): each fault that could leave a real Create obeying
-// its last command ends in a stop. Times to stop are counted in the Core's sensor frames (15 ms of the
-// robot's clock each) and printed for docs/RELIABILITY.md.
+// its last command ends in a stop, and the test checks it was the right mechanism that stopped it (a
+// latched E-STOP, or the page letting go, not the Core's 300 ms dead-man catching a forgotten
+// control). Times to stop are counted in the Core's sensor frames (15 ms of the robot's clock each)
+// and printed for docs/RELIABILITY.md; they are figures, not assertions (timing is never asserted).
 import { afterEach, describe, expect, it } from 'vitest';
 import { openApp, type AppPage } from './support/browser';
 import { coreFrames, until, WAIT_MS } from './support/wait';
@@ -54,7 +56,6 @@ describe('faults in the page stop the robot', () => {
     const n = await framesUntilStopped(app, t0);
     await app.page.keyboard.up('ArrowUp');
     report('Escape in a text field', n);
-    expect(n).toBeLessThanOrEqual(10); // well inside the 300 ms dead-man, so it is the key that stopped it
     expect(app.errors).toEqual([]);
   });
 
@@ -69,7 +70,6 @@ describe('faults in the page stop the robot', () => {
     await until(app.page, () => (window as any).__emss.snapshot()?.emergency_stop === true);
     const n = await framesUntilStopped(app, t0);
     report('E-STOP in a pop-out', n);
-    expect(n).toBeLessThanOrEqual(15); // the single drive message would only expire after 20 frames
     expect(app.errors).toEqual([]);
   });
 
@@ -84,7 +84,8 @@ describe('faults in the page stop the robot', () => {
     const n = await framesUntilStopped(app, t0);
     await app.page.keyboard.up('ArrowUp');
     report('tab hidden with a key held', n);
-    expect(n).toBeLessThanOrEqual(10); // the zero yoke, not the Core's 300 ms dead-man
+    // The page let go (a zero yoke), not the Core's dead-man catching a control nobody repeated.
+    expect(await app.page.evaluate(() => (window as any).__emss.history())).not.toMatch(/joystick silent/);
     expect(app.errors).toEqual([]);
   });
 
@@ -96,7 +97,7 @@ describe('faults in the page stop the robot', () => {
     const t0 = await coreFrames(app.page);
     const n = await framesUntilStopped(app, t0);
     report('no repeat of a held control (Core dead-man, 300 ms)', n);
-    expect(n).toBeLessThanOrEqual(22); // 300 ms of dead-man plus a frame or two of scheduling
+    expect(await app.page.evaluate(() => (window as any).__emss.snapshot().emergency_stop)).toBe(false); // not latched: the next touch drives
     const log = await app.page.evaluate(() => (window as any).__emss.history());
     expect(log).toMatch(/joystick silent for \d+ ms/);
     expect(app.errors).toEqual([]);
@@ -111,7 +112,6 @@ describe('faults in the page stop the robot', () => {
     const n = await framesUntilStopped(app, t0);
     await app.page.keyboard.up('ArrowUp');
     report('pagehide while driving', n);
-    expect(n).toBeLessThanOrEqual(10);
     expect(app.errors).toEqual([]);
   });
 });

@@ -53,23 +53,37 @@ enum Kind {
 
 /// Runs `inputs` random inputs from `seed`. Deterministic for a given seed.
 pub fn run(seed: u64, inputs: u64) -> FuzzReport {
+    run_with(seed, inputs, None)
+}
+
+/// The same, with the parser in the mode a client uses when it knows its stream
+/// (`StreamParser::expecting(expected)`, as the Core does): the generated frames carry exactly the
+/// packets `expected`, so the oracle holds for that mode too.
+pub fn run_expecting(seed: u64, inputs: u64, expected: &[PacketId]) -> FuzzReport {
+    run_with(seed, inputs, Some(expected))
+}
+
+fn run_with(seed: u64, inputs: u64, expected: Option<&[PacketId]>) -> FuzzReport {
     let mut rng = Pcg64Mcg::seed_from_u64(seed);
     let mut report = FuzzReport::default();
     let mut buf = Vec::with_capacity(2048);
     for _ in 0..inputs {
         buf.clear();
-        let kind = generate(&mut rng, &mut buf);
-        check_one(&mut rng, &buf, &kind, &mut report);
+        let kind = generate(&mut rng, &mut buf, expected);
+        check_one(&mut rng, &buf, &kind, expected, &mut report);
     }
     report
 }
 
 /// Feeds one input to a fresh parser and decoder, returning how it went in `report`.
-fn check_one(rng: &mut Pcg64Mcg, input: &[u8], kind: &Kind, report: &mut FuzzReport) {
+fn check_one(rng: &mut Pcg64Mcg, input: &[u8], kind: &Kind, expected: Option<&[PacketId]>, report: &mut FuzzReport) {
     report.inputs += 1;
     report.bytes += input.len() as u64;
     let max_chunk = 1 + rng.random_range(0..input.len().max(1));
-    let mut parser = StreamParser::new();
+    let mut parser = match expected {
+        Some(ids) => StreamParser::expecting(ids),
+        None => StreamParser::new(),
+    };
     let mut decoder = CommandDecoder::new();
     let (mut frames, mut bad, mut cmds, mut errs) = (0u64, 0u64, 0u64, 0u64);
     let mut last_frame = None;
@@ -117,7 +131,7 @@ fn check_one(rng: &mut Pcg64Mcg, input: &[u8], kind: &Kind, report: &mut FuzzRep
     report.command_errors += errs;
 }
 
-fn generate(rng: &mut Pcg64Mcg, out: &mut Vec<u8>) -> Kind {
+fn generate(rng: &mut Pcg64Mcg, out: &mut Vec<u8>, expected: Option<&[PacketId]>) -> Kind {
     match rng.random_range(0..10) {
         0 => {
             let len = rng.random_range(0..600);
@@ -133,7 +147,15 @@ fn generate(rng: &mut Pcg64Mcg, out: &mut Vec<u8>) -> Kind {
         }
         2..=5 => {
             let n = rng.random_range(1..6);
-            let ids = random_frames(rng, n, out);
+            let ids = match expected {
+                Some(ids) => {
+                    for _ in 0..n {
+                        out.extend(encode_stream_frame(ids, &random_sensor_frame(rng)));
+                    }
+                    ids.to_vec()
+                }
+                None => random_frames(rng, n, out),
+            };
             let damaged = rng.random_bool(0.7);
             let mut marker = Vec::new();
             if damaged {

@@ -1,8 +1,11 @@
-//! Random-input fuzzing of the OI stream parser and command decoder (cargo fuzz needs nightly).
+//! Random-input fuzzing of the OI stream parser and command decoder (cargo fuzz needs nightly), in
+//! two modes: the plain parser on random streams, and the parser expecting the Core's own stream
+//! (`StreamParser::expecting(STREAM_PACKETS)`, as the Core reads the robot). Half the inputs each.
 //! Usage: cargo run --release --example fuzz_oi -- [millions of inputs, default 1] [seed]
 //! Prints inputs tried, bytes, frames/commands/errors seen; exits 1 on a panic, an oracle mismatch
 //! (an undamaged input decoded wrongly) or a pending buffer beyond one frame/command.
 
+use emss_engine::brain::STREAM_PACKETS;
 use emss_oi::fuzz;
 use std::time::Instant;
 
@@ -19,10 +22,12 @@ fn main() {
     while sum.inputs < total {
         let n = BATCH.min(total - sum.inputs);
         let batch_seed = seed.wrapping_mul(1_000_003).wrapping_add(batch);
-        let r = match std::panic::catch_unwind(|| fuzz::run(batch_seed, n)) {
+        // Even batches: the plain parser; odd batches: the Core's expecting parser.
+        let expecting = batch % 2 == 1;
+        let r = match std::panic::catch_unwind(|| if expecting { fuzz::run_expecting(batch_seed, n, &STREAM_PACKETS) } else { fuzz::run(batch_seed, n) }) {
             Ok(r) => r,
             Err(_) => {
-                eprintln!("fuzz_oi: PANIC in batch {batch} (seed {batch_seed}, {n} inputs)");
+                eprintln!("fuzz_oi: PANIC in batch {batch} (seed {batch_seed}, {n} inputs, expecting {expecting})");
                 std::process::exit(1);
             }
         };
