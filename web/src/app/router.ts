@@ -66,7 +66,7 @@ export class Router {
     const section = h('section');
     section.className = 'page';
     section.dataset.route = route.path;
-    section.innerHTML = '<p class="page-loading">Loading…</p>';
+    section.replaceChildren(h('p', { class: 'page-loading' }, 'Loading…'));
     this.opts.host.append(section);
     const handle = (async (): Promise<PageHandle | void> => {
       let module;

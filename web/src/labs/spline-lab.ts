@@ -13,6 +13,7 @@ import { drawSpeedPlot, tickAt, type PlotAxes } from './spline-lab/speed-plot';
 import { clampToRect, LAB_WORLD as WORLD, ViewTransform } from './spline-lab/view';
 import { WayPoints } from './spline-lab/waypoints';
 import { PALETTE } from './spline-lab/palette';
+import { h } from '../ui/dom';
 
 
 const EXAMPLE_PATH: PointMm[] = [
@@ -25,25 +26,27 @@ const EXAMPLE_PATH: PointMm[] = [
 
 export async function mount(host: HTMLElement): Promise<PageHandle> {
   host.classList.add('spline-lab');
-  host.innerHTML = `
-    <div class="lab-main">
-      <div class="lab-floor" data-testid="floor"></div>
-      <div class="lab-plot" data-testid="speed-plot"></div>
-    </div>
-    <aside class="lab-side">
-      <h1>Spline Lab</h1>
-      <p class="lab-help">Click the floor to add way points, drag them to move,
-        right-click (or <kbd>Delete</kbd>) to remove. Hover the speed plot to see the robot at that tick.</p>
-      <div class="lab-slot-controls"></div>
-      <div class="lab-buttons">
-        <button type="button" data-action="example">Example path</button>
-        <button type="button" data-action="clear">Clear</button>
-        <button type="button" data-action="play" class="primary">▶ Play</button>
-      </div>
-      <p class="lab-status" role="status" data-state="hint"></p>
-      <div class="lab-slot-readouts"></div>
-      <div class="lab-slot-legend"></div>
-    </aside>`;
+  host.replaceChildren(
+    h('div', { class: 'lab-main' }, h('div', { class: 'lab-floor', 'data-testid': 'floor' }), h('div', { class: 'lab-plot', 'data-testid': 'speed-plot' })),
+    h(
+      'aside',
+      { class: 'lab-side' },
+      h('h1', {}, 'Spline Lab'),
+      h('p', { class: 'lab-help' }, 'Click the floor to add way points, drag them to move, right-click (or ', h('kbd', {}, 'Delete'),
+        ') to remove. Hover the speed plot to see the robot at that tick.'),
+      h('div', { class: 'lab-slot-controls' }),
+      h(
+        'div',
+        { class: 'lab-buttons' },
+        h('button', { type: 'button', 'data-action': 'example' }, 'Example path'),
+        h('button', { type: 'button', 'data-action': 'clear' }, 'Clear'),
+        h('button', { type: 'button', 'data-action': 'play', class: 'primary' }, '▶ Play'),
+      ),
+      h('p', { class: 'lab-status', role: 'status', 'data-state': 'hint' }),
+      h('div', { class: 'lab-slot-readouts' }),
+      h('div', { class: 'lab-slot-legend' }),
+    ),
+  );
 
   let lab: SplineLabCore;
   try {

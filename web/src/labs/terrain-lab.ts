@@ -6,6 +6,7 @@ import { renderError, errorMessage } from '../app/error-panel';
 import type { PageHandle } from '../app/routes';
 import { loadCore } from '../core/load';
 import { TerrainLabCore, type TerrainResult } from '../core/terrain-lab';
+import { h } from '../ui/dom';
 
 const COLS = 48;
 const ROWS = 32;
@@ -35,45 +36,37 @@ export function unknownColour(height: number, maxHeight: number): string {
 
 export async function mount(host: HTMLElement): Promise<PageHandle> {
   host.classList.add('terrain-lab');
-  host.style.display = 'flex';
-  host.innerHTML = `
-    <div class="lab-main"><div class="lab-floor" data-testid="terrain"><canvas class="terrain-canvas floor-canvas"></canvas></div></div>
-    <aside class="lab-side">
-      <h1>Terrain Lab</h1>
-      <p class="lab-help">Paint cells with the mouse. The core floods the height map from the robot (white):
-        unknown cells are red, brighter the higher; the peak is yellow; blue cells are the cut points at the
-        level below; the green line is the sorted, thinned path the Spline Discovery would drive.</p>
-      <div class="field-row"><label>Paint</label>
-        <select data-control="tool">
-          <option value="obstacle">Obstacle</option>
-          <option value="discovered">Discovered</option>
-          <option value="unknown">Unknown</option>
-          <option value="robot">Robot position</option>
-        </select></div>
-      <div class="field-row"><label for="tl-level">Cut level</label>
-        <span class="with-unit"><input id="tl-level" data-control="level" type="range" min="0" max="30" step="1" value="5">
-        <span class="unit" data-readout="level">5</span></span></div>
-      <div class="field-row"><label for="tl-max">Max height</label>
-        <input id="tl-max" data-control="max" type="number" min="1" max="500" value="30"></div>
-      <div class="field-row"><label for="tl-dist">Cut point distance</label>
-        <span class="with-unit"><input id="tl-dist" data-control="dist" type="number" min="0" max="100" step="0.5" value="2"><span class="unit">cells</span></span></div>
-      <div class="field-row"><label for="tl-mode">Flood</label>
-        <select id="tl-mode" data-control="mode">
-          <option value="report">through obstacles (report)</option>
-          <option value="block">stops at obstacles</option>
-        </select></div>
-      <div class="lab-buttons">
-        <button type="button" data-action="room">Example room</button>
-        <button type="button" data-action="clear">Clear</button>
-      </div>
-      <p class="lab-status" role="status" data-state="hint"></p>
-      <dl class="readouts">
-        <dt>Peak height</dt><dd data-readout="peak">–</dd>
-        <dt>Cut points</dt><dd data-readout="cuts">–</dd>
-        <dt>Path points</dt><dd data-readout="path">–</dd>
-        <dt>Task level</dt><dd data-readout="task-level">–</dd>
-      </dl>
-    </aside>`;
+  const opts = (pairs: [string, string][]): HTMLOptionElement[] => pairs.map(([value, label]) => h('option', { value }, label));
+  const row = (...children: (Node | string)[]): HTMLDivElement => h('div', { class: 'field-row' }, ...children);
+  const readout = (label: string, key: string): Node[] => [h('dt', {}, label), h('dd', { 'data-readout': key }, '–')];
+  host.replaceChildren(
+    h('div', { class: 'lab-main' }, h('div', { class: 'lab-floor', 'data-testid': 'terrain' }, h('canvas', { class: 'terrain-canvas floor-canvas' }))),
+    h(
+      'aside',
+      { class: 'lab-side' },
+      h('h1', {}, 'Terrain Lab'),
+      h('p', { class: 'lab-help' }, 'Paint cells with the mouse. The core floods the height map from the robot (white): ' +
+        'unknown cells are red, brighter the higher; the peak is yellow; blue cells are the cut points at the ' +
+        'level below; the green line is the sorted, thinned path the Spline Discovery would drive.'),
+      row(h('label', {}, 'Paint'), h('select', { 'data-control': 'tool' }, ...opts([['obstacle', 'Obstacle'], ['discovered', 'Discovered'], ['unknown', 'Unknown'], ['robot', 'Robot position']]))),
+      row(h('label', { for: 'tl-level' }, 'Cut level'), h('span', { class: 'with-unit' },
+        h('input', { id: 'tl-level', 'data-control': 'level', type: 'range', min: '0', max: '30', step: '1', value: '5' }),
+        h('span', { class: 'unit', 'data-readout': 'level' }, '5'))),
+      row(h('label', { for: 'tl-max' }, 'Max height'), h('input', { id: 'tl-max', 'data-control': 'max', type: 'number', min: '1', max: '500', value: '30' })),
+      row(h('label', { for: 'tl-dist' }, 'Cut point distance'), h('span', { class: 'with-unit' },
+        h('input', { id: 'tl-dist', 'data-control': 'dist', type: 'number', min: '0', max: '100', step: '0.5', value: '2' }),
+        h('span', { class: 'unit' }, 'cells'))),
+      row(h('label', { for: 'tl-mode' }, 'Flood'), h('select', { id: 'tl-mode', 'data-control': 'mode' }, ...opts([['report', 'through obstacles (report)'], ['block', 'stops at obstacles']]))),
+      h(
+        'div',
+        { class: 'lab-buttons' },
+        h('button', { type: 'button', 'data-action': 'room' }, 'Example room'),
+        h('button', { type: 'button', 'data-action': 'clear' }, 'Clear'),
+      ),
+      h('p', { class: 'lab-status', role: 'status', 'data-state': 'hint' }),
+      h('dl', { class: 'readouts' }, ...readout('Peak height', 'peak'), ...readout('Cut points', 'cuts'), ...readout('Path points', 'path'), ...readout('Task level', 'task-level')),
+    ),
+  );
 
   let lab: TerrainLabCore;
   try {

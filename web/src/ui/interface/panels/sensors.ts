@@ -46,7 +46,7 @@ export class SensorsPanel {
     this.root.className = 'panel sensors';
     const t = hIn(doc, 'table');
     t.className = 'sensor-table';
-    t.createTHead().innerHTML = '<tr><th>Sensor</th><th>Value</th><th>Unit</th></tr>';
+    t.createTHead().append(hIn(doc, 'tr', {}, hIn(doc, 'th', {}, 'Sensor'), hIn(doc, 'th', {}, 'Value'), hIn(doc, 'th', {}, 'Unit')));
     this.table = t.createTBody();
     const plotBox = hIn(doc, 'div');
     plotBox.className = 'sensor-plots';
