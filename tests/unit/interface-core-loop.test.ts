@@ -1,82 +1,11 @@
 import { describe, expect, it } from 'vitest';
 import { CoreLoop, NO_ANSWER_MS } from '../../web/src/runtime/core-loop';
 import type { CoreLike } from '../../web/src/core/robot';
-import type { CoreSnapshot } from '../../web/src/core/types';
 import type { FromCore } from '../../web/src/runtime/messages';
 import { WebSerialTransport } from '../../web/src/transport/webserial';
 import { STOP_BYTES } from '../../web/src/transport/transport';
 import { FakePort, streamFrame, tick } from './webserial-fake';
-
-/** A scripted core: echoes what it was fed, answers each tick with a Drive Direct of its joystick. */
-class ScriptedCore implements CoreLike {
-  fed: number[] = [];
-  ticks: number[] = [];
-  joy = [0, 0];
-  estop = false;
-  throwOnTick = false;
-  startupBytes = (): Uint8Array => Uint8Array.of(128, 131, 148, 2, 19, 20);
-  onSerialBytes = (b: Uint8Array): void => void this.fed.push(...b);
-  tick = (now: number): Uint8Array => {
-    if (this.throwOnTick) throw new Error('unreachable executed');
-    this.ticks.push(now);
-    const v = this.estop ? 0 : Math.round(this.joy[1]! * 200);
-    return Uint8Array.of(145, (v >> 8) & 0xff, v & 0xff, (v >> 8) & 0xff, v & 0xff);
-  };
-  setJoystick = (x: number, y: number): void => void (this.joy = [x, y]);
-  emergencyStop = (): void => void (this.estop = true);
-  releaseEmergencyStop = (): void => void (this.estop = false);
-  blockMove = (): void => undefined;
-  blockTurn = (): void => undefined;
-  snapshot = (): CoreSnapshot => ({
-    time_ms: 0,
-    pose: { x_mm: 0, y_mm: 0, heading_deg: 0 },
-    wheels: { left_mm_s: 0, right_mm_s: 0 },
-    controller: 'emss',
-    tracker: 'arc',
-    mode: 'Idle',
-    emergency_stop: this.estop,
-    emergency_stop_reason: null,
-    watchdog: { tripped: false, reason: null, timeout_ms: 200, frame_age_ms: null },
-    connected: true,
-    full_mode: false,
-    sensors: {},
-    ir_range_mm: null,
-    frames: 0,
-    bad_frames: 0,
-    distance_total_mm: 0,
-    block: null,
-    joystick: [0, 0],
-    task_running: false,
-    heat_version: 0,
-    exploration_version: 0,
-    exploration_known_cells: 0,
-    log: [],
-  });
-  heatTilesSince = (v: number) => ({ version: v, cell_mm: 10, tile_cells: 64, tiles: [] });
-  free = (): void => undefined;
-}
-
-class ManualClock {
-  t = 0;
-  timers: { every: number; next: number; fn: () => void; on: boolean }[] = [];
-  now = (): number => this.t;
-  every = (ms: number, fn: () => void): (() => void) => {
-    const timer = { every: ms, next: this.t + ms, fn, on: true };
-    this.timers.push(timer);
-    return () => void (timer.on = false);
-  };
-  advance(ms: number): void {
-    const end = this.t + ms;
-    for (;;) {
-      const due = this.timers.filter((x) => x.on && x.next <= end).sort((a, b) => a.next - b.next)[0];
-      if (!due) break;
-      this.t = due.next;
-      due.next += due.every;
-      due.fn();
-    }
-    this.t = end;
-  }
-}
+import { ManualClock, ScriptedCore } from './loop-fixtures';
 
 async function setup() {
   const port = new FakePort();
@@ -90,12 +19,15 @@ async function setup() {
 }
 
 describe('the core worker loop', () => {
-  it('writes the start-up sequence first and goes connected on the first bytes', async () => {
+  it('writes the start-up sequence first and goes connected on the first valid frame, not the first byte', async () => {
     const { port, core, posted, loop } = await setup();
     expect(port.writtenBytes()).toEqual([128, 131, 148, 2, 19, 20]);
     expect(loop.linkState).toBe('connecting');
     const f = streamFrame([19, 0, 0, 20, 0, 0]);
-    port.send(f);
+    port.send(f.slice(0, 4)); // bytes, but not yet a frame
+    await tick();
+    expect(loop.linkState).toBe('connecting');
+    port.send(f.slice(4));
     await tick();
     expect(core.fed).toEqual(f);
     expect(loop.linkState).toBe('connected');

@@ -95,6 +95,14 @@ impl Core {
         self.inner.disconnected()
     }
 
+    /// Cancels any motion (a running task, the joystick, a block move) without latching an emergency
+    /// stop: the link was lost, so the robot starts stopped when it comes back (the user's emergency
+    /// stop, if any, is kept; the task list is kept).
+    pub fn stop_motion(&mut self) {
+        self.inner.tasks_mut().stop();
+        self.inner.stop()
+    }
+
     pub fn on_serial_bytes(&mut self, bytes: &[u8]) {
         self.inner.on_serial_bytes(bytes)
     }

@@ -7,6 +7,7 @@
 pub mod spline_lab;
 pub mod emulator;
 pub mod core;
+pub mod panic; // the panic hook: a panic's message reaches the page (take_panic_message)
 pub mod terrain_lab;
 #[cfg(feature = "bench")]
 pub mod bench; // only in `npm run bench`'s own module, not in the app's

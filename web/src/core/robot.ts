@@ -10,8 +10,21 @@ export class RobotCore {
   /** The generated object itself, for the editors' task and settings commands (runtime/editor-messages.ts). */
   readonly wasm: WasmCore;
 
-  constructor(module: Wasm, settings: CoreSettings, startPose: Pose | null) {
+  constructor(
+    private readonly module: Wasm,
+    settings: CoreSettings,
+    startPose: Pose | null,
+  ) {
     this.wasm = new module.Core(JSON.stringify({ ...settings, start_pose: startPose }));
+  }
+
+  /** After a trap: the Rust panic's message and location, if the trap was a panic (once). */
+  takePanicMessage(): string | null {
+    return this.module.take_panic_message() ?? null;
+  }
+  /** The link was lost: cancel the joystick, a block move and a running task (no emergency stop). */
+  stopMotion(): void {
+    this.wasm.stop_motion();
   }
 
   startupBytes(): Uint8Array {
@@ -70,7 +83,7 @@ export type CoreLike = Pick<
   RobotCore,
   'startupBytes' | 'onSerialBytes' | 'tick' | 'setJoystick' | 'releaseEmergencyStop' | 'blockMove' | 'blockTurn' | 'snapshot' | 'heatTilesSince' | 'free'
 > &
-  Partial<Pick<RobotCore, 'disconnected' | 'explorationTilesSince' | 'setWallClock' | 'wasm'>> & {
+  Partial<Pick<RobotCore, 'disconnected' | 'explorationTilesSince' | 'setWallClock' | 'wasm' | 'takePanicMessage' | 'stopMotion'>> & {
     /** The stop bytes to write at once, or nothing (the next tick sends them). */
     emergencyStop(): Uint8Array | void;
   };

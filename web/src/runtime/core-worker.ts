@@ -4,7 +4,7 @@
 import { createCore, type CoreLike, type RobotCore } from '../core/robot';
 import { CoreLoop } from './core-loop';
 import type { FromCore, ToCore } from './messages';
-import { WebSerialTransport, findGrantedPort } from '../transport/webserial';
+import { WebSerialTransport, findGrantedPort, serialOf } from '../transport/webserial';
 import { MessagePortTransport } from '../transport/emulator';
 import type { Transport } from '../transport/transport';
 import { classifySerialError } from '../transport/messages';
@@ -27,11 +27,16 @@ const clock = {
 async function connect(m: Extract<ToCore, { type: 'connect' }>): Promise<void> {
   await disconnect();
   let transport: Transport;
+  let reopen: (() => Promise<Transport>) | undefined;
   try {
-    transport =
-      m.transport.kind === 'emulator'
-        ? new MessagePortTransport(m.transport.port)
-        : new WebSerialTransport(await findGrantedPort(self.navigator, m.transport.info));
+    if (m.transport.kind === 'emulator') {
+      transport = new MessagePortTransport(m.transport.port);
+    } else {
+      const info = m.transport.info;
+      transport = new WebSerialTransport(await findGrantedPort(self.navigator, info));
+      // A pulled cable: the same port is found again among the granted ones once it is back.
+      reopen = async () => new WebSerialTransport(await findGrantedPort(self.navigator, info));
+    }
   } catch (e) {
     const err = classifySerialError(e, 'open');
     post({ type: 'link', state: 'error', kind: err.kind, message: err.message });
@@ -43,7 +48,7 @@ async function connect(m: Extract<ToCore, { type: 'connect' }>): Promise<void> {
     post({ type: 'link', state: 'error', kind: 'failed', message: `The core could not start: ${(e as Error).message ?? String(e)}` });
     return;
   }
-  loop = new CoreLoop(core, transport, clock, post);
+  loop = new CoreLoop(core, transport, clock, post, { reopen });
   await loop.start();
 }
 
@@ -51,9 +56,29 @@ async function disconnect(): Promise<void> {
   const l = loop;
   loop = null;
   if (l) await l.stop();
-  core?.free();
+  try {
+    core?.free();
+  } catch {
+    // a core that trapped cannot be freed; the worker's memory goes with the next core
+  }
   core = null;
 }
+
+// The port coming back is worth an attempt at once, not at the end of the back-off.
+(serialOf(self.navigator) as unknown as EventTarget | null)?.addEventListener?.('connect', () => loop?.retryNow());
+
+// Whatever escapes the loop (an exception in a message handler, a rejected promise) is the core
+// failing: the robot gets its stop and the port is closed, as for a trap inside a tick.
+self.addEventListener('error', (ev) => {
+  if (!loop) return;
+  ev.preventDefault();
+  loop.coreFailed(ev.error ?? ev.message);
+});
+self.addEventListener('unhandledrejection', (ev) => {
+  if (!loop) return;
+  ev.preventDefault();
+  loop.coreFailed(ev.reason);
+});
 
 self.onmessage = (ev: MessageEvent<ToCore>) => {
   if (handleEditorMessage(ev.data, { core: () => core, advance: () => loop?.command(() => undefined), post: (r) => self.postMessage(r) })) return;

@@ -6,6 +6,8 @@ export interface Transport {
   onBytes(cb: (b: Uint8Array) => void): void;
   onDisconnect(cb: (reason: string) => void): void;
   close(): Promise<void>;
+  /** Things worth a line in the log that do not end the link (a recovered serial error). */
+  onNotice?(cb: (message: string) => void): void;
 }
 
 /** Why a connection could not be made or was lost; the UI maps each kind to one clear message. */
@@ -15,6 +17,7 @@ export type TransportErrorKind =
   | 'permission-denied'
   | 'port-busy'
   | 'no-answer'
+  | 'no-frames'
   | 'disconnected'
   | 'failed';
 

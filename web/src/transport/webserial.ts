@@ -2,7 +2,7 @@
 // `navigator.serial` in Chromium); `requestPort` needs the page and a click, so the page asks for the port
 // and the core worker re-finds it with `getPorts()` and opens it here.
 import { STOP_BYTES, TransportError, type Transport } from './transport';
-import { MESSAGES, classifySerialError } from './messages';
+import { MESSAGES, classifySerialError, recoverableReadError } from './messages';
 
 /** The part of `SerialPort` we use (lets tests supply a fake built on real Web Streams). */
 export interface SerialPortLike {
@@ -84,6 +84,9 @@ export class WebSerialTransport implements Transport {
   private writer: WritableStreamDefaultWriter<Uint8Array> | null = null;
   private bytesCbs: ((b: Uint8Array) => void)[] = [];
   private disconnectCbs: ((reason: string) => void)[] = [];
+  private noticeCbs: ((message: string) => void)[] = [];
+  /** Recoverable read errors (overrun, framing, parity, break) the link survived. */
+  recoveredErrors = 0;
   /** Whether the stop was tried when the link died (tests and the UI report it). */
   stopAttempted = false;
   private readonly onPortDisconnect = (): void => {
@@ -102,6 +105,10 @@ export class WebSerialTransport implements Transport {
 
   onDisconnect(cb: (reason: string) => void): void {
     this.disconnectCbs.push(cb);
+  }
+
+  onNotice(cb: (message: string) => void): void {
+    this.noticeCbs.push(cb);
   }
 
   async open(): Promise<void> {
@@ -148,17 +155,39 @@ export class WebSerialTransport implements Transport {
     this.state_ = 'closed';
   }
 
-  private async pump(reader: ReadableStreamDefaultReader<Uint8Array>): Promise<void> {
-    try {
-      for (;;) {
-        const { value, done } = await reader.read();
-        if (done) break;
-        if (value && value.length) for (const cb of this.bytesCbs) cb(value);
+  private async pump(first: ReadableStreamDefaultReader<Uint8Array>): Promise<void> {
+    let reader = first;
+    for (;;) {
+      try {
+        for (;;) {
+          const { value, done } = await reader.read();
+          if (done) break;
+          if (value && value.length) for (const cb of this.bytesCbs) cb(value);
+        }
+        // The stream ended without our asking: the device went away.
+        if (this.state_ === 'open') await this.lose(new TransportError('disconnected', MESSAGES.disconnected));
+        return;
+      } catch (e) {
+        if (this.state_ !== 'open') return;
+        // Overrun, framing, parity and break errors end this stream only: Chromium gives the port a new
+        // `readable` and reading goes on there. Anything else (or no new stream) is the device gone.
+        const note = recoverableReadError(e);
+        const next = note ? this.port.readable : null;
+        if (note && next && !next.locked) {
+          try {
+            reader.releaseLock();
+          } catch {
+            // an errored reader may already be released
+          }
+          reader = next.getReader();
+          this.reader = reader;
+          this.recoveredErrors += 1;
+          for (const cb of this.noticeCbs) cb(note);
+          continue;
+        }
+        await this.lose(classifySerialError(e, 'read'));
+        return;
       }
-      // The stream ended without our asking: the device went away.
-      if (this.state_ === 'open') await this.lose(new TransportError('disconnected', MESSAGES.disconnected));
-    } catch (e) {
-      if (this.state_ === 'open') await this.lose(classifySerialError(e, 'read'));
     }
   }
 

@@ -365,7 +365,7 @@ class InterfacePage {
   private onLink(state: LinkState, _kind: string | undefined, message: string | undefined): void {
     const text: Record<LinkState, string> = {
       idle: 'Not connected.',
-      connecting: 'Connecting…',
+      connecting: message ?? 'Connecting…', // "Reconnecting… (attempt n …)" from the core worker
       connected: `Connected (${this.transportSel.value === 'serial' ? 'Create over WebSerial' : 'emulator'}).`,
       disconnected: message ?? MESSAGES.disconnected,
       error: message ?? MESSAGES.failed,
