@@ -52,6 +52,16 @@ export class FakePort extends EventTarget implements SerialPortLike {
     this.dispatchEvent(new Event('disconnect'));
   }
 
+  /**
+   * A recoverable read error (BufferOverrunError, FramingError, ParityError, BreakError): as in Chromium,
+   * the current `readable` errors and the port, still open, has a fresh one to read on.
+   */
+  glitch(name: string): void {
+    const old = this.rx;
+    this.readable = new ReadableStream<Uint8Array>({ start: (c) => void (this.rx = c) });
+    old?.error(new DOMException(`A ${name} was detected.`, name));
+  }
+
   writtenBytes(): number[] {
     return this.written.flatMap((c) => [...c]);
   }
