@@ -218,8 +218,13 @@ export class CoreLoop {
     const startup = this.guard(() => this.core.startupBytes());
     if (!startup) return;
     this.send(startup);
-    // After a reconnection the robot starts stopped whatever it last obeyed before the cable went.
-    if (this.attempt > 0) this.send(STOP_BYTES);
+    if (this.attempt > 0) {
+      // After a reconnection the robot starts stopped whatever it last obeyed before the cable went, and
+      // the Core is ticked now, before the first frame: its watchdog sees the outage as a link that was
+      // closed (it was), not as a Core that was not ticked, so no emergency stop is latched for it.
+      this.send(STOP_BYTES);
+      this.advance();
+    }
     this.stopTimer = this.clock.every(IDLE_TICK_MS, () => this.onTimer());
   }
 
