@@ -61,7 +61,7 @@ export class ScriptedCore implements CoreLike {
   /** Writes a log entry into the ring (the oldest goes beyond CORE_LOG_CAPACITY), as the Core does. */
   logLine(message: string): void {
     this.seq += 1;
-    this.ring.push({ seq: this.seq, time_ms: 0, wall_ms: null, level: 'Info', source: 'test', message } as LogEntry);
+    this.ring.push({ seq: this.seq, time_ms: 0, wall_ms: null, level: 'info', source: 'test', message });
     if (this.ring.length > CORE_LOG_CAPACITY) this.ring.shift();
   }
   snapshot = (): CoreSnapshot => {

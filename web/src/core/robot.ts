@@ -22,6 +22,10 @@ export class RobotCore {
   takePanicMessage(): string | null {
     return this.module.take_panic_message() ?? null;
   }
+  /** Test-only fault injection (the core worker calls it only in development builds and tests): a Rust panic. */
+  faultInjectionPanic(message: string): void {
+    this.module.fault_injection_panic(message);
+  }
   /** The link was lost: cancel the joystick, a block move and a running task (no emergency stop). */
   stopMotion(): void {
     this.wasm.stop_motion();

@@ -83,6 +83,13 @@ self.addEventListener('unhandledrejection', (ev) => {
 self.onmessage = (ev: MessageEvent<ToCore>) => {
   if (handleEditorMessage(ev.data, { core: () => core, advance: () => loop?.command(() => undefined), post: (r) => self.postMessage(r) })) return;
   const m = ev.data;
+  // Fault injection for tests/e2e/runtime-faults.e2e.ts: a Rust panic inside a core call. Development
+  // builds and tests only; the production bundle has no such message.
+  if ((import.meta.env.DEV || import.meta.env.MODE === 'test') && (m as { type: string }).type === 'test-panic') {
+    const message = String((m as { message?: unknown }).message ?? 'test panic');
+    loop?.command(() => core?.faultInjectionPanic(message));
+    return;
+  }
   switch (m.type) {
     case 'connect':
       void connect(m);

@@ -122,7 +122,7 @@ export class Session {
       // starved, the page's frames slow down too, and the core's own 200 ms watchdog still guards the robot.
       if (nowMs - this.waitingSince > WORKER_STALL_MS && this.framesWaited >= STALL_MIN_PAGE_FRAMES) {
         this.events.stalled(nowMs - this.waitingSince);
-        void this.recoverStalledCore();
+        void this.recoverStalledCore(`The core stopped responding for over ${WORKER_STALL_MS / 1000} s.`);
       }
       return;
     }
@@ -136,7 +136,7 @@ export class Session {
    * last command, so the page stops it itself — through the emulator directly, or by opening the serial
    * port here once the worker is gone — and starts a fresh core worker for the next Connect.
    */
-  private async recoverStalledCore(): Promise<void> {
+  private async recoverStalledCore(what: string): Promise<void> {
     this.core.terminate();
     this.waitingSince = 0;
     this.link = 'error';
@@ -160,7 +160,7 @@ export class Session {
     this.events.link(
       'error',
       'failed',
-      `The core stopped responding for over ${WORKER_STALL_MS / 1000} s. ` +
+      `${what} ` +
         (stopped ? 'The robot was sent a stop from the page.' : 'The page could not send the stop: switch the robot off.') +
         ' Click Connect to start again.',
     );
@@ -169,7 +169,15 @@ export class Session {
   private spawnCore(): Worker {
     const w = new Worker(new URL('../../runtime/core-worker.ts', import.meta.url), { type: 'module', name: 'emss-core' });
     w.onmessage = (ev: MessageEvent<FromCore>) => this.onCore(ev.data);
-    w.onerror = (ev) => this.events.link('error', 'failed', `The core worker failed: ${ev.message}`);
+    // The worker stops the robot itself for whatever fails inside it (runtime/core-loop.ts); an error that
+    // reaches the page means the worker could not, so the page stops the robot as for a hung worker.
+    w.onerror = (ev) => {
+      ev.preventDefault();
+      const what = `The core worker failed: ${ev.message || 'unknown error'}.`;
+      if (w !== this.core) return;
+      if (this.link === 'connected' || this.link === 'connecting') void this.recoverStalledCore(what);
+      else this.events.link('error', 'failed', what);
+    };
     return w;
   }
 
