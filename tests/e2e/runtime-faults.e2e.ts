@@ -36,4 +36,25 @@ describe('the core worker failing', () => {
     await until(page, () => (window as any).__emss.link() === 'connected', undefined, WAIT_MS);
     expect(app.errors).toEqual([]);
   });
+
+  it('an exception that escapes the loop in the worker: stop, port closed, the page says what failed', async () => {
+    // The core worker's module gets a test-only handler that throws outside any of the loop's own calls.
+    const inject =
+      "self.addEventListener('message', (e) => { if (e.data && e.data.type === 'test-throw') setTimeout(() => { throw new TypeError('injected by runtime-faults.e2e'); }); });\n";
+    app = await openApp('#/interface?map=aws_small_house', {
+      beforeGoto: (page) =>
+        page.route('**/src/runtime/core-worker.ts*', async (route) => {
+          const res = await route.fetch();
+          await route.fulfill({ response: res, body: inject + (await res.text()) });
+        }),
+    });
+    const { page } = app;
+    await until(page, () => (window as any).__emss?.link() === 'connected');
+    await page.evaluate(() => (window as any).__emss.sendRaw({ type: 'test-throw' }));
+    await until(page, () => /injected by runtime-faults/.test(document.querySelector('#link-status')?.textContent ?? ''));
+    const status = (await page.textContent('#link-status')) ?? '';
+    expect(status).toMatch(/^The core failed: TypeError: injected by runtime-faults\.e2e\. The robot was sent a stop and the port was closed/);
+    await page.click('#connect');
+    await until(page, () => (window as any).__emss.link() === 'connected', undefined, WAIT_MS);
+  });
 });
