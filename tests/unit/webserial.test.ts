@@ -163,4 +163,48 @@ describe('port selection', () => {
     expect(found).toBe(create);
     await expect(findGrantedPort({ serial }, { usbVendorId: 9, usbProductId: 9 })).rejects.toMatchObject({ kind: 'no-port' });
   });
+
+  it('a framing error mid-stream is not a pulled cable: the reader is re-acquired and no byte after it is lost', async () => {
+    const port = new FakePort();
+    const t = new WebSerialTransport(port);
+    const got: number[] = [];
+    const notes: string[] = [];
+    let lost = 0;
+    t.onBytes((b) => got.push(...b));
+    t.onNotice((m) => notes.push(m));
+    t.onDisconnect(() => void (lost += 1));
+    await t.open();
+    port.send([1, 2]);
+    await tick();
+    port.glitch('FramingError');
+    await tick();
+    port.send([3, 4]);
+    await tick();
+    port.glitch('BufferOverrunError');
+    await tick();
+    port.send([5]);
+    await tick();
+    expect(got).toEqual([1, 2, 3, 4, 5]);
+    expect(t.state).toBe('open');
+    expect(lost).toBe(0);
+    expect(t.recoveredErrors).toBe(2);
+    expect(notes[0]).toMatch(/framing error/);
+    expect(notes[1]).toMatch(/buffer overrun/);
+    expect(port.closed).toBe(0);
+    await t.close();
+    expect(unhandled).toEqual([]);
+  });
+
+  it('a recoverable error with no new readable (the port is gone) ends the link as disconnected', async () => {
+    const port = new FakePort();
+    const t = new WebSerialTransport(port);
+    let reason = '';
+    t.onDisconnect((r) => void (reason = r));
+    await t.open();
+    port.glitch('BreakError');
+    port.readable = null;
+    await tick(250);
+    expect(t.state).toBe('disconnected');
+    expect(reason).toMatch(/disconnected/);
+  });
 });
