@@ -99,6 +99,9 @@ export function handleEditorMessage(m: unknown, env: EditorWorkerEnv): boolean {
   try {
     result = runEditorCommand(wasm, m.command);
   } catch (e) {
+    // A trap (a panic) is the core failing, not a refused command: it goes on to the worker's error
+    // handler, which stops the robot and closes the port (core-worker.ts).
+    if (typeof WebAssembly !== 'undefined' && e instanceof WebAssembly.RuntimeError) throw e;
     env.post({ type: 'editor-reply', id: m.id, ok: false, error: String((e as Error).message ?? e) });
     return true;
   }
