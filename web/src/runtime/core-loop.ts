@@ -57,6 +57,8 @@ export class CoreLoop {
   private tickMs: number[] = [];
   private frameMs: number[] = [];
   private writing: Promise<void> = Promise.resolve();
+  /** Bumped by an urgent write: chained writes queued before it are dropped, never sent after it. */
+  private generation = 0;
   private log: LogEntry[] = [];
   private logDropped = 0;
   private dead = false;
@@ -121,7 +123,7 @@ export class CoreLoop {
   }
 
   /** Commands from the page act at once: the next bytes go out on this very call, not the next frame. */
-  command(fn: (core: CoreLike) => Uint8Array | void): void {
+  command(fn: (core: CoreLike) => Uint8Array | void, opts: { urgent?: boolean } = {}): void {
     if (this.dead) return;
     let out: Uint8Array | void;
     try {
@@ -134,7 +136,12 @@ export class CoreLoop {
     }
     // While reconnecting the command reaches the Core (an emergency stop is kept) but nothing is sent.
     if (this.state !== 'connected' && this.state !== 'connecting') return;
-    if (out && out.length) this.send(out);
+    if (out && out.length) {
+      // An emergency stop jumps the queue: written now, and the commands still waiting behind a slow
+      // write are dropped (they were decided before the stop and must not restart the robot).
+      if (opts.urgent) this.sendUrgent(out);
+      else this.send(out);
+    }
     this.advance();
   }
 
@@ -343,15 +350,22 @@ export class CoreLoop {
     this.txTotal += bytes.length;
     pushCapped(this.tx, bytes);
     const t = this.transport;
+    const gen = this.generation;
     // Writes are chained so commands reach the robot in the order the core produced them.
     this.writing = this.writing
-      .then(() => t.write(bytes))
+      .then(() => (gen === this.generation ? t.write(bytes) : undefined))
       .catch((e: unknown) => {
         if (t !== this.transport) return;
         const err = e instanceof TransportError ? e : classifySerialError(e, 'write');
         if (err.kind === 'disconnected') this.lost(err.message);
         else this.fail(err.kind, err.message);
       });
+  }
+
+  /** The user's emergency stop: the queue is dropped and the bytes written now. */
+  private sendUrgent(bytes: Uint8Array): void {
+    this.generation += 1;
+    this.sendNow(bytes);
   }
 
   /** The stop after a failure: written now, not after a queue of writes that may be stuck. */

@@ -110,7 +110,7 @@ self.onmessage = (ev: MessageEvent<ToCore>) => {
       return;
     }
     default:
-      loop?.command((c) => applyCommand(c, m));
+      loop?.command((c) => applyCommand(c, m), { urgent: m.type === 'estop' });
   }
 };
 
