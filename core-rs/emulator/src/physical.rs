@@ -13,13 +13,59 @@ use thiserror::Error;
 
 use emss_engine::geometry::forward;
 
+/// The limits of a floor-plan PNG, one table read by this crate (here, at compile time) and by the page
+/// (`web/src/ui/interface/map-limits.ts` imports the same file), so the two can never disagree.
+pub const MAP_LIMITS_JSON: &str = include_str!("../map-limits.json");
+
 /// Largest accepted side, px. Beyond this a map is almost certainly a mistake (at 50 mm/px it is
 /// 800 m) and would cost the browser hundreds of MB.
-pub const MAX_SIDE_PX: u32 = 16_384;
+pub const MAX_SIDE_PX: u32 = json_number(MAP_LIMITS_JSON, "max_side_px") as u32;
 /// Largest accepted pixel count (4096 × 4096): keeps the decoded RGBA under 64 MiB.
-pub const MAX_PIXELS: u64 = 16 * 1024 * 1024;
+pub const MAX_PIXELS: u64 = json_number(MAP_LIMITS_JSON, "max_pixels") as u64;
 /// Accepted scale range, mm per pixel.
-pub const MM_PER_PX_RANGE: (f64, f64) = (0.1, 1000.0);
+pub const MM_PER_PX_RANGE: (f64, f64) = (json_number(MAP_LIMITS_JSON, "mm_per_px_min"), json_number(MAP_LIMITS_JSON, "mm_per_px_max"));
+/// Largest accepted PNG file, bytes (checked before anything is read from it).
+pub const MAX_FILE_BYTES: u64 = json_number(MAP_LIMITS_JSON, "max_file_bytes") as u64;
+
+/// The non-negative number after `"key":` in a flat JSON object, at compile time (a missing key or a
+/// malformed number fails the build). Only what `map-limits.json` needs: digits with an optional fraction.
+const fn json_number(json: &str, key: &str) -> f64 {
+    let (j, k) = (json.as_bytes(), key.as_bytes());
+    let mut i = 0;
+    while i + k.len() + 2 <= j.len() {
+        // `"key"` at i?
+        let mut m = j[i] == b'"' && j[i + k.len() + 1] == b'"';
+        let mut n = 0;
+        while m && n < k.len() {
+            m = j[i + 1 + n] == k[n];
+            n += 1;
+        }
+        if m {
+            let mut p = i + k.len() + 2;
+            while p < j.len() && (j[p] == b' ' || j[p] == b':' || j[p] == b'\n' || j[p] == b'\t') {
+                p += 1;
+            }
+            let (mut v, mut scale, mut frac, mut digits) = (0.0, 1.0, false, 0);
+            while p < j.len() && (j[p].is_ascii_digit() || (j[p] == b'.' && !frac)) {
+                if j[p] == b'.' {
+                    frac = true;
+                } else if frac {
+                    scale /= 10.0;
+                    v += (j[p] - b'0') as f64 * scale;
+                    digits += 1;
+                } else {
+                    v = v * 10.0 + (j[p] - b'0') as f64;
+                    digits += 1;
+                }
+                p += 1;
+            }
+            assert!(digits > 0, "map-limits.json: a key has no number");
+            return v;
+        }
+        i += 1;
+    }
+    panic!("map-limits.json: a key the emulator reads is missing")
+}
 
 /// The robot's body radius, mm (a 330 mm disc).
 pub const ROBOT_RADIUS_MM: f64 = 165.0;
@@ -34,6 +80,10 @@ pub enum MapError {
     ZeroSize { width_px: u32, height_px: u32 },
     #[error("map size {width_px}×{height_px} px is too large; allowed up to {max_side_px} px a side and {max_pixels} px in all")]
     TooLarge { width_px: u32, height_px: u32, max_side_px: u32, max_pixels: u64 },
+    #[error("the PNG header claims {width_px}×{height_px} px; allowed up to {max_side_px} px a side and {max_pixels} px in all (refused before decoding)")]
+    HeaderTooLarge { width_px: u32, height_px: u32, max_side_px: u32, max_pixels: u64 },
+    #[error("the file is {bytes} bytes; a map PNG may have at most {max_bytes} bytes")]
+    FileTooLarge { bytes: u64, max_bytes: u64 },
     #[error("mm per pixel {0} is out of range; allowed {min}…{max}", min = MM_PER_PX_RANGE.0, max = MM_PER_PX_RANGE.1)]
     BadScale(f64),
     #[error("RGBA buffer has {got} bytes; a {width_px}×{height_px} image needs exactly {expected} (4 per pixel)")]
@@ -342,7 +392,34 @@ pub fn encode_png_rgba(width_px: u32, height_px: u32, rgba: &[u8]) -> Result<Vec
 }
 
 /// Decode any PNG with an alpha channel (or tRNS transparency) to 8-bit RGBA.
+/// Width and height from a PNG's first 24 bytes (signature, then the IHDR chunk, which must come
+/// first), checked against the limits, before any decoding. `png::Decoder::read_info` needs the chunks
+/// up to the first image data, so the size is read from the fixed header first: a file that claims
+/// 100000×100000 px is refused from 24 bytes, whatever follows.
+pub fn png_header_size(bytes: &[u8]) -> Result<(u32, u32), MapError> {
+    if bytes.len() as u64 > MAX_FILE_BYTES {
+        return Err(MapError::FileTooLarge { bytes: bytes.len() as u64, max_bytes: MAX_FILE_BYTES });
+    }
+    const SIGNATURE: [u8; 8] = [0x89, b'P', b'N', b'G', 0x0d, 0x0a, 0x1a, 0x0a];
+    if bytes.len() < 24 || bytes[..8] != SIGNATURE {
+        return Err(MapError::NotPng("the file does not start with the PNG signature".into()));
+    }
+    if bytes[8..12] != [0, 0, 0, 13] || &bytes[12..16] != b"IHDR" {
+        return Err(MapError::NotPng("the PNG's first chunk is not a 13-byte IHDR header".into()));
+    }
+    let be = |o: usize| u32::from_be_bytes([bytes[o], bytes[o + 1], bytes[o + 2], bytes[o + 3]]);
+    let (width_px, height_px) = (be(16), be(20));
+    if width_px == 0 || height_px == 0 {
+        return Err(MapError::ZeroSize { width_px, height_px });
+    }
+    if width_px > MAX_SIDE_PX || height_px > MAX_SIDE_PX || u64::from(width_px) * u64::from(height_px) > MAX_PIXELS {
+        return Err(MapError::HeaderTooLarge { width_px, height_px, max_side_px: MAX_SIDE_PX, max_pixels: MAX_PIXELS });
+    }
+    Ok((width_px, height_px))
+}
+
 fn decode_png_rgba(bytes: &[u8]) -> Result<(u32, u32, Vec<u8>), MapError> {
+    png_header_size(bytes)?;
     let mut decoder = png::Decoder::new_with_limits(Cursor::new(bytes), png::Limits { bytes: (MAX_PIXELS as usize) * 4 + (1 << 20) });
     decoder.set_transformations(png::Transformations::EXPAND | png::Transformations::STRIP_16 | png::Transformations::ALPHA);
     let mut reader = decoder.read_info().map_err(|e| MapError::NotPng(e.to_string()))?;
@@ -539,5 +616,66 @@ mod tests {
             let _ = PhysicalMap::from_rgba(w, h, &bytes, s);
             let _ = PhysicalMap::from_png(&bytes, s);
         }
+    }
+
+    /// A valid PNG's first 24 bytes with its IHDR claiming `w`×`h` (no image data follows).
+    fn header_claiming(w: u32, h: u32) -> Vec<u8> {
+        let mut b = test_room_png().unwrap()[..33].to_vec();
+        b[16..20].copy_from_slice(&w.to_be_bytes());
+        b[20..24].copy_from_slice(&h.to_be_bytes());
+        b
+    }
+
+    #[test]
+    fn the_limits_come_from_the_shared_json_table() {
+        assert_eq!(MAX_SIDE_PX, 16_384);
+        assert_eq!(MAX_PIXELS, 16 * 1024 * 1024);
+        assert_eq!(MM_PER_PX_RANGE, (0.1, 1000.0));
+        assert_eq!(MAX_FILE_BYTES, 32 * 1024 * 1024);
+        for key in ["\"max_side_px\"", "\"max_pixels\"", "\"mm_per_px_min\"", "\"mm_per_px_max\"", "\"max_file_bytes\""] {
+            assert!(MAP_LIMITS_JSON.contains(key), "{key}");
+        }
+    }
+
+    #[test]
+    fn the_header_gives_the_size_of_a_real_png_before_decoding() {
+        let png = test_room_png().unwrap();
+        assert_eq!(png_header_size(&png).unwrap(), (200, 150));
+        assert_eq!(png_header_size(&png[..24]).unwrap(), (200, 150)); // 24 bytes are enough
+    }
+
+    #[test]
+    fn a_header_claiming_a_huge_image_is_refused_naming_the_size_and_the_limit() {
+        let tiny = header_claiming(100_000, 100_000);
+        assert!(tiny.len() < 64);
+        let err = png_header_size(&tiny).unwrap_err();
+        assert!(matches!(err, MapError::HeaderTooLarge { width_px: 100_000, height_px: 100_000, .. }), "{err:?}");
+        let msg = err.to_string();
+        assert!(msg.contains("100000×100000") && msg.contains("16384") && msg.contains("16777216"), "{msg}");
+        // from_png refuses it the same way, before the png crate reads any further.
+        assert_eq!(PhysicalMap::from_png(&tiny, 20.0).unwrap_err(), err);
+        // Each side alone, and the pixel count alone.
+        assert!(png_header_size(&header_claiming(MAX_SIDE_PX + 1, 1)).is_err());
+        assert!(png_header_size(&header_claiming(1, MAX_SIDE_PX + 1)).is_err());
+        assert!(png_header_size(&header_claiming(4097, 4096)).is_err());
+        assert_eq!(png_header_size(&header_claiming(4096, 4096)).unwrap(), (4096, 4096));
+    }
+
+    #[test]
+    fn a_malformed_header_is_refused_with_a_message() {
+        assert!(matches!(png_header_size(b"GIF89a not a png at all"), Err(MapError::NotPng(_))));
+        assert!(matches!(png_header_size(&test_room_png().unwrap()[..20]), Err(MapError::NotPng(_))));
+        let mut no_ihdr = header_claiming(10, 10);
+        no_ihdr[12..16].copy_from_slice(b"IDAT");
+        assert!(png_header_size(&no_ihdr).unwrap_err().to_string().contains("IHDR"));
+        assert!(matches!(png_header_size(&header_claiming(0, 10)), Err(MapError::ZeroSize { .. })));
+    }
+
+    #[test]
+    fn a_file_beyond_the_byte_limit_is_refused_unread() {
+        let mut big = header_claiming(10, 10);
+        big.resize(MAX_FILE_BYTES as usize + 1, 0);
+        let msg = png_header_size(&big).unwrap_err().to_string();
+        assert!(msg.contains(&(MAX_FILE_BYTES + 1).to_string()) && msg.contains(&MAX_FILE_BYTES.to_string()), "{msg}");
     }
 }

@@ -410,7 +410,7 @@ macro_rules! s {
 /// `Core::import_settings_json`; `Connect` keys only when the core is created (the page connects).
 pub static SCHEMA: &[SettingSpec] = &[
     s!("controller", CONTROLLER_KIND.among(&["emss", "fluid", "block"], "emss"), "", "", Connect, "Drive mode the core starts in: the Emss Controller (joystick, block moves and tasks), Fluid Drive (joystick) or Block Drive (steps)"),
-    s!("controller", CONTROLLER_WATCHDOG_MS.range(50, 10000, 200), "", "ms", Now, "Stop the robot when no sensor frame or tick arrived for this long"),
+    s!("controller", CONTROLLER_WATCHDOG_MS.range(50, 1000, 200), "", "ms", Now, "Stop the robot when no sensor frame or tick arrived for this long (at most 1 s: a longer watchdog lets a real Create drive blind)"),
     s!("block_drive", BLOCK_ANGLE_DEG.range(1.0, 360.0, 90.0), "BLOCKDRIVECONTROLLER_ANGLE", "deg", Now, "Angle of one block turn (the ⟲/⟳ buttons)"),
     s!("block_drive", BLOCK_TURN_SPEED_DEG_S.range(5.0, 180.0, 45.0), "", "deg/s", Now, "Turn rate of a block turn"),
     s!("block_drive", BLOCK_DISTANCE_MM.range(10.0, 10000.0, 500.0), "BLOCKDRIVECONTROLLER_DISTANCE", "mm", Now, "Distance of one block move (the ▲/▼ buttons)"),
@@ -902,6 +902,17 @@ mod tests {
         assert!(c.set(NAV_TARGET_SPEED_MM_S, Value::Float(f64::NAN)).is_err());
         c.set(NAV_TARGET_SPEED_MM_S, Value::Int(300)).unwrap();
         assert_eq!(c.f64(NAV_TARGET_SPEED_MM_S), 300.0);
+    }
+
+    #[test]
+    fn the_watchdog_is_capped_at_one_second_and_the_error_names_value_and_range() {
+        let mut c = Config::new();
+        let err = c.set(CONTROLLER_WATCHDOG_MS, Value::Int(5000)).unwrap_err().to_string();
+        assert!(err.contains(CONTROLLER_WATCHDOG_MS.name()) && err.contains("5000") && err.contains("[50, 1000] ms"), "{err}");
+        assert_eq!(c.i64(CONTROLLER_WATCHDOG_MS), 200);
+        assert!(c.import_json(r#"{"controller.watchdog_ms": 1001}"#).is_err());
+        c.set(CONTROLLER_WATCHDOG_MS, Value::Int(1000)).unwrap();
+        assert_eq!(c.i64(CONTROLLER_WATCHDOG_MS), 1000);
     }
 
     #[test]
