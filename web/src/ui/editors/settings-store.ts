@@ -49,7 +49,17 @@ export interface KeyValueStorage {
 
 export const STORAGE_KEY = 'emss.settings.v1';
 
-export type Result<T = void> = { ok: true; value: T } | { ok: false; error: string };
+export type Result<T = void> = { ok: true; value: T } | { ok: false; error: string; declined?: true };
+
+/**
+ * The page's say on a change before it is applied: `warn` names what the change would turn off (or
+ * null for a harmless change), `confirm` asks the user (an in-page dialog) and resolves false to keep
+ * the old values. Only `request` and `requestImport` ask; `set` and the imports apply at once.
+ */
+export interface ChangeGate {
+  warn(changes: Record<string, SettingValue>): string | null;
+  confirm(warning: string): Promise<boolean>;
+}
 
 export class SettingsStore {
   readonly schema: SettingSpec[];
@@ -98,6 +108,43 @@ export class SettingsStore {
     }
     this.apply({ [key]: v });
     return { ok: true, value: v };
+  }
+
+  /** Asked before a change that turns a safety off (the page sets it); null = never ask. */
+  gate: ChangeGate | null = null;
+
+  /**
+   * As `set`, the user's change: one that turns a safety off is applied only once the user confirms
+   * (`gate`); a harmless one is applied before this returns, as `set` would.
+   */
+  async request(key: string, text: string): Promise<Result<SettingValue>> {
+    let v: SettingValue;
+    try {
+      v = JSON.parse(this.core.settings_parse_value(key, text)) as SettingValue;
+    } catch (e) {
+      return { ok: false, error: message(e) };
+    }
+    const warning = this.gate?.warn({ [key]: v }) ?? null;
+    if (warning && !(await this.gate!.confirm(warning))) {
+      return { ok: false, error: `${key} was left at ${String(this.value(key))}: the change was not confirmed.`, declined: true };
+    }
+    this.apply({ [key]: v });
+    return { ok: true, value: v };
+  }
+
+  /** As `importText`, asking first (`gate`) when the import turns a safety off. */
+  async requestImport(text: string): Promise<Result<number>> {
+    let normalised: Record<string, SettingValue>;
+    try {
+      const trimmed = text.trimStart();
+      normalised = JSON.parse(trimmed.startsWith('{') ? this.core.settings_validate_json(text) : this.core.settings_validate_key_values(text)) as Record<string, SettingValue>;
+    } catch (e) {
+      return { ok: false, error: message(e) };
+    }
+    const warning = this.gate?.warn(normalised) ?? null;
+    if (warning && !(await this.gate!.confirm(warning))) return { ok: false, error: 'the import was not confirmed; nothing was changed.', declined: true };
+    this.apply(normalised);
+    return { ok: true, value: Object.keys(normalised).length };
   }
 
   reset(key: string): void {

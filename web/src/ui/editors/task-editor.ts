@@ -31,6 +31,8 @@ export class TaskEditor {
   private polling = false;
   rows: TaskRow[] = [];
   active = false;
+  /** Name and parameters of every task queued from this page, by the core's id (the saved session's queue). */
+  private readonly queuedParams = new Map<number, { name: string; params: Record<string, unknown> }>();
 
   constructor(private readonly doc: Document, private readonly deps: TaskEditorDeps) {
     this.root = hIn(doc, 'fieldset', { class: 'ed-tasks' });
@@ -101,6 +103,7 @@ export class TaskEditor {
   async addTask(name: string, params: Record<string, unknown>, start: boolean): Promise<number | null> {
     try {
       const id = await this.deps.client.request<number>({ cmd: 'add-task', name, params, start });
+      this.queuedParams.set(id, { name, params });
       this.say(`Queued ${name} as task ${id}${start ? '' : ' (press Start queue to run it)'}.`, false);
       await this.refresh();
       return id;
@@ -108,6 +111,16 @@ export class TaskEditor {
       this.say(`Could not add ${name}: ${message(e)}`, true);
       return null;
     }
+  }
+
+  /** The tasks still to do (waiting or running), as names and parameters, in queue order. */
+  pending(): { name: string; params: Record<string, unknown> }[] {
+    return this.rows
+      .filter((r) => r.state === 'Waiting' || r.state === 'Running')
+      .flatMap((r) => {
+        const q = this.queuedParams.get(r.id);
+        return q ? [q] : [];
+      });
   }
 
   private async add(): Promise<void> {

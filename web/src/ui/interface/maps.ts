@@ -3,6 +3,7 @@
 import type { Pose } from '../../core/types';
 import { freeStart } from './free-start';
 import { h } from '../dom';
+import { checkPngBlob, checkScale } from './map-limits';
 
 const ROBOT_RADIUS_MM = 165;
 
@@ -39,13 +40,13 @@ export async function loadBundled(m: BundledMap, base = import.meta.env?.BASE_UR
 
 /** The user's PNG: alpha 255 = wall, less = floor (the project's map convention). */
 export async function loadOwn(file: File, mm_per_px: number, start: Pose | null): Promise<FloorPlan> {
-  if (!(mm_per_px > 0 && mm_per_px <= 1000)) {
-    throw new Error(`map scale ${mm_per_px} mm per pixel is outside the allowed range (0, 1000]`);
-  }
+  checkScale(mm_per_px);
   return decode(file.name, file, mm_per_px, start);
 }
 
 async function decode(name: string, blob: Blob, mm_per_px: number, start: Pose | null): Promise<FloorPlan> {
+  // The size comes from the PNG header first: a file that claims too many pixels is refused unread.
+  const claimed = await checkPngBlob(name, blob);
   let bitmap: ImageBitmap;
   try {
     bitmap = await createImageBitmap(blob, { premultiplyAlpha: 'none', colorSpaceConversion: 'none' });
@@ -53,7 +54,10 @@ async function decode(name: string, blob: Blob, mm_per_px: number, start: Pose |
     throw new Error(`${name} is not an image the browser can decode (a PNG is expected)`);
   }
   const { width, height } = bitmap;
-  if (width * height > 25_000_000) throw new Error(`${name} is ${width}×${height} px; at most 25 megapixels are allowed`);
+  if (width !== claimed.width_px || height !== claimed.height_px) {
+    bitmap.close();
+    throw new Error(`${name} decoded to ${width}×${height} px, but its PNG header says ${claimed.width_px}×${claimed.height_px} px`);
+  }
   const image = h('canvas');
   image.width = width;
   image.height = height;

@@ -78,11 +78,11 @@ export class PageSettings {
       apply?.(v);
     };
     control.addEventListener('change', () => {
-      const r = this.store.set(key, checkbox ? String(control.checked) : control.value);
-      if (!r.ok) {
-        this.warn(r.error);
+      void this.store.request(key, checkbox ? String(control.checked) : control.value).then((r) => {
+        if (r.ok) return;
+        if (!r.declined) this.warn(r.error);
         show();
-      }
+      });
     });
     this.store.onChange((changed) => {
       if (key in changed) show();

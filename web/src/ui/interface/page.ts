@@ -19,6 +19,11 @@ import { Viewport } from './viewport/viewport';
 import type { PageHandle } from '../../app/routes';
 import { Editors } from '../editors/editors';
 import { PAGE_KEYS, PageSettings } from './page-settings';
+import { confirmDialog } from './confirm-dialog';
+import { checkPngBlob, MAP_LIMITS } from './map-limits';
+import { FULL_MODE_WARNING, safetiesOff, warnOf } from './safety-settings';
+import { describeSession, idbStore, loadSession, SAVED_LOG_LINES, SessionSaver, type SavedMap, type SavedSession, type SavedTask } from './saved-session';
+import type { Pose } from '../../core/types';
 
 const DEFAULT_ROOM_MM = 10_000;
 
@@ -69,6 +74,18 @@ class InterfacePage {
   private readonly disconnectBtn = btn('Disconnect', () => this.disconnect(), { id: 'disconnect' });
   private readonly status = h('div', { class: 'status', role: 'status', id: 'link-status', 'data-state': 'idle' }, 'Not connected.');
   private readonly banner = h('div', { class: 'banner', role: 'alert', id: 'safety-banner' });
+  /** Up while any safety is off (safety-settings.ts), naming each. */
+  private readonly safetyOffBanner = h('div', { class: 'banner safety-off', role: 'alert', id: 'safety-off-banner', hidden: '' });
+  private readonly ownStatus = h('div', { class: 'status', id: 'own-map-status', role: 'status' });
+  private readonly restoreOffer = h('div', { class: 'restore-offer', id: 'restore-offer', role: 'alertdialog', hidden: '' });
+  /** The session saved to IndexedDB as it goes (saved-session.ts); null without IndexedDB. */
+  private saver: SessionSaver | null = null;
+  /** Saving waits until the user answered the restore offer (or there was none). */
+  private saving = false;
+  private currentMap: SavedMap | null = null;
+  /** A restored session's pose and queue, used by the next connect. */
+  private pendingStart: Pose | null = null;
+  private pendingTasks: SavedTask[] = [];
   private readonly estopBtn = btn('E-STOP', () => this.emergencyStop(), { class: 'estop', id: 'estop', title: 'Emergency stop (Space or Escape)' });
   private readonly releaseBtn = btn('Release E-STOP / resume', () => this.release(), { id: 'release-estop' });
   private readonly exclusiveBox = h('input', { type: 'checkbox', 'aria-label': 'Exclusive yokes' });
@@ -125,7 +142,10 @@ class InterfacePage {
     const stop = (): void => {
       if (this.session.link === 'connected' || this.session.link === 'connecting') this.session.send({ type: 'estop' });
     };
-    window.addEventListener('pagehide', stop);
+    window.addEventListener('pagehide', () => {
+      stop();
+      void this.saver?.flush(); // the session as it was at the last moment
+    });
     document.addEventListener('freeze', stop);
     window.addEventListener('beforeunload', (e) => {
       if (!this.robotMoving()) return;
@@ -152,13 +172,16 @@ class InterfacePage {
   // ── layout ───────────────────────────────────────────────────────────────
   private layout(): void {
     this.fullBox.addEventListener('change', () => {
+      this.updateSafetyBanner();
       if (!this.fullBox.checked) return;
-      const ok = confirm(
-        'Full mode turns OFF the Create’s own cliff and wheel-drop protection: the robot will drive off a ' +
-          'stair edge if told to. Use it only on a flat floor with no drops, while watching the robot.',
-      );
-      if (!ok) this.fullBox.checked = false;
+      void confirmDialog(document, { title: 'Turn Full mode on?', message: FULL_MODE_WARNING, confirmLabel: 'Use Full mode' }).then((ok) => {
+        if (!ok) this.fullBox.checked = false;
+        this.updateSafetyBanner();
+      });
     });
+    this.ownFile.addEventListener('change', () => void this.checkOwnFile());
+    this.ownScale.min = String(MAP_LIMITS.mm_per_px_min);
+    this.ownScale.max = String(MAP_LIMITS.mm_per_px_max);
     this.exclusiveBox.addEventListener('change', () => (this.joystick.exclusive = this.exclusiveBox.checked));
     this.transportSel.addEventListener('change', () => this.showTransportOptions());
     this.controllerSel.addEventListener('change', () => this.showControllerPanels());
@@ -166,6 +189,7 @@ class InterfacePage {
     const emuOpts = h('div', { id: 'emulator-options' },
       h('div', { class: 'row' }, labelled('Map ', this.mapSel)),
       h('div', { class: 'row' }, labelled('Own PNG ', this.ownFile)),
+      this.ownStatus,
       h('div', { class: 'row' }, labelled('Scale ', this.ownScale), 'mm/px'),
       h('div', { class: 'row' }, labelled('', this.noiseBox), 'odometry noise', labelled(', seed ', this.seedInput)),
     );
@@ -194,6 +218,7 @@ class InterfacePage {
       ),
     );
     const controller = h('fieldset', {}, h('legend', {}, 'Controller'),
+      this.safetyOffBanner,
       this.estopBtn,
       h('div', { class: 'row' }, this.releaseBtn),
       this.banner,
@@ -206,7 +231,7 @@ class InterfacePage {
       block,
       this.readout,
     );
-    const side = h('div', { class: 'side' }, h('h2', { style: 'margin:0 0 6px;font-size:16px' }, 'emss Interface'), connection, controller,
+    const side = h('div', { class: 'side' }, h('h2', { style: 'margin:0 0 6px;font-size:16px' }, 'emss Interface'), this.restoreOffer, connection, controller,
       h('div', { class: 'row' }, btn('Add viewport', () => this.addViewport(), { id: 'add-viewport' })), this.editors.root);
     const tabs = h('div', { class: 'tabs', role: 'tablist' });
     const panels = { history: this.history.root, serial: this.serialPanel.root, sensors: this.sensors.root };
@@ -262,6 +287,12 @@ class InterfacePage {
     ps.bind(this.blockAngle, PAGE_KEYS.blockAngle);
     ps.bind(this.blockTurnSpeed, PAGE_KEYS.blockTurnSpeed);
     this.pageSettings = ps;
+    store.gate = {
+      warn: warnOf,
+      confirm: (warning) => confirmDialog(document, { title: 'Turn a safety off?', message: warning, confirmLabel: 'Turn it off' }),
+    };
+    store.onChange(() => this.updateSafetyBanner());
+    this.updateSafetyBanner();
     this.setConnected(this.session.link === 'connected' || this.session.link === 'connecting');
   }
 
@@ -278,13 +309,131 @@ class InterfacePage {
     } catch (e) {
       this.log('error', String(e));
     }
-    // Opens connected to the emulator, so the app shows something useful with no robot at hand.
+    // Opens connected to the emulator, so the app shows something useful with no robot at hand —
+    // unless a saved session is on offer: then the user's answer decides.
     const params = new URLSearchParams(location.hash.split('?')[1] ?? '');
-    if (params.get('autoconnect') !== '0' && this.maps.length) {
-      const want = params.get('map');
-      if (want && this.maps.some((m) => m.name === want)) this.mapSel.value = want;
-      await this.connect();
+    const autoconnect = async (): Promise<void> => {
+      if (params.get('autoconnect') !== '0' && this.maps.length) {
+        const want = params.get('map');
+        if (want && this.maps.some((m) => m.name === want)) this.mapSel.value = want;
+        await this.connect();
+      }
+    };
+    const offered = await this.offerSavedSession(autoconnect);
+    if (!offered) {
+      this.startSaving();
+      await autoconnect();
     }
+  }
+
+  // ── the saved session (saved-session.ts) ───────────────────────────────────
+  /** Shows "Restore the session of …?" when one was saved; true when it did. */
+  private async offerSavedSession(autoconnect: () => Promise<void>): Promise<boolean> {
+    let idb: IDBFactory | undefined;
+    try {
+      idb = globalThis.indexedDB;
+    } catch {
+      idb = undefined;
+    }
+    if (!idb) {
+      this.log('warning', 'This browser has no IndexedDB: the session is not saved across reloads.');
+      return false;
+    }
+    const store = idbStore(idb);
+    this.saver = new SessionSaver(store, () => this.collectSession(), (msg) => this.log('warning', msg));
+    const { session, note } = await loadSession(store);
+    if (note) this.log('warning', note);
+    if (!session) return false;
+    const text = h('span', { id: 'restore-offer-text' }, describeSession(session));
+    const restore = btn('Restore', () => void answer(true), { id: 'restore-session' });
+    const discard = btn('Discard', () => void answer(false), { id: 'discard-session' });
+    this.restoreOffer.replaceChildren(text, h('div', { class: 'row' }, restore, discard));
+    this.restoreOffer.hidden = false;
+    const answer = async (yes: boolean): Promise<void> => {
+      this.restoreOffer.hidden = true;
+      if (yes) {
+        this.restoreSession(session);
+        this.startSaving();
+        if (session.transport === 'emulator') await this.connect();
+        else this.log('info', 'Session restored: press Connect to reach the Create; the core starts at the saved pose.');
+      } else {
+        await this.saver?.discard();
+        this.log('info', 'The saved session was discarded.');
+        this.startSaving();
+        await autoconnect();
+      }
+    };
+    return true;
+  }
+
+  private startSaving(): void {
+    this.saving = true;
+    this.saver?.start();
+  }
+
+  /** What is saved; null until there is a session worth keeping (a connect or a queued task). */
+  private collectSession(): SavedSession | null {
+    if (!this.saving || !this.currentMap && !this.session.snapshot && this.transportSel.value !== 'serial') return null;
+    return {
+      version: 1,
+      saved_wall_ms: Date.now(),
+      transport: this.transportSel.value === 'serial' ? 'serial' : 'emulator',
+      settings: this.editors.store?.overridesCopy() ?? {},
+      map: this.currentMap,
+      pose: this.session.snapshot?.pose ?? this.pendingStart ?? null,
+      log: this.history.entries.slice(-SAVED_LOG_LINES),
+      tasks: this.pendingTasks.length ? [...this.pendingTasks] : this.editors.taskEditor?.pending() ?? [],
+    };
+  }
+
+  /** Settings, transport and map as saved; the pose and the queue wait for the connect. */
+  private restoreSession(s: SavedSession): void {
+    const store = this.editors.store;
+    if (store) {
+      store.resetAll();
+      const r = store.importJson(JSON.stringify(s.settings));
+      if (!r.ok) this.log('warning', `Some saved settings were not restored: ${r.error}`);
+    }
+    this.transportSel.value = s.transport;
+    this.showTransportOptions();
+    if (s.map?.kind === 'bundled' && this.maps.some((m) => m.name === s.map!.name)) {
+      this.mapSel.value = s.map.name;
+      this.ownFile.value = '';
+    } else if (s.map?.kind === 'own') {
+      const dt = new DataTransfer();
+      dt.items.add(new File([s.map.png.slice()], s.map.name, { type: 'image/png' }));
+      this.ownFile.files = dt.files;
+      this.ownScale.value = String(s.map.mm_per_px);
+    }
+    this.pendingStart = s.pose;
+    this.pendingTasks = s.tasks;
+    this.history.add([...s.log, { time_ms: performance.now(), wall_ms: Date.now(), level: 'info', source: 'interface', message: `— restored the session of ${new Date(s.saved_wall_ms).toLocaleTimeString()} —` }]);
+  }
+
+  /** A picked PNG is checked from its header at once; a refused one is cleared, the map stays as it was. */
+  private async checkOwnFile(): Promise<void> {
+    const f = this.ownFile.files?.[0];
+    this.ownStatus.dataset.error = 'false';
+    if (!f) return void (this.ownStatus.textContent = '');
+    try {
+      const { width_px, height_px } = await checkPngBlob(f.name, f);
+      this.ownStatus.textContent = `${f.name}: ${width_px}×${height_px} px; used at the next Connect.`;
+    } catch (e) {
+      this.ownFile.value = '';
+      const keep = this.session.plan?.name ?? this.mapSel.value;
+      const msg = `${(e as Error).message} The map stays ${keep}.`;
+      this.ownStatus.textContent = msg;
+      this.ownStatus.dataset.error = 'true';
+      this.log('error', msg);
+    }
+  }
+
+  private updateSafetyBanner(): void {
+    const store = this.editors.store;
+    const off = safetiesOff((k) => store?.value(k), this.fullBox.checked || this.session.snapshot?.full_mode === true);
+    const text = off.length ? `Safety off: ${off.join(' · ')}.` : '';
+    if (this.safetyOffBanner.textContent !== text) this.safetyOffBanner.textContent = text;
+    this.safetyOffBanner.hidden = !off.length;
   }
 
   private async refreshPorts(): Promise<void> {
@@ -339,18 +488,30 @@ class InterfacePage {
       const ports = await serialOf(navigator)!.getPorts();
       port = ports[Number(this.portSel.value)] ?? (await requestCreatePort(navigator));
     }
-    this.session.connectSerial(port.getInfo?.() ?? null, this.settings(), { x_mm: DEFAULT_ROOM_MM / 2, y_mm: DEFAULT_ROOM_MM / 2, heading_deg: 90 });
+    const start = this.pendingStart ?? { x_mm: DEFAULT_ROOM_MM / 2, y_mm: DEFAULT_ROOM_MM / 2, heading_deg: 90 };
+    this.pendingStart = null;
+    this.currentMap = null;
+    this.session.connectSerial(port.getInfo?.() ?? null, this.settings(), start);
   }
 
   private async connectEmulator(): Promise<void> {
     let plan: FloorPlan;
+    let map: SavedMap;
     const own = this.ownFile.files?.[0];
-    if (own) plan = await loadOwn(own, Number(this.ownScale.value), null);
-    else {
+    if (own) {
+      plan = await loadOwn(own, Number(this.ownScale.value), null);
+      map = { kind: 'own', name: own.name, mm_per_px: plan.mm_per_px, png: new Uint8Array(await own.arrayBuffer()) };
+    } else {
       const m = this.maps.find((x) => x.name === this.mapSel.value) ?? this.maps[0];
       if (!m) throw new Error('no bundled map is available (public/maps/index.json)');
       plan = await loadBundled(m);
+      map = { kind: 'bundled', name: m.name };
     }
+    if (this.pendingStart) {
+      plan = { ...plan, start: this.pendingStart }; // a restored session starts where the robot was
+      this.pendingStart = null;
+    }
+    this.currentMap = map;
     this.log('info', `Emulator on ${plan.name} (${plan.width_px}×${plan.height_px} px at ${plan.mm_per_px} mm/px)`);
     const ps = this.pageSettings;
     const settings = this.settings();
@@ -376,6 +537,16 @@ class InterfacePage {
     else this.log('info', text[state]);
     this.setConnected(state === 'connected' || state === 'connecting');
     void this.updateWakeLock(state === 'connected');
+    if (state === 'connected' && this.pendingTasks.length) void this.requeue();
+  }
+
+  /** A restored session's tasks, queued again (not started). */
+  private async requeue(): Promise<void> {
+    const tasks = this.pendingTasks;
+    await this.bound;
+    for (const t of tasks) await this.editors.taskEditor?.addTask(t.name, t.params, false);
+    this.pendingTasks = [];
+    this.log('info', `Re-queued ${tasks.length} task${tasks.length === 1 ? '' : 's'} of the restored session (press Start queue to run them).`);
   }
 
   private setConnected(on: boolean): void {
@@ -523,6 +694,7 @@ class InterfacePage {
     this.serialPanel.render(this.tab === 'serial');
     this.sensors.render(this.tab === 'sensors');
     this.renderReadout();
+    this.updateSafetyBanner();
     this.editors.frame(now);
     this.raf = requestAnimationFrame((t) => this.frame(t));
   }
@@ -565,6 +737,9 @@ class InterfacePage {
       history: () => this.history.text(),
       drive: (x: number, y: number) => this.session.send({ type: 'joystick', x, y }),
       pauseDrawing: (on: boolean) => (this.drawingPaused = on),
+      plan: () => this.session.plan?.name ?? null,
+      savedSession: () => this.saver?.last ?? null,
+      saveSession: () => this.saver?.flush(),
     };
   }
 }
