@@ -130,7 +130,7 @@ describe('editors on the emulator', () => {
     await field.press('Enter');
     await field.dispatchEvent('change');
     const err = page.locator('#settings-editor [data-key="controller.watchdog_ms"] .ed-error');
-    await expect.poll(() => err.textContent()).toMatch(/controller\.watchdog_ms: value 5 is outside the allowed range \[50, 10000\] ms/);
+    await expect.poll(() => err.textContent()).toMatch(/controller\.watchdog_ms: value 5 is outside the allowed range \[50, 1000\] ms/);
     expect(await page.evaluate(() => localStorage.getItem('emss.settings.v1'))).toBeNull();
     // In range: kept, and the running core uses it at once.
     await field.fill('750');

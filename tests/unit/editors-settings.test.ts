@@ -165,3 +165,36 @@ describe('settings store', () => {
     expect(groups.get('controller')!.map((s) => s.key)).toContain(WATCHDOG);
   });
 });
+
+describe('settings that turn a safety off', () => {
+  const ESTOP = 'emss_controller.emergency_stop_enabled';
+  it('are applied only when confirmed; declining keeps the old value; harmless ones never ask', async () => {
+    const { warnOf, safetiesOff } = await import('../../web/src/ui/interface/safety-settings');
+    const st = new SettingsStore(wasm, new MemoryStorage());
+    const asked: string[] = [];
+    let answer = false;
+    st.gate = { warn: warnOf, confirm: async (w) => (asked.push(w), answer) };
+    const declined = await st.request(ESTOP, 'false');
+    expect(declined).toMatchObject({ ok: false, declined: true });
+    expect(st.value(ESTOP)).toBe(true);
+    expect(asked[0]).toContain(ESTOP);
+    answer = true;
+    expect(await st.request(ESTOP, 'false')).toEqual({ ok: true, value: false });
+    expect(st.value(ESTOP)).toBe(false);
+    expect(safetiesOff((k) => st.value(k), true)).toEqual([expect.stringContaining(ESTOP), expect.stringContaining('Full mode')]);
+    const harmless = st.request(ESTOP, 'true'); // turning it back on: answered at once
+    expect(harmless).toEqual({ ok: true, value: true });
+    expect(asked).toHaveLength(2);
+    expect(safetiesOff((k) => st.value(k), false)).toEqual([]);
+    answer = false;
+    expect(await st.requestImport(`{"${ESTOP}": false}`)).toMatchObject({ ok: false, declined: true });
+    expect(st.value(ESTOP)).toBe(true);
+  });
+
+  it('the watchdog is refused beyond 1000 ms, naming the value and the range', () => {
+    const st = new SettingsStore(wasm, new MemoryStorage());
+    const r = st.set(WATCHDOG, '5000');
+    expect(r.ok).toBe(false);
+    if (!r.ok) expect(r.error).toMatch(/controller\.watchdog_ms.*5000.*\[50, 1000\] ms/);
+  });
+});

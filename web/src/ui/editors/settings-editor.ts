@@ -2,7 +2,7 @@
 // field per setting with its unit and allowed range (a colour picker for colours) and when a change
 // takes effect (at once, or at the next connect); a refused value shows the core's message beside the
 // field and changes nothing. Reset per key and for all; export and import (JSON or report KEY=VALUE).
-import { filterSettings, groupSettings, message, type SettingSpec, type SettingsStore } from './settings-store';
+import { filterSettings, groupSettings, message, settle, type SettingSpec, type SettingsStore } from './settings-store';
 import { hIn } from '../dom';
 
 export class SettingsEditor {
@@ -36,7 +36,7 @@ export class SettingsEditor {
     file.setAttribute('aria-label', 'Import settings file');
     file.addEventListener('change', async () => {
       const f = file.files?.[0];
-      if (f) await this.importText(await f.text(), f.name);
+      if (f) this.importText(await f.text(), f.name);
       file.value = '';
     });
     const actions = hIn(doc, 'div', { class: 'row' });
@@ -49,7 +49,7 @@ export class SettingsEditor {
       this.button('Export KEY=VALUE', () => this.download('emssCore.config', this.store.exportKeyValues(), 'text/plain'), 'settings-export-kv'),
     );
     const importRow = hIn(doc, 'div', { class: 'row' });
-    importRow.append(this.button('Import', () => void this.importText(this.importBox.value, 'the pasted text'), 'settings-import'), file);
+    importRow.append(this.button('Import', () => this.importText(this.importBox.value, 'the pasted text'), 'settings-import'), file);
     this.root.append(summary, this.search, this.body, actions, this.importBox, importRow, this.status);
     this.build();
     store.onChange((changed) => {
@@ -102,7 +102,7 @@ export class SettingsEditor {
     }
     input.setAttribute('aria-label', s.key);
     input.dataset.setting = s.key;
-    input.addEventListener('change', () => void this.commit(s.key));
+    input.addEventListener('change', () => this.commit(s.key));
     const unit = hIn(doc, 'span');
     unit.className = 'ed-hint';
     unit.textContent = s.allowed;
@@ -128,21 +128,22 @@ export class SettingsEditor {
     return row;
   }
 
-  private async commit(key: string): Promise<void> {
+  private commit(key: string): void {
     const r = this.rows.get(key)!;
     const text = r.input instanceof HTMLInputElement && r.input.type === 'checkbox' ? String(r.input.checked) : r.input.value;
-    const res = await this.store.request(key, text);
-    if (!res.ok && res.declined) {
-      this.showValue(key); // the old value stays
-      this.say(res.error, false);
-      return;
-    }
-    if (!res.ok) {
-      r.error.textContent = res.error;
-      r.row.dataset.invalid = 'true';
-      return;
-    }
-    this.showValue(key);
+    settle(this.store.request(key, text), (res) => {
+      if (!res.ok && res.declined) {
+        this.showValue(key); // the old value stays
+        this.say(res.error, false);
+        return;
+      }
+      if (!res.ok) {
+        r.error.textContent = res.error;
+        r.row.dataset.invalid = 'true';
+        return;
+      }
+      this.showValue(key);
+    });
   }
 
   private showValue(key: string): void {
@@ -176,10 +177,11 @@ export class SettingsEditor {
     r.input.focus();
   }
 
-  private async importText(text: string, from: string): Promise<void> {
-    const res = await this.store.requestImport(text);
-    if (res.ok) this.say(`Imported ${res.value} setting${res.value === 1 ? '' : 's'} from ${from}.`, false);
-    else this.say(`Nothing was imported from ${from}: ${res.error}`, true);
+  private importText(text: string, from: string): void {
+    settle(this.store.requestImport(text), (res) => {
+      if (res.ok) this.say(`Imported ${res.value} setting${res.value === 1 ? '' : 's'} from ${from}.`, false);
+      else this.say(`Nothing was imported from ${from}: ${res.error}`, true);
+    });
   }
 
   private download(name: string, text: string, type: string): void {

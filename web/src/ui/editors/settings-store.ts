@@ -115,9 +115,9 @@ export class SettingsStore {
 
   /**
    * As `set`, the user's change: one that turns a safety off is applied only once the user confirms
-   * (`gate`); a harmless one is applied before this returns, as `set` would.
+   * (`gate`), so the answer is a promise then; a harmless or refused one is answered at once, as `set`.
    */
-  async request(key: string, text: string): Promise<Result<SettingValue>> {
+  request(key: string, text: string): Result<SettingValue> | Promise<Result<SettingValue>> {
     let v: SettingValue;
     try {
       v = JSON.parse(this.core.settings_parse_value(key, text)) as SettingValue;
@@ -125,26 +125,34 @@ export class SettingsStore {
       return { ok: false, error: message(e) };
     }
     const warning = this.gate?.warn({ [key]: v }) ?? null;
-    if (warning && !(await this.gate!.confirm(warning))) {
-      return { ok: false, error: `${key} was left at ${String(this.value(key))}: the change was not confirmed.`, declined: true };
+    if (!warning) {
+      this.apply({ [key]: v });
+      return { ok: true, value: v };
     }
-    this.apply({ [key]: v });
-    return { ok: true, value: v };
+    const old = this.value(key);
+    return this.gate!.confirm(warning).then((yes): Result<SettingValue> => {
+      if (!yes) return { ok: false, error: `${key} was left at ${String(old)}: the change was not confirmed.`, declined: true };
+      this.apply({ [key]: v });
+      return { ok: true, value: v };
+    });
   }
 
   /** As `importText`, asking first (`gate`) when the import turns a safety off. */
-  async requestImport(text: string): Promise<Result<number>> {
+  requestImport(text: string): Result<number> | Promise<Result<number>> {
     let normalised: Record<string, SettingValue>;
     try {
-      const trimmed = text.trimStart();
-      normalised = JSON.parse(trimmed.startsWith('{') ? this.core.settings_validate_json(text) : this.core.settings_validate_key_values(text)) as Record<string, SettingValue>;
+      const json = text.trimStart().startsWith('{');
+      normalised = JSON.parse(json ? this.core.settings_validate_json(text) : this.core.settings_validate_key_values(text)) as Record<string, SettingValue>;
     } catch (e) {
       return { ok: false, error: message(e) };
     }
+    const done = (): Result<number> => {
+      this.apply(normalised);
+      return { ok: true, value: Object.keys(normalised).length };
+    };
     const warning = this.gate?.warn(normalised) ?? null;
-    if (warning && !(await this.gate!.confirm(warning))) return { ok: false, error: 'the import was not confirmed; nothing was changed.', declined: true };
-    this.apply(normalised);
-    return { ok: true, value: Object.keys(normalised).length };
+    if (!warning) return done();
+    return this.gate!.confirm(warning).then((yes) => (yes ? done() : { ok: false, error: 'the import was not confirmed; nothing was changed.', declined: true }));
   }
 
   reset(key: string): void {
@@ -254,6 +262,12 @@ export class SettingsStore {
 
 function sameValue(a: SettingValue, b: SettingValue): boolean {
   return typeof a === 'number' && typeof b === 'number' ? a === b : a === b;
+}
+
+/** Runs `f` with a result that may come now or later (`SettingsStore.request`). */
+export function settle<T>(r: T | Promise<T>, f: (r: T) => void): void {
+  if (r instanceof Promise) void r.then(f);
+  else f(r);
 }
 
 export function message(e: unknown): string {

@@ -3,7 +3,7 @@
 // the grid. The page shows each from the user's settings (the Settings Editor's store), a change on
 // the page is validated by the core and saved like one in the editor, and a change in the editor
 // shows on the page. Nothing here holds a default of its own: the schema's are the only ones.
-import type { SettingKind, SettingValue, SettingsStore } from '../editors/settings-store';
+import { settle, type SettingKind, type SettingValue, type SettingsStore } from '../editors/settings-store';
 
 /** The schema keys the page reads (core-rs/engine/tests/settings_readers.rs counts these as readers). */
 export const PAGE_KEYS = {
@@ -78,7 +78,7 @@ export class PageSettings {
       apply?.(v);
     };
     control.addEventListener('change', () => {
-      void this.store.request(key, checkbox ? String(control.checked) : control.value).then((r) => {
+      settle(this.store.request(key, checkbox ? String(control.checked) : control.value), (r) => {
         if (r.ok) return;
         if (!r.declined) this.warn(r.error);
         show();
