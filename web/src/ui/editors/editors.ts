@@ -117,6 +117,7 @@ export class Editors {
       tasks: (): TaskRow[] => this.taskEditor?.rows ?? [],
       settings: () => this.store?.overridesCopy() ?? null,
       ready: () => this.ready.then(() => !!this.store),
+      addTask: (name: string, params: Record<string, unknown>, start: boolean) => this.taskEditor?.addTask(name, params, start) ?? Promise.resolve(null),
     };
   }
 }

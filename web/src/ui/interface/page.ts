@@ -309,26 +309,22 @@ class InterfacePage {
     } catch (e) {
       this.log('error', String(e));
     }
-    // Opens connected to the emulator, so the app shows something useful with no robot at hand —
-    // unless a saved session is on offer: then the user's answer decides.
+    // A saved session is offered back; nothing is saved until the user answered, so the offer stays
+    // good while the page meanwhile opens connected as usual.
+    const offered = await this.offerSavedSession();
+    if (!offered) this.startSaving();
+    // Opens connected to the emulator, so the app shows something useful with no robot at hand.
     const params = new URLSearchParams(location.hash.split('?')[1] ?? '');
-    const autoconnect = async (): Promise<void> => {
-      if (params.get('autoconnect') !== '0' && this.maps.length) {
-        const want = params.get('map');
-        if (want && this.maps.some((m) => m.name === want)) this.mapSel.value = want;
-        await this.connect();
-      }
-    };
-    const offered = await this.offerSavedSession(autoconnect);
-    if (!offered) {
-      this.startSaving();
-      await autoconnect();
+    if (params.get('autoconnect') !== '0' && this.maps.length) {
+      const want = params.get('map');
+      if (want && this.maps.some((m) => m.name === want)) this.mapSel.value = want;
+      await this.connect();
     }
   }
 
   // ── the saved session (saved-session.ts) ───────────────────────────────────
   /** Shows "Restore the session of …?" when one was saved; true when it did. */
-  private async offerSavedSession(autoconnect: () => Promise<void>): Promise<boolean> {
+  private async offerSavedSession(): Promise<boolean> {
     let idb: IDBFactory | undefined;
     try {
       idb = globalThis.indexedDB;
@@ -352,6 +348,7 @@ class InterfacePage {
     const answer = async (yes: boolean): Promise<void> => {
       this.restoreOffer.hidden = true;
       if (yes) {
+        await this.stopForRestore();
         this.restoreSession(session);
         this.startSaving();
         if (session.transport === 'emulator') await this.connect();
@@ -360,10 +357,18 @@ class InterfacePage {
         await this.saver?.discard();
         this.log('info', 'The saved session was discarded.');
         this.startSaving();
-        await autoconnect();
       }
     };
     return true;
+  }
+
+  /** The session opened meanwhile ends before the saved one is put back (at most 3 s). */
+  private async stopForRestore(): Promise<void> {
+    await this.bound;
+    const live = (): boolean => this.session.link === 'connected' || this.session.link === 'connecting';
+    if (!live()) return;
+    this.disconnect();
+    for (let i = 0; i < 60 && live(); i++) await new Promise((r) => setTimeout(r, 50));
   }
 
   private startSaving(): void {
