@@ -108,3 +108,23 @@ describe('saved session', () => {
     expect(errors.join()).toMatch(/could not be saved: quota exceeded/);
   });
 });
+
+describe('saved session writes', () => {
+  it('an unchanged session is not written again', async () => {
+    const store = new MemoryRecordStore();
+    let puts = 0;
+    const put = store.put.bind(store);
+    store.put = async (k, v) => {
+      puts++;
+      await put(k, v);
+    };
+    let s = session();
+    const saver = new SessionSaver(store, () => ({ ...s, saved_wall_ms: Date.now() }), () => undefined);
+    await saver.flush();
+    await saver.flush();
+    expect(puts).toBe(1);
+    s = session({ pose: { x_mm: 9, y_mm: 9, heading_deg: 9 } });
+    await saver.flush();
+    expect(puts).toBe(2);
+  });
+});

@@ -146,7 +146,13 @@ class InterfacePage {
       stop();
       void this.saver?.flush(); // the session as it was at the last moment
     });
-    document.addEventListener('freeze', stop);
+    document.addEventListener('freeze', () => {
+      stop();
+      void this.saver?.flush();
+    });
+    document.addEventListener('visibilitychange', () => {
+      if (document.visibilityState === 'hidden') void this.saver?.flush(); // a tab put away may never come back
+    });
     window.addEventListener('beforeunload', (e) => {
       if (!this.robotMoving()) return;
       e.preventDefault();

@@ -166,6 +166,7 @@ export class SessionSaver {
   last: SavedSession | null = null;
   private timer: ReturnType<typeof setInterval> | null = null;
   private writing: Promise<void> = Promise.resolve();
+  private lastSignature = '';
 
   constructor(
     private readonly store: RecordStore,
@@ -186,6 +187,10 @@ export class SessionSaver {
   flush(): Promise<void> {
     const s = this.collect();
     if (!s) return this.writing;
+    // Nothing new since the last write (a parked robot, an idle page): no write.
+    const sig = signature(s);
+    if (sig === this.lastSignature) return this.writing;
+    this.lastSignature = sig;
     this.writing = this.writing
       .then(() => this.store.put(SESSION_KEY, s))
       .then(() => void (this.last = s))
@@ -195,7 +200,14 @@ export class SessionSaver {
 
   async discard(): Promise<void> {
     this.last = null;
+    this.lastSignature = '';
     await this.writing;
     await this.store.delete(SESSION_KEY).catch(() => undefined);
   }
+}
+
+/** What tells two saves apart, cheaply: everything but the time, the log by its length and last line. */
+function signature(s: SavedSession): string {
+  const last = s.log[s.log.length - 1];
+  return JSON.stringify([s.transport, s.settings, s.map?.kind, s.map?.name, s.map?.kind === 'own' ? s.map.png.length : 0, s.pose, s.log.length, last?.time_ms, last?.message, s.tasks]);
 }
