@@ -384,7 +384,7 @@ class InterfacePage {
 
   /** What is saved; null until there is a session worth keeping (a connect or a queued task). */
   private collectSession(): SavedSession | null {
-    if (!this.saving || !this.currentMap && !this.session.snapshot && this.transportSel.value !== 'serial') return null;
+    if (!this.saving || (!this.currentMap && !this.session.snapshot)) return null;
     return {
       version: 1,
       saved_wall_ms: Date.now(),
