@@ -343,7 +343,11 @@ class InterfacePage {
     }
     const store = idbStore(idb);
     this.saver = new SessionSaver(store, () => this.collectSession(), (msg) => this.log('warning', msg));
-    const { session, note } = await loadSession(store);
+    // A browser whose IndexedDB never answers must not hold the page up.
+    const timeout = new Promise<{ session: null; note: string }>((resolve) =>
+      setTimeout(() => resolve({ session: null, note: 'IndexedDB did not answer within 3 s: no saved session is offered.' }), 3000),
+    );
+    const { session, note } = await Promise.race([loadSession(store), timeout]);
     if (note) this.log('warning', note);
     if (!session) return false;
     const text = h('span', { id: 'restore-offer-text' }, describeSession(session));
