@@ -2,7 +2,7 @@
 // field per setting with its unit and allowed range (a colour picker for colours) and when a change
 // takes effect (at once, or at the next connect); a refused value shows the core's message beside the
 // field and changes nothing. Reset per key and for all; export and import (JSON or report KEY=VALUE).
-import { filterSettings, groupSettings, message, type SettingSpec, type SettingsStore } from './settings-store';
+import { filterSettings, groupSettings, message, settle, type SettingSpec, type SettingsStore } from './settings-store';
 import { hIn } from '../dom';
 
 export class SettingsEditor {
@@ -131,13 +131,19 @@ export class SettingsEditor {
   private commit(key: string): void {
     const r = this.rows.get(key)!;
     const text = r.input instanceof HTMLInputElement && r.input.type === 'checkbox' ? String(r.input.checked) : r.input.value;
-    const res = this.store.set(key, text);
-    if (!res.ok) {
-      r.error.textContent = res.error;
-      r.row.dataset.invalid = 'true';
-      return;
-    }
-    this.showValue(key);
+    settle(this.store.request(key, text), (res) => {
+      if (!res.ok && res.declined) {
+        this.showValue(key); // the old value stays
+        this.say(res.error, false);
+        return;
+      }
+      if (!res.ok) {
+        r.error.textContent = res.error;
+        r.row.dataset.invalid = 'true';
+        return;
+      }
+      this.showValue(key);
+    });
   }
 
   private showValue(key: string): void {
@@ -172,9 +178,10 @@ export class SettingsEditor {
   }
 
   private importText(text: string, from: string): void {
-    const res = this.store.importText(text);
-    if (res.ok) this.say(`Imported ${res.value} setting${res.value === 1 ? '' : 's'} from ${from}.`, false);
-    else this.say(`Nothing was imported from ${from}: ${res.error}`, true);
+    settle(this.store.requestImport(text), (res) => {
+      if (res.ok) this.say(`Imported ${res.value} setting${res.value === 1 ? '' : 's'} from ${from}.`, false);
+      else this.say(`Nothing was imported from ${from}: ${res.error}`, true);
+    });
   }
 
   private download(name: string, text: string, type: string): void {
