@@ -15,14 +15,22 @@ use crate::maps::exploration::{Cell, ExplorationMap};
 
 /// All frontier cells in the map, sorted (row, col) for determinism.
 pub fn frontier_cells(map: &ExplorationMap) -> Vec<(i32, i32)> {
-    let mut out: Vec<(i32, i32)> = map
-        .known_cells()
-        .filter(|&(c, r, s)| {
-            s.is_free() && [(1, 0), (-1, 0), (0, 1), (0, -1)].iter().any(|(dc, dr)| map.get(c + dc, r + dr) == Cell::Unknown)
-        })
-        .map(|(c, r, _)| (c, r))
-        .collect();
-    out.sort_unstable_by_key(|&(c, r)| (r, c));
+    let Some((c0, r0, c1, r1)) = map.bounds() else { return Vec::new() };
+    // The known bounds plus one cell all round, so every known cell has its 4 neighbours inside.
+    let (ox, oy) = (c0 - 1, r0 - 1);
+    let (cols, rows) = ((c1 - c0 + 3) as usize, (r1 - r0 + 3) as usize);
+    let b = map.rect_bytes(ox, oy, cols, rows);
+    let unknown = Cell::Unknown as u8;
+    let mut out = Vec::new();
+    // Row-major, so already sorted (row, col).
+    for r in 1..rows - 1 {
+        for c in 1..cols - 1 {
+            let i = r * cols + c;
+            if Cell::from_u8(b[i]).is_free() && (b[i - 1] == unknown || b[i + 1] == unknown || b[i - cols] == unknown || b[i + cols] == unknown) {
+                out.push((ox + c as i32, oy + r as i32));
+            }
+        }
+    }
     out
 }
 

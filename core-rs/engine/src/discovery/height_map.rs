@@ -153,10 +153,8 @@ impl StatusGrid {
     pub fn window_as(map: &ExplorationMap, center: (i32, i32), cols: usize, rows: usize, d: Discovered) -> Result<Self, HeightMapError> {
         let mut g = StatusGrid::new(cols, rows)?;
         let (c0, r0) = window_origin(center, cols, rows);
-        for r in 0..rows {
-            for c in 0..cols {
-                g.cells[r * cols + c] = Status::from_cell_as(map.get(c0 + c as i32, r0 + r as i32), d);
-            }
+        for (slot, b) in g.cells.iter_mut().zip(map.rect_bytes(c0, r0, cols, rows)) {
+            *slot = Status::from_cell_as(Cell::from_u8(b), d);
         }
         Ok(g)
     }

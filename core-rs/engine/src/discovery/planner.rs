@@ -55,15 +55,13 @@ impl PassGrid {
         let cols = (c1 - c0 + 1 + 2 * m) as usize;
         let rows = (r1 - r0 + 1 + 2 * m) as usize;
         let mut g = PassGrid::blocked(origin, cols, rows);
+        let bytes = map.rect_bytes(origin.0, origin.1, g.cols, g.rows);
         let mut obstacles = Vec::new();
-        for r in 0..g.rows as i32 {
-            for c in 0..g.cols as i32 {
-                let (mc, mr) = (origin.0 + c, origin.1 + r);
-                let cell = map.get(mc, mr);
-                g.set(mc, mr, cell.is_free() || (unknown_passable && cell == Cell::Unknown));
-                if cell == Cell::Obstacle {
-                    obstacles.push((mc, mr));
-                }
+        for (i, &b) in bytes.iter().enumerate() {
+            let cell = Cell::from_u8(b);
+            g.passable[i] = cell.is_free() || (unknown_passable && cell == Cell::Unknown);
+            if cell == Cell::Obstacle {
+                obstacles.push((origin.0 + (i % g.cols) as i32, origin.1 + (i / g.cols) as i32));
             }
         }
         let k = if inflate_mm.is_finite() && inflate_mm > 0.0 { (inflate_mm / map.cell_mm()).ceil() as i32 } else { 0 };

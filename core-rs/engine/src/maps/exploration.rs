@@ -34,7 +34,7 @@ impl Cell {
         matches!(self, Cell::Open | Cell::SeenFree)
     }
 
-    fn from_u8(b: u8) -> Cell {
+    pub(crate) fn from_u8(b: u8) -> Cell {
         match b {
             1 => Cell::Open,
             2 => Cell::SeenFree,
@@ -305,6 +305,31 @@ impl ExplorationMap {
             .map_or_else(|| vec![0; (TILE_CELLS * TILE_CELLS) as usize], |t| t.cells.clone())
     }
 
+    /// The cells of the rectangle `cols`×`rows` from (`col0`, `row0`), row-major, as `Cell`
+    /// discriminants (0 = Unknown): the same as `get` on every cell, but copied a tile row at a time,
+    /// so a planner pays one hash lookup per tile instead of one per cell.
+    pub fn rect_bytes(&self, col0: i32, row0: i32, cols: usize, rows: usize) -> Vec<u8> {
+        let mut out = vec![0u8; cols * rows];
+        if cols == 0 || rows == 0 {
+            return out;
+        }
+        let (col1, row1) = (col0 + cols as i32 - 1, row0 + rows as i32 - 1);
+        for tr in row0.div_euclid(TILE_CELLS)..=row1.div_euclid(TILE_CELLS) {
+            for tc in col0.div_euclid(TILE_CELLS)..=col1.div_euclid(TILE_CELLS) {
+                let Some(tile) = self.tiles.get(&(tc, tr)) else { continue };
+                let (tc0, tr0) = (tc * TILE_CELLS, tr * TILE_CELLS);
+                let (a, b) = (col0.max(tc0), col1.min(tc0 + TILE_CELLS - 1));
+                for r in row0.max(tr0)..=row1.min(tr0 + TILE_CELLS - 1) {
+                    let src = ((r - tr0) * TILE_CELLS + (a - tc0)) as usize;
+                    let dst = (r - row0) as usize * cols + (a - col0) as usize;
+                    let n = (b - a + 1) as usize;
+                    out[dst..dst + n].copy_from_slice(&tile.cells[src..src + n]);
+                }
+            }
+        }
+        out
+    }
+
     /// Every known cell as (col, row, state), in no particular order.
     pub fn known_cells(&self) -> impl Iterator<Item = (i32, i32, Cell)> + '_ {
         self.tiles.iter().flat_map(|(&(tc, tr), t)| {
@@ -377,6 +402,22 @@ mod tests {
         assert!(m.mark_ir_ray(pose(0.0, 0.0, 0.0), 0.0, Some(f64::INFINITY), 800.0).is_err());
         assert!(m.mark_bump(pose(0.0, 0.0, f64::INFINITY), 165.0, true, true).is_err());
         assert_eq!(m.version(), 0, "rejected input must not change the map");
+    }
+
+    #[test]
+    fn rect_bytes_agrees_with_get() {
+        let mut m = ExplorationMap::new(100.0).unwrap();
+        for (i, (c, r)) in [(-40, -3), (0, 0), (31, 31), (32, 5), (-1, 64), (70, -33), (5, 5)].into_iter().enumerate() {
+            m.set(c, r, [Cell::Open, Cell::SeenFree, Cell::Obstacle][i % 3]);
+        }
+        for (c0, r0, cols, rows) in [(-45, -40, 120, 110), (0, 0, 1, 1), (30, 30, 5, 5), (-1, 63, 3, 3), (100, 100, 4, 2)] {
+            let b = m.rect_bytes(c0, r0, cols, rows);
+            for r in 0..rows {
+                for c in 0..cols {
+                    assert_eq!(b[r * cols + c], m.get(c0 + c as i32, r0 + r as i32) as u8, "({c0}+{c}, {r0}+{r})");
+                }
+            }
+        }
     }
 
     #[test]
