@@ -9,7 +9,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::planner::{astar, distance_field, GridPath, PassGrid};
+use super::planner::{AstarJob, DistanceField, DistanceJob, GridPath, PassGrid, Work};
 use crate::geometry::Pose;
 use crate::maps::exploration::{Cell, ExplorationMap};
 
@@ -105,64 +105,141 @@ pub struct FrontierTarget {
 /// The frontier to explore next from `pose`, with its planned path, or None when no frontier is reachable
 /// (exploration is over). `exclude` lists goal cells the caller gave up on.
 pub fn choose_frontier(map: &ExplorationMap, pose: Pose, s: &FrontierSettings, exclude: &[(i32, i32)]) -> Option<FrontierTarget> {
-    let cell_mm = map.cell_mm();
-    let mut grid = PassGrid::from_exploration(map, s.inflate_mm, 2, false);
-    let start = map.cell_of(pose.x_mm, pose.y_mm);
-    grid.open_way_out(start, super::WAY_OUT_STEPS);
-    let field = distance_field(&grid, start);
-    let k = if s.approach_mm.is_finite() && s.approach_mm > 0.0 { (s.approach_mm / cell_mm).floor() as i32 } else { 0 };
-    let k = k.min(50);
-    let lim = (s.approach_mm / cell_mm).powi(2);
-    // (score, frontier cells, goal cell)
-    type Choice = (f64, Vec<(i32, i32)>, (i32, i32));
-    let mut best: Option<Choice> = None;
-    // Looked up for every cell around every frontier cell: a set, not the caller's list.
-    let exclude: std::collections::HashSet<(i32, i32)> = exclude.iter().copied().collect();
-    for group in group_frontiers(&frontier_cells(map)) {
-        if group.len() < s.min_size_cells.max(1) {
-            continue;
+    let mut job = FrontierJob::new(map, pose, s, exclude);
+    loop {
+        if let Some(t) = job.step(&mut Work::unlimited()) {
+            return t;
         }
-        // Nearest reachable cell within the approach radius of any of the frontier's cells.
-        let mut goal: Option<((i32, i32), f64)> = None;
-        for &(c, r) in &group {
-            for dr in -k..=k {
-                for dc in -k..=k {
-                    if ((dc * dc + dr * dr) as f64) > lim {
-                        continue;
+    }
+}
+
+enum Stage {
+    /// The distance field from the robot's cell.
+    Field(DistanceJob),
+    /// Looking for the best frontier, group by group.
+    Choose { field: DistanceField, next: usize },
+    /// A* to the chosen goal.
+    Path { job: AstarJob, cells: Vec<(i32, i32)>, goal: (i32, i32) },
+    Done,
+}
+
+/// `choose_frontier` spread over as many steps as its `Work` needs: `new` reads the robot's map once
+/// (the passability grid and the frontiers, one pass each over the known bounds), then every `step`
+/// goes on with the distance field, the choice and the A* until its work is spent. The answer is the
+/// one `choose_frontier` gives on the map as it was at `new`.
+pub struct FrontierJob {
+    grid: PassGrid,
+    start: (i32, i32),
+    cell_mm: f64,
+    s: FrontierSettings,
+    exclude: std::collections::HashSet<(i32, i32)>,
+    groups: Vec<Vec<(i32, i32)>>,
+    best: Option<(f64, usize, (i32, i32))>,
+    stage: Stage,
+}
+
+impl FrontierJob {
+    pub fn new(map: &ExplorationMap, pose: Pose, s: &FrontierSettings, exclude: &[(i32, i32)]) -> Self {
+        let mut grid = PassGrid::from_exploration(map, s.inflate_mm, 2, false);
+        let start = map.cell_of(pose.x_mm, pose.y_mm);
+        grid.open_way_out(start, super::WAY_OUT_STEPS);
+        let groups: Vec<Vec<(i32, i32)>> =
+            group_frontiers(&frontier_cells(map)).into_iter().filter(|g| g.len() >= s.min_size_cells.max(1)).collect();
+        let field = DistanceJob::new(&grid, start);
+        Self {
+            grid,
+            start,
+            cell_mm: map.cell_mm(),
+            s: *s,
+            // Looked up for every cell around every frontier cell: a set, not the caller's list.
+            exclude: exclude.iter().copied().collect(),
+            groups,
+            best: None,
+            stage: Stage::Field(field),
+        }
+    }
+
+    /// Goes on until done (`Some(answer)`) or until `work` is spent (`None`).
+    pub fn step(&mut self, work: &mut Work) -> Option<Option<FrontierTarget>> {
+        loop {
+            match &mut self.stage {
+                Stage::Done => return Some(None),
+                Stage::Field(job) => {
+                    if !job.step(&self.grid, work) {
+                        return None;
                     }
-                    let n = (c + dc, r + dr);
-                    if exclude.contains(&n) {
-                        continue;
-                    }
-                    if let Some(d) = field.get(n.0, n.1) {
-                        if goal.is_none_or(|(g, gd)| d < gd || (d == gd && (n.1, n.0) < (g.1, g.0))) {
-                            goal = Some((n, d));
+                    let Stage::Field(job) = std::mem::replace(&mut self.stage, Stage::Done) else { unreachable!() };
+                    self.stage = Stage::Choose { field: job.into_field(&self.grid), next: 0 };
+                }
+                Stage::Choose { field, next } => {
+                    let cell_mm = self.cell_mm;
+                    let k = if self.s.approach_mm.is_finite() && self.s.approach_mm > 0.0 { (self.s.approach_mm / cell_mm).floor() as i32 } else { 0 };
+                    let k = k.min(50);
+                    let lim = (self.s.approach_mm / cell_mm).powi(2);
+                    while *next < self.groups.len() {
+                        let group = &self.groups[*next];
+                        // One unit per frontier cell (each looks at the cells within the approach radius).
+                        if !work.take_batch(group.len() as u64) {
+                            return None;
+                        }
+                        // Nearest reachable cell within the approach radius of any of the frontier's cells.
+                        let mut goal: Option<((i32, i32), f64)> = None;
+                        for &(c, r) in group {
+                            for dr in -k..=k {
+                                for dc in -k..=k {
+                                    if ((dc * dc + dr * dr) as f64) > lim {
+                                        continue;
+                                    }
+                                    let n = (c + dc, r + dr);
+                                    if self.exclude.contains(&n) {
+                                        continue;
+                                    }
+                                    if let Some(d) = field.get(n.0, n.1) {
+                                        if goal.is_none_or(|(g, gd)| d < gd || (d == gd && (n.1, n.0) < (g.1, g.0))) {
+                                            goal = Some((n, d));
+                                        }
+                                    }
+                                }
+                            }
+                        }
+                        let i = *next;
+                        *next += 1;
+                        let Some((g, d)) = goal else { continue };
+                        let score = match self.s.choice {
+                            FrontierChoice::Nearest => d,
+                            FrontierChoice::Best => -(group.len() as f64 * cell_mm) / (d * cell_mm + 1000.0),
+                        };
+                        if self.best.is_none_or(|b| score < b.0) {
+                            self.best = Some((score, i, g));
                         }
                     }
+                    let Some((_, i, goal)) = self.best else {
+                        self.stage = Stage::Done;
+                        return Some(None);
+                    };
+                    let cells = std::mem::take(&mut self.groups[i]);
+                    self.stage = Stage::Path { job: AstarJob::new(&self.grid, self.start, goal), cells, goal };
+                }
+                Stage::Path { job, cells, goal } => {
+                    let path = job.step(&self.grid, work)?;
+                    let (cells, goal) = (std::mem::take(cells), *goal);
+                    self.stage = Stage::Done;
+                    let path = path?;
+                    let cell_mm = self.cell_mm;
+                    let center = |(c, r): (i32, i32)| [(c as f64 + 0.5) * cell_mm, (r as f64 + 0.5) * cell_mm];
+                    let waypoints_mm = path.cells.iter().map(|&c| center(c)).collect();
+                    let path_mm = path.length_cells * cell_mm;
+                    return Some(Some(FrontierTarget { cells, goal, path, waypoints_mm, path_mm }));
                 }
             }
         }
-        let Some((g, d)) = goal else { continue };
-        let score = match s.choice {
-            FrontierChoice::Nearest => d,
-            FrontierChoice::Best => -(group.len() as f64 * cell_mm) / (d * cell_mm + 1000.0),
-        };
-        if best.as_ref().is_none_or(|b| score < b.0) {
-            best = Some((score, group, g));
-        }
     }
-    let (_, cells, goal) = best?;
-    let path = astar(&grid, start, goal)?;
-    let waypoints_mm = path
-        .cells
-        .iter()
-        .map(|&(c, r)| {
-            let (x, y) = map.cell_center_mm(c, r);
-            [x, y]
-        })
-        .collect();
-    let path_mm = path.length_cells * cell_mm;
-    Some(FrontierTarget { cells, goal, path, waypoints_mm, path_mm })
+}
+
+/// Whether (c, r) is a frontier cell of `map` now (free, with an unknown 4-neighbour): `frontier_cells`
+/// for one cell.
+pub fn is_frontier_cell(map: &ExplorationMap, (c, r): (i32, i32)) -> bool {
+    map.get(c, r).is_free() && [(1, 0), (-1, 0), (0, 1), (0, -1)].iter().any(|(dc, dr)| map.get(c + dc, r + dr) == Cell::Unknown)
 }
 
 #[cfg(test)]

@@ -8,8 +8,8 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::frontier::{choose_frontier, frontier_cells, FrontierChoice, FrontierSettings};
-use super::planner::PassGrid;
+use super::frontier::{is_frontier_cell, FrontierChoice, FrontierJob, FrontierSettings, FrontierTarget};
+use super::planner::Work;
 use super::recovery::{freer_side_deg, Recovery};
 use crate::sensing::Senses;
 use crate::config::{keys, Config};
@@ -31,6 +31,9 @@ pub struct FrontierTaskSettings {
     /// Obstacle this close ahead of the bumper (robot's map): stop and turn.
     pub critical_mm: f64,
     pub initial_scan: bool,
+    /// Planning work per tick, in cell expansions (see `planner::Work`): a plan needing more is finished
+    /// over the next ticks while the robot stands still.
+    pub plan_budget: u64,
 }
 
 impl Default for FrontierTaskSettings {
@@ -44,6 +47,7 @@ impl Default for FrontierTaskSettings {
             check_every_ms: 1000.0,
             critical_mm: 120.0,
             initial_scan: true,
+            plan_budget: PLAN_BUDGET,
         }
     }
 }
@@ -60,10 +64,15 @@ impl FrontierTaskSettings {
     }
 }
 
+/// Cell expansions a plan may use per tick (about 1–2 ms natively; see docs/BENCHMARKS.md).
+pub const PLAN_BUDGET: u64 = 20_000;
+
 enum Phase {
     Start,
     Scan(Recovery),
     Plan,
+    /// A plan too large for one tick, going on (the robot holds still meanwhile).
+    Planning(Box<FrontierJob>),
     Follow { plan: Plan, goal: (i32, i32), cells: Vec<(i32, i32)>, waypoints: Vec<(i32, i32)>, deadline_ms: f64, next_check_ms: f64 },
     Recover(Recovery),
     Done(String),
@@ -81,6 +90,10 @@ pub struct FrontierTask {
     bumps: u32,
     none_found: u32,
     planned_mm: f64,
+    /// Ticks spent planning, plans that needed more than one tick, and the most expansions in one tick.
+    plan_ticks: u64,
+    sliced_plans: u32,
+    max_tick_expansions: u64,
 }
 
 impl FrontierTask {
@@ -98,6 +111,9 @@ impl FrontierTask {
             bumps: 0,
             none_found: 0,
             planned_mm: 0.0,
+            plan_ticks: 0,
+            sliced_plans: 0,
+            max_tick_expansions: 0,
         })
     }
 
@@ -126,9 +142,27 @@ impl FrontierTask {
         }
     }
 
-    fn plan(&mut self, ctx: &TaskContext) -> Phase {
+    /// Starts a plan: reads the map and goes as far as this tick's work allows.
+    fn plan(&mut self, ctx: &TaskContext, work: &mut Work) -> Phase {
         self.plans += 1;
-        let Some(t) = choose_frontier(&self.senses.map, ctx.pose, &self.s.frontier, &self.excluded) else {
+        let job = FrontierJob::new(&self.senses.map, ctx.pose, &self.s.frontier, &self.excluded);
+        let phase = self.go_on_planning(Box::new(job), ctx, work);
+        if matches!(phase, Phase::Planning(_)) {
+            self.sliced_plans += 1;
+        }
+        phase
+    }
+
+    fn go_on_planning(&mut self, mut job: Box<FrontierJob>, ctx: &TaskContext, work: &mut Work) -> Phase {
+        self.plan_ticks += 1;
+        match job.step(work) {
+            Some(target) => self.planned(target, ctx),
+            None => Phase::Planning(job),
+        }
+    }
+
+    fn planned(&mut self, target: Option<FrontierTarget>, ctx: &TaskContext) -> Phase {
+        let Some(t) = target else {
             self.none_found += 1;
             // The robot may stand inside an inflated zone after a bump; back off and look once more.
             return if self.none_found <= 2 {
@@ -165,6 +199,83 @@ impl FrontierTask {
         let deadline_ms = ctx.now_ms + 15_000.0 + 3.0 * t.path_mm / self.s.speed_mm_s.max(20.0) * 1000.0;
         Phase::Follow { plan: Plan::new(segs), goal: t.goal, cells: t.cells, waypoints, deadline_ms, next_check_ms: ctx.now_ms + self.s.check_every_ms }
     }
+
+    /// The task's phases for one tick (at most three transitions), planning within `work`.
+    fn step_phases(&mut self, ctx: &TaskContext, work: &mut Work) -> Result<TaskStep, TaskError> {
+        for _ in 0..3 {
+            match &mut self.phase {
+                Phase::Done(_) => return Ok(TaskStep::Finished),
+                Phase::Start => {
+                    self.phase = if self.s.initial_scan { Phase::Scan(Recovery::without_backup(360.0, ctx.settings)) } else { Phase::Plan };
+                }
+                Phase::Scan(r) | Phase::Recover(r) => match r.tick(ctx) {
+                    Some(w) => return Ok(TaskStep::Drive(w)),
+                    None => self.phase = Phase::Plan,
+                },
+                Phase::Plan => self.phase = self.plan(ctx, work),
+                Phase::Planning(_) if work.exhausted() => return Ok(TaskStep::Drive(Default::default())),
+                Phase::Planning(_) => {
+                    let Phase::Planning(job) = std::mem::replace(&mut self.phase, Phase::Plan) else { unreachable!() };
+                    self.phase = self.go_on_planning(job, ctx, work);
+                }
+                Phase::Follow { plan, goal, cells, waypoints, deadline_ms, next_check_ms } => {
+                    let goal = *goal;
+                    if let Some(d) = self.senses.obstacle_ahead(ctx.pose, 30.0, self.s.critical_mm, 10.0) {
+                        let _ = d;
+                        self.give_up_on(goal);
+                        let turn = freer_side_deg(&self.senses.map, ctx.pose, self.s.robot_radius_mm, 90.0);
+                        self.phase = Phase::Recover(Recovery::without_backup(turn, ctx.settings));
+                        continue;
+                    }
+                    if ctx.now_ms >= *next_check_ms {
+                        *next_check_ms = ctx.now_ms + self.s.check_every_ms;
+                        // Looked up cell by cell: the goal's frontier and the way points only, not the whole map.
+                        let m = &self.senses.map;
+                        let vanished = !cells.iter().any(|&c| is_frontier_cell(m, c));
+                        let blocked = waypoints.iter().any(|&c| !passable_now(m, self.s.frontier.inflate_mm, c));
+                        if vanished || blocked {
+                            self.phase = Phase::Plan;
+                            continue;
+                        }
+                        if ctx.now_ms > *deadline_ms {
+                            self.give_up_on(goal);
+                            self.phase = Phase::Plan;
+                            continue;
+                        }
+                    }
+                    match plan.tick(&ctx.pose, ctx.settings) {
+                        SegmentStep::Drive(w) => return Ok(TaskStep::Drive(w)),
+                        SegmentStep::Done => {
+                            self.goals_reached += 1;
+                            // Reached: if the frontier is still there next time, this goal did not help.
+                            let m = &self.senses.map;
+                            if cells.iter().any(|&c| is_frontier_cell(m, c)) {
+                                self.give_up_on(goal);
+                            }
+                            self.phase = Phase::Plan;
+                        }
+                    }
+                }
+            }
+        }
+        Ok(TaskStep::Drive(Default::default()))
+    }
+
+
+}
+
+/// `PassGrid::from_exploration(map, inflate_mm, 2, false).passable(c, r)` for one cell: free, and no
+/// Obstacle cell whose centre is nearer than the inflation radius.
+fn passable_now(m: &ExplorationMap, inflate_mm: f64, (c, r): (i32, i32)) -> bool {
+    if !m.get(c, r).is_free() {
+        return false;
+    }
+    if !(inflate_mm.is_finite() && inflate_mm > 0.0) {
+        return true;
+    }
+    let k = ((inflate_mm / m.cell_mm()).ceil() as i32).min(200);
+    let lim = (inflate_mm / m.cell_mm()).powi(2);
+    !(-k..=k).any(|dr| (-k..=k).any(|dc| ((dc * dc + dr * dr) as f64) < lim && m.get(c + dc, r + dr) == Cell::Obstacle))
 }
 
 impl Task for FrontierTask {
@@ -186,60 +297,10 @@ impl Task for FrontierTask {
             let both = freer_side_deg(&self.senses.map, ctx.pose, self.s.robot_radius_mm, 60.0);
             self.phase = Phase::Recover(Recovery::after_bump(ctx.bump_left, ctx.bump_right, 60.0, both, ctx.settings));
         }
-        for _ in 0..3 {
-            match &mut self.phase {
-                Phase::Done(_) => return Ok(TaskStep::Finished),
-                Phase::Start => {
-                    self.phase = if self.s.initial_scan { Phase::Scan(Recovery::without_backup(360.0, ctx.settings)) } else { Phase::Plan };
-                }
-                Phase::Scan(r) | Phase::Recover(r) => match r.tick(ctx) {
-                    Some(w) => return Ok(TaskStep::Drive(w)),
-                    None => self.phase = Phase::Plan,
-                },
-                Phase::Plan => self.phase = self.plan(ctx),
-                Phase::Follow { plan, goal, cells, waypoints, deadline_ms, next_check_ms } => {
-                    let goal = *goal;
-                    if let Some(d) = self.senses.obstacle_ahead(ctx.pose, 30.0, self.s.critical_mm, 10.0) {
-                        let _ = d;
-                        self.give_up_on(goal);
-                        let turn = freer_side_deg(&self.senses.map, ctx.pose, self.s.robot_radius_mm, 90.0);
-                        self.phase = Phase::Recover(Recovery::without_backup(turn, ctx.settings));
-                        continue;
-                    }
-                    if ctx.now_ms >= *next_check_ms {
-                        *next_check_ms = ctx.now_ms + self.s.check_every_ms;
-                        let m = &self.senses.map;
-                        let still: std::collections::HashSet<(i32, i32)> = frontier_cells(m).into_iter().collect();
-                        let vanished = !cells.iter().any(|c| still.contains(c));
-                        let grid = PassGrid::from_exploration(m, self.s.frontier.inflate_mm, 2, false);
-                        let blocked = waypoints.iter().any(|&(c, r)| !grid.passable(c, r));
-                        if vanished || blocked {
-                            self.phase = Phase::Plan;
-                            continue;
-                        }
-                        if ctx.now_ms > *deadline_ms {
-                            self.give_up_on(goal);
-                            self.phase = Phase::Plan;
-                            continue;
-                        }
-                    }
-                    match plan.tick(&ctx.pose, ctx.settings) {
-                        SegmentStep::Drive(w) => return Ok(TaskStep::Drive(w)),
-                        SegmentStep::Done => {
-                            self.goals_reached += 1;
-                            // Reached: if the frontier is still there next time, this goal did not help.
-                            let m = &self.senses.map;
-                            let still: std::collections::HashSet<(i32, i32)> = frontier_cells(m).into_iter().collect();
-                            if cells.iter().any(|c| still.contains(c)) {
-                                self.give_up_on(goal);
-                            }
-                            self.phase = Phase::Plan;
-                        }
-                    }
-                }
-            }
-        }
-        Ok(TaskStep::Drive(Default::default()))
+        let mut work = Work::new(self.s.plan_budget);
+        let step = self.step_phases(ctx, &mut work);
+        self.max_tick_expansions = self.max_tick_expansions.max(work.used());
+        step
     }
 
     fn progress(&self) -> f64 {
@@ -262,6 +323,10 @@ impl Task for FrontierTask {
             "bumps": self.bumps,
             "excluded_goals": self.excluded.len() / 9,
             "planned_mm": self.planned_mm,
+            "plan_budget": self.s.plan_budget,
+            "plan_ticks": self.plan_ticks,
+            "sliced_plans": self.sliced_plans,
+            "max_tick_expansions": self.max_tick_expansions,
             "open_cells": m.count(Cell::Open),
             "seen_free_cells": m.count(Cell::SeenFree),
             "obstacle_cells": m.count(Cell::Obstacle),

@@ -161,7 +161,7 @@ impl PassGrid {
     }
 }
 
-#[derive(Copy, Clone, PartialEq)]
+#[derive(Debug, Copy, Clone, PartialEq)]
 struct Entry {
     f: f64,
     g: f64,
@@ -193,45 +193,146 @@ pub struct GridPath {
     pub length_cells: f64,
 }
 
+/// Deterministic planning work: how many cell expansions (heap or queue pops) a step may still do.
+/// The tasks give their planners a fixed number per tick, so a plan too big for one tick is finished
+/// over several and no tick does more than the budget — counted in cells, not in time, so every run
+/// stays reproducible.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Work {
+    left: u64,
+    used: u64,
+}
+
+impl Work {
+    pub fn new(budget: u64) -> Self {
+        Self { left: budget, used: 0 }
+    }
+
+    /// No limit (the one-shot functions).
+    pub fn unlimited() -> Self {
+        Self::new(u64::MAX)
+    }
+
+    /// Takes one expansion; false when the budget is spent (the caller stops and resumes next tick).
+    pub fn take(&mut self) -> bool {
+        if self.left == 0 {
+            return false;
+        }
+        self.left -= 1;
+        self.used += 1;
+        true
+    }
+
+    /// Takes `n` expansions at once (a batch that cannot be split), when they fit in what is left —
+    /// or when this step has used nothing yet, so that a batch larger than a whole budget still makes
+    /// progress (counted as the budget). False: stop here and take the batch next tick.
+    pub fn take_batch(&mut self, n: u64) -> bool {
+        if n <= self.left {
+            self.left -= n;
+            self.used += n;
+            true
+        } else if self.used == 0 {
+            self.used = self.left;
+            self.left = 0;
+            true
+        } else {
+            false
+        }
+    }
+
+    pub fn exhausted(&self) -> bool {
+        self.left == 0
+    }
+
+    /// Expansions taken so far.
+    pub fn used(&self) -> u64 {
+        self.used
+    }
+}
+
+/// A* that can stop when its `Work` runs out and go on later: `step` returns `Some(result)` once done.
+/// Same moves, order and result as `astar`.
+#[derive(Debug, Clone)]
+pub struct AstarJob {
+    start: (i32, i32),
+    goal: (i32, i32),
+    gi: usize,
+    best: Vec<f64>,
+    parent: Vec<usize>,
+    heap: BinaryHeap<Entry>,
+    /// Set when the answer is known before any search (bad start or goal).
+    trivial: Option<Option<GridPath>>,
+}
+
+impl AstarJob {
+    pub fn new(g: &PassGrid, start: (i32, i32), goal: (i32, i32)) -> Self {
+        let mut job = Self { start, goal, gi: 0, best: Vec::new(), parent: Vec::new(), heap: BinaryHeap::new(), trivial: None };
+        let (Some(si), Some(gi)) = (g.index(start.0, start.1), g.index(goal.0, goal.1)) else {
+            job.trivial = Some(None);
+            return job;
+        };
+        if start != goal && !g.passable[gi] {
+            job.trivial = Some(None);
+            return job;
+        }
+        let n = g.cols * g.rows;
+        job.gi = gi;
+        job.best = vec![f64::INFINITY; n];
+        job.parent = vec![usize::MAX; n];
+        job.best[si] = 0.0;
+        job.heap.push(Entry { f: octile(start, goal), g: 0.0, cell: start });
+        job
+    }
+
+    /// Runs until done (`Some`) or until `work` is spent (`None`; call again with fresh work).
+    pub fn step(&mut self, g: &PassGrid, work: &mut Work) -> Option<Option<GridPath>> {
+        if let Some(t) = self.trivial.take() {
+            return Some(t);
+        }
+        loop {
+            if self.heap.is_empty() {
+                return Some(None);
+            }
+            if !work.take() {
+                return None;
+            }
+            let Some(Entry { g: gc, cell, .. }) = self.heap.pop() else { return Some(None) };
+            let Some(ci) = g.index(cell.0, cell.1) else { continue };
+            if gc > self.best[ci] {
+                continue;
+            }
+            if ci == self.gi {
+                let mut cells = vec![cell];
+                let mut i = ci;
+                while self.parent[i] != usize::MAX {
+                    i = self.parent[i];
+                    cells.push((g.origin.0 + (i % g.cols) as i32, g.origin.1 + (i / g.cols) as i32));
+                }
+                cells.reverse();
+                self.heap.clear();
+                return Some(Some(GridPath { cells, length_cells: gc }));
+            }
+            for (nb, cost) in g.moves(cell.0, cell.1) {
+                let Some(ni) = g.index(nb.0, nb.1) else { continue };
+                let ng = gc + cost;
+                if ng < self.best[ni] - 1e-12 {
+                    self.best[ni] = ng;
+                    self.parent[ni] = ci;
+                    self.heap.push(Entry { f: ng + octile(nb, self.goal), g: ng, cell: nb });
+                }
+            }
+        }
+    }
+
+    pub fn start(&self) -> (i32, i32) {
+        self.start
+    }
+}
+
 /// Shortest 8-connected path. The start cell is allowed even when blocked (odometry drift can put the
 /// robot's centre inside an inflated zone; it must still be able to leave); the goal must be passable.
 pub fn astar(g: &PassGrid, start: (i32, i32), goal: (i32, i32)) -> Option<GridPath> {
-    let (si, gi) = (g.index(start.0, start.1)?, g.index(goal.0, goal.1)?);
-    if start != goal && !g.passable[gi] {
-        return None;
-    }
-    let n = g.cols * g.rows;
-    let mut best = vec![f64::INFINITY; n];
-    let mut parent = vec![usize::MAX; n];
-    let mut heap = BinaryHeap::new();
-    best[si] = 0.0;
-    heap.push(Entry { f: octile(start, goal), g: 0.0, cell: start });
-    while let Some(Entry { g: gc, cell, .. }) = heap.pop() {
-        let Some(ci) = g.index(cell.0, cell.1) else { continue };
-        if gc > best[ci] {
-            continue;
-        }
-        if ci == gi {
-            let mut cells = vec![cell];
-            let mut i = ci;
-            while parent[i] != usize::MAX {
-                i = parent[i];
-                cells.push((g.origin.0 + (i % g.cols) as i32, g.origin.1 + (i / g.cols) as i32));
-            }
-            cells.reverse();
-            return Some(GridPath { cells, length_cells: gc });
-        }
-        for (nb, cost) in g.moves(cell.0, cell.1) {
-            let Some(ni) = g.index(nb.0, nb.1) else { continue };
-            let ng = gc + cost;
-            if ng < best[ni] - 1e-12 {
-                best[ni] = ng;
-                parent[ni] = ci;
-                heap.push(Entry { f: ng + octile(nb, goal), g: ng, cell: nb });
-            }
-        }
-    }
-    None
+    AstarJob::new(g, start, goal).step(g, &mut Work::unlimited()).flatten()
 }
 
 /// Path length in cells from `start` to every reachable cell (Dijkstra), same moves as `astar`.
@@ -261,27 +362,56 @@ impl DistanceField {
     }
 }
 
-pub fn distance_field(g: &PassGrid, start: (i32, i32)) -> DistanceField {
-    let mut dist = vec![f64::INFINITY; g.cols * g.rows];
-    let mut heap = BinaryHeap::new();
-    if let Some(si) = g.index(start.0, start.1) {
-        dist[si] = 0.0;
-        heap.push(Entry { f: 0.0, g: 0.0, cell: start });
-    }
-    while let Some(Entry { g: gc, cell, .. }) = heap.pop() {
-        let Some(ci) = g.index(cell.0, cell.1) else { continue };
-        if gc > dist[ci] {
-            continue;
+/// The Dijkstra of `distance_field`, resumable like `AstarJob`.
+#[derive(Debug, Clone)]
+pub struct DistanceJob {
+    dist: Vec<f64>,
+    heap: BinaryHeap<Entry>,
+}
+
+impl DistanceJob {
+    pub fn new(g: &PassGrid, start: (i32, i32)) -> Self {
+        let mut dist = vec![f64::INFINITY; g.cols * g.rows];
+        let mut heap = BinaryHeap::new();
+        if let Some(si) = g.index(start.0, start.1) {
+            dist[si] = 0.0;
+            heap.push(Entry { f: 0.0, g: 0.0, cell: start });
         }
-        for (nb, cost) in g.moves(cell.0, cell.1) {
-            let Some(ni) = g.index(nb.0, nb.1) else { continue };
-            if gc + cost < dist[ni] - 1e-12 {
-                dist[ni] = gc + cost;
-                heap.push(Entry { f: gc + cost, g: gc + cost, cell: nb });
+        Self { dist, heap }
+    }
+
+    /// True when the field is complete; false when `work` ran out first.
+    pub fn step(&mut self, g: &PassGrid, work: &mut Work) -> bool {
+        while !self.heap.is_empty() {
+            if !work.take() {
+                return false;
+            }
+            let Some(Entry { g: gc, cell, .. }) = self.heap.pop() else { break };
+            let Some(ci) = g.index(cell.0, cell.1) else { continue };
+            if gc > self.dist[ci] {
+                continue;
+            }
+            for (nb, cost) in g.moves(cell.0, cell.1) {
+                let Some(ni) = g.index(nb.0, nb.1) else { continue };
+                if gc + cost < self.dist[ni] - 1e-12 {
+                    self.dist[ni] = gc + cost;
+                    self.heap.push(Entry { f: gc + cost, g: gc + cost, cell: nb });
+                }
             }
         }
+        true
     }
-    DistanceField { grid_origin: g.origin, cols: g.cols, rows: g.rows, dist }
+
+    /// The field (complete only after `step` returned true).
+    pub fn into_field(self, g: &PassGrid) -> DistanceField {
+        DistanceField { grid_origin: g.origin, cols: g.cols, rows: g.rows, dist: self.dist }
+    }
+}
+
+pub fn distance_field(g: &PassGrid, start: (i32, i32)) -> DistanceField {
+    let mut job = DistanceJob::new(g, start);
+    job.step(g, &mut Work::unlimited());
+    job.into_field(g)
 }
 
 #[cfg(test)]
@@ -356,6 +486,48 @@ mod tests {
         assert!(!g.passable(6, 0), "outside the map's bounds is blocked");
         let with_margin = PassGrid::from_exploration(&m, 150.0, 2, true);
         assert!(with_margin.passable(6, 0), "unknown passable when asked");
+    }
+
+    #[test]
+    fn sliced_searches_give_the_one_shot_answers_and_keep_to_their_budget() {
+        let g = PassGrid::from_ascii(
+            "..........#.........\n\
+             ..######..#..#####..\n\
+             ..#....#..#..#...#..\n\
+             ..#.##.#.....#.#.#..\n\
+             ..#..#.#######.#.#..\n\
+             .....#.........#....\n",
+        );
+        let whole = distance_field(&g, (0, 0));
+        let mut job = DistanceJob::new(&g, (0, 0));
+        let mut ticks = 0;
+        loop {
+            let mut w = Work::new(7);
+            let done = job.step(&g, &mut w);
+            assert!(w.used() <= 7);
+            ticks += 1;
+            if done {
+                break;
+            }
+        }
+        assert!(ticks > 5, "{ticks} ticks");
+        let sliced = job.into_field(&g);
+        for r in 0..6 {
+            for c in 0..20 {
+                assert_eq!(sliced.get(c, r), whole.get(c, r), "({c},{r})");
+            }
+        }
+        let mut a = AstarJob::new(&g, (0, 0), (16, 3));
+        let path = loop {
+            let mut w = Work::new(3);
+            let out = a.step(&g, &mut w);
+            assert!(w.used() <= 3);
+            if let Some(p) = out {
+                break p;
+            }
+        };
+        assert_eq!(path, astar(&g, (0, 0), (16, 3)));
+        assert!(path.is_some());
     }
 
     proptest! {
