@@ -189,68 +189,107 @@ impl HeightMap {
 
 /// Floods `grid` from `start` (report Code 5-23, see the module comment for the deliberate differences).
 pub fn flood(grid: &StatusGrid, start: (usize, usize), max_height: u32, mode: FloodMode) -> Result<HeightMap, HeightMapError> {
-    if max_height == 0 || max_height > MAX_HEIGHT_LIMIT {
-        return Err(HeightMapError::MaxHeight(max_height));
+    let mut job = FloodJob::new(grid, start, max_height, mode)?;
+    loop {
+        if let Some(h) = job.step(grid, &mut super::planner::Work::unlimited()) {
+            return Ok(h);
+        }
     }
-    let (sc, sr) = grid.check(start.0 as i64, start.1 as i64)?;
-    let (cols, rows) = (grid.cols, grid.rows);
-    let idx = |c: usize, r: usize| r * cols + c;
-    let propagates = |s: Status| s != Status::Obstacle || mode == FloodMode::Report;
+}
 
-    // Phase 1: which cells the flood reaches at all.
-    let mut reached = vec![false; cols * rows];
-    let mut queue = VecDeque::new();
-    reached[idx(sc, sr)] = true;
-    queue.push_back((sc, sr));
-    while let Some((c, r)) = queue.pop_front() {
-        if (c, r) != (sc, sr) && !propagates(grid.cells[idx(c, r)]) {
-            continue;
-        }
-        for (nc, nr) in neighbours8(c, r, cols, rows) {
-            if !reached[idx(nc, nr)] && step_allowed(grid, (c, r), (nc, nr), mode) {
-                reached[idx(nc, nr)] = true;
-                queue.push_back((nc, nr));
-            }
-        }
-    }
+/// `flood` as a job that stops when its `Work` is spent (one unit per queue pop) and goes on later.
+#[derive(Debug, Clone)]
+pub struct FloodJob {
+    start: (usize, usize),
+    cap: i32,
+    mode: FloodMode,
+    /// 1: finding the reached cells; 2: heights.
+    phase: u8,
+    reached: Vec<bool>,
+    heights: Vec<i32>,
+    queue: VecDeque<(usize, usize)>,
+}
 
-    // Phase 2: heights = steps from the nearest source (robot, or a reached known cell that propagates)
-    // through unknown cells. Reached known cells are pinned to 0 whether or not they propagate.
-    let mut heights = vec![UNREACHED; cols * rows];
-    for i in 0..cols * rows {
-        if reached[i] && grid.cells[i] != Status::Unknown {
-            heights[i] = 0;
-            if propagates(grid.cells[i]) {
-                queue.push_back((i % cols, i / cols));
-            }
+impl FloodJob {
+    pub fn new(grid: &StatusGrid, start: (usize, usize), max_height: u32, mode: FloodMode) -> Result<Self, HeightMapError> {
+        if max_height == 0 || max_height > MAX_HEIGHT_LIMIT {
+            return Err(HeightMapError::MaxHeight(max_height));
         }
-    }
-    if heights[idx(sc, sr)] == UNREACHED || !propagates(grid.cells[idx(sc, sr)]) {
-        heights[idx(sc, sr)] = 0;
-        queue.push_back((sc, sr));
-    }
-    let cap = max_height as i32;
-    while let Some((c, r)) = queue.pop_front() {
-        let h = (heights[idx(c, r)] + 1).min(cap);
-        for (nc, nr) in neighbours8(c, r, cols, rows) {
-            let n = idx(nc, nr);
-            if reached[n] && heights[n] == UNREACHED && grid.cells[n] == Status::Unknown && step_allowed(grid, (c, r), (nc, nr), mode)
-            {
-                heights[n] = h;
-                queue.push_back((nc, nr));
-            }
-        }
+        let (sc, sr) = grid.check(start.0 as i64, start.1 as i64)?;
+        let n = grid.cols * grid.rows;
+        let mut reached = vec![false; n];
+        reached[sr * grid.cols + sc] = true;
+        Ok(Self { start: (sc, sr), cap: max_height as i32, mode, phase: 1, reached, heights: Vec::new(), queue: VecDeque::from([(sc, sr)]) })
     }
 
-    let mut peak = None;
-    let mut peak_height = 0;
-    for (i, &h) in heights.iter().enumerate() {
-        if h > peak_height {
-            peak_height = h;
-            peak = Some((i % cols, i / cols));
+    /// The height map once done; None when `work` ran out first (call again with the same grid).
+    pub fn step(&mut self, grid: &StatusGrid, work: &mut super::planner::Work) -> Option<HeightMap> {
+        let (cols, rows) = (grid.cols, grid.rows);
+        let idx = |c: usize, r: usize| r * cols + c;
+        let mode = self.mode;
+        let propagates = |s: Status| s != Status::Obstacle || mode == FloodMode::Report;
+        let (sc, sr) = self.start;
+        if self.phase == 1 {
+            // Phase 1: which cells the flood reaches at all.
+            while let Some(&(c, r)) = self.queue.front() {
+                if !work.take() {
+                    return None;
+                }
+                self.queue.pop_front();
+                if (c, r) != (sc, sr) && !propagates(grid.cells[idx(c, r)]) {
+                    continue;
+                }
+                for (nc, nr) in neighbours8(c, r, cols, rows) {
+                    if !self.reached[idx(nc, nr)] && step_allowed(grid, (c, r), (nc, nr), mode) {
+                        self.reached[idx(nc, nr)] = true;
+                        self.queue.push_back((nc, nr));
+                    }
+                }
+            }
+            // Phase 2: heights = steps from the nearest source (robot, or a reached known cell that
+            // propagates) through unknown cells. Reached known cells are pinned to 0 whether or not they
+            // propagate.
+            self.heights = vec![UNREACHED; cols * rows];
+            for i in 0..cols * rows {
+                if self.reached[i] && grid.cells[i] != Status::Unknown {
+                    self.heights[i] = 0;
+                    if propagates(grid.cells[i]) {
+                        self.queue.push_back((i % cols, i / cols));
+                    }
+                }
+            }
+            if self.heights[idx(sc, sr)] == UNREACHED || !propagates(grid.cells[idx(sc, sr)]) {
+                self.heights[idx(sc, sr)] = 0;
+                self.queue.push_back((sc, sr));
+            }
+            self.phase = 2;
         }
+        while let Some(&(c, r)) = self.queue.front() {
+            if !work.take() {
+                return None;
+            }
+            self.queue.pop_front();
+            let h = (self.heights[idx(c, r)] + 1).min(self.cap);
+            for (nc, nr) in neighbours8(c, r, cols, rows) {
+                let n = idx(nc, nr);
+                if self.reached[n] && self.heights[n] == UNREACHED && grid.cells[n] == Status::Unknown && step_allowed(grid, (c, r), (nc, nr), mode)
+                {
+                    self.heights[n] = h;
+                    self.queue.push_back((nc, nr));
+                }
+            }
+        }
+        let heights = std::mem::take(&mut self.heights);
+        let mut peak = None;
+        let mut peak_height = 0;
+        for (i, &h) in heights.iter().enumerate() {
+            if h > peak_height {
+                peak_height = h;
+                peak = Some((i % cols, i / cols));
+            }
+        }
+        Some(HeightMap { cols, rows, heights, peak, peak_height })
     }
-    Ok(HeightMap { cols, rows, heights, peak, peak_height })
 }
 
 /// In blocking mode a diagonal step between two obstacles that touch at a corner is closed.

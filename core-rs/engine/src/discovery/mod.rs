@@ -19,7 +19,7 @@ use thiserror::Error;
 use crate::geometry::Pose;
 use crate::maps::exploration::ExplorationMap;
 use cut_level::{cut_lowering, is_explored, Termination};
-use height_map::{flood, window_origin, Discovered, FloodMode, HeightMap, HeightMapError, StatusGrid};
+use height_map::{window_origin, Discovered, FloodMode, HeightMap, HeightMapError, StatusGrid};
 use path_sort::{leading_run, sort_nearest_neighbour, thin, Pt};
 
 /// The height-map part of the report's SPLINEDISCOVERYTASK_* settings (5.3.10.7), in the units named.
@@ -48,7 +48,7 @@ pub struct CutPlanSettings {
     /// Whether seen-free cells count as discovered (map the room) or only swept ones (cover its floor).
     pub discovered: Discovered,
     /// Positive: keep only cut points a disc of this radius can reach on the robot's map and route to them
-    /// with A* (see `routed_plan`); 0: the report's plain geometric tour.
+    /// with A* (see `CutPlanJob::start_field`); 0: the report's plain geometric tour.
     pub route_inflate_mm: f64,
 }
 
@@ -97,117 +97,221 @@ pub(crate) const WAY_OUT_STEPS: usize = 3;
 
 /// One re-plan of report 5.3.7.6 (Code 5-21 … 5-26): window, flood, cut, sort, thin.
 pub fn plan_cut_path(map: &ExplorationMap, pose: Pose, s: &CutPlanSettings) -> Result<(CutPlan, HeightMap), DiscoveryError> {
-    check_settings(s)?;
-    let cell = map.cell_mm();
-    let cols = ((s.relative_width_mm / cell).round() as usize).max(1);
-    let rows = ((s.relative_height_mm / cell).round() as usize).max(1);
-    let center = map.cell_of(pose.x_mm, pose.y_mm);
-    let mut grid = StatusGrid::window_as(map, center, cols, rows, s.discovered)?;
-    seal(&mut grid, (s.seal_mm / cell).round() as i64);
-    let start = (cols / 2, rows / 2);
-    let heights = flood(&grid, start, s.max_height, s.flood_mode)?;
-    let (c0, r0) = window_origin(center, cols, rows);
-    let to_mm = |(c, r): (usize, usize)| {
-        let (x, y) = map.cell_center_mm(c0 + c as i32, r0 + r as i32);
-        [x, y]
-    };
-    if is_explored(&heights, s.termination) {
-        return Ok((CutPlan::Explored, heights));
+    let mut job = CutPlanJob::new(map.clone(), pose, s)?;
+    loop {
+        if let Some(done) = job.step(&mut planner::Work::unlimited()) {
+            return Ok(done);
+        }
     }
-    if s.route_inflate_mm > 0.0 {
-        return Ok((routed_plan(map, pose, s, &heights, (c0, r0)), heights));
-    }
-    let Some(cut) = cut_lowering(&heights, s.cut_level, s.min_points) else {
-        let peak_mm = heights.peak.map(|p| {
-            let [x, y] = to_mm(p);
-            Vector2::new(x, y)
-        });
-        return Ok((CutPlan::NoCut { peak_mm }, heights));
-    };
-    let pts: Vec<Pt> = cut.points.iter().map(|&p| to_mm(p)).collect();
-    let sorted = sort_nearest_neighbour(&pts, Some([pose.x_mm, pose.y_mm]));
-    let run = if s.max_jump_mm > 0.0 { leading_run(&sorted, s.max_jump_mm) } else { sorted };
-    let thinned = thin(&run, s.cut_point_distance_mm);
-    let waypoints_mm = thinned.iter().map(|p| Vector2::new(p[0], p[1])).collect();
-    Ok((CutPlan::Path { level: cut.level, waypoints_mm }, heights))
 }
 
-/// The cut path restricted to what the robot can reach: cut points are kept only when a disc of the
-/// inflation radius can get there on the robot's map (unknown space counted passable, obstacles
-/// inflated), the tour starts at the point nearest *along the way* rather than as the crow flies, and
-/// when that way bends around something, its A* path (thinned) is driven first. Levels are lowered until
-/// `min_points` reachable points exist; with none at any level, the reachable peak; with no reachable
-/// peak, the window is explored as far as the robot can tell.
-fn routed_plan(map: &ExplorationMap, pose: Pose, s: &CutPlanSettings, heights: &HeightMap, origin: (i32, i32)) -> CutPlan {
-    use planner::{astar, distance_field, PassGrid};
-    let cell = map.cell_mm();
-    let margin = (s.cut_level.max(1) + 3).min(200);
-    let start = map.cell_of(pose.x_mm, pose.y_mm);
-    let map_cell = |(c, r): (usize, usize)| (origin.0 + c as i32, origin.1 + r as i32);
-    let top = s.cut_level.min(heights.max_height());
-    let center_mm = |(c, r): (i32, i32)| {
-        let (x, y) = map.cell_center_mm(c, r);
-        [x, y]
-    };
-    // With the margins first; when they leave nothing reachable — the robot boxed in between chair
-    // legs, or behind wall cells that drift moved — on the bare obstacles: the robot got in, so it can
-    // get out with less clearance than it keeps in the open.
-    let mut peak: Option<(i32, i32)> = None;
-    let mut found = None;
-    for inflate_mm in [s.route_inflate_mm, 0.0] {
-        let mut grid = PassGrid::from_exploration(map, inflate_mm, margin, true);
-        grid.open_way_out(start, WAY_OUT_STEPS);
-        let field = distance_field(&grid, start);
-        let chosen = (1..=top).rev().find_map(|level| {
-            let pts: Vec<(i32, i32)> =
-                cut_level::cut_points(heights, level).into_iter().map(map_cell).filter(|&(c, r)| field.get(c, r).is_some()).collect();
-            (pts.len() >= s.min_points.max(1)).then_some((level, pts))
-        });
-        if let Some(c) = chosen {
-            found = Some((c, grid, field));
-            break;
-        }
-        // The highest reachable cell, if any is above 0.
-        let mut best: Option<((i32, i32), i32)> = None;
-        for (i, &h) in heights.heights.iter().enumerate() {
-            let c = map_cell((i % heights.cols, i / heights.cols));
-            if h > 0 && field.get(c.0, c.1).is_some() && best.is_none_or(|(_, bh)| h > bh) {
-                best = Some((c, h));
+enum CutStage {
+    Flood { grid: StatusGrid, job: height_map::FloodJob },
+    /// The routed plan's distance field, `pass` 0 with the margins, 1 on the bare obstacles.
+    Field { heights: HeightMap, pass: usize, grid: planner::PassGrid, job: planner::DistanceJob, peak: Option<(i32, i32)> },
+    /// A* to the tour's first point when the way there bends around something.
+    Way { heights: HeightMap, level: i32, run: Vec<Pt>, job: GridAstar },
+    Done,
+}
+
+/// `plan_cut_path` spread over as many steps as its `Work` needs (the flood and the distance fields
+/// count one unit per cell taken off their queues, the A* one per expansion). It plans on its own copy
+/// of the robot's map, taken at `new`, so its answer is `plan_cut_path`'s for the map and pose of then.
+pub struct CutPlanJob {
+    map: ExplorationMap,
+    pose: Pose,
+    s: CutPlanSettings,
+    origin: (i32, i32),
+    stage: CutStage,
+}
+
+impl CutPlanJob {
+    pub fn new(map: ExplorationMap, pose: Pose, s: &CutPlanSettings) -> Result<Self, DiscoveryError> {
+        check_settings(s)?;
+        let cell = map.cell_mm();
+        let cols = ((s.relative_width_mm / cell).round() as usize).max(1);
+        let rows = ((s.relative_height_mm / cell).round() as usize).max(1);
+        let center = map.cell_of(pose.x_mm, pose.y_mm);
+        let mut grid = StatusGrid::window_as(&map, center, cols, rows, s.discovered)?;
+        seal(&mut grid, (s.seal_mm / cell).round() as i64);
+        let job = height_map::FloodJob::new(&grid, (cols / 2, rows / 2), s.max_height, s.flood_mode)?;
+        let origin = window_origin(center, cols, rows);
+        Ok(Self { map, pose, s: *s, origin, stage: CutStage::Flood { grid, job } })
+    }
+
+    pub fn pose(&self) -> Pose {
+        self.pose
+    }
+
+    /// The copy of the robot's map this job plans on.
+    pub fn into_map(self) -> ExplorationMap {
+        self.map
+    }
+
+    /// Goes on until done (`Some`) or until `work` is spent (`None`).
+    pub fn step(&mut self, work: &mut planner::Work) -> Option<(CutPlan, HeightMap)> {
+        loop {
+            match std::mem::replace(&mut self.stage, CutStage::Done) {
+                CutStage::Done => return None,
+                CutStage::Flood { grid, mut job } => {
+                    let Some(heights) = job.step(&grid, work) else {
+                        self.stage = CutStage::Flood { grid, job };
+                        return None;
+                    };
+                    if let Some(done) = self.after_flood(heights) {
+                        return Some(done);
+                    }
+                }
+                CutStage::Field { heights, pass, grid, mut job, peak } => {
+                    if !job.step(&grid, work) {
+                        self.stage = CutStage::Field { heights, pass, grid, job, peak };
+                        return None;
+                    }
+                    let field = job.into_field(&grid);
+                    if let Some(done) = self.after_field(heights, pass, grid, field, peak) {
+                        return Some(done);
+                    }
+                }
+                CutStage::Way { heights, level, run, mut job } => {
+                    let Some(path) = job.step_path(work) else {
+                        self.stage = CutStage::Way { heights, level, run, job };
+                        return None;
+                    };
+                    let mut way: Vec<Pt> = Vec::new();
+                    if let Some(p) = path {
+                        way.extend(p.cells.iter().skip(1).map(|&c| self.center_mm(c)));
+                    }
+                    return Some(self.finish_route(heights, level, way, run));
+                }
             }
         }
-        if let Some((c, _)) = best {
-            peak = Some(c);
-            break;
-        }
-        if inflate_mm <= 0.0 {
-            break;
-        }
     }
-    let Some(((level, pts), grid, field)) = found else {
-        return match peak {
-            Some(c) => CutPlan::NoCut { peak_mm: Some(Vector2::from(center_mm(c))) },
-            None => CutPlan::Explored,
+
+    fn center_mm(&self, (c, r): (i32, i32)) -> Pt {
+        let (x, y) = self.map.cell_center_mm(c, r);
+        [x, y]
+    }
+
+    fn after_flood(&mut self, heights: HeightMap) -> Option<(CutPlan, HeightMap)> {
+        let (s, (c0, r0)) = (&self.s, self.origin);
+        let to_mm = |(c, r): (usize, usize)| self.center_mm((c0 + c as i32, r0 + r as i32));
+        if is_explored(&heights, s.termination) {
+            return Some((CutPlan::Explored, heights));
+        }
+        if s.route_inflate_mm > 0.0 {
+            self.start_field(heights, 0, None);
+            return None;
+        }
+        let Some(cut) = cut_lowering(&heights, s.cut_level, s.min_points) else {
+            let peak_mm = heights.peak.map(|p| {
+                let [x, y] = to_mm(p);
+                Vector2::new(x, y)
+            });
+            return Some((CutPlan::NoCut { peak_mm }, heights));
         };
-    };
-    let first = pts
-        .iter()
-        .copied()
-        .min_by(|a, b| field.get(a.0, a.1).unwrap_or(f64::INFINITY).total_cmp(&field.get(b.0, b.1).unwrap_or(f64::INFINITY)))
-        .unwrap_or(pts[0]);
-    let pts_mm: Vec<Pt> = pts.iter().map(|&p| center_mm(p)).collect();
-    let sorted = sort_nearest_neighbour(&pts_mm, Some(center_mm(first)));
-    let run = if s.max_jump_mm > 0.0 { leading_run(&sorted, s.max_jump_mm) } else { sorted };
-    let mut way: Vec<Pt> = Vec::new();
-    let crow = ((first.0 - start.0) as f64).hypot((first.1 - start.1) as f64);
-    let along = field.get(first.0, first.1).unwrap_or(0.0);
-    if along > 1.2 * crow + 2.0 {
-        if let Some(p) = astar(&grid, start, first) {
-            way.extend(p.cells.iter().skip(1).map(|&c| center_mm(c)));
-        }
+        let pts: Vec<Pt> = cut.points.iter().map(|&p| to_mm(p)).collect();
+        let sorted = sort_nearest_neighbour(&pts, Some([self.pose.x_mm, self.pose.y_mm]));
+        let run = if s.max_jump_mm > 0.0 { leading_run(&sorted, s.max_jump_mm) } else { sorted };
+        let thinned = thin(&run, s.cut_point_distance_mm);
+        let waypoints_mm = thinned.iter().map(|p| Vector2::new(p[0], p[1])).collect();
+        Some((CutPlan::Path { level: cut.level, waypoints_mm }, heights))
     }
-    way.extend(run);
-    let thinned = thin(&way, s.cut_point_distance_mm.min(3.0 * cell));
-    CutPlan::Path { level, waypoints_mm: thinned.iter().map(|p| Vector2::new(p[0], p[1])).collect() }
+
+    /// The cut path restricted to what the robot can reach: cut points are kept only when a disc of the
+    /// inflation radius can get there on the robot's map (unknown space counted passable, obstacles
+    /// inflated), the tour starts at the point nearest *along the way* rather than as the crow flies, and
+    /// when that way bends around something, its A* path (thinned) is driven first. Levels are lowered
+    /// until `min_points` reachable points exist; with none at any level, the reachable peak; with no
+    /// reachable peak, the window is explored as far as the robot can tell. Pass 0 plans with the
+    /// margins; when they leave nothing reachable — the robot boxed in between chair legs, or behind
+    /// wall cells that drift moved — pass 1 plans on the bare obstacles: the robot got in, so it can get
+    /// out with less clearance than it keeps in the open.
+    fn start_field(&mut self, heights: HeightMap, pass: usize, peak: Option<(i32, i32)>) {
+        let inflate_mm = if pass == 0 { self.s.route_inflate_mm } else { 0.0 };
+        let margin = (self.s.cut_level.max(1) + 3).min(200);
+        let start = self.map.cell_of(self.pose.x_mm, self.pose.y_mm);
+        let mut grid = planner::PassGrid::from_exploration(&self.map, inflate_mm, margin, true);
+        grid.open_way_out(start, WAY_OUT_STEPS);
+        let job = planner::DistanceJob::new(&grid, start);
+        self.stage = CutStage::Field { heights, pass, grid, job, peak };
+    }
+
+    fn after_field(
+        &mut self,
+        heights: HeightMap,
+        pass: usize,
+        grid: planner::PassGrid,
+        field: planner::DistanceField,
+        mut peak: Option<(i32, i32)>,
+    ) -> Option<(CutPlan, HeightMap)> {
+        let s = self.s;
+        let origin = self.origin;
+        let map_cell = |(c, r): (usize, usize)| (origin.0 + c as i32, origin.1 + r as i32);
+        let top = s.cut_level.min(heights.max_height());
+        let start = self.map.cell_of(self.pose.x_mm, self.pose.y_mm);
+        let chosen = (1..=top).rev().find_map(|level| {
+            let pts: Vec<(i32, i32)> =
+                cut_level::cut_points(&heights, level).into_iter().map(map_cell).filter(|&(c, r)| field.get(c, r).is_some()).collect();
+            (pts.len() >= s.min_points.max(1)).then_some((level, pts))
+        });
+        let Some((level, pts)) = chosen else {
+            // The highest reachable cell, if any is above 0.
+            let mut best: Option<((i32, i32), i32)> = None;
+            for (i, &h) in heights.heights.iter().enumerate() {
+                let c = map_cell((i % heights.cols, i / heights.cols));
+                if h > 0 && field.get(c.0, c.1).is_some() && best.is_none_or(|(_, bh)| h > bh) {
+                    best = Some((c, h));
+                }
+            }
+            if let Some((c, _)) = best {
+                peak = Some(c);
+            }
+            let inflate_mm = if pass == 0 { s.route_inflate_mm } else { 0.0 };
+            if peak.is_none() && inflate_mm > 0.0 && pass == 0 {
+                self.start_field(heights, 1, peak);
+                return None;
+            }
+            let plan = match peak {
+                Some(c) => CutPlan::NoCut { peak_mm: Some(Vector2::from(self.center_mm(c))) },
+                None => CutPlan::Explored,
+            };
+            return Some((plan, heights));
+        };
+        let first = pts
+            .iter()
+            .copied()
+            .min_by(|a, b| field.get(a.0, a.1).unwrap_or(f64::INFINITY).total_cmp(&field.get(b.0, b.1).unwrap_or(f64::INFINITY)))
+            .unwrap_or(pts[0]);
+        let pts_mm: Vec<Pt> = pts.iter().map(|&p| self.center_mm(p)).collect();
+        let sorted = sort_nearest_neighbour(&pts_mm, Some(self.center_mm(first)));
+        let run = if s.max_jump_mm > 0.0 { leading_run(&sorted, s.max_jump_mm) } else { sorted };
+        let crow = ((first.0 - start.0) as f64).hypot((first.1 - start.1) as f64);
+        let along = field.get(first.0, first.1).unwrap_or(0.0);
+        if along > 1.2 * crow + 2.0 {
+            let job = GridAstar { job: planner::AstarJob::new(&grid, start, first), grid };
+            self.stage = CutStage::Way { heights, level, run, job };
+            return None;
+        }
+        Some(self.finish_route(heights, level, Vec::new(), run))
+    }
+
+    fn finish_route(&self, heights: HeightMap, level: i32, mut way: Vec<Pt>, run: Vec<Pt>) -> (CutPlan, HeightMap) {
+        way.extend(run);
+        let thinned = thin(&way, self.s.cut_point_distance_mm.min(3.0 * self.map.cell_mm()));
+        (CutPlan::Path { level, waypoints_mm: thinned.iter().map(|p| Vector2::new(p[0], p[1])).collect() }, heights)
+    }
+}
+
+/// An A* job with the grid it searches.
+struct GridAstar {
+    job: planner::AstarJob,
+    grid: planner::PassGrid,
+}
+
+impl GridAstar {
+    fn step_path(&mut self, work: &mut planner::Work) -> Option<Option<planner::GridPath>> {
+        self.job.step(&self.grid, work)
+    }
 }
 
 /// Turns Unknown cells within `k` cells (Chebyshev) of an Obstacle into Obstacle.

@@ -20,7 +20,8 @@ use super::cut_level::Termination;
 use super::height_map::Discovered;
 use super::recovery::{freer_side_deg, Recovery};
 use crate::sensing::Senses;
-use super::{plan_cut_path, CutPlan, CutPlanSettings};
+use super::planner::Work;
+use super::{CutPlan, CutPlanJob, CutPlanSettings};
 use crate::config::{keys, Config, IntKey};
 use crate::maps::exploration::{Cell, ExplorationMap};
 use crate::discovery::bounce::DiscoveryTask;
@@ -60,6 +61,9 @@ pub struct SplineDiscoverySettings {
     /// Once the room is mapped (seen or swept), go on until its floor is swept too: plan again with
     /// only swept cells counting as discovered. A no-op when `plan.discovered` is already `OpenOnly`.
     pub then_sweep: bool,
+    /// Planning work per tick, in cells (see `planner::Work`): a re-plan needing more is finished over
+    /// the next ticks while the robot stands still.
+    pub plan_budget: u64,
 }
 
 impl Default for SplineDiscoverySettings {
@@ -93,6 +97,7 @@ impl Default for SplineDiscoverySettings {
             max_escapes: 3,
             confirm_explored: true,
             then_sweep: true,
+            plan_budget: super::frontier_task::PLAN_BUDGET,
         }
     }
 }
@@ -129,6 +134,9 @@ enum Phase {
     Start,
     Scan(Recovery),
     Plan,
+    /// A re-plan too large for one tick, going on (the robot holds still meanwhile); `whole` once the
+    /// local window said explored and the whole map is being looked over.
+    Planning { job: Box<CutPlanJob>, whole: bool },
     Follow(Box<SplineNavigationTask>),
     Recover(Recovery),
     /// Back along the robot's own recent path first (it was driven, so it is free — the way out of a
@@ -165,6 +173,10 @@ pub struct SplineDiscoveryTask {
     /// When the mapping phase ended (then_sweep), ms since the task started.
     mapped_at_ms: Option<f64>,
     started_ms: Option<f64>,
+    /// Ticks spent planning, re-plans that needed more than one tick, and the most work in one tick.
+    plan_ticks: u64,
+    sliced_plans: u32,
+    max_tick_expansions: u64,
 }
 
 /// Shortest time between two look-ahead re-plans; a plan needs a moment to turn the robot away.
@@ -202,6 +214,9 @@ impl SplineDiscoveryTask {
             mapped_at_ms: None,
             started_ms: None,
             trail: std::collections::VecDeque::new(),
+            plan_ticks: 0,
+            sliced_plans: 0,
+            max_tick_expansions: 0,
         })
     }
 
@@ -268,7 +283,7 @@ impl SplineDiscoveryTask {
         out
     }
 
-    fn replan(&mut self, ctx: &TaskContext) -> Result<Phase, TaskError> {
+    fn replan(&mut self, ctx: &TaskContext, work: &mut Work) -> Result<Phase, TaskError> {
         self.replans += 1;
         self.replans_since_progress += 1;
         self.last_replan_ms = ctx.now_ms;
@@ -288,14 +303,36 @@ impl SplineDiscoveryTask {
             }
             return Ok(self.escape());
         }
-        let mut plan = plan_cut_path(&self.senses.map, ctx.pose, &self.s.plan).map_err(|e| TaskError::Failed(e.to_string()))?.0;
-        if plan == CutPlan::Explored {
+        let job = CutPlanJob::new(self.senses.map.clone(), ctx.pose, &self.s.plan).map_err(|e| TaskError::Failed(e.to_string()))?;
+        let phase = self.go_on_planning(Box::new(job), false, ctx, work)?;
+        if matches!(phase, Phase::Planning { .. }) {
+            self.sliced_plans += 1;
+        }
+        Ok(phase)
+    }
+
+    /// One tick of a re-plan: on with the job as far as `work` allows, then what the plan says.
+    fn go_on_planning(&mut self, mut job: Box<CutPlanJob>, whole: bool, ctx: &TaskContext, work: &mut Work) -> Result<Phase, TaskError> {
+        self.plan_ticks += 1;
+        let Some((plan, _)) = job.step(work) else {
+            return Ok(Phase::Planning { job, whole });
+        };
+        if plan == CutPlan::Explored && !whole {
             // The window is local (the report's relative exploration size): a room larger than it can
-            // be finished around the robot and not at its far end. Look over the whole map first.
-            if let Some(whole) = whole_map_window(&self.senses.map, ctx.pose, &self.s.plan) {
-                plan = plan_cut_path(&self.senses.map, ctx.pose, &whole).map_err(|e| TaskError::Failed(e.to_string()))?.0;
+            // be finished around the robot and not at its far end. Look over the whole map first (the
+            // same copy of it, from the same pose).
+            let pose = job.pose();
+            let map = job.into_map();
+            if let Some(w) = whole_map_window(&map, pose, &self.s.plan) {
+                let job = CutPlanJob::new(map, pose, &w).map_err(|e| TaskError::Failed(e.to_string()))?;
+                return self.go_on_planning(Box::new(job), true, ctx, work);
             }
         }
+        self.planned(plan, ctx)
+    }
+
+    /// What the re-plan's answer leads to.
+    fn planned(&mut self, plan: CutPlan, ctx: &TaskContext) -> Result<Phase, TaskError> {
         let points = match plan {
             CutPlan::Explored if self.s.confirm_explored && !self.confirming_explored => {
                 self.confirming_explored = true;
@@ -327,6 +364,66 @@ impl SplineDiscoveryTask {
             self.stall_allowance_ms = self.stall_allowance_ms.max(length_mm / speed_mm_s * 1000.0);
         }
         Ok(Phase::Follow(Box::new(SplineNavigationTask::new(points, None)?)))
+    }
+    /// The task's phases for one tick (at most three transitions), planning within `work`.
+    fn step_phases(&mut self, ctx: &TaskContext, work: &mut Work) -> Result<TaskStep, TaskError> {
+        for _ in 0..3 {
+            match &mut self.phase {
+                Phase::Done(_) => return Ok(TaskStep::Finished),
+                Phase::Scan(r) | Phase::Recover(r) => match r.tick(ctx) {
+                    Some(w) => return Ok(TaskStep::Drive(w)),
+                    None => self.phase = Phase::Plan,
+                },
+                Phase::Start => {
+                    self.phase = if self.s.initial_scan { Phase::Scan(Recovery::without_backup(360.0, ctx.settings)) } else { Phase::Plan };
+                }
+                Phase::Plan => self.phase = self.replan(ctx, work)?,
+                Phase::Planning { .. } if work.exhausted() => return Ok(TaskStep::Drive(Default::default())),
+                Phase::Planning { .. } => {
+                    let Phase::Planning { job, whole } = std::mem::replace(&mut self.phase, Phase::Plan) else { unreachable!() };
+                    self.phase = self.go_on_planning(job, whole, ctx, work)?;
+                }
+                Phase::Escape { back, bounce } => {
+                    if let Some(nav) = back {
+                        // A bump ends the backtrack; the bounce deals with it on this very tick.
+                        if !ctx.bumped() {
+                            if let TaskStep::Drive(w) = nav.tick(ctx)? {
+                                return Ok(TaskStep::Drive(w));
+                            }
+                        }
+                        *back = None;
+                    }
+                    match bounce.tick(ctx)? {
+                        TaskStep::Drive(w) => return Ok(TaskStep::Drive(w)),
+                        TaskStep::Finished => self.phase = Phase::Plan,
+                    }
+                }
+                Phase::Follow(nav) => {
+                    let ahead = self.senses.obstacle_ahead(ctx.pose, self.s.sweep_deg, self.s.range_mm, 20.0);
+                    match ahead {
+                        Some(d) if d <= self.s.critical_mm => {
+                            self.critical_turns += 1;
+                            self.last_was_collision = true;
+                            let turn = freer_side_deg(&self.senses.map, ctx.pose, self.s.robot_radius_mm, self.s.detour_deg);
+                            self.phase = Phase::Recover(Recovery::without_backup(turn, ctx.settings));
+                            continue;
+                        }
+                        Some(_) if !self.last_was_collision && ctx.now_ms - self.last_replan_ms > LOOKAHEAD_REPLAN_COOLDOWN_MS => {
+                            self.last_was_collision = true;
+                            self.phase = Phase::Plan;
+                            continue;
+                        }
+                        Some(_) => {}
+                        None => self.last_was_collision = false,
+                    }
+                    match nav.tick(ctx)? {
+                        TaskStep::Drive(w) => return Ok(TaskStep::Drive(w)),
+                        TaskStep::Finished => self.phase = Phase::Plan,
+                    }
+                }
+            }
+        }
+        Ok(TaskStep::Drive(Default::default()))
     }
 }
 
@@ -385,58 +482,10 @@ impl Task for SplineDiscoveryTask {
             let both = freer_side_deg(&self.senses.map, ctx.pose, self.s.robot_radius_mm, self.s.detour_deg);
             self.phase = Phase::Recover(Recovery::after_bump(ctx.bump_left, ctx.bump_right, self.s.detour_deg, both, ctx.settings));
         }
-        for _ in 0..3 {
-            match &mut self.phase {
-                Phase::Done(_) => return Ok(TaskStep::Finished),
-                Phase::Scan(r) | Phase::Recover(r) => match r.tick(ctx) {
-                    Some(w) => return Ok(TaskStep::Drive(w)),
-                    None => self.phase = Phase::Plan,
-                },
-                Phase::Start => {
-                    self.phase = if self.s.initial_scan { Phase::Scan(Recovery::without_backup(360.0, ctx.settings)) } else { Phase::Plan };
-                }
-                Phase::Plan => self.phase = self.replan(ctx)?,
-                Phase::Escape { back, bounce } => {
-                    if let Some(nav) = back {
-                        // A bump ends the backtrack; the bounce deals with it on this very tick.
-                        if !ctx.bumped() {
-                            if let TaskStep::Drive(w) = nav.tick(ctx)? {
-                                return Ok(TaskStep::Drive(w));
-                            }
-                        }
-                        *back = None;
-                    }
-                    match bounce.tick(ctx)? {
-                        TaskStep::Drive(w) => return Ok(TaskStep::Drive(w)),
-                        TaskStep::Finished => self.phase = Phase::Plan,
-                    }
-                }
-                Phase::Follow(nav) => {
-                    let ahead = self.senses.obstacle_ahead(ctx.pose, self.s.sweep_deg, self.s.range_mm, 20.0);
-                    match ahead {
-                        Some(d) if d <= self.s.critical_mm => {
-                            self.critical_turns += 1;
-                            self.last_was_collision = true;
-                            let turn = freer_side_deg(&self.senses.map, ctx.pose, self.s.robot_radius_mm, self.s.detour_deg);
-                            self.phase = Phase::Recover(Recovery::without_backup(turn, ctx.settings));
-                            continue;
-                        }
-                        Some(_) if !self.last_was_collision && ctx.now_ms - self.last_replan_ms > LOOKAHEAD_REPLAN_COOLDOWN_MS => {
-                            self.last_was_collision = true;
-                            self.phase = Phase::Plan;
-                            continue;
-                        }
-                        Some(_) => {}
-                        None => self.last_was_collision = false,
-                    }
-                    match nav.tick(ctx)? {
-                        TaskStep::Drive(w) => return Ok(TaskStep::Drive(w)),
-                        TaskStep::Finished => self.phase = Phase::Plan,
-                    }
-                }
-            }
-        }
-        Ok(TaskStep::Drive(Default::default()))
+        let mut work = Work::new(self.s.plan_budget);
+        let step = self.step_phases(ctx, &mut work);
+        self.max_tick_expansions = self.max_tick_expansions.max(work.used());
+        step
     }
 
     fn progress(&self) -> f64 {
@@ -445,6 +494,7 @@ impl Task for SplineDiscoveryTask {
             _ => 0.0,
         }
     }
+
 
     fn handles_contacts(&self) -> bool {
         // A bump is part of exploring: it is mapped, and the task backs off and turns by itself.
@@ -463,6 +513,10 @@ impl Task for SplineDiscoveryTask {
             "mapped_at_s": self.mapped_at_ms.map(|ms| ms / 1000.0),
             "cut_level": self.last_level,
             "plan_points": self.last_plan_points,
+            "plan_budget": self.s.plan_budget,
+            "plan_ticks": self.plan_ticks,
+            "sliced_plans": self.sliced_plans,
+            "max_tick_expansions": self.max_tick_expansions,
             "open_cells": m.count(Cell::Open),
             "seen_free_cells": m.count(Cell::SeenFree),
             "obstacle_cells": m.count(Cell::Obstacle),
