@@ -20,7 +20,7 @@ use crate::geometry::Pose;
 use crate::maps::exploration::ExplorationMap;
 use cut_level::{cut_lowering, is_explored, Termination};
 use height_map::{window_origin, Discovered, FloodMode, HeightMap, HeightMapError, StatusGrid};
-use path_sort::{leading_run, sort_nearest_neighbour, thin, Pt};
+use path_sort::{nearest_neighbour_run, sort_nearest_neighbour, thin, Pt};
 
 /// The height-map part of the report's SPLINEDISCOVERYTASK_* settings (5.3.10.7), in the units named.
 /// The cell size of the local map is the exploration map's own (SPLINEDISCOVERYTASK_EXPLORATION_MAP_GRID_SIZE).
@@ -210,8 +210,8 @@ impl CutPlanJob {
             return Some((CutPlan::NoCut { peak_mm }, heights));
         };
         let pts: Vec<Pt> = cut.points.iter().map(|&p| to_mm(p)).collect();
-        let sorted = sort_nearest_neighbour(&pts, Some([self.pose.x_mm, self.pose.y_mm]));
-        let run = if s.max_jump_mm > 0.0 { leading_run(&sorted, s.max_jump_mm) } else { sorted };
+        let from = Some([self.pose.x_mm, self.pose.y_mm]);
+        let run = if s.max_jump_mm > 0.0 { nearest_neighbour_run(&pts, from, s.max_jump_mm) } else { sort_nearest_neighbour(&pts, from) };
         let thinned = thin(&run, s.cut_point_distance_mm);
         let waypoints_mm = thinned.iter().map(|p| Vector2::new(p[0], p[1])).collect();
         Some((CutPlan::Path { level: cut.level, waypoints_mm }, heights))
@@ -283,8 +283,8 @@ impl CutPlanJob {
             .min_by(|a, b| field.get(a.0, a.1).unwrap_or(f64::INFINITY).total_cmp(&field.get(b.0, b.1).unwrap_or(f64::INFINITY)))
             .unwrap_or(pts[0]);
         let pts_mm: Vec<Pt> = pts.iter().map(|&p| self.center_mm(p)).collect();
-        let sorted = sort_nearest_neighbour(&pts_mm, Some(self.center_mm(first)));
-        let run = if s.max_jump_mm > 0.0 { leading_run(&sorted, s.max_jump_mm) } else { sorted };
+        let from = Some(self.center_mm(first));
+        let run = if s.max_jump_mm > 0.0 { nearest_neighbour_run(&pts_mm, from, s.max_jump_mm) } else { sort_nearest_neighbour(&pts_mm, from) };
         let crow = ((first.0 - start.0) as f64).hypot((first.1 - start.1) as f64);
         let along = field.get(first.0, first.1).unwrap_or(0.0);
         if along > 1.2 * crow + 2.0 {

@@ -42,6 +42,41 @@ pub fn sort_nearest_neighbour(points: &[Pt], from: Option<Pt>) -> Vec<Pt> {
     out
 }
 
+/// `leading_run(&sort_nearest_neighbour(points, from), max_step)` without sorting the rest: the greedy
+/// tour stops at its first step longer than `max_step`, so a planner pays for the piece it drives and
+/// not for the whole contour. Same choices (Euclidean, ties to the earlier point).
+pub fn nearest_neighbour_run(points: &[Pt], from: Option<Pt>, max_step: f64) -> Vec<Pt> {
+    let mut left: Vec<Pt> = points.to_vec();
+    let mut out: Vec<Pt> = Vec::new();
+    let mut current = match from {
+        Some(p) => p,
+        None => match left.first() {
+            Some(&p) => p,
+            None => return out,
+        },
+    };
+    while !left.is_empty() {
+        let mut best = 0;
+        let mut best_d = f64::INFINITY;
+        for (k, &p) in left.iter().enumerate() {
+            let d = dist(current, p);
+            if d < best_d {
+                best_d = d;
+                best = k;
+            }
+        }
+        let next = left.remove(best);
+        if let Some(&last) = out.last() {
+            if dist(last, next) > max_step {
+                break;
+            }
+        }
+        out.push(next);
+        current = next;
+    }
+    out
+}
+
 /// Keeps the first point and then every point at least `min_distance` from the last one kept (Code
 /// 5-26). The report never keeps the final point; here it is treated like the others.
 pub fn thin(points: &[Pt], min_distance: f64) -> Vec<Pt> {
@@ -133,6 +168,15 @@ mod tests {
         let pts = [[0.0, 0.0], [1.0, 0.0], [2.0, 0.0], [9.0, 0.0], [10.0, 0.0]];
         assert_eq!(leading_run(&pts, 1.5).len(), 3);
         assert_eq!(leading_run(&pts, 7.0).len(), 5);
+    }
+
+    proptest! {
+        #[test]
+        fn the_run_is_the_leading_run_of_the_whole_tour(pts in prop::collection::vec((0i32..40, 0i32..40), 0..80), step in 1.0f64..12.0, from in prop::option::of((0i32..40, 0i32..40))) {
+            let pts: Vec<Pt> = pts.into_iter().map(|(x, y)| [f64::from(x), f64::from(y)]).collect();
+            let from = from.map(|(x, y)| [f64::from(x) + 0.3, f64::from(y)]);
+            prop_assert_eq!(nearest_neighbour_run(&pts, from, step), leading_run(&sort_nearest_neighbour(&pts, from), step));
+        }
     }
 
     proptest! {
