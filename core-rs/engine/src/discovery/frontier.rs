@@ -316,6 +316,37 @@ mod tests {
     }
 
     #[test]
+    fn a_job_sliced_over_many_steps_chooses_what_the_one_shot_choice_does() {
+        let pic = "\
+            ############\n\
+            ?....#.....?\n\
+            ?....#.....?\n\
+            ?....#.....?\n\
+            #....#.....#\n\
+            #..........#\n\
+            ############\n";
+        let m = map_from(pic, 100.0);
+        let settings = FrontierSettings { inflate_mm: 0.0, min_size_cells: 2, approach_mm: 150.0, choice: FrontierChoice::Nearest };
+        let pose = Pose { x_mm: 750.0, y_mm: 250.0, heading_deg: 0.0 };
+        let ex: Vec<(i32, i32)> = (1..=3).map(|r| (10, r)).collect();
+        let whole = choose_frontier(&m, pose, &settings, &ex);
+        assert!(whole.is_some());
+        let mut job = FrontierJob::new(&m, pose, &settings, &ex);
+        let mut steps = 0;
+        let sliced = loop {
+            let mut w = Work::new(4);
+            let out = job.step(&mut w);
+            assert!(w.used() <= 4, "{} expansions", w.used());
+            steps += 1;
+            if let Some(t) = out {
+                break t;
+            }
+        };
+        assert!(steps > 10, "{steps} steps");
+        assert_eq!(sliced, whole);
+    }
+
+    #[test]
     fn best_choice_prefers_larger_frontier_and_none_when_unreachable() {
         let pic = "\
             #########\n\

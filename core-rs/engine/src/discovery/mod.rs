@@ -452,6 +452,34 @@ mod tests {
     }
 
     #[test]
+    fn a_re_plan_sliced_over_many_steps_is_the_one_shot_plan() {
+        // The robot's disc in a room with a wall stub, routed (A* and both passes in play).
+        let mut m = ExplorationMap::new(100.0).unwrap();
+        let pose = Pose { x_mm: 50.0, y_mm: 50.0, heading_deg: 0.0 };
+        m.mark_footprint(pose, 300.0).unwrap();
+        for r in -6..=2 {
+            m.set(3, r, Cell::Obstacle);
+        }
+        for routed in [0.0, 130.0] {
+            let s = CutPlanSettings { relative_width_mm: 2500.0, relative_height_mm: 2500.0, route_inflate_mm: routed, ..CutPlanSettings::default() };
+            let whole = plan_cut_path(&m, pose, &s).unwrap();
+            let mut job = CutPlanJob::new(m.clone(), pose, &s).unwrap();
+            let mut steps = 0;
+            let sliced = loop {
+                let mut w = planner::Work::new(10);
+                let out = job.step(&mut w);
+                assert!(w.used() <= 10);
+                steps += 1;
+                if let Some(done) = out {
+                    break done;
+                }
+            };
+            assert!(steps > 20, "{steps} steps");
+            assert_eq!(sliced, whole, "route_inflate_mm = {routed}");
+        }
+    }
+
+    #[test]
     fn sealing_closes_gaps_between_wall_dots() {
         // The robot's known disc inside a ring of obstacle dots every 3 cells, radius 6 cells. Unsealed,
         // the flood leaks between the dots to the window's edge (heights up to the window's reach);

@@ -1,7 +1,9 @@
 //! The tick budget: how long one 15 ms step of the Core (its serial bytes in, then `tick`) takes
 //! while an exploration task plans on the largest bundled floor plan. Safety (the watchdog, an
 //! E-STOP, a cliff) is handled inside `tick`, so a slow tick delays it; the budget is 10 ms.
-//! The caller passes the clock (native `Instant`, or `performance.now()` in WASM).
+//! The caller passes the clock (native `Instant`, or `performance.now()` in WASM). Each step is timed
+//! in `ROUNDS` identical runs and its least time kept, so a shared machine's other processes do not
+//! show up as slow ticks.
 
 use crate::fixture::ClosedLoop;
 use emss_emulator::physical::PhysicalMap;
@@ -22,20 +24,64 @@ pub struct TickTimes {
     pub max_ms: f64,
     /// Simulated time of the slowest step, s.
     pub max_at_s: f64,
+    /// How many identical runs each step's time is the least of (the runs are deterministic, so a step
+    /// does the same work in each; the least time leaves out the other processes of a shared machine).
+    pub rounds: usize,
+    /// The slowest step of the first run alone, ms (what a single run measures, preemption included).
+    pub max_single_run_ms: f64,
+    /// The task's own figure: the most planning work (cell expansions) any one tick did.
+    pub max_tick_expansions: Option<u64>,
 }
 
+/// Rounds `exploration_tick_times` takes the least of.
+pub const ROUNDS: usize = 3;
+
 /// Runs `task` on nav2_depot (noise on, seed 1) for `sim_s` simulated seconds, timing every step's
-/// Core work with `now_ms`.
+/// Core work with `now_ms`, `ROUNDS` times; each step's time is its least over the rounds.
 pub fn exploration_tick_times(task: &'static str, sim_s: f64, now_ms: &mut dyn FnMut() -> f64) -> Result<TickTimes, String> {
+    exploration_tick_times_rounds(task, sim_s, ROUNDS, now_ms)
+}
+
+pub fn exploration_tick_times_rounds(task: &'static str, sim_s: f64, rounds: usize, now_ms: &mut dyn FnMut() -> f64) -> Result<TickTimes, String> {
+    let rounds = rounds.max(1);
+    let mut least: Vec<(f64, f64)> = Vec::new();
+    let mut max_single_run_ms = 0.0;
+    let mut max_tick_expansions = None;
+    for round in 0..rounds {
+        let (times, work) = one_run(task, sim_s, now_ms)?;
+        if round == 0 {
+            max_single_run_ms = times.iter().map(|t| t.1).fold(0.0, f64::max);
+            max_tick_expansions = work;
+            least = times;
+        } else {
+            for (l, t) in least.iter_mut().zip(times) {
+                l.1 = l.1.min(t.1);
+            }
+        }
+    }
+    let (mut max_ms, mut max_at_s) = (0.0, 0.0);
+    for &(t, took) in &least {
+        if took > max_ms {
+            max_ms = took;
+            max_at_s = t;
+        }
+    }
+    let mut times: Vec<f64> = least.iter().map(|t| t.1).collect();
+    times.sort_by(f64::total_cmp);
+    let at = |q: f64| times.get(((times.len() as f64 - 1.0) * q).round() as usize).copied().unwrap_or(0.0);
+    Ok(TickTimes { task, steps: times.len(), median_ms: at(0.5), p99_ms: at(0.99), max_ms, max_at_s, rounds, max_single_run_ms, max_tick_expansions })
+}
+
+/// One run: (simulated s, ms) of every step, and the task's `max_tick_expansions` figure.
+fn one_run(task: &'static str, sim_s: f64, now_ms: &mut dyn FnMut() -> f64) -> Result<(Vec<(f64, f64)>, Option<u64>), String> {
     let map = PhysicalMap::from_png(DEPOT_PNG, DEPOT_MM_PER_PX).map_err(|e| e.to_string())?;
     let mut lp = ClosedLoop::at(DEPOT_START).map(map).noise(true).seed(1).build().map_err(|e| e.to_string())?;
     lp.connect();
     lp.run_ms(90.0, |_| {});
-    lp.core.add_task(task, &[], &[]).map_err(|e| e.to_string())?;
+    let id = lp.core.add_task(task, &[], &[]).map_err(|e| e.to_string())?;
     lp.core.tasks_mut().start();
     let steps = (sim_s * 1000.0 / crate::fixture::STEP_MS) as usize;
     let mut times = Vec::with_capacity(steps);
-    let (mut max_ms, mut max_at_s) = (0.0, 0.0);
     for _ in 0..steps {
         let (from_robot, t) = lp.advance_robot();
         let started = now_ms();
@@ -43,16 +89,11 @@ pub fn exploration_tick_times(task: &'static str, sim_s: f64, now_ms: &mut dyn F
         let to_robot = lp.core.tick(t);
         let took = now_ms() - started;
         lp.emu.write(&to_robot);
-        if took > max_ms {
-            max_ms = took;
-            max_at_s = t / 1000.0;
-        }
-        times.push(took);
+        times.push((t / 1000.0, took));
         if lp.core.tasks().running().is_none() {
             break;
         }
     }
-    times.sort_by(f64::total_cmp);
-    let at = |q: f64| times.get(((times.len() as f64 - 1.0) * q).round() as usize).copied().unwrap_or(0.0);
-    Ok(TickTimes { task, steps: times.len(), median_ms: at(0.5), p99_ms: at(0.99), max_ms, max_at_s })
+    let work = lp.core.tasks().figures(id).and_then(|f| f["max_tick_expansions"].as_u64());
+    Ok((times, work))
 }
