@@ -382,6 +382,11 @@ impl SplineDiscoveryTask {
                 Phase::Planning { .. } => {
                     let Phase::Planning { job, whole } = std::mem::replace(&mut self.phase, Phase::Plan) else { unreachable!() };
                     self.phase = self.go_on_planning(job, whole, ctx, work)?;
+                    if matches!(self.phase, Phase::Follow(_)) {
+                        // The spline's wheel speeds are built on its first tick: the next one, not
+                        // this one that has already done its share of planning.
+                        return Ok(TaskStep::Drive(Default::default()));
+                    }
                 }
                 Phase::Escape { back, bounce } => {
                     if let Some(nav) = back {
