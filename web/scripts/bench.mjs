@@ -210,3 +210,22 @@ if (asJson) {
       `cargo release, and the same through wasm-opt ${WASM_OPT_ARGS.join(' ')}; CPU: ${cpus()[0]?.model ?? '?'} (${cpus().length} logical)`,
   );
 }
+
+// The tick budget: the Core's worst step during exploration on the largest bundled map, natively
+// (`emss-bench --ticks`) and in WASM (`bench_ticks`, timed with performance.now()). Safety runs inside
+// `tick`, so this is how late a watchdog or E-STOP can be; the budget is 10 ms.
+if (!asJson && (only.length === 0 || only.includes('ticks'))) {
+  const simS = 1800;
+  const nativeTicks = capture(join(CORE, 'target', 'release', 'emss-bench'), ['--ticks', String(simS)])
+    ?.trim().split('\n').map((l) => JSON.parse(l)) ?? [];
+  const ticks = [];
+  for (const t of nativeTicks) {
+    const w = JSON.parse(glue.opt.bench_ticks(t.task, simS));
+    ticks.push([t.task, t, w]);
+  }
+  const f = (ms) => `${ms.toFixed(2)} ms`;
+  console.log(`\ntick budget, nav2_depot, ${simS} simulated s, noise on (least of 3 identical runs per step):`);
+  for (const [task, n, w] of ticks) {
+    console.log(`  ${task.padEnd(17)} native: median ${f(n.median_ms)}, p99 ${f(n.p99_ms)}, max ${f(n.max_ms)} | WASM (wasm-opt): median ${f(w.median_ms)}, p99 ${f(w.p99_ms)}, max ${f(w.max_ms)}`);
+  }
+}

@@ -16,3 +16,24 @@ pub fn bench_run(name: &str, iterations: u32) -> Result<f64, JsError> {
     let w = emss_sim::bench::find(name).ok_or_else(|| JsError::new(&format!("unknown benchmark '{name}'")))?;
     Ok((0..iterations).map(|_| (w.run)()).sum())
 }
+
+#[wasm_bindgen]
+extern "C" {
+    /// The host's clock (browsers and Node have `performance.now()`).
+    #[wasm_bindgen(js_namespace = performance, js_name = now)]
+    fn performance_now() -> f64;
+}
+
+/// The Core's step times during exploration on nav2_depot (`emss_sim::bench::tick_budget`), timed in
+/// WASM with the host's clock: one JSON object, as `emss-bench --ticks` prints natively.
+#[wasm_bindgen]
+pub fn bench_ticks(task: &str, sim_s: f64) -> Result<String, JsError> {
+    let task: &'static str = match task {
+        "spline-discovery" => "spline-discovery",
+        "frontier" => "frontier",
+        other => return Err(JsError::new(&format!("bench_ticks: task '{other}' is not spline-discovery or frontier"))),
+    };
+    let mut now = performance_now;
+    let t = emss_sim::bench::tick_budget::exploration_tick_times(task, sim_s, &mut now).map_err(|e| JsError::new(&e))?;
+    serde_json::to_string(&t).map_err(|e| JsError::new(&e.to_string()))
+}
