@@ -85,6 +85,12 @@ impl RobotMap {
         &self.senses.map
     }
 
+    /// Puts an imported map in place of this one (the caller checked its cell size matches).
+    pub fn replace_map(&mut self, map: ExplorationMap) {
+        self.senses.map = map;
+        self.last_error = None;
+    }
+
     /// Open + SeenFree + Obstacle cells.
     pub fn known_cells(&self) -> usize {
         let m = &self.senses.map;

@@ -22,6 +22,8 @@ use crate::controller::{
 use crate::geometry::Pose;
 use crate::ir_range;
 use crate::kinematics::WheelSpeeds;
+use crate::maps::blob::{self, MapBlobError};
+use crate::maps::exploration::ExplorationMap;
 use crate::maps::grid::GridMap;
 use crate::maps::heat::{HeatChannel, HeatError, HeatMap};
 use crate::tasks::{Interruption, TaskContext, TaskManager};
@@ -62,6 +64,8 @@ pub enum CoreError {
     Heat(#[from] HeatError),
     #[error("task: {0}")]
     Task(String),
+    #[error("maps not imported: {0}")]
+    Maps(#[from] MapBlobError),
     #[error("time {0} ms is not a finite number")]
     Time(f64),
 }
@@ -570,6 +574,45 @@ impl Core {
 
     pub fn channel_value(&self, channel: HeatChannel, x_mm: f64, y_mm: f64) -> f64 {
         self.heat.channel_value(channel, x_mm, y_mm)
+    }
+
+    /// The heat map (all channels, all tiles, cell size) and the robot map (cells, cell size) as one
+    /// versioned binary blob (`maps::blob` has the layout). Deterministic: the same maps give the same bytes.
+    pub fn export_maps(&self) -> Vec<u8> {
+        let mut out = Vec::with_capacity(
+            64 + self.heat.tile_count() * (16 + 2 * crate::maps::heat::TILE_SIZE_CELLS.pow(2)),
+        );
+        blob::write_header(&mut out);
+        self.heat.write_blob(&mut out);
+        self.exploration.map().write_blob(&mut out);
+        blob::seal(&mut out);
+        out
+    }
+
+    /// Replaces both maps with a blob from `export_maps`, all or nothing: the blob is validated whole
+    /// (and its cell sizes checked against this core's) before either map changes. The maps keep the
+    /// exported versions, so the viewports' "tiles since version" feeds go on as before.
+    pub fn import_maps(&mut self, bytes: &[u8]) -> Result<(), CoreError> {
+        let mut r = blob::open(bytes)?;
+        let heat = HeatMap::read_blob(&mut r, 0)?;
+        let exploration = ExplorationMap::read_blob(&mut r, 1)?;
+        if r.remaining() != 0 {
+            return Err(MapBlobError::TrailingBytes { count: r.remaining() }.into());
+        }
+        if heat.cell_mm() != self.heat.cell_mm() {
+            return Err(MapBlobError::CellSizeMismatch { map: "heat", blob_mm: heat.cell_mm(), core_mm: self.heat.cell_mm() }.into());
+        }
+        let core_mm = self.exploration.map().cell_mm();
+        if exploration.cell_mm() != core_mm {
+            return Err(MapBlobError::CellSizeMismatch { map: "exploration", blob_mm: exploration.cell_mm(), core_mm }.into());
+        }
+        let (tiles, cells) = (heat.tile_count(), exploration.count(crate::maps::exploration::Cell::Open)
+            + exploration.count(crate::maps::exploration::Cell::SeenFree)
+            + exploration.count(crate::maps::exploration::Cell::Obstacle));
+        self.heat = heat;
+        self.exploration.replace_map(exploration);
+        self.log(LogLevel::Info, "core", format!("maps imported: {tiles} heat tiles, {cells} known robot-map cells"));
+        Ok(())
     }
 
     pub fn heat(&self) -> &HeatMap {

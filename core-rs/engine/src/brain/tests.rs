@@ -649,3 +649,60 @@ fn the_snapshot_shows_only_the_sensor_fields_that_were_streamed() {
     // Before any frame there is nothing to show.
     assert!(core().snapshot().sensors.as_object().is_some_and(|m| m.is_empty()));
 }
+
+#[test]
+fn maps_export_and_import_round_trip_into_a_new_core() {
+    let mut c = connected();
+    for k in 1..=50 {
+        c.on_serial_bytes(&frame_bytes(&SensorFrame { distance_mm: 10, ..quiet_frame() }));
+        c.tick(15.0 * k as f64);
+    }
+    assert!(c.heat().tile_count() > 0 && c.exploration().known_cells() > 0);
+    let blob = c.export_maps();
+    assert_eq!(c.export_maps(), blob, "the export is deterministic");
+    let mut d = core();
+    d.import_maps(&blob).unwrap();
+    assert_eq!(d.export_maps(), blob);
+    assert_eq!(d.heat().tiles_since(0), c.heat().tiles_since(0));
+    for t in c.heat().tiles_since(0) {
+        for ch in HeatChannel::ALL {
+            assert_eq!(d.heat().tile_values(t.tx, t.ty, ch), c.heat().tile_values(t.tx, t.ty, ch));
+        }
+    }
+    let cells = |c: &Core| {
+        let mut v: Vec<_> = c.exploration().map().known_cells().collect();
+        v.sort_by_key(|&(x, y, _)| (x, y));
+        v
+    };
+    assert_eq!(cells(&d), cells(&c));
+    assert_eq!(d.exploration().known_cells(), c.exploration().known_cells());
+    let s = d.snapshot();
+    assert_eq!(s.heat_version, c.heat().version());
+    assert!(s.log.iter().any(|e| e.message.starts_with("maps imported:")));
+}
+
+#[test]
+fn a_bad_map_blob_is_refused_and_changes_nothing() {
+    let mut c = connected();
+    for k in 1..=20 {
+        c.on_serial_bytes(&frame_bytes(&SensorFrame { distance_mm: 10, ..quiet_frame() }));
+        c.tick(15.0 * k as f64);
+    }
+    let before = c.export_maps();
+    let e = c.import_maps(b"garbage").unwrap_err().to_string();
+    assert!(e.starts_with("maps not imported: map blob is 7 bytes"), "{e}");
+    let mut cut = before.clone();
+    cut.truncate(before.len() / 2);
+    assert!(c.import_maps(&cut).is_err());
+    assert_eq!(c.export_maps(), before);
+    // A blob from a core with another robot-map cell size is refused, naming both sizes.
+    let other = Core::new(CoreConfig {
+        settings: Some(serde_json::json!({ "spline_discovery.exploration_grid_size_mm": 50 })),
+        ..Default::default()
+    })
+    .unwrap()
+    .export_maps();
+    let e = c.import_maps(&other).unwrap_err().to_string();
+    assert!(e.contains("exploration map in the blob has cell size 50 mm but this core's is 100 mm"), "{e}");
+    assert_eq!(c.export_maps(), before);
+}

@@ -16,6 +16,7 @@ use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
 use crate::geometry::{forward, Pose};
+use super::blob::{check_tile, read_section_header, write_section_header, MapBlobError, Reader, Writer, EXPLORATION_TAG};
 
 /// State of one exploration cell. The discriminants are the bytes `tile_bytes` hands to drawing code.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default, Serialize, Deserialize)]
@@ -313,6 +314,64 @@ impl ExplorationMap {
                 (tc * TILE_CELLS + i % TILE_CELLS, tr * TILE_CELLS + i / TILE_CELLS, Cell::from_u8(b))
             })
         })
+    }
+}
+
+impl ExplorationMap {
+    /// Appends this map's section of the map blob (`maps::blob`): cell size, version, every tile with
+    /// its version and its cell bytes (the `Cell` discriminants), tiles sorted by (col, row).
+    pub fn write_blob(&self, out: &mut Vec<u8>) {
+        let keys = self.changed_tiles_since(0);
+        let mut w = Writer(out);
+        write_section_header(&mut w, EXPLORATION_TAG, self.cell_mm, self.version, 1, TILE_CELLS as u16, keys.len());
+        for k in keys {
+            let t = &self.tiles[&k];
+            w.i32(k.0);
+            w.i32(k.1);
+            w.u64(t.version);
+            w.bytes(&t.cells);
+        }
+    }
+
+    /// Reads a section written by `write_blob`, validating every field and cell; the counts and bounds
+    /// are rebuilt from the cells (the bounds then cover the known cells).
+    pub fn read_blob(r: &mut Reader, index: usize) -> Result<ExplorationMap, MapBlobError> {
+        r.set_map("exploration");
+        let h = read_section_header(r, index, EXPLORATION_TAG, 1, TILE_CELLS as u16)?;
+        let mut map = ExplorationMap::new(h.cell_mm).map_err(|e| MapBlobError::CellSize {
+            map: "exploration",
+            cell_mm: h.cell_mm,
+            reason: e.to_string(),
+        })?;
+        map.version = h.version;
+        let tile_mm = h.cell_mm * TILE_CELLS as f64;
+        let max_tile = ((MAX_POSE_MM + MAX_REACH_MM) / tile_mm).ceil() as i64 + 1;
+        let n = (TILE_CELLS * TILE_CELLS) as usize;
+        let mut prev = None;
+        for i in 0..h.tiles {
+            let tc = r.i32("tile column")?;
+            let tr = r.i32("tile row")?;
+            let version = r.u64("tile version")?;
+            check_tile("exploration", i, (tc, tr), (tc, tr), prev, max_tile, version, h.version)?;
+            prev = Some((tc, tr));
+            let cells = r.take(n, format!("tile ({tc}, {tr}) cells"))?.to_vec();
+            for (idx, &b) in cells.iter().enumerate() {
+                if b > Cell::Obstacle as u8 {
+                    return Err(MapBlobError::CellValue { col: tc, row: tr, index: idx, value: b });
+                }
+                if b != 0 {
+                    map.counts[b as usize] += 1;
+                    let col = tc * TILE_CELLS + idx as i32 % TILE_CELLS;
+                    let row = tr * TILE_CELLS + idx as i32 / TILE_CELLS;
+                    map.bounds = Some(match map.bounds {
+                        None => (col, row, col, row),
+                        Some((c0, r0, c1, r1)) => (c0.min(col), r0.min(row), c1.max(col), r1.max(row)),
+                    });
+                }
+            }
+            map.tiles.insert((tc, tr), Tile { cells, version });
+        }
+        Ok(map)
     }
 }
 

@@ -14,6 +14,8 @@ use serde::{Deserialize, Serialize};
 use std::collections::HashMap;
 use thiserror::Error;
 
+use super::blob::{read_section_header, write_section_header, check_tile, MapBlobError, Reader, Writer, HEAT_TAG};
+
 /// The report's two kinds of heat. IR obstacles go on the collision channel (the report forms the
 /// environment's boundary from both), with their own opacity setting.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
@@ -281,6 +283,47 @@ impl HeatMap {
             out[i * 4 + 3] = (alpha * 255.0).round() as u8;
         }
         Some(out)
+    }
+}
+
+impl HeatMap {
+    /// Appends this map's section of the map blob (`maps::blob`): cell size, version, every tile with
+    /// its version and both channels' raw bytes, tiles sorted by (ty, tx).
+    pub fn write_blob(&self, out: &mut Vec<u8>) {
+        let infos = self.tiles_since(0);
+        let mut w = Writer(out);
+        write_section_header(&mut w, HEAT_TAG, self.cell_mm, self.version, CHANNELS as u16, TILE_SIZE_CELLS as u16, infos.len());
+        for t in infos {
+            w.i32(t.tx);
+            w.i32(t.ty);
+            w.u64(t.version);
+            w.bytes(&self.tiles[&(t.tx, t.ty)].values);
+        }
+    }
+
+    /// Reads a section written by `write_blob`, validating every field; the map as it was exported.
+    pub fn read_blob(r: &mut Reader, index: usize) -> Result<HeatMap, MapBlobError> {
+        r.set_map("heat");
+        let h = read_section_header(r, index, HEAT_TAG, CHANNELS as u16, TILE_SIZE_CELLS as u16)?;
+        let mut map = HeatMap::new(h.cell_mm).map_err(|e| MapBlobError::CellSize {
+            map: "heat",
+            cell_mm: h.cell_mm,
+            reason: e.to_string(),
+        })?;
+        map.version = h.version;
+        // Tiles reach ±MAX_COORD_MM (plus a spot's radius), one more for the floor at the border.
+        let max_tile = ((MAX_COORD_MM + MAX_SPOT_MM) / map.tile_mm()).ceil() as i64 + 1;
+        let mut prev = None;
+        for i in 0..h.tiles {
+            let tx = r.i32("tile column")?;
+            let ty = r.i32("tile row")?;
+            let version = r.u64("tile version")?;
+            check_tile("heat", i, (tx, ty), (ty, tx), prev, max_tile, version, h.version)?;
+            prev = Some((ty, tx));
+            let values = r.take(CHANNELS * TILE_CELLS, format!("tile ({tx}, {ty}) cells"))?.to_vec();
+            map.tiles.insert((tx, ty), Tile { version, values });
+        }
+        Ok(map)
     }
 }
 
