@@ -4,7 +4,7 @@
 import { beforeAll, describe, expect, it } from 'vitest';
 import { loadWasmInNode } from '../support/wasm-node';
 import type { Wasm } from '../../web/src/core/load';
-import { coreFrom, emulatorFrom, type EmulatorLike } from '../../web/src/core/robot';
+import { coreFrom, emulatorFrom, type EmulatorLike, type RobotCore } from '../../web/src/core/robot';
 import { CoreLoop } from '../../web/src/runtime/core-loop';
 import { MessagePortTransport } from '../../web/src/transport/emulator';
 import type { CoreSnapshot, PortMessage } from '../../web/src/core/types';
@@ -40,6 +40,7 @@ class Rig {
   posted: FromCore[] = [];
   private timers: { every: number; next: number; fn: () => void; on: boolean }[] = [];
   emu: EmulatorLike;
+  core: RobotCore;
   loop: CoreLoop;
   private emuPort: MessagePort;
   unplugged = false;
@@ -56,6 +57,7 @@ class Rig {
     // As the page's Session does: the emulator's noise is off, so its encoders are exact and the
     // tracker's `auto` calibration must apply none.
     const core = coreFrom(wasmMod, { controller: 'emss', tracker: 'arc', fullMode: false, exactEncoders: true }, START);
+    this.core = core;
     const clock = {
       now: () => this.t,
       every: (ms: number, fn: () => void) => {
@@ -110,6 +112,33 @@ class Rig {
 }
 
 describe('core worker loop + WASM Core + WASM Emulator', () => {
+  it('the maps blob round-trips into a new Core: the same bytes, heat tiles and robot-map tiles; a bad blob is refused', async (ctx) => {
+    if (!available) return ctx.skip();
+    const rig = new Rig();
+    await rig.start();
+    rig.holdJoystick(0, 1);
+    await rig.run(1500);
+    rig.holdJoystick(0, 0);
+    await rig.run(300);
+    const blob = rig.core.exportMaps();
+    const before = { heat: rig.core.heatTilesSince(0), exploration: rig.core.explorationTilesSince(0) };
+    expect(before.heat.tiles.length).toBeGreaterThan(0);
+    expect(before.exploration.known_cells).toBeGreaterThan(0);
+    const fresh = coreFrom(wasmMod, { controller: 'emss', tracker: 'arc', fullMode: false, exactEncoders: true }, START);
+    expect(() => fresh.importMaps(blob.slice(0, 40))).toThrow(/maps not imported: map blob checksum .* the blob is corrupt/);
+    expect(fresh.heatTilesSince(0).tiles.length).toBe(0); // a refused blob changes nothing
+    fresh.importMaps(blob);
+    expect(Array.from(fresh.exportMaps())).toEqual(Array.from(blob));
+    const after = { heat: fresh.heatTilesSince(0), exploration: fresh.explorationTilesSince(0) };
+    expect(after.heat.version).toBe(before.heat.version);
+    expect(after.exploration.version).toBe(before.exploration.version);
+    expect(after.exploration.known_cells).toBe(before.exploration.known_cells);
+    const pixels = (t: typeof before.heat) => t.tiles.map((x) => [x.col, x.row, Array.from(x.rgba).join()]);
+    expect(pixels(after.heat)).toEqual(pixels(before.heat));
+    expect(pixels(after.exploration)).toEqual(pixels(before.exploration));
+    fresh.free();
+  });
+
   it('connects: start-up bytes make the emulator stream and the link goes connected', async (ctx) => {
     if (!available) return ctx.skip();
     const rig = new Rig();

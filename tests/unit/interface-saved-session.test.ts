@@ -37,6 +37,38 @@ describe('saved session', () => {
     );
   });
 
+  it('the maps blob round-trips through the store and is named in the offer', async () => {
+    const store = new MemoryRecordStore();
+    const withMaps = session({ maps: { blob: new Uint8Array(3000).fill(7), heat_version: 12, exploration_version: 34 } });
+    await store.put(SESSION_KEY, withMaps);
+    const { session: back } = await loadSession(store);
+    expect(back).toEqual(withMaps);
+    expect(back!.maps!.blob).toBeInstanceOf(Uint8Array);
+    expect(describeSession(back!)).toMatch(/1 log line, heat and robot maps \(3 KiB\)\)$/);
+    // A record saved before maps were kept still loads, with no maps.
+    const old = session();
+    await store.put(SESSION_KEY, old);
+    expect((await loadSession(store)).session!.maps).toBeUndefined();
+  });
+
+  it('the saver fetches fresh maps before each timed save, and a changed map is written again', async () => {
+    vi.useFakeTimers();
+    const store = new MemoryRecordStore();
+    let version = 1;
+    let current: SavedSession = session();
+    const prepare = async () => {
+      current = session({ maps: { blob: new Uint8Array([version]), heat_version: version, exploration_version: 0 } });
+    };
+    const saver = new SessionSaver(store, () => current, () => undefined, 2000, prepare);
+    saver.start();
+    await vi.advanceTimersByTimeAsync(2100);
+    expect((store.data.get(SESSION_KEY) as SavedSession).maps?.heat_version).toBe(1);
+    version = 2;
+    await vi.advanceTimersByTimeAsync(2000);
+    expect(Array.from((store.data.get(SESSION_KEY) as SavedSession).maps!.blob)).toEqual([2]);
+    saver.stop();
+  });
+
   it('nothing saved is no session and no message', async () => {
     expect(await loadSession(new MemoryRecordStore())).toEqual({ session: null, note: null });
   });
@@ -49,6 +81,7 @@ describe('saved session', () => {
     ['a task without params', { ...session(), tasks: [{ name: 'x' }] }, /task/],
     ['a log line without a level', { ...session(), log: [{ time_ms: 1, message: 'm' }] }, /log line/],
     ['an unknown map', { ...session(), map: { kind: 'url', name: 'x' } }, /map/],
+    ['maps that are not bytes', { ...session(), maps: { blob: [1, 2], heat_version: 1, exploration_version: 1 } }, /maps are not/],
   ];
   for (const [what, raw, why] of corrupt) {
     it(`a corrupt record (${what}) is discarded with a message, never a crash`, async () => {

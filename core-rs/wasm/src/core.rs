@@ -183,6 +183,20 @@ impl Core {
         tile_batch(heat.version(), heat.cell_mm(), TILE_SIZE_CELLS, cols, rows, rgba)
     }
 
+    // ---- map export / import (the saved session keeps the maps) ----
+
+    /// The heat map and the robot map as one versioned binary blob (engine `maps::blob` documents the
+    /// layout), for the page to save; deterministic.
+    pub fn export_maps(&self) -> Vec<u8> {
+        self.inner.export_maps()
+    }
+
+    /// Replaces both maps with a blob from `export_maps`, all or nothing; a bad blob is an error naming
+    /// what is wrong and leaves the maps as they were.
+    pub fn import_maps(&mut self, blob: &[u8]) -> Result<(), JsError> {
+        self.inner.import_maps(blob).map_err(js)
+    }
+
     // ---- robot exploration map ----
 
     /// The Core's robot map, changed tiles since `version` (0 = all), like `heat_tiles_since`: a plain

@@ -74,6 +74,14 @@ export class RobotCore {
     const raw: ExplorationTileBatch = this.wasm.exploration_tiles_since(version);
     return { ...splitTiles(raw), known_cells: raw.known_cells };
   }
+  /** The heat map and the robot map as one binary blob (saved with the session). */
+  exportMaps(): Uint8Array {
+    return this.wasm.export_maps();
+  }
+  /** Puts back maps from `exportMaps`, all or nothing; throws an Error naming what is wrong with a bad blob. */
+  importMaps(blob: Uint8Array): void {
+    this.wasm.import_maps(blob);
+  }
   free(): void {
     this.wasm.free();
   }

@@ -80,6 +80,11 @@ export class CoreLoop {
     return this.state === 'reconnecting' ? 'connecting' : this.state;
   }
 
+  /** The core failed (a trap, a panic): it must not be called again. */
+  get failed(): boolean {
+    return this.dead;
+  }
+
   /** Reconnection attempts since the link was lost (0 while connected). */
   get reconnectAttempt(): number {
     return this.attempt;

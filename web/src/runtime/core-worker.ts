@@ -48,6 +48,14 @@ async function connect(m: Extract<ToCore, { type: 'connect' }>): Promise<void> {
     post({ type: 'link', state: 'error', kind: 'failed', message: `The core could not start: ${(e as Error).message ?? String(e)}` });
     return;
   }
+  if (m.maps) {
+    // Before the loop starts, so the first frame already shows the restored maps.
+    try {
+      core.importMaps(m.maps);
+    } catch (e) {
+      post({ type: 'notice', level: 'warning', message: `The saved maps were not restored: ${(e as Error).message ?? String(e)}. The maps start empty.` });
+    }
+  }
   loop = new CoreLoop(core, transport, clock, post, { reopen });
   await loop.start();
 }
@@ -97,6 +105,20 @@ self.onmessage = (ev: MessageEvent<ToCore>) => {
     case 'disconnect':
       void disconnect().then(() => post({ type: 'link', state: 'idle' }));
       return;
+    case 'export-maps': {
+      let blob: Uint8Array | null = null;
+      if (core && loop && !loop.failed) {
+        try {
+          blob = core.exportMaps();
+        } catch (e) {
+          loop.coreFailed(e);
+          blob = null;
+        }
+      }
+      const reply: FromCore = { type: 'maps', blob };
+      self.postMessage(reply, blob ? [blob.buffer as ArrayBuffer] : []);
+      return;
+    }
     case 'frame': {
       const reply = loop?.frame(m.heat_version, m.exploration_version);
       if (!reply) return;

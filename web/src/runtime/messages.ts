@@ -9,7 +9,10 @@ export type LinkState = 'idle' | 'connecting' | 'connected' | 'disconnected' | '
 export type TransportChoice = { kind: 'serial'; info: PortInfo | null } | { kind: 'emulator'; port: MessagePort };
 
 export type ToCore =
-  | { type: 'connect'; transport: TransportChoice; settings: CoreSettings; startPose: Pose | null }
+  /** `maps`: a saved session's map blob (`RobotCore.exportMaps`), imported before the first frame. */
+  | { type: 'connect'; transport: TransportChoice; settings: CoreSettings; startPose: Pose | null; maps?: Uint8Array }
+  /** Asks for the Core's maps blob; answered by `{ type: 'maps' }`. */
+  | { type: 'export-maps' }
   | { type: 'disconnect' }
   | { type: 'joystick'; x: number; y: number }
   | { type: 'estop' }
@@ -36,6 +39,8 @@ export interface TickStats {
 
 export type FromCore =
   | { type: 'link'; state: LinkState; kind?: TransportErrorKind; message?: string }
+  /** The answer to `export-maps`: the blob, or null with no live Core (nothing to replace the saved one). */
+  | { type: 'maps'; blob: Uint8Array | null }
   | { type: 'notice'; level: 'info' | 'warning' | 'error'; message: string }
   | {
       type: 'frame';

@@ -22,7 +22,7 @@ import { PAGE_KEYS, PageSettings } from './page-settings';
 import { confirmDialog } from './confirm-dialog';
 import { checkPngBlob, MAP_LIMITS } from './map-limits';
 import { FULL_MODE_WARNING, safetiesOff, warnOf } from './safety-settings';
-import { describeSession, idbStore, loadSession, SAVED_LOG_LINES, SessionSaver, type SavedMap, type SavedSession, type SavedTask } from './saved-session';
+import { describeSession, idbStore, loadSession, SAVED_LOG_LINES, SAVE_INTERVAL_MS, SessionSaver, type SavedMap, type SavedMaps, type SavedSession, type SavedTask } from './saved-session';
 import type { Pose } from '../../core/types';
 
 const DEFAULT_ROOM_MM = 10_000;
@@ -86,6 +86,8 @@ class InterfacePage {
   /** A restored session's pose and queue, used by the next connect. */
   private pendingStart: Pose | null = null;
   private pendingTasks: SavedTask[] = [];
+  /** A restored session's heat and robot maps, imported by the Core of the next connect. */
+  private pendingMaps: SavedMaps | null = null;
   private readonly estopBtn = btn('E-STOP', () => this.emergencyStop(), { class: 'estop', id: 'estop', title: 'Emergency stop (Space or Escape)' });
   private readonly releaseBtn = btn('Release E-STOP / resume', () => this.release(), { id: 'release-estop' });
   private readonly exclusiveBox = h('input', { type: 'checkbox', 'aria-label': 'Exclusive yokes' });
@@ -342,7 +344,9 @@ class InterfacePage {
       return false;
     }
     const store = idbStore(idb);
-    this.saver = new SessionSaver(store, () => this.collectSession(), (msg) => this.log('warning', msg));
+    this.saver = new SessionSaver(store, () => this.collectSession(), (msg) => this.log('warning', msg), SAVE_INTERVAL_MS, () =>
+      this.saving ? this.session.refreshMaps() : Promise.resolve(),
+    );
     // A browser whose IndexedDB never answers must not hold the page up.
     const timeout = new Promise<{ session: null; note: string }>((resolve) =>
       setTimeout(() => resolve({ session: null, note: 'IndexedDB did not answer within 3 s: no saved session is offered.' }), 3000),
@@ -389,6 +393,8 @@ class InterfacePage {
   /** What is saved; null until there is a session worth keeping (a connect or a queued task). */
   private collectSession(): SavedSession | null {
     if (!this.saving || (!this.currentMap && !this.session.snapshot)) return null;
+    // A restored session's maps until its Core is connected, then the Core's as last fetched.
+    const maps = this.pendingMaps ?? this.session.maps;
     return {
       version: 1,
       saved_wall_ms: Date.now(),
@@ -398,6 +404,7 @@ class InterfacePage {
       pose: this.session.snapshot?.pose ?? this.pendingStart ?? null,
       log: this.history.entries.slice(-SAVED_LOG_LINES),
       tasks: this.pendingTasks.length ? [...this.pendingTasks] : this.editors.taskEditor?.pending() ?? [],
+      ...(maps ? { maps } : {}),
     };
   }
 
@@ -422,6 +429,7 @@ class InterfacePage {
     }
     this.pendingStart = s.pose;
     this.pendingTasks = s.tasks;
+    this.pendingMaps = s.maps ?? null;
     this.history.add([...s.log, { time_ms: performance.now(), wall_ms: Date.now(), level: 'info', source: 'interface', message: `— restored the session of ${new Date(s.saved_wall_ms).toLocaleTimeString()} —` }]);
   }
 
@@ -506,7 +514,9 @@ class InterfacePage {
     const start = this.pendingStart ?? { x_mm: DEFAULT_ROOM_MM / 2, y_mm: DEFAULT_ROOM_MM / 2, heading_deg: 90 };
     this.pendingStart = null;
     this.currentMap = null;
-    this.session.connectSerial(port.getInfo?.() ?? null, this.settings(), start);
+    const maps = this.pendingMaps;
+    this.pendingMaps = null;
+    this.session.connectSerial(port.getInfo?.() ?? null, this.settings(), start, maps);
   }
 
   private async connectEmulator(): Promise<void> {
@@ -530,7 +540,9 @@ class InterfacePage {
     this.log('info', `Emulator on ${plan.name} (${plan.width_px}×${plan.height_px} px at ${plan.mm_per_px} mm/px)`);
     const ps = this.pageSettings;
     const settings = this.settings();
-    await this.session.connectEmulator(plan, settings, ps!.number(PAGE_KEYS.seed), ps!.bool(PAGE_KEYS.noise));
+    const maps = this.pendingMaps;
+    this.pendingMaps = null;
+    await this.session.connectEmulator(plan, settings, ps!.number(PAGE_KEYS.seed), ps!.bool(PAGE_KEYS.noise), maps);
   }
 
   private disconnect(): void {
@@ -754,6 +766,8 @@ class InterfacePage {
       pauseDrawing: (on: boolean) => (this.drawingPaused = on),
       plan: () => this.session.plan?.name ?? null,
       savedSession: () => this.saver?.last ?? null,
+      /** The page's heat and robot-map tiles as "col,row" keys, sorted (the e2e restore test compares them). */
+      mapTiles: () => ({ heat: [...this.session.heat.tiles.keys()].sort(), exploration: [...this.session.exploration.tiles.keys()].sort() }),
       saveSession: () => this.saver?.flush(),
     };
   }

@@ -1,8 +1,11 @@
 // The Interface's session, saved to IndexedDB as it goes so a reload or a crash loses nothing: the
 // settings, the chosen map (a bundled name, or the user's own PNG bytes and scale), the robot's last
-// tracked pose, the History panel's lines and the task queue (task names and parameters). One record,
-// versioned and validated on load: a record that does not validate is deleted with a message, never
-// applied in part. The heat and robot maps are not saved (the Core has no import for them).
+// tracked pose, the History panel's lines, the task queue (task names and parameters) and the Core's
+// heat and robot maps (one binary blob from the Core's `export_maps`, fetched from the core worker when
+// the maps changed and saved on the same 2 s throttle; Restore hands it to the new Core at connect,
+// which imports it before its first frame). One record, versioned and validated on load: a record that
+// does not validate is deleted with a message, never applied in part (the maps blob itself is
+// validated by the Core on import, which refuses a bad one naming what is wrong).
 import type { LogEntry, Pose } from '../../core/types';
 import type { SettingValue } from '../editors/settings-store';
 
@@ -13,6 +16,13 @@ export const SAVED_LOG_LINES = 500;
 export const SAVE_INTERVAL_MS = 2000;
 
 export type SavedMap = { kind: 'bundled'; name: string } | { kind: 'own'; name: string; mm_per_px: number; png: Uint8Array };
+
+/** The Core's maps blob (`RobotCore.exportMaps`) and the page's map versions when it was taken. */
+export interface SavedMaps {
+  blob: Uint8Array;
+  heat_version: number;
+  exploration_version: number;
+}
 
 export interface SavedTask {
   name: string;
@@ -29,6 +39,8 @@ export interface SavedSession {
   pose: Pose | null;
   log: LogEntry[];
   tasks: SavedTask[];
+  /** The heat and robot maps; absent in a record saved before maps were kept, or before a Core had any. */
+  maps?: SavedMaps;
 }
 
 /** Where the record lives: IndexedDB in the page, a Map in the unit tests. */
@@ -124,10 +136,15 @@ export function validateSession(raw: unknown): Check<SavedSession> {
     if (!(isObj(t) && typeof t.name === 'string' && isObj(t.params))) return bad('a queued task has no name or parameters');
     tasks.push({ name: t.name, params: t.params });
   }
-  return {
-    ok: true,
-    value: { version: SESSION_VERSION, saved_wall_ms: raw.saved_wall_ms, transport: raw.transport, settings: raw.settings as Record<string, SettingValue>, map, pose: p, log, tasks },
-  };
+  let maps: SavedMaps | undefined;
+  if (raw.maps !== undefined && raw.maps !== null) {
+    const m = raw.maps;
+    if (!(isObj(m) && m.blob instanceof Uint8Array && isNum(m.heat_version) && isNum(m.exploration_version))) return bad('the maps are not { blob: bytes, heat_version, exploration_version }');
+    maps = { blob: m.blob, heat_version: m.heat_version, exploration_version: m.exploration_version };
+  }
+  const value: SavedSession = { version: SESSION_VERSION, saved_wall_ms: raw.saved_wall_ms, transport: raw.transport, settings: raw.settings as Record<string, SettingValue>, map, pose: p, log, tasks };
+  if (maps) value.maps = maps;
+  return { ok: true, value };
 }
 
 /** Reads the saved session: null when there is none; a corrupt one is deleted and `note` says why. */
@@ -155,6 +172,7 @@ export function describeSession(s: SavedSession): string {
     `${s.tasks.length} task${s.tasks.length === 1 ? '' : 's'}`,
     `${s.log.length} log line${s.log.length === 1 ? '' : 's'}`,
   ];
+  if (s.maps) parts.push(`heat and robot maps (${Math.max(1, Math.round(s.maps.blob.length / 1024))} KiB)`);
   return `Restore the session of ${hhmm}? (${parts.join(', ')})`;
 }
 
@@ -167,16 +185,35 @@ export class SessionSaver {
   private timer: ReturnType<typeof setInterval> | null = null;
   private writing: Promise<void> = Promise.resolve();
   private lastSignature = '';
+  private preparing = false;
 
+  /**
+   * `prepare`, when given, runs before each timed save (not before `flush`, which must be synchronous
+   * enough for pagehide): the page fetches the Core's maps blob there, so `collect` has a fresh one.
+   */
   constructor(
     private readonly store: RecordStore,
     private readonly collect: () => SavedSession | null,
     private readonly onError: (message: string) => void,
     private readonly intervalMs = SAVE_INTERVAL_MS,
+    private readonly prepare?: () => Promise<void>,
   ) {}
 
   start(): void {
-    this.timer ??= setInterval(() => void this.flush(), this.intervalMs);
+    this.timer ??= setInterval(() => void this.timed(), this.intervalMs);
+  }
+
+  private async timed(): Promise<void> {
+    if (this.preparing) return; // a slow core answer: the next interval tries again
+    this.preparing = true;
+    try {
+      await this.prepare?.();
+    } catch {
+      // no fresh maps this time; the session is saved with the last ones
+    } finally {
+      this.preparing = false;
+    }
+    await this.flush();
   }
 
   stop(): void {
@@ -209,5 +246,5 @@ export class SessionSaver {
 /** What tells two saves apart, cheaply: everything but the time, the log by its length and last line. */
 function signature(s: SavedSession): string {
   const last = s.log[s.log.length - 1];
-  return JSON.stringify([s.transport, s.settings, s.map?.kind, s.map?.name, s.map?.kind === 'own' ? s.map.png.length : 0, s.pose, s.log.length, last?.time_ms, last?.message, s.tasks]);
+  return JSON.stringify([s.transport, s.settings, s.map?.kind, s.map?.name, s.map?.kind === 'own' ? s.map.png.length : 0, s.pose, s.log.length, last?.time_ms, last?.message, s.tasks, s.maps?.heat_version, s.maps?.exploration_version, s.maps?.blob.length]);
 }

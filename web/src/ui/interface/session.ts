@@ -5,12 +5,15 @@ import type { FromCore, FromEmulator, LinkState, SerialTraffic, TickStats, ToCor
 import type { TransportErrorKind } from '../../transport/transport';
 import type { PortInfo } from '../../transport/webserial';
 import type { FloorPlan } from './maps';
+import type { SavedMaps } from './saved-session';
 import { HeatStore } from './viewport/heat-store';
 import { STOP_BYTES } from '../../transport/transport';
 import { findGrantedPort, CREATE_SERIAL_OPTIONS } from '../../transport/webserial';
 import { isEditorReply, type FromCoreEditor, type ToCoreEditor } from '../../runtime/editor-messages';
 import { h } from '../dom';
 
+/** How long the page waits for the core worker's maps blob before saving with the last one. */
+export const MAPS_REPLY_MS = 1000;
 /** The page warns when the core worker has not answered a frame request for this long. */
 export const WORKER_STALL_MS = 1500;
 /** …and the page drew at least this many frames while waiting (about half a second at 60 Hz). */
@@ -44,6 +47,9 @@ export class Session {
   private framesWaited = 0;
   private serialInfo: PortInfo | null = null;
   private kind: 'emulator' | 'serial' | null = null;
+  /** The Core's maps as last fetched (saved with the session; a restored session's until the Core changes them). */
+  maps: SavedMaps | null = null;
+  private mapsWaiters: ((blob: Uint8Array | null) => void)[] = [];
   /** The editors' replies (web/src/ui/editors/editor-client.ts). */
   onEditorReply: ((m: FromCoreEditor) => void) | null = null;
 
@@ -51,8 +57,9 @@ export class Session {
     this.core = this.spawnCore();
   }
 
-  async connectEmulator(plan: FloorPlan, settings: CoreSettings, seed: number, noise: boolean): Promise<void> {
-    this.resetView(plan);
+  /** `maps`: a restored session's maps, imported by the new Core before its first frame. */
+  async connectEmulator(plan: FloorPlan, settings: CoreSettings, seed: number, noise: boolean, maps: SavedMaps | null = null): Promise<void> {
+    this.resetView(plan, maps);
     this.kind = 'emulator';
     this.emulator?.terminate();
     const emu = new Worker(new URL('../../runtime/emulator-worker.ts', import.meta.url), { type: 'module', name: 'emss-emulator' });
@@ -78,15 +85,38 @@ export class Session {
     };
     emu.postMessage(start, [ch.port1, rgba.buffer]);
     const core: CoreSettings = { ...settings, exactEncoders: !noise };
-    this.toCore({ type: 'connect', transport: { kind: 'emulator', port: ch.port2 }, settings: core, startPose: plan.start }, [ch.port2]);
+    this.toCore({ type: 'connect', transport: { kind: 'emulator', port: ch.port2 }, settings: core, startPose: plan.start, ...withMaps(maps) }, [ch.port2]);
   }
 
-  connectSerial(info: PortInfo | null, settings: CoreSettings, startPose: Pose): void {
-    this.resetView(null);
+  connectSerial(info: PortInfo | null, settings: CoreSettings, startPose: Pose, maps: SavedMaps | null = null): void {
+    this.resetView(null, maps);
     this.stopEmulator();
     this.kind = 'serial';
     this.serialInfo = info;
-    this.toCore({ type: 'connect', transport: { kind: 'serial', info }, settings, startPose });
+    this.toCore({ type: 'connect', transport: { kind: 'serial', info }, settings, startPose, ...withMaps(maps) });
+  }
+
+  /**
+   * Fetches the Core's maps blob into `maps` when the maps changed since the last one (the page's heat
+   * and robot-map versions tell). No live Core, or no answer within `MAPS_REPLY_MS`: `maps` stays.
+   */
+  async refreshMaps(): Promise<void> {
+    if (this.link !== 'connected' && this.link !== 'connecting') return;
+    const heat_version = this.heat.version;
+    const exploration_version = this.exploration.version;
+    if (heat_version === 0 && exploration_version === 0) return; // no frame yet
+    if (this.maps && this.maps.heat_version === heat_version && this.maps.exploration_version === exploration_version) return;
+    const blob = await new Promise<Uint8Array | null>((resolve) => {
+      const done = (b: Uint8Array | null): void => {
+        clearTimeout(timer);
+        this.mapsWaiters = this.mapsWaiters.filter((w) => w !== done);
+        resolve(b);
+      };
+      const timer = setTimeout(() => done(null), MAPS_REPLY_MS);
+      this.mapsWaiters.push(done);
+      this.toCore({ type: 'export-maps' });
+    });
+    if (blob) this.maps = { blob, heat_version, exploration_version };
   }
 
   disconnect(): void {
@@ -188,6 +218,11 @@ export class Session {
 
   private onCore(m: FromCore): void {
     if (isEditorReply(m)) return void this.onEditorReply?.(m);
+    if (m.type === 'maps') {
+      // Replies come in request order; the oldest waiter takes this one.
+      this.mapsWaiters[0]?.(m.blob);
+      return;
+    }
     if (m.type === 'notice') {
       this.events.notice(m.level, m.message);
       return;
@@ -223,8 +258,9 @@ export class Session {
     if (this.path.length > PATH_MAX_POINTS) this.path.splice(0, this.path.length - PATH_MAX_POINTS);
   }
 
-  private resetView(plan: FloorPlan | null): void {
+  private resetView(plan: FloorPlan | null, maps: SavedMaps | null): void {
     this.plan = plan;
+    this.maps = maps;
     this.snapshot = null;
     this.truth = null;
     this.path.length = 0;
@@ -244,4 +280,9 @@ export class Session {
   private toCore(m: ToCore, transfer: Transferable[] = []): void {
     this.core.postMessage(m, transfer);
   }
+}
+
+/** The connect message's maps: copied (not transferred), the page keeps the blob to save until the Core has newer maps. */
+function withMaps(maps: SavedMaps | null): { maps?: Uint8Array } {
+  return maps ? { maps: maps.blob } : {};
 }
