@@ -1,7 +1,7 @@
 // "A real Create is safe with emss… no session data is lost": settings that turn a safety off ask in
 // an in-page dialog and stay named in a banner; a map PNG whose header claims too many pixels is refused
 // with the limit named while the old map stays; a reload offers the saved session back, and Restore
-// puts the robot's tracked pose, the queue and the log back.
+// puts the robot's tracked pose, the queue, the log and the heat and robot maps back.
 import { afterEach, describe, expect, it } from 'vitest';
 import { openApp, type AppPage } from './support/browser';
 import { until, WAIT_MS } from './support/wait';
@@ -98,7 +98,7 @@ describe('a real Create is safe, and no session data is lost', () => {
     expect(app.errors).toEqual([]);
   });
 
-  it('after a reload the saved session is offered; Restore puts back the pose, the queue and the log', async () => {
+  it('after a reload the saved session is offered; Restore puts back the pose, the queue, the log and the heat and robot maps', async () => {
     app = await openApp('#/interface?map=aws_small_house');
     const { page } = app;
     await connected(app);
@@ -124,20 +124,42 @@ describe('a real Create is safe, and no session data is lost', () => {
       const p = (window as any).__emss.snapshot()?.pose;
       return s && p && s.tasks.length === 1 && Math.abs(s.pose.x_mm - p.x_mm) < 0.5 && Math.abs(s.pose.y_mm - p.y_mm) < 0.5;
     });
+    // …and the maps as the page shows them now (the robot is parked: they no longer change).
+    await until(page, () => {
+      const e = (window as any).__emss;
+      const m = e.savedSession()?.maps;
+      return m && m.blob.length > 0 && m.heat_version === e.heat().version && m.exploration_version === e.exploration().version;
+    });
     const saved = await page.evaluate(() => (window as any).__emss.savedSession());
     expect(Math.hypot(saved.pose.x_mm - start.x_mm, saved.pose.y_mm - start.y_mm)).toBeGreaterThan(300);
+    const mapsBefore: { heat: string[]; exploration: string[] } = await page.evaluate(() => (window as any).__emss.mapTiles());
+    const knownBefore: number = await page.evaluate(() => (window as any).__emss.exploration().known_cells);
+    expect(mapsBefore.heat.length).toBeGreaterThan(0);
+    expect(knownBefore).toBeGreaterThan(0);
 
     await page.reload();
     const offer = page.locator('#restore-offer');
     await offer.waitFor({ state: 'visible', timeout: WAIT_MS });
     const text = (await offer.textContent())!;
     expect(text).toMatch(/^Restore the session of \d\d:\d\d\? \(map aws_small_house, pose x \d+ mm, y \d+ mm, θ -?\d+°, 1 task/);
+    expect(text).toMatch(/heat and robot maps \(\d+ KiB\)/);
     await page.click('#restore-session');
     await until(page, (p: { x_mm: number; y_mm: number; heading_deg: number }) => {
       const s = (window as any).__emss;
       const q = s.link() === 'connected' && s.snapshot()?.pose;
       return q && Math.abs(q.x_mm - p.x_mm) < 1 && Math.abs(q.y_mm - p.y_mm) < 1 && Math.abs(q.heading_deg - p.heading_deg) < 0.5;
     }, saved.pose);
+    // The restored Core imported the maps before its first frame: the Heat and Exploration layers hold
+    // every tile they held before the reload, with the robot parked where it was.
+    await until(page, (before: { heat: string[]; exploration: string[] }) => {
+      const e = (window as any).__emss;
+      const now = e.mapTiles();
+      return e.heat().version > 0 && before.heat.every((k) => now.heat.includes(k)) && before.exploration.every((k) => now.exploration.includes(k));
+    }, mapsBefore);
+    const restored = await page.evaluate(() => ({ tiles: (window as any).__emss.mapTiles(), known: (window as any).__emss.exploration().known_cells, heatVersion: (window as any).__emss.snapshot().heat_version }));
+    expect(restored.tiles.heat).toEqual(mapsBefore.heat);
+    expect(restored.known).toBeGreaterThanOrEqual(knownBefore);
+    expect(restored.heatVersion).toBeGreaterThanOrEqual(saved.maps.heat_version);
     await until(page, () => {
       const t = (window as any).__emssEditors.tasks();
       return t.length === 1 && t[0].name === 'test-move' && t[0].state === 'Waiting';
