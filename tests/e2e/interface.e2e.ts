@@ -304,8 +304,11 @@ describe('emss Interface on the emulator', () => {
     await page.locator('[data-viewport="1"] canvas').click();
     await page.keyboard.down('ArrowUp');
     await page.waitForFunction(() => ((window as any).__emss.snapshot()?.wheels.left_mm_s ?? 0) > 100, undefined, { timeout: 30_000 });
+    const t0 = await page.evaluate(() => performance.now());
     await page.evaluate(() => (window as any).__emss.sendRaw({ type: 'test-hang' }));
     await page.waitForFunction(() => /stopped responding/.test(document.querySelector('#link-status')?.textContent ?? ''), undefined, { timeout: 30_000 });
+    const t1 = await page.evaluate(() => performance.now());
+    console.log(`hung core worker: the page stopped the robot itself ${Math.round(t1 - t0)} ms after the hang began`);
     expect(await page.textContent('#link-status')).toMatch(/robot was sent a stop from the page/);
     await page.keyboard.up('ArrowUp');
     expect(await page.isEnabled('#connect')).toBe(true);

@@ -3,7 +3,7 @@
 // slow it: it advances on the robot's sensor bytes.
 import { createCore, type CoreLike, type RobotCore } from '../core/robot';
 import { CoreLoop } from './core-loop';
-import type { FromCore, ToCore } from './messages';
+import { HEARTBEAT_MS, type FromCore, type ToCore } from './messages';
 import { WebSerialTransport, findGrantedPort, serialOf } from '../transport/webserial';
 import { MessagePortTransport } from '../transport/emulator';
 import type { Transport } from '../transport/transport';
@@ -16,6 +16,9 @@ let loop: CoreLoop | null = null;
 let core: RobotCore | null = null;
 
 const post = (m: FromCore): void => self.postMessage(m);
+// The heartbeat runs on the worker's own timer, whatever the loop is doing: a worker stuck in a call
+// (a hang in the core) stops sending it, and the page stops the robot itself.
+setInterval(() => post({ type: 'alive' }), HEARTBEAT_MS);
 const clock = {
   now: () => performance.now(),
   every: (ms: number, fn: () => void) => {

@@ -42,6 +42,8 @@ export type FromCore =
   /** The answer to `export-maps`: the blob, or null with no live Core (nothing to replace the saved one). */
   | { type: 'maps'; blob: Uint8Array | null }
   | { type: 'notice'; level: 'info' | 'warning' | 'error'; message: string }
+  /** The worker's heartbeat, every HEARTBEAT_MS from its own timer: a hung worker sends none. */
+  | { type: 'alive' }
   | {
       type: 'frame';
       snapshot: CoreSnapshot | null;
@@ -64,3 +66,6 @@ export type ToEmulator =
 export type FromEmulator =
   | { type: 'truth'; pose: Pose; state: Record<string, unknown> }
   | { type: 'error'; message: string };
+
+/** How often the core worker says it is alive; the page declares it hung after WORKER_HANG_MS without. */
+export const HEARTBEAT_MS = 50;

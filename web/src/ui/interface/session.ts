@@ -16,6 +16,13 @@ import { h } from '../dom';
 export const MAPS_REPLY_MS = 1000;
 /** The page warns when the core worker has not answered a frame request for this long. */
 export const WORKER_STALL_MS = 1500;
+/**
+ * A worker whose heartbeat (every HEARTBEAT_MS) has been silent this long is hung — provided the page
+ * itself drew at least HANG_MIN_PAGE_FRAMES frames meanwhile (40 fps), so a machine that starves every
+ * thread is not taken for a hung worker (the frame-reply check above is the slower fallback).
+ */
+export const WORKER_HANG_MS = 300;
+const HANG_MIN_PAGE_FRAMES = 12;
 /** …and the page drew at least this many frames while waiting (about half a second at 60 Hz). */
 const STALL_MIN_PAGE_FRAMES = 30;
 const PATH_STEP_MM = 20;
@@ -44,6 +51,9 @@ export class Session {
   private core: Worker;
   private emulator: Worker | null = null;
   private waitingSince = 0;
+  /** When the worker's last heartbeat arrived (0 before the first), and the page frames drawn since. */
+  private lastAliveMs = 0;
+  private pageFramesSinceAlive = 0;
   private framesWaited = 0;
   private serialInfo: PortInfo | null = null;
   private kind: 'emulator' | 'serial' | null = null;
@@ -146,6 +156,16 @@ export class Session {
   /** Once per displayed frame: ask the worker for the next frame unless one is still on its way. */
   pump(nowMs: number): void {
     if (this.link !== 'connected' && this.link !== 'connecting') return;
+    if (this.lastAliveMs > 0) {
+      const silent = nowMs - this.lastAliveMs;
+      this.pageFramesSinceAlive += 1;
+      if (silent > WORKER_HANG_MS && this.pageFramesSinceAlive >= HANG_MIN_PAGE_FRAMES) {
+        this.lastAliveMs = 0;
+        this.events.stalled(silent);
+        void this.recoverStalledCore(`The core stopped responding (no heartbeat from its worker for ${Math.round(silent)} ms).`);
+        return;
+      }
+    }
     if (this.waitingSince) {
       this.framesWaited += 1;
       // Blame the worker only if the page itself kept running meanwhile: when the whole machine is
@@ -197,6 +217,7 @@ export class Session {
   }
 
   private spawnCore(): Worker {
+    this.lastAliveMs = 0; // a new worker is judged from its first heartbeat on
     const w = new Worker(new URL('../../runtime/core-worker.ts', import.meta.url), { type: 'module', name: 'emss-core' });
     w.onmessage = (ev: MessageEvent<FromCore>) => this.onCore(ev.data);
     // The worker stops the robot itself for whatever fails inside it (runtime/core-loop.ts); an error that
@@ -218,6 +239,11 @@ export class Session {
 
   private onCore(m: FromCore): void {
     if (isEditorReply(m)) return void this.onEditorReply?.(m);
+    if (m.type === 'alive') {
+      this.lastAliveMs = performance.now();
+      this.pageFramesSinceAlive = 0;
+      return;
+    }
     if (m.type === 'maps') {
       // Replies come in request order; the oldest waiter takes this one.
       this.mapsWaiters[0]?.(m.blob);
