@@ -53,6 +53,8 @@ describe('faults in the page stop the robot', () => {
     const t0 = await coreFrames(app.page);
     await app.page.keyboard.press('Escape');
     await until(app.page, () => (window as any).__emss.snapshot()?.emergency_stop === true);
+    // The user's stop, not a wall the robot ran into meanwhile.
+    expect(await app.page.evaluate(() => (window as any).__emss.snapshot().emergency_stop_reason)).toMatch(/by the user/);
     const n = await framesUntilStopped(app, t0);
     await app.page.keyboard.up('ArrowUp');
     report('Escape in a text field', n);
@@ -68,6 +70,8 @@ describe('faults in the page stop the robot', () => {
     const t0 = await coreFrames(app.page);
     await popup.click('.popout-estop');
     await until(app.page, () => (window as any).__emss.snapshot()?.emergency_stop === true);
+    // The user's stop, not a wall the robot ran into meanwhile.
+    expect(await app.page.evaluate(() => (window as any).__emss.snapshot().emergency_stop_reason)).toMatch(/by the user/);
     const n = await framesUntilStopped(app, t0);
     report('E-STOP in a pop-out', n);
     expect(app.errors).toEqual([]);
@@ -109,6 +113,8 @@ describe('faults in the page stop the robot', () => {
     const t0 = await coreFrames(app.page);
     await app.page.evaluate(() => window.dispatchEvent(new PageTransitionEvent('pagehide')));
     await until(app.page, () => (window as any).__emss.snapshot()?.emergency_stop === true);
+    // The user's stop, not a wall the robot ran into meanwhile.
+    expect(await app.page.evaluate(() => (window as any).__emss.snapshot().emergency_stop_reason)).toMatch(/by the user/);
     const n = await framesUntilStopped(app, t0);
     await app.page.keyboard.up('ArrowUp');
     report('pagehide while driving', n);

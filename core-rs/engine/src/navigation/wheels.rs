@@ -235,41 +235,21 @@ impl WheelSplines {
             let (ds, turn) = if fits(ds_max, turn_max) {
                 (ds_max, turn_max)
             } else {
-                // Too tight for the target speed: the longest tick that keeps the wheels in limit.
-                // The longest tick whose faster wheel stays in limit: a root of
-                // g(ds) = ds + b·|Δθ(ds)| − budget, bracketed by a feasible `lo` and an infeasible
-                // `hi`. Regula falsi (Illinois variant) needs a handful of curve lookups where halving
-                // needed dozens; it stops within a micrometre and always keeps a feasible `lo`.
-                let g = |ds: f64| ds + b * turn_to(ds).abs() - budget_mm * (1.0 + 1e-12);
+                // Too tight for the target speed: the longest tick that keeps the wheels in limit, by
+                // halving. 16 halvings put it within ds_max / 65 536 (a third of a micrometre at the
+                // Create's top speed); more only cost time on the tick that builds the spline (the
+                // tick budget, docs/BENCHMARKS.md). Halving on purpose: a regula-falsi search, tried
+                // here, picked other tick lengths on hairpins, where the limit is not monotonic, and
+                // made Spline Discovery stall on aws_small_house (all three seeds).
                 let (mut lo, mut hi) = (0.0, ds_max);
-                let (mut g_lo, mut g_hi) = (g(lo), g(hi));
-                let mut side = 0i8;
-                for _ in 0..60 {
-                    if hi - lo <= 1e-6 || g_lo > 0.0 {
-                        break;
-                    }
-                    let mut mid = (lo * g_hi - hi * g_lo) / (g_hi - g_lo);
-                    if !(mid > lo && mid < hi) {
-                        mid = 0.5 * (lo + hi);
-                    }
-                    let g_mid = g(mid);
-                    if g_mid <= 0.0 {
+                for _ in 0..16 {
+                    let mid = 0.5 * (lo + hi);
+                    if fits(mid, turn_to(mid)) {
                         lo = mid;
-                        g_lo = g_mid;
-                        if side == -1 {
-                            g_hi *= 0.5;
-                        }
-                        side = -1;
                     } else {
                         hi = mid;
-                        g_hi = g_mid;
-                        if side == 1 {
-                            g_lo *= 0.5;
-                        }
-                        side = 1;
                     }
                 }
-                let lo = if g_lo <= 0.0 { lo } else { 0.0 };
                 if lo >= min_progress_mm.min(ds_max) {
                     (lo, turn_to(lo))
                 } else {
