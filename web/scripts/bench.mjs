@@ -3,7 +3,7 @@
 // The WASM side is a module of its own: emss-wasm built with its `bench` feature (in
 // core-rs/target/bench-wasm/), so the app's module does not carry the workloads.
 //
-// Usage: node web/scripts/bench.mjs [--min-ms N] [--rounds R] [--json] [workload …]
+// Usage: node web/scripts/bench.mjs [--min-ms N] [--rounds R] [--json] [workload …]   (`ticks` alone: only the tick budget)
 //   --min-ms N   time each workload for at least N ms per side and round (default 500)
 //   --rounds R   alternate native and WASM runs R times (default 3) and report the median round, so
 //                that a burst of load from other processes on the machine does not favour one side
@@ -175,8 +175,8 @@ const native = medianRound(nativeRounds);
 const wasm = medianRound(wasmRounds);
 const wasmOpt = medianRound(optRounds);
 const names = [...new Set([...native.keys(), ...wasm.keys()])];
-if (names.length === 0) {
-  console.log('\nNo benchmark workloads are registered yet (core-rs/src/bench/<area>.rs `workloads()`).');
+if (names.length === 0 && !only.includes('ticks')) {
+  console.log('\nNo benchmark workloads match (core-rs/sim/src/bench/<area>.rs `workloads()`; `ticks` is the tick budget).');
   process.exit(0);
 }
 const rows = names.map((name) => {
