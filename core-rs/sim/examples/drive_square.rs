@@ -11,7 +11,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let noise = std::env::args().any(|a| a == "--noise");
     let start = Pose { x_mm: 1500.0, y_mm: 2000.0, heading_deg: 0.0 };
     let mut lp = ClosedLoop::at(start).noise(noise).build()?;
-    lp.connect().run_ms(90.0, |_| {});
+    lp.start_streaming();
     let params = [("pattern", "square"), ("size_mm", "1000"), ("speed_mm_s", "200")].map(|(k, v)| (k.to_string(), v.to_string()));
     let id = lp.core.add_task("test-move", &params, &[])?;
     lp.core.tasks_mut().start();

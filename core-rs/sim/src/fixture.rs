@@ -7,8 +7,7 @@
 //! # use emss_sim::fixture::ClosedLoop;
 //! # use emss_engine::geometry::Pose;
 //! let mut lp = ClosedLoop::at(Pose { x_mm: 1000.0, y_mm: 1500.0, heading_deg: 0.0 }).build().unwrap();
-//! lp.connect();
-//! lp.run_ms(90.0, |_| {}); // the first frames reach the Core
+//! lp.start_streaming(); // connect; the first frames reach the Core
 //! lp.hold_joystick(0.0, 1.0).unwrap();
 //! let hit = lp.run_until(4000.0, |lp| lp.core.controller().emergency_stop_reason().is_some());
 //! ```
@@ -124,6 +123,14 @@ impl ClosedLoop {
             settings: None,
             tracker: None,
         }
+    }
+
+    /// Connects and runs the first 90 ms, so the first sensor frames have reached the Core and it
+    /// may drive: where nearly every test and run starts.
+    pub fn start_streaming(&mut self) -> &mut Self {
+        self.connect();
+        self.run_ms(90.0, |_| {});
+        self
     }
 
     /// Sends the Core's startup bytes (Start, Safe/Full, stream request) to the emulator.

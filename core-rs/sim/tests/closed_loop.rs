@@ -142,8 +142,7 @@ fn an_obstacle_ahead_stops_the_robot_inside_the_ir_buffer_before_it_touches() {
         heading_deg: 0.0,
     };
     let mut lp = ClosedLoop::at(start).tracker(TrackerKind::Arc).build().unwrap();
-    lp.connect();
-    lp.run_ms(90.0, |_| {});
+    lp.start_streaming();
     lp.hold_joystick(0.0, 1.0).unwrap();
     lp.run_ms(4000.0, |_| {});
     let s = lp.core.snapshot();
@@ -178,8 +177,7 @@ fn a_glancing_bump_into_a_wall_stops_the_robot_and_paints_red() {
         heading_deg: 30.0,
     };
     let mut lp = ClosedLoop::at(start).tracker(TrackerKind::Arc).build().unwrap();
-    lp.connect();
-    lp.run_ms(90.0, |_| {});
+    lp.start_streaming();
     lp.hold_joystick(0.0, 0.7).unwrap();
     lp.run_ms(3000.0, |_| {});
     let s = lp.core.snapshot();
@@ -241,8 +239,7 @@ fn discovery_bounces_for_two_minutes_with_the_emergency_stop_on_without_being_in
         .settings(serde_json::json!({ keys::DISCOVERY_DETOUR_ANGLE_DEG.name(): 10.0, keys::DISCOVERY_RANGE_MM.name(): 150.0 }))
         .build()
         .unwrap();
-    lp.connect();
-    lp.run_ms(90.0, |_| {});
+    lp.start_streaming();
     let id = lp.core.add_task("discovery", &[], &[]).unwrap();
     lp.core.tasks_mut().start();
     let mut overlaps = 0u32;
@@ -300,8 +297,7 @@ fn a_straight_path_into_a_wall_is_still_interrupted_by_the_latched_collision_sto
         heading_deg: 0.0,
     };
     let mut lp = with_emergency_stop(start).build().unwrap();
-    lp.connect();
-    lp.run_ms(90.0, |_| {});
+    lp.start_streaming();
     let id = lp
         .core
         .add_task(
@@ -341,8 +337,7 @@ fn the_users_emergency_stop_still_interrupts_discovery() {
         heading_deg: 20.0,
     };
     let mut lp = with_emergency_stop(start).build().unwrap();
-    lp.connect();
-    lp.run_ms(90.0, |_| {});
+    lp.start_streaming();
     let id = lp.core.add_task("discovery", &[], &[]).unwrap();
     lp.core.tasks_mut().start();
     lp.run_ms(3000.0, |_| {});
@@ -380,8 +375,7 @@ fn discovery_with_a_range_below_the_ir_buffer_turns_instead_of_stalling_in_front
         .settings(serde_json::json!({ keys::DISCOVERY_RANGE_MM.name(): 50.0 }))
         .build()
         .unwrap();
-    lp.connect();
-    lp.run_ms(90.0, |_| {});
+    lp.start_streaming();
     let id = lp.core.add_task("discovery", &[], &[]).unwrap();
     lp.core.tasks_mut().start();
     lp.run_ms(30_000.0, |_| {});
@@ -416,8 +410,7 @@ fn the_cores_robot_map_marks_the_driven_path_open_and_the_wall_the_ir_saw_as_obs
         0,
         "nothing known before the robot answers"
     );
-    lp.connect();
-    lp.run_ms(90.0, |_| {});
+    lp.start_streaming();
     let v0 = lp.core.snapshot().exploration_version;
     assert!(v0 > 0, "the first frames mark the footprint at the start");
     lp.hold_joystick(0.0, 1.0).unwrap();
@@ -490,8 +483,7 @@ fn drift_with_noise(calibration: &str, seed: u64) -> (f64, f64) {
         .settings(serde_json::json!({ keys::TRACKER_CALIBRATION.name(): calibration }))
         .build()
         .unwrap();
-    lp.connect();
-    lp.run_ms(90.0, |_| {});
+    lp.start_streaming();
     // Left and right circles of 387 mm radius around the start, and spins at two speeds.
     for (l, r, ms) in [
         (150.0, 300.0, 16_000.0),

@@ -13,8 +13,7 @@ const DEPOT_PNG: &[u8] = include_bytes!("../../../public/maps/nav2_depot.png");
 fn run_depot(task: &str, sim_s: f64) -> serde_json::Value {
     let map = PhysicalMap::from_png(DEPOT_PNG, 50.0).unwrap();
     let mut lp = ClosedLoop::at(Pose { x_mm: 14675.0, y_mm: 7475.0, heading_deg: 0.0 }).map(map).noise(true).seed(1).build().unwrap();
-    lp.connect();
-    lp.run_ms(90.0, |_| {});
+    lp.start_streaming();
     let id = lp.core.add_task(task, &[], &[]).unwrap();
     lp.core.tasks_mut().start();
     lp.run_until(sim_s * 1000.0, |lp| lp.core.tasks().running().is_none());

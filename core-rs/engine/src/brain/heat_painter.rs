@@ -41,11 +41,6 @@ impl HeatPainter {
         HeatPainter { settings, last_trail: None }
     }
 
-    /// The pose jumped (a reset): the trail does not join the old and the new place.
-    pub fn break_trail(&mut self) {
-        self.last_trail = None;
-    }
-
     /// Open-area heat along the tracked path: a spot whenever the robot moved a quarter spot.
     pub fn paint_trail(&mut self, heat: &mut HeatMap, moves: &[TrackerMove]) {
         let h = self.settings;

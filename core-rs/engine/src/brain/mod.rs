@@ -488,25 +488,6 @@ impl Core {
         self.controller.stop();
     }
 
-    pub fn set_controller(&mut self, kind: ControllerKind) {
-        if kind != self.controller.kind() {
-            self.controller.set_kind(kind);
-            self.log(LogLevel::Mode, "core", format!("controller → {kind:?}"));
-        }
-    }
-
-    pub fn set_tracker(&mut self, kind: TrackerKind) {
-        if kind != self.tracker.kind() {
-            self.tracker.set_kind(kind);
-            self.log(LogLevel::Mode, "core", format!("tracker → {kind:?}"));
-        }
-    }
-
-    pub fn reset_pose(&mut self, pose: Pose) {
-        self.tracker.reset(pose);
-        self.painter.break_trail();
-    }
-
     /// Page wall-clock time (ms since the epoch) to stamp log entries with, besides the core time.
     pub fn set_wall_clock_ms(&mut self, wall_ms: f64) {
         self.log.set_wall_clock_ms(wall_ms.is_finite().then_some(wall_ms));
@@ -558,19 +539,6 @@ impl Core {
     }
 
     // ---- maps --------------------------------------------------------------------------------
-
-    pub fn register_heat(
-        &mut self,
-        channel: HeatChannel,
-        x_mm: f64,
-        y_mm: f64,
-        opacity: f64,
-        size_mm: f64,
-    ) -> Result<(), CoreError> {
-        Ok(self
-            .heat
-            .register_heat(channel, x_mm, y_mm, opacity, size_mm)?)
-    }
 
     pub fn channel_value(&self, channel: HeatChannel, x_mm: f64, y_mm: f64) -> f64 {
         self.heat.channel_value(channel, x_mm, y_mm)
@@ -708,11 +676,6 @@ impl Core {
 
     fn log(&mut self, level: LogLevel, source: &str, message: String) {
         self.log.push(level, source, message);
-    }
-
-    /// Log entries with `seq > after_seq` still held (the last `LOG_CAPACITY`).
-    pub fn log_since(&self, after_seq: u64) -> Vec<LogEntry> {
-        self.log.since(after_seq)
     }
 
     /// The page's view of the core; `log` holds the entries since the previous snapshot.

@@ -17,29 +17,7 @@ fn dist(a: Pt, b: Pt) -> f64 {
 /// Greedy nearest-neighbour order of `points`, starting at the one nearest `from` (or the first one when
 /// `from` is None). O(n²), fine for the few hundred cells of a contour.
 pub fn sort_nearest_neighbour(points: &[Pt], from: Option<Pt>) -> Vec<Pt> {
-    let mut left: Vec<Pt> = points.to_vec();
-    let mut out = Vec::with_capacity(left.len());
-    let mut current = match from {
-        Some(p) => p,
-        None => match left.first() {
-            Some(&p) => p,
-            None => return out,
-        },
-    };
-    while !left.is_empty() {
-        let mut best = 0;
-        let mut best_d = f64::INFINITY;
-        for (k, &p) in left.iter().enumerate() {
-            let d = dist(current, p);
-            if d < best_d {
-                best_d = d;
-                best = k;
-            }
-        }
-        current = left.remove(best);
-        out.push(current);
-    }
-    out
+    nearest_neighbour_run(points, from, f64::INFINITY)
 }
 
 /// `leading_run(&sort_nearest_neighbour(points, from), max_step)` without sorting the rest: the greedy

@@ -76,8 +76,7 @@ pub fn exploration_tick_times_rounds(task: &'static str, sim_s: f64, rounds: usi
 fn one_run(task: &'static str, sim_s: f64, now_ms: &mut dyn FnMut() -> f64) -> Result<(Vec<(f64, f64)>, Option<u64>), String> {
     let map = PhysicalMap::from_png(DEPOT_PNG, DEPOT_MM_PER_PX).map_err(|e| e.to_string())?;
     let mut lp = ClosedLoop::at(DEPOT_START).map(map).noise(true).seed(1).build().map_err(|e| e.to_string())?;
-    lp.connect();
-    lp.run_ms(90.0, |_| {});
+    lp.start_streaming();
     let id = lp.core.add_task(task, &[], &[]).map_err(|e| e.to_string())?;
     lp.core.tasks_mut().start();
     let steps = (sim_s * 1000.0 / crate::fixture::STEP_MS) as usize;
