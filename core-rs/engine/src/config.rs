@@ -38,6 +38,8 @@ pub enum Kind {
     Choice { choices: &'static [&'static str] },
     /// A colour, `#rrggbb` (six hex digits; stored in lower case).
     Color,
+    /// A pose `x_mm,y_mm,heading_deg` in the robot's frame, or empty for "not set".
+    Pose,
 }
 
 /// When a changed setting takes effect in a running core.
@@ -105,6 +107,8 @@ pub enum ConfigError {
     WrongType { key: String, value: String, expected: String },
     #[error("setting {key}: value {value} is not a colour; expected the form #rrggbb (six hex digits, e.g. #00c000)")]
     BadColor { key: String, value: String },
+    #[error("setting {key}: value {value} is not a pose; expected x_mm,y_mm,heading_deg (three finite numbers within ±1000000 mm, e.g. 500,1200,90) or empty for not set")]
+    BadPose { key: String, value: String },
     #[error("import failed, nothing was changed: {reason}")]
     Import { reason: String },
 }
@@ -118,6 +122,7 @@ impl SettingSpec {
             Kind::Float { min, max } => format!("[{min}, {max}] {}", self.unit).trim_end().to_string(),
             Kind::Choice { choices } => choices.join(" | "),
             Kind::Color => "#rrggbb".to_string(),
+            Kind::Pose => "x_mm,y_mm,heading_deg (or empty: not set)".to_string(),
         }
     }
 
@@ -170,6 +175,12 @@ impl SettingSpec {
                 None => Err(ConfigError::BadColor { key: self.key.to_string(), value: format!("{t:?}") }),
             },
             (Kind::Color, _) => Err(wrong("a colour #rrggbb")),
+            (Kind::Pose, Value::Text(t)) if t.trim().is_empty() => Ok(Value::Text(String::new())),
+            (Kind::Pose, Value::Text(t)) => match parse_pose(t) {
+                Some(p) => Ok(Value::Text(format!("{},{},{}", p.x_mm, p.y_mm, p.heading_deg))),
+                None => Err(ConfigError::BadPose { key: self.key.to_string(), value: format!("{t:?}") }),
+            },
+            (Kind::Pose, _) => Err(wrong("a pose x_mm,y_mm,heading_deg")),
         }
     }
 
@@ -198,7 +209,7 @@ impl SettingSpec {
                 Ok(f) => Value::Float(f),
                 Err(_) => return Err(wrong("a number")),
             },
-            Kind::Choice { .. } | Kind::Color => Value::Text(t.to_string()),
+            Kind::Choice { .. } | Kind::Color | Kind::Pose => Value::Text(t.to_string()),
         };
         self.check(&v)
     }
@@ -212,6 +223,15 @@ pub fn parse_rgb(s: &str) -> Option<[u8; 3]> {
     }
     let byte = |i: usize| u8::from_str_radix(&h[i..i + 2], 16).ok();
     Some([byte(0)?, byte(2)?, byte(4)?])
+}
+
+/// "x_mm,y_mm,heading_deg" (spaces allowed) → a pose; `None` unless three finite numbers, the
+/// coordinates within ±1e6 mm (the start-pose range).
+pub fn parse_pose(s: &str) -> Option<crate::geometry::Pose> {
+    let parts: Vec<f64> = s.split(',').map(|p| p.trim().parse::<f64>()).collect::<Result<_, _>>().ok()?;
+    let [x_mm, y_mm, heading_deg] = parts[..] else { return None };
+    let ok = |v: f64, lim: f64| v.is_finite() && v.abs() <= lim;
+    (ok(x_mm, 1.0e6) && ok(y_mm, 1.0e6) && ok(heading_deg, 1.0e6)).then_some(crate::geometry::Pose { x_mm, y_mm, heading_deg })
 }
 
 fn value_text(v: &Value) -> String {
@@ -272,6 +292,8 @@ typed_keys!(
     ChoiceKey,
     /// A colour `#rrggbb` (`Kind::Color`), read with `Config::color` as `[r, g, b]`.
     ColorKey,
+    /// A pose or nothing (`Kind::Pose`), read with `Config::pose`.
+    PoseKey,
 );
 
 /// A schema row's key, kind and default, made only from a typed key of the matching type.
@@ -307,12 +329,18 @@ impl ColorKey {
         TypedSpec { key: self.0, kind: Kind::Color, default: DefaultValue::Text(default) }
     }
 }
+impl PoseKey {
+    /// Not set by default.
+    pub const fn unset(self) -> TypedSpec {
+        TypedSpec { key: self.0, kind: Kind::Pose, default: DefaultValue::Text("") }
+    }
+}
 
 /// Setting keys, as typed constants (a typo or a wrong-kind read is a compile error). Every key
 /// here is read by the component its group names — the test `tests/settings_readers.rs` fails
 /// when one has no reader outside this file.
 pub mod keys {
-    use super::{BoolKey, ChoiceKey, ColorKey, FloatKey, IntKey};
+    use super::{BoolKey, ChoiceKey, ColorKey, FloatKey, IntKey, PoseKey};
 
     pub const CONTROLLER_KIND: ChoiceKey = ChoiceKey("controller.kind");
     pub const CONTROLLER_WATCHDOG_MS: IntKey = IntKey("controller.watchdog_ms");
@@ -379,6 +407,14 @@ pub mod keys {
     pub const TRACKER_KIND: ChoiceKey = ChoiceKey("tracker.kind");
     pub const TRACKER_CALIBRATION: ChoiceKey = ChoiceKey("tracker.odometry_calibration");
     pub const GENERAL_GRID_SIZE_MM: FloatKey = FloatKey("general.grid_size_mm");
+    pub const HOME_BASE_POSE: PoseKey = PoseKey("home_base.pose");
+    pub const BATTERY_WARN_PERCENT: FloatKey = FloatKey("battery.warn_percent");
+    pub const BATTERY_RESERVE_PERCENT: FloatKey = FloatKey("battery.reserve_percent");
+    pub const BATTERY_RETURN_MARGIN: FloatKey = FloatKey("battery.return_margin");
+    pub const BATTERY_RESUME_PERCENT: FloatKey = FloatKey("battery.resume_percent");
+    pub const BATTERY_DEFAULT_MAH_PER_M: FloatKey = FloatKey("battery.default_consumption_mah_per_m");
+    pub const DOCK_SPEED_MM_S: FloatKey = FloatKey("dock.approach_speed_mm_s");
+    pub const DOCK_MAX_ATTEMPTS: IntKey = IntKey("dock.max_attempts");
 }
 
 use keys::*;
@@ -474,6 +510,14 @@ pub static SCHEMA: &[SettingSpec] = &[
     s!("tracker", TRACKER_KIND.among(&["raw", "arc"], "arc"), "", "", Connect, "Movement tracker: the report's raw update or the exact arc"),
     s!("tracker", TRACKER_CALIBRATION.among(&CalibrationKind::NAMES, "auto"), "", "", Now, "Undo the encoders' speed-dependent under-reporting measured in table 7-1 (auto: unless the emulator's encoders are exact), or take readings as they are"),
     s!("general", GENERAL_GRID_SIZE_MM.range(10.0, 10000.0, 500.0), "GRID_SIZE_MM", "mm", Now, "Grid size (the core's grid map and the viewport's Grid layer)"),
+    s!("home_base", HOME_BASE_POSE.unset(), "", "mm,mm,deg", Now, "Where the Home Base stands in the robot's frame: its emitter, x_mm,y_mm,heading_deg with the beams pointing along the heading (empty: learnt when the robot starts on the contacts)"),
+    s!("battery", BATTERY_WARN_PERCENT.range(0.0, 100.0, 25.0), "", "%", Now, "Warn in the Interface when the charge falls below this"),
+    s!("battery", BATTERY_RESERVE_PERCENT.range(0.0, 90.0, 10.0), "", "%", Now, "Charge kept in hand on top of the estimated trip home: a mission turns home when the charge left would fall below the trip plus this"),
+    s!("battery", BATTERY_RETURN_MARGIN.range(1.0, 10.0, 1.5), "", "×", Now, "Safety factor on the estimated energy of the trip home (path on the robot's map × measured consumption per metre)"),
+    s!("battery", BATTERY_RESUME_PERCENT.range(10.0, 100.0, 95.0), "", "%", Now, "Charge at which a mission leaves the Home Base and resumes its work"),
+    s!("battery", BATTERY_DEFAULT_MAH_PER_M.range(0.1, 20.0, 1.5), "", "mAh/m", Now, "Consumption per metre driven assumed until the Core has measured its own (a Create draws about 1 A at 200 mm/s: 1.4 mAh/m)"),
+    s!("dock", DOCK_SPEED_MM_S.range(20.0, 200.0, 80.0), "", "mm/s", Now, "Speed of the final approach onto the Home Base's contacts, homing on its beams"),
+    s!("dock", DOCK_MAX_ATTEMPTS.range(1, 20, 5), "", "", Now, "Approaches onto the base (each after backing off from a bump or a miss) before the Dock task fails with its reason"),
 ];
 
 /// The report's names (5.3.10) of settings this core does not have, because nothing here would read
@@ -593,6 +637,14 @@ impl Config {
         match self.values.get(key.0) {
             Some(Value::Text(t)) => t,
             _ => "",
+        }
+    }
+
+    /// A pose setting, `None` when not set.
+    pub fn pose(&self, key: PoseKey) -> Option<crate::geometry::Pose> {
+        match self.values.get(key.0) {
+            Some(Value::Text(t)) => parse_pose(t),
+            _ => None,
         }
     }
 
@@ -848,6 +900,7 @@ mod tests {
                     | ("BoolKey", Kind::Bool)
                     | ("ChoiceKey", Kind::Choice { .. })
                     | ("ColorKey", Kind::Color)
+                    | ("PoseKey", Kind::Pose)
             );
             assert!(ok, "{name}: {ty} but the schema says {:?}", s.kind);
         }

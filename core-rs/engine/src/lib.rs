@@ -7,12 +7,13 @@
 //!
 //! 1. `geometry`, `spline`, `kinematics`, `ir_range`, `odometry_error` — vocabulary and sensor models
 //! 2. `navigation`, `config`
-//! 3. `maps`, `tracker`, `controller`, `motion`
+//! 3. `maps`, `tracker`, `controller`, `motion`, `power`
 //! 4. `sensing` — the picture of what the robot senses, shared by tasks, discovery and the robot map
 //! 5. `tasks` — the `Task` trait, the Task Manager and the driving tasks
 //! 6. `discovery` — the exploration tasks and their planners
-//! 7. `registry` — every task by name, with its parameter schema
-//! 8. `brain` — the report's Core: owns and ticks every component
+//! 7. `mission` — self-sustaining work: the Dock task and the mission (explore, dock, charge, resume)
+//! 8. `registry` — every task by name, with its parameter schema
+//! 9. `brain` — the report's Core: owns and ticks every component
 
 pub mod geometry;
 pub mod spline;
@@ -25,8 +26,10 @@ pub mod maps;
 pub mod tracker;
 pub mod controller;
 pub mod motion;
+pub mod power;
 pub mod sensing;
 pub mod tasks;
 pub mod discovery;
+pub mod mission;
 pub mod registry;
 pub mod brain;

@@ -144,6 +144,17 @@ impl MovementTracker {
         self.total_distance_mm = 0.0;
     }
 
+    /// The robot is known to be at `pose` (it sits on the Home Base): the pose jumps there, the
+    /// distance driven and the heat trail go on. Returns how far the tracked pose was off, mm and deg.
+    pub fn reanchor(&mut self, pose: Pose) -> (f64, f64) {
+        let off_mm = (self.pose.x_mm - pose.x_mm).hypot(self.pose.y_mm - pose.y_mm);
+        let off_deg = normalize_heading_deg(self.pose.heading_deg - pose.heading_deg).abs();
+        self.pose = Pose { heading_deg: normalize_heading_deg(pose.heading_deg), ..pose };
+        // A move across the jump would paint a trail the robot never drove.
+        self.moves.clear();
+        (off_mm, off_deg)
+    }
+
     /// Integrates one odometry reading and returns the new pose. Invalid readings are counted and
     /// ignored (the pose stays), never a panic.
     pub fn update(&mut self, distance_mm: f64, angle_deg: f64) -> Pose {

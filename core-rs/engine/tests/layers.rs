@@ -11,10 +11,11 @@ use std::path::{Path, PathBuf};
 const LAYERS: &[&str] = &[
     "geometry", "spline", "kinematics", "ir_range", "odometry_error",
     "navigation", "config",
-    "maps", "tracker", "controller", "motion",
+    "maps", "tracker", "controller", "motion", "power",
     "sensing",
     "tasks",
     "discovery",
+    "mission",
     "registry",
     "brain",
 ];

@@ -26,9 +26,10 @@ use crate::maps::blob::{self, MapBlobError};
 use crate::maps::exploration::ExplorationMap;
 use crate::maps::grid::GridMap;
 use crate::maps::heat::{HeatChannel, HeatError, HeatMap};
-use crate::tasks::{Interruption, TaskContext, TaskManager};
+use crate::power::{BatteryView, PowerMonitor};
+use crate::tasks::{Interruption, TaskContext, TaskManager, TaskRequest};
 use crate::tracker::{calibration_from_config, MovementTracker, TrackerKind};
-use emss_oi::{LinkBudget, PacketId, SensorFrame};
+use emss_oi::{Command, LinkBudget, OiMode, PacketId, SensorFrame};
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
@@ -122,6 +123,21 @@ pub struct SafetyTally {
 /// lost message then ends in a stop, not in a robot obeying its last command.
 pub const MANUAL_DEADMAN_MS: f64 = 300.0;
 
+/// On the Home Base's contacts the robot's centre is this far in front of the emitter, facing it.
+pub const HOME_BASE_CONTACT_OFFSET_MM: f64 = 200.0;
+
+/// The emitter pose of a Home Base whose contacts a robot at `docked` sits on.
+pub fn home_base_from_docked(docked: Pose) -> Pose {
+    let f = crate::geometry::forward(docked.heading_deg) * HOME_BASE_CONTACT_OFFSET_MM;
+    Pose { x_mm: docked.x_mm + f.x, y_mm: docked.y_mm + f.y, heading_deg: crate::geometry::normalize_deg(docked.heading_deg + 180.0) }
+}
+
+/// The robot's pose on the contacts of a Home Base whose emitter is at `base`.
+pub fn docked_pose_at(base: Pose) -> Pose {
+    let f = crate::geometry::forward(base.heading_deg) * HOME_BASE_CONTACT_OFFSET_MM;
+    Pose { x_mm: base.x_mm + f.x, y_mm: base.y_mm + f.y, heading_deg: crate::geometry::normalize_deg(base.heading_deg + 180.0) }
+}
+
 pub struct Core {
     config: Config,
     tally: SafetyTally,
@@ -146,6 +162,13 @@ pub struct Core {
     now_ms: f64,
     log: LogRing,
     snapshot_seq: u64,
+    power: PowerMonitor,
+    /// The Home Base learnt by starting on its contacts (used when `home_base.pose` is not set).
+    learned_base: Option<Pose>,
+    /// Whether the first frames have been looked at for "started on the contacts".
+    base_checked: bool,
+    /// The power LED last commanded (colour, intensity); `None` forces the next to go out.
+    led_sent: Option<(u8, u8)>,
 }
 
 impl Core {
@@ -186,6 +209,10 @@ impl Core {
             now_ms: 0.0,
             log: LogRing::default(),
             snapshot_seq: 0,
+            power: PowerMonitor::new(),
+            learned_base: None,
+            base_checked: false,
+            led_sent: None,
             tally: SafetyTally::default(),
             joystick_at_ms: None,
             received: [false; 43],
@@ -250,8 +277,29 @@ impl Core {
             // Table 7-2 gives the distance from the sensor; the controller's limits are from the front.
             self.ir_range_mm = ir_range::analog_to_mm(s.cargo_bay_analog).map(|mm| mm - ir_range::SENSOR_OFFSET_MM);
         }
-        if packets.contains(&PacketId::OI_MODE) && self.session.robot_mode(s.oi_mode, &mut self.log) {
-            self.controller.emergency_stop(StopReason::RobotLeftControl { oi_mode: s.oi_mode.code() });
+        if packets.contains(&PacketId::OI_MODE) {
+            let before = self.session.robot_mode_now();
+            if before != Some(s.oi_mode) {
+                self.led_sent = None; // Passive ignored the LEDs; show the charge again in Safe
+            }
+            if self.session.robot_mode(s.oi_mode, &mut self.log) {
+                let on_charger = s.home_base_available || s.internal_charger_available;
+                if on_charger && self.tasks.running_expects_dock() {
+                    // The robot stops itself on the contacts: the docking task's success.
+                    self.controller.stop();
+                    self.log(LogLevel::Info, "robot", "on the Home Base: the robot dropped to Passive and charges".into());
+                } else {
+                    self.controller.emergency_stop(StopReason::RobotLeftControl { oi_mode: s.oi_mode.code() });
+                }
+            }
+        }
+        if !self.base_checked && packets.contains(&PacketId::CHARGING_SOURCES) {
+            self.base_checked = true;
+            if s.home_base_available && self.tracker.total_distance_mm() == 0.0 {
+                let base = home_base_from_docked(self.tracker.pose());
+                self.learned_base = Some(base);
+                self.log(LogLevel::Info, "core", format!("started on the Home Base: base at ({:.0}, {:.0}) mm facing {:.0}°", base.x_mm, base.y_mm, base.heading_deg));
+            }
         }
         self.sensors = s;
     }
@@ -287,7 +335,10 @@ impl Core {
             cliffs: if since.frames == 0 { self.last_cliffs() } else { since.cliffs },
             ir_range_mm: self.ir_range_mm,
         };
+        let battery_frame = (self.received[25] && self.received[26]).then_some(&self.sensors);
+        self.power.tick(battery_frame, since.distance_mm, dt_ms);
         let task_speeds = self.tick_tasks(now_ms, dt_ms, &sensors);
+        self.carry_out_task_requests();
         // Asked after the task's tick: a task that just ended no longer shields its contacts.
         let task_handles_contacts = task_speeds.is_some() && self.tasks.running_handles_contacts();
         let out = self.controller.tick(&ControlInput {
@@ -303,7 +354,75 @@ impl Core {
         }
         // No drive command before the robot has answered: nothing is known about its surroundings.
         let wheels = if self.watchdog.heard_robot() { out.wheels } else { WheelSpeeds::default() };
-        self.session.tick_bytes(wheels, now_ms, &mut self.log)
+        let mut bytes = self.session.tick_bytes(wheels, now_ms, &mut self.log);
+        bytes.extend(self.power_led_bytes());
+        bytes
+    }
+
+    /// What the running task asked for in this tick: control back (Safe), a re-anchored pose.
+    fn carry_out_task_requests(&mut self) {
+        for r in self.tasks.take_requests() {
+            match r {
+                TaskRequest::TakeControl => {
+                    self.session.take_control();
+                    self.log(LogLevel::Mode, "tasks", "task takes control: Safe mode (charging stops)".into());
+                }
+                TaskRequest::Reanchor(pose) => {
+                    let (off_mm, off_deg) = self.tracker.reanchor(pose);
+                    self.log(
+                        LogLevel::Info,
+                        "tracker",
+                        format!("re-anchored on the Home Base at ({:.0}, {:.0}) mm, {:.0}°: the tracked pose was {off_mm:.0} mm and {off_deg:.1}° off", pose.x_mm, pose.y_mm, pose.heading_deg),
+                    );
+                }
+            }
+        }
+    }
+
+    /// The power LED shows the charge, green at full to red at empty (opcode 139), sent when the
+    /// shade changes and only while the robot obeys actuator commands (Safe or Full).
+    fn power_led_bytes(&mut self) -> Vec<u8> {
+        let in_control = matches!(self.session.robot_mode_now(), Some(OiMode::Safe | OiMode::Full));
+        let Some(b) = self.battery() else { return Vec::new() };
+        if !self.session.connected() || !in_control {
+            return Vec::new();
+        }
+        let led = PowerMonitor::power_led(b.percent);
+        if self.led_sent == Some(led) {
+            return Vec::new();
+        }
+        self.led_sent = Some(led);
+        Command::Leds { play: false, advance: false, power_color: led.0, power_intensity: led.1 }.encode().unwrap_or_default()
+    }
+
+    /// The battery as the robot last reported it, with the measured consumption.
+    pub fn battery(&self) -> Option<BatteryView> {
+        self.power.view(self.config.f64(keys::BATTERY_DEFAULT_MAH_PER_M))
+    }
+
+    /// Where the Home Base stands in the robot's frame: the setting, else what the robot learnt.
+    pub fn home_base(&self) -> Option<Pose> {
+        self.config.pose(keys::HOME_BASE_POSE).or(self.learned_base)
+    }
+
+    /// "Dock now": a running mission goes home (and later carries on); otherwise a Dock task goes
+    /// first in the queue and starts, interrupting the running task.
+    pub fn dock_now(&mut self) -> Result<(), CoreError> {
+        if self.home_base().is_none() {
+            return Err(CoreError::Task("no Home Base known: set home_base.pose (x_mm,y_mm,heading_deg) or start the robot on the base".into()));
+        }
+        if self.tasks.dock_now() {
+            self.log(LogLevel::Info, "tasks", "dock now: the mission goes home".into());
+            return Ok(());
+        }
+        let id = self.add_task("dock", &[], &[])?;
+        if self.tasks.running().is_some() {
+            self.tasks.interrupt(Interruption::UserStop);
+            self.drain_task_log();
+        }
+        self.tasks.move_to(id, 0);
+        self.tasks.start();
+        Ok(())
     }
 
     /// The dead-man: a joystick deflection not repeated within `MANUAL_DEADMAN_MS` is dropped.
@@ -341,8 +460,13 @@ impl Core {
         ctx.wheel_drop = s.wheel_drop;
         ctx.emergency_stop = self.controller.emergency_stop_reason().is_some();
         ctx.joystick = (self.controller.mode() == EmssMode::Joystick).then_some(joystick);
+        ctx.ir_byte = if self.received[17] { self.sensors.ir_byte } else { 255 };
+        ctx.oi_mode = self.session.robot_mode_now();
+        ctx.battery = self.power.view(self.config.f64(keys::BATTERY_DEFAULT_MAH_PER_M));
+        ctx.home_base = self.config.pose(keys::HOME_BASE_POSE).or(self.learned_base);
         // Only a tick that brought sensor frames carries new evidence for the robot's map.
         let map_error = if self.watchdog.frame_at(now_ms) { self.exploration.update(&ctx) } else { None };
+        ctx.robot_map = Some(self.exploration.map());
         let speeds = self.tasks.tick(&ctx);
         if let Some(e) = map_error {
             self.log(LogLevel::Error, "exploration", format!("robot map not updated: {e}"));
@@ -674,6 +798,16 @@ impl Core {
         serde_json::Value::Object(shown)
     }
 
+    /// A sentence for the Interface when the charge is low (below `battery.warn_percent`).
+    fn battery_warning(&self) -> Option<String> {
+        let b = self.battery()?;
+        let warn = self.config.f64(keys::BATTERY_WARN_PERCENT);
+        (b.percent < warn && !b.charging()).then(|| {
+            let left = b.time_left_s.map(|s| format!(", about {:.0} min left at {:.0} mA", s / 60.0, -b.current_ma)).unwrap_or_default();
+            format!("battery low: {:.0} % (warning below {warn:.0} %){left}; dock soon", b.percent)
+        })
+    }
+
     fn log(&mut self, level: LogLevel, source: &str, message: String) {
         self.log.push(level, source, message);
     }
@@ -711,6 +845,9 @@ impl Core {
             heat_version: self.heat.version(),
             exploration_version: self.exploration.map().version(),
             exploration_known_cells: self.exploration.known_cells(),
+            battery: self.battery(),
+            battery_warning: self.battery_warning(),
+            home_base: self.home_base(),
             log,
         }
     }

@@ -159,6 +159,19 @@ impl OiSession {
         matches!(before, Some(OiMode::Safe | OiMode::Full)) && matches!(mode, OiMode::Passive | OiMode::Off)
     }
 
+    /// The mode the robot last reported (packet 35).
+    pub fn robot_mode_now(&self) -> Option<OiMode> {
+        self.robot_mode
+    }
+
+    /// A task asked for control back (leaving the Passive mode of the Home Base): the next tick sends
+    /// Safe (or Full).
+    pub fn take_control(&mut self) {
+        if self.connected {
+            self.resend_mode = true;
+        }
+    }
+
     /// After an emergency stop is released: if the robot dropped to Passive meanwhile, the next
     /// tick re-sends Safe (or Full).
     pub fn resume_control(&mut self) {

@@ -48,6 +48,12 @@ pub struct CoreSnapshot {
     /// Version and known-cell count of the Core's robot map (`Core::exploration`).
     pub exploration_version: u64,
     pub exploration_known_cells: usize,
+    /// The battery packets with the Core's estimates, once they arrived.
+    pub battery: Option<crate::power::BatteryView>,
+    /// Set while the charge is below `battery.warn_percent` and the robot is not charging.
+    pub battery_warning: Option<String>,
+    /// Where the Home Base stands in the robot's frame (the setting, or learnt at the start).
+    pub home_base: Option<crate::geometry::Pose>,
     /// Log entries since the previous snapshot.
     pub log: Vec<LogEntry>,
 }

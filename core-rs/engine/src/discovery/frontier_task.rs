@@ -310,6 +310,17 @@ impl Task for FrontierTask {
         }
     }
 
+    fn observe(&mut self, ctx: &TaskContext) -> Result<(), TaskError> {
+        self.senses.update(ctx).map_err(|e| TaskError::Failed(format!("robot map: {e}")))
+    }
+
+    fn resumed(&mut self, _ctx: &TaskContext) {
+        // The path was planned from where the robot was; it starts again from where it is.
+        if !matches!(self.phase, Phase::Done(_)) {
+            self.phase = Phase::Plan;
+        }
+    }
+
     fn handles_contacts(&self) -> bool {
         // A bump is part of exploring: it is mapped, and the task backs off and turns by itself.
         true

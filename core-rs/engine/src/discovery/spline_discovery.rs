@@ -501,6 +501,22 @@ impl Task for SplineDiscoveryTask {
     }
 
 
+    fn observe(&mut self, ctx: &TaskContext) -> Result<(), TaskError> {
+        self.senses.update(ctx).map_err(|e| TaskError::Failed(format!("robot map: {e}")))
+    }
+
+    fn resumed(&mut self, _ctx: &TaskContext) {
+        // The plan and the backtrack trail belong to where the robot was; the stall guard's clock
+        // must not count the time spent docked and charging.
+        if !matches!(self.phase, Phase::Done(_)) {
+            self.phase = Phase::Plan;
+        }
+        self.trail.clear();
+        self.progress_ms = None;
+        self.escapes_since_progress = 0;
+        self.last_was_collision = false;
+    }
+
     fn handles_contacts(&self) -> bool {
         // A bump is part of exploring: it is mapped, and the task backs off and turns by itself.
         true

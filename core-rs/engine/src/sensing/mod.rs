@@ -9,6 +9,9 @@ pub use senses::Senses;
 
 use crate::config::Config;
 use crate::geometry::Pose;
+use crate::maps::exploration::ExplorationMap;
+use crate::power::BatteryView;
+use emss_oi::OiMode;
 
 /// What a task sees each tick. Built by the Core; construct with [`TaskContext::new`] and set the
 /// fields you have, so fields added later do not break callers.
@@ -30,6 +33,17 @@ pub struct TaskContext<'a> {
     pub emergency_stop: bool,
     /// Joystick yoke (x = left/right, y = forward/back), each in [-1, 1], when the joystick is active.
     pub joystick: Option<(f64, f64)>,
+    /// Packet 17 as the robot's omnidirectional IR receiver has it (255: nothing received).
+    pub ir_byte: u8,
+    /// The OI mode the robot last reported (packet 35), `None` before it did.
+    pub oi_mode: Option<OiMode>,
+    /// The battery packets, once they arrived (packet 34's Home Base bit included).
+    pub battery: Option<BatteryView>,
+    /// Where the Home Base's emitter stands in the robot's frame (beams along the heading): the
+    /// `home_base.pose` setting, or where the robot learnt it by starting on the contacts.
+    pub home_base: Option<Pose>,
+    /// The Core's own robot map (fed every frame whatever drives), for tasks that plan on it.
+    pub robot_map: Option<&'a ExplorationMap>,
     pub settings: &'a Config,
 }
 
@@ -45,12 +59,22 @@ impl<'a> TaskContext<'a> {
             wheel_drop: false,
             emergency_stop: false,
             joystick: None,
+            ir_byte: 255,
+            oi_mode: None,
+            battery: None,
+            home_base: None,
+            robot_map: None,
             settings,
         }
     }
 
     pub fn bumped(&self) -> bool {
         self.bump_left || self.bump_right
+    }
+
+    /// Packet 34 says the robot sits on the Home Base's charging contacts.
+    pub fn on_home_base(&self) -> bool {
+        self.battery.is_some_and(|b| b.on_home_base)
     }
 }
 

@@ -40,6 +40,18 @@ pub enum TaskError {
     Failed(String),
 }
 
+/// What a task may ask of the Core beyond wheel speeds (collected after each tick, carried out by the
+/// Core in the same tick). Tasks still never talk to the robot themselves.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum TaskRequest {
+    /// Take control of the robot again (Safe, or Full if the Core runs in Full): leaves the Passive
+    /// mode the robot drops to on the Home Base's contacts, which stops its charging.
+    TakeControl,
+    /// The robot is where `pose` says (it sits on the Home Base, whose pose is known): the tracked
+    /// pose becomes `pose`, wiping out the drift since the last anchor. The maps keep their frame.
+    Reanchor(crate::geometry::Pose),
+}
+
 /// A schedulable action (report 5.3.7). `tick` is called once per task-manager tick while the
 /// task runs; returning an error (or panicking) marks it Failed and stops the robot.
 pub trait Task {
@@ -63,6 +75,29 @@ pub trait Task {
     fn handles_contacts(&self) -> bool {
         false
     }
+    /// True for a task that drives onto the Home Base on purpose (the Dock task, the mission): the
+    /// robot dropping to Passive on the contacts is then its success, not a loss of control that
+    /// latches an emergency stop.
+    fn expects_dock(&self) -> bool {
+        false
+    }
+    /// The user asked to dock now ("Dock now"); true when this task takes care of it (the mission
+    /// goes home, charges and carries on).
+    fn dock_now(&mut self) -> bool {
+        false
+    }
+    /// Requests for the Core made during the last tick (drained by the Task Manager after each).
+    fn take_requests(&mut self) -> Vec<TaskRequest> {
+        Vec::new()
+    }
+    /// A task that wraps this one (the mission) takes the wheels for a while: this task is not
+    /// ticked until `resumed`, but sees every tick through `observe` (to keep its map growing).
+    fn observe(&mut self, _ctx: &TaskContext) -> Result<(), TaskError> {
+        Ok(())
+    }
+    /// The wheels come back after a pause: the robot may be anywhere, so drop any plan in progress
+    /// and restart the clocks that measure progress.
+    fn resumed(&mut self, _ctx: &TaskContext) {}
 }
 
 #[cfg_attr(feature = "ts", derive(ts_rs::TS))]
@@ -139,6 +174,8 @@ pub struct TaskManager {
     log: Vec<String>,
     /// Set when a task just ended so the next `tick` commands a stop exactly once.
     stop_pending: bool,
+    /// The running task's requests of the last tick, for the Core.
+    requests: Vec<TaskRequest>,
 }
 
 const ZERO: WheelSpeeds = WheelSpeeds { left_mm_s: 0.0, right_mm_s: 0.0 };
@@ -227,6 +264,16 @@ impl TaskManager {
             .any(|e| e.state == TaskState::Running && e.task.handles_contacts())
     }
 
+    /// Whether the running task drives onto the Home Base on purpose (`Task::expects_dock`).
+    pub fn running_expects_dock(&self) -> bool {
+        self.entries.iter().any(|e| e.state == TaskState::Running && e.task.expects_dock())
+    }
+
+    /// Passes "Dock now" to the running task; false when none runs or it cannot.
+    pub fn dock_now(&mut self) -> bool {
+        self.entries.iter_mut().find(|e| e.state == TaskState::Running).is_some_and(|e| e.task.dock_now())
+    }
+
     /// Id and name of the running task, for log lines.
     pub fn running_name(&self) -> Option<(TaskId, String)> {
         self.entries
@@ -269,6 +316,11 @@ impl TaskManager {
         serde_json::to_string(&self.list()).unwrap_or_else(|_| "[]".into())
     }
 
+    /// The running task's requests since the last call.
+    pub fn take_requests(&mut self) -> Vec<TaskRequest> {
+        std::mem::take(&mut self.requests)
+    }
+
     /// Log lines since the last call.
     pub fn take_log(&mut self) -> Vec<String> {
         std::mem::take(&mut self.log)
@@ -295,6 +347,7 @@ impl TaskManager {
         self.stop_pending = false;
         // A panicking task must not take the Core down (natively; a wasm build aborts on panic).
         let result = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| e.task.tick(ctx)));
+        self.requests.extend(e.task.take_requests());
         let outcome = match result {
             Ok(Ok(step)) => Ok(step),
             Ok(Err(err)) => Err(err.to_string()),

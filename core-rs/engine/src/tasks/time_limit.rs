@@ -76,6 +76,26 @@ impl Task for TimeLimited {
         self.inner.interrupted();
     }
 
+    fn expects_dock(&self) -> bool {
+        self.inner.expects_dock()
+    }
+
+    fn dock_now(&mut self) -> bool {
+        self.inner.dock_now()
+    }
+
+    fn take_requests(&mut self) -> Vec<super::TaskRequest> {
+        self.inner.take_requests()
+    }
+
+    fn observe(&mut self, ctx: &TaskContext) -> Result<(), TaskError> {
+        self.inner.observe(ctx)
+    }
+
+    fn resumed(&mut self, ctx: &TaskContext) {
+        self.inner.resumed(ctx)
+    }
+
     fn exploration_map(&self) -> Option<&ExplorationMap> {
         self.inner.exploration_map()
     }
