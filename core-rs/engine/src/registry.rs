@@ -12,6 +12,7 @@ use crate::tasks::spline_navigation::SplineNavigationTask;
 use crate::tasks::straight_path::StraightPathMoveTask;
 use crate::tasks::test_move::{Pattern, TestMoveTask, PATTERN_NAMES};
 use crate::tasks::weighted::WeightedTask;
+use crate::mission::{DockTask, MissionTask};
 use crate::tasks::{Task, TaskError};
 use crate::config::{keys, Config, FloatKey};
 use nalgebra::Vector2;
@@ -118,6 +119,24 @@ pub static TASKS: &[TaskSpec] = &[
             ParamSpec { name: "max_s", unit: "s", kind: MAX_S, default: "0", default_setting: None, description: "Stop after this long (0 = until no frontier is reachable)" },
             ParamSpec { name: "choice", unit: "", kind: ParamKind::Choice { choices: &["nearest", "best"] }, default: "nearest", default_setting: None, description: "nearest: shortest path first; best: size / (path + 1 m)" },
             ParamSpec { name: "speed_mm_s", unit: "mm/s", kind: SPEED, default: "", default_setting: Some(keys::NAV_TARGET_SPEED_MM_S), description: "Driving speed" },
+        ],
+    },
+    TaskSpec {
+        name: "dock",
+        report_section: "3.5 (issue 11)",
+        description: "Go home onto the Home Base: the way back on the robot's map, then home on its beams; re-anchors the tracked pose on the contacts",
+        handles_contacts: true,
+        params: &[],
+    },
+    TaskSpec {
+        name: "mission",
+        report_section: "glossary, 3.5 (issue 11)",
+        description: "Explore, go home when the battery says so, charge, carry on; dock and charge when done",
+        handles_contacts: true,
+        params: &[
+            ParamSpec { name: "explore", unit: "", kind: ParamKind::Choice { choices: &["spline-discovery", "frontier"] }, default: "spline-discovery", default_setting: None, description: "The exploration task the mission runs" },
+            ParamSpec { name: "passes", unit: "", kind: ParamKind::Number { min: 0.0, max: 1000.0 }, default: "1", default_setting: None, description: "Exploration passes, each a fresh run after charging (0 = until stopped)" },
+            ParamSpec { name: "max_s", unit: "s", kind: MAX_S, default: "0", default_setting: None, description: "Stop the mission after this long (0 = until done)" },
         ],
     },
     TaskSpec {
@@ -287,6 +306,18 @@ pub fn build(name: &str, params: &[(String, String)], nav: &[Vector2<f64>], sett
             Box::new(TimeLimited::new(Box::new(FrontierTask::new(s)?), p.required("max_s")?))
         }
         "weighted" => Box::new(WeightedTask::new(p.points("nav", nav)?)?),
+        "dock" => Box::new(DockTask::new()),
+        "mission" => {
+            let explore = p.choice("explore")?;
+            let passes = p.required("passes")?;
+            if passes.fract() != 0.0 {
+                return Err(TaskError::BadParameter { name: "passes".into(), value: passes.to_string(), allowed: "a whole number 0–1000".into() });
+            }
+            let config = settings.clone();
+            // Each pass is a fresh exploration built as the registry builds it, with its defaults.
+            let make: crate::mission::mission::ExploreFactory = Box::new(move || build(&explore, &[], &[], &config));
+            Box::new(TimeLimited::new(Box::new(MissionTask::new(make, passes as u32)?), p.required("max_s")?))
+        }
         other => return Err(TaskError::UnknownTask { name: other.into(), known: known_tasks() }),
     })
 }

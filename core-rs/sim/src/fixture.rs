@@ -42,9 +42,23 @@ pub struct ClosedLoopBuilder {
     noise: bool,
     settings: Option<serde_json::Map<String, serde_json::Value>>,
     tracker: Option<TrackerKind>,
+    dock: Option<Pose>,
+    battery_mah: Option<f64>,
 }
 
 impl ClosedLoopBuilder {
+    /// A Home Base on the floor: its emitter, beams along the heading (default: none).
+    pub fn dock(mut self, dock: Option<Pose>) -> Self {
+        self.dock = dock;
+        self
+    }
+
+    /// The charge the emulated battery starts with, mAh (default: the emulator's).
+    pub fn battery_mah(mut self, mah: f64) -> Self {
+        self.battery_mah = Some(mah);
+        self
+    }
+
     /// The physical map (default: the emulator's test room).
     pub fn map(mut self, map: PhysicalMap) -> Self {
         self.map = Some(map);
@@ -92,7 +106,15 @@ impl ClosedLoopBuilder {
 
     /// The emulator first (a bad map or start pose is its error), then the Core. Not connected yet.
     pub fn build(self) -> Result<ClosedLoop, FixtureError> {
-        let config = EmulatorConfig { start: self.start, seed: self.seed, noise: self.noise, ..EmulatorConfig::default() };
+        let defaults = EmulatorConfig::default();
+        let config = EmulatorConfig {
+            start: self.start,
+            seed: self.seed,
+            noise: self.noise,
+            dock: self.dock,
+            initial_charge_mah: self.battery_mah.unwrap_or(defaults.initial_charge_mah),
+            ..defaults
+        };
         let map = self.map.clone().unwrap_or_else(PhysicalMap::test_room);
         let emu = EmulatedCreate::new(map, config)?;
         let core = self.core()?;
@@ -122,6 +144,8 @@ impl ClosedLoop {
             noise: false,
             settings: None,
             tracker: None,
+            dock: None,
+            battery_mah: None,
         }
     }
 

@@ -24,6 +24,9 @@ const EVAL_CELL_MM: f64 = 50.0;
 /// 10°) since the last kept one; the scorer interpolates between them.
 const TRAIL_STEP_MM: f64 = 20.0;
 
+/// A full Create battery, mAh (the `--battery-mah` default and limit).
+pub const BATTERY_CAPACITY_MAH: f64 = 3000.0;
+
 /// The body radius the overlap check uses, with half a millimetre of slack for contact.
 const OVERLAP_RADIUS_MM: f64 = 165.0 - 0.5;
 
@@ -54,6 +57,10 @@ pub struct RunOptions {
     pub max_sim_s: f64,
     /// Extra settings `key=value` (schema keys or the report's names).
     pub settings: Vec<(String, String)>,
+    /// The emulator's Home Base (its emitter, beams along the heading), if any.
+    pub dock: Option<Pose>,
+    /// The charge the run starts with, mAh (`None`: full).
+    pub battery_mah: Option<f64>,
 }
 
 impl RunOptions {
@@ -67,6 +74,8 @@ impl RunOptions {
             noise: false,
             max_sim_s: 600.0,
             settings: Vec::new(),
+            dock: None,
+            battery_mah: None,
         }
     }
 }
@@ -79,17 +88,22 @@ pub struct TraceRow {
     pub odo_pose: Pose,
     pub left_mm_s: f64,
     pub right_mm_s: f64,
+    pub battery_mah: f64,
+    /// Packet 34's bits: 1 internal charger, 2 Home Base.
+    pub charging_sources: u8,
+    pub oi_mode: u8,
 }
 
 pub const TRACE_HEADER: &str =
-    "t_ms,true_x_mm,true_y_mm,true_heading_deg,odo_x_mm,odo_y_mm,odo_heading_deg,left_mm_s,right_mm_s";
+    "t_ms,true_x_mm,true_y_mm,true_heading_deg,odo_x_mm,odo_y_mm,odo_heading_deg,left_mm_s,right_mm_s,battery_mah,charging_sources,oi_mode";
 
 impl TraceRow {
     pub fn to_csv(&self) -> String {
         let (t, o) = (self.true_pose, self.odo_pose);
         format!(
-            "{:.0},{:.2},{:.2},{:.3},{:.2},{:.2},{:.3},{:.1},{:.1}",
-            self.t_ms, t.x_mm, t.y_mm, t.heading_deg, o.x_mm, o.y_mm, o.heading_deg, self.left_mm_s, self.right_mm_s
+            "{:.0},{:.2},{:.2},{:.3},{:.2},{:.2},{:.3},{:.1},{:.1},{:.1},{},{}",
+            self.t_ms, t.x_mm, t.y_mm, t.heading_deg, o.x_mm, o.y_mm, o.heading_deg, self.left_mm_s, self.right_mm_s,
+            self.battery_mah, self.charging_sources, self.oi_mode
         )
     }
 }
@@ -126,6 +140,31 @@ pub struct RunResult {
     pub robot_map: Option<ExplorationMap>,
     #[serde(skip)]
     pub odo_trail: Vec<Pose>,
+    /// Runs with a Home Base or a battery to watch (missions, docking): what kept the robot alive.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub sustain: Option<SustainFigures>,
+}
+
+/// The self-sustaining figures of a run (issue 11 §5), judged from the emulator's truth.
+#[derive(Debug, Clone, Default, Serialize)]
+pub struct SustainFigures {
+    /// Arrivals on the contacts (the emulator's contact state), and whether the run ended docked.
+    pub docks: u32,
+    pub docked: bool,
+    /// Approaches the Core's docking made (from the task's figures).
+    pub dock_attempts: u64,
+    /// The battery ran out off the base.
+    pub strandings: u32,
+    /// Times the robot went over a drop.
+    pub falls: u32,
+    /// Times charging started (packet 21 leaving Not charging).
+    pub charge_cycles: u32,
+    pub battery_min_percent: f64,
+    pub time_charging_s: f64,
+    /// True against tracked pose a moment after each dock (once the Core re-anchored), mm and deg.
+    pub pose_error_after_dock: Vec<(f64, f64)>,
+    /// Swept coverage after 2 h of simulated time, when the run lasted that long.
+    pub swept_coverage_2h: Option<f64>,
 }
 
 /// Runs one task to its end (or `max_sim_s`). `on_step` sees every step (for the trace).
@@ -165,11 +204,14 @@ pub fn run_on_map(map: PhysicalMap, opts: &RunOptions, on_step: &mut dyn FnMut(&
         pts
     };
 
+    let eval_map = opts.dock.is_some().then(|| map.clone());
     let built = ClosedLoop::at(opts.start)
         .map(map)
         .seed(opts.seed)
         .noise(opts.noise)
         .settings(serde_json::Value::Object(settings))
+        .dock(opts.dock)
+        .battery_mah(opts.battery_mah.unwrap_or(BATTERY_CAPACITY_MAH))
         .build();
     let mut lp = match built {
         Ok(lp) => lp,
@@ -194,10 +236,56 @@ pub fn run_on_map(map: PhysicalMap, opts: &RunOptions, on_step: &mut dyn FnMut(&
             trail.push(p);
         }
     };
+    let watch_power = opts.dock.is_some() || opts.battery_mah.is_some();
+    let mut sustain = SustainFigures { battery_min_percent: 100.0, ..SustainFigures::default() };
+    let mut was_docked = lp.emu.state().docked;
+    let mut was_charging = false;
+    let mut was_fallen = false;
+    let mut was_empty = false;
+    let mut check_pose_at: Option<f64> = None;
+    let mut coverage_2h_trail: Option<usize> = None;
     lp.run_until(opts.max_sim_s * 1000.0, |lp| {
         let (emu, core) = (&lp.emu, &lp.core);
         let truth = emu.true_pose();
         let cmd = core.controller().last_output();
+        let st = emu.state();
+        let charging = st.charging_state != emss_oi::ChargingState::NotCharging;
+        if watch_power {
+            let docked = st.docked;
+            if docked && !was_docked {
+                sustain.docks += 1;
+                check_pose_at = Some(lp.t_ms + 1000.0);
+            }
+            was_docked = docked;
+            if charging && !was_charging {
+                sustain.charge_cycles += 1;
+            }
+            if charging {
+                sustain.time_charging_s += STEP_MS / 1000.0;
+            }
+            let fallen = st.fallen;
+            if fallen && !was_fallen {
+                sustain.falls += 1;
+            }
+            was_fallen = fallen;
+            let empty = st.battery_charge_mah <= 0.0;
+            if empty && !was_empty && !docked {
+                sustain.strandings += 1;
+            }
+            was_empty = empty;
+            sustain.battery_min_percent = sustain.battery_min_percent.min(st.battery_charge_mah / st.battery_capacity_mah * 100.0);
+            if check_pose_at.is_some_and(|t| lp.t_ms >= t) {
+                check_pose_at = None;
+                let odo = core.pose();
+                let d = (truth.x_mm - odo.x_mm).hypot(truth.y_mm - odo.y_mm);
+                let a = emss_engine::geometry::normalize_deg(truth.heading_deg - odo.heading_deg).abs();
+                sustain.pose_error_after_dock.push((d, a));
+            }
+            if coverage_2h_trail.is_none() && lp.t_ms >= 7_200_000.0 {
+                coverage_2h_trail = Some(true_trail.len());
+            }
+        }
+        was_charging = charging;
         max_cmd = max_cmd.max(cmd.left_mm_s.abs()).max(cmd.right_mm_s.abs());
         if emu.map().disc_collides(truth.x_mm, truth.y_mm, OVERLAP_RADIUS_MM) {
             overlap_steps += 1;
@@ -205,7 +293,16 @@ pub fn run_on_map(map: PhysicalMap, opts: &RunOptions, on_step: &mut dyn FnMut(&
         for (m, p) in nav_min.iter_mut().zip(&nav_points) {
             *m = m.min((Vector2::new(truth.x_mm, truth.y_mm) - p).norm());
         }
-        on_step(&TraceRow { t_ms: lp.t_ms, true_pose: truth, odo_pose: core.pose(), left_mm_s: cmd.left_mm_s, right_mm_s: cmd.right_mm_s });
+        on_step(&TraceRow {
+            t_ms: lp.t_ms,
+            true_pose: truth,
+            odo_pose: core.pose(),
+            left_mm_s: cmd.left_mm_s,
+            right_mm_s: cmd.right_mm_s,
+            battery_mah: st.battery_charge_mah,
+            charging_sources: u8::from(st.internal_charger_available) | (u8::from(st.home_base_available) << 1),
+            oi_mode: st.mode.code(),
+        });
         keep(&mut true_trail, truth);
         keep(&mut odo_trail, core.pose());
 
@@ -216,7 +313,16 @@ pub fn run_on_map(map: PhysicalMap, opts: &RunOptions, on_step: &mut dyn FnMut(&
     for _ in 0..4 {
         lp.step();
     }
+    if check_pose_at.is_some() {
+        // Docked just before the end: let the re-anchor land, then measure.
+        lp.run_ms(1000.0, |_| {});
+        let (truth, odo) = (lp.emu.true_pose(), lp.core.pose());
+        let d = (truth.x_mm - odo.x_mm).hypot(truth.y_mm - odo.y_mm);
+        let a = emss_engine::geometry::normalize_deg(truth.heading_deg - odo.heading_deg).abs();
+        sustain.pose_error_after_dock.push((d, a));
+    }
     let ClosedLoop { emu, core, t_ms, .. } = lp;
+    sustain.docked = emu.state().docked;
     true_trail.push(emu.true_pose());
     odo_trail.push(core.pose());
     let figures = core.tasks().figures(id).unwrap_or(serde_json::Value::Null);
@@ -235,6 +341,16 @@ pub fn run_on_map(map: PhysicalMap, opts: &RunOptions, on_step: &mut dyn FnMut(&
     let exploration = robot_map
         .as_ref()
         .map(|m| exploration_figures(emu.map(), opts.start, odom_start, m, &true_trail, radius, EVAL_CELL_MM));
+    if let (Some(n), Some(m), Some(world)) = (coverage_2h_trail, robot_map.as_ref(), eval_map.as_ref()) {
+        // The sweep after 2 h: the true path up to then, scored as the whole run is.
+        let f = exploration_figures(world, opts.start, odom_start, m, &true_trail[..n.max(1)], radius, EVAL_CELL_MM);
+        sustain.swept_coverage_2h = Some(f.swept_coverage);
+    }
+    sustain.dock_attempts = figures
+        .get("dock_attempts")
+        .or_else(|| figures.get("attempts"))
+        .and_then(|v| v.as_u64())
+        .unwrap_or(0);
     Ok(RunResult {
         task: opts.task.clone(),
         finished: state == TaskState::Finished,
@@ -253,6 +369,7 @@ pub fn run_on_map(map: PhysicalMap, opts: &RunOptions, on_step: &mut dyn FnMut(&
         exploration,
         robot_map,
         odo_trail,
+        sustain: watch_power.then_some(sustain),
     })
 }
 

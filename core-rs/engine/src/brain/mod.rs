@@ -341,6 +341,7 @@ impl Core {
         self.carry_out_task_requests();
         // Asked after the task's tick: a task that just ended no longer shields its contacts.
         let task_handles_contacts = task_speeds.is_some() && self.tasks.running_handles_contacts();
+        let sensors = SafetyInput { ir_range_mm: self.ir_range_mm_for_safety(), ..sensors };
         let out = self.controller.tick(&ControlInput {
             dt_ms,
             distance_mm: since.distance_mm,
@@ -423,6 +424,18 @@ impl Core {
         self.tasks.move_to(id, 0);
         self.tasks.start();
         Ok(())
+    }
+
+    /// The range finder's reading for the safety filter: none while a docking task homes inside the
+    /// base's force field, where what it sees is the base it is meant to touch (the task and the map
+    /// still get the reading).
+    fn ir_range_mm_for_safety(&self) -> Option<f64> {
+        let field = self.received[17] && crate::mission::beams::Beams::from_ir_byte(self.sensors.ir_byte).field;
+        if field && self.tasks.running_homing_on_base() {
+            None
+        } else {
+            self.ir_range_mm
+        }
     }
 
     /// The dead-man: a joystick deflection not repeated within `MANUAL_DEADMAN_MS` is dropped.

@@ -4,3 +4,9 @@
 //! charges and carries on.
 
 pub mod beams;
+pub mod dock;
+pub mod mission;
+pub mod route;
+
+pub use dock::DockTask;
+pub use mission::{MissionPhase, MissionTask};

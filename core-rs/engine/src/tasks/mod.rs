@@ -81,6 +81,12 @@ pub trait Task {
     fn expects_dock(&self) -> bool {
         false
     }
+    /// True while the task drives onto the Home Base itself (homing on its beams): inside the force
+    /// field the range finder sees the base, so the Core does not hold the robot back at the IR buffer
+    /// (bumps still count).
+    fn homing_on_base(&self) -> bool {
+        false
+    }
     /// The user asked to dock now ("Dock now"); true when this task takes care of it (the mission
     /// goes home, charges and carries on).
     fn dock_now(&mut self) -> bool {
@@ -267,6 +273,11 @@ impl TaskManager {
     /// Whether the running task drives onto the Home Base on purpose (`Task::expects_dock`).
     pub fn running_expects_dock(&self) -> bool {
         self.entries.iter().any(|e| e.state == TaskState::Running && e.task.expects_dock())
+    }
+
+    /// Whether the running task homes onto the Home Base right now (`Task::homing_on_base`).
+    pub fn running_homing_on_base(&self) -> bool {
+        self.entries.iter().any(|e| e.state == TaskState::Running && e.task.homing_on_base())
     }
 
     /// Passes "Dock now" to the running task; false when none runs or it cannot.

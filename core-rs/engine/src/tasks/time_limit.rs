@@ -80,6 +80,10 @@ impl Task for TimeLimited {
         self.inner.expects_dock()
     }
 
+    fn homing_on_base(&self) -> bool {
+        self.inner.homing_on_base()
+    }
+
     fn dock_now(&mut self) -> bool {
         self.inner.dock_now()
     }

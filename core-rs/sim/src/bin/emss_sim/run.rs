@@ -8,7 +8,7 @@ use std::io::Write;
 
 pub const USAGE: &str = "emss-sim run --map <png> --mm-per-px <n> --start <x_mm>,<y_mm>,<heading_deg> --task <name> \
 [--param key=value …] [--nav <x_mm>,<y_mm>;…] [--seed <n>] [--noise on|off] [--max-sim-s <s>] \
-[--set setting=value …] [--trace <file.csv>] [--map-out <file.png>] --json";
+[--set setting=value …] [--dock <x_mm>,<y_mm>,<heading_deg>] [--battery-mah <n>] [--trace <file.csv>] [--map-out <file.png>] --json";
 
 fn fail(msg: &str) -> i32 {
     eprintln!("emss-sim run: {msg}");
@@ -37,6 +37,8 @@ pub fn main(args: &[String]) -> i32 {
     let mut trace: Option<String> = None;
     let mut map_out: Option<String> = None;
     let mut json = false;
+    let mut dock: Option<String> = None;
+    let mut battery_mah: Option<f64> = None;
     let mut i = 0;
     while i < args.len() {
         let flag = args[i].as_str();
@@ -91,6 +93,16 @@ pub fn main(args: &[String]) -> i32 {
                 .filter(|v| v.is_finite() && *v > 0.0 && *v <= 86_400.0)
                 .map(|v| max_sim_s = v)
                 .ok_or_else(|| format!("--max-sim-s {value:?} is outside the allowed range (0, 86400] s")),
+            "--dock" => {
+                dock = Some(value);
+                Ok(())
+            }
+            "--battery-mah" => value
+                .parse::<f64>()
+                .ok()
+                .filter(|v| v.is_finite() && (0.0..=headless::BATTERY_CAPACITY_MAH).contains(v))
+                .map(|v| battery_mah = Some(v))
+                .ok_or_else(|| format!("--battery-mah {value:?} is outside the allowed range [0, {}] mAh", headless::BATTERY_CAPACITY_MAH)),
             "--trace" => {
                 trace = Some(value);
                 Ok(())
@@ -132,6 +144,13 @@ pub fn main(args: &[String]) -> i32 {
     opts.seed = seed;
     opts.noise = noise;
     opts.max_sim_s = max_sim_s;
+    if let Some(d) = &dock {
+        match headless::parse_start(d) {
+            Ok(p) => opts.dock = Some(p),
+            Err(_) => return fail(&format!("--dock {d:?} is not x_mm,y_mm,heading_deg (three finite numbers): the Home Base's emitter, beams along the heading")),
+        }
+    }
+    opts.battery_mah = battery_mah;
 
     let mut trace_out = match &trace {
         Some(path) => match std::fs::File::create(path) {

@@ -1,0 +1,375 @@
+//! The Dock task: from wherever the robot is onto the Home Base's contacts.
+//!
+//! 1. **Route**: along a path planned on the Core's robot map to an approach point `APPROACH_MM` in
+//!    front of the base the robot remembers (its own frame; drift makes that approximate).
+//! 2. **Home** on the beams: red alone says the robot is on the base's left, green alone on its right,
+//!    both mean the centre line, the force field means close. The robot steers for the emitter it
+//!    believes in, turned toward the centre line while off it; on the centre line the believed emitter
+//!    is moved onto the line through the robot, so drift in the remembered position fades as it homes.
+//!    Slow onto the base; success is packet 34's Home Base bit (never a guess from the pose).
+//! 3. **Search** when the beams are not where the map says: turn on the spot at the approach point,
+//!    then at wider spots around the base.
+//! 4. A bump or losing the beams close in spoils an approach: back off and home again, at most
+//!    `dock.max_attempts` times; then fail with the reason (the Task Manager stops the robot).
+//!
+//! Docked, the task asks the Core to re-anchor the tracked pose to the base's docked pose: each dock
+//! wipes out the drift since the last one, and the maps keep their frame.
+
+use super::beams::Beams;
+use super::route::{Route, RouteStep};
+use crate::config::keys;
+use crate::discovery::planner::Work;
+use crate::geometry::{forward, heading_difference_deg, heading_of, normalize_deg, Pose};
+use crate::kinematics::WheelSpeeds;
+use crate::motion::wheels_for;
+use crate::tasks::{Task, TaskContext, TaskError, TaskRequest, TaskStep};
+use nalgebra::Vector2;
+
+/// The approach point's distance in front of the emitter, mm: inside the buoys' 2.5 m, outside the
+/// force field, with room to turn.
+pub const APPROACH_MM: f64 = 1000.0;
+/// The robot's centre on the contacts, in front of the emitter (as `brain::HOME_BASE_CONTACT_OFFSET_MM`).
+const CONTACT_MM: f64 = 200.0;
+/// Heading offset toward the centre line while only one buoy is received, degrees.
+const SIDE_CORRECTION_DEG: f64 = 35.0;
+/// Turn-rate gain, (deg/s) per degree of heading error, and its limit.
+const TURN_GAIN_PER_S: f64 = 2.5;
+const MAX_TURN_DEG_S: f64 = 60.0;
+/// Heading error beyond which the robot turns on the spot first.
+const TURN_IN_PLACE_DEG: f64 = 50.0;
+/// Share of the lateral offset removed from the believed emitter per centred frame.
+const LINE_CORRECTION: f64 = 0.15;
+/// Beams lost this long while homing: search.
+const LOST_MS: f64 = 2500.0;
+/// Back off after a bump, ms at mm/s (about 300 mm).
+const BACKOFF_MS: f64 = 2500.0;
+const BACKOFF_MM_S: f64 = 120.0;
+/// Each approach may take this long before it counts as a miss, ms.
+const APPROACH_TIMEOUT_MS: f64 = 90_000.0;
+/// Longest wait on the contacts for the robot's drop to Passive, ms.
+const SETTLE_MS: f64 = 1000.0;
+/// Spots searched around the base: (ahead of the emitter mm, to its left mm).
+const SEARCH_SPOTS: [(f64, f64); 5] = [(1000.0, 0.0), (1500.0, 700.0), (1500.0, -700.0), (2000.0, 0.0), (600.0, 0.0)];
+const ROUTE_SPEED_MM_S: f64 = 200.0;
+/// Planning work per tick (cell expansions, see `planner::Work`).
+const PLAN_BUDGET: u64 = 20_000;
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum DockPhase {
+    Route,
+    Home,
+    Search,
+    BackOff,
+    Docked,
+    Failed,
+}
+
+impl DockPhase {
+    pub fn name(self) -> &'static str {
+        match self {
+            DockPhase::Route => "returning",
+            DockPhase::Home => "homing",
+            DockPhase::Search => "searching",
+            DockPhase::BackOff => "backing off",
+            DockPhase::Docked => "docked",
+            DockPhase::Failed => "failed",
+        }
+    }
+}
+
+enum State {
+    Start,
+    Route(Route),
+    Home { lost_ms: f64, started_ms: f64 },
+    /// Turning on the spot at search spot `spot` (or driving there first).
+    Search { spot: usize, route: Option<Route>, turned_deg: f64, last_heading: f64 },
+    BackOff { left_ms: f64 },
+    Docked { since_ms: f64 },
+    Failed(String),
+}
+
+pub struct DockTask {
+    state: State,
+    /// Where the robot believes the emitter is; moved onto the centre line while homing.
+    emitter: Option<Vector2<f64>>,
+    base: Option<Pose>,
+    pub attempts: u32,
+    bumps: u32,
+    searches: u32,
+    max_attempts: u32,
+    /// Set once the re-anchor request went out.
+    anchored: bool,
+    requests: Vec<TaskRequest>,
+    route_mm: f64,
+}
+
+impl Default for DockTask {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+impl DockTask {
+    pub fn new() -> Self {
+        DockTask {
+            state: State::Start,
+            emitter: None,
+            base: None,
+            attempts: 0,
+            bumps: 0,
+            searches: 0,
+            max_attempts: 5,
+            anchored: false,
+            requests: Vec::new(),
+            route_mm: 0.0,
+        }
+    }
+
+    pub fn phase(&self) -> DockPhase {
+        match self.state {
+            State::Start | State::Route(_) => DockPhase::Route,
+            State::Home { .. } => DockPhase::Home,
+            State::Search { .. } => DockPhase::Search,
+            State::BackOff { .. } => DockPhase::BackOff,
+            State::Docked { .. } => DockPhase::Docked,
+            State::Failed(_) => DockPhase::Failed,
+        }
+    }
+
+    pub fn failure(&self) -> Option<&str> {
+        match &self.state {
+            State::Failed(r) => Some(r),
+            _ => None,
+        }
+    }
+
+    fn spot(base: Pose, (ahead, left): (f64, f64)) -> Vector2<f64> {
+        let e = Vector2::new(base.x_mm, base.y_mm);
+        e + forward(base.heading_deg) * ahead + crate::geometry::left_of(base.heading_deg) * left
+    }
+
+    /// A spoiled approach: back off and try again, or fail when the attempts are used up.
+    fn miss(&mut self, why: &str) -> State {
+        if self.attempts >= self.max_attempts {
+            State::Failed(format!("{why}; gave up after {} approaches (dock.max_attempts)", self.attempts))
+        } else {
+            State::BackOff { left_ms: BACKOFF_MS }
+        }
+    }
+
+    /// Beam homing for one tick.
+    fn home(&mut self, ctx: &TaskContext, beams: Beams) -> WheelSpeeds {
+        let base = self.base.unwrap_or_default();
+        let pos = Vector2::new(ctx.pose.x_mm, ctx.pose.y_mm);
+        let line_deg = normalize_deg(base.heading_deg + 180.0);
+        let emitter = self.emitter.get_or_insert(Vector2::new(base.x_mm, base.y_mm));
+        if beams.centred() {
+            // The robot is on the centre line: the emitter lies straight down the line from here.
+            let along = forward(line_deg);
+            let to = *emitter - pos;
+            let lateral = to - along * to.dot(&along);
+            *emitter -= lateral * LINE_CORRECTION;
+        }
+        let to = *emitter - pos;
+        let dist = to.norm();
+        let mut desired = heading_of(to);
+        if dist > CONTACT_MM + 150.0 {
+            desired += f64::from(beams.side()) * SIDE_CORRECTION_DEG;
+        }
+        let err = heading_difference_deg(ctx.pose.heading_deg, desired);
+        let speed = ctx.settings.f64(keys::DOCK_SPEED_MM_S);
+        let v = if err.abs() > TURN_IN_PLACE_DEG { 0.0 } else if beams.field { speed * 0.75 } else { speed };
+        let turn = (err * TURN_GAIN_PER_S).clamp(-MAX_TURN_DEG_S, MAX_TURN_DEG_S);
+        let wheel_base = 2.0 * ctx.settings.f64(keys::ROBOT_WHEEL_OFFSET_MM);
+        if v == 0.0 {
+            let w = (turn.abs().max(20.0) * turn.signum()).to_radians() * wheel_base / 2.0;
+            return WheelSpeeds { left_mm_s: -w, right_mm_s: w };
+        }
+        wheels_for(v, turn, wheel_base)
+    }
+
+    fn step(&mut self, ctx: &TaskContext, work: &mut Work) -> Result<TaskStep, TaskError> {
+        let beams = Beams::from_ir_byte(ctx.ir_byte);
+        if ctx.on_home_base() && !matches!(self.state, State::Failed(_)) {
+            if !self.anchored {
+                self.anchored = true;
+                if let Some(b) = self.base {
+                    let f = forward(b.heading_deg) * CONTACT_MM;
+                    self.requests.push(TaskRequest::Reanchor(Pose { x_mm: b.x_mm + f.x, y_mm: b.y_mm + f.y, heading_deg: normalize_deg(b.heading_deg + 180.0) }));
+                }
+            }
+            let since = match self.state {
+                State::Docked { since_ms } => since_ms,
+                _ => ctx.now_ms,
+            };
+            self.state = State::Docked { since_ms: since };
+            // A Create in Safe drops to Passive a moment after the contacts close; done once it has
+            // (or after `SETTLE_MS` in Full mode, which does not drop), so the drop is still ours.
+            let passive = matches!(ctx.oi_mode, Some(emss_oi::OiMode::Passive | emss_oi::OiMode::Off));
+            if passive || ctx.now_ms - since >= SETTLE_MS {
+                return Ok(TaskStep::Finished);
+            }
+            return Ok(TaskStep::Drive(WheelSpeeds::default()));
+        }
+        let pos = Vector2::new(ctx.pose.x_mm, ctx.pose.y_mm);
+        for _ in 0..3 {
+            let base = self.base.unwrap_or_default(); // set by `tick` before this runs
+            let emitter = self.emitter.unwrap_or(Vector2::new(base.x_mm, base.y_mm));
+            match &mut self.state {
+                State::Docked { .. } => return Ok(TaskStep::Finished),
+                State::Failed(r) => return Err(TaskError::Failed(r.clone())),
+                State::Start => {
+                    let close = (emitter - pos).norm() <= APPROACH_MM * 1.8;
+                    self.state = if beams.any() && close {
+                        self.attempts += 1;
+                        State::Home { lost_ms: 0.0, started_ms: ctx.now_ms }
+                    } else {
+                        State::Route(Route::new(Self::spot(base, SEARCH_SPOTS[0]), ROUTE_SPEED_MM_S, ctx.settings.f64(keys::ROBOT_RADIUS_MM)))
+                    };
+                }
+                State::Route(route) => {
+                    // Beams in view near the approach point: home at once.
+                    if beams.any() && (route.goal() - pos).norm() < 700.0 {
+                        self.route_mm += route.planned_mm;
+                        self.attempts += 1;
+                        self.state = State::Home { lost_ms: 0.0, started_ms: ctx.now_ms };
+                        continue;
+                    }
+                    match route.tick(ctx, work) {
+                        RouteStep::Drive(w) => return Ok(TaskStep::Drive(w)),
+                        RouteStep::Arrived => {
+                            self.route_mm += route.planned_mm;
+                            self.state = if beams.any() {
+                                self.attempts += 1;
+                                State::Home { lost_ms: 0.0, started_ms: ctx.now_ms }
+                            } else {
+                                self.searches += 1;
+                                State::Search { spot: 0, route: None, turned_deg: 0.0, last_heading: ctx.pose.heading_deg }
+                            };
+                        }
+                    }
+                }
+                State::Home { lost_ms, started_ms } => {
+                    if ctx.bumped() {
+                        self.bumps += 1;
+                        self.state = self.miss("bumped while homing on the beams");
+                        continue;
+                    }
+                    if ctx.now_ms - *started_ms > APPROACH_TIMEOUT_MS {
+                        self.state = self.miss("an approach took longer than 90 s");
+                        continue;
+                    }
+                    if beams.any() {
+                        *lost_ms = 0.0;
+                    } else {
+                        *lost_ms += ctx.dt_ms.max(1.0);
+                        if *lost_ms > LOST_MS {
+                            self.searches += 1;
+                            self.state = State::Search { spot: 0, route: None, turned_deg: 0.0, last_heading: ctx.pose.heading_deg };
+                            continue;
+                        }
+                    }
+                    return Ok(TaskStep::Drive(self.home(ctx, beams)));
+                }
+                State::BackOff { left_ms } => {
+                    if *left_ms > 0.0 {
+                        *left_ms -= ctx.dt_ms.max(1.0);
+                        return Ok(TaskStep::Drive(WheelSpeeds { left_mm_s: -BACKOFF_MM_S, right_mm_s: -BACKOFF_MM_S }));
+                    }
+                    self.attempts += 1;
+                    self.state = State::Home { lost_ms: 0.0, started_ms: ctx.now_ms };
+                }
+                State::Search { spot, route, turned_deg, last_heading } => {
+                    if beams.any() {
+                        self.attempts += 1;
+                        self.state = State::Home { lost_ms: 0.0, started_ms: ctx.now_ms };
+                        continue;
+                    }
+                    if let Some(r) = route {
+                        match r.tick(ctx, work) {
+                            RouteStep::Drive(w) => return Ok(TaskStep::Drive(w)),
+                            RouteStep::Arrived => {
+                                *route = None;
+                                *turned_deg = 0.0;
+                                *last_heading = ctx.pose.heading_deg;
+                            }
+                        }
+                    }
+                    *turned_deg += heading_difference_deg(*last_heading, ctx.pose.heading_deg).abs();
+                    *last_heading = ctx.pose.heading_deg;
+                    if *turned_deg < 360.0 {
+                        return Ok(TaskStep::Drive(WheelSpeeds { left_mm_s: -80.0, right_mm_s: 80.0 }));
+                    }
+                    *spot += 1;
+                    if *spot >= SEARCH_SPOTS.len() {
+                        self.state = State::Failed(format!(
+                            "no Home Base beams seen at {} spots around the base at ({:.0}, {:.0}) mm: is home_base.pose right, and the base powered?",
+                            SEARCH_SPOTS.len(), base.x_mm, base.y_mm
+                        ));
+                        continue;
+                    }
+                    *route = Some(Route::new(Self::spot(base, SEARCH_SPOTS[*spot]), ROUTE_SPEED_MM_S, ctx.settings.f64(keys::ROBOT_RADIUS_MM)));
+                    return Ok(TaskStep::Drive(WheelSpeeds::default()));
+                }
+            }
+        }
+        Ok(TaskStep::Drive(WheelSpeeds::default()))
+    }
+}
+
+impl Task for DockTask {
+    fn name(&self) -> &str {
+        "dock"
+    }
+
+    fn tick(&mut self, ctx: &TaskContext) -> Result<TaskStep, TaskError> {
+        if self.base.is_none() {
+            self.max_attempts = ctx.settings.i64(keys::DOCK_MAX_ATTEMPTS).clamp(1, 100) as u32;
+            self.base = Some(ctx.home_base.ok_or_else(|| {
+                TaskError::Failed("no Home Base known: set home_base.pose (x_mm,y_mm,heading_deg) or start the robot on the base".into())
+            })?);
+        }
+        let mut work = Work::new(PLAN_BUDGET);
+        self.step(ctx, &mut work)
+    }
+
+    fn progress(&self) -> f64 {
+        match self.phase() {
+            DockPhase::Docked => 1.0,
+            DockPhase::Route => 0.1,
+            DockPhase::Search => 0.3,
+            DockPhase::Home | DockPhase::BackOff => 0.6,
+            DockPhase::Failed => 0.0,
+        }
+    }
+
+    fn figures(&self) -> serde_json::Value {
+        serde_json::json!({
+            "phase": self.phase().name(),
+            "attempts": self.attempts,
+            "bumps": self.bumps,
+            "searches": self.searches,
+            "docked": self.phase() == DockPhase::Docked,
+            "route_mm": self.route_mm,
+            "reason": self.failure(),
+            "finished_reason": (self.phase() == DockPhase::Docked).then_some("docked: packet 34 reports the Home Base"),
+        })
+    }
+
+    fn handles_contacts(&self) -> bool {
+        // Touching the base is how a dock ends; bumps on the way back off and try again.
+        true
+    }
+
+    fn expects_dock(&self) -> bool {
+        true
+    }
+
+    fn homing_on_base(&self) -> bool {
+        matches!(self.state, State::Home { .. })
+    }
+
+    fn take_requests(&mut self) -> Vec<TaskRequest> {
+        std::mem::take(&mut self.requests)
+    }
+}

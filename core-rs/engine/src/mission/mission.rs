@@ -1,0 +1,379 @@
+//! The mission: explore, go home, charge, carry on.
+//!
+//! It runs an exploration task (Spline Discovery by default) and keeps the robot alive. Every few
+//! seconds it plans the way home on the robot's map and prices it: path length × the measured
+//! consumption per metre × `battery.return_margin`, plus `battery.reserve_percent` of the capacity.
+//! When the charge left would not cover that, it pauses the exploration (keeping its state and map),
+//! docks, waits on the contacts until `battery.resume_percent`, undocks (Safe, back off, turn) and
+//! resumes it. Done exploring, it docks and stays there charging. The paused exploration still sees
+//! every tick (`Task::observe`), so its map grows on the way home too; each dock re-anchors the pose.
+
+use super::dock::DockTask;
+use super::route::DistanceEstimate;
+use crate::config::keys;
+use crate::discovery::planner::Work;
+use crate::geometry::{forward, heading_difference_deg, Pose};
+use crate::kinematics::WheelSpeeds;
+use crate::maps::exploration::ExplorationMap;
+use crate::tasks::{Task, TaskContext, TaskError, TaskRequest, TaskStep};
+use nalgebra::Vector2;
+use serde::Serialize;
+
+/// How often the way home is re-priced, ms.
+const PRICE_EVERY_MS: f64 = 5000.0;
+/// Planning work per tick for pricing the way home (on top of the exploration's own).
+const PRICE_BUDGET: u64 = 6000;
+/// Undocking: back this far off the contacts, mm, then turn this much, degrees.
+const UNDOCK_BACK_MM: f64 = 450.0;
+const UNDOCK_TURN_DEG: f64 = 180.0;
+const UNDOCK_MM_S: f64 = 120.0;
+/// Wait for the robot to report Safe after asking for control, ms, before backing off anyway.
+const TAKE_CONTROL_WAIT_MS: f64 = 1500.0;
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum MissionPhase {
+    Exploring,
+    Returning,
+    Docking,
+    Charging,
+    Undocking,
+    Done,
+    Failed,
+}
+
+impl MissionPhase {
+    pub fn name(self) -> &'static str {
+        match self {
+            MissionPhase::Exploring => "exploring",
+            MissionPhase::Returning => "returning",
+            MissionPhase::Docking => "docking",
+            MissionPhase::Charging => "charging",
+            MissionPhase::Undocking => "undocking",
+            MissionPhase::Done => "done",
+            MissionPhase::Failed => "failed",
+        }
+    }
+}
+
+/// One entry of the phase history: `{phase, start_s, end_s}` in mission time.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct PhaseSpan {
+    pub phase: MissionPhase,
+    pub start_s: f64,
+    pub end_s: Option<f64>,
+}
+
+enum State {
+    Exploring,
+    /// Going home; `last` when the exploration is over (dock and stay).
+    Docking { dock: Box<DockTask>, last: bool },
+    Charging { last: bool },
+    Undocking { asked_ms: f64, from: Option<Vector2<f64>>, turn_from: Option<f64>, turned_deg: f64 },
+    Done(String),
+    Failed(String),
+}
+
+/// Makes a fresh exploration task for each pass.
+pub type ExploreFactory = Box<dyn Fn() -> Result<Box<dyn Task>, TaskError>>;
+
+pub struct MissionTask {
+    explore: Box<dyn Task>,
+    make_explore: ExploreFactory,
+    /// Exploration passes to run (0: until stopped) and passes begun.
+    passes: u32,
+    pass: u32,
+    state: State,
+    started_ms: Option<f64>,
+    phases: Vec<PhaseSpan>,
+    docks: u32,
+    dock_attempts: u32,
+    charge_cycles: u32,
+    /// The priced way home: its length, mm, and when it was priced.
+    home_mm: Option<f64>,
+    pricing: Option<DistanceEstimate>,
+    priced_ms: f64,
+    next_return_s: Option<f64>,
+    dock_requested: bool,
+    requests: Vec<TaskRequest>,
+    battery_min_percent: Option<f64>,
+}
+
+impl MissionTask {
+    /// A mission running `passes` exploration passes (0: until stopped), each a task from `make`.
+    pub fn new(make: ExploreFactory, passes: u32) -> Result<Self, TaskError> {
+        Ok(MissionTask {
+            explore: make()?,
+            make_explore: make,
+            passes,
+            pass: 1,
+            state: State::Exploring,
+            started_ms: None,
+            phases: Vec::new(),
+            docks: 0,
+            dock_attempts: 0,
+            charge_cycles: 0,
+            home_mm: None,
+            pricing: None,
+            priced_ms: f64::NEG_INFINITY,
+            next_return_s: None,
+            dock_requested: false,
+            requests: Vec::new(),
+            battery_min_percent: None,
+        })
+    }
+
+    pub fn phase(&self) -> MissionPhase {
+        match &self.state {
+            State::Exploring => MissionPhase::Exploring,
+            State::Docking { dock, .. } => match dock.phase() {
+                super::dock::DockPhase::Route => MissionPhase::Returning,
+                _ => MissionPhase::Docking,
+            },
+            State::Charging { .. } => MissionPhase::Charging,
+            State::Undocking { .. } => MissionPhase::Undocking,
+            State::Done(_) => MissionPhase::Done,
+            State::Failed(_) => MissionPhase::Failed,
+        }
+    }
+
+    fn t_s(&self, ctx: &TaskContext) -> f64 {
+        (ctx.now_ms - self.started_ms.unwrap_or(ctx.now_ms)) / 1000.0
+    }
+
+    /// Records the phase history when the phase changed.
+    fn note_phase(&mut self, ctx: &TaskContext) {
+        let now = self.phase();
+        let t = self.t_s(ctx);
+        if self.phases.last().is_none_or(|p| p.phase != now) {
+            if let Some(p) = self.phases.last_mut() {
+                p.end_s = Some(t);
+            }
+            self.phases.push(PhaseSpan { phase: now, start_s: t, end_s: None });
+        }
+    }
+
+    /// Re-prices the way home every `PRICE_EVERY_MS`, sliced over ticks.
+    fn price_way_home(&mut self, ctx: &TaskContext, approach: Vector2<f64>) {
+        if let Some(job) = self.pricing.as_mut() {
+            let mut work = Work::new(PRICE_BUDGET);
+            if let Some(mm) = job.step(&mut work, approach) {
+                self.home_mm = Some(mm);
+                self.pricing = None;
+            }
+            return;
+        }
+        if ctx.now_ms - self.priced_ms < PRICE_EVERY_MS {
+            return;
+        }
+        self.priced_ms = ctx.now_ms;
+        match ctx.robot_map.filter(|m| m.bounds().is_some()) {
+            Some(map) => self.pricing = Some(DistanceEstimate::new(map, ctx.pose, approach, ctx.settings.f64(keys::ROBOT_RADIUS_MM))),
+            None => self.home_mm = Some((approach - Vector2::new(ctx.pose.x_mm, ctx.pose.y_mm)).norm() * 1.5),
+        }
+    }
+
+    /// Whether the charge left no longer covers the way home with its margin and reserve.
+    fn must_go_home(&mut self, ctx: &TaskContext, base: Pose) -> bool {
+        let approach = Vector2::new(base.x_mm, base.y_mm) + forward(base.heading_deg) * super::dock::APPROACH_MM;
+        self.price_way_home(ctx, approach);
+        let Some(b) = ctx.battery else { return false };
+        let here = (approach - Vector2::new(ctx.pose.x_mm, ctx.pose.y_mm)).norm();
+        // Never price the way below the straight line (the map's path may be stale).
+        let path_mm = self.home_mm.unwrap_or(here * 1.5).max(here);
+        let s = ctx.settings;
+        let needed = b.needed_for_mah(path_mm, s.f64(keys::BATTERY_RETURN_MARGIN), s.f64(keys::BATTERY_RESERVE_PERCENT));
+        self.next_return_s = (b.current_ma < -1.0).then(|| ((b.charge_mah - needed) / -b.current_ma * 3600.0).max(0.0));
+        b.charge_mah <= needed
+    }
+
+    fn start_docking(&mut self, last: bool) {
+        self.state = State::Docking { dock: Box::new(DockTask::new()), last };
+    }
+
+    fn step(&mut self, ctx: &TaskContext) -> Result<TaskStep, TaskError> {
+        let Some(base) = ctx.home_base else {
+            return Err(TaskError::Failed("no Home Base known: set home_base.pose (x_mm,y_mm,heading_deg) or start the robot on the base".into()));
+        };
+        for _ in 0..3 {
+            match &mut self.state {
+                State::Exploring => {
+                    if ctx.on_home_base() {
+                        // Started (or left) on the contacts: charge first if needed, else leave.
+                        self.state = State::Charging { last: false };
+                        continue;
+                    }
+                    if std::mem::take(&mut self.dock_requested) || self.must_go_home(ctx, base) {
+                        self.start_docking(false);
+                        continue;
+                    }
+                    match self.explore.tick(ctx)? {
+                        TaskStep::Drive(w) => return Ok(TaskStep::Drive(w)),
+                        TaskStep::Finished => {
+                            self.start_docking(true);
+                            continue;
+                        }
+                    }
+                }
+                State::Docking { dock, last } => {
+                    let last = *last;
+                    self.explore.observe(ctx)?;
+                    let step = dock.tick(ctx);
+                    self.requests.extend(dock.take_requests());
+                    match step {
+                        Ok(TaskStep::Drive(w)) => return Ok(TaskStep::Drive(w)),
+                        Ok(TaskStep::Finished) => {
+                            self.docks += 1;
+                            self.dock_attempts += dock.attempts;
+                            self.state = State::Charging { last };
+                        }
+                        Err(e) => {
+                            self.dock_attempts += dock.attempts;
+                            self.state = State::Failed(format!("docking failed: {e}"));
+                        }
+                    }
+                }
+                State::Charging { last } => {
+                    let last = *last;
+                    let b = ctx.battery;
+                    if !ctx.on_home_base() {
+                        // Knocked off the contacts (or never on them): dock again.
+                        self.start_docking(last);
+                        continue;
+                    }
+                    let resume = ctx.settings.f64(keys::BATTERY_RESUME_PERCENT);
+                    if !last && b.is_some_and(|b| b.percent >= resume) {
+                        self.requests.push(TaskRequest::TakeControl);
+                        self.state = State::Undocking { asked_ms: ctx.now_ms, from: None, turn_from: None, turned_deg: 0.0 };
+                        continue;
+                    }
+                    return Ok(TaskStep::Drive(WheelSpeeds::default()));
+                }
+                State::Undocking { asked_ms, from, turn_from, turned_deg } => {
+                    self.explore.observe(ctx)?;
+                    let in_control = matches!(ctx.oi_mode, Some(emss_oi::OiMode::Safe | emss_oi::OiMode::Full));
+                    if !in_control {
+                        if ctx.now_ms - *asked_ms > TAKE_CONTROL_WAIT_MS {
+                            // The request may have been lost: ask again.
+                            *asked_ms = ctx.now_ms;
+                            self.requests.push(TaskRequest::TakeControl);
+                        }
+                        return Ok(TaskStep::Drive(WheelSpeeds::default()));
+                    }
+                    let here = Vector2::new(ctx.pose.x_mm, ctx.pose.y_mm);
+                    let start = *from.get_or_insert(here);
+                    if (here - start).norm() < UNDOCK_BACK_MM && turn_from.is_none() {
+                        return Ok(TaskStep::Drive(WheelSpeeds { left_mm_s: -UNDOCK_MM_S, right_mm_s: -UNDOCK_MM_S }));
+                    }
+                    let last_heading = turn_from.get_or_insert(ctx.pose.heading_deg);
+                    *turned_deg += heading_difference_deg(*last_heading, ctx.pose.heading_deg).abs();
+                    *last_heading = ctx.pose.heading_deg;
+                    if *turned_deg < UNDOCK_TURN_DEG - 2.0 {
+                        return Ok(TaskStep::Drive(WheelSpeeds { left_mm_s: -100.0, right_mm_s: 100.0 }));
+                    }
+                    self.explore.resumed(ctx);
+                    self.state = State::Exploring;
+                    return Ok(TaskStep::Drive(WheelSpeeds::default()));
+                }
+                State::Done(_) => return Ok(TaskStep::Finished),
+                State::Failed(r) => return Err(TaskError::Failed(r.clone())),
+            }
+        }
+        Ok(TaskStep::Drive(WheelSpeeds::default()))
+    }
+}
+
+impl Task for MissionTask {
+    fn name(&self) -> &str {
+        "mission"
+    }
+
+    fn tick(&mut self, ctx: &TaskContext) -> Result<TaskStep, TaskError> {
+        self.started_ms.get_or_insert(ctx.now_ms);
+        if let Some(b) = ctx.battery {
+            self.battery_min_percent = Some(self.battery_min_percent.map_or(b.percent, |m| m.min(b.percent)));
+        }
+        let entering = matches!(self.state, State::Charging { .. });
+        let step = self.step(ctx);
+        if !entering && matches!(self.state, State::Charging { .. }) {
+            self.charge_cycles += 1;
+        }
+        if let State::Charging { last: true } = self.state {
+            if self.passes != 0 && self.pass >= self.passes {
+                // Explored and docked: the mission stays on the contacts, charging; it is complete.
+                if ctx.on_home_base() {
+                    self.state = State::Done(format!("explored ({} pass{}); docked on the Home Base and charging", self.pass, if self.pass == 1 { "" } else { "es" }));
+                }
+            } else {
+                // Another pass: charge like any stop on the base, then explore afresh.
+                match (self.make_explore)() {
+                    Ok(t) => {
+                        self.explore = t;
+                        self.pass += 1;
+                        self.state = State::Charging { last: false };
+                    }
+                    Err(e) => self.state = State::Failed(format!("next pass: {e}")),
+                }
+            }
+        }
+        self.note_phase(ctx);
+        step
+    }
+
+    fn progress(&self) -> f64 {
+        match self.state {
+            State::Done(_) => 1.0,
+            _ => self.explore.progress() * 0.95,
+        }
+    }
+
+    fn figures(&self) -> serde_json::Value {
+        serde_json::json!({
+            "phase": self.phase().name(),
+            "explore_task": self.explore.name(),
+            "pass": self.pass,
+            "passes": self.passes,
+            "docks": self.docks,
+            "dock_attempts": self.dock_attempts,
+            "cycles": self.charge_cycles,
+            "next_return_s": self.next_return_s,
+            "home_path_mm": self.home_mm,
+            "battery_min_percent": self.battery_min_percent,
+            "phases": self.phases,
+            "explore": self.explore.figures(),
+            "finished_reason": match &self.state { State::Done(r) => Some(r.clone()), _ => None },
+            "reason": match &self.state { State::Failed(r) => Some(r.clone()), _ => None },
+        })
+    }
+
+    fn interrupted(&mut self) {
+        self.explore.interrupted();
+    }
+
+    fn exploration_map(&self) -> Option<&ExplorationMap> {
+        self.explore.exploration_map()
+    }
+
+    fn handles_contacts(&self) -> bool {
+        true
+    }
+
+    fn expects_dock(&self) -> bool {
+        true
+    }
+
+    fn homing_on_base(&self) -> bool {
+        matches!(&self.state, State::Docking { dock, .. } if dock.homing_on_base())
+    }
+
+    fn dock_now(&mut self) -> bool {
+        if matches!(self.state, State::Exploring) {
+            self.dock_requested = true;
+        }
+        true
+    }
+
+    fn take_requests(&mut self) -> Vec<TaskRequest> {
+        std::mem::take(&mut self.requests)
+    }
+}

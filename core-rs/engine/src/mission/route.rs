@@ -1,0 +1,225 @@
+//! The way home: an A* path on the Core's robot map (obstacles inflated by the body, unknown cells
+//! passable so a half-known map still gives a way) to a goal point, followed by chasing its way points
+//! on the tracked pose. Planning is sliced by `planner::Work`, so a long way across a large map never
+//! costs one tick more than its budget. A bump or an obstacle right ahead on the map re-plans from
+//! where the robot is; a goal that cannot be reached on the map is driven to straight.
+
+use crate::discovery::planner::{AstarJob, PassGrid, Work};
+use crate::geometry::Pose;
+use crate::kinematics::WheelSpeeds;
+use crate::maps::exploration::ExplorationMap;
+use crate::motion::{Plan, Segment, SegmentStep};
+use crate::sensing::TaskContext;
+use nalgebra::Vector2;
+
+/// Way points every this many path cells.
+const WAYPOINT_EVERY_CELLS: usize = 3;
+/// How far around a blocked goal cell a passable one is looked for, cells.
+const GOAL_SEARCH_CELLS: i32 = 6;
+/// Cells the planning grid reaches beyond the map's known bounds.
+const MARGIN_CELLS: i32 = 10;
+
+/// A path's length on the map: the planner's estimate of a drive, mm.
+pub fn path_length_mm(points: &[Vector2<f64>]) -> f64 {
+    points.windows(2).map(|w| (w[1] - w[0]).norm()).sum()
+}
+
+/// The planning grid for a robot of `radius_mm` on `map`.
+pub fn pass_grid(map: &ExplorationMap, radius_mm: f64) -> PassGrid {
+    // A little under the radius: the map's wall cells sit up to half a cell inside the real wall.
+    PassGrid::from_exploration(map, (radius_mm - 15.0).max(0.0), MARGIN_CELLS, true)
+}
+
+/// The passable cell nearest `goal` (within `GOAL_SEARCH_CELLS`), as the planner needs a free goal.
+fn free_goal(g: &PassGrid, goal: (i32, i32)) -> Option<(i32, i32)> {
+    if g.passable(goal.0, goal.1) {
+        return Some(goal);
+    }
+    (1..=GOAL_SEARCH_CELLS).find_map(|ring| {
+        let mut best: Option<((i32, i32), i32)> = None;
+        for dr in -ring..=ring {
+            for dc in -ring..=ring {
+                if dr.abs().max(dc.abs()) != ring || !g.passable(goal.0 + dc, goal.1 + dr) {
+                    continue;
+                }
+                let d2 = dc * dc + dr * dr;
+                if best.is_none_or(|(_, b)| d2 < b) {
+                    best = Some(((goal.0 + dc, goal.1 + dr), d2));
+                }
+            }
+        }
+        best.map(|(c, _)| c)
+    })
+}
+
+/// A planning job from a pose to a point; `step` answers the way points (the goal last) once done.
+pub struct RouteJob {
+    grid: PassGrid,
+    job: Option<AstarJob>,
+    goal: Vector2<f64>,
+    cell_mm: f64,
+}
+
+impl RouteJob {
+    pub fn new(map: &ExplorationMap, from: Pose, goal: Vector2<f64>, radius_mm: f64) -> RouteJob {
+        let mut grid = pass_grid(map, radius_mm);
+        let start = map.cell_of(from.x_mm, from.y_mm);
+        grid.open_way_out(start, 6);
+        let goal_cell = free_goal(&grid, map.cell_of(goal.x, goal.y));
+        let job = goal_cell.map(|g| AstarJob::new(&grid, start, g));
+        RouteJob { grid, job, goal, cell_mm: map.cell_mm() }
+    }
+
+    /// `None` while the work budget ran out; then the way points (empty: no way on the map).
+    pub fn step(&mut self, work: &mut Work) -> Option<Vec<Vector2<f64>>> {
+        let Some(job) = self.job.as_mut() else { return Some(Vec::new()) };
+        let path = job.step(&self.grid, work)?;
+        let Some(path) = path else { return Some(Vec::new()) };
+        let mut pts: Vec<Vector2<f64>> = path
+            .cells
+            .iter()
+            .skip(1)
+            .step_by(WAYPOINT_EVERY_CELLS)
+            // Cell centres, as `ExplorationMap::cell_center_mm` places them.
+            .map(|&(c, r)| Vector2::new((f64::from(c) + 0.5) * self.cell_mm, (f64::from(r) + 0.5) * self.cell_mm))
+            .collect();
+        pts.push(self.goal);
+        Some(pts)
+    }
+}
+
+/// What a route did this tick.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum RouteStep {
+    Drive(WheelSpeeds),
+    Arrived,
+}
+
+enum Leg {
+    Planning(RouteJob),
+    Follow(Plan),
+    Backup { left_ms: f64 },
+}
+
+/// Drives to a goal point on the robot's map, re-planning after bumps.
+pub struct Route {
+    goal: Vector2<f64>,
+    speed_mm_s: f64,
+    radius_mm: f64,
+    leg: Option<Leg>,
+    pub replans: u32,
+    pub bumps: u32,
+    /// Length of the last plan, mm (the way points from where the robot was).
+    pub planned_mm: f64,
+    /// Closest the robot has come to the goal, and when it last got 100 mm closer.
+    best_mm: f64,
+    best_ms: Option<f64>,
+}
+
+/// An obstacle this close ahead on the range finder (from the bumper) ends the leg: back off, re-plan
+/// on the map that now holds it, mm.
+const CRITICAL_IR_MM: f64 = 150.0;
+/// No 100 mm of progress toward the goal in this long: re-plan from here, ms.
+const STALL_MS: f64 = 8000.0;
+/// Back off this long after a bump before re-planning, ms (at `BACKUP_MM_S`).
+const BACKUP_MS: f64 = 1200.0;
+const BACKUP_MM_S: f64 = 120.0;
+
+impl Route {
+    pub fn new(goal: Vector2<f64>, speed_mm_s: f64, radius_mm: f64) -> Route {
+        Route { goal, speed_mm_s, radius_mm, leg: None, replans: 0, bumps: 0, planned_mm: 0.0, best_mm: f64::INFINITY, best_ms: None }
+    }
+
+    pub fn goal(&self) -> Vector2<f64> {
+        self.goal
+    }
+
+    fn follow(&self, pts: Vec<Vector2<f64>>) -> Plan {
+        let pts = if pts.is_empty() { vec![self.goal] } else { pts };
+        let n = pts.len();
+        let segs = pts
+            .into_iter()
+            .enumerate()
+            .map(|(i, to)| Segment::Chase { to, speed_mm_s: self.speed_mm_s, radius_mm: if i + 1 == n { 60.0 } else { 150.0 } })
+            .collect();
+        Plan::new(segs)
+    }
+
+    pub fn tick(&mut self, ctx: &TaskContext, work: &mut Work) -> RouteStep {
+        let here = Vector2::new(ctx.pose.x_mm, ctx.pose.y_mm);
+        if (here - self.goal).norm() <= 80.0 {
+            return RouteStep::Arrived;
+        }
+        let following = matches!(self.leg, Some(Leg::Follow(_)));
+        if ctx.bumped() && !matches!(self.leg, Some(Leg::Backup { .. })) {
+            self.bumps += 1;
+            self.leg = Some(Leg::Backup { left_ms: BACKUP_MS });
+        } else if following && ctx.ir_range_mm.is_some_and(|r| r < CRITICAL_IR_MM) {
+            self.leg = Some(Leg::Backup { left_ms: BACKUP_MS / 2.0 });
+        }
+        let to_goal = (here - self.goal).norm();
+        if to_goal < self.best_mm - 100.0 || self.best_ms.is_none() {
+            self.best_mm = to_goal;
+            self.best_ms = Some(ctx.now_ms);
+        } else if following && self.best_ms.is_some_and(|t| ctx.now_ms - t > STALL_MS) {
+            self.best_ms = Some(ctx.now_ms);
+            self.best_mm = to_goal;
+            self.leg = Some(Leg::Backup { left_ms: BACKUP_MS / 2.0 });
+        }
+        for _ in 0..3 {
+            match self.leg.take() {
+                None => {
+                    self.replans += 1;
+                    self.leg = Some(match ctx.robot_map {
+                        Some(m) if m.bounds().is_some() => Leg::Planning(RouteJob::new(m, ctx.pose, self.goal, self.radius_mm)),
+                        _ => Leg::Follow(self.follow(Vec::new())),
+                    });
+                }
+                Some(Leg::Planning(mut job)) => match job.step(work) {
+                    None => {
+                        self.leg = Some(Leg::Planning(job));
+                        return RouteStep::Drive(WheelSpeeds::default());
+                    }
+                    Some(pts) => {
+                        self.planned_mm = path_length_mm(&[&[here][..], &pts[..]].concat());
+                        self.leg = Some(Leg::Follow(self.follow(pts)));
+                    }
+                },
+                Some(Leg::Follow(mut plan)) => match plan.tick(&ctx.pose, ctx.settings) {
+                    SegmentStep::Drive(w) => {
+                        self.leg = Some(Leg::Follow(plan));
+                        return RouteStep::Drive(w);
+                    }
+                    SegmentStep::Done => return RouteStep::Arrived,
+                },
+                Some(Leg::Backup { left_ms }) => {
+                    if left_ms > 0.0 {
+                        self.leg = Some(Leg::Backup { left_ms: left_ms - ctx.dt_ms.max(1.0) });
+                        return RouteStep::Drive(WheelSpeeds { left_mm_s: -BACKUP_MM_S, right_mm_s: -BACKUP_MM_S });
+                    }
+                    // `None`: plan again from here.
+                }
+            }
+        }
+        RouteStep::Drive(WheelSpeeds::default())
+    }
+}
+
+/// The length of the way home from `from` to `goal` on `map`, mm, planned within `work`: a job kept
+/// by the caller between ticks.
+pub struct DistanceEstimate {
+    job: RouteJob,
+    from: Vector2<f64>,
+}
+
+impl DistanceEstimate {
+    pub fn new(map: &ExplorationMap, from: Pose, goal: Vector2<f64>, radius_mm: f64) -> Self {
+        DistanceEstimate { job: RouteJob::new(map, from, goal, radius_mm), from: Vector2::new(from.x_mm, from.y_mm) }
+    }
+
+    /// `None` until done; then the path length (the straight distance × 1.5 when the map has no way).
+    pub fn step(&mut self, work: &mut Work, goal: Vector2<f64>) -> Option<f64> {
+        let pts = self.job.step(work)?;
+        Some(if pts.len() <= 1 { (goal - self.from).norm() * 1.5 } else { path_length_mm(&[&[self.from][..], &pts[..]].concat()) })
+    }
+}

@@ -1,0 +1,138 @@
+//! The Dock task and the mission through the real OI bytes against the emulated Create: success is the
+//! emulator's contact state (its truth), never the task's own claim.
+
+use emss_emulator::physical::PhysicalMap;
+use emss_engine::geometry::Pose;
+use emss_engine::tasks::TaskState;
+use emss_sim::fixture::ClosedLoop;
+use emss_sim::headless::{run_on_map, RunOptions};
+
+/// On the test room's west wall, beams pointing east into the room.
+const BASE: Pose = Pose { x_mm: 60.0, y_mm: 1500.0, heading_deg: 0.0 };
+
+fn base_setting(b: Pose) -> (String, String) {
+    ("home_base.pose".into(), format!("{},{},{}", b.x_mm, b.y_mm, b.heading_deg))
+}
+
+fn dock_from(start: Pose, noise: bool, seed: u64) -> emss_sim::headless::RunResult {
+    let mut o = RunOptions::new("dock", start);
+    o.dock = Some(BASE);
+    o.noise = noise;
+    o.seed = seed;
+    o.max_sim_s = 400.0;
+    o.settings.push(base_setting(BASE));
+    run_on_map(PhysicalMap::test_room(), &o, &mut |_| {}).expect("run")
+}
+
+#[test]
+fn docks_from_in_view_of_the_beams() {
+    for (i, start) in [
+        Pose { x_mm: 1500.0, y_mm: 1500.0, heading_deg: 180.0 },
+        Pose { x_mm: 1200.0, y_mm: 2200.0, heading_deg: 90.0 },
+        Pose { x_mm: 1300.0, y_mm: 800.0, heading_deg: -45.0 },
+    ]
+    .into_iter()
+    .enumerate()
+    {
+        let r = dock_from(start, true, 3 + i as u64);
+        let s = r.sustain.as_ref().expect("sustain figures");
+        assert!(s.docked, "start {start:?}: not on the contacts: {} ({:?})", r.stop_reason, r.figures);
+        assert_eq!(r.state, TaskState::Finished, "{start:?}");
+        assert_eq!(r.overlap_steps, 0);
+        let (d, a) = s.pose_error_after_dock[0];
+        assert!(d <= 50.0 && a <= 5.0, "start {start:?}: pose error after the dock {d:.0} mm {a:.1}°");
+    }
+}
+
+#[test]
+fn docks_from_behind_the_box_out_of_view() {
+    // East of the box, facing away: the way back goes around it.
+    let r = dock_from(Pose { x_mm: 3600.0, y_mm: 1000.0, heading_deg: 0.0 }, true, 7);
+    assert!(r.sustain.as_ref().unwrap().docked, "{} {:?}", r.stop_reason, r.figures);
+}
+
+#[test]
+fn docks_despite_a_drifted_belief_of_where_the_base_is() {
+    // The robot believes the base 250 mm north and 6° turned from where it stands.
+    let believed = Pose { x_mm: 60.0, y_mm: 1250.0, heading_deg: 6.0 };
+    let mut o = RunOptions::new("dock", Pose { x_mm: 2000.0, y_mm: 2000.0, heading_deg: 0.0 });
+    o.dock = Some(BASE);
+    o.max_sim_s = 400.0;
+    o.settings.push(base_setting(believed));
+    let r = run_on_map(PhysicalMap::test_room(), &o, &mut |_| {}).unwrap();
+    assert!(r.sustain.as_ref().unwrap().docked, "{} {:?}", r.stop_reason, r.figures);
+}
+
+#[test]
+fn a_base_that_is_not_there_fails_with_its_reason_robot_stopped() {
+    let mut o = RunOptions::new("dock", Pose { x_mm: 2000.0, y_mm: 1500.0, heading_deg: 0.0 });
+    o.dock = None; // no base on the floor, but the robot believes in one
+    o.battery_mah = Some(3000.0);
+    o.max_sim_s = 900.0;
+    o.settings.push(base_setting(BASE));
+    let r = run_on_map(PhysicalMap::test_room(), &o, &mut |_| {}).unwrap();
+    let TaskState::Failed(reason) = &r.state else { panic!("expected a failure, got {:?} ({})", r.state, r.stop_reason) };
+    assert!(reason.contains("no Home Base beams"), "{reason}");
+}
+
+#[test]
+fn a_mission_explores_goes_home_charges_and_resumes() {
+    // A small battery: it must go home within minutes.
+    let mut o = RunOptions::new("mission", Pose { x_mm: 1000.0, y_mm: 1500.0, heading_deg: 0.0 });
+    o.dock = Some(BASE);
+    o.noise = true;
+    o.battery_mah = Some(700.0);
+    o.max_sim_s = 3.0 * 3600.0;
+    o.params.push(("passes".into(), "2".into()));
+    o.settings.push(base_setting(BASE));
+    let r = run_on_map(PhysicalMap::test_room(), &o, &mut |_| {}).unwrap();
+    let s = r.sustain.as_ref().unwrap();
+    let phases: Vec<String> = r.figures["phases"].as_array().unwrap().iter().map(|p| p["phase"].as_str().unwrap().to_string()).collect();
+    assert_eq!(s.strandings, 0);
+    assert_eq!(s.falls, 0);
+    assert!(s.docks >= 2, "docks {} phases {phases:?} {}", s.docks, r.stop_reason);
+    assert!(s.charge_cycles >= 2, "{s:?}");
+    for want in ["exploring", "returning", "docking", "charging", "undocking"] {
+        assert!(phases.iter().any(|p| p == want), "no {want} in {phases:?}");
+    }
+    for &(d, a) in &s.pose_error_after_dock {
+        assert!(d <= 50.0 && a <= 5.0, "pose error after a dock {d:.0} mm {a:.1}°");
+    }
+    assert_eq!(r.overlap_steps, 0);
+}
+
+#[test]
+fn the_robot_dropping_to_passive_on_the_base_is_no_emergency_stop_for_a_dock() {
+    let mut lp = ClosedLoop::at(Pose { x_mm: 1200.0, y_mm: 1500.0, heading_deg: 180.0 })
+        .dock(Some(BASE))
+        .settings(serde_json::json!({ "home_base.pose": "60,1500,0" }))
+        .build()
+        .unwrap();
+    lp.start_streaming();
+    lp.core.add_task("dock", &[], &[]).unwrap();
+    lp.core.tasks_mut().start();
+    let docked = lp.run_until(200_000.0, |lp| lp.emu.state().docked);
+    assert!(docked);
+    lp.run_ms(1000.0, |_| {});
+    let log: Vec<String> = lp.core.snapshot().log.iter().map(|e| e.message.clone()).collect();
+    assert!(lp.core.controller().emergency_stop_reason().is_none(), "{:?} {log:#?}", lp.core.controller().emergency_stop_reason());
+    let b = lp.core.battery().expect("battery packets");
+    assert!(b.on_home_base);
+}
+
+#[test]
+#[ignore]
+fn debug_trace() {
+    let mut o = RunOptions::new("dock", Pose { x_mm: 3600.0, y_mm: 1000.0, heading_deg: 0.0 });
+    o.dock = Some(BASE);
+    o.max_sim_s = 200.0;
+    o.settings.push(base_setting(BASE));
+    let mut n = 0u64;
+    let r = run_on_map(PhysicalMap::test_room(), &o, &mut |row| {
+        n += 1;
+        if n % 67 == 0 {
+            eprintln!("{}", row.to_csv());
+        }
+    }).unwrap();
+    eprintln!("{:?}", r.figures);
+}
