@@ -1,6 +1,8 @@
-//! What each OI command does to the robot: modes, actuators, queries, stream control, scripts and waits.
+//! What each OI command does to the robot: modes, actuators, queries, stream control, scripts, waits,
+//! and starting or stopping the built-in demos (`demo`).
 
 use super::*;
+use crate::demo::{Demo, DemoKind};
 
 impl EmulatedCreate {
     /// Run queued commands until the queue is empty or a Wait starts. A script that ends with Play
@@ -57,25 +59,34 @@ impl EmulatedCreate {
             return;
         }
         match cmd {
+            // Start, Safe and Full each stop a running demo (the OI manual).
             Command::Start => {
+                self.end_demo();
                 self.mode = OiMode::Passive;
                 self.stop_motors();
             }
             Command::Baud { code } => self.baud_code = Some(code),
             Command::Control | Command::Safe => {
+                self.end_demo();
                 self.mode = OiMode::Safe;
                 // Safe reacts to the charger being plugged in, not to it already being there.
                 self.charger_was_available = self.charger_available();
             }
-            Command::Full => self.mode = OiMode::Full,
-            Command::Spot => self.start_demo("spot"),
-            Command::Cover => self.start_demo("cover"),
-            Command::CoverAndDock => self.start_demo("cover and dock"),
+            Command::Full => {
+                self.end_demo();
+                self.mode = OiMode::Full;
+            }
+            Command::Spot => self.start_demo(DemoKind::Spot),
+            Command::Cover => self.start_demo(DemoKind::Cover),
+            Command::CoverAndDock => self.start_demo(DemoKind::CoverAndDock),
             Command::Demo { demo } => {
                 if demo == 255 {
-                    self.demo = None;
+                    self.end_demo();
+                } else if let Some(kind) = DemoKind::from_number(demo) {
+                    self.start_demo(kind);
                 } else {
-                    self.start_demo(&format!("demo {demo}"));
+                    // Demos 3–9 (and undefined numbers) are not emulated: refused, counted.
+                    self.ignored_commands = self.ignored_commands.saturating_add(1);
                 }
             }
             Command::Drive { velocity_mm_s, radius } => {
@@ -168,12 +179,12 @@ impl EmulatedCreate {
         self.check_wait();
     }
 
-    pub(super) fn start_demo(&mut self, name: &str) {
-        // Demos are accepted and recorded but not driven: the robot sits in Passive as a demo would
-        // leave it.
-        self.demo = Some(name.to_string());
+    /// A demo puts the robot in Passive and drives it from the next physics step (`demo`). A new
+    /// demo replaces a running one.
+    pub(super) fn start_demo(&mut self, kind: DemoKind) {
         self.mode = OiMode::Passive;
         self.stop_motors();
+        self.demo = Some(Demo::new(kind, self.body.wheel_base_mm));
     }
 
     pub(super) fn check_wait(&mut self) {

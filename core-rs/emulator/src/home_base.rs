@@ -32,8 +32,11 @@ pub(crate) const FORCE_FIELD_RANGE_MM: f64 = 600.0;
 pub(crate) const FORCE_FIELD_HALF_ANGLE_DEG: f64 = 90.0;
 /// Charge point distance in front of the emitter, mm (robot's radius plus the base's tower).
 pub(crate) const CONTACT_OFFSET_MM: f64 = 200.0;
+/// How far the robot's centre may be from the charge point with its contacts still on the base's, mm.
 pub(crate) const DOCK_TOLERANCE_MM: f64 = 40.0;
-pub(crate) const DOCK_HEADING_TOLERANCE_DEG: f64 = 30.0;
+/// How far the robot may be turned from facing the base with its contacts still touching, degrees:
+/// the contacts are short strips under the front, so the robot must be roughly square to the base.
+pub(crate) const DOCK_HEADING_TOLERANCE_DEG: f64 = 15.0;
 /// The IR receiver sits on top of the bumper, this far forward of the robot's centre, mm.
 pub(crate) const RECEIVER_FORWARD_MM: f64 = 140.0;
 
@@ -152,5 +155,19 @@ mod tests {
         let mut p = b.docked_pose();
         p.heading_deg = 0.0;
         assert!(!b.is_docked(p), "facing away");
+        // The tolerances at their edges: 40 mm off the charge point, 15° off square.
+        let mut p = b.docked_pose();
+        p.y_mm += DOCK_TOLERANCE_MM - 0.1;
+        p.heading_deg += DOCK_HEADING_TOLERANCE_DEG - 0.1;
+        assert!(b.is_docked(p));
+        let mut p = b.docked_pose();
+        p.heading_deg += 15.1;
+        assert!(!b.is_docked(p), "15.1° off square");
+        let mut p = b.docked_pose();
+        p.heading_deg -= 15.1;
+        assert!(!b.is_docked(p), "15.1° off square the other way");
+        let mut p = b.docked_pose();
+        p.x_mm -= 40.1;
+        assert!(!b.is_docked(p), "40.1 mm off the charge point");
     }
 }

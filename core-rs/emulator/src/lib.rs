@@ -7,8 +7,13 @@
 //!
 //! Commands are decoded by `emss_oi::CommandDecoder` and replies encoded by the `oi` encoders; this module
 //! only decides what the robot does. Submodules: `body` (motion against the physical map, contact
-//! sensors), `odometry` (packets 19/20), `battery` (21–26), `home_base` (packet 17 and charging),
+//! sensors), `odometry` (packets 19/20), `battery` (21–26, the charger's states), `home_base`
+//! (packet 17 and the contacts), `demo` (the built-in Spot, Cover and Cover and Dock behaviours),
 //! `commands` (what each command does), `replies` (sensor frames out), `state` (the readable view).
+//!
+//! Charging as on a Create: on the Home Base's contacts packet 34 reports the Home Base, a robot in
+//! Safe drops to Passive when a charger appears, and the pack charges only in Off or Passive (so
+//! Safe or Full on the base stops charging). A flat pack powers the robot down to Off.
 
 // Everything is crate-private unless the crate root exports it.
 #![warn(unreachable_pub)]
@@ -16,6 +21,7 @@
 mod battery;
 mod body;
 mod commands;
+mod demo;
 mod home_base;
 mod odometry;
 pub mod physical;
@@ -167,7 +173,8 @@ pub struct EmulatedCreate {
     digital_outputs: u8,
     last_sent_ir: Option<u8>,
     baud_code: Option<u8>,
-    demo: Option<String>,
+    /// The built-in demo driving the wheels, if one runs (the robot is in Passive meanwhile).
+    demo: Option<demo::Demo>,
 
     collisions: u32,
     path_mm: f64,
@@ -374,6 +381,39 @@ impl EmulatedCreate {
     pub fn home_base(&self) -> Option<HomeBase> {
         self.home_base
     }
+    /// On the Home Base's contacts (the charge point within `DOCK_TOLERANCE_MM`, facing the base
+    /// within `DOCK_HEADING_TOLERANCE_DEG`).
+    pub fn docked(&self) -> bool {
+        self.home_base.is_some_and(|b| b.is_docked(self.pose))
+    }
+    /// The pack's charge now, mAh (packet 25 unrounded).
+    pub fn battery_charge_mah(&self) -> f64 {
+        self.battery.charge_mah
+    }
+    /// The pack's capacity, mAh (packet 26).
+    pub fn battery_capacity_mah(&self) -> f64 {
+        self.battery.capacity_mah
+    }
+    /// Packet 34's byte: bit 0 the internal charger, bit 1 the Home Base.
+    pub fn charging_sources(&self) -> u8 {
+        u8::from(self.internal_charger) | (u8::from(self.docked()) << 1)
+    }
+    /// Packet 21's state now.
+    pub fn charging_state(&self) -> oi::ChargingState {
+        self.battery.state
+    }
+    /// Gone over a drop (a cliff under a wheel); it stays there until picked up (`set_pose`).
+    pub fn fallen(&self) -> bool {
+        self.fallen
+    }
+    /// The pack is flat (the robot is then Off).
+    pub fn battery_empty(&self) -> bool {
+        self.battery.is_empty()
+    }
+    /// Whether a built-in demo (Spot, Cover, Cover and Dock) is driving the robot.
+    pub fn demo_running(&self) -> bool {
+        self.demo.is_some()
+    }
     /// Sum of every distance/angle packet value read so far (what a perfect client would integrate).
     pub fn total_reported(&self) -> (i64, i64) {
         (self.odometry.total_read_distance_mm, self.odometry.total_read_angle_deg)
@@ -421,10 +461,6 @@ impl EmulatedCreate {
         !self.stream.is_empty() && !self.stream_paused
     }
 
-    pub(crate) fn docked(&self) -> bool {
-        self.home_base.is_some_and(|b| b.is_docked(self.pose))
-    }
-
     pub(crate) fn charger_available(&self) -> bool {
         self.docked() || self.internal_charger
     }
@@ -441,7 +477,11 @@ impl EmulatedCreate {
             self.stop_motors();
         }
 
-        self.wheels = if self.actuators_enabled() { self.requested } else { WheelSpeeds::default() };
+        if self.demo.is_some() {
+            self.run_demo();
+        }
+        // A demo drives in Passive: its firmware, not the OI, moves the wheels.
+        self.wheels = if self.actuators_enabled() || self.demo.is_some() { self.requested } else { WheelSpeeds::default() };
         let off_floor = self.fallen || self.lifted.0 || self.lifted.1 || self.lifted.2;
         let fraction = if off_floor {
             1.0 // the wheels spin freely; the encoders count it but the robot stays put
@@ -466,6 +506,9 @@ impl EmulatedCreate {
             moved.fraction
         };
         let t_s = dt_ms / 1000.0 * fraction;
+        if let Some(d) = &mut self.demo {
+            d.record(self.wheels.left_mm_s * t_s, self.wheels.right_mm_s * t_s);
+        }
         self.odometry.record(self.wheels.left_mm_s * t_s, self.wheels.right_mm_s * t_s, self.wheels.left_mm_s, self.wheels.right_mm_s, &mut self.rng);
 
         self.sense();
@@ -522,6 +565,45 @@ impl EmulatedCreate {
         let cliff = self.cliffs.iter().any(|&c| c) && risky_motion;
         if dropped || cliff {
             self.safety_stop();
+        }
+    }
+
+    /// One step of the running demo: it ends on a wheel drop, a flat pack (Off) or a charger (on the
+    /// contacts the Create charges instead of driving, which is how Cover and Dock ends); otherwise
+    /// its wheels become the requested ones, which packets 39–42 report as if it had sent them.
+    pub(crate) fn run_demo(&mut self) {
+        let dropped = self.lifted.0 || self.lifted.1 || self.lifted.2 || self.fallen;
+        if dropped || self.mode == OiMode::Off || self.battery.is_empty() || self.charger_available() {
+            self.end_demo();
+            return;
+        }
+        let senses = demo::Senses {
+            bump_left: self.bump_left,
+            bump_right: self.bump_right,
+            cliff_left: self.cliffs[0] || self.cliffs[1],
+            cliff_right: self.cliffs[2] || self.cliffs[3],
+            ir_byte: self.ir_byte,
+            stalled: self.stalled,
+        };
+        let Some(d) = self.demo.as_mut() else { return };
+        match d.step(&senses, &mut self.rng) {
+            demo::Step::Drive(w) => {
+                let w = w.clamped(CREATE_MAX_WHEEL_SPEED_MM_S);
+                self.requested = w;
+                self.requested_velocity = clamp_i16(w.linear_mm_s());
+                self.requested_radius = demo::radius_word(w, self.body.wheel_base_mm);
+                self.requested_right = clamp_i16(w.right_mm_s);
+                self.requested_left = clamp_i16(w.left_mm_s);
+            }
+            demo::Step::Done => self.end_demo(),
+        }
+    }
+
+    /// Stop the demo and its motors; the robot stays in its mode (Passive).
+    pub(crate) fn end_demo(&mut self) {
+        if self.demo.take().is_some() {
+            self.stop_motors();
+            self.wheels = WheelSpeeds::default();
         }
     }
 

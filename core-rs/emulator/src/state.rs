@@ -60,6 +60,7 @@ pub struct EmulatorState {
     pub digital_outputs: u8,
     pub last_sent_ir: Option<u8>,
     pub baud_code: Option<u8>,
+    /// The running demo's name ("cover", "cover and dock", "spot"); None once it has ended.
     pub demo: Option<String>,
     pub collisions: u32,
     pub path_mm: f64,
@@ -117,7 +118,7 @@ impl EmulatedCreate {
             digital_outputs: self.digital_outputs,
             last_sent_ir: self.last_sent_ir,
             baud_code: self.baud_code,
-            demo: self.demo.clone(),
+            demo: self.demo.as_ref().map(|d| d.kind().name().to_string()),
             collisions: self.collisions,
             path_mm: self.path_mm,
             frames_sent: self.frames_sent,

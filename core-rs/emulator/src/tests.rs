@@ -268,8 +268,9 @@ fn battery_drains_driving_and_charges_on_the_dock() {
     assert_eq!(query(&mut e, 21), vec![2], "charging state: full charging");
     assert!(i16_of(&query(&mut e, 23)) > 1000, "charging current");
     let gained = e.state().battery_charge_mah - charge_driving;
-    // The charger covers the load and puts 1.5 A into the pack: 25 mAh a minute.
-    assert!((gained - 1500.0 / 60.0).abs() < 0.1, "a minute at +1.5 A gains 25 mAh, got {gained}");
+    // The charger waits 2 s, then covers the load and puts 1.5 A into the pack: 58 s × 1.5 A.
+    let expected = battery::FAST_CHARGE_MA * (60.0 - battery::WAITING_MS / 1000.0) / 3600.0;
+    assert!((gained - expected).abs() < 0.01, "a minute on the base gains {expected} mAh, got {gained}");
 }
 
 #[test]
@@ -503,5 +504,105 @@ proptest::proptest! {
         proptest::prop_assert!(m.disc_collides(p.x_mm + f.x * 0.01, p.y_mm + f.y * 0.01, R), "not at contact: {p:?}");
         proptest::prop_assert!((p.heading_deg - emss_engine::geometry::normalize_deg(h)).abs() < 1e-9, "a straight run keeps its heading");
         proptest::prop_assert_eq!(e.collisions(), 1);
+    }
+}
+
+// ---- charging and the built-in demos ---------------------------------------------------------------
+
+/// The Home Base of these tests: on the test room's west wall, beams pointing east (as in
+/// `home_base`'s own tests). Its charge point is at (260, 1500).
+const BASE: Pose = Pose { x_mm: 60.0, y_mm: 1500.0, heading_deg: 0.0 };
+
+/// Run a Cover and Dock (143) from `start` for at most `max_s` simulated seconds, checking every
+/// step that the body never overlaps a wall. Returns the time it took to end on the contacts.
+fn cover_and_dock_from(start: Pose, seed: u64, max_s: f64) -> Option<f64> {
+    cover_and_dock_with(start, BASE, seed, max_s)
+}
+
+fn cover_and_dock_with(start: Pose, base: Pose, seed: u64, max_s: f64) -> Option<f64> {
+    let mut e = emu_with(EmulatorConfig { start, seed, dock: Some(base), ..EmulatorConfig::default() });
+    e.write(&[128, 143]);
+    assert!(e.demo_running());
+    let m = PhysicalMap::test_room();
+    let steps = (max_s * 1000.0 / 15.0) as u32;
+    for _ in 0..steps {
+        e.advance(15.0);
+        let p = e.true_pose();
+        assert!(!m.disc_collides(p.x_mm, p.y_mm, R), "inside a wall at {p:?}");
+        if !e.demo_running() {
+            break;
+        }
+    }
+    if e.docked() && !e.demo_running() {
+        assert_eq!(e.mode(), OiMode::Passive);
+        assert_eq!(e.state().wheels, WheelSpeeds::default(), "stopped on the contacts");
+        Some(e.time_ms() / 1000.0)
+    } else {
+        eprintln!("no dock from {start:?}: ended at {:?} demo {:?}", e.true_pose(), e.state().demo);
+        None
+    }
+}
+
+#[test]
+fn cover_and_dock_docks_from_starts_in_view() {
+    // Distances 0.6–1.6 m, on and off the centre line, facing the base, across and away.
+    let starts = [
+        pose(1400.0, 1500.0, 180.0),
+        pose(1300.0, 1200.0, 90.0),
+        pose(900.0, 1900.0, -30.0),
+        pose(1800.0, 1000.0, 0.0),
+        pose(700.0, 1250.0, 135.0),
+    ];
+    for (i, &start) in starts.iter().enumerate() {
+        let t = cover_and_dock_from(start, 1 + i as u64, 600.0);
+        eprintln!("143 from {start:?}: docked after {t:?} s");
+        assert!(t.is_some(), "143 did not dock from {start:?}");
+    }
+}
+
+#[test]
+#[ignore]
+fn trace_cover_and_dock() {
+    let start = pose(780.0, 2700.0, -163.0);
+    let mut e = emu_with(EmulatorConfig { start, seed: 150, dock: Some(BASE), ..EmulatorConfig::default() });
+    e.write(&[128, 143]);
+    for i in 0..40000 {
+        e.advance(15.0);
+        if i % 33 == 0 {
+            let p = e.true_pose();
+            eprintln!("t={:.1} ({:.0},{:.0},{:.0}) ir={} {:?}", e.time_ms() / 1000.0, p.x_mm, p.y_mm, p.heading_deg, e.ir_byte, e.demo.as_ref().map(|d| d.phase_debug()));
+        }
+        if !e.demo_running() { break; }
+    }
+}
+
+#[test]
+#[ignore]
+fn sweep_cover_and_dock() {
+    for base in [BASE, pose(2000.0, 2940.0, 90.0), pose(3940.0, 2000.0, 180.0), pose(1000.0, 60.0, -90.0)] {
+    let m = PhysicalMap::test_room();
+    let (mut ok, mut n, mut worst) = (0, 0, 0.0f64);
+    let mut times = Vec::new();
+    for xi in 0..8 {
+        for yi in 0..6 {
+            for hi in 0..3 {
+                let p = pose(300.0 + 480.0 * f64::from(xi), 300.0 + 480.0 * f64::from(yi), -180.0 + 120.0 * f64::from(hi) + 17.0);
+                if m.disc_collides(p.x_mm, p.y_mm, R + 5.0) || ((p.x_mm - base.x_mm).powi(2) + (p.y_mm - base.y_mm).powi(2)).sqrt() < 400.0 {
+                    continue;
+                }
+                n += 1;
+                match cover_and_dock_with(p, base, (xi * 100 + yi * 10 + hi) as u64, 1200.0) {
+                    Some(t) => {
+                        ok += 1;
+                        worst = worst.max(t);
+                        times.push(t);
+                    }
+                    None => eprintln!("FAIL {p:?}"),
+                }
+            }
+        }
+    }
+    times.sort_by(f64::total_cmp);
+    eprintln!("base {base:?}: {ok}/{n} docked, median {:.0} s, worst {worst:.0} s", times[times.len() / 2]);
     }
 }
