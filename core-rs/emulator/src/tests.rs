@@ -562,22 +562,6 @@ fn cover_and_dock_docks_from_starts_in_view() {
 
 #[test]
 #[ignore]
-fn trace_cover_and_dock() {
-    let start = pose(780.0, 2700.0, -163.0);
-    let mut e = emu_with(EmulatorConfig { start, seed: 150, dock: Some(BASE), ..EmulatorConfig::default() });
-    e.write(&[128, 143]);
-    for i in 0..40000 {
-        e.advance(15.0);
-        if i % 33 == 0 {
-            let p = e.true_pose();
-            eprintln!("t={:.1} ({:.0},{:.0},{:.0}) ir={} {:?}", e.time_ms() / 1000.0, p.x_mm, p.y_mm, p.heading_deg, e.ir_byte, e.demo.as_ref().map(|d| d.phase_debug()));
-        }
-        if !e.demo_running() { break; }
-    }
-}
-
-#[test]
-#[ignore]
 fn sweep_cover_and_dock() {
     for base in [BASE, pose(2000.0, 2940.0, 90.0), pose(3940.0, 2000.0, 180.0), pose(1000.0, 60.0, -90.0)] {
     let m = PhysicalMap::test_room();
@@ -605,4 +589,321 @@ fn sweep_cover_and_dock() {
     times.sort_by(f64::total_cmp);
     eprintln!("base {base:?}: {ok}/{n} docked, median {:.0} s, worst {worst:.0} s", times[times.len() / 2]);
     }
+}
+
+#[test]
+fn cover_and_dock_finds_a_base_out_of_view_by_covering() {
+    // The far corner: 3.6 m from the base, beyond the buoys' 2.5 m.
+    let start = pose(3500.0, 2500.0, 90.0);
+    let e = emu_with(EmulatorConfig { start, dock: Some(BASE), ..EmulatorConfig::default() });
+    assert_eq!(e.state().ir_byte, 255, "nothing received at the start");
+    let t = cover_and_dock_from(start, 1, 1200.0);
+    eprintln!("143 from {start:?} (out of view): docked after {t:?} s");
+    assert!(t.is_some());
+}
+
+#[test]
+fn cover_and_dock_is_deterministic_per_seed() {
+    let run = |seed| {
+        let mut e = emu_with(EmulatorConfig { start: pose(3500.0, 2500.0, 90.0), seed, dock: Some(BASE), ..EmulatorConfig::default() });
+        e.write(&[128, 143]);
+        run_ms(&mut e, 40_000);
+        e.true_pose()
+    };
+    assert_eq!(run(5), run(5));
+    assert_ne!(run(5), run(6), "the bounce angles come from the seeded generator");
+}
+
+/// Charge as the robot sits on the contacts from `initial_mah`, Passive (Start only).
+fn on_the_base(initial_mah: f64) -> EmulatedCreate {
+    let base = home_base::HomeBase { pose: BASE };
+    let mut e = emu_with(EmulatorConfig { start: base.docked_pose(), dock: Some(BASE), initial_charge_mah: initial_mah, ..EmulatorConfig::default() });
+    assert!(e.docked());
+    e.write(&[128]);
+    e
+}
+
+#[test]
+fn charge_states_over_the_wire() {
+    // Just below the reconditioning threshold (150 mAh): 10 mAh to go at the low current.
+    let threshold_mah = battery::RECONDITION_BELOW_SOC * battery::CAPACITY_MAH;
+    let mut e = on_the_base(threshold_mah - 10.0);
+    assert_eq!(query(&mut e, 34), vec![0b10], "packet 34: Home Base bit");
+    assert_eq!(e.charging_sources(), 0b10);
+    run_ms(&mut e, 1005);
+    assert_eq!(query(&mut e, 21), vec![4], "waiting just after contact");
+    assert_eq!(i16_of(&query(&mut e, 23)), 0);
+    run_ms(&mut e, 2010);
+    assert_eq!(query(&mut e, 21), vec![1], "reconditioning a nearly empty pack");
+    assert_eq!(i16_of(&query(&mut e, 23)), battery::RECONDITION_CHARGE_MA as i16);
+    // 10 mAh at 300 mA: 120 s, then full charging at 1.5 A.
+    let recon_ms = 10.0 / battery::RECONDITION_CHARGE_MA * 3_600_000.0;
+    run_ms(&mut e, (recon_ms - 1005.0) as u32);
+    assert_eq!(query(&mut e, 21), vec![1]);
+    run_ms(&mut e, 2010);
+    assert_eq!(query(&mut e, 21), vec![2], "fast charging above the threshold");
+    assert_eq!(i16_of(&query(&mut e, 23)), battery::FAST_CHARGE_MA as i16);
+    let c0 = u16_of(&query(&mut e, 25));
+    run_ms(&mut e, 60_000);
+    assert_eq!(u16_of(&query(&mut e, 25)), c0 + 25, "a minute at 1.5 A: packet 25 climbs 25 mAh");
+    // The internal charger too: both bits.
+    e.set_internal_charger(true);
+    assert_eq!(query(&mut e, 34), vec![0b11]);
+    assert_eq!(e.charging_sources(), 0b11);
+    // Entering Safe on the base stops charging (the OI manual); the pack discharges again.
+    e.write(&[131]);
+    e.advance(15.0);
+    assert_eq!(e.mode(), OiMode::Safe, "Safe entered on the base stays Safe");
+    assert_eq!(query(&mut e, 21), vec![0]);
+    assert!(i16_of(&query(&mut e, 23)) < 0);
+    let c1 = e.battery_charge_mah();
+    run_ms(&mut e, 30_000);
+    assert!(e.battery_charge_mah() < c1, "no charging in Safe");
+    // Full does not charge either; Passive does again, after the charger's wait.
+    e.write(&[132]);
+    run_ms(&mut e, 3000);
+    assert_eq!(query(&mut e, 21), vec![0]);
+    e.write(&[128]);
+    run_ms(&mut e, 3015);
+    assert_eq!(query(&mut e, 21), vec![2]);
+}
+
+#[test]
+fn charge_from_10_to_100_percent_takes_capacity_times_0_9_over_the_fast_current() {
+    let cap = battery::CAPACITY_MAH;
+    let mut e = on_the_base(0.1 * cap);
+    let mut t_ms = 0.0;
+    while e.battery_charge_mah() < cap && t_ms < 4.0 * 3_600_000.0 {
+        e.advance(1000.0);
+        t_ms += 1000.0;
+    }
+    let expected_ms = battery::WAITING_MS + 0.9 * cap / battery::FAST_CHARGE_MA * 3_600_000.0;
+    // Polled once a second; each 15 ms step decides its state from the charge it starts with.
+    assert!((t_ms - expected_ms).abs() <= 1000.0 + 15.0, "10→100 % in {t_ms} ms, expected {expected_ms} ms");
+    eprintln!("10→100 % on the base: {:.0} s", t_ms / 1000.0);
+    e.advance(1000.0);
+    assert_eq!(query(&mut e, 21), vec![3], "trickle once full");
+    assert_eq!(i16_of(&query(&mut e, 23)), battery::TRICKLE_MA as i16);
+    assert_eq!(u16_of(&query(&mut e, 25)), 3000);
+}
+
+#[test]
+fn full_mode_on_the_base_neither_drops_nor_charges() {
+    let base = home_base::HomeBase { pose: BASE };
+    let mut start = base.docked_pose();
+    start.x_mm += 100.0; // 100 mm short of the contacts, facing them
+    let mut e = emu_with(EmulatorConfig { start, dock: Some(BASE), ..EmulatorConfig::default() });
+    e.write(&[128, 132, 137, 0, 50, 0x80, 0x00]);
+    for _ in 0..200 {
+        e.advance(15.0);
+        if e.docked() {
+            break;
+        }
+    }
+    assert!(e.docked());
+    e.write(&[137, 0, 0, 0, 0]);
+    run_ms(&mut e, 3000);
+    assert_eq!(e.mode(), OiMode::Full, "Full has no reaction to the charger");
+    assert_eq!(query(&mut e, 34), vec![0b10]);
+    assert_eq!(query(&mut e, 21), vec![0]);
+}
+
+#[test]
+fn an_empty_pack_turns_the_robot_off_and_stops_it() {
+    let mut e = emu_with(EmulatorConfig { start: pose(1000.0, 1500.0, 0.0), initial_charge_mah: 0.2, ..EmulatorConfig::default() });
+    safe(&mut e);
+    e.write(&[137, 0, 200, 0x80, 0x00]);
+    run_ms(&mut e, 3000);
+    assert!(e.battery_empty());
+    assert_eq!(e.mode(), OiMode::Off);
+    let x = e.true_pose().x_mm;
+    run_ms(&mut e, 1000);
+    assert_eq!(e.true_pose().x_mm, x, "motors stopped");
+    // 0.2 mAh at 1 A lasts 0.72 s: 144 mm at 200 mm/s (to one step).
+    assert!((x - 1000.0 - 144.0).abs() < 3.1, "{x}");
+    // A demo stops too.
+    let mut d = emu_with(EmulatorConfig { start: pose(1000.0, 1500.0, 0.0), initial_charge_mah: 0.2, ..EmulatorConfig::default() });
+    d.write(&[128, 135]);
+    run_ms(&mut d, 3000);
+    assert_eq!(d.mode(), OiMode::Off);
+    assert!(!d.demo_running());
+}
+
+#[test]
+fn cover_drives_bounces_and_reports_its_wheels() {
+    let m = PhysicalMap::test_room();
+    let mut e = emu_with(EmulatorConfig { start: pose(1000.0, 1500.0, 0.0), seed: 4, ..EmulatorConfig::default() });
+    e.write(&[128, 135]);
+    assert_eq!(e.state().demo.as_deref(), Some("cover"));
+    e.advance(15.0);
+    // Straight at 250 mm/s, as if it had sent Drive 250 straight: packets 39–42.
+    e.write(&[149, 4, 39, 40, 41, 42]);
+    let r = e.advance(0.0);
+    assert_eq!((i16_of(&r[0..2]), i16_of(&r[2..4]), i16_of(&r[4..6]), i16_of(&r[6..8])), (250, i16::MIN, 250, 250));
+    let (mut min_x, mut max_x, mut min_y, mut max_y) = (f64::MAX, f64::MIN, f64::MAX, f64::MIN);
+    for _ in 0..(180_000 / 15) {
+        e.advance(15.0);
+        let p = e.true_pose();
+        assert!(!m.disc_collides(p.x_mm, p.y_mm, R), "inside a wall at {p:?}");
+        assert_eq!(e.mode(), OiMode::Passive, "a demo runs in Passive");
+        (min_x, max_x, min_y, max_y) = (min_x.min(p.x_mm), max_x.max(p.x_mm), min_y.min(p.y_mm), max_y.max(p.y_mm));
+    }
+    assert!(e.demo_running(), "cover goes on until stopped");
+    assert!(e.collisions() >= 10, "bounced {} times", e.collisions());
+    assert!(e.path_mm() > 30_000.0, "{} mm in 3 min", e.path_mm());
+    // It reaches all four walls' neighbourhoods (within 100 mm of touching).
+    let (x0, y0, x1, y1) = TEST_ROOM_INNER_MM;
+    assert!(min_x < x0 + R + 100.0 && max_x > x1 - R - 100.0 && min_y < y0 + R + 100.0 && max_y > y1 - R - 100.0, "x {min_x}…{max_x}, y {min_y}…{max_y}");
+    // Demo 255 stops it where it is.
+    e.write(&[136, 255]);
+    e.advance(15.0);
+    assert!(!e.demo_running());
+    let p = e.true_pose();
+    run_ms(&mut e, 1000);
+    assert_eq!(e.true_pose(), p);
+    assert_eq!(query(&mut e, 39), vec![0, 0]);
+}
+
+#[test]
+fn cover_backs_off_a_cliff() {
+    // A red cliff band x 2000…2400 across the room; Passive has no Safe reflex, the demo must stop.
+    let (w, h, mut rgba) = test_room_rgba();
+    for row in 2..h - 2 {
+        for col in 100..120 {
+            let i = ((row * w + col) * 4) as usize;
+            rgba[i..i + 4].copy_from_slice(&[255, 0, 0, 255]);
+        }
+    }
+    let map = PhysicalMap::from_rgba_with_cliffs(w, h, &rgba, TEST_ROOM_MM_PER_PX, Some([255, 0, 0, 255])).unwrap();
+    let mut e = EmulatedCreate::new(map, EmulatorConfig { start: pose(1500.0, 1500.0, 0.0), ..EmulatorConfig::default() }).unwrap();
+    e.write(&[128, 135]);
+    for _ in 0..(120_000 / 15) {
+        e.advance(15.0);
+        assert!(!e.fallen(), "went over the edge at {:?}", e.true_pose());
+    }
+    assert!(e.demo_running());
+}
+
+#[test]
+fn spot_spirals_out_to_a_metre_and_back_to_its_start() {
+    let start = pose(1500.0, 1500.0, 0.0);
+    let mut e = emu_at(start);
+    e.write(&[128, 134]);
+    let mut max_mm = 0.0f64;
+    let mut steps = 0u32;
+    while e.demo_running() && steps < 400_000 / 15 {
+        e.advance(15.0);
+        steps += 1;
+        let p = e.true_pose();
+        max_mm = max_mm.max(((p.x_mm - start.x_mm).powi(2) + (p.y_mm - start.y_mm).powi(2)).sqrt());
+    }
+    assert!(!e.demo_running(), "spot ends by itself");
+    assert_eq!(e.mode(), OiMode::Passive);
+    let p = e.true_pose();
+    let end_mm = ((p.x_mm - start.x_mm).powi(2) + (p.y_mm - start.y_mm).powi(2)).sqrt();
+    // Analytic: with r = a + bθ (b = pitch/2π) the robot is on a circle of radius r about a point
+    // |(−b, a)| from the start, so it gets at most r_max + |(−b, a)| + b away, at least r_max − that.
+    let (a, b, r_max) = (demo::SPOT_START_RADIUS_MM, demo::SPOT_PITCH_MM / (2.0 * std::f64::consts::PI), demo::SPOT_MAX_RADIUS_MM);
+    let off = (a * a + b * b).sqrt() + b;
+    assert!(max_mm <= r_max + off + 1.0 && max_mm >= r_max - off, "farthest {max_mm} mm");
+    assert!(end_mm < 20.0, "ended {end_mm} mm from the start");
+    // Path: 2 · ∫₀^Θ (a + bθ) dθ with Θ = 2π · 5 turns, at 200 mm/s.
+    let big_theta = 2.0 * std::f64::consts::PI * 5.0;
+    let path_mm = 2.0 * (a * big_theta + b * big_theta * big_theta / 2.0);
+    assert!((e.path_mm() - path_mm).abs() < 0.005 * path_mm, "path {} vs {path_mm}", e.path_mm());
+    assert!((e.time_ms() - path_mm / demo::SPOT_SPEED_MM_S * 1000.0).abs() < 50.0, "{} ms", e.time_ms());
+    eprintln!("spot: {:.1} s, farthest {max_mm:.0} mm, ended {end_mm:.1} mm from the start", e.time_ms() / 1000.0);
+}
+
+#[test]
+fn safe_full_start_and_demo_255_stop_a_demo() {
+    for stop in [&[131u8][..], &[132], &[128], &[136, 255]] {
+        let mut e = emu_at(pose(1000.0, 1500.0, 0.0));
+        e.write(&[128, 135]);
+        run_ms(&mut e, 600);
+        assert!(e.true_pose().x_mm > 1100.0, "cover drives");
+        e.write(stop);
+        assert!(!e.demo_running(), "{stop:?} stops the demo");
+        let p = e.true_pose();
+        run_ms(&mut e, 600);
+        assert_eq!(e.true_pose(), p, "{stop:?}: stopped");
+        assert_eq!(e.state().requested_wheels, WheelSpeeds::default());
+    }
+    // Safe from a demo: Safe mode, and the robot now obeys the client again.
+    let mut e = emu_at(pose(1000.0, 1500.0, 0.0));
+    e.write(&[128, 143]);
+    run_ms(&mut e, 300);
+    e.write(&[131, 137, 0xFF, 0x38, 0x80, 0x00]);
+    assert_eq!(e.mode(), OiMode::Safe);
+    let x = e.true_pose().x_mm;
+    run_ms(&mut e, 300);
+    assert!(e.true_pose().x_mm < x - 50.0, "backs up as told");
+}
+
+#[test]
+fn a_wheel_drop_stops_a_demo() {
+    let mut e = emu_at(pose(1000.0, 1500.0, 0.0));
+    e.write(&[128, 134]);
+    run_ms(&mut e, 600);
+    e.lift(false, false, true);
+    e.advance(15.0);
+    assert!(!e.demo_running());
+    assert_eq!(e.mode(), OiMode::Passive);
+    let p = e.true_pose();
+    e.lift(false, false, false);
+    run_ms(&mut e, 600);
+    assert_eq!(e.true_pose(), p, "put down again, it stays stopped");
+}
+
+#[test]
+fn demo_numbers_and_refusals() {
+    for (n, name) in [(0u8, "cover"), (1, "cover and dock"), (2, "spot")] {
+        let mut e = emu_at(pose(1000.0, 1500.0, 0.0));
+        e.write(&[128, 131, 136, n]);
+        assert_eq!(e.mode(), OiMode::Passive, "a demo puts the robot in Passive");
+        assert_eq!(e.state().demo.as_deref(), Some(name));
+    }
+    let mut e = emu_at(pose(1000.0, 1500.0, 0.0));
+    e.write(&[128, 131, 136, 4]);
+    assert_eq!(e.mode(), OiMode::Safe, "a refused demo changes nothing");
+    assert!(!e.demo_running());
+    assert_eq!(e.state().ignored_commands, 1);
+    // In Off a demo is ignored like any command but Start.
+    let mut e = emu_at(pose(1000.0, 1500.0, 0.0));
+    e.write(&[143]);
+    assert!(!e.demo_running());
+}
+
+#[test]
+fn a_demo_started_on_the_base_ends_at_once() {
+    let mut e = on_the_base(1000.0);
+    e.write(&[135]);
+    run_ms(&mut e, 300);
+    assert!(!e.demo_running(), "on the contacts the Create charges rather than drives");
+    assert!(e.docked());
+}
+
+#[test]
+fn the_stream_flows_while_a_demo_drives() {
+    let mut e = emu_with(EmulatorConfig { start: pose(1400.0, 1500.0, 180.0), dock: Some(BASE), ..EmulatorConfig::default() });
+    e.write(&[128, 148, 4, 17, 34, 35, 41, 143]);
+    let mut parser = StreamParser::new();
+    let (mut frames, mut moving, mut docked_at) = (0u32, 0u32, None);
+    for i in 0..(60_000 / 15) {
+        for ev in parser.push(&e.advance(15.0)) {
+            let StreamEvent::Frame(f) = ev else { panic!("bad frame {ev:?}") };
+            frames += 1;
+            assert_eq!(f.sensors.oi_mode, OiMode::Passive);
+            if f.sensors.requested_right_velocity_mm_s != 0 {
+                moving += 1;
+            }
+            if f.sensors.home_base_available && docked_at.is_none() {
+                docked_at = Some(i);
+            }
+        }
+    }
+    assert_eq!(frames, 4000, "one frame every 15 ms throughout");
+    assert!(moving > 100, "packet 41 shows the demo's wheels");
+    assert!(docked_at.is_some(), "packet 34's Home Base bit once docked");
+    assert_eq!(e.charging_state(), oi::ChargingState::Full);
 }
