@@ -1,23 +1,34 @@
 //! `emss-sim stdio`: an emulated Create on stdin/stdout, paced in real time, so that
 //! `socat PTY,link=/tmp/ttyCreate,raw,echo=0 EXEC:"emss-sim stdio …"` gives any OI client a serial
 //! port. stdout carries only the robot's bytes; every log line goes to stderr.
+//!
+//! `--battery-mah` sets the charge the run starts with (default a full pack, 3000 mAh), `--dock`
+//! puts a Home Base down, and `--time-scale k` runs k simulated seconds per wall second (default 1,
+//! real time), so a test can watch a whole Cover and Dock in a few seconds.
 
 use std::io::{Read, Write};
 use std::sync::mpsc::{self, RecvTimeoutError};
 use std::time::{Duration, Instant};
 
-use emss_emulator::{EmulatedCreate, EmulatorConfig};
+use emss_emulator::{EmulatedCreate, EmulatorConfig, BATTERY_CAPACITY_MAH};
 use emss_engine::geometry::Pose;
 use emss_emulator::physical::PhysicalMap;
 
 const HELP: &str = "usage: emss-sim stdio --map <png> --mm-per-px <n> --start <x_mm>,<y_mm>,<heading_deg>\n\
                    \x20                   [--seed <n>] [--noise on|off] [--dock <x_mm>,<y_mm>,<heading_deg>]\n\
-                   \x20                   [--cliff <r>,<g>,<b>,<a>] [--coarse-angle]\n\
+                   \x20                   [--cliff <r>,<g>,<b>,<a>] [--coarse-angle] [--battery-mah <n>]\n\
+                   \x20                   [--time-scale <k>]\n\
 Reads OI command bytes on stdin and writes the robot's bytes to stdout in real time.\n\
 Coordinates: mm from the map image's top-left corner, x right, y down. Heading: degrees,\n\
 0 = +x (east on screen), counter-clockwise on screen positive (90 = up the image), as the\n\
 Create's angle packet counts. The robot starts in Off mode: send 128 (Start) first.\n\
-Alpha 255 pixels are walls; --cliff names an RGBA colour whose pixels are drops.\n";
+Alpha 255 pixels are walls; --cliff names an RGBA colour whose pixels are drops.\n\
+--battery-mah: the pack's charge at the start, 0…3000 mAh (default 3000, full).\n\
+--time-scale: simulated seconds per wall-clock second, 0.01…100 (default 1, real time).\n";
+
+/// Allowed `--time-scale`, simulated seconds per wall second: slower than a hundredth is no use, and
+/// beyond a hundred the stream (a frame every 15 ms simulated) outruns a pipe's reader.
+const TIME_SCALE_RANGE: (f64, f64) = (0.01, 100.0);
 
 /// How often the loop wakes to advance the robot when no bytes arrive, ms. Well under the 15 ms
 /// stream period so frames leave on time.
@@ -32,6 +43,8 @@ struct Args {
     dock: Option<Pose>,
     cliff: Option<[u8; 4]>,
     coarse_angle: bool,
+    battery_mah: f64,
+    time_scale: f64,
 }
 
 fn parse_pose(flag: &str, v: &str) -> Result<Pose, String> {
@@ -54,6 +67,8 @@ fn parse_args(args: &[String]) -> Result<Option<Args>, String> {
         dock: None,
         cliff: None,
         coarse_angle: false,
+        battery_mah: BATTERY_CAPACITY_MAH,
+        time_scale: 1.0,
     };
     let mut it = args.iter();
     while let Some(flag) = it.next() {
@@ -93,6 +108,24 @@ fn parse_args(args: &[String]) -> Result<Option<Args>, String> {
                 }
             }
             "--coarse-angle" => a.coarse_angle = true,
+            "--battery-mah" => {
+                let v = value()?;
+                let range = format!("0…{BATTERY_CAPACITY_MAH:.0}");
+                match v.parse::<f64>() {
+                    Ok(n) if (0.0..=BATTERY_CAPACITY_MAH).contains(&n) => a.battery_mah = n,
+                    Ok(n) => return Err(format!("--battery-mah {n}: outside {range} mAh (0 to the pack's capacity)")),
+                    Err(_) => return Err(format!("--battery-mah {v:?}: expected a number of mAh in {range}")),
+                }
+            }
+            "--time-scale" => {
+                let v = value()?;
+                let (lo, hi) = TIME_SCALE_RANGE;
+                match v.parse::<f64>() {
+                    Ok(k) if (lo..=hi).contains(&k) => a.time_scale = k,
+                    Ok(k) => return Err(format!("--time-scale {k}: outside {lo}…{hi} simulated seconds per second")),
+                    Err(_) => return Err(format!("--time-scale {v:?}: expected a number of simulated seconds per second in {lo}…{hi}")),
+                }
+            }
             other => return Err(format!("unknown option {other:?}")),
         }
     }
@@ -135,6 +168,7 @@ pub fn main(args: &[String]) -> i32 {
         noise: a.noise,
         coarse_angle: a.coarse_angle,
         dock: a.dock,
+        initial_charge_mah: a.battery_mah,
         ..EmulatorConfig::default()
     };
     let mut emu = match EmulatedCreate::new(map, config) {
@@ -145,7 +179,7 @@ pub fn main(args: &[String]) -> i32 {
         }
     };
     eprintln!(
-        "emss-sim stdio: map {:?} {:.0}×{:.0} mm at {} mm/px, start ({:.0}, {:.0}) mm heading {:.1}°, seed {}, noise {}{}",
+        "emss-sim stdio: map {:?} {:.0}×{:.0} mm at {} mm/px, start ({:.0}, {:.0}) mm heading {:.1}°, seed {}, noise {}, battery {:.0} mAh, time ×{}{}",
         a.map,
         w_mm,
         h_mm,
@@ -155,14 +189,17 @@ pub fn main(args: &[String]) -> i32 {
         a.start.heading_deg,
         a.seed,
         if a.noise { "on" } else { "off" },
+        a.battery_mah,
+        a.time_scale,
         a.dock.map(|d| format!(", Home Base at ({:.0}, {:.0}) facing {:.1}°", d.x_mm, d.y_mm, d.heading_deg)).unwrap_or_default()
     );
-    serve(&mut emu)
+    serve(&mut emu, a.time_scale)
 }
 
 /// The real-time loop: bytes from stdin go in as soon as they arrive, simulated time follows the wall
-/// clock, and whatever the robot sends is written and flushed at once.
-fn serve(emu: &mut EmulatedCreate) -> i32 {
+/// clock (`time_scale` simulated seconds per wall second), and whatever the robot sends is written
+/// and flushed at once.
+fn serve(emu: &mut EmulatedCreate, time_scale: f64) -> i32 {
     let (tx, rx) = mpsc::channel::<Vec<u8>>();
     std::thread::spawn(move || {
         let mut stdin = std::io::stdin().lock();
@@ -182,6 +219,7 @@ fn serve(emu: &mut EmulatedCreate) -> i32 {
     let mut last = Instant::now();
     let mut last_mode = emu.mode();
     let mut last_collisions = emu.collisions();
+    let mut last_docked = emu.docked();
     let mut bytes_in = 0usize;
     let mut bytes_out = 0usize;
     let mut open = true;
@@ -190,7 +228,7 @@ fn serve(emu: &mut EmulatedCreate) -> i32 {
             Ok(bytes) => {
                 bytes_in += bytes.len();
                 // Bring the robot up to now before it sees the command.
-                let out = step(emu, &mut last);
+                let out = step(emu, &mut last, time_scale);
                 bytes_out += out.len();
                 if write_all(&mut stdout, &out).is_err() {
                     break;
@@ -200,7 +238,7 @@ fn serve(emu: &mut EmulatedCreate) -> i32 {
             Err(RecvTimeoutError::Timeout) => {}
             Err(RecvTimeoutError::Disconnected) => open = false,
         }
-        let out = step(emu, &mut last);
+        let out = step(emu, &mut last, time_scale);
         bytes_out += out.len();
         if write_all(&mut stdout, &out).is_err() {
             break;
@@ -213,6 +251,11 @@ fn serve(emu: &mut EmulatedCreate) -> i32 {
             let p = emu.true_pose();
             eprintln!("emss-sim stdio: t={:.3} s collision at ({:.0}, {:.0}) mm", emu.time_ms() / 1000.0, p.x_mm, p.y_mm);
             last_collisions = emu.collisions();
+        }
+        if emu.docked() != last_docked {
+            last_docked = emu.docked();
+            let what = if last_docked { "on" } else { "off" };
+            eprintln!("emss-sim stdio: t={:.3} s {what} the Home Base's contacts, battery {:.0} mAh", emu.time_ms() / 1000.0, emu.battery_charge_mah());
         }
     }
     let p = emu.true_pose();
@@ -230,9 +273,9 @@ fn serve(emu: &mut EmulatedCreate) -> i32 {
     0
 }
 
-fn step(emu: &mut EmulatedCreate, last: &mut Instant) -> Vec<u8> {
+fn step(emu: &mut EmulatedCreate, last: &mut Instant, time_scale: f64) -> Vec<u8> {
     let now = Instant::now();
-    let dt_ms = now.duration_since(*last).as_secs_f64() * 1000.0;
+    let dt_ms = now.duration_since(*last).as_secs_f64() * 1000.0 * time_scale;
     *last = now;
     emu.advance(dt_ms)
 }
