@@ -60,7 +60,7 @@ pub(crate) const HOME_STEER_MM_S: f64 = 60.0;
 pub(crate) const FIELD_SPEED_MM_S: f64 = 80.0;
 pub(crate) const FIELD_STEER_MM_S: f64 = 30.0;
 /// Homing: back-off after a bump, mm, and the largest random turn before trying again, degrees.
-pub(crate) const HOME_BACK_OFF_MM: f64 = 250.0;
+pub(crate) const HOME_BACK_OFF_MM: f64 = 500.0;
 pub(crate) const HOME_RETRY_TURN_MAX_DEG: f64 = 30.0;
 /// Homing: travel without any Home Base signal after which the robot covers again, mm.
 pub(crate) const LOST_LIMIT_MM: f64 = 2500.0;
@@ -182,11 +182,6 @@ impl Demo {
 
     pub(crate) fn kind(&self) -> DemoKind {
         self.kind
-    }
-
-    #[cfg(test)]
-    pub(crate) fn phase_debug(&self) -> String {
-        format!("{:?} {:?}", self.phase, self.last_side)
     }
 
     /// Whether Cover and Dock has seen the base and is homing on it.

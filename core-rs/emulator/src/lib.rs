@@ -52,6 +52,8 @@ use body::Body;
 use home_base::HomeBase;
 use odometry::Odometry;
 
+/// The pack's capacity, mAh (packet 26): the most an `initial_charge_mah` can be.
+pub const BATTERY_CAPACITY_MAH: f64 = battery::CAPACITY_MAH;
 /// The robot's stream period, µs.
 pub const STREAM_PERIOD_US: u64 = 15_000;
 /// Longest physics step, µs; motion is sub-stepped further inside `Body::drive`.

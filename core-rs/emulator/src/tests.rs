@@ -560,34 +560,45 @@ fn cover_and_dock_docks_from_starts_in_view() {
     }
 }
 
+/// A measurement, not a check (`cargo test -p emss-emulator sweep -- --ignored --nocapture`): Cover
+/// and Dock from a grid of starts (every 480 mm, three headings) for a base on each of the room's
+/// walls, with the share that docked within 20 simulated minutes and the median and worst times.
 #[test]
 #[ignore]
 fn sweep_cover_and_dock() {
-    for base in [BASE, pose(2000.0, 2940.0, 90.0), pose(3940.0, 2000.0, 180.0), pose(1000.0, 60.0, -90.0)] {
     let m = PhysicalMap::test_room();
-    let (mut ok, mut n, mut worst) = (0, 0, 0.0f64);
-    let mut times = Vec::new();
-    for xi in 0..8 {
-        for yi in 0..6 {
-            for hi in 0..3 {
-                let p = pose(300.0 + 480.0 * f64::from(xi), 300.0 + 480.0 * f64::from(yi), -180.0 + 120.0 * f64::from(hi) + 17.0);
-                if m.disc_collides(p.x_mm, p.y_mm, R + 5.0) || ((p.x_mm - base.x_mm).powi(2) + (p.y_mm - base.y_mm).powi(2)).sqrt() < 400.0 {
-                    continue;
-                }
-                n += 1;
-                match cover_and_dock_with(p, base, (xi * 100 + yi * 10 + hi) as u64, 1200.0) {
-                    Some(t) => {
-                        ok += 1;
-                        worst = worst.max(t);
+    for base in [BASE, pose(2000.0, 2940.0, 90.0), pose(3940.0, 2000.0, 180.0), pose(1000.0, 60.0, -90.0)] {
+        let (mut n, mut times) = (0, Vec::new());
+        for xi in 0..8u32 {
+            for yi in 0..6u32 {
+                for hi in 0..3u32 {
+                    let p = pose(300.0 + 480.0 * f64::from(xi), 300.0 + 480.0 * f64::from(yi), -163.0 + 120.0 * f64::from(hi));
+                    let near_base = ((p.x_mm - base.x_mm).powi(2) + (p.y_mm - base.y_mm).powi(2)).sqrt() < 400.0;
+                    if m.disc_collides(p.x_mm, p.y_mm, R + 5.0) || near_base {
+                        continue;
+                    }
+                    n += 1;
+                    if let Some(t) = cover_and_dock_with(p, base, u64::from(xi * 100 + yi * 10 + hi), 1200.0) {
                         times.push(t);
                     }
-                    None => eprintln!("FAIL {p:?}"),
                 }
             }
         }
+        times.sort_by(f64::total_cmp);
+        let median = times.get(times.len() / 2).copied().unwrap_or(f64::NAN);
+        let worst = times.last().copied().unwrap_or(f64::NAN);
+        eprintln!("base {base:?}: {}/{n} docked, median {median:.0} s, worst {worst:.0} s", times.len());
     }
-    times.sort_by(f64::total_cmp);
-    eprintln!("base {base:?}: {ok}/{n} docked, median {:.0} s, worst {worst:.0} s", times[times.len() / 2]);
+}
+
+#[test]
+fn cover_and_dock_docks_to_a_base_on_another_wall() {
+    // On the south wall (inner face y = 2960), beams pointing up the screen (north).
+    let base = pose(2000.0, 2940.0, 90.0);
+    for (i, start) in [pose(2000.0, 1800.0, -90.0), pose(1500.0, 2000.0, 0.0), pose(2600.0, 1500.0, 180.0)].into_iter().enumerate() {
+        let t = cover_and_dock_with(start, base, 10 + i as u64, 900.0);
+        eprintln!("143 from {start:?} to the south wall's base: docked after {t:?} s");
+        assert!(t.is_some(), "143 did not dock from {start:?}");
     }
 }
 
