@@ -16,13 +16,20 @@
 //!   Fourier component), so the spot ends where it began. A bump or a cliff ends it early.
 //! - **Cover and Dock**: Cover until packet 17 shows the Home Base, then home on the beams. The two
 //!   buoys say which side of the base's centre line the robot is on (`home_base`: red is the base's
-//!   left, green its right, both on the line), so the rule is: red alone → turn left, green alone →
-//!   turn right, both → straight, slower once the force field is seen. That rule is stable only for a
-//!   robot heading towards the base (heading away, the same turn takes it further into the colour
-//!   until it has turned round), so it needs no sense of direction. Nothing received after being on
-//!   the line means it left the beams heading away: it turns round. Nothing received for
-//!   [`LOST_LIMIT_MM`] of travel goes back to covering. A bump backs off [`HOME_BACK_OFF_MM`], turns
-//!   a little at random and tries again. The emulator's charger check ends the demo on the contacts.
+//!   left, green its right, both on the line), never which way the robot faces, so homing has two
+//!   steps. *Seek*: an outward spiral (from [`SEEK_START_RADIUS_MM`], [`SEEK_PITCH_MM`] a turn),
+//!   which crosses any straight line nearby whatever the heading, until both buoys are seen or the
+//!   colour flips. *Follow*: red alone → turn left, green alone → turn right, both → straight,
+//!   slower once the force field is seen. That rule is stable only for a robot heading towards the
+//!   base (heading away, the same turn takes it further into the colour until it has turned round),
+//!   so it needs no sense of direction. Nothing received after being on the line means it left the
+//!   beams heading away: it turns round. One colour for [`SIDE_LIMIT_MM`] seeks again; nothing
+//!   received for [`LOST_LIMIT_MM`] of travel goes back to covering. A bump (or a stall) backs off
+//!   [`HOME_BACK_OFF_MM`], turns a little at random and tries again. The emulator's charger check
+//!   ends the demo on the contacts.
+//!
+//! The demo's odometry is the wheels' travel as driven (what the encoders turn through), not the
+//! noisy distance/angle packets; a demo never reads the true pose.
 //!
 //! Demo numbers (136): 0 Cover, 1 Cover and Dock, 2 Spot; 3–9 (Mouse, Figure Eight, Wimp, Home, Tag,
 //! Pachelbel, Banjo) and undefined numbers are refused (ignored and counted); 255 stops a demo.

@@ -1,5 +1,6 @@
 //! Emulator tests against independent truth: the map's geometry, table 7-2, the OI spec's bytes and
-//! behaviour, and the analytic kinematics.
+//! behaviour, the analytic kinematics, the charger's constants (times as charge / current) and the
+//! Spot spiral's closed form; the demos are checked against what the OI manual says they do.
 
 use super::*;
 use emss_engine::kinematics::exact_step;
