@@ -7,8 +7,9 @@
 //! The force field is a short-range field in front of the base. Every signal needs a clear line of
 //! sight from the emitter to the robot's omnidirectional receiver on the front of the bumper.
 //!
-//! A robot is docked when its centre is within [`DOCK_TOLERANCE_MM`] of the charge point, which is
-//! [`CONTACT_OFFSET_MM`] in front of the emitter, facing the base within [`DOCK_HEADING_TOLERANCE_DEG`].
+//! A robot is docked when its centre is within [`DOCK_TOLERANCE_MM`] of the beam axis and within the
+//! contact strip ([`CONTACT_STRIP_MM`]) at the charge point, which is [`CONTACT_OFFSET_MM`] in front of
+//! the emitter, facing the base within [`DOCK_HEADING_TOLERANCE_DEG`].
 
 use emss_engine::geometry::{forward, heading_of, normalize_deg, Pose};
 use crate::physical::PhysicalMap;
@@ -34,6 +35,9 @@ pub(crate) const FORCE_FIELD_HALF_ANGLE_DEG: f64 = 90.0;
 pub(crate) const CONTACT_OFFSET_MM: f64 = 200.0;
 /// How far the robot's centre may be from the charge point with its contacts still on the base's, mm.
 pub(crate) const DOCK_TOLERANCE_MM: f64 = 40.0;
+/// Depth of the contact plates along the beam axis, mm: they close from 5 mm before the charge point
+/// to 15 mm past it.
+pub(crate) const CONTACT_STRIP_MM: f64 = 20.0;
 /// How far the robot may be turned from facing the base with its contacts still touching, degrees:
 /// the contacts are short strips under the front, so the robot must be roughly square to the base.
 pub(crate) const DOCK_HEADING_TOLERANCE_DEG: f64 = 15.0;
@@ -57,11 +61,20 @@ impl HomeBase {
         Pose { x_mm: c.x, y_mm: c.y, heading_deg: normalize_deg(self.pose.heading_deg + 180.0) }
     }
 
+    /// The contacts close where the robot's plates meet the base's: its centre within
+    /// `DOCK_TOLERANCE_MM` of the beam axis to either side, and along the axis in a strip
+    /// `CONTACT_STRIP_MM` deep at the charge point (so a robot driving on stops where a real one
+    /// would, not anywhere inside a 40 mm circle), facing the base within the heading tolerance.
     pub fn is_docked(&self, robot: Pose) -> bool {
-        let c = self.charge_point();
-        let d = ((robot.x_mm - c.x).powi(2) + (robot.y_mm - c.y).powi(2)).sqrt();
+        let rel = Vector2::new(robot.x_mm - self.pose.x_mm, robot.y_mm - self.pose.y_mm);
+        let axis = forward(self.pose.heading_deg);
+        let along = rel.dot(&axis);
+        let lateral = (rel - axis * along).norm();
         let facing = normalize_deg(robot.heading_deg - (self.pose.heading_deg + 180.0)).abs();
-        d <= DOCK_TOLERANCE_MM && facing <= DOCK_HEADING_TOLERANCE_DEG
+        let depth = CONTACT_OFFSET_MM - along; // > 0: deeper onto the base than the charge point
+        lateral <= DOCK_TOLERANCE_MM
+            && (-CONTACT_STRIP_MM / 4.0..=CONTACT_STRIP_MM * 3.0 / 4.0).contains(&depth)
+            && facing <= DOCK_HEADING_TOLERANCE_DEG
     }
 
     /// Packet 17's value for a robot at `robot`: 255 when nothing is received.
@@ -169,5 +182,11 @@ mod tests {
         let mut p = b.docked_pose();
         p.x_mm -= 40.1;
         assert!(!b.is_docked(p), "40.1 mm off the charge point");
+        // Along the beam axis the plates are a 20 mm strip: 5 mm short of the charge point to 15 mm past.
+        for (dx, docked) in [(4.9, true), (5.1, false), (-14.9, true), (-15.1, false)] {
+            let mut p = b.docked_pose();
+            p.x_mm += dx;
+            assert_eq!(b.is_docked(p), docked, "{dx} mm along the axis");
+        }
     }
 }

@@ -383,7 +383,7 @@ impl EmulatedCreate {
     pub fn home_base(&self) -> Option<HomeBase> {
         self.home_base
     }
-    /// On the Home Base's contacts (the charge point within `DOCK_TOLERANCE_MM`, facing the base
+    /// On the Home Base's contacts (see `HomeBase::is_docked`: within the contact strip, facing the base
     /// within `DOCK_HEADING_TOLERANCE_DEG`).
     pub fn docked(&self) -> bool {
         self.home_base.is_some_and(|b| b.is_docked(self.pose))

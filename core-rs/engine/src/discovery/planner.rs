@@ -47,9 +47,18 @@ impl PassGrid {
     /// `unknown_passable`), then every cell whose centre is within `inflate_mm` of an Obstacle cell's
     /// centre blocked: the robot's centre may go where its body fits.
     pub fn from_exploration(map: &ExplorationMap, inflate_mm: f64, margin_cells: i32, unknown_passable: bool) -> Self {
-        let Some((c0, r0, c1, r1)) = map.bounds() else {
+        let Some(bounds) = map.bounds() else {
             return PassGrid::blocked((0, 0), 1, 1);
         };
+        Self::from_exploration_within(map, inflate_mm, bounds, margin_cells, unknown_passable)
+    }
+
+    /// `from_exploration` over the cells `(c0, r0, c1, r1)` plus `margin_cells`, which may reach past
+    /// what the map knows (a goal in unknown space, with `unknown_passable`). An oversized rectangle gives a fully blocked grid (`MAX_GRID_CELLS`).
+    pub fn from_exploration_within(map: &ExplorationMap, inflate_mm: f64, (c0, r0, c1, r1): (i32, i32, i32, i32), margin_cells: i32, unknown_passable: bool) -> Self {
+        if (i64::from(c1) - i64::from(c0) + 1) * (i64::from(r1) - i64::from(r0) + 1) > MAX_GRID_CELLS as i64 || c1 < c0 || r1 < r0 {
+            return PassGrid::blocked((0, 0), 1, 1);
+        }
         let m = margin_cells.clamp(0, 1000);
         let origin = (c0 - m, r0 - m);
         let cols = (c1 - c0 + 1 + 2 * m) as usize;

@@ -15,6 +15,7 @@
 //! Docked, the task asks the Core to re-anchor the tracked pose to the base's docked pose: each dock
 //! wipes out the drift since the last one, and the maps keep their frame.
 
+use super::axis::{AxisFinder, AxisStep};
 use super::beams::Beams;
 use super::route::{Route, RouteStep};
 use crate::config::keys;
@@ -45,7 +46,14 @@ const LOST_MS: f64 = 2500.0;
 const BACKOFF_MS: f64 = 2500.0;
 const BACKOFF_MM_S: f64 = 120.0;
 /// Each approach may take this long before it counts as a miss, ms.
-const APPROACH_TIMEOUT_MS: f64 = 90_000.0;
+const APPROACH_TIMEOUT_MS: f64 = 150_000.0;
+/// The centre line is measured (two cuts across the wedge, `axis`) when the robot is on it this far
+/// from the believed emitter, mm.
+const FIND_LINE_FROM_MM: f64 = 700.0;
+const FIND_LINE_TO_MM: f64 = 1500.0;
+/// Cross-track look-ahead of the last approach down the measured line, mm, and its steering limit.
+const FINAL_LOOKAHEAD_MM: f64 = 250.0;
+const FINAL_MAX_STEER_DEG: f64 = 25.0;
 /// Longest wait on the contacts for the robot's drop to Passive, ms.
 const SETTLE_MS: f64 = 1000.0;
 /// Spots searched around the base: (ahead of the emitter mm, to its left mm).
@@ -101,6 +109,12 @@ pub struct DockTask {
     anchored: bool,
     requests: Vec<TaskRequest>,
     route_mm: f64,
+    /// Measuring the centre line, while it runs.
+    finder: Option<AxisFinder>,
+    /// The measured centre line: a point on it and its heading toward the base (tracked frame).
+    axis: Option<(Vector2<f64>, f64)>,
+    /// The measurement gave up once: home on the beams alone.
+    plain_homing: bool,
 }
 
 impl Default for DockTask {
@@ -122,6 +136,9 @@ impl DockTask {
             anchored: false,
             requests: Vec::new(),
             route_mm: 0.0,
+            finder: None,
+            axis: None,
+            plain_homing: false,
         }
     }
 
@@ -150,6 +167,7 @@ impl DockTask {
 
     /// A spoiled approach: back off and try again, or fail when the attempts are used up.
     fn miss(&mut self, why: &str) -> State {
+        self.finder = None;
         if self.attempts >= self.max_attempts {
             State::Failed(format!("{why}; gave up after {} approaches (dock.max_attempts)", self.attempts))
         } else {
@@ -157,12 +175,51 @@ impl DockTask {
         }
     }
 
-    /// Beam homing for one tick.
+    /// Steering toward `desired` at the docking speed (on the spot when far off).
+    fn steer(ctx: &TaskContext, desired: f64, beams: Beams) -> WheelSpeeds {
+        let err = heading_difference_deg(ctx.pose.heading_deg, desired);
+        let speed = ctx.settings.f64(keys::DOCK_SPEED_MM_S);
+        let v = if err.abs() > TURN_IN_PLACE_DEG { 0.0 } else if beams.field { speed * 0.75 } else { speed };
+        let turn = (err * TURN_GAIN_PER_S).clamp(-MAX_TURN_DEG_S, MAX_TURN_DEG_S);
+        let wheel_base = 2.0 * ctx.settings.f64(keys::ROBOT_WHEEL_OFFSET_MM);
+        if v == 0.0 {
+            let w = (turn.abs().max(20.0) * turn.signum()).to_radians() * wheel_base / 2.0;
+            return WheelSpeeds { left_mm_s: -w, right_mm_s: w };
+        }
+        wheels_for(v, turn, wheel_base)
+    }
+
+    /// Beam homing for one tick: measure the centre line once on it, then drive down the measured
+    /// line; until then (or when measuring fails) steer by the buoys.
     fn home(&mut self, ctx: &TaskContext, beams: Beams) -> WheelSpeeds {
-        let base = self.base.unwrap_or_default();
         let pos = Vector2::new(ctx.pose.x_mm, ctx.pose.y_mm);
+        if let Some((point, toward)) = self.axis {
+            let lateral = (pos - point).dot(&crate::geometry::left_of(toward));
+            let steer = (lateral / FINAL_LOOKAHEAD_MM).atan().to_degrees().clamp(-FINAL_MAX_STEER_DEG, FINAL_MAX_STEER_DEG);
+            return Self::steer(ctx, toward - steer, beams);
+        }
+        if let Some(f) = self.finder.as_mut() {
+            match f.tick(ctx.pose, beams) {
+                AxisStep::Drive(w) => return w,
+                AxisStep::Found { point, toward_base_deg } => {
+                    self.axis = Some((point, toward_base_deg));
+                    self.finder = None;
+                    return WheelSpeeds::default();
+                }
+                AxisStep::GiveUp => {
+                    self.finder = None;
+                    self.plain_homing = true;
+                }
+            }
+        }
+        let base = self.base.unwrap_or_default();
         let line_deg = normalize_deg(base.heading_deg + 180.0);
         let emitter = self.emitter.get_or_insert(Vector2::new(base.x_mm, base.y_mm));
+        let dist_est = (*emitter - pos).norm();
+        if !self.plain_homing && beams.centred() && (FIND_LINE_FROM_MM..=FIND_LINE_TO_MM).contains(&dist_est) {
+            self.finder = Some(AxisFinder::new(line_deg));
+            return WheelSpeeds::default();
+        }
         if beams.centred() {
             // The robot is on the centre line: the emitter lies straight down the line from here.
             let along = forward(line_deg);
@@ -176,16 +233,7 @@ impl DockTask {
         if dist > CONTACT_MM + 150.0 {
             desired += f64::from(beams.side()) * SIDE_CORRECTION_DEG;
         }
-        let err = heading_difference_deg(ctx.pose.heading_deg, desired);
-        let speed = ctx.settings.f64(keys::DOCK_SPEED_MM_S);
-        let v = if err.abs() > TURN_IN_PLACE_DEG { 0.0 } else if beams.field { speed * 0.75 } else { speed };
-        let turn = (err * TURN_GAIN_PER_S).clamp(-MAX_TURN_DEG_S, MAX_TURN_DEG_S);
-        let wheel_base = 2.0 * ctx.settings.f64(keys::ROBOT_WHEEL_OFFSET_MM);
-        if v == 0.0 {
-            let w = (turn.abs().max(20.0) * turn.signum()).to_radians() * wheel_base / 2.0;
-            return WheelSpeeds { left_mm_s: -w, right_mm_s: w };
-        }
-        wheels_for(v, turn, wheel_base)
+        Self::steer(ctx, desired, beams)
     }
 
     fn step(&mut self, ctx: &TaskContext, work: &mut Work) -> Result<TaskStep, TaskError> {
@@ -195,7 +243,10 @@ impl DockTask {
                 self.anchored = true;
                 if let Some(b) = self.base {
                     let f = forward(b.heading_deg) * CONTACT_MM;
-                    self.requests.push(TaskRequest::Reanchor(Pose { x_mm: b.x_mm + f.x, y_mm: b.y_mm + f.y, heading_deg: normalize_deg(b.heading_deg + 180.0) }));
+                    // The robot is square to the base up to how far it is turned from the centre line
+                    // it measured (in its own frame); without a measurement, square.
+                    let off = self.axis.map_or(0.0, |(_, toward)| heading_difference_deg(toward, ctx.pose.heading_deg).clamp(-15.0, 15.0));
+                    self.requests.push(TaskRequest::Reanchor(Pose { x_mm: b.x_mm + f.x, y_mm: b.y_mm + f.y, heading_deg: normalize_deg(b.heading_deg + 180.0 + off) }));
                 }
             }
             let since = match self.state {
@@ -351,6 +402,7 @@ impl Task for DockTask {
             "searches": self.searches,
             "docked": self.phase() == DockPhase::Docked,
             "route_mm": self.route_mm,
+            "line_measured": self.axis.is_some(),
             "reason": self.failure(),
             "finished_reason": (self.phase() == DockPhase::Docked).then_some("docked: packet 34 reports the Home Base"),
         })

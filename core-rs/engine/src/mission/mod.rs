@@ -3,6 +3,7 @@
 //! home onto the Home Base's contacts, the mission explores, goes home when the battery says so,
 //! charges and carries on.
 
+pub mod axis;
 pub mod beams;
 pub mod dock;
 pub mod mission;

@@ -24,10 +24,18 @@ pub fn path_length_mm(points: &[Vector2<f64>]) -> f64 {
     points.windows(2).map(|w| (w[1] - w[0]).norm()).sum()
 }
 
-/// The planning grid for a robot of `radius_mm` on `map`.
-pub fn pass_grid(map: &ExplorationMap, radius_mm: f64) -> PassGrid {
+/// The planning grid for a robot of `radius_mm` on `map`, covering what the map knows and both ends
+/// of the way (either may lie in space the map has not seen).
+pub fn pass_grid(map: &ExplorationMap, radius_mm: f64, from: (i32, i32), to: (i32, i32)) -> PassGrid {
+    let (mut c0, mut r0, mut c1, mut r1) = map.bounds().unwrap_or((from.0, from.1, from.0, from.1));
+    for (c, r) in [from, to] {
+        c0 = c0.min(c);
+        r0 = r0.min(r);
+        c1 = c1.max(c);
+        r1 = r1.max(r);
+    }
     // A little under the radius: the map's wall cells sit up to half a cell inside the real wall.
-    PassGrid::from_exploration(map, (radius_mm - 15.0).max(0.0), MARGIN_CELLS, true)
+    PassGrid::from_exploration_within(map, (radius_mm - 15.0).max(0.0), (c0, r0, c1, r1), MARGIN_CELLS, true)
 }
 
 /// The passable cell nearest `goal` (within `GOAL_SEARCH_CELLS`), as the planner needs a free goal.
@@ -62,8 +70,8 @@ pub struct RouteJob {
 
 impl RouteJob {
     pub fn new(map: &ExplorationMap, from: Pose, goal: Vector2<f64>, radius_mm: f64) -> RouteJob {
-        let mut grid = pass_grid(map, radius_mm);
         let start = map.cell_of(from.x_mm, from.y_mm);
+        let mut grid = pass_grid(map, radius_mm, start, map.cell_of(goal.x, goal.y));
         grid.open_way_out(start, 6);
         let goal_cell = free_goal(&grid, map.cell_of(goal.x, goal.y));
         let job = goal_cell.map(|g| AstarJob::new(&grid, start, g));
