@@ -257,6 +257,12 @@ impl Core {
     pub fn clear_tasks(&mut self) {
         self.inner.tasks_mut().clear()
     }
+
+    /// Sends the robot home now: a running mission turns home; otherwise a "dock" task is queued first
+    /// and started. Fails, naming what is missing, when no Home Base is known (`home_base.pose`).
+    pub fn dock_now(&mut self) -> Result<(), JsError> {
+        self.inner.dock_now().map_err(js)
+    }
 }
 
 /// Accepts the controller and tracker names case-insensitively ("Block Drive", "emss", "Raw").
