@@ -145,6 +145,23 @@ describe('settings store', () => {
     expect(st.importJson(JSON.stringify({ [key]: '#00c00' })).ok).toBe(false);
   });
 
+  it('a pose is its own kind: "x_mm,y_mm,heading_deg" or empty, a bad one refused with the allowed text', () => {
+    const st = new SettingsStore(wasm, new MemoryStorage());
+    const key = 'home_base.pose';
+    expect(st.spec(key)!.kind).toEqual({ type: 'pose' });
+    expect(st.spec(key)!.allowed).toContain('x_mm,y_mm,heading_deg');
+    expect(st.value(key)).toBe('');
+    const ok = st.set(key, '2425, 125, -90');
+    expect(ok.ok).toBe(true);
+    expect(String(st.value(key)).split(',').map(Number)).toEqual([2425, 125, -90]);
+    const bad = st.set(key, '2425,125');
+    expect(bad.ok).toBe(false);
+    if (!bad.ok) expect(bad.error).toMatch(/2425,125/);
+    expect(String(st.value(key)).split(',').map(Number)).toEqual([2425, 125, -90]);
+    expect(st.set(key, '').ok).toBe(true);
+    expect(st.isChanged(key)).toBe(false);
+  });
+
   it('every setting says whether it applies now or at the next connect', () => {
     const st = new SettingsStore(wasm, new MemoryStorage());
     for (const s of st.schema) expect(['now', 'connect']).toContain(s.applies);

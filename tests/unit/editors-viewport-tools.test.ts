@@ -51,6 +51,8 @@ function deps(over: Partial<ToolDeps> = {}): ToolDeps {
     heatAt: async () => null,
     plan: () => null,
     robot: () => null,
+    placeHomeBase: vi.fn(async () => 'placed'),
+    removeHomeBase: vi.fn(async () => 'removed'),
     ...over,
   };
 }
@@ -152,3 +154,67 @@ describe('Environment Info', () => {
     expect(readout.textContent).toContain(`${(Math.hypot(150, 50) / 1000).toFixed(2)} m from the robot`);
   });
 });
+
+describe('Place Home Base tool', () => {
+  it('a click puts the emitter there with the heading field; a drag points the beams from press to release', async () => {
+    const d = deps();
+    const tools = new EditorViewportTools(d);
+    const vp = fakeViewport(CAM);
+    select(tools, vp, 'base');
+    expect(tools.pointerDown(vp, ptr(vp, 3000, 2000))).toBe(true);
+    expect(tools.pointerUp(vp, ptr(vp, 3000, 2000))).toBe(true);
+    expect(d.placeHomeBase).toHaveBeenLastCalledWith({ x_mm: 3000, y_mm: 2000, heading_deg: 90 });
+    // Press at (4000, 3000), drag 1 m down the screen (+y): the beams point to heading −90°.
+    tools.pointerDown(vp, ptr(vp, 4000, 3000));
+    expect(tools.pointerMove(vp, ptr(vp, 4000, 3500))).toBe(true);
+    tools.pointerUp(vp, ptr(vp, 4000, 4000));
+    expect(d.placeHomeBase).toHaveBeenLastCalledWith({ x_mm: 4000, y_mm: 3000, heading_deg: -90 });
+    // A drag up and to the left: 135°.
+    tools.pointerDown(vp, ptr(vp, 4000, 3000));
+    tools.pointerUp(vp, ptr(vp, 3000, 2000));
+    expect(d.placeHomeBase).toHaveBeenLastCalledWith({ x_mm: 4000, y_mm: 3000, heading_deg: 135 });
+    expect(d.placeHomeBase).toHaveBeenCalledTimes(3);
+  });
+
+  it('does nothing with a bad heading on a click, and names the value', () => {
+    const d = deps();
+    const tools = new EditorViewportTools(d);
+    const vp = fakeViewport(CAM);
+    select(tools, vp, 'base');
+    const heading = findField(vp.bar, 'base-heading') as HTMLInputElement;
+    heading.value = '400';
+    tools.pointerDown(vp, ptr(vp, 3000, 2000));
+    tools.pointerUp(vp, ptr(vp, 3000, 2000));
+    expect(d.placeHomeBase).not.toHaveBeenCalled();
+    const readout = findReadout(vp.bar);
+    expect(readout.textContent).toContain('"400"');
+    expect(readout.textContent).toContain('−180…180°');
+  });
+
+  it('other tools do not place a base', () => {
+    const d = deps();
+    const tools = new EditorViewportTools(d);
+    const vp = fakeViewport(CAM);
+    select(tools, vp, 'pan');
+    expect(tools.pointerDown(vp, ptr(vp, 3000, 2000))).toBe(false);
+    expect(d.placeHomeBase).not.toHaveBeenCalled();
+  });
+});
+
+type FakeEl = HTMLElement & { children: unknown[]; dataset: Record<string, string> };
+function walk(el: unknown, hit: (e: FakeEl) => boolean): FakeEl | null {
+  if (!el || typeof el !== 'object') return null;
+  const e = el as FakeEl;
+  if (hit(e)) return e;
+  for (const c of (e.children as unknown[] | undefined) ?? []) {
+    const f = walk(c, hit);
+    if (f) return f;
+  }
+  return null;
+}
+function findField(bar: HTMLElement, name: string): HTMLElement {
+  return walk(bar, (e) => e.dataset?.toolField === name)!;
+}
+function findReadout(bar: HTMLElement): HTMLElement {
+  return walk(bar, (e) => e.dataset?.readout === 'env')!;
+}

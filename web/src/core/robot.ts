@@ -100,12 +100,36 @@ export type CoreLike = Pick<
     emergencyStop(): Uint8Array | void;
   };
 
+/** The emulator's own starting charge when the page names none (EmulatorConfig's default), mAh. */
+export const DEFAULT_CHARGE_MAH = 2700;
+
 /** The emulated Create in the emulator worker. Call `free()` when done. */
 export class RobotEmulator {
   private readonly emu: WasmEmulator;
 
   constructor(module: Wasm, m: EmulatorParams) {
-    this.emu = new module.Emulator(m.rgba, m.width_px, m.height_px, m.mm_per_px, m.start.x_mm, m.start.y_mm, m.start.heading_deg, m.seed, m.noise);
+    const charge = m.initial_charge_mah ?? DEFAULT_CHARGE_MAH;
+    this.emu = new module.Emulator(m.rgba, m.width_px, m.height_px, m.mm_per_px, m.start.x_mm, m.start.y_mm, m.start.heading_deg, m.seed, m.noise, charge);
+    if (m.dock) {
+      try {
+        this.setHomeBase(m.dock);
+      } catch (e) {
+        this.emu.free();
+        throw e;
+      }
+    }
+  }
+
+  /** Puts the Home Base down or moves it (floor frame); throws the emulator's message for a bad spot. */
+  setHomeBase(p: Pose): void {
+    this.emu.set_home_base(p.x_mm, p.y_mm, p.heading_deg);
+  }
+  removeHomeBase(): void {
+    this.emu.remove_home_base();
+  }
+  /** The Home Base's emitter (floor frame), or null. */
+  homeBase(): Pose | null {
+    return fromCoreJson<Pose | null>(this.emu.home_base_json());
   }
 
   write(bytes: Uint8Array): void {

@@ -20,6 +20,7 @@ export type { TaskSpec } from './rust-types/TaskSpec';
 export type { ParamSpec } from './rust-types/ParamSpec';
 export type { ParamKind } from './rust-types/ParamKind';
 export type { NavPreview } from './rust-types/NavPreview';
+export type { BatteryView } from './rust-types/BatteryView';
 export type { CoreLogEntry };
 
 import type { ControllerKind } from './rust-types/ControllerKind';
@@ -54,7 +55,8 @@ export interface ExplorationTiles extends HeatTiles {
   known_cells: number;
 }
 
-/** What the emulator needs to start: the floor plan's pixels and scale, the start pose, seed and noise. */
+/** What the emulator needs to start: the floor plan's pixels and scale, the start pose, seed and noise,
+ * the battery's starting charge and the Home Base (its emitter; none when null). */
 export interface EmulatorParams {
   rgba: Uint8Array;
   width_px: number;
@@ -63,6 +65,9 @@ export interface EmulatorParams {
   start: Pose;
   seed: number;
   noise: boolean;
+  /** 0…3000 mAh; the emulator refuses anything else, naming the value. Absent: its default. */
+  initial_charge_mah?: number;
+  dock?: Pose | null;
 }
 
 /** On the emulator's byte port: raw bytes both ways, or the end of the link. */

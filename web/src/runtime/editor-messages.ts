@@ -17,7 +17,9 @@ export type EditorCommand =
   | { cmd: 'set-setting'; key: string; text: string }
   | { cmd: 'import-settings'; json: string }
   | { cmd: 'reset-settings' }
-  | { cmd: 'env-info'; x_mm: number; y_mm: number };
+  | { cmd: 'env-info'; x_mm: number; y_mm: number }
+  /** The Core's Dock now: a running mission goes home, else a dock task is queued first and started. */
+  | { cmd: 'dock-now' };
 
 export interface ToCoreEditor {
   type: 'editor';
@@ -47,7 +49,7 @@ export function isEditorReply(m: unknown): m is FromCoreEditor {
 export type WasmEditorCore = WasmCore;
 
 /** Commands that change what the robot does: the core is ticked at once so the bytes go out now. */
-const MOVES = new Set<EditorCommand['cmd']>(['add-task', 'remove-task', 'start-tasks', 'stop-tasks', 'clear-tasks']);
+const MOVES = new Set<EditorCommand['cmd']>(['add-task', 'remove-task', 'start-tasks', 'stop-tasks', 'clear-tasks', 'dock-now']);
 
 /** Runs one command on the core; throws the core's error. */
 export function runEditorCommand(c: WasmEditorCore, command: EditorCommand): unknown {
@@ -77,6 +79,8 @@ export function runEditorCommand(c: WasmEditorCore, command: EditorCommand): unk
       return c.reset_all_settings();
     case 'env-info':
       return { open: c.channel_value('open', command.x_mm, command.y_mm), collision: c.channel_value('collision', command.x_mm, command.y_mm) };
+    case 'dock-now':
+      return c.dock_now();
   }
 }
 

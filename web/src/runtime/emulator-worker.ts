@@ -51,7 +51,7 @@ async function start(m: Extract<ToEmulator, { type: 'start' }>): Promise<void> {
     if (out.length && now >= mutedUntil) port.postMessage({ type: 'bytes', bytes: out } satisfies PortMessage, [out.buffer]);
     if (now - lastTruth >= TRUTH_EVERY_MS) {
       lastTruth = now;
-      post({ type: 'truth', pose: emu.truePose(), state: emu.state() });
+      post({ type: 'truth', pose: emu.truePose(), state: emu.state(), home_base: emu.homeBase() });
     }
   }, STEP_MS);
 }
@@ -62,6 +62,16 @@ self.onmessage = (ev: MessageEvent<ToEmulator>) => {
   else if (m.type === 'stop') stop();
   else if (m.type === 'halt') emu?.write(STOP_BYTES);
   else if (m.type === 'mute') mutedUntil = performance.now() + m.ms;
+  else if (m.type === 'home-base') {
+    if (!emu) return post({ type: 'home-base', id: m.id, ok: false, error: 'The emulator is not running: start it (Connect) to place its Home Base.', pose: null });
+    try {
+      if (m.pose) emu.setHomeBase(m.pose);
+      else emu.removeHomeBase();
+      post({ type: 'home-base', id: m.id, ok: true, pose: emu.homeBase() });
+    } catch (e) {
+      post({ type: 'home-base', id: m.id, ok: false, error: (e as Error).message ?? String(e), pose: emu.homeBase() });
+    }
+  }
   else if (m.type === 'unplug') {
     // The emulator's "cable pulled": the core side sees the same disconnect a serial port would give.
     port?.postMessage({ type: 'unplugged', reason: '' } satisfies PortMessage);

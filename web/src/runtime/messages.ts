@@ -61,10 +61,14 @@ export type ToEmulator =
   /** The page's last resort when the core worker hangs: the emulated robot gets a stop directly. */
   | { type: 'halt' }
   /** The robot goes silent for a while but stays connected (a glitching cable): the watchdog's case. */
-  | { type: 'mute'; ms: number };
+  | { type: 'mute'; ms: number }
+  /** Puts the Home Base down, moves it, or (null) takes it away; answered by `home-base` with the same id. */
+  | { type: 'home-base'; id: number; pose: Pose | null };
 
 export type FromEmulator =
-  | { type: 'truth'; pose: Pose; state: Record<string, unknown> }
+  /** The ground truth every 50 ms, with the Home Base where the emulator has it (floor frame). */
+  | { type: 'truth'; pose: Pose; state: Record<string, unknown>; home_base: Pose | null }
+  | { type: 'home-base'; id: number; ok: boolean; error?: string; pose: Pose | null }
   | { type: 'error'; message: string };
 
 /** How often the core worker says it is alive; the page declares it hung after WORKER_HANG_MS without. */

@@ -3,7 +3,8 @@
 // commands go to the Core in the worker. The page creates one `Editors` and calls a few hooks.
 import { loadCore, type Wasm } from '../../core/load';
 import { navPreview, taskSpecs } from '../../core/tasks';
-import type { CoreSnapshot } from '../../core/types';
+import type { CoreSnapshot, Pose } from '../../core/types';
+import { poseText } from '../interface/viewport/home-base';
 import type { FromCoreEditor, TaskRow, ToCoreEditor } from '../../runtime/editor-messages';
 import { EditorClient } from './editor-client';
 import { SettingsEditor } from './settings-editor';
@@ -18,7 +19,13 @@ export interface EditorsHost {
   readonly link: string;
   readonly snapshot: CoreSnapshot | null;
   readonly plan: { rgba: Uint8Array; width_px: number; height_px: number; mm_per_px: number } | null;
+  /** An emulator is running: the Place Home Base tool moves its base too. */
+  readonly emulating: boolean;
+  placeEmulatorBase(pose: Pose | null): Promise<{ ok: boolean; error?: string }>;
 }
+
+/** The setting the Place Home Base tool sets: where the base is in the robot's frame. */
+export const HOME_BASE_KEY = 'home_base.pose';
 
 export class Editors {
   readonly root: HTMLElement;
@@ -45,6 +52,8 @@ export class Editors {
       },
       plan: () => host.plan,
       robot: () => host.snapshot?.pose ?? null,
+      placeHomeBase: (pose) => this.placeHomeBase(pose),
+      removeHomeBase: () => this.placeHomeBase(null),
     });
     this.ready = this.init().catch((e: unknown) => {
       this.root.textContent = `The editors could not load the core: ${message(e)}`;
@@ -103,6 +112,45 @@ export class Editors {
     }
   }
 
+  /**
+   * The Place Home Base tool: (a) with the emulator, its base moves (the emulator checks the spot first,
+   * so a refused spot changes nothing), and (b) the Core's `home_base.pose` is set to the same numbers.
+   * The viewport shows the floor in the Core's frame, which is the emulator's floor frame from the
+   * start (the Core starts at the emulator's start pose), so one click means the same spot to both.
+   * With a real Create only (b). `null` takes the base away and clears the setting.
+   */
+  async placeHomeBase(pose: Pose | null): Promise<string> {
+    const store = this.store;
+    if (!store) return 'The settings are not loaded, so the Home Base cannot be set.';
+    const where = pose ? `x ${pose.x_mm} mm, y ${pose.y_mm} mm, beams at ${pose.heading_deg}°` : '';
+    let moved = '';
+    if (this.host.emulating) {
+      const r = await this.host.placeEmulatorBase(pose);
+      if (!r.ok) {
+        const text = `The Home Base was not ${pose ? 'placed' : 'removed'}: ${r.error ?? 'the emulator refused it'}`;
+        this.log('warning', text);
+        return text;
+      }
+      moved = pose ? "the emulator's base is there" : "the emulator's base is gone";
+    }
+    const result = await Promise.resolve(store.request(HOME_BASE_KEY, pose ? poseText(pose) : ''));
+    if (!result.ok) {
+      const text = `${HOME_BASE_KEY} was not set: ${result.error}${moved ? ` (${moved})` : ''}`;
+      this.log('warning', text);
+      return text;
+    }
+    const text = pose
+      ? `Home Base at ${where}: ${moved ? `${moved}, and ` : ''}${HOME_BASE_KEY} = ${poseText(pose)} tells the robot.`
+      : `Home Base removed: ${moved ? `${moved}, and ` : ''}${HOME_BASE_KEY} is cleared.`;
+    this.log('info', text);
+    return text;
+  }
+
+  /** The Core's "Dock now" (a running mission goes home, else a dock task starts); rejects with the Core's message. */
+  dockNow(): Promise<unknown> {
+    return this.client.request({ cmd: 'dock-now' });
+  }
+
   private preview(points: [number, number][]): NavCurve {
     if (!this.wasm) throw new Error('the core is still loading');
     const pose = this.host.snapshot?.pose ?? null;
@@ -118,6 +166,7 @@ export class Editors {
       settings: () => this.store?.overridesCopy() ?? null,
       ready: () => this.ready.then(() => !!this.store),
       addTask: (name: string, params: Record<string, unknown>, start: boolean) => this.taskEditor?.addTask(name, params, start) ?? Promise.resolve(null),
+      setting: (key: string) => this.store?.value(key) ?? null,
     };
   }
 }

@@ -94,6 +94,12 @@ export class SettingsEditor {
       const c = hIn(doc, 'input');
       c.type = 'color';
       input = c;
+    } else if (s.kind.type === 'pose') {
+      // Three numbers with commas, or empty: a text field the core validates (its allowed text beside it).
+      const t = hIn(doc, 'input', { type: 'text', placeholder: 'x_mm,y_mm,heading_deg (empty: not set)' });
+      t.inputMode = 'text';
+      t.spellcheck = false;
+      input = t;
     } else {
       const t = hIn(doc, 'input');
       t.type = 'text';

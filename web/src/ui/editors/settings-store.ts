@@ -11,7 +11,9 @@ export type SettingKind =
   | { type: 'float'; min: number; max: number }
   | { type: 'choice'; choices: string[] }
   /** `#rrggbb`; the core refuses anything else. */
-  | { type: 'color' };
+  | { type: 'color' }
+  /** `x_mm,y_mm,heading_deg`, or empty for "not set" (the core parses and range-checks it). */
+  | { type: 'pose' };
 
 /**
  * When a change takes effect: `now` in the running core (no reconnect), or at the next `connect`

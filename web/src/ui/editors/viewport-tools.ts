@@ -1,17 +1,23 @@
 // The viewport's toolbar actions (report 5.3.8.1) beyond pan/zoom: Nav Point (click to add way points,
 // drag to move them, the navigation curve follows live), Task (click to queue a Straight Path Move
 // there), Environment Info (what the maps hold under the cursor). Find Robot is the viewport's own.
-// The viewport calls in through `ViewportTools`; the nav points are one list shared by every viewport.
+// Place Home Base (click to put the base's emitter down with the heading field's beam direction, or
+// press and drag to point the beams). The viewport calls in through `ViewportTools`; the nav points
+// are one list shared by every viewport.
 import { toFloor, toScreen, type Camera } from '../interface/viewport/camera';
+import { drawHomeBase } from '../interface/viewport/layers';
+import { DRAG_MIN_PX, placedBase } from '../interface/viewport/home-base';
+import type { Pose } from '../../core/types';
 import type { ToolViewport, ViewportTools } from '../interface/viewport/tools';
 import { hIn } from '../dom';
 
-export type ToolName = 'pan' | 'nav' | 'task' | 'env';
+export type ToolName = 'pan' | 'nav' | 'task' | 'env' | 'base';
 export const TOOLS: { name: ToolName; label: string; title: string }[] = [
   { name: 'pan', label: 'Pan', title: 'Drag to pan, wheel to zoom' },
   { name: 'nav', label: 'Nav Point', title: 'Click to add a way point, drag one to move it, Alt+click to delete it' },
   { name: 'task', label: 'Task', title: 'Click to queue a Straight Path Move to that point' },
   { name: 'env', label: 'Env Info', title: 'Shows the map values under the cursor' },
+  { name: 'base', label: 'Place Home Base', title: 'Click to put the Home Base there (beams at the heading field), or press and drag to point its beams' },
 ];
 
 export interface NavCurve {
@@ -40,6 +46,10 @@ export interface ToolDeps {
   /** The physical map's RGBA (alpha 255 = wall), or null. */
   plan(): { rgba: Uint8Array; width_px: number; height_px: number; mm_per_px: number } | null;
   robot(): { x_mm: number; y_mm: number } | null;
+  /** Puts the Home Base at `pose` (the emulator's, and the Core's `home_base.pose`); resolves with a sentence. */
+  placeHomeBase(pose: Pose): Promise<string>;
+  /** Takes the Home Base away (the emulator's, and clears `home_base.pose`). */
+  removeHomeBase(): Promise<string>;
 }
 
 /** Pick radius for grabbing a nav point, screen px. */
@@ -120,6 +130,10 @@ interface PerViewport {
   press: { id: number; sx: number; sy: number } | null;
   env: EnvReading | null;
   cursor: [number, number] | null;
+  /** The Place Home Base press: where it went down (floor mm, screen px) and where it is now. */
+  base: { id: number; sx: number; sy: number; down: [number, number]; at: [number, number]; dragPx: number } | null;
+  heading: HTMLInputElement;
+  baseGroup: HTMLElement;
 }
 
 export class EditorViewportTools implements ViewportTools {
@@ -160,7 +174,14 @@ export class EditorViewportTools implements ViewportTools {
     group.setAttribute('role', 'radiogroup');
     group.setAttribute('aria-label', 'Viewport tool');
     const buttons = new Map<ToolName, HTMLButtonElement>();
-    const state: PerViewport = { tool: 'pan', buttons, readout: hIn(doc, 'div'), drag: null, press: null, env: null, cursor: null };
+    const heading = hIn(doc, 'input', { type: 'number', min: '-180', max: '180', step: '1', 'aria-label': 'Home Base beam heading (deg)' });
+    heading.value = '90';
+    heading.dataset.toolField = 'base-heading';
+    const removeBase = hIn(doc, 'button', { type: 'button' }, 'Remove base');
+    removeBase.dataset.tool = 'remove-base';
+    const baseGroup = hIn(doc, 'span', { class: 'ed-base-fields', hidden: '' }, 'beams ', heading, '° ', removeBase);
+    const state: PerViewport = { tool: 'pan', buttons, readout: hIn(doc, 'div'), drag: null, press: null, env: null, cursor: null, base: null, heading, baseGroup };
+    removeBase.addEventListener('click', () => void this.deps.removeHomeBase().then((text) => (state.readout.textContent = text)));
     for (const t of TOOLS) {
       const b = hIn(doc, 'button');
       b.type = 'button';
@@ -177,7 +198,7 @@ export class EditorViewportTools implements ViewportTools {
     clear.textContent = 'Clear points';
     clear.dataset.tool = 'clear-points';
     clear.addEventListener('click', () => this.nav.clear());
-    group.append(clear);
+    group.append(clear, baseGroup);
     state.readout.className = 'ed-readout';
     state.readout.dataset.readout = 'env';
     state.readout.textContent = TOOLS[0]!.title;
@@ -191,15 +212,21 @@ export class EditorViewportTools implements ViewportTools {
     s.tool = tool;
     for (const [n, b] of s.buttons) b.setAttribute('aria-pressed', String(n === tool));
     vp.canvas.style.cursor = tool === 'pan' ? '' : tool === 'env' ? 'help' : 'crosshair';
+    s.baseGroup.hidden = tool !== 'base';
     // Always one line of text, so the toolbar never changes height (the canvas would shift under the cursor).
     s.readout.textContent = tool === 'env' ? 'Move the cursor over the map.' : TOOLS.find((t) => t.name === tool)!.title;
   }
 
   pointerDown(vp: ToolViewport, e: PointerEvent): boolean {
     const s = this.views.get(vp);
-    if (!s || (s.tool !== 'nav' && s.tool !== 'task')) return false;
+    if (!s || (s.tool !== 'nav' && s.tool !== 'task' && s.tool !== 'base')) return false;
     const [sx, sy] = local(vp, e);
     vp.canvas.setPointerCapture?.(e.pointerId);
+    if (s.tool === 'base') {
+      const at = toFloor(vp.camera, sx, sy);
+      s.base = { id: e.pointerId, sx, sy, down: at, at, dragPx: 0 };
+      return true;
+    }
     if (s.tool === 'task') {
       s.press = { id: e.pointerId, sx, sy };
       return true;
@@ -223,6 +250,11 @@ export class EditorViewportTools implements ViewportTools {
       this.nav.move(s.drag.index, x, y);
       return true;
     }
+    if (s.base && s.base.id === e.pointerId) {
+      s.base.at = toFloor(vp.camera, sx, sy);
+      s.base.dragPx = Math.hypot(sx - s.base.sx, sy - s.base.sy);
+      return true;
+    }
     if (s.tool === 'env') this.updateEnv(vp, s, sx, sy);
     return s.press?.id === e.pointerId;
   }
@@ -230,6 +262,23 @@ export class EditorViewportTools implements ViewportTools {
   pointerUp(vp: ToolViewport, e: PointerEvent): boolean {
     const s = this.views.get(vp);
     if (!s) return false;
+    if (s.base?.id === e.pointerId) {
+      const b = s.base;
+      s.base = null;
+      const [sx, sy] = local(vp, e);
+      const up = toFloor(vp.camera, sx, sy);
+      const dragPx = Math.hypot(sx - b.sx, sy - b.sy);
+      const field = Number(s.heading.value);
+      if (dragPx < DRAG_MIN_PX && (s.heading.value.trim() === '' || !Number.isFinite(field) || field < -180 || field > 180)) {
+        s.readout.textContent = `The beam heading "${s.heading.value}" is not a number in −180…180°: enter one, or press and drag to point the beams.`;
+        return true;
+      }
+      const pose = placedBase(b.down, up, dragPx, field);
+      if (dragPx >= DRAG_MIN_PX) s.heading.value = String(pose.heading_deg);
+      s.readout.textContent = `Placing the Home Base at x ${pose.x_mm} mm, y ${pose.y_mm} mm, beams at ${pose.heading_deg}°…`;
+      void this.deps.placeHomeBase(pose).then((text) => (s.readout.textContent = text));
+      return true;
+    }
     if (s.drag?.id === e.pointerId) {
       s.drag = null;
       return true;
@@ -296,6 +345,11 @@ export class EditorViewportTools implements ViewportTools {
       ctx.fillText(this.curveError, 10, 16);
     }
     const s = this.views.get(vp);
+    if (s?.base) {
+      // The base as it would be placed if the press ended here.
+      const field = Number(s.heading.value);
+      drawHomeBase(ctx, c, placedBase(s.base.down, s.base.at, s.base.dragPx, Number.isFinite(field) ? field : 0), false);
+    }
     if (s?.tool === 'env' && s.cursor) {
       const [sx, sy] = toScreen(c, s.cursor[0], s.cursor[1]);
       ctx.strokeStyle = 'rgba(255,255,255,0.7)';

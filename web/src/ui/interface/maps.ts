@@ -13,6 +13,10 @@ export interface BundledMap {
   mm_per_px: number;
   start_x_mm: number;
   start_y_mm: number;
+  /** The Home Base's emitter (web/scripts/place-docks.mjs), beams along the heading. */
+  dock_x_mm?: number;
+  dock_y_mm?: number;
+  dock_heading_deg?: number;
   license?: string;
 }
 
@@ -24,6 +28,8 @@ export interface FloorPlan {
   rgba: Uint8Array;
   image: HTMLCanvasElement;
   start: Pose;
+  /** The map's own Home Base (a bundled map's), or null: the emulator starts with it. */
+  dock: Pose | null;
 }
 
 export async function bundledMaps(base = import.meta.env?.BASE_URL ?? '/'): Promise<BundledMap[]> {
@@ -35,7 +41,14 @@ export async function bundledMaps(base = import.meta.env?.BASE_URL ?? '/'): Prom
 export async function loadBundled(m: BundledMap, base = import.meta.env?.BASE_URL ?? '/'): Promise<FloorPlan> {
   const r = await fetch(`${base}maps/${m.file}`);
   if (!r.ok) throw new Error(`map ${m.file} could not be loaded (HTTP ${r.status})`);
-  return decode(m.name, await r.blob(), m.mm_per_px, { x_mm: m.start_x_mm, y_mm: m.start_y_mm, heading_deg: 0 });
+  const plan = await decode(m.name, await r.blob(), m.mm_per_px, { x_mm: m.start_x_mm, y_mm: m.start_y_mm, heading_deg: 0 });
+  return { ...plan, dock: dockOf(m) };
+}
+
+/** A bundled map's Home Base, when index.json gives all three numbers. */
+export function dockOf(m: BundledMap): Pose | null {
+  const { dock_x_mm: x, dock_y_mm: y, dock_heading_deg: th } = m;
+  return typeof x === 'number' && typeof y === 'number' && typeof th === 'number' ? { x_mm: x, y_mm: y, heading_deg: th } : null;
 }
 
 /** The user's PNG: alpha 255 = wall, less = floor (the project's map convention). */
@@ -84,5 +97,5 @@ async function decode(name: string, blob: Blob, mm_per_px: number, start: Pose |
     }
     start = { x_mm: free.x_mm, y_mm: free.y_mm, heading_deg: 0 };
   }
-  return { name, width_px: width, height_px: height, mm_per_px, rgba, image, start };
+  return { name, width_px: width, height_px: height, mm_per_px, rgba, image, start, dock: null };
 }

@@ -12,6 +12,9 @@ import { JoystickWidget } from './drive/joystick';
 import { bundledMaps, loadBundled, loadOwn, type BundledMap, type FloorPlan } from './maps';
 import { HistoryPanel } from './panels/history';
 import { SensorsPanel } from './panels/sensors';
+import { BatteryPanel } from './panels/battery';
+import { PACK_CAPACITY_MAH, startingChargeMah } from './panels/battery-text';
+import { poseText } from './viewport/home-base';
 import { SerialPanel } from './panels/serial';
 import { Session } from './session';
 import type { Scene } from './viewport/layers';
@@ -26,6 +29,10 @@ import { describeSession, idbStore, loadSession, SAVED_LOG_LINES, SAVE_INTERVAL_
 import type { Pose } from '../../core/types';
 
 const DEFAULT_ROOM_MM = 10_000;
+/** The page's own setting (not the Core's): the emulator's starting charge, kept across reloads. */
+const START_CHARGE_STORAGE_KEY = 'emss.emulator.start_charge.v1';
+const HOME_BASE_KEY = 'home_base.pose';
+const WARN_PERCENT_KEY = 'battery.warn_percent';
 
 /** The shell's page entry (app/routes.ts). The page stays mounted while hidden: the robot keeps its link. */
 export function mount(host: HTMLElement): PageHandle {
@@ -40,6 +47,9 @@ class InterfacePage {
   private readonly serialPanel = new SerialPanel(document);
   private readonly sensors = new SensorsPanel(document);
   private readonly joystick = new JoystickWidget(document);
+  private readonly battery: BatteryPanel;
+  /** The Home Base the user left on each map (placed, moved or removed), for the next emulator start. */
+  private readonly basesByMap = new Map<string, Pose | null>();
   private readonly driver: Driver;
   private readonly editors: Editors;
   /** The page's controls that are core settings; set once the settings are loaded. */
@@ -66,6 +76,8 @@ class InterfacePage {
   // settings in them once loaded (the schema in core-rs/engine/src/config.rs holds the defaults).
   private readonly noiseBox = h('input', { type: 'checkbox', 'aria-label': 'Odometry noise', disabled: '' });
   private readonly seedInput = settingInput(1, 'Emulator noise seed');
+  private readonly chargeInput = h('input', { type: 'number', id: 'emulator-charge', min: '0', max: String(PACK_CAPACITY_MAH), step: '10', 'aria-label': 'Emulator starting charge' });
+  private readonly chargeUnit = select([['mAh', 'mAh'], ['%', '%']], 'Emulator starting charge unit');
   private readonly portSel = select([['new', 'Choose a port…']], 'Serial port');
   private readonly controllerSel = select([['emss', 'Emss Controller'], ['fluid', 'Fluid Drive'], ['block', 'Block Drive']], 'Controller');
   private readonly trackerSel = select([['arc', 'Arc (exact)'], ['raw', 'Raw (report)']], 'Movement tracker');
@@ -120,6 +132,15 @@ class InterfacePage {
       emergencyStop: () => this.emergencyStop(),
     });
     this.editors = new Editors(document, this.session, (level, msg) => this.log(level, msg));
+    this.battery = new BatteryPanel(document, {
+      warnPercent: () => {
+        const v = this.editors.store?.value(WARN_PERCENT_KEY);
+        return typeof v === 'number' ? v : NaN;
+      },
+      dockNow: () => this.editors.dockNow(),
+      connected: () => this.session.link === 'connected',
+      log: (level, msg) => this.log(level, msg),
+    });
     this.panelBox = h('div', { class: 'data' });
     this.layout();
     this.addViewport();
@@ -188,6 +209,19 @@ class InterfacePage {
       });
     });
     this.ownFile.addEventListener('change', () => void this.checkOwnFile());
+    this.loadStartCharge();
+    const saveCharge = (): void => this.saveStartCharge();
+    this.chargeInput.addEventListener('change', saveCharge);
+    this.chargeUnit.addEventListener('change', () => {
+      // The same charge in the other unit, so switching the unit does not change what the robot gets.
+      const v = Number(this.chargeInput.value);
+      if (Number.isFinite(v) && this.chargeInput.value !== '') {
+        this.chargeInput.value = String(this.chargeUnit.value === '%' ? Math.round((v / PACK_CAPACITY_MAH) * 1000) / 10 : Math.round((v / 100) * PACK_CAPACITY_MAH));
+      }
+      this.chargeInput.max = this.chargeUnit.value === '%' ? '100' : String(PACK_CAPACITY_MAH);
+      this.chargeInput.step = this.chargeUnit.value === '%' ? '1' : '10';
+      saveCharge();
+    });
     this.ownScale.min = String(MAP_LIMITS.mm_per_px_min);
     this.ownScale.max = String(MAP_LIMITS.mm_per_px_max);
     this.exclusiveBox.addEventListener('change', () => (this.joystick.exclusive = this.exclusiveBox.checked));
@@ -200,6 +234,8 @@ class InterfacePage {
       this.ownStatus,
       h('div', { class: 'row' }, labelled('Scale ', this.ownScale), 'mm/px'),
       h('div', { class: 'row' }, labelled('', this.noiseBox), 'odometry noise', labelled(', seed ', this.seedInput)),
+      h('div', { class: 'row', title: `The emulated battery's charge when the emulator starts: 0–${PACK_CAPACITY_MAH} mAh, or 0–100 % of the ${PACK_CAPACITY_MAH} mAh pack` },
+        labelled('Battery at start ', this.chargeInput), this.chargeUnit),
     );
     const serialOpts = h('div', { id: 'serial-options', hidden: '' },
       h('div', { class: 'row' }, labelled('Port ', this.portSel)),
@@ -239,7 +275,7 @@ class InterfacePage {
       block,
       this.readout,
     );
-    const side = h('div', { class: 'side' }, h('h2', { style: 'margin:0 0 6px;font-size:16px' }, 'emss Interface'), this.restoreOffer, connection, controller,
+    const side = h('div', { class: 'side' }, h('h2', { style: 'margin:0 0 6px;font-size:16px' }, 'emss Interface'), this.restoreOffer, connection, controller, this.battery.root,
       h('div', { class: 'row' }, btn('Add viewport', () => this.addViewport(), { id: 'add-viewport' })), this.editors.root);
     const tabs = h('div', { class: 'tabs', role: 'tablist' });
     const panels = { history: this.history.root, serial: this.serialPanel.root, sensors: this.sensors.root };
@@ -536,13 +572,27 @@ class InterfacePage {
       plan = { ...plan, start: this.pendingStart }; // a restored session starts where the robot was
       this.pendingStart = null;
     }
+    // Checked before anything starts: a bad value is named, with the range, and nothing connects.
+    const charge = startingChargeMah(this.chargeInput.value, this.chargeUnit.value === '%' ? '%' : 'mAh');
+    // The base the user left on this map last time, else the map's own.
+    const last = this.session.plan;
+    if (last) this.basesByMap.set(last.name, this.session.emulatorBase);
+    const dock = this.basesByMap.has(plan.name) ? this.basesByMap.get(plan.name)! : plan.dock;
     this.currentMap = map;
-    this.log('info', `Emulator on ${plan.name} (${plan.width_px}×${plan.height_px} px at ${plan.mm_per_px} mm/px)`);
+    this.log('info', `Emulator on ${plan.name} (${plan.width_px}×${plan.height_px} px at ${plan.mm_per_px} mm/px), battery at ${Math.round(charge)} mAh` +
+      (dock ? `, Home Base at x ${dock.x_mm} mm, y ${dock.y_mm} mm, beams at ${dock.heading_deg}°` : ', no Home Base'));
     const ps = this.pageSettings;
     const settings = this.settings();
+    // The Core starts at the emulator's start pose, so the two frames agree at the start: a robot not
+    // told where its base is (home_base.pose empty) gets the emulator's, for this connect only (the
+    // user's setting stays empty; the gauge shows what the Core knows).
+    if (dock && this.editors.store?.value(HOME_BASE_KEY) === '') {
+      settings.settings = { ...settings.settings, [HOME_BASE_KEY]: poseText(dock) };
+      this.log('info', `${HOME_BASE_KEY} is empty: the robot is told the emulator's Home Base (${poseText(dock)}) for this session.`);
+    }
     const maps = this.pendingMaps;
     this.pendingMaps = null;
-    await this.session.connectEmulator(plan, settings, ps!.number(PAGE_KEYS.seed), ps!.bool(PAGE_KEYS.noise), maps);
+    await this.session.connectEmulator(plan, settings, ps!.number(PAGE_KEYS.seed), ps!.bool(PAGE_KEYS.noise), maps, { initial_charge_mah: charge, dock });
   }
 
   private disconnect(): void {
@@ -580,7 +630,7 @@ class InterfacePage {
     this.connectBtn.disabled = on;
     this.disconnectBtn.disabled = !on;
     // Controller and tracker are chosen while disconnected (they shape the core that is created).
-    for (const c of [this.transportSel, this.fullBox, this.mapSel, this.ownFile, this.ownScale, this.portSel]) {
+    for (const c of [this.transportSel, this.fullBox, this.mapSel, this.ownFile, this.ownScale, this.portSel, this.chargeInput, this.chargeUnit]) {
       c.disabled = on;
     }
     // The settings read at connect; before the settings are loaded they stay disabled.
@@ -652,6 +702,8 @@ class InterfacePage {
       // these layers stay empty; the editors' viewport tools draw the nav points and their curve.
       nav_points_mm: [],
       curves_mm: [],
+      home_base: emulating ? s.emulatorBase : null,
+      known_base: snap?.home_base ?? null,
     };
   };
 
@@ -721,6 +773,7 @@ class InterfacePage {
     this.serialPanel.render(this.tab === 'serial');
     this.sensors.render(this.tab === 'sensors');
     this.renderReadout();
+    this.battery.render(this.session.snapshot, this.editors.taskEditor?.rows ?? []);
     this.updateSafetyBanner();
     this.editors.frame(now);
     this.raf = requestAnimationFrame((t) => this.frame(t));
@@ -737,6 +790,36 @@ class InterfacePage {
     if (wd?.tripped) this.setBanner(`Watchdog stop: ${wd.reason ?? 'no sensor frame within controller.watchdog_ms'}. Press “Release E-STOP / resume” to drive again.`);
     else if (s.emergency_stop) this.setBanner('Emergency stop is active. Press “Release E-STOP / resume” to drive again.');
     else if (!this.estopActive && this.banner.textContent?.startsWith('Emergency')) this.setBanner('');
+  }
+
+  /** The starting charge as the user left it (the emulator's default, 2700 mAh, the first time). */
+  private loadStartCharge(): void {
+    type Saved = { value?: unknown; unit?: unknown } | null;
+    const read = (): Saved => {
+      try {
+        return JSON.parse(localStorage.getItem(START_CHARGE_STORAGE_KEY) ?? 'null') as Saved;
+      } catch {
+        return null;
+      }
+    };
+    const saved = read();
+    const unit = saved?.unit === '%' ? '%' : 'mAh';
+    this.chargeUnit.value = unit;
+    this.chargeInput.max = unit === '%' ? '100' : String(PACK_CAPACITY_MAH);
+    this.chargeInput.value = typeof saved?.value === 'string' && saved.value !== '' ? saved.value : unit === '%' ? '90' : '2700';
+  }
+
+  private saveStartCharge(): void {
+    try {
+      startingChargeMah(this.chargeInput.value, this.chargeUnit.value === '%' ? '%' : 'mAh');
+    } catch (e) {
+      this.log('warning', (e as Error).message); // said now; Connect refuses it too
+    }
+    try {
+      localStorage.setItem(START_CHARGE_STORAGE_KEY, JSON.stringify({ value: this.chargeInput.value, unit: this.chargeUnit.value }));
+    } catch {
+      // storage disabled: the value holds for this page
+    }
   }
 
   private setBanner(text: string): void {
@@ -769,6 +852,9 @@ class InterfacePage {
       /** The page's heat and robot-map tiles as "col,row" keys, sorted (the e2e restore test compares them). */
       mapTiles: () => ({ heat: [...this.session.heat.tiles.keys()].sort(), exploration: [...this.session.exploration.tiles.keys()].sort() }),
       saveSession: () => this.saver?.flush(),
+      /** The emulator's Home Base (floor frame) and its readable state (battery, docked, …). */
+      emulatorBase: () => this.session.emulatorBase,
+      emulatorState: () => this.session.emulatorState,
     };
   }
 }

@@ -40,6 +40,8 @@ export class Session {
   snapshot: CoreSnapshot | null = null;
   truth: Pose | null = null;
   emulatorState: Record<string, unknown> | null = null;
+  /** Where the emulator's Home Base stands (floor frame), as its worker last said; null without one. */
+  emulatorBase: Pose | null = null;
   plan: FloorPlan | null = null;
   readonly heat = new HeatStore((width, height) => Object.assign(h('canvas'), { width, height }));
   /** The robot's exploration map (the Core's, fed from its senses), kept like the heat tiles. */
@@ -60,6 +62,8 @@ export class Session {
   /** The Core's maps as last fetched (saved with the session; a restored session's until the Core changes them). */
   maps: SavedMaps | null = null;
   private mapsWaiters: ((blob: Uint8Array | null) => void)[] = [];
+  private nextBaseId = 1;
+  private readonly baseWaiters = new Map<number, (r: { ok: boolean; error?: string }) => void>();
   /** The editors' replies (web/src/ui/editors/editor-client.ts). */
   onEditorReply: ((m: FromCoreEditor) => void) | null = null;
 
@@ -67,18 +71,36 @@ export class Session {
     this.core = this.spawnCore();
   }
 
-  /** `maps`: a restored session's maps, imported by the new Core before its first frame. */
-  async connectEmulator(plan: FloorPlan, settings: CoreSettings, seed: number, noise: boolean, maps: SavedMaps | null = null): Promise<void> {
+  /**
+   * `maps`: a restored session's maps, imported by the new Core before its first frame. `robot`: the
+   * battery's starting charge (mAh) and the Home Base (floor frame) the emulator starts with.
+   */
+  async connectEmulator(
+    plan: FloorPlan,
+    settings: CoreSettings,
+    seed: number,
+    noise: boolean,
+    maps: SavedMaps | null = null,
+    robot: { initial_charge_mah?: number; dock?: Pose | null } = {},
+  ): Promise<void> {
     this.resetView(plan, maps);
+    this.emulatorBase = robot.dock ?? null;
     this.kind = 'emulator';
     this.emulator?.terminate();
     const emu = new Worker(new URL('../../runtime/emulator-worker.ts', import.meta.url), { type: 'module', name: 'emss-emulator' });
     this.emulator = emu;
     emu.onmessage = (ev: MessageEvent<FromEmulator>) => {
-      if (ev.data.type === 'truth') {
-        this.truth = ev.data.pose;
-        this.emulatorState = ev.data.state;
-      } else this.events.link('error', 'failed', ev.data.message);
+      const m = ev.data;
+      if (m.type === 'truth') {
+        this.truth = m.pose;
+        this.emulatorState = m.state;
+        this.emulatorBase = m.home_base;
+      } else if (m.type === 'home-base') {
+        this.emulatorBase = m.pose;
+        const done = this.baseWaiters.get(m.id);
+        this.baseWaiters.delete(m.id);
+        done?.({ ok: m.ok, ...(m.error ? { error: m.error } : {}) });
+      } else this.events.link('error', 'failed', m.message);
     };
     const ch = new MessageChannel();
     const rgba = plan.rgba.slice();
@@ -91,6 +113,8 @@ export class Session {
       start: plan.start,
       seed,
       noise,
+      ...(robot.initial_charge_mah !== undefined ? { initial_charge_mah: robot.initial_charge_mah } : {}),
+      dock: robot.dock ?? null,
       port: ch.port1,
     };
     emu.postMessage(start, [ch.port1, rgba.buffer]);
@@ -132,6 +156,32 @@ export class Session {
   disconnect(): void {
     this.toCore({ type: 'disconnect' });
     this.stopEmulator();
+  }
+
+  /** Whether an emulator is running (its Home Base can be placed). */
+  get emulating(): boolean {
+    return this.emulator !== null;
+  }
+
+  /**
+   * Puts the emulator's Home Base down, moves it or (null) takes it away; resolves with the emulator's
+   * answer (its message when the spot is refused). No emulator running: refused at once.
+   */
+  placeEmulatorBase(pose: Pose | null): Promise<{ ok: boolean; error?: string }> {
+    const emu = this.emulator;
+    if (!emu) return Promise.resolve({ ok: false, error: 'The emulator is not running.' });
+    const id = this.nextBaseId++;
+    return new Promise((resolve) => {
+      const timer = setTimeout(() => {
+        this.baseWaiters.delete(id);
+        resolve({ ok: false, error: 'The emulator did not answer within 2 s; the Home Base may not have moved.' });
+      }, 2000);
+      this.baseWaiters.set(id, (r) => {
+        clearTimeout(timer);
+        resolve(r);
+      });
+      emu.postMessage({ type: 'home-base', id, pose } satisfies ToEmulator);
+    });
   }
 
   /** The emulator's cable pulled (the disconnect path, for tests and demos). */
@@ -286,6 +336,7 @@ export class Session {
 
   private resetView(plan: FloorPlan | null, maps: SavedMaps | null): void {
     this.plan = plan;
+    this.emulatorBase = null;
     this.maps = maps;
     this.snapshot = null;
     this.truth = null;

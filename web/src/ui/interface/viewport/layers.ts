@@ -4,6 +4,7 @@
 import { toScreen, type Camera } from './camera';
 import type { HeatStore } from './heat-store';
 import type { Pose } from '../../../core/types';
+import { buoySectors, dockedPose, forward } from './home-base';
 
 export type Ctx = CanvasRenderingContext2D;
 
@@ -23,7 +24,14 @@ export interface Scene {
   path_mm: [number, number][];
   nav_points_mm: [number, number][];
   curves_mm: [number, number][][];
+  /** The emulator's Home Base (the truth, floor frame), drawn on the Physical layer. */
+  home_base?: Pose | null;
+  /** Where the robot believes its base is (the snapshot's `home_base`, robot frame), drawn with the objects. */
+  known_base?: Pose | null;
 }
+
+/** The colours of the base drawing (the e2e test looks for the emitter's). */
+export const BASE_COLOURS = { emitter: '#ffd166', known: '#c77dff', red: 'rgba(239, 71, 111, 0.10)', green: 'rgba(128, 237, 153, 0.10)', field: 'rgba(255, 209, 102, 0.10)' };
 
 export function drawGrid(ctx: Ctx, c: Camera, s: Scene): void {
   // Thin the grid so lines stay at least 8 px apart at any zoom.
@@ -58,6 +66,60 @@ export function drawPhysical(ctx: Ctx, c: Camera, s: Scene): void {
   ctx.fillStyle = 'rgb(24, 32, 40)'; // the floor; walls come from the recoloured plan image
   ctx.fillRect(sx, sy, s.width_mm * c.px_per_mm, s.height_mm * c.px_per_mm);
   ctx.drawImage(s.physical.image, sx, sy, s.width_mm * c.px_per_mm, s.height_mm * c.px_per_mm);
+  ctx.restore();
+  if (s.home_base) drawHomeBase(ctx, c, s.home_base, false);
+}
+
+/**
+ * A Home Base: faint buoy sectors (red on the base's left, green on its right) and force field, the
+ * beams' centre line, the contacts spot (the robot's outline where it sits docked) and the emitter as
+ * a bar across the heading. `known`: the robot's belief, drawn as an outline in another colour.
+ */
+export function drawHomeBase(ctx: Ctx, c: Camera, base: Pose, known: boolean): void {
+  const poly = (pts: [number, number][], fill: string): void => {
+    ctx.beginPath();
+    pts.forEach(([x, y], i) => {
+      const [px, py] = toScreen(c, x, y);
+      if (i === 0) ctx.moveTo(px, py);
+      else ctx.lineTo(px, py);
+    });
+    ctx.closePath();
+    ctx.fillStyle = fill;
+    ctx.fill();
+  };
+  const colour = known ? BASE_COLOURS.known : BASE_COLOURS.emitter;
+  ctx.save();
+  if (!known) {
+    const sectors = buoySectors(base);
+    poly(sectors.red, BASE_COLOURS.red);
+    poly(sectors.green, BASE_COLOURS.green);
+    poly(sectors.field, BASE_COLOURS.field);
+  }
+  const [ex, ey] = toScreen(c, base.x_mm, base.y_mm);
+  const [dx, dy] = forward(base.heading_deg);
+  // The beams' centre line, 1 m long.
+  ctx.setLineDash(known ? [3, 4] : [6, 4]);
+  ctx.strokeStyle = colour;
+  ctx.lineWidth = 1.5;
+  ctx.beginPath();
+  ctx.moveTo(ex, ey);
+  ctx.lineTo(ex + dx * 1000 * c.px_per_mm, ey + dy * 1000 * c.px_per_mm);
+  ctx.stroke();
+  // The contacts spot: the robot's outline where it sits on them.
+  const d = dockedPose(base);
+  const [cx, cy] = toScreen(c, d.x_mm, d.y_mm);
+  ctx.beginPath();
+  ctx.arc(cx, cy, Math.max(ROBOT_RADIUS_MM * c.px_per_mm, 3), 0, 2 * Math.PI);
+  ctx.stroke();
+  ctx.setLineDash([]);
+  // The emitter: a bar 300 mm wide across the heading, at least a few pixels so it shows zoomed out.
+  const half = Math.max(150 * c.px_per_mm, 5);
+  ctx.lineWidth = Math.max(60 * c.px_per_mm, 3);
+  ctx.strokeStyle = colour;
+  ctx.beginPath();
+  ctx.moveTo(ex - dy * half, ey + dx * half);
+  ctx.lineTo(ex + dy * half, ey - dx * half);
+  ctx.stroke();
   ctx.restore();
 }
 
@@ -94,6 +156,7 @@ function drawTiles(ctx: Ctx, c: Camera, h: HeatStore): void {
 }
 
 export function drawObjects(ctx: Ctx, c: Camera, s: Scene): void {
+  if (s.known_base) drawHomeBase(ctx, c, s.known_base, true);
   ctx.save();
   if (s.path_mm.length > 1) polyline(ctx, c, s.path_mm, 'rgba(76, 201, 240, 0.8)', 1.5);
   for (const curve of s.curves_mm) polyline(ctx, c, curve, 'rgba(160, 60, 200, 0.9)', 2);
