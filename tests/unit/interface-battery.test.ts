@@ -56,6 +56,10 @@ describe('battery gauge text', () => {
     expect(l.consumption).toContain('assumed: battery.default_consumption_mah_per_m');
   });
 
+  it('a temperature the robot does not stream is not shown as 0 °C', () => {
+    expect(gaugeLines(battery({ temperature_c: 0 }), false).electrical).toBe('15.21 V · -1002 mA (discharging) · — °C (not streamed)');
+  });
+
   it('no draw: no time left rather than infinity', () => {
     expect(gaugeLines(battery({ current_ma: 0, time_left_s: null })).time).toBe('Time left: — (no draw measured)');
   });

@@ -77,7 +77,7 @@ class InterfacePage {
   private readonly noiseBox = h('input', { type: 'checkbox', 'aria-label': 'Odometry noise', disabled: '' });
   private readonly seedInput = settingInput(1, 'Emulator noise seed');
   private readonly chargeInput = h('input', { type: 'number', id: 'emulator-charge', min: '0', max: String(PACK_CAPACITY_MAH), step: '10', 'aria-label': 'Emulator starting charge' });
-  private readonly chargeUnit = select([['mAh', 'mAh'], ['%', '%']], 'Emulator starting charge unit');
+  private readonly chargeUnit = Object.assign(select([['mAh', 'mAh'], ['%', '%']], 'Emulator starting charge unit'), { id: 'emulator-charge-unit' });
   private readonly portSel = select([['new', 'Choose a port…']], 'Serial port');
   private readonly controllerSel = select([['emss', 'Emss Controller'], ['fluid', 'Fluid Drive'], ['block', 'Block Drive']], 'Controller');
   private readonly trackerSel = select([['arc', 'Arc (exact)'], ['raw', 'Raw (report)']], 'Movement tracker');
@@ -263,6 +263,7 @@ class InterfacePage {
     );
     const controller = h('fieldset', {}, h('legend', {}, 'Controller'),
       this.safetyOffBanner,
+      this.battery.banner,
       this.estopBtn,
       h('div', { class: 'row' }, this.releaseBtn),
       this.banner,

@@ -52,7 +52,11 @@ export interface GaugeLines {
   consumption: string;
 }
 
-export function gaugeLines(b: BatteryView): GaugeLines {
+/**
+ * `temperatureStreamed`: whether the robot sends packet 24 at all (the snapshot's `sensors` has only
+ * what arrived); without it the view's 0 °C is no reading, and the gauge says so instead.
+ */
+export function gaugeLines(b: BatteryView, temperatureStreamed = true): GaugeLines {
   const charging = isCharging(b);
   const ma = Math.round(b.current_ma);
   const flow = ma > 0 ? 'charging' : ma < 0 ? 'discharging' : 'no current';
@@ -60,7 +64,7 @@ export function gaugeLines(b: BatteryView): GaugeLines {
   return {
     percent: `${b.percent.toFixed(1)} %`,
     charge: `${Math.round(b.charge_mah)} of ${Math.round(b.capacity_mah)} mAh`,
-    electrical: `${(b.voltage_mv / 1000).toFixed(2)} V · ${ma > 0 ? '+' : ''}${ma} mA (${flow}) · ${b.temperature_c.toFixed(0)} °C`,
+    electrical: `${(b.voltage_mv / 1000).toFixed(2)} V · ${ma > 0 ? '+' : ''}${ma} mA (${flow}) · ${temperatureStreamed ? `${b.temperature_c.toFixed(0)} °C` : '— °C (not streamed)'}`,
     state: `${capitalise(chargingStateText(b.charging_state))}${where}`,
     time: charging
       ? `Full in ${duration(b.time_left_s)}`

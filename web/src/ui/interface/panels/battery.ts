@@ -17,6 +17,8 @@ export interface BatteryPanelDeps {
 
 export class BatteryPanel {
   readonly root: HTMLElement;
+  /** The low-battery warning again, for the page to show where it is seen first (beside the E-STOP). */
+  readonly banner: HTMLElement;
   private readonly progress: HTMLProgressElement;
   private readonly percent: HTMLElement;
   private readonly lines: Record<'charge' | 'electrical' | 'state' | 'time' | 'consumption', HTMLElement>;
@@ -41,6 +43,7 @@ export class BatteryPanel {
       consumption: line('battery-consumption'),
     };
     this.warning = hIn(doc, 'div', { class: 'battery-warning', id: 'battery-warning', role: 'alert', hidden: '' });
+    this.banner = hIn(doc, 'div', { class: 'battery-banner', id: 'battery-banner', role: 'alert', hidden: '' });
     this.mission = line('mission-status');
     this.dock = line('dock-status');
     this.base = line('home-base-known');
@@ -65,7 +68,7 @@ export class BatteryPanel {
     this.empty.hidden = !!b;
     for (const el of Object.values(this.lines)) el.hidden = !b;
     if (b) {
-      const text = gaugeLines(b);
+      const text = gaugeLines(b, 'battery_temperature_c' in (snap?.sensors ?? {}));
       set(this.percent, text.percent);
       for (const k of Object.keys(this.lines) as (keyof typeof this.lines)[]) set(this.lines[k], text[k]);
       const v = Math.max(0, Math.min(100, b.percent));
@@ -78,8 +81,10 @@ export class BatteryPanel {
       delete this.progress.dataset.level;
     }
     const warning = snap?.battery_warning ?? null;
-    set(this.warning, warning ?? '');
-    this.warning.hidden = !warning;
+    for (const el of [this.warning, this.banner]) {
+      set(el, warning ?? '');
+      el.hidden = !warning;
+    }
     // Into the History once as it comes up (the sentence itself changes with the charge).
     if (warning && !this.lastWarning) this.deps.log('warning', warning);
     this.lastWarning = warning;

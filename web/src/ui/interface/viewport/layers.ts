@@ -114,7 +114,8 @@ export function drawHomeBase(ctx: Ctx, c: Camera, base: Pose, known: boolean): v
   ctx.setLineDash([]);
   // The emitter: a bar 300 mm wide across the heading, at least a few pixels so it shows zoomed out.
   const half = Math.max(150 * c.px_per_mm, 5);
-  ctx.lineWidth = Math.max(60 * c.px_per_mm, 3);
+  // The belief is a thin line over the truth, so both show where they agree.
+  ctx.lineWidth = known ? 2 : Math.max(60 * c.px_per_mm, 4);
   ctx.strokeStyle = colour;
   ctx.beginPath();
   ctx.moveTo(ex - dy * half, ey + dx * half);
