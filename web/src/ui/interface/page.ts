@@ -587,9 +587,12 @@ class InterfacePage {
     // The Core starts at the emulator's start pose, so the two frames agree at the start: a robot not
     // told where its base is (home_base.pose empty) gets the emulator's, for this connect only (the
     // user's setting stays empty; the gauge shows what the Core knows).
-    if (dock && this.editors.store?.value(HOME_BASE_KEY) === '') {
+    const told = String(this.editors.store?.value(HOME_BASE_KEY) ?? '');
+    if (dock && told === '') {
       settings.settings = { ...settings.settings, [HOME_BASE_KEY]: poseText(dock) };
       this.log('info', `${HOME_BASE_KEY} is empty: the robot is told the emulator's Home Base (${poseText(dock)}) for this session.`);
+    } else if (dock && told !== poseText(dock)) {
+      this.log('warning', `${HOME_BASE_KEY} is ${told}, but the emulator's Home Base is at ${poseText(dock)}: the robot will look for its base where the setting says (place the base again, or clear the setting, to make them agree).`);
     }
     const maps = this.pendingMaps;
     this.pendingMaps = null;
