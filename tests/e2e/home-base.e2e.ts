@@ -188,7 +188,7 @@ describe('Home Base and battery on the Interface', () => {
     await poll(() => knownBase(app!), (b) => near(b, MAP_DOCK, 0.5), WAIT_MS, "the Core's known base");
     await until(page, () => !!(window as any).__emss.snapshot()?.battery);
     await page.click('#dock-now');
-    await expect.poll(() => page.locator('#dock-now-status').textContent(), { timeout: WAIT_MS }).toContain('Docking');
+    await expect.poll(() => page.locator('#dock-now-status').textContent(), { timeout: WAIT_MS }).toContain('Dock now sent');
     await expect.poll(() => page.locator('#dock-status').textContent(), { timeout: WAIT_MS }).toContain('Dock (task');
     // On the contacts: the emulator says docked, the Core's battery view says on the Home Base.
     await poll(() => page.evaluate(() => (window as any).__emss.emulatorState()?.docked === true), (v) => v, 180_000, 'the emulator docked');
@@ -202,6 +202,34 @@ describe('Home Base and battery on the Interface', () => {
     await expect.poll(() => page.locator('#battery-electrical').textContent()).toContain('(charging)');
     await expect.poll(() => page.locator('#battery-time').textContent()).toContain('Full in');
     await app.screenshot('battery-docked-charging');
+    expect(app.errors).toEqual([]);
+  }, 300_000);
+
+  it('a mission queued from the Task Editor on a low battery goes home first: the gauge shows its phase, it docks and charges', async (ctx) => {
+    app = await openApp(`#/interface?autoconnect=0`);
+    await ready(app, false);
+    const { page } = app;
+    const tasks = await page.locator('#task-kind option').evaluateAll((os) => os.map((o) => (o as HTMLOptionElement).value));
+    if (!tasks.includes('mission')) ctx.skip('the engine has no "mission" task in its registry yet (issue 11 engine work)');
+    await page.selectOption('select[aria-label="Map"]', MAP);
+    await page.fill('#emulator-charge', '8');
+    await page.selectOption('#emulator-charge-unit', '%');
+    await page.fill('#emulator-charge', '8');
+    await page.locator('#emulator-charge').dispatchEvent('change');
+    await page.click('#connect');
+    await ready(app, true);
+    await until(page, () => !!(window as any).__emss.snapshot()?.battery);
+    expect(await page.evaluate(() => (window as any).__emss.snapshot().battery.charge_mah as number)).toBeLessThanOrEqual(240);
+    await page.selectOption('#task-kind', 'mission');
+    await page.click('#task-add');
+    await expect.poll(() => page.locator('#mission-status').textContent(), { timeout: WAIT_MS }).toMatch(/^Mission \(task \d+\): \w+ · \d+ charge cycles?/);
+    // 8 % is below the reserve plus the way home: the mission turns home before it explores.
+    await poll(() => page.evaluate(() => (window as any).__emss.emulatorState()?.docked === true), (v) => v, 180_000, 'the emulator docked');
+    await expect.poll(() => page.locator('#mission-status').textContent(), { timeout: 60_000 }).toContain('charging');
+    const charge0 = await page.evaluate(() => (window as any).__emss.snapshot().battery.charge_mah as number);
+    await poll(() => page.evaluate(() => (window as any).__emss.snapshot().battery.charge_mah as number), (c) => c > charge0 + 1, WAIT_MS, 'the charge rising');
+    await expect.poll(() => page.locator('#battery-bar').getAttribute('data-level')).toBe('charging');
+    await app.screenshot('mission-charging');
     expect(app.errors).toEqual([]);
   }, 300_000);
 });

@@ -86,16 +86,18 @@ describe('battery gauge text', () => {
   it('the mission line: phase, cycles, docks and next return from the running mission', () => {
     const rows = [
       task(1, 'mission', 'Finished', { phase: 'done', cycles: 4 }),
-      task(2, 'mission', 'Running', { phase: 'exploring', cycles: 1, docks: 1, dock_attempts: 2, next_return_s: 840, explore_task: 'spline-discovery' }),
+      task(2, 'mission', 'Running', { phase: 'exploring', cycles: 1, pass: 2, passes: 3, docks: 1, dock_attempts: 2, next_return_s: 840, explore_task: 'spline-discovery', reason: null }),
     ];
-    expect(missionLine(rows)).toBe('Mission (task 2): exploring · 1 charge cycle · 1 dock · next return in about 14 min · exploring with spline-discovery');
-    expect(missionLine([task(3, 'mission', 'Running', { phase: 'charging', cycles: 2, next_return_s: null })])).toBe('Mission (task 3): charging · 2 charge cycles');
+    expect(missionLine(rows)).toBe('Mission (task 2): exploring · 1 charge cycle · pass 2 of 3 · 1 dock · next return in about 14 min · exploring with spline-discovery');
+    expect(missionLine([task(3, 'mission', 'Running', { phase: 'charging', cycles: 2, next_return_s: 0 })])).toBe('Mission (task 3): charging · 2 charge cycles');
+    expect(missionLine([task(3, 'mission', 'Running', { phase: 'exploring', cycles: 0, next_return_s: null })])).toBe('Mission (task 3): exploring · 0 charge cycles · next return: not estimated yet');
     expect(missionLine([task(4, 'straight-path', 'Running', {})])).toBeNull();
   });
 
   it('the dock line: phase, attempts, docked', () => {
     expect(dockLine([task(5, 'dock', 'Running', { phase: 'approach', attempts: 2, docked: false, reason: '' })])).toBe('Dock (task 5): approach · attempt 2');
     expect(dockLine([task(5, 'dock', 'Finished', { phase: 'done', attempts: 1, docked: true })])).toBe('Dock (task 5): done · attempt 1 · docked');
+    expect(dockLine([task(5, 'dock', 'Finished', { phase: 'docked', attempts: 1, docked: true, reason: null })])).toBe('Dock (task 5): docked · attempt 1');
     expect(dockLine([])).toBeNull();
   });
 

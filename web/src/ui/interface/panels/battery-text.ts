@@ -84,10 +84,14 @@ export function missionLine(tasks: readonly TaskInfo[]): string | null {
   const phase = typeof f.phase === 'string' ? f.phase : m.state.toLowerCase();
   const cycles = typeof f.cycles === 'number' ? f.cycles : 0;
   const parts = [`Mission (task ${m.id}): ${phase}`, `${cycles} charge cycle${cycles === 1 ? '' : 's'}`];
+  if (typeof f.pass === 'number' && typeof f.passes === 'number') parts.push(`pass ${f.pass} of ${f.passes === 0 ? 'until stopped' : f.passes}`);
   if (typeof f.docks === 'number') parts.push(`${f.docks} dock${f.docks === 1 ? '' : 's'}`);
-  if (typeof f.next_return_s === 'number') parts.push(`next return in about ${duration(f.next_return_s)}`);
-  else if (m.state === 'Running' && phase === 'exploring') parts.push('next return: not estimated yet');
+  // Only while it explores: at home the estimate of the last trip out means nothing.
+  if (phase === 'exploring' && m.state === 'Running') {
+    parts.push(typeof f.next_return_s === 'number' ? `next return in about ${duration(f.next_return_s)}` : 'next return: not estimated yet');
+  }
   if (typeof f.explore_task === 'string' && f.explore_task) parts.push(`exploring with ${f.explore_task}`);
+  if (typeof f.reason === 'string' && f.reason) parts.push(f.reason);
   return parts.join(' · ');
 }
 
@@ -100,7 +104,7 @@ export function dockLine(tasks: readonly TaskInfo[]): string | null {
   const phase = typeof f.phase === 'string' ? f.phase : d.state.toLowerCase();
   const parts = [`Dock (task ${d.id}): ${phase}`];
   if (typeof f.attempts === 'number') parts.push(`attempt ${f.attempts}`);
-  if (f.docked === true) parts.push('docked');
+  if (f.docked === true && phase !== 'docked') parts.push('docked');
   if (typeof f.reason === 'string' && f.reason) parts.push(f.reason);
   else if (d.state === 'Failed' || d.state === 'Interrupted') parts.push(d.reason);
   return parts.join(' · ');

@@ -104,7 +104,7 @@ export class BatteryPanel {
     set(this.dockStatus, 'Sending the robot home…');
     try {
       await this.deps.dockNow();
-      set(this.dockStatus, 'Docking: the robot is going to its Home Base.');
+      set(this.dockStatus, 'Dock now sent: the robot is going to its Home Base (the Dock or Mission line above shows how it goes).');
       this.deps.log('info', 'Dock now: the robot is going to its Home Base.');
     } catch (e) {
       const text = `Dock now was refused: ${e instanceof Error ? e.message : String(e)}`;
