@@ -7,9 +7,9 @@ use emss_emulator::{EmulatedCreate, EmulatorConfig};
 use emss_engine::geometry::Pose;
 use emss_emulator::physical::PhysicalMap;
 
-/// The Create's pack holds 3000 mAh (packet 26, the emulator's battery model); a starting charge
-/// outside 0…this is refused rather than clamped, so a typo does not silently start a full robot.
-pub const MAX_CHARGE_MAH: f64 = 3000.0;
+/// The emulated pack's capacity (packet 26); a starting charge outside 0…this is refused rather than
+/// clamped, so a typo does not silently start a full robot.
+pub const MAX_CHARGE_MAH: f64 = emss_emulator::BATTERY_CAPACITY_MAH;
 /// The robot's radius, mm: the robot on the base's contacts must fit there.
 const ROBOT_RADIUS_MM: f64 = 165.0;
 
