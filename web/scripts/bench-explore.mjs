@@ -14,6 +14,7 @@
 
 import { spawn, spawnSync } from 'node:child_process';
 import { existsSync, readFileSync, writeFileSync, mkdirSync } from 'node:fs';
+import { loadMaps } from './bench-maps.mjs';
 import os from 'node:os';
 import path from 'node:path';
 import { fileURLToPath } from 'node:url';
@@ -57,25 +58,6 @@ function parseArgs(argv) {
     else throw new Error(`unknown option ${a}`);
   }
   return o;
-}
-
-/** Maps of public/maps and, when present, ../shared/maps (same name: the first wins). */
-function loadMaps(filter) {
-  const dirs = [path.join(repo, 'public', 'maps'), path.resolve(repo, '..', 'shared', 'maps')];
-  // In a git worktree the shared folder sits beside the main checkout, not beside the worktree.
-  const common = spawnSync('git', ['rev-parse', '--path-format=absolute', '--git-common-dir'], { cwd: repo, encoding: 'utf8' });
-  if (common.status === 0 && common.stdout.trim()) dirs.push(path.resolve(common.stdout.trim(), '..', '..', 'shared', 'maps'));
-  const seen = new Map();
-  for (const dir of dirs) {
-    const index = path.join(dir, 'index.json');
-    if (!existsSync(index)) continue;
-    for (const m of JSON.parse(readFileSync(index, 'utf8')).maps) {
-      if (seen.has(m.name) || !existsSync(path.join(dir, m.file))) continue;
-      if (filter && !filter.includes(m.name)) continue;
-      seen.set(m.name, { ...m, png: path.join(dir, m.file) });
-    }
-  }
-  return [...seen.values()];
 }
 
 function runOne(bin, job) {

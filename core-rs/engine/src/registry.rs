@@ -402,10 +402,24 @@ mod tests {
     }
 
     #[test]
+    fn a_mission_takes_its_exploration_and_whole_passes() {
+        let cfg = Config::new();
+        let e = |r: Result<Box<dyn Task>, TaskError>| r.err().map(|e| e.to_string()).unwrap_or_default();
+        let t = build("mission", &kv(&[("explore", "frontier"), ("passes", "0")]), &[], &cfg).unwrap();
+        assert_eq!(t.name(), "mission");
+        assert!(t.handles_contacts() && t.expects_dock());
+        let m = e(build("mission", &kv(&[("passes", "1.5")]), &[], &cfg));
+        assert!(m.contains("passes") && m.contains("1.5"), "{m}");
+        let m = e(build("mission", &kv(&[("explore", "bounce")]), &[], &cfg));
+        assert!(m.contains("bounce"), "{m}");
+        assert!(build("dock", &[], &[], &cfg).unwrap().expects_dock());
+    }
+
+    #[test]
     fn specs_json_lists_every_task_with_params() {
         let v: serde_json::Value = serde_json::from_str(&specs_json()).unwrap();
         let names: Vec<&str> = v.as_array().unwrap().iter().filter_map(|t| t["name"].as_str()).collect();
-        assert_eq!(names, ["test-move", "straight-path", "spline-navigation", "discovery", "spline-discovery", "frontier", "weighted"]);
+        assert_eq!(names, ["test-move", "straight-path", "spline-navigation", "discovery", "spline-discovery", "frontier", "dock", "mission", "weighted"]);
         assert_eq!(v[0]["params"][1]["unit"], "mm");
         assert_eq!(v[0]["params"][2]["kind"]["max"], 500.0);
     }

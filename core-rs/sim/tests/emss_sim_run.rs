@@ -34,6 +34,7 @@ fn every_task_prints_json_and_writes_a_trace() {
         ("spline-navigation", &["--nav", "1500,1900;2200,2300"]),
         ("discovery", &["--param", "max_s=20"]),
         ("weighted", &["--nav", "1800,1500;1400,2200"]),
+        ("dock", &["--dock", "60,1500,0", "--set", "home_base.pose=60,1500,0", "--battery-mah", "1500"]),
     ];
     for (task, extra) in cases {
         let trace = temp(&format!("{task}.csv"));
@@ -56,7 +57,16 @@ fn every_task_prints_json_and_writes_a_trace() {
         assert!(rows.len() > 10, "{task}: {} rows", rows.len());
         for r in &rows {
             let cols: Vec<f64> = r.split(',').map(|c| c.parse::<f64>().expect("numeric column")).collect();
-            assert_eq!(cols.len(), 9);
+            assert_eq!(cols.len(), 12, "today's 9 columns, then battery_mah, charging_sources, oi_mode");
+        }
+        if *task == "dock" {
+            // Docked is the emulator's contact state; the trace's last rows show the Home Base bit.
+            assert_eq!(v["docked"], true, "{v}");
+            assert!(v["attempts"].as_u64().is_some_and(|n| n >= 1), "{v}");
+            assert!(v["docks"].as_u64() == Some(1) && v["strandings"] == 0, "{v}");
+            let last: Vec<f64> = rows.last().unwrap().split(',').map(|c| c.parse().unwrap()).collect();
+            assert_eq!(last[10], 2.0, "packet 34: Home Base");
+            assert!(last[9] > 1400.0 && last[9] <= 1500.0, "battery {}", last[9]);
         }
         let _ = std::fs::remove_file(&trace);
     }
@@ -73,6 +83,9 @@ fn bad_input_exits_2_with_a_clear_message() {
         (&["--start", "1000,1500,0", "--task", "test-move", "--param", "speed_mm_s=900"], "[20, 500] mm/s"),
         (&["--start", "10,10,0", "--task", "discovery"], "start pose"),
         (&["--start", "1000,1500", "--task", "discovery"], "x_mm,y_mm,heading_deg"),
+        (&["--start", "1000,1500,0", "--task", "dock", "--battery-mah", "5000"], "[0, 3000] mAh"),
+        (&["--start", "1000,1500,0", "--task", "dock", "--dock", "60,1500"], "--dock \"60,1500\""),
+        (&["--start", "1000,1500,0", "--task", "dock", "--set", "home_base.pose=1,2"], "x_mm,y_mm,heading_deg"),
         (&["--start", "1000,1500,0", "--task", "discovery", "--noise", "maybe"], "on | off"),
         (&["--start", "1000,1500,0", "--task", "discovery", "--bogus", "1"], "--bogus"),
         (&["--start", "1000,1500,0", "--task", "discovery", "--set", "navigation.target_speed_mm_s=900"], "900"),

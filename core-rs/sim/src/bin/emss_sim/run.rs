@@ -205,6 +205,15 @@ pub fn main(args: &[String]) -> i32 {
             }
         }
     }
+    // The self-sustaining figures (docks, strandings, charge cycles, …) too: they are the emulator's
+    // truth, so they win over a task's own count of the same name (a dock task's `docked`).
+    if let (Some(obj), Some(su)) = (v.as_object_mut(), result.sustain.as_ref().and_then(|s| serde_json::to_value(s).ok())) {
+        if let Some(su) = su.as_object() {
+            for (k, f) in su {
+                obj.insert(k.clone(), f.clone());
+            }
+        }
+    }
     // The task's own figures sit beside the common ones, as the issue asks.
     if let (Some(obj), Some(figs)) = (v.as_object_mut(), result.figures.as_object()) {
         for (k, f) in figs {
