@@ -6,10 +6,10 @@ use super::log::{LogLevel, LogRing};
 use crate::kinematics::WheelSpeeds;
 use emss_oi::{link_budget, Command, LinkBudget, OiMode, PacketId, StreamEvent, StreamFrame, StreamParser};
 
-/// The packets the core uses, streamed with opcode 148, in this order. 54 bytes per 15 ms frame
-/// (62.5 % of the 57600-baud link, under the 70 % the issue allows; the test
+/// The packets the core uses, streamed with opcode 148, in this order. 56 bytes per 15 ms frame
+/// (64.8 % of the 57600-baud link, under the 70 % the issue allows; the test
 /// `stream_fits_the_link_budget` checks it).
-pub const STREAM_PACKETS: [PacketId; 21] = [
+pub const STREAM_PACKETS: [PacketId; 22] = [
     PacketId::BUMPS_WHEEL_DROPS, // 7: bumps (collision) and wheel drops
     PacketId::CLIFF_LEFT,        // 9–12: cliffs latch a stop in every mode, Full included
     PacketId::CLIFF_FRONT_LEFT,
@@ -26,6 +26,7 @@ pub const STREAM_PACKETS: [PacketId; 21] = [
     PacketId::OI_MODE,           // 35: did the robot leave Safe mode by itself?
     PacketId::VOLTAGE,           // 22–26: battery panel
     PacketId::CURRENT,
+    PacketId::BATTERY_TEMPERATURE, // 24: the battery gauge's °C
     PacketId::BATTERY_CHARGE,
     PacketId::BATTERY_CAPACITY,
     PacketId::CHARGING_STATE, // 21, 34: charging (Safe mode drops to Passive on the charger)

@@ -66,15 +66,30 @@ pub struct AxisFinder {
     line_deg: f64,
     stage: Stage,
     cuts: Vec<Vector2<f64>>,
+    /// When the current stage began (a stage that takes far longer than its drive is stuck: a wheel
+    /// against something the bumper, which is at the front, cannot feel).
+    stage_ms: Option<f64>,
+    last_stage: Option<std::mem::Discriminant<Stage>>,
 }
+
+/// Longest any stage may take, ms: the longest sweep at its speed, with room to spare.
+const STAGE_LIMIT_MS: f64 = (MAX_SWEEP_MM / CUT_SPEED_MM_S) * 1000.0 * 1.5;
 
 impl AxisFinder {
     /// Starts with the robot somewhere in or near the wedge; `line_deg` the believed heading toward the base.
     pub fn new(line_deg: f64) -> Self {
-        AxisFinder { line_deg, stage: Stage::Turn { target_deg: line_deg + 90.0, then: Next::Cut }, cuts: Vec::new() }
+        AxisFinder { line_deg, stage: Stage::Turn { target_deg: line_deg + 90.0, then: Next::Cut }, cuts: Vec::new(), stage_ms: None, last_stage: None }
     }
 
-    pub fn tick(&mut self, pose: Pose, beams: Beams) -> AxisStep {
+    pub fn tick(&mut self, now_ms: f64, pose: Pose, beams: Beams) -> AxisStep {
+        let d = std::mem::discriminant(&self.stage);
+        if self.last_stage != Some(d) {
+            self.last_stage = Some(d);
+            self.stage_ms = Some(now_ms);
+        }
+        if self.stage_ms.is_some_and(|t| now_ms - t > STAGE_LIMIT_MS) {
+            return AxisStep::GiveUp;
+        }
         let here = Vector2::new(pose.x_mm, pose.y_mm);
         let inside = beams.centred();
         match self.stage {
@@ -164,10 +179,10 @@ mod tests {
         };
         let believed_line = 180.0 + frame_deg;
         let mut f = AxisFinder::new(believed_line);
-        for _ in 0..20_000 {
+        for i in 0..20_000 {
             let p = rot(Vector2::new(true_pose.x_mm, true_pose.y_mm), frame_deg);
             let tracked = Pose { x_mm: p.x, y_mm: p.y, heading_deg: normalize_deg(true_pose.heading_deg + frame_deg) };
-            match f.tick(tracked, beams_at(receiver(true_pose))) {
+            match f.tick(f64::from(i) * 15.0, tracked, beams_at(receiver(true_pose))) {
                 AxisStep::Drive(w) => {
                     let dt = 0.015;
                     let v = (w.left_mm_s + w.right_mm_s) / 2.0;

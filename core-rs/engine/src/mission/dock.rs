@@ -19,6 +19,7 @@ use super::axis::{AxisFinder, AxisStep};
 use super::beams::Beams;
 use super::route::{Route, RouteStep};
 use crate::config::keys;
+use crate::discovery::bounce::DiscoveryTask;
 use crate::discovery::planner::Work;
 use crate::geometry::{forward, heading_difference_deg, heading_of, normalize_deg, Pose};
 use crate::kinematics::WheelSpeeds;
@@ -31,8 +32,14 @@ use nalgebra::Vector2;
 pub const APPROACH_MM: f64 = 1000.0;
 /// The robot's centre on the contacts, in front of the emitter (as `brain::HOME_BASE_CONTACT_OFFSET_MM`).
 const CONTACT_MM: f64 = 200.0;
-/// Heading offset toward the centre line while only one buoy is received, degrees.
-const SIDE_CORRECTION_DEG: f64 = 35.0;
+/// Heading offset toward the centre line while only one buoy is received, degrees: far out, and on
+/// the last half metre (where the wedge is a few centimetres wide and a small turn is enough).
+const SIDE_CORRECTION_FAR_DEG: f64 = 35.0;
+const SIDE_CORRECTION_NEAR_DEG: f64 = 12.0;
+/// Closer than this to the believed emitter the robot holds the line's heading, mm.
+const NEAR_MM: f64 = 500.0;
+/// On the measured line, the beams' side correction, degrees.
+const FINAL_SIDE_DEG: f64 = 6.0;
 /// Turn-rate gain, (deg/s) per degree of heading error, and its limit.
 const TURN_GAIN_PER_S: f64 = 2.5;
 const MAX_TURN_DEG_S: f64 = 60.0;
@@ -49,11 +56,16 @@ const BACKOFF_MM_S: f64 = 120.0;
 const APPROACH_TIMEOUT_MS: f64 = 150_000.0;
 /// The centre line is measured (two cuts across the wedge, `axis`) when the robot is on it this far
 /// from the believed emitter, mm.
-const FIND_LINE_FROM_MM: f64 = 700.0;
+const FIND_LINE_FROM_MM: f64 = 600.0;
 const FIND_LINE_TO_MM: f64 = 1500.0;
 /// Cross-track look-ahead of the last approach down the measured line, mm, and its steering limit.
 const FINAL_LOOKAHEAD_MM: f64 = 250.0;
 const FINAL_MAX_STEER_DEG: f64 = 25.0;
+/// An approach that gets no `PROGRESS_MM` nearer the base in `NO_PROGRESS_MS` is spoiled.
+const PROGRESS_MM: f64 = 30.0;
+const NO_PROGRESS_MS: f64 = 20_000.0;
+/// Longest bounce in search of a beam before the task fails, ms.
+const WANDER_MS: f64 = 600_000.0;
 /// Longest wait on the contacts for the robot's drop to Passive, ms.
 const SETTLE_MS: f64 = 1000.0;
 /// Spots searched around the base: (ahead of the emitter mm, to its left mm).
@@ -88,10 +100,14 @@ impl DockPhase {
 enum State {
     Start,
     Route(Route),
-    Home { lost_ms: f64, started_ms: f64 },
+    /// `best`: the nearest the robot has come to the believed emitter in this approach, and when.
+    Home { lost_ms: f64, started_ms: f64, best: (f64, f64) },
     /// Turning on the spot at search spot `spot` (or driving there first).
     Search { spot: usize, route: Option<Route>, turned_deg: f64, last_heading: f64 },
     BackOff { left_ms: f64 },
+    /// The map's way home failed (drift bent it) or the search spots saw nothing: bounce around the
+    /// room, as the Create's own Cover and Dock does, until a beam is seen.
+    Wander { bounce: Box<DiscoveryTask>, since_ms: f64, why: &'static str },
     Docked { since_ms: f64 },
     Failed(String),
 }
@@ -146,7 +162,7 @@ impl DockTask {
         match self.state {
             State::Start | State::Route(_) => DockPhase::Route,
             State::Home { .. } => DockPhase::Home,
-            State::Search { .. } => DockPhase::Search,
+            State::Search { .. } | State::Wander { .. } => DockPhase::Search,
             State::BackOff { .. } => DockPhase::BackOff,
             State::Docked { .. } => DockPhase::Docked,
             State::Failed(_) => DockPhase::Failed,
@@ -168,6 +184,7 @@ impl DockTask {
     /// A spoiled approach: back off and try again, or fail when the attempts are used up.
     fn miss(&mut self, why: &str) -> State {
         self.finder = None;
+        self.attempts += 1;
         if self.attempts >= self.max_attempts {
             State::Failed(format!("{why}; gave up after {} approaches (dock.max_attempts)", self.attempts))
         } else {
@@ -196,10 +213,11 @@ impl DockTask {
         if let Some((point, toward)) = self.axis {
             let lateral = (pos - point).dot(&crate::geometry::left_of(toward));
             let steer = (lateral / FINAL_LOOKAHEAD_MM).atan().to_degrees().clamp(-FINAL_MAX_STEER_DEG, FINAL_MAX_STEER_DEG);
-            return Self::steer(ctx, toward - steer, beams);
+            // The beams still have the last word on the side: the measured line may be a little off.
+            return Self::steer(ctx, toward - steer + f64::from(beams.side()) * FINAL_SIDE_DEG, beams);
         }
         if let Some(f) = self.finder.as_mut() {
-            match f.tick(ctx.pose, beams) {
+            match f.tick(ctx.now_ms, ctx.pose, beams) {
                 AxisStep::Drive(w) => return w,
                 AxisStep::Found { point, toward_base_deg } => {
                     self.axis = Some((point, toward_base_deg));
@@ -216,7 +234,7 @@ impl DockTask {
         let line_deg = normalize_deg(base.heading_deg + 180.0);
         let emitter = self.emitter.get_or_insert(Vector2::new(base.x_mm, base.y_mm));
         let dist_est = (*emitter - pos).norm();
-        if !self.plain_homing && beams.centred() && (FIND_LINE_FROM_MM..=FIND_LINE_TO_MM).contains(&dist_est) {
+        if !self.plain_homing && beams.any() && !beams.field && (FIND_LINE_FROM_MM..=FIND_LINE_TO_MM).contains(&dist_est) {
             self.finder = Some(AxisFinder::new(line_deg));
             return WheelSpeeds::default();
         }
@@ -229,10 +247,12 @@ impl DockTask {
         }
         let to = *emitter - pos;
         let dist = to.norm();
-        let mut desired = heading_of(to);
-        if dist > CONTACT_MM + 150.0 {
-            desired += f64::from(beams.side()) * SIDE_CORRECTION_DEG;
-        }
+        // Far out: toward the believed emitter. Close in, where a believed emitter a little off would
+        // turn the robot sideways, along the believed line: the contacts want it square.
+        let ahead = if dist > NEAR_MM && !beams.field { heading_of(to) } else { line_deg };
+        // Turned toward the centre line while off it: the wedge narrows toward the base, so steering
+        // by it brings the robot onto the contacts whatever the belief.
+        let desired = ahead + f64::from(beams.side()) * side_correction_deg(dist);
         Self::steer(ctx, desired, beams)
     }
 
@@ -241,6 +261,7 @@ impl DockTask {
         if ctx.on_home_base() && !matches!(self.state, State::Failed(_)) {
             if !self.anchored {
                 self.anchored = true;
+                self.attempts += 1;
                 if let Some(b) = self.base {
                     let f = forward(b.heading_deg) * CONTACT_MM;
                     // The robot is square to the base up to how far it is turned from the centre line
@@ -272,18 +293,16 @@ impl DockTask {
                 State::Start => {
                     let close = (emitter - pos).norm() <= APPROACH_MM * 1.8;
                     self.state = if beams.any() && close {
-                        self.attempts += 1;
-                        State::Home { lost_ms: 0.0, started_ms: ctx.now_ms }
+                        State::Home { lost_ms: 0.0, started_ms: ctx.now_ms, best: (f64::INFINITY, ctx.now_ms) }
                     } else {
                         State::Route(Route::new(Self::spot(base, SEARCH_SPOTS[0]), ROUTE_SPEED_MM_S, ctx.settings.f64(keys::ROBOT_RADIUS_MM)))
                     };
                 }
                 State::Route(route) => {
-                    // Beams in view near the approach point: home at once.
-                    if beams.any() && (route.goal() - pos).norm() < 700.0 {
+                    // Beams in view at the approach point: home from there.
+                    if beams.any() && (route.goal() - pos).norm() < 300.0 {
                         self.route_mm += route.planned_mm;
-                        self.attempts += 1;
-                        self.state = State::Home { lost_ms: 0.0, started_ms: ctx.now_ms };
+                        self.state = State::Home { lost_ms: 0.0, started_ms: ctx.now_ms, best: (f64::INFINITY, ctx.now_ms) };
                         continue;
                     }
                     match route.tick(ctx, work) {
@@ -291,23 +310,52 @@ impl DockTask {
                         RouteStep::Arrived => {
                             self.route_mm += route.planned_mm;
                             self.state = if beams.any() {
-                                self.attempts += 1;
-                                State::Home { lost_ms: 0.0, started_ms: ctx.now_ms }
+                                State::Home { lost_ms: 0.0, started_ms: ctx.now_ms, best: (f64::INFINITY, ctx.now_ms) }
                             } else {
                                 self.searches += 1;
                                 State::Search { spot: 0, route: None, turned_deg: 0.0, last_heading: ctx.pose.heading_deg }
                             };
                         }
+                        RouteStep::GaveUp => {
+                            self.route_mm += route.planned_mm;
+                            self.searches += 1;
+                            self.state = State::Wander { bounce: Box::new(DiscoveryTask::new(None)), since_ms: ctx.now_ms, why: "the way home on the robot's map kept running into obstacles" };
+                        }
                     }
                 }
-                State::Home { lost_ms, started_ms } => {
+                State::Wander { bounce, since_ms, why } => {
+                    if beams.any() {
+                        self.state = State::Home { lost_ms: 0.0, started_ms: ctx.now_ms, best: (f64::INFINITY, ctx.now_ms) };
+                        continue;
+                    }
+                    if ctx.now_ms - *since_ms > WANDER_MS {
+                        self.state = State::Failed(format!(
+                            "no Home Base beams seen: {why}, and {:.0} min of searching the room found none; is home_base.pose right ({:.0}, {:.0}) mm, and the base powered?",
+                            WANDER_MS / 60_000.0, base.x_mm, base.y_mm
+                        ));
+                        continue;
+                    }
+                    match bounce.tick(ctx)? {
+                        TaskStep::Drive(w) => return Ok(TaskStep::Drive(w)),
+                        TaskStep::Finished => *bounce = Box::new(DiscoveryTask::new(None)),
+                    }
+                }
+                State::Home { lost_ms, started_ms, best } => {
+                    // Progress toward the believed emitter, outside the line measurement's sideways cuts.
+                    let d = (self.emitter.unwrap_or(Vector2::new(base.x_mm, base.y_mm)) - pos).norm();
+                    if self.finder.is_some() || d < best.0 - PROGRESS_MM {
+                        *best = (d, ctx.now_ms);
+                    } else if ctx.now_ms - best.1 > NO_PROGRESS_MS {
+                        self.state = self.miss("no nearer the base in 20 s (short of the contacts, or beside them)");
+                        continue;
+                    }
                     if ctx.bumped() {
                         self.bumps += 1;
                         self.state = self.miss("bumped while homing on the beams");
                         continue;
                     }
                     if ctx.now_ms - *started_ms > APPROACH_TIMEOUT_MS {
-                        self.state = self.miss("an approach took longer than 90 s");
+                        self.state = self.miss("an approach took longer than 150 s");
                         continue;
                     }
                     if beams.any() {
@@ -316,7 +364,10 @@ impl DockTask {
                         *lost_ms += ctx.dt_ms.max(1.0);
                         if *lost_ms > LOST_MS {
                             self.searches += 1;
-                            self.state = State::Search { spot: 0, route: None, turned_deg: 0.0, last_heading: ctx.pose.heading_deg };
+                            self.state = match self.miss("lost the beams while homing") {
+                                State::BackOff { .. } => State::Search { spot: 0, route: None, turned_deg: 0.0, last_heading: ctx.pose.heading_deg },
+                                failed => failed,
+                            };
                             continue;
                         }
                     }
@@ -327,19 +378,26 @@ impl DockTask {
                         *left_ms -= ctx.dt_ms.max(1.0);
                         return Ok(TaskStep::Drive(WheelSpeeds { left_mm_s: -BACKOFF_MM_S, right_mm_s: -BACKOFF_MM_S }));
                     }
-                    self.attempts += 1;
-                    self.state = State::Home { lost_ms: 0.0, started_ms: ctx.now_ms };
+                    if self.axis.is_some() {
+                        // The measured line still holds: down it again.
+                        self.state = State::Home { lost_ms: 0.0, started_ms: ctx.now_ms, best: (f64::INFINITY, ctx.now_ms) };
+                    } else {
+                        // Beside the base or against something: start over from the approach point,
+                        // in front of the base where the beams can be read cleanly.
+                        let approach = self.emitter.unwrap_or(Vector2::new(base.x_mm, base.y_mm)) + forward(base.heading_deg) * APPROACH_MM;
+                        self.state = State::Route(Route::new(approach, ROUTE_SPEED_MM_S, ctx.settings.f64(keys::ROBOT_RADIUS_MM)));
+                    }
                 }
                 State::Search { spot, route, turned_deg, last_heading } => {
                     if beams.any() {
-                        self.attempts += 1;
-                        self.state = State::Home { lost_ms: 0.0, started_ms: ctx.now_ms };
+                        self.state = State::Home { lost_ms: 0.0, started_ms: ctx.now_ms, best: (f64::INFINITY, ctx.now_ms) };
                         continue;
                     }
                     if let Some(r) = route {
                         match r.tick(ctx, work) {
                             RouteStep::Drive(w) => return Ok(TaskStep::Drive(w)),
-                            RouteStep::Arrived => {
+                            // A spot the map cannot lead to is searched from as near as it got.
+                            RouteStep::Arrived | RouteStep::GaveUp => {
                                 *route = None;
                                 *turned_deg = 0.0;
                                 *last_heading = ctx.pose.heading_deg;
@@ -353,10 +411,7 @@ impl DockTask {
                     }
                     *spot += 1;
                     if *spot >= SEARCH_SPOTS.len() {
-                        self.state = State::Failed(format!(
-                            "no Home Base beams seen at {} spots around the base at ({:.0}, {:.0}) mm: is home_base.pose right, and the base powered?",
-                            SEARCH_SPOTS.len(), base.x_mm, base.y_mm
-                        ));
+                        self.state = State::Wander { bounce: Box::new(DiscoveryTask::new(None)), since_ms: ctx.now_ms, why: "none at the 5 spots around where the base should be" };
                         continue;
                     }
                     *route = Some(Route::new(Self::spot(base, SEARCH_SPOTS[*spot]), ROUTE_SPEED_MM_S, ctx.settings.f64(keys::ROBOT_RADIUS_MM)));
@@ -366,6 +421,13 @@ impl DockTask {
         }
         Ok(TaskStep::Drive(WheelSpeeds::default()))
     }
+}
+
+/// The side correction at `dist_mm` from the believed emitter: from the near to the far value
+/// between 300 and 800 mm.
+fn side_correction_deg(dist_mm: f64) -> f64 {
+    let t = ((dist_mm - 300.0) / 500.0).clamp(0.0, 1.0);
+    SIDE_CORRECTION_NEAR_DEG + t * (SIDE_CORRECTION_FAR_DEG - SIDE_CORRECTION_NEAR_DEG)
 }
 
 impl Task for DockTask {

@@ -64,11 +64,21 @@ pub struct PhaseSpan {
     pub end_s: Option<f64>,
 }
 
+/// Why the mission goes home.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Why {
+    /// The battery: charge to `battery.resume_percent`.
+    Battery,
+    /// Re-anchor the drifting pose (`mission.anchor_every_m`): touch and go unless the charge is low.
+    Anchor,
+    /// The exploration is over (or the user said "Dock now"): charge, then as the passes say.
+    Last,
+}
+
 enum State {
     Exploring,
-    /// Going home; `last` when the exploration is over (dock and stay).
-    Docking { dock: Box<DockTask>, last: bool },
-    Charging { last: bool },
+    Docking { dock: Box<DockTask>, why: Why },
+    Charging { why: Why },
     Undocking { asked_ms: f64, from: Option<Vector2<f64>>, turn_from: Option<f64>, turned_deg: f64 },
     Done(String),
     Failed(String),
@@ -97,6 +107,10 @@ pub struct MissionTask {
     dock_requested: bool,
     requests: Vec<TaskRequest>,
     battery_min_percent: Option<f64>,
+    /// Tracked distance driven since the last dock, mm, and where it was last measured from.
+    since_anchor_mm: f64,
+    last_pos: Option<Vector2<f64>>,
+    anchor_docks: u32,
 }
 
 impl MissionTask {
@@ -120,6 +134,9 @@ impl MissionTask {
             dock_requested: false,
             requests: Vec::new(),
             battery_min_percent: None,
+            since_anchor_mm: 0.0,
+            last_pos: None,
+            anchor_docks: 0,
         })
     }
 
@@ -187,8 +204,8 @@ impl MissionTask {
         b.charge_mah <= needed
     }
 
-    fn start_docking(&mut self, last: bool) {
-        self.state = State::Docking { dock: Box::new(DockTask::new()), last };
+    fn start_docking(&mut self, why: Why) {
+        self.state = State::Docking { dock: Box::new(DockTask::new()), why };
     }
 
     fn step(&mut self, ctx: &TaskContext) -> Result<TaskStep, TaskError> {
@@ -200,23 +217,28 @@ impl MissionTask {
                 State::Exploring => {
                     if ctx.on_home_base() {
                         // Started (or left) on the contacts: charge first if needed, else leave.
-                        self.state = State::Charging { last: false };
+                        self.state = State::Charging { why: Why::Battery };
                         continue;
                     }
+                    let anchor_every_mm = ctx.settings.f64(keys::MISSION_ANCHOR_EVERY_M) * 1000.0;
                     if std::mem::take(&mut self.dock_requested) || self.must_go_home(ctx, base) {
-                        self.start_docking(false);
+                        self.start_docking(Why::Battery);
+                        continue;
+                    }
+                    if anchor_every_mm > 0.0 && self.since_anchor_mm >= anchor_every_mm {
+                        self.start_docking(Why::Anchor);
                         continue;
                     }
                     match self.explore.tick(ctx)? {
                         TaskStep::Drive(w) => return Ok(TaskStep::Drive(w)),
                         TaskStep::Finished => {
-                            self.start_docking(true);
+                            self.start_docking(Why::Last);
                             continue;
                         }
                     }
                 }
-                State::Docking { dock, last } => {
-                    let last = *last;
+                State::Docking { dock, why } => {
+                    let why = *why;
                     self.explore.observe(ctx)?;
                     let step = dock.tick(ctx);
                     self.requests.extend(dock.take_requests());
@@ -225,7 +247,11 @@ impl MissionTask {
                         Ok(TaskStep::Finished) => {
                             self.docks += 1;
                             self.dock_attempts += dock.attempts;
-                            self.state = State::Charging { last };
+                            self.since_anchor_mm = 0.0;
+                            if why == Why::Anchor {
+                                self.anchor_docks += 1;
+                            }
+                            self.state = State::Charging { why };
                         }
                         Err(e) => {
                             self.dock_attempts += dock.attempts;
@@ -233,16 +259,21 @@ impl MissionTask {
                         }
                     }
                 }
-                State::Charging { last } => {
-                    let last = *last;
+                State::Charging { why } => {
+                    let why = *why;
                     let b = ctx.battery;
                     if !ctx.on_home_base() {
                         // Knocked off the contacts (or never on them): dock again.
-                        self.start_docking(last);
+                        self.start_docking(why);
                         continue;
                     }
                     let resume = ctx.settings.f64(keys::BATTERY_RESUME_PERCENT);
-                    if !last && b.is_some_and(|b| b.percent >= resume) {
+                    let resume = if why == Why::Anchor && b.is_some_and(|b| b.percent >= ctx.settings.f64(keys::MISSION_ANCHOR_CHARGE_BELOW_PERCENT)) {
+                        0.0 // re-anchored with charge to spare: carry on at once
+                    } else {
+                        resume
+                    };
+                    if why != Why::Last && b.is_some_and(|b| b.percent >= resume) {
                         self.requests.push(TaskRequest::TakeControl);
                         self.state = State::Undocking { asked_ms: ctx.now_ms, from: None, turn_from: None, turned_deg: 0.0 };
                         continue;
@@ -293,12 +324,20 @@ impl Task for MissionTask {
         if let Some(b) = ctx.battery {
             self.battery_min_percent = Some(self.battery_min_percent.map_or(b.percent, |m| m.min(b.percent)));
         }
+        let here = Vector2::new(ctx.pose.x_mm, ctx.pose.y_mm);
+        if let Some(p) = self.last_pos.replace(here) {
+            // A re-anchor jumps the tracked pose; a jump is not driving.
+            let d = (here - p).norm();
+            if d < 100.0 {
+                self.since_anchor_mm += d;
+            }
+        }
         let entering = matches!(self.state, State::Charging { .. });
         let step = self.step(ctx);
         if !entering && matches!(self.state, State::Charging { .. }) {
             self.charge_cycles += 1;
         }
-        if let State::Charging { last: true } = self.state {
+        if let State::Charging { why: Why::Last } = self.state {
             if self.passes != 0 && self.pass >= self.passes {
                 // Explored and docked: the mission stays on the contacts, charging; it is complete.
                 if ctx.on_home_base() {
@@ -310,7 +349,7 @@ impl Task for MissionTask {
                     Ok(t) => {
                         self.explore = t;
                         self.pass += 1;
-                        self.state = State::Charging { last: false };
+                        self.state = State::Charging { why: Why::Battery };
                     }
                     Err(e) => self.state = State::Failed(format!("next pass: {e}")),
                 }
@@ -334,6 +373,8 @@ impl Task for MissionTask {
             "pass": self.pass,
             "passes": self.passes,
             "docks": self.docks,
+            "anchor_docks": self.anchor_docks,
+            "driven_since_dock_m": self.since_anchor_mm / 1000.0,
             "dock_attempts": self.dock_attempts,
             "cycles": self.charge_cycles,
             "next_return_s": self.next_return_s,
@@ -341,6 +382,7 @@ impl Task for MissionTask {
             "battery_min_percent": self.battery_min_percent,
             "phases": self.phases,
             "explore": self.explore.figures(),
+            "dock": match &self.state { State::Docking { dock, .. } => Some(dock.figures()), _ => None },
             "finished_reason": match &self.state { State::Done(r) => Some(r.clone()), _ => None },
             "reason": match &self.state { State::Failed(r) => Some(r.clone()), _ => None },
         })

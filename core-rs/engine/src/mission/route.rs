@@ -101,7 +101,13 @@ impl RouteJob {
 pub enum RouteStep {
     Drive(WheelSpeeds),
     Arrived,
+    /// The map's way keeps running into things (a map bent by drift): let the beams or a search take over.
+    GaveUp,
 }
+
+/// Bumps, and re-plans, after which a route gives up.
+const MAX_BUMPS: u32 = 8;
+const MAX_REPLANS: u32 = 25;
 
 enum Leg {
     Planning(RouteJob),
@@ -173,6 +179,9 @@ impl Route {
             self.best_ms = Some(ctx.now_ms);
             self.best_mm = to_goal;
             self.leg = Some(Leg::Backup { left_ms: BACKUP_MS / 2.0 });
+        }
+        if self.bumps >= MAX_BUMPS || self.replans >= MAX_REPLANS {
+            return RouteStep::GaveUp;
         }
         for _ in 0..3 {
             match self.leg.take() {
