@@ -40,7 +40,7 @@ fn docks_from_in_view_of_the_beams() {
         assert_eq!(r.state, TaskState::Finished, "{start:?}");
         assert_eq!(r.overlap_steps, 0);
         let (d, a) = s.pose_error_after_dock[0];
-        assert!(d <= 50.0 && a <= 5.0, "start {start:?}: pose error after the dock {d:.0} mm {a:.1}°");
+        assert!(d <= 50.0 && a <= 5.0, "start {start:?}: pose error after the dock {d:.0} mm {a:.1}° {:?}", r.figures);
     }
 }
 

@@ -61,6 +61,8 @@ const FIND_LINE_TO_MM: f64 = 1500.0;
 /// Cross-track look-ahead of the last approach down the measured line, mm, and its steering limit.
 const FINAL_LOOKAHEAD_MM: f64 = 250.0;
 const FINAL_MAX_STEER_DEG: f64 = 25.0;
+/// Beams lost this many times per allowed attempt fail the task.
+const LOSSES_PER_ATTEMPT: u32 = 4;
 /// An approach that gets no `PROGRESS_MM` nearer the base in `NO_PROGRESS_MS` is spoiled.
 const PROGRESS_MM: f64 = 30.0;
 const NO_PROGRESS_MS: f64 = 20_000.0;
@@ -118,6 +120,8 @@ pub struct DockTask {
     emitter: Option<Vector2<f64>>,
     base: Option<Pose>,
     pub attempts: u32,
+    /// Times the beams were lost while homing.
+    losses: u32,
     bumps: u32,
     searches: u32,
     max_attempts: u32,
@@ -146,6 +150,7 @@ impl DockTask {
             emitter: None,
             base: None,
             attempts: 0,
+            losses: 0,
             bumps: 0,
             searches: 0,
             max_attempts: 5,
@@ -364,9 +369,14 @@ impl DockTask {
                         *lost_ms += ctx.dt_ms.max(1.0);
                         if *lost_ms > LOST_MS {
                             self.searches += 1;
-                            self.state = match self.miss("lost the beams while homing") {
-                                State::BackOff { .. } => State::Search { spot: 0, route: None, turned_deg: 0.0, last_heading: ctx.pose.heading_deg },
-                                failed => failed,
+                            self.losses += 1;
+                            // Losing the beams is cheap to recover from (turn and look); only a robot
+                            // that keeps losing them has a reason to give up.
+                            self.state = if self.losses > LOSSES_PER_ATTEMPT * self.max_attempts {
+                                State::Failed(format!("lost the beams {} times while homing (dock.max_attempts × {LOSSES_PER_ATTEMPT})", self.losses))
+                            } else {
+                                self.finder = None;
+                                State::Search { spot: 0, route: None, turned_deg: 0.0, last_heading: ctx.pose.heading_deg }
                             };
                             continue;
                         }
@@ -461,6 +471,7 @@ impl Task for DockTask {
             "phase": self.phase().name(),
             "attempts": self.attempts,
             "bumps": self.bumps,
+            "beams_lost": self.losses,
             "searches": self.searches,
             "docked": self.phase() == DockPhase::Docked,
             "route_mm": self.route_mm,
