@@ -36,6 +36,8 @@ const CONTACT_MM: f64 = 200.0;
 /// the last half metre (where the wedge is a few centimetres wide and a small turn is enough).
 const SIDE_CORRECTION_FAR_DEG: f64 = 35.0;
 const SIDE_CORRECTION_NEAR_DEG: f64 = 12.0;
+/// Speed of the sideways step onto the centre line beside the base, mm/s.
+const SIDESTEP_MM_S: f64 = 60.0;
 /// Closer than this to the believed emitter the robot holds the line's heading, mm.
 const NEAR_MM: f64 = 500.0;
 /// On the measured line, the beams' side correction, degrees.
@@ -239,7 +241,7 @@ impl DockTask {
         let line_deg = normalize_deg(base.heading_deg + 180.0);
         let emitter = self.emitter.get_or_insert(Vector2::new(base.x_mm, base.y_mm));
         let dist_est = (*emitter - pos).norm();
-        if !self.plain_homing && beams.any() && !beams.field && (FIND_LINE_FROM_MM..=FIND_LINE_TO_MM).contains(&dist_est) {
+        if !self.plain_homing && beams.centred() && !beams.field && (FIND_LINE_FROM_MM..=FIND_LINE_TO_MM).contains(&dist_est) {
             self.finder = Some(AxisFinder::new(line_deg));
             return WheelSpeeds::default();
         }
@@ -252,6 +254,18 @@ impl DockTask {
         }
         let to = *emitter - pos;
         let dist = to.norm();
+        if beams.field && beams.side() != 0 {
+            // Inside the force field yet off the centre line: beside the base, where turning toward
+            // the line while driving on would run into the wall it stands against. Step sideways,
+            // square to the line, until both buoys are received.
+            let across = line_deg + 90.0 * f64::from(beams.side());
+            let err = heading_difference_deg(ctx.pose.heading_deg, across);
+            if err.abs() > TURN_IN_PLACE_DEG / 2.0 {
+                return Self::steer(ctx, across, beams);
+            }
+            let wheel_base = 2.0 * ctx.settings.f64(keys::ROBOT_WHEEL_OFFSET_MM);
+            return wheels_for(SIDESTEP_MM_S, (err * TURN_GAIN_PER_S).clamp(-MAX_TURN_DEG_S, MAX_TURN_DEG_S), wheel_base);
+        }
         // Far out: toward the believed emitter. Close in, where a believed emitter a little off would
         // turn the robot sideways, along the believed line: the contacts want it square.
         let ahead = if dist > NEAR_MM && !beams.field { heading_of(to) } else { line_deg };

@@ -5,8 +5,12 @@
 //! consumption per metre × `battery.return_margin`, plus `battery.reserve_percent` of the capacity.
 //! When the charge left would not cover that, it pauses the exploration (keeping its state and map),
 //! docks, waits on the contacts until `battery.resume_percent`, undocks (Safe, back off, turn) and
-//! resumes it. Done exploring, it docks and stays there charging. The paused exploration still sees
-//! every tick (`Task::observe`), so its map grows on the way home too; each dock re-anchors the pose.
+//! resumes it. Done exploring, it docks and stays there charging (or, with more passes, charges and
+//! explores afresh). Odometry drifts with distance, so it also docks every `mission.anchor_every_m`
+//! to re-anchor the pose on the base (touch and go unless the charge is low). A dock that fails is
+//! tried again from where the robot then is, `DOCK_RETRIES` times, before the mission fails with the
+//! robot stopped. The paused exploration still sees every tick (`Task::observe`), so its map grows on
+//! the way home too.
 
 use super::dock::DockTask;
 use super::route::DistanceEstimate;
@@ -19,6 +23,8 @@ use crate::tasks::{Task, TaskContext, TaskError, TaskRequest, TaskStep};
 use nalgebra::Vector2;
 use serde::Serialize;
 
+/// Fresh docking tries after a failed one, before the mission gives up.
+const DOCK_RETRIES: u32 = 2;
 /// How often the way home is re-priced, ms.
 const PRICE_EVERY_MS: f64 = 5000.0;
 /// Planning work per tick for pricing the way home (on top of the exploration's own).
@@ -111,6 +117,8 @@ pub struct MissionTask {
     since_anchor_mm: f64,
     last_pos: Option<Vector2<f64>>,
     anchor_docks: u32,
+    /// Failed docking tries since the last dock.
+    dock_failures: u32,
 }
 
 impl MissionTask {
@@ -137,6 +145,7 @@ impl MissionTask {
             since_anchor_mm: 0.0,
             last_pos: None,
             anchor_docks: 0,
+            dock_failures: 0,
         })
     }
 
@@ -246,6 +255,7 @@ impl MissionTask {
                         Ok(TaskStep::Drive(w)) => return Ok(TaskStep::Drive(w)),
                         Ok(TaskStep::Finished) => {
                             self.docks += 1;
+                            self.dock_failures = 0;
                             self.dock_attempts += dock.attempts;
                             self.since_anchor_mm = 0.0;
                             if why == Why::Anchor {
@@ -255,7 +265,13 @@ impl MissionTask {
                         }
                         Err(e) => {
                             self.dock_attempts += dock.attempts;
-                            self.state = State::Failed(format!("docking failed: {e}"));
+                            self.dock_failures += 1;
+                            if self.dock_failures > DOCK_RETRIES {
+                                self.state = State::Failed(format!("docking failed {} times; the last: {e}", self.dock_failures));
+                            } else {
+                                // From wherever the failed try left the robot: the way home is planned anew.
+                                self.start_docking(why);
+                            }
                         }
                     }
                 }

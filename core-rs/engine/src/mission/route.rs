@@ -106,8 +106,8 @@ pub enum RouteStep {
 }
 
 /// Bumps, and re-plans, after which a route gives up.
-const MAX_BUMPS: u32 = 8;
-const MAX_REPLANS: u32 = 25;
+const MAX_BUMPS: u32 = 12;
+const MAX_REPLANS: u32 = 40;
 
 enum Leg {
     Planning(RouteJob),
