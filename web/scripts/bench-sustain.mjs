@@ -7,7 +7,7 @@
 // <!-- sustain:end --> (other sections untouched).
 //
 //   node web/scripts/bench-sustain.mjs [--sim-s 28800] [--seeds 3] [--jobs <cpus>] [--maps a,b] [--no-build]
-//                                      [--out docs/BENCHMARKS.md]
+//                                      [--set setting=value …] [--out docs/BENCHMARKS.md]
 //
 // A map without a `dock_*` pose in its index.json gets one from place-docks.mjs's rules (against a wall,
 // beams into the start's room, 1.5 m free approach); the robot is told where its base is
@@ -27,7 +27,7 @@ const START = '<!-- sustain:start -->';
 const END = '<!-- sustain:end -->';
 
 function parseArgs(argv) {
-  const o = { simS: 28800, seeds: 3, jobs: os.cpus().length, maps: null, build: true, out: path.join(repo, 'docs', 'BENCHMARKS.md') };
+  const o = { simS: 28800, seeds: 3, jobs: os.cpus().length, maps: null, build: true, settings: [], out: path.join(repo, 'docs', 'BENCHMARKS.md') };
   const num = (flag, v, lo, hi) => {
     const x = Number(v);
     if (!Number.isFinite(x) || x < lo || x > hi) throw new Error(`${flag} ${JSON.stringify(v)} is outside the allowed range [${lo}, ${hi}]`);
@@ -44,6 +44,11 @@ function parseArgs(argv) {
     else if (a === '--jobs') o.jobs = Math.round(num(a, v(), 1, 256));
     else if (a === '--maps') o.maps = v().split(',').filter(Boolean);
     else if (a === '--no-build') o.build = false;
+    else if (a === '--set') {
+      const kv = v();
+      if (!/^[a-z_.]+=.+$/.test(kv)) throw new Error(`--set ${JSON.stringify(kv)} is not setting=value`);
+      o.settings.push(kv);
+    }
     else if (a === '--out') o.out = path.resolve(v());
     else throw new Error(`unknown option ${a}`);
   }
@@ -63,6 +68,7 @@ function runOne(bin, job) {
   const args = ['run', '--map', map.png, '--mm-per-px', String(map.mm_per_px), '--start', `${map.start_x_mm},${map.start_y_mm},0`,
     '--task', 'mission', '--param', 'passes=0', '--dock', pose, '--set', `home_base.pose=${pose}`,
     '--noise', 'on', '--seed', String(job.seed), '--max-sim-s', String(job.simS), '--json'];
+  for (const kv of job.settings) args.push('--set', kv);
   return new Promise((resolve) => {
     const child = spawn(bin, args, { stdio: ['ignore', 'pipe', 'pipe'] });
     let out = '';
@@ -80,6 +86,15 @@ function runOne(bin, job) {
   });
 }
 
+/** The stop reason without the nesting of mission → dock task ("failed: task failed: …"). */
+function stopText(reason) {
+  const s = String(reason);
+  if (s.startsWith('simulated-time budget')) return 'ran the whole time';
+  const tries = /docking failed (\d+) times/.exec(s);
+  const last = s.split('task failed: ').pop();
+  return (tries ? `dock failed ${tries[1]}×: ` : '') + last.replace(/\(dock\.max_attempts[^)]*\)/, '').replace(/; is home_base\.pose right.*$/, '').trim();
+}
+
 const mean = (xs) => xs.reduce((a, b) => a + b, 0) / xs.length;
 const f = (x, d) => (Number.isFinite(x) ? x.toFixed(d) : '–');
 
@@ -90,7 +105,7 @@ function table(results, maps, opts, wallS) {
     `${cpu} (${os.cpus().length} cores, shared), ${os.platform()} ${os.release()}, node ${process.version}; wall time ${(wallS / 60).toFixed(1)} min.`);
   lines.push('');
   lines.push(`Setup: \`emss-sim run --task mission --param passes=0 --dock <base> --set home_base.pose=<base> --noise on\`, ` +
-    `${opts.simS} simulated s (${(opts.simS / 3600).toFixed(1)} h), full battery at the start, seeds 1…${opts.seeds}, start at each map's \`start_*\` facing 0°. ` +
+    `${opts.simS} simulated s (${(opts.simS / 3600).toFixed(1)} h)${opts.settings.length ? `, ${opts.settings.map((s) => `\`--set ${s}\``).join(' ')}` : ''}, full battery at the start, seeds 1…${opts.seeds}, start at each map's \`start_*\` facing 0°. ` +
     'docks / attempts: arrivals on the contacts (the emulator\'s contact state) and approaches the Dock task made; strandings: the battery ran out ' +
     'off the base; falls: drops; cycles: times charging started; swept 2 h / 8 h: share of the sweepable floor the true footprint covered by then; ' +
     'pose error after dock: true against tracked pose 1 s after each arrival (after the re-anchor), worst of all docks; battery min: lowest charge; ' +
@@ -113,7 +128,7 @@ function table(results, maps, opts, wallS) {
       const worstA = errs.length ? Math.max(...errs.map((e) => e[1])) : NaN;
       lines.push(`| ${base} | ${x.job.seed} | ${s.docks} / ${s.dock_attempts} | ${s.strandings} | ${s.falls} | ${s.charge_cycles} | ` +
         `${f(s.time_charging_s / 3600, 1)} | ${f(s.swept_coverage_2h, 2)} | ${f(r.swept_coverage, 2)} | ${f(worstD, 0)}, ${f(worstA, 1)} | ` +
-        `${f(s.battery_min_percent, 0)} | ${String(r.stop_reason).slice(0, 60)} | ${f(r.wall_s, 0)} |`);
+        `${f(s.battery_min_percent, 0)} | ${stopText(r.stop_reason)} | ${f(r.wall_s, 0)} |`);
     }
   }
   const ok = results.filter((x) => x.r).map((x) => x.r);
@@ -173,7 +188,7 @@ async function main() {
       console.error(`bench-sustain: ${map.name}: no Home Base placed: ${e.message}`);
       continue;
     }
-    for (let seed = 1; seed <= opts.seeds; seed++) jobs.push({ map, dock, seed, simS: opts.simS });
+    for (let seed = 1; seed <= opts.seeds; seed++) jobs.push({ map, dock, seed, simS: opts.simS, settings: opts.settings });
   }
   jobs.sort((a, b) => (b.map.robot_sweepable_area_m2 ?? 0) - (a.map.robot_sweepable_area_m2 ?? 0));
   console.log(`bench-sustain: ${jobs.length} runs of ${opts.simS} simulated s, ${opts.jobs} in parallel`);

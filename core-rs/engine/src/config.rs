@@ -519,7 +519,7 @@ pub static SCHEMA: &[SettingSpec] = &[
     s!("battery", BATTERY_RESUME_PERCENT.range(10.0, 100.0, 95.0), "", "%", Now, "Charge at which a mission leaves the Home Base and resumes its work"),
     s!("battery", BATTERY_DEFAULT_MAH_PER_M.range(0.1, 20.0, 1.5), "", "mAh/m", Now, "Consumption per metre driven assumed until the Core has measured its own (a Create draws about 1 A at 200 mm/s: 1.4 mAh/m)"),
     s!("dock", DOCK_SPEED_MM_S.range(20.0, 200.0, 80.0), "", "mm/s", Now, "Speed of the final approach onto the Home Base's contacts, homing on its beams"),
-    s!("mission", MISSION_ANCHOR_EVERY_M.range(0.0, 100_000.0, 100.0), "", "m", Now, "A mission docks to re-anchor its pose after driving this far since the last dock (odometry drifts; 0 = only when the battery says so)"),
+    s!("mission", MISSION_ANCHOR_EVERY_M.range(0.0, 100_000.0, 60.0), "", "m", Now, "A mission docks to re-anchor its pose after driving this far since the last dock (odometry drifts; 0 = only when the battery says so)"),
     s!("mission", MISSION_ANCHOR_CHARGE_BELOW_PERCENT.range(0.0, 100.0, 50.0), "", "%", Now, "On a dock made to re-anchor, charge (to battery.resume_percent) only when below this; otherwise leave at once"),
     s!("dock", DOCK_MAX_ATTEMPTS.range(1, 20, 5), "", "", Now, "Approaches onto the base (each after backing off from a bump or a miss) before the Dock task fails with its reason"),
 ];

@@ -122,3 +122,41 @@ fn the_robot_dropping_to_passive_on_the_base_is_no_emergency_stop_for_a_dock() {
     assert!(b.on_home_base);
 }
 
+
+#[test]
+#[ignore]
+fn debug_map() {
+    let spec = std::env::var("DEBUG_MAP").unwrap();
+    let v: Vec<&str> = spec.split(',').collect();
+    let n = |i: usize| v[i].parse::<f64>().unwrap();
+    let png = std::fs::read(format!("{}/../../public/maps/{}.png", env!("CARGO_MANIFEST_DIR"), v[0])).unwrap();
+    let map = PhysicalMap::from_png(&png, 50.0).unwrap();
+    let base = Pose { x_mm: n(3), y_mm: n(4), heading_deg: n(5) };
+    let mut lp = ClosedLoop::at(Pose { x_mm: n(1), y_mm: n(2), heading_deg: 0.0 })
+        .map(map).noise(true).seed(n(6) as u64).dock(Some(base)).battery_mah(3000.0)
+        .settings(serde_json::json!({ "home_base.pose": format!("{},{},{}", n(3), n(4), n(5)) }))
+        .build().unwrap();
+    lp.start_streaming();
+    let id = lp.core.add_task("mission", &[("passes".into(), "0".into())], &[]).unwrap();
+    lp.core.tasks_mut().start();
+    let mut last = String::new();
+    let mut was_bump = false;
+    let (c, s) = (base.heading_deg.to_radians().cos(), base.heading_deg.to_radians().sin());
+    lp.run_until(28_800_000.0, |lp| {
+        let f = lp.core.tasks().figures(id).unwrap();
+        let t = lp.emu.true_pose();
+        let o = lp.core.pose();
+        let (dx, dy) = (t.x_mm - base.x_mm, t.y_mm - base.y_mm);
+        let along = dx * c - dy * s;
+        let left = -dx * s - dy * c;
+        let st = lp.emu.state();
+        let bump = st.bump_left || st.bump_right;
+        let ph = format!("{} {}", f["phase"], f["dock"]["phase"]);
+        if (bump && !was_bump && f["phase"] == "docking") || ph != last {
+            eprintln!("{:.1} {ph} line {} along {along:.0} left {left:.0} hd {:.0} ir {} bump {bump} drift {:.0}", lp.t_ms / 1000.0, f["dock"]["line_measured"], t.heading_deg - base.heading_deg, lp.core.sensors().ir_byte, (t.x_mm-o.x_mm).hypot(t.y_mm-o.y_mm));
+            last = ph;
+        }
+        was_bump = bump;
+        !matches!(lp.core.tasks().state(id), Some(TaskState::Running))
+    });
+}

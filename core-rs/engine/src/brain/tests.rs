@@ -66,7 +66,7 @@ fn startup_is_start_safe_and_a_stream_of_the_used_packets() {
     // OI spec: Start 128, Safe 131, Stream 148 N ids…
     assert_eq!(
         b,
-        vec![128, 131, 148, 21, 7, 9, 10, 11, 12, 8, 13, 18, 19, 20, 42, 41, 33, 35, 22, 23, 25, 26, 21, 34, 17]
+        vec![128, 131, 148, 22, 7, 9, 10, 11, 12, 8, 13, 18, 19, 20, 42, 41, 33, 35, 22, 23, 24, 25, 26, 21, 34, 17]
     );
     let mut full = Core::new(CoreConfig {
         full_mode: true,
@@ -640,10 +640,10 @@ fn the_snapshot_shows_only_the_sensor_fields_that_were_streamed() {
     let mut c = connected();
     let s = c.snapshot();
     let sensors = s.sensors.as_object().expect("an object");
-    for streamed in ["bump_left", "cliff_front_right", "wall", "virtual_wall", "play_button", "cargo_bay_analog", "oi_mode"] {
+    for streamed in ["bump_left", "cliff_front_right", "wall", "virtual_wall", "play_button", "cargo_bay_analog", "oi_mode", "battery_temperature_c"] {
         assert!(sensors.contains_key(streamed), "{streamed} missing: {sensors:?}");
     }
-    for never in ["wall_signal", "cliff_left_signal", "overcurrents", "song_number", "battery_temperature_c"] {
+    for never in ["wall_signal", "cliff_left_signal", "overcurrents", "song_number"] {
         assert!(!sensors.contains_key(never), "{never} is not streamed but shown: {sensors:?}");
     }
     // Before any frame there is nothing to show.
