@@ -31,7 +31,8 @@ pub fn bench_ticks(task: &str, sim_s: f64) -> Result<String, JsError> {
     let task: &'static str = match task {
         "spline-discovery" => "spline-discovery",
         "frontier" => "frontier",
-        other => return Err(JsError::new(&format!("bench_ticks: task '{other}' is not spline-discovery or frontier"))),
+        "mission" => "mission",
+        other => return Err(JsError::new(&format!("bench_ticks: task '{other}' is not spline-discovery, frontier or mission"))),
     };
     let mut now = performance_now;
     let t = emss_sim::bench::tick_budget::exploration_tick_times(task, sim_s, &mut now).map_err(|e| JsError::new(&e))?;

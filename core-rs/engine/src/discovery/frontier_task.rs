@@ -310,6 +310,10 @@ impl Task for FrontierTask {
         }
     }
 
+    fn planning(&self) -> bool {
+        matches!(self.phase, Phase::Plan | Phase::Planning(_))
+    }
+
     fn observe(&mut self, ctx: &TaskContext) -> Result<(), TaskError> {
         self.senses.update(ctx).map_err(|e| TaskError::Failed(format!("robot map: {e}")))
     }

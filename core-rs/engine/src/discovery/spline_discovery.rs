@@ -501,6 +501,10 @@ impl Task for SplineDiscoveryTask {
     }
 
 
+    fn planning(&self) -> bool {
+        matches!(self.phase, Phase::Plan | Phase::Planning { .. })
+    }
+
     fn observe(&mut self, ctx: &TaskContext) -> Result<(), TaskError> {
         self.senses.update(ctx).map_err(|e| TaskError::Failed(format!("robot map: {e}")))
     }

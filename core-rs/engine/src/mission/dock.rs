@@ -76,7 +76,7 @@ const SETTLE_MS: f64 = 1000.0;
 const SEARCH_SPOTS: [(f64, f64); 5] = [(1000.0, 0.0), (1500.0, 700.0), (1500.0, -700.0), (2000.0, 0.0), (600.0, 0.0)];
 const ROUTE_SPEED_MM_S: f64 = 200.0;
 /// Planning work per tick (cell expansions, see `planner::Work`).
-const PLAN_BUDGET: u64 = 20_000;
+const PLAN_BUDGET: u64 = 8_000;
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum DockPhase {

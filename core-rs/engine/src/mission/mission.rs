@@ -181,6 +181,10 @@ impl MissionTask {
 
     /// Re-prices the way home every `PRICE_EVERY_MS`, sliced over ticks.
     fn price_way_home(&mut self, ctx: &TaskContext, approach: Vector2<f64>) {
+        if self.explore.planning() {
+            // The exploration may spend its whole planning budget this tick: price on another.
+            return;
+        }
         if let Some(job) = self.pricing.as_mut() {
             let mut work = Work::new(PRICE_BUDGET);
             if let Some(mm) = job.step(&mut work, approach) {

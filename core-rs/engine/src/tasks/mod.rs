@@ -92,6 +92,12 @@ pub trait Task {
     fn dock_now(&mut self) -> bool {
         false
     }
+    /// True while the task is in the middle of a plan sliced over ticks (each of its ticks may spend
+    /// its whole planning budget): a wrapping task then keeps its own planning for later ticks, so the
+    /// two never add up in one tick.
+    fn planning(&self) -> bool {
+        false
+    }
     /// Requests for the Core made during the last tick (drained by the Task Manager after each).
     fn take_requests(&mut self) -> Vec<TaskRequest> {
         Vec::new()

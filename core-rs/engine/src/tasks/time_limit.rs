@@ -80,6 +80,10 @@ impl Task for TimeLimited {
         self.inner.expects_dock()
     }
 
+    fn planning(&self) -> bool {
+        self.inner.planning()
+    }
+
     fn homing_on_base(&self) -> bool {
         self.inner.homing_on_base()
     }

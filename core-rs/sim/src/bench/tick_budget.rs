@@ -11,8 +11,9 @@ use emss_engine::geometry::Pose;
 
 const DEPOT_PNG: &[u8] = include_bytes!("../../../../public/maps/nav2_depot.png");
 const DEPOT_MM_PER_PX: f64 = 50.0;
-/// nav2_depot's listed start (index.json).
+/// nav2_depot's listed start and Home Base (index.json).
 const DEPOT_START: Pose = Pose { x_mm: 14675.0, y_mm: 7475.0, heading_deg: 0.0 };
+const DEPOT_BASE: Pose = Pose { x_mm: 18075.0, y_mm: 9125.0, heading_deg: 90.0 };
 
 /// Step times of one run, ms.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
@@ -75,7 +76,13 @@ pub fn exploration_tick_times_rounds(task: &'static str, sim_s: f64, rounds: usi
 /// One run: (simulated s, ms) of every step, and the task's `max_tick_expansions` figure.
 fn one_run(task: &'static str, sim_s: f64, now_ms: &mut dyn FnMut() -> f64) -> Result<(Vec<(f64, f64)>, Option<u64>), String> {
     let map = PhysicalMap::from_png(DEPOT_PNG, DEPOT_MM_PER_PX).map_err(|e| e.to_string())?;
-    let mut lp = ClosedLoop::at(DEPOT_START).map(map).noise(true).seed(1).build().map_err(|e| e.to_string())?;
+    let mut b = ClosedLoop::at(DEPOT_START).map(map).noise(true).seed(1);
+    if task == "mission" {
+        // The mission prices its way home on top of the exploration's planning: it needs a base.
+        let pose = format!("{},{},{}", DEPOT_BASE.x_mm, DEPOT_BASE.y_mm, DEPOT_BASE.heading_deg);
+        b = b.dock(Some(DEPOT_BASE)).settings(serde_json::json!({ "home_base.pose": pose }));
+    }
+    let mut lp = b.build().map_err(|e| e.to_string())?;
     lp.start_streaming();
     let id = lp.core.add_task(task, &[], &[]).map_err(|e| e.to_string())?;
     lp.core.tasks_mut().start();
@@ -93,6 +100,6 @@ fn one_run(task: &'static str, sim_s: f64, now_ms: &mut dyn FnMut() -> f64) -> R
             break;
         }
     }
-    let work = lp.core.tasks().figures(id).and_then(|f| f["max_tick_expansions"].as_u64());
+    let work = lp.core.tasks().figures(id).and_then(|f| f["max_tick_expansions"].as_u64().or_else(|| f["explore"]["max_tick_expansions"].as_u64()));
     Ok((times, work))
 }

@@ -13,7 +13,7 @@ fn main() {
         let sim_s = args.get(1).and_then(|v| v.parse().ok()).unwrap_or(1800.0);
         let started = Instant::now();
         let mut now_ms = || started.elapsed().as_secs_f64() * 1000.0;
-        for task in ["spline-discovery", "frontier"] {
+        for task in ["spline-discovery", "frontier", "mission"] {
             match emss_sim::bench::tick_budget::exploration_tick_times(task, sim_s, &mut now_ms) {
                 Ok(t) => println!("{}", serde_json::to_string(&t).unwrap_or_default()),
                 Err(e) => {
