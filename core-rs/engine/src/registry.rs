@@ -315,7 +315,7 @@ pub fn build(name: &str, params: &[(String, String)], nav: &[Vector2<f64>], sett
             }
             let config = settings.clone();
             // Each pass is a fresh exploration built as the registry builds it, with its defaults.
-            let make: crate::mission::mission::ExploreFactory = Box::new(move || build(&explore, &[], &[], &config));
+            let make: crate::mission::ExploreFactory = Box::new(move || build(&explore, &[], &[], &config));
             Box::new(TimeLimited::new(Box::new(MissionTask::new(make, passes as u32)?), p.required("max_s")?))
         }
         other => return Err(TaskError::UnknownTask { name: other.into(), known: known_tasks() }),

@@ -8,7 +8,8 @@
 //!    is moved onto the line through the robot, so drift in the remembered position fades as it homes.
 //!    Slow onto the base; success is packet 34's Home Base bit (never a guess from the pose).
 //! 3. **Search** when the beams are not where the map says: turn on the spot at the approach point,
-//!    then at wider spots around the base.
+//!    then at wider spots around the base; when the map's way fails or the spots see nothing, seek: a
+//!    bounce biased toward the believed base (`seek.rs`), for at most ten minutes.
 //! 4. A bump or losing the beams close in spoils an approach: back off and home again, at most
 //!    `dock.max_attempts` times; then fail with the reason (the Task Manager stops the robot).
 //!
@@ -18,8 +19,8 @@
 use super::axis::{AxisFinder, AxisStep};
 use super::beams::Beams;
 use super::route::{Route, RouteStep};
+use super::seek::Seek;
 use crate::config::keys;
-use crate::discovery::bounce::DiscoveryTask;
 use crate::discovery::planner::Work;
 use crate::geometry::{forward, heading_difference_deg, heading_of, normalize_deg, Pose};
 use crate::kinematics::WheelSpeeds;
@@ -109,9 +110,9 @@ enum State {
     /// Turning on the spot at search spot `spot` (or driving there first).
     Search { spot: usize, route: Option<Route>, turned_deg: f64, last_heading: f64 },
     BackOff { left_ms: f64 },
-    /// The map's way home failed (drift bent it) or the search spots saw nothing: bounce around the
-    /// room, as the Create's own Cover and Dock does, until a beam is seen.
-    Wander { bounce: Box<DiscoveryTask>, since_ms: f64, why: &'static str },
+    /// The map's way home failed (drift bent it) or the search spots saw nothing: bounce toward where
+    /// the base should be (`seek.rs`) until a beam is seen.
+    Wander { seek: Box<Seek>, since_ms: f64, why: &'static str },
     Docked { since_ms: f64 },
     Failed(String),
 }
@@ -338,11 +339,11 @@ impl DockTask {
                         RouteStep::GaveUp => {
                             self.route_mm += route.planned_mm;
                             self.searches += 1;
-                            self.state = State::Wander { bounce: Box::new(DiscoveryTask::new(None)), since_ms: ctx.now_ms, why: "the way home on the robot's map kept running into obstacles" };
+                            self.state = State::Wander { seek: Box::new(Seek::new(Self::spot(base, SEARCH_SPOTS[0]))), since_ms: ctx.now_ms, why: "the way home on the robot's map kept running into obstacles" };
                         }
                     }
                 }
-                State::Wander { bounce, since_ms, why } => {
+                State::Wander { seek, since_ms, why } => {
                     if beams.any() {
                         self.state = State::Home { lost_ms: 0.0, started_ms: ctx.now_ms, best: (f64::INFINITY, ctx.now_ms) };
                         continue;
@@ -354,10 +355,7 @@ impl DockTask {
                         ));
                         continue;
                     }
-                    match bounce.tick(ctx)? {
-                        TaskStep::Drive(w) => return Ok(TaskStep::Drive(w)),
-                        TaskStep::Finished => *bounce = Box::new(DiscoveryTask::new(None)),
-                    }
+                    return Ok(TaskStep::Drive(seek.tick(ctx)));
                 }
                 State::Home { lost_ms, started_ms, best } => {
                     // Progress toward the believed emitter, outside the line measurement's sideways cuts.
@@ -435,7 +433,7 @@ impl DockTask {
                     }
                     *spot += 1;
                     if *spot >= SEARCH_SPOTS.len() {
-                        self.state = State::Wander { bounce: Box::new(DiscoveryTask::new(None)), since_ms: ctx.now_ms, why: "none at the 5 spots around where the base should be" };
+                        self.state = State::Wander { seek: Box::new(Seek::new(Self::spot(base, SEARCH_SPOTS[0]))), since_ms: ctx.now_ms, why: "none at the 5 spots around where the base should be" };
                         continue;
                     }
                     *route = Some(Route::new(Self::spot(base, SEARCH_SPOTS[*spot]), ROUTE_SPEED_MM_S, ctx.settings.f64(keys::ROBOT_RADIUS_MM)));

@@ -6,8 +6,9 @@
 pub mod axis;
 pub mod beams;
 pub mod dock;
-pub mod mission;
+pub mod mission_task;
 pub mod route;
+pub mod seek;
 
 pub use dock::DockTask;
-pub use mission::{MissionPhase, MissionTask};
+pub use mission_task::{ExploreFactory, MissionPhase, MissionTask};
