@@ -12,9 +12,8 @@
 // `--noise both` adds a second table with the emulator's odometry and IR noise off, to separate what a
 // strategy does from what the drifting odometry does to its map.
 
-import { spawn, spawnSync } from 'node:child_process';
-import { existsSync, readFileSync, writeFileSync, mkdirSync } from 'node:fs';
-import { loadMaps } from './bench-maps.mjs';
+import { existsSync, readFileSync, writeFileSync } from 'node:fs';
+import { emssSimBinary, loadMaps, runJson, runPool, writeSection } from './bench-common.mjs';
 import os from 'node:os';
 import path from 'node:path';
 import { fileURLToPath } from 'node:url';
@@ -61,24 +60,10 @@ function parseArgs(argv) {
 }
 
 function runOne(bin, job) {
-  return new Promise((resolve) => {
-    const args = ['run', '--map', job.map.png, '--mm-per-px', String(job.map.mm_per_px), '--start', `${job.map.start_x_mm},${job.map.start_y_mm},0`,
-      '--task', job.strategy, '--noise', job.noise, '--seed', String(job.seed), '--max-sim-s', String(job.budgetS), '--json'];
-    for (const p of job.params) args.push('--param', p);
-    const child = spawn(bin, args, { stdio: ['ignore', 'pipe', 'pipe'] });
-    let out = '';
-    let err = '';
-    child.stdout.on('data', (d) => (out += d));
-    child.stderr.on('data', (d) => (err += d));
-    child.on('close', (code) => {
-      if (code !== 0) return resolve({ job, error: `exit ${code}: ${err.trim().split('\n')[0]}` });
-      try {
-        resolve({ job, r: JSON.parse(out) });
-      } catch (e) {
-        resolve({ job, error: `not JSON: ${e.message}` });
-      }
-    });
-  });
+  const args = ['run', '--map', job.map.png, '--mm-per-px', String(job.map.mm_per_px), '--start', `${job.map.start_x_mm},${job.map.start_y_mm},0`,
+    '--task', job.strategy, '--noise', job.noise, '--seed', String(job.seed), '--max-sim-s', String(job.budgetS), '--json'];
+  for (const p of job.params) args.push('--param', p);
+  return runJson(bin, args, job);
 }
 
 const mean = (xs) => xs.reduce((a, b) => a + b, 0) / xs.length;
@@ -134,15 +119,8 @@ function table(results, maps, strategies, opts, wallS, noise) {
   return lines.join('\n');
 }
 
-function writeSection(out, body, notes) {
-  const section = `${START}\n${body}\n${notes ? `\n${notes}\n` : ''}${END}`;
-  let text = existsSync(out) ? readFileSync(out, 'utf8') : '';
-  const a = text.indexOf(START);
-  const b = text.indexOf(END);
-  if (a >= 0 && b > a) text = text.slice(0, a) + section + text.slice(b + END.length);
-  else text = (text.trim() ? text.trimEnd() + '\n\n' : '# Benchmarks\n\n') + section + '\n';
-  mkdirSync(path.dirname(out), { recursive: true });
-  writeFileSync(out, text);
+function writeExploreSection(out, body, notes) {
+  writeSection(out, START, END, `${body}\n${notes ? `\n${notes}\n` : ''}`.trimEnd());
 }
 
 /** Hand-written analysis kept across re-runs: whatever sits between these markers inside the section. */
@@ -162,17 +140,7 @@ async function main() {
     console.error(`bench-explore: ${e.message}`);
     process.exit(2);
   }
-  const manifest = path.join(repo, 'core-rs', 'Cargo.toml');
-  if (opts.build) {
-    console.log('bench-explore: cargo build --release --bin emss-sim …');
-    const b = spawnSync('cargo', ['build', '--release', '--bin', 'emss-sim', '--manifest-path', manifest], { stdio: 'inherit' });
-    if (b.status !== 0) process.exit(b.status ?? 1);
-  }
-  const bin = path.join(repo, 'core-rs', 'target', 'release', process.platform === 'win32' ? 'emss-sim.exe' : 'emss-sim');
-  if (!existsSync(bin)) {
-    console.error(`bench-explore: ${bin} not found (run without --no-build)`);
-    process.exit(2);
-  }
+  const bin = emssSimBinary('bench-explore', opts.build);
   const maps = loadMaps(opts.maps);
   if (!maps.length) {
     console.error('bench-explore: no maps found (public/maps/index.json)');
@@ -193,26 +161,16 @@ async function main() {
   jobs.sort((a, b) => (b.map.robot_sweepable_area_m2 ?? 0) - (a.map.robot_sweepable_area_m2 ?? 0));
   console.log(`bench-explore: ${jobs.length} runs (${maps.map((m) => m.name).join(', ')} × ${opts.strategies.join(', ')} × ${opts.seeds} seeds), ` +
     `budget ${opts.budgetS} s simulated, ${opts.jobs} in parallel`);
-  const t0 = Date.now();
-  const results = [];
-  let next = 0;
-  const worker = async () => {
-    while (next < jobs.length) {
-      const job = jobs[next++];
-      const res = await runOne(bin, job);
-      results.push(res);
-      const el = (Date.now() - t0) / 1000;
-      const eta = (el / results.length) * (jobs.length - results.length);
-      const what = res.r
-        ? `swept ${res.r.swept_coverage.toFixed(2)} mapped ${res.r.mapped_coverage.toFixed(2)} sim ${res.r.sim_s.toFixed(0)} s wall ${res.r.wall_s.toFixed(1)} s — ${res.r.stop_reason}`
-        : `ERROR ${res.error}`;
-      console.log(`[${results.length}/${jobs.length} ${el.toFixed(0)} s, ~${eta.toFixed(0)} s left] ${job.map.name} ${job.strategy} noise ${job.noise} seed ${job.seed}: ${what}`);
-    }
-  };
-  await Promise.all(Array.from({ length: Math.min(opts.jobs, jobs.length) }, worker));
-  const wallS = (Date.now() - t0) / 1000;
+  const { results, wallS } = await runPool(jobs, opts.jobs, (job) => runOne(bin, job), (res, n, total, el) => {
+    const eta = (el / n) * (total - n);
+    const what = res.r
+      ? `swept ${res.r.swept_coverage.toFixed(2)} mapped ${res.r.mapped_coverage.toFixed(2)} sim ${res.r.sim_s.toFixed(0)} s wall ${res.r.wall_s.toFixed(1)} s — ${res.r.stop_reason}`
+      : `ERROR ${res.error}`;
+    const job = res.job;
+    console.log(`[${n}/${total} ${el.toFixed(0)} s, ~${eta.toFixed(0)} s left] ${job.map.name} ${job.strategy} noise ${job.noise} seed ${job.seed}: ${what}`);
+  });
   const body = ['## Exploration benchmark', '', ...opts.noise.map((n) => table(results, maps, opts.strategies, opts, wallS, n) + '\n')].join('\n').trimEnd();
-  writeSection(opts.out, body, keptNotes(opts.out));
+  writeExploreSection(opts.out, body, keptNotes(opts.out));
   const raw = path.join(repo, 'core-rs', 'target', 'bench-explore.json');
   writeFileSync(raw, JSON.stringify(results.map((x) => ({ map: x.job.map.name, strategy: x.job.strategy, seed: x.job.seed, noise: x.job.noise, error: x.error, ...x.r })), null, 1));
   console.log(`bench-explore: wrote ${path.relative(repo, opts.out)} (raw results: ${path.relative(repo, raw)}) in ${(wallS / 60).toFixed(1)} min`);

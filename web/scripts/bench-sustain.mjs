@@ -13,12 +13,11 @@
 // beams into the start's room, 1.5 m free approach); the robot is told where its base is
 // (`--set home_base.pose=…`) as a user marks it in the page.
 
-import { spawn, spawnSync } from 'node:child_process';
-import { existsSync, readFileSync, writeFileSync, mkdirSync } from 'node:fs';
+import { readFileSync, writeFileSync } from 'node:fs';
 import os from 'node:os';
 import path from 'node:path';
 import { fileURLToPath } from 'node:url';
-import { loadMaps } from './bench-maps.mjs';
+import { emssSimBinary, loadMaps, runJson, runPool, writeSection } from './bench-common.mjs';
 import { placeDock } from './place-docks.mjs';
 import { decodePngRgba } from './png-rgba.mjs';
 
@@ -69,21 +68,7 @@ function runOne(bin, job) {
     '--task', 'mission', '--param', 'passes=0', '--dock', pose, '--set', `home_base.pose=${pose}`,
     '--noise', 'on', '--seed', String(job.seed), '--max-sim-s', String(job.simS), '--json'];
   for (const kv of job.settings) args.push('--set', kv);
-  return new Promise((resolve) => {
-    const child = spawn(bin, args, { stdio: ['ignore', 'pipe', 'pipe'] });
-    let out = '';
-    let err = '';
-    child.stdout.on('data', (d) => (out += d));
-    child.stderr.on('data', (d) => (err += d));
-    child.on('close', (code) => {
-      if (code !== 0) return resolve({ job, error: `exit ${code}: ${err.trim().split('\n')[0]}` });
-      try {
-        resolve({ job, r: JSON.parse(out) });
-      } catch (e) {
-        resolve({ job, error: `not JSON: ${e.message}` });
-      }
-    });
-  });
+  return runJson(bin, args, job);
 }
 
 /** The stop reason without the nesting of mission → dock task ("failed: task failed: …"). */
@@ -144,16 +129,6 @@ function table(results, maps, opts, wallS) {
   return lines.join('\n');
 }
 
-function writeSection(out, body) {
-  const section = `${START}\n${body}\n${END}`;
-  let text = existsSync(out) ? readFileSync(out, 'utf8') : '';
-  const a = text.indexOf(START);
-  const b = text.indexOf(END);
-  if (a >= 0 && b > a) text = text.slice(0, a) + section + text.slice(b + END.length);
-  else text = (text.trim() ? text.trimEnd() + '\n\n' : '# Benchmarks\n\n') + section + '\n';
-  mkdirSync(path.dirname(out), { recursive: true });
-  writeFileSync(out, text);
-}
 
 async function main() {
   let opts;
@@ -163,17 +138,7 @@ async function main() {
     console.error(`bench-sustain: ${e.message}`);
     process.exit(2);
   }
-  const manifest = path.join(repo, 'core-rs', 'Cargo.toml');
-  if (opts.build) {
-    console.log('bench-sustain: cargo build --release --bin emss-sim …');
-    const b = spawnSync('cargo', ['build', '--release', '--bin', 'emss-sim', '--manifest-path', manifest], { stdio: 'inherit' });
-    if (b.status !== 0) process.exit(b.status ?? 1);
-  }
-  const bin = path.join(repo, 'core-rs', 'target', 'release', process.platform === 'win32' ? 'emss-sim.exe' : 'emss-sim');
-  if (!existsSync(bin)) {
-    console.error(`bench-sustain: ${bin} not found (run without --no-build)`);
-    process.exit(2);
-  }
+  const bin = emssSimBinary('bench-sustain', opts.build);
   const maps = loadMaps(opts.maps);
   if (!maps.length) {
     console.error('bench-sustain: no maps found');
@@ -192,24 +157,13 @@ async function main() {
   }
   jobs.sort((a, b) => (b.map.robot_sweepable_area_m2 ?? 0) - (a.map.robot_sweepable_area_m2 ?? 0));
   console.log(`bench-sustain: ${jobs.length} runs of ${opts.simS} simulated s, ${opts.jobs} in parallel`);
-  const t0 = Date.now();
-  const results = [];
-  let next = 0;
-  const worker = async () => {
-    while (next < jobs.length) {
-      const job = jobs[next++];
-      const res = await runOne(bin, job);
-      results.push(res);
-      const el = (Date.now() - t0) / 1000;
-      const s = res.r?.sustain;
-      const what = res.r ? `docks ${s?.docks} strandings ${s?.strandings} cycles ${s?.charge_cycles} swept ${res.r.swept_coverage?.toFixed(2)} wall ${res.r.wall_s.toFixed(0)} s — ${res.r.stop_reason}` : `ERROR ${res.error}`;
-      console.log(`[${results.length}/${jobs.length} ${el.toFixed(0)} s] ${job.map.name} seed ${job.seed}: ${what}`);
-    }
-  };
-  await Promise.all(Array.from({ length: Math.min(opts.jobs, jobs.length) }, worker));
-  const wallS = (Date.now() - t0) / 1000;
+  const { results, wallS } = await runPool(jobs, opts.jobs, (job) => runOne(bin, job), (res, n, total, el) => {
+    const s = res.r?.sustain;
+    const what = res.r ? `docks ${s?.docks} strandings ${s?.strandings} cycles ${s?.charge_cycles} swept ${res.r.swept_coverage?.toFixed(2)} wall ${res.r.wall_s.toFixed(0)} s — ${res.r.stop_reason}` : `ERROR ${res.error}`;
+    console.log(`[${n}/${total} ${el.toFixed(0)} s] ${res.job.map.name} seed ${res.job.seed}: ${what}`);
+  });
   const used = maps.filter((m) => jobs.some((j) => j.map === m));
-  writeSection(opts.out, table(results, used, opts, wallS));
+  writeSection(opts.out, START, END, table(results, used, opts, wallS));
   const raw = path.join(repo, 'core-rs', 'target', 'bench-sustain.json');
   writeFileSync(raw, JSON.stringify(results.map((x) => ({ map: x.job.map.name, seed: x.job.seed, dock: x.job.dock, error: x.error, ...x.r })), null, 1));
   console.log(`bench-sustain: wrote ${path.relative(repo, opts.out)} (raw: ${path.relative(repo, raw)}) in ${(wallS / 60).toFixed(1)} min`);

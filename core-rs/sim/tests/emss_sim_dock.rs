@@ -1,48 +1,26 @@
 //! End-to-end: a third-party OI client sends Cover and Dock (143) to `emss-sim stdio` through pipes
 //! and reads packet 34 until the Home Base bit says the robot is on the contacts.
 
-use std::io::{Read, Write};
+use std::io::Write;
 use std::path::PathBuf;
 use std::process::{Child, Command, Stdio};
 use std::sync::mpsc;
 use std::time::{Duration, Instant};
 
-use emss_emulator::physical::test_room_png;
 
 /// Simulated seconds per wall second: a Cover and Dock of tens of simulated seconds takes a second
 /// or two of the test.
 const TIME_SCALE: &str = "20";
 
+mod common;
+use common::{finish, reader};
+
 fn room_png() -> PathBuf {
-    let path = std::env::temp_dir().join(format!("emss_dock_room_{}_{:?}.png", std::process::id(), std::thread::current().id()));
-    std::fs::write(&path, test_room_png().expect("encode test room")).expect("write temp map");
-    path
+    common::room_png("dock")
 }
 
 fn spawn(map: &std::path::Path, args: &[&str]) -> Child {
-    Command::new(env!("CARGO_BIN_EXE_emss-sim"))
-        .arg("stdio")
-        .args(["--map", map.to_str().unwrap(), "--mm-per-px", "20"])
-        .args(args)
-        .stdin(Stdio::piped())
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .expect("spawn emss-sim")
-}
-
-fn reader(child: &mut Child) -> mpsc::Receiver<Vec<u8>> {
-    let mut out = child.stdout.take().unwrap();
-    let (tx, rx) = mpsc::channel();
-    std::thread::spawn(move || {
-        let mut buf = [0u8; 1024];
-        while let Ok(n) = out.read(&mut buf) {
-            if n == 0 || tx.send(buf[..n].to_vec()).is_err() {
-                break;
-            }
-        }
-    });
-    rx
+    common::spawn_stdio(map, args)
 }
 
 /// Ask for one one-byte packet and wait for its byte.
@@ -54,25 +32,6 @@ fn query_byte(child: &mut Child, rx: &mpsc::Receiver<Vec<u8>>, id: u8) -> u8 {
         Ok(b) if b.len() == 1 => b[0],
         other => panic!("packet {id}: expected one byte, got {other:?}"),
     }
-}
-
-fn finish(mut child: Child) -> String {
-    drop(child.stdin.take());
-    let deadline = Instant::now() + Duration::from_secs(10);
-    loop {
-        if let Some(status) = child.try_wait().unwrap() {
-            assert!(status.success(), "exit status {status}");
-            break;
-        }
-        if Instant::now() > deadline {
-            let _ = child.kill();
-            panic!("emss-sim did not exit after stdin closed");
-        }
-        std::thread::sleep(Duration::from_millis(10));
-    }
-    let mut err = String::new();
-    child.stderr.take().unwrap().read_to_string(&mut err).unwrap();
-    err
 }
 
 #[test]

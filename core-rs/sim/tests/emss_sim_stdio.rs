@@ -1,45 +1,24 @@
 //! End-to-end: spawn `emss-sim stdio`, talk OI to it through pipes as a serial client would.
 
-use std::io::{Read, Write};
+use std::io::Write;
 use std::path::PathBuf;
-use std::process::{Child, Command, Stdio};
+use std::process::{Child, Command};
 use std::sync::mpsc;
 use std::time::{Duration, Instant};
 
-use emss_emulator::physical::test_room_png;
 use emss_oi::{decode_query_reply, OiMode, PacketId, SensorFrame, StreamEvent, StreamParser};
 
+mod common;
+use common::{finish, reader};
+
 fn room_png() -> PathBuf {
-    let path = std::env::temp_dir().join(format!("emss_test_room_{}_{:?}.png", std::process::id(), std::thread::current().id()));
-    std::fs::write(&path, test_room_png().expect("encode test room")).expect("write temp map");
-    path
+    common::room_png("stdio")
 }
 
 fn spawn(map: &std::path::Path, extra: &[&str]) -> Child {
-    Command::new(env!("CARGO_BIN_EXE_emss-sim"))
-        .arg("stdio")
-        .args(["--map", map.to_str().unwrap(), "--mm-per-px", "20", "--start", "1000,1500,0"])
-        .args(extra)
-        .stdin(Stdio::piped())
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .expect("spawn emss-sim")
-}
-
-/// Everything the child writes, delivered on a channel so reads can time out.
-fn reader(child: &mut Child) -> mpsc::Receiver<Vec<u8>> {
-    let mut out = child.stdout.take().unwrap();
-    let (tx, rx) = mpsc::channel();
-    std::thread::spawn(move || {
-        let mut buf = [0u8; 1024];
-        while let Ok(n) = out.read(&mut buf) {
-            if n == 0 || tx.send(buf[..n].to_vec()).is_err() {
-                break;
-            }
-        }
-    });
-    rx
+    let mut args = vec!["--start", "1000,1500,0"];
+    args.extend_from_slice(extra);
+    common::spawn_stdio(map, &args)
 }
 
 fn read_exactly(rx: &mpsc::Receiver<Vec<u8>>, n: usize, timeout: Duration) -> Vec<u8> {
@@ -53,25 +32,6 @@ fn read_exactly(rx: &mpsc::Receiver<Vec<u8>>, n: usize, timeout: Duration) -> Ve
         }
     }
     got
-}
-
-fn finish(mut child: Child) -> String {
-    drop(child.stdin.take()); // EOF: the simulator exits
-    let deadline = Instant::now() + Duration::from_secs(10);
-    loop {
-        if let Some(status) = child.try_wait().unwrap() {
-            assert!(status.success(), "exit status {status}");
-            break;
-        }
-        if Instant::now() > deadline {
-            let _ = child.kill();
-            panic!("emss-sim did not exit after stdin closed");
-        }
-        std::thread::sleep(Duration::from_millis(10));
-    }
-    let mut err = String::new();
-    child.stderr.take().unwrap().read_to_string(&mut err).unwrap();
-    err
 }
 
 #[test]
