@@ -61,6 +61,26 @@ fn docks_despite_a_drifted_belief_of_where_the_base_is() {
     o.settings.push(base_setting(believed));
     let r = run_on_map(PhysicalMap::test_room(), &o, &mut |_| {}).unwrap();
     assert!(r.sustain.as_ref().unwrap().docked, "{} {:?}", r.stop_reason, r.figures);
+    // On the contacts the tracked pose is re-anchored to the believed base's docked pose (the robot's
+    // frame), not left where odometry had it (the truth, 250 mm away in that frame).
+    let f = emss_engine::geometry::forward(believed.heading_deg) * 200.0;
+    let (x, y) = (believed.x_mm + f.x, believed.y_mm + f.y);
+    let t = r.final_tracked_pose;
+    assert!((t.x_mm - x).hypot(t.y_mm - y) < 60.0, "tracked {t:?}, believed docked pose ({x:.0}, {y:.0})");
+}
+
+#[test]
+fn a_battery_that_runs_out_off_the_base_is_a_stranding() {
+    // Bounce Discovery does not watch the battery: 20 mAh last about a minute.
+    let mut o = RunOptions::new("discovery", Pose { x_mm: 1500.0, y_mm: 1500.0, heading_deg: 0.0 });
+    o.dock = Some(BASE);
+    o.battery_mah = Some(20.0);
+    o.max_sim_s = 300.0;
+    let r = run_on_map(PhysicalMap::test_room(), &o, &mut |_| {}).unwrap();
+    let s = r.sustain.as_ref().unwrap();
+    assert_eq!(s.strandings, 1, "{s:?}");
+    assert_eq!(s.battery_min_percent, 0.0);
+    assert!(!s.docked);
 }
 
 #[test]
@@ -77,14 +97,16 @@ fn a_base_that_is_not_there_fails_with_its_reason_robot_stopped() {
 
 #[test]
 fn a_mission_explores_goes_home_charges_and_resumes() {
-    // A small battery: it must go home within minutes.
+    // A small battery: 400 mAh, 100 above the 10 % reserve, sends it home long before the room is explored.
     let mut o = RunOptions::new("mission", Pose { x_mm: 1000.0, y_mm: 1500.0, heading_deg: 0.0 });
     o.dock = Some(BASE);
     o.noise = true;
-    o.battery_mah = Some(700.0);
+    o.battery_mah = Some(400.0);
     o.max_sim_s = 3.0 * 3600.0;
     o.params.push(("passes".into(), "2".into()));
     o.settings.push(base_setting(BASE));
+    // Only the battery sends it home here: no re-anchoring trips.
+    o.settings.push(("mission.anchor_every_m".into(), "0".into()));
     let r = run_on_map(PhysicalMap::test_room(), &o, &mut |_| {}).unwrap();
     let s = r.sustain.as_ref().unwrap();
     let phases: Vec<String> = r.figures["phases"].as_array().unwrap().iter().map(|p| p["phase"].as_str().unwrap().to_string()).collect();
@@ -92,6 +114,7 @@ fn a_mission_explores_goes_home_charges_and_resumes() {
     assert_eq!(s.falls, 0);
     assert!(s.docks >= 2, "docks {} phases {phases:?} {}", s.docks, r.stop_reason);
     assert!(s.charge_cycles >= 2, "{s:?}");
+    assert!(r.figures["battery_docks"].as_u64().is_some_and(|n| n >= 1), "the battery sent it home: {}", r.figures);
     for want in ["exploring", "returning", "docking", "charging", "undocking"] {
         assert!(phases.iter().any(|p| p == want), "no {want} in {phases:?}");
     }

@@ -117,6 +117,8 @@ pub struct MissionTask {
     since_anchor_mm: f64,
     last_pos: Option<Vector2<f64>>,
     anchor_docks: u32,
+    /// Docks made because the charge no longer covered the way home (or on "Dock now").
+    battery_docks: u32,
     /// Failed docking tries since the last dock.
     dock_failures: u32,
 }
@@ -145,6 +147,7 @@ impl MissionTask {
             since_anchor_mm: 0.0,
             last_pos: None,
             anchor_docks: 0,
+            battery_docks: 0,
             dock_failures: 0,
         })
     }
@@ -262,8 +265,10 @@ impl MissionTask {
                             self.dock_failures = 0;
                             self.dock_attempts += dock.attempts;
                             self.since_anchor_mm = 0.0;
-                            if why == Why::Anchor {
-                                self.anchor_docks += 1;
+                            match why {
+                                Why::Anchor => self.anchor_docks += 1,
+                                Why::Battery => self.battery_docks += 1,
+                                Why::Last => {}
                             }
                             self.state = State::Charging { why };
                         }
@@ -394,6 +399,7 @@ impl Task for MissionTask {
             "passes": self.passes,
             "docks": self.docks,
             "anchor_docks": self.anchor_docks,
+            "battery_docks": self.battery_docks,
             "driven_since_dock_m": self.since_anchor_mm / 1000.0,
             "dock_attempts": self.dock_attempts,
             "cycles": self.charge_cycles,
