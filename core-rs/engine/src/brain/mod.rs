@@ -123,20 +123,6 @@ pub struct SafetyTally {
 /// lost message then ends in a stop, not in a robot obeying its last command.
 pub const MANUAL_DEADMAN_MS: f64 = 300.0;
 
-/// On the Home Base's contacts the robot's centre is this far in front of the emitter, facing it.
-pub const HOME_BASE_CONTACT_OFFSET_MM: f64 = 200.0;
-
-/// The emitter pose of a Home Base whose contacts a robot at `docked` sits on.
-pub fn home_base_from_docked(docked: Pose) -> Pose {
-    let f = crate::geometry::forward(docked.heading_deg) * HOME_BASE_CONTACT_OFFSET_MM;
-    Pose { x_mm: docked.x_mm + f.x, y_mm: docked.y_mm + f.y, heading_deg: crate::geometry::normalize_deg(docked.heading_deg + 180.0) }
-}
-
-/// The robot's pose on the contacts of a Home Base whose emitter is at `base`.
-pub fn docked_pose_at(base: Pose) -> Pose {
-    let f = crate::geometry::forward(base.heading_deg) * HOME_BASE_CONTACT_OFFSET_MM;
-    Pose { x_mm: base.x_mm + f.x, y_mm: base.y_mm + f.y, heading_deg: crate::geometry::normalize_deg(base.heading_deg + 180.0) }
-}
 
 pub struct Core {
     config: Config,
@@ -296,7 +282,7 @@ impl Core {
         if !self.base_checked && packets.contains(&PacketId::CHARGING_SOURCES) {
             self.base_checked = true;
             if s.home_base_available && self.tracker.total_distance_mm() == 0.0 {
-                let base = home_base_from_docked(self.tracker.pose());
+                let base = crate::mission::home_base_from_docked(self.tracker.pose());
                 self.learned_base = Some(base);
                 self.log(LogLevel::Info, "core", format!("started on the Home Base: base at ({:.0}, {:.0}) mm facing {:.0}°", base.x_mm, base.y_mm, base.heading_deg));
             }
@@ -475,8 +461,8 @@ impl Core {
         ctx.joystick = (self.controller.mode() == EmssMode::Joystick).then_some(joystick);
         ctx.ir_byte = if self.received[17] { self.sensors.ir_byte } else { 255 };
         ctx.oi_mode = self.session.robot_mode_now();
-        ctx.battery = self.power.view(self.config.f64(keys::BATTERY_DEFAULT_MAH_PER_M));
-        ctx.home_base = self.config.pose(keys::HOME_BASE_POSE).or(self.learned_base);
+        ctx.battery = self.battery();
+        ctx.home_base = self.home_base();
         // Only a tick that brought sensor frames carries new evidence for the robot's map.
         let map_error = if self.watchdog.frame_at(now_ms) { self.exploration.update(&ctx) } else { None };
         ctx.robot_map = Some(self.exploration.map());

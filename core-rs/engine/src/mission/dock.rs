@@ -31,8 +31,6 @@ use nalgebra::Vector2;
 /// The approach point's distance in front of the emitter, mm: inside the buoys' 2.5 m, outside the
 /// force field, with room to turn.
 pub const APPROACH_MM: f64 = 1000.0;
-/// The robot's centre on the contacts, in front of the emitter (as `brain::HOME_BASE_CONTACT_OFFSET_MM`).
-const CONTACT_MM: f64 = 200.0;
 /// Heading offset toward the centre line while only one buoy is received, degrees: far out, and on
 /// the last half metre (where the wedge is a few centimetres wide and a small turn is enough).
 const SIDE_CORRECTION_FAR_DEG: f64 = 35.0;
@@ -283,11 +281,11 @@ impl DockTask {
                 self.anchored = true;
                 self.attempts += 1;
                 if let Some(b) = self.base {
-                    let f = forward(b.heading_deg) * CONTACT_MM;
+                    let docked = super::docked_pose_at(b);
                     // The robot is square to the base up to how far it is turned from the centre line
                     // it measured (in its own frame); without a measurement, square.
                     let off = self.axis.map_or(0.0, |(_, toward)| heading_difference_deg(toward, ctx.pose.heading_deg).clamp(-15.0, 15.0));
-                    self.requests.push(TaskRequest::Reanchor(Pose { x_mm: b.x_mm + f.x, y_mm: b.y_mm + f.y, heading_deg: normalize_deg(b.heading_deg + 180.0 + off) }));
+                    self.requests.push(TaskRequest::Reanchor(Pose { heading_deg: normalize_deg(docked.heading_deg + off), ..docked }));
                 }
             }
             let since = match self.state {
