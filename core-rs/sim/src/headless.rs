@@ -8,6 +8,7 @@ use emss_engine::registry;
 use emss_engine::tasks::{TaskError, TaskId, TaskState};
 use emss_engine::config::Value;
 use crate::metrics::{exploration_figures, ExplorationFigures};
+use crate::pose_error::{PoseErrorFigures, PoseErrorLog};
 use emss_engine::maps::exploration::ExplorationMap;
 use crate::fixture::{ClosedLoop, FixtureError};
 use emss_engine::geometry::Pose;
@@ -18,8 +19,11 @@ use thiserror::Error;
 
 /// The Create streams a sensor frame every 15 ms; one step is one frame.
 pub use crate::fixture::STEP_MS;
-/// Cell of the evaluation grid the exploration figures are scored on (finer than the robot's 100 mm).
-const EVAL_CELL_MM: f64 = 50.0;
+/// The exploration figures are scored on the floor plan's own pixels (a coarser grid reads the swept
+/// share high: a cell counts as swept when its centre is), but never finer than this, mm.
+const EVAL_CELL_MIN_MM: f64 = 10.0;
+/// The tracked pose is compared with the truth every this many steps (60 ms).
+const POSE_ERROR_EVERY_STEPS: u64 = 4;
 /// Poses for the scoring path and the map trail are kept when the robot moved this far (or turned
 /// 10°) since the last kept one; the scorer interpolates between them.
 const TRAIL_STEP_MM: f64 = 20.0;
@@ -135,6 +139,9 @@ pub struct RunResult {
     /// For tasks that keep a map of their own (`Task::exploration_map`): the robot's map scored against
     /// the ground truth by `discovery::metrics::exploration_figures`.
     pub exploration: Option<ExplorationFigures>,
+    /// The tracked pose against the truth over the whole run (the odometry frame laid on the floor
+    /// through the start pose).
+    pub pose_error: Option<PoseErrorFigures>,
     /// The robot's final map and its tracked trail (odometry frame), for `--map-out`.
     #[serde(skip)]
     pub robot_map: Option<ExplorationMap>,
@@ -244,6 +251,8 @@ pub fn run_on_map(map: PhysicalMap, opts: &RunOptions, on_step: &mut dyn FnMut(&
     let mut was_empty = false;
     let mut check_pose_at: Option<f64> = None;
     let mut coverage_2h_trail: Option<usize> = None;
+    let mut pose_errors = PoseErrorLog::new(odom_start, opts.start);
+    let mut steps = 0u64;
     lp.run_until(opts.max_sim_s * 1000.0, |lp| {
         let (emu, core) = (&lp.emu, &lp.core);
         let truth = emu.true_pose();
@@ -305,6 +314,10 @@ pub fn run_on_map(map: PhysicalMap, opts: &RunOptions, on_step: &mut dyn FnMut(&
         });
         keep(&mut true_trail, truth);
         keep(&mut odo_trail, core.pose());
+        if steps % POSE_ERROR_EVERY_STEPS == 0 {
+            pose_errors.record(truth, core.pose());
+        }
+        steps += 1;
 
         state = core.tasks().state(id).cloned().unwrap_or(TaskState::Waiting);
         matches!(state, TaskState::Finished | TaskState::Failed(_) | TaskState::Interrupted(_))
@@ -322,6 +335,8 @@ pub fn run_on_map(map: PhysicalMap, opts: &RunOptions, on_step: &mut dyn FnMut(&
         sustain.pose_error_after_dock.push((d, a));
     }
     let ClosedLoop { emu, core, t_ms, .. } = lp;
+    pose_errors.record(emu.true_pose(), core.pose());
+    let eval_cell_mm = emu.map().mm_per_px().max(EVAL_CELL_MIN_MM);
     sustain.docked = emu.state().docked;
     true_trail.push(emu.true_pose());
     odo_trail.push(core.pose());
@@ -340,10 +355,10 @@ pub fn run_on_map(map: PhysicalMap, opts: &RunOptions, on_step: &mut dyn FnMut(&
     let radius = core.config().f64(emss_engine::config::keys::ROBOT_RADIUS_MM);
     let exploration = robot_map
         .as_ref()
-        .map(|m| exploration_figures(emu.map(), opts.start, odom_start, m, &true_trail, radius, EVAL_CELL_MM));
+        .map(|m| exploration_figures(emu.map(), opts.start, odom_start, m, &true_trail, radius, eval_cell_mm));
     if let (Some(n), Some(m), Some(world)) = (coverage_2h_trail, robot_map.as_ref(), eval_map.as_ref()) {
         // The sweep after 2 h: the true path up to then, scored as the whole run is.
-        let f = exploration_figures(world, opts.start, odom_start, m, &true_trail[..n.max(1)], radius, EVAL_CELL_MM);
+        let f = exploration_figures(world, opts.start, odom_start, m, &true_trail[..n.max(1)], radius, eval_cell_mm);
         sustain.swept_coverage_2h = Some(f.swept_coverage);
     }
     sustain.dock_attempts = figures
@@ -367,6 +382,7 @@ pub fn run_on_map(map: PhysicalMap, opts: &RunOptions, on_step: &mut dyn FnMut(&
         figures,
         stop_reason,
         exploration,
+        pose_error: pose_errors.figures(),
         robot_map,
         odo_trail,
         sustain: watch_power.then_some(sustain),

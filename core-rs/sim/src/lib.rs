@@ -12,4 +12,5 @@ pub mod bench;
 pub mod fixture;
 pub mod headless;
 pub mod metrics;
+pub mod pose_error;
 pub mod world;

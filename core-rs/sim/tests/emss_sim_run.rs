@@ -161,3 +161,35 @@ fn a_flag_is_never_another_flags_value_and_a_closed_stdout_is_no_crash() {
     assert!(stderr.contains("stdout is closed") && stderr.contains("exit=1"), "{stderr}");
     let _ = std::fs::remove_file(map);
 }
+
+#[test]
+fn the_pose_error_figures_are_those_of_the_trace() {
+    let map = room_png("pose_error");
+    let trace = temp("pose_error_trace.csv");
+    let (code, stdout, stderr) = run(&["--map", map.to_str().unwrap(), "--mm-per-px", "20", "--start", "1000,1500,30", "--task", "discovery",
+        "--noise", "on", "--seed", "5", "--max-sim-s", "60", "--trace", trace.to_str().unwrap(), "--json"]);
+    assert_eq!(code, 0, "{stderr}");
+    let v: serde_json::Value = serde_json::from_str(stdout.trim()).expect("JSON");
+    let pe = &v["pose_error"];
+    let f = |k: &str| pe[k].as_f64().unwrap_or_else(|| panic!("no pose_error.{k} in {v}"));
+    // The odometry frame starts on the true start here, so the trace's own columns give the error.
+    let text = std::fs::read_to_string(&trace).expect("trace written");
+    let errors: Vec<(f64, f64)> = text.lines().skip(1).map(|l| {
+        let c: Vec<f64> = l.split(',').map(|x| x.parse().unwrap()).collect();
+        let d = (c[1] - c[4]).hypot(c[2] - c[5]);
+        let a = ((c[3] - c[6] + 540.0).rem_euclid(360.0) - 180.0).abs();
+        (d, a)
+    }).collect();
+    let (d_last, a_last) = *errors.last().unwrap();
+    // The figures' last sample is taken once the robot came to rest, a few steps after the trace's.
+    assert!((f("final_mm") - d_last).abs() < 5.0, "final {} vs trace {d_last}", f("final_mm"));
+    assert!((f("final_deg") - a_last).abs() < 0.5, "final {}° vs trace {a_last}°", f("final_deg"));
+    let d_max = errors.iter().map(|e| e.0).fold(0.0, f64::max);
+    assert!((f("max_mm") - d_max).abs() < 0.05 * d_max + 5.0, "max {} vs trace {d_max}", f("max_mm"));
+    let d_mean = errors.iter().map(|e| e.0).sum::<f64>() / errors.len() as f64;
+    assert!((f("mean_mm") - d_mean).abs() < 0.05 * d_mean + 2.0, "mean {} vs trace {d_mean}", f("mean_mm"));
+    assert!(f("mean_mm") <= f("p95_mm") && f("p95_mm") <= f("max_mm"), "{pe}");
+    // Noise on: odometry drifts, so there is an error to report.
+    assert!(f("max_mm") > 1.0, "{pe}");
+    let _ = std::fs::remove_file(&trace);
+}
