@@ -7,7 +7,7 @@
 //!
 //! 1. `geometry`, `spline`, `kinematics`, `ir_range`, `odometry_error` — vocabulary and sensor models
 //! 2. `navigation`, `config`
-//! 3. `maps`, `tracker`, `controller`, `motion`, `power`
+//! 3. `maps`, `tracker`, `localisation`, `controller`, `motion`, `power`
 //! 4. `sensing` — the picture of what the robot senses, shared by tasks, discovery and the robot map
 //! 5. `tasks` — the `Task` trait, the Task Manager and the driving tasks
 //! 6. `discovery` — the exploration tasks and their planners
@@ -24,6 +24,7 @@ pub mod navigation;
 pub mod config;
 pub mod maps;
 pub mod tracker;
+pub mod localisation;
 pub mod controller;
 pub mod motion;
 pub mod power;

@@ -155,6 +155,18 @@ impl MovementTracker {
         (off_mm, off_deg)
     }
 
+    /// A localisation correction: turns the tracked heading by `heading_deg` and moves the position by
+    /// (`dx_mm`, `dy_mm`). The distance driven stays and no move is emitted (the robot did not move).
+    pub fn correct(&mut self, heading_deg: f64, dx_mm: f64, dy_mm: f64) {
+        if heading_deg.is_finite() && dx_mm.is_finite() && dy_mm.is_finite() {
+            self.pose = Pose {
+                x_mm: self.pose.x_mm + dx_mm,
+                y_mm: self.pose.y_mm + dy_mm,
+                heading_deg: normalize_heading_deg(self.pose.heading_deg + heading_deg),
+            };
+        }
+    }
+
     /// Integrates one odometry reading and returns the new pose. Invalid readings are counted and
     /// ignored (the pose stays), never a panic.
     pub fn update(&mut self, distance_mm: f64, angle_deg: f64) -> Pose {

@@ -11,7 +11,7 @@ use std::path::{Path, PathBuf};
 const LAYERS: &[&str] = &[
     "geometry", "spline", "kinematics", "ir_range", "odometry_error",
     "navigation", "config",
-    "maps", "tracker", "controller", "motion", "power",
+    "maps", "tracker", "localisation", "controller", "motion", "power",
     "sensing",
     "tasks",
     "discovery",

@@ -142,6 +142,8 @@ pub struct RunResult {
     /// The tracked pose against the truth over the whole run (the odometry frame laid on the floor
     /// through the start pose).
     pub pose_error: Option<PoseErrorFigures>,
+    /// What the Core's localisation did (`tracker.localisation`), when it runs.
+    pub localisation: Option<emss_engine::localisation::LocalisationStatus>,
     /// The robot's final map and its tracked trail (odometry frame), for `--map-out`.
     #[serde(skip)]
     pub robot_map: Option<ExplorationMap>,
@@ -383,6 +385,7 @@ pub fn run_on_map(map: PhysicalMap, opts: &RunOptions, on_step: &mut dyn FnMut(&
         stop_reason,
         exploration,
         pose_error: pose_errors.figures(),
+        localisation: core.localisation(),
         robot_map,
         odo_trail,
         sustain: watch_power.then_some(sustain),

@@ -21,6 +21,7 @@ use crate::controller::{
 };
 use crate::geometry::Pose;
 use crate::ir_range;
+use crate::localisation::{LocalisationKind, LocalisationStatus, WallLocaliser};
 use crate::kinematics::WheelSpeeds;
 use crate::maps::blob::{self, MapBlobError};
 use crate::maps::exploration::ExplorationMap;
@@ -145,6 +146,8 @@ pub struct Core {
     tasks: TaskManager,
     sensors: SensorFrame,
     ir_range_mm: Option<f64>,
+    /// The heading prior from walls (`tracker.localisation`), `None` when odometry alone is trusted.
+    localiser: Option<WallLocaliser>,
     now_ms: f64,
     log: LogRing,
     snapshot_seq: u64,
@@ -155,6 +158,15 @@ pub struct Core {
     base_checked: bool,
     /// The power LED last commanded (colour, intensity); `None` forces the next to go out.
     led_sent: Option<(u8, u8)>,
+}
+
+fn localiser_from_config(c: &Config) -> Option<WallLocaliser> {
+    let radius_mm = c.f64(keys::ROBOT_RADIUS_MM);
+    match LocalisationKind::parse(c.choice(keys::TRACKER_LOCALISATION)) {
+        Some(LocalisationKind::WallHeading) => Some(WallLocaliser::new(radius_mm, false)),
+        Some(LocalisationKind::Walls) => Some(WallLocaliser::new(radius_mm, true)),
+        Some(LocalisationKind::None) | None => None,
+    }
 }
 
 impl Core {
@@ -192,6 +204,7 @@ impl Core {
             tasks: TaskManager::new(),
             sensors: SensorFrame::default(),
             ir_range_mm: None,
+            localiser: localiser_from_config(&config),
             now_ms: 0.0,
             log: LogRing::default(),
             snapshot_seq: 0,
@@ -252,16 +265,23 @@ impl Core {
                 *seen = true;
             }
         }
+        let mut moved_mm = None;
         if let Some(r) = self.intake.frame(packets, &s) {
             let (d, a) = self.tracker.corrected(r.distance_mm, r.angle_deg, r.left_mm_s, r.right_mm_s);
             self.intake.add_motion(d, a);
             self.tracker.update(d, a);
             let moves = self.tracker.take_moves();
             self.painter.paint_trail(&mut self.heat, &moves);
+            moved_mm = Some(d);
         }
         if packets.contains(&PacketId::CARGO_BAY_ANALOG) {
             // Table 7-2 gives the distance from the sensor; the controller's limits are from the front.
             self.ir_range_mm = ir_range::analog_to_mm(s.cargo_bay_analog).map(|mm| mm - ir_range::SENSOR_OFFSET_MM);
+        }
+        if let (Some(w), Some(d)) = (self.localiser.as_mut(), moved_mm) {
+            if let Some(c) = w.observe(self.tracker.pose(), d, self.ir_range_mm) {
+                self.tracker.correct(c.heading_deg, c.dx_mm, c.dy_mm);
+            }
         }
         if packets.contains(&PacketId::OI_MODE) {
             let before = self.session.robot_mode_now();
@@ -356,6 +376,9 @@ impl Core {
                 }
                 TaskRequest::Reanchor(pose) => {
                     let (off_mm, off_deg) = self.tracker.reanchor(pose);
+                    if let Some(w) = self.localiser.as_mut() {
+                        w.pose_jumped();
+                    }
                     self.log(
                         LogLevel::Info,
                         "tracker",
@@ -649,6 +672,9 @@ impl Core {
                 RobotMap::from_config(&next).map_err(|e| CoreError::Settings(e.to_string()))?;
         }
         self.tracker.set_calibration(calibration_from_config(&next, self.exact_encoders));
+        if next.choice(keys::TRACKER_LOCALISATION) != self.config.choice(keys::TRACKER_LOCALISATION) {
+            self.localiser = localiser_from_config(&next);
+        }
         let waiting: Vec<&str> = Config::schema()
             .iter()
             .filter(|s| s.applies == Applies::Connect && next.get(s.key) != self.config.get(s.key))
@@ -773,6 +799,11 @@ impl Core {
         self.tally
     }
 
+    /// What the wall heading prior knows (`None` with `tracker.localisation = none`).
+    pub fn localisation(&self) -> Option<LocalisationStatus> {
+        self.localiser.as_ref().map(WallLocaliser::status)
+    }
+
     pub fn ir_range_mm(&self) -> Option<f64> {
         self.ir_range_mm
     }
@@ -847,6 +878,7 @@ impl Core {
             battery: self.battery(),
             battery_warning: self.battery_warning(),
             home_base: self.home_base(),
+            localisation: self.localisation(),
             log,
         }
     }

@@ -54,6 +54,8 @@ pub struct CoreSnapshot {
     pub battery_warning: Option<String>,
     /// Where the Home Base stands in the robot's frame (the setting, or learnt at the start).
     pub home_base: Option<crate::geometry::Pose>,
+    /// What the localisation knows (`tracker.localisation`; `None`: odometry alone).
+    pub localisation: Option<crate::localisation::LocalisationStatus>,
     /// Log entries since the previous snapshot.
     pub log: Vec<LogEntry>,
 }

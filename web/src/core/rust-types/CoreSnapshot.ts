@@ -3,6 +3,7 @@ import type { BatteryView } from "./BatteryView";
 import type { BlockView } from "./BlockView";
 import type { ControllerKind } from "./ControllerKind";
 import type { EmssMode } from "./EmssMode";
+import type { LocalisationStatus } from "./LocalisationStatus";
 import type { LogEntry } from "./LogEntry";
 import type { Pose } from "./Pose";
 import type { TrackerKind } from "./TrackerKind";
@@ -41,6 +42,10 @@ battery_warning: string | null,
  * Where the Home Base stands in the robot's frame (the setting, or learnt at the start).
  */
 home_base: Pose | null, 
+/**
+ * What the localisation knows (`tracker.localisation`; `None`: odometry alone).
+ */
+localisation: LocalisationStatus | null, 
 /**
  * Log entries since the previous snapshot.
  */

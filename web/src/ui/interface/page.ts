@@ -700,6 +700,7 @@ class InterfacePage {
       heat: s.heat,
       exploration: s.exploration,
       tracked: snap?.pose ?? null,
+      tracked_heading_uncertainty_deg: snap?.localisation?.heading.right_angled ? snap.localisation.heading.heading_uncertainty_deg : null,
       truth: emulating ? s.truth : null,
       path_mm: s.path,
       // The Core's snapshot (CoreSnapshot, declared from the Rust struct) carries no planned path:

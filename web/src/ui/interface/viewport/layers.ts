@@ -20,6 +20,8 @@ export interface Scene {
   /** The robot's exploration map (odometry frame, drawn like the heat map); absent in older callers. */
   exploration?: HeatStore;
   tracked: Pose | null;
+  /** ± how far the tracked heading may be off (the localisation's estimate), deg; drawn as a wedge. */
+  tracked_heading_uncertainty_deg?: number | null;
   truth: Pose | null;
   path_mm: [number, number][];
   nav_points_mm: [number, number][];
@@ -167,8 +169,26 @@ export function drawObjects(ctx: Ctx, c: Camera, s: Scene): void {
     ctx.fillRect(sx - 3, sy - 3, 6, 6);
   }
   if (s.truth) robot(ctx, c, s.truth, true);
+  if (s.tracked && s.tracked_heading_uncertainty_deg != null) headingWedge(ctx, c, s.tracked, s.tracked_heading_uncertainty_deg);
   if (s.tracked) robot(ctx, c, s.tracked, false);
   ctx.restore();
+}
+
+/** The tracked heading's uncertainty: a faint wedge of ±`u_deg` ahead of the robot, two radii long. */
+export const WEDGE_COLOUR = 'rgba(255, 209, 102, 0.35)';
+function headingWedge(ctx: Ctx, c: Camera, p: Pose, u_deg: number): void {
+  if (!(u_deg > 0)) return;
+  const [sx, sy] = toScreen(c, p.x_mm, p.y_mm);
+  const r = Math.max(3 * ROBOT_RADIUS_MM * c.px_per_mm, 12);
+  const u = (Math.min(u_deg, 90) * Math.PI) / 180;
+  // Canvas angles run clockwise (y down); headings counter-clockwise on screen.
+  const th = (-p.heading_deg * Math.PI) / 180;
+  ctx.beginPath();
+  ctx.moveTo(sx, sy);
+  ctx.arc(sx, sy, r, th - u, th + u);
+  ctx.closePath();
+  ctx.fillStyle = WEDGE_COLOUR;
+  ctx.fill();
 }
 
 /** The robot as a disc with a heading line; heading θ faces (cos θ, −sin θ) on screen (y down). */

@@ -1,0 +1,117 @@
+//! Localisation beyond dead reckoning (report 5.3.4 asks for "more advanced trackers"; issue 12).
+//!
+//! The Create here senses sparsely: one forward IR range finder, bumpers, a binary wall sensor. What a
+//! single forward ray does give, whenever the robot turns or curves in front of a wall, is a run of
+//! hits along that wall: a short straight segment (`wall_line`). Indoors most walls meet at right
+//! angles, so every such segment says what the heading error is, modulo 90°, once the building's wall
+//! grid is known (`wall_heading`); and a wall seen a second time says how far the position drifted
+//! across it (`wall_landmarks`). Heading error is what makes dead reckoning drift (a degree off is
+//! 17 mm of sideways error per metre driven), so the heading prior removes most of the drift and the
+//! landmarks most of the rest. Rooms that are not right-angled switch the prior off by themselves.
+
+pub mod wall_heading;
+pub mod wall_landmarks;
+pub mod wall_line;
+
+use nalgebra::Vector2;
+use serde::{Deserialize, Serialize};
+
+use crate::geometry::Pose;
+pub use wall_heading::{WallHeading, WallHeadingStatus};
+use wall_landmarks::WallLandmarks;
+use wall_line::{turn, WallLineFinder};
+
+/// What `tracker.localisation` asks for.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum LocalisationKind {
+    /// Dead reckoning only (the report's trackers).
+    None,
+    /// The heading pulled onto the building's wall grid.
+    WallHeading,
+    /// The heading as above, and the position corrected from walls seen again.
+    Walls,
+}
+
+impl LocalisationKind {
+    pub const NAMES: [&'static str; 3] = ["none", "wall-heading", "walls"];
+
+    pub fn parse(name: &str) -> Option<Self> {
+        match name {
+            "none" => Some(Self::None),
+            "wall-heading" => Some(Self::WallHeading),
+            "walls" => Some(Self::Walls),
+            _ => None,
+        }
+    }
+}
+
+/// A correction of the tracked pose: turn the heading by `heading_deg` about the robot, then move it by
+/// (`dx_mm`, `dy_mm`).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct PoseCorrection {
+    pub heading_deg: f64,
+    pub dx_mm: f64,
+    pub dy_mm: f64,
+}
+
+/// What the localisation knows, for the snapshot, the viewport and the figures.
+#[cfg_attr(feature = "ts", derive(ts_rs::TS))]
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
+pub struct LocalisationStatus {
+    pub heading: WallHeadingStatus,
+    pub lines: u32,
+    pub landmarks: usize,
+    pub position_corrections: u32,
+}
+
+#[derive(Debug, Clone)]
+pub struct WallLocaliser {
+    finder: WallLineFinder,
+    heading: WallHeading,
+    landmarks: Option<WallLandmarks>,
+    lines: u32,
+}
+
+impl WallLocaliser {
+    /// `radius_mm`: the body radius (the IR range is measured from the bumper); `positions`: also
+    /// correct the position from walls seen again.
+    pub fn new(radius_mm: f64, positions: bool) -> Self {
+        WallLocaliser { finder: WallLineFinder::new(radius_mm), heading: WallHeading::default(), landmarks: positions.then(WallLandmarks::default), lines: 0 }
+    }
+
+    pub fn status(&self) -> LocalisationStatus {
+        LocalisationStatus {
+            heading: self.heading.status(),
+            lines: self.lines,
+            landmarks: self.landmarks.as_ref().map_or(0, WallLandmarks::len),
+            position_corrections: self.landmarks.as_ref().map_or(0, WallLandmarks::resightings),
+        }
+    }
+
+    /// The pose jumped (a re-anchor on the Home Base): the run in progress is dropped. Grid and
+    /// landmarks stay: the jump put the pose back into the frame they were seen in.
+    pub fn pose_jumped(&mut self) {
+        self.finder.clear();
+    }
+
+    /// One sensor frame (see `WallLineFinder::observe`). Returns the correction to apply, if any.
+    pub fn observe(&mut self, pose: Pose, moved_mm: f64, ir_range_mm: Option<f64>) -> Option<PoseCorrection> {
+        let mut line = self.finder.observe(pose, moved_mm, ir_range_mm)?;
+        self.lines += 1;
+        let heading_deg = self.heading.judge(&line, self.finder.travel_mm()).unwrap_or(0.0);
+        let mut correction = PoseCorrection { heading_deg, ..PoseCorrection::default() };
+        if let (Some(landmarks), Some(grid)) = (self.landmarks.as_mut(), self.heading.grid_deg()) {
+            // The line as it would have been seen with the corrected heading: turned about the robot.
+            let robot = Vector2::new(pose.x_mm, pose.y_mm);
+            for p in &mut line.points {
+                *p = robot + turn(*p - robot, heading_deg);
+            }
+            line.angle_deg += heading_deg;
+            if let Some(d) = landmarks.observe(&line, grid) {
+                correction.dx_mm = d.x;
+                correction.dy_mm = d.y;
+            }
+        }
+        (correction != PoseCorrection::default()).then_some(correction)
+    }
+}

@@ -1,0 +1,180 @@
+//! The heading prior of a building whose walls meet at right angles ("Manhattan world").
+//!
+//! A wall line's angle is the wall's true angle plus the heading error it was seen under. The wall
+//! grid (the walls' angle modulo 90°) is learnt from the first `GRID_VOTES` lines that agree — early,
+//! while the heading has hardly drifted. From then on each line within the tolerance of the grid
+//! corrects the heading by part of the difference. The tolerance grows with the distance driven since
+//! the last correction (drift grows with it), so a long stretch without walls does not lock the prior
+//! out; walls far off the grid (diagonals, round furniture) are ignored. A room that is not
+//! right-angled (most lines off the grid) switches the prior off rather than let it pull the heading
+//! toward a grid that is not there.
+
+use serde::{Deserialize, Serialize};
+
+use super::wall_line::WallLine;
+
+/// Lines that must agree (within `GRID_AGREE_DEG`, modulo 90°) before the grid is taken as known.
+const GRID_VOTES: usize = 3;
+const GRID_AGREE_DEG: f64 = 4.0;
+/// A line within this much of the grid corrects the heading; plus the drift allowance below.
+const BASE_TOLERANCE_DEG: f64 = 5.0;
+const TOLERANCE_PER_M_DEG: f64 = 0.25;
+const MAX_TOLERANCE_DEG: f64 = 15.0;
+/// Share of a line's disagreement with the grid taken as the heading's error (one line is noisy).
+const GAIN: f64 = 0.6;
+/// The room is right-angled while at least this share of the lines judged lies on the grid.
+const MIN_ON_GRID_SHARE: f64 = 0.6;
+/// A line counts as on the grid, for judging whether the room is right-angled, within this.
+const ON_GRID_DEG: f64 = 5.0;
+/// Lines judged before the share is trusted either way.
+const MIN_LINES_JUDGED: u32 = 6;
+
+/// What the prior knows, for the snapshot and the figures.
+#[cfg_attr(feature = "ts", derive(ts_rs::TS))]
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
+pub struct WallHeadingStatus {
+    /// The wall grid's angle modulo 90°, once learnt, deg.
+    pub grid_deg: Option<f64>,
+    /// Lines judged against the grid, and of those the ones on it.
+    pub lines_judged: u32,
+    pub lines_on_grid: u32,
+    /// Whether the room looks right-angled enough for the prior to correct the heading.
+    pub right_angled: bool,
+    pub corrections: u32,
+    /// The last correction applied, deg.
+    pub last_correction_deg: f64,
+    /// How far the heading may have drifted since the last correction (the tolerance in force), deg.
+    pub heading_uncertainty_deg: f64,
+}
+
+#[derive(Debug, Clone, Default)]
+pub struct WallHeading {
+    votes: Vec<f64>,
+    grid_deg: Option<f64>,
+    travel_at_correction_mm: f64,
+    lines_judged: u32,
+    lines_on_grid: u32,
+    corrections: u32,
+    last_correction_deg: f64,
+    tolerance_deg: f64,
+}
+
+impl WallHeading {
+    pub fn status(&self) -> WallHeadingStatus {
+        WallHeadingStatus {
+            grid_deg: self.grid_deg,
+            lines_judged: self.lines_judged,
+            lines_on_grid: self.lines_on_grid,
+            right_angled: self.right_angled(),
+            corrections: self.corrections,
+            last_correction_deg: self.last_correction_deg,
+            heading_uncertainty_deg: self.tolerance_deg.max(BASE_TOLERANCE_DEG),
+        }
+    }
+
+    pub fn grid_deg(&self) -> Option<f64> {
+        self.grid_deg.filter(|_| self.right_angled())
+    }
+
+    fn right_angled(&self) -> bool {
+        // Not before enough lines were judged: a wrong pull early costs more than a late start.
+        self.grid_deg.is_some()
+            && self.lines_judged >= MIN_LINES_JUDGED
+            && f64::from(self.lines_on_grid) >= MIN_ON_GRID_SHARE * f64::from(self.lines_judged)
+    }
+
+    /// The heading correction a line calls for, deg (`None`: it says nothing about the heading).
+    /// `travel_mm` is the distance driven so far.
+    pub fn judge(&mut self, line: &WallLine, travel_mm: f64) -> Option<f64> {
+        let since_m = (travel_mm - self.travel_at_correction_mm).max(0.0) / 1000.0;
+        self.tolerance_deg = (BASE_TOLERANCE_DEG + TOLERANCE_PER_M_DEG * since_m).min(MAX_TOLERANCE_DEG);
+        let Some(grid) = self.grid_deg else {
+            self.vote(line.angle_deg, travel_mm);
+            return None;
+        };
+        let off = off_grid_deg(line.angle_deg, grid);
+        self.lines_judged += 1;
+        // The room's shape is judged with a fixed tolerance: the growing one would let any wall count.
+        self.lines_on_grid += u32::from(off.abs() <= ON_GRID_DEG);
+        if off.abs() > self.tolerance_deg || !self.right_angled() {
+            return None;
+        }
+        let c = -GAIN * off;
+        self.corrections += 1;
+        self.last_correction_deg = c;
+        self.travel_at_correction_mm = travel_mm;
+        Some(c)
+    }
+
+    fn vote(&mut self, angle_deg: f64, travel_mm: f64) {
+        self.votes.push(angle_deg.rem_euclid(90.0));
+        // The first angle that `GRID_VOTES` lines agree on (modulo 90°) is the grid.
+        for &a in &self.votes {
+            let near: Vec<f64> = self.votes.iter().map(|&b| off_grid_deg(b, a)).filter(|d| d.abs() <= GRID_AGREE_DEG).collect();
+            if near.len() >= GRID_VOTES {
+                let mean = near.iter().sum::<f64>() / near.len() as f64;
+                self.grid_deg = Some((a + mean).rem_euclid(90.0));
+                self.travel_at_correction_mm = travel_mm;
+                return;
+            }
+        }
+    }
+}
+
+/// `angle` relative to the grid, wrapped into [−45°, 45°).
+pub fn off_grid_deg(angle_deg: f64, grid_deg: f64) -> f64 {
+    (angle_deg - grid_deg + 45.0).rem_euclid(90.0) - 45.0
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use nalgebra::Vector2;
+
+    fn wall(angle_deg: f64) -> WallLine {
+        WallLine { angle_deg, rms_mm: 3.0, span_mm: 400.0, points: Vec::new(), robot: Vector2::zeros() }
+    }
+
+    #[test]
+    fn the_grid_is_learnt_from_agreeing_walls_and_then_corrects_the_heading_toward_it() {
+        let mut h = WallHeading::default();
+        for a in [10.0, 100.0, 190.0] {
+            assert_eq!(h.judge(&wall(a), 0.0), None, "no corrections while learning");
+        }
+        let g = h.status().grid_deg.expect("grid learnt");
+        assert!((g - 10.0).abs() < 1e-9, "{g}");
+        for a in [10.0, 100.0, 10.0, 190.0, 280.0] {
+            assert_eq!(h.judge(&wall(a), 100.0), None, "no corrections before the room is judged right-angled");
+        }
+        assert!(!h.status().right_angled, "five lines are not enough to judge");
+        // The heading drifted by +3°: walls appear 3° turned; the correction is −GAIN·3°.
+        let c = h.judge(&wall(103.0), 200.0).expect("a correction");
+        assert!((c + GAIN * 3.0).abs() < 1e-9, "{c}");
+        // A diagonal wall (45° off the grid) says nothing.
+        assert_eq!(h.judge(&wall(55.0), 300.0), None);
+    }
+
+    #[test]
+    fn a_room_that_is_not_right_angled_switches_the_prior_off() {
+        let mut h = WallHeading::default();
+        for a in [0.0, 90.0, 180.0] {
+            h.judge(&wall(a), 0.0);
+        }
+        // A hexagonal arena: walls every 60°, so two of three are 30° off the grid.
+        let mut corrections = 0;
+        for k in 0..30 {
+            corrections += h.judge(&wall(f64::from(k) * 60.0 + 1.0), 1000.0 * f64::from(k)).is_some() as u32;
+        }
+        assert!(!h.status().right_angled, "{:?}", h.status());
+        assert_eq!(corrections, 0, "no corrections in a room that is not right-angled");
+    }
+
+    #[test]
+    fn disagreeing_walls_never_make_a_grid() {
+        let mut h = WallHeading::default();
+        for a in [0.0, 20.0, 40.0, 65.0, 80.0] {
+            assert_eq!(h.judge(&wall(a), 0.0), None);
+        }
+        assert_eq!(h.status().grid_deg, None);
+    }
+}

@@ -1,0 +1,202 @@
+//! Walls as landmarks: the position half of the wall localisation.
+//!
+//! Once the heading sits on the wall grid, every wall line runs along one of the grid's two axes and
+//! has an offset across it. The first sighting of a wall is kept as a landmark (axis, offset, extent,
+//! and the side the robot saw it from). A later line on the same axis and side, overlapping the
+//! landmark's extent and within `GATE_MM` of its offset, is the same wall seen again: the difference
+//! of offsets is how far the tracked position has drifted across that wall, and part of it is taken
+//! back. Two walls' worth of sightings on different axes pin the position in both directions. A
+//! sighting that could be two landmarks is ambiguous and ignored; one that matches none starts a new
+//! landmark.
+
+use nalgebra::Vector2;
+
+use super::wall_line::{turn, WallLine};
+use super::wall_heading::off_grid_deg;
+
+/// Largest drift across a wall that a re-sighting may correct, mm. Parallel walls closer than this
+/// (the two faces of a thin wall) are told apart by the side they are seen from.
+const GATE_MM: f64 = 250.0;
+/// Extents must overlap by this much (after `EXTENT_MARGIN_MM` on each side of the landmark), mm.
+const MIN_OVERLAP_MM: f64 = 100.0;
+const EXTENT_MARGIN_MM: f64 = 150.0;
+/// Share of the offset difference taken back per sighting.
+const GAIN: f64 = 0.5;
+/// A landmark's offset follows its sightings until it has this many, then stays put.
+const MAX_SIGHTINGS: u32 = 8;
+/// Lines farther off the grid than this (after the heading correction) are not used for position.
+const MAX_OFF_GRID_DEG: f64 = 3.0;
+const MAX_LANDMARKS: usize = 4000;
+
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Landmark {
+    /// 0: the wall runs along the grid's first axis; 1: along the second.
+    axis: u8,
+    /// Coordinate across the wall, in the grid frame, mm.
+    offset_mm: f64,
+    /// Extent along the wall, in the grid frame, mm.
+    lo_mm: f64,
+    hi_mm: f64,
+    /// +1 when the robot was on the greater-offset side.
+    side: i8,
+    sightings: u32,
+}
+
+/// A sighting in grid coordinates.
+struct Sighting {
+    axis: u8,
+    offset_mm: f64,
+    lo_mm: f64,
+    hi_mm: f64,
+    side: i8,
+}
+
+#[derive(Debug, Clone, Default)]
+pub struct WallLandmarks {
+    landmarks: Vec<Landmark>,
+    resightings: u32,
+}
+
+impl WallLandmarks {
+    pub fn len(&self) -> usize {
+        self.landmarks.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.landmarks.is_empty()
+    }
+
+    /// Re-sightings that corrected the position.
+    pub fn resightings(&self) -> u32 {
+        self.resightings
+    }
+
+    /// Forgets every landmark (the frame changed under them).
+    pub fn clear(&mut self) {
+        self.landmarks.clear();
+    }
+
+    /// The position correction (floor frame, mm) a wall line calls for. The line must already be in
+    /// the corrected heading; `grid_deg` is the wall grid.
+    pub fn observe(&mut self, line: &WallLine, grid_deg: f64) -> Option<Vector2<f64>> {
+        let off = off_grid_deg(line.angle_deg, grid_deg);
+        if off.abs() > MAX_OFF_GRID_DEG {
+            return None;
+        }
+        let s = sighting(line, grid_deg, off)?;
+        let near: Vec<usize> = (0..self.landmarks.len())
+            .filter(|&i| {
+                let l = &self.landmarks[i];
+                l.axis == s.axis
+                    && l.side == s.side
+                    && (s.offset_mm - l.offset_mm).abs() <= GATE_MM
+                    && s.hi_mm.min(l.hi_mm + EXTENT_MARGIN_MM) - s.lo_mm.max(l.lo_mm - EXTENT_MARGIN_MM) >= MIN_OVERLAP_MM
+            })
+            .collect();
+        match near.as_slice() {
+            [] => {
+                if self.landmarks.len() < MAX_LANDMARKS {
+                    self.landmarks.push(Landmark { axis: s.axis, offset_mm: s.offset_mm, lo_mm: s.lo_mm, hi_mm: s.hi_mm, side: s.side, sightings: 1 });
+                }
+                None
+            }
+            [i] => {
+                let l = &mut self.landmarks[*i];
+                let drift_mm = s.offset_mm - l.offset_mm;
+                let take = GAIN * drift_mm;
+                // The corrected sighting refines the landmark while it is young.
+                if l.sightings < MAX_SIGHTINGS {
+                    let n = f64::from(l.sightings);
+                    l.offset_mm = (l.offset_mm * n + (s.offset_mm - take)) / (n + 1.0);
+                    l.sightings += 1;
+                }
+                l.lo_mm = l.lo_mm.min(s.lo_mm);
+                l.hi_mm = l.hi_mm.max(s.hi_mm);
+                self.resightings += 1;
+                // Across the wall is the grid's second axis for axis 0 and its first for axis 1.
+                let across = if s.axis == 0 { Vector2::new(0.0, 1.0) } else { Vector2::new(1.0, 0.0) };
+                Some(turn(across, grid_deg) * -take)
+            }
+            _ => None,
+        }
+    }
+}
+
+/// The line in the grid frame (the grid turned onto the axes): which axis it runs along, its offset
+/// across, its extent along, and the robot's side.
+fn sighting(line: &WallLine, grid_deg: f64, off_deg: f64) -> Option<Sighting> {
+    // The line runs along grid axis 0 when its angle is near grid (mod 180°), along axis 1 near grid + 90°.
+    let along_first = (line.angle_deg - grid_deg - off_deg).rem_euclid(180.0);
+    let axis = if along_first < 45.0 || along_first > 135.0 { 0 } else { 1 };
+    let to_grid = |p: Vector2<f64>| turn(p, -grid_deg);
+    let pts: Vec<Vector2<f64>> = line.points.iter().map(|&p| to_grid(p)).collect();
+    if pts.is_empty() {
+        return None;
+    }
+    // (across, along) the wall.
+    let across = |p: &Vector2<f64>| if axis == 0 { (p.y, p.x) } else { (p.x, p.y) };
+    let offset_mm = pts.iter().map(|p| across(p).0).sum::<f64>() / pts.len() as f64;
+    let (lo_mm, hi_mm) = pts.iter().map(|p| across(p).1).fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), a| (lo.min(a), hi.max(a)));
+    let robot = across(&to_grid(line.robot)).0;
+    let side = if robot >= offset_mm { 1 } else { -1 };
+    (offset_mm.is_finite() && lo_mm.is_finite() && hi_mm.is_finite()).then_some(Sighting { axis, offset_mm, lo_mm, hi_mm, side })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::localisation::wall_line::tests::line;
+
+    /// A sighting of the wall along x (angle 0°) at y = `y_mm`, x from `x0` to `x0 + 400`, seen from
+    /// the robot at (x0 + 200, `robot_y`).
+    fn along_x(y_mm: f64, x0: f64, robot_y: f64) -> WallLine {
+        WallLine { angle_deg: 0.0, rms_mm: 2.0, span_mm: 400.0, points: line(Vector2::new(x0, y_mm), 0.0, 21, 20.0, 2.0), robot: Vector2::new(x0 + 200.0, robot_y) }
+    }
+
+    #[test]
+    fn a_wall_seen_again_takes_back_part_of_the_drift_across_it() {
+        let mut w = WallLandmarks::default();
+        assert_eq!(w.observe(&along_x(1000.0, 0.0, 600.0), 0.0), None, "the first sighting is a new landmark");
+        // Seen again 80 mm farther along y: the tracked position has drifted 80 mm across the wall, and
+        // GAIN of it is taken back.
+        let d = w.observe(&along_x(1080.0, 100.0, 680.0), 0.0).expect("a correction");
+        assert!((d.x).abs() < 1e-6 && (d.y + GAIN * 80.0).abs() < 1e-6, "{d:?}");
+        assert_eq!(w.resightings(), 1);
+    }
+
+    #[test]
+    fn the_other_face_of_a_thin_wall_and_a_far_wall_are_new_landmarks() {
+        let mut w = WallLandmarks::default();
+        w.observe(&along_x(1000.0, 0.0, 600.0), 0.0);
+        assert_eq!(w.observe(&along_x(1100.0, 0.0, 1500.0), 0.0), None, "seen from the other side");
+        assert_eq!(w.observe(&along_x(2000.0, 0.0, 1600.0), 0.0), None, "beyond the gate");
+        assert_eq!(w.observe(&along_x(1000.0, 3000.0, 600.0), 0.0), None, "no overlap along the wall");
+        assert_eq!(w.len(), 4);
+        assert_eq!(w.resightings(), 0);
+    }
+
+    #[test]
+    fn a_turned_grid_corrects_along_its_own_axes() {
+        // The same wall in a building turned by 30°: the correction is turned with it.
+        let mut w = WallLandmarks::default();
+        let turned = |l: WallLine| WallLine {
+            angle_deg: l.angle_deg + 30.0,
+            points: l.points.iter().map(|&p| turn(p, 30.0)).collect(),
+            robot: turn(l.robot, 30.0),
+            ..l
+        };
+        w.observe(&turned(along_x(1000.0, 0.0, 600.0)), 30.0);
+        let d = w.observe(&turned(along_x(1080.0, 100.0, 680.0)), 30.0).expect("a correction");
+        let want = turn(Vector2::new(0.0, -GAIN * 80.0), 30.0);
+        assert!((d - want).norm() < 1e-6, "{d:?} vs {want:?}");
+    }
+
+    #[test]
+    fn a_line_off_the_grid_says_nothing_about_position() {
+        let mut w = WallLandmarks::default();
+        let mut l = along_x(1000.0, 0.0, 600.0);
+        l.angle_deg = 10.0;
+        assert_eq!(w.observe(&l, 0.0), None);
+        assert!(w.is_empty());
+    }
+}
