@@ -12,6 +12,7 @@ import { JoystickWidget } from './drive/joystick';
 import { bundledMaps, loadBundled, loadOwn, type BundledMap, type FloorPlan } from './maps';
 import { HistoryPanel } from './panels/history';
 import { SensorsPanel } from './panels/sensors';
+import { PlotPanel } from './plots/plot-panel';
 import { BatteryPanel } from './panels/battery';
 import { PACK_CAPACITY_MAH, startingChargeMah } from './panels/battery-text';
 import { poseText } from './viewport/home-base';
@@ -46,6 +47,7 @@ class InterfacePage {
   private readonly history = new HistoryPanel(document);
   private readonly serialPanel = new SerialPanel(document);
   private readonly sensors = new SensorsPanel(document);
+  private readonly plots = new PlotPanel(document);
   private readonly joystick = new JoystickWidget(document);
   private readonly battery: BatteryPanel;
   /** The Home Base the user left on each map (placed, moved or removed), for the next emulator start. */
@@ -61,7 +63,7 @@ class InterfacePage {
   private maps: BundledMap[] = [];
   private wakeLock: WakeLockLike | null = null;
   private raf = 0;
-  private tab: 'history' | 'serial' | 'sensors' = 'history';
+  private tab: 'history' | 'serial' | 'sensors' | 'plots' = 'history';
   private estopActive = false;
   private disposed = false;
   /** The browser benchmark draws viewports itself, timed, without the animation frame competing. */
@@ -121,7 +123,8 @@ class InterfacePage {
         this.serialPanel.add(serial, now);
         if (snap) {
           this.history.add(snap.log ?? []);
-          this.sensors.add(snap.sensors ?? {}, now);
+          this.sensors.add(snap.sensors ?? {});
+          this.plots.add(snap);
         }
       },
       notice: (level, message) => this.log(level, message),
@@ -279,8 +282,8 @@ class InterfacePage {
     const side = h('div', { class: 'side' }, h('h2', { style: 'margin:0 0 6px;font-size:16px' }, 'emss Interface'), this.restoreOffer, connection, controller, this.battery.root,
       h('div', { class: 'row' }, btn('Add viewport', () => this.addViewport(), { id: 'add-viewport' })), this.editors.root);
     const tabs = h('div', { class: 'tabs', role: 'tablist' });
-    const panels = { history: this.history.root, serial: this.serialPanel.root, sensors: this.sensors.root };
-    for (const [key, label] of [['history', 'History'], ['serial', 'Serial Port'], ['sensors', 'Sensors']] as const) {
+    const panels = { history: this.history.root, serial: this.serialPanel.root, sensors: this.sensors.root, plots: this.plots.root };
+    for (const [key, label] of [['history', 'History'], ['serial', 'Serial Port'], ['sensors', 'Sensors'], ['plots', 'Plots']] as const) {
       const b = btn(label, () => {
         this.tab = key;
         for (const [k, p] of Object.entries(panels)) p.hidden = k !== key;
@@ -290,7 +293,8 @@ class InterfacePage {
     }
     this.serialPanel.root.hidden = true;
     this.sensors.root.hidden = true;
-    this.panelBox.append(tabs, this.history.root, this.serialPanel.root, this.sensors.root);
+    this.plots.root.hidden = true;
+    this.panelBox.append(tabs, this.history.root, this.serialPanel.root, this.sensors.root, this.plots.root);
     const shell = h('div', { class: 'emss-if' }, side, this.views, this.panelBox);
     this.root.append(shell);
     this.showTransportOptions();
@@ -776,6 +780,7 @@ class InterfacePage {
     this.history.render();
     this.serialPanel.render(this.tab === 'serial');
     this.sensors.render(this.tab === 'sensors');
+    this.plots.render(this.tab === 'plots');
     this.renderReadout();
     this.battery.render(this.session.snapshot, this.editors.taskEditor?.rows ?? []);
     this.updateSafetyBanner();
@@ -851,6 +856,8 @@ class InterfacePage {
       history: () => this.history.text(),
       drive: (x: number, y: number) => this.session.send({ type: 'joystick', x, y }),
       pauseDrawing: (on: boolean) => (this.drawingPaused = on),
+      /** The Plots panel (the browser benchmark times its drawing). */
+      plots: () => this.plots,
       plan: () => this.session.plan?.name ?? null,
       savedSession: () => this.saver?.last ?? null,
       /** The page's heat and robot-map tiles as "col,row" keys, sorted (the e2e restore test compares them). */
