@@ -57,7 +57,7 @@ export class PlotPanel {
     for (const ms of WINDOWS_MS) this.windowSel.add(new Option(windowLabel(ms), String(ms)));
     this.windowSel.value = String(DEFAULT_WINDOW_MS);
     this.windowSel.addEventListener('change', () => this.setWindow(Number(this.windowSel.value)));
-    this.pauseBtn = btn('⏸ Pause', () => this.setPaused(this.pausedEnd_ms === null), { id: 'plot-pause', 'aria-pressed': 'false' }, doc);
+    this.pauseBtn = btn('Pause', () => this.setPaused(this.pausedEnd_ms === null), { id: 'plot-pause', 'aria-pressed': 'false' }, doc);
     this.scroll = hIn(doc, 'input', { type: 'range', id: 'plot-scroll', 'aria-label': 'Scroll back (window end, s)', min: '0', max: '0', step: 'any', disabled: '' });
     this.scroll.addEventListener('input', () => {
       if (this.pausedEnd_ms === null) return;
@@ -113,7 +113,7 @@ export class PlotPanel {
 
   setPaused(paused: boolean): void {
     this.pausedEnd_ms = paused ? this.range.end_ms : null;
-    this.pauseBtn.textContent = paused ? '▶ Live' : '⏸ Pause';
+    this.pauseBtn.textContent = paused ? 'Live' : 'Pause';
     this.pauseBtn.setAttribute('aria-pressed', String(paused));
     this.scroll.disabled = !paused;
     this.updateScroll();
@@ -204,7 +204,7 @@ export class PlotPanel {
         stroke: AXIS_STROKE,
         grid: { show: i === 0, stroke: GRID_STROKE, width: 1 },
         ticks: { stroke: GRID_STROKE },
-        size: 52,
+        size: 76,
         values: (_u, splits) => splits.map((s) => `${fmtValue(s)}${unit === '#' ? '' : ' ' + unit}`),
       })),
     ];

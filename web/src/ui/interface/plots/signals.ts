@@ -35,7 +35,8 @@ export class SignalSampler {
 
   /** The sample of a snapshot with a new sensor frame, or null. */
   sample(snap: CoreSnapshot): Record<string, number> | null {
-    if (snap.frames === this.lastFrames) return null;
+    // frames 0: the Core has no sensor frame yet, so nothing of the robot to plot.
+    if (snap.frames === this.lastFrames || snap.frames === 0) return null;
     if (snap.frames < this.lastFrames) this.poses = []; // a new Core
     this.lastFrames = snap.frames;
     const out: Record<string, number> = {};
