@@ -18,3 +18,6 @@ new Router({
   nav: document.getElementById('nav')!,
   host: document.getElementById('pages')!,
 });
+
+// The built app is installable and works offline (app/pwa.ts); the dev server has no service worker.
+if (import.meta.env.PROD) void import('./app/pwa').then((m) => m.registerApp());
