@@ -4,7 +4,7 @@
 import { describe, expect, it } from 'vitest';
 import type { CoreSnapshot } from '../../web/src/core/types';
 import { columnTitle, plotCsv } from '../../web/src/ui/interface/plots/plot-csv';
-import { checkWindow, decimate, selectWindow } from '../../web/src/ui/interface/plots/plot-window';
+import { checkWindow, ColumnDecimator, rawData, selectWindow } from '../../web/src/ui/interface/plots/plot-window';
 import { SERIES_CAPACITY, SeriesStore } from '../../web/src/ui/interface/plots/series-store';
 import { BATTERY_PERCENT, SignalSampler, signalUnit, TRACKED_HEADING, TRACKED_SPEED } from '../../web/src/ui/interface/plots/signals';
 
@@ -107,23 +107,45 @@ describe('thinning for drawing', () => {
     s.push(0, { a: 1 });
     s.push(1000, { b: 5 });
     s.push(2000, { a: 3 });
-    const d = decimate(s, ['a', 'b'], selectWindow(s, 10_000, null), 100);
-    expect(d).toEqual([[0, 1, 2], [1, null, 3], [null, 5, null]]);
+    const expected = [[0, 1, 2], [1, null, 3], [null, 5, null]];
+    expect(rawData(s, ['a', 'b'], selectWindow(s, 10_000, null))).toEqual(expected);
+    expect(new ColumnDecimator().data(s, ['a', 'b'], selectWindow(s, 10_000, null), 100)).toEqual(expected);
   });
 
   it('30 min of samples draw as 2 points per column, min and max kept in the order they came', () => {
     const n = 120_000;
     const s = new SeriesStore(n);
     for (let i = 0; i < n; i++) s.push(i * 15, { a: i === 50_000 ? 1000 : i === 50_001 ? -1000 : Math.sin(i / 500) });
-    const r = selectWindow(s, 1_800_000, null);
-    const d = decimate(s, ['a'], r, 600);
-    expect(d[0].length).toBeLessThanOrEqual(1200);
+    const d = new ColumnDecimator().data(s, ['a'], selectWindow(s, 1_800_000, null), 600);
+    expect(d[0].length).toBeLessThanOrEqual(2 * 601); // the first column may straddle the window's start
     expect(d[0].length).toBeGreaterThan(1100);
     const ys = d[1] as number[];
     expect(Math.max(...ys)).toBe(1000);
     expect(Math.min(...ys)).toBe(-1000);
     expect(ys.indexOf(1000)).toBeLessThan(ys.indexOf(-1000)); // the spike's rise before its fall
     for (let i = 1; i < d[0].length; i++) expect(d[0][i]!).toBeGreaterThanOrEqual(d[0][i - 1]!);
+    expect(d[0][0]!).toBeGreaterThanOrEqual(0);
+  });
+
+  it('a column summed once and reused as the window slides gives what summing afresh gives', () => {
+    const s = new SeriesStore(20_000); // smaller than the window: the ring overwrites columns still shown
+    const kept = new ColumnDecimator();
+    let i = 0;
+    const feed = (k: number): void => {
+      for (const end = i + k; i < end; i++) s.push(i * 15, i % 97 === 0 ? { a: Math.cos(i) * 50 } : { a: Math.sin(i / 40), b: (i * 7919) % 101 });
+    };
+    feed(15_000);
+    for (let step = 0; step < 25; step++) {
+      feed(37 + step * 53);
+      for (const end_ms of [null, i * 15 - 40_000]) {
+        const r = selectWindow(s, 300_000, end_ms);
+        expect(kept.data(s, ['a', 'b'], r, 400)).toEqual(new ColumnDecimator().data(s, ['a', 'b'], r, 400));
+      }
+    }
+    s.clear(); // a new Core: nothing of the old columns may show
+    for (let k = 0; k < 3000; k++) s.push(k * 15, { a: 5 });
+    const r = selectWindow(s, 10_000, null);
+    expect(kept.data(s, ['a', 'b'], r, 200)).toEqual(new ColumnDecimator().data(s, ['a', 'b'], r, 200));
   });
 });
 

@@ -3,7 +3,10 @@
 //     worker around each `tick` (the Rust call only, not the message passing);
 //  2. the viewport's frame time with a 10 m × 10 m heat map at 10 mm per cell (1000 × 1000 cells in
 //     64-cell tiles), fitted whole and zoomed in, at 1280 × 800 CSS px — once as the JS submission time
-//     and once including rasterisation (a 1-pixel read-back forces the canvas to draw).
+//     and once including rasterisation (a 1-pixel read-back forces the canvas to draw);
+//  3. the Plots panel's cost per frame at the stream's 66 frames per second with six signals: each frame
+//     takes one sample (the real snapshot path) and draws (uPlot, raster forced), the ring already full
+//     with 30 min of samples, for the 10 s, 1 min and 30 min windows.
 // Usage: node web/scripts/bench-browser.mjs [--seconds 10]   (run `node web/scripts/prepare.mjs` first)
 import { createServer } from 'vite';
 import { chromium } from 'playwright-core';
@@ -114,6 +117,60 @@ try {
   for (const r of result.out) {
     console.log(`  ${r.label}: draw calls median ${fmt(pct(r.submit, 50))} ms p99 ${fmt(pct(r.submit, 99))} ms; ` +
       `with raster median ${fmt(pct(r.full, 50))} ms p99 ${fmt(pct(r.full, 99))} ms`);
+  }
+
+  // 3. The Plots panel: six signals, 30 min in the ring, one sample and one draw per frame.
+  await page.click('#tab-plots');
+  const template = await page.evaluate(() => window.__emss.snapshot());
+  await page.click('#disconnect'); // no live samples with another clock in between
+  await page.waitForFunction(() => window.__emss.link() !== 'connected');
+  const plot = await page.evaluate(async (snap) => {
+    const panel = window.__emss.plots();
+    const six = ['voltage_mv', 'current_ma', 'distance_mm', 'tracked.speed_mm_s', 'tracked.heading_deg', 'battery.percent'];
+    let frame = snap.frames + 1;
+    let t = snap.time_ms + 1000;
+    const next = () => {
+      const s = structuredClone(snap);
+      s.frames = frame++;
+      s.time_ms = t;
+      t += 15;
+      s.pose = { x_mm: 1000 + Math.sin(frame / 300) * 800, y_mm: 1000, heading_deg: (frame / 10) % 360 - 180 };
+      s.sensors.voltage_mv = 15000 + (frame % 700);
+      s.sensors.current_ma = -1000 + ((frame * 7) % 300);
+      if (s.battery) s.battery.percent = 80 - frame / 1e4;
+      return s;
+    };
+    panel.store.clear();
+    for (let i = 0; i < panel.store.capacity; i++) panel.add(next()); // 30 min at 66.7 Hz
+    for (const k of panel.signals()) panel.setSignal(k, false);
+    for (const k of six) panel.setSignal(k, true);
+    const canvas = () => document.querySelector('#plot-chart canvas');
+    const out = [];
+    for (const window_ms of [10_000, 60_000, 1_800_000]) {
+      panel.setWindow(window_ms);
+      panel.render(true); // the chart for this window, built once
+      const per = [];
+      const drawn = [];
+      let draws = 0;
+      for (let i = 0; i < 660; i++) { // 10 s of frames
+        const t0 = performance.now();
+        panel.add(next());
+        const drew = panel.render(true);
+        canvas().getContext('2d').getImageData(0, 0, 1, 1); // the raster of what was drawn
+        per.push(performance.now() - t0);
+        if (drew) {
+          draws++;
+          drawn.push(per[per.length - 1]);
+        }
+      }
+      out.push({ window_ms, per, drawn, draws, samples: panel.store.length, signals: panel.signals().length, width: document.querySelector('#plot-chart').clientWidth });
+    }
+    return out;
+  }, template);
+  console.log(`Plots panel per frame (one sample + draw, raster forced; ${plot[0].signals} signals, ring full: ${plot[0].samples} samples = 30 min at 66.7 Hz; chart box ${plot[0].width} CSS px wide):`);
+  for (const r of plot) {
+    const mean = r.per.reduce((a, b) => a + b, 0) / r.per.length;
+    console.log(`  window ${r.window_ms / 1000} s: mean ${fmt(mean)} ms  median ${fmt(pct(r.per, 50))} ms  p99 ${fmt(pct(r.per, 99))} ms  max ${fmt(Math.max(...r.per))} ms  (${r.draws} redraws in ${r.per.length} frames, ${r.per.filter((x) => x > 2).length} frames over 2 ms; a redraw: median ${fmt(pct(r.drawn, 50))} ms)`);
   }
 } finally {
   await browser.close();

@@ -7,7 +7,7 @@ import uPlot from 'uplot';
 import type { CoreSnapshot } from '../../../core/types';
 import { btn, hIn } from '../../dom';
 import { plotCsv } from './plot-csv';
-import { decimate, selectWindow, WINDOWS_MS, type WindowRange } from './plot-window';
+import { ColumnDecimator, selectWindow, WINDOWS_MS, type WindowRange } from './plot-window';
 import { SERIES_CAPACITY, SeriesStore } from './series-store';
 import { DEFAULT_SIGNALS, signalUnit, SignalSampler } from './signals';
 
@@ -30,6 +30,7 @@ export class PlotPanel {
   readonly root: HTMLElement;
   readonly store: SeriesStore;
   private readonly sampler = new SignalSampler();
+  private readonly decimator = new ColumnDecimator();
   private readonly selected = new Set<string>(DEFAULT_SIGNALS);
   private readonly checklist: HTMLElement;
   private readonly checks = new Map<string, HTMLInputElement>();
@@ -132,7 +133,7 @@ export class PlotPanel {
     this.range = range;
     this.dirty = false;
     this.drawnEnd_ms = range.end_ms;
-    this.chart!.setData(decimate(this.store, this.signals(), range, width) as uPlot.AlignedData, true);
+    this.chart!.setData(this.decimator.data(this.store, this.signals(), range, width) as uPlot.AlignedData, true);
     if (this.pausedEnd_ms === null) this.updateScroll();
     const n = range.to - range.from;
     this.status.textContent = `${n} samples in ${windowLabel(this.window_ms)}${this.pausedEnd_ms !== null ? ' (paused)' : ''} · ` +

@@ -44,47 +44,86 @@ export function selectWindow(store: SeriesStore, window_ms: number, end_ms: numb
 /** The drawn data: times in seconds, and one array per signal with null for gaps (uPlot's aligned data). */
 export type PlotData = [number[], ...(number | null)[][]];
 
-/**
- * Samples [from, to) of `keys` as plot data, at most 2 × `columns` points: each column's first and last
- * sample time carries the column's min and max of each signal, in the order they occurred.
- */
-export function decimate(store: SeriesStore, keys: readonly string[], range: WindowRange, columns: number): PlotData {
+/** Every sample [from, to) of `keys`, gaps as null. */
+export function rawData(store: SeriesStore, keys: readonly string[], range: WindowRange): PlotData {
   const n = Math.max(0, range.to - range.from);
   const times = new Float64Array(n);
   store.copyTimes(range.from, range.to, times);
-  const cols = Math.max(1, Math.floor(columns));
   const vals = new Float32Array(n);
-  if (n <= 2 * cols) {
-    const xs = Array.from(times, (t) => t / 1000);
-    const ys = keys.map((k) => {
-      store.copyValues(k, range.from, range.to, vals);
-      return Array.from(vals, (v) => (Number.isNaN(v) ? null : v));
-    });
-    return [xs, ...ys];
-  }
-  // Column edges in sample indices, by time so a stalled stream leaves a visible gap.
-  const span = range.end_ms - range.start_ms;
-  const edges: number[] = [0];
-  let i = 0;
-  for (let c = 1; c <= cols; c++) {
-    const t = range.start_ms + (span * c) / cols;
-    while (i < n && times[i]! < t) i++;
-    if (c === cols) i = n;
-    if (i > edges[edges.length - 1]!) edges.push(i);
-  }
-  const xs: number[] = [];
-  for (let e = 1; e < edges.length; e++) {
-    xs.push(times[edges[e - 1]!]! / 1000, times[edges[e]! - 1]! / 1000);
-  }
   const ys = keys.map((k) => {
     store.copyValues(k, range.from, range.to, vals);
-    const out: (number | null)[] = new Array(xs.length);
-    for (let e = 1; e < edges.length; e++) {
+    return Array.from(vals, (v) => (Number.isNaN(v) ? null : v));
+  });
+  return [Array.from(times, (t) => t / 1000), ...ys];
+}
+
+/** One pixel column's summary: its first and last sample time, and per signal the min and max in the order they came. */
+interface Column {
+  first_s: number;
+  last_s: number;
+  /** Per signal: [earlier extreme, later extreme], or null for no value in the column. */
+  ys: ([number, number] | null)[];
+}
+
+/**
+ * Thins a window to two points per pixel column. Columns are aligned to multiples of their span in the
+ * Core's time, so as the window slides a column already summed stays the same: only columns that were
+ * not complete, or are new, are summed again (a 30-min window's redraw reads a few hundred samples, not
+ * 120 000). The cache is dropped when the signals, the span or the store's samples (a clear) change.
+ */
+export class ColumnDecimator {
+  private cacheKey = '';
+  private readonly cache = new Map<number, Column>();
+
+  data(store: SeriesStore, keys: readonly string[], range: WindowRange, columns: number): PlotData {
+    const cols = Math.max(1, Math.floor(columns));
+    if (range.to - range.from <= 2 * cols) return rawData(store, keys, range);
+    const span_ms = (range.end_ms - range.start_ms) / cols;
+    const key = `${store.epoch}|${span_ms}|${keys.join('\u0000')}`;
+    if (key !== this.cacheKey) {
+      this.cache.clear();
+      this.cacheKey = key;
+    }
+    const oldest_ms = store.timeAt(0);
+    const newest_ms = store.timeAt(store.length - 1);
+    const c0 = Math.floor(range.start_ms / span_ms);
+    const c1 = Math.floor(range.end_ms / span_ms);
+    for (const c of this.cache.keys()) if (c < c0 || c > c1) this.cache.delete(c);
+    const xs: number[] = [];
+    const ys: (number | null)[][] = keys.map(() => []);
+    for (let c = c0; c <= c1; c++) {
+      // A column is summed once only if its samples can no longer change and the window does not cut it:
+      // wholly inside the held samples (the ring has not overwritten any) and inside this window, and past
+      // (the newest sample is beyond its end). The columns at the window's edges are summed each time.
+      const whole = c * span_ms >= oldest_ms && (c + 1) * span_ms <= newest_ms && c * span_ms >= range.start_ms && (c + 1) * span_ms <= range.end_ms;
+      let col = whole ? this.cache.get(c) : undefined;
+      if (!col) {
+        col = this.sum(store, keys, c * span_ms, (c + 1) * span_ms, range);
+        if (whole) this.cache.set(c, col);
+      }
+      if (Number.isNaN(col.first_s)) continue; // no sample: the line has a gap here
+      xs.push(col.first_s, col.last_s);
+      for (let k = 0; k < keys.length; k++) {
+        const pair = col.ys[k];
+        ys[k]!.push(pair ? pair[0] : null, pair ? pair[1] : null);
+      }
+    }
+    return [xs, ...ys];
+  }
+
+  /** Min and max of each signal over the samples in [t0, t1) that are also inside the window. */
+  private sum(store: SeriesStore, keys: readonly string[], t0_ms: number, t1_ms: number, range: WindowRange): Column {
+    const from = Math.max(range.from, store.lowerBound(t0_ms));
+    const to = Math.min(range.to, store.lowerBound(t1_ms));
+    if (to <= from) return { first_s: NaN, last_s: NaN, ys: keys.map(() => null) };
+    const vals = new Float32Array(to - from);
+    const ys = keys.map((k): [number, number] | null => {
+      store.copyValues(k, from, to, vals);
       let lo = Infinity;
       let hi = -Infinity;
       let loAt = 0;
       let hiAt = 0;
-      for (let j = edges[e - 1]!; j < edges[e]!; j++) {
+      for (let j = 0; j < vals.length; j++) {
         const v = vals[j]!;
         if (v < lo) {
           lo = v;
@@ -95,19 +134,9 @@ export function decimate(store: SeriesStore, keys: readonly string[], range: Win
           hiAt = j;
         }
       }
-      const o = 2 * (e - 1);
-      if (lo === Infinity) {
-        out[o] = null;
-        out[o + 1] = null;
-      } else if (loAt <= hiAt) {
-        out[o] = lo;
-        out[o + 1] = hi;
-      } else {
-        out[o] = hi;
-        out[o + 1] = lo;
-      }
-    }
-    return out;
-  });
-  return [xs, ...ys];
+      if (lo === Infinity) return null;
+      return loAt <= hiAt ? [lo, hi] : [hi, lo];
+    });
+    return { first_s: store.timeAt(from) / 1000, last_s: store.timeAt(to - 1) / 1000, ys };
+  }
 }

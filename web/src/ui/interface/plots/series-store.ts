@@ -12,6 +12,8 @@ export class SeriesStore {
   /** The slot the next sample goes into. */
   private head = 0;
   private size = 0;
+  /** Counts `clear`s, so a cache of derived figures knows the samples it summed are gone. */
+  private clears = 0;
 
   constructor(capacity = SERIES_CAPACITY) {
     if (!Number.isInteger(capacity) || capacity < 2) throw new RangeError(`series capacity ${capacity} must be an integer ≥ 2`);
@@ -53,8 +55,14 @@ export class SeriesStore {
     if (this.size < this.capacity) this.size += 1;
   }
 
+  /** Changes whenever the held samples are replaced wholesale (a clear); a cache keyed on it stays true. */
+  get epoch(): number {
+    return this.clears;
+  }
+
   /** Forgets every sample and signal. */
   clear(): void {
+    this.clears += 1;
     this.values.clear();
     this.head = 0;
     this.size = 0;
