@@ -3,7 +3,7 @@
 // it without a single violation (core, workers, maps, emulator, driving), and has no debug hooks. It is
 // installable and offline (vite-plugin-pwa): after one visit it reloads and drives the emulator with the
 // network off and the server gone, and a new version waits for the user's Reload.
-import { appendFileSync, existsSync, mkdtempSync, readFileSync, rmSync, writeFileSync } from 'node:fs';
+import { existsSync, mkdtempSync, readFileSync, rmSync, writeFileSync } from 'node:fs';
 import { tmpdir } from 'node:os';
 import { join } from 'node:path';
 import { fileURLToPath } from 'node:url';
@@ -20,13 +20,6 @@ let server: PreviewServer | null = null;
 let baseUrl = '';
 let port = 0;
 const config = { configFile: join(ROOT, 'vite.config.ts'), root: join(ROOT, 'web'), logLevel: 'warn' as const };
-
-/** Stops the preview server, dropping kept-alive connections (the browser would wait on them), and starts it again. */
-async function restartPreview(): Promise<void> {
-  (server?.httpServer as { closeAllConnections?: () => void } | undefined)?.closeAllConnections?.();
-  await server?.close();
-  await startPreview();
-}
 
 async function startPreview(): Promise<void> {
   server = await preview({ ...config, build: { outDir }, preview: { host: '127.0.0.1', port, strictPort: true } });
@@ -126,6 +119,9 @@ describe('the built app', () => {
       await app.page.reload({ waitUntil: 'load' });
       expect(await app.page.evaluate(() => navigator.onLine)).toBe(false);
       await drives(app);
+      // The Plots tab (uPlot) draws there too, under the policy.
+      await app.page.click('#tab-plots');
+      await until(app.page, () => !!document.querySelector('#plot-chart canvas') && /^[1-9]\d* samples/.test(document.querySelector('#plot-status')?.textContent ?? ''));
       expect(await app.page.evaluate(() => (window as unknown as { __violations: string[] }).__violations)).toEqual([]);
       expect(app.errors).toEqual([]);
       await app.screenshot('built-app-offline');
@@ -142,10 +138,11 @@ describe('the built app', () => {
     try {
       await controlled(app);
       await until(app.page, () => document.querySelector('#link-status')?.getAttribute('data-state') === 'connected');
-      // A new version deployed: what a new `npm run build` looks like to the browser (the preview server
-      // restarts, as it reads each file's size once at start).
-      appendFileSync(swPath, '\n// the next version\n');
-      await restartPreview();
+      // A new version deployed, as a new `npm run build` looks to the browser: index.html's revision in the
+      // service worker's precache list changes (same length: the preview server keeps each file's size).
+      const next = original.replace(/revision:"([0-9a-f]{32})"/, (_m, hex: string) => `revision:"${[...hex].reverse().join('')}"`);
+      expect(next).not.toBe(original);
+      writeFileSync(swPath, next);
       await app.page.evaluate(() => ((window as unknown as { __sameDocument: boolean }).__sameDocument = true));
       // The browser looks for a new service worker now and then (the app asks hourly): now.
       await app.page.evaluate(async () => void (await (await navigator.serviceWorker.getRegistration())?.update()));
