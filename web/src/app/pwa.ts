@@ -61,4 +61,5 @@ export function registerApp(): void {
     }, { id: 'pwa-install', title: 'Install emss as an app on this computer (it works offline)' });
     status.append(install);
   });
+  window.addEventListener('appinstalled', () => document.getElementById('pwa-install')?.remove());
 }
