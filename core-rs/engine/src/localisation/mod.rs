@@ -88,10 +88,14 @@ impl WallLocaliser {
         }
     }
 
-    /// The pose jumped (a re-anchor on the Home Base): the run in progress is dropped. Grid and
-    /// landmarks stay: the jump put the pose back into the frame they were seen in.
+    /// The pose jumped (a re-anchor on the Home Base): the run in progress is dropped, and so are the
+    /// landmarks, which were placed with the drift the jump just removed. The grid stays: it is an
+    /// angle of the building, and the jump's heading is the base's, in the same frame.
     pub fn pose_jumped(&mut self) {
         self.finder.clear();
+        if let Some(l) = self.landmarks.as_mut() {
+            l.clear();
+        }
     }
 
     /// One sensor frame (see `WallLineFinder::observe`). Returns the correction to apply, if any.

@@ -1,0 +1,49 @@
+//! The wall localisation in the closed loop: the Core drives the emulated Create through the OI bytes
+//! with odometry noise on (table 7-1), and its tracked pose is judged against the emulator's truth.
+
+use emss_emulator::physical::PhysicalMap;
+use emss_engine::geometry::Pose;
+use emss_sim::headless::{run_on_map, RunOptions, RunResult};
+
+const MM_PER_PX: f64 = 20.0;
+const LOCALISATION: &str = "walls";
+
+/// A right-angled flat: a 7 m × 5 m box split by a wall with a door, and a cupboard.
+fn flat() -> PhysicalMap {
+    let (w, h) = (350u32, 250u32);
+    let mut rgba = vec![0u8; (w * h * 4) as usize];
+    for row in 0..h {
+        for col in 0..w {
+            let (x, y) = ((f64::from(col) + 0.5) * MM_PER_PX, (f64::from(row) + 0.5) * MM_PER_PX);
+            let outer = x < 60.0 || y < 60.0 || x > 6940.0 || y > 4940.0;
+            let split = (4000.0..4100.0).contains(&x) && !(2000.0..2900.0).contains(&y);
+            let cupboard = (1200.0..1800.0).contains(&x) && (3900.0..4940.0).contains(&y);
+            if outer || split || cupboard {
+                rgba[((row * w + col) * 4 + 3) as usize] = 255;
+            }
+        }
+    }
+    PhysicalMap::from_rgba(w, h, &rgba, MM_PER_PX).expect("the flat is a valid map")
+}
+
+fn run(localisation: &str, seed: u64) -> RunResult {
+    let mut o = RunOptions::new("spline-discovery", Pose { x_mm: 2000.0, y_mm: 2500.0, heading_deg: 0.0 });
+    o.noise = true;
+    o.seed = seed;
+    o.max_sim_s = 1200.0;
+    o.settings = vec![("tracker.localisation".into(), localisation.into())];
+    run_on_map(flat(), &o, &mut |_| {}).expect("the run starts")
+}
+
+#[test]
+fn walls_keep_the_tracked_heading_where_odometry_alone_drifts() {
+    for seed in [1, 2] {
+        let alone = run("none", seed).pose_error.expect("figures");
+        let walls = run(LOCALISATION, seed);
+        let status = walls.localisation.expect("localisation status");
+        let walls = walls.pose_error.expect("figures");
+        eprintln!("seed {seed}: odometry alone {alone:?}\n  with walls {walls:?}\n  {status:?}");
+        assert!(status.heading.right_angled && status.heading.corrections >= 5, "{status:?}");
+        assert!(walls.p95_deg < alone.p95_deg, "seed {seed}: p95 {:.1}° with walls vs {:.1}° alone", walls.p95_deg, alone.p95_deg);
+    }
+}
