@@ -10,6 +10,8 @@ const routes: Route[] = [
   { path: '/interface', title: 'Interface', load: () => import('./ui/interface/page') },
   { path: '/spline-lab', title: 'Spline Lab', load: () => import('./labs/spline-lab') },
   { path: '/terrain-lab', title: 'Terrain Lab', load: () => import('./labs/terrain-lab') },
+  // View only, for sharing on a call; opened by the Interface's Present button in its own tab.
+  { path: '/present', title: 'Present', load: () => import('./ui/present/page'), nav: false },
 ];
 
 new Router({

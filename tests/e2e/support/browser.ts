@@ -50,7 +50,15 @@ export interface OpenOptions {
   ignoreErrors?: RegExp[];
   /** Another server than the suite's dev server (e.g. a preview of the built app), ending with `/`. */
   baseUrl?: string;
+  /** Show the first-visit overlay (web/src/ui/interface/first-visit.ts). Off by default: every other
+   * test starts as a returning user, so the overlay's card never covers what a test clicks. */
+  firstVisit?: boolean;
+  /** Extra Chromium flags for this test (e.g. the fake camera's). */
+  args?: string[];
 }
+
+/** The first-visit overlay's localStorage key and value (first-visit.ts), set before the app runs. */
+export const FIRST_VISIT_SEEN: [string, string] = ['emss.first-visit.v1', 'dismissed'];
 
 export interface CanvasPixels {
   width: number;
@@ -88,7 +96,7 @@ export async function openApp(route: string, options: OpenOptions = {}): Promise
     context = await chromium.launchPersistentContext(profile, {
       executablePath: chromiumPath(),
       headless: true,
-      args: CHROMIUM_ARGS,
+      args: [...CHROMIUM_ARGS, ...(options.args ?? [])],
       viewport: options.viewport ?? { width: 1280, height: 800 },
       deviceScaleFactor: 1,
     });
@@ -105,6 +113,15 @@ export async function openApp(route: string, options: OpenOptions = {}): Promise
   page.on('pageerror', (e) => {
     if (!ignored(e.message)) errors.push(`pageerror: ${e.message}`);
   });
+  if (!options.firstVisit) {
+    await context.addInitScript(([k, v]) => {
+      try {
+        localStorage.setItem(k, v);
+      } catch {
+        // a page without storage (about:blank, data:) has no overlay either
+      }
+    }, FIRST_VISIT_SEEN);
+  }
   if (options.initScript) await page.addInitScript(options.initScript);
   if (options.beforeGoto) await options.beforeGoto(page);
 

@@ -27,6 +27,7 @@ export class Router {
   constructor(private readonly opts: RouterOptions) {
     checkRoutes(opts.routes);
     for (const r of opts.routes) {
+      if (r.nav === false) continue;
       const a = h('a');
       a.href = `#${r.path}`;
       a.textContent = r.title;

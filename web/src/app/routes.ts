@@ -21,6 +21,8 @@ export interface Route {
   title: string;
   /** Lazily imports the page, e.g. `() => import('./labs/spline-lab')`. */
   load: () => Promise<PageModule>;
+  /** False: no link in the toolbar (the Present view, opened from the Interface in its own tab). */
+  nav?: boolean;
 }
 
 /** The path part of a location hash: `#/spline-lab?x=1` → `/spline-lab`; empty or `#` → `/`. */

@@ -45,6 +45,8 @@ export class CoreLoop {
   private firstByteSeen = false;
   private firstFrameSeen = false;
   private openedAtMs = 0;
+  /** When `start` ran: the session's elapsed time for the view feed counts from here. */
+  private startedAtMs = 0;
   private firstByteAtMs = 0;
   private stopTimer: (() => void) | null = null;
   private stopDrain: (() => void) | null = null;
@@ -92,6 +94,7 @@ export class CoreLoop {
 
   async start(): Promise<void> {
     this.setState('connecting');
+    this.startedAtMs = this.clock.now();
     this.stopDrain = this.clock.every(LOG_DRAIN_MS, () => this.drainLog());
     this.wire(this.transport);
     try {
@@ -185,6 +188,25 @@ export class CoreLoop {
     this.tx = [];
     const stats: TickStats = { ticks: this.ticks, recent_ms: this.tickMs.slice(), recent_frame_ms: this.frameMs.slice() };
     return { type: 'frame', snapshot, heat, exploration, serial, stats };
+  }
+
+  /**
+   * A frame for a view fed by the core worker (runtime/view-feed.ts): the snapshot without its log
+   * (the log stays in the buffer for the Interface) and the tiles changed since the view's versions.
+   * Null before the first tick or after the core failed.
+   */
+  viewFrame(heatVersion: number, explorationVersion: number): { snapshot: CoreSnapshot; heat: HeatTiles; exploration: ExplorationTiles | null; session_ms: number | null } | null {
+    if (this.ticks === 0 || this.dead) return null;
+    try {
+      const snapshot = this.takeSnapshot();
+      const heat = this.core.heatTilesSince(heatVersion);
+      const exploration = this.core.explorationTilesSince?.(explorationVersion) ?? null;
+      const live = this.state === 'connected' || this.state === 'connecting' || this.state === 'reconnecting';
+      return { snapshot, heat, exploration, session_ms: live ? this.clock.now() - this.startedAtMs : null };
+    } catch (e) {
+      this.coreFailed(e);
+      return null;
+    }
   }
 
   /**

@@ -9,6 +9,8 @@ import { MessagePortTransport } from '../transport/emulator';
 import type { Transport } from '../transport/transport';
 import { classifySerialError } from '../transport/messages';
 import { handleEditorMessage } from './editor-messages';
+import { taskList } from '../core/tasks';
+import { VIEW_FEED_CHANNEL, ViewFeedServer } from './view-feed';
 
 declare const self: DedicatedWorkerGlobalScope;
 
@@ -26,6 +28,29 @@ const clock = {
     return () => clearInterval(id);
   },
 };
+
+// The Present view and the pop-outs pull their frames from here over a BroadcastChannel, so they keep
+// going while the Interface's window is hidden and draws nothing (runtime/view-feed.ts).
+const feed =
+  typeof BroadcastChannel === 'function'
+    ? new ViewFeedServer(
+        new BroadcastChannel(VIEW_FEED_CHANNEL),
+        {
+          link: () => loop?.linkState ?? 'idle',
+          frame: (heat, exploration) => loop?.viewFrame(heat, exploration) ?? null,
+          tasks: () => {
+            if (!core || !loop || loop.failed) return null;
+            try {
+              return taskList(core.wasm);
+            } catch (e) {
+              loop.coreFailed(e);
+              return null;
+            }
+          },
+        },
+        crypto.randomUUID(),
+      )
+    : null;
 
 async function connect(m: Extract<ToCore, { type: 'connect' }>): Promise<void> {
   await disconnect();
@@ -107,6 +132,9 @@ self.onmessage = (ev: MessageEvent<ToCore>) => {
       return;
     case 'disconnect':
       void disconnect().then(() => post({ type: 'link', state: 'idle' }));
+      return;
+    case 'view-map':
+      feed?.setMap(m.map);
       return;
     case 'export-maps': {
       let blob: Uint8Array | null = null;

@@ -4,6 +4,7 @@ import type { CoreSettings, CoreSnapshot, EmulatorParams, ExplorationTiles, Heat
 import type { PortInfo } from '../transport/webserial';
 import type { TransportErrorKind } from '../transport/transport';
 
+
 export type LinkState = 'idle' | 'connecting' | 'connected' | 'disconnected' | 'error';
 
 export type TransportChoice = { kind: 'serial'; info: PortInfo | null } | { kind: 'emulator'; port: MessagePort };
@@ -19,7 +20,15 @@ export type ToCore =
   | { type: 'release-estop' }
   | { type: 'block-move'; distance_mm: number; speed_mm_s: number }
   | { type: 'block-turn'; angle_deg: number; speed_deg_s: number }
-  | { type: 'frame'; heat_version: number; exploration_version?: number };
+  | { type: 'frame'; heat_version: number; exploration_version?: number }
+  /** The floor plan the views fed by the core worker draw (runtime/view-feed.ts); null: none. */
+  | { type: 'view-map'; map: ViewMap | null };
+
+/** The floor plan the Interface's emulator runs on, so a view in another tab can draw the Physical layer
+ * (the view feed, runtime/view-feed.ts). */
+export type ViewMap =
+  | { kind: 'bundled'; name: string; file: string; mm_per_px: number }
+  | { kind: 'own'; name: string; mm_per_px: number; png: Uint8Array };
 
 export interface SerialTraffic {
   /** Bytes since the previous frame, capped (the hex view shows the tail). */

@@ -27,6 +27,11 @@ import { checkPngBlob, MAP_LIMITS } from './map-limits';
 import { FULL_MODE_WARNING, safetiesOff, warnOf } from './safety-settings';
 import { describeSession, idbStore, loadSession, SAVED_LOG_LINES, SAVE_INTERVAL_MS, SessionSaver, type SavedMap, type SavedMaps, type SavedSession, type SavedTask } from './saved-session';
 import type { Pose } from '../../core/types';
+import { VIEW_FEED_CHANNEL } from '../../runtime/view-feed';
+import { ViewFeedClient } from './viewport/view-feed-client';
+import { CameraPanel } from './camera/camera-panel';
+import { DATA_PX, MAX_VIEWPORTS, SIDE_PX, clearLayout, defaultLayout, loadLayout, saveLayout, splitHandle, type InterfaceLayout } from './layout';
+import { FirstVisit, ShortcutHelp } from './first-visit';
 
 const DEFAULT_ROOM_MM = 10_000;
 /** The page's own setting (not the Core's): the emulator's starting charge, kept across reloads. */
@@ -112,6 +117,13 @@ class InterfacePage {
   private readonly readout = h('div', { class: 'row', id: 'readout' });
   private readonly views = h('div', { class: 'views' });
   private readonly panelBox: HTMLElement;
+  private readonly camera: CameraPanel;
+  /** The layout as restored and as the user changes it (layout.ts); saved on every change. */
+  private layoutState: InterfaceLayout = loadLayout(storage());
+  private restoringLayout = false;
+  /** The page's own drawn frames (the e2e test checks they stop while the window is hidden). */
+  private pageFrames = 0;
+  private readonly presentBtn = btn('Present', () => this.openPresent(), { id: 'open-present', title: 'Open the Present view in its own tab: view only, made for sharing on a call' });
 
   constructor(private readonly root: HTMLElement) {
     this.session = new Session({
@@ -142,8 +154,9 @@ class InterfacePage {
       log: (level, msg) => this.log(level, msg),
     });
     this.panelBox = h('div', { class: 'data' });
+    this.camera = new CameraPanel({ pose: () => this.session.snapshot?.pose ?? null, log: (level, msg) => this.log(level, msg) });
     this.layout();
-    this.addViewport();
+    this.restoreLayout();
     this.bound = this.bindSettings();
     void this.init();
     this.raf = requestAnimationFrame((t) => this.frame(t));
@@ -277,7 +290,9 @@ class InterfacePage {
       this.readout,
     );
     const side = h('div', { class: 'side' }, h('h2', { style: 'margin:0 0 6px;font-size:16px' }, 'emss Interface'), this.restoreOffer, connection, controller, this.battery.root,
-      h('div', { class: 'row' }, btn('Add viewport', () => this.addViewport(), { id: 'add-viewport' })), this.editors.root);
+      h('div', { class: 'row' }, btn('Add viewport', () => this.addViewportSaved(), { id: 'add-viewport' }), this.presentBtn,
+        btn('Reset layout', () => this.resetLayout(), { id: 'reset-layout', title: 'One viewport with every layer, the History panel, the default splits' })),
+      this.camera.root, this.editors.root);
     const tabs = h('div', { class: 'tabs', role: 'tablist' });
     const panels = { history: this.history.root, serial: this.serialPanel.root, sensors: this.sensors.root };
     for (const [key, label] of [['history', 'History'], ['serial', 'Serial Port'], ['sensors', 'Sensors']] as const) {
@@ -285,6 +300,7 @@ class InterfacePage {
         this.tab = key;
         for (const [k, p] of Object.entries(panels)) p.hidden = k !== key;
         for (const t of tabs.children) t.setAttribute('aria-selected', String(t === b));
+        this.layoutChanged();
       }, { role: 'tab', 'aria-selected': String(key === 'history'), id: `tab-${key}` });
       tabs.append(b);
     }
@@ -293,6 +309,7 @@ class InterfacePage {
     this.panelBox.append(tabs, this.history.root, this.serialPanel.root, this.sensors.root);
     const shell = h('div', { class: 'emss-if' }, side, this.views, this.panelBox);
     this.root.append(shell);
+    this.layoutShell(shell);
     this.showTransportOptions();
     this.showControllerPanels();
     this.setConnected(false);
@@ -553,6 +570,7 @@ class InterfacePage {
     this.currentMap = null;
     const maps = this.pendingMaps;
     this.pendingMaps = null;
+    this.session.send({ type: 'view-map', map: null });
     this.session.connectSerial(port.getInfo?.() ?? null, this.settings(), start, maps);
   }
 
@@ -596,6 +614,7 @@ class InterfacePage {
     }
     const maps = this.pendingMaps;
     this.pendingMaps = null;
+    this.session.send({ type: 'view-map', map: map.kind === 'bundled' ? { kind: 'bundled', name: map.name, file: this.maps.find((m) => m.name === map.name)?.file ?? '', mm_per_px: plan.mm_per_px } : { kind: 'own', name: map.name, mm_per_px: map.mm_per_px, png: map.png } });
     await this.session.connectEmulator(plan, settings, ps!.number(PAGE_KEYS.seed), ps!.bool(PAGE_KEYS.noise), maps, { initial_charge_mah: charge, dock });
   }
 
@@ -711,16 +730,18 @@ class InterfacePage {
     };
   };
 
-  private addViewport(doc: Document = document, into: HTMLElement = this.views): Viewport {
+  private addViewport(doc: Document = document, into: HTMLElement = this.views, scene: () => Scene = this.scene): Viewport {
     const n = this.viewports.length + 1;
-    const v = new Viewport(doc, this.scene, {
+    const v = new Viewport(doc, scene, {
       title: `Viewport ${n}`,
       onPopOut: doc === document ? (vp) => this.popOut(vp) : undefined,
       onClose: doc === document && n > 1 ? (vp) => this.removeViewport(vp) : undefined,
       tools: this.editors.tools,
+      onChange: () => this.layoutChanged(),
     });
     v.root.dataset.viewport = String(n);
-    into.append(v.root);
+    if (into === this.views) into.insertBefore(v.root, this.camera.picture);
+    else into.append(v.root);
     this.viewports.push(v);
     return v;
   }
@@ -728,6 +749,7 @@ class InterfacePage {
   private removeViewport(v: Viewport): void {
     v.dispose();
     this.viewports.splice(this.viewports.indexOf(v), 1);
+    this.layoutChanged();
   }
 
   /** A viewport in its own window, e.g. to share on a call while this window drives. */
@@ -749,18 +771,31 @@ class InterfacePage {
         this.emergencyStop();
       }
     });
-    const moved = this.addViewport(w.document, w.document.body);
+    // The pop-out's robot comes from the core worker (the view feed), pulled on the pop-out's own
+    // animation frames: this window may be hidden or minimised and draw nothing meanwhile.
+    const feed = new ViewFeedClient(new BroadcastChannel(VIEW_FEED_CHANNEL), (cw, ch) => Object.assign(w.document.createElement('canvas'), { width: cw, height: ch }), () => w.performance.now());
+    const scene = (): Scene => {
+      const snap = feed.live ? feed.snapshot : null;
+      return { ...this.scene(), heat: feed.heat, exploration: feed.exploration, tracked: snap?.pose ?? null, path_mm: feed.trail, known_base: snap?.home_base ?? null };
+    };
+    const moved = this.addViewport(w.document, w.document.body, scene);
     moved.camera = { ...v.camera };
-    moved.layers.grid = v.layers.grid;
+    moved.setView(v.layers, v.following);
     this.popouts.add(w);
-    // The popped window draws on its own animation frames, so it keeps going when this one is hidden.
+    let drawn = 0;
+    if (import.meta.env.DEV || import.meta.env.MODE === 'test') {
+      (w as Window & { __emssView?: unknown }).__emssView = { drawn: () => drawn, received: () => feed.framesReceived, pose: () => scene().tracked };
+    }
     const loop = (): void => {
       if (w.closed || this.disposed) return;
+      feed.pull();
       moved.frame();
+      drawn += 1;
       w.requestAnimationFrame(loop);
     };
     w.requestAnimationFrame(loop);
     w.addEventListener('pagehide', () => {
+      feed.close();
       this.popouts.delete(w);
       const i = this.viewports.indexOf(moved);
       if (i >= 0) this.viewports.splice(i, 1);
@@ -770,6 +805,7 @@ class InterfacePage {
   // ── per frame ────────────────────────────────────────────────────────────
   private frame(now: number): void {
     if (this.disposed) return;
+    this.pageFrames += 1;
     this.session.pump(now);
     if (this.session.link === 'connected') this.driver.step(now);
     if (!this.drawingPaused) for (const v of this.viewports) if (v.doc === document) v.frame();
@@ -834,6 +870,81 @@ class InterfacePage {
     this.history.add([{ time_ms: performance.now(), wall_ms: Date.now(), level, source: 'interface', message }]);
   }
 
+  // ── Present view, layout, first visit ──────────────────────────────────────
+  /** The Present view in its own tab (or the one opened before), fed by the core worker. */
+  private openPresent(): void {
+    const w = window.open(`${location.pathname}${location.search}#/present`, 'emss-present');
+    if (!w) this.log('warning', 'The browser blocked the Present tab; allow pop-ups for this site, or open #/present in a new tab yourself.');
+  }
+
+  private addViewportSaved(): void {
+    if (this.viewports.filter((x) => x.doc === document).length >= MAX_VIEWPORTS) {
+      this.log('warning', `At most ${MAX_VIEWPORTS} viewports fit in the page; pop one out instead.`);
+      return;
+    }
+    this.addViewport();
+    this.layoutChanged();
+  }
+
+  /** The splits, their handles, and the first-visit overlay once the page is laid out. */
+  private layoutShell(shell: HTMLElement): void {
+    const sideSplit = h('div', { class: 'split split-x', id: 'split-side', role: 'separator', 'aria-orientation': 'vertical', title: 'Drag to widen or narrow the side column' });
+    const dataSplit = h('div', { class: 'split split-y', id: 'split-data', role: 'separator', 'aria-orientation': 'horizontal', title: 'Drag to make the data panel taller or shorter' });
+    this.views.prepend(sideSplit);
+    this.panelBox.prepend(dataSplit);
+    this.views.append(this.camera.picture);
+    splitHandle(sideSplit, 'x', 1, () => this.layoutState.side_px, (px) => this.applySplits(shell, { ...this.layoutState, side_px: px }), SIDE_PX, () => this.layoutChanged());
+    splitHandle(dataSplit, 'y', -1, () => this.layoutState.data_px, (px) => this.applySplits(shell, { ...this.layoutState, data_px: px }), DATA_PX, () => this.layoutChanged());
+    this.applySplits(shell, this.layoutState);
+    new ShortcutHelp(window);
+    const storageOrNull = storage();
+    const welcome = new FirstVisit([
+      { target: this.transportSel, title: 'The emulator', text: 'no robot? Transport “Emulator” drives an emulated Create on a bundled floor plan (it starts on its own).' },
+      { target: this.connectBtn, title: 'Connect', text: 'choose “Create (WebSerial)” and press Connect to reach a real Create over its serial cable.' },
+      { target: this.joystick.root, title: 'The joystick', text: 'drag it, or hold the arrow keys / WASD; let go and the robot stops.' },
+      { target: this.estopBtn, title: 'E-STOP', text: 'stops the robot at once; so do Space and Escape, from anywhere.' },
+      { target: this.presentBtn, title: 'Present', text: 'opens a view-only tab with large figures, made for sharing on a call.' },
+    ], storageOrNull);
+    requestAnimationFrame(() => welcome.show());
+  }
+
+  private applySplits(shell: HTMLElement, l: InterfaceLayout): void {
+    this.layoutState = { ...this.layoutState, side_px: l.side_px, data_px: l.data_px };
+    shell.style.gridTemplateColumns = `${l.side_px}px minmax(0, 1fr)`;
+    shell.style.gridTemplateRows = `minmax(0, 1fr) ${l.data_px}px`;
+  }
+
+  /** The saved layout: as many viewports with their layers, the data tab. */
+  private restoreLayout(): void {
+    const l = this.layoutState;
+    this.restoringLayout = true;
+    for (const vl of l.viewports) this.addViewport().setView(vl.layers, vl.follow);
+    (this.panelBox.querySelector(`#tab-${l.tab}`) as HTMLButtonElement | null)?.click();
+    this.restoringLayout = false;
+  }
+
+  private layoutChanged(): void {
+    if (this.restoringLayout) return;
+    const views = this.viewports.filter((v) => v.doc === document).map((v) => ({ layers: { ...v.layers }, follow: v.following }));
+    this.layoutState = { ...this.layoutState, tab: this.tab, viewports: views.length ? views : defaultLayout().viewports };
+    saveLayout(storage(), this.layoutState);
+  }
+
+  private resetLayout(): void {
+    clearLayout(storage());
+    for (const v of this.viewports.filter((x) => x.doc === document).slice(1)) v.dispose();
+    const first = this.viewports.find((x) => x.doc === document);
+    this.viewports.splice(0, this.viewports.length, ...this.viewports.filter((x) => x.doc !== document || x === first));
+    const d = defaultLayout();
+    this.restoringLayout = true;
+    first?.setView(d.viewports[0]!.layers, true);
+    (this.panelBox.querySelector(`#tab-${d.tab}`) as HTMLButtonElement | null)?.click();
+    this.restoringLayout = false;
+    this.applySplits(this.root.querySelector('.emss-if')!, d);
+    this.layoutState = d;
+    this.log('info', 'The layout is back to its defaults.');
+  }
+
   /** What the e2e tests and the browser benchmark read (development builds and tests only). */
   debugHook() {
     return {
@@ -859,6 +970,10 @@ class InterfacePage {
       /** The emulator's Home Base (floor frame) and its readable state (battery, docked, …). */
       emulatorBase: () => this.session.emulatorBase,
       emulatorState: () => this.session.emulatorState,
+      /** Frames this window drew: none while it is hidden (the view-feed e2e test checks). */
+      pageFrames: () => this.pageFrames,
+      layout: () => this.layoutState,
+      camera: () => this.camera,
     };
   }
 }
@@ -878,6 +993,15 @@ interface WakeLockLike {
 /** A number input for a setting: empty and disabled until `PageSettings.bind` fills in the value and range. */
 function settingInput(step: number, aria: string): HTMLInputElement {
   return h('input', { type: 'number', step: String(step), 'aria-label': aria, disabled: '' });
+}
+
+/** localStorage, or null where the browser refuses it. */
+function storage(): Storage | null {
+  try {
+    return window.localStorage;
+  } catch {
+    return null;
+  }
 }
 
 function hex4(n: number): string {

@@ -21,6 +21,8 @@ export interface ViewportOptions {
   onClose?: (v: Viewport) => void;
   /** Nav Point / Task / Env Info tools (web/src/ui/editors/viewport-tools.ts). */
   tools?: ViewportTools;
+  /** A layer or Follow was switched by the user (the Interface saves its layout, layout.ts). */
+  onChange?: (v: Viewport) => void;
 }
 
 export class Viewport {
@@ -38,6 +40,7 @@ export class Viewport {
   private drag: { id: number; x: number; y: number } | null = null;
   private readonly followBox: HTMLInputElement;
   private readonly physicalBox: HTMLInputElement;
+  private readonly layerBoxes = new Map<LayerName, HTMLInputElement>();
   private readonly observer: ResizeObserver;
   private readonly tools: ViewportTools | undefined;
 
@@ -56,14 +59,20 @@ export class Viewport {
     };
     const button = (label: string, click: () => void): HTMLButtonElement => bar.appendChild(btn(label, click, {}, doc));
     for (const { name, label } of LAYERS) {
-      const b = box(label, this.layers[name], (on) => (this.layers[name] = on));
+      const b = box(label, this.layers[name], (on) => {
+        this.layers[name] = on;
+        opts.onChange?.(this);
+      });
       b.dataset.layer = name;
+      this.layerBoxes.set(name, b);
       if (name === 'physical') this.physicalBox = b;
     }
     this.physicalBox ??= hIn(doc, 'input');
     this.followBox = box('Follow', true, (on) => {
       this.following = on;
+      opts.onChange?.(this);
     });
+    this.followBox.dataset.follow = '';
     button('Find Robot', () => this.findRobot());
     this.tools = opts.tools;
     button('Fit map', () => this.fitMap());
@@ -84,6 +93,17 @@ export class Viewport {
   dispose(): void {
     this.observer.disconnect();
     this.root.remove();
+  }
+
+  /** Layers and Follow as a saved layout or another viewport has them (a pop-out starts as its origin). */
+  setView(layers: Partial<Record<LayerName, boolean>>, following: boolean): void {
+    for (const { name } of LAYERS) {
+      const on = layers[name];
+      if (typeof on !== 'boolean') continue;
+      this.layers[name] = on;
+      this.layerBoxes.get(name)!.checked = on;
+    }
+    this.setFollow(following);
   }
 
   findRobot(): void {
