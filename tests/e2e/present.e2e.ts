@@ -23,11 +23,12 @@ async function openConnected(): Promise<AppPage> {
   return a;
 }
 
-/** A Test Move (a square), queued and started from the Task Editor like a user would; returns once the
- * wheels turn. */
+/** A Test Move (a spin on the spot: nothing to bump into), queued and started from the Task Editor like
+ * a user would; returns once the wheels turn. */
 async function startTask(page: Page): Promise<void> {
   await page.waitForSelector('#task-editor');
   await page.selectOption('#task-kind', 'test-move');
+  await page.selectOption('[aria-label="test-move pattern"]', 'rotate360');
   await page.click('#task-add');
   await until(page, () => (window as any).__emssEditors.tasks().some((t: any) => t.name === 'test-move' && t.state === 'Running'));
   await until(page, () => {
@@ -55,6 +56,7 @@ interface Rate {
   drawn: number;
   received: number;
   moved_mm: number;
+  turned_deg: number;
   span_ms: number;
 }
 
@@ -75,7 +77,7 @@ async function measure(view: Page, hook: '__emssPresent' | '__emssView', ms: num
           const t = performance.now() - t0;
           if (t < span) return void requestAnimationFrame(step);
           const p1 = h.pose();
-          resolve({ display, drawn: h.drawn() - d0, received: h.received() - r0, moved_mm: p0 && p1 ? Math.hypot(p1.x_mm - p0.x_mm, p1.y_mm - p0.y_mm) : 0, span_ms: t });
+          resolve({ display, drawn: h.drawn() - d0, received: h.received() - r0, moved_mm: p0 && p1 ? Math.hypot(p1.x_mm - p0.x_mm, p1.y_mm - p0.y_mm) : 0, turned_deg: p0 && p1 ? Math.abs(((p1.heading_deg - p0.heading_deg + 540) % 360) - 180) : 0, span_ms: t });
         };
         requestAnimationFrame(step);
       }),
@@ -84,7 +86,7 @@ async function measure(view: Page, hook: '__emssPresent' | '__emssView', ms: num
 }
 
 describe('views fed by the core worker', () => {
-  it('the Present view keeps drawing the moving robot while the Interface is hidden', async () => {
+  it('the Present view keeps drawing the turning robot while the Interface is hidden', async () => {
     app = await openConnected();
     const { page, context } = app;
     const [present] = await Promise.all([context.waitForEvent('page'), page.click('#open-present')]);
@@ -103,7 +105,7 @@ describe('views fed by the core worker', () => {
     expect(hiddenFrames).toBeLessThanOrEqual(1); // the Interface really drew nothing (one frame may be under way)
     expect(r.drawn).toBeGreaterThanOrEqual(r.display - 2); // a frame for every frame of its display
     expect(r.received).toBeGreaterThanOrEqual(0.8 * r.drawn); // nearly each with a fresh frame from the core worker
-    expect(r.moved_mm).toBeGreaterThan(20); // and the robot moves in it
+    expect(r.turned_deg).toBeGreaterThan(5); // and the robot turns in it
     const figures = await present.locator('.present-figures').innerText();
     expect(figures).toMatch(/Battery\s+\d+ %/i);
     expect(figures).toMatch(/\d+ mm\/s/);
@@ -114,7 +116,7 @@ describe('views fed by the core worker', () => {
     expect(app.errors).toEqual([]);
   });
 
-  it('a popped-out viewport keeps drawing the moving robot while the Interface is hidden', async () => {
+  it('a popped-out viewport keeps drawing the turning robot while the Interface is hidden', async () => {
     app = await openConnected();
     const { page, context } = app;
     const [popout] = await Promise.all([context.waitForEvent('page'), page.locator('[data-viewport="1"] button:has-text("Pop out")').click()]);
@@ -125,7 +127,7 @@ describe('views fed by the core worker', () => {
     console.log(`pop-out, Interface hidden: ${JSON.stringify(r)}`);
     expect(r.drawn).toBeGreaterThanOrEqual(r.display - 2);
     expect(r.received).toBeGreaterThanOrEqual(0.8 * r.drawn);
-    expect(r.moved_mm).toBeGreaterThan(20);
+    expect(r.turned_deg).toBeGreaterThan(5);
     expect(app.errors).toEqual([]);
   });
 });

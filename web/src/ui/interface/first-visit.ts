@@ -45,7 +45,6 @@ export function markFirstVisitSeen(storage: Pick<Storage, 'setItem'> | null): vo
 export class FirstVisit {
   private overlay: HTMLElement | null = null;
   private readonly rings: HTMLElement[] = [];
-  private readonly place = (): void => this.position();
 
   constructor(
     private readonly pointers: readonly Pointer[],
@@ -74,20 +73,18 @@ export class FirstVisit {
     this.overlay = h('div', { class: 'first-visit' }, ...this.rings, card);
     document.body.append(this.overlay);
     this.position();
-    window.addEventListener('resize', this.place);
-    // The targets move while the page fills in (the editors load, panels open): follow them a while.
-    let n = 0;
-    const again = (): void => {
-      if (!this.overlay || ++n > 40) return;
+    // The targets move while the page fills in (the editors load, a banner comes and goes, the side
+    // column scrolls): the rings follow them on every frame while the overlay is up.
+    const follow = (): void => {
+      if (!this.overlay) return;
       this.position();
-      setTimeout(again, 250);
+      requestAnimationFrame(follow);
     };
-    setTimeout(again, 250);
+    requestAnimationFrame(follow);
   }
 
   dismiss(): void {
     markFirstVisitSeen(this.storage);
-    window.removeEventListener('resize', this.place);
     this.overlay?.remove();
     this.overlay = null;
     this.rings.length = 0;
