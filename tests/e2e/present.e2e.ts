@@ -113,6 +113,9 @@ describe('views fed by the core worker', () => {
     expect(figures).toMatch(/\d+(\.\d)? m²/);
     expect(figures).toMatch(/\d+:\d\d/);
     await present.screenshot({ path: 'artifacts/e2e/present-view.png' });
+    // No button, but Space in the Present tab stops the robot as in every window that shows it.
+    await present.keyboard.press('Space');
+    await until(present, () => (window as any).__emssPresent.estopped());
     expect(app.errors).toEqual([]);
   });
 

@@ -53,8 +53,10 @@ function snapshot(over: Partial<CoreSnapshot> = {}): CoreSnapshot {
 }
 
 /** A feed whose heat map holds tiles at versions 1…n: `since(v)` returns the tiles newer than v. */
-function scriptedSource(): FeedSource & { heatTiles: { col: number; row: number; version: number }[]; asked: number[]; pose: { x_mm: number } } {
+function scriptedSource(): FeedSource & { heatTiles: { col: number; row: number; version: number }[]; asked: number[]; pose: { x_mm: number }; stops: number } {
   const src = {
+    stops: 0,
+    estop: () => void (src.stops += 1),
     heatTiles: [] as { col: number; row: number; version: number }[],
     asked: [] as number[],
     pose: { x_mm: 1000 },
@@ -168,6 +170,18 @@ describe('the view feed', () => {
     now += 16;
     view.pull();
     expect([...view.heat.tiles.keys()]).toEqual(['3,3']);
+  });
+
+  it('a view\'s E-STOP reaches every core worker at once, whichever the view follows', () => {
+    const bus = new Bus();
+    const one = scriptedSource();
+    const two = scriptedSource();
+    new ViewFeedServer(bus.open(), one, 'A');
+    new ViewFeedServer(bus.open(), two, 'B');
+    const view = new ViewFeedClient(bus.open(), canvas, () => 0, 'v');
+    view.estop(); // before it followed any feed
+    expect([one.stops, two.stops]).toEqual([1, 1]);
+    expect(one.asked).toEqual([]); // a stop is not a pull
   });
 
   it('the watcher sees the running task, else the last one that ended, else the next one', () => {

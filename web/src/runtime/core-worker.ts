@@ -38,6 +38,7 @@ const feed =
         {
           link: () => loop?.linkState ?? 'idle',
           frame: (heat, exploration) => loop?.viewFrame(heat, exploration) ?? null,
+          estop: () => loop?.command((c) => c.emergencyStop(), { urgent: true }),
           tasks: () => {
             if (!core || !loop || loop.failed) return null;
             try {

@@ -39,14 +39,17 @@ export interface ViewTask {
   reason?: string;
 }
 
-export type ToFeed = {
-  type: 'view-pull';
-  view_id: string;
-  heat_version: number;
-  exploration_version: number;
-  /** The scene version the view holds (-1: none yet, so any feed sends its scene). */
-  scene_version: number;
-};
+export type ToFeed =
+  | {
+      type: 'view-pull';
+      view_id: string;
+      heat_version: number;
+      exploration_version: number;
+      /** The scene version the view holds (-1: none yet, so any feed sends its scene). */
+      scene_version: number;
+    }
+  /** Space or Escape in a view: every window that shows the robot can stop it (no button, only the keys). */
+  | { type: 'view-estop'; view_id: string };
 
 export type FromFeed = {
   type: 'view-frame';
@@ -76,11 +79,13 @@ export interface FeedSource {
   /** The Core's snapshot (log left for the Interface) and the tiles changed since the versions; null without a Core. */
   frame(heatVersion: number, explorationVersion: number): { snapshot: CoreSnapshot | null; heat: HeatTiles | null; exploration: ExplorationTiles | null; session_ms: number | null } | null;
   tasks(): TaskInfo[] | null;
+  /** The emergency stop, at once (the loop's urgent command). */
+  estop(): void;
 }
 
-export function isViewPull(m: unknown): m is ToFeed {
+export function isViewPull(m: unknown): m is Extract<ToFeed, { type: 'view-pull' }> {
   if (typeof m !== 'object' || m === null) return false;
-  const p = m as Partial<ToFeed>;
+  const p = m as Partial<Extract<ToFeed, { type: 'view-pull' }>>;
   return p.type === 'view-pull' && typeof p.view_id === 'string' && typeof p.heat_version === 'number' && typeof p.exploration_version === 'number' && typeof p.scene_version === 'number';
 }
 
@@ -109,6 +114,7 @@ export class ViewFeedServer {
   ) {
     channel.onmessage = (ev) => {
       if (isViewPull(ev.data)) this.answer(ev.data);
+      else if (typeof ev.data === 'object' && ev.data !== null && (ev.data as { type?: unknown }).type === 'view-estop') this.source.estop();
     };
   }
 
@@ -117,7 +123,7 @@ export class ViewFeedServer {
     this.scene = { version: this.scene.version + 1, map };
   }
 
-  private answer(p: ToFeed): void {
+  private answer(p: Extract<ToFeed, { type: 'view-pull' }>): void {
     const f = this.source.frame(p.heat_version, p.exploration_version);
     const reply: FromFeed = {
       type: 'view-frame',

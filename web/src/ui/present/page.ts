@@ -60,6 +60,12 @@ class PresentView {
     stage.append(h('div', { class: 'present-mark', id: 'view-only' }, h('span', { class: 'present-mark-badge' }, 'VIEW ONLY'), this.status));
     host.replaceChildren(h('div', { class: 'present', id: 'present' }, stage, figures));
     new ResizeObserver(() => this.resize()).observe(stage);
+    // No button here, but the keys stop the robot as in every window that shows it (Space, Escape).
+    window.addEventListener('keydown', (e) => {
+      if (!this.visible || (e.code !== 'Space' && e.code !== 'Escape')) return;
+      e.preventDefault();
+      if (!e.repeat) this.client.estop();
+    });
     if (import.meta.env.DEV || import.meta.env.MODE === 'test') window.__emssPresent = this.debugHook();
   }
 
@@ -187,6 +193,7 @@ class PresentView {
       /** The pose the view draws the robot at. */
       pose: () => this.scene().tracked,
       plan: () => this.plan?.name ?? null,
+      estopped: () => this.client.snapshot?.emergency_stop === true,
       pip: () => this.pip.state(),
     };
   }

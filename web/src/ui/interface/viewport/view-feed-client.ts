@@ -73,12 +73,19 @@ export class ViewFeedClient {
     this.waiting = true;
     this.pulledAtMs = now;
     const m: ToFeed = {
-      type: 'view-pull',
+      type: 'view-pull' as const,
       view_id: this.viewId,
       heat_version: this.heat.version,
       exploration_version: this.exploration.version,
       scene_version: this.scene?.version ?? -1,
     };
+    this.channel.postMessage(m);
+  }
+
+  /** The emergency stop from this view's window (Space or Escape): every core worker listening gets it,
+   * not only the one followed — a stop must not wait for the view to have chosen a feed. */
+  estop(): void {
+    const m: ToFeed = { type: 'view-estop', view_id: this.viewId };
     this.channel.postMessage(m);
   }
 
