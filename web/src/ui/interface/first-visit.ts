@@ -26,8 +26,9 @@ export const SHORTCUTS: readonly [string, string][] = [
 ];
 
 export function firstVisitSeen(storage: Pick<Storage, 'getItem'> | null): boolean {
+  if (!storage) return true; // no storage: showing it at every load would be worse than never
   try {
-    return storage?.getItem(FIRST_VISIT_KEY) === 'dismissed';
+    return storage.getItem(FIRST_VISIT_KEY) === 'dismissed';
   } catch {
     return true; // no storage: showing it at every load would be worse than never
   }
