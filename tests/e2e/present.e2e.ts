@@ -2,8 +2,8 @@
 // Interface window's animation frame: with the Interface hidden — its animation frames stopped, its
 // document reporting `hidden`, as a background tab's — the Present tab and a popped-out viewport keep
 // drawing at their display's rate, get a new frame from the feed for nearly every frame they draw, and
-// show the robot moving (driven by a task, not the joystick: hiding the page lets go of a manual yoke,
-// the safety behaviour this test leaves alone).
+// show the robot turning (a Test Move spinning on the spot, not the joystick: hiding the page lets go of
+// a manual yoke, the safety behaviour this test leaves alone).
 import { afterEach, describe, expect, it } from 'vitest';
 import type { Page } from 'playwright-core';
 import { openApp, type AppPage } from './support/browser';
