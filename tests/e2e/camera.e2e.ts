@@ -53,6 +53,7 @@ describe('the Camera panel', () => {
       return hi - lo;
     });
     expect(spread).toBeGreaterThan(50);
+    await app.screenshot('interface-camera');
 
     const pose = await page.evaluate(() => (window as any).__emss.snapshot().pose);
     const [download] = await Promise.all([page.waitForEvent('download'), page.click('#camera-snapshot')]);

@@ -113,6 +113,11 @@ describe('views fed by the core worker', () => {
     expect(figures).toMatch(/\d+(\.\d)? m²/);
     expect(figures).toMatch(/\d+:\d\d/);
     await present.screenshot({ path: 'artifacts/e2e/present-view.png' });
+    // The wheel zooms (the one adjustment a presenter has): wheel down shows more floor.
+    const span0 = await present.evaluate(() => (window as any).__emssPresent.span_mm());
+    await present.mouse.move(300, 300);
+    await present.mouse.wheel(0, 300);
+    await until(present, (s) => (window as any).__emssPresent.span_mm() > s * 1.5, span0);
     // No button, but Space in the Present tab stops the robot as in every window that shows it.
     await present.keyboard.press('Space');
     await until(present, () => (window as any).__emssPresent.estopped());

@@ -10,15 +10,17 @@ import { VIEW_FEED_CHANNEL, type ViewScene } from '../../runtime/view-feed';
 import { h } from '../dom';
 import { loadBundled, loadOwn, type FloorPlan } from '../interface/maps';
 import { ViewFeedClient } from '../interface/viewport/view-feed-client';
-import { follow, type Camera } from '../interface/viewport/camera';
+import { follow, wheelFactor, type Camera } from '../interface/viewport/camera';
 import { drawExploration, drawGrid, drawHeat, drawObjects, drawPhysical, type Scene } from '../interface/viewport/layers';
 import { presentFigures, statusLine, type Figure, type PresentFigures } from './figures';
 import { PresentCamera } from './pip';
 
 const DEFAULT_ROOM_MM = 10_000;
 const GRID_MM = 1000;
-/** The floor span the view shows across its shorter side: a room's worth around the robot. */
+/** The floor span the view shows across its shorter side at first: a room's worth around the robot.
+ * The mouse wheel changes it (1.5–60 m), the one thing a presenter may adjust; nothing else takes input. */
 const VIEW_SPAN_MM = 6000;
+const SPAN_RANGE_MM = [1500, 60_000] as const;
 
 export function mount(host: HTMLElement): PageHandle {
   const view = new PresentView(host);
@@ -36,6 +38,7 @@ class PresentView {
   private readonly pip: PresentCamera;
   private camera: Camera = { cx_mm: DEFAULT_ROOM_MM / 2, cy_mm: DEFAULT_ROOM_MM / 2, px_per_mm: 0.1, width_px: 300, height_px: 200 };
   private centred = false;
+  private span_mm = VIEW_SPAN_MM;
   private plan: FloorPlan | null = null;
   private planFor = -1;
   private raf = 0;
@@ -60,6 +63,15 @@ class PresentView {
     stage.append(h('div', { class: 'present-mark', id: 'view-only' }, h('span', { class: 'present-mark-badge' }, 'VIEW ONLY'), this.status));
     host.replaceChildren(h('div', { class: 'present', id: 'present' }, stage, figures));
     new ResizeObserver(() => this.resize()).observe(stage);
+    this.canvas.addEventListener(
+      'wheel',
+      (e) => {
+        e.preventDefault();
+        const px = e.deltaMode === 1 ? e.deltaY * 16 : e.deltaMode === 2 ? e.deltaY * 400 : e.deltaY;
+        this.span_mm = Math.min(SPAN_RANGE_MM[1], Math.max(SPAN_RANGE_MM[0], this.span_mm / wheelFactor(px)));
+      },
+      { passive: false },
+    );
     // No button here, but the keys stop the robot as in every window that shows it (Space, Escape).
     window.addEventListener('keydown', (e) => {
       if (!this.visible || (e.code !== 'Space' && e.code !== 'Escape')) return;
@@ -116,7 +128,7 @@ class PresentView {
   private draw(): void {
     const s = this.scene();
     const cam = this.camera;
-    cam.px_per_mm = Math.min(cam.width_px, cam.height_px) / VIEW_SPAN_MM;
+    cam.px_per_mm = Math.min(cam.width_px, cam.height_px) / this.span_mm;
     if (s.tracked) {
       // Centred on the robot at once, then followed: re-centred when it leaves the middle of the view.
       this.camera = this.centred ? follow(cam, s.tracked.x_mm, s.tracked.y_mm, 0.4) : { ...cam, cx_mm: s.tracked.x_mm, cy_mm: s.tracked.y_mm };
@@ -194,6 +206,7 @@ class PresentView {
       pose: () => this.scene().tracked,
       plan: () => this.plan?.name ?? null,
       estopped: () => this.client.snapshot?.emergency_stop === true,
+      span_mm: () => this.span_mm,
       pip: () => this.pip.state(),
     };
   }
