@@ -57,6 +57,11 @@ describe('the first visit', () => {
     await page.keyboard.press('?');
     await page.waitForSelector('#shortcut-help', { state: 'hidden' });
     await app.screenshot('first-visit');
+    // Another page of the app: the overlay goes with the Interface, and comes back with it.
+    await page.click('nav a[data-route="/spline-lab"]');
+    await page.waitForSelector('#first-visit', { state: 'hidden' });
+    await page.click('nav a[data-route="/interface"]');
+    await page.waitForSelector('#first-visit', { state: 'visible' });
     await page.click('#first-visit-dismiss');
     await page.waitForSelector('#first-visit', { state: 'detached' });
     await page.reload({ waitUntil: 'load' });

@@ -3,7 +3,9 @@
 // document reporting `hidden`, as a background tab's — the Present tab and a popped-out viewport keep
 // drawing at their display's rate, get a new frame from the feed for nearly every frame they draw, and
 // show the robot turning (a Test Move spinning on the spot, not the joystick: hiding the page lets go of
-// a manual yoke, the safety behaviour this test leaves alone).
+// a manual yoke, the safety behaviour this test leaves alone). Headless Chromium keeps every tab
+// visible — a background tab, or its window minimised through CDP (`Browser.setWindowBounds`), still
+// gets its animation frames there (checked) — so the test does to the Interface what hiding does.
 import { afterEach, describe, expect, it } from 'vitest';
 import type { Page } from 'playwright-core';
 import { openApp, type AppPage } from './support/browser';

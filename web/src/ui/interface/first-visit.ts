@@ -92,6 +92,9 @@ export class FirstVisit {
   }
 
   private position(): void {
+    // Another page of the app is on screen (the Interface is hidden, not gone): so is the overlay.
+    const away = this.pointers.every((p) => p.target.getClientRects().length === 0);
+    if (this.overlay && this.overlay.hidden !== away) this.overlay.hidden = away;
     this.pointers.forEach((p, i) => {
       const ring = this.rings[i];
       if (!ring) return;
