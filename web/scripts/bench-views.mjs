@@ -139,6 +139,10 @@ if (write) {
     `(load average ${load0.toFixed(1)} at the start, ${loadavg()[0].toFixed(1)} at the end), which is why the display itself ran below 60 fps.`,
     '',
     table,
+    '',
+    'A view draws every frame its display gives ("drawn" = "display"), whether the Interface is visible or',
+    'hidden; "fed" is how many of them came with a fresh frame from the core worker (one pull in flight, so',
+    'a frame whose answer is late draws the previous one).',
   ].join('\n');
   writeSection(`${ROOT}docs/BENCHMARKS.md`, '<!-- views:start -->', '<!-- views:end -->', body);
   console.log('written to docs/BENCHMARKS.md');
