@@ -121,8 +121,11 @@ describe('views fed by the core worker', () => {
     await present.mouse.wheel(0, 300);
     await until(present, (s) => (window as any).__emssPresent.span_mm() > s * 1.5, span0);
     // No button, but Space in the Present tab stops the robot as in every window that shows it.
+    const before = await present.evaluate(() => (window as any).__emssPresent.coreFrames());
     await present.keyboard.press('Space');
     await until(present, () => (window as any).__emssPresent.estopped());
+    const after = await present.evaluate(() => (window as any).__emssPresent.coreFrames());
+    console.log(`Space in the Present tab → E-STOP seen in the view after ${after - before} core frames (${(after - before) * 15} ms of the robot's time, feed round trip included)`);
     expect(app.errors).toEqual([]);
   });
 

@@ -207,6 +207,8 @@ class PresentView {
       plan: () => this.plan?.name ?? null,
       estopped: () => this.client.snapshot?.emergency_stop === true,
       span_mm: () => this.span_mm,
+      /** The Core's sensor frames (15 ms each) in the last frame received. */
+      coreFrames: () => this.client.snapshot?.frames ?? 0,
       pip: () => this.pip.state(),
     };
   }
