@@ -54,6 +54,13 @@ describe('the Camera panel', () => {
     });
     expect(spread).toBeGreaterThan(50);
     await app.screenshot('interface-camera');
+    // The device list names the camera once permitted; another resolution restarts it at that size.
+    expect(await page.locator('#camera-device option').allInnerTexts()).toContain('fake_device_0');
+    await page.selectOption('#camera-resolution', '320x240');
+    await until(page, () => (document.getElementById('camera-video') as HTMLVideoElement).videoWidth === 320);
+    await until(page, () => /320×240 px/.test(document.getElementById('camera-status')!.textContent ?? ''));
+    await page.selectOption('#camera-resolution', '640x480');
+    await until(page, () => (document.getElementById('camera-video') as HTMLVideoElement).videoWidth === 640);
 
     const pose = await page.evaluate(() => (window as any).__emss.snapshot().pose);
     const [download] = await Promise.all([page.waitForEvent('download'), page.click('#camera-snapshot')]);
