@@ -8,7 +8,10 @@
 //   node web/scripts/bench-explore.mjs [--budget-s 7200] [--seeds 3] [--jobs <cpus>] [--maps a,b]
 //                                      [--strategies discovery,spline-discovery,frontier] [--no-build]
 //                                      [--param strategy:key=value …] [--noise on|off|both] [--out docs/BENCHMARKS.md]
+//                                      [--localisation none,walls]
 //
+// `--localisation` lists the `tracker.localisation` values to run each strategy with (default: without
+// and with the wall localisation, side by side).
 // `--noise both` adds a second table with the emulator's odometry and IR noise off, to separate what a
 // strategy does from what the drifting odometry does to its map.
 
@@ -22,9 +25,10 @@ const repo = path.resolve(path.dirname(fileURLToPath(import.meta.url)), '..', '.
 const START = '<!-- explore:start -->';
 const END = '<!-- explore:end -->';
 const STRATEGIES = ['discovery', 'spline-discovery', 'frontier'];
+const LOCALISATIONS = ['none', 'wall-heading', 'walls'];
 
 function parseArgs(argv) {
-  const o = { noise: ['on'], budgetS: 7200, seeds: 3, jobs: os.cpus().length, maps: null, strategies: STRATEGIES, build: true, params: [], out: path.join(repo, 'docs', 'BENCHMARKS.md') };
+  const o = { noise: ['on'], budgetS: 7200, seeds: 3, jobs: os.cpus().length, maps: null, strategies: STRATEGIES, build: true, params: [], localisations: ['none', 'walls'], out: path.join(repo, 'docs', 'BENCHMARKS.md') };
   const num = (flag, v, lo, hi) => {
     const x = Number(v);
     if (!Number.isFinite(x) || x < lo || x > hi) throw new Error(`${flag} ${JSON.stringify(v)} is outside the allowed range [${lo}, ${hi}]`);
@@ -53,6 +57,9 @@ function parseArgs(argv) {
       const m = /^([a-z-]+):([a-z_]+=.+)$/.exec(v());
       if (!m) throw new Error('--param wants strategy:key=value');
       o.params.push({ strategy: m[1], kv: m[2] });
+    } else if (a === '--localisation') {
+      o.localisations = v().split(',').filter(Boolean);
+      for (const l of o.localisations) if (!LOCALISATIONS.includes(l)) throw new Error(`--localisation: ${l} is not one of ${LOCALISATIONS.join(', ')}`);
     } else if (a === '--out') o.out = path.resolve(v());
     else throw new Error(`unknown option ${a}`);
   }
@@ -61,7 +68,8 @@ function parseArgs(argv) {
 
 function runOne(bin, job) {
   const args = ['run', '--map', job.map.png, '--mm-per-px', String(job.map.mm_per_px), '--start', `${job.map.start_x_mm},${job.map.start_y_mm},0`,
-    '--task', job.strategy, '--noise', job.noise, '--seed', String(job.seed), '--max-sim-s', String(job.budgetS), '--json'];
+    '--task', job.strategy, '--noise', job.noise, '--seed', String(job.seed), '--max-sim-s', String(job.budgetS), '--json',
+    '--set', `tracker.localisation=${job.localisation}`];
   for (const p of job.params) args.push('--param', p);
   return runJson(bin, args, job);
 }
@@ -88,17 +96,18 @@ function table(results, maps, strategies, opts, wallS, noise) {
     'classified cells the truth agrees with; wall recall = share of wall cells bordering the sweepable floor with a robot obstacle ' +
     'cell within one cell; path / bound = true path length over (sweepable area / 330 mm), the length of a perfect sweep. ' +
     'pose p95 = 95th percentile over the run of the tracked pose\'s error against the truth (mm / °, sampled every 60 ms; ' +
-    '`sim::pose_error`), final = at the end. Mean ± sample standard deviation over the seeds; "ended" counts runs that finished by themselves before the budget.');
+    '`sim::pose_error`), final = at the end; localisation = `tracker.localisation` (none: odometry alone; walls: the wall-grid ' +
+    'heading prior and walls re-seen as landmarks, `engine/src/localisation/`). Mean ± sample standard deviation over the seeds; "ended" counts runs that finished by themselves before the budget.');
   lines.push('');
-  lines.push('| map (sweepable m²) | strategy | swept | mapped | accuracy | wall recall | path m | sim s | collisions | path / bound | pose p95 mm / ° | pose final mm | ended |');
-  lines.push('|---|---|---|---|---|---|---|---|---|---|---|---|---|');
+  lines.push('| map (sweepable m²) | strategy | localisation | swept | mapped | accuracy | wall recall | path m | sim s | collisions | path / bound | pose p95 mm / ° | pose final mm | ended |');
+  lines.push('|---|---|---|---|---|---|---|---|---|---|---|---|---|---|');
   for (const m of maps) {
-    for (const s of strategies) {
-      const rs = results.filter((x) => x.job.map.name === m.name && x.job.strategy === s && x.job.noise === noise);
+    for (const s of strategies) for (const loc of opts.localisations) {
+      const rs = results.filter((x) => x.job.map.name === m.name && x.job.strategy === s && x.job.localisation === loc && x.job.noise === noise);
       const ok = rs.filter((x) => x.r).map((x) => x.r);
       const bad = rs.filter((x) => x.error);
       if (!ok.length) {
-        lines.push(`| ${m.name} | ${s} | failed: ${bad[0]?.error ?? 'no runs'} |||||||||||`);
+        lines.push(`| ${m.name} | ${s} | ${loc} | failed: ${bad[0]?.error ?? 'no runs'} |||||||||||`);
         continue;
       }
       const col = (k) => ok.map((r) => Number(r[k]));
@@ -106,7 +115,7 @@ function table(results, maps, strategies, opts, wallS, noise) {
       const ratio = ok.map((r) => r.path_mm / r.sweep_lower_bound_mm);
       const ended = ok.filter((r) => r.finished).length;
       const pe = (k) => ok.map((r) => Number(r.pose_error?.[k] ?? NaN));
-      lines.push(`| ${m.name} (${area.toFixed(0)}) | ${s} | ${fmt(col('swept_coverage'), 1, 2)} | ${fmt(col('mapped_coverage'), 1, 2)} | ` +
+      lines.push(`| ${m.name} (${area.toFixed(0)}) | ${s} | ${loc} | ${fmt(col('swept_coverage'), 1, 2)} | ${fmt(col('mapped_coverage'), 1, 2)} | ` +
         `${fmt(col('map_accuracy'), 1, 2)} | ${fmt(col('wall_recall'), 1, 2)} | ${fmt(col('path_mm'), 0.001, 0)} | ${fmt(col('sim_s'), 1, 0)} | ` +
         `${fmt(col('collisions'), 1, 1)} | ${fmt(ratio, 1, 2)} | ` +
         `${fmt(pe('p95_mm'), 1, 0)} / ${fmt(pe('p95_deg'), 1, 1)} | ${fmt(pe('final_mm'), 1, 0)} | ${ended}/${ok.length}${bad.length ? ` (${bad.length} failed)` : ''} |`);
@@ -153,9 +162,11 @@ async function main() {
   for (const map of maps) {
     for (const strategy of opts.strategies) {
       for (const noise of opts.noise) {
-        for (let seed = 1; seed <= opts.seeds; seed++) {
-          const params = opts.params.filter((p) => p.strategy === strategy).map((p) => p.kv);
-          jobs.push({ map, strategy, seed, noise, budgetS: opts.budgetS, params });
+        for (const localisation of opts.localisations) {
+          for (let seed = 1; seed <= opts.seeds; seed++) {
+            const params = opts.params.filter((p) => p.strategy === strategy).map((p) => p.kv);
+            jobs.push({ map, strategy, seed, noise, localisation, budgetS: opts.budgetS, params });
+          }
         }
       }
     }
@@ -170,12 +181,12 @@ async function main() {
       ? `swept ${res.r.swept_coverage.toFixed(2)} mapped ${res.r.mapped_coverage.toFixed(2)} sim ${res.r.sim_s.toFixed(0)} s wall ${res.r.wall_s.toFixed(1)} s — ${res.r.stop_reason}`
       : `ERROR ${res.error}`;
     const job = res.job;
-    console.log(`[${n}/${total} ${el.toFixed(0)} s, ~${eta.toFixed(0)} s left] ${job.map.name} ${job.strategy} noise ${job.noise} seed ${job.seed}: ${what}`);
+    console.log(`[${n}/${total} ${el.toFixed(0)} s, ~${eta.toFixed(0)} s left] ${job.map.name} ${job.strategy} localisation ${job.localisation} noise ${job.noise} seed ${job.seed}: ${what}`);
   });
   const body = ['## Exploration benchmark', '', ...opts.noise.map((n) => table(results, maps, opts.strategies, opts, wallS, n) + '\n')].join('\n').trimEnd();
   writeExploreSection(opts.out, body, keptNotes(opts.out));
   const raw = path.join(repo, 'core-rs', 'target', 'bench-explore.json');
-  writeFileSync(raw, JSON.stringify(results.map((x) => ({ map: x.job.map.name, strategy: x.job.strategy, seed: x.job.seed, noise: x.job.noise, error: x.error, ...x.r })), null, 1));
+  writeFileSync(raw, JSON.stringify(results.map((x) => ({ map: x.job.map.name, strategy: x.job.strategy, localisation: x.job.localisation, seed: x.job.seed, noise: x.job.noise, error: x.error, ...x.r })), null, 1));
   console.log(`bench-explore: wrote ${path.relative(repo, opts.out)} (raw results: ${path.relative(repo, raw)}) in ${(wallS / 60).toFixed(1)} min`);
   if (results.some((x) => x.error)) process.exitCode = 1;
 }
