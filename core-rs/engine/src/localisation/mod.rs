@@ -119,3 +119,17 @@ impl WallLocaliser {
         (correction != PoseCorrection::default()).then_some(correction)
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::config::{spec_by_any_name, Kind};
+
+    #[test]
+    fn the_setting_offers_exactly_the_kinds_there_are() {
+        let spec = spec_by_any_name("tracker.localisation").expect("tracker.localisation");
+        let Kind::Choice { choices } = spec.kind else { panic!("{:?}", spec.kind) };
+        assert_eq!(choices, &LocalisationKind::NAMES[..]);
+        assert!(choices.iter().all(|c| LocalisationKind::parse(c).is_some()));
+    }
+}
