@@ -3,6 +3,7 @@
 
 pub mod navigation;
 pub mod emulator;
+pub mod localisation;
 pub mod oi;
 pub mod tasks;
 pub mod tick_budget;
@@ -23,6 +24,7 @@ pub fn workloads() -> Vec<Workload> {
     all.extend(emulator::workloads());
     all.extend(oi::workloads());
     all.extend(tasks::workloads());
+    all.extend(localisation::workloads());
     all
 }
 
