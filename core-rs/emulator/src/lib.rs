@@ -24,6 +24,7 @@ mod commands;
 mod demo;
 mod home_base;
 mod odometry;
+pub mod map_files;
 pub mod physical;
 mod replies;
 mod state;

@@ -107,7 +107,7 @@ pub struct PhysicalMap {
     cells: Vec<Cell>,
 }
 
-fn check_size(width_px: u32, height_px: u32) -> Result<(), MapError> {
+pub(crate) fn check_size(width_px: u32, height_px: u32) -> Result<(), MapError> {
     if width_px == 0 || height_px == 0 {
         return Err(MapError::ZeroSize { width_px, height_px });
     }
@@ -117,7 +117,7 @@ fn check_size(width_px: u32, height_px: u32) -> Result<(), MapError> {
     Ok(())
 }
 
-fn check_scale(mm_per_px: f64) -> Result<(), MapError> {
+pub(crate) fn check_scale(mm_per_px: f64) -> Result<(), MapError> {
     if !(mm_per_px.is_finite() && mm_per_px >= MM_PER_PX_RANGE.0 && mm_per_px <= MM_PER_PX_RANGE.1) {
         return Err(MapError::BadScale(mm_per_px));
     }
