@@ -11,5 +11,6 @@
 pub mod bench;
 pub mod fixture;
 pub mod headless;
+pub mod map_file;
 pub mod metrics;
 pub mod world;

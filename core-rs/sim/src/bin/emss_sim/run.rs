@@ -6,9 +6,9 @@ use emss_sim::headless::{self, RunOptions, TRACE_HEADER};
 use emss_engine::registry;
 use std::io::Write;
 
-pub const USAGE: &str = "emss-sim run --map <png> --mm-per-px <n> --start <x_mm>,<y_mm>,<heading_deg> --task <name> \
+pub const USAGE: &str = "emss-sim run --map <png|yaml> [--mm-per-px <n>] --start <x_mm>,<y_mm>,<heading_deg> --task <name> \
 [--param key=value …] [--nav <x_mm>,<y_mm>;…] [--seed <n>] [--noise on|off] [--max-sim-s <s>] \
-[--set setting=value …] [--dock <x_mm>,<y_mm>,<heading_deg>] [--battery-mah <n>] [--trace <file.csv>] [--map-out <file.png>] --json";
+[--set setting=value …] [--dock <x_mm>,<y_mm>,<heading_deg>] [--battery-mah <n>] [--trace <file.csv>] [--map-out <file.yaml|.pgm|.png>] --json\n--map: a PNG (alpha 255 = wall; needs --mm-per-px) or a ROS map_server YAML (its image beside it; scale from its resolution).";
 
 fn fail(msg: &str) -> i32 {
     eprintln!("emss-sim run: {msg}");
@@ -107,10 +107,7 @@ pub fn main(args: &[String]) -> i32 {
                 trace = Some(value);
                 Ok(())
             }
-            "--map-out" => {
-                map_out = Some(value);
-                Ok(())
-            }
+            "--map-out" => emss_sim::map_file::check_map_out(&value).map(|()| map_out = Some(value)),
             "--json" => {
                 json = true;
                 Ok(())
@@ -126,16 +123,16 @@ pub fn main(args: &[String]) -> i32 {
         }
         i += if needs_value { 2 } else { 1 };
     }
-    let (Some(map), Some(mm_per_px), Some(start), Some(task)) = (map, mm_per_px, start, task) else {
-        return fail("--map, --mm-per-px, --start and --task are required");
+    let (Some(map), Some(start), Some(task)) = (map, start, task) else {
+        return fail("--map, --start and --task are required (and --mm-per-px for a PNG map)");
     };
     let start = match headless::parse_start(&start) {
         Ok(p) => p,
         Err(e) => return fail(&e.to_string()),
     };
-    let png = match std::fs::read(&map) {
-        Ok(b) => b,
-        Err(e) => return fail(&format!("cannot read map {map:?}: {e}")),
+    let world = match emss_sim::map_file::load_floor_plan(&map, mm_per_px, None) {
+        Ok(w) => w,
+        Err(e) => return fail(&e),
     };
     let mut opts = RunOptions::new(&task, start);
     opts.params = params;
@@ -167,7 +164,7 @@ pub fn main(args: &[String]) -> i32 {
     };
     let mut write_err = false;
     let t0 = std::time::Instant::now();
-    let result = headless::run(&png, mm_per_px, &opts, &mut |row| {
+    let result = headless::run_on_map(world, &opts, &mut |row| {
         if let Some(w) = trace_out.as_mut() {
             write_err |= writeln!(w, "{}", row.to_csv()).is_err();
         }
@@ -187,13 +184,8 @@ pub fn main(args: &[String]) -> i32 {
         let Some(robot_map) = &result.robot_map else {
             return fail(&format!("--map-out: task {task:?} keeps no map of its own (exploration tasks: discovery, spline-discovery, frontier)"));
         };
-        let (w, h, rgba, _) = emss_sim::metrics::robot_map_rgba(robot_map, &result.odo_trail);
-        let png = match emss_emulator::physical::encode_png_rgba(w, h, &rgba) {
-            Ok(b) => b,
-            Err(e) => return fail(&format!("--map-out: cannot encode the map: {e}")),
-        };
-        if let Err(e) = std::fs::write(path, png) {
-            return fail(&format!("cannot write --map-out {path:?}: {e}"));
+        if let Err(e) = emss_sim::map_file::write_robot_map(path, robot_map) {
+            return fail(&e);
         }
     }
     let mut v = serde_json::to_value(&result).unwrap_or_default();

@@ -12,9 +12,8 @@ use std::time::{Duration, Instant};
 
 use emss_emulator::{EmulatedCreate, EmulatorConfig, BATTERY_CAPACITY_MAH};
 use emss_engine::geometry::Pose;
-use emss_emulator::physical::PhysicalMap;
 
-const HELP: &str = "usage: emss-sim stdio --map <png> --mm-per-px <n> --start <x_mm>,<y_mm>,<heading_deg>\n\
+const HELP: &str = "usage: emss-sim stdio --map <png|yaml> [--mm-per-px <n>] --start <x_mm>,<y_mm>,<heading_deg>\n\
                    \x20                   [--seed <n>] [--noise on|off] [--dock <x_mm>,<y_mm>,<heading_deg>]\n\
                    \x20                   [--cliff <r>,<g>,<b>,<a>] [--coarse-angle] [--battery-mah <n>]\n\
                    \x20                   [--time-scale <k>]\n\
@@ -23,6 +22,7 @@ Coordinates: mm from the map image's top-left corner, x right, y down. Heading: 
 0 = +x (east on screen), counter-clockwise on screen positive (90 = up the image), as the\n\
 Create's angle packet counts. The robot starts in Off mode: send 128 (Start) first.\n\
 Alpha 255 pixels are walls; --cliff names an RGBA colour whose pixels are drops.\n\
+--map may also be a ROS map_server YAML (its image beside it, the scale its resolution: no --mm-per-px).\n\
 --battery-mah: the pack's charge at the start, 0…3000 mAh (default 3000, full).\n\
 --time-scale: simulated seconds per wall-clock second, 0.01…100 (default 1, real time).\n";
 
@@ -36,7 +36,7 @@ const TICK_MS: u64 = 2;
 
 struct Args {
     map: String,
-    mm_per_px: f64,
+    mm_per_px: Option<f64>,
     start: Pose,
     seed: u64,
     noise: bool,
@@ -60,7 +60,7 @@ fn parse_args(args: &[String]) -> Result<Option<Args>, String> {
     let (mut map, mut mm_per_px, mut start) = (None, None, None);
     let mut a = Args {
         map: String::new(),
-        mm_per_px: 0.0,
+        mm_per_px: None,
         start: Pose::default(),
         seed: 1,
         noise: false,
@@ -130,7 +130,7 @@ fn parse_args(args: &[String]) -> Result<Option<Args>, String> {
         }
     }
     a.map = map.ok_or("--map <png> is required")?;
-    a.mm_per_px = mm_per_px.ok_or("--mm-per-px <n> is required")?;
+    a.mm_per_px = mm_per_px;
     a.start = start.ok_or("--start <x_mm>,<y_mm>,<heading_deg> is required")?;
     Ok(Some(a))
 }
@@ -147,21 +147,14 @@ pub fn main(args: &[String]) -> i32 {
             return 2;
         }
     };
-    let bytes = match std::fs::read(&a.map) {
-        Ok(b) => b,
-        Err(e) => {
-            eprintln!("emss-sim stdio: cannot read map {:?}: {e}", a.map);
-            return 2;
-        }
-    };
-    let map = match PhysicalMap::from_png_with_cliffs(&bytes, a.mm_per_px, a.cliff) {
+    let map = match emss_sim::map_file::load_floor_plan(&a.map, a.mm_per_px, a.cliff) {
         Ok(m) => m,
         Err(e) => {
-            eprintln!("emss-sim stdio: map {:?}: {e}", a.map);
+            eprintln!("emss-sim stdio: {e}\n{HELP}");
             return 2;
         }
     };
-    let (w_mm, h_mm) = (map.width_mm(), map.height_mm());
+    let (w_mm, h_mm, mm_per_px) = (map.width_mm(), map.height_mm(), map.mm_per_px());
     let config = EmulatorConfig {
         start: a.start,
         seed: a.seed,
@@ -183,7 +176,7 @@ pub fn main(args: &[String]) -> i32 {
         a.map,
         w_mm,
         h_mm,
-        a.mm_per_px,
+        mm_per_px,
         a.start.x_mm,
         a.start.y_mm,
         a.start.heading_deg,
