@@ -167,3 +167,53 @@ fn stdio_serves_a_robot_on_a_yaml_floor_plan() {
     assert!(stderr.contains("3600×3000 mm at 20 mm/px"), "{stderr}");
     assert!(code == 0, "{code}: {stderr} {stdout}");
 }
+
+/// The committed output of `scripts/map_server_reference.py` (PyYAML + Pillow + numpy, reading as
+/// map_server does) on the committed exported robot map: our readers agree with it cell for cell.
+#[test]
+fn the_python_reference_readers_figures_match_ours() {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/map_server");
+    let reference: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(dir.join("reference.json")).unwrap()).unwrap();
+    let theirs: Vec<(f64, f64)> = reference["occupied_world_m"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|p| (p[0].as_f64().unwrap(), p[1].as_f64().unwrap()))
+        .collect();
+    assert_eq!(reference["share_within_one_cell"].as_f64(), Some(1.0), "the reference found walls off the floor plan's");
+    // The test's own map_server reading.
+    let (res, ours) = occupied_world_m(&dir.join("robot_map.yaml"));
+    assert_eq!(res, reference["resolution_m"].as_f64().unwrap());
+    assert_eq!(ours.len(), theirs.len());
+    for (a, b) in ours.iter().zip(&theirs) {
+        assert!((a.0 - b.0).abs() < 1e-6 && (a.1 - b.1).abs() < 1e-6, "{a:?} vs {b:?}");
+    }
+    // The importer the app and emss-sim use reads the same occupied cells at the same places.
+    use emss_emulator::map_files::{floor_plan, Occupancy};
+    let yaml = std::fs::read_to_string(dir.join("robot_map.yaml")).unwrap();
+    let pgm = std::fs::read(dir.join("robot_map.pgm")).unwrap();
+    let plan = floor_plan::from_files(&yaml, &[("robot_map.pgm", &pgm)]).unwrap();
+    let g = &plan.grid;
+    let mut imported = Vec::new();
+    for row in 0..g.height_px {
+        for col in 0..g.width_px {
+            if g.get(col, row) == Occupancy::Occupied {
+                imported.push(g.pixel_center_world_m(col, row));
+            }
+        }
+    }
+    assert_eq!(imported.len(), theirs.len());
+    for (a, b) in imported.iter().zip(&theirs) {
+        assert!((a.0 - b.0).abs() < 1e-6 && (a.1 - b.1).abs() < 1e-6, "{a:?} vs {b:?}");
+    }
+    // The same count of free cells too (trinary: 254 free, 205 unknown).
+    let free = g.cells.iter().filter(|c| **c == Occupancy::Free).count();
+    assert_eq!(free as u64, reference["free_cells"].as_u64().unwrap());
+    // And the fixture's L room read by the same importer is the room the test draws.
+    let room_yaml = std::fs::read_to_string(dir.join("l_room.yaml")).unwrap();
+    let room = floor_plan::from_files(&room_yaml, &[("l_room.pgm", &std::fs::read(dir.join("l_room.pgm")).unwrap())]).unwrap();
+    let world = room.physical_map().unwrap();
+    for (x, y) in [(30.0, 30.0), (2500.0, 1000.0), (1000.0, 2000.0), (2500.0, 1500.0), (3570.0, 2990.0)] {
+        assert_eq!(world.cell_at(x, y) == emss_emulator::physical::Cell::Obstacle, l_room_wall(x, y), "({x}, {y})");
+    }
+}
