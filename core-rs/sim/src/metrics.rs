@@ -246,39 +246,6 @@ fn obstacle_within(m: &PhysicalMap, x: f64, y: f64, r_mm: f64) -> bool {
     }))
 }
 
-/// The robot's map as an RGBA image (one pixel per cell, over the map's known bounds): Unknown grey,
-/// Open white, SeenFree light blue, Obstacle black; `trail` (odometry frame) drawn in red. For
-/// `emss-sim run --map-out`. Returns (width_px, height_px, rgba, origin cell).
-pub fn robot_map_rgba(map: &ExplorationMap, trail_odom: &[Pose]) -> (u32, u32, Vec<u8>, (i32, i32)) {
-    let Some((c0, r0, c1, r1)) = map.bounds() else {
-        return (1, 1, vec![128, 128, 128, 255], (0, 0));
-    };
-    let (w, h) = (((c1 - c0 + 1) as u32).min(8192), ((r1 - r0 + 1) as u32).min(8192));
-    let mut rgba = vec![0u8; (w * h * 4) as usize];
-    for r in 0..h {
-        for c in 0..w {
-            let px: [u8; 4] = match map.get(c0 + c as i32, r0 + r as i32) {
-                Cell::Unknown => [128, 128, 128, 255],
-                Cell::Open => [255, 255, 255, 255],
-                Cell::SeenFree => [190, 215, 255, 255],
-                Cell::Obstacle => [0, 0, 0, 255],
-            };
-            let i = ((r * w + c) * 4) as usize;
-            rgba[i..i + 4].copy_from_slice(&px);
-        }
-    }
-    for p in trail_odom {
-        let (c, r) = map.cell_of(p.x_mm, p.y_mm);
-        let (lc, lr) = (c - c0, r - r0);
-        if lc >= 0 && lr >= 0 && (lc as u32) < w && (lr as u32) < h {
-            let i = ((lr as u32 * w + lc as u32) * 4) as usize;
-            rgba[i..i + 4].copy_from_slice(&[220, 30, 30, 255]);
-        }
-    }
-    (w, h, rgba, (c0, r0))
-}
-
-
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -9,6 +9,7 @@ pub mod emulator;
 pub mod core;
 pub mod panic; // the panic hook: a panic's message reaches the page (take_panic_message)
 pub mod terrain_lab;
+pub mod map_files; // map_server PGM + YAML and PNG: robot and heat map out, floor plans in
 #[cfg(feature = "bench")]
 pub mod bench; // only in `npm run bench`'s own module, not in the app's
 pub mod tasks; // task manager, task editor and settings editor bindings (extra `impl Core` block)

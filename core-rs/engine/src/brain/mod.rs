@@ -23,7 +23,6 @@ use crate::geometry::Pose;
 use crate::ir_range;
 use crate::kinematics::WheelSpeeds;
 use crate::maps::blob::{self, MapBlobError};
-use crate::maps::exploration::ExplorationMap;
 use crate::maps::grid::GridMap;
 use crate::maps::heat::{HeatChannel, HeatError, HeatMap};
 use crate::power::{BatteryView, PowerMonitor};
@@ -684,12 +683,7 @@ impl Core {
     /// (and its cell sizes checked against this core's) before either map changes. The maps keep the
     /// exported versions, so the viewports' "tiles since version" feeds go on as before.
     pub fn import_maps(&mut self, bytes: &[u8]) -> Result<(), CoreError> {
-        let mut r = blob::open(bytes)?;
-        let heat = HeatMap::read_blob(&mut r, 0)?;
-        let exploration = ExplorationMap::read_blob(&mut r, 1)?;
-        if r.remaining() != 0 {
-            return Err(MapBlobError::TrailingBytes { count: r.remaining() }.into());
-        }
+        let (heat, exploration) = crate::maps::read_blob(bytes)?;
         if heat.cell_mm() != self.heat.cell_mm() {
             return Err(MapBlobError::CellSizeMismatch { map: "heat", blob_mm: heat.cell_mm(), core_mm: self.heat.cell_mm() }.into());
         }
