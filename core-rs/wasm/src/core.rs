@@ -288,7 +288,7 @@ fn parse_config(mut v: serde_json::Value) -> Result<CoreConfig, JsError> {
     serde_json::from_value(v).map_err(|e| js(format!("core settings: {e}")))
 }
 
-fn parse_task_params(json: &str) -> Result<Vec<(String, String)>, JsError> {
+pub(crate) fn parse_task_params(json: &str) -> Result<Vec<(String, String)>, JsError> {
     if json.trim().is_empty() {
         return Ok(Vec::new());
     }

@@ -9,6 +9,7 @@ pub mod emulator;
 pub mod core;
 pub mod panic; // the panic hook: a panic's message reaches the page (take_panic_message)
 pub mod terrain_lab;
+pub mod task_files; // a task file's tasks checked by the registry
 pub mod map_files; // map_server PGM + YAML and PNG: robot and heat map out, floor plans in
 #[cfg(feature = "bench")]
 pub mod bench; // only in `npm run bench`'s own module, not in the app's

@@ -23,3 +23,14 @@ export function navPreview(wasm: Wasm, points: readonly (readonly [number, numbe
 export function taskList(core: WasmCore): TaskInfo[] {
   return fromCoreJson<TaskInfo[]>(core.tasks_json());
 }
+
+/** Null when the Core would queue task `name` with `params` (the registry's checks, default
+ *  settings), else the registry's message naming the value and what is allowed (task files). */
+export function taskCheck(wasm: Wasm, name: string, params: Record<string, unknown>): string | null {
+  try {
+    wasm.task_check(name, JSON.stringify(params));
+    return null;
+  } catch (e) {
+    return e instanceof Error ? e.message : String(e);
+  }
+}

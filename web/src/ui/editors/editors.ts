@@ -2,7 +2,7 @@
 // validation and curve preview run on this thread (the WASM free functions), task and live-setting
 // commands go to the Core in the worker. The page creates one `Editors` and calls a few hooks.
 import { loadCore, type Wasm } from '../../core/load';
-import { navPreview, taskSpecs } from '../../core/tasks';
+import { navPreview, taskCheck, taskSpecs } from '../../core/tasks';
 import type { CoreSnapshot, Pose } from '../../core/types';
 import { poseText } from '../interface/viewport/home-base';
 import type { FromCoreEditor, TaskRow, ToCoreEditor } from '../../runtime/editor-messages';
@@ -10,6 +10,7 @@ import { EditorClient } from './editor-client';
 import { SettingsEditor } from './settings-editor';
 import { SettingsStore, message } from './settings-store';
 import { TaskEditor } from './task-editor';
+import { TaskFileControl } from './task-file-control';
 import { EditorViewportTools, type NavCurve } from './viewport-tools';
 import { hIn } from '../dom';
 
@@ -98,6 +99,17 @@ export class Editors {
       navPoints: () => this.tools.nav.points,
       connected: () => this.connected(),
     });
+    const taskEditor = this.taskEditor;
+    const nav = this.tools.nav;
+    taskEditor.root.append(new TaskFileControl(this.doc, {
+      pending: () => taskEditor.pending(),
+      navPoints: () => nav.points.map(([x, y]) => [x, y]),
+      setNavPoints: (points) => (nav.clear(), points.forEach(([x, y]) => nav.add(x, y))),
+      addTask: (name, params, start) => taskEditor.addTask(name, params, start),
+      connected: () => this.connected(),
+      check: (name, params) => taskCheck(wasm, name, params),
+      say: (text, error) => taskEditor.say(text, error),
+    }).root);
     this.settingsEditor = new SettingsEditor(this.doc, store);
     this.root.replaceChildren(this.taskEditor.root, this.settingsEditor.root);
   }

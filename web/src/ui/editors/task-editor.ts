@@ -189,7 +189,7 @@ export class TaskEditor {
     );
   }
 
-  private say(text: string, error: boolean): void {
+  say(text: string, error: boolean): void {
     this.status.textContent = text;
     this.status.dataset.error = String(error);
   }

@@ -76,10 +76,21 @@ async function decode(name: string, blob: Blob, mm_per_px: number, start: Pose |
   image.height = height;
   const ctx = image.getContext('2d', { willReadFrequently: true })!;
   ctx.drawImage(bitmap, 0, 0);
-  const pixels = ctx.getImageData(0, 0, width, height);
-  const rgba = new Uint8Array(pixels.data.slice().buffer);
+  const rgba = new Uint8Array(ctx.getImageData(0, 0, width, height).data.slice().buffer);
+  return planFromRgba(name, rgba, width, height, mm_per_px, start);
+}
+
+/** A floor plan from RGBA in the map convention (alpha 255 = wall): the Physical layer's image and a
+ *  start on open floor (the widest spot) unless one is given. Throws naming a plan the robot cannot use. */
+export function planFromRgba(name: string, rgba: Uint8Array, width: number, height: number, mm_per_px: number, start: Pose | null): FloorPlan {
+  const image = h('canvas');
+  image.width = width;
+  image.height = height;
+  const ctx = image.getContext('2d', { willReadFrequently: true })!;
+  const pixels = ctx.createImageData(width, height);
   // The Physical layer shows walls (alpha 255) light on the dark floor; open floor stays transparent.
   const d = pixels.data;
+  d.set(rgba);
   for (let i = 0; i < d.length; i += 4) {
     const wall = d[i + 3] === 255;
     d[i] = d[i + 1] = d[i + 2] = wall ? 200 : 0;

@@ -27,6 +27,8 @@ import { checkPngBlob, MAP_LIMITS } from './map-limits';
 import { FULL_MODE_WARNING, safetiesOff, warnOf } from './safety-settings';
 import { describeSession, idbStore, loadSession, SAVED_LOG_LINES, SAVE_INTERVAL_MS, SessionSaver, type SavedMap, type SavedMaps, type SavedSession, type SavedTask } from './saved-session';
 import type { Pose } from '../../core/types';
+import { FloorPlanImport } from './map-files/import-control';
+import { MapExport } from './map-files/export-control';
 
 const DEFAULT_ROOM_MM = 10_000;
 /** The page's own setting (not the Core's): the emulator's starting charge, kept across reloads. */
@@ -89,6 +91,18 @@ class InterfacePage {
   /** Up while any safety is off (safety-settings.ts), naming each. */
   private readonly safetyOffBanner = h('div', { class: 'banner safety-off', role: 'alert', id: 'safety-off-banner', hidden: '' });
   private readonly ownStatus = h('div', { class: 'status', id: 'own-map-status', role: 'status' });
+  /** Floor plans from files (map_server YAML + image, or PNG) and the maps' export (map-files/). */
+  private readonly planImport = new FloorPlanImport({
+    pngScale: () => Number(this.ownScale.value),
+    log: (level, message) => this.log(level, message),
+    currentMapName: () => this.session.plan?.name ?? this.mapSel.value,
+    imported: () => (this.ownFile.value = ''),
+  });
+  private readonly mapExport = new MapExport({
+    mapsBlob: async () => (await this.session.refreshMaps(), this.session.maps?.blob ?? null),
+    heatColors: () => ({ open: String(this.editors.store?.value('heat_map.open_area_color') ?? '#00c000'), collision: String(this.editors.store?.value('heat_map.collision_area_color') ?? '#e00000') }),
+    log: (level, message) => this.log(level, message),
+  });
   private readonly restoreOffer = h('div', { class: 'restore-offer', id: 'restore-offer', role: 'alertdialog', hidden: '' });
   /** The session saved to IndexedDB as it goes (saved-session.ts); null without IndexedDB. */
   private saver: SessionSaver | null = null;
@@ -208,7 +222,7 @@ class InterfacePage {
         this.updateSafetyBanner();
       });
     });
-    this.ownFile.addEventListener('change', () => void this.checkOwnFile());
+    this.ownFile.addEventListener('change', () => (this.planImport.clear(), void this.checkOwnFile()));
     this.loadStartCharge();
     const saveCharge = (): void => this.saveStartCharge();
     this.chargeInput.addEventListener('change', saveCharge);
@@ -233,6 +247,7 @@ class InterfacePage {
       h('div', { class: 'row' }, labelled('Own PNG ', this.ownFile)),
       this.ownStatus,
       h('div', { class: 'row' }, labelled('Scale ', this.ownScale), 'mm/px'),
+      this.planImport.root,
       h('div', { class: 'row' }, labelled('', this.noiseBox), 'odometry noise', labelled(', seed ', this.seedInput)),
       h('div', { class: 'row', title: `The emulated battery's charge when the emulator starts: 0–${PACK_CAPACITY_MAH} mAh, or 0–100 % of the ${PACK_CAPACITY_MAH} mAh pack` },
         labelled('Battery at start ', this.chargeInput), this.chargeUnit),
@@ -276,7 +291,7 @@ class InterfacePage {
       block,
       this.readout,
     );
-    const side = h('div', { class: 'side' }, h('h2', { style: 'margin:0 0 6px;font-size:16px' }, 'emss Interface'), this.restoreOffer, connection, controller, this.battery.root,
+    const side = h('div', { class: 'side' }, h('h2', { style: 'margin:0 0 6px;font-size:16px' }, 'emss Interface'), this.restoreOffer, connection, controller, this.battery.root, this.mapExport.root,
       h('div', { class: 'row' }, btn('Add viewport', () => this.addViewport(), { id: 'add-viewport' })), this.editors.root);
     const tabs = h('div', { class: 'tabs', role: 'tablist' });
     const panels = { history: this.history.root, serial: this.serialPanel.root, sensors: this.sensors.root };
@@ -293,6 +308,8 @@ class InterfacePage {
     this.panelBox.append(tabs, this.history.root, this.serialPanel.root, this.sensors.root);
     const shell = h('div', { class: 'emss-if' }, side, this.views, this.panelBox);
     this.root.append(shell);
+    this.planImport.acceptDrops(this.views);
+    this.mapExport.contextMenuOn(this.views);
     this.showTransportOptions();
     this.showControllerPanels();
     this.setConnected(false);
@@ -560,7 +577,11 @@ class InterfacePage {
     let plan: FloorPlan;
     let map: SavedMap;
     const own = this.ownFile.files?.[0];
-    if (own) {
+    const imported = this.planImport.pending;
+    if (imported) {
+      plan = imported.plan;
+      map = { kind: 'own', name: imported.plan.name, mm_per_px: plan.mm_per_px, png: imported.png };
+    } else if (own) {
       plan = await loadOwn(own, Number(this.ownScale.value), null);
       map = { kind: 'own', name: own.name, mm_per_px: plan.mm_per_px, png: new Uint8Array(await own.arrayBuffer()) };
     } else {
