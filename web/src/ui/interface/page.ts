@@ -27,8 +27,8 @@ import { checkPngBlob, MAP_LIMITS } from './map-limits';
 import { FULL_MODE_WARNING, safetiesOff, warnOf } from './safety-settings';
 import { describeSession, idbStore, loadSession, SAVED_LOG_LINES, SAVE_INTERVAL_MS, SessionSaver, type SavedMap, type SavedMaps, type SavedSession, type SavedTask } from './saved-session';
 import type { Pose } from '../../core/types';
-import { FloorPlanImport } from './map-files/import-control';
-import { MapExport } from './map-files/export-control';
+import { FloorPlanImport } from './map-import-control';
+import { MapExport } from './map-export';
 
 const DEFAULT_ROOM_MM = 10_000;
 /** The page's own setting (not the Core's): the emulator's starting charge, kept across reloads. */
@@ -91,7 +91,7 @@ class InterfacePage {
   /** Up while any safety is off (safety-settings.ts), naming each. */
   private readonly safetyOffBanner = h('div', { class: 'banner safety-off', role: 'alert', id: 'safety-off-banner', hidden: '' });
   private readonly ownStatus = h('div', { class: 'status', id: 'own-map-status', role: 'status' });
-  /** Floor plans from files (map_server YAML + image, or PNG) and the maps' export (map-files/). */
+  /** Floor plans from files (map_server YAML + image, or PNG) and the maps' export (map-import*.ts, map-export.ts). */
   private readonly planImport = new FloorPlanImport({
     pngScale: () => Number(this.ownScale.value),
     log: (level, message) => this.log(level, message),

@@ -1,9 +1,9 @@
 // The page's floor-plan import: a file picker (several files: the map_server .yaml and its image) and
 // drag-and-drop onto the viewports. A plan read without error waits for the next emulator Connect;
 // an error is shown beside the picker and in the log, and the map in use stays.
-import { loadCore } from '../../../core/load';
-import { h, labelled } from '../../dom';
-import { importFloorPlan, type ImportedPlan } from './import';
+import { loadCore } from '../../core/load';
+import { h, labelled } from '../dom';
+import { importFloorPlan, type ImportedPlan } from './map-import';
 
 export interface ImportHost {
   /** The scale for a lone PNG (the page's own-map scale field), mm/px. */

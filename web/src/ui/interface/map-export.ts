@@ -2,10 +2,10 @@
 // (two downloads, the YAML naming the PGM) or as a greyscale PNG, the heat map as an RGBA PNG. The
 // buttons sit in a "Maps" box; the same actions open from a right click on any viewport (the robot
 // map's context). The maps come from the core worker (its maps blob), made into files by the core.
-import { loadCore } from '../../../core/load';
-import { heatMapPng, robotMapFiles, robotMapPng } from '../../../core/map-files';
-import { btn, h } from '../../dom';
-import { download, fileStem } from '../../download';
+import { loadCore } from '../../core/load';
+import { heatMapPng, robotMapFiles, robotMapPng } from '../../core/map-files';
+import { btn, h } from '../dom';
+import { download, fileStem } from '../download';
 
 export interface ExportHost {
   /** The Core's maps blob as fresh as the worker can give it, or null when no Core has run. */

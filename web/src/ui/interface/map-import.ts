@@ -1,10 +1,10 @@
 // Floor plans from files: a ROS map_server YAML with its image (PGM or PNG; read by the core's
 // codec as map_server reads it), or a lone PNG in the project's convention (alpha 255 = wall) at the
 // scale the page gives. The answer is the FloorPlan the emulator runs on.
-import type { Wasm } from '../../../core/load';
-import { floorPlanFromFiles } from '../../../core/map-files';
-import { checkScale, MAP_LIMITS } from '../map-limits';
-import { loadOwn, planFromRgba, type FloorPlan } from '../maps';
+import type { Wasm } from '../../core/load';
+import { floorPlanFromFiles } from '../../core/map-files';
+import { checkScale, MAP_LIMITS } from './map-limits';
+import { loadOwn, planFromRgba, type FloorPlan } from './maps';
 
 /** A floor plan from files and, for the saved session, its PNG in the map convention. */
 export interface ImportedPlan {
