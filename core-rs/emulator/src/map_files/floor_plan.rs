@@ -84,7 +84,10 @@ pub fn from_meta_and_image(meta: &MapMeta, bytes: &[u8]) -> Result<FloorPlan, Ma
 /// Each pixel's (brightness 0…1, opacity 0…1) as map_server computes them: the mean of R, G, B, and
 /// in trinary mode the opacity averaged in as a fourth channel (nav2's map_io does so "to preserve
 /// existing behaviour"); in scale mode the opacity stays apart.
-fn png_shades(bytes: &[u8], mode: MapMode) -> Result<(u32, u32, Vec<(f64, f64)>), MapFileError> {
+/// Width, height and each pixel's (brightness, opacity), row-major from the top-left.
+type Shades = (u32, u32, Vec<(f64, f64)>);
+
+fn png_shades(bytes: &[u8], mode: MapMode) -> Result<Shades, MapFileError> {
     png_header_size(bytes)?;
     let mut decoder = png::Decoder::new_with_limits(Cursor::new(bytes), png::Limits { bytes: (MAX_PIXELS as usize) * 4 + (1 << 20) });
     decoder.set_transformations(png::Transformations::normalize_to_color8());
