@@ -122,7 +122,7 @@ describe('map files', () => {
     expect(app.errors).toEqual([]);
   });
 
-  it('refuses a YAML whose image is missing, naming it, and keeps the map', async () => {
+  it('refuses a YAML whose image is missing, naming it; the pair dropped onto the viewports is taken', async () => {
     app = await openApp('#/interface?autoconnect=0');
     const { page } = app;
     const files = lRoomFiles();
@@ -132,6 +132,21 @@ describe('map files', () => {
     expect(msg).toContain('l_room.yaml: the map YAML names the image "l_room.pgm", which is not among the files given (none)');
     expect(msg).toContain('The map stays');
     expect(await page.evaluate(() => (window as any).__emss.history() as string)).toContain('which is not among the files given');
+    // The same files dropped onto the viewports, YAML and image together, are taken.
+    const yaml = readFileSync(files.yaml, 'latin1');
+    const pgm = [...readFileSync(files.pgm)];
+    const dt = await page.evaluateHandle(([y, p]) => {
+      const t = new DataTransfer();
+      t.items.add(new File([y], 'l_room.yaml', { type: 'application/yaml' }));
+      t.items.add(new File([new Uint8Array(p)], 'l_room.pgm'));
+      return t;
+    }, [yaml, pgm] as [string, number[]]);
+    await page.dispatchEvent('.views', 'dragover', { dataTransfer: dt });
+    await page.dispatchEvent('.views', 'drop', { dataTransfer: dt });
+    await until(page, () => document.querySelector('#floor-plan-status')?.textContent?.includes('used at the next Connect'));
+    await page.click('#connect');
+    await until(page, () => (window as any).__emss?.link() === 'connected');
+    expect(await page.evaluate(() => (window as any).__emss.plan())).toBe('l_room');
     expect(app.errors).toEqual([]);
   });
 });
