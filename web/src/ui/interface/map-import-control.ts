@@ -23,7 +23,12 @@ export class FloorPlanImport {
   pending: ImportedPlan | null = null;
 
   constructor(private readonly host: ImportHost) {
-    this.input.addEventListener('change', () => void this.read([...(this.input.files ?? [])]));
+    this.input.addEventListener('change', () => {
+      const files = [...(this.input.files ?? [])];
+      // An emptied picker gives the map choice back to the Map list (or the own PNG).
+      if (files.length) void this.read(files);
+      else this.clear();
+    });
   }
 
   /** Lets `target` take dropped files (the viewports). */
