@@ -52,25 +52,14 @@ pub fn from_files(yaml_text: &str, files: &[(&str, &[u8])]) -> Result<FloorPlan,
 pub fn from_meta_and_image(meta: &MapMeta, bytes: &[u8]) -> Result<FloorPlan, MapFileError> {
     let (w, h, shades) = if pgm::looks_like_pgm(bytes) {
         let g = pgm::decode(bytes)?;
-        let shades = (0..g.height_px).flat_map(|r| (0..g.width_px).map(move |c| (r, c))).map(|(r, c)| (g.shade(c, r), 1.0)).collect::<Vec<_>>();
+        let shades = (0..g.height_px).flat_map(|r| (0..g.width_px).map(move |c| (r, c))).map(|(r, c)| g.shade(c, r)).collect::<Vec<_>>();
         (g.width_px, g.height_px, shades)
     } else if bytes.starts_with(&[0x89, b'P', b'N', b'G']) {
         png_shades(bytes, meta.mode)?
     } else {
         return Err(MapFileError::ImageFormat { image: meta.image.clone() });
     };
-    let cells: Vec<Occupancy> = shades
-        .iter()
-        .map(|&(shade, alpha)| {
-            // Scale mode: a translucent pixel is unknown (map_server's `alpha < 1.0` rule).
-            if meta.mode == MapMode::Scale && alpha < 1.0 {
-                let o = Occupancy::from_shade(shade, meta);
-                if o == Occupancy::Free || o == Occupancy::Occupied { o } else { Occupancy::Unknown }
-            } else {
-                Occupancy::from_shade(shade, meta)
-            }
-        })
-        .collect();
+    let cells: Vec<Occupancy> = shades.iter().map(|&shade| Occupancy::from_shade(shade, meta)).collect();
     let grid = OccupancyGrid { width_px: w, height_px: h, resolution_m: meta.resolution_m, origin: meta.origin, cells };
     let mut rgba = vec![0u8; grid.cells.len() * 4];
     for (i, c) in grid.cells.iter().enumerate() {
@@ -81,11 +70,11 @@ pub fn from_meta_and_image(meta: &MapMeta, bytes: &[u8]) -> Result<FloorPlan, Ma
     Ok(FloorPlan { width_px: w, height_px: h, mm_per_px: meta.resolution_m * 1000.0, rgba, grid })
 }
 
-/// Each pixel's (brightness 0…1, opacity 0…1) as map_server computes them: the mean of R, G, B, and
-/// in trinary mode the opacity averaged in as a fourth channel (nav2's map_io does so "to preserve
-/// existing behaviour"); in scale mode the opacity stays apart.
-/// Width, height and each pixel's (brightness, opacity), row-major from the top-left.
-type Shades = (u32, u32, Vec<(f64, f64)>);
+/// Each pixel's brightness 0…1 as map_server computes it: the mean of R, G, B, and in trinary mode the
+/// opacity averaged in as a fourth channel (nav2's map_io does so "to preserve existing behaviour").
+/// In scale mode the opacity only makes a pixel between the thresholds unknown, which it is here anyway.
+/// Width, height and each pixel's brightness, row-major from the top-left.
+type Shades = (u32, u32, Vec<f64>);
 
 fn png_shades(bytes: &[u8], mode: MapMode) -> Result<Shades, MapFileError> {
     png_header_size(bytes)?;
@@ -98,15 +87,14 @@ fn png_shades(bytes: &[u8], mode: MapMode) -> Result<Shades, MapFileError> {
     let mut buf = vec![0u8; size];
     let info = reader.next_frame(&mut buf).map_err(|e| MapError::NotPng(e.to_string()))?;
     buf.truncate(info.buffer_size());
-    let px = |r: f64, g: f64, b: f64, a: Option<f64>| -> (f64, f64) {
+    let px = |r: f64, g: f64, b: f64, a: Option<f64>| -> f64 {
         match (a, mode) {
-            (Some(a), MapMode::Trinary) => ((r + g + b + a) / 4.0 / 255.0, a / 255.0),
-            (Some(a), MapMode::Scale) => ((r + g + b) / 3.0 / 255.0, a / 255.0),
-            (None, _) => ((r + g + b) / 3.0 / 255.0, 1.0),
+            (Some(a), MapMode::Trinary) => (r + g + b + a) / 4.0 / 255.0,
+            _ => (r + g + b) / 3.0 / 255.0,
         }
     };
     let f = f64::from;
-    let shades: Vec<(f64, f64)> = match info.color_type {
+    let shades: Vec<f64> = match info.color_type {
         png::ColorType::Grayscale => buf.iter().map(|&g| px(f(g), f(g), f(g), None)).collect(),
         png::ColorType::GrayscaleAlpha => buf.chunks_exact(2).map(|p| px(f(p[0]), f(p[0]), f(p[0]), Some(f(p[1])))).collect(),
         png::ColorType::Rgb => buf.chunks_exact(3).map(|p| px(f(p[0]), f(p[1]), f(p[2]), None)).collect(),

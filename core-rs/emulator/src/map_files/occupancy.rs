@@ -4,7 +4,7 @@
 
 use emss_engine::maps::exploration::{Cell, ExplorationMap};
 
-use super::meta::{MapMeta, MapMode};
+use super::meta::MapMeta;
 
 /// One cell as map_server's trinary mode has it.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -30,8 +30,8 @@ impl Occupancy {
 
     /// map_server's trinary rule for a pixel of brightness `shade` (0 black … 1 white) and opacity
     /// `alpha` (1 = opaque): occ = 1 − shade (shade if `negate`); occupied if occ > occupied_thresh,
-    /// free if occ < free_thresh, else unknown. In scale mode an opaque pixel between the thresholds
-    /// is a probability, which a binary floor plan cannot hold: unknown too.
+    /// free if occ < free_thresh, else unknown (in scale mode map_server keeps a probability there,
+    /// which a binary floor plan cannot hold: unknown too).
     pub fn from_shade(shade: f64, meta: &MapMeta) -> Occupancy {
         let occ = if meta.negate { shade } else { 1.0 - shade };
         if occ > meta.occupied_thresh {
@@ -39,9 +39,7 @@ impl Occupancy {
         } else if occ < meta.free_thresh {
             Occupancy::Free
         } else {
-            match meta.mode {
-                MapMode::Trinary | MapMode::Scale => Occupancy::Unknown,
-            }
+            Occupancy::Unknown
         }
     }
 }

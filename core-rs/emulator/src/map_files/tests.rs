@@ -100,6 +100,10 @@ fn a_p2_pgm_a_negated_map_and_an_rgba_png_read_as_map_server_reads_them() {
     let plan = from_files(&yaml.replace("a.pgm", "a.png"), &[("a.png", &png)]).unwrap();
     // Opaque black: (0+0+0+255)/4 → occ 0.75 occupied; opaque white free; transparent white (765/4)/255 → occ 0.25 unknown.
     assert_eq!(plan.grid.cells, vec![Occupancy::Occupied, Occupancy::Free, Occupancy::Unknown]);
+    // In scale mode the opacity stays out of the mean: transparent white is white, free.
+    let scale = format!("{}mode: scale\n", yaml.replace("a.pgm", "a.png"));
+    let plan = from_files(&scale, &[("a.png", &png)]).unwrap();
+    assert_eq!(plan.grid.cells, vec![Occupancy::Occupied, Occupancy::Free, Occupancy::Free]);
 }
 
 #[test]
