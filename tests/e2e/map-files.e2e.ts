@@ -7,6 +7,7 @@ import { mkdtempSync, readFileSync, writeFileSync } from 'node:fs';
 import { tmpdir } from 'node:os';
 import { join } from 'node:path';
 import type { Download } from 'playwright-core';
+import { decode as decodePng } from 'fast-png';
 import { afterEach, describe, expect, it } from 'vitest';
 import { openApp, type AppPage } from './support/browser';
 import { coreTime, robotStopped, until, WAIT_MS } from './support/wait';
@@ -112,6 +113,13 @@ describe('map files', () => {
     console.log(`robot map ${w}×${h} px at ${res_mm} mm: ${occupied} occupied, ${near} within a cell of the L's walls`);
     expect(occupied).toBeGreaterThan(5);
     expect(near / occupied).toBeGreaterThanOrEqual(0.9);
+
+    // The robot map as PNG from the Maps box: greyscale, the PGM's shades pixel for pixel.
+    const pngDl = page.waitForEvent('download');
+    await page.click('#export-robot-map-png');
+    const grey = decodePng(await bytesOf(await pngDl));
+    expect([grey.width, grey.height, grey.channels]).toEqual([w, h, 1]);
+    expect(Buffer.from(grey.data as Uint8Array).equals(Buffer.from(px))).toBe(true);
 
     // The heat map from the Maps box: a PNG.
     const heat = page.waitForEvent('download');

@@ -9,6 +9,7 @@ import type { Wasm } from '../../web/src/core/load';
 import { floorPlanFromFiles, heatMapPng, robotMapFiles, robotMapPng } from '../../web/src/core/map-files';
 import { taskCheck } from '../../web/src/core/tasks';
 import { coreFrom, emulatorFrom } from '../../web/src/core/robot';
+import { decode as decodePng, encode as encodePng } from 'fast-png';
 import { parseTaskFile, taskFileText, TaskFileError } from '../../web/src/ui/editors/task-file';
 
 let wasm: Wasm;
@@ -43,8 +44,8 @@ function pgmPixels(pgm: Uint8Array): { w: number; h: number; px: Uint8Array } {
 }
 
 describe('map files through the core', () => {
-  it('reads a map_server PGM + YAML floor plan with its image found by name, in the image frame', () => {
-    const plan = floorPlanFromFiles(wasm, YAML, [{ name: 'notes.txt', bytes: enc.encode('x') }, { name: 'l.pgm', bytes: lPgm() }]);
+  it('reads a map_server PGM + YAML floor plan with its image found by name, in the image frame', async () => {
+    const plan = await floorPlanFromFiles(wasm, YAML, [{ name: 'notes.txt', bytes: enc.encode('x') }, { name: 'l.pgm', bytes: lPgm() }]);
     expect([plan.width_px, plan.height_px, plan.mm_per_px]).toEqual([6, 4, 50]);
     expect(plan.origin).toEqual([-2, 1, 0]);
     expect(wallAt(plan, 1, 0)).toBe(true); // the L's top
@@ -52,21 +53,31 @@ describe('map files through the core', () => {
     expect(wallAt(plan, 0, 3)).toBe(false);
     expect(wallAt(plan, 5, 0)).toBe(true); // unknown is wall for the emulator
     expect(wallAt(plan, 3, 1)).toBe(false);
-    expect(Array.from(plan.png.subarray(1, 4))).toEqual([80, 78, 71]); // "PNG"
   });
 
-  it('refuses bad files naming the value and what is allowed', () => {
+  it("reads a PNG the YAML names with map_server's channel rules (alpha averaged in, in trinary mode)", async () => {
+    const rgba = new Uint8Array([0, 0, 0, 255, 255, 255, 255, 255, 255, 255, 255, 0]);
+    const yaml = YAML.replace('l.pgm', 'a.png');
+    const withAlpha = await floorPlanFromFiles(wasm, yaml, [{ name: 'a.png', bytes: encodePng({ width: 3, height: 1, data: rgba, channels: 4, depth: 8 }) }]);
+    // Opaque black occupied, opaque white free, transparent white (765 + 0) / 4 → occ 0.25: unknown = wall.
+    expect([0, 1, 2].map((c) => wallAt(withAlpha, c, 0))).toEqual([true, false, true]);
+    const grey = await floorPlanFromFiles(wasm, yaml, [{ name: 'a.png', bytes: encodePng({ width: 3, height: 1, data: new Uint8Array([0, 254, 205]), channels: 1, depth: 8 }) }]);
+    expect([0, 1, 2].map((c) => wallAt(grey, c, 0))).toEqual([true, false, true]);
+    await expect(floorPlanFromFiles(wasm, yaml, [{ name: 'a.png', bytes: new Uint8Array([0x89, 0x50, 0x4e, 0x47, 1, 2]) }])).rejects.toThrow('a.png is not a readable PNG');
+  });
+
+  it('refuses bad files naming the value and what is allowed', async () => {
     const f = [{ name: 'l.pgm', bytes: lPgm() }];
-    expect(() => floorPlanFromFiles(wasm, YAML, [])).toThrow('the map YAML names the image "l.pgm", which is not among the files given (none)');
-    expect(() => floorPlanFromFiles(wasm, YAML.replace('0.05', '-1'), f)).toThrow('`resolution` is -1; allowed: metres per pixel in 0.0001…1');
-    expect(() => floorPlanFromFiles(wasm, YAML.replace('free_thresh: 0.196', 'free_thresh: 0.9'), f)).toThrow('`occupied_thresh` is 0.65; allowed: a number above free_thresh (0.9)');
-    expect(() => floorPlanFromFiles(wasm, YAML, [{ name: 'l.pgm', bytes: lPgm().subarray(0, 20) }])).toThrow('the PGM is truncated: its header promises 24 samples, the file holds 9');
-    expect(() => floorPlanFromFiles(wasm, YAML, [{ name: 'l.pgm', bytes: enc.encode('P5 40000 40000 255 ') }])).toThrow(/too large; allowed up to 16384 px a side/);
-    expect(() => floorPlanFromFiles(wasm, '{{{', f)).toThrow(/the map YAML cannot be read/);
-    expect(() => robotMapPng(wasm, new Uint8Array([1, 2, 3]))).toThrow(/blob/i);
+    await expect(floorPlanFromFiles(wasm, YAML, [])).rejects.toThrow('the map YAML names the image "l.pgm", which is not among the files given (none)');
+    await expect(floorPlanFromFiles(wasm, YAML.replace('0.05', '-1'), f)).rejects.toThrow('`resolution` is -1; allowed: metres per pixel in 0.0001…1');
+    await expect(floorPlanFromFiles(wasm, YAML.replace('free_thresh: 0.196', 'free_thresh: 0.9'), f)).rejects.toThrow('`occupied_thresh` is 0.65; allowed: a number above free_thresh (0.9)');
+    await expect(floorPlanFromFiles(wasm, YAML, [{ name: 'l.pgm', bytes: lPgm().subarray(0, 20) }])).rejects.toThrow('the PGM is truncated: its header promises 24 samples, the file holds 9');
+    await expect(floorPlanFromFiles(wasm, YAML, [{ name: 'l.pgm', bytes: enc.encode('P5 40000 40000 255 ') }])).rejects.toThrow(/too large; allowed up to 16384 px a side/);
+    await expect(floorPlanFromFiles(wasm, '{{{', f)).rejects.toThrow(/the map YAML cannot be read/);
+    await expect(robotMapPng(wasm, new Uint8Array([1, 2, 3]))).rejects.toThrow(/blob/i);
   });
 
-  it('exports the robot map of a real Core driven against the real Emulator, walls where the room has them', () => {
+  it('exports the robot map of a real Core driven against the real Emulator, walls where the room has them', async () => {
     // A 1.6 m × 1.2 m room at 20 mm/px with 100 mm walls; the robot turns on the spot in the middle.
     const W = 80, H = 60, S = 20;
     const rgba = new Uint8Array(W * H * 4);
@@ -105,9 +116,18 @@ describe('map files through the core', () => {
     expect(occupied).toBeGreaterThan(20);
     expect(near / occupied).toBeGreaterThanOrEqual(0.95);
     // The PNG carries the same shades; the heat map PNG is a PNG.
-    expect(Array.from(robotMapPng(wasm, blob).subarray(1, 4))).toEqual([80, 78, 71]);
-    expect(Array.from(heatMapPng(wasm, blob, '#00c000', '#e00000').subarray(1, 4))).toEqual([80, 78, 71]);
-    expect(() => heatMapPng(wasm, blob, 'green', '#e00000')).toThrow('colour "green" is not #rrggbb');
+    // The greyscale PNG holds the PGM's shades pixel for pixel, and reads back through a YAML naming it.
+    const png = await robotMapPng(wasm, blob);
+    const dec = decodePng(png);
+    expect([dec.width, dec.height, dec.channels, dec.depth]).toEqual([w, h, 1, 8]);
+    expect(Array.from(dec.data as Uint8Array)).toEqual(Array.from(px));
+    const viaPng = await floorPlanFromFiles(wasm, files.yaml.replace('robot.pgm', 'robot.png'), [{ name: 'robot.png', bytes: png }]);
+    const viaPgm = await floorPlanFromFiles(wasm, files.yaml, [{ name: 'robot.pgm', bytes: files.pgm }]);
+    expect(Array.from(viaPng.rgba)).toEqual(Array.from(viaPgm.rgba));
+    const heat = decodePng(await heatMapPng(wasm, blob, '#00c000', '#e00000'));
+    expect(heat.channels).toBe(4);
+    expect((heat.data as Uint8Array).some((v, i) => i % 4 === 3 && v > 0)).toBe(true); // heat painted where it drove
+    await expect(heatMapPng(wasm, blob, 'green', '#e00000')).rejects.toThrow('colour "green" is not #rrggbb');
     core.free();
     emu.free();
   });

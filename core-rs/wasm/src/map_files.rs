@@ -1,10 +1,12 @@
 //! WASM bindings of the map files (`emss_emulator::map_files`): the robot map and the heat map out of
-//! a maps blob (`Core.export_maps`) as map_server PGM + YAML and PNG, and a floor plan out of a
-//! map_server YAML and its image. Free functions: the page calls them, not the core worker.
+//! a maps blob (`Core.export_maps`) as map_server PGM + YAML and as pixels, and a floor plan out of a
+//! map_server YAML (parsed by the page, checked here) and its image (a PGM, or PNG pixels the page
+//! decoded). No PNG codec and no YAML parser here: the page has both (fast-png, js-yaml), and the
+//! module stays within its size budget. Free functions: the page calls them, not the core worker.
 
 use wasm_bindgen::prelude::*;
 
-use emss_emulator::map_files::{export, floor_plan};
+use emss_emulator::map_files::{export, floor_plan, MapMeta, OccupancyGrid};
 use emss_engine::maps::read_blob;
 
 fn js<E: std::fmt::Display>(e: E) -> JsError {
@@ -13,6 +15,35 @@ fn js<E: std::fmt::Display>(e: E) -> JsError {
 
 fn exploration(blob: &[u8]) -> Result<emss_engine::maps::exploration::ExplorationMap, JsError> {
     read_blob(blob).map(|(_, e)| e).map_err(js)
+}
+
+/// An image as 8-bit pixels, `channels` a pixel, row-major from the top-left.
+#[wasm_bindgen]
+pub struct Pixels {
+    width_px: u32,
+    height_px: u32,
+    channels: u8,
+    data: Vec<u8>,
+}
+
+#[wasm_bindgen]
+impl Pixels {
+    #[wasm_bindgen(getter)]
+    pub fn width_px(&self) -> u32 {
+        self.width_px
+    }
+    #[wasm_bindgen(getter)]
+    pub fn height_px(&self) -> u32 {
+        self.height_px
+    }
+    #[wasm_bindgen(getter)]
+    pub fn channels(&self) -> u8 {
+        self.channels
+    }
+    /// The pixel bytes (a copy).
+    pub fn data(&self) -> Vec<u8> {
+        self.data.clone()
+    }
 }
 
 /// The robot map of `blob` as a binary PGM (0 occupied, 254 free, 205 unknown).
@@ -27,10 +58,11 @@ pub fn robot_map_yaml(blob: &[u8], image_name: &str) -> Result<String, JsError> 
     Ok(export::robot_map_yaml(&exploration(blob)?, image_name))
 }
 
-/// The robot map of `blob` as a greyscale PNG of the same shades as the PGM.
+/// The robot map of `blob` as greyscale pixels of the PGM's shades (for a greyscale PNG).
 #[wasm_bindgen]
-pub fn robot_map_png(blob: &[u8]) -> Result<Vec<u8>, JsError> {
-    export::robot_map_png(&exploration(blob)?).map_err(js)
+pub fn robot_map_grey(blob: &[u8]) -> Result<Pixels, JsError> {
+    let g = OccupancyGrid::from_exploration(&exploration(blob)?);
+    Ok(Pixels { width_px: g.width_px, height_px: g.height_px, channels: 1, data: g.shades() })
 }
 
 fn rgb(hex: &str) -> Result<[u8; 3], JsError> {
@@ -41,15 +73,26 @@ fn rgb(hex: &str) -> Result<[u8; 3], JsError> {
     Ok([(v >> 16) as u8, (v >> 8) as u8, v as u8])
 }
 
-/// The heat map of `blob` as an RGBA PNG, open heat in `open_hex`, collisions in `collision_hex`.
+/// The heat map of `blob` as RGBA pixels, open heat in `open_hex`, collisions in `collision_hex`.
 #[wasm_bindgen]
-pub fn heat_map_png(blob: &[u8], open_hex: &str, collision_hex: &str) -> Result<Vec<u8>, JsError> {
+pub fn heat_map_rgba(blob: &[u8], open_hex: &str, collision_hex: &str) -> Result<Pixels, JsError> {
     let (heat, _) = read_blob(blob).map_err(js)?;
-    export::heat_map_png(&heat, rgb(open_hex)?, rgb(collision_hex)?).map(|(png, _)| png).map_err(js)
+    let (w, h, rgba, _) = export::heat_map_rgba(&heat, rgb(open_hex)?, rgb(collision_hex)?).map_err(js)?;
+    Ok(Pixels { width_px: w, height_px: h, channels: 4, data: rgba })
 }
 
-/// A floor plan read from a map_server YAML and the files given with it: `names[i]` is the file whose
-/// bytes are `bytes[offsets[i] .. offsets[i + 1]]` (`offsets` has one entry more than `names`).
+fn meta(meta_json: &str) -> Result<MapMeta, JsError> {
+    let v: serde_json::Value = serde_json::from_str(meta_json).map_err(|e| js(format!("the map YAML cannot be read: {e}")))?;
+    MapMeta::from_json(&v).map_err(js)
+}
+
+/// The image a map_server YAML (given as the JSON of its document) names, once every field checks.
+#[wasm_bindgen]
+pub fn map_yaml_image(meta_json: &str) -> Result<String, JsError> {
+    Ok(meta(meta_json)?.image)
+}
+
+/// A floor plan read as map_server reads it, in the emulator's convention.
 #[wasm_bindgen]
 pub struct FloorPlan {
     inner: floor_plan::FloorPlan,
@@ -73,22 +116,21 @@ impl FloorPlan {
     pub fn rgba(&self) -> Vec<u8> {
         self.inner.rgba.clone()
     }
-    /// The floor plan as an RGBA PNG in the emulator's convention (what the saved session keeps).
-    pub fn png(&self) -> Result<Vec<u8>, JsError> {
-        emss_emulator::physical::encode_png_rgba(self.inner.width_px, self.inner.height_px, &self.inner.rgba).map_err(js)
-    }
     /// The YAML's origin [x m, y m, yaw rad] of the lower-left pixel (y up).
     pub fn origin(&self) -> Vec<f64> {
         self.inner.grid.origin.to_vec()
     }
 }
 
+/// The floor plan of a map_server YAML (its document as JSON) and its PGM image's bytes.
 #[wasm_bindgen]
-pub fn floor_plan_from_files(yaml_text: &str, names: Vec<String>, bytes: &[u8], offsets: &[u32]) -> Result<FloorPlan, JsError> {
-    if offsets.len() != names.len() + 1 || offsets.windows(2).any(|w| w[0] > w[1]) || offsets.last().is_some_and(|&e| e as usize > bytes.len()) {
-        return Err(JsError::new("floor_plan_from_files: offsets must rise from 0 to the byte count, one more than names"));
-    }
-    let files: Vec<(&str, &[u8])> =
-        names.iter().enumerate().map(|(i, n)| (n.as_str(), &bytes[offsets[i] as usize..offsets[i + 1] as usize])).collect();
-    floor_plan::from_files(yaml_text, &files).map(|inner| FloorPlan { inner }).map_err(js)
+pub fn floor_plan_from_pgm(meta_json: &str, pgm: &[u8]) -> Result<FloorPlan, JsError> {
+    floor_plan::from_meta_and_pgm(&meta(meta_json)?, pgm).map(|inner| FloorPlan { inner }).map_err(js)
+}
+
+/// The floor plan of a map_server YAML (its document as JSON) and its PNG image decoded by the page
+/// into 8-bit pixels of `channels` (1 grey, 2 grey + alpha, 3 RGB, 4 RGBA).
+#[wasm_bindgen]
+pub fn floor_plan_from_pixels(meta_json: &str, width_px: u32, height_px: u32, channels: u8, data: &[u8]) -> Result<FloorPlan, JsError> {
+    floor_plan::from_meta_and_pixels(&meta(meta_json)?, width_px, height_px, channels, data).map(|inner| FloorPlan { inner }).map_err(js)
 }

@@ -42,12 +42,12 @@ pub fn encode_png_grey(width_px: u32, height_px: u32, shades: &[u8]) -> Result<V
 }
 
 /// The heat map over its painted tiles as RGBA (open heat in `open_rgb`, collisions over it, alpha =
-/// heat), one pixel per cell, top-left = the top-left painted tile; also the top-left cell (col, row).
-/// A map with nothing painted is one transparent pixel.
-pub fn heat_map_png(heat: &HeatMap, open_rgb: [u8; 3], collision_rgb: [u8; 3]) -> Result<(Vec<u8>, (i64, i64)), MapFileError> {
+/// heat), one pixel per cell, top-left = the top-left painted tile: (width, height, rgba, top-left
+/// cell (col, row)). A map with nothing painted is one transparent pixel.
+pub fn heat_map_rgba(heat: &HeatMap, open_rgb: [u8; 3], collision_rgb: [u8; 3]) -> Result<(u32, u32, Vec<u8>, (i64, i64)), MapFileError> {
     let tiles = heat.tiles_since(0);
     if tiles.is_empty() {
-        return Ok((encode_png_rgba(1, 1, &[0, 0, 0, 0])?, (0, 0)));
+        return Ok((1, 1, vec![0, 0, 0, 0], (0, 0)));
     }
     let (tx0, ty0) = (tiles.iter().map(|t| t.tx).min().unwrap_or(0), tiles.iter().map(|t| t.ty).min().unwrap_or(0));
     let (tx1, ty1) = (tiles.iter().map(|t| t.tx).max().unwrap_or(0), tiles.iter().map(|t| t.ty).max().unwrap_or(0));
@@ -64,5 +64,11 @@ pub fn heat_map_png(heat: &HeatMap, open_rgb: [u8; 3], collision_rgb: [u8; 3]) -
             rgba[dst..dst + TILE_SIZE_CELLS * 4].copy_from_slice(&px[r * TILE_SIZE_CELLS * 4..(r + 1) * TILE_SIZE_CELLS * 4]);
         }
     }
-    Ok((encode_png_rgba(w as u32, h as u32, &rgba)?, (i64::from(tx0) * side, i64::from(ty0) * side)))
+    Ok((w as u32, h as u32, rgba, (i64::from(tx0) * side, i64::from(ty0) * side)))
+}
+
+/// `heat_map_rgba` as a PNG, and its top-left cell.
+pub fn heat_map_png(heat: &HeatMap, open_rgb: [u8; 3], collision_rgb: [u8; 3]) -> Result<(Vec<u8>, (i64, i64)), MapFileError> {
+    let (w, h, rgba, origin) = heat_map_rgba(heat, open_rgb, collision_rgb)?;
+    Ok((encode_png_rgba(w, h, &rgba)?, origin))
 }

@@ -48,17 +48,58 @@ pub fn from_files(yaml_text: &str, files: &[(&str, &[u8])]) -> Result<FloorPlan,
     from_meta_and_image(&meta, bytes)
 }
 
-/// The grid map_server would load from `meta` and the image's bytes, and the floor plan drawn from it.
+/// The grid map_server would load from `meta` and the image's bytes (PGM or PNG), and the floor plan.
 pub fn from_meta_and_image(meta: &MapMeta, bytes: &[u8]) -> Result<FloorPlan, MapFileError> {
-    let (w, h, shades) = if pgm::looks_like_pgm(bytes) {
-        let g = pgm::decode(bytes)?;
-        let shades = (0..g.height_px).flat_map(|r| (0..g.width_px).map(move |c| (r, c))).map(|(r, c)| g.shade(c, r)).collect::<Vec<_>>();
-        (g.width_px, g.height_px, shades)
+    if pgm::looks_like_pgm(bytes) {
+        from_meta_and_pgm(meta, bytes)
     } else if bytes.starts_with(&[0x89, b'P', b'N', b'G']) {
-        png_shades(bytes, meta.mode)?
+        let (w, h, channels, data) = decode_png8(bytes)?;
+        from_meta_and_pixels(meta, w, h, channels, &data)
     } else {
-        return Err(MapFileError::ImageFormat { image: meta.image.clone() });
+        Err(MapFileError::ImageFormat { image: meta.image.clone() })
+    }
+}
+
+/// The floor plan from a PGM image (P5 or P2; brightness = sample / maximum value).
+pub fn from_meta_and_pgm(meta: &MapMeta, bytes: &[u8]) -> Result<FloorPlan, MapFileError> {
+    let g = pgm::decode(bytes)?;
+    let shades = (0..g.height_px).flat_map(|r| (0..g.width_px).map(move |c| (r, c))).map(|(r, c)| g.shade(c, r)).collect::<Vec<_>>();
+    Ok(from_shades(meta, g.width_px, g.height_px, &shades))
+}
+
+/// The same from decoded 8-bit pixels, `channels` a pixel (1 grey, 2 grey + alpha, 3 RGB, 4 RGBA),
+/// row-major from the top-left: what the page hands over after decoding a PNG itself. Brightness as
+/// map_server computes it: the mean of R, G, B, and in trinary mode the opacity averaged in as a fourth
+/// channel (nav2's map_io does so "to preserve existing behaviour"); in scale mode the opacity only
+/// makes a pixel between the thresholds unknown, which it is here anyway.
+pub fn from_meta_and_pixels(meta: &MapMeta, width_px: u32, height_px: u32, channels: u8, data: &[u8]) -> Result<FloorPlan, MapFileError> {
+    check_size(width_px, height_px)?;
+    let n = (width_px as usize) * (height_px as usize);
+    if !(1..=4).contains(&channels) || data.len() != n * channels as usize {
+        return Err(MapError::NotPng(format!(
+            "{} bytes of pixels with {channels} channels do not make a {width_px}×{height_px} image (1–4 channels of 8 bits)",
+            data.len()
+        ))
+        .into());
+    }
+    let f = f64::from;
+    let trinary = meta.mode == MapMode::Trinary;
+    let mean = |r: u8, g: u8, b: u8, a: Option<u8>| -> f64 {
+        match a {
+            Some(a) if trinary => (f(r) + f(g) + f(b) + f(a)) / 4.0 / 255.0,
+            _ => (f(r) + f(g) + f(b)) / 3.0 / 255.0,
+        }
     };
+    let shades: Vec<f64> = match channels {
+        1 => data.iter().map(|&g| mean(g, g, g, None)).collect(),
+        2 => data.chunks_exact(2).map(|p| mean(p[0], p[0], p[0], Some(p[1]))).collect(),
+        3 => data.chunks_exact(3).map(|p| mean(p[0], p[1], p[2], None)).collect(),
+        _ => data.chunks_exact(4).map(|p| mean(p[0], p[1], p[2], Some(p[3]))).collect(),
+    };
+    Ok(from_shades(meta, width_px, height_px, &shades))
+}
+
+fn from_shades(meta: &MapMeta, w: u32, h: u32, shades: &[f64]) -> FloorPlan {
     let cells: Vec<Occupancy> = shades.iter().map(|&shade| Occupancy::from_shade(shade, meta)).collect();
     let grid = OccupancyGrid { width_px: w, height_px: h, resolution_m: meta.resolution_m, origin: meta.origin, cells };
     let mut rgba = vec![0u8; grid.cells.len() * 4];
@@ -67,16 +108,12 @@ pub fn from_meta_and_image(meta: &MapMeta, bytes: &[u8]) -> Result<FloorPlan, Ma
             rgba[i * 4 + 3] = 255;
         }
     }
-    Ok(FloorPlan { width_px: w, height_px: h, mm_per_px: meta.resolution_m * 1000.0, rgba, grid })
+    FloorPlan { width_px: w, height_px: h, mm_per_px: meta.resolution_m * 1000.0, rgba, grid }
 }
 
-/// Each pixel's brightness 0…1 as map_server computes it: the mean of R, G, B, and in trinary mode the
-/// opacity averaged in as a fourth channel (nav2's map_io does so "to preserve existing behaviour").
-/// In scale mode the opacity only makes a pixel between the thresholds unknown, which it is here anyway.
-/// Width, height and each pixel's brightness, row-major from the top-left.
-type Shades = (u32, u32, Vec<f64>);
-
-fn png_shades(bytes: &[u8], mode: MapMode) -> Result<Shades, MapFileError> {
+/// A PNG as 8-bit pixels: (width, height, channels, bytes); palettes and low bit depths expanded,
+/// 16-bit samples cut to 8, the size checked against the map-limits table before decoding.
+fn decode_png8(bytes: &[u8]) -> Result<(u32, u32, u8, Vec<u8>), MapFileError> {
     png_header_size(bytes)?;
     let mut decoder = png::Decoder::new_with_limits(Cursor::new(bytes), png::Limits { bytes: (MAX_PIXELS as usize) * 4 + (1 << 20) });
     decoder.set_transformations(png::Transformations::normalize_to_color8());
@@ -87,22 +124,15 @@ fn png_shades(bytes: &[u8], mode: MapMode) -> Result<Shades, MapFileError> {
     let mut buf = vec![0u8; size];
     let info = reader.next_frame(&mut buf).map_err(|e| MapError::NotPng(e.to_string()))?;
     buf.truncate(info.buffer_size());
-    let px = |r: f64, g: f64, b: f64, a: Option<f64>| -> f64 {
-        match (a, mode) {
-            (Some(a), MapMode::Trinary) => (r + g + b + a) / 4.0 / 255.0,
-            _ => (r + g + b) / 3.0 / 255.0,
-        }
-    };
-    let f = f64::from;
-    let shades: Vec<f64> = match info.color_type {
-        png::ColorType::Grayscale => buf.iter().map(|&g| px(f(g), f(g), f(g), None)).collect(),
-        png::ColorType::GrayscaleAlpha => buf.chunks_exact(2).map(|p| px(f(p[0]), f(p[0]), f(p[0]), Some(f(p[1])))).collect(),
-        png::ColorType::Rgb => buf.chunks_exact(3).map(|p| px(f(p[0]), f(p[1]), f(p[2]), None)).collect(),
-        png::ColorType::Rgba => buf.chunks_exact(4).map(|p| px(f(p[0]), f(p[1]), f(p[2]), Some(f(p[3])))).collect(),
+    let channels = match info.color_type {
+        png::ColorType::Grayscale => 1,
+        png::ColorType::GrayscaleAlpha => 2,
+        png::ColorType::Rgb => 3,
+        png::ColorType::Rgba => 4,
         other => return Err(MapError::NotPng(format!("unexpected colour type {other:?} after expansion")).into()),
     };
-    if shades.len() as u64 != u64::from(w) * u64::from(h) {
+    if buf.len() != (w as usize) * (h as usize) * channels {
         return Err(MapError::NotPng("the image data is shorter than its header says".into()).into());
     }
-    Ok((w, h, shades))
+    Ok((w, h, channels as u8, buf))
 }

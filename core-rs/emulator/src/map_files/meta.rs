@@ -2,6 +2,7 @@
 //! shades (`negate`, `occupied_thresh`, `free_thresh`, `mode`). Parsed with yaml-rust2, checked
 //! field by field.
 
+use serde_json::Value;
 use yaml_rust2::{Yaml, YamlLoader};
 
 use super::MapFileError;
@@ -34,28 +35,50 @@ pub struct MapMeta {
 pub const OCCUPIED_THRESH: f64 = 0.65;
 pub const FREE_THRESH: f64 = 0.196;
 
-fn number(doc: &Yaml, key: &'static str, allowed: &'static str) -> Result<f64, MapFileError> {
-    match &doc[key] {
-        Yaml::BadValue => Err(MapFileError::MissingKey { key, allowed }),
-        Yaml::Integer(i) => Ok(*i as f64),
-        y @ Yaml::Real(_) => y.as_f64().ok_or_else(|| bad(key, y, allowed)),
-        other => Err(bad(key, other, allowed)),
-    }
-}
-
-fn shown(y: &Yaml) -> String {
+/// The YAML document as JSON (what the page's YAML reader hands over too), so one checker serves both.
+fn yaml_to_json(y: &Yaml) -> Value {
     match y {
-        Yaml::Real(s) | Yaml::String(s) => format!("{s:?}"),
-        Yaml::Integer(i) => i.to_string(),
-        Yaml::Boolean(b) => b.to_string(),
-        Yaml::Null => "empty".into(),
-        Yaml::Array(a) => format!("a list of {} items", a.len()),
-        Yaml::Hash(_) => "a mapping".into(),
-        _ => "unreadable".into(),
+        Yaml::Real(_) => y.as_f64().and_then(serde_json::Number::from_f64).map(Value::Number).unwrap_or_else(|| Value::String(format!("{y:?}"))),
+        Yaml::Integer(i) => Value::from(*i),
+        Yaml::String(s) => Value::String(s.clone()),
+        Yaml::Boolean(b) => Value::Bool(*b),
+        Yaml::Array(a) => Value::Array(a.iter().map(yaml_to_json).collect()),
+        Yaml::Hash(h) => Value::Object(
+            h.iter()
+                .map(|(k, v)| {
+                    let key = match k {
+                        Yaml::String(s) => s.clone(),
+                        Yaml::Integer(i) => i.to_string(),
+                        other => format!("{other:?}"),
+                    };
+                    (key, yaml_to_json(v))
+                })
+                .collect(),
+        ),
+        _ => Value::Null,
     }
 }
 
-fn bad(key: &'static str, y: &Yaml, allowed: &str) -> MapFileError {
+fn number(doc: &Value, key: &'static str, allowed: &'static str) -> Result<f64, MapFileError> {
+    match doc.get(key) {
+        None => Err(MapFileError::MissingKey { key, allowed }),
+        Some(Value::Number(n)) => n.as_f64().ok_or_else(|| bad(key, &doc[key], allowed)),
+        Some(other) => Err(bad(key, other, allowed)),
+    }
+}
+
+fn shown(y: &Value) -> String {
+    match y {
+        Value::String(s) => format!("{s:?}"),
+        Value::Number(n) => n.to_string(),
+        Value::Bool(b) => b.to_string(),
+        Value::Null => "empty".into(),
+        Value::Array(a) => format!("a list of {} items", a.len()),
+        Value::Object(_) => "a mapping".into(),
+    }
+}
+
+fn bad(key: &'static str, y: &Value, allowed: &str) -> MapFileError {
     MapFileError::BadValue { key, value: shown(y), allowed: allowed.to_string() }
 }
 
@@ -65,45 +88,48 @@ impl MapMeta {
         MapMeta { image: image.to_string(), resolution_m, origin, negate: false, occupied_thresh: OCCUPIED_THRESH, free_thresh: FREE_THRESH, mode: MapMode::Trinary }
     }
 
+    /// Reads map_server YAML text.
     pub fn parse(text: &str) -> Result<MapMeta, MapFileError> {
         let docs = YamlLoader::load_from_str(text).map_err(|e| MapFileError::Yaml(e.to_string()))?;
         let doc = docs.into_iter().next().ok_or_else(|| MapFileError::Yaml("the file is empty".into()))?;
-        if !matches!(doc, Yaml::Hash(_)) {
-            return Err(MapFileError::Yaml(format!("the document is {}, not a mapping of keys (image, resolution, origin, …)", shown(&doc))));
+        MapMeta::from_json(&yaml_to_json(&doc))
+    }
+
+    /// Checks the YAML's document given as JSON (the page parses the YAML itself), field by field.
+    pub fn from_json(doc: &Value) -> Result<MapMeta, MapFileError> {
+        if !doc.is_object() {
+            return Err(MapFileError::Yaml(format!("the document is {}, not a mapping of keys (image, resolution, origin, …)", shown(doc))));
         }
-        let image = match &doc["image"] {
-            Yaml::BadValue => return Err(MapFileError::MissingKey { key: "image", allowed: "the image's file name" }),
-            Yaml::String(s) if !s.trim().is_empty() => s.clone(),
-            other => return Err(bad("image", other, "the image's file name")),
+        let image = match doc.get("image") {
+            None => return Err(MapFileError::MissingKey { key: "image", allowed: "the image's file name" }),
+            Some(Value::String(s)) if !s.trim().is_empty() => s.clone(),
+            Some(other) => return Err(bad("image", other, "the image's file name")),
         };
         let resolution_m = number(&doc, "resolution", "metres per pixel, a number > 0")?;
         let (lo, hi) = (MM_PER_PX_RANGE.0 / 1000.0, MM_PER_PX_RANGE.1 / 1000.0);
         if !resolution_m.is_finite() || !(lo..=hi).contains(&resolution_m) {
             return Err(MapFileError::BadValue { key: "resolution", value: resolution_m.to_string(), allowed: format!("metres per pixel in {lo}…{hi}") });
         }
-        let origin = match &doc["origin"] {
-            Yaml::BadValue => return Err(MapFileError::MissingKey { key: "origin", allowed: "[x, y, yaw] of the lower-left pixel, m and rad" }),
-            Yaml::Array(a) if a.len() == 3 => {
+        let origin = match doc.get("origin") {
+            None => return Err(MapFileError::MissingKey { key: "origin", allowed: "[x, y, yaw] of the lower-left pixel, m and rad" }),
+            Some(Value::Array(a)) if a.len() == 3 => {
                 let mut o = [0.0; 3];
                 for (k, y) in a.iter().enumerate() {
-                    o[k] = match y {
-                        Yaml::Integer(i) => *i as f64,
-                        Yaml::Real(_) => y.as_f64().unwrap_or(f64::NAN),
-                        _ => f64::NAN,
-                    };
+                    o[k] = y.as_f64().unwrap_or(f64::NAN);
                     if !o[k].is_finite() {
                         return Err(bad("origin", &doc["origin"], "[x, y, yaw]: three finite numbers (m, m, rad)"));
                     }
                 }
                 o
             }
-            other => return Err(bad("origin", other, "[x, y, yaw]: three finite numbers (m, m, rad)")),
+            Some(other) => return Err(bad("origin", other, "[x, y, yaw]: three finite numbers (m, m, rad)")),
         };
-        let negate = match &doc["negate"] {
-            Yaml::BadValue => return Err(MapFileError::MissingKey { key: "negate", allowed: "0 or 1" }),
-            Yaml::Integer(0) | Yaml::Boolean(false) => false,
-            Yaml::Integer(1) | Yaml::Boolean(true) => true,
-            other => return Err(bad("negate", other, "0 or 1 (or false / true)")),
+        let negate = match doc.get("negate") {
+            None => return Err(MapFileError::MissingKey { key: "negate", allowed: "0 or 1" }),
+            Some(Value::Bool(b)) => *b,
+            Some(Value::Number(n)) if n.as_f64() == Some(0.0) => false,
+            Some(Value::Number(n)) if n.as_f64() == Some(1.0) => true,
+            Some(other) => return Err(bad("negate", other, "0 or 1 (or false / true)")),
         };
         let occupied_thresh = number(&doc, "occupied_thresh", "a number in 0…1")?;
         let free_thresh = number(&doc, "free_thresh", "a number in 0…1")?;
@@ -119,11 +145,11 @@ impl MapMeta {
                 allowed: format!("a number above free_thresh ({free_thresh})"),
             });
         }
-        let mode = match &doc["mode"] {
-            Yaml::BadValue => MapMode::Trinary,
-            Yaml::String(s) if s == "trinary" => MapMode::Trinary,
-            Yaml::String(s) if s == "scale" => MapMode::Scale,
-            other => return Err(bad("mode", other, "trinary or scale (raw holds no occupancy for a floor plan)")),
+        let mode = match doc.get("mode") {
+            None => MapMode::Trinary,
+            Some(Value::String(s)) if s == "trinary" => MapMode::Trinary,
+            Some(Value::String(s)) if s == "scale" => MapMode::Scale,
+            Some(other) => return Err(bad("mode", other, "trinary or scale (raw holds no occupancy for a floor plan)")),
         };
         Ok(MapMeta { image, resolution_m, origin, negate, occupied_thresh, free_thresh, mode })
     }

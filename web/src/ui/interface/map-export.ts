@@ -97,7 +97,7 @@ export class MapExport {
       const blob = await this.blob('robot map');
       if (!blob) return;
       const name = `${fileStem('robot-map')}.png`;
-      download(document, name, robotMapPng(await loadCore(), blob), 'image/png');
+      download(document, name, await robotMapPng(await loadCore(), blob), 'image/png');
       this.host.log('info', `Robot map exported: ${name} (greyscale, the PGM's shades).`);
     });
   }
@@ -108,7 +108,7 @@ export class MapExport {
       if (!blob) return;
       const c = this.host.heatColors();
       const name = `${fileStem('heat-map')}.png`;
-      download(document, name, heatMapPng(await loadCore(), blob, c.open, c.collision), 'image/png');
+      download(document, name, await heatMapPng(await loadCore(), blob, c.open, c.collision), 'image/png');
       this.host.log('info', `Heat map exported: ${name} (one pixel per heat cell, alpha = heat).`);
     });
   }

@@ -2,8 +2,8 @@
 // codec as map_server reads it), or a lone PNG in the project's convention (alpha 255 = wall) at the
 // scale the page gives. The answer is the FloorPlan the emulator runs on.
 import type { Wasm } from '../../core/load';
-import { floorPlanFromFiles } from '../../core/map-files';
-import { checkScale, MAP_LIMITS } from './map-limits';
+import { floorPlanFromFiles, rgbaPng } from '../../core/map-files';
+import { checkPngBlob, checkScale, MAP_LIMITS } from './map-limits';
 import { loadOwn, planFromRgba, type FloorPlan } from './maps';
 
 /** A floor plan from files and, for the saved session, its PNG in the map convention. */
@@ -27,17 +27,19 @@ export async function importFloorPlan(wasm: Wasm, files: File[], pngScale_mm_per
   const yaml = yamls[0];
   if (yaml) {
     const others = files.filter((f) => f !== yaml);
+    // A PNG that claims too many pixels is refused from its header, before anything decodes it.
+    for (const f of others) if (isPng(f.name)) await checkPngBlob(f.name, f);
     const companions = await Promise.all(others.map(async (f) => ({ name: f.name, bytes: new Uint8Array(await f.arrayBuffer()) })));
     let read;
     try {
-      read = floorPlanFromFiles(wasm, await yaml.text(), companions);
+      read = await floorPlanFromFiles(wasm, await yaml.text(), companions);
     } catch (e) {
       throw new Error(`${yaml.name}: ${(e as Error).message}`);
     }
     const name = yaml.name.replace(/\.ya?ml$/i, '');
     const plan = planFromRgba(name, read.rgba, read.width_px, read.height_px, read.mm_per_px, null);
-    const image = others.map((f) => f.name).join(', ');
-    return { plan, png: read.png, described: `${yaml.name} + ${image} (map_server, ${read.width_px}×${read.height_px} px at ${read.mm_per_px} mm/px)` };
+    const png = await rgbaPng(read.width_px, read.height_px, read.rgba);
+    return { plan, png, described: `${yaml.name} + ${read.image} (map_server, ${read.width_px}×${read.height_px} px at ${read.mm_per_px} mm/px)` };
   }
   const pngs = files.filter((f) => isPng(f.name));
   if (pngs.length === 1 && files.length === 1) {
