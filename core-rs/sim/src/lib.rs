@@ -11,6 +11,7 @@
 pub mod bench;
 pub mod fixture;
 pub mod headless;
+pub mod map_file;
 pub mod metrics;
 pub mod pose_error;
 pub mod world;
