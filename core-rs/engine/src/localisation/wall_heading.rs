@@ -23,11 +23,12 @@ const MAX_TOLERANCE_DEG: f64 = 15.0;
 /// Share of a line's disagreement with the grid taken as the heading's error (one line is noisy).
 const GAIN: f64 = 0.6;
 /// The room is right-angled while at least this share of the lines judged lies on the grid.
-const MIN_ON_GRID_SHARE: f64 = 0.6;
-/// A line counts as on the grid, for judging whether the room is right-angled, within this.
-const ON_GRID_DEG: f64 = 5.0;
+const MIN_ON_GRID_SHARE: f64 = 0.75;
+/// A line counts as on the grid, for judging whether the room is right-angled, within the correction's
+/// tolerance but never more than this: a hexagonal room's walls lie 30° off any right-angled grid.
+const ON_GRID_MAX_DEG: f64 = 12.0;
 /// Lines judged before the share is trusted either way.
-const MIN_LINES_JUDGED: u32 = 6;
+const MIN_LINES_JUDGED: u32 = 10;
 
 /// What the prior knows, for the snapshot and the figures.
 #[cfg_attr(feature = "ts", derive(ts_rs::TS))]
@@ -94,8 +95,8 @@ impl WallHeading {
         };
         let off = off_grid_deg(line.angle_deg, grid);
         self.lines_judged += 1;
-        // The room's shape is judged with a fixed tolerance: the growing one would let any wall count.
-        self.lines_on_grid += u32::from(off.abs() <= ON_GRID_DEG);
+        // Drift before the first corrections turns walls off the grid; the tolerance allows for it.
+        self.lines_on_grid += u32::from(off.abs() <= self.tolerance_deg.min(ON_GRID_MAX_DEG));
         if off.abs() > self.tolerance_deg || !self.right_angled() {
             return None;
         }
@@ -143,10 +144,10 @@ mod tests {
         }
         let g = h.status().grid_deg.expect("grid learnt");
         assert!((g - 10.0).abs() < 1e-9, "{g}");
-        for a in [10.0, 100.0, 10.0, 190.0, 280.0] {
+        for a in [10.0, 100.0, 10.0, 190.0, 280.0, 10.0, 100.0, 10.0, 190.0] {
             assert_eq!(h.judge(&wall(a), 100.0), None, "no corrections before the room is judged right-angled");
         }
-        assert!(!h.status().right_angled, "five lines are not enough to judge");
+        assert!(!h.status().right_angled, "nine lines are not enough to judge");
         // The heading drifted by +3°: walls appear 3° turned; the correction is −GAIN·3°.
         let c = h.judge(&wall(103.0), 200.0).expect("a correction");
         assert!((c + GAIN * 3.0).abs() < 1e-9, "{c}");
