@@ -19,6 +19,7 @@ use emss_emulator::{EmulatedCreate, EmulatorConfig, EmulatorError};
 use emss_engine::brain::{Core, CoreConfig, CoreError};
 use emss_engine::geometry::Pose;
 use emss_engine::tracker::TrackerKind;
+use crate::record::LoopTap;
 
 /// The Create streams a sensor frame every 15 ms; one step is one frame.
 pub const STEP_MS: f64 = 15.0;
@@ -95,13 +96,18 @@ impl ClosedLoopBuilder {
 
     /// The Core alone, configured as the loop's would be (for a second core fed the same bytes).
     pub fn core(&self) -> Result<Core, CoreError> {
-        Core::new(CoreConfig {
+        Core::new(self.core_config())
+    }
+
+    /// What [`ClosedLoopBuilder::core`] creates the Core with (a recording starts with it).
+    pub fn core_config(&self) -> CoreConfig {
+        CoreConfig {
             start_pose: Some(self.start),
             tracker: self.tracker,
             settings: self.settings.clone().map(serde_json::Value::Object),
             exact_encoders: !self.noise,
             ..CoreConfig::default()
-        })
+        }
     }
 
     /// The emulator first (a bad map or start pose is its error), then the Core. Not connected yet.
@@ -118,7 +124,7 @@ impl ClosedLoopBuilder {
         let map = self.map.clone().unwrap_or_else(PhysicalMap::test_room);
         let emu = EmulatedCreate::new(map, config)?;
         let core = self.core()?;
-        Ok(ClosedLoop { emu, core, t_ms: 0.0, held_joystick: None })
+        Ok(ClosedLoop { emu, core, t_ms: 0.0, held_joystick: None, tap: None })
     }
 }
 
@@ -132,6 +138,8 @@ pub struct ClosedLoop {
     /// A joystick deflection held by [`ClosedLoop::hold_joystick`], repeated every step as the page
     /// repeats a held control (the Core drops one not repeated within its dead-man time).
     held_joystick: Option<(f64, f64)>,
+    /// Sees every byte, tick and call into the Core (a recording, `crate::record::Recorder`).
+    pub tap: Option<Box<dyn LoopTap>>,
 }
 
 impl ClosedLoop {
@@ -160,12 +168,19 @@ impl ClosedLoop {
     /// Sends the Core's startup bytes (Start, Safe/Full, stream request) to the emulator.
     pub fn connect(&mut self) -> &mut Self {
         let bytes = self.core.startup_bytes();
+        if let Some(tap) = self.tap.as_mut() {
+            tap.input(self.t_ms, "startup_bytes", serde_json::json!([]));
+            tap.tx(self.t_ms, &bytes);
+        }
         self.emu.write(&bytes);
         self
     }
 
     /// Holds the joystick at (x right, y forward) until told otherwise; (0, 0) lets go.
     pub fn hold_joystick(&mut self, x_right: f64, y_forward: f64) -> Result<(), CoreError> {
+        if let Some(tap) = self.tap.as_mut() {
+            tap.input(self.t_ms, "set_joystick", serde_json::json!([x_right, y_forward]));
+        }
         self.core.set_joystick(x_right, y_forward)?;
         self.held_joystick = (x_right != 0.0 || y_forward != 0.0).then_some((x_right, y_forward));
         Ok(())
@@ -178,6 +193,9 @@ impl ClosedLoop {
         self.t_ms += STEP_MS;
         if let Some((x, y)) = self.held_joystick {
             // A refused repeat (an emergency stop, a block controller) is what the Core decided.
+            if let Some(tap) = self.tap.as_mut() {
+                tap.input(self.t_ms, "set_joystick", serde_json::json!([x, y]));
+            }
             let _ = self.core.set_joystick(x, y);
         }
         (from_robot, self.t_ms)
@@ -186,9 +204,19 @@ impl ClosedLoop {
     /// One 15 ms frame. Returns the bytes the robot sent (already fed to the Core).
     pub fn step(&mut self) -> Vec<u8> {
         let (from_robot, _) = self.advance_robot();
+        let Some(tap) = self.tap.as_mut() else {
+            self.core.on_serial_bytes(&from_robot);
+            let to_robot = self.core.tick(self.t_ms);
+            self.emu.write(&to_robot);
+            return from_robot;
+        };
+        tap.rx(self.t_ms, &from_robot);
         self.core.on_serial_bytes(&from_robot);
+        tap.tick(self.t_ms);
         let to_robot = self.core.tick(self.t_ms);
+        tap.tx(self.t_ms, &to_robot);
         self.emu.write(&to_robot);
+        tap.observe(self.t_ms, &mut self.core, &self.emu);
         from_robot
     }
 

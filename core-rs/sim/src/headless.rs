@@ -42,6 +42,8 @@ pub enum HeadlessError {
     Setting(String),
     #[error("core: {0}")]
     Core(String),
+    #[error("--record: {0}")]
+    Record(String),
     #[error("--max-sim-s {0} is outside the allowed range (0, 86400] s")]
     MaxSim(f64),
 }
@@ -61,6 +63,8 @@ pub struct RunOptions {
     pub dock: Option<Pose>,
     /// The charge the run starts with, mAh (`None`: full).
     pub battery_mah: Option<f64>,
+    /// Write the run as an MCAP recording (`crate::record`) to this file.
+    pub record: Option<std::path::PathBuf>,
 }
 
 impl RunOptions {
@@ -76,6 +80,7 @@ impl RunOptions {
             settings: Vec::new(),
             dock: None,
             battery_mah: None,
+            record: None,
         }
     }
 }
@@ -205,22 +210,33 @@ pub fn run_on_map(map: PhysicalMap, opts: &RunOptions, on_step: &mut dyn FnMut(&
     };
 
     let eval_map = opts.dock.is_some().then(|| map.clone());
-    let built = ClosedLoop::at(opts.start)
+    let builder = ClosedLoop::at(opts.start)
         .map(map)
         .seed(opts.seed)
         .noise(opts.noise)
         .settings(serde_json::Value::Object(settings))
         .dock(opts.dock)
-        .battery_mah(opts.battery_mah.unwrap_or(BATTERY_CAPACITY_MAH))
-        .build();
+        .battery_mah(opts.battery_mah.unwrap_or(BATTERY_CAPACITY_MAH));
+    let core_config = builder.core_config();
+    let built = builder.build();
     let mut lp = match built {
         Ok(lp) => lp,
         Err(FixtureError::Emulator(e)) => return Err(HeadlessError::Start(e.to_string())),
         Err(FixtureError::Core(e)) => return Err(HeadlessError::Core(e.to_string())),
     };
+    if let Some(path) = &opts.record {
+        let file = std::fs::File::create(path).map_err(|e| HeadlessError::Record(format!("cannot create {}: {e}", path.display())))?;
+        let recorder = crate::record::Recorder::new(std::io::BufWriter::new(file), &core_config, "emss-sim").map_err(HeadlessError::Record)?;
+        lp.tap = Some(Box::new(recorder));
+    }
     lp.connect();
     let id: TaskId = lp.core.tasks_mut().push(task);
     lp.core.tasks_mut().start();
+    if let Some(tap) = lp.tap.as_mut() {
+        // The same task as the Core's own add_task would build: the replay queues it that way.
+        tap.input(lp.t_ms, "add_task", serde_json::json!([opts.task, task_params_json(&opts.params, &opts.nav)]));
+        tap.input(lp.t_ms, "start_tasks", serde_json::json!([]));
+    }
 
     let mut nav_min = vec![f64::INFINITY; nav_points.len()];
     let mut overlap_steps = 0u64;
@@ -321,6 +337,9 @@ pub fn run_on_map(map: PhysicalMap, opts: &RunOptions, on_step: &mut dyn FnMut(&
         let a = emss_engine::geometry::normalize_deg(truth.heading_deg - odo.heading_deg).abs();
         sustain.pose_error_after_dock.push((d, a));
     }
+    if let Some(mut tap) = lp.tap.take() {
+        tap.finish(lp.t_ms, &mut lp.core).map_err(HeadlessError::Record)?;
+    }
     let ClosedLoop { emu, core, t_ms, .. } = lp;
     sustain.docked = emu.state().docked;
     true_trail.push(emu.true_pose());
@@ -371,6 +390,21 @@ pub fn run_on_map(map: PhysicalMap, opts: &RunOptions, on_step: &mut dyn FnMut(&
         odo_trail,
         sustain: watch_power.then_some(sustain),
     })
+}
+
+/// The task's parameters as the wasm Core's `add_task` takes them: `{ name: text }`, every `nav`
+/// (and the extra points) joined into one `x,y;x,y` list in their order.
+fn task_params_json(params: &[(String, String)], nav: &[Vector2<f64>]) -> String {
+    let mut obj = serde_json::Map::new();
+    let mut points: Vec<String> = params.iter().filter(|(k, _)| k == "nav").map(|(_, v)| v.clone()).collect();
+    points.extend(nav.iter().map(|p| format!("{},{}", p.x, p.y)));
+    for (k, v) in params.iter().filter(|(k, _)| k != "nav") {
+        obj.insert(k.clone(), serde_json::Value::String(v.clone()));
+    }
+    if !points.is_empty() {
+        obj.insert("nav".into(), serde_json::Value::String(points.join(";")));
+    }
+    serde_json::Value::Object(obj).to_string()
 }
 
 /// Parses `x_mm,y_mm,heading_deg`.

@@ -5,6 +5,7 @@
 //! - [`fixture`]: the closed loop (emulator + Core + the 15 ms step) that runs and tests are built on
 //! - [`headless`]: a task run of the Core against the emulated Create (`emss-sim run`, tests, benches)
 //! - [`metrics`]: exploration figures of a run against the physical map
+//! - [`record`]: MCAP recordings of a run (`emss-sim run --record`) and their exact replay
 //! - [`world`]: an ideal kinematic world for testing exploration tasks without the OI layer
 //! - [`bench`]: the benchmark workloads, shared by `emss-bench` and the WASM build
 
@@ -12,4 +13,5 @@ pub mod bench;
 pub mod fixture;
 pub mod headless;
 pub mod metrics;
+pub mod record;
 pub mod world;

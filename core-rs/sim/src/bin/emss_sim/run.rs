@@ -8,7 +8,7 @@ use std::io::Write;
 
 pub const USAGE: &str = "emss-sim run --map <png> --mm-per-px <n> --start <x_mm>,<y_mm>,<heading_deg> --task <name> \
 [--param key=value …] [--nav <x_mm>,<y_mm>;…] [--seed <n>] [--noise on|off] [--max-sim-s <s>] \
-[--set setting=value …] [--dock <x_mm>,<y_mm>,<heading_deg>] [--battery-mah <n>] [--trace <file.csv>] [--map-out <file.png>] --json";
+[--set setting=value …] [--dock <x_mm>,<y_mm>,<heading_deg>] [--battery-mah <n>] [--trace <file.csv>] [--map-out <file.png>] [--record <file.mcap>] --json";
 
 fn fail(msg: &str) -> i32 {
     eprintln!("emss-sim run: {msg}");
@@ -39,6 +39,7 @@ pub fn main(args: &[String]) -> i32 {
     let mut json = false;
     let mut dock: Option<String> = None;
     let mut battery_mah: Option<f64> = None;
+    let mut record: Option<String> = None;
     let mut i = 0;
     while i < args.len() {
         let flag = args[i].as_str();
@@ -111,6 +112,10 @@ pub fn main(args: &[String]) -> i32 {
                 map_out = Some(value);
                 Ok(())
             }
+            "--record" => {
+                record = Some(value);
+                Ok(())
+            }
             "--json" => {
                 json = true;
                 Ok(())
@@ -151,6 +156,7 @@ pub fn main(args: &[String]) -> i32 {
         }
     }
     opts.battery_mah = battery_mah;
+    opts.record = record.map(std::path::PathBuf::from);
 
     let mut trace_out = match &trace {
         Some(path) => match std::fs::File::create(path) {
