@@ -5,12 +5,17 @@
 // (see app/routes.ts). Pages load on first visit and then stay mounted while hidden.
 import { Router } from './app/router';
 import type { Route } from './app/routes';
+import { captureReplayRequest } from './app/replay-request';
 
 const routes: Route[] = [
   { path: '/interface', title: 'Interface', load: () => import('./ui/interface/page') },
   { path: '/spline-lab', title: 'Spline Lab', load: () => import('./labs/spline-lab') },
   { path: '/terrain-lab', title: 'Terrain Lab', load: () => import('./labs/terrain-lab') },
 ];
+
+// `#/replay?file=…` is the Interface's replay of a bundled recording (app/replay-request.ts).
+captureReplayRequest();
+window.addEventListener('hashchange', captureReplayRequest);
 
 new Router({
   routes,

@@ -65,6 +65,8 @@ pub struct RunOptions {
     pub battery_mah: Option<f64>,
     /// Write the run as an MCAP recording (`crate::record`) to this file.
     pub record: Option<std::path::PathBuf>,
+    /// The floor plan's name, for the recording (a bundled map's name lets the page show it).
+    pub map_name: Option<String>,
 }
 
 impl RunOptions {
@@ -81,6 +83,7 @@ impl RunOptions {
             dock: None,
             battery_mah: None,
             record: None,
+            map_name: None,
         }
     }
 }
@@ -226,7 +229,7 @@ pub fn run_on_map(map: PhysicalMap, opts: &RunOptions, on_step: &mut dyn FnMut(&
     };
     if let Some(path) = &opts.record {
         let file = std::fs::File::create(path).map_err(|e| HeadlessError::Record(format!("cannot create {}: {e}", path.display())))?;
-        let recorder = crate::record::Recorder::new(std::io::BufWriter::new(file), &core_config, "emss-sim").map_err(HeadlessError::Record)?;
+        let recorder = crate::record::Recorder::new(std::io::BufWriter::new(file), &core_config, "emss-sim", opts.map_name.as_deref()).map_err(HeadlessError::Record)?;
         lp.tap = Some(Box::new(recorder));
     }
     lp.connect();

@@ -142,6 +142,11 @@ impl Core {
             .unwrap_or_else(|e| format!("{{\"error\":\"{e}\"}}"))
     }
 
+    /// Every setting in force, `{ key: value }` (a recording's `/core/settings`).
+    pub fn settings_json(&self) -> String {
+        self.inner.config().to_json()
+    }
+
     /// Imports `{ key: value }` settings, all or nothing; returns how many were set.
     pub fn import_settings_json(&mut self, json: &str) -> Result<u32, JsError> {
         self.inner

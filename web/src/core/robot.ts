@@ -12,7 +12,8 @@ export class RobotCore {
 
   constructor(
     private readonly module: Wasm,
-    settings: CoreSettings,
+    /** The page's settings, or a recording's constructor JSON (recording/format.ts `StartRecord`). */
+    settings: CoreSettings | Record<string, unknown>,
     startPose: Pose | null,
   ) {
     this.wasm = new module.Core(JSON.stringify({ ...settings, start_pose: startPose }));
@@ -165,6 +166,17 @@ export function emulatorFrom(module: Wasm, m: EmulatorParams): RobotEmulator {
 
 export async function createCore(settings: CoreSettings, startPose: Pose | null): Promise<RobotCore> {
   return new RobotCore(await loadCore(), settings, startPose);
+}
+
+/** A Core created from a recording's constructor JSON (its `start_pose` included), for a replay. */
+export async function createCoreFromConfig(config: Record<string, unknown>): Promise<RobotCore> {
+  return new RobotCore(await loadCore(), config, startPoseOf(config));
+}
+
+/** The `start_pose` of a Core's constructor JSON, or null. */
+export function startPoseOf(config: Record<string, unknown>): Pose | null {
+  const p = config.start_pose as Partial<Pose> | null | undefined;
+  return p && typeof p.x_mm === 'number' && typeof p.y_mm === 'number' && typeof p.heading_deg === 'number' ? { x_mm: p.x_mm, y_mm: p.y_mm, heading_deg: p.heading_deg } : null;
 }
 
 export function coreFrom(module: Wasm, settings: CoreSettings, startPose: Pose | null): RobotCore {

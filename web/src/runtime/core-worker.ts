@@ -1,19 +1,26 @@
 /// <reference lib="webworker" />
 // The dedicated worker that owns the Core and the link to the robot. A page timer or a hidden tab does not
 // slow it: it advances on the robot's sensor bytes.
-import { createCore, type CoreLike, type RobotCore } from '../core/robot';
+import { createCore, createCoreFromConfig, type CoreLike } from '../core/robot';
 import { CoreLoop } from './core-loop';
 import { HEARTBEAT_MS, type FromCore, type ToCore } from './messages';
 import { WebSerialTransport, findGrantedPort, serialOf } from '../transport/webserial';
 import { MessagePortTransport } from '../transport/emulator';
 import type { Transport } from '../transport/transport';
 import { classifySerialError } from '../transport/messages';
-import { handleEditorMessage } from './editor-messages';
+import { handleEditorMessage, isEditorMessage } from './editor-messages';
+import { JournalingCore, TappedTransport } from '../recording/journal';
+import { readRecording } from '../recording/reader';
+import { WorkerRecording } from './recording-control';
+import { ReplayLoop } from './replay-loop';
 
 declare const self: DedicatedWorkerGlobalScope;
 
 let loop: CoreLoop | null = null;
-let core: RobotCore | null = null;
+let core: JournalingCore | null = null;
+/** The JSON the live Core was created with (a recording's start). */
+let coreConfig: Record<string, unknown> = {};
+let replay: ReplayLoop | null = null;
 
 const post = (m: FromCore): void => self.postMessage(m);
 // The heartbeat runs on the worker's own timer, whatever the loop is doing: a worker stuck in a call
@@ -26,6 +33,7 @@ const clock = {
     return () => clearInterval(id);
   },
 };
+const recording = new WorkerRecording((m, transfer) => self.postMessage(m, transfer ?? []), clock.every);
 
 async function connect(m: Extract<ToCore, { type: 'connect' }>): Promise<void> {
   await disconnect();
@@ -38,15 +46,17 @@ async function connect(m: Extract<ToCore, { type: 'connect' }>): Promise<void> {
       const info = m.transport.info;
       transport = new WebSerialTransport(await findGrantedPort(self.navigator, info));
       // A pulled cable: the same port is found again among the granted ones once it is back.
-      reopen = async () => new WebSerialTransport(await findGrantedPort(self.navigator, info));
+      reopen = async () => new TappedTransport(new WebSerialTransport(await findGrantedPort(self.navigator, info)), recording.hub);
     }
   } catch (e) {
     const err = classifySerialError(e, 'open');
     post({ type: 'link', state: 'error', kind: err.kind, message: err.message });
     return;
   }
+  transport = new TappedTransport(transport, recording.hub);
   try {
-    core = await createCore(m.settings, m.startPose);
+    core = new JournalingCore(await createCore(m.settings, m.startPose), recording.hub);
+    coreConfig = { ...m.settings, start_pose: m.startPose };
   } catch (e) {
     post({ type: 'link', state: 'error', kind: 'failed', message: `The core could not start: ${(e as Error).message ?? String(e)}` });
     return;
@@ -59,14 +69,31 @@ async function connect(m: Extract<ToCore, { type: 'connect' }>): Promise<void> {
       post({ type: 'notice', level: 'warning', message: `The saved maps were not restored: ${(e as Error).message ?? String(e)}. The maps start empty.` });
     }
   }
+  await recording.connected(core, coreConfig, m.maps);
   loop = new CoreLoop(core, transport, clock, post, { reopen });
   await loop.start();
 }
 
+async function openReplay(bytes: Uint8Array): Promise<void> {
+  await disconnect();
+  try {
+    const rec = await readRecording(bytes);
+    replay = new ReplayLoop(rec, createCoreFromConfig, clock, post);
+    await replay.start();
+  } catch (e) {
+    replay?.stop();
+    replay = null;
+    post({ type: 'link', state: 'error', kind: 'failed', message: `The recording cannot be replayed: ${String((e as Error).message ?? e)}` });
+  }
+}
+
 async function disconnect(): Promise<void> {
+  replay?.stop();
+  replay = null;
   const l = loop;
   loop = null;
   if (l) await l.stop();
+  await recording.ending(core);
   try {
     core?.free();
   } catch {
@@ -91,8 +118,16 @@ self.addEventListener('unhandledrejection', (ev) => {
   loop.coreFailed(ev.reason);
 });
 
+/** The editors' commands a replay answers: it shows the recorded Core, it does not take orders. */
+const REPLAY_READS = new Set(['tasks', 'env-info']);
+
 self.onmessage = (ev: MessageEvent<ToCore>) => {
-  if (handleEditorMessage(ev.data, { core: () => core, advance: () => loop?.command(() => undefined), post: (r) => self.postMessage(r) })) return;
+  const r = ev.data as unknown;
+  if (replay && isEditorMessage(r) && !REPLAY_READS.has(r.command.cmd)) {
+    self.postMessage({ type: 'editor-reply', id: r.id, ok: false, error: 'This is a replay of a recording: it cannot be changed. Disconnect to end it.' });
+    return;
+  }
+  if (handleEditorMessage(ev.data, { core: () => replay?.replayCore ?? core, advance: () => loop?.command(() => undefined), post: (r) => self.postMessage(r) })) return;
   const m = ev.data;
   // Fault injection for tests/e2e/runtime-faults.e2e.ts: a Rust panic inside a core call. Development
   // builds and tests only; the production bundle has no such message.
@@ -122,8 +157,17 @@ self.onmessage = (ev: MessageEvent<ToCore>) => {
       self.postMessage(reply, blob ? [blob.buffer as ArrayBuffer] : []);
       return;
     }
+    case 'record':
+      void recording.set(m.on, m.map, core && loop && !loop.failed ? { core, config: coreConfig } : null);
+      return;
+    case 'replay-open':
+      void openReplay(m.bytes);
+      return;
+    case 'replay-control':
+      void replay?.control(m);
+      return;
     case 'frame': {
-      const reply = loop?.frame(m.heat_version, m.exploration_version);
+      const reply = (replay ?? loop)?.frame(m.heat_version, m.exploration_version);
       if (!reply) return;
       const transfer = [
         reply.serial.rx.buffer,
@@ -135,6 +179,8 @@ self.onmessage = (ev: MessageEvent<ToCore>) => {
       return;
     }
     default:
+      // A replay takes no commands: its Core does what the recorded one did.
+      if (replay) return;
       loop?.command((c) => applyCommand(c, m), { urgent: m.type === 'estop' });
   }
 };

@@ -19,7 +19,15 @@ export type ToCore =
   | { type: 'release-estop' }
   | { type: 'block-move'; distance_mm: number; speed_mm_s: number }
   | { type: 'block-turn'; angle_deg: number; speed_deg_s: number }
-  | { type: 'frame'; heat_version: number; exploration_version?: number };
+  | { type: 'frame'; heat_version: number; exploration_version?: number }
+  /** Recording (web/src/recording/): on before Connect records from the start; on while connected, from now. */
+  | { type: 'record'; on: boolean; map?: { name: string } | null }
+  /** Replays an MCAP recording instead of a robot (runtime/replay-loop.ts). */
+  | { type: 'replay-open'; bytes: Uint8Array }
+  | { type: 'replay-control'; playing?: boolean; speed?: ReplaySpeed; seek_ms?: number };
+
+/** 1×, 10× the recorded pace, or as fast as the machine goes. */
+export type ReplaySpeed = 1 | 10 | 'max';
 
 export interface SerialTraffic {
   /** Bytes since the previous frame, capped (the hex view shows the tail). */
@@ -42,6 +50,14 @@ export type FromCore =
   /** The answer to `export-maps`: the blob, or null with no live Core (nothing to replace the saved one). */
   | { type: 'maps'; blob: Uint8Array | null }
   | { type: 'notice'; level: 'info' | 'warning' | 'error'; message: string }
+  /** The recording's state; `bytes` written so far. */
+  | { type: 'record-state'; state: 'off' | 'armed' | 'on'; bytes: number; error?: string }
+  /** The next piece of the recording's file, in order; `done` with the last. */
+  | { type: 'record-data'; bytes: Uint8Array; done: boolean }
+  /** `map`: the bundled floor plan the recording ran on, if it names one. */
+  | { type: 'replay-state'; position_ms: number; duration_ms: number; playing: boolean; speed: ReplaySpeed; done: boolean; map: { name: string } | null }
+  /** The replayed Core was created anew (a seek back): the page drops its maps and path. */
+  | { type: 'replay-restarted' }
   /** The worker's heartbeat, every HEARTBEAT_MS from its own timer: a hung worker sends none. */
   | { type: 'alive' }
   | {

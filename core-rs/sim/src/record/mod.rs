@@ -71,8 +71,9 @@ fn ns(t_ms: f64) -> u64 {
 }
 
 impl<W: Write + Seek> Recorder<W> {
-    /// Starts a recording of a Core created with `config`; `source` names the program.
-    pub fn new(out: W, config: &CoreConfig, source: &str) -> Result<Self, String> {
+    /// Starts a recording of a Core created with `config`; `source` names the program, `map` the
+    /// bundled floor plan it runs on (the page's replay shows it).
+    pub fn new(out: W, config: &CoreConfig, source: &str, map: Option<&str>) -> Result<Self, String> {
         let opts = mcap::WriteOptions::new()
             .profile(PROFILE)
             .library(format!("emss-sim {}", env!("CARGO_PKG_VERSION")))
@@ -111,6 +112,7 @@ impl<W: Write + Seek> Recorder<W> {
             "config": serde_json::to_value(config).map_err(|e| e.to_string())?,
             "maps": "",
             "mid_session": false,
+            "map": map.map(|name| json!({ "name": name })),
         });
         r.json(r.ch.start, 0.0, &start);
         Ok(r)

@@ -27,6 +27,7 @@ import { checkPngBlob, MAP_LIMITS } from './map-limits';
 import { FULL_MODE_WARNING, safetiesOff, warnOf } from './safety-settings';
 import { describeSession, idbStore, loadSession, SAVED_LOG_LINES, SAVE_INTERVAL_MS, SessionSaver, type SavedMap, type SavedMaps, type SavedSession, type SavedTask } from './saved-session';
 import type { Pose } from '../../core/types';
+import { RecordingPanel } from './recording/panel';
 
 const DEFAULT_ROOM_MM = 10_000;
 /** The page's own setting (not the Core's): the emulator's starting charge, kept across reloads. */
@@ -48,6 +49,8 @@ class InterfacePage {
   private readonly sensors = new SensorsPanel(document);
   private readonly joystick = new JoystickWidget(document);
   private readonly battery: BatteryPanel;
+  /** Record / replay (ui/interface/recording/). */
+  private readonly recording: RecordingPanel;
   /** The Home Base the user left on each map (placed, moved or removed), for the next emulator start. */
   private readonly basesByMap = new Map<string, Pose | null>();
   private readonly driver: Driver;
@@ -132,6 +135,15 @@ class InterfacePage {
       emergencyStop: () => this.emergencyStop(),
     });
     this.editors = new Editors(document, this.session, (level, msg) => this.log(level, msg));
+    this.recording = new RecordingPanel({
+      session: this.session,
+      plan: async (name) => {
+        const m = this.maps.find((b) => b.name === name);
+        return m ? loadBundled(m).catch(() => null) : null;
+      },
+      mapName: () => (this.transportSel.value === 'emulator' && !this.ownFile.files?.length ? this.mapSel.value || null : null),
+      log: (level, msg) => this.log(level, msg),
+    });
     this.battery = new BatteryPanel(document, {
       warnPercent: () => {
         const v = this.editors.store?.value(WARN_PERCENT_KEY);
@@ -276,7 +288,7 @@ class InterfacePage {
       block,
       this.readout,
     );
-    const side = h('div', { class: 'side' }, h('h2', { style: 'margin:0 0 6px;font-size:16px' }, 'emss Interface'), this.restoreOffer, connection, controller, this.battery.root,
+    const side = h('div', { class: 'side' }, h('h2', { style: 'margin:0 0 6px;font-size:16px' }, 'emss Interface'), this.restoreOffer, connection, this.recording.root, controller, this.battery.root,
       h('div', { class: 'row' }, btn('Add viewport', () => this.addViewport(), { id: 'add-viewport' })), this.editors.root);
     const tabs = h('div', { class: 'tabs', role: 'tablist' });
     const panels = { history: this.history.root, serial: this.serialPanel.root, sensors: this.sensors.root };
@@ -429,7 +441,7 @@ class InterfacePage {
 
   /** What is saved; null until there is a session worth keeping (a connect or a queued task). */
   private collectSession(): SavedSession | null {
-    if (!this.saving || (!this.currentMap && !this.session.snapshot)) return null;
+    if (!this.saving || this.session.replaying || (!this.currentMap && !this.session.snapshot)) return null;
     // A restored session's maps until its Core is connected, then the Core's as last fetched.
     const maps = this.pendingMaps ?? this.session.maps;
     return {
@@ -525,6 +537,7 @@ class InterfacePage {
   }
 
   private async connect(): Promise<void> {
+    this.recording.beforeConnect();
     this.setBanner('');
     this.connectBtn.disabled = true;
     await this.editors.ready; // the saved settings shape the core that is created
@@ -608,7 +621,7 @@ class InterfacePage {
     const text: Record<LinkState, string> = {
       idle: 'Not connected.',
       connecting: message ?? 'Connecting…', // "Reconnecting… (attempt n …)" from the core worker
-      connected: `Connected (${this.transportSel.value === 'serial' ? 'Create over WebSerial' : 'emulator'}).`,
+      connected: this.session.replaying ? (message ?? 'Replaying.') : `Connected (${this.transportSel.value === 'serial' ? 'Create over WebSerial' : 'emulator'}).`,
       disconnected: message ?? MESSAGES.disconnected,
       error: message ?? MESSAGES.failed,
     };
@@ -617,6 +630,7 @@ class InterfacePage {
     if (message) this.log(state === 'error' || state === 'disconnected' ? 'error' : 'info', message);
     else this.log('info', text[state]);
     this.setConnected(state === 'connected' || state === 'connecting');
+    this.recording.linkChanged(state);
     void this.updateWakeLock(state === 'connected');
     if (state === 'connected' && this.pendingTasks.length) void this.requeue();
   }

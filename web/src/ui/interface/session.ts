@@ -1,7 +1,7 @@
 // The page's side of the runtime: starts the core worker (and the emulator worker), pulls one frame per
 // displayed frame, and keeps what the viewports and panels draw. Nothing here decides how the robot moves.
 import type { CoreSettings, CoreSnapshot, Pose } from '../../core/types';
-import type { FromCore, FromEmulator, LinkState, SerialTraffic, TickStats, ToCore, ToEmulator } from '../../runtime/messages';
+import type { FromCore, FromEmulator, LinkState, ReplaySpeed, SerialTraffic, TickStats, ToCore, ToEmulator } from '../../runtime/messages';
 import type { TransportErrorKind } from '../../transport/transport';
 import type { PortInfo } from '../../transport/webserial';
 import type { FloorPlan } from './maps';
@@ -66,6 +66,11 @@ export class Session {
   private readonly baseWaiters = new Map<number, (r: { ok: boolean; error?: string }) => void>();
   /** The editors' replies (web/src/ui/editors/editor-client.ts). */
   onEditorReply: ((m: FromCoreEditor) => void) | null = null;
+  /** The recorder's state and file pieces, and the replay's position (ui/interface/recording/). */
+  onRecording: ((m: Extract<FromCore, { type: 'record-state' | 'record-data' }>) => void) | null = null;
+  onReplay: ((m: Extract<FromCore, { type: 'replay-state' }>) => void) | null = null;
+  /** A replay is on screen instead of a robot. */
+  replaying = false;
 
   constructor(private readonly events: SessionEvents) {
     this.core = this.spawnCore();
@@ -84,6 +89,7 @@ export class Session {
     robot: { initial_charge_mah?: number; dock?: Pose | null } = {},
   ): Promise<void> {
     this.resetView(plan, maps);
+    this.replaying = false;
     this.emulatorBase = robot.dock ?? null;
     this.kind = 'emulator';
     this.emulator?.terminate();
@@ -122,8 +128,27 @@ export class Session {
     this.toCore({ type: 'connect', transport: { kind: 'emulator', port: ch.port2 }, settings: core, startPose: plan.start, ...withMaps(maps) }, [ch.port2]);
   }
 
+  /** Record on (from the next Connect, or from now while connected) or off (the file is finished). */
+  record(on: boolean, map: { name: string } | null): void {
+    this.toCore({ type: 'record', on, map });
+  }
+
+  /** Replays a recording (its bytes are handed to the core worker) on `plan`, if the map is known. */
+  replay(bytes: Uint8Array, plan: FloorPlan | null): void {
+    this.resetView(plan, null);
+    this.stopEmulator();
+    this.kind = null;
+    this.replaying = true;
+    this.toCore({ type: 'replay-open', bytes }, [bytes.buffer as ArrayBuffer]);
+  }
+
+  replayControl(c: { playing?: boolean; speed?: ReplaySpeed; seek_ms?: number }): void {
+    this.toCore({ type: 'replay-control', ...c });
+  }
+
   connectSerial(info: PortInfo | null, settings: CoreSettings, startPose: Pose, maps: SavedMaps | null = null): void {
     this.resetView(null, maps);
+    this.replaying = false;
     this.stopEmulator();
     this.kind = 'serial';
     this.serialInfo = info;
@@ -154,6 +179,7 @@ export class Session {
   }
 
   disconnect(): void {
+    this.replaying = false;
     this.toCore({ type: 'disconnect' });
     this.stopEmulator();
   }
@@ -301,6 +327,17 @@ export class Session {
     }
     if (m.type === 'notice') {
       this.events.notice(m.level, m.message);
+      return;
+    }
+    if (m.type === 'record-state' || m.type === 'record-data') return void this.onRecording?.(m);
+    if (m.type === 'replay-state') return void this.onReplay?.(m);
+    if (m.type === 'replay-restarted') {
+      // A seek back re-runs the recording on a new Core: its maps and path start over.
+      this.snapshot = null;
+      this.path.length = 0;
+      this.heat.clear();
+      this.exploration.clear();
+      this.explorationKnownCells = 0;
       return;
     }
     if (m.type === 'link') {

@@ -157,6 +157,7 @@ pub fn main(args: &[String]) -> i32 {
     }
     opts.battery_mah = battery_mah;
     opts.record = record.map(std::path::PathBuf::from);
+    opts.map_name = std::path::Path::new(&map).file_stem().map(|s| s.to_string_lossy().into_owned());
 
     let mut trace_out = match &trace {
         Some(path) => match std::fs::File::create(path) {

@@ -1,0 +1,166 @@
+// Writes a session as an MCAP recording as it goes (chunked, zstd-compressed): the Core's whole input
+// (start, rx bytes, ticks, other calls) for an exact replay, and beside it what Foxglove shows (tx bytes,
+// snapshots, poses, the log, settings, both maps as grids). The finished bytes are handed out in
+// pieces (`take`), so nothing holds the whole file; see recording/README in docs/ARCHITECTURE.md.
+import { McapWriter, type IWritable } from '@mcap/core';
+import type { CoreSnapshot } from '../core/types';
+import { CHANNELS, MAPS_EVERY_MS, PROFILE, SCHEMAS, SNAPSHOT_EVERY_MS, TOPIC, gridMessage, logMessage, parseMapsBlob, poseInFrame, tickPayload, type SchemaName, type StartRecord } from './format';
+import { zstdCompress, zstdReady } from './zstd';
+
+/** Uncompressed bytes per chunk: a chunk is compressed and leaves memory when it is full. */
+const CHUNK_BYTES = 256 * 1024;
+
+/** Collects what the writer produced since the last `take`. */
+class PieceSink implements IWritable {
+  private pieces: Uint8Array[] = [];
+  private size = 0n;
+  pending = 0;
+  async write(buffer: Uint8Array): Promise<void> {
+    this.pieces.push(buffer.slice());
+    this.pending += buffer.length;
+    this.size += BigInt(buffer.length);
+  }
+  position(): bigint {
+    return this.size;
+  }
+  take(): Uint8Array {
+    const out = new Uint8Array(this.pending);
+    let at = 0;
+    for (const p of this.pieces) {
+      out.set(p, at);
+      at += p.length;
+    }
+    this.pieces = [];
+    this.pending = 0;
+    return out;
+  }
+}
+
+export class SessionRecorder {
+  private readonly ids = new Map<string, number>();
+  private chain: Promise<void> = Promise.resolve();
+  private seq = 0;
+  private nextSnapshotMs = -Infinity;
+  private nextMapsMs: number;
+  private failed: string | null = null;
+  private ended = false;
+  /** Bytes of the file so far (handed out or not). */
+  get bytesWritten(): number {
+    return Number(this.sink.position());
+  }
+
+  private constructor(
+    private readonly writer: McapWriter,
+    private readonly sink: PieceSink,
+    /** performance.now() → the recording's ns (the page's wall clock at the time origin). */
+    private readonly originNs: bigint,
+    startMs: number,
+  ) {
+    this.nextMapsMs = startMs + MAPS_EVERY_MS;
+  }
+
+  /** `originMs`: the epoch ms of the clock's 0 (performance.timeOrigin), so Foxglove shows the real date. */
+  static async create(start: StartRecord, nowMs: number, originMs: number): Promise<SessionRecorder> {
+    await zstdReady();
+    const sink = new PieceSink();
+    const writer = new McapWriter({
+      writable: sink,
+      chunkSize: CHUNK_BYTES,
+      compressChunk: (data) => ({ compression: 'zstd', compressedData: zstdCompress(data) }),
+    });
+    const r = new SessionRecorder(writer, sink, BigInt(Math.round(originMs)) * 1_000_000n, nowMs);
+    await writer.start({ profile: PROFILE, library: 'emss-web (@mcap/core)' });
+    const schemaIds = new Map<SchemaName, number>();
+    for (const [name, text] of Object.entries(SCHEMAS) as [SchemaName, string][]) {
+      schemaIds.set(name, await writer.registerSchema({ name, encoding: 'jsonschema', data: new TextEncoder().encode(text) }));
+    }
+    for (const c of CHANNELS) {
+      const id = await writer.registerChannel({ topic: c.topic, messageEncoding: c.encoding, schemaId: c.schema ? schemaIds.get(c.schema)! : 0, metadata: new Map() });
+      r.ids.set(c.topic, id);
+    }
+    r.json(TOPIC.start, nowMs, start);
+    return r;
+  }
+
+  /** The recording's time of a `performance.now()` reading, ns. */
+  ns(nowMs: number): bigint {
+    return this.originNs + BigInt(Math.round(nowMs * 1e6));
+  }
+
+  private put(topic: string, nowMs: number, data: Uint8Array): void {
+    if (this.ended || this.failed) return;
+    const t = this.ns(nowMs);
+    const channelId = this.ids.get(topic)!;
+    const sequence = (this.seq = (this.seq + 1) >>> 0);
+    this.chain = this.chain
+      .then(() => this.writer.addMessage({ channelId, sequence, logTime: t, publishTime: t, data }))
+      .catch((e: unknown) => {
+        this.failed ??= String((e as Error).message ?? e);
+      });
+  }
+
+  private json(topic: string, nowMs: number, v: unknown): void {
+    this.put(topic, nowMs, new TextEncoder().encode(JSON.stringify(v)));
+  }
+
+  rx(nowMs: number, bytes: Uint8Array): void {
+    this.put(TOPIC.rx, nowMs, bytes.slice());
+  }
+  tx(nowMs: number, bytes: Uint8Array): void {
+    if (bytes.length) this.put(TOPIC.tx, nowMs, bytes.slice());
+  }
+  tick(tickNowMs: number, wallMs: number | null): void {
+    this.put(TOPIC.tick, tickNowMs, tickPayload(tickNowMs, wallMs));
+  }
+  input(nowMs: number, op: string, args: unknown[]): void {
+    this.json(TOPIC.input, nowMs, { op, args });
+  }
+
+  /** Every snapshot the loop takes: its log entries all go in, the snapshot itself at 5 Hz. */
+  snapshot(nowMs: number, s: CoreSnapshot, task: () => unknown, force = false): void {
+    for (const e of s.log) this.json(TOPIC.log, nowMs, logMessage(this.ns(nowMs), e));
+    if (!force && nowMs < this.nextSnapshotMs) return;
+    this.nextSnapshotMs = nowMs + SNAPSHOT_EVERY_MS;
+    const { log: _log, ...rest } = s;
+    this.json(TOPIC.snapshot, nowMs, { ...rest, task: task() });
+    this.json(TOPIC.pose, nowMs, poseInFrame(this.ns(nowMs), s.pose));
+  }
+
+  /** Whether the maps are due (every 30 s); `maps` writes them. */
+  mapsDue(nowMs: number): boolean {
+    return nowMs >= this.nextMapsMs;
+  }
+
+  maps(nowMs: number, blob: Uint8Array, final = false): void {
+    this.nextMapsMs = nowMs + MAPS_EVERY_MS;
+    for (const m of parseMapsBlob(blob) ?? []) {
+      const g = gridMessage(this.ns(nowMs), m);
+      if (g) this.json(m.tag === 'HEAT' ? TOPIC.mapHeat : TOPIC.mapExploration, nowMs, g);
+    }
+    if (final) this.put(TOPIC.mapsBlob, nowMs, blob.slice());
+  }
+
+  settings(nowMs: number, settings: unknown): void {
+    this.json(TOPIC.settings, nowMs, settings);
+  }
+
+  /** What the file gained since the last call (wait for the writes queued so far first). */
+  async take(): Promise<Uint8Array> {
+    await this.chain;
+    return this.sink.take();
+  }
+
+  /** Bytes waiting to be taken. */
+  get pendingBytes(): number {
+    return this.sink.pending;
+  }
+
+  /** Ends the file (summary, footer); returns its last bytes. Throws if any write failed. */
+  async finish(): Promise<Uint8Array> {
+    await this.chain;
+    if (this.failed) throw new Error(`the recording could not be written: ${this.failed}`);
+    this.ended = true;
+    await this.writer.end();
+    return this.sink.take();
+  }
+}
