@@ -19,7 +19,6 @@ use emss_emulator::{EmulatedCreate, EmulatorConfig, EmulatorError};
 use emss_engine::brain::{Core, CoreConfig, CoreError};
 use emss_engine::geometry::Pose;
 use emss_engine::tracker::TrackerKind;
-use crate::record::LoopTap;
 
 /// The Create streams a sensor frame every 15 ms; one step is one frame.
 pub const STEP_MS: f64 = 15.0;
@@ -32,6 +31,22 @@ pub enum FixtureError {
     Emulator(#[from] EmulatorError),
     #[error(transparent)]
     Core(#[from] CoreError),
+}
+
+/// What the closed loop tells an observer of its run ([`ClosedLoop::tap`]): a recording.
+pub trait LoopTap {
+    /// Bytes from the robot, before the Core reads them.
+    fn rx(&mut self, t_ms: f64, bytes: &[u8]);
+    /// Bytes to the robot.
+    fn tx(&mut self, t_ms: f64, bytes: &[u8]);
+    /// `Core::tick(now_ms)`, before the call.
+    fn tick(&mut self, now_ms: f64);
+    /// Any other call into the Core, by the wasm Core's method name (`emss.CoreInput`).
+    fn input(&mut self, t_ms: f64, op: &str, args: serde_json::Value);
+    /// After each step: the Core and the robot's world as they are now.
+    fn observe(&mut self, t_ms: f64, core: &mut Core, emu: &EmulatedCreate);
+    /// The run is over: last maps, settings, summary; the file is complete after this.
+    fn finish(&mut self, t_ms: f64, core: &mut Core) -> Result<(), String>;
 }
 
 /// Builds a [`ClosedLoop`]; see [`ClosedLoop::at`].

@@ -227,6 +227,11 @@ pub fn run_on_map(map: PhysicalMap, opts: &RunOptions, on_step: &mut dyn FnMut(&
         Err(FixtureError::Emulator(e)) => return Err(HeadlessError::Start(e.to_string())),
         Err(FixtureError::Core(e)) => return Err(HeadlessError::Core(e.to_string())),
     };
+    #[cfg(not(feature = "record"))]
+    if opts.record.is_some() {
+        return Err(HeadlessError::Record("this build of emss-sim has no recording (its `record` feature is off)".into()));
+    }
+    #[cfg(feature = "record")]
     if let Some(path) = &opts.record {
         let file = std::fs::File::create(path).map_err(|e| HeadlessError::Record(format!("cannot create {}: {e}", path.display())))?;
         let recorder = crate::record::Recorder::new(std::io::BufWriter::new(file), &core_config, "emss-sim", opts.map_name.as_deref()).map_err(HeadlessError::Record)?;

@@ -13,5 +13,6 @@ pub mod bench;
 pub mod fixture;
 pub mod headless;
 pub mod metrics;
+#[cfg(feature = "record")]
 pub mod record;
 pub mod world;

@@ -2,6 +2,8 @@
 //! settings, rebuilds the maps bit for bit and the tracked path pose for pose; and the file is an
 //! MCAP a reader lists with the channels and schemas the page and Foxglove expect.
 
+#![cfg(feature = "record")]
+
 use emss_emulator::physical::PhysicalMap;
 use emss_engine::geometry::Pose;
 use emss_sim::headless::{self, RunOptions};

@@ -142,6 +142,14 @@ impl Core {
             .unwrap_or_else(|e| format!("{{\"error\":\"{e}\"}}"))
     }
 
+    /// The robot map alone as one section of the maps blob (`Core::export_maps`'s EXPL section, no
+    /// header or checksum): a recording's `/maps/exploration` every 30 s, without copying the heat map.
+    pub fn exploration_section(&self) -> Vec<u8> {
+        let mut out = Vec::new();
+        self.inner.exploration().map().write_blob(&mut out);
+        out
+    }
+
     /// Every setting in force, `{ key: value }` (a recording's `/core/settings`).
     pub fn settings_json(&self) -> String {
         self.inner.config().to_json()

@@ -179,7 +179,7 @@ export function startPoseOf(config: Record<string, unknown>): Pose | null {
   return p && typeof p.x_mm === 'number' && typeof p.y_mm === 'number' && typeof p.heading_deg === 'number' ? { x_mm: p.x_mm, y_mm: p.y_mm, heading_deg: p.heading_deg } : null;
 }
 
-export function coreFrom(module: Wasm, settings: CoreSettings, startPose: Pose | null): RobotCore {
+export function coreFrom(module: Wasm, settings: CoreSettings | Record<string, unknown>, startPose: Pose | null): RobotCore {
   return new RobotCore(module, settings, startPose);
 }
 

@@ -62,7 +62,10 @@ export const CHANNELS: readonly { topic: string; encoding: string; schema: Schem
   { topic: TOPIC.mapsBlob, encoding: ENCODING.maps, schema: null },
 ];
 
-export const SNAPSHOT_EVERY_MS = 200;
+/** Grid cells are at least this large (heat's 10 mm cells pooled, the most of each block); format.rs's. */
+export const GRID_MIN_CELL_MM = 50;
+
+export const SNAPSHOT_EVERY_MS = 250;
 export const MAPS_EVERY_MS = 30_000;
 
 /** What `/core/start` holds: the Core's constructor JSON and, mid-session, the maps it had. */
@@ -157,6 +160,16 @@ export function parseMapsBlob(b: Uint8Array): BlobMap[] | null {
   }
 }
 
+/** The maps of bare blob sections (the wasm Core's `exploration_section`), read as a one-section blob. */
+export function parseMapsSections(sections: Uint8Array, count = 1): BlobMap[] | null {
+  const b = new Uint8Array(12 + sections.length);
+  b.set(new TextEncoder().encode('EMSSMAPS'));
+  new DataView(b.buffer).setUint16(8, 1, true);
+  new DataView(b.buffer).setUint16(10, count, true);
+  b.set(sections, 12);
+  return parseMapsBlob(b);
+}
+
 /** A blob map as `foxglove.Grid`, rows flipped so y points up (format.rs's `grid_message`); null when empty. */
 export function gridMessage(ns: bigint, m: BlobMap): object | null {
   if (!m.tiles.length) return null;
@@ -168,28 +181,30 @@ export function gridMessage(ns: bigint, m: BlobMap): object | null {
     maxR = Math.max(maxR, t.row);
   }
   const { side, channels: ch } = m;
-  const cols = (maxC - minC + 1) * side;
-  const rows = (maxR - minR + 1) * side;
+  const pool = Math.max(1, Math.ceil(GRID_MIN_CELL_MM / m.cell_mm));
+  const cols = Math.ceil(((maxC - minC + 1) * side) / pool);
+  const rows = Math.ceil(((maxR - minR + 1) * side) / pool);
   const data = new Uint8Array(cols * rows * ch);
   for (const t of m.tiles) {
     for (let c = 0; c < ch; c++) {
       for (let y = 0; y < side; y++) {
-        const outRow = rows - 1 - ((t.row - minR) * side + y);
+        const outRow = rows - 1 - Math.floor(((t.row - minR) * side + y) / pool);
         for (let x = 0; x < side; x++) {
-          const col = (t.col - minC) * side + x;
-          data[(outRow * cols + col) * ch + c] = t.cells[c * side * side + y * side + x]!;
+          const at = (outRow * cols + Math.floor(((t.col - minC) * side + x) / pool)) * ch + c;
+          data[at] = Math.max(data[at]!, t.cells[c * side * side + y * side + x]!);
         }
       }
     }
   }
   const names = m.tag === 'HEAT' ? ['open', 'collision'] : ['state'];
   const cellM = m.cell_mm / 1000;
+  const bottomM = -(minR * side * cellM + rows * pool * cellM);
   return {
     timestamp: stamp(ns),
     frame_id: FRAME_ID,
-    pose: { position: { x: minC * side * cellM, y: -(maxR + 1) * side * cellM, z: 0 }, orientation: { x: 0, y: 0, z: 0, w: 1 } },
+    pose: { position: { x: minC * side * cellM, y: bottomM, z: 0 }, orientation: { x: 0, y: 0, z: 0, w: 1 } },
     column_count: cols,
-    cell_size: { x: cellM, y: cellM },
+    cell_size: { x: cellM * pool, y: cellM * pool },
     row_stride: cols * ch,
     cell_stride: ch,
     fields: Array.from({ length: ch }, (_, i) => ({ name: names[i] ?? 'value', offset: i, type: 1 })),

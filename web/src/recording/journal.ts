@@ -97,7 +97,7 @@ export class JournalingCore implements Journaled {
     if (rec) {
       const now = this.hub.now();
       rec.snapshot(now, s, () => currentTask(this.inner.wasm));
-      if (rec.mapsDue(now)) rec.maps(now, this.inner.exportMaps());
+      if (rec.mapsDue(now)) rec.explorationMap(now, this.inner.wasm.exploration_section());
     }
     return s;
   }

@@ -4,7 +4,7 @@
 // pieces (`take`), so nothing holds the whole file; see recording/README in docs/ARCHITECTURE.md.
 import { McapWriter, type IWritable } from '@mcap/core';
 import type { CoreSnapshot } from '../core/types';
-import { CHANNELS, MAPS_EVERY_MS, PROFILE, SCHEMAS, SNAPSHOT_EVERY_MS, TOPIC, gridMessage, logMessage, parseMapsBlob, poseInFrame, tickPayload, type SchemaName, type StartRecord } from './format';
+import { CHANNELS, MAPS_EVERY_MS, PROFILE, SCHEMAS, SNAPSHOT_EVERY_MS, TOPIC, gridMessage, logMessage, parseMapsBlob, poseInFrame, parseMapsSections, tickPayload, type SchemaName, type StartRecord } from './format';
 import { zstdCompress, zstdReady } from './zstd';
 
 /** Uncompressed bytes per chunk: a chunk is compressed and leaves memory when it is full. */
@@ -116,7 +116,7 @@ export class SessionRecorder {
     this.json(TOPIC.input, nowMs, { op, args });
   }
 
-  /** Every snapshot the loop takes: its log entries all go in, the snapshot itself at 5 Hz. */
+  /** Every snapshot the loop takes: its log entries all go in, the snapshot itself at 4 Hz. */
   snapshot(nowMs: number, s: CoreSnapshot, task: () => unknown, force = false): void {
     for (const e of s.log) this.json(TOPIC.log, nowMs, logMessage(this.ns(nowMs), e));
     if (!force && nowMs < this.nextSnapshotMs) return;
@@ -126,18 +126,27 @@ export class SessionRecorder {
     this.json(TOPIC.pose, nowMs, poseInFrame(this.ns(nowMs), s.pose));
   }
 
-  /** Whether the maps are due (every 30 s); `maps` writes them. */
+  /** Whether the robot map is due (every 30 s); `explorationMap` writes it. */
   mapsDue(nowMs: number): boolean {
     return nowMs >= this.nextMapsMs;
   }
 
-  maps(nowMs: number, blob: Uint8Array, final = false): void {
+  /** The robot map every 30 s (its blob section, `exploration_section`): the heat map only at the end. */
+  explorationMap(nowMs: number, section: Uint8Array): void {
     this.nextMapsMs = nowMs + MAPS_EVERY_MS;
+    for (const m of parseMapsSections(section) ?? []) {
+      const g = gridMessage(this.ns(nowMs), m);
+      if (g) this.json(TOPIC.mapExploration, nowMs, g);
+    }
+  }
+
+  /** Both maps at the end, as grids and as the exact blob. */
+  finalMaps(nowMs: number, blob: Uint8Array): void {
     for (const m of parseMapsBlob(blob) ?? []) {
       const g = gridMessage(this.ns(nowMs), m);
       if (g) this.json(m.tag === 'HEAT' ? TOPIC.mapHeat : TOPIC.mapExploration, nowMs, g);
     }
-    if (final) this.put(TOPIC.mapsBlob, nowMs, blob.slice());
+    this.put(TOPIC.mapsBlob, nowMs, blob.slice());
   }
 
   settings(nowMs: number, settings: unknown): void {

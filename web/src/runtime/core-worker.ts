@@ -145,7 +145,8 @@ self.onmessage = (ev: MessageEvent<ToCore>) => {
       return;
     case 'export-maps': {
       let blob: Uint8Array | null = null;
-      if (core && loop && !loop.failed) {
+      if (replay?.replayCore) blob = replay.replayCore.exportMaps();
+      else if (core && loop && !loop.failed) {
         try {
           blob = core.exportMaps();
         } catch (e) {

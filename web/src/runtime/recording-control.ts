@@ -98,7 +98,7 @@ export class WorkerRecording {
         const last = core.lastSnapshot;
         if (last) rec.snapshot(now, { ...last, log: [] }, () => null, true);
         rec.settings(now, JSON.parse(core.inner.wasm.settings_json()));
-        rec.maps(now, core.exportMaps(), true);
+        rec.finalMaps(now, core.exportMaps());
       }
     } catch {
       // a Core that trapped has no maps to give; the file still ends properly

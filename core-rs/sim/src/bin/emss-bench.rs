@@ -2,6 +2,7 @@
 //! Node script can put native and WASM figures side by side.
 //! Usage: emss-bench [--min-ms N] [name …]
 //!        emss-bench --ticks [simulated s]   the Core's step times during exploration on nav2_depot
+//!        emss-bench --record [simulated s]  an MCAP recording's size per hour and its cost per tick
 
 use std::time::Instant;
 
@@ -20,6 +21,23 @@ fn main() {
                     eprintln!("emss-bench: {task}: {e}");
                     std::process::exit(1)
                 }
+            }
+        }
+        return;
+    }
+    if args.first().is_some_and(|a| a == "--record") {
+        let sim_s = args.get(1).and_then(|v| v.parse().ok()).unwrap_or(3600.0);
+        // This thread's CPU time: the recorder's writer thread (and a shared machine's other
+        // processes) do not count against the Core's thread, as they do not delay its tick.
+        let mut now_ms = thread_cpu_ms;
+        let path = std::env::temp_dir().join(format!("emss-bench-{}.mcap", std::process::id()));
+        let r = emss_sim::record::bench::recording_cost("discovery", sim_s, &path, &mut now_ms);
+        let _ = std::fs::remove_file(&path);
+        match r {
+            Ok(c) => println!("{}", serde_json::to_string(&c).unwrap_or_default()),
+            Err(e) => {
+                eprintln!("emss-bench: --record: {e}");
+                std::process::exit(1)
             }
         }
         return;
@@ -55,4 +73,20 @@ fn main() {
             w.name, w.unit, iterations, median, sink
         );
     }
+}
+
+/// The calling thread's CPU time, ms (CLOCK_THREAD_CPUTIME_ID).
+#[cfg(unix)]
+fn thread_cpu_ms() -> f64 {
+    let mut ts = libc::timespec { tv_sec: 0, tv_nsec: 0 };
+    // SAFETY: clock_gettime writes the timespec it is given and nothing else.
+    unsafe { libc::clock_gettime(libc::CLOCK_THREAD_CPUTIME_ID, &mut ts) };
+    ts.tv_sec as f64 * 1000.0 + ts.tv_nsec as f64 / 1e6
+}
+
+#[cfg(not(unix))]
+fn thread_cpu_ms() -> f64 {
+    use std::sync::OnceLock;
+    static START: OnceLock<Instant> = OnceLock::new();
+    START.get_or_init(Instant::now).elapsed().as_secs_f64() * 1000.0
 }

@@ -45,10 +45,15 @@ pub const SCHEMA_SNAPSHOT: &str = include_str!("../../recording/emss.CoreSnapsho
 pub const SCHEMA_SETTINGS: &str = include_str!("../../recording/emss.Settings.json");
 
 /// The snapshot channel's rate and the maps' interval (plus one of each at the end).
-pub const SNAPSHOT_EVERY_MS: f64 = 200.0;
+pub const SNAPSHOT_EVERY_MS: f64 = 250.0;
 pub const MAPS_EVERY_MS: f64 = 30_000.0;
 
 pub const FRAME_ID: &str = "floor";
+
+/// Grids are written with cells at least this large (the heat map's 10 mm cells are pooled 5 × 5,
+/// each the most of its block): Foxglove draws them as well, at a 25th of the size. The exact maps are
+/// in `/maps/blob`.
+pub const GRID_MIN_CELL_MM: f64 = 50.0;
 
 pub fn tick_payload(now_ms: f64, wall_ms: Option<f64>) -> [u8; 16] {
     let mut b = [0u8; 16];
@@ -150,18 +155,21 @@ pub fn grid_message(log_time_ns: u64, m: &BlobMap) -> Option<Value> {
         return None;
     }
     let side = m.side;
-    let cols = (max_c - min_c + 1) as usize * side;
-    let rows = (max_r - min_r + 1) as usize * side;
+    let pool = ((GRID_MIN_CELL_MM / m.cell_mm).ceil() as usize).max(1);
+    let cols = ((max_c - min_c + 1) as usize * side).div_ceil(pool);
+    let rows = ((max_r - min_r + 1) as usize * side).div_ceil(pool);
     let ch = m.channels;
     let mut data = vec![0u8; cols * rows * ch];
     for (tc, tr, cells) in &m.tiles {
         for c in 0..ch {
             for y in 0..side {
-                let our_row = (*tr - min_r) as usize * side + y;
+                let our_row = ((*tr - min_r) as usize * side + y) / pool;
                 let out_row = rows - 1 - our_row;
                 for x in 0..side {
-                    let col = (*tc - min_c) as usize * side + x;
-                    data[(out_row * cols + col) * ch + c] = cells[c * side * side + y * side + x];
+                    let col = ((*tc - min_c) as usize * side + x) / pool;
+                    let v = cells[c * side * side + y * side + x];
+                    let at = (out_row * cols + col) * ch + c;
+                    data[at] = data[at].max(v);
                 }
             }
         }
@@ -172,7 +180,9 @@ pub fn grid_message(log_time_ns: u64, m: &BlobMap) -> Option<Value> {
         .collect();
     let cell_m = m.cell_mm / 1000.0;
     let left_m = f64::from(min_c) * side as f64 * cell_m;
-    let bottom_m = -f64::from(max_r + 1) * side as f64 * cell_m;
+    // The pooled grid's last row may reach past the tiles' bottom edge: its lower-left corner is there.
+    let bottom_m = -(f64::from(min_r) * side as f64 * cell_m + (rows * pool) as f64 * cell_m);
+    let cell_m = cell_m * pool as f64;
     Some(json!({
         "timestamp": stamp(log_time_ns),
         "frame_id": FRAME_ID,
@@ -220,6 +230,20 @@ mod tests {
         let yaw = 2.0 * q["z"].as_f64().unwrap().atan2(q["w"].as_f64().unwrap());
         assert!((yaw - std::f64::consts::FRAC_PI_2).abs() < 1e-12);
         assert_eq!(v["pose"]["position"]["y"].as_f64(), Some(-2.0));
+    }
+
+    #[test]
+    fn heat_cells_are_pooled_to_50_mm_keeping_the_most_of_each_block() {
+        // A 10-cell tile of 10 mm cells: 2 × 2 pooled cells of 50 mm; one hot cell in our top-right block.
+        let mut cells = vec![0u8; 100];
+        cells[3 * 10 + 7] = 200; // row 3, col 7: top-right block
+        cells[8 * 10 + 1] = 9; // row 8, col 1: bottom-left block
+        let m = BlobMap { tag: *b"EXPL", cell_mm: 10.0, channels: 1, side: 10, tiles: vec![(0, 0, cells)] };
+        let g = grid_message(0, &m).unwrap();
+        assert_eq!(g["column_count"], 2);
+        assert_eq!(g["cell_size"]["x"].as_f64(), Some(0.05));
+        // Data rows go up: first the bottom row [9, 0], then the top row [0, 200].
+        assert_eq!(unbase64(g["data"].as_str().unwrap()).unwrap(), vec![9, 0, 0, 200]);
     }
 
     #[test]

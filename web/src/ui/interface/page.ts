@@ -372,7 +372,7 @@ class InterfacePage {
     if (!offered) this.startSaving();
     // Opens connected to the emulator, so the app shows something useful with no robot at hand.
     const params = new URLSearchParams(location.hash.split('?')[1] ?? '');
-    if (params.get('autoconnect') !== '0' && this.maps.length) {
+    if (params.get('autoconnect') !== '0' && this.maps.length && !this.recording.replayWanted) {
       const want = params.get('map');
       if (want && this.maps.some((m) => m.name === want)) this.mapSel.value = want;
       await this.connect();
@@ -873,6 +873,14 @@ class InterfacePage {
       /** The emulator's Home Base (floor frame) and its readable state (battery, docked, …). */
       emulatorBase: () => this.session.emulatorBase,
       emulatorState: () => this.session.emulatorState,
+      /** SHA-256 (hex) of the Core's maps blob, live or replayed (the e2e recording test compares them). */
+      mapsDigest: async () => {
+        await this.session.refreshMaps();
+        const blob = this.session.maps?.blob;
+        if (!blob) return null;
+        const d = new Uint8Array(await crypto.subtle.digest('SHA-256', blob as Uint8Array<ArrayBuffer>));
+        return Array.from(d, (b) => b.toString(16).padStart(2, '0')).join('');
+      },
     };
   }
 }

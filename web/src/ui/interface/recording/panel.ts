@@ -40,14 +40,16 @@ export class RecordingPanel {
   private dragging = false;
   private link: LinkState = 'idle';
   private planAsked: string | null = null;
+  /** A replay was asked for (`#/replay?file=…`): the page does not auto-connect the emulator. */
+  replayWanted = false;
 
   constructor(private readonly host: RecordingPanelHost) {
     this.controls = h('div', { id: 'replay-controls', hidden: '' },
-      h('div', { class: 'row' }, this.playBtn, labelled(' Speed ', this.speedSel)),
-      h('div', { class: 'row' }, this.slider, this.timeText),
+      h('div', { class: 'row' }, this.playBtn, this.slider, this.timeText),
     );
     this.root = h('fieldset', { id: 'recording' }, h('legend', {}, 'Recording'),
       h('div', { class: 'row' }, this.recordBtn, this.openBtn, this.fileInput),
+      h('div', { class: 'row' }, labelled('Replay speed ', this.speedSel)),
       this.recordStatus,
       this.controls,
     );
@@ -60,7 +62,10 @@ export class RecordingPanel {
       this.dragging = false;
       host.session.replayControl({ seek_ms: Number(this.slider.value) });
     });
-    onReplayRequest((file) => void this.openBundled(file));
+    onReplayRequest((file) => {
+      this.replayWanted = true;
+      void this.openBundled(file);
+    });
   }
 
   /** The page's link state changed (Connect, Disconnect, a replay starting or ending). */
@@ -99,12 +104,13 @@ export class RecordingPanel {
     this.recordBtn.textContent = m.state === 'off' ? '● Record' : '■ Stop recording';
     this.recordBtn.dataset.state = m.state;
     const where = this.sink?.kind === 'file' ? 'streamed to the chosen file' : 'downloaded at Stop';
-    const text: Record<RecordState, string> = {
-      off: '',
+    const text: Record<Exclude<RecordState, 'off'>, string> = {
       armed: `Recording starts with the next Connect (${where}).`,
       on: `Recording: ${mb(m.bytes)} so far (${where}).`,
     };
-    this.recordStatus.textContent = m.error ?? text[m.state];
+    // 'off' keeps the last word (where the recording went), unless something failed.
+    if (m.error) this.recordStatus.textContent = m.error;
+    else if (m.state !== 'off') this.recordStatus.textContent = text[m.state];
     if (m.error) this.host.log('error', m.error);
   }
 
@@ -165,7 +171,8 @@ export class RecordingPanel {
       // The floor plan the recording ran on, under the replayed robot (the Physical layer).
       const name = (this.planAsked = m.map.name);
       void this.host.plan(name).then((p) => {
-        if (p && this.host.session.replaying && this.planAsked === name) this.host.session.plan = p;
+        if (!p) this.planAsked = null; // the bundled maps may not be listed yet: asked again next time
+        else if (this.host.session.replaying && this.planAsked === name) this.host.session.plan = p;
       });
     }
     this.playing = m.playing;
