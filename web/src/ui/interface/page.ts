@@ -50,7 +50,7 @@ class InterfacePage {
   private readonly joystick = new JoystickWidget(document);
   private readonly battery: BatteryPanel;
   /** Record / replay (ui/interface/recording/). */
-  private readonly recording: RecordingPanel;
+  private readonly recording: RecordingPanel<FloorPlan>;
   /** The Home Base the user left on each map (placed, moved or removed), for the next emulator start. */
   private readonly basesByMap = new Map<string, Pose | null>();
   private readonly driver: Driver;

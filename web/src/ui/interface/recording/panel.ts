@@ -4,18 +4,27 @@
 // and a slider that seeks (back means re-running from the start, which "max" speed makes quick).
 import { btn, h, labelled, select } from '../../dom';
 import type { FromCore, LinkState, ReplaySpeed } from '../../../runtime/messages';
-import type { Session } from '../session';
-import type { FloorPlan } from '../maps';
 import { onReplayRequest } from '../../../app/replay-request';
 import { downloadSink, pickFileSink, recordingFileName, type RecordingSink } from './sink';
 
 /** Largest recording the page opens (it is read into memory for the replay). */
 export const MAX_REPLAY_BYTES = 512 * 1024 * 1024;
 
-export interface RecordingPanelHost {
-  session: Session;
+/** What the panel needs of the page's Session (ui/interface/session.ts), `P` its floor plan. */
+export interface RecordingSession<P> {
+  onRecording: ((m: Extract<FromCore, { type: 'record-state' | 'record-data' }>) => void) | null;
+  onReplay: ((m: Extract<FromCore, { type: 'replay-state' }>) => void) | null;
+  readonly replaying: boolean;
+  plan: P | null;
+  record(on: boolean, map: { name: string } | null): void;
+  replay(bytes: Uint8Array, plan: P | null): void;
+  replayControl(c: { playing?: boolean; speed?: ReplaySpeed; seek_ms?: number }): void;
+}
+
+export interface RecordingPanelHost<P> {
+  session: RecordingSession<P>;
   /** The bundled floor plan of that name, for the replay's Physical layer; null if there is none. */
-  plan(name: string): Promise<FloorPlan | null>;
+  plan(name: string): Promise<P | null>;
   /** The bundled map the next emulator Connect uses, or null (a Create, an own PNG). */
   mapName(): string | null;
   log(level: 'info' | 'warning' | 'error', message: string): void;
@@ -23,7 +32,7 @@ export interface RecordingPanelHost {
 
 type RecordState = Extract<FromCore, { type: 'record-state' }>['state'];
 
-export class RecordingPanel {
+export class RecordingPanel<P> {
   readonly root: HTMLElement;
   private readonly recordBtn = btn('● Record', () => void this.toggleRecord(), { id: 'record' });
   private readonly openBtn = btn('Open recording…', () => this.fileInput.click(), { id: 'replay-open' });
@@ -43,7 +52,7 @@ export class RecordingPanel {
   /** A replay was asked for (`#/replay?file=…`): the page does not auto-connect the emulator. */
   replayWanted = false;
 
-  constructor(private readonly host: RecordingPanelHost) {
+  constructor(private readonly host: RecordingPanelHost<P>) {
     this.controls = h('div', { id: 'replay-controls', hidden: '' },
       h('div', { class: 'row' }, this.playBtn, this.slider, this.timeText),
     );
