@@ -121,6 +121,8 @@ describe('recording a live session in the core worker', () => {
     const file = new Uint8Array(pieces.reduce((n, p) => n + p.length, 0));
     pieces.reduce((at, p) => (file.set(p, at), at + p.length), 0);
     const rec = await readRecording(file);
+    // The size the page's recorder writes (docs/BENCHMARKS.md quotes it per hour).
+    console.log(`web recording: ${file.length} bytes for ${(rec.durationMs / 1000).toFixed(1)} s = ${((file.length / rec.durationMs) * 3600 / 1000).toFixed(1)} MB/h`);
     expect(rec.start).toMatchObject({ source: 'emss-web', mid_session: false, map: { name: 'room' } });
     expect(rec.events.some((e) => e.kind === 'input' && e.input.op === 'add_task')).toBe(true);
     expect(rec.events.some((e) => e.kind === 'tx')).toBe(true);

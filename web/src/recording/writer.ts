@@ -2,7 +2,9 @@
 // (start, rx bytes, ticks, other calls) for an exact replay, and beside it what Foxglove shows (tx bytes,
 // snapshots, poses, the log, settings, both maps as grids). The finished bytes are handed out in
 // pieces (`take`), so nothing holds the whole file; see recording/README in docs/ARCHITECTURE.md.
-import { McapWriter, type IWritable } from '@mcap/core';
+import { McapWriter, type IWritable, type McapTypes } from '@mcap/core';
+
+type Message = McapTypes.Message;
 import type { CoreSnapshot } from '../core/types';
 import { CHANNELS, MAPS_EVERY_MS, PROFILE, SCHEMAS, SNAPSHOT_EVERY_MS, TOPIC, gridMessage, logMessage, parseMapsBlob, poseInFrame, parseMapsSections, tickPayload, type SchemaName, type StartRecord } from './format';
 import { zstdCompress, zstdReady } from './zstd';
@@ -38,7 +40,10 @@ class PieceSink implements IWritable {
 
 export class SessionRecorder {
   private readonly ids = new Map<string, number>();
-  private chain: Promise<void> = Promise.resolve();
+  /** Messages waiting for the writer, drained in order by one loop (`drain`): a promise per message
+   * on the Core's path would cost more than the message. */
+  private queue: Message[] = [];
+  private draining: Promise<void> | null = null;
   private seq = 0;
   private nextSnapshotMs = -Infinity;
   private nextMapsMs: number;
@@ -92,11 +97,29 @@ export class SessionRecorder {
     const t = this.ns(nowMs);
     const channelId = this.ids.get(topic)!;
     const sequence = (this.seq = (this.seq + 1) >>> 0);
-    this.chain = this.chain
-      .then(() => this.writer.addMessage({ channelId, sequence, logTime: t, publishTime: t, data }))
-      .catch((e: unknown) => {
-        this.failed ??= String((e as Error).message ?? e);
-      });
+    this.queue.push({ channelId, sequence, logTime: t, publishTime: t, data });
+    this.draining ??= Promise.resolve().then(() => this.drain());
+  }
+
+  private async drain(): Promise<void> {
+    try {
+      while (this.queue.length) {
+        const batch = this.queue;
+        this.queue = [];
+        // The writer finalises a full chunk across an await: one message at a time, in order.
+        for (const m of batch) await this.writer.addMessage(m);
+      }
+    } catch (e) {
+      this.failed ??= String((e as Error).message ?? e);
+      this.queue = [];
+    } finally {
+      this.draining = null;
+    }
+  }
+
+  /** Until every message put so far is in the writer. */
+  private async settled(): Promise<void> {
+    while (this.draining) await this.draining;
   }
 
   private json(topic: string, nowMs: number, v: unknown): void {
@@ -155,7 +178,7 @@ export class SessionRecorder {
 
   /** What the file gained since the last call (wait for the writes queued so far first). */
   async take(): Promise<Uint8Array> {
-    await this.chain;
+    await this.settled();
     return this.sink.take();
   }
 
@@ -166,7 +189,7 @@ export class SessionRecorder {
 
   /** Ends the file (summary, footer); returns its last bytes. Throws if any write failed. */
   async finish(): Promise<Uint8Array> {
-    await this.chain;
+    await this.settled();
     if (this.failed) throw new Error(`the recording could not be written: ${this.failed}`);
     this.ended = true;
     await this.writer.end();
