@@ -80,4 +80,23 @@ describe('the built app', () => {
       await app.close();
     }
   });
+
+  it('replays the bundled demo recording under the policy (zstd and @mcap/core in the worker)', async () => {
+    const app = await openApp('#/replay?file=demo.mcap', {
+      baseUrl,
+      initScript: () => {
+        const w = window as unknown as { __violations: string[] };
+        w.__violations = [];
+        document.addEventListener('securitypolicyviolation', (e) => w.__violations.push(`${e.violatedDirective} ${e.blockedURI}`));
+      },
+    });
+    try {
+      await until(app.page, () => /Replaying/.test(document.querySelector('#link-status')?.textContent ?? ''));
+      await until(app.page, () => /Tracked x/.test(document.querySelector('#readout')?.textContent ?? ''));
+      expect(await app.page.evaluate(() => (window as unknown as { __violations: string[] }).__violations)).toEqual([]);
+      expect(app.errors).toEqual([]);
+    } finally {
+      await app.close();
+    }
+  });
 });
