@@ -138,4 +138,74 @@ describe('recording a live session in the core worker', () => {
     expect(replayed.wasm.tasks_json()).toBe(liveTasks);
     replay.stop();
   }, 120_000);
+
+  it('a recording started mid-session starts from the maps and pose the Core had then', async () => {
+    let t = 0;
+    const timers: { every: number; next: number; fn: () => void; on: boolean }[] = [];
+    const clock = {
+      now: () => t,
+      every: (ms: number, fn: () => void) => {
+        const timer = { every: ms, next: t + ms, fn, on: true };
+        timers.push(timer);
+        return () => void (timer.on = false);
+      },
+    };
+    const pieces: Uint8Array[] = [];
+    const states: string[] = [];
+    const recording = new WorkerRecording((m) => {
+      if (m.type === 'record-data') pieces.push(m.bytes);
+      if (m.type === 'record-state') states.push(m.state);
+    }, clock.every);
+    recording.hub.now = () => t;
+    const emu: EmulatorLike = emulatorFrom(wasmMod, { rgba: room(), width_px: SIZE_PX, height_px: SIZE_PX, mm_per_px: MM_PER_PX, start: START, seed: 2, noise: false });
+    const ch = new MessageChannel();
+    ch.port1.onmessage = (ev: MessageEvent<PortMessage>) => {
+      if (ev.data.type === 'bytes') emu.write(ev.data.bytes);
+    };
+    const config = { controller: 'emss', tracker: 'arc', fullMode: false, exactEncoders: true, start_pose: START };
+    const core = new JournalingCore(coreFrom(wasmMod, config, START), recording.hub);
+    const loop = new CoreLoop(core, new TappedTransport(new MessagePortTransport(ch.port2), recording.hub), clock, () => undefined);
+    await loop.start();
+    const run = async (ms: number): Promise<void> => {
+      for (let d = 0; d < ms; d += 15) {
+        t += 15;
+        const out = emu.advance(15);
+        if (out.length) ch.port1.postMessage({ type: 'bytes', bytes: out } satisfies PortMessage);
+        await new Promise((r) => setImmediate(r));
+        await new Promise((r) => setImmediate(r));
+        for (const timer of timers) {
+          while (timer.on && timer.next <= t) {
+            timer.next += timer.every;
+            timer.fn();
+          }
+        }
+        if (d % 150 === 0) loop.frame(0, 0);
+      }
+    };
+    runEditorCommand(core.wasm, { cmd: 'add-task', name: 'test-move', params: { pattern: 'straight', size_mm: 600, speed_mm_s: 200 }, start: true });
+    loop.command(() => undefined);
+    await run(4000);
+    const poseThen = core.inner.snapshot().pose;
+    await recording.set(true, null, { core, config });
+    expect(states.at(-1)).toBe('on');
+    await run(2000);
+    await recording.set(false, null, { core, config });
+    await loop.stop();
+    const file = new Uint8Array(pieces.reduce((n, p) => n + p.length, 0));
+    pieces.reduce((at, p) => (file.set(p, at), at + p.length), 0);
+    const rec = await readRecording(file);
+    expect(rec.start.mid_session).toBe(true);
+    expect(rec.start.maps.length).toBeGreaterThan(0);
+    const sp = rec.start.config.start_pose as { x_mm: number };
+    expect(sp.x_mm).toBeCloseTo(poseThen.x_mm, 0);
+    expect(sp.x_mm).toBeGreaterThan(START.x_mm + 100); // the robot had moved before Record
+    const replay = new ReplayLoop(rec, async (c) => coreFrom(wasmMod, c, startPoseOf(c)), { now: () => 0, every: () => () => undefined }, () => undefined);
+    await replay.start();
+    await replay.control({ seek_ms: rec.durationMs });
+    // The replay starts from the maps of that moment: it knows at least what the Core knew then.
+    const replayedKnown = replay.replayCore!.snapshot().exploration_known_cells;
+    expect(replayedKnown).toBeGreaterThan(0);
+    expect(states.at(-1)).toBe('off');
+    replay.stop();
+  }, 120_000);
 });
