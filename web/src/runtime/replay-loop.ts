@@ -107,7 +107,19 @@ export class ReplayLoop {
     this.seeking = true;
     try {
       if (target < this.positionMs) await this.freshCore();
-      this.runTo(target);
+      // In slices, the worker answering between them: a long re-run must not look like a hung core
+      // (the page's backstop acts after 300 ms without a heartbeat).
+      const events = this.recording.events;
+      while (this.next < events.length && events[this.next]!.atMs <= target) {
+        const until = this.clock.now() + MAX_TURN_MS;
+        do {
+          const stop = Math.min(events.length, this.next + 200);
+          while (this.next < stop && events[this.next]!.atMs <= target) this.apply(events[this.next++]!);
+        } while (this.next < events.length && events[this.next]!.atMs <= target && this.clock.now() < until);
+        this.positionMs = this.next < events.length ? Math.min(target, events[this.next]!.atMs) : target;
+        this.report();
+        await new Promise((r) => setTimeout(r, 0));
+      }
       this.positionMs = target;
       this.lastWallMs = this.clock.now();
     } finally {
