@@ -34,7 +34,15 @@ export async function mcapRecords(bytes: Uint8Array): Promise<TypedMcapRecord[]>
   reader.append(bytes);
   const out: TypedMcapRecord[] = [];
   try {
-    for (let r = reader.nextRecord(); r; r = reader.nextRecord()) out.push(r);
+    // A long file is read in slices of ~30 ms so a worker reading it keeps answering (its heartbeat).
+    let sliceEnd = performance.now() + 30;
+    for (let r = reader.nextRecord(); r; r = reader.nextRecord()) {
+      out.push(r);
+      if (performance.now() > sliceEnd) {
+        await new Promise((done) => setTimeout(done, 0));
+        sliceEnd = performance.now() + 30;
+      }
+    }
   } catch (e) {
     throw new RecordingError(`not a readable MCAP file: ${(e as Error).message ?? e}`);
   }
