@@ -168,6 +168,25 @@ describe('the built app', () => {
     // Headless Chromium takes about a minute over registration.update() here (the new script is fetched
     // at once): a generous limit so a loaded machine only makes it slower.
   }, 240_000);
+
+  it('replays the bundled demo recording under the policy (zstd and @mcap/core in the worker)', async () => {
+    const app = await openApp('#/replay?file=demo.mcap', {
+      baseUrl,
+      initScript: () => {
+        const w = window as unknown as { __violations: string[] };
+        w.__violations = [];
+        document.addEventListener('securitypolicyviolation', (e) => w.__violations.push(`${e.violatedDirective} ${e.blockedURI}`));
+      },
+    });
+    try {
+      await until(app.page, () => /Replaying/.test(document.querySelector('#link-status')?.textContent ?? ''));
+      await until(app.page, () => /Tracked x/.test(document.querySelector('#readout')?.textContent ?? ''));
+      expect(await app.page.evaluate(() => (window as unknown as { __violations: string[] }).__violations)).toEqual([]);
+      expect(app.errors).toEqual([]);
+    } finally {
+      await app.close();
+    }
+  });
 });
 
 /** The built app with CSP violations collected into `window.__violations`. */

@@ -5,6 +5,7 @@
 // (see app/routes.ts). Pages load on first visit and then stay mounted while hidden.
 import { Router } from './app/router';
 import type { Route } from './app/routes';
+import { captureReplayRequest } from './app/replay-request';
 
 const routes: Route[] = [
   { path: '/interface', title: 'Interface', load: () => import('./ui/interface/page') },
@@ -13,6 +14,10 @@ const routes: Route[] = [
   // View only, for sharing on a call; opened by the Interface's Present button in its own tab.
   { path: '/present', title: 'Present', load: () => import('./ui/present/page'), nav: false },
 ];
+
+// `#/replay?file=…` is the Interface's replay of a bundled recording (app/replay-request.ts).
+captureReplayRequest();
+window.addEventListener('hashchange', captureReplayRequest);
 
 new Router({
   routes,

@@ -35,6 +35,7 @@ import { DATA_PX, MAX_VIEWPORTS, SIDE_PX, clearLayout, defaultLayout, loadLayout
 import { FirstVisit, ShortcutHelp } from './first-visit';
 import { FloorPlanImport } from './map-import-control';
 import { MapExport } from './map-export';
+import { RecordingPanel } from './recording/panel';
 
 const DEFAULT_ROOM_MM = 10_000;
 /** The page's own setting (not the Core's): the emulator's starting charge, kept across reloads. */
@@ -57,6 +58,8 @@ class InterfacePage {
   private readonly plots = new PlotPanel(document);
   private readonly joystick = new JoystickWidget(document);
   private readonly battery: BatteryPanel;
+  /** Record / replay (ui/interface/recording/). */
+  private readonly recording: RecordingPanel<FloorPlan>;
   /** The Home Base the user left on each map (placed, moved or removed), for the next emulator start. */
   private readonly basesByMap = new Map<string, Pose | null>();
   private readonly driver: Driver;
@@ -161,6 +164,15 @@ class InterfacePage {
       emergencyStop: () => this.emergencyStop(),
     });
     this.editors = new Editors(document, this.session, (level, msg) => this.log(level, msg));
+    this.recording = new RecordingPanel({
+      session: this.session,
+      plan: async (name) => {
+        const m = this.maps.find((b) => b.name === name);
+        return m ? loadBundled(m).catch(() => null) : null;
+      },
+      mapName: () => (this.transportSel.value === 'emulator' && !this.ownFile.files?.length ? this.mapSel.value || null : null),
+      log: (level, msg) => this.log(level, msg),
+    });
     this.battery = new BatteryPanel(document, {
       warnPercent: () => {
         const v = this.editors.store?.value(WARN_PERCENT_KEY);
@@ -307,7 +319,7 @@ class InterfacePage {
       block,
       this.readout,
     );
-    const side = h('div', { class: 'side' }, h('h2', { style: 'margin:0 0 6px;font-size:16px' }, 'emss Interface'), this.restoreOffer, connection, controller, this.battery.root, this.mapExport.root,
+    const side = h('div', { class: 'side' }, h('h2', { style: 'margin:0 0 6px;font-size:16px' }, 'emss Interface'), this.restoreOffer, connection, this.recording.root, controller, this.battery.root, this.mapExport.root,
       h('div', { class: 'row' }, btn('Add viewport', () => this.addViewportSaved(), { id: 'add-viewport' }), this.presentBtn,
         btn('Reset layout', () => this.resetLayout(), { id: 'reset-layout', title: 'One viewport with every layer, the History panel, the default splits' })),
       this.camera.root, this.editors.root);
@@ -398,7 +410,7 @@ class InterfacePage {
     if (!offered) this.startSaving();
     // Opens connected to the emulator, so the app shows something useful with no robot at hand.
     const params = new URLSearchParams(location.hash.split('?')[1] ?? '');
-    if (params.get('autoconnect') !== '0' && this.maps.length) {
+    if (params.get('autoconnect') !== '0' && this.maps.length && !this.recording.replayWanted) {
       const want = params.get('map');
       if (want && this.maps.some((m) => m.name === want)) this.mapSel.value = want;
       await this.connect();
@@ -467,7 +479,7 @@ class InterfacePage {
 
   /** What is saved; null until there is a session worth keeping (a connect or a queued task). */
   private collectSession(): SavedSession | null {
-    if (!this.saving || (!this.currentMap && !this.session.snapshot)) return null;
+    if (!this.saving || this.session.replaying || (!this.currentMap && !this.session.snapshot)) return null;
     // A restored session's maps until its Core is connected, then the Core's as last fetched.
     const maps = this.pendingMaps ?? this.session.maps;
     return {
@@ -563,6 +575,7 @@ class InterfacePage {
   }
 
   private async connect(): Promise<void> {
+    this.recording.beforeConnect();
     this.setBanner('');
     this.connectBtn.disabled = true;
     await this.editors.ready; // the saved settings shape the core that is created
@@ -652,7 +665,7 @@ class InterfacePage {
     const text: Record<LinkState, string> = {
       idle: 'Not connected.',
       connecting: message ?? 'Connecting…', // "Reconnecting… (attempt n …)" from the core worker
-      connected: `Connected (${this.transportSel.value === 'serial' ? 'Create over WebSerial' : 'emulator'}).`,
+      connected: this.session.replaying ? (message ?? 'Replaying.') : `Connected (${this.transportSel.value === 'serial' ? 'Create over WebSerial' : 'emulator'}).`,
       disconnected: message ?? MESSAGES.disconnected,
       error: message ?? MESSAGES.failed,
     };
@@ -661,6 +674,7 @@ class InterfacePage {
     if (message) this.log(state === 'error' || state === 'disconnected' ? 'error' : 'info', message);
     else this.log('info', text[state]);
     this.setConnected(state === 'connected' || state === 'connecting');
+    this.recording.linkChanged(state);
     void this.updateWakeLock(state === 'connected');
     if (state === 'connected' && this.pendingTasks.length) void this.requeue();
   }
@@ -1003,6 +1017,14 @@ class InterfacePage {
       pageFrames: () => this.pageFrames,
       layout: () => this.layoutState,
       camera: () => this.camera,
+      /** SHA-256 (hex) of the Core's maps blob, live or replayed (the e2e recording test compares them). */
+      mapsDigest: async () => {
+        await this.session.refreshMaps();
+        const blob = this.session.maps?.blob;
+        if (!blob) return null;
+        const d = new Uint8Array(await crypto.subtle.digest('SHA-256', blob as Uint8Array<ArrayBuffer>));
+        return Array.from(d, (b) => b.toString(16).padStart(2, '0')).join('');
+      },
     };
   }
 }

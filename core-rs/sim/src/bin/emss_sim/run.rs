@@ -8,7 +8,7 @@ use std::io::Write;
 
 pub const USAGE: &str = "emss-sim run --map <png|yaml> [--mm-per-px <n>] --start <x_mm>,<y_mm>,<heading_deg> --task <name> \
 [--param key=value …] [--nav <x_mm>,<y_mm>;…] [--seed <n>] [--noise on|off] [--max-sim-s <s>] \
-[--set setting=value …] [--dock <x_mm>,<y_mm>,<heading_deg>] [--battery-mah <n>] [--trace <file.csv>] [--map-out <file.yaml|.pgm|.png>] --json\n--map: a PNG (alpha 255 = wall; needs --mm-per-px) or a ROS map_server YAML (its image beside it; scale from its resolution).";
+[--set setting=value …] [--dock <x_mm>,<y_mm>,<heading_deg>] [--battery-mah <n>] [--trace <file.csv>] [--map-out <file.yaml|.pgm|.png>] [--record <file.mcap>] --json\n--map: a PNG (alpha 255 = wall; needs --mm-per-px) or a ROS map_server YAML (its image beside it; scale from its resolution).";
 
 fn fail(msg: &str) -> i32 {
     eprintln!("emss-sim run: {msg}");
@@ -39,6 +39,7 @@ pub fn main(args: &[String]) -> i32 {
     let mut json = false;
     let mut dock: Option<String> = None;
     let mut battery_mah: Option<f64> = None;
+    let mut record: Option<String> = None;
     let mut i = 0;
     while i < args.len() {
         let flag = args[i].as_str();
@@ -108,6 +109,10 @@ pub fn main(args: &[String]) -> i32 {
                 Ok(())
             }
             "--map-out" => emss_sim::map_file::check_map_out(&value).map(|()| map_out = Some(value)),
+            "--record" => {
+                record = Some(value);
+                Ok(())
+            }
             "--json" => {
                 json = true;
                 Ok(())
@@ -148,6 +153,8 @@ pub fn main(args: &[String]) -> i32 {
         }
     }
     opts.battery_mah = battery_mah;
+    opts.record = record.map(std::path::PathBuf::from);
+    opts.map_name = std::path::Path::new(&map).file_stem().map(|s| s.to_string_lossy().into_owned());
 
     let mut trace_out = match &trace {
         Some(path) => match std::fs::File::create(path) {
