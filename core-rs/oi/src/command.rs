@@ -1,9 +1,13 @@
-//! Typed OI commands, one variant per opcode of the original Create (128–158 as the manual lists them;
-//! 133 and 146 do not exist on it). `encode` checks every field against the spec and fails with the
-//! value and its allowed range — it never clamps silently. Decoding (the robot's side) lives in
+//! Typed OI commands, one variant per command of either model: the original Create's 128–158 (133 and
+//! 146 do not exist on it) and the Create 2's (7 Reset, 133 Power, 135 Clean, 136 Max, 138 Motors,
+//! 143 Seek Dock, 144 PWM Motors, 146 Drive PWM, 162–168 schedule and display, 173 Stop). Which model
+//! has which command is `ModelSpec::commands` (model.rs); `encode_for` refuses a command the model
+//! lacks and checks every field against that model's spec, failing with the value and its allowed
+//! range — it never clamps silently. `encode` is `encode_for(Model::Create)`. Decoding (the robot's side) lives in
 //! `decoder.rs` and is deliberately lenient where the robot is (e.g. a velocity of 600 is read as 600;
 //! the emulator then clamps it as the robot does).
 
+use super::model::Model;
 use super::packet::{packet_len, PacketId};
 use super::OiError;
 use serde::{Deserialize, Serialize};
@@ -38,6 +42,159 @@ pub(crate) mod opcode {
     pub(crate) const WAIT_DISTANCE: u8 = 156;
     pub(crate) const WAIT_ANGLE: u8 = 157;
     pub(crate) const WAIT_EVENT: u8 = 158;
+    // The Create 2's own opcodes (the reused ones, 134–136, 138, 143, 144, share the constants above).
+    pub(crate) const RESET: u8 = 7;
+    pub(crate) const POWER: u8 = 133;
+    pub(crate) const DRIVE_PWM: u8 = 146;
+    pub(crate) const SCHEDULING_LEDS: u8 = 162;
+    pub(crate) const DIGIT_LEDS_RAW: u8 = 163;
+    pub(crate) const DIGIT_LEDS_ASCII: u8 = 164;
+    pub(crate) const BUTTONS: u8 = 165;
+    pub(crate) const SCHEDULE: u8 = 167;
+    pub(crate) const SET_DAY_TIME: u8 = 168;
+    pub(crate) const STOP: u8 = 173;
+}
+
+/// The kind of a command without its data: what a model's table lists, and what decides the opcode
+/// byte and the framing of the data after it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize)]
+pub enum CommandKind {
+    Start, Baud, Control, Safe, Full, Spot, Cover, Demo, Drive, LowSideDrivers, Leds, Song, PlaySong,
+    Sensors, CoverAndDock, PwmLowSideDrivers, DriveDirect, DigitalOutputs, Stream, QueryList,
+    PauseResumeStream, SendIr, Script, PlayScript, ShowScript, WaitTime, WaitDistance, WaitAngle,
+    WaitEvent,
+    // Create 2
+    Reset, Power, Clean, Max, Motors, SeekDock, PwmMotors, DrivePwm, SchedulingLeds, DigitLedsRaw,
+    DigitLedsAscii, Buttons, Schedule, SetDayTime, Stop,
+}
+
+/// How the data after an opcode is framed.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum Framing {
+    Fixed(usize),
+    /// Song: number, N, then N note pairs.
+    Song,
+    /// Stream / Query List: N, then N ids.
+    Counted,
+    /// Script: N (≤ 100), then N bytes.
+    Script,
+}
+
+impl CommandKind {
+    pub fn opcode(self) -> u8 {
+        use opcode::*;
+        use CommandKind as K;
+        match self {
+            K::Start => START,
+            K::Baud => BAUD,
+            K::Control => CONTROL,
+            K::Safe => SAFE,
+            K::Full => FULL,
+            K::Spot => SPOT,
+            K::Cover | K::Clean => COVER,
+            K::Demo | K::Max => DEMO,
+            K::Drive => DRIVE,
+            K::LowSideDrivers | K::Motors => LOW_SIDE_DRIVERS,
+            K::Leds => LEDS,
+            K::Song => SONG,
+            K::PlaySong => PLAY_SONG,
+            K::Sensors => SENSORS,
+            K::CoverAndDock | K::SeekDock => COVER_AND_DOCK,
+            K::PwmLowSideDrivers | K::PwmMotors => PWM_LOW_SIDE_DRIVERS,
+            K::DriveDirect => DRIVE_DIRECT,
+            K::DigitalOutputs => DIGITAL_OUTPUTS,
+            K::Stream => STREAM,
+            K::QueryList => QUERY_LIST,
+            K::PauseResumeStream => PAUSE_RESUME_STREAM,
+            K::SendIr => SEND_IR,
+            K::Script => SCRIPT,
+            K::PlayScript => PLAY_SCRIPT,
+            K::ShowScript => SHOW_SCRIPT,
+            K::WaitTime => WAIT_TIME,
+            K::WaitDistance => WAIT_DISTANCE,
+            K::WaitAngle => WAIT_ANGLE,
+            K::WaitEvent => WAIT_EVENT,
+            K::Reset => RESET,
+            K::Power => POWER,
+            K::DrivePwm => DRIVE_PWM,
+            K::SchedulingLeds => SCHEDULING_LEDS,
+            K::DigitLedsRaw => DIGIT_LEDS_RAW,
+            K::DigitLedsAscii => DIGIT_LEDS_ASCII,
+            K::Buttons => BUTTONS,
+            K::Schedule => SCHEDULE,
+            K::SetDayTime => SET_DAY_TIME,
+            K::Stop => STOP,
+        }
+    }
+
+    /// The spec's name, for messages.
+    pub fn name(self) -> &'static str {
+        use CommandKind as K;
+        match self {
+            K::Start => "Start",
+            K::Baud => "Baud",
+            K::Control => "Control",
+            K::Safe => "Safe",
+            K::Full => "Full",
+            K::Spot => "Spot",
+            K::Cover => "Cover",
+            K::Demo => "Demo",
+            K::Drive => "Drive",
+            K::LowSideDrivers => "Low Side Drivers",
+            K::Leds => "LEDs",
+            K::Song => "Song",
+            K::PlaySong => "Play Song",
+            K::Sensors => "Sensors",
+            K::CoverAndDock => "Cover and Dock",
+            K::PwmLowSideDrivers => "PWM Low Side Drivers",
+            K::DriveDirect => "Drive Direct",
+            K::DigitalOutputs => "Digital Outputs",
+            K::Stream => "Stream",
+            K::QueryList => "Query List",
+            K::PauseResumeStream => "Pause/Resume Stream",
+            K::SendIr => "Send IR",
+            K::Script => "Script",
+            K::PlayScript => "Play Script",
+            K::ShowScript => "Show Script",
+            K::WaitTime => "Wait Time",
+            K::WaitDistance => "Wait Distance",
+            K::WaitAngle => "Wait Angle",
+            K::WaitEvent => "Wait Event",
+            K::Reset => "Reset",
+            K::Power => "Power",
+            K::Clean => "Clean",
+            K::Max => "Max",
+            K::Motors => "Motors",
+            K::SeekDock => "Seek Dock",
+            K::PwmMotors => "PWM Motors",
+            K::DrivePwm => "Drive PWM",
+            K::SchedulingLeds => "Scheduling LEDs",
+            K::DigitLedsRaw => "Digit LEDs Raw",
+            K::DigitLedsAscii => "Digit LEDs ASCII",
+            K::Buttons => "Buttons",
+            K::Schedule => "Schedule",
+            K::SetDayTime => "Set Day/Time",
+            K::Stop => "Stop",
+        }
+    }
+
+    pub(crate) fn framing(self) -> Framing {
+        use CommandKind as K;
+        Framing::Fixed(match self {
+            K::Start | K::Control | K::Safe | K::Full | K::Spot | K::Cover | K::CoverAndDock
+            | K::PlayScript | K::ShowScript | K::Reset | K::Power | K::Clean | K::Max | K::SeekDock
+            | K::Stop => 0,
+            K::Baud | K::Demo | K::LowSideDrivers | K::PlaySong | K::Sensors | K::DigitalOutputs
+            | K::PauseResumeStream | K::SendIr | K::WaitTime | K::WaitEvent | K::Motors | K::Buttons => 1,
+            K::WaitDistance | K::WaitAngle | K::SchedulingLeds => 2,
+            K::Leds | K::PwmLowSideDrivers | K::PwmMotors | K::SetDayTime => 3,
+            K::Drive | K::DriveDirect | K::DrivePwm | K::DigitLedsRaw | K::DigitLedsAscii => 4,
+            K::Schedule => 15,
+            K::Song => return Framing::Song,
+            K::Stream | K::QueryList => return Framing::Counted,
+            K::Script => return Framing::Script,
+        })
+    }
 }
 
 /// Spec limits, named once.
@@ -158,6 +315,38 @@ pub enum Command {
     WaitAngle { angle_deg: i32 },
     /// 158: wait for event 1…22, or its inverse if negative.
     WaitEvent { event: i32 },
+    // ---- Create 2 only ----
+    /// 7: reset the robot as if its battery had been taken out (it prints its boot text, then Off).
+    Reset,
+    /// 133: power the robot down (the OI goes to Passive).
+    Power,
+    /// 135 on the Create 2: start the default cleaning cycle.
+    Clean,
+    /// 136 on the Create 2: the Max cleaning cycle (no data byte, unlike the Create's Demo).
+    Max,
+    /// 138 on the Create 2: bit 0 side brush, 1 vacuum, 2 main brush, 3 side brush clockwise, 4 main
+    /// brush outward.
+    Motors { bits: u8 },
+    /// 143 on the Create 2: drive onto the Home Base.
+    SeekDock,
+    /// 144 on the Create 2: main brush and side brush −127…127, vacuum 0…127.
+    PwmMotors { main_brush: i32, side_brush: i32, vacuum: u8 },
+    /// 146: wheel PWM −255…255 each, right first on the wire.
+    DrivePwm { right_pwm: i32, left_pwm: i32 },
+    /// 162: weekday LEDs (bits 0–6 Sunday…Saturday) and scheduling LEDs (bits 0–4).
+    SchedulingLeds { weekdays: u8, leds: u8 },
+    /// 163: the four 7-segment digits' segment bits, digit 3 (left) first.
+    DigitLedsRaw { digits: [u8; 4] },
+    /// 164: four ASCII characters 32…126 for the digit display, left first.
+    DigitLedsAscii { chars: [u8; 4] },
+    /// 165: press buttons (bit 0 Clean … bit 7 Clock).
+    Buttons { bits: u8 },
+    /// 167: the cleaning schedule, days then 7 × (hour, minute).
+    Schedule { bytes: [u8; 15] },
+    /// 168: day 0–6 (Sunday = 0), hour 0–23, minute 0–59.
+    SetDayTime { day: u8, hour: u8, minute: u8 },
+    /// 173: stop the OI (streams stop, the robot no longer answers until Start).
+    Stop,
 }
 
 impl Command {
@@ -192,58 +381,95 @@ impl Command {
     }
 
     pub fn opcode(&self) -> u8 {
-        use opcode::*;
+        self.kind().opcode()
+    }
+
+    pub fn kind(&self) -> CommandKind {
+        use CommandKind as K;
         match self {
-            Command::Start => START,
-            Command::Baud { .. } => BAUD,
-            Command::Control => CONTROL,
-            Command::Safe => SAFE,
-            Command::Full => FULL,
-            Command::Spot => SPOT,
-            Command::Cover => COVER,
-            Command::Demo { .. } => DEMO,
-            Command::Drive { .. } => DRIVE,
-            Command::LowSideDrivers { .. } => LOW_SIDE_DRIVERS,
-            Command::Leds { .. } => LEDS,
-            Command::Song { .. } => SONG,
-            Command::PlaySong { .. } => PLAY_SONG,
-            Command::Sensors { .. } => SENSORS,
-            Command::CoverAndDock => COVER_AND_DOCK,
-            Command::PwmLowSideDrivers { .. } => PWM_LOW_SIDE_DRIVERS,
-            Command::DriveDirect { .. } => DRIVE_DIRECT,
-            Command::DigitalOutputs { .. } => DIGITAL_OUTPUTS,
-            Command::Stream { .. } => STREAM,
-            Command::QueryList { .. } => QUERY_LIST,
-            Command::PauseResumeStream { .. } => PAUSE_RESUME_STREAM,
-            Command::SendIr { .. } => SEND_IR,
-            Command::Script { .. } => SCRIPT,
-            Command::PlayScript => PLAY_SCRIPT,
-            Command::ShowScript => SHOW_SCRIPT,
-            Command::WaitTime { .. } => WAIT_TIME,
-            Command::WaitDistance { .. } => WAIT_DISTANCE,
-            Command::WaitAngle { .. } => WAIT_ANGLE,
-            Command::WaitEvent { .. } => WAIT_EVENT,
+            Command::Start => K::Start,
+            Command::Baud { .. } => K::Baud,
+            Command::Control => K::Control,
+            Command::Safe => K::Safe,
+            Command::Full => K::Full,
+            Command::Spot => K::Spot,
+            Command::Cover => K::Cover,
+            Command::Demo { .. } => K::Demo,
+            Command::Drive { .. } => K::Drive,
+            Command::LowSideDrivers { .. } => K::LowSideDrivers,
+            Command::Leds { .. } => K::Leds,
+            Command::Song { .. } => K::Song,
+            Command::PlaySong { .. } => K::PlaySong,
+            Command::Sensors { .. } => K::Sensors,
+            Command::CoverAndDock => K::CoverAndDock,
+            Command::PwmLowSideDrivers { .. } => K::PwmLowSideDrivers,
+            Command::DriveDirect { .. } => K::DriveDirect,
+            Command::DigitalOutputs { .. } => K::DigitalOutputs,
+            Command::Stream { .. } => K::Stream,
+            Command::QueryList { .. } => K::QueryList,
+            Command::PauseResumeStream { .. } => K::PauseResumeStream,
+            Command::SendIr { .. } => K::SendIr,
+            Command::Script { .. } => K::Script,
+            Command::PlayScript => K::PlayScript,
+            Command::ShowScript => K::ShowScript,
+            Command::WaitTime { .. } => K::WaitTime,
+            Command::WaitDistance { .. } => K::WaitDistance,
+            Command::WaitAngle { .. } => K::WaitAngle,
+            Command::WaitEvent { .. } => K::WaitEvent,
+            Command::Reset => K::Reset,
+            Command::Power => K::Power,
+            Command::Clean => K::Clean,
+            Command::Max => K::Max,
+            Command::Motors { .. } => K::Motors,
+            Command::SeekDock => K::SeekDock,
+            Command::PwmMotors { .. } => K::PwmMotors,
+            Command::DrivePwm { .. } => K::DrivePwm,
+            Command::SchedulingLeds { .. } => K::SchedulingLeds,
+            Command::DigitLedsRaw { .. } => K::DigitLedsRaw,
+            Command::DigitLedsAscii { .. } => K::DigitLedsAscii,
+            Command::Buttons { .. } => K::Buttons,
+            Command::Schedule { .. } => K::Schedule,
+            Command::SetDayTime { .. } => K::SetDayTime,
+            Command::Stop => K::Stop,
         }
     }
 
     /// The command's bytes, opcode first; an error names the first field outside the spec's range.
+    /// (The original Create's; see [`Command::encode_for`].)
     pub fn encode(&self) -> Result<Vec<u8>, OiError> {
+        self.encode_for(Model::Create)
+    }
+
+    /// The command's bytes for `model`; an error if the model has no such command, or names the
+    /// first field outside that model's range. Nothing is sent for a refused command.
+    pub fn encode_for(&self, model: Model) -> Result<Vec<u8>, OiError> {
         let mut out = Vec::with_capacity(8);
-        self.encode_into(&mut out)?;
+        self.encode_into_for(model, &mut out)?;
         Ok(out)
     }
 
-    /// Appends the command's bytes to `out`; on an error `out` is left as it was.
+    /// Appends the command's bytes (the original Create's) to `out`; on an error `out` is left as it was.
     pub fn encode_into(&self, out: &mut Vec<u8>) -> Result<(), OiError> {
+        self.encode_into_for(Model::Create, out)
+    }
+
+    /// Appends the command's bytes for `model` to `out`; on an error `out` is left as it was.
+    pub fn encode_into_for(&self, model: Model, out: &mut Vec<u8>) -> Result<(), OiError> {
+        let kind = self.kind();
+        if !model.supports(kind) {
+            return Err(OiError::NotOnModel { command: kind.name(), opcode: kind.opcode(), model });
+        }
         let start = out.len();
-        let result = self.encode_unchecked_tail(out);
+        let result = self.encode_unchecked_tail(model, out);
         if result.is_err() {
             out.truncate(start);
         }
         result
     }
 
-    fn encode_unchecked_tail(&self, out: &mut Vec<u8>) -> Result<(), OiError> {
+    fn encode_unchecked_tail(&self, model: Model, out: &mut Vec<u8>) -> Result<(), OiError> {
+        let spec = model.spec();
+        let packet = |p: &PacketId| -> Result<u8, OiError> { model.packet(p.id()).map(|p| p.id()) };
         out.push(self.opcode());
         match self {
             Command::Start
@@ -254,7 +480,13 @@ impl Command {
             | Command::Cover
             | Command::CoverAndDock
             | Command::PlayScript
-            | Command::ShowScript => {}
+            | Command::ShowScript
+            | Command::Reset
+            | Command::Power
+            | Command::Clean
+            | Command::Max
+            | Command::SeekDock
+            | Command::Stop => {}
             Command::Baud { code } => {
                 OiError::check("baud code", (*code).into(), "", 0, 11)?;
                 out.push(*code);
@@ -280,7 +512,7 @@ impl Command {
                 out.push(*power_intensity);
             }
             Command::Song { number, notes } => {
-                OiError::check("song number", (*number).into(), "", 0, 15)?;
+                OiError::check("song number", (*number).into(), "", 0, i64::from(spec.songs) - 1)?;
                 OiError::check("song length", notes.len() as i64, "notes", 1, MAX_SONG_NOTES as i64)?;
                 out.push(*number);
                 out.push(notes.len() as u8);
@@ -291,10 +523,10 @@ impl Command {
                 }
             }
             Command::PlaySong { number } => {
-                OiError::check("song number", (*number).into(), "", 0, 15)?;
+                OiError::check("song number", (*number).into(), "", 0, i64::from(spec.songs) - 1)?;
                 out.push(*number);
             }
-            Command::Sensors { packet } => out.push(packet.id()),
+            Command::Sensors { packet: p } => out.push(packet(p)?),
             Command::PwmLowSideDrivers { ld2, ld1, ld0 } => {
                 for duty in [ld2, ld1, ld0] {
                     OiError::check("low side driver duty cycle", (*duty).into(), "", 0, 128)?;
@@ -313,12 +545,16 @@ impl Command {
                 let body: usize = packets.iter().map(|p| 1 + packet_len(*p)).sum();
                 OiError::check("stream frame body", body as i64, "bytes", 0, 255)?;
                 out.push(packets.len() as u8);
-                out.extend(packets.iter().map(|p| p.id()));
+                for p in packets {
+                    out.push(packet(p)?);
+                }
             }
             Command::QueryList { packets } => {
                 OiError::check("query list packet count", packets.len() as i64, "ids", 0, 255)?;
                 out.push(packets.len() as u8);
-                out.extend(packets.iter().map(|p| p.id()));
+                for p in packets {
+                    out.push(packet(p)?);
+                }
             }
             Command::PauseResumeStream { resume } => out.push(*resume as u8),
             Command::SendIr { byte } => out.push(*byte),
@@ -341,6 +577,54 @@ impl Command {
                 // The sign only asks for the inverse event, so the range is on the magnitude.
                 OiError::check("event id magnitude", i64::from(e).abs(), "", 1, MAX_EVENT_ID as i64)?;
                 out.push(e as i8 as u8);
+            }
+            Command::Motors { bits } => {
+                OiError::check("motor bits", (*bits).into(), "", 0, 31)?;
+                out.push(*bits);
+            }
+            Command::PwmMotors { main_brush, side_brush, vacuum } => {
+                OiError::check("main brush PWM", (*main_brush).into(), "", -127, 127)?;
+                OiError::check("side brush PWM", (*side_brush).into(), "", -127, 127)?;
+                OiError::check("vacuum PWM", (*vacuum).into(), "", 0, 127)?;
+                out.extend_from_slice(&[*main_brush as i8 as u8, *side_brush as i8 as u8, *vacuum]);
+            }
+            Command::DrivePwm { right_pwm, left_pwm } => {
+                OiError::check("right wheel PWM", (*right_pwm).into(), "", -255, 255)?;
+                OiError::check("left wheel PWM", (*left_pwm).into(), "", -255, 255)?;
+                out.extend_from_slice(&(*right_pwm as i16).to_be_bytes());
+                out.extend_from_slice(&(*left_pwm as i16).to_be_bytes());
+            }
+            Command::SchedulingLeds { weekdays, leds } => {
+                OiError::check("weekday LED bits", (*weekdays).into(), "", 0, 127)?;
+                OiError::check("scheduling LED bits", (*leds).into(), "", 0, 31)?;
+                out.extend_from_slice(&[*weekdays, *leds]);
+            }
+            Command::DigitLedsRaw { digits } => {
+                for d in digits {
+                    OiError::check("digit segment bits", (*d).into(), "", 0, 127)?;
+                }
+                out.extend_from_slice(digits);
+            }
+            Command::DigitLedsAscii { chars } => {
+                for c in chars {
+                    OiError::check("digit LED character", (*c).into(), "", 32, 126)?;
+                }
+                out.extend_from_slice(chars);
+            }
+            Command::Buttons { bits } => out.push(*bits),
+            Command::Schedule { bytes } => {
+                OiError::check("schedule days", bytes[0].into(), "", 0, 127)?;
+                for pair in bytes[1..].chunks_exact(2) {
+                    OiError::check("schedule hour", pair[0].into(), "h", 0, 23)?;
+                    OiError::check("schedule minute", pair[1].into(), "min", 0, 59)?;
+                }
+                out.extend_from_slice(bytes);
+            }
+            Command::SetDayTime { day, hour, minute } => {
+                OiError::check("day", (*day).into(), "", 0, 6)?;
+                OiError::check("hour", (*hour).into(), "h", 0, 23)?;
+                OiError::check("minute", (*minute).into(), "min", 0, 59)?;
+                out.extend_from_slice(&[*day, *hour, *minute]);
             }
         }
         Ok(())

@@ -6,8 +6,9 @@
 //! harness can fail on wrong answers, not just crashes). Used by the `fuzz` tests (case count from
 //! `OI_FUZZ_CASES`) and `examples/fuzz_oi.rs` (millions of inputs).
 
-use super::command::opcode;
+use super::command::{CommandKind, Framing};
 use super::decoder::MAX_COMMAND_LEN;
+use super::model::Model;
 use super::packet::{decode_packet, PacketId, SensorFrame};
 use super::stream::{encode_stream_frame, StreamEvent, StreamParser, MAX_FRAME_LEN};
 use super::CommandDecoder;
@@ -53,38 +54,48 @@ enum Kind {
 
 /// Runs `inputs` random inputs from `seed`. Deterministic for a given seed.
 pub fn run(seed: u64, inputs: u64) -> FuzzReport {
-    run_with(seed, inputs, None)
+    run_with(Model::Create, seed, inputs, None)
+}
+
+/// The same for `model`'s parser and decoder, with that model's packets and commands.
+pub fn run_for(model: Model, seed: u64, inputs: u64) -> FuzzReport {
+    run_with(model, seed, inputs, None)
 }
 
 /// The same, with the parser in the mode a client uses when it knows its stream
 /// (`StreamParser::expecting(expected)`, as the Core does): the generated frames carry exactly the
 /// packets `expected`, so the oracle holds for that mode too.
 pub fn run_expecting(seed: u64, inputs: u64, expected: &[PacketId]) -> FuzzReport {
-    run_with(seed, inputs, Some(expected))
+    run_with(Model::Create, seed, inputs, Some(expected))
 }
 
-fn run_with(seed: u64, inputs: u64, expected: Option<&[PacketId]>) -> FuzzReport {
+/// `run_expecting` for `model`.
+pub fn run_expecting_for(model: Model, seed: u64, inputs: u64, expected: &[PacketId]) -> FuzzReport {
+    run_with(model, seed, inputs, Some(expected))
+}
+
+fn run_with(model: Model, seed: u64, inputs: u64, expected: Option<&[PacketId]>) -> FuzzReport {
     let mut rng = Pcg64Mcg::seed_from_u64(seed);
     let mut report = FuzzReport::default();
     let mut buf = Vec::with_capacity(2048);
     for _ in 0..inputs {
         buf.clear();
-        let kind = generate(&mut rng, &mut buf, expected);
-        check_one(&mut rng, &buf, &kind, expected, &mut report);
+        let kind = generate(model, &mut rng, &mut buf, expected);
+        check_one(model, &mut rng, &buf, &kind, expected, &mut report);
     }
     report
 }
 
 /// Feeds one input to a fresh parser and decoder, returning how it went in `report`.
-fn check_one(rng: &mut Pcg64Mcg, input: &[u8], kind: &Kind, expected: Option<&[PacketId]>, report: &mut FuzzReport) {
+fn check_one(model: Model, rng: &mut Pcg64Mcg, input: &[u8], kind: &Kind, expected: Option<&[PacketId]>, report: &mut FuzzReport) {
     report.inputs += 1;
     report.bytes += input.len() as u64;
     let max_chunk = 1 + rng.random_range(0..input.len().max(1));
     let mut parser = match expected {
-        Some(ids) => StreamParser::expecting(ids),
-        None => StreamParser::new(),
+        Some(ids) => StreamParser::expecting_on(model, ids),
+        None => StreamParser::for_model(model),
     };
-    let mut decoder = CommandDecoder::new();
+    let mut decoder = CommandDecoder::for_model(model);
     let (mut frames, mut bad, mut cmds, mut errs) = (0u64, 0u64, 0u64, 0u64);
     let mut last_frame = None;
     let mut rest = input;
@@ -131,7 +142,7 @@ fn check_one(rng: &mut Pcg64Mcg, input: &[u8], kind: &Kind, expected: Option<&[P
     report.command_errors += errs;
 }
 
-fn generate(rng: &mut Pcg64Mcg, out: &mut Vec<u8>, expected: Option<&[PacketId]>) -> Kind {
+fn generate(model: Model, rng: &mut Pcg64Mcg, out: &mut Vec<u8>, expected: Option<&[PacketId]>) -> Kind {
     match rng.random_range(0..10) {
         0 => {
             let len = rng.random_range(0..600);
@@ -150,17 +161,17 @@ fn generate(rng: &mut Pcg64Mcg, out: &mut Vec<u8>, expected: Option<&[PacketId]>
             let ids = match expected {
                 Some(ids) => {
                     for _ in 0..n {
-                        out.extend(encode_stream_frame(ids, &random_sensor_frame(rng)));
+                        out.extend(encode_stream_frame(ids, &random_sensor_frame_for(model, rng)));
                     }
                     ids.to_vec()
                 }
-                None => random_frames(rng, n, out),
+                None => random_frames_for(model, rng, n, out),
             };
             let damaged = rng.random_bool(0.7);
             let mut marker = Vec::new();
             if damaged {
                 damage(rng, out);
-                marker = encode_stream_frame(&ids, &random_sensor_frame(rng));
+                marker = encode_stream_frame(&ids, &random_sensor_frame_for(model, rng));
                 let mut tail = 0;
                 while tail < MAX_FRAME_LEN + marker.len() {
                     out.extend_from_slice(&marker);
@@ -172,7 +183,7 @@ fn generate(rng: &mut Pcg64Mcg, out: &mut Vec<u8>, expected: Option<&[PacketId]>
         _ => {
             let n = rng.random_range(1..12);
             for _ in 0..n {
-                random_command_bytes(rng, out);
+                random_command_bytes_for(model, rng, out);
             }
             let damaged = rng.random_bool(0.7);
             if damaged {
@@ -185,18 +196,32 @@ fn generate(rng: &mut Pcg64Mcg, out: &mut Vec<u8>, expected: Option<&[PacketId]>
 
 /// A sensor frame with every byte random except the two enumerations, which must be in range.
 pub fn random_sensor_frame(rng: &mut impl Rng) -> SensorFrame {
+    random_sensor_frame_for(Model::Create, rng)
+}
+
+/// The same with every packet `model` has (the Create 2's 43–58 too).
+pub fn random_sensor_frame_for(model: Model, rng: &mut impl Rng) -> SensorFrame {
     let mut data: [u8; 52] = std::array::from_fn(|_| rng.random());
     data[16] = rng.random_range(0..=5); // packet 21, charging state
     data[40] = rng.random_range(0..=3); // packet 35, OI mode
     let mut f = SensorFrame::default();
     // Valid by construction (right length, enumerations in range); a failure would leave f default.
     let _ = decode_packet(PacketId::GROUP_6, &data, &mut f);
+    if model.has_packet(PacketId::GROUP_101.id()) {
+        let extra: [u8; 28] = std::array::from_fn(|_| rng.random());
+        let _ = decode_packet(PacketId::GROUP_101, &extra, &mut f);
+    }
     f
 }
 
-fn random_ids(rng: &mut impl Rng) -> Vec<PacketId> {
+fn random_ids(model: Model, rng: &mut impl Rng) -> Vec<PacketId> {
     let count = rng.random_range(1..6);
-    let mut ids: Vec<PacketId> = (0..count).filter_map(|_| PacketId::new(rng.random_range(0..=42)).ok()).collect();
+    let spec = model.spec();
+    let top = spec.groups.iter().map(|g| g.0).max().unwrap_or(0).max(spec.max_packet);
+    let mut ids: Vec<PacketId> = (0..count).filter_map(|_| model.packet(rng.random_range(0..=top)).ok()).collect();
+    if ids.is_empty() {
+        ids.push(PacketId::DISTANCE);
+    }
     while ids.iter().map(|&p| 1 + p.data_len()).sum::<usize>() > 255 {
         ids.pop();
     }
@@ -205,49 +230,51 @@ fn random_ids(rng: &mut impl Rng) -> Vec<PacketId> {
 
 /// `n` frames of one random stream request, as the robot sends them; returns the request.
 pub fn random_frames(rng: &mut impl Rng, n: usize, out: &mut Vec<u8>) -> Vec<PacketId> {
-    let ids = random_ids(rng);
+    random_frames_for(Model::Create, rng, n, out)
+}
+
+/// The same with `model`'s packets.
+pub fn random_frames_for(model: Model, rng: &mut impl Rng, n: usize, out: &mut Vec<u8>) -> Vec<PacketId> {
+    let ids = random_ids(model, rng);
     for _ in 0..n {
-        let f = random_sensor_frame(rng);
+        let f = random_sensor_frame_for(model, rng);
         out.extend(encode_stream_frame(&ids, &f));
     }
     ids
 }
 
-/// One well-framed command with random (possibly out-of-spec) values, as raw bytes.
+/// One well-framed command of the original Create with random (possibly out-of-spec) values.
 pub fn random_command_bytes(rng: &mut impl Rng, out: &mut Vec<u8>) {
-    use opcode::*;
-    const OPS: [u8; 29] = [
-        START, BAUD, CONTROL, SAFE, FULL, SPOT, COVER, DEMO, DRIVE, LOW_SIDE_DRIVERS, LEDS, SONG, PLAY_SONG, SENSORS,
-        COVER_AND_DOCK, PWM_LOW_SIDE_DRIVERS, DRIVE_DIRECT, DIGITAL_OUTPUTS, STREAM, QUERY_LIST,
-        PAUSE_RESUME_STREAM, SEND_IR, SCRIPT, PLAY_SCRIPT, SHOW_SCRIPT, WAIT_TIME, WAIT_DISTANCE, WAIT_ANGLE,
-        WAIT_EVENT,
-    ];
-    let op = OPS[rng.random_range(0..OPS.len())];
-    out.push(op);
-    match op {
-        START | CONTROL | SAFE | FULL | SPOT | COVER | COVER_AND_DOCK | PLAY_SCRIPT | SHOW_SCRIPT => {}
-        SENSORS => out.push(rng.random_range(0..=42)),
-        SONG => {
+    random_command_bytes_for(Model::Create, rng, out)
+}
+
+/// One well-framed command of `model` (any of its opcodes) with random values, as raw bytes.
+pub fn random_command_bytes_for(model: Model, rng: &mut impl Rng, out: &mut Vec<u8>) {
+    let kinds = model.spec().commands;
+    let kind = kinds[rng.random_range(0..kinds.len())];
+    out.push(kind.opcode());
+    match kind.framing() {
+        Framing::Fixed(_) if kind == CommandKind::Sensors => {
+            let ids = random_ids(model, rng);
+            out.push(ids[0].id());
+        }
+        Framing::Fixed(n) => push_random(rng, out, n),
+        Framing::Song => {
             let notes = rng.random_range(1..=16usize);
-            out.push(rng.random_range(0..=15));
+            out.push(rng.random_range(0..model.spec().songs));
             out.push(notes as u8);
             push_random(rng, out, 2 * notes);
         }
-        STREAM | QUERY_LIST => {
-            let ids = random_ids(rng);
+        Framing::Counted => {
+            let ids = random_ids(model, rng);
             out.push(ids.len() as u8);
             out.extend(ids.iter().map(|p| p.id()));
         }
-        SCRIPT => {
+        Framing::Script => {
             let n = rng.random_range(0..=100usize);
             out.push(n as u8);
             push_random(rng, out, n);
         }
-        BAUD | DEMO | LOW_SIDE_DRIVERS | PLAY_SONG | DIGITAL_OUTPUTS | PAUSE_RESUME_STREAM | SEND_IR | WAIT_TIME
-        | WAIT_EVENT => push_random(rng, out, 1),
-        WAIT_DISTANCE | WAIT_ANGLE => push_random(rng, out, 2),
-        LEDS | PWM_LOW_SIDE_DRIVERS => push_random(rng, out, 3),
-        _ => push_random(rng, out, 4), // DRIVE, DRIVE_DIRECT
     }
 }
 

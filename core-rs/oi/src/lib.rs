@@ -1,6 +1,8 @@
-//! The Create Open Interface (OI v2, the original iRobot Create) as bytes: the report's COIL (5.3.2),
-//! rebuilt without a serial port. Everything here is pure: bytes in, typed values out, and back.
+//! The iRobot Open Interface as bytes: the report's COIL (5.3.2), rebuilt without a serial port, for
+//! two models — the original Create (OI v2) and the Create 2 (Roomba 600). Everything here is pure:
+//! bytes in, typed values out, and back.
 //!
+//! - [`model`]: [`Model`] and its [`ModelSpec`], the one table of what differs between the robots.
 //! - [`command`]: a typed [`Command`] per opcode 128–158 with range-checked [`Command::encode`].
 //! - [`decoder`]: [`CommandDecoder`], the robot's side — a byte stream in, commands out (the emulator).
 //! - [`packet`]: sensor packets 7–42 and groups 0–6 ([`PacketId`]) into one typed [`SensorFrame`].
@@ -21,13 +23,15 @@ mod decoder;
 #[cfg(any(test, feature = "fuzz"))]
 pub mod fuzz;
 mod link_budget;
+mod model;
 mod packet;
 mod query;
 mod stream;
 
-pub use command::{Command, DriveRadius, Note};
+pub use command::{Command, CommandKind, DriveRadius, Note};
 pub use decoder::CommandDecoder;
-pub use link_budget::{link_budget, LinkBudget};
+pub use link_budget::{link_budget, link_budget_for, LinkBudget};
+pub use model::{Encoders, HomeBaseCodes, Model, ModelSpec};
 pub use packet::{
     decode_packet, encode_packet, fields_of, group_members, packet_len, ChargingState, OiMode, PacketId,
     SensorFrame,
@@ -53,12 +57,18 @@ pub enum OiError {
         min: i64,
         max: i64,
     },
-    /// A byte where an opcode was expected is not one of the Create's opcodes (128–158 minus 133, 146).
-    #[error("byte {0} is not an OI opcode of the Create (128–158 except 133 and 146)")]
-    UnknownOpcode(u8),
-    /// A packet id the Create does not have.
-    #[error("packet id {0} is outside 0…42 (groups 0–6, packets 7–42)")]
-    UnknownPacket(u8),
+    /// A byte where an opcode was expected is not one of the model's opcodes.
+    #[error("byte {op} is not an OI opcode of the {model} ({})", model.spec().missing_commands_text)]
+    UnknownOpcode { op: u8, model: Model },
+    /// A packet id the model does not have.
+    #[error("packet id {id} is outside {}", model.spec().packets_text)]
+    UnknownPacket { id: u8, model: Model },
+    /// A command the model does not have; it is refused before any byte is sent.
+    #[error("{command} (opcode {opcode}) does not exist on the {model}: {}; nothing was sent", model.spec().missing_commands_text)]
+    NotOnModel { command: &'static str, opcode: u8, model: Model },
+    /// A model name that is neither `create` nor `create2`.
+    #[error("robot model {0:?} is not one of create, create2")]
+    UnknownModel(String),
     /// A packet or reply got a different number of bytes than its size.
     #[error("{what} needs {expected} bytes, got {got}")]
     WrongLength {

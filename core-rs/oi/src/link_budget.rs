@@ -2,6 +2,7 @@
 //! times, so the link carries 5760 bytes/s = 86.4 bytes in each 15 ms stream slot. A stream that needs
 //! more than that cannot keep up and frames queue or get lost; request only the packets you use.
 
+use super::model::Model;
 use super::packet::{packet_len, PacketId};
 use serde::{Deserialize, Serialize};
 
@@ -22,17 +23,30 @@ pub struct LinkBudget {
     /// bytes_per_frame / 86.4 (1.0 = the whole 15 ms slot at 57600 baud).
     pub share_of_57600: f64,
     pub bytes_per_second: f64,
+    /// The model's baud rate the share below is of.
+    pub baud: u32,
+    /// bytes_per_frame / the bytes one 15 ms slot carries at `baud` (86.4 at 57600, 172.8 at 115200).
+    pub share_of_link: f64,
+    /// share_of_link ≤ 1.
     pub fits: bool,
 }
 
-/// The cost of streaming `ids` (as sent with opcode 148) at the default 57600 baud.
+/// The cost of streaming `ids` (as sent with opcode 148) at the Create's 57600 baud.
 pub fn link_budget(ids: &[PacketId]) -> LinkBudget {
+    link_budget_for(Model::Create, ids)
+}
+
+/// The cost of streaming `ids` on `model`'s link (57600 or 115200 baud).
+pub fn link_budget_for(model: Model, ids: &[PacketId]) -> LinkBudget {
     let bytes_per_frame = 3 + ids.iter().map(|&p| 1 + packet_len(p)).sum::<usize>();
     let share_of_57600 = bytes_per_frame as f64 / bytes_per_slot(BAUD_DEFAULT);
+    let share_of_link = bytes_per_frame as f64 / bytes_per_slot(model.baud());
     LinkBudget {
         bytes_per_frame,
         share_of_57600,
         bytes_per_second: bytes_per_frame as f64 * 1000.0 / STREAM_PERIOD_MS,
-        fits: share_of_57600 <= 1.0,
+        baud: model.baud(),
+        share_of_link,
+        fits: share_of_link <= 1.0,
     }
 }

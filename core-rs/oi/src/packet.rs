@@ -1,11 +1,16 @@
-//! Sensor packets 7–42 and groups 0–6 of the Create OI: ids, sizes, signedness, and one typed
-//! [`SensorFrame`] holding every packet's value in the spec's units. Multi-byte values are big-endian.
+//! Sensor packets of both models — 7–42 and groups 0–6 on the Create, 7–58 and groups 0–6, 100, 101,
+//! 106, 107 on the Create 2 — ids, sizes, signedness, and one typed [`SensorFrame`] holding every
+//! packet's value in the spec's units. Multi-byte values are big-endian. Packets 7–42 have the same
+//! sizes on both models, so sizes and group layouts are one table; which ids a model has is its
+//! `ModelSpec` (model.rs), checked by [`Model::packet`].
 
+use super::model::Model;
 use super::OiError;
 use serde::{Deserialize, Serialize};
 
-/// A sensor packet id as the OI numbers it: 0–6 are groups, 7–42 single packets. Always valid once
-/// built, so sizes and encodings never fail on an id.
+/// A sensor packet id as the OI numbers it: 0–6 (and the Create 2's 100, 101, 106, 107) are groups,
+/// 7–58 single packets. Always a packet of some model once built, so sizes and encodings never fail
+/// on an id; [`PacketId::new`] gives the original Create's, [`Model::packet`] any model's.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
 #[serde(try_from = "u8", into = "u8")]
 pub struct PacketId(u8);
@@ -54,16 +59,34 @@ impl PacketId {
     pub const REQUESTED_RADIUS: PacketId = PacketId(40);
     pub const REQUESTED_RIGHT_VELOCITY: PacketId = PacketId(41);
     pub const REQUESTED_LEFT_VELOCITY: PacketId = PacketId(42);
+    // Create 2
+    pub const GROUP_100: PacketId = PacketId(100);
+    pub const GROUP_101: PacketId = PacketId(101);
+    pub const GROUP_106: PacketId = PacketId(106);
+    pub const GROUP_107: PacketId = PacketId(107);
+    pub const LEFT_ENCODER_COUNTS: PacketId = PacketId(43);
+    pub const RIGHT_ENCODER_COUNTS: PacketId = PacketId(44);
+    pub const LIGHT_BUMPER: PacketId = PacketId(45);
+    pub const LIGHT_BUMP_LEFT_SIGNAL: PacketId = PacketId(46);
+    pub const LIGHT_BUMP_FRONT_LEFT_SIGNAL: PacketId = PacketId(47);
+    pub const LIGHT_BUMP_CENTER_LEFT_SIGNAL: PacketId = PacketId(48);
+    pub const LIGHT_BUMP_CENTER_RIGHT_SIGNAL: PacketId = PacketId(49);
+    pub const LIGHT_BUMP_FRONT_RIGHT_SIGNAL: PacketId = PacketId(50);
+    pub const LIGHT_BUMP_RIGHT_SIGNAL: PacketId = PacketId(51);
+    pub const IR_BYTE_LEFT: PacketId = PacketId(52);
+    pub const IR_BYTE_RIGHT: PacketId = PacketId(53);
+    pub const LEFT_MOTOR_CURRENT: PacketId = PacketId(54);
+    pub const RIGHT_MOTOR_CURRENT: PacketId = PacketId(55);
+    pub const MAIN_BRUSH_CURRENT: PacketId = PacketId(56);
+    pub const SIDE_BRUSH_CURRENT: PacketId = PacketId(57);
+    pub const STASIS: PacketId = PacketId(58);
 
     /// Highest packet id of the original Create.
     pub const MAX: u8 = 42;
 
+    /// A packet (or group) of the original Create.
     pub fn new(id: u8) -> Result<PacketId, OiError> {
-        if id <= Self::MAX {
-            Ok(PacketId(id))
-        } else {
-            Err(OiError::UnknownPacket(id))
-        }
+        Model::Create.packet(id)
     }
 
     pub fn id(self) -> u8 {
@@ -71,7 +94,7 @@ impl PacketId {
     }
 
     pub fn is_group(self) -> bool {
-        self.0 <= 6
+        self.0 <= 6 || self.0 >= 100
     }
 
     /// Bytes this packet (or group) occupies in a reply or stream frame.
@@ -81,14 +104,40 @@ impl PacketId {
 
     /// A short name for logs and the raw-bytes view.
     pub fn name(self) -> &'static str {
-        PACKET_NAMES[self.0 as usize]
+        match self.0 {
+            100 => "group 100 (7–58)",
+            101 => "group 101 (43–58)",
+            106 => "group 106 (46–51)",
+            107 => "group 107 (54–58)",
+            id => PACKET_NAMES.get(id as usize).copied().unwrap_or("packet"),
+        }
     }
 }
 
+impl Model {
+    /// Packet (or group) `id` if this model has it; the error names the model's valid ids.
+    pub fn packet(self, id: u8) -> Result<PacketId, OiError> {
+        if self.has_packet(id) {
+            Ok(PacketId(id))
+        } else {
+            Err(OiError::UnknownPacket { id, model: self })
+        }
+    }
+
+    /// Every single packet of this model, in id order.
+    pub fn single_packets(self) -> &'static [PacketId] {
+        &ALL_SINGLE[..=(self.spec().max_packet - 7) as usize]
+    }
+}
+
+/// Serialised ids are read as a packet of any model (the reader's model checks it where it matters).
 impl TryFrom<u8> for PacketId {
     type Error = OiError;
     fn try_from(id: u8) -> Result<Self, OiError> {
-        PacketId::new(id)
+        Model::ALL
+            .into_iter()
+            .find_map(|m| m.packet(id).ok())
+            .ok_or(OiError::UnknownPacket { id, model: Model::Create2 })
     }
 }
 
@@ -98,7 +147,7 @@ impl From<PacketId> for u8 {
     }
 }
 
-const PACKET_NAMES: [&str; 43] = [
+const PACKET_NAMES: [&str; 59] = [
     "group 0 (7–26)", "group 1 (7–16)", "group 2 (17–20)", "group 3 (21–26)", "group 4 (27–34)",
     "group 5 (35–42)", "group 6 (7–42)", "bumps and wheel drops", "wall", "cliff left",
     "cliff front left", "cliff front right", "cliff right", "virtual wall", "overcurrents", "unused 15",
@@ -107,40 +156,43 @@ const PACKET_NAMES: [&str; 43] = [
     "cliff front left signal", "cliff front right signal", "cliff right signal",
     "cargo bay digital inputs", "cargo bay analog", "charging sources", "OI mode", "song number",
     "song playing", "stream packet count", "requested velocity", "requested radius",
-    "requested right velocity", "requested left velocity",
+    "requested right velocity", "requested left velocity", "left encoder counts",
+    "right encoder counts", "light bumper", "light bump left signal", "light bump front left signal",
+    "light bump center left signal", "light bump center right signal", "light bump front right signal",
+    "light bump right signal", "IR byte left", "IR byte right", "left motor current",
+    "right motor current", "main brush current", "side brush current", "stasis",
 ];
 
-/// Data bytes of the single packets 7–42 (index = id − 7), from the spec's table.
-const SINGLE_LEN: [u8; 36] = [
+/// Data bytes of the single packets 7–58 (index = id − 7), from the specs' tables (7–42 are the same
+/// size on both models).
+const SINGLE_LEN: [u8; 52] = [
     1, 1, 1, 1, 1, 1, 1, 1, 1, 1, // 7–16
     1, 1, 2, 2, // 17–20
     1, 2, 2, 1, 2, 2, // 21–26
     2, 2, 2, 2, 2, 1, 2, 1, // 27–34
     1, 1, 1, 1, 2, 2, 2, 2, // 35–42
+    2, 2, // 43–44 encoder counts
+    1, 2, 2, 2, 2, 2, 2, // 45–51 light bumper
+    1, 1, // 52–53 IR left/right
+    2, 2, 2, 2, 1, // 54–58 currents, stasis
 ];
 
 /// Every single packet in id order; groups are contiguous runs of it.
-const ALL_SINGLE: [PacketId; 36] = {
-    let mut all = [PacketId(7); 36];
+const ALL_SINGLE: [PacketId; 52] = {
+    let mut all = [PacketId(7); 52];
     let mut i = 0;
-    while i < 36 {
+    while i < 52 {
         all[i] = PacketId(7 + i as u8);
         i += 1;
     }
     all
 };
 
-/// First and last single packet of groups 0–6.
-const GROUP_RANGE: [(u8, u8); 7] = [(7, 26), (7, 16), (17, 20), (21, 26), (27, 34), (35, 42), (7, 42)];
-
 /// The single packets a group stands for, in the order their bytes appear; a single packet is its own
-/// one-element group.
+/// one-element group. (A group means the same packets on every model that has it, so the Create 2's
+/// table, which has them all, answers.)
 pub fn group_members(id: PacketId) -> &'static [PacketId] {
-    let (first, last) = if id.is_group() {
-        GROUP_RANGE[id.0 as usize]
-    } else {
-        (id.0, id.0)
-    };
+    let (first, last) = Model::Create2.group_range(id.0).unwrap_or((id.0, id.0));
     &ALL_SINGLE[(first - 7) as usize..=(last - 7) as usize]
 }
 
@@ -241,11 +293,34 @@ pub fn fields_of(id: PacketId) -> &'static [&'static str] {
         40 => &["requested_radius_mm"],
         41 => &["requested_right_velocity_mm_s"],
         42 => &["requested_left_velocity_mm_s"],
+        43 => &["left_encoder_counts"],
+        44 => &["right_encoder_counts"],
+        45 => &[
+            "light_bump_left",
+            "light_bump_front_left",
+            "light_bump_center_left",
+            "light_bump_center_right",
+            "light_bump_front_right",
+            "light_bump_right",
+        ],
+        46 => &["light_bump_left_signal"],
+        47 => &["light_bump_front_left_signal"],
+        48 => &["light_bump_center_left_signal"],
+        49 => &["light_bump_center_right_signal"],
+        50 => &["light_bump_front_right_signal"],
+        51 => &["light_bump_right_signal"],
+        52 => &["ir_byte_left"],
+        53 => &["ir_byte_right"],
+        54 => &["left_motor_current_ma"],
+        55 => &["right_motor_current_ma"],
+        56 => &["main_brush_current_ma"],
+        57 => &["side_brush_current_ma"],
+        58 => &["stasis_toggling", "stasis_disabled"],
         _ => &[],
     }
 }
 
-/// Every sensor packet 7–42 of the Create as one typed value, in the spec's units. No Options: a packet
+/// Every sensor packet 7–58 of either model as one typed value, in the spec's units. No Options: a packet
 /// that was never read is 0/false, so a frame is always complete and merging updates is a copy.
 #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
 pub struct SensorFrame {
@@ -314,6 +389,105 @@ pub struct SensorFrame {
     pub requested_radius_mm: i16,
     pub requested_right_velocity_mm_s: i16,
     pub requested_left_velocity_mm_s: i16,
+    // ---- Create 2 (43–58); 0 on the Create, which never sends them ----
+    /// 43, 44: raw wheel encoder counts, signed 16-bit, wrapping (508.8 counts per wheel turn).
+    #[serde(default)]
+    pub left_encoder_counts: i16,
+    #[serde(default)]
+    pub right_encoder_counts: i16,
+    /// 45: the light bumper's six detections, left to right.
+    #[serde(default)]
+    pub light_bump_left: bool,
+    #[serde(default)]
+    pub light_bump_front_left: bool,
+    #[serde(default)]
+    pub light_bump_center_left: bool,
+    #[serde(default)]
+    pub light_bump_center_right: bool,
+    #[serde(default)]
+    pub light_bump_front_right: bool,
+    #[serde(default)]
+    pub light_bump_right: bool,
+    /// 46–51: the six light bump signal strengths, 0–4095.
+    #[serde(default)]
+    pub light_bump_left_signal: u16,
+    #[serde(default)]
+    pub light_bump_front_left_signal: u16,
+    #[serde(default)]
+    pub light_bump_center_left_signal: u16,
+    #[serde(default)]
+    pub light_bump_center_right_signal: u16,
+    #[serde(default)]
+    pub light_bump_front_right_signal: u16,
+    #[serde(default)]
+    pub light_bump_right_signal: u16,
+    /// 52, 53: the left and right dock IR receivers (17 is the omni one); 0 = nothing received.
+    #[serde(default)]
+    pub ir_byte_left: u8,
+    #[serde(default)]
+    pub ir_byte_right: u8,
+    /// 54–57: motor currents, mA.
+    #[serde(default)]
+    pub left_motor_current_ma: i16,
+    #[serde(default)]
+    pub right_motor_current_ma: i16,
+    #[serde(default)]
+    pub main_brush_current_ma: i16,
+    #[serde(default)]
+    pub side_brush_current_ma: i16,
+    /// 58: bit 0 the caster wheel turns (the robot really moves forward), bit 1 stasis disabled.
+    #[serde(default)]
+    pub stasis_toggling: bool,
+    #[serde(default)]
+    pub stasis_disabled: bool,
+}
+
+impl SensorFrame {
+    /// The light bumper's six signals, left to right (packets 46–51).
+    pub fn light_bump_signals(&self) -> [u16; 6] {
+        [
+            self.light_bump_left_signal,
+            self.light_bump_front_left_signal,
+            self.light_bump_center_left_signal,
+            self.light_bump_center_right_signal,
+            self.light_bump_front_right_signal,
+            self.light_bump_right_signal,
+        ]
+    }
+
+    /// The light bumper's six detections, left to right (packet 45).
+    pub fn light_bumps(&self) -> [bool; 6] {
+        [
+            self.light_bump_left,
+            self.light_bump_front_left,
+            self.light_bump_center_left,
+            self.light_bump_center_right,
+            self.light_bump_front_right,
+            self.light_bump_right,
+        ]
+    }
+
+    pub fn set_light_bump_signals(&mut self, s: [u16; 6]) {
+        [
+            self.light_bump_left_signal,
+            self.light_bump_front_left_signal,
+            self.light_bump_center_left_signal,
+            self.light_bump_center_right_signal,
+            self.light_bump_front_right_signal,
+            self.light_bump_right_signal,
+        ] = s;
+    }
+
+    pub fn set_light_bumps(&mut self, b: [bool; 6]) {
+        [
+            self.light_bump_left,
+            self.light_bump_front_left,
+            self.light_bump_center_left,
+            self.light_bump_center_right,
+            self.light_bump_front_right,
+            self.light_bump_right,
+        ] = b;
+    }
 }
 
 fn bit(byte: u8, n: u8) -> bool {
@@ -378,6 +552,22 @@ fn encode_single(id: u8, f: &SensorFrame, out: &mut Vec<u8>) {
         40 => i16be(f.requested_radius_mm, out),
         41 => i16be(f.requested_right_velocity_mm_s, out),
         42 => i16be(f.requested_left_velocity_mm_s, out),
+        43 => i16be(f.left_encoder_counts, out),
+        44 => i16be(f.right_encoder_counts, out),
+        45 => out.push(bits(&f.light_bumps())),
+        46 => u16be(f.light_bump_left_signal, out),
+        47 => u16be(f.light_bump_front_left_signal, out),
+        48 => u16be(f.light_bump_center_left_signal, out),
+        49 => u16be(f.light_bump_center_right_signal, out),
+        50 => u16be(f.light_bump_front_right_signal, out),
+        51 => u16be(f.light_bump_right_signal, out),
+        52 => out.push(f.ir_byte_left),
+        53 => out.push(f.ir_byte_right),
+        54 => i16be(f.left_motor_current_ma, out),
+        55 => i16be(f.right_motor_current_ma, out),
+        56 => i16be(f.main_brush_current_ma, out),
+        57 => i16be(f.side_brush_current_ma, out),
+        58 => out.push(bits(&[f.stasis_toggling, f.stasis_disabled])),
         _ => {} // unreachable for a PacketId; groups are expanded by the caller
     }
 }
@@ -466,6 +656,25 @@ fn decode_single(id: u8, d: &[u8], f: &mut SensorFrame) -> Result<(), OiError> {
         40 => f.requested_radius_mm = i16v(),
         41 => f.requested_right_velocity_mm_s = i16v(),
         42 => f.requested_left_velocity_mm_s = i16v(),
+        43 => f.left_encoder_counts = i16v(),
+        44 => f.right_encoder_counts = i16v(),
+        45 => f.set_light_bumps([bit(b, 0), bit(b, 1), bit(b, 2), bit(b, 3), bit(b, 4), bit(b, 5)]),
+        46 => f.light_bump_left_signal = u16v(),
+        47 => f.light_bump_front_left_signal = u16v(),
+        48 => f.light_bump_center_left_signal = u16v(),
+        49 => f.light_bump_center_right_signal = u16v(),
+        50 => f.light_bump_front_right_signal = u16v(),
+        51 => f.light_bump_right_signal = u16v(),
+        52 => f.ir_byte_left = b,
+        53 => f.ir_byte_right = b,
+        54 => f.left_motor_current_ma = i16v(),
+        55 => f.right_motor_current_ma = i16v(),
+        56 => f.main_brush_current_ma = i16v(),
+        57 => f.side_brush_current_ma = i16v(),
+        58 => {
+            f.stasis_toggling = bit(b, 0);
+            f.stasis_disabled = bit(b, 1);
+        }
         _ => {}
     }
     Ok(())

@@ -14,6 +14,7 @@
 //! If the parser is told which ids were requested ([`StreamParser::expecting`]), it also rejects any
 //! candidate whose length or ids differ right at the length byte.
 
+use super::model::Model;
 use super::packet::{decode_in_place, encode_packet, packet_len, PacketId, SensorFrame};
 use super::OiError;
 use serde::{Deserialize, Serialize};
@@ -56,7 +57,7 @@ pub struct StreamFrame {
 pub enum BadFrameReason {
     /// The sum of the frame's bytes (see [`CHECKSUM_INCLUDES_HEADER`]) was this, not 0.
     Checksum { sum: u8 },
-    /// The body named an id the Create does not have.
+    /// The body named an id the parser's model does not have.
     UnknownPacket { id: u8 },
     /// The packets' sizes do not add up to the length byte `n`.
     LengthMismatch { n: u8, packets_end: usize },
@@ -72,7 +73,7 @@ impl fmt::Display for BadFrameReason {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
             BadFrameReason::Checksum { sum } => write!(f, "checksum: bytes sum to {sum} mod 256, not 0"),
-            BadFrameReason::UnknownPacket { id } => write!(f, "packet id {id} is outside 0…42"),
+            BadFrameReason::UnknownPacket { id } => write!(f, "packet id {id} is not a packet of this robot model"),
             BadFrameReason::LengthMismatch { n, packets_end } => {
                 write!(f, "length byte {n} does not match the packets, which end at byte {packets_end}")
             }
@@ -104,6 +105,8 @@ pub struct StreamStats {
 
 #[derive(Debug, Clone, Default)]
 pub struct StreamParser {
+    /// Whose packet ids are valid in a frame.
+    model: Model,
     pending: Vec<u8>,
     latest: SensorFrame,
     expected: Option<Expected>,
@@ -125,15 +128,30 @@ enum Candidate {
 }
 
 impl StreamParser {
+    /// A parser of the original Create's frames.
     pub fn new() -> Self {
-        Self { pending: Vec::with_capacity(BUFFER_CAP), ..Self::default() }
+        Self::for_model(Model::Create)
+    }
+
+    /// A parser of `model`'s frames (its packet ids; the frame format is the same on both models).
+    pub fn for_model(model: Model) -> Self {
+        Self { model, pending: Vec::with_capacity(BUFFER_CAP), ..Self::default() }
     }
 
     /// A parser that only accepts frames of exactly this stream request (what was sent with 148).
     pub fn expecting(ids: &[PacketId]) -> Self {
-        let mut p = Self::new();
+        Self::expecting_on(Model::Create, ids)
+    }
+
+    /// The same on `model`.
+    pub fn expecting_on(model: Model, ids: &[PacketId]) -> Self {
+        let mut p = Self::for_model(model);
         p.set_expected(Some(ids));
         p
+    }
+
+    pub fn model(&self) -> Model {
+        self.model
     }
 
     /// Changes (or clears) the stream the parser expects, e.g. after a new 148 request.
@@ -200,7 +218,7 @@ impl StreamParser {
             };
             self.stats.skipped_bytes += offset as u64;
             at += offset;
-            match candidate(&buf[at..], self.expected.as_ref(), &self.latest) {
+            match candidate(self.model, &buf[at..], self.expected.as_ref(), &self.latest) {
                 Candidate::NeedMore => match self.overlapping_frame(&buf[at..]) {
                     Some(reason) => {
                         self.stats.bad_frames += 1;
@@ -237,7 +255,7 @@ impl StreamParser {
         let inside = &held[1..held.len().min(3 + n as usize)];
         inside.iter().enumerate().filter(|&(_, &b)| b == STREAM_HEADER).find_map(|(i, _)| {
             let start = 1 + i;
-            match candidate(&held[start..], Some(layout), &self.latest) {
+            match candidate(self.model, &held[start..], Some(layout), &self.latest) {
                 Candidate::Accept { .. } => Some(BadFrameReason::Overlapped { n, next_frame_at: start }),
                 _ => None,
             }
@@ -248,7 +266,7 @@ impl StreamParser {
 /// Judges the frame that would start at `buf[0]` (a header byte) with the bytes there are so far,
 /// rejecting as early as the bytes allow. `expected` pins the layout; `latest` is the state a good
 /// frame's packets are applied to.
-fn candidate(buf: &[u8], expected: Option<&Expected>, latest: &SensorFrame) -> Candidate {
+fn candidate(model: Model, buf: &[u8], expected: Option<&Expected>, latest: &SensorFrame) -> Candidate {
     let Some(&n) = buf.get(1) else { return Candidate::NeedMore };
     let n_usize = n as usize;
     if let Some(exp) = expected {
@@ -261,7 +279,7 @@ fn candidate(buf: &[u8], expected: Option<&Expected>, latest: &SensorFrame) -> C
     let mut i = 0;
     let mut index = 0;
     while i < body.len() {
-        let id = match PacketId::new(body[i]) {
+        let id = match model.packet(body[i]) {
             Ok(id) => id,
             Err(_) => return Candidate::Reject(BadFrameReason::UnknownPacket { id: body[i] }),
         };
@@ -292,7 +310,7 @@ fn candidate(buf: &[u8], expected: Option<&Expected>, latest: &SensorFrame) -> C
     let mut i = 0;
     while i < body.len() {
         // Ids were validated by the walk above.
-        let Ok(id) = PacketId::new(body[i]) else { break };
+        let Ok(id) = model.packet(body[i]) else { break };
         let data = &body[i + 1..i + 1 + packet_len(id)];
         if let Err(e) = decode_in_place(id, data, &mut sensors) {
             return Candidate::Reject(BadFrameReason::BadValue(e));

@@ -42,16 +42,16 @@ fn unknown_opcodes_are_one_error_per_byte_then_the_next_command_decodes() {
     assert_eq!(
         got,
         vec![
-            Err(OiError::UnknownOpcode(0)),
-            Err(OiError::UnknownOpcode(133)),
-            Err(OiError::UnknownOpcode(146)),
-            Err(OiError::UnknownOpcode(159)),
-            Err(OiError::UnknownOpcode(255)),
+            Err(OiError::UnknownOpcode { op: 0, model: crate::Model::Create }),
+            Err(OiError::UnknownOpcode { op: 133, model: crate::Model::Create }),
+            Err(OiError::UnknownOpcode { op: 146, model: crate::Model::Create }),
+            Err(OiError::UnknownOpcode { op: 159, model: crate::Model::Create }),
+            Err(OiError::UnknownOpcode { op: 255, model: crate::Model::Create }),
             Ok(Command::Start),
             Ok(Command::Safe),
         ]
     );
-    assert_eq!(OiError::UnknownOpcode(133).to_string(), "byte 133 is not an OI opcode of the Create (128–158 except 133 and 146)");
+    assert_eq!(OiError::UnknownOpcode { op: 133, model: crate::Model::Create }.to_string(), "byte 133 is not an OI opcode of the iRobot Create (the Create's opcodes are 128–158 except 133 and 146)");
 }
 
 #[test]
@@ -60,7 +60,7 @@ fn bad_length_fields_skip_only_the_opcode() {
     let got = decode_all(&[140, 1, 17, 128]);
     assert_eq!(got[0], Err(OiError::range("song length", 17, "notes", 1, 16)));
     assert_eq!(got[0].as_ref().unwrap_err().to_string(), "song length 17 notes is outside 1…16");
-    assert_eq!(got[1..], [Err(OiError::UnknownOpcode(1)), Err(OiError::UnknownOpcode(17)), Ok(Command::Start)]);
+    assert_eq!(got[1..], [Err(OiError::UnknownOpcode { op: 1, model: crate::Model::Create }), Err(OiError::UnknownOpcode { op: 17, model: crate::Model::Create }), Ok(Command::Start)]);
     let got = decode_all(&[152, 101, 131]);
     assert_eq!(got[0].as_ref().unwrap_err().to_string(), "script length 101 bytes is outside 0…100");
     assert_eq!(got.last(), Some(&Ok(Command::Safe)));
@@ -68,8 +68,8 @@ fn bad_length_fields_skip_only_the_opcode() {
 
 #[test]
 fn unknown_packet_ids_in_a_framed_request_consume_the_request() {
-    assert_eq!(decode_all(&[142, 43, 128]), vec![Err(OiError::UnknownPacket(43)), Ok(Command::Start)]);
-    assert_eq!(decode_all(&[148, 2, 7, 99, 128]), vec![Err(OiError::UnknownPacket(99)), Ok(Command::Start)]);
+    assert_eq!(decode_all(&[142, 43, 128]), vec![Err(OiError::UnknownPacket { id: 43, model: crate::Model::Create }), Ok(Command::Start)]);
+    assert_eq!(decode_all(&[148, 2, 7, 99, 128]), vec![Err(OiError::UnknownPacket { id: 99, model: crate::Model::Create }), Ok(Command::Start)]);
 }
 
 #[test]

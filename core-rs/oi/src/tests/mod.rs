@@ -1,6 +1,7 @@
 //! OI tests against the spec's bytes (`shared/docs/create-oi.md`), plus properties of the decoders.
 
 mod command_golden;
+mod create2;
 mod decoder;
 mod fuzz;
 mod link;

@@ -33,7 +33,7 @@ fn sizes_match_the_spec_table() {
         assert_eq!(packet_len(id(g)), bytes, "group {g}");
     }
     assert_eq!(group_members(id(19)), &[PacketId::DISTANCE]);
-    assert_eq!(PacketId::new(43), Err(OiError::UnknownPacket(43)));
+    assert_eq!(PacketId::new(43), Err(OiError::UnknownPacket { id: 43, model: crate::Model::Create }));
     assert_eq!(PacketId::new(43).unwrap_err().to_string(), "packet id 43 is outside 0…42 (groups 0–6, packets 7–42)");
 }
 
@@ -166,8 +166,9 @@ fn fields_of_names_every_frame_field_exactly_once_and_each_changes_with_its_pack
     let all = serde_json::to_value(SensorFrame::default()).unwrap();
     let keys: std::collections::BTreeSet<String> = all.as_object().unwrap().keys().cloned().collect();
     let mut named = std::collections::BTreeSet::new();
-    for i in 7..=42u8 {
-        for f in crate::fields_of(id(i)) {
+    for &p in crate::Model::Create2.single_packets() {
+        let i = p.id();
+        for f in crate::fields_of(p) {
             assert!(named.insert(f.to_string()), "{f} named twice");
             assert!(keys.contains(*f), "packet {i}: {f} is not a SensorFrame field");
         }
