@@ -5,6 +5,8 @@ use nalgebra::Vector2;
 
 use emss_engine::geometry::{forward, heading_of, left_of, normalize_deg, Pose};
 use emss_engine::ir_range;
+use emss_engine::light_bumper;
+use emss_oi::Model;
 use emss_engine::kinematics::{exact_step, WheelSpeeds};
 use crate::physical::PhysicalMap;
 
@@ -41,7 +43,15 @@ pub(crate) struct Body {
 
 impl Default for Body {
     fn default() -> Self {
-        Body { wheel_base_mm: 258.0, radius_mm: 165.0, ir_forward_mm: 165.0 - ir_range::SENSOR_OFFSET_MM }
+        Body::for_model(Model::Create)
+    }
+}
+
+impl Body {
+    /// The model's wheel base (258 mm Create, 235 mm Create 2). Both bodies are emulated as the same
+    /// 330 mm disc, so a map and its start poses fit either robot.
+    pub(crate) fn for_model(model: Model) -> Body {
+        Body { wheel_base_mm: model.spec().wheel_base_mm, radius_mm: 165.0, ir_forward_mm: 165.0 - ir_range::SENSOR_OFFSET_MM }
     }
 }
 
@@ -149,6 +159,15 @@ impl Body {
             }
             None => (false, 0),
         }
+    }
+
+    /// The light bumper's six gaps from the bumper, mm (packet order, left to right), each a ray cast
+    /// like the range finder's, from the bumper edge outward in the sensor's direction, up to its reach.
+    pub(crate) fn light_bumper_mm(&self, map: &PhysicalMap, pose: Pose) -> [Option<f64>; 6] {
+        light_bumper::SENSOR_ANGLES_DEG.map(|a| {
+            let s = self.point(pose, a, self.radius_mm);
+            map.ray_cast(s.x, s.y, pose.heading_deg + a, light_bumper::REACH_MM)
+        })
     }
 
     /// Distance from the IR range finder to the first obstacle straight ahead, mm, if within its

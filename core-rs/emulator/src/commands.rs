@@ -4,6 +4,9 @@
 use super::*;
 use crate::demo::{Demo, DemoKind};
 
+/// What the emulated Create 2 prints after Reset (7), as a real one prints its boot messages.
+pub(crate) const RESET_BANNER: &[u8] = b"bl-start\r\nemss emulated Create 2 (Roomba 600)\r\nbattery-current-zero 0\r\n";
+
 impl EmulatedCreate {
     /// Run queued commands until the queue is empty or a Wait starts. A script that ends with Play
     /// Script loops as on the robot, but each further pass is queued behind whatever arrived on the
@@ -53,6 +56,12 @@ impl EmulatedCreate {
                 | Command::PwmLowSideDrivers { .. }
                 | Command::DigitalOutputs { .. }
                 | Command::SendIr { .. }
+                | Command::Motors { .. }
+                | Command::PwmMotors { .. }
+                | Command::DrivePwm { .. }
+                | Command::SchedulingLeds { .. }
+                | Command::DigitLedsRaw { .. }
+                | Command::DigitLedsAscii { .. }
         );
         if is_actuator && !self.actuators_enabled() {
             self.ignored_commands = self.ignored_commands.saturating_add(1);
@@ -142,7 +151,7 @@ impl EmulatedCreate {
             Command::SendIr { byte } => self.last_sent_ir = Some(byte),
             Command::Script { bytes } => self.script = bytes,
             Command::PlayScript => {
-                let mut d = CommandDecoder::new();
+                let mut d = CommandDecoder::for_model(self.config.model);
                 let cmds: Vec<Command> = d.push(&self.script).into_iter().filter_map(Result::ok).collect();
                 if from_script {
                     // Another pass of a looping script: behind anything received meanwhile.
@@ -175,6 +184,56 @@ impl EmulatedCreate {
                 self.wait = Some(Wait::Angle { target_deg: f64::from(angle_deg), done_deg: 0.0 })
             }
             Command::WaitEvent { event } => self.wait = Some(Wait::Event { event }),
+            // ---- Create 2 ----
+            Command::Reset => {
+                // As if the battery were taken out: everything stops, the robot prints its boot
+                // text at the OI's baud and waits in Off for Start.
+                self.end_demo();
+                self.stop_motors();
+                self.stream.clear();
+                self.stream_paused = false;
+                self.wait = None;
+                self.mode = OiMode::Off;
+                self.out.extend_from_slice(RESET_BANNER);
+            }
+            // Power: "powers down"; the OI stays reachable in Passive.
+            Command::Power => {
+                self.end_demo();
+                self.stop_motors();
+                self.mode = OiMode::Passive;
+            }
+            // Stop: the OI stops — streams too — and the robot answers nothing until Start.
+            Command::Stop => {
+                self.end_demo();
+                self.stop_motors();
+                self.stream.clear();
+                self.mode = OiMode::Off;
+            }
+            // The cleaning cycles and Seek Dock are the firmware's own driving, like the Create's
+            // demos: Clean and Max cover the room, Seek Dock homes on the base.
+            Command::Clean | Command::Max => self.start_demo(DemoKind::Cover),
+            Command::SeekDock => self.start_demo(DemoKind::CoverAndDock),
+            Command::Motors { bits } => self.motors = bits & 0x1F,
+            Command::PwmMotors { main_brush, side_brush, vacuum } => {
+                self.pwm_motors = (main_brush.clamp(-127, 127), side_brush.clamp(-127, 127), vacuum.min(127))
+            }
+            Command::DrivePwm { right_pwm, left_pwm } => {
+                // Full duty cycle (255) is taken as the wheels' 500 mm/s on a level floor; the
+                // requested-velocity packets report what the wheels were asked to do.
+                let speed = |pwm: i32| f64::from(pwm.clamp(-255, 255)) * 500.0 / 255.0;
+                self.requested = WheelSpeeds::new(speed(left_pwm), speed(right_pwm));
+                self.requested_velocity = clamp_i16(self.requested.linear_mm_s());
+                self.requested_radius = 0;
+                self.requested_right = clamp_i16(self.requested.right_mm_s);
+                self.requested_left = clamp_i16(self.requested.left_mm_s);
+            }
+            // The schedule, clock, buttons and displays do not change what the emulator senses or does.
+            Command::SchedulingLeds { .. }
+            | Command::DigitLedsRaw { .. }
+            | Command::DigitLedsAscii { .. }
+            | Command::Buttons { .. }
+            | Command::Schedule { .. }
+            | Command::SetDayTime { .. } => {}
         }
         self.check_wait();
     }

@@ -13,9 +13,10 @@
 
 use emss_engine::geometry::{forward, heading_of, normalize_deg, Pose};
 use crate::physical::PhysicalMap;
+use emss_oi::Model;
 use nalgebra::Vector2;
 
-/// Packet 17 codes (Create OI): base value and flags.
+/// Packet 17 codes (Create OI): base value and flags. (The Create 2's come from its `ModelSpec`.)
 pub(crate) const IR_NOTHING: u8 = 255;
 pub(crate) const IR_HOME_BASE: u8 = 240;
 pub(crate) const IR_FORCE_FIELD: u8 = 2;
@@ -43,6 +44,9 @@ pub(crate) const CONTACT_STRIP_MM: f64 = 20.0;
 pub(crate) const DOCK_HEADING_TOLERANCE_DEG: f64 = 15.0;
 /// The IR receiver sits on top of the bumper, this far forward of the robot's centre, mm.
 pub(crate) const RECEIVER_FORWARD_MM: f64 = 140.0;
+/// The Create 2's left and right dock receivers (52, 53), this far to either side of straight ahead
+/// on the bumper, degrees.
+pub(crate) const SIDE_RECEIVER_DEG: f64 = 40.0;
 
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct HomeBase {
@@ -77,14 +81,34 @@ impl HomeBase {
             && facing <= DOCK_HEADING_TOLERANCE_DEG
     }
 
-    /// Packet 17's value for a robot at `robot`: 255 when nothing is received.
+    /// Packet 17's value (the original Create's codes) for a robot at `robot`: 255 when nothing is
+    /// received.
     pub fn ir_byte(&self, robot: Pose, map: &PhysicalMap) -> u8 {
         let rx = Vector2::new(robot.x_mm, robot.y_mm) + forward(robot.heading_deg) * RECEIVER_FORWARD_MM;
+        match self.beams_at(rx, map) {
+            Some((red, green, field)) => Model::Create.spec().home_base.code(red, green, field),
+            None => IR_NOTHING,
+        }
+    }
+
+    /// The IR byte a receiver at `robot` turned `offset_deg` from its heading (0 = the omni one on
+    /// the bumper's front, ± = the Create 2's side receivers) reads, in `model`'s codes.
+    pub fn ir_code(&self, robot: Pose, offset_deg: f64, map: &PhysicalMap, model: Model) -> u8 {
+        let rx = Vector2::new(robot.x_mm, robot.y_mm) + forward(robot.heading_deg + offset_deg) * RECEIVER_FORWARD_MM;
+        let spec = model.spec();
+        match self.beams_at(rx, map) {
+            Some((red, green, field)) => spec.home_base.code(red, green, field),
+            None => spec.ir_nothing,
+        }
+    }
+
+    /// (red, green, force field) at a receiver standing at `rx`, None when it receives nothing.
+    pub fn beams_at(&self, rx: Vector2<f64>, map: &PhysicalMap) -> Option<(bool, bool, bool)> {
         let emitter = Vector2::new(self.pose.x_mm, self.pose.y_mm);
         let to_rx = rx - emitter;
         let dist = to_rx.norm();
         if dist < 1e-9 {
-            return IR_HOME_BASE | IR_FORCE_FIELD | IR_GREEN_BUOY | IR_RED_BUOY;
+            return Some((true, true, true));
         }
         // Angle of the receiver as seen from the base, counter-clockwise from its heading: positive is
         // the base's left.
@@ -93,25 +117,15 @@ impl HomeBase {
         let green = dist <= BUOY_RANGE_MM && (-BUOY_SECTOR_DEG..=BUOY_OVERLAP_DEG).contains(&phi);
         let field = dist <= FORCE_FIELD_RANGE_MM && phi.abs() <= FORCE_FIELD_HALF_ANGLE_DEG;
         if !(red || green || field) {
-            return IR_NOTHING;
+            return None;
         }
         // Line of sight: nothing solid between emitter and receiver.
         if let Some(hit) = map.ray_cast(emitter.x, emitter.y, heading_of(to_rx), dist) {
             if hit < dist - 1e-6 && hit > 0.0 {
-                return IR_NOTHING;
+                return None;
             }
         }
-        let mut code = IR_HOME_BASE;
-        if red {
-            code |= IR_RED_BUOY;
-        }
-        if green {
-            code |= IR_GREEN_BUOY;
-        }
-        if field {
-            code |= IR_FORCE_FIELD;
-        }
-        code
+        Some((red, green, field))
     }
 }
 

@@ -1,5 +1,5 @@
 //! The emulated Create (report 5.3.3.4, grown into a byte-level robot): OI command bytes in, the bytes
-//! a Create would send out, advanced in simulated time so it can sit behind a serial port in real time
+//! a Create — or, with `EmulatorConfig::model`, a Create 2 — would send out, advanced in simulated time so it can sit behind a serial port in real time
 //! or run thousands of times faster in a test. Deterministic: all noise comes from one seeded PCG.
 //!
 //! The physical map it moves on (`physical`, the report's 5.3.6.3) is the ground truth; the robot's
@@ -10,6 +10,13 @@
 //! sensors), `odometry` (packets 19/20), `battery` (21–26, the charger's states), `home_base`
 //! (packet 17 and the contacts), `demo` (the built-in Spot, Cover and Cover and Dock behaviours),
 //! `commands` (what each command does), `replies` (sensor frames out), `state` (the readable view).
+//!
+//! The Create 2 differs only where its `ModelSpec` (emss-oi) says: its opcodes (Reset, Power, Clean,
+//! Max, Motors, Seek Dock, PWM Motors, Drive PWM, Stop) through its decoder, packets 43–58 (encoder
+//! counts from the same noisy wheel travel, the light bumper by ray casts, left/right dock IR, motor
+//! currents, stasis), the Roomba 600 Home Base codes, the 235 mm wheel base and Passive mode's sleep
+//! after five minutes without a command on battery. The byte stream is not timed per byte, so the
+//! 115200 baud only shows as the link budget of the stream it is asked for (`state().stream_fits_link`).
 //!
 //! Charging as on a Create: on the Home Base's contacts packet 34 reports the Home Base, a robot in
 //! Safe drops to Passive when a charger appears, and the pack charges only in Off or Passive (so
@@ -29,6 +36,8 @@ mod replies;
 mod state;
 #[cfg(test)]
 mod tests;
+#[cfg(test)]
+mod tests_create2;
 
 pub use state::{EmulatorState, Leds};
 
@@ -45,7 +54,7 @@ use emss_engine::geometry::{normalize_deg, Pose};
 use emss_engine::ir_range;
 use emss_engine::kinematics::{WheelSpeeds, CREATE_MAX_WHEEL_SPEED_MM_S};
 use crate::physical::PhysicalMap;
-use emss_oi::{self as oi, Command, CommandDecoder, DriveRadius, Note, OiMode, PacketId, SensorFrame};
+use emss_oi::{self as oi, Command, CommandDecoder, DriveRadius, Model, Note, OiMode, PacketId, SensorFrame};
 
 use battery::Battery;
 use body::Body;
@@ -82,6 +91,8 @@ pub struct EmulatorConfig {
     pub initial_charge_mah: f64,
     /// Mode after power-on; the real robot starts in Off and needs Start (128).
     pub start_mode: OiMode,
+    /// Which robot to be: the original Create (default) or the Create 2.
+    pub model: Model,
 }
 
 impl Default for EmulatorConfig {
@@ -94,6 +105,7 @@ impl Default for EmulatorConfig {
             dock: None,
             initial_charge_mah: 2700.0,
             start_mode: OiMode::Off,
+            model: Model::Create,
         }
     }
 }
@@ -152,6 +164,18 @@ pub struct EmulatedCreate {
     ir_distance_mm: Option<f64>,
     ir_analog: u16,
     ir_byte: u8,
+    /// The Create 2's left and right dock receivers (52, 53).
+    ir_byte_left: u8,
+    ir_byte_right: u8,
+    /// The Home Base beams any receiver sees, for the built-in dock behaviour.
+    demo_ir_byte: u8,
+    /// The light bumper's six signals (46–51) and detections (45).
+    light_signals: [u16; 6],
+    /// Motors (138) and PWM Motors (144) of the Create 2: brushes and vacuum (no effect on motion).
+    motors: u8,
+    pwm_motors: (i32, i32, u8),
+    /// When the last command arrived, µs (Passive mode's sleep timer).
+    last_command_us: u64,
     play_button: bool,
     advance_button: bool,
 
@@ -238,14 +262,14 @@ fn radius_word(radius: DriveRadius) -> i16 {
 
 impl EmulatedCreate {
     pub fn new(map: PhysicalMap, config: EmulatorConfig) -> Result<EmulatedCreate, EmulatorError> {
-        let body = Body::default();
+        let body = Body::for_model(config.model);
         check_pose(&map, &body, config.start)?;
         let mut start = config.start;
         start.heading_deg = normalize_deg(start.heading_deg);
         let mut emu = EmulatedCreate {
             body,
             rng: Pcg64::seed_from_u64(config.seed),
-            decoder: CommandDecoder::new(),
+            decoder: CommandDecoder::for_model(config.model),
             queue: VecDeque::new(),
             yield_run: false,
             wait: None,
@@ -271,10 +295,17 @@ impl EmulatedCreate {
             wall_signal: 0,
             ir_distance_mm: None,
             ir_analog: ir_range::SATURATED_ANALOG,
-            ir_byte: home_base::IR_NOTHING,
+            ir_byte: config.model.spec().ir_nothing,
+            ir_byte_left: config.model.spec().ir_nothing,
+            ir_byte_right: config.model.spec().ir_nothing,
+            demo_ir_byte: home_base::IR_NOTHING,
+            light_signals: [0; 6],
+            motors: 0,
+            pwm_motors: (0, 0, 0),
+            last_command_us: 0,
             play_button: false,
             advance_button: false,
-            odometry: Odometry::new(body.wheel_base_mm, config.noise, config.coarse_angle),
+            odometry: Odometry::for_model(config.model, config.noise, config.coarse_angle),
             battery: Battery::new(config.initial_charge_mah),
             home_base: config.dock.map(|pose| HomeBase { pose }),
             internal_charger: false,
@@ -314,7 +345,10 @@ impl EmulatedCreate {
     pub fn write(&mut self, bytes: &[u8]) {
         for item in self.decoder.push(bytes) {
             match item {
-                Ok(cmd) => self.enqueue_back((cmd, false)),
+                Ok(cmd) => {
+                    self.last_command_us = self.time_us;
+                    self.enqueue_back((cmd, false))
+                }
                 Err(_) => self.decode_errors = self.decode_errors.saturating_add(1),
             }
         }
@@ -379,6 +413,9 @@ impl EmulatedCreate {
     }
     pub fn config(&self) -> &EmulatorConfig {
         &self.config
+    }
+    pub fn model(&self) -> Model {
+        self.config.model
     }
     pub fn home_base(&self) -> Option<HomeBase> {
         self.home_base
@@ -478,6 +515,7 @@ impl EmulatedCreate {
             self.mode = OiMode::Off; // a flat pack powers the robot down
             self.stop_motors();
         }
+        self.passive_sleep(available);
 
         if self.demo.is_some() {
             self.run_demo();
@@ -548,10 +586,48 @@ impl EmulatedCreate {
         } else {
             analog
         };
-        self.ir_byte = match self.home_base {
-            Some(b) => b.ir_byte(self.pose, &self.map),
-            None => home_base::IR_NOTHING,
+        let model = self.config.model;
+        let spec = model.spec();
+        let code = |offset_deg: f64| match self.home_base {
+            Some(b) => b.ir_code(self.pose, offset_deg, &self.map, model),
+            None => spec.ir_nothing,
         };
+        self.ir_byte = code(0.0);
+        if spec.side_ir_receivers {
+            self.ir_byte_left = code(home_base::SIDE_RECEIVER_DEG);
+            self.ir_byte_right = code(-home_base::SIDE_RECEIVER_DEG);
+        }
+        // The built-in dock behaviour homes on what any receiver sees, in the codes it was written for.
+        let seen = emss_engine::mission::beams::Beams::seen(&spec.home_base, &[self.ir_byte, self.ir_byte_left, self.ir_byte_right]);
+        self.demo_ir_byte = if seen.any() { Model::Create.spec().home_base.code(seen.red, seen.green, seen.field) } else { home_base::IR_NOTHING };
+        if spec.light_bumper {
+            let gaps = self.body.light_bumper_mm(&self.map, self.pose);
+            for (i, g) in gaps.iter().enumerate() {
+                let clean = emss_engine::light_bumper::mm_to_signal(g.unwrap_or(f64::INFINITY));
+                self.light_signals[i] = if self.config.noise && clean > 0 {
+                    // Surfaces reflect differently; a few counts of jitter like the range finder's.
+                    let jitter: f64 = self.rng.sample(StandardNormal);
+                    (f64::from(clean) * (1.0 + 0.02 * jitter)).round().clamp(1.0, 4095.0) as u16
+                } else {
+                    clean
+                };
+            }
+        }
+    }
+
+    /// Passive mode on battery with no command for the model's sleep time: the robot goes to sleep
+    /// (Off; the stream stops) until Start wakes it.
+    pub(crate) fn passive_sleep(&mut self, on_charger: bool) {
+        let Some(sleep_ms) = self.config.model.spec().passive_sleep_ms else { return };
+        if self.mode != OiMode::Passive || on_charger || self.demo.is_some() {
+            return;
+        }
+        let idle_ms = self.time_us.saturating_sub(self.last_command_us) as f64 / 1000.0;
+        if idle_ms >= sleep_ms {
+            self.mode = OiMode::Off;
+            self.stop_motors();
+            self.stream.clear();
+        }
     }
 
     /// Safe mode's reflexes: a wheel drop, or a cliff while moving forward (or turning tightly), stops
@@ -584,7 +660,7 @@ impl EmulatedCreate {
             bump_right: self.bump_right,
             cliff_left: self.cliffs[0] || self.cliffs[1],
             cliff_right: self.cliffs[2] || self.cliffs[3],
-            ir_byte: self.ir_byte,
+            ir_byte: self.demo_ir_byte,
             stalled: self.stalled,
         };
         let Some(d) = self.demo.as_mut() else { return };

@@ -8,12 +8,17 @@
 //! With noise on, each wheel's encoder travel is scaled by the under-reporting fitted to table 7-1 for
 //! that wheel's speed, times a small seeded jitter. With `coarse_angle` the angle's fraction is dropped
 //! at every read instead of carried, which is how the Create 1 loses small turns when polled often.
+//!
+//! The same noisy wheel travel drives the Create 2's encoder counts (43/44): each wheel's travel over
+//! π·72/508.8 mm per count, summed and reported as a wrapping s16. On the Create 2 the table 7-1
+//! under-reporting is off (it was measured on the original Create); the jitter stays.
 
 use rand::Rng;
 use rand_distr::StandardNormal;
 use rand_pcg::Pcg64;
 
 use emss_engine::odometry_error::{fitted_ratios, ratio_at};
+use emss_oi::{Encoders, Model};
 
 /// Relative standard deviation of the per-step encoder jitter with noise on. Not from the table (its
 /// runs are too few to separate jitter from the stop overshoot); small enough to average out over a run.
@@ -24,7 +29,14 @@ pub(crate) struct Odometry {
     wheel_base_mm: f64,
     noise: bool,
     coarse_angle: bool,
+    /// Apply table 7-1's speed-dependent under-reporting (with noise on).
+    table_7_1: bool,
     ratios: Vec<(f64, f64)>,
+    /// Counts per mm of wheel travel, for the encoder packets.
+    counts_per_mm: f64,
+    /// Counts counted so far per wheel (fractional: the packets carry the integer part).
+    left_counts: f64,
+    right_counts: f64,
     /// Reported travel not yet read, mm and degrees.
     distance_acc_mm: f64,
     angle_acc_deg: f64,
@@ -34,12 +46,24 @@ pub(crate) struct Odometry {
 }
 
 impl Odometry {
+    #[cfg(test)]
     pub(crate) fn new(wheel_base_mm: f64, noise: bool, coarse_angle: bool) -> Self {
+        Odometry { wheel_base_mm, ..Self::for_model(Model::Create, noise, coarse_angle) }
+    }
+
+    pub(crate) fn for_model(model: Model, noise: bool, coarse_angle: bool) -> Self {
+        let spec = model.spec();
+        // The Create's encoder packets do not exist; its counts are kept at the Create 2's scale.
+        let mm_per_count = spec.encoders.unwrap_or(Encoders { counts_per_rev: 508.8, wheel_diameter_mm: 72.0 }).mm_per_count();
         Odometry {
-            wheel_base_mm,
+            wheel_base_mm: spec.wheel_base_mm,
             noise,
             coarse_angle,
+            table_7_1: spec.odometry_table_7_1,
             ratios: fitted_ratios(),
+            counts_per_mm: 1.0 / mm_per_count,
+            left_counts: 0.0,
+            right_counts: 0.0,
             distance_acc_mm: 0.0,
             angle_acc_deg: 0.0,
             total_read_distance_mm: 0,
@@ -52,13 +76,16 @@ impl Odometry {
         let (l, r) = if self.noise {
             let jl = ENCODER_JITTER * rng.sample::<f64, _>(StandardNormal);
             let jr = ENCODER_JITTER * rng.sample::<f64, _>(StandardNormal);
-            (
-                left_mm * ratio_at(&self.ratios, left_mm_s) * (1.0 + jl),
-                right_mm * ratio_at(&self.ratios, right_mm_s) * (1.0 + jr),
-            )
+            let (kl, kr) = if self.table_7_1 { (ratio_at(&self.ratios, left_mm_s), ratio_at(&self.ratios, right_mm_s)) } else { (1.0, 1.0) };
+            (left_mm * kl * (1.0 + jl), right_mm * kr * (1.0 + jr))
         } else {
             (left_mm, right_mm)
         };
+        if l.is_finite() && r.is_finite() {
+            // Kept small so the f64 never loses the fraction: only the s16 residue matters.
+            self.left_counts = (self.left_counts + l * self.counts_per_mm).rem_euclid(65_536.0);
+            self.right_counts = (self.right_counts + r * self.counts_per_mm).rem_euclid(65_536.0);
+        }
         self.distance_acc_mm += (l + r) / 2.0;
         self.angle_acc_deg += ((r - l) / self.wheel_base_mm).to_degrees();
     }
@@ -75,6 +102,11 @@ impl Odometry {
         let v = take(&mut self.angle_acc_deg, self.coarse_angle);
         self.total_read_angle_deg += i64::from(v);
         v
+    }
+
+    /// Packets 43/44: each wheel's count so far, wrapping at the s16 limits (not reset by reads).
+    pub(crate) fn encoder_counts(&self) -> (i16, i16) {
+        (self.left_counts.floor() as i64 as u16 as i16, self.right_counts.floor() as i64 as u16 as i16)
     }
 
     /// Unread distance and angle (for the state view).
@@ -139,6 +171,37 @@ mod tests {
         }
         assert!((sf - 50).abs() <= 1, "{sf}");
         assert_eq!(sc, 0);
+    }
+
+    #[test]
+    fn encoder_counts_follow_wheel_travel_and_wrap() {
+        let mut rng = Pcg64::seed_from_u64(1);
+        let mut o = Odometry::for_model(Model::Create2, false, false);
+        let mm_per_count = std::f64::consts::PI * 72.0 / 508.8;
+        // Ten wheel turns forward on the left, one back on the right.
+        o.record(10.0 * std::f64::consts::PI * 72.0, -std::f64::consts::PI * 72.0, 300.0, -30.0, &mut rng);
+        assert_eq!(o.encoder_counts(), (5088, -509));
+        // 40 000 counts forward wraps past +32767.
+        let mut o = Odometry::for_model(Model::Create2, false, false);
+        o.record(40_000.0 * mm_per_count + 0.01, 0.0, 500.0, 0.0, &mut rng);
+        assert_eq!(o.encoder_counts().0, (40_000i64 - 65_536) as i16);
+    }
+
+    #[test]
+    fn the_create_2_has_jitter_but_no_table_7_1_under_reporting() {
+        let mut rng = Pcg64::seed_from_u64(3);
+        let mut c2 = Odometry::for_model(Model::Create2, true, false);
+        let mut c1 = Odometry::for_model(Model::Create, true, false);
+        // 10 m straight at 300 mm/s in 15 ms steps: table 7-1 reads 0.79 of it on the Create.
+        let step = 300.0 * 0.015;
+        let mut rng1 = Pcg64::seed_from_u64(3);
+        for _ in 0..(10_000.0 / step) as usize {
+            c2.record(step, step, 300.0, 300.0, &mut rng);
+            c1.record(step, step, 300.0, 300.0, &mut rng1);
+        }
+        let (d2, d1) = (c2.take_distance_mm() as f64, c1.take_distance_mm() as f64);
+        assert!((d2 - 10_000.0).abs() < 100.0, "Create 2 reads the truth within jitter: {d2}");
+        assert!(d1 < 8_500.0, "the Create under-reports: {d1}");
     }
 
     #[test]

@@ -55,7 +55,42 @@ impl EmulatedCreate {
             requested_radius_mm: self.requested_radius,
             requested_right_velocity_mm_s: self.requested_right,
             requested_left_velocity_mm_s: self.requested_left,
+            ..self.create2_packets()
         }
+    }
+
+    /// Packets 43–58 (zero on the original Create, which has none of them).
+    fn create2_packets(&self) -> SensorFrame {
+        let mut f = SensorFrame::default();
+        if self.config.model == Model::Create {
+            return f;
+        }
+        let (l, r) = self.odometry.encoder_counts();
+        f.left_encoder_counts = l;
+        f.right_encoder_counts = r;
+        f.set_light_bump_signals(self.light_signals);
+        f.set_light_bumps(self.light_signals.map(|s| s >= emss_engine::light_bumper::DETECT_SIGNAL));
+        f.ir_byte_left = self.ir_byte_left;
+        f.ir_byte_right = self.ir_byte_right;
+        // Drive motor current: a running wheel draws about 100 mA plus its share of the load, a
+        // stalled one about 1 A; the brushes draw only when switched on.
+        let wheel_ma = |v: f64| {
+            if self.stalled && v != 0.0 {
+                1000.0 * v.signum()
+            } else if v == 0.0 {
+                0.0
+            } else {
+                v.signum() * 100.0 + v * 0.4
+            }
+        };
+        f.left_motor_current_ma = clamp_i16(wheel_ma(self.wheels.left_mm_s));
+        f.right_motor_current_ma = clamp_i16(wheel_ma(self.wheels.right_mm_s));
+        let brush_on = |bit: u8, pwm: i32| self.motors & (1 << bit) != 0 || pwm != 0;
+        f.main_brush_current_ma = if brush_on(2, self.pwm_motors.0) { 300 } else { 0 };
+        f.side_brush_current_ma = if brush_on(0, self.pwm_motors.1) { 100 } else { 0 };
+        // Stasis: the front caster turns while the robot really moves forward.
+        f.stasis_toggling = !self.stalled && self.wheels.linear_mm_s() > 0.0;
+        f
     }
 
     /// Reply to 142/149: the packets' bytes back to back, no header, no checksum.

@@ -49,7 +49,8 @@ pub struct EmulatorState {
     pub songs_defined: Vec<u8>,
     pub stream_packets: Vec<u8>,
     pub stream_paused: bool,
-    /// Whether the requested stream fits one 15 ms slot at 57600 baud (the robot corrupts it if not).
+    /// Whether the requested stream fits one 15 ms slot at the model's baud (57600 / 115200; the robot
+    /// corrupts it if not).
     pub stream_fits_link: bool,
     pub waiting: bool,
     /// Commands received (or from the script) and not yet run: behind a Wait, or a looping script.
@@ -109,7 +110,7 @@ impl EmulatedCreate {
             songs_defined: (0..16u8).filter(|&i| self.songs[i as usize].is_some()).collect(),
             stream_packets: self.stream.iter().map(|p| p.id()).collect(),
             stream_paused: self.stream_paused,
-            stream_fits_link: oi::link_budget(&self.stream).fits,
+            stream_fits_link: oi::link_budget_for(self.config.model, &self.stream).fits,
             waiting: self.wait.is_some(),
             queued_commands: self.queue.len(),
             script_len: self.script.len(),

@@ -19,6 +19,8 @@ pub mod geometry;
 pub mod spline;
 pub mod kinematics;
 pub mod ir_range;
+pub mod light_bumper;
+pub mod encoders;
 pub mod odometry_error;
 pub mod navigation;
 pub mod config;

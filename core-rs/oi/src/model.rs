@@ -106,6 +106,12 @@ pub struct ModelSpec {
     /// Dock IR receivers: omni (17) always; left/right (52, 53) where true.
     pub side_ir_receivers: bool,
     pub home_base: HomeBaseCodes,
+    /// The IR packets' value when nothing is received: 255 on the Create; the Create 2 spec lists no
+    /// such code and its receivers read 0 when idle.
+    pub ir_nothing: u8,
+    /// The encoders under-report with speed as the report's table 7-1 measured on the original Create
+    /// (the tracker's `table_7_1` calibration and the emulator's noise model are that robot's).
+    pub odometry_table_7_1: bool,
     /// Passive mode with no command goes to sleep after this long on battery (None: never).
     pub passive_sleep_ms: Option<f64>,
 }
@@ -151,6 +157,8 @@ static CREATE: ModelSpec = ModelSpec {
     cargo_bay: true,
     side_ir_receivers: false,
     home_base: HomeBaseCodes { reserved: 240, force_field_bit: 2, green_bit: 4, red_bit: 8 },
+    ir_nothing: 255,
+    odometry_table_7_1: true,
     passive_sleep_ms: None,
 };
 
@@ -170,6 +178,8 @@ static CREATE2: ModelSpec = ModelSpec {
     cargo_bay: false,
     side_ir_receivers: true,
     home_base: HomeBaseCodes { reserved: 160, force_field_bit: 1, green_bit: 4, red_bit: 8 },
+    ir_nothing: 0,
+    odometry_table_7_1: false,
     passive_sleep_ms: Some(5.0 * 60_000.0),
 };
 

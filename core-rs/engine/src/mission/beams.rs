@@ -1,13 +1,12 @@
-//! The Home Base's IR signals as the robot's omnidirectional receiver reports them in packet 17: a
-//! code in 240–254 whose low bits say which of the red buoy, green buoy and force field it receives.
+//! The Home Base's IR signals as the robot's IR receivers report them: the omnidirectional one in
+//! packet 17 on both models, and on the Create 2 also the left and right ones (52, 53). Each is a code
+//! whose low bits say which of the red buoy, green buoy and force field it receives — 240–254 for the
+//! Create's base, 160–173 for the Roomba 600's; the model's `HomeBaseCodes` (emss-oi's model table)
+//! is the one place that says which, and this module only decodes with it.
 //! Seen from the base looking out, the red buoy covers the base's left, the green buoy its right,
 //! both overlap in a narrow strip on the centre line, and the force field is short-range.
 
-/// Packet 17's flags of the Home Base codes (Create OI).
-const HOME_BASE: u8 = 240;
-const FORCE_FIELD: u8 = 2;
-const GREEN_BUOY: u8 = 4;
-const RED_BUOY: u8 = 8;
+use emss_oi::{HomeBaseCodes, Model};
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub struct Beams {
@@ -17,12 +16,27 @@ pub struct Beams {
 }
 
 impl Beams {
-    /// Decodes packet 17; anything that is not a Home Base code (remote buttons, 255) is no beam.
+    /// Decodes the original Create's packet 17; anything that is not a Home Base code (remote
+    /// buttons, 255) is no beam.
     pub fn from_ir_byte(code: u8) -> Beams {
-        if code == 255 || code & 0xF0 != HOME_BASE || code & 1 != 0 {
-            return Beams::default();
+        Beams::decode(&Model::Create.spec().home_base, code)
+    }
+
+    /// Decodes one receiver's byte with a model's Home Base codes.
+    pub fn decode(codes: &HomeBaseCodes, code: u8) -> Beams {
+        match codes.beams(code) {
+            Some((red, green, field)) => Beams { red, green, field },
+            None => Beams::default(),
         }
-        Beams { red: code & RED_BUOY != 0, green: code & GREEN_BUOY != 0, field: code & FORCE_FIELD != 0 }
+    }
+
+    /// What the robot's receivers see together (omni, then left and right where it has them).
+    pub fn seen(codes: &HomeBaseCodes, bytes: &[u8]) -> Beams {
+        bytes.iter().map(|&b| Beams::decode(codes, b)).fold(Beams::default(), |a, b| Beams {
+            red: a.red || b.red,
+            green: a.green || b.green,
+            field: a.field || b.field,
+        })
     }
 
     pub fn any(self) -> bool {
@@ -64,5 +78,23 @@ mod tests {
         for nothing in [255, 240, 129, 137, 143, 0] {
             assert!(!Beams::from_ir_byte(nothing).any(), "{nothing}");
         }
+    }
+
+    #[test]
+    fn the_roomba_600_codes_decode_with_the_create_2_table() {
+        // Create 2 OI: 160 reserved, 161 force field, 164 green, 165 green + field, 168 red,
+        // 169 red + field, 172 red + green, 173 all three.
+        let c2 = Model::Create2.spec().home_base;
+        assert_eq!(Beams::decode(&c2, 168), Beams { red: true, green: false, field: false });
+        assert_eq!(Beams::decode(&c2, 164), Beams { red: false, green: true, field: false });
+        assert_eq!(Beams::decode(&c2, 161), Beams { red: false, green: false, field: true });
+        assert_eq!(Beams::decode(&c2, 173), Beams { red: true, green: true, field: true });
+        assert_eq!(Beams::decode(&c2, 169).side(), 1);
+        assert_eq!(Beams::decode(&c2, 165).side(), -1);
+        for nothing in [0, 160, 255, 248, 252, 137] {
+            assert!(!Beams::decode(&c2, nothing).any(), "{nothing}");
+        }
+        // Left sees red, right sees green: together centred.
+        assert!(Beams::seen(&c2, &[0, 168, 164]).centred());
     }
 }

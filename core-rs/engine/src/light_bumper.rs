@@ -1,0 +1,87 @@
+//! The Create 2's light bumper (packets 45–51): six infrared proximity sensors behind the front
+//! bumper, left to right, each a signal 0–4095 (stronger = nearer) and a detection bit. emss gives it
+//! the role the IR range finder has on the original Create — the controller's IR buffer, the tasks'
+//! look-ahead and the robot map — with its own, much shorter, range model.
+//!
+//! The Create 2 OI specification gives the packets and their 0–4095 range but no distance curve, so
+//! the curve is emss's model, one formula the emulator and the Core share: an inverse-square fall-off,
+//! `signal = 4095 · (D0 / (d + D0))²` with `d` the gap from the bumper and D0 = [`HALF_SIGNAL_MM`]'s
+//! scale, cut off beyond [`REACH_MM`] (a Roomba sees a wall a hand's width away, not farther). The
+//! detection bit is set from [`DETECT_SIGNAL`] up.
+
+/// The sensors' directions from straight ahead, degrees, counter-clockwise (left) positive, in packet
+/// order: left, front left, center left, center right, front right, right.
+pub const SENSOR_ANGLES_DEG: [f64; 6] = [65.0, 38.0, 12.0, -12.0, -38.0, -65.0];
+/// The sensors looking ahead enough to stand in for a forward range finder (the middle four).
+pub const AHEAD: [usize; 4] = [1, 2, 3, 4];
+/// Farthest gap from the bumper that still gives a signal, mm.
+pub const REACH_MM: f64 = 150.0;
+/// The model's scale: at this gap the signal is a quarter of full scale, mm.
+pub const HALF_SIGNAL_MM: f64 = 20.0;
+pub const MAX_SIGNAL: u16 = 4095;
+/// Packet 45's bit is set at and above this signal (≈ 85 mm with this model).
+pub const DETECT_SIGNAL: u16 = 150;
+/// The weakest signal the model gives inside its reach (at `REACH_MM`); fainter is read as nothing.
+pub fn min_signal() -> u16 {
+    mm_to_signal(REACH_MM)
+}
+
+/// The signal for an obstacle `gap_mm` from the bumper (0 when there is none within reach).
+pub fn mm_to_signal(gap_mm: f64) -> u16 {
+    if !gap_mm.is_finite() || gap_mm > REACH_MM {
+        return 0;
+    }
+    let d = gap_mm.max(0.0);
+    let s = f64::from(MAX_SIGNAL) * (HALF_SIGNAL_MM / (d + HALF_SIGNAL_MM)).powi(2);
+    s.round().clamp(0.0, f64::from(MAX_SIGNAL)) as u16
+}
+
+/// The gap from the bumper for a signal, mm; `None` when the signal is fainter than anything inside
+/// the reach (nothing seen).
+pub fn signal_to_mm(signal: u16) -> Option<f64> {
+    if signal == 0 || signal < min_signal() {
+        return None;
+    }
+    let s = f64::from(signal.min(MAX_SIGNAL));
+    Some((HALF_SIGNAL_MM * ((f64::from(MAX_SIGNAL) / s).sqrt() - 1.0)).clamp(0.0, REACH_MM))
+}
+
+/// Gaps for all six signals (packet order).
+pub fn ranges_mm(signals: [u16; 6]) -> [Option<f64>; 6] {
+    signals.map(signal_to_mm)
+}
+
+/// The nearest gap the forward-looking sensors see, as a forward range finder would report it.
+pub fn ahead_mm(ranges: &[Option<f64>; 6]) -> Option<f64> {
+    AHEAD.iter().filter_map(|&i| ranges[i]).min_by(f64::total_cmp)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_model_is_inverse_square_and_its_inverse_round_trips() {
+        assert_eq!(mm_to_signal(0.0), 4095);
+        assert_eq!(mm_to_signal(20.0), 1024); // a quarter of 4095, rounded
+        assert_eq!(mm_to_signal(150.1), 0);
+        assert_eq!(mm_to_signal(f64::INFINITY), 0);
+        for gap in [0.0, 5.0, 30.0, 60.0, 100.0, 149.0] {
+            let back = signal_to_mm(mm_to_signal(gap)).unwrap();
+            // Rounding the signal costs at most a millimetre or so at the far end.
+            assert!((back - gap).abs() < 1.5, "{gap} → {back}");
+        }
+        assert_eq!(signal_to_mm(0), None);
+        assert_eq!(signal_to_mm(min_signal() - 1), None);
+        // The detection threshold sits at about 85 mm.
+        let at = signal_to_mm(DETECT_SIGNAL).unwrap();
+        assert!((80.0..90.0).contains(&at), "{at}");
+    }
+
+    #[test]
+    fn ahead_is_the_nearest_of_the_middle_four() {
+        let r = [Some(10.0), Some(90.0), None, Some(40.0), None, Some(5.0)];
+        assert_eq!(ahead_mm(&r), Some(40.0));
+        assert_eq!(ahead_mm(&[None; 6]), None);
+    }
+}
