@@ -19,6 +19,7 @@ use emss_emulator::{EmulatedCreate, EmulatorConfig, EmulatorError};
 use emss_engine::brain::{Core, CoreConfig, CoreError};
 use emss_engine::geometry::Pose;
 use emss_engine::tracker::TrackerKind;
+use emss_oi::Model;
 
 /// The Create streams a sensor frame every 15 ms; one step is one frame.
 pub const STEP_MS: f64 = 15.0;
@@ -44,9 +45,16 @@ pub struct ClosedLoopBuilder {
     tracker: Option<TrackerKind>,
     dock: Option<Pose>,
     battery_mah: Option<f64>,
+    model: Model,
 }
 
 impl ClosedLoopBuilder {
+    /// Which robot the emulator is and the Core speaks to (default: the original Create).
+    pub fn model(mut self, model: Model) -> Self {
+        self.model = model;
+        self
+    }
+
     /// A Home Base on the floor: its emitter, beams along the heading (default: none).
     pub fn dock(mut self, dock: Option<Pose>) -> Self {
         self.dock = dock;
@@ -100,6 +108,7 @@ impl ClosedLoopBuilder {
             tracker: self.tracker,
             settings: self.settings.clone().map(serde_json::Value::Object),
             exact_encoders: !self.noise,
+            model: self.model,
             ..CoreConfig::default()
         })
     }
@@ -113,6 +122,7 @@ impl ClosedLoopBuilder {
             noise: self.noise,
             dock: self.dock,
             initial_charge_mah: self.battery_mah.unwrap_or(defaults.initial_charge_mah),
+            model: self.model,
             ..defaults
         };
         let map = self.map.clone().unwrap_or_else(PhysicalMap::test_room);
@@ -146,6 +156,7 @@ impl ClosedLoop {
             tracker: None,
             dock: None,
             battery_mah: None,
+            model: Model::Create,
         }
     }
 

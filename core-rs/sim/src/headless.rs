@@ -61,6 +61,8 @@ pub struct RunOptions {
     pub dock: Option<Pose>,
     /// The charge the run starts with, mAh (`None`: full).
     pub battery_mah: Option<f64>,
+    /// Which robot is emulated and driven.
+    pub model: emss_oi::Model,
 }
 
 impl RunOptions {
@@ -76,6 +78,7 @@ impl RunOptions {
             settings: Vec::new(),
             dock: None,
             battery_mah: None,
+            model: emss_oi::Model::Create,
         }
     }
 }
@@ -111,6 +114,8 @@ impl TraceRow {
 #[derive(Debug, Clone, Serialize)]
 pub struct RunResult {
     pub task: String,
+    /// The robot emulated and driven (`create`, `create2`).
+    pub model: emss_oi::Model,
     pub finished: bool,
     /// Waiting / Running / Finished / Interrupted / Failed, with the reason.
     pub state: TaskState,
@@ -212,6 +217,7 @@ pub fn run_on_map(map: PhysicalMap, opts: &RunOptions, on_step: &mut dyn FnMut(&
         .settings(serde_json::Value::Object(settings))
         .dock(opts.dock)
         .battery_mah(opts.battery_mah.unwrap_or(BATTERY_CAPACITY_MAH))
+        .model(opts.model)
         .build();
     let mut lp = match built {
         Ok(lp) => lp,
@@ -353,6 +359,7 @@ pub fn run_on_map(map: PhysicalMap, opts: &RunOptions, on_step: &mut dyn FnMut(&
         .unwrap_or(0);
     Ok(RunResult {
         task: opts.task.clone(),
+        model: opts.model,
         finished: state == TaskState::Finished,
         state,
         sim_s: t_ms / 1000.0,

@@ -72,7 +72,7 @@ impl Core {
 impl Core {
     /// `settings_json`: `{ controller: "block"|"fluid"|"emss", tracker: "raw"|"arc", fullMode: bool,
     /// start_pose: {x_mm, y_mm, heading_deg} | null, settings: { "<config key>": value, … },
-    /// heat_cell_mm: number }`, every field optional; "" means all defaults.
+    /// heat_cell_mm: number, model: "create"|"create2" }`, every field optional; "" means all defaults.
     #[wasm_bindgen(constructor)]
     pub fn new(settings_json: &str) -> Result<Core, JsError> {
         let cfg: CoreConfig = if settings_json.trim().is_empty() {
@@ -266,6 +266,24 @@ impl Core {
 }
 
 /// Accepts the controller and tracker names case-insensitively ("Block Drive", "emss", "Raw").
+/// The robots emss speaks to, for the page's Connect dialog: `[{ name, label, baud, stream_frame_bytes }]`
+/// (the Core's stream frame length on that model, header and checksum included).
+#[wasm_bindgen]
+pub fn robot_models_json() -> String {
+    let list: Vec<serde_json::Value> = emss_oi::Model::ALL
+        .iter()
+        .map(|&m| {
+            serde_json::json!({
+                "name": m.name(),
+                "label": m.label(),
+                "baud": m.baud(),
+                "stream_frame_bytes": brain::Core::link_budget_for(m).bytes_per_frame,
+            })
+        })
+        .collect();
+    serde_json::Value::Array(list).to_string()
+}
+
 fn parse_config(mut v: serde_json::Value) -> Result<CoreConfig, JsError> {
     if let Some(obj) = v.as_object_mut() {
         if let Some(s) = obj
@@ -283,6 +301,10 @@ fn parse_config(mut v: serde_json::Value) -> Result<CoreConfig, JsError> {
         {
             let kind = TrackerKind::parse(&s).map_err(js)?;
             obj.insert("tracker".into(), serde_json::to_value(kind).map_err(js)?);
+        }
+        if let Some(s) = obj.get("model").and_then(|c| c.as_str()).map(str::to_string) {
+            let model = emss_oi::Model::parse(&s).map_err(js)?;
+            obj.insert("model".into(), serde_json::to_value(model).map_err(js)?);
         }
     }
     serde_json::from_value(v).map_err(|e| js(format!("core settings: {e}")))

@@ -30,6 +30,7 @@ fn to_json<T: serde::Serialize>(v: &T) -> String {
 impl Emulator {
     /// A robot at (x_mm, y_mm, heading_deg) on a map given as raw RGBA (alpha 255 = wall), in Off mode,
     /// its battery holding `initial_charge_mah` (0…3000 mAh). No Home Base until `set_home_base`.
+    /// `model`: `"create"` (default when absent) or `"create2"`; anything else is an error naming both.
     #[wasm_bindgen(constructor)]
     #[allow(clippy::too_many_arguments)] // the contract's flat signature, convenient from JS
     pub fn new(
@@ -43,14 +44,20 @@ impl Emulator {
         seed: u32,
         noise: bool,
         initial_charge_mah: f64,
+        model: Option<String>,
     ) -> Result<Emulator, JsError> {
         check_charge(initial_charge_mah).map_err(js_err)?;
+        let model = match model.as_deref() {
+            None | Some("") => emss_oi::Model::Create,
+            Some(m) => emss_oi::Model::parse(m).map_err(js_err)?,
+        };
         let map = PhysicalMap::from_rgba(width_px, height_px, rgba, mm_per_px).map_err(js_err)?;
         let config = EmulatorConfig {
             start: Pose { x_mm, y_mm, heading_deg },
             seed: u64::from(seed),
             noise,
             initial_charge_mah,
+            model,
             ..EmulatorConfig::default()
         };
         Ok(Emulator { inner: EmulatedCreate::new(map, config).map_err(js_err)? })

@@ -2,7 +2,8 @@
 //! wheel speeds each was driven at, for the table 7-1 calibration), and bumps, wheel drops and cliffs
 //! that count even if they came and went between two ticks.
 
-use emss_oi::{PacketId, SensorFrame};
+use crate::encoders::EncoderOdometry;
+use emss_oi::{Model, PacketId, SensorFrame};
 
 /// One odometry reading: packets 19/20 of a frame and the wheel speeds it was driven at.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -27,13 +28,28 @@ pub struct SinceTick {
 
 #[derive(Debug, Default)]
 pub struct Intake {
+    /// On a robot with encoder packets (the Create 2), odometry comes from 43/44, not 19/20.
+    encoders: Option<EncoderOdometry>,
     since: SinceTick,
     /// Packets 42 and 41 of the last frame (left, right), mm/s.
     requested_wheels_mm_s: (f64, f64),
 }
 
 impl Intake {
-    /// Takes in one frame; returns its odometry reading when it carried packet 19 or 20.
+    pub fn for_model(model: Model) -> Self {
+        let spec = model.spec();
+        Intake { encoders: spec.encoders.map(|e| EncoderOdometry::new(e, spec.wheel_base_mm)), ..Intake::default() }
+    }
+
+    /// A new connection: the encoder baseline is the robot's next frame, not the last one seen.
+    pub fn reconnected(&mut self) {
+        if let Some(e) = &mut self.encoders {
+            e.reset();
+        }
+    }
+
+    /// Takes in one frame; returns its odometry reading when it carried packet 19 or 20 (or, on a
+    /// robot with encoders, 43 and 44 after a first baseline frame).
     pub fn frame(&mut self, packets: &[PacketId], s: &SensorFrame) -> Option<OdometryReading> {
         self.since.frames += 1;
         let has = |p: PacketId| packets.contains(&p);
@@ -52,6 +68,14 @@ impl Intake {
         .enumerate()
         {
             self.since.cliffs[i] |= has(id) && seen;
+        }
+        if let Some(enc) = &mut self.encoders {
+            if !(has(PacketId::LEFT_ENCODER_COUNTS) && has(PacketId::RIGHT_ENCODER_COUNTS)) {
+                return None;
+            }
+            let r = enc.reading(s.left_encoder_counts, s.right_encoder_counts);
+            let (left_mm_s, right_mm_s) = self.reading_wheel_speeds(packets, s);
+            return r.map(|r| OdometryReading { distance_mm: r.distance_mm, angle_deg: r.angle_deg, left_mm_s, right_mm_s });
         }
         if !(has(PacketId::DISTANCE) || has(PacketId::ANGLE)) {
             return None;

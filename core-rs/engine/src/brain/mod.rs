@@ -29,7 +29,7 @@ use crate::maps::heat::{HeatChannel, HeatError, HeatMap};
 use crate::power::{BatteryView, PowerMonitor};
 use crate::tasks::{Interruption, TaskContext, TaskManager, TaskRequest};
 use crate::tracker::{calibration_from_config, MovementTracker, TrackerKind};
-use emss_oi::{Command, LinkBudget, OiMode, PacketId, SensorFrame};
+use emss_oi::{Command, LinkBudget, Model, OiMode, PacketId, SensorFrame};
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
@@ -44,7 +44,7 @@ mod watchdog;
 pub use exploration::{cell_rgba, tile_rgba as exploration_tile_rgba, RobotMap};
 pub use heat_painter::HeatSettings;
 pub use log::{LogEntry, LogLevel, LOG_CAPACITY};
-pub use session::{KEEP_ALIVE_MS, STREAM_PACKETS};
+pub use session::{stream_packets, CREATE2_STREAM_PACKETS, KEEP_ALIVE_MS, STREAM_PACKETS};
 pub use snapshot::{BlockView, CoreSnapshot};
 pub use watchdog::WatchdogView;
 
@@ -93,6 +93,9 @@ pub struct CoreConfig {
     /// calibration applies none. A real Create (the default) gets table 7-1's.
     #[serde(alias = "exactEncoders")]
     pub exact_encoders: bool,
+    /// Which robot: `create` (default) or `create2`. Decides the baud the page opens, the commands
+    /// that may be sent, the stream, the odometry source and the obstacle and dock sensors.
+    pub model: Model,
 }
 
 impl Default for CoreConfig {
@@ -105,6 +108,7 @@ impl Default for CoreConfig {
             settings: None,
             heat_cell_mm: 10.0,
             exact_encoders: false,
+            model: Model::Create,
         }
     }
 }
@@ -130,7 +134,7 @@ pub struct Core {
     /// When the joystick was last deflected (Core time), while it is.
     joystick_at_ms: Option<f64>,
     /// Which single packets (by id) have arrived in a frame: the snapshot shows only their fields.
-    received: [bool; 43],
+    received: [bool; 59],
     session: OiSession,
     watchdog: Watchdog,
     intake: Intake,
@@ -145,6 +149,9 @@ pub struct Core {
     tasks: TaskManager,
     sensors: SensorFrame,
     ir_range_mm: Option<f64>,
+    /// The Create 2's light bumper gaps (packet order), once streamed.
+    light_bumper_mm: Option<[Option<f64>; 6]>,
+    model: Model,
     now_ms: f64,
     log: LogRing,
     snapshot_seq: u64,
@@ -161,6 +168,14 @@ impl Core {
     pub fn new(cfg: CoreConfig) -> Result<Core, CoreError> {
         let settings_error = |e: &dyn std::fmt::Display| CoreError::Settings(e.to_string());
         let mut config = Config::new();
+        let spec = cfg.model.spec();
+        // The model's own wheel base is the default for the wheel offset; the user's settings win.
+        let half_base = spec.wheel_base_mm / 2.0;
+        if half_base != config.f64(keys::ROBOT_WHEEL_OFFSET_MM) {
+            config.set(keys::ROBOT_WHEEL_OFFSET_MM, crate::config::Value::Float(half_base)).map_err(|e| settings_error(&e))?;
+        }
+        // Table 7-1 is the original Create's encoders; `auto` applies it to no other model.
+        let exact_encoders = cfg.exact_encoders || !spec.odometry_table_7_1;
         if let Some(s) = &cfg.settings {
             config.import_json(&s.to_string()).map_err(|e| settings_error(&e))?;
         }
@@ -177,13 +192,13 @@ impl Core {
             return Err(CoreError::Settings(format!("start pose {start:?} is not finite")));
         }
         let mut tracker = MovementTracker::new(tracker_kind, start);
-        tracker.set_calibration(calibration_from_config(&config, cfg.exact_encoders));
+        tracker.set_calibration(calibration_from_config(&config, exact_encoders));
         let mut core = Core {
-            session: OiSession::new(cfg.full_mode),
+            session: OiSession::new(cfg.full_mode, cfg.model),
             watchdog: Watchdog::default(),
-            intake: Intake::default(),
+            intake: Intake::for_model(cfg.model),
             tracker,
-            exact_encoders: cfg.exact_encoders,
+            exact_encoders,
             controller: Controller::new(cfg.controller, ControllerSettings::from_config(&config))?,
             heat: HeatMap::new(cfg.heat_cell_mm)?,
             painter: HeatPainter::new(HeatSettings::from_config(&config)),
@@ -192,6 +207,8 @@ impl Core {
             tasks: TaskManager::new(),
             sensors: SensorFrame::default(),
             ir_range_mm: None,
+            light_bumper_mm: None,
+            model: cfg.model,
             now_ms: 0.0,
             log: LogRing::default(),
             snapshot_seq: 0,
@@ -201,11 +218,12 @@ impl Core {
             led_sent: None,
             tally: SafetyTally::default(),
             joystick_at_ms: None,
-            received: [false; 43],
+            received: [false; 59],
             config,
         };
         let message = format!(
-            "core ready: {:?} controller, {:?} tracker, odometry calibration {} ({})",
+            "core ready for the {}: {:?} controller, {:?} tracker, odometry calibration {} ({})",
+            cfg.model,
             cfg.controller,
             tracker_kind,
             if core.tracker.calibration().is_some() { "table 7-1" } else { "none" },
@@ -221,6 +239,7 @@ impl Core {
     /// `STREAM_PACKETS`. Marks the core connected; the watchdog arms with the first valid frame.
     pub fn startup_bytes(&mut self) -> Vec<u8> {
         self.watchdog.reconnected();
+        self.intake.reconnected();
         self.session.startup_bytes(&mut self.log)
     }
 
@@ -229,9 +248,19 @@ impl Core {
         self.session.full_mode_bytes(&mut self.log)
     }
 
-    /// The link cost of the stream the core requests.
+    /// The link cost of the stream the core requests from the original Create.
     pub fn link_budget() -> LinkBudget {
-        OiSession::link_budget()
+        OiSession::link_budget(Model::Create)
+    }
+
+    /// The link cost of the stream the core requests from `model`, at its baud.
+    pub fn link_budget_for(model: Model) -> LinkBudget {
+        OiSession::link_budget(model)
+    }
+
+    /// The robot this Core speaks to.
+    pub fn model(&self) -> Model {
+        self.model
     }
 
     /// Marks the link closed (the page disconnected): the watchdog stops watching.
@@ -258,6 +287,13 @@ impl Core {
             self.tracker.update(d, a);
             let moves = self.tracker.take_moves();
             self.painter.paint_trail(&mut self.heat, &moves);
+        }
+        if packets.contains(&PacketId::LIGHT_BUMP_LEFT_SIGNAL) && packets.contains(&PacketId::LIGHT_BUMP_RIGHT_SIGNAL) {
+            // The light bumper stands in for the range finder: its forward sensors feed the IR
+            // buffer and the tasks' look-ahead, all six the robot map.
+            let gaps = crate::light_bumper::ranges_mm(s.light_bump_signals());
+            self.light_bumper_mm = Some(gaps);
+            self.ir_range_mm = crate::light_bumper::ahead_mm(&gaps);
         }
         if packets.contains(&PacketId::CARGO_BAY_ANALOG) {
             // Table 7-2 gives the distance from the sensor; the controller's limits are from the front.
@@ -416,12 +452,22 @@ impl Core {
     /// base's force field, where what it sees is the base it is meant to touch (the task and the map
     /// still get the reading).
     fn ir_range_mm_for_safety(&self) -> Option<f64> {
-        let field = self.received[17] && crate::mission::beams::Beams::from_ir_byte(self.sensors.ir_byte).field;
+        let codes = self.model.spec().home_base;
+        let field = self.received[17] && crate::mission::beams::Beams::seen(&codes, &self.ir_bytes()).field;
         if field && self.tasks.running_homing_on_base() {
             None
         } else {
             self.ir_range_mm
         }
+    }
+
+    /// The IR bytes of every dock receiver streamed (omni; left and right where streamed).
+    fn ir_bytes(&self) -> Vec<u8> {
+        let mut v = vec![self.sensors.ir_byte];
+        if self.received[52] && self.received[53] {
+            v.extend([self.sensors.ir_byte_left, self.sensors.ir_byte_right]);
+        }
+        v
     }
 
     /// The dead-man: a joystick deflection not repeated within `MANUAL_DEADMAN_MS` is dropped.
@@ -459,7 +505,10 @@ impl Core {
         ctx.wheel_drop = s.wheel_drop;
         ctx.emergency_stop = self.controller.emergency_stop_reason().is_some();
         ctx.joystick = (self.controller.mode() == EmssMode::Joystick).then_some(joystick);
-        ctx.ir_byte = if self.received[17] { self.sensors.ir_byte } else { 255 };
+        ctx.ir_byte = if self.received[17] { self.sensors.ir_byte } else { self.model.spec().ir_nothing };
+        ctx.ir_bytes_side = (self.received[52] && self.received[53]).then_some((self.sensors.ir_byte_left, self.sensors.ir_byte_right));
+        ctx.home_base_codes = self.model.spec().home_base;
+        ctx.light_bumper_mm = self.light_bumper_mm;
         ctx.oi_mode = self.session.robot_mode_now();
         ctx.battery = self.battery();
         ctx.home_base = self.home_base();
@@ -828,6 +877,8 @@ impl Core {
             watchdog: self.watchdog.view(self.now_ms, self.config.i64(keys::CONTROLLER_WATCHDOG_MS) as f64),
             connected: self.session.connected(),
             full_mode: self.session.full_mode(),
+            model: self.model.name().to_string(),
+            model_mismatch: self.session.model_mismatch(),
             sensors: self.received_sensors(),
             ir_range_mm: self.ir_range_mm,
             frames: self.session.frames(),

@@ -4,7 +4,9 @@
 
 use super::log::{LogLevel, LogRing};
 use crate::kinematics::WheelSpeeds;
-use emss_oi::{link_budget, Command, LinkBudget, OiMode, PacketId, StreamEvent, StreamFrame, StreamParser};
+use emss_oi::{
+    link_budget_for, BadFrameReason, Command, LinkBudget, Model, OiMode, PacketId, StreamEvent, StreamFrame, StreamParser,
+};
 
 /// The packets the core uses, streamed with opcode 148, in this order. 56 bytes per 15 ms frame
 /// (64.8 % of the 57600-baud link, under the 70 % the issue allows; the test
@@ -34,6 +36,52 @@ pub const STREAM_PACKETS: [PacketId; 22] = [
     PacketId::IR_BYTE, // 17: Home Base / remote codes for the sensors panel
 ];
 
+/// The Create 2's stream: the same safety, panel and battery packets, but odometry from the wheel
+/// encoder counts (43/44: the distance and angle packets have known firmware faults on it), the light
+/// bumper's bits and six signals (45–51) in place of the cargo bay's range finder (33), and the left and
+/// right dock receivers (52, 53) beside the omni one. 72 bytes per 15 ms frame: 41.7 % of the
+/// 115200-baud link (`stream_fits_the_link_budget` checks both models).
+pub const CREATE2_STREAM_PACKETS: [PacketId; 30] = [
+    PacketId::BUMPS_WHEEL_DROPS,
+    PacketId::CLIFF_LEFT,
+    PacketId::CLIFF_FRONT_LEFT,
+    PacketId::CLIFF_FRONT_RIGHT,
+    PacketId::CLIFF_RIGHT,
+    PacketId::WALL,
+    PacketId::VIRTUAL_WALL,
+    PacketId::BUTTONS,
+    PacketId::LEFT_ENCODER_COUNTS, // 43, 44: odometry
+    PacketId::RIGHT_ENCODER_COUNTS,
+    PacketId::REQUESTED_LEFT_VELOCITY, // 42, 41: the sensors panel's requested wheels
+    PacketId::REQUESTED_RIGHT_VELOCITY,
+    PacketId::LIGHT_BUMPER, // 45–51: the short-range obstacle sensor
+    PacketId::LIGHT_BUMP_LEFT_SIGNAL,
+    PacketId::LIGHT_BUMP_FRONT_LEFT_SIGNAL,
+    PacketId::LIGHT_BUMP_CENTER_LEFT_SIGNAL,
+    PacketId::LIGHT_BUMP_CENTER_RIGHT_SIGNAL,
+    PacketId::LIGHT_BUMP_FRONT_RIGHT_SIGNAL,
+    PacketId::LIGHT_BUMP_RIGHT_SIGNAL,
+    PacketId::OI_MODE,
+    PacketId::VOLTAGE,
+    PacketId::CURRENT,
+    PacketId::BATTERY_TEMPERATURE,
+    PacketId::BATTERY_CHARGE,
+    PacketId::BATTERY_CAPACITY,
+    PacketId::CHARGING_STATE,
+    PacketId::CHARGING_SOURCES,
+    PacketId::IR_BYTE, // 17, 52, 53: the dock beams on the omni, left and right receivers
+    PacketId::IR_BYTE_LEFT,
+    PacketId::IR_BYTE_RIGHT,
+];
+
+/// The packets the Core streams from `model`.
+pub fn stream_packets(model: Model) -> &'static [PacketId] {
+    match model {
+        Model::Create => &STREAM_PACKETS,
+        Model::Create2 => &CREATE2_STREAM_PACKETS,
+    }
+}
+
 /// Drive Direct is re-sent at least this often even if unchanged (cheap insurance against a lost
 /// command byte; the Create itself has no command timeout).
 pub const KEEP_ALIVE_MS: f64 = 1000.0;
@@ -42,6 +90,7 @@ pub const KEEP_ALIVE_MS: f64 = 1000.0;
 const BAD_FRAME_LOG_FIRST: u64 = 10;
 
 pub struct OiSession {
+    model: Model,
     full_mode: bool,
     connected: bool,
     parser: StreamParser,
@@ -51,20 +100,24 @@ pub struct OiSession {
     last_sent_ms: f64,
     robot_mode: Option<OiMode>,
     resend_mode: bool,
+    /// Frames of another model's stream length arrived (and no good frame since).
+    looks_like: Option<Model>,
 }
 
 impl OiSession {
-    pub fn new(full_mode: bool) -> Self {
+    pub fn new(full_mode: bool, model: Model) -> Self {
         OiSession {
+            model,
             full_mode,
             connected: false,
-            parser: StreamParser::expecting(&STREAM_PACKETS),
+            parser: StreamParser::expecting_on(model, stream_packets(model)),
             frames: 0,
             bad_frames: 0,
             last_sent: None,
             last_sent_ms: 0.0,
             robot_mode: None,
             resend_mode: false,
+            looks_like: None,
         }
     }
 
@@ -84,31 +137,46 @@ impl OiSession {
         self.bad_frames
     }
 
-    /// The link cost of the stream the session requests.
-    pub fn link_budget() -> LinkBudget {
-        link_budget(&STREAM_PACKETS)
+    /// The link cost of the stream the session requests from `model`, at its baud.
+    pub fn link_budget(model: Model) -> LinkBudget {
+        link_budget_for(model, stream_packets(model))
     }
 
-    /// Start, Safe (Full only if asked for), and a Stream (148) of `STREAM_PACKETS`.
+    /// The bytes of `c` for this session's robot. Every command the session sends exists on both
+    /// models, so a refusal is a bug: logged, never sent.
+    fn encode(&self, c: &Command, log: &mut LogRing) -> Vec<u8> {
+        match c.encode_for(self.model) {
+            Ok(b) => b,
+            Err(e) => {
+                log.push(LogLevel::Error, "oi", format!("command not sent: {e}"));
+                Vec::new()
+            }
+        }
+    }
+
+    /// Start, Safe (Full only if asked for), and a Stream (148) of the model's packets.
     pub fn startup_bytes(&mut self, log: &mut LogRing) -> Vec<u8> {
         self.connected = true;
         self.last_sent = None;
-        self.parser = StreamParser::expecting(&STREAM_PACKETS);
+        let packets = stream_packets(self.model);
+        self.parser = StreamParser::expecting_on(self.model, packets);
         if self.full_mode {
             log.push(LogLevel::Warning, "core", "Full mode requested: the robot's cliff and wheel-drop protection is off".into());
         }
         let mut out = Vec::new();
-        for c in [Command::Start, self.mode_command(), Command::Stream { packets: STREAM_PACKETS.to_vec() }] {
+        for c in [Command::Start, self.mode_command(), Command::Stream { packets: packets.to_vec() }] {
             // These fixed commands are always in range; an error would be a bug worth seeing.
-            match c.encode() {
-                Ok(b) => out.extend(b),
-                Err(e) => log.push(LogLevel::Error, "oi", format!("could not encode start-up command: {e}")),
-            }
+            out.extend(self.encode(&c, log));
         }
         log.push(
             LogLevel::Info,
             "core",
-            format!("start-up sent: Start, {}, stream of {} packets", if self.full_mode { "Full" } else { "Safe" }, STREAM_PACKETS.len()),
+            format!(
+                "start-up sent to the {}: Start, {}, stream of {} packets",
+                self.model,
+                if self.full_mode { "Full" } else { "Safe" },
+                packets.len()
+            ),
         );
         out
     }
@@ -117,7 +185,7 @@ impl OiSession {
     pub fn full_mode_bytes(&mut self, log: &mut LogRing) -> Vec<u8> {
         self.full_mode = true;
         log.push(LogLevel::Warning, "core", "Full mode: the robot's cliff and wheel-drop protection is off".into());
-        Command::Full.encode().unwrap_or_default()
+        self.encode(&Command::Full, log)
     }
 
     /// The link closed (the page disconnected).
@@ -136,7 +204,18 @@ impl OiSession {
             match ev {
                 StreamEvent::Frame(f) => {
                     self.frames += 1;
+                    self.looks_like = None;
                     frames.push(f);
+                }
+                StreamEvent::BadFrame { reason: BadFrameReason::Unexpected { n, .. } } if self.other_model_with_body(n).is_some() => {
+                    self.bad_frames += 1;
+                    let other = self.other_model_with_body(n);
+                    if self.looks_like != other {
+                        self.looks_like = other;
+                        if let Some(m) = other {
+                            log.push(LogLevel::Error, "oi", self.mismatch_text(m));
+                        }
+                    }
                 }
                 StreamEvent::BadFrame { reason } => {
                     self.bad_frames += 1;
@@ -147,6 +226,27 @@ impl OiSession {
             }
         }
         frames
+    }
+
+    /// A model other than ours whose Core stream has a body of `n` bytes.
+    fn other_model_with_body(&self, n: u8) -> Option<Model> {
+        Model::ALL
+            .into_iter()
+            .filter(|&m| m != self.model)
+            .find(|&m| link_budget_for(m, stream_packets(m)).bytes_per_frame == usize::from(n) + 3)
+    }
+
+    fn mismatch_text(&self, other: Model) -> String {
+        format!(
+            "the robot sends frames of the {other}'s length, not the {}'s: choose {other} ({} baud) at Connect",
+            self.model,
+            other.baud()
+        )
+    }
+
+    /// Why the robot does not look like the chosen model, while it does not.
+    pub fn model_mismatch(&self) -> Option<String> {
+        self.looks_like.map(|m| self.mismatch_text(m))
     }
 
     /// The robot reported its OI mode; true when it just left Safe/Full by itself (a charger, a
@@ -186,7 +286,7 @@ impl OiSession {
     pub fn tick_bytes(&mut self, wheels: WheelSpeeds, now_ms: f64, log: &mut LogRing) -> Vec<u8> {
         let mut bytes = Vec::new();
         if std::mem::take(&mut self.resend_mode) {
-            bytes.extend(self.mode_command().encode().unwrap_or_default());
+            bytes.extend(self.encode(&self.mode_command(), log));
         }
         if self.connected {
             let force = now_ms - self.last_sent_ms >= KEEP_ALIVE_MS;
@@ -202,7 +302,7 @@ impl OiSession {
         if !force && self.last_sent == Some((l, r)) {
             return Vec::new();
         }
-        match Command::drive_direct(l, r).encode() {
+        match Command::drive_direct(l, r).encode_for(self.model) {
             Ok(b) => {
                 self.last_sent = Some((l, r));
                 self.last_sent_ms = now_ms;

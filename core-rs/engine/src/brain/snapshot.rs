@@ -33,6 +33,11 @@ pub struct CoreSnapshot {
     pub watchdog: WatchdogView,
     pub connected: bool,
     pub full_mode: bool,
+    /// The robot model the Core speaks to: `create` or `create2`.
+    pub model: String,
+    /// Set when the robot's frames look like the other model's (their length is that model's
+    /// stream): says which model to choose instead.
+    pub model_mismatch: Option<String>,
     /// Every decoded field of the latest merged sensor frame (units in the names).
     #[cfg_attr(feature = "ts", ts(type = "Record<string, number | boolean>"))]
     pub sensors: serde_json::Value,

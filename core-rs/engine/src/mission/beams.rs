@@ -6,6 +6,7 @@
 //! Seen from the base looking out, the red buoy covers the base's left, the green buoy its right,
 //! both overlap in a narrow strip on the centre line, and the force field is short-range.
 
+use crate::sensing::TaskContext;
 use emss_oi::{HomeBaseCodes, Model};
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -37,6 +38,14 @@ impl Beams {
             green: a.green || b.green,
             field: a.field || b.field,
         })
+    }
+
+    /// What the robot's receivers see this tick, decoded with its model's codes.
+    pub fn of(ctx: &TaskContext) -> Beams {
+        match ctx.ir_bytes_side {
+            Some((l, r)) => Beams::seen(&ctx.home_base_codes, &[ctx.ir_byte, l, r]),
+            None => Beams::decode(&ctx.home_base_codes, ctx.ir_byte),
+        }
     }
 
     pub fn any(self) -> bool {

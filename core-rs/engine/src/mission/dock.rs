@@ -275,7 +275,7 @@ impl DockTask {
     }
 
     fn step(&mut self, ctx: &TaskContext, work: &mut Work) -> Result<TaskStep, TaskError> {
-        let beams = Beams::from_ir_byte(ctx.ir_byte);
+        let beams = Beams::of(ctx);
         if ctx.on_home_base() && !matches!(self.state, State::Failed(_)) {
             if !self.anchored {
                 self.anchored = true;

@@ -11,7 +11,7 @@ use crate::config::Config;
 use crate::geometry::Pose;
 use crate::maps::exploration::ExplorationMap;
 use crate::power::BatteryView;
-use emss_oi::OiMode;
+use emss_oi::{HomeBaseCodes, Model, OiMode};
 
 /// What a task sees each tick. Built by the Core; construct with [`TaskContext::new`] and set the
 /// fields you have, so fields added later do not break callers.
@@ -24,8 +24,12 @@ pub struct TaskContext<'a> {
     pub pose: Pose,
     pub bump_left: bool,
     pub bump_right: bool,
-    /// IR range finder distance ahead, `None` when nothing is within range.
+    /// Distance of the obstacle ahead from the bumper, `None` when nothing is within range: the IR
+    /// range finder's on the Create, the light bumper's forward sensors' on the Create 2.
     pub ir_range_mm: Option<f64>,
+    /// The Create 2's light bumper: each of its six sensors' gap from the bumper (left to right, at
+    /// `light_bumper::SENSOR_ANGLES_DEG`), `None` for nothing within reach. `None` on a robot without.
+    pub light_bumper_mm: Option<[Option<f64>; 6]>,
     pub wheel_drop: bool,
     /// A latched emergency stop is engaged (the user's, the watchdog's, a wheel drop, or a bump /
     /// IR-buffer stop under a task that does not handle contacts); the controller already forces
@@ -33,8 +37,12 @@ pub struct TaskContext<'a> {
     pub emergency_stop: bool,
     /// Joystick yoke (x = left/right, y = forward/back), each in [-1, 1], when the joystick is active.
     pub joystick: Option<(f64, f64)>,
-    /// Packet 17 as the robot's omnidirectional IR receiver has it (255: nothing received).
+    /// Packet 17 as the robot's omnidirectional IR receiver has it (255 on a Create: nothing received).
     pub ir_byte: u8,
+    /// The Create 2's left and right dock receivers (52, 53), when streamed.
+    pub ir_bytes_side: Option<(u8, u8)>,
+    /// The model's Home Base codes, to decode the IR bytes with.
+    pub home_base_codes: HomeBaseCodes,
     /// The OI mode the robot last reported (packet 35), `None` before it did.
     pub oi_mode: Option<OiMode>,
     /// The battery packets, once they arrived (packet 34's Home Base bit included).
@@ -56,10 +64,13 @@ impl<'a> TaskContext<'a> {
             bump_left: false,
             bump_right: false,
             ir_range_mm: None,
+            light_bumper_mm: None,
             wheel_drop: false,
             emergency_stop: false,
             joystick: None,
             ir_byte: 255,
+            ir_bytes_side: None,
+            home_base_codes: Model::Create.spec().home_base,
             oi_mode: None,
             battery: None,
             home_base: None,

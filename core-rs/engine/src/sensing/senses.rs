@@ -2,6 +2,7 @@
 //! exploration tasks and the Core's own robot map.
 
 use crate::geometry::{forward, Pose};
+use crate::light_bumper;
 use crate::maps::exploration::{Cell, ExplorationError, ExplorationMap};
 use super::TaskContext;
 
@@ -24,11 +25,21 @@ impl Senses {
     pub fn update(&mut self, ctx: &TaskContext) -> Result<(), ExplorationError> {
         let p = ctx.pose;
         self.map.mark_footprint(p, self.radius_mm)?;
-        // The range is measured from the robot's front (the bumper), so the sensor sits one radius ahead.
-        let range = ctx.ir_range_mm.filter(|r| r.is_finite() && *r >= 0.0);
-        match range {
-            Some(r) if r <= IR_FREE_MAX_MM => self.map.mark_ir_ray(p, self.radius_mm, Some(r), IR_FREE_MAX_MM)?,
-            _ => self.map.mark_ir_ray(p, self.radius_mm, None, IR_FREE_MAX_MM)?,
+        if let Some(gaps) = ctx.light_bumper_mm {
+            // The light bumper: six short rays from the bumper edge, each claiming free space only up
+            // to its own reach (its forward reading in `ir_range_mm` is the same evidence again).
+            for (a, gap) in light_bumper::SENSOR_ANGLES_DEG.iter().zip(gaps) {
+                let ray = Pose { heading_deg: p.heading_deg + a, ..p };
+                let hit = gap.filter(|r| r.is_finite() && *r >= 0.0 && *r <= light_bumper::REACH_MM);
+                self.map.mark_ir_ray(ray, self.radius_mm, hit, light_bumper::REACH_MM)?;
+            }
+        } else {
+            // The range is measured from the robot's front (the bumper), so the sensor sits one radius ahead.
+            let range = ctx.ir_range_mm.filter(|r| r.is_finite() && *r >= 0.0);
+            match range {
+                Some(r) if r <= IR_FREE_MAX_MM => self.map.mark_ir_ray(p, self.radius_mm, Some(r), IR_FREE_MAX_MM)?,
+                _ => self.map.mark_ir_ray(p, self.radius_mm, None, IR_FREE_MAX_MM)?,
+            }
         }
         if ctx.bumped() {
             self.map.mark_bump(p, self.radius_mm, ctx.bump_left, ctx.bump_right)?;

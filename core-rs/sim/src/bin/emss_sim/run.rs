@@ -8,7 +8,8 @@ use std::io::Write;
 
 pub const USAGE: &str = "emss-sim run --map <png> --mm-per-px <n> --start <x_mm>,<y_mm>,<heading_deg> --task <name> \
 [--param key=value …] [--nav <x_mm>,<y_mm>;…] [--seed <n>] [--noise on|off] [--max-sim-s <s>] \
-[--set setting=value …] [--dock <x_mm>,<y_mm>,<heading_deg>] [--battery-mah <n>] [--trace <file.csv>] [--map-out <file.png>] --json";
+[--set setting=value …] [--dock <x_mm>,<y_mm>,<heading_deg>] [--battery-mah <n>] [--trace <file.csv>] [--map-out <file.png>] \
+[--model create|create2] --json";
 
 fn fail(msg: &str) -> i32 {
     eprintln!("emss-sim run: {msg}");
@@ -39,6 +40,8 @@ pub fn main(args: &[String]) -> i32 {
     let mut json = false;
     let mut dock: Option<String> = None;
     let mut battery_mah: Option<f64> = None;
+    // --model: which robot is emulated and driven (issue 15).
+    let mut model = emss_oi::Model::Create;
     let mut i = 0;
     while i < args.len() {
         let flag = args[i].as_str();
@@ -103,6 +106,7 @@ pub fn main(args: &[String]) -> i32 {
                 .filter(|v| v.is_finite() && (0.0..=headless::BATTERY_CAPACITY_MAH).contains(v))
                 .map(|v| battery_mah = Some(v))
                 .ok_or_else(|| format!("--battery-mah {value:?} is outside the allowed range [0, {}] mAh", headless::BATTERY_CAPACITY_MAH)),
+            "--model" => emss_oi::Model::parse(&value).map(|m| model = m).map_err(|e| format!("--model: {e}")),
             "--trace" => {
                 trace = Some(value);
                 Ok(())
@@ -151,6 +155,7 @@ pub fn main(args: &[String]) -> i32 {
         }
     }
     opts.battery_mah = battery_mah;
+    opts.model = model;
 
     let mut trace_out = match &trace {
         Some(path) => match std::fs::File::create(path) {

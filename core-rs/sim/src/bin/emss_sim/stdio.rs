@@ -24,7 +24,9 @@ Coordinates: mm from the map image's top-left corner, x right, y down. Heading: 
 Create's angle packet counts. The robot starts in Off mode: send 128 (Start) first.\n\
 Alpha 255 pixels are walls; --cliff names an RGBA colour whose pixels are drops.\n\
 --battery-mah: the pack's charge at the start, 0…3000 mAh (default 3000, full).\n\
---time-scale: simulated seconds per wall-clock second, 0.01…100 (default 1, real time).\n";
+--time-scale: simulated seconds per wall-clock second, 0.01…100 (default 1, real time).\n\
+--model: the robot to emulate, create (the original Create, OI v2, 57600 baud) or create2 (the\n\
+Create 2 / Roomba 600, 115200 baud); default create. The baud setting of the port is ignored.\n";
 
 /// Allowed `--time-scale`, simulated seconds per wall second: slower than a hundredth is no use, and
 /// beyond a hundred the stream (a frame every 15 ms simulated) outruns a pipe's reader.
@@ -45,6 +47,7 @@ struct Args {
     coarse_angle: bool,
     battery_mah: f64,
     time_scale: f64,
+    model: emss_oi::Model,
 }
 
 fn parse_pose(flag: &str, v: &str) -> Result<Pose, String> {
@@ -69,6 +72,7 @@ fn parse_args(args: &[String]) -> Result<Option<Args>, String> {
         coarse_angle: false,
         battery_mah: BATTERY_CAPACITY_MAH,
         time_scale: 1.0,
+        model: emss_oi::Model::Create,
     };
     let mut it = args.iter();
     while let Some(flag) = it.next() {
@@ -108,6 +112,7 @@ fn parse_args(args: &[String]) -> Result<Option<Args>, String> {
                 }
             }
             "--coarse-angle" => a.coarse_angle = true,
+            "--model" => a.model = emss_oi::Model::parse(&value()?).map_err(|e| format!("--model: {e}"))?,
             "--battery-mah" => {
                 let v = value()?;
                 let range = format!("0…{BATTERY_CAPACITY_MAH:.0}");
@@ -169,6 +174,7 @@ pub fn main(args: &[String]) -> i32 {
         coarse_angle: a.coarse_angle,
         dock: a.dock,
         initial_charge_mah: a.battery_mah,
+        model: a.model,
         ..EmulatorConfig::default()
     };
     let mut emu = match EmulatedCreate::new(map, config) {
@@ -179,7 +185,7 @@ pub fn main(args: &[String]) -> i32 {
         }
     };
     eprintln!(
-        "emss-sim stdio: map {:?} {:.0}×{:.0} mm at {} mm/px, start ({:.0}, {:.0}) mm heading {:.1}°, seed {}, noise {}, battery {:.0} mAh, time ×{}{}",
+        "emss-sim stdio: map {:?} {:.0}×{:.0} mm at {} mm/px, start ({:.0}, {:.0}) mm heading {:.1}°, seed {}, noise {}, battery {:.0} mAh, time ×{}{}, {}",
         a.map,
         w_mm,
         h_mm,
@@ -191,7 +197,8 @@ pub fn main(args: &[String]) -> i32 {
         if a.noise { "on" } else { "off" },
         a.battery_mah,
         a.time_scale,
-        a.dock.map(|d| format!(", Home Base at ({:.0}, {:.0}) facing {:.1}°", d.x_mm, d.y_mm, d.heading_deg)).unwrap_or_default()
+        a.dock.map(|d| format!(", Home Base at ({:.0}, {:.0}) facing {:.1}°", d.x_mm, d.y_mm, d.heading_deg)).unwrap_or_default(),
+        a.model
     );
     serve(&mut emu, a.time_scale)
 }
