@@ -37,6 +37,7 @@ mod exploration;
 mod heat_painter;
 mod intake;
 mod log;
+mod model_defaults;
 mod session;
 mod snapshot;
 mod watchdog;
@@ -169,10 +170,9 @@ impl Core {
         let settings_error = |e: &dyn std::fmt::Display| CoreError::Settings(e.to_string());
         let mut config = Config::new();
         let spec = cfg.model.spec();
-        // The model's own wheel base is the default for the wheel offset; the user's settings win.
-        let half_base = spec.wheel_base_mm / 2.0;
-        if half_base != config.f64(keys::ROBOT_WHEEL_OFFSET_MM) {
-            config.set(keys::ROBOT_WHEEL_OFFSET_MM, crate::config::Value::Float(half_base)).map_err(|e| settings_error(&e))?;
+        // The model's own defaults (wheel offset, the short-range sensor's limits); the user's settings win.
+        for (key, value) in model_defaults::defaults(cfg.model) {
+            config.set(key, value).map_err(|e| settings_error(&e))?;
         }
         // Table 7-1 is the original Create's encoders; `auto` applies it to no other model.
         let exact_encoders = cfg.exact_encoders || !spec.odometry_table_7_1;

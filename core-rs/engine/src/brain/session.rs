@@ -39,7 +39,7 @@ pub const STREAM_PACKETS: [PacketId; 22] = [
 /// The Create 2's stream: the same safety, panel and battery packets, but odometry from the wheel
 /// encoder counts (43/44: the distance and angle packets have known firmware faults on it), the light
 /// bumper's bits and six signals (45–51) in place of the cargo bay's range finder (33), and the left and
-/// right dock receivers (52, 53) beside the omni one. 72 bytes per 15 ms frame: 41.7 % of the
+/// right dock receivers (52, 53) beside the omni one. 77 bytes per 15 ms frame: 44.6 % of the
 /// 115200-baud link (`stream_fits_the_link_budget` checks both models).
 pub const CREATE2_STREAM_PACKETS: [PacketId; 30] = [
     PacketId::BUMPS_WHEEL_DROPS,

@@ -706,3 +706,119 @@ fn a_bad_map_blob_is_refused_and_changes_nothing() {
     assert!(e.contains("exploration map in the blob has cell size 50 mm but this core's is 100 mm"), "{e}");
     assert_eq!(c.export_maps(), before);
 }
+
+// ---- the Create 2 ------------------------------------------------------------------------------
+
+fn create2_core() -> Core {
+    Core::new(CoreConfig {
+        start_pose: Some(Pose { x_mm: 1000.0, y_mm: 1000.0, heading_deg: 0.0 }),
+        model: Model::Create2,
+        ..Default::default()
+    })
+    .unwrap()
+}
+
+fn create2_frame_bytes(f: &SensorFrame) -> Vec<u8> {
+    encode_stream_frame(&CREATE2_STREAM_PACKETS, f)
+}
+
+#[test]
+fn both_models_streams_fit_their_links() {
+    for model in Model::ALL {
+        let b = Core::link_budget_for(model);
+        println!("{model}: {} bytes per 15 ms frame, {:.1} % of {} baud", b.bytes_per_frame, b.share_of_link * 100.0, b.baud);
+        assert!(b.share_of_link <= 0.70, "{model}: {:.1} % of the link", b.share_of_link * 100.0);
+    }
+    // 56 (the Create's) − 19/20 (6) − 33 (3) + 43/44 (6) + 45 (2) + 46–51 (18) + 52/53 (4) = 77.
+    let b = Core::link_budget_for(Model::Create2);
+    assert_eq!(b.bytes_per_frame, 77);
+    assert!((b.share_of_link - 77.0 / 172.8).abs() < 1e-12);
+}
+
+#[test]
+fn the_create_2_start_up_asks_for_its_own_stream() {
+    let mut c = create2_core();
+    let bytes = c.startup_bytes();
+    let mut want = vec![128, 131, 148, CREATE2_STREAM_PACKETS.len() as u8];
+    want.extend(CREATE2_STREAM_PACKETS.iter().map(|p| p.id()));
+    assert_eq!(bytes, want);
+    assert!(!bytes[4..].contains(&19) && !bytes[4..].contains(&20), "no distance/angle packets");
+    assert_eq!(c.snapshot().model, "create2");
+    assert_eq!(c.config().f64(keys::ROBOT_WHEEL_OFFSET_MM), 117.5, "the Create 2's 235 mm base");
+}
+
+#[test]
+fn the_create_2_tracker_integrates_encoder_counts_across_the_wrap() {
+    let mut c = create2_core();
+    c.startup_bytes();
+    let mpc = std::f64::consts::PI * 72.0 / 508.8;
+    // Start just below +32767 so the counts wrap; 20 frames of 45 counts each, both wheels.
+    let mut counts: i16 = 32_500;
+    let mut f = SensorFrame { oi_mode: OiMode::Safe, ..Default::default() };
+    for i in 0..21 {
+        f.left_encoder_counts = counts;
+        f.right_encoder_counts = counts;
+        // Distance/angle packets are not streamed on the Create 2; garbage in them must not count.
+        f.distance_mm = 999;
+        c.on_serial_bytes(&create2_frame_bytes(&f));
+        c.tick(15.0 * f64::from(i));
+        counts = counts.wrapping_add(45);
+    }
+    let p = c.pose();
+    let expect = 20.0 * 45.0 * mpc;
+    assert!((p.x_mm - 1000.0 - expect).abs() < 1e-6, "drove {:.3} mm, expected {expect:.3}", p.x_mm - 1000.0);
+    assert!(p.heading_deg.abs() < 1e-9);
+    // A turn: left back, right forward by 100 counts → (200 · mpc / 235) rad counter-clockwise.
+    f.left_encoder_counts = f.left_encoder_counts.wrapping_sub(100);
+    f.right_encoder_counts = f.right_encoder_counts.wrapping_add(100);
+    c.on_serial_bytes(&create2_frame_bytes(&f));
+    c.tick(400.0);
+    let turned = (200.0 * mpc / 235.0).to_degrees();
+    assert!((c.pose().heading_deg - turned).abs() < 1e-6, "{} vs {turned}", c.pose().heading_deg);
+    // A reconnect takes the next frame as the new baseline: no jump.
+    c.startup_bytes();
+    let before = c.pose();
+    f.left_encoder_counts = 0;
+    f.right_encoder_counts = 0;
+    c.on_serial_bytes(&create2_frame_bytes(&f));
+    c.tick(500.0);
+    assert_eq!(c.pose(), before);
+}
+
+#[test]
+fn the_light_bumper_is_the_create_2s_ir_range_and_stops_the_robot_in_the_buffer() {
+    let mut c = create2_core();
+    c.startup_bytes();
+    let mut f = SensorFrame { oi_mode: OiMode::Safe, ..Default::default() };
+    c.on_serial_bytes(&create2_frame_bytes(&f));
+    c.tick(0.0);
+    assert_eq!(c.snapshot().ir_range_mm, None, "nothing within reach");
+    // 30 mm ahead on the centre-right sensor: inside the light bumper's 40 mm buffer.
+    let mut s = [0u16; 6];
+    s[3] = crate::light_bumper::mm_to_signal(30.0);
+    f.set_light_bump_signals(s);
+    c.set_joystick(0.0, 1.0).unwrap();
+    c.on_serial_bytes(&create2_frame_bytes(&f));
+    let out = c.tick(15.0);
+    let r = c.snapshot().ir_range_mm.unwrap();
+    assert!((r - 30.0).abs() < 1.0, "{r}");
+    assert!(c.controller().emergency_stop_reason().is_some(), "driving ahead into 30 mm stops");
+    assert!(drives(&out).iter().all(|&w| w == (0, 0)), "{:?}", drives(&out));
+}
+
+#[test]
+fn the_create_2_refuses_commands_it_lacks_and_names_a_wrong_model_stream() {
+    // The session's commands exist on both models; a Create-only one is refused with a clear error.
+    let e = Command::SendIr { byte: 1 }.encode_for(Model::Create2).unwrap_err();
+    assert!(e.to_string().contains("does not exist on the iRobot Create 2"), "{e}");
+    // A Create Core fed the Create 2's stream frames: not its layout, and the snapshot says which
+    // model the robot looks like.
+    let mut c = core();
+    c.startup_bytes();
+    for _ in 0..3 {
+        c.on_serial_bytes(&create2_frame_bytes(&SensorFrame::default()));
+    }
+    let m = c.snapshot().model_mismatch.expect("mismatch named");
+    assert!(m.contains("iRobot Create 2") && m.contains("115200"), "{m}");
+    assert_eq!(c.snapshot().frames, 0);
+}

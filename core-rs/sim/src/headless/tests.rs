@@ -5,6 +5,7 @@ use super::*;
 use crate::fixture::ClosedLoop;
 use emss_engine::geometry::normalize_deg;
 use emss_emulator::physical::{test_room_png, PhysicalMap};
+use emss_oi::Model;
 
 fn room() -> PhysicalMap {
     PhysicalMap::test_room()
@@ -32,29 +33,33 @@ fn dist(a: Pose, b: Pose) -> f64 {
 #[test]
 fn square_and_rotate360_end_at_the_start_noise_off() {
     let start = pose(800.0, 1800.0, 0.0);
-    for pattern in ["square", "rotate360"] {
+    for (model, pattern) in Model::ALL.into_iter().flat_map(|m| ["square", "rotate360"].map(|p| (m, p))) {
         let mut o = RunOptions::new("test-move", start);
         o.params = kv(&[("pattern", pattern), ("size_mm", "1000"), ("speed_mm_s", "200")]);
         o.max_sim_s = 120.0;
+        o.model = model;
         let r = run_quiet(room(), &o);
-        assert!(r.finished, "{pattern}: {:?}", r.state);
+        assert!(r.finished, "{model} {pattern}: {:?}", r.state);
         let d = dist(r.final_pose, start);
         let h = normalize_deg(r.final_pose.heading_deg - start.heading_deg).abs();
-        assert!(d < 20.0 && h < 2.0, "{pattern}: ended {d:.1} mm and {h:.2}° from the start");
-        assert_eq!(r.collisions, 0);
+        assert!(d < 20.0 && h < 2.0, "{model} {pattern}: ended {d:.1} mm and {h:.2}° from the start");
+        assert_eq!(r.collisions, 0, "{model}");
     }
 }
 
 #[test]
 fn straight_path_reaches_its_target_noise_off() {
-    for (x, y, h0) in [(3500.0, 2500.0, 0.0), (700.0, 600.0, 90.0)] {
-        let mut o = RunOptions::new("straight-path", pose(1500.0, 1800.0, h0));
-        o.params = kv(&[("x_mm", &x.to_string()), ("y_mm", &y.to_string())]);
-        o.max_sim_s = 60.0;
-        let r = run_quiet(room(), &o);
-        assert!(r.finished, "{:?}", r.state);
-        let d = dist(r.final_pose, pose(x, y, 0.0));
-        assert!(d < 20.0, "target ({x}, {y}) missed by {d:.1} mm");
+    for model in Model::ALL {
+        for (x, y, h0) in [(3500.0, 2500.0, 0.0), (700.0, 600.0, 90.0)] {
+            let mut o = RunOptions::new("straight-path", pose(1500.0, 1800.0, h0));
+            o.params = kv(&[("x_mm", &x.to_string()), ("y_mm", &y.to_string())]);
+            o.max_sim_s = 60.0;
+            o.model = model;
+            let r = run_quiet(room(), &o);
+            assert!(r.finished, "{model}: {:?}", r.state);
+            let d = dist(r.final_pose, pose(x, y, 0.0));
+            assert!(d < 20.0, "{model}: target ({x}, {y}) missed by {d:.1} mm");
+        }
     }
 }
 
@@ -71,35 +76,60 @@ fn spline_navigation_passes_five_points_noise_off_and_on() {
     // which grows with speed, so uncorrected turns are under-reported and the tracked pose drifts
     // (about 210 mm off at 200 mm/s). The tracker's table 7-1 calibration undoes that; the jitter left
     // keeps every point within 11 mm at 200 mm/s and 25 mm at 300 mm/s (measured, seed 7).
-    for (noise, speed, limit_mm) in [(false, "200", 50.0), (true, "100", 50.0), (true, "200", 50.0), (true, "300", 50.0)] {
+    // On the Create 2 the tracker integrates the encoder counts (43/44), which carry the jitter but
+    // not table 7-1, so no calibration is applied; it must reach the same 50 mm, and end within 50 mm
+    // of the last point (issue 15).
+    let cases = [(false, "200", 50.0), (true, "100", 50.0), (true, "200", 50.0), (true, "300", 50.0)];
+    for (model, (noise, speed, limit_mm)) in Model::ALL.into_iter().flat_map(|m| cases.map(|c| (m, c))) {
         let mut o = RunOptions::new("spline-navigation", pose(600.0, 2200.0, 0.0));
         o.nav = five_points();
         o.params = kv(&[("speed_mm_s", speed)]);
         o.noise = noise;
         o.seed = 7;
         o.max_sim_s = 120.0;
+        o.model = model;
         let r = run_quiet(room(), &o);
-        assert!(r.finished, "noise {noise}: {:?}", r.state);
+        assert!(r.finished, "{model} noise {noise}: {:?}", r.state);
         for (i, d) in r.nav_min_distance_mm.iter().enumerate() {
-            assert!(*d < limit_mm, "noise {noise}: point {i} passed at {d:.1} mm (limit {limit_mm})");
+            assert!(*d < limit_mm, "{model} noise {noise} {speed} mm/s: point {i} passed at {d:.1} mm (limit {limit_mm})");
         }
+        let last = o.nav[o.nav.len() - 1];
+        let end = dist(r.final_pose, pose(last.x, last.y, 0.0));
+        eprintln!("{model} noise {noise} {speed} mm/s: points passed at {:?} mm, ended {end:.1} mm from the last", r.nav_min_distance_mm.iter().map(|d| d.round()).collect::<Vec<_>>());
+        assert!(end < 50.0, "{model} noise {noise} {speed} mm/s: ended {end:.1} mm from the last point");
         assert!(r.max_command_mm_s <= 500.0, "commanded {}", r.max_command_mm_s);
         assert!(r.figures["max_command_mm_s"].as_f64().unwrap_or(999.0) <= 500.0);
-        assert_eq!(r.collisions, 0, "noise {noise}");
+        assert_eq!(r.collisions, 0, "{model} noise {noise}");
     }
 }
 
 #[test]
 fn spline_navigation_replans_around_the_box() {
-    // The straight line from (600, 1000) to (3700, 1000) runs through the box (y 800…1200).
-    let mut o = RunOptions::new("spline-navigation", pose(600.0, 1000.0, 0.0));
-    o.nav = vec![Vector2::new(2000.0, 1000.0), Vector2::new(3700.0, 1000.0)];
-    o.max_sim_s = 120.0;
-    let r = run_quiet(room(), &o);
-    assert!(r.figures["replans"].as_u64().unwrap_or(0) >= 1, "{}", r.figures);
-    assert_eq!(r.collisions, 0, "{}", r.figures);
-    assert!(r.finished, "{:?}", r.state);
-    assert!(r.nav_min_distance_mm[1] < 150.0, "end point missed by {}", r.nav_min_distance_mm[1]);
+    // The straight line from (600, 1000) to (3700, 1000) runs through the box (y 800…1200). The
+    // Create sees it 800 mm ahead with its range finder and goes round. The Create 2 sees it only
+    // with its light bumper (150 mm reach): it re-plans too, but the detour a single forward beam
+    // gives is too tight that close, and the IR buffer stops it before it touches — no collision,
+    // the task interrupted by the latched stop. (A detour planned on the robot map would be the fix.)
+    for model in Model::ALL {
+        let mut o = RunOptions::new("spline-navigation", pose(600.0, 1000.0, 0.0));
+        o.nav = vec![Vector2::new(2000.0, 1000.0), Vector2::new(3700.0, 1000.0)];
+        o.max_sim_s = 120.0;
+        o.model = model;
+        let r = run_quiet(room(), &o);
+        eprintln!("{model}: {:?} {}", r.state, r.figures);
+        assert!(r.figures["replans"].as_u64().unwrap_or(0) >= 1, "{model}: {}", r.figures);
+        assert_eq!(r.collisions, 0, "{model}: {}", r.figures);
+        match model {
+            Model::Create => {
+                assert!(r.finished, "{model}: {:?}", r.state);
+                assert!(r.nav_min_distance_mm[1] < 150.0, "{model}: end point missed by {}", r.nav_min_distance_mm[1]);
+            }
+            Model::Create2 => {
+                assert!(matches!(r.state, TaskState::Interrupted(_)) || r.finished, "{model}: {:?}", r.state);
+                assert!(r.final_pose.x_mm < 2800.0 - 165.0, "{model}: stopped short of the box, at {:?}", r.final_pose);
+            }
+        }
+    }
 }
 
 #[test]
@@ -122,13 +152,16 @@ fn discovery_ten_minutes_in_a_bundled_map_never_overlaps_a_wall() {
 
 #[test]
 fn weighted_reaches_its_points() {
-    let mut o = RunOptions::new("weighted", pose(600.0, 2400.0, 0.0));
-    o.nav = vec![Vector2::new(1800.0, 2400.0), Vector2::new(2400.0, 1800.0)];
-    o.max_sim_s = 60.0;
-    let r = run_quiet(room(), &o);
-    assert!(r.finished, "{:?}", r.state);
-    assert!(r.nav_min_distance_mm.iter().all(|d| *d < 200.0), "{:?}", r.nav_min_distance_mm);
-    assert_eq!(r.figures["weights"].as_array().map(|a| a.len()), Some(7));
+    for model in Model::ALL {
+        let mut o = RunOptions::new("weighted", pose(600.0, 2400.0, 0.0));
+        o.nav = vec![Vector2::new(1800.0, 2400.0), Vector2::new(2400.0, 1800.0)];
+        o.max_sim_s = 60.0;
+        o.model = model;
+        let r = run_quiet(room(), &o);
+        assert!(r.finished, "{model}: {:?}", r.state);
+        assert!(r.nav_min_distance_mm.iter().all(|d| *d < 200.0), "{model}: {:?}", r.nav_min_distance_mm);
+        assert_eq!(r.figures["weights"].as_array().map(|a| a.len()), Some(7));
+    }
 }
 
 #[test]
