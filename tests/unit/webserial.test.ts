@@ -3,6 +3,7 @@ import { WebSerialTransport, findGrantedPort, requestCreatePort } from '../../we
 import { MESSAGES } from '../../web/src/transport/messages';
 import { STOP_BYTES, TransportError } from '../../web/src/transport/transport';
 import { FakePort, FakeSerial, streamFrame, tick } from './webserial-fake';
+import { robotModel } from '../../web/src/core/models';
 
 // Any promise rejection nobody handled fails the test that caused it.
 const unhandled: unknown[] = [];
@@ -37,6 +38,14 @@ describe('WebSerialTransport against a fake navigator.serial', () => {
     await t.open();
     expect(t.state).toBe('open');
     expect(port.openedWith).toMatchObject({ baudRate: 57600, dataBits: 8, stopBits: 1, parity: 'none', flowControl: 'none' });
+    await t.close();
+  });
+
+  it('opens the port at the Create 2\'s 115200 baud when that model is chosen', async () => {
+    const port = new FakePort();
+    const t = new WebSerialTransport(port, robotModel('create2').baud);
+    await t.open();
+    expect(port.openedWith).toMatchObject({ baudRate: 115200, dataBits: 8, stopBits: 1, parity: 'none', flowControl: 'none' });
     await t.close();
   });
 

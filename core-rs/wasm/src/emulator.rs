@@ -148,7 +148,7 @@ mod tests {
     #[test]
     fn binding_round_trip_natively() {
         let (w, h, rgba) = test_room_rgba();
-        let mut e = Emulator::new(&rgba, w, h, 20.0, 1000.0, 1500.0, 0.0, 1, false, 2700.0).unwrap();
+        let mut e = Emulator::new(&rgba, w, h, 20.0, 1000.0, 1500.0, 0.0, 1, false, 2700.0, None).unwrap();
         e.write(&[128, 131, 137, 0, 200, 0x80, 0x00, 142, 35]);
         assert_eq!(e.advance(0.0), vec![2]);
         for _ in 0..66 {
@@ -170,7 +170,7 @@ mod tests {
         assert!(check_charge(f64::NAN).is_err());
         assert!(check_charge(-1.0).is_err());
         let (w, h, rgba) = test_room_rgba();
-        let e = Emulator::new(&rgba, w, h, 20.0, 1000.0, 1500.0, 0.0, 1, false, 300.0).unwrap();
+        let e = Emulator::new(&rgba, w, h, 20.0, 1000.0, 1500.0, 0.0, 1, false, 300.0, None).unwrap();
         let state: serde_json::Value = serde_json::from_str(&e.state_json()).unwrap();
         assert_eq!(state["battery_charge_mah"], 300.0);
         assert_eq!(state["battery_capacity_mah"], MAX_CHARGE_MAH, "the limit is the pack's capacity");
@@ -179,7 +179,7 @@ mod tests {
     #[test]
     fn home_base_is_placed_moved_and_removed() {
         let (w, h, rgba) = test_room_rgba();
-        let mut e = Emulator::new(&rgba, w, h, 20.0, 1000.0, 1500.0, 0.0, 1, false, 2700.0).unwrap();
+        let mut e = Emulator::new(&rgba, w, h, 20.0, 1000.0, 1500.0, 0.0, 1, false, 2700.0, None).unwrap();
         assert_eq!(e.home_base_json(), "null");
         // On the test room's west wall, beams east.
         e.place_home_base(Pose { x_mm: 60.0, y_mm: 1500.0, heading_deg: 0.0 }).unwrap();

@@ -109,7 +109,7 @@ export class RobotEmulator {
 
   constructor(module: Wasm, m: EmulatorParams) {
     const charge = m.initial_charge_mah ?? DEFAULT_CHARGE_MAH;
-    this.emu = new module.Emulator(m.rgba, m.width_px, m.height_px, m.mm_per_px, m.start.x_mm, m.start.y_mm, m.start.heading_deg, m.seed, m.noise, charge);
+    this.emu = new module.Emulator(m.rgba, m.width_px, m.height_px, m.mm_per_px, m.start.x_mm, m.start.y_mm, m.start.heading_deg, m.seed, m.noise, charge, m.model ?? 'create');
     if (m.dock) {
       try {
         this.setHomeBase(m.dock);

@@ -4,6 +4,7 @@
 // and only re-exported here; the rest is page-side: the Core's settings as the page sends them, the
 // tiles after the facade split them, the emulator's start parameters and the byte-port message.
 // It imports only the generated declarations, so every layer can use it without an import cycle.
+import type { RobotModel } from './models';
 import type { LogEntry as CoreLogEntry } from './rust-types/LogEntry';
 
 export type { Pose } from './rust-types/Pose';
@@ -39,6 +40,8 @@ export interface CoreSettings {
   settings?: Record<string, unknown>;
   /** The robot is the emulator with noise off: the `auto` odometry calibration then applies none. */
   exactEncoders?: boolean;
+  /** Which robot: the original Create (default) or the Create 2 (core/models.ts). */
+  model?: RobotModel;
 }
 
 /** Heat-map tiles that changed since a version: RGBA pixels, one per cell, ready for putImageData. */
@@ -68,6 +71,8 @@ export interface EmulatorParams {
   /** 0…3000 mAh; the emulator refuses anything else, naming the value. Absent: its default. */
   initial_charge_mah?: number;
   dock?: Pose | null;
+  /** The robot to emulate (default the original Create). */
+  model?: RobotModel;
 }
 
 /** On the emulator's byte port: raw bytes both ways, or the end of the link. */

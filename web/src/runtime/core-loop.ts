@@ -34,6 +34,8 @@ export interface LoopClock {
 export interface LoopOptions {
   /** A fresh transport to the same robot (the serial port found again); without it a lost link ends the session. */
   reopen?: () => Promise<Transport>;
+  /** Said when bytes arrive but no valid frame: names the chosen robot model and its baud. */
+  noFramesMessage?: string;
 }
 
 type LogEntry = CoreSnapshot['log'][number];
@@ -65,6 +67,7 @@ export class CoreLoop {
   private attempt = 0;
   private attempting = false;
   private transport: Transport;
+  private modelMismatch: string | null = null;
 
   constructor(
     private readonly core: CoreLike,
@@ -256,6 +259,8 @@ export class CoreLoop {
     if (!this.firstFrameSeen && !this.dead) {
       // "Connected" is the first valid sensor frame, not the first byte (a wrong device also sends bytes).
       const snap = this.guard(() => this.takeSnapshot());
+      // The Core names frames of the other model's stream length (issue 15).
+      if (snap) this.modelMismatch = snap.model_mismatch ?? null;
       if (snap && snap.frames > 0) {
         this.firstFrameSeen = true;
         const back = this.attempt > 0;
@@ -274,7 +279,7 @@ export class CoreLoop {
       return;
     }
     if (this.firstByteSeen && !this.firstFrameSeen && now - this.firstByteAtMs >= NO_FRAME_MS) {
-      this.giveUpOnLink('no-frames', MESSAGES['no-frames']);
+      this.giveUpOnLink('no-frames', this.modelMismatch ?? this.options.noFramesMessage ?? MESSAGES['no-frames']);
       return;
     }
     if (now - this.lastTickMs >= IDLE_TICK_MS) this.advance();

@@ -9,6 +9,7 @@ import { MessagePortTransport } from '../transport/emulator';
 import type { Transport } from '../transport/transport';
 import { classifySerialError } from '../transport/messages';
 import { handleEditorMessage } from './editor-messages';
+import { noFramesMessage } from '../core/models';
 
 declare const self: DedicatedWorkerGlobalScope;
 
@@ -36,9 +37,10 @@ async function connect(m: Extract<ToCore, { type: 'connect' }>): Promise<void> {
       transport = new MessagePortTransport(m.transport.port);
     } else {
       const info = m.transport.info;
-      transport = new WebSerialTransport(await findGrantedPort(self.navigator, info));
+      const baud = m.transport.baud; // the chosen robot model's
+      transport = new WebSerialTransport(await findGrantedPort(self.navigator, info), baud);
       // A pulled cable: the same port is found again among the granted ones once it is back.
-      reopen = async () => new WebSerialTransport(await findGrantedPort(self.navigator, info));
+      reopen = async () => new WebSerialTransport(await findGrantedPort(self.navigator, info), baud);
     }
   } catch (e) {
     const err = classifySerialError(e, 'open');
@@ -59,7 +61,7 @@ async function connect(m: Extract<ToCore, { type: 'connect' }>): Promise<void> {
       post({ type: 'notice', level: 'warning', message: `The saved maps were not restored: ${(e as Error).message ?? String(e)}. The maps start empty.` });
     }
   }
-  loop = new CoreLoop(core, transport, clock, post, { reopen });
+  loop = new CoreLoop(core, transport, clock, post, { reopen, noFramesMessage: noFramesMessage(m.settings.model ?? 'create') });
   await loop.start();
 }
 

@@ -6,7 +6,7 @@ import type { TransportErrorKind } from '../transport/transport';
 
 export type LinkState = 'idle' | 'connecting' | 'connected' | 'disconnected' | 'error';
 
-export type TransportChoice = { kind: 'serial'; info: PortInfo | null } | { kind: 'emulator'; port: MessagePort };
+export type TransportChoice = { kind: 'serial'; info: PortInfo | null; baud?: number } | { kind: 'emulator'; port: MessagePort };
 
 export type ToCore =
   /** `maps`: a saved session's map blob (`RobotCore.exportMaps`), imported before the first frame. */

@@ -33,7 +33,7 @@ export interface SerialLike {
   requestPort?(options?: { filters?: PortInfo[] }): Promise<SerialPortLike>;
 }
 
-/** The Create's OI runs at 57600 baud, 8 data bits, no parity, 1 stop bit, no flow control. */
+/** The Create's OI runs at 57600 baud, 8 data bits, no parity, 1 stop bit, no flow control (the Create 2 the same at 115200). */
 export const CREATE_SERIAL_OPTIONS = {
   baudRate: 57600,
   dataBits: 8,
@@ -93,7 +93,11 @@ export class WebSerialTransport implements Transport {
     void this.lose(new TransportError('disconnected', MESSAGES.disconnected));
   };
 
-  constructor(private readonly port: SerialPortLike) {}
+  /** `baudRate`: the robot model's (57600 Create, 115200 Create 2; core/models.ts). */
+  constructor(
+    private readonly port: SerialPortLike,
+    private readonly baudRate: number = CREATE_SERIAL_OPTIONS.baudRate,
+  ) {}
 
   get state(): SerialState {
     return this.state_;
@@ -116,7 +120,7 @@ export class WebSerialTransport implements Transport {
     this.state_ = 'opening';
     this.stopAttempted = false;
     try {
-      await this.port.open({ ...CREATE_SERIAL_OPTIONS });
+      await this.port.open({ ...CREATE_SERIAL_OPTIONS, baudRate: this.baudRate });
     } catch (e) {
       this.state_ = 'closed';
       throw classifySerialError(e, 'open');

@@ -836,7 +836,7 @@ impl Core {
         };
         let mut shown = serde_json::Map::new();
         for (id, _) in self.received.iter().enumerate().filter(|(_, seen)| **seen) {
-            let Some(p) = u8::try_from(id).ok().and_then(|i| PacketId::new(i).ok()) else { continue };
+            let Some(p) = u8::try_from(id).ok().and_then(|i| self.model.packet(i).ok()) else { continue };
             for f in emss_oi::fields_of(p) {
                 if let Some(v) = all.get(*f) {
                     shown.insert((*f).to_string(), v.clone());

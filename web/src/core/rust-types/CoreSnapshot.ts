@@ -18,6 +18,15 @@ export type CoreSnapshot = { time_ms: number, pose: Pose,
  */
 wheels: WheelSpeeds, controller: ControllerKind, tracker: TrackerKind, mode: EmssMode, emergency_stop: boolean, emergency_stop_reason: string | null, watchdog: WatchdogView, connected: boolean, full_mode: boolean, 
 /**
+ * The robot model the Core speaks to: `create` or `create2`.
+ */
+model: string, 
+/**
+ * Set when the robot's frames look like the other model's (their length is that model's
+ * stream): says which model to choose instead.
+ */
+model_mismatch: string | null, 
+/**
  * Every decoded field of the latest merged sensor frame (units in the names).
  */
 sensors: Record<string, number | boolean>, 

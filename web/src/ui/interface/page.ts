@@ -22,6 +22,7 @@ import { Viewport } from './viewport/viewport';
 import type { PageHandle } from '../../app/routes';
 import { Editors } from '../editors/editors';
 import { PAGE_KEYS, PageSettings } from './page-settings';
+import { RobotChoice } from './robot-choice';
 import { confirmDialog } from './confirm-dialog';
 import { checkPngBlob, MAP_LIMITS } from './map-limits';
 import { FULL_MODE_WARNING, safetiesOff, warnOf } from './safety-settings';
@@ -82,6 +83,8 @@ class InterfacePage {
   private readonly controllerSel = select([['emss', 'Emss Controller'], ['fluid', 'Fluid Drive'], ['block', 'Block Drive']], 'Controller');
   private readonly trackerSel = select([['arc', 'Arc (exact)'], ['raw', 'Raw (report)']], 'Movement tracker');
   private readonly fullBox = h('input', { type: 'checkbox', 'aria-label': 'Full mode' });
+  /** Which robot (issue 15): the port's baud, the Core's model, the emulated robot. */
+  private readonly robot = new RobotChoice();
   private readonly connectBtn = btn('Connect', () => void this.connect(), { id: 'connect' });
   private readonly disconnectBtn = btn('Disconnect', () => this.disconnect(), { id: 'disconnect' });
   private readonly status = h('div', { class: 'status', role: 'status', id: 'link-status', 'data-state': 'idle' }, 'Not connected.');
@@ -239,10 +242,11 @@ class InterfacePage {
     );
     const serialOpts = h('div', { id: 'serial-options', hidden: '' },
       h('div', { class: 'row' }, labelled('Port ', this.portSel)),
-      h('div', { class: 'row' }, '57600 baud, 8N1'),
+      this.robot.baudLine,
     );
     const connection = h('fieldset', {}, h('legend', {}, 'Connection'),
       h('div', { class: 'row' }, labelled('Transport ', this.transportSel)),
+      this.robot.row,
       emuOpts, serialOpts,
       h('div', { class: 'row' }, labelled('Controller ', this.controllerSel)),
       h('div', { class: 'row' }, labelled('Tracker ', this.trackerSel)),
@@ -521,6 +525,7 @@ class InterfacePage {
       tracker: ps.text(PAGE_KEYS.tracker) as TrackerKind,
       fullMode: this.fullBox.checked,
       settings: this.editors.coreSettings(),
+      model: this.robot.model,
     };
   }
 
@@ -608,7 +613,9 @@ class InterfacePage {
     const text: Record<LinkState, string> = {
       idle: 'Not connected.',
       connecting: message ?? 'Connecting…', // "Reconnecting… (attempt n …)" from the core worker
-      connected: `Connected (${this.transportSel.value === 'serial' ? 'Create over WebSerial' : 'emulator'}).`,
+      connected: this.transportSel.value === 'serial'
+        ? `Connected (${this.robot.info.label} over WebSerial at ${this.robot.info.baud} baud).`
+        : `Connected (emulator): an emulated ${this.robot.info.label}.`,
       disconnected: message ?? MESSAGES.disconnected,
       error: message ?? MESSAGES.failed,
     };

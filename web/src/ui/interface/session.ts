@@ -11,6 +11,7 @@ import { STOP_BYTES } from '../../transport/transport';
 import { findGrantedPort, CREATE_SERIAL_OPTIONS } from '../../transport/webserial';
 import { isEditorReply, type FromCoreEditor, type ToCoreEditor } from '../../runtime/editor-messages';
 import { h } from '../dom';
+import { robotModel } from '../../core/models';
 
 /** How long the page waits for the core worker's maps blob before saving with the last one. */
 export const MAPS_REPLY_MS = 1000;
@@ -58,6 +59,8 @@ export class Session {
   private pageFramesSinceAlive = 0;
   private framesWaited = 0;
   private serialInfo: PortInfo | null = null;
+  /** The baud the serial link was opened at (the chosen robot model's), for the page-side stop. */
+  private serialBaud: number = CREATE_SERIAL_OPTIONS.baudRate;
   private kind: 'emulator' | 'serial' | null = null;
   /** The Core's maps as last fetched (saved with the session; a restored session's until the Core changes them). */
   maps: SavedMaps | null = null;
@@ -115,6 +118,7 @@ export class Session {
       noise,
       ...(robot.initial_charge_mah !== undefined ? { initial_charge_mah: robot.initial_charge_mah } : {}),
       dock: robot.dock ?? null,
+      model: settings.model ?? 'create',
       port: ch.port1,
     };
     emu.postMessage(start, [ch.port1, rgba.buffer]);
@@ -127,7 +131,8 @@ export class Session {
     this.stopEmulator();
     this.kind = 'serial';
     this.serialInfo = info;
-    this.toCore({ type: 'connect', transport: { kind: 'serial', info }, settings, startPose, ...withMaps(maps) });
+    this.serialBaud = robotModel(settings.model).baud;
+    this.toCore({ type: 'connect', transport: { kind: 'serial', info, baud: robotModel(settings.model).baud }, settings, startPose, ...withMaps(maps) });
   }
 
   /**
@@ -245,7 +250,7 @@ export class Session {
     if (this.kind === 'serial') {
       try {
         const port = await findGrantedPort(navigator, this.serialInfo);
-        await port.open({ ...CREATE_SERIAL_OPTIONS });
+        await port.open({ ...CREATE_SERIAL_OPTIONS, baudRate: this.serialBaud }); // the chosen model's baud
         const w = port.writable!.getWriter();
         await w.write(STOP_BYTES);
         w.releaseLock();
