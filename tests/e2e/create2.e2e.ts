@@ -66,6 +66,8 @@ describe('the Create 2 on the Interface page', () => {
     expect(snap.model_mismatch).toBeNull();
     expect(Object.keys(snap.sensors)).toEqual(expect.arrayContaining(['left_encoder_counts', 'light_bump_center_left_signal', 'ir_byte_left']));
     expect(Object.keys(snap.sensors)).not.toContain('distance_mm');
+    await page.click('#tab-serial');
+    await page.waitForFunction(() => /% of 115200 baud in/.test(document.body.textContent ?? ''), undefined, { timeout: 10_000 });
     await app.screenshot('create2-emulator');
     expect(app.errors).toEqual([]);
   });

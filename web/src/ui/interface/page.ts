@@ -532,6 +532,7 @@ class InterfacePage {
   private async connect(): Promise<void> {
     this.setBanner('');
     this.connectBtn.disabled = true;
+    this.serialPanel.baud = this.robot.info.baud;
     await this.editors.ready; // the saved settings shape the core that is created
     await this.bound;
     try {

@@ -61,11 +61,14 @@ export class SerialPanel {
     keep(this.tx, t.tx);
   }
 
+  /** The link's baud rate (the chosen robot model's: 57600 Create, 115200 Create 2), for the load share. */
+  baud = 57600;
+
   render(visible: boolean): void {
     this.rates.textContent =
       ` rx ${this.rxRate.perSecond().toFixed(0)} B/s (${this.totals.rx} B total) · ` +
       `tx ${this.txRate.perSecond().toFixed(0)} B/s (${this.totals.tx} B total)` +
-      ` · ${(((this.rxRate.perSecond() * 10) / 57600) * 100).toFixed(1)} % of 57600 baud in`;
+      ` · ${(((this.rxRate.perSecond() * 10) / this.baud) * 100).toFixed(1)} % of ${this.baud} baud in`;
     if (!visible || this.paused) return;
     this.rxView.textContent = hexRows(this.rx).join('\n');
     this.txView.textContent = hexRows(this.tx).join('\n');
