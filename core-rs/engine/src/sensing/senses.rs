@@ -82,3 +82,38 @@ impl Senses {
         None
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::config::Config;
+    use crate::geometry::forward;
+
+    /// The light bumper marks its six short rays; unlike the range finder it claims no free space
+    /// beyond its 150 mm reach, and what it sees is an obstacle in the sensor's own direction.
+    #[test]
+    fn the_light_bumper_marks_six_short_rays_and_nothing_beyond_its_reach() {
+        let cfg = Config::new();
+        let mut ctx = TaskContext::new(&cfg);
+        ctx.pose = Pose { x_mm: 2000.0, y_mm: 2000.0, heading_deg: 0.0 };
+        // Centre-left (+12°) sees something 60 mm out; the rest see nothing within reach.
+        ctx.light_bumper_mm = Some([None, None, Some(60.0), None, None, None]);
+        let mut s = Senses::new(20.0, 165.0).unwrap();
+        s.update(&ctx).unwrap();
+        let at = |angle: f64, from_bumper: f64| {
+            let d = forward(angle) * (165.0 + from_bumper);
+            s.map.get_at_mm(2000.0 + d.x, 2000.0 + d.y)
+        };
+        assert_eq!(at(light_bumper::SENSOR_ANGLES_DEG[2], 61.0), Cell::Obstacle);
+        assert_eq!(at(light_bumper::SENSOR_ANGLES_DEG[2], 25.0), Cell::SeenFree);
+        assert_eq!(at(light_bumper::SENSOR_ANGLES_DEG[5], 120.0), Cell::SeenFree, "right sensor: free to its reach");
+        assert_eq!(at(0.0, 400.0), Cell::Unknown, "no free space claimed 400 mm ahead");
+        // The same picture with the range finder instead claims free space far ahead.
+        let mut ctx2 = TaskContext::new(&cfg);
+        ctx2.pose = ctx.pose;
+        let mut s2 = Senses::new(20.0, 165.0).unwrap();
+        s2.update(&ctx2).unwrap();
+        let d = forward(0.0) * (165.0 + 400.0);
+        assert_eq!(s2.map.get_at_mm(2000.0 + d.x, 2000.0 + d.y), Cell::SeenFree);
+    }
+}
