@@ -12,8 +12,8 @@
 /// The sensors' directions from straight ahead, degrees, counter-clockwise (left) positive, in packet
 /// order: left, front left, center left, center right, front right, right.
 pub const SENSOR_ANGLES_DEG: [f64; 6] = [65.0, 38.0, 12.0, -12.0, -38.0, -65.0];
-/// The sensors looking ahead enough to stand in for a forward range finder (the middle four).
-pub const AHEAD: [usize; 4] = [1, 2, 3, 4];
+/// The sensors sit on the bumper's edge, this far from the robot's centre, mm.
+pub const BUMPER_RADIUS_MM: f64 = 165.0;
 /// Farthest gap from the bumper that still gives a signal, mm.
 pub const REACH_MM: f64 = 150.0;
 /// The model's scale: at this gap the signal is a quarter of full scale, mm.
@@ -51,9 +51,23 @@ pub fn ranges_mm(signals: [u16; 6]) -> [Option<f64>; 6] {
     signals.map(signal_to_mm)
 }
 
-/// The nearest gap the forward-looking sensors see, as a forward range finder would report it.
+/// What stands in the robot's way, as a forward range finder would report it: of the points the six
+/// sensors see, those inside the corridor the body sweeps driving straight on (no farther to the side
+/// than its radius), each as its distance along the heading beyond the body's front; the nearest. A
+/// wall alongside, seen by a side sensor, is not in the way.
 pub fn ahead_mm(ranges: &[Option<f64>; 6]) -> Option<f64> {
-    AHEAD.iter().filter_map(|&i| ranges[i]).min_by(f64::total_cmp)
+    let r = BUMPER_RADIUS_MM;
+    SENSOR_ANGLES_DEG
+        .iter()
+        .zip(ranges)
+        .filter_map(|(a, gap)| {
+            let reach = r + (*gap)?;
+            let (along, side) = (reach * a.to_radians().cos(), reach * a.to_radians().sin().abs());
+            // Measured from the front of the body on the heading, as the range finder measures (at a
+            // side offset the curved front is a little further back, so this errs on the near side).
+            (side <= r).then(|| (along - r).max(0.0))
+        })
+        .min_by(f64::total_cmp)
 }
 
 #[cfg(test)]
@@ -79,9 +93,20 @@ mod tests {
     }
 
     #[test]
-    fn ahead_is_the_nearest_of_the_middle_four() {
-        let r = [Some(10.0), Some(90.0), None, Some(40.0), None, Some(5.0)];
-        assert_eq!(ahead_mm(&r), Some(40.0));
+    fn ahead_is_what_lies_in_the_swept_corridor() {
+        // A wall square ahead, 60 mm from the front: the ±12° sensors see it 60/cos12 + a little
+        // from the bumper edge; ahead_mm gives back the 60 mm from the front.
+        let front = 60.0;
+        let gap = |a: f64| (BUMPER_RADIUS_MM + front) / a.to_radians().cos() - BUMPER_RADIUS_MM;
+        let r = [None, None, Some(gap(12.0)), Some(gap(-12.0)), None, None];
+        let got = ahead_mm(&r).unwrap();
+        assert!((got - front).abs() < 1e-9, "{got}");
+        // A wall alongside on the left, 20 mm from the body: the front-left sensor (38°) sees it
+        // ((185 − 165·sin 38°) / sin 38° from the bumper), the left one too; neither is in the way.
+        let side = |a: f64| (185.0 - BUMPER_RADIUS_MM * a.to_radians().sin()) / a.to_radians().sin();
+        let r = [Some(side(65.0)), Some(side(38.0)), None, None, None, None];
+        assert!(r[1].unwrap() < REACH_MM);
+        assert_eq!(ahead_mm(&r), None);
         assert_eq!(ahead_mm(&[None; 6]), None);
     }
 }

@@ -88,3 +88,23 @@ fn a_model_emss_does_not_know_is_refused_with_exit_code_2() {
     assert_eq!(out.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&out.stderr).contains("not one of create, create2"));
 }
+
+#[test]
+fn the_mission_on_a_create_2_goes_home_docks_and_charges() {
+    // A bundled house, a small battery: the Create 2 explores, prices the way home, homes on the
+    // Roomba 600 base's codes with its three receivers and charges (no stranding, no collision).
+    let map = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../public/maps/aws_small_house.png");
+    let (code, stdout, stderr) = run(&[
+        "--map", map.to_str().unwrap(), "--mm-per-px", "50", "--start", "9725,6075,0", "--task", "mission",
+        "--param", "explore=frontier", "--dock", "9725,5675,270", "--set", "home_base.pose=9725,5675,270",
+        "--battery-mah", "900", "--noise", "on", "--seed", "3", "--max-sim-s", "1800", "--model", "create2", "--json",
+    ]);
+    assert_eq!(code, 0, "{stderr}");
+    let v: serde_json::Value = serde_json::from_str(stdout.trim()).expect("JSON");
+    eprintln!("create2 mission: docks {} attempts {} charge cycles {} strandings {} min {}%", v["docks"], v["dock_attempts"], v["charge_cycles"], v["strandings"], v["battery_min_percent"]);
+    assert_eq!(v["model"], "create2");
+    assert!(v["docks"].as_u64().unwrap_or(0) >= 1, "{v}");
+    assert!(v["charge_cycles"].as_u64().unwrap_or(0) >= 1, "{v}");
+    assert_eq!(v["strandings"], 0, "{v}");
+    assert_eq!(v["collisions"], 0, "{v}");
+}

@@ -801,7 +801,9 @@ fn the_light_bumper_is_the_create_2s_ir_range_and_stops_the_robot_in_the_buffer(
     c.on_serial_bytes(&create2_frame_bytes(&f));
     let out = c.tick(15.0);
     let r = c.snapshot().ir_range_mm.unwrap();
-    assert!((r - 30.0).abs() < 1.0, "{r}");
+    // 30 mm out along the sensor's 12° ray is (165 + 30)·cos 12° − 165 beyond the front on the heading.
+    let expect = 195.0 * 12f64.to_radians().cos() - 165.0;
+    assert!((r - expect).abs() < 1.0, "{r} vs {expect}");
     assert!(c.controller().emergency_stop_reason().is_some(), "driving ahead into 30 mm stops");
     assert!(drives(&out).iter().all(|&w| w == (0, 0)), "{:?}", drives(&out));
 }
