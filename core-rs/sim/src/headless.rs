@@ -71,6 +71,8 @@ pub struct RunOptions {
     pub record: Option<std::path::PathBuf>,
     /// The floor plan's name, for the recording (a bundled map's name lets the page show it).
     pub map_name: Option<String>,
+    /// Which robot is emulated and driven.
+    pub model: emss_oi::Model,
 }
 
 impl RunOptions {
@@ -88,6 +90,7 @@ impl RunOptions {
             battery_mah: None,
             record: None,
             map_name: None,
+            model: emss_oi::Model::Create,
         }
     }
 }
@@ -123,6 +126,8 @@ impl TraceRow {
 #[derive(Debug, Clone, Serialize)]
 pub struct RunResult {
     pub task: String,
+    /// The robot emulated and driven (`create`, `create2`).
+    pub model: emss_oi::Model,
     pub finished: bool,
     /// Waiting / Running / Finished / Interrupted / Failed, with the reason.
     pub state: TaskState,
@@ -228,7 +233,8 @@ pub fn run_on_map(map: PhysicalMap, opts: &RunOptions, on_step: &mut dyn FnMut(&
         .noise(opts.noise)
         .settings(serde_json::Value::Object(settings))
         .dock(opts.dock)
-        .battery_mah(opts.battery_mah.unwrap_or(BATTERY_CAPACITY_MAH));
+        .battery_mah(opts.battery_mah.unwrap_or(BATTERY_CAPACITY_MAH))
+        .model(opts.model);
     let core_config = builder.core_config();
     let built = builder.build();
     let mut lp = match built {
@@ -397,6 +403,7 @@ pub fn run_on_map(map: PhysicalMap, opts: &RunOptions, on_step: &mut dyn FnMut(&
         .unwrap_or(0);
     Ok(RunResult {
         task: opts.task.clone(),
+        model: opts.model,
         finished: state == TaskState::Finished,
         state,
         sim_s: t_ms / 1000.0,

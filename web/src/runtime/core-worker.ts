@@ -15,6 +15,7 @@ import { JournalingCore, TappedTransport } from '../recording/journal';
 import { readRecording } from '../recording/reader';
 import { WorkerRecording } from './recording-control';
 import { ReplayLoop } from './replay-loop';
+import { noFramesMessage } from '../core/models';
 
 declare const self: DedicatedWorkerGlobalScope;
 
@@ -70,9 +71,10 @@ async function connect(m: Extract<ToCore, { type: 'connect' }>): Promise<void> {
       transport = new MessagePortTransport(m.transport.port);
     } else {
       const info = m.transport.info;
-      transport = new WebSerialTransport(await findGrantedPort(self.navigator, info));
+      const baud = m.transport.baud; // the chosen robot model's
+      transport = new WebSerialTransport(await findGrantedPort(self.navigator, info), baud);
       // A pulled cable: the same port is found again among the granted ones once it is back.
-      reopen = async () => new TappedTransport(new WebSerialTransport(await findGrantedPort(self.navigator, info)), recording.hub);
+      reopen = async () => new TappedTransport(new WebSerialTransport(await findGrantedPort(self.navigator, info), baud), recording.hub);
     }
   } catch (e) {
     const err = classifySerialError(e, 'open');
@@ -96,7 +98,7 @@ async function connect(m: Extract<ToCore, { type: 'connect' }>): Promise<void> {
     }
   }
   await recording.connected(core, coreConfig, m.maps);
-  loop = new CoreLoop(core, transport, clock, post, { reopen });
+  loop = new CoreLoop(core, transport, clock, post, { reopen, noFramesMessage: noFramesMessage(m.settings.model ?? 'create') });
   await loop.start();
 }
 

@@ -8,7 +8,7 @@ use std::io::Write;
 
 pub const USAGE: &str = "emss-sim run --map <png|yaml> [--mm-per-px <n>] --start <x_mm>,<y_mm>,<heading_deg> --task <name> \
 [--param key=value …] [--nav <x_mm>,<y_mm>;…] [--seed <n>] [--noise on|off] [--max-sim-s <s>] \
-[--set setting=value …] [--dock <x_mm>,<y_mm>,<heading_deg>] [--battery-mah <n>] [--trace <file.csv>] [--map-out <file.yaml|.pgm|.png>] [--record <file.mcap>] --json\n--map: a PNG (alpha 255 = wall; needs --mm-per-px) or a ROS map_server YAML (its image beside it; scale from its resolution).";
+[--set setting=value …] [--dock <x_mm>,<y_mm>,<heading_deg>] [--battery-mah <n>] [--trace <file.csv>] [--map-out <file.yaml|.pgm|.png>] [--record <file.mcap>] [--model create|create2] --json\n--map: a PNG (alpha 255 = wall; needs --mm-per-px) or a ROS map_server YAML (its image beside it; scale from its resolution).";
 
 fn fail(msg: &str) -> i32 {
     eprintln!("emss-sim run: {msg}");
@@ -40,6 +40,8 @@ pub fn main(args: &[String]) -> i32 {
     let mut dock: Option<String> = None;
     let mut battery_mah: Option<f64> = None;
     let mut record: Option<String> = None;
+    // --model: which robot is emulated and driven (issue 15).
+    let mut model = emss_oi::Model::Create;
     let mut i = 0;
     while i < args.len() {
         let flag = args[i].as_str();
@@ -104,6 +106,7 @@ pub fn main(args: &[String]) -> i32 {
                 .filter(|v| v.is_finite() && (0.0..=headless::BATTERY_CAPACITY_MAH).contains(v))
                 .map(|v| battery_mah = Some(v))
                 .ok_or_else(|| format!("--battery-mah {value:?} is outside the allowed range [0, {}] mAh", headless::BATTERY_CAPACITY_MAH)),
+            "--model" => emss_oi::Model::parse(&value).map(|m| model = m).map_err(|e| format!("--model: {e}")),
             "--trace" => {
                 trace = Some(value);
                 Ok(())
@@ -155,6 +158,7 @@ pub fn main(args: &[String]) -> i32 {
     opts.battery_mah = battery_mah;
     opts.record = record.map(std::path::PathBuf::from);
     opts.map_name = std::path::Path::new(&map).file_stem().map(|s| s.to_string_lossy().into_owned());
+    opts.model = model;
 
     let mut trace_out = match &trace {
         Some(path) => match std::fs::File::create(path) {
