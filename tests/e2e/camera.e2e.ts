@@ -2,11 +2,15 @@
 // robot's, started from the panel like a user would; the picture appears beside the viewport and in the
 // Present view's corner; a snapshot downloads a PNG whose name and tEXt chunk carry the robot's pose.
 // A refused permission and a machine with no camera each get their message.
-import { readFileSync } from 'node:fs';
+import { mkdtempSync, readFileSync } from 'node:fs';
+import { tmpdir } from 'node:os';
+import { join } from 'node:path';
 import { afterEach, describe, expect, it } from 'vitest';
 import { openApp, type AppPage } from './support/browser';
 import { until } from './support/wait';
 import { POSE_KEYWORD, pngTextChunks } from '../../web/src/ui/interface/camera/camera-model';
+import { mcapRecords } from '../../web/src/recording/reader';
+import { CAMERA_EVERY_MS, TOPIC, fromBase64 } from '../../web/src/recording/format';
 
 const FAKE_CAMERA = ['--use-fake-device-for-media-stream', '--use-fake-ui-for-media-stream'];
 
@@ -114,6 +118,43 @@ describe('the Camera panel', () => {
     await app.page.click('#camera-start');
     await until(app.page, () => document.getElementById('camera-status')?.dataset.error === 'true');
     expect(await app.page.locator('#camera-status').innerText()).toContain('No camera was found');
+    expect(app.errors).toEqual([]);
+  });
+
+  it('puts a still into a running recording every few seconds, as small foxglove.CompressedImage JPEGs', async () => {
+    app = await openConnected(FAKE_CAMERA);
+    const { page } = app;
+    // No File System Access API: the recording downloads at Stop.
+    await page.evaluate(() => delete (window as unknown as { showSaveFilePicker?: unknown }).showSaveFilePicker);
+    await page.click('#camera-start');
+    await until(page, () => (document.getElementById('camera-video') as HTMLVideoElement).videoWidth > 0);
+    await page.click('#record');
+    await until(page, () => document.querySelector('#record-status')?.textContent?.startsWith('Recording:'));
+    const t0 = Date.now();
+    await page.waitForTimeout(3 * CAMERA_EVERY_MS + 500);
+    const download = page.waitForEvent('download', { timeout: 30_000 });
+    await page.click('#record'); // Stop recording
+    const file = join(mkdtempSync(join(tmpdir(), 'emss-cam-')), 'session.mcap');
+    await (await download).saveAs(file);
+    const seconds = (Date.now() - t0) / 1000;
+    const records = await mcapRecords(new Uint8Array(readFileSync(file)));
+    const channel = records.find((r) => r.type === 'Channel' && r.topic === TOPIC.camera);
+    const stills = records.filter((r) => r.type === 'Message' && channel?.type === 'Channel' && r.channelId === channel.id);
+    // One every CAMERA_EVERY_MS of recording (the first after one interval); a loaded machine may lose one at the edges.
+    expect(stills.length).toBeGreaterThanOrEqual(2);
+    expect(stills.length).toBeLessThanOrEqual(Math.ceil(seconds / (CAMERA_EVERY_MS / 1000)) + 1);
+    const sizes: number[] = [];
+    for (const m of stills) {
+      if (m.type !== 'Message') continue;
+      const v = JSON.parse(new TextDecoder().decode(m.data)) as { format: string; data: string };
+      expect(v.format).toBe('jpeg');
+      const jpeg = fromBase64(v.data);
+      expect([jpeg[0], jpeg[1], jpeg[jpeg.length - 2], jpeg[jpeg.length - 1]]).toEqual([0xff, 0xd8, 0xff, 0xd9]);
+      expect(jpeg.length).toBeGreaterThan(1000); // a picture, not an empty canvas
+      expect(jpeg.length).toBeLessThan(40_000); // small enough for the recording's size budget
+      sizes.push(jpeg.length);
+    }
+    console.log(`camera stills in the recording: ${stills.length} in ${seconds.toFixed(1)} s, ${sizes.join(', ')} B`);
     expect(app.errors).toEqual([]);
   });
 });

@@ -4,7 +4,7 @@
 // `#/replay?file=` takes only a plain recording name.
 import { readFileSync } from 'node:fs';
 import { describe, expect, it } from 'vitest';
-import { PoseInFrame, Log, Grid } from '@foxglove/schemas/jsonschema';
+import { PoseInFrame, Log, Grid, CompressedImage } from '@foxglove/schemas/jsonschema';
 import { fromBase64, gridMessage, parseTick, poseInFrame, tickPayload } from '../../web/src/recording/format';
 import { replayFileOf } from '../../web/src/app/replay-request';
 
@@ -15,6 +15,7 @@ describe('recording format', () => {
     expect(committed('foxglove.PoseInFrame')).toEqual(PoseInFrame);
     expect(committed('foxglove.Log')).toEqual(Log);
     expect(committed('foxglove.Grid')).toEqual(Grid);
+    expect(committed('foxglove.CompressedImage')).toEqual(CompressedImage);
   });
 
   it('a tick payload keeps both times to the last bit', () => {

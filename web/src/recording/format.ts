@@ -5,6 +5,7 @@
 import poseSchema from '../../../core-rs/sim/recording/foxglove.PoseInFrame.json?raw';
 import logSchema from '../../../core-rs/sim/recording/foxglove.Log.json?raw';
 import gridSchema from '../../../core-rs/sim/recording/foxglove.Grid.json?raw';
+import imageSchema from '../../../core-rs/sim/recording/foxglove.CompressedImage.json?raw';
 import startSchema from '../../../core-rs/sim/recording/emss.CoreStart.json?raw';
 import inputSchema from '../../../core-rs/sim/recording/emss.CoreInput.json?raw';
 import snapshotSchema from '../../../core-rs/sim/recording/emss.CoreSnapshot.json?raw';
@@ -29,6 +30,7 @@ export const TOPIC = {
   mapExploration: '/maps/exploration',
   mapHeat: '/maps/heat',
   mapsBlob: '/maps/blob',
+  camera: '/camera/image',
 } as const;
 
 export const ENCODING = { bytes: 'emss.serial', tick: 'emss.tick', maps: 'emss.maps', json: 'json' } as const;
@@ -38,6 +40,7 @@ export const SCHEMAS = {
   'foxglove.PoseInFrame': poseSchema,
   'foxglove.Log': logSchema,
   'foxglove.Grid': gridSchema,
+  'foxglove.CompressedImage': imageSchema,
   'emss.CoreStart': startSchema,
   'emss.CoreInput': inputSchema,
   'emss.CoreSnapshot': snapshotSchema,
@@ -60,7 +63,18 @@ export const CHANNELS: readonly { topic: string; encoding: string; schema: Schem
   { topic: TOPIC.mapExploration, encoding: ENCODING.json, schema: 'foxglove.Grid' },
   { topic: TOPIC.mapHeat, encoding: ENCODING.json, schema: 'foxglove.Grid' },
   { topic: TOPIC.mapsBlob, encoding: ENCODING.maps, schema: null },
+  { topic: TOPIC.camera, encoding: ENCODING.json, schema: 'foxglove.CompressedImage' },
 ];
+
+/** The camera goes into a recording at this interval, as a JPEG of at most `CAMERA_MAX_PX` wide: about
+ * 10 kB a still, 7 MB an hour on top of the recording's 18 MB (the issue's budget is 50 MB an hour). */
+export const CAMERA_EVERY_MS = 5000;
+export const CAMERA_MAX_PX = 320;
+
+/** A `foxglove.CompressedImage` of a JPEG still taken at `ns` (the recording's clock). */
+export function compressedImage(ns: bigint, jpeg: Uint8Array): unknown {
+  return { timestamp: stamp(ns), frame_id: 'camera', data: toBase64(jpeg), format: 'jpeg' };
+}
 
 /** Grid cells are at least this large (heat's 10 mm cells pooled, the most of each block); format.rs's. */
 export const GRID_MIN_CELL_MM = 50;

@@ -6,7 +6,7 @@ import { McapWriter, type IWritable, type McapTypes } from '@mcap/core';
 
 type Message = McapTypes.Message;
 import type { CoreSnapshot } from '../core/types';
-import { CHANNELS, MAPS_EVERY_MS, PROFILE, SCHEMAS, SNAPSHOT_EVERY_MS, TOPIC, gridMessage, logMessage, parseMapsBlob, poseInFrame, parseMapsSections, tickPayload, type SchemaName, type StartRecord } from './format';
+import { CHANNELS, compressedImage, MAPS_EVERY_MS, PROFILE, SCHEMAS, SNAPSHOT_EVERY_MS, TOPIC, gridMessage, logMessage, parseMapsBlob, poseInFrame, parseMapsSections, tickPayload, type SchemaName, type StartRecord } from './format';
 import { zstdCompress, zstdReady } from './zstd';
 
 /** Uncompressed bytes per chunk: a chunk is compressed and leaves memory when it is full. */
@@ -170,6 +170,11 @@ export class SessionRecorder {
       if (g) this.json(m.tag === 'HEAT' ? TOPIC.mapHeat : TOPIC.mapExploration, nowMs, g);
     }
     this.put(TOPIC.mapsBlob, nowMs, blob.slice());
+  }
+
+  /** A still of the page's camera (JPEG), at `CAMERA_EVERY_MS`. */
+  cameraImage(nowMs: number, jpeg: Uint8Array): void {
+    if (jpeg.length) this.json(TOPIC.camera, nowMs, compressedImage(this.ns(nowMs), jpeg));
   }
 
   settings(nowMs: number, settings: unknown): void {

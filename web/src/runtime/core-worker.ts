@@ -189,6 +189,9 @@ self.onmessage = (ev: MessageEvent<ToCore>) => {
       self.postMessage(reply, blob ? [blob.buffer as ArrayBuffer] : []);
       return;
     }
+    case 'record-camera':
+      recording.hub.recorder?.cameraImage(recording.hub.now(), m.jpeg);
+      return;
     case 'record':
       void recording.set(m.on, m.map, core && loop && !loop.failed ? { core, config: coreConfig } : null);
       return;

@@ -25,6 +25,8 @@ export type ToCore =
   | { type: 'view-map'; map: ViewMap | null }
   /** Recording (web/src/recording/): on before Connect records from the start; on while connected, from now. */
   | { type: 'record'; on: boolean; map?: { name: string } | null }
+  /** A camera still for the recording in progress (JPEG; dropped when none runs). */
+  | { type: 'record-camera'; jpeg: Uint8Array }
   /** Replays an MCAP recording instead of a robot (runtime/replay-loop.ts). */
   | { type: 'replay-open'; bytes: Uint8Array }
   | { type: 'replay-control'; playing?: boolean; speed?: ReplaySpeed; seek_ms?: number };

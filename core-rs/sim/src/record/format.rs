@@ -28,6 +28,9 @@ pub const TOPIC_SETTINGS: &str = "/core/settings";
 pub const TOPIC_MAP_EXPLORATION: &str = "/maps/exploration";
 pub const TOPIC_MAP_HEAT: &str = "/maps/heat";
 pub const TOPIC_MAPS_BLOB: &str = "/maps/blob";
+/// The page's camera at a low rate (`foxglove.CompressedImage`); headless runs have no camera and
+/// register the channel empty, so both writers' files list the same channels.
+pub const TOPIC_CAMERA: &str = "/camera/image";
 
 /// Raw serial bytes, exactly as they crossed the wire (no schema).
 pub const ENCODING_BYTES: &str = "emss.serial";
@@ -39,6 +42,7 @@ pub const ENCODING_MAPS: &str = "emss.maps";
 pub const SCHEMA_POSE_IN_FRAME: &str = include_str!("../../recording/foxglove.PoseInFrame.json");
 pub const SCHEMA_LOG: &str = include_str!("../../recording/foxglove.Log.json");
 pub const SCHEMA_GRID: &str = include_str!("../../recording/foxglove.Grid.json");
+pub const SCHEMA_COMPRESSED_IMAGE: &str = include_str!("../../recording/foxglove.CompressedImage.json");
 pub const SCHEMA_START: &str = include_str!("../../recording/emss.CoreStart.json");
 pub const SCHEMA_INPUT: &str = include_str!("../../recording/emss.CoreInput.json");
 pub const SCHEMA_SNAPSHOT: &str = include_str!("../../recording/emss.CoreSnapshot.json");

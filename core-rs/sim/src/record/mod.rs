@@ -258,6 +258,8 @@ impl<W: Write + Seek> FileWriter<W> {
         let s_log = schema(&mut w, "foxglove.Log", SCHEMA_LOG).map_err(e)?;
         let s_settings = schema(&mut w, "emss.Settings", SCHEMA_SETTINGS).map_err(e)?;
         let s_grid = schema(&mut w, "foxglove.Grid", SCHEMA_GRID).map_err(e)?;
+        let s_image = schema(&mut w, "foxglove.CompressedImage", SCHEMA_COMPRESSED_IMAGE).map_err(e)?;
+        w.add_channel(s_image, TOPIC_CAMERA, "json", &none).map_err(e)?;
         let ch = Channels {
             start: w.add_channel(s_start, TOPIC_START, "json", &none).map_err(e)?,
             rx: w.add_channel(0, TOPIC_RX, ENCODING_BYTES, &none).map_err(e)?,

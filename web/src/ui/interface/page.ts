@@ -37,6 +37,7 @@ import { FirstVisit, ShortcutHelp } from './first-visit';
 import { FloorPlanImport } from './map-import-control';
 import { MapExport } from './map-export';
 import { RecordingPanel } from './recording/panel';
+import { CAMERA_EVERY_MS, CAMERA_MAX_PX } from '../../recording/format';
 
 const DEFAULT_ROOM_MM = 10_000;
 /** The page's own setting (not the Core's): the emulator's starting charge, kept across reloads. */
@@ -187,6 +188,11 @@ class InterfacePage {
     });
     this.panelBox = h('div', { class: 'data' });
     this.camera = new CameraPanel({ pose: () => this.session.snapshot?.pose ?? null, log: (level, msg) => this.log(level, msg) });
+    // While a recording is written and the camera runs, a still goes into it every CAMERA_EVERY_MS.
+    setInterval(() => {
+      if (!this.recording.writing) return;
+      void this.camera.grabJpeg(CAMERA_MAX_PX).then((jpeg) => jpeg && this.recording.writing && this.session.recordCamera(jpeg));
+    }, CAMERA_EVERY_MS);
     this.layout();
     this.restoreLayout();
     this.bound = this.bindSettings();

@@ -137,6 +137,11 @@ export class Session {
     this.toCore({ type: 'record', on, map });
   }
 
+  /** A camera still into the recording in progress. */
+  recordCamera(jpeg: Uint8Array): void {
+    this.toCore({ type: 'record-camera', jpeg });
+  }
+
   /** Replays a recording (its bytes are handed to the core worker) on `plan`, if the map is known. */
   replay(bytes: Uint8Array, plan: FloorPlan | null): void {
     this.resetView(plan, null);

@@ -127,6 +127,18 @@ export class CameraPanel {
     return { png: withTextChunk(new Uint8Array(await blob.arrayBuffer()), POSE_KEYWORD, meta), pose, wall_ms: now.getTime() };
   }
 
+  /** The picture now as a JPEG at most `max_px` wide (for recordings: a few kB); null while off. */
+  async grabJpeg(max_px = 640, quality = 0.7): Promise<Uint8Array | null> {
+    if (!this.stream || !this.video.videoWidth) return null;
+    const scale = Math.min(1, max_px / this.video.videoWidth);
+    const w = Math.max(1, Math.round(this.video.videoWidth * scale));
+    const hgt = Math.max(1, Math.round(this.video.videoHeight * scale));
+    const canvas = Object.assign(h('canvas'), { width: w, height: hgt });
+    canvas.getContext('2d')!.drawImage(this.video, 0, 0, w, hgt);
+    const blob = await new Promise<Blob | null>((resolve) => canvas.toBlob(resolve, 'image/jpeg', quality));
+    return blob ? new Uint8Array(await blob.arrayBuffer()) : null;
+  }
+
   async snapshot(): Promise<void> {
     const still = await this.grab();
     if (!still) return this.setStatus('Start the camera first: there is no picture to save.', true);

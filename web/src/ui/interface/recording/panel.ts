@@ -77,6 +77,11 @@ export class RecordingPanel<P> {
     });
   }
 
+  /** Whether a recording is being written now (the camera's stills go into it). */
+  get writing(): boolean {
+    return this.state === 'on';
+  }
+
   /** The page's link state changed (Connect, Disconnect, a replay starting or ending). */
   linkChanged(state: LinkState): void {
     this.link = state;
