@@ -76,6 +76,7 @@ fn a_recording_lists_its_channels_with_schemas_and_foxglove_messages_parse() {
         (format::TOPIC_POSE, "json", "foxglove.PoseInFrame"),
         (format::TOPIC_RX, format::ENCODING_BYTES, ""),
         (format::TOPIC_TX, format::ENCODING_BYTES, ""),
+        (format::TOPIC_CAMERA, "json", "foxglove.CompressedImage"),
     ];
     let mut want: Vec<(String, String, String)> = want.iter().map(|(a, b, c)| (a.to_string(), b.to_string(), c.to_string())).collect();
     want.sort();

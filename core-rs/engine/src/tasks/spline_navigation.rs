@@ -33,6 +33,11 @@ const REPLAN_COOLDOWN_MS: f64 = 1500.0;
 const DETOUR_CLEARANCE_MM: f64 = 250.0;
 /// An obstacle counts as on the curve when the planned centre passes closer than radius + this.
 const OBSTACLE_MARGIN_MM: f64 = 10.0;
+/// An obstacle seen this close (from the bumper) leaves no room to curve away from it: the robot turns
+/// on the spot toward the detour first when the new curve starts more than `DETOUR_TURN_FIRST_DEG` off
+/// its heading. A short-range sensor (the Create 2's light bumper sees 150 mm) always gets here.
+const DETOUR_CLOSE_MM: f64 = 200.0;
+const DETOUR_TURN_FIRST_DEG: f64 = 20.0;
 /// A way point counts as passed when the plan's reference comes this close.
 const PASSED_MM: f64 = 15.0;
 
@@ -59,6 +64,8 @@ pub struct SplineNavigationTask {
     max_command_mm_s: f64,
     nav_points_reset: bool,
     kept_tick_offset: Option<u32>,
+    /// Detour points waiting for the turn on the spot that comes before them (see `DETOUR_CLOSE_MM`).
+    pending_detour: Vec<Vector2<f64>>,
     last_reference: Option<Pose>,
 }
 
@@ -108,6 +115,7 @@ impl SplineNavigationTask {
             last_tracking_error_mm: 0.0,
             max_command_mm_s: 0.0,
             nav_points_reset: false,
+            pending_detour: Vec::new(),
             kept_tick_offset: None,
             last_reference: None,
         })
@@ -219,7 +227,8 @@ impl Task for SplineNavigationTask {
                     SegmentStep::Drive(w) => return Ok(TaskStep::Drive(w)),
                     SegmentStep::Done => {
                         // Re-plan from the aligned pose so the curve starts where the robot now faces.
-                        let pts = self.points.clone();
+                        let mut pts = std::mem::take(&mut self.pending_detour);
+                        pts.extend(self.points.iter().copied());
                         self.build(s, ctx.pose, &pts)?;
                         self.phase = Phase::Follow { t0_ms: ctx.now_ms };
                     }
@@ -260,7 +269,17 @@ impl Task for SplineNavigationTask {
                         self.last_replan_ms = ctx.now_ms;
                         self.build(s, ctx.pose, &pts)?;
                         // The detour point itself is not one of the user's points.
-                        self.phase = Phase::Follow { t0_ms: ctx.now_ms };
+                        // The curve leaves along the heading, so it cannot bend away in time when the
+                        // obstacle is this close: face the detour point first, then curve from there.
+                        let to_detour = detour[0] - Vector2::new(ctx.pose.x_mm, ctx.pose.y_mm);
+                        let turn = heading_difference_deg(ctx.pose.heading_deg, (-to_detour.y).atan2(to_detour.x).to_degrees());
+                        let close = ctx.ir_range_mm.is_some_and(|r| r <= DETOUR_CLOSE_MM);
+                        self.phase = if close && turn.abs() > DETOUR_TURN_FIRST_DEG {
+                            self.pending_detour = detour.to_vec();
+                            Phase::Align(Plan::new(vec![Segment::Turn { heading_deg: turn, speed_mm_s: s.f64(keys::SPLINE_NAV_ALIGN_SPEED_MM_S) }]))
+                        } else {
+                            Phase::Follow { t0_ms: ctx.now_ms }
+                        };
                         continue;
                     }
                     let w = if s.bool(keys::NAV_DYNAMIC_NODE_ADJUST) {

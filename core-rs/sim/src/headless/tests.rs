@@ -106,10 +106,9 @@ fn spline_navigation_passes_five_points_noise_off_and_on() {
 #[test]
 fn spline_navigation_replans_around_the_box() {
     // The straight line from (600, 1000) to (3700, 1000) runs through the box (y 800…1200). The
-    // Create sees it 800 mm ahead with its range finder and goes round. The Create 2 sees it only
-    // with its light bumper (150 mm reach): it re-plans too, but the detour a single forward beam
-    // gives is too tight that close, and the IR buffer stops it before it touches — no collision,
-    // the task interrupted by the latched stop. (A detour planned on the robot map would be the fix.)
+    // Create sees it 800 mm ahead with its range finder and curves round. The Create 2 sees it only
+    // with its light bumper (150 mm reach): too close to curve away, so it turns on the spot toward
+    // the detour first and then goes round. Both reach the end point without touching the box.
     for model in Model::ALL {
         let mut o = RunOptions::new("spline-navigation", pose(600.0, 1000.0, 0.0));
         o.nav = vec![Vector2::new(2000.0, 1000.0), Vector2::new(3700.0, 1000.0)];
@@ -119,16 +118,8 @@ fn spline_navigation_replans_around_the_box() {
         eprintln!("{model}: {:?} {}", r.state, r.figures);
         assert!(r.figures["replans"].as_u64().unwrap_or(0) >= 1, "{model}: {}", r.figures);
         assert_eq!(r.collisions, 0, "{model}: {}", r.figures);
-        match model {
-            Model::Create => {
-                assert!(r.finished, "{model}: {:?}", r.state);
-                assert!(r.nav_min_distance_mm[1] < 150.0, "{model}: end point missed by {}", r.nav_min_distance_mm[1]);
-            }
-            Model::Create2 => {
-                assert!(matches!(r.state, TaskState::Interrupted(_)) || r.finished, "{model}: {:?}", r.state);
-                assert!(r.final_pose.x_mm < 2800.0 - 165.0, "{model}: stopped short of the box, at {:?}", r.final_pose);
-            }
-        }
+        assert!(r.finished, "{model}: {:?}", r.state);
+        assert!(r.nav_min_distance_mm[1] < 150.0, "{model}: end point missed by {}", r.nav_min_distance_mm[1]);
     }
 }
 
