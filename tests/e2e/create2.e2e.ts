@@ -3,6 +3,7 @@
 // port is opened at 115200 baud; bytes with no valid frame say "wrong baud or wrong model".
 import { afterEach, describe, expect, it } from 'vitest';
 import { openApp, type AppPage } from './support/browser';
+import { openWithFakeSerialPort } from './support/fake-serial';
 
 let app: AppPage | null = null;
 afterEach(async () => {
@@ -15,34 +16,16 @@ afterEach(async () => {
  * 115200 baud — any other rate fails as a port that cannot be opened would — and then sends noise
  * that never forms a valid frame, as a robot at another baud rate looks.
  */
-async function openWithNoisySerial(): Promise<AppPage> {
-  const fake = `
-    const __info = { usbVendorId: 0x0403, usbProductId: 0x6015 };
-    const __port = {
-      readable: null, writable: null, getInfo: () => __info,
-      addEventListener() {}, removeEventListener() {},
-      async open(o) {
-        if (o.baudRate !== 115200) throw new DOMException('opened at ' + o.baudRate + ', not 115200', 'NetworkError');
-        let timer = null;
-        this.readable = new ReadableStream({
-          start(c) { timer = setInterval(() => c.enqueue(new Uint8Array([0x55, 0xAA, 0x13, 0xFE, 0x01, 0x80])), 15); },
-          cancel() { clearInterval(timer); },
-        });
-        this.writable = new WritableStream({ write() {} });
-      },
-      async close() { this.readable = null; this.writable = null; },
-    };
-    const __serial = { getPorts: async () => [__port], requestPort: async () => __port, addEventListener() {} };
-    Object.defineProperty(Object.getPrototypeOf(navigator), 'serial', { get: () => __serial, configurable: true });
-  `;
-  return openApp('#/interface?autoconnect=0', {
-    initScript: fake,
-    beforeGoto: (page) =>
-      page.route('**/src/runtime/core-worker.ts*', async (route) => {
-        const res = await route.fetch();
-        await route.fulfill({ response: res, body: fake + (await res.text()) });
-      }),
-  });
+function openWithNoisySerial(): Promise<AppPage> {
+  return openWithFakeSerialPort(`
+    if (o.baudRate !== 115200) throw new DOMException('opened at ' + o.baudRate + ', not 115200', 'NetworkError');
+    let timer = null;
+    this.readable = new ReadableStream({
+      start(c) { timer = setInterval(() => c.enqueue(new Uint8Array([0x55, 0xAA, 0x13, 0xFE, 0x01, 0x80])), 15); },
+      cancel() { clearInterval(timer); },
+    });
+    this.writable = new WritableStream({ write() {} });
+  `, 0x6015);
 }
 
 describe('the Create 2 on the Interface page', () => {

@@ -3,6 +3,7 @@
 // and a pulled cable is reported. Screenshots go to artifacts/e2e/.
 import { afterEach, describe, expect, it } from 'vitest';
 import { openApp, type AppPage, type CanvasPixels } from './support/browser';
+import { openWithFakeSerialPort } from './support/fake-serial';
 import { WAIT_MS, coreTime, frames, poll, robotStopped, until } from './support/wait';
 
 let app: AppPage | null = null;
@@ -86,30 +87,12 @@ const red = (r: number, g: number, b: number): boolean => r > g + 25 && r > b + 
  * serves it, for the core worker too (where the port is opened). `mode`: 'denied' → open fails as Chromium
  * fails on a port without permission; 'silent' → the port opens and the robot never says a word.
  */
-async function openWithFakeSerial(mode: 'denied' | 'silent'): Promise<AppPage> {
-  const fake = `
-    const __info = { usbVendorId: 0x0403, usbProductId: 0x6001 };
-    const __port = {
-      readable: null, writable: null, getInfo: () => __info,
-      addEventListener() {}, removeEventListener() {},
-      async open() {
-        if (${JSON.stringify(mode)} === 'denied') throw new DOMException('Failed to open serial port.', 'NetworkError');
-        this.readable = new ReadableStream({ start() {} });
-        this.writable = new WritableStream({ write() {} });
-      },
-      async close() { this.readable = null; this.writable = null; },
-    };
-    const __serial = { getPorts: async () => [__port], requestPort: async () => __port, addEventListener() {} };
-    Object.defineProperty(Object.getPrototypeOf(navigator), 'serial', { get: () => __serial, configurable: true });
-  `;
-  return openApp('#/interface?autoconnect=0', {
-    initScript: fake,
-    beforeGoto: (page) =>
-      page.route('**/src/runtime/core-worker.ts*', async (route) => {
-        const res = await route.fetch();
-        await route.fulfill({ response: res, body: fake + (await res.text()) });
-      }),
-  });
+function openWithFakeSerial(mode: 'denied' | 'silent'): Promise<AppPage> {
+  return openWithFakeSerialPort(`
+    if (${JSON.stringify(mode)} === 'denied') throw new DOMException('Failed to open serial port.', 'NetworkError');
+    this.readable = new ReadableStream({ start() {} });
+    this.writable = new WritableStream({ write() {} });
+  `);
 }
 
 describe('emss Interface with a Create over (fake) WebSerial', () => {
