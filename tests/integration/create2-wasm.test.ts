@@ -6,20 +6,13 @@ import { loadWasmInNode } from '../support/wasm-node';
 import type { Wasm } from '../../web/src/core/load';
 import { coreFrom, emulatorFrom } from '../../web/src/core/robot';
 import { ROBOT_MODELS, noFramesMessage, type RobotModel } from '../../web/src/core/models';
+import { squareRoomRgba } from '../support/rooms';
 
 const MM_PER_PX = 20;
 const SIZE_PX = 200;
 const START = { x_mm: 1000, y_mm: 2000, heading_deg: 0 };
 
-function room(): Uint8Array {
-  const rgba = new Uint8Array(SIZE_PX * SIZE_PX * 4);
-  for (let r = 0; r < SIZE_PX; r++) {
-    for (let c = 0; c < SIZE_PX; c++) {
-      if (r < 5 || c < 5 || r >= SIZE_PX - 5 || c >= SIZE_PX - 5) rgba[(r * SIZE_PX + c) * 4 + 3] = 255;
-    }
-  }
-  return rgba;
-}
+const room = (): Uint8Array => squareRoomRgba(SIZE_PX);
 
 let wasm: Wasm;
 beforeAll(async () => {

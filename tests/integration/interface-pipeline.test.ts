@@ -10,6 +10,7 @@ import { MessagePortTransport } from '../../web/src/transport/emulator';
 import type { CoreSnapshot, PortMessage } from '../../web/src/core/types';
 import type { FromCore } from '../../web/src/runtime/messages';
 import { RESEND_MS } from '../../web/src/ui/interface/drive/driver';
+import { squareRoomRgba } from '../support/rooms';
 
 const MM_PER_PX = 20;
 const SIZE_PX = 200; // a 4 m × 4 m room
@@ -17,16 +18,7 @@ const WALL_PX = 5; // walls 100 mm thick on every side
 const START = { x_mm: 1000, y_mm: 2000, heading_deg: 0 };
 const RADIUS_MM = 165;
 
-function room(): Uint8Array {
-  const rgba = new Uint8Array(SIZE_PX * SIZE_PX * 4);
-  for (let r = 0; r < SIZE_PX; r++) {
-    for (let c = 0; c < SIZE_PX; c++) {
-      const wall = r < WALL_PX || c < WALL_PX || r >= SIZE_PX - WALL_PX || c >= SIZE_PX - WALL_PX;
-      if (wall) rgba[(r * SIZE_PX + c) * 4 + 3] = 255;
-    }
-  }
-  return rgba;
-}
+const room = (): Uint8Array => squareRoomRgba(SIZE_PX, WALL_PX);
 
 let wasmMod: Wasm;
 let available = false;

@@ -16,21 +16,13 @@ import { WorkerRecording } from '../../web/src/runtime/recording-control';
 import { readRecording } from '../../web/src/recording/reader';
 import { ReplayLoop } from '../../web/src/runtime/replay-loop';
 import { RESEND_MS } from '../../web/src/ui/interface/drive/driver';
+import { squareRoomRgba } from '../support/rooms';
 
 const MM_PER_PX = 20;
 const SIZE_PX = 200; // a 4 m × 4 m room with a pillar
 const START = { x_mm: 1000, y_mm: 2000, heading_deg: 0 };
 
-function room(): Uint8Array {
-  const rgba = new Uint8Array(SIZE_PX * SIZE_PX * 4);
-  for (let r = 0; r < SIZE_PX; r++) {
-    for (let c = 0; c < SIZE_PX; c++) {
-      const wall = r < 5 || c < 5 || r >= SIZE_PX - 5 || c >= SIZE_PX - 5 || (r > 80 && r < 110 && c > 120 && c < 150);
-      if (wall) rgba[(r * SIZE_PX + c) * 4 + 3] = 255;
-    }
-  }
-  return rgba;
-}
+const room = (): Uint8Array => squareRoomRgba(SIZE_PX, 5, (r, c) => r > 80 && r < 110 && c > 120 && c < 150);
 
 let wasmMod: Wasm;
 beforeAll(async () => {

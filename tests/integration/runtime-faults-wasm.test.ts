@@ -10,21 +10,14 @@ import type { FromCore } from '../../web/src/runtime/messages';
 import type { CoreSnapshot } from '../../web/src/core/types';
 import { WebSerialTransport } from '../../web/src/transport/webserial';
 import { FakePort, FakeSerial } from '../unit/webserial-fake';
+import { squareRoomRgba } from '../support/rooms';
 
 const MM_PER_PX = 20;
 const SIZE_PX = 300; // a 6 m × 6 m room, walls far from the robot
 const START = { x_mm: 1000, y_mm: 3000, heading_deg: 0 };
 const STEP_MS = 15;
 
-function room(): Uint8Array {
-  const rgba = new Uint8Array(SIZE_PX * SIZE_PX * 4);
-  for (let r = 0; r < SIZE_PX; r++) {
-    for (let c = 0; c < SIZE_PX; c++) {
-      if (r < 5 || c < 5 || r >= SIZE_PX - 5 || c >= SIZE_PX - 5) rgba[(r * SIZE_PX + c) * 4 + 3] = 255;
-    }
-  }
-  return rgba;
-}
+const room = (): Uint8Array => squareRoomRgba(SIZE_PX);
 
 let wasm: Wasm;
 beforeAll(async () => {
