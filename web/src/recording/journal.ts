@@ -1,16 +1,21 @@
 // The recorder's taps in the core worker: a Core wrapper that writes down every call into the Core
 // (the rx bytes, ticks with their times, commands, the editors' task and settings calls) the moment it
 // is made, and a Transport wrapper for the bytes that go out. Installed at every connect; they write
-// only while `hub.recorder` is set, so recording can start and stop at any time.
+// only while `hub.journal` is set, so recording can start and stop at any time. They only append to
+// the journal's batch (recording/batch.ts); the file is written in the recording worker. A journal
+// that throws ends the recording (`hub.failed`), never the Core's call it taps.
 import type { CoreLike, RobotCore } from '../core/robot';
-import type { WasmCore } from '../core/load';
+import { fromCoreJson, type WasmCore } from '../core/load';
 import type { CoreSnapshot } from '../core/types';
 import type { Transport } from '../transport/transport';
-import type { SessionRecorder } from './writer';
+import { SNAPSHOT_EVERY_MS, MAPS_EVERY_MS } from './format';
+import type { EventJournal } from './batch';
 
 export interface RecordingHub {
-  recorder: SessionRecorder | null;
+  journal: EventJournal | null;
   now(): number;
+  /** The journal threw: the recording ends with this error, the Core goes on. */
+  failed(e: unknown): void;
 }
 
 /** The generated Core's methods the editors call that change the Core (runtime/editor-messages.ts). */
@@ -32,6 +37,8 @@ type Journaled = CoreLike & Pick<RobotCore, 'exportMaps' | 'importMaps'>;
 export class JournalingCore implements Journaled {
   private wallMs: number | null = null;
   private wasmProxy: WasmCore | null = null;
+  private nextSnapshotMs = -Infinity;
+  private nextMapsMs = Infinity;
   /** The last snapshot the loop took (a mid-session recording starts from its pose). */
   lastSnapshot: CoreSnapshot | null = null;
 
@@ -41,7 +48,19 @@ export class JournalingCore implements Journaled {
   ) {}
 
   private record(op: string, args: unknown[]): void {
-    this.hub.recorder?.input(this.hub.now(), op, args);
+    const j = this.hub.journal;
+    if (!j) return;
+    try {
+      j.input(this.hub.now(), op, args);
+    } catch (e) {
+      this.hub.failed(e);
+    }
+  }
+
+  /** A recording starts now: its first snapshot at once, the robot map in 30 s. */
+  journalStarted(nowMs: number): void {
+    this.nextSnapshotMs = -Infinity;
+    this.nextMapsMs = nowMs + MAPS_EVERY_MS;
   }
 
   startupBytes(): Uint8Array {
@@ -49,7 +68,14 @@ export class JournalingCore implements Journaled {
     return this.inner.startupBytes();
   }
   onSerialBytes(bytes: Uint8Array): void {
-    this.hub.recorder?.rx(this.hub.now(), bytes);
+    const j = this.hub.journal;
+    if (j) {
+      try {
+        j.rx(this.hub.now(), bytes);
+      } catch (e) {
+        this.hub.failed(e);
+      }
+    }
     this.inner.onSerialBytes(bytes);
   }
   setWallClock(wallMs: number): void {
@@ -58,7 +84,14 @@ export class JournalingCore implements Journaled {
   }
   tick(nowMs: number): Uint8Array {
     // The wall clock given just before travels with the tick (the loop always pairs them).
-    this.hub.recorder?.tick(nowMs, this.wallMs);
+    const j = this.hub.journal;
+    if (j) {
+      try {
+        j.tick(nowMs, this.wallMs);
+      } catch (e) {
+        this.hub.failed(e);
+      }
+    }
     this.wallMs = null;
     return this.inner.tick(nowMs);
   }
@@ -91,13 +124,25 @@ export class JournalingCore implements Journaled {
     this.inner.stopMotion();
   }
   snapshot(): CoreSnapshot {
-    const s = this.inner.snapshot();
+    const j = this.hub.journal;
+    if (!j) return (this.lastSnapshot = this.inner.snapshot());
+    // RobotCore.snapshot's own two steps, so the text goes to the writer as it is (it parses it there).
+    const json = this.inner.wasm.snapshot_json();
+    const s = fromCoreJson<CoreSnapshot>(json);
     this.lastSnapshot = s;
-    const rec = this.hub.recorder;
-    if (rec) {
-      const now = this.hub.now();
-      rec.snapshot(now, s, () => currentTask(this.inner.wasm));
-      if (rec.mapsDue(now)) rec.explorationMap(now, this.inner.wasm.exploration_section());
+    const now = this.hub.now();
+    const due = now >= this.nextSnapshotMs;
+    // Every snapshot's log entries go in; the snapshot itself at 4 Hz.
+    if (!due && !s.log.length && now < this.nextMapsMs) return s;
+    try {
+      if (due) this.nextSnapshotMs = now + SNAPSHOT_EVERY_MS;
+      if (due || s.log.length) j.snapshot(now, { json, due, tasks: due ? this.inner.wasm.tasks_json() : null });
+      if (now >= this.nextMapsMs) {
+        this.nextMapsMs = now + MAPS_EVERY_MS;
+        j.explorationMap(now, this.inner.wasm.exploration_section());
+      }
+    } catch (e) {
+      this.hub.failed(e);
     }
     return s;
   }
@@ -143,16 +188,6 @@ export class JournalingCore implements Journaled {
   }
 }
 
-/** The running task (or the last in the list) with its phase, for the snapshot channel. */
-function currentTask(wasm: WasmCore): unknown {
-  try {
-    const list = JSON.parse(wasm.tasks_json()) as { state?: string }[];
-    return list.find((t) => t.state === 'Running') ?? list[list.length - 1] ?? null;
-  } catch {
-    return null;
-  }
-}
-
 /** The transport with the bytes written to the robot recorded first. */
 export class TappedTransport implements Transport {
   constructor(
@@ -163,7 +198,14 @@ export class TappedTransport implements Transport {
     return this.inner.open();
   }
   write(bytes: Uint8Array): Promise<void> {
-    this.hub.recorder?.tx(this.hub.now(), bytes);
+    const j = this.hub.journal;
+    if (j) {
+      try {
+        j.tx(this.hub.now(), bytes);
+      } catch (e) {
+        this.hub.failed(e);
+      }
+    }
     return this.inner.write(bytes);
   }
   onBytes(cb: (b: Uint8Array) => void): void {

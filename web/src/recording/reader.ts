@@ -18,6 +18,9 @@ export interface Recording {
   /** The recorded Core's maps at the end (`/maps/blob`), if the file has them. */
   finalMaps: Uint8Array | null;
   channels: { topic: string; encoding: string; schema: string }[];
+  /** False for a file that ends early (a recorder that failed, a page closed mid-recording): it holds
+   * its records up to the last whole one, and replays up to there. */
+  complete: boolean;
 }
 
 export class RecordingError extends Error {
@@ -29,6 +32,17 @@ export class RecordingError extends Error {
 
 /** Every record of an MCAP file, chunks decompressed (zstd or none). */
 export async function mcapRecords(bytes: Uint8Array): Promise<TypedMcapRecord[]> {
+  const { records, unread } = await readRecords(bytes);
+  if (unread) throw new RecordingError(endsEarly(unread));
+  return records;
+}
+
+function endsEarly(unread: number): string {
+  return `the MCAP file ends early (${unread} bytes unread): was the recording stopped properly?`;
+}
+
+/** The whole records of an MCAP file, and the bytes after the last one (0 for a complete file). */
+async function readRecords(bytes: Uint8Array): Promise<{ records: TypedMcapRecord[]; unread: number }> {
   await zstdReady();
   const reader = new McapStreamReader({ decompressHandlers: { zstd: (buf, size) => zstdDecompress(buf, size) } });
   reader.append(bytes);
@@ -46,12 +60,11 @@ export async function mcapRecords(bytes: Uint8Array): Promise<TypedMcapRecord[]>
   } catch (e) {
     throw new RecordingError(`not a readable MCAP file: ${(e as Error).message ?? e}`);
   }
-  if (!reader.done()) throw new RecordingError(`the MCAP file ends early (${reader.bytesRemaining()} bytes unread): was the recording stopped properly?`);
-  return out;
+  return { records: out, unread: reader.done() ? 0 : Math.max(1, reader.bytesRemaining()) };
 }
 
 export async function readRecording(bytes: Uint8Array): Promise<Recording> {
-  const records = await mcapRecords(bytes);
+  const { records, unread } = await readRecords(bytes);
   const topics = new Map<number, string>();
   const schemas = new Map<number, string>();
   const channels: Recording['channels'] = [];
@@ -84,6 +97,8 @@ export async function readRecording(bytes: Uint8Array): Promise<Recording> {
       else if (topic === TOPIC.mapsBlob) finalMaps = r.data;
     }
   }
+  // A file cut short still replays when it got as far as its start (the first chunk).
+  if (!start && unread) throw new RecordingError(endsEarly(unread));
   if (!start) throw new RecordingError(`the file has no ${TOPIC.start} message: it is an MCAP file, but not an emss recording`);
-  return { start, events, durationMs: t0 === null ? 0 : Number(last - t0) / 1e6, finalMaps, channels };
+  return { start, events, durationMs: t0 === null ? 0 : Number(last - t0) / 1e6, finalMaps, channels, complete: unread === 0 };
 }

@@ -1,12 +1,13 @@
 // Writes a session as an MCAP recording as it goes (chunked, zstd-compressed): the Core's whole input
 // (start, rx bytes, ticks, other calls) for an exact replay, and beside it what Foxglove shows (tx bytes,
 // snapshots, poses, the log, settings, both maps as grids). The finished bytes are handed out in
-// pieces (`take`), so nothing holds the whole file; see recording/README in docs/ARCHITECTURE.md.
+// pieces (`take`), so nothing holds the whole file. It runs in the recording worker
+// (recording/writer-host.ts), fed the core worker's journal batches, never on the Core's thread.
 import { McapWriter, type IWritable, type McapTypes } from '@mcap/core';
 
 type Message = McapTypes.Message;
 import type { CoreSnapshot } from '../core/types';
-import { CHANNELS, compressedImage, MAPS_EVERY_MS, PROFILE, SCHEMAS, SNAPSHOT_EVERY_MS, TOPIC, gridMessage, logMessage, parseMapsBlob, poseInFrame, parseMapsSections, tickPayload, type SchemaName, type StartRecord } from './format';
+import { CHANNELS, compressedImage, PROFILE, SCHEMAS, TOPIC, gridMessage, logMessage, parseMapsBlob, poseInFrame, parseMapsSections, tickPayload, type SchemaName, type StartRecord } from './format';
 import { zstdCompress, zstdReady } from './zstd';
 
 /** Uncompressed bytes per chunk: a chunk is compressed and leaves memory when it is full. */
@@ -45,8 +46,6 @@ export class SessionRecorder {
   private queue: Message[] = [];
   private draining: Promise<void> | null = null;
   private seq = 0;
-  private nextSnapshotMs = -Infinity;
-  private nextMapsMs: number;
   private failed: string | null = null;
   private ended = false;
   /** Bytes of the file so far (handed out or not). */
@@ -59,9 +58,11 @@ export class SessionRecorder {
     private readonly sink: PieceSink,
     /** performance.now() → the recording's ns (the page's wall clock at the time origin). */
     private readonly originNs: bigint,
-    startMs: number,
-  ) {
-    this.nextMapsMs = startMs + MAPS_EVERY_MS;
+  ) {}
+
+  /** Why a write failed (the writer is then unusable), or null. */
+  get error(): string | null {
+    return this.failed;
   }
 
   /** `originMs`: the epoch ms of the clock's 0 (performance.timeOrigin), so Foxglove shows the real date. */
@@ -73,7 +74,7 @@ export class SessionRecorder {
       chunkSize: CHUNK_BYTES,
       compressChunk: (data) => ({ compression: 'zstd', compressedData: zstdCompress(data) }),
     });
-    const r = new SessionRecorder(writer, sink, BigInt(Math.round(originMs)) * 1_000_000n, nowMs);
+    const r = new SessionRecorder(writer, sink, BigInt(Math.round(originMs)) * 1_000_000n);
     await writer.start({ profile: PROFILE, library: 'emss-web (@mcap/core)' });
     const schemaIds = new Map<SchemaName, number>();
     for (const [name, text] of Object.entries(SCHEMAS) as [SchemaName, string][]) {
@@ -139,24 +140,18 @@ export class SessionRecorder {
     this.json(TOPIC.input, nowMs, { op, args });
   }
 
-  /** Every snapshot the loop takes: its log entries all go in, the snapshot itself at 4 Hz. */
-  snapshot(nowMs: number, s: CoreSnapshot, task: () => unknown, force = false): void {
+  /** A snapshot the loop took: its log entries all go in; the snapshot itself and the pose when `due`
+   * (the journal marks one every 250 ms), with `task` the running one. */
+  snapshot(nowMs: number, s: CoreSnapshot, due: boolean, task: unknown): void {
     for (const e of s.log) this.json(TOPIC.log, nowMs, logMessage(this.ns(nowMs), e));
-    if (!force && nowMs < this.nextSnapshotMs) return;
-    this.nextSnapshotMs = nowMs + SNAPSHOT_EVERY_MS;
+    if (!due) return;
     const { log: _log, ...rest } = s;
-    this.json(TOPIC.snapshot, nowMs, { ...rest, task: task() });
+    this.json(TOPIC.snapshot, nowMs, { ...rest, task });
     this.json(TOPIC.pose, nowMs, poseInFrame(this.ns(nowMs), s.pose));
-  }
-
-  /** Whether the robot map is due (every 30 s); `explorationMap` writes it. */
-  mapsDue(nowMs: number): boolean {
-    return nowMs >= this.nextMapsMs;
   }
 
   /** The robot map every 30 s (its blob section, `exploration_section`): the heat map only at the end. */
   explorationMap(nowMs: number, section: Uint8Array): void {
-    this.nextMapsMs = nowMs + MAPS_EVERY_MS;
     for (const m of parseMapsSections(section) ?? []) {
       const g = gridMessage(this.ns(nowMs), m);
       if (g) this.json(TOPIC.mapExploration, nowMs, g);

@@ -13,7 +13,7 @@ import { VIEW_FEED_CHANNEL, ViewFeedServer } from './view-feed';
 import { handleEditorMessage, isEditorMessage } from './editor-messages';
 import { JournalingCore, TappedTransport } from '../recording/journal';
 import { readRecording } from '../recording/reader';
-import { WorkerRecording } from './recording-control';
+import { WorkerRecording, workerLink } from './recording-control';
 import { ReplayLoop } from './replay-loop';
 import { noFramesMessage } from '../core/models';
 
@@ -36,7 +36,13 @@ const clock = {
     return () => clearInterval(id);
   },
 };
-const recording = new WorkerRecording((m, transfer) => self.postMessage(m, transfer ?? []), clock.every);
+// Each recording's file is written by a worker of its own (runtime/recording-worker.ts); this thread
+// keeps only the journal.
+const recording = new WorkerRecording(
+  (m, transfer) => self.postMessage(m, transfer ?? []),
+  clock.every,
+  () => workerLink(new Worker(new URL('./recording-worker.ts', import.meta.url), { type: 'module', name: 'emss-recording' })),
+);
 
 // The Present view and the pop-outs pull their frames from here over a BroadcastChannel, so they keep
 // going while the Interface's window is hidden and draws nothing (runtime/view-feed.ts).
@@ -164,6 +170,12 @@ self.onmessage = (ev: MessageEvent<ToCore>) => {
     loop?.command(() => core?.faultInjectionPanic(message));
     return;
   }
+  // A fault in the recording worker (tests/e2e/recording.e2e.ts): the recording must end, the Core not.
+  if ((import.meta.env.DEV || import.meta.env.MODE === 'test') && (m as { type: string }).type === 'test-record-fault') {
+    const f = m as { kind?: unknown; message?: unknown };
+    recording.testFault(f.kind === 'hang' ? 'hang' : 'throw', String(f.message ?? 'test fault'));
+    return;
+  }
   switch (m.type) {
     case 'connect':
       void connect(m);
@@ -190,7 +202,7 @@ self.onmessage = (ev: MessageEvent<ToCore>) => {
       return;
     }
     case 'record-camera':
-      recording.hub.recorder?.cameraImage(recording.hub.now(), m.jpeg);
+      recording.camera(m.jpeg);
       return;
     case 'record':
       void recording.set(m.on, m.map, core && loop && !loop.failed ? { core, config: coreConfig } : null);

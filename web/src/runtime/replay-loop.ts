@@ -73,6 +73,10 @@ export class ReplayLoop {
   async start(): Promise<void> {
     await this.freshCore();
     this.post({ type: 'link', state: 'connected', message: 'Replaying a recording: no robot is connected; commands go nowhere.' });
+    if (!this.recording.complete) {
+      const s = (this.recording.durationMs / 1000).toFixed(1);
+      this.post({ type: 'notice', level: 'warning', message: `This recording ends early (its recorder failed or the page closed while recording): it replays the ${s} s it holds, without the maps of its end.` });
+    }
     this.stopTimer = this.clock.every(STEP_MS, () => this.turn());
     this.playing = true;
     this.lastWallMs = this.clock.now();
