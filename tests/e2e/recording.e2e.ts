@@ -95,6 +95,47 @@ describe('recording and replay in the Interface', () => {
     expect(app.errors).toEqual([]);
   }, 180_000);
 
+  it('a recording worker that fails ends the recording with a clear error; the Core and the robot go on', async () => {
+    app = await openApp('#/interface?autoconnect=0', { initScript: NO_PICKER });
+    const { page } = app;
+    await page.waitForFunction(() => (window as any).__emssEditors?.ready(), undefined, { timeout: 30_000 });
+    await page.click('#connect');
+    await page.waitForFunction(() => (window as any).__emss?.link() === 'connected', undefined, { timeout: 30_000 });
+    const status = (): Promise<string | null> => page.textContent('#record-status');
+
+    // An error that escapes the recording worker (a crash): the core worker must not take it for its own.
+    await page.click('#record');
+    await until(page, () => document.querySelector('#record-status')?.textContent?.startsWith('Recording:'));
+    await page.evaluate(() => (window as any).__emss.sendRaw({ type: 'test-record-fault', kind: 'throw', message: 'uncaught: injected by recording.e2e' }));
+    await until(page, () => document.querySelector('#record-status')?.textContent?.includes('The recording stopped'));
+    expect(await status()).toMatch(/^The recording stopped: the recording worker failed: .*injected by recording\.e2e.*The robot and the Core were not affected/);
+    const t0 = await page.evaluate(() => (window as any).__emss.snapshot()?.time_ms as number);
+    await page.evaluate(() => (window as any).__emss.drive(0, 0.5));
+    await coreTime(page, 1500);
+    expect(await page.evaluate(() => (window as any).__emss.link())).toBe('connected');
+    const snap = await page.evaluate(() => (window as any).__emss.snapshot());
+    expect(snap.time_ms).toBeGreaterThan(t0 + 1000);
+    expect(await page.textContent('#record')).toMatch(/Record/);
+
+    // A failure inside the writer (caught there): the file up to it is ended properly and downloaded.
+    await page.click('#record');
+    await until(page, () => document.querySelector('#record-status')?.textContent?.startsWith('Recording:'));
+    await coreTime(page, 6000);
+    const download = page.waitForEvent('download', { timeout: 30_000 });
+    await page.evaluate(() => (window as any).__emss.sendRaw({ type: 'test-record-fault', kind: 'throw', message: 'injected by recording.e2e' }));
+    const file = join(mkdtempSync(join(tmpdir(), 'emss-rec-')), 'failed.mcap');
+    await (await download).saveAs(file);
+    await until(page, () => document.querySelector('#record-status')?.textContent?.includes('Recording saved'));
+    expect(await status()).toMatch(/the recording worker failed: injected by recording\.e2e\..*saved as a complete file/);
+    const rec = await readRecording(new Uint8Array(readFileSync(file)));
+    expect(rec.complete).toBe(true);
+    expect(rec.start.mid_session).toBe(true);
+    expect(rec.events.filter((e) => e.kind === 'tick').length).toBeGreaterThan(20);
+    expect(await page.evaluate(() => (window as any).__emss.link())).toBe('connected');
+    // The page's own errors: the two recording failures it logged, nothing else.
+    expect(app.errors.filter((e) => !/recording/i.test(e))).toEqual([]);
+  }, 120_000);
+
   it('#/replay?file=demo.mcap plays the bundled demo with no robot, at 1×', async () => {
     app = await openApp('#/replay?file=demo.mcap');
     const { page } = app;

@@ -1,93 +1,131 @@
-// What the page's recorder costs the core worker: the real WASM Core in the worker loop against the
-// real WASM Emulator (a 4 m room, noise on, a discovery task), 10 simulated minutes, run without and
-// with a recording (the same deterministic session). Each run times every call into the Core (bytes
-// in, tick) and the whole of each step (emulator, messages, Core, and with a recording its journal,
-// its writes, compression); the recorder's cost is the difference of the steps' totals, all of it on
-// the worker's one thread, against the Core's own time. Prints that and the file's size per hour. Run:
+// What the page's recorder costs the Core's thread: the real WASM Core in the worker loop against the
+// real WASM Emulator (a 4 m room, noise on, a discovery task; tests/support/recording-session.ts), 10
+// simulated minutes, run without and with a recording (the same deterministic session), alternately,
+// REPEATS times each. The recording's file is written on a worker thread of its own (the recording
+// worker's host, bundled here with rolldown), as the page's recording worker does; the Core's thread
+// keeps the journal. Each run times every call into the Core (bytes in, tick) and the whole of each
+// step on the Core's thread; the recorder's cost there is the difference of the steps' totals
+// (medians of the repeats), against the Core's own time. Stop's one-off cost (the final maps, the last
+// batch) is reported apart. Prints that and the file's size per hour. Run:
 //   npx vitest run --config web/scripts/dev/vitest.bench.config.ts
 import { it } from 'vitest';
+import { readFileSync } from 'node:fs';
+import { fileURLToPath } from 'node:url';
+import { Worker } from 'node:worker_threads';
+import { rolldown } from 'rolldown';
 import { loadWasmInNode } from '../../../tests/support/wasm-node';
-import { coreFrom, emulatorFrom } from '../../src/core/robot';
-import { CoreLoop } from '../../src/runtime/core-loop';
-import { MessagePortTransport } from '../../src/transport/emulator';
-import type { PortMessage } from '../../src/core/types';
+import { RecordedSession } from '../../../tests/support/recording-session';
 import { runEditorCommand } from '../../src/runtime/editor-messages';
-import { JournalingCore, TappedTransport } from '../../src/recording/journal';
-import { WorkerRecording } from '../../src/runtime/recording-control';
+import type { WriterLink } from '../../src/runtime/recording-control';
 
-const SIM_S = 600;
+const SIM_S = Number(process.env.EMSS_BENCH_SIM_S ?? 600);
+const REPEATS = Number(process.env.EMSS_BENCH_REPEATS ?? 3);
+const BUNDLE = fileURLToPath(new URL('../../../node_modules/.cache/emss-bench/recording-writer.mjs', import.meta.url));
 
-async function session(wasm: Awaited<ReturnType<typeof loadWasmInNode>>, record: boolean): Promise<{ coreMs: number; stepMs: number; steps: number; fileBytes: number }> {
-  const size = 200;
-  const rgba = new Uint8Array(size * size * 4);
-  for (let r = 0; r < size; r++) for (let c = 0; c < size; c++) if (r < 5 || c < 5 || r >= size - 5 || c >= size - 5 || (r > 80 && r < 110 && c > 120 && c < 150)) rgba[(r * size + c) * 4 + 3] = 255;
-  const start = { x_mm: 1000, y_mm: 2000, heading_deg: 0 };
-  let t = 0;
-  const timers: { every: number; next: number; fn: () => void; on: boolean }[] = [];
-  const clock = { now: () => t, every: (ms: number, fn: () => void) => { const x = { every: ms, next: t + ms, fn, on: true }; timers.push(x); return () => void (x.on = false); } };
-  let fileBytes = 0;
-  const recording = new WorkerRecording((m) => { if (m.type === 'record-data') fileBytes += m.bytes.length; }, clock.every);
-  recording.hub.now = () => t;
-  const emu = emulatorFrom(wasm, { rgba, width_px: size, height_px: size, mm_per_px: 20, start, seed: 5, noise: true });
-  const ch = new MessageChannel();
-  ch.port1.onmessage = (ev: MessageEvent<PortMessage>) => { if (ev.data.type === 'bytes') emu.write(ev.data.bytes); };
-  const config = { controller: 'emss', tracker: 'arc', fullMode: false, exactEncoders: false, start_pose: start };
-  const inner = coreFrom(wasm, config, start);
+/** The writer thread's code as one ES module (the schemas' `?raw` imports inlined, packages external). */
+async function bundleWriter(): Promise<void> {
+  const build = await rolldown({
+    input: fileURLToPath(new URL('./recording-writer-thread.ts', import.meta.url)),
+    platform: 'node',
+    external: [/^@mcap\//, /^@bokuweb\//, /^node:/],
+    plugins: [{
+      name: 'raw',
+      load(id: string) {
+        return id.endsWith('?raw') ? `export default ${JSON.stringify(readFileSync(id.slice(0, -4), 'utf8'))};` : null;
+      },
+      resolveId(source: string, importer: string | undefined) {
+        return source.endsWith('?raw') && importer ? fileURLToPath(new URL(source, `file://${importer}`)) : null;
+      },
+    }],
+  });
+  await build.write({ file: BUNDLE, format: 'es' });
+}
+
+function threadWriter(): WriterLink {
+  const w = new Worker(BUNDLE);
+  const link: WriterLink = { post: (m, transfer) => w.postMessage(m, (transfer ?? []) as ArrayBuffer[]), onMessage: null, onError: null, terminate: () => void w.terminate() };
+  w.on('message', (m) => link.onMessage?.(m));
+  w.on('error', (e) => link.onError?.(e.message));
+  return link;
+}
+
+async function session(wasm: Awaited<ReturnType<typeof loadWasmInNode>>, record: boolean): Promise<{ coreMs: number; stepMs: number; stopMs: number; steps: number; fileBytes: number }> {
   let coreMs = 0;
-  let stepMs = 0;
-  for (const k of ['onSerialBytes', 'tick'] as const) {
-    const f = inner[k].bind(inner) as (...a: unknown[]) => unknown;
-    (inner as unknown as Record<string, unknown>)[k] = (...a: unknown[]) => { const t0 = performance.now(); try { return f(...a); } finally { coreMs += performance.now() - t0; } };
-  }
-  const core = new JournalingCore(inner, recording.hub);
-  const loop = new CoreLoop(core, new TappedTransport(new MessagePortTransport(ch.port2), recording.hub), clock, () => undefined);
+  const S = new RecordedSession(wasm, {
+    seed: 5,
+    noise: true,
+    exactEncoders: false,
+    writer: threadWriter,
+    instrument: (inner) => {
+      for (const k of ['onSerialBytes', 'tick'] as const) {
+        const f = inner[k].bind(inner) as (...a: unknown[]) => unknown;
+        (inner as unknown as Record<string, unknown>)[k] = (...a: unknown[]) => {
+          const t0 = performance.now();
+          try {
+            return f(...a);
+          } finally {
+            coreMs += performance.now() - t0;
+          }
+        };
+      }
+    },
+  });
   if (record) {
-    await recording.set(true, null, null);
-    await recording.connected(core, config, undefined);
+    await S.recording.set(true, null, null);
+    await S.recording.connected(S.core, S.config, undefined);
   }
-  await loop.start();
-  runEditorCommand(core.wasm, { cmd: 'add-task', name: 'discovery', params: { max_s: SIM_S }, start: true });
+  await S.loop.start();
+  runEditorCommand(S.core.wasm, { cmd: 'add-task', name: 'discovery', params: { max_s: SIM_S }, start: true });
+  let stepMs = 0;
   let steps = 0;
-  let heatVersion = 0;
-  let explorationVersion = 0;
   for (let d = 0; d < SIM_S * 1000; d += 15) {
     const s0 = performance.now();
-    t += 15;
-    const out = emu.advance(15);
-    if (out.length) ch.port1.postMessage({ type: 'bytes', bytes: out } satisfies PortMessage);
-    await new Promise((r) => setImmediate(r));
-    await new Promise((r) => setImmediate(r));
-    for (const x of timers) while (x.on && x.next <= t) { x.next += x.every; x.fn(); }
-    if (d % 150 === 0) {
-      // The page's frame: the tiles changed since the versions it holds, as Session asks.
-      const f = loop.frame(heatVersion, explorationVersion);
-      heatVersion = f.heat?.version ?? heatVersion;
-      explorationVersion = f.exploration?.version ?? explorationVersion;
-    }
+    await S.step(d);
     stepMs += performance.now() - s0;
     steps++;
   }
   const e0 = performance.now();
-  await recording.ending(core);
-  stepMs += performance.now() - e0;
-  await loop.stop();
-  return { coreMs, stepMs, steps, fileBytes };
+  await S.recording.ending(S.core);
+  const stopMs = performance.now() - e0;
+  // The writer's end of the file is its own thread's: waited for, not counted.
+  await S.recording.settled();
+  await S.loop.stop();
+  if (record && !S.done) throw new Error('the recording did not complete');
+  if (S.states().some((m) => m.error)) throw new Error(`the recording failed: ${S.states().find((m) => m.error)!.error}`);
+  return { coreMs, stepMs, stopMs, steps, fileBytes: S.file().length };
 }
 
-it(`recording ${SIM_S} s of a session in the worker loop`, async () => {
+const median = (xs: number[]): number => [...xs].sort((a, b) => a - b)[Math.floor(xs.length / 2)]!;
+
+it(`recording ${SIM_S} s of a session in the worker loop, the writer on its own thread`, async () => {
+  await bundleWriter();
   const wasm = await loadWasmInNode();
-  const off = await session(wasm, false);
-  const on = await session(wasm, true);
-  const recMs = on.stepMs - off.stepMs;
+  const off: Awaited<ReturnType<typeof session>>[] = [];
+  const on: Awaited<ReturnType<typeof session>>[] = [];
+  for (let r = 0; r < REPEATS; r++) {
+    off.push(await session(wasm, false));
+    on.push(await session(wasm, true));
+  }
+  const steps = on[0]!.steps;
+  const perStep = (xs: number[]) => (1000 * median(xs)) / steps; // µs
+  const coreUs = perStep(on.map((x) => x.coreMs));
+  const withoutUs = perStep(off.map((x) => x.stepMs));
+  const withUs = perStep(on.map((x) => x.stepMs));
+  const recUs = withUs - withoutUs;
   console.log(JSON.stringify({
     sim_s: SIM_S,
-    steps: on.steps,
-    core_ms_per_step: on.coreMs / on.steps,
-    step_ms_without: off.stepMs / off.steps,
-    step_ms_with: on.stepMs / on.steps,
-    record_ms_per_step: recMs / on.steps,
-    overhead_percent: (100 * recMs) / on.coreMs,
-    file_bytes: on.fileBytes,
-    mb_per_hour: (on.fileBytes / 1e6) * (3600 / SIM_S),
+    repeats: REPEATS,
+    steps,
+    core_us_per_step: coreUs,
+    core_us_per_step_without: perStep(off.map((x) => x.coreMs)),
+    step_us_without: withoutUs,
+    step_us_with: withUs,
+    step_us_without_runs: off.map((x) => (1000 * x.stepMs) / steps),
+    step_us_with_runs: on.map((x) => (1000 * x.stepMs) / steps),
+    record_us_per_step: recUs,
+    overhead_percent: (100 * recUs) / coreUs,
+    stop_ms: median(on.map((x) => x.stopMs)),
+    file_bytes: on[0]!.fileBytes,
+    mb_per_hour: (on[0]!.fileBytes / 1e6) * (3600 / SIM_S),
   }));
 });

@@ -215,6 +215,7 @@ export class WorkerRecording {
       case 'done':
         s.total = m.total;
         this.end(s);
+        s.link.terminate(); // one worker per recording: its work is done
         this.post({ type: 'record-data', bytes: m.bytes, done: true }, [m.bytes.buffer as ArrayBuffer]);
         this.state('off');
         return;
@@ -274,8 +275,9 @@ export class WorkerRecording {
         : last?.complete
           ? `The ${kb(s.total)} recorded up to the failure were saved as a complete file.`
           : `The ${kb(s.total)} written before the failure were saved; the file has no index and lacks the last seconds before the failure (this app still replays it).`;
-    this.post({ type: 'record-data', bytes, done: true }, [bytes.buffer as ArrayBuffer]);
+    // The error first, so the page saves the file with it in view.
     this.state('off', `The recording stopped: ${what}. The robot and the Core were not affected; the session goes on unrecorded. ${kept}`);
+    this.post({ type: 'record-data', bytes, done: true }, [bytes.buffer as ArrayBuffer]);
   }
 
   private end(s: Session): void {

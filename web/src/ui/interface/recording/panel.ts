@@ -45,6 +45,8 @@ export class RecordingPanel<P> {
   private readonly controls: HTMLElement;
   private state: RecordState = 'off';
   private sink: RecordingSink | null = null;
+  /** Why the recording in progress stopped, when it failed (kept beside "saved"). */
+  private failure: string | null = null;
   private playing = false;
   private dragging = false;
   private link: LinkState = 'idle';
@@ -123,6 +125,8 @@ export class RecordingPanel<P> {
       on: `Recording: ${mb(m.bytes)} so far (${where}).`,
     };
     // 'off' keeps the last word (where the recording went), unless something failed.
+    if (m.state !== 'off') this.failure = null;
+    if (m.error) this.failure = m.error;
     if (m.error) this.recordStatus.textContent = m.error;
     else if (m.state !== 'off') this.recordStatus.textContent = text[m.state];
     if (m.error) this.host.log('error', m.error);
@@ -134,9 +138,11 @@ export class RecordingPanel<P> {
     if (m.bytes.length) sink.write(m.bytes);
     if (!m.done) return;
     this.sink = null;
+    if (!sink.bytes && sink.kind === 'download') return; // a recording that failed before its first byte
     void sink.close().then(
       () => {
-        const text = `Recording saved: ${mb(sink.bytes)} (MCAP, opens in Foxglove and replays here).`;
+        const saved = `Recording saved: ${mb(sink.bytes)} (MCAP, opens in Foxglove and replays here).`;
+        const text = this.failure ? `${this.failure} ${saved}` : saved;
         this.recordStatus.textContent = text;
         this.host.log('info', text);
       },
