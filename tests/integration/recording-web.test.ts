@@ -10,6 +10,7 @@ import type { Wasm } from '../../web/src/core/load';
 import { coreFrom, startPoseOf } from '../../web/src/core/robot';
 import { runEditorCommand } from '../../web/src/runtime/editor-messages';
 import { readRecording } from '../../web/src/recording/reader';
+import { parseMapsBlob } from '../../web/src/recording/format';
 import { ReplayLoop } from '../../web/src/runtime/replay-loop';
 import { RESEND_MS } from '../../web/src/ui/interface/drive/driver';
 import { RecordedSession, START } from '../support/recording-session';
@@ -117,6 +118,37 @@ describe('recording a live session in the core worker', () => {
     const replayedKnown = replay.replayCore!.snapshot().exploration_known_cells;
     expect(replayedKnown).toBeGreaterThan(0);
     expect(S.states().at(-1)!.state).toBe('off');
+    replay.stop();
+  }, 120_000);
+
+  it('a mid-session recording is not an exact replay: the heat trail differs (the limit in docs/ARCHITECTURE.md)', async () => {
+    // A fresh Core given the pose, settings and maps of Record's moment lacks the rest of the live
+    // Core's state; the heat painter's last trail spot is one, so the replayed trail's spots fall
+    // elsewhere. The pose and the robot map came out exact in this run, which the file does not promise.
+    const S = new RecordedSession(wasmMod, { seed: 7, noise: true, exactEncoders: false });
+    const { recording, core, loop } = S;
+    await loop.start();
+    runEditorCommand(core.wasm, { cmd: 'add-task', name: 'discovery', params: { max_s: 90 }, start: true });
+    loop.command(() => undefined);
+    await S.run(20_007); // Record while the robot drives, mid-way between two trail spots
+    await recording.set(true, null, { core, config: S.config });
+    await S.run(20_000);
+    await recording.set(false, null, { core, config: S.config });
+    const live = parseMapsBlob(core.exportMaps())!;
+    const livePose = core.inner.snapshot().pose;
+    await loop.stop();
+    await recording.settled();
+    const { replay } = await replayed(S.file());
+    const again = parseMapsBlob(replay.replayCore!.exportMaps())!;
+    const differing = (tag: string): number => {
+      const a = live.find((m) => m.tag === tag)!;
+      const b = again.find((m) => m.tag === tag)!;
+      expect(b.tiles.map((t) => [t.col, t.row])).toEqual(a.tiles.map((t) => [t.col, t.row]));
+      return a.tiles.reduce((n, t, i) => n + t.cells.reduce((k, c, j) => k + (c !== b.tiles[i]!.cells[j] ? 1 : 0), 0), 0);
+    };
+    expect(differing('HEAT')).toBeGreaterThan(100);
+    expect(differing('EXPL')).toBe(0);
+    expect(replay.replayCore!.snapshot().pose).toEqual(livePose);
     replay.stop();
   }, 120_000);
 
