@@ -102,6 +102,7 @@ describe('the built app', () => {
     expect(sw).toMatch(/"assets\/emss_core_bg-[^"]+\.wasm"/);
     expect(sw).toMatch(/"assets\/core-worker-[^"]+\.js"/);
     expect(sw).toMatch(/"assets\/emulator-worker-[^"]+\.js"/);
+    expect(sw).toMatch(/"assets\/recording-worker-[^"]+\.js"/);
     // registerType 'prompt': a new version waits; skipWaiting only on the page's message (the Reload button).
     expect(sw.match(/skipWaiting/g)).toHaveLength(1);
     expect(sw).toMatch(/"SKIP_WAITING"===\w+\.data\.type&&self\.skipWaiting\(\)/);

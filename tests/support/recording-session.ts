@@ -12,6 +12,7 @@ import { JournalingCore, TappedTransport } from '../../web/src/recording/journal
 import { WorkerRecording, type WriterLink } from '../../web/src/runtime/recording-control';
 import { inThreadWriter } from './in-thread-writer';
 import { squareRoomRgba } from './rooms';
+import { ManualClock } from '../unit/loop-fixtures';
 
 export const MM_PER_PX = 20;
 export const SIZE_PX = 200; // a 4 m × 4 m room with a pillar
@@ -30,8 +31,7 @@ export interface SessionOptions {
 }
 
 export class RecordedSession {
-  t = 0;
-  readonly timers: { every: number; next: number; fn: () => void; on: boolean }[] = [];
+  readonly clock = new ManualClock();
   readonly pieces: Uint8Array[] = [];
   readonly posted: FromCore[] = [];
   done = false;
@@ -45,14 +45,7 @@ export class RecordedSession {
   private explorationVersion = 0;
 
   constructor(wasm: Wasm, private readonly o: SessionOptions) {
-    const clock = {
-      now: () => this.t,
-      every: (ms: number, fn: () => void) => {
-        const timer = { every: ms, next: this.t + ms, fn, on: true };
-        this.timers.push(timer);
-        return () => void (timer.on = false);
-      },
-    };
+    const clock = this.clock;
     const startWriter = o.writer ?? inThreadWriter;
     this.recording = new WorkerRecording(
       (m) => {
@@ -69,7 +62,7 @@ export class RecordedSession {
         return w;
       },
     );
-    this.recording.hub.now = () => this.t;
+    this.recording.hub.now = clock.now;
     this.emu = emulatorFrom(wasm, { rgba: squareRoomRgba(SIZE_PX, 5, (r, c) => r > 80 && r < 110 && c > 120 && c < 150), width_px: SIZE_PX, height_px: SIZE_PX, mm_per_px: MM_PER_PX, start: START, seed: o.seed, noise: o.noise });
     const ch = new MessageChannel();
     ch.port1.onmessage = (ev: MessageEvent<PortMessage>) => {
@@ -85,15 +78,20 @@ export class RecordedSession {
 
   private readonly port: MessagePort;
 
+  get t(): number {
+    return this.clock.t;
+  }
+
   /** One 15 ms step: the emulator's bytes in, the loop's turn, due timers, the page's frame. */
   async step(d: number): Promise<void> {
-    this.t += 15;
+    this.clock.t += 15;
     this.o.beforeStep?.(this.t);
     const out = this.emu.advance(15);
     if (out.length) this.port.postMessage({ type: 'bytes', bytes: out } satisfies PortMessage);
     await new Promise((r) => setImmediate(r));
     await new Promise((r) => setImmediate(r));
-    for (const timer of this.timers) {
+    // The loop's timers fire after its turn, in the order they were set (CoreLoop's Node tests' way).
+    for (const timer of this.clock.timers) {
       while (timer.on && timer.next <= this.t) {
         timer.next += timer.every;
         timer.fn();

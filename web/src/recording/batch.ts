@@ -253,13 +253,9 @@ export function* readBatch(m: BatchMessage): Generator<JournalEvent> {
         yield { kind: 'settings', nowMs, json: m.objects[at] as string };
         break;
       case KIND.explorationMap:
-        yield { kind: 'explorationMap', nowMs, bytes: m.objects[at] as Uint8Array };
-        break;
       case KIND.finalMaps:
-        yield { kind: 'finalMaps', nowMs, bytes: m.objects[at] as Uint8Array };
-        break;
       case KIND.camera:
-        yield { kind: 'camera', nowMs, bytes: m.objects[at] as Uint8Array };
+        yield { kind: kind === KIND.camera ? 'camera' : kind === KIND.finalMaps ? 'finalMaps' : 'explorationMap', nowMs, bytes: m.objects[at] as Uint8Array };
         break;
       default:
         throw new Error(`journal event ${i} of batch ${m.seq} has kind ${kind}; the kinds are 1 to ${KIND.bigBytes}`);

@@ -32,6 +32,18 @@ export const JOURNALED_WASM_METHODS = new Set([
   'dock_now',
 ]);
 
+/** Serial bytes into the journal (rx: from the robot, tx: to it); a journal that throws ends the recording. */
+function journalSerial(hub: RecordingHub, tx: boolean, bytes: Uint8Array): void {
+  const j = hub.journal;
+  if (!j) return;
+  try {
+    if (tx) j.tx(hub.now(), bytes);
+    else j.rx(hub.now(), bytes);
+  } catch (e) {
+    hub.failed(e);
+  }
+}
+
 type Journaled = CoreLike & Pick<RobotCore, 'exportMaps' | 'importMaps'>;
 
 export class JournalingCore implements Journaled {
@@ -68,14 +80,7 @@ export class JournalingCore implements Journaled {
     return this.inner.startupBytes();
   }
   onSerialBytes(bytes: Uint8Array): void {
-    const j = this.hub.journal;
-    if (j) {
-      try {
-        j.rx(this.hub.now(), bytes);
-      } catch (e) {
-        this.hub.failed(e);
-      }
-    }
+    journalSerial(this.hub, false, bytes);
     this.inner.onSerialBytes(bytes);
   }
   setWallClock(wallMs: number): void {
@@ -198,14 +203,7 @@ export class TappedTransport implements Transport {
     return this.inner.open();
   }
   write(bytes: Uint8Array): Promise<void> {
-    const j = this.hub.journal;
-    if (j) {
-      try {
-        j.tx(this.hub.now(), bytes);
-      } catch (e) {
-        this.hub.failed(e);
-      }
-    }
+    journalSerial(this.hub, true, bytes);
     return this.inner.write(bytes);
   }
   onBytes(cb: (b: Uint8Array) => void): void {
