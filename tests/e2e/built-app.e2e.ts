@@ -13,6 +13,7 @@ import { CONTENT_SECURITY_POLICY } from '../../vite.config';
 import { openApp, type AppPage } from './support/browser';
 import { freePort } from './support/server';
 import { until } from './support/wait';
+import { readRecording } from '../../web/src/recording/reader';
 
 const ROOT = fileURLToPath(new URL('../..', import.meta.url));
 let outDir = '';
@@ -66,10 +67,14 @@ describe('the built app', () => {
         const w = window as unknown as { __violations: string[] };
         w.__violations = [];
         document.addEventListener('securitypolicyviolation', (e) => w.__violations.push(`${e.violatedDirective} ${e.blockedURI}`));
+        delete (window as unknown as { showSaveFilePicker?: unknown }).showSaveFilePicker; // the recording downloads
       },
     });
     try {
       await until(app.page, () => document.querySelector('#link-status')?.getAttribute('data-state') === 'connected');
+      // A recording: the core worker's journal and the recording worker it starts, under the policy.
+      await app.page.click('#record');
+      await until(app.page, () => document.querySelector('#record-status')?.textContent?.startsWith('Recording:'));
       const x = async () => app.page.evaluate(() => Number(/Tracked x (-?\d+)/.exec(document.querySelector('#readout')?.textContent ?? '')?.[1]));
       await until(app.page, () => /Tracked x/.test(document.querySelector('#readout')?.textContent ?? ''));
       const before = await x();
@@ -78,6 +83,13 @@ describe('the built app', () => {
       await until(app.page, (b) => Number(/Tracked x (-?\d+)/.exec(document.querySelector('#readout')?.textContent ?? '')?.[1]) !== b, before);
       await app.page.keyboard.up('ArrowUp');
       expect(await x()).not.toBe(before);
+      const download = app.page.waitForEvent('download', { timeout: 30_000 });
+      await app.page.click('#record'); // Stop recording
+      const file = join(mkdtempSync(join(tmpdir(), 'emss-rec-')), 'built.mcap');
+      await (await download).saveAs(file);
+      const rec = await readRecording(new Uint8Array(readFileSync(file)));
+      expect(rec.complete).toBe(true);
+      expect(rec.events.some((e) => e.kind === 'rx')).toBe(true);
       const hooks = await app.page.evaluate(() => ({ core: '__emss' in window, editors: '__emssEditors' in window }));
       expect(hooks).toEqual({ core: false, editors: false });
       expect(await app.page.evaluate(() => (window as unknown as { __violations: string[] }).__violations)).toEqual([]);

@@ -24,6 +24,8 @@ export interface SessionOptions {
   exactEncoders: boolean;
   /** Starts the recording worker; the in-thread host by default. */
   writer?: () => WriterLink;
+  /** The recorder's writer timeout, ms of the session's clock (the bench runs ~15× real time). */
+  writerTimeoutMs?: number;
   /** Wraps the Core's calls (the bench times them). */
   instrument?: (core: ReturnType<typeof coreFrom>) => void;
   /** Called between steps, before the timers (the joystick's resend). */
@@ -61,6 +63,7 @@ export class RecordedSession {
         this.writers.push(w);
         return w;
       },
+      o.writerTimeoutMs,
     );
     this.recording.hub.now = clock.now;
     this.emu = emulatorFrom(wasm, { rgba: squareRoomRgba(SIZE_PX, 5, (r, c) => r > 80 && r < 110 && c > 120 && c < 150), width_px: SIZE_PX, height_px: SIZE_PX, mm_per_px: MM_PER_PX, start: START, seed: o.seed, noise: o.noise });

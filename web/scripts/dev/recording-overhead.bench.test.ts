@@ -4,19 +4,26 @@
 // REPEATS times each. The recording's file is written on a worker thread of its own (the recording
 // worker's host, bundled here with rolldown), as the page's recording worker does; the Core's thread
 // keeps the journal. Each run times every call into the Core (bytes in, tick) and the whole of each
-// step on the Core's thread; the recorder's cost there is the difference of the steps' totals
-// (medians of the repeats), against the Core's own time. Stop's one-off cost (the final maps, the last
+// step on the Core's thread, in wall time and in the thread's own CPU time (Linux schedstat, so the
+// writer's thread and the other processes on the machine do not count); the recorder's cost there is
+// the difference of the steps' totals (medians of the repeats), against the Core's own time. Stop's one-off cost (the final maps, the last
 // batch) is reported apart. Prints that and the file's size per hour. Run:
 //   npx vitest run --config web/scripts/dev/vitest.bench.config.ts
 import { it } from 'vitest';
 import { readFileSync } from 'node:fs';
+import { isMainThread } from 'node:worker_threads';
 import { fileURLToPath } from 'node:url';
 import { Worker } from 'node:worker_threads';
 import { rolldown } from 'rolldown';
 import { loadWasmInNode } from '../../../tests/support/wasm-node';
 import { RecordedSession } from '../../../tests/support/recording-session';
 import { runEditorCommand } from '../../src/runtime/editor-messages';
-import type { WriterLink } from '../../src/runtime/recording-control';
+import { WorkerRecording, type WriterLink } from '../../src/runtime/recording-control';
+import { EventJournal } from '../../src/recording/batch';
+import { JournalingCore, TappedTransport } from '../../src/recording/journal';
+import { readRecording } from '../../src/recording/reader';
+import { REPLAYED_OPS } from '../../src/runtime/replay-loop';
+import { coreFrom, startPoseOf } from '../../src/core/robot';
 
 const SIM_S = Number(process.env.EMSS_BENCH_SIM_S ?? 600);
 const REPEATS = Number(process.env.EMSS_BENCH_REPEATS ?? 3);
@@ -41,6 +48,12 @@ async function bundleWriter(): Promise<void> {
   await build.write({ file: BUNDLE, format: 'es' });
 }
 
+/** CPU time of this thread so far, ns (vitest's forks pool: the test runs on its process's main thread). */
+function threadCpuNs(): number {
+  if (!isMainThread) throw new Error('the bench must run on its process main thread (vitest pool: forks)');
+  return Number(readFileSync(`/proc/self/task/${process.pid}/schedstat`, 'utf8').split(' ')[0]);
+}
+
 function threadWriter(): WriterLink {
   const w = new Worker(BUNDLE);
   const link: WriterLink = { post: (m, transfer) => w.postMessage(m, (transfer ?? []) as ArrayBuffer[]), onMessage: null, onError: null, terminate: () => void w.terminate() };
@@ -49,13 +62,46 @@ function threadWriter(): WriterLink {
   return link;
 }
 
-async function session(wasm: Awaited<ReturnType<typeof loadWasmInNode>>, record: boolean): Promise<{ coreMs: number; stepMs: number; stopMs: number; steps: number; fileBytes: number }> {
+/** Wall time spent inside the recorder's own code on this thread, ms: the journal's appends and
+ * hand-overs, the recorder's timer and its handling of the writer's messages, and the Core calls only
+ * a recording makes (`tasks_json`, `exploration_section`). Nested calls count once. */
+let recorderMs = 0;
+let depth = 0;
+const byName = new Map<string, number>();
+const callsByName = new Map<string, number>();
+function timeMethods(target: object, names: string[]): () => void {
+  const t = target as Record<string, unknown>;
+  const saved = names.map((n) => [n, t[n]] as const);
+  for (const [n, f] of saved) {
+    const fn = f as (...a: unknown[]) => unknown;
+    t[n] = function (this: unknown, ...a: unknown[]) {
+      const outer = depth++ === 0;
+      const t0 = performance.now();
+      try {
+        return fn.apply(this, a);
+      } finally {
+        depth--;
+        const dt = performance.now() - t0;
+        if (outer) recorderMs += dt;
+        byName.set(n, (byName.get(n) ?? 0) + dt);
+        callsByName.set(n, (callsByName.get(n) ?? 0) + 1);
+      }
+    };
+  }
+  return () => {
+    for (const [n, f] of saved) t[n] = f;
+  };
+}
+
+async function session(wasm: Awaited<ReturnType<typeof loadWasmInNode>>, record: boolean): Promise<{ coreMs: number; stepMs: number; cpuMs: number; recorderMs: number; stopMs: number; steps: number; fileBytes: number; file: Uint8Array }> {
   let coreMs = 0;
   const S = new RecordedSession(wasm, {
     seed: 5,
     noise: true,
     exactEncoders: false,
     writer: threadWriter,
+    // The session runs ~15× faster than real time: the writer's timeout is in its clock.
+    writerTimeoutMs: SIM_S * 1000,
     instrument: (inner) => {
       for (const k of ['onSerialBytes', 'tick'] as const) {
         const f = inner[k].bind(inner) as (...a: unknown[]) => unknown;
@@ -70,7 +116,11 @@ async function session(wasm: Awaited<ReturnType<typeof loadWasmInNode>>, record:
       }
     },
   });
+  const undo: (() => void)[] = [];
   if (record) {
+    undo.push(timeMethods(EventJournal.prototype, ['rx', 'tx', 'tick', 'input', 'snapshot', 'settings', 'explorationMap', 'camera', 'flush']));
+    undo.push(timeMethods(WorkerRecording.prototype, ['onTimer', 'fromWriter', 'handOver', 'state']));
+    undo.push(timeMethods(S.core.inner.wasm, ['tasks_json', 'exploration_section']));
     await S.recording.set(true, null, null);
     await S.recording.connected(S.core, S.config, undefined);
   }
@@ -78,12 +128,17 @@ async function session(wasm: Awaited<ReturnType<typeof loadWasmInNode>>, record:
   runEditorCommand(S.core.wasm, { cmd: 'add-task', name: 'discovery', params: { max_s: SIM_S }, start: true });
   let stepMs = 0;
   let steps = 0;
+  recorderMs = 0;
+  const cpu0 = threadCpuNs();
   for (let d = 0; d < SIM_S * 1000; d += 15) {
     const s0 = performance.now();
     await S.step(d);
     stepMs += performance.now() - s0;
     steps++;
   }
+  const cpuMs = (threadCpuNs() - cpu0) / 1e6;
+  const stepsRecorderMs = recorderMs;
+  for (const u of undo) u();
   const e0 = performance.now();
   await S.recording.ending(S.core);
   const stopMs = performance.now() - e0;
@@ -92,7 +147,56 @@ async function session(wasm: Awaited<ReturnType<typeof loadWasmInNode>>, record:
   await S.loop.stop();
   if (record && !S.done) throw new Error('the recording did not complete');
   if (S.states().some((m) => m.error)) throw new Error(`the recording failed: ${S.states().find((m) => m.error)!.error}`);
-  return { coreMs, stepMs, stopMs, steps, fileBytes: S.file().length };
+  return { coreMs, stepMs, cpuMs, recorderMs: stepsRecorderMs, stopMs, steps, fileBytes: S.file().length, file: S.file() };
+}
+
+/**
+ * The same session's Core input replayed in a tight loop (no emulator, no awaits): a Core behind the
+ * journal's taps with no recording (A) and with one, the writer on its thread (B); the loop's
+ * snapshots every 250 ms and the recorder's 1 s timer as in the worker. Short runs, so the least of
+ * several repeats is the cost without the other sessions' preemptions; B − A is the recorder's.
+ */
+async function replayAB(wasm: Awaited<ReturnType<typeof loadWasmInNode>>, file: Uint8Array, record: boolean): Promise<{ ms: number; cpuMs: number; ticks: number }> {
+  const rec = await readRecording(file);
+  const config = rec.start.config;
+  const timers: (() => void)[] = [];
+  const recording = new WorkerRecording(() => undefined, (_ms, fn) => (timers.push(fn), () => undefined), threadWriter, 1e12);
+  let now = 0;
+  recording.hub.now = () => now;
+  const core = new JournalingCore(coreFrom(wasm, config, startPoseOf(config)), recording.hub);
+  const out = new TappedTransport({ open: async () => undefined, write: async () => undefined, onBytes: () => undefined, onDisconnect: () => undefined, close: async () => undefined }, recording.hub);
+  if (record) {
+    await recording.set(true, null, null);
+    await recording.connected(core, config, undefined);
+  }
+  const wasmCalls = core.wasm as unknown as Record<string, (...a: unknown[]) => unknown>;
+  let ticks = 0;
+  const t0 = performance.now();
+  const c0 = threadCpuNs();
+  for (const e of rec.events) {
+    if (e.kind === 'rx') core.onSerialBytes(e.bytes);
+    else if (e.kind === 'tick') {
+      now = e.nowMs;
+      if (e.wallMs !== null) core.setWallClock(e.wallMs);
+      const bytes = core.tick(e.nowMs);
+      if (bytes.length) void out.write(bytes);
+      ticks++;
+      if (ticks % 17 === 0) core.snapshot(); // the loop's log drain, 250 ms
+      if (ticks % 67 === 0) for (const f of timers) f(); // the recorder's 1 s timer
+    } else if (e.kind === 'input' && REPLAYED_OPS.has(e.input.op) && e.input.op in wasmCalls) {
+      try {
+        wasmCalls[e.input.op]!.apply(core.wasm, e.input.args);
+      } catch {
+        // refused live too
+      }
+    }
+  }
+  const cpuMs = (threadCpuNs() - c0) / 1e6;
+  const ms = performance.now() - t0;
+  await recording.ending(core);
+  await recording.settled();
+  core.free();
+  return { ms, cpuMs, ticks };
 }
 
 const median = (xs: number[]): number => [...xs].sort((a, b) => a - b)[Math.floor(xs.length / 2)]!;
@@ -106,6 +210,20 @@ it(`recording ${SIM_S} s of a session in the worker loop, the writer on its own 
     off.push(await session(wasm, false));
     on.push(await session(wasm, true));
   }
+  // The Core's and the recorder's thread CPU time, from the recorded session replayed tight (A/B, least of 5).
+  const file = on[0]!.file;
+  const a: number[] = [];
+  const b: number[] = [];
+  let ticks = 0;
+  for (let r = 0; r < 5; r++) {
+    const x = await replayAB(wasm, file, false);
+    const y = await replayAB(wasm, file, true);
+    a.push(x.cpuMs);
+    b.push(y.cpuMs);
+    ticks = x.ticks;
+  }
+  const aUs = (1000 * Math.min(...a)) / ticks;
+  const bUs = (1000 * Math.min(...b)) / ticks;
   const steps = on[0]!.steps;
   const perStep = (xs: number[]) => (1000 * median(xs)) / steps; // µs
   const coreUs = perStep(on.map((x) => x.coreMs));
@@ -113,6 +231,13 @@ it(`recording ${SIM_S} s of a session in the worker loop, the writer on its own 
   const withUs = perStep(on.map((x) => x.stepMs));
   const recUs = withUs - withoutUs;
   console.log(JSON.stringify({
+    replay_ticks: ticks,
+    replay_core_us_per_tick: aUs,
+    replay_with_recorder_us_per_tick: bUs,
+    replay_recorder_us_per_tick: bUs - aUs,
+    replay_overhead_percent: (100 * (bUs - aUs)) / aUs,
+    replay_a_cpu_ms: a.map(Math.round),
+    replay_b_cpu_ms: b.map(Math.round),
     sim_s: SIM_S,
     repeats: REPEATS,
     steps,
@@ -124,6 +249,17 @@ it(`recording ${SIM_S} s of a session in the worker loop, the writer on its own 
     step_us_with_runs: on.map((x) => (1000 * x.stepMs) / steps),
     record_us_per_step: recUs,
     overhead_percent: (100 * recUs) / coreUs,
+    recorder_direct_us_per_step: perStep(on.map((x) => x.recorderMs)),
+    overhead_direct_percent: (100 * perStep(on.map((x) => x.recorderMs))) / coreUs,
+    recorder_ms_by_part: Object.fromEntries([...byName].map(([k, v]) => [k, Math.round(v)])),
+    recorder_calls_by_part: Object.fromEntries(callsByName),
+    overhead_direct_runs: on.map((x) => (100 * x.recorderMs) / x.coreMs),
+    cpu_us_per_step_without: perStep(off.map((x) => x.cpuMs)),
+    cpu_us_per_step_with: perStep(on.map((x) => x.cpuMs)),
+    cpu_us_without_runs: off.map((x) => (1000 * x.cpuMs) / steps),
+    cpu_us_with_runs: on.map((x) => (1000 * x.cpuMs) / steps),
+    record_cpu_us_per_step: perStep(on.map((x) => x.cpuMs)) - perStep(off.map((x) => x.cpuMs)),
+    overhead_cpu_percent: (100 * (perStep(on.map((x) => x.cpuMs)) - perStep(off.map((x) => x.cpuMs)))) / coreUs,
     stop_ms: median(on.map((x) => x.stopMs)),
     file_bytes: on[0]!.fileBytes,
     mb_per_hour: (on[0]!.fileBytes / 1e6) * (3600 / SIM_S),

@@ -34,7 +34,8 @@ export const KIND = {
 } as const;
 
 /** A snapshot as the Core gave it: its JSON text (the writer parses it), and whether it is due on the
- * snapshot channel (else only its log entries go in); `tasks`: `tasks_json()` when due. */
+ * snapshot channel (else only its log entries go in); `tasks`: `tasks_json()` when taken with it
+ * (null: the last one taken still holds). */
 export interface SnapshotEvent {
   json: string;
   due: boolean;

@@ -80,6 +80,9 @@ export function compressedImage(ns: bigint, jpeg: Uint8Array): unknown {
 export const GRID_MIN_CELL_MM = 50;
 
 export const SNAPSHOT_EVERY_MS = 250;
+/** The snapshot's task (state, progress, figures) is refreshed this often, and at every change of the
+ * task list or of the running state (recording/journal.ts). */
+export const TASKS_EVERY_MS = 10_000;
 export const MAPS_EVERY_MS = 30_000;
 
 /** What `/core/start` holds: the Core's constructor JSON and, mid-session, the maps it had. */

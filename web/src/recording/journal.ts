@@ -8,7 +8,7 @@ import type { CoreLike, RobotCore } from '../core/robot';
 import { fromCoreJson, type WasmCore } from '../core/load';
 import type { CoreSnapshot } from '../core/types';
 import type { Transport } from '../transport/transport';
-import { SNAPSHOT_EVERY_MS, MAPS_EVERY_MS } from './format';
+import { SNAPSHOT_EVERY_MS, MAPS_EVERY_MS, TASKS_EVERY_MS } from './format';
 import type { EventJournal } from './batch';
 
 export interface RecordingHub {
@@ -51,6 +51,10 @@ export class JournalingCore implements Journaled {
   private wasmProxy: WasmCore | null = null;
   private nextSnapshotMs = -Infinity;
   private nextMapsMs = Infinity;
+  private nextTasksMs = -Infinity;
+  /** What decides a fresh task list: a task or settings call since the last, `task_running` flipping. */
+  private tasksStale = true;
+  private taskRunning: boolean | null = null;
   /** The last snapshot the loop took (a mid-session recording starts from its pose). */
   lastSnapshot: CoreSnapshot | null = null;
 
@@ -73,6 +77,19 @@ export class JournalingCore implements Journaled {
   journalStarted(nowMs: number): void {
     this.nextSnapshotMs = -Infinity;
     this.nextMapsMs = nowMs + MAPS_EVERY_MS;
+    this.nextTasksMs = -Infinity;
+  }
+
+  /** Whether a due snapshot takes a fresh task list: `tasks_json` costs the Core's thread more than a
+   * tick (~0.17 ms for a running Discovery), so it is taken when something changed, else every 10 s;
+   * the writer repeats the last one in the snapshots between. */
+  private tasksDue(nowMs: number, s: CoreSnapshot): boolean {
+    const changed = this.tasksStale || s.task_running !== this.taskRunning;
+    if (!changed && nowMs < this.nextTasksMs) return false;
+    this.tasksStale = false;
+    this.taskRunning = s.task_running;
+    this.nextTasksMs = nowMs + TASKS_EVERY_MS;
+    return true;
   }
 
   startupBytes(): Uint8Array {
@@ -141,7 +158,7 @@ export class JournalingCore implements Journaled {
     if (!due && !s.log.length && now < this.nextMapsMs) return s;
     try {
       if (due) this.nextSnapshotMs = now + SNAPSHOT_EVERY_MS;
-      if (due || s.log.length) j.snapshot(now, { json, due, tasks: due ? this.inner.wasm.tasks_json() : null });
+      if (due || s.log.length) j.snapshot(now, { json, due, tasks: due && this.tasksDue(now, s) ? this.inner.wasm.tasks_json() : null });
       if (now >= this.nextMapsMs) {
         this.nextMapsMs = now + MAPS_EVERY_MS;
         j.explorationMap(now, this.inner.wasm.exploration_section());
@@ -183,6 +200,7 @@ export class JournalingCore implements Journaled {
         if (typeof key === 'string' && JOURNALED_WASM_METHODS.has(key)) {
           return (...args: unknown[]) => {
             this.record(key, args);
+            this.tasksStale = true;
             return fn.apply(target, args);
           };
         }

@@ -47,6 +47,8 @@ export class RecordingWriterHost {
   private total = 0;
   private faultNext: string | null = null;
   private hung = false;
+  /** The task of the last task list the journal sent, repeated in the snapshots until the next. */
+  private task: unknown = null;
 
   constructor(
     private readonly post: Post,
@@ -112,7 +114,8 @@ export class RecordingWriterHost {
           break;
         case 'snapshot': {
           const s = JSON.parse(e.snapshot.json) as CoreSnapshot;
-          rec.snapshot(e.nowMs, s, e.snapshot.due, e.snapshot.tasks === null ? null : currentTask(e.snapshot.tasks));
+          if (e.snapshot.tasks !== null) this.task = currentTask(e.snapshot.tasks);
+          rec.snapshot(e.nowMs, s, e.snapshot.due, this.task);
           break;
         }
         case 'settings':

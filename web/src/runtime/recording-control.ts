@@ -33,6 +33,8 @@ interface Session {
   /** seq → when handed over, for the batches the writer has not read yet. */
   unread: Map<number, number>;
   total: number;
+  /** The size the page was last told (the status is posted only when it grew: a message costs the thread). */
+  shownTotal: number;
   ending: boolean;
   /** When Stop handed the last batch over (the writer must end the file within the timeout). */
   endingAtMs: number;
@@ -72,6 +74,9 @@ export class WorkerRecording {
     private readonly every: (ms: number, fn: () => void) => () => void,
     /** Starts a recording worker (one per recording). */
     private readonly startWriter: () => WriterLink,
+    /** How long a batch may wait unread (and Stop for the file's end) before the writer is given up,
+     * ms of `every`'s clock (a bench that runs faster than real time gives it more). */
+    private readonly writerTimeoutMs = WRITER_TIMEOUT_MS,
   ) {}
 
   get recording(): boolean {
@@ -157,6 +162,7 @@ export class WorkerRecording {
       journal: new EventJournal((m, transfer) => this.handOver(s, m, transfer)),
       unread: new Map(),
       total: 0,
+      shownTotal: 0,
       ending: false,
       endingAtMs: 0,
       over: false,
@@ -188,17 +194,20 @@ export class WorkerRecording {
     const j = s.journal;
     if (!s.ending && j.pending && now - j.oldestMs >= HAND_OVER_AFTER_MS) j.flush();
     for (const sentMs of s.unread.values()) {
-      if (now - sentMs >= WRITER_TIMEOUT_MS) {
+      if (now - sentMs >= this.writerTimeoutMs) {
         this.failed(s, `the recording worker stopped answering: ${s.unread.size} batch(es) of the journal unread for ${Math.round((now - sentMs) / 1000)} s (it may have run out of memory)`);
         return;
       }
       break; // the oldest is first
     }
-    if (s.ending && now - s.endingAtMs >= WRITER_TIMEOUT_MS) {
-      this.failed(s, `the recording worker did not end the file within ${WRITER_TIMEOUT_MS / 1000} s of Stop`);
+    if (s.ending && now - s.endingAtMs >= this.writerTimeoutMs) {
+      this.failed(s, `the recording worker did not end the file within ${this.writerTimeoutMs / 1000} s of Stop`);
       return;
     }
-    if (!s.ending) this.state('on', undefined, s.total);
+    if (!s.ending && s.total !== s.shownTotal) {
+      s.shownTotal = s.total;
+      this.state('on', undefined, s.total);
+    }
   }
 
   private fromWriter(s: Session, m: FromWriter): void {
