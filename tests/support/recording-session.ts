@@ -12,7 +12,7 @@ import { JournalingCore, TappedTransport } from '../../web/src/recording/journal
 import { WorkerRecording, type WriterLink } from '../../web/src/runtime/recording-control';
 import { inThreadWriter } from './in-thread-writer';
 import { squareRoomRgba } from './rooms';
-import { ManualClock } from '../unit/loop-fixtures';
+import { ManualClock } from './manual-clock';
 
 export const MM_PER_PX = 20;
 export const SIZE_PX = 200; // a 4 m × 4 m room with a pillar

@@ -6,14 +6,15 @@
 // keeps the journal. Each run times every call into the Core (bytes in, tick) and the whole of each
 // step on the Core's thread, in wall time and in the thread's own CPU time (Linux schedstat, so the
 // writer's thread and the other processes on the machine do not count); the recorder's cost there is
-// the difference of the steps' totals (medians of the repeats), against the Core's own time. Stop's one-off cost (the final maps, the last
-// batch) is reported apart. Prints that and the file's size per hour. Run:
+// the difference of the steps' totals (medians of the repeats), against the Core's own time; and the
+// recorder's own code timed apart by part. Then the first session's input replayed tight without and
+// with a recording (`replayAB`, the figure docs/BENCHMARKS.md quotes). Stop's one-off cost (the final
+// maps, the last batch) is reported apart. Prints it all and the file's size per hour. Run:
 //   npx vitest run --config web/scripts/dev/vitest.bench.config.ts
 import { it } from 'vitest';
 import { readFileSync } from 'node:fs';
-import { isMainThread } from 'node:worker_threads';
 import { fileURLToPath } from 'node:url';
-import { Worker } from 'node:worker_threads';
+import { isMainThread, Worker } from 'node:worker_threads';
 import { rolldown } from 'rolldown';
 import { loadWasmInNode } from '../../../tests/support/wasm-node';
 import { RecordedSession } from '../../../tests/support/recording-session';
