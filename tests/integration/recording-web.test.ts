@@ -9,8 +9,8 @@ import { loadWasmInNode } from '../support/wasm-node';
 import type { Wasm } from '../../web/src/core/load';
 import { coreFrom, startPoseOf } from '../../web/src/core/robot';
 import { runEditorCommand } from '../../web/src/runtime/editor-messages';
-import { readRecording } from '../../web/src/recording/reader';
-import { parseMapsBlob } from '../../web/src/recording/format';
+import { mcapRecords, readRecording } from '../../web/src/recording/reader';
+import { TOPIC, parseMapsBlob } from '../../web/src/recording/format';
 import { ReplayLoop } from '../../web/src/runtime/replay-loop';
 import { RESEND_MS } from '../../web/src/ui/interface/drive/driver';
 import { RecordedSession, START } from '../support/recording-session';
@@ -86,6 +86,14 @@ describe('recording a live session in the core worker', () => {
     expect(rec.events.some((e) => e.kind === 'input' && e.input.op === 'add_task')).toBe(true);
     expect(rec.events.some((e) => e.kind === 'tx')).toBe(true);
     expect(Buffer.from(rec.finalMaps!).equals(Buffer.from(liveMaps))).toBe(true);
+    // The snapshot channel at 4 Hz, each with the running task (the task list is taken every 10 s or
+    // on a change, and repeated by the writer in between).
+    const records = await mcapRecords(file);
+    const snapshotChannel = records.find((r) => r.type === 'Channel' && r.topic === TOPIC.snapshot)!;
+    const snapshots = records.filter((r) => r.type === 'Message' && snapshotChannel.type === 'Channel' && r.channelId === snapshotChannel.id);
+    const tasks = snapshots.map((r) => (r.type === 'Message' ? (JSON.parse(new TextDecoder().decode(r.data)) as { task: { name?: string } | null }).task : null));
+    expect(snapshots.length).toBeGreaterThan(3 * 45); // 4 Hz at most: due at the loop's snapshots after 250 ms
+    expect(tasks.filter((t) => t?.name === 'discovery').length).toBeGreaterThan(3 * 40);
     const replayedCore = replay.replayCore!;
     expect(Buffer.from(replayedCore.exportMaps()).equals(Buffer.from(liveMaps))).toBe(true);
     expect(replayedCore.snapshot().pose).toEqual(livePose);
