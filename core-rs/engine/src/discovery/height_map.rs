@@ -15,8 +15,6 @@
 //! The implementation is a multi-source BFS (exact for unit steps, each cell visited once) instead of the
 //! report's relax-and-requeue loop; the tests check the two agree on random grids.
 
-use std::collections::VecDeque;
-
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
@@ -207,7 +205,10 @@ pub struct FloodJob {
     phase: u8,
     reached: Vec<bool>,
     heights: Vec<i32>,
-    queue: VecDeque<(usize, usize)>,
+    /// The breadth-first queue as cell indices (row-major); `head` is the front. A plain vector read
+    /// forward is the same first-in-first-out order as a deque, without its wrap-around.
+    queue: Vec<u32>,
+    head: usize,
 }
 
 impl FloodJob {
@@ -219,7 +220,9 @@ impl FloodJob {
         let n = grid.cols * grid.rows;
         let mut reached = vec![false; n];
         reached[sr * grid.cols + sc] = true;
-        Ok(Self { start: (sc, sr), cap: max_height as i32, mode, phase: 1, reached, heights: Vec::new(), queue: VecDeque::from([(sc, sr)]) })
+        let mut queue = Vec::with_capacity(n);
+        queue.push((sr * grid.cols + sc) as u32);
+        Ok(Self { start: (sc, sr), cap: max_height as i32, mode, phase: 1, reached, heights: Vec::new(), queue, head: 0 })
     }
 
     /// The height map once done; None when `work` ran out first (call again with the same grid).
@@ -229,55 +232,61 @@ impl FloodJob {
         let mode = self.mode;
         let propagates = |s: Status| s != Status::Obstacle || mode == FloodMode::Report;
         let (sc, sr) = self.start;
+        let start_i = idx(sc, sr);
         if self.phase == 1 {
             // Phase 1: which cells the flood reaches at all.
-            while let Some(&(c, r)) = self.queue.front() {
+            while self.head < self.queue.len() {
                 if !work.take() {
                     return None;
                 }
-                self.queue.pop_front();
-                if (c, r) != (sc, sr) && !propagates(grid.cells[idx(c, r)]) {
+                let i = self.queue[self.head] as usize;
+                self.head += 1;
+                if i != start_i && !propagates(grid.cells[i]) {
                     continue;
                 }
-                for (nc, nr) in neighbours8(c, r, cols, rows) {
-                    if !self.reached[idx(nc, nr)] && step_allowed(grid, (c, r), (nc, nr), mode) {
-                        self.reached[idx(nc, nr)] = true;
-                        self.queue.push_back((nc, nr));
+                let reached = &mut self.reached;
+                let queue = &mut self.queue;
+                for_each_step(grid, i, mode, |n| {
+                    if !reached[n] {
+                        reached[n] = true;
+                        queue.push(n as u32);
                     }
-                }
+                });
             }
             // Phase 2: heights = steps from the nearest source (robot, or a reached known cell that
             // propagates) through unknown cells. Reached known cells are pinned to 0 whether or not they
             // propagate.
+            self.queue.clear();
+            self.head = 0;
             self.heights = vec![UNREACHED; cols * rows];
             for i in 0..cols * rows {
                 if self.reached[i] && grid.cells[i] != Status::Unknown {
                     self.heights[i] = 0;
                     if propagates(grid.cells[i]) {
-                        self.queue.push_back((i % cols, i / cols));
+                        self.queue.push(i as u32);
                     }
                 }
             }
-            if self.heights[idx(sc, sr)] == UNREACHED || !propagates(grid.cells[idx(sc, sr)]) {
-                self.heights[idx(sc, sr)] = 0;
-                self.queue.push_back((sc, sr));
+            if self.heights[start_i] == UNREACHED || !propagates(grid.cells[start_i]) {
+                self.heights[start_i] = 0;
+                self.queue.push(start_i as u32);
             }
             self.phase = 2;
         }
-        while let Some(&(c, r)) = self.queue.front() {
+        while self.head < self.queue.len() {
             if !work.take() {
                 return None;
             }
-            self.queue.pop_front();
-            let h = (self.heights[idx(c, r)] + 1).min(self.cap);
-            for (nc, nr) in neighbours8(c, r, cols, rows) {
-                let n = idx(nc, nr);
-                if self.reached[n] && self.heights[n] == UNREACHED && grid.cells[n] == Status::Unknown && step_allowed(grid, (c, r), (nc, nr), mode)
-                {
-                    self.heights[n] = h;
-                    self.queue.push_back((nc, nr));
+            let i = self.queue[self.head] as usize;
+            self.head += 1;
+            let h = (self.heights[i] + 1).min(self.cap);
+            let (reached, heights, queue) = (&self.reached, &mut self.heights, &mut self.queue);
+            for_each_step(grid, i, mode, |n| {
+                if reached[n] && heights[n] == UNREACHED && grid.cells[n] == Status::Unknown {
+                    heights[n] = h;
+                    queue.push(n as u32);
                 }
-            }
+            });
         }
         let heights = std::mem::take(&mut self.heights);
         let mut peak = None;
@@ -292,7 +301,37 @@ impl FloodJob {
     }
 }
 
+/// The flood's steps from cell index `i`: the 8 neighbours in `neighbours8`'s order, each where
+/// `step_allowed` lets it, as cell indices. The flood's inner loop, on indices instead of pairs.
+#[inline]
+fn for_each_step(grid: &StatusGrid, i: usize, mode: FloodMode, mut f: impl FnMut(usize)) {
+    let (cols, rows) = (grid.cols as isize, grid.rows as isize);
+    let (c, r) = ((i % grid.cols) as isize, (i / grid.cols) as isize);
+    for dr in -1isize..=1 {
+        let nr = r + dr;
+        if nr < 0 || nr >= rows {
+            continue;
+        }
+        for dc in -1isize..=1 {
+            let nc = c + dc;
+            if (dc == 0 && dr == 0) || nc < 0 || nc >= cols {
+                continue;
+            }
+            if dc != 0 && dr != 0 && mode == FloodMode::ObstaclesBlock {
+                // step_allowed: a diagonal between two obstacles touching at a corner is closed.
+                let a = grid.cells[(r * cols + nc) as usize];
+                let b = grid.cells[(nr * cols + c) as usize];
+                if a == Status::Obstacle && b == Status::Obstacle {
+                    continue;
+                }
+            }
+            f((nr * cols + nc) as usize);
+        }
+    }
+}
+
 /// In blocking mode a diagonal step between two obstacles that touch at a corner is closed.
+#[cfg(test)]
 fn step_allowed(grid: &StatusGrid, from: (usize, usize), to: (usize, usize), mode: FloodMode) -> bool {
     if mode == FloodMode::Report || from.0 == to.0 || from.1 == to.1 {
         return true;
@@ -302,6 +341,7 @@ fn step_allowed(grid: &StatusGrid, from: (usize, usize), to: (usize, usize), mod
     !(a == Status::Obstacle && b == Status::Obstacle)
 }
 
+#[cfg(test)]
 pub(crate) fn neighbours8(c: usize, r: usize, cols: usize, rows: usize) -> impl Iterator<Item = (usize, usize)> {
     (-1i64..=1)
         .flat_map(|dr| (-1i64..=1).map(move |dc| (dc, dr)))
@@ -316,6 +356,7 @@ pub(crate) fn neighbours8(c: usize, r: usize, cols: usize, rows: usize) -> impl 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use std::collections::VecDeque;
     use proptest::prelude::*;
 
     fn rows_of(h: &HeightMap) -> Vec<Vec<i32>> {

@@ -5,7 +5,7 @@
 //! Moves are 8-connected, straight steps cost 1 cell and diagonal ones √2; a diagonal step may not cut the
 //! corner of a blocked cell, since the robot's body would sweep across it.
 
-use std::cmp::Ordering;
+use std::cmp::Reverse;
 use std::collections::BinaryHeap;
 
 use crate::maps::exploration::{Cell, ExplorationMap};
@@ -151,9 +151,9 @@ impl PassGrid {
     }
 
     /// Allowed moves from (c, r): (neighbour, cost in cells).
+    #[cfg(test)]
     fn moves(&self, c: i32, r: i32) -> impl Iterator<Item = ((i32, i32), f64)> + '_ {
-        const D: [(i32, i32); 8] = [(1, 0), (-1, 0), (0, 1), (0, -1), (1, 1), (1, -1), (-1, 1), (-1, -1)];
-        D.iter().filter_map(move |&(dc, dr)| {
+        MOVES.iter().filter_map(move |&(dc, dr)| {
             let (nc, nr) = (c + dc, r + dr);
             if !self.passable(nc, nr) {
                 return None;
@@ -168,28 +168,68 @@ impl PassGrid {
             }
         })
     }
-}
 
-#[derive(Debug, Copy, Clone, PartialEq)]
-struct Entry {
-    f: f64,
-    g: f64,
-    cell: (i32, i32),
-}
-impl Eq for Entry {}
-impl Ord for Entry {
-    fn cmp(&self, o: &Self) -> Ordering {
-        // Min-heap on f; ties prefer larger g (deeper), then the cell for determinism.
-        o.f.total_cmp(&self.f).then(self.g.total_cmp(&o.g)).then(o.cell.cmp(&self.cell))
+    /// The same moves as `moves`, in the same order, from the grid-local cell (`lc`, `lr`): calls
+    /// `f(local index, local col, local row, cost)` for each. The searches' inner loop: plain index
+    /// arithmetic on the local grid instead of map coordinates checked cell by cell.
+    #[inline]
+    fn for_each_move(&self, lc: usize, lr: usize, mut f: impl FnMut(usize, usize, usize, f64)) {
+        let (cols, rows) = (self.cols as isize, self.rows as isize);
+        let open = |c: isize, r: isize| c >= 0 && r >= 0 && c < cols && r < rows && self.passable[(r * cols + c) as usize];
+        let (c, r) = (lc as isize, lr as isize);
+        for &(dc, dr) in &MOVES {
+            let (nc, nr) = (c + dc as isize, r + dr as isize);
+            if !open(nc, nr) {
+                continue;
+            }
+            let cost = if dc != 0 && dr != 0 {
+                if !open(nc, r) || !open(c, nr) {
+                    continue;
+                }
+                std::f64::consts::SQRT_2
+            } else {
+                1.0
+            };
+            f((nr * cols + nc) as usize, nc as usize, nr as usize, cost);
+        }
     }
 }
-impl PartialOrd for Entry {
-    fn partial_cmp(&self, o: &Self) -> Option<Ordering> {
-        Some(self.cmp(o))
+
+/// The 8 moves, in the order every search tries them.
+const MOVES: [(i32, i32); 8] = [(1, 0), (-1, 0), (0, 1), (0, -1), (1, 1), (1, -1), (-1, 1), (-1, -1)];
+
+/// A search's queue entry as one integer key whose order is the searches' pop order: smallest f
+/// first, then the larger g (deeper), then the smaller cell (column, then row). f and g are sums of
+/// non-negative step costs (and the octile distance), so their IEEE bits order like their values; the
+/// cell is grid-local (same order as map coordinates, one origin). No two entries are equal (a cell
+/// is pushed again only with a smaller g), so the pops are the same whatever the heap does inside.
+#[derive(Debug, Copy, Clone, PartialEq, Eq, PartialOrd, Ord)]
+struct Key {
+    f_bits: u64,
+    /// `u64::MAX - g.to_bits()`: a larger g sorts first.
+    g_rank: u64,
+    /// Local column in the high half, local row in the low half.
+    cell: u64,
+}
+
+impl Key {
+    fn new(f: f64, g: f64, lc: usize, lr: usize) -> Self {
+        Key { f_bits: f.to_bits(), g_rank: u64::MAX - g.to_bits(), cell: ((lc as u64) << 32) | lr as u64 }
+    }
+    fn g(self) -> f64 {
+        f64::from_bits(u64::MAX - self.g_rank)
+    }
+    fn local(self) -> (usize, usize) {
+        ((self.cell >> 32) as usize, (self.cell & 0xffff_ffff) as usize)
     }
 }
 
 fn octile(a: (i32, i32), b: (i32, i32)) -> f64 {
+    octile_local((a.0 as isize, a.1 as isize), (b.0 as isize, b.1 as isize))
+}
+
+/// `octile` on any one frame's coordinates (only the differences count).
+fn octile_local(a: (isize, isize), b: (isize, isize)) -> f64 {
     let dx = (a.0 - b.0).abs() as f64;
     let dy = (a.1 - b.1).abs() as f64;
     dx.max(dy) + (std::f64::consts::SQRT_2 - 1.0) * dx.min(dy)
@@ -268,7 +308,7 @@ pub struct AstarJob {
     gi: usize,
     best: Vec<f64>,
     parent: Vec<usize>,
-    heap: BinaryHeap<Entry>,
+    heap: BinaryHeap<Reverse<Key>>,
     /// Set when the answer is known before any search (bad start or goal).
     trivial: Option<Option<GridPath>>,
 }
@@ -289,7 +329,7 @@ impl AstarJob {
         job.best = vec![f64::INFINITY; n];
         job.parent = vec![usize::MAX; n];
         job.best[si] = 0.0;
-        job.heap.push(Entry { f: octile(start, goal), g: 0.0, cell: start });
+        job.heap.push(Reverse(Key::new(octile(start, goal), 0.0, si % g.cols, si / g.cols)));
         job
     }
 
@@ -298,6 +338,7 @@ impl AstarJob {
         if let Some(t) = self.trivial.take() {
             return Some(t);
         }
+        let goal_local = ((self.goal.0 - g.origin.0) as isize, (self.goal.1 - g.origin.1) as isize);
         loop {
             if self.heap.is_empty() {
                 return Some(None);
@@ -305,13 +346,15 @@ impl AstarJob {
             if !work.take() {
                 return None;
             }
-            let Some(Entry { g: gc, cell, .. }) = self.heap.pop() else { return Some(None) };
-            let Some(ci) = g.index(cell.0, cell.1) else { continue };
+            let Some(Reverse(key)) = self.heap.pop() else { return Some(None) };
+            let gc = key.g();
+            let (lc, lr) = key.local();
+            let ci = lr * g.cols + lc;
             if gc > self.best[ci] {
                 continue;
             }
             if ci == self.gi {
-                let mut cells = vec![cell];
+                let mut cells = vec![(g.origin.0 + lc as i32, g.origin.1 + lr as i32)];
                 let mut i = ci;
                 while self.parent[i] != usize::MAX {
                     i = self.parent[i];
@@ -321,15 +364,16 @@ impl AstarJob {
                 self.heap.clear();
                 return Some(Some(GridPath { cells, length_cells: gc }));
             }
-            for (nb, cost) in g.moves(cell.0, cell.1) {
-                let Some(ni) = g.index(nb.0, nb.1) else { continue };
+            let (best, parent, heap) = (&mut self.best, &mut self.parent, &mut self.heap);
+            g.for_each_move(lc, lr, |ni, nlc, nlr, cost| {
                 let ng = gc + cost;
-                if ng < self.best[ni] - 1e-12 {
-                    self.best[ni] = ng;
-                    self.parent[ni] = ci;
-                    self.heap.push(Entry { f: ng + octile(nb, self.goal), g: ng, cell: nb });
+                if ng < best[ni] - 1e-12 {
+                    best[ni] = ng;
+                    parent[ni] = ci;
+                    let h = octile_local((nlc as isize, nlr as isize), goal_local);
+                    heap.push(Reverse(Key::new(ng + h, ng, nlc, nlr)));
                 }
-            }
+            });
         }
     }
 
@@ -375,16 +419,23 @@ impl DistanceField {
 #[derive(Debug, Clone)]
 pub struct DistanceJob {
     dist: Vec<f64>,
-    heap: BinaryHeap<Entry>,
+    heap: RadixHeap,
+}
+
+/// A Dijkstra entry as one integer: the distance's bits (non-negative, so they order like the value)
+/// above the grid-local cell (column, then row). Its order is `Key`'s with f = g, the order the
+/// field's pops always had.
+fn dist_key(d: f64, lc: usize, lr: usize) -> u128 {
+    (u128::from(d.to_bits()) << 64) | (u128::from(lc as u64) << 32) | u128::from(lr as u64)
 }
 
 impl DistanceJob {
     pub fn new(g: &PassGrid, start: (i32, i32)) -> Self {
         let mut dist = vec![f64::INFINITY; g.cols * g.rows];
-        let mut heap = BinaryHeap::new();
+        let mut heap = RadixHeap::default();
         if let Some(si) = g.index(start.0, start.1) {
             dist[si] = 0.0;
-            heap.push(Entry { f: 0.0, g: 0.0, cell: start });
+            heap.push(dist_key(0.0, si % g.cols, si / g.cols));
         }
         Self { dist, heap }
     }
@@ -395,18 +446,19 @@ impl DistanceJob {
             if !work.take() {
                 return false;
             }
-            let Some(Entry { g: gc, cell, .. }) = self.heap.pop() else { break };
-            let Some(ci) = g.index(cell.0, cell.1) else { continue };
-            if gc > self.dist[ci] {
+            let Some(key) = self.heap.pop() else { break };
+            let gc = f64::from_bits((key >> 64) as u64);
+            let (lc, lr) = (((key >> 32) as u64 & 0xffff_ffff) as usize, (key as u64 & 0xffff_ffff) as usize);
+            if gc > self.dist[lr * g.cols + lc] {
                 continue;
             }
-            for (nb, cost) in g.moves(cell.0, cell.1) {
-                let Some(ni) = g.index(nb.0, nb.1) else { continue };
-                if gc + cost < self.dist[ni] - 1e-12 {
-                    self.dist[ni] = gc + cost;
-                    self.heap.push(Entry { f: gc + cost, g: gc + cost, cell: nb });
+            let (dist, heap) = (&mut self.dist, &mut self.heap);
+            g.for_each_move(lc, lr, |ni, nlc, nlr, cost| {
+                if gc + cost < dist[ni] - 1e-12 {
+                    dist[ni] = gc + cost;
+                    heap.push(dist_key(gc + cost, nlc, nlr));
                 }
-            }
+            });
         }
         true
     }
@@ -414,6 +466,59 @@ impl DistanceJob {
     /// The field (complete only after `step` returned true).
     pub fn into_field(self, g: &PassGrid) -> DistanceField {
         DistanceField { grid_origin: g.origin, cols: g.cols, rows: g.rows, dist: self.dist }
+    }
+}
+
+/// A monotone priority queue (a radix heap) of distinct `u128` keys: `pop` gives the smallest, and
+/// every key pushed must be at least the last one popped — true of Dijkstra's keys, since a step
+/// costs more than nothing. Keys sit in buckets by the highest bit in which they differ from the last
+/// pop; a pop empties the lowest bucket by re-sorting it against its own minimum, so a key moves down
+/// a few buckets over its life instead of through a heap's log n levels on every pop.
+#[derive(Debug, Clone, Default)]
+struct RadixHeap {
+    last: u128,
+    len: usize,
+    buckets: Vec<Vec<u128>>,
+}
+
+impl RadixHeap {
+    fn bucket(last: u128, key: u128) -> usize {
+        (128 - (key ^ last).leading_zeros()) as usize
+    }
+
+    fn is_empty(&self) -> bool {
+        self.len == 0
+    }
+
+    fn push(&mut self, key: u128) {
+        debug_assert!(key >= self.last, "radix heap: key below the last pop");
+        if self.buckets.is_empty() {
+            self.buckets = vec![Vec::new(); 129];
+        }
+        self.buckets[Self::bucket(self.last, key)].push(key);
+        self.len += 1;
+    }
+
+    fn pop(&mut self) -> Option<u128> {
+        if self.len == 0 {
+            return None;
+        }
+        if self.buckets[0].is_empty() {
+            let i = self.buckets.iter().position(|b| !b.is_empty())?;
+            let moved = std::mem::take(&mut self.buckets[i]);
+            self.last = moved.iter().copied().min()?;
+            for &k in &moved {
+                self.buckets[Self::bucket(self.last, k)].push(k);
+            }
+            // Keep the emptied bucket's allocation for the next time round.
+            let mut moved = moved;
+            moved.clear();
+            if self.buckets[i].is_empty() {
+                self.buckets[i] = moved;
+            }
+        }
+        self.len -= 1;
+        self.buckets[0].pop()
     }
 }
 
@@ -540,6 +645,38 @@ mod tests {
     }
 
     proptest! {
+        /// The radix heap pops what a binary heap pops, for any Dijkstra-like use: keys pushed in
+        /// batches, each at least the last key popped.
+        #[test]
+        fn radix_heap_pops_in_the_binary_heaps_order(steps in prop::collection::vec((0u8..4, prop::collection::vec(any::<u64>(), 0..6)), 1..60)) {
+            let mut radix = RadixHeap::default();
+            let mut reference: BinaryHeap<Reverse<u128>> = BinaryHeap::new();
+            let mut seen = std::collections::HashSet::new();
+            let mut last = 0u128;
+            for (pops, adds) in steps {
+                for a in adds {
+                    // Distinct keys at or above the last pop, spread over high and low bits.
+                    let key = last + (u128::from(a >> 16) << (a % 64)) + 1;
+                    if seen.insert(key) {
+                        radix.push(key);
+                        reference.push(Reverse(key));
+                    }
+                }
+                for _ in 0..pops {
+                    let want = reference.pop().map(|Reverse(k)| k);
+                    prop_assert_eq!(radix.pop(), want);
+                    if let Some(k) = want {
+                        last = k;
+                    }
+                }
+                prop_assert_eq!(radix.is_empty(), reference.is_empty());
+            }
+            while let Some(Reverse(k)) = reference.pop() {
+                prop_assert_eq!(radix.pop(), Some(k));
+            }
+            prop_assert_eq!(radix.pop(), None);
+        }
+
         /// A* length equals the Dijkstra distance, and the path is a legal chain of moves.
         #[test]
         fn astar_agrees_with_dijkstra(bits in prop::collection::vec(any::<bool>(), 64), gx in 0i32..8, gy in 0i32..8) {

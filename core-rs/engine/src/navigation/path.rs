@@ -91,7 +91,7 @@ impl NavigationPath {
             } else {
                 lo = u;
             }
-            let speed = self.curve.at(u).d1.norm();
+            let speed = self.curve.d1_at(u).norm();
             let next = if speed > 1e-12 { u - f / speed } else { f64::NAN };
             u = if next > lo && next < hi { next } else { 0.5 * (lo + hi) };
         }
@@ -106,8 +106,19 @@ impl NavigationPath {
     /// Heading of the curve, degrees, at arc length `s_mm`. Where the curve momentarily stops
     /// (C′ = 0, a cusp), the direction of the neighbouring chord is used instead of atan2(0, 0).
     pub fn heading_at_arc_deg(&self, s_mm: f64) -> f64 {
+        self.param_and_heading_at_arc(s_mm).1
+    }
+
+    /// `(param_at_arc(s_mm), heading_at_arc_deg(s_mm))` from one inversion: the wheel planner needs
+    /// both at every node.
+    pub fn param_and_heading_at_arc(&self, s_mm: f64) -> (f64, f64) {
         let u = self.param_at_arc(s_mm);
-        let d1 = self.curve.at(u).d1;
+        (u, self.heading_at_param_deg(u))
+    }
+
+    /// The curve's heading at parameter `u` (see `heading_at_arc_deg`).
+    fn heading_at_param_deg(&self, u: f64) -> f64 {
+        let d1 = self.curve.d1_at(u);
         if d1.norm() > 1e-9 {
             return geometry::heading_of(d1);
         }
@@ -125,7 +136,7 @@ impl NavigationPath {
 /// ∫|C′(u)| du over [a, b] by 5-point Gauss–Legendre.
 fn gauss_length(curve: &Curve2D, a: f64, b: f64) -> f64 {
     let (mid, half) = (0.5 * (a + b), 0.5 * (b - a));
-    GL_X.iter().zip(GL_W).map(|(x, w)| w * curve.at(mid + half * x).d1.norm()).sum::<f64>() * half
+    GL_X.iter().zip(GL_W).map(|(x, w)| w * curve.d1_at(mid + half * x).norm()).sum::<f64>() * half
 }
 
 #[cfg(test)]

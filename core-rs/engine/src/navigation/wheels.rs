@@ -197,7 +197,12 @@ impl WheelSplines {
     }
 
     fn node_at(&self, s_mm: f64, heading_deg: f64) -> WheelNode {
-        let center = self.path.at_arc(s_mm).pos;
+        self.node_at_param(s_mm, heading_deg, self.path.param_at_arc(s_mm))
+    }
+
+    /// `node_at` where the curve parameter of `s_mm` is already known (`param_at_arc(s_mm)`).
+    fn node_at_param(&self, s_mm: f64, heading_deg: f64, u: f64) -> WheelNode {
+        let center = self.path.curve().at(u).pos;
         let side = self.settings.wheel_offset_mm * left_of(heading_deg);
         WheelNode { s_mm, heading_deg, center, left: center + side, right: center - side }
     }
@@ -222,18 +227,24 @@ impl WheelSplines {
         let path = &self.path;
         let (mut s, mut heading) = (start.s_mm, start.heading_deg);
         let mut steps = Vec::with_capacity(remaining_ticks as usize + 1);
+        // (arc length, heading, curve parameter) of each new node: the parameter is the one the
+        // tick's own turn was computed at, so placing the node needs no second arc-length inversion.
         let mut nodes = Vec::with_capacity(remaining_ticks as usize + 1);
         while total - s > 1e-6 {
             if from + steps.len() >= MAX_TICKS {
                 return Err(NavError::TooManyTicks { ticks: MAX_TICKS + 1, max: MAX_TICKS });
             }
-            let turn_to = |ds: f64| heading_difference_deg(heading, path.heading_at_arc_deg(s + ds)).to_radians();
+            // The turn to the curve's heading ds further on, and the curve parameter there.
+            let turn_to = |ds: f64| {
+                let (u, h) = path.param_and_heading_at_arc(s + ds);
+                (heading_difference_deg(heading, h).to_radians(), u)
+            };
             // The faster wheel of an arc with centre distance ds and turn Δθ rolls ds + b·|Δθ|.
             let fits = |ds: f64, turn: f64| ds + b * turn.abs() <= budget_mm * (1.0 + 1e-12);
             let ds_max = nominal_mm.min(total - s);
-            let turn_max = turn_to(ds_max);
-            let (ds, turn) = if fits(ds_max, turn_max) {
-                (ds_max, turn_max)
+            let (turn_max, u_max) = turn_to(ds_max);
+            let (ds, turn, u) = if fits(ds_max, turn_max) {
+                (ds_max, turn_max, u_max)
             } else {
                 // Too tight for the target speed: the longest tick that keeps the wheels in limit, by
                 // halving. 16 halvings put it within ds_max / 65 536 (a third of a micrometre at the
@@ -242,25 +253,30 @@ impl WheelSplines {
                 // here, picked other tick lengths on hairpins, where the limit is not monotonic, and
                 // made Spline Discovery stall on aws_small_house (all three seeds).
                 let (mut lo, mut hi) = (0.0, ds_max);
+                // The turn and parameter at `lo` once a halving step has accepted it.
+                let mut at_lo: Option<(f64, f64)> = None;
                 for _ in 0..16 {
                     let mid = 0.5 * (lo + hi);
-                    if fits(mid, turn_to(mid)) {
+                    let (t, u) = turn_to(mid);
+                    if fits(mid, t) {
                         lo = mid;
+                        at_lo = Some((t, u));
                     } else {
                         hi = mid;
                     }
                 }
                 if lo >= min_progress_mm.min(ds_max) {
-                    (lo, turn_to(lo))
+                    let (t, u) = at_lo.unwrap_or_else(|| turn_to(lo));
+                    (lo, t, u)
                 } else {
                     // The curve turns faster than the wheels can follow (a cusp, or a hairpin much
                     // tighter than b): turn on the spot towards the heading a little further on.
                     let ahead = min_progress_mm.min(ds_max);
-                    let turn = turn_to(ahead);
+                    let (turn, u) = turn_to(ahead);
                     if fits(ahead, turn) {
-                        (ahead, turn)
+                        (ahead, turn, u)
                     } else {
-                        (0.0, turn.clamp(-max_turn_rad, max_turn_rad))
+                        (0.0, turn.clamp(-max_turn_rad, max_turn_rad), path.param_at_arc(s))
                     }
                 }
             };
@@ -273,12 +289,12 @@ impl WheelSplines {
             });
             s += ds;
             heading = normalize_deg(heading + turn.to_degrees());
-            nodes.push((s, heading));
+            nodes.push((s, heading, u));
         }
         self.steps.truncate(from);
         self.steps.extend(steps);
         self.nodes.truncate(from + 1);
-        let new_nodes: Vec<WheelNode> = nodes.into_iter().map(|(s, h)| self.node_at(s, h)).collect();
+        let new_nodes: Vec<WheelNode> = nodes.into_iter().map(|(s, h, u)| self.node_at_param(s, h, u)).collect();
         self.nodes.extend(new_nodes);
         Ok(())
     }

@@ -172,6 +172,16 @@ impl Curve2D {
         self.eval(node, u - node as f64)
     }
 
+    /// `at(u).d1` alone (the same arithmetic, without the position and the second derivative): the
+    /// arc-length quadrature evaluates nothing else, many times per wheel node.
+    pub fn d1_at(&self, u: f64) -> Vector2<f64> {
+        let n = self.xs.len();
+        let u = if u.is_nan() { 0.0 } else { u.clamp(0.0, n as f64) };
+        let node = (u.floor() as usize).min(n - 1);
+        let t = u - node as f64;
+        Vector2::new(self.xs[node].first_derivative(t), self.ys[node].first_derivative(t))
+    }
+
     /// `per_segment` points per segment plus the last point (0 is treated as 1).
     pub fn sample(&self, per_segment: u32) -> Vec<Vector2<f64>> {
         let k = per_segment.max(1);
