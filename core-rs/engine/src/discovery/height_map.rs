@@ -205,8 +205,8 @@ pub struct FloodJob {
     phase: u8,
     reached: Vec<bool>,
     heights: Vec<i32>,
-    /// The breadth-first queue as cell indices (row-major); `head` is the front. A plain vector read
-    /// forward is the same first-in-first-out order as a deque, without its wrap-around.
+    /// The breadth-first queue as cells packed `col | row << 16` (sides are at most 1024); `head` is
+    /// the front. A plain vector read forward is the same first-in-first-out order as a deque.
     queue: Vec<u32>,
     head: usize,
 }
@@ -221,7 +221,7 @@ impl FloodJob {
         let mut reached = vec![false; n];
         reached[sr * grid.cols + sc] = true;
         let mut queue = Vec::with_capacity(n);
-        queue.push((sr * grid.cols + sc) as u32);
+        queue.push(pack(sc, sr));
         Ok(Self { start: (sc, sr), cap: max_height as i32, mode, phase: 1, reached, heights: Vec::new(), queue, head: 0 })
     }
 
@@ -239,17 +239,18 @@ impl FloodJob {
                 if !work.take() {
                     return None;
                 }
-                let i = self.queue[self.head] as usize;
+                let (c, r) = unpack(self.queue[self.head]);
                 self.head += 1;
+                let i = idx(c, r);
                 if i != start_i && !propagates(grid.cells[i]) {
                     continue;
                 }
                 let reached = &mut self.reached;
                 let queue = &mut self.queue;
-                for_each_step(grid, i, mode, |n| {
+                for_each_step(grid, c, r, mode, |n, nc, nr| {
                     if !reached[n] {
                         reached[n] = true;
-                        queue.push(n as u32);
+                        queue.push(pack(nc, nr));
                     }
                 });
             }
@@ -263,13 +264,13 @@ impl FloodJob {
                 if self.reached[i] && grid.cells[i] != Status::Unknown {
                     self.heights[i] = 0;
                     if propagates(grid.cells[i]) {
-                        self.queue.push(i as u32);
+                        self.queue.push(pack(i % cols, i / cols));
                     }
                 }
             }
             if self.heights[start_i] == UNREACHED || !propagates(grid.cells[start_i]) {
                 self.heights[start_i] = 0;
-                self.queue.push(start_i as u32);
+                self.queue.push(pack(sc, sr));
             }
             self.phase = 2;
         }
@@ -277,14 +278,14 @@ impl FloodJob {
             if !work.take() {
                 return None;
             }
-            let i = self.queue[self.head] as usize;
+            let (c, r) = unpack(self.queue[self.head]);
             self.head += 1;
-            let h = (self.heights[i] + 1).min(self.cap);
+            let h = (self.heights[idx(c, r)] + 1).min(self.cap);
             let (reached, heights, queue) = (&self.reached, &mut self.heights, &mut self.queue);
-            for_each_step(grid, i, mode, |n| {
+            for_each_step(grid, c, r, mode, |n, nc, nr| {
                 if reached[n] && heights[n] == UNREACHED && grid.cells[n] == Status::Unknown {
                     heights[n] = h;
-                    queue.push(n as u32);
+                    queue.push(pack(nc, nr));
                 }
             });
         }
@@ -301,12 +302,20 @@ impl FloodJob {
     }
 }
 
-/// The flood's steps from cell index `i`: the 8 neighbours in `neighbours8`'s order, each where
-/// `step_allowed` lets it, as cell indices. The flood's inner loop, on indices instead of pairs.
+fn pack(c: usize, r: usize) -> u32 {
+    (c as u32) | ((r as u32) << 16)
+}
+
+fn unpack(p: u32) -> (usize, usize) {
+    ((p & 0xffff) as usize, (p >> 16) as usize)
+}
+
+/// The flood's steps from cell (`c`, `r`): the 8 neighbours in `neighbours8`'s order, each where
+/// `step_allowed` lets it, as `f(index, col, row)`. The flood's inner loop, without iterator chains.
 #[inline]
-fn for_each_step(grid: &StatusGrid, i: usize, mode: FloodMode, mut f: impl FnMut(usize)) {
+fn for_each_step(grid: &StatusGrid, c: usize, r: usize, mode: FloodMode, mut f: impl FnMut(usize, usize, usize)) {
     let (cols, rows) = (grid.cols as isize, grid.rows as isize);
-    let (c, r) = ((i % grid.cols) as isize, (i / grid.cols) as isize);
+    let (c, r) = (c as isize, r as isize);
     for dr in -1isize..=1 {
         let nr = r + dr;
         if nr < 0 || nr >= rows {
@@ -325,7 +334,7 @@ fn for_each_step(grid: &StatusGrid, i: usize, mode: FloodMode, mut f: impl FnMut
                     continue;
                 }
             }
-            f((nr * cols + nc) as usize);
+            f((nr * cols + nc) as usize, nc as usize, nr as usize);
         }
     }
 }

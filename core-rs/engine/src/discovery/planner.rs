@@ -419,7 +419,7 @@ impl DistanceField {
 #[derive(Debug, Clone)]
 pub struct DistanceJob {
     dist: Vec<f64>,
-    heap: RadixHeap,
+    heap: BinaryHeap<Reverse<u128>>,
 }
 
 /// A Dijkstra entry as one integer: the distance's bits (non-negative, so they order like the value)
@@ -432,10 +432,10 @@ fn dist_key(d: f64, lc: usize, lr: usize) -> u128 {
 impl DistanceJob {
     pub fn new(g: &PassGrid, start: (i32, i32)) -> Self {
         let mut dist = vec![f64::INFINITY; g.cols * g.rows];
-        let mut heap = RadixHeap::default();
+        let mut heap = BinaryHeap::new();
         if let Some(si) = g.index(start.0, start.1) {
             dist[si] = 0.0;
-            heap.push(dist_key(0.0, si % g.cols, si / g.cols));
+            heap.push(Reverse(dist_key(0.0, si % g.cols, si / g.cols)));
         }
         Self { dist, heap }
     }
@@ -446,7 +446,7 @@ impl DistanceJob {
             if !work.take() {
                 return false;
             }
-            let Some(key) = self.heap.pop() else { break };
+            let Some(Reverse(key)) = self.heap.pop() else { break };
             let gc = f64::from_bits((key >> 64) as u64);
             let (lc, lr) = (((key >> 32) as u64 & 0xffff_ffff) as usize, (key as u64 & 0xffff_ffff) as usize);
             if gc > self.dist[lr * g.cols + lc] {
@@ -456,7 +456,7 @@ impl DistanceJob {
             g.for_each_move(lc, lr, |ni, nlc, nlr, cost| {
                 if gc + cost < dist[ni] - 1e-12 {
                     dist[ni] = gc + cost;
-                    heap.push(dist_key(gc + cost, nlc, nlr));
+                    heap.push(Reverse(dist_key(gc + cost, nlc, nlr)));
                 }
             });
         }
@@ -466,59 +466,6 @@ impl DistanceJob {
     /// The field (complete only after `step` returned true).
     pub fn into_field(self, g: &PassGrid) -> DistanceField {
         DistanceField { grid_origin: g.origin, cols: g.cols, rows: g.rows, dist: self.dist }
-    }
-}
-
-/// A monotone priority queue (a radix heap) of distinct `u128` keys: `pop` gives the smallest, and
-/// every key pushed must be at least the last one popped — true of Dijkstra's keys, since a step
-/// costs more than nothing. Keys sit in buckets by the highest bit in which they differ from the last
-/// pop; a pop empties the lowest bucket by re-sorting it against its own minimum, so a key moves down
-/// a few buckets over its life instead of through a heap's log n levels on every pop.
-#[derive(Debug, Clone, Default)]
-struct RadixHeap {
-    last: u128,
-    len: usize,
-    buckets: Vec<Vec<u128>>,
-}
-
-impl RadixHeap {
-    fn bucket(last: u128, key: u128) -> usize {
-        (128 - (key ^ last).leading_zeros()) as usize
-    }
-
-    fn is_empty(&self) -> bool {
-        self.len == 0
-    }
-
-    fn push(&mut self, key: u128) {
-        debug_assert!(key >= self.last, "radix heap: key below the last pop");
-        if self.buckets.is_empty() {
-            self.buckets = vec![Vec::new(); 129];
-        }
-        self.buckets[Self::bucket(self.last, key)].push(key);
-        self.len += 1;
-    }
-
-    fn pop(&mut self) -> Option<u128> {
-        if self.len == 0 {
-            return None;
-        }
-        if self.buckets[0].is_empty() {
-            let i = self.buckets.iter().position(|b| !b.is_empty())?;
-            let moved = std::mem::take(&mut self.buckets[i]);
-            self.last = moved.iter().copied().min()?;
-            for &k in &moved {
-                self.buckets[Self::bucket(self.last, k)].push(k);
-            }
-            // Keep the emptied bucket's allocation for the next time round.
-            let mut moved = moved;
-            moved.clear();
-            if self.buckets[i].is_empty() {
-                self.buckets[i] = moved;
-            }
-        }
-        self.len -= 1;
-        self.buckets[0].pop()
     }
 }
 
@@ -645,38 +592,6 @@ mod tests {
     }
 
     proptest! {
-        /// The radix heap pops what a binary heap pops, for any Dijkstra-like use: keys pushed in
-        /// batches, each at least the last key popped.
-        #[test]
-        fn radix_heap_pops_in_the_binary_heaps_order(steps in prop::collection::vec((0u8..4, prop::collection::vec(any::<u64>(), 0..6)), 1..60)) {
-            let mut radix = RadixHeap::default();
-            let mut reference: BinaryHeap<Reverse<u128>> = BinaryHeap::new();
-            let mut seen = std::collections::HashSet::new();
-            let mut last = 0u128;
-            for (pops, adds) in steps {
-                for a in adds {
-                    // Distinct keys at or above the last pop, spread over high and low bits.
-                    let key = last + (u128::from(a >> 16) << (a % 64)) + 1;
-                    if seen.insert(key) {
-                        radix.push(key);
-                        reference.push(Reverse(key));
-                    }
-                }
-                for _ in 0..pops {
-                    let want = reference.pop().map(|Reverse(k)| k);
-                    prop_assert_eq!(radix.pop(), want);
-                    if let Some(k) = want {
-                        last = k;
-                    }
-                }
-                prop_assert_eq!(radix.is_empty(), reference.is_empty());
-            }
-            while let Some(Reverse(k)) = reference.pop() {
-                prop_assert_eq!(radix.pop(), Some(k));
-            }
-            prop_assert_eq!(radix.pop(), None);
-        }
-
         /// A* length equals the Dijkstra distance, and the path is a legal chain of moves.
         #[test]
         fn astar_agrees_with_dijkstra(bits in prop::collection::vec(any::<bool>(), 64), gx in 0i32..8, gy in 0i32..8) {

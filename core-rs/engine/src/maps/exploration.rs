@@ -12,6 +12,8 @@
 
 use std::collections::HashMap;
 
+use super::tile_hash::TileHash;
+
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
@@ -78,7 +80,7 @@ const BUMP_RIGHT_DEG: [f64; 3] = [-30.0, -45.0, -60.0];
 #[derive(Debug, Clone)]
 pub struct ExplorationMap {
     cell_mm: f64,
-    tiles: HashMap<(i32, i32), Tile>,
+    tiles: HashMap<(i32, i32), Tile, TileHash>,
     version: u64,
     /// Inclusive cell bounds of everything ever written, (min_col, min_row, max_col, max_row).
     bounds: Option<(i32, i32, i32, i32)>,
@@ -90,7 +92,7 @@ impl ExplorationMap {
         if !cell_mm.is_finite() || !(MIN_CELL_MM..=MAX_CELL_MM).contains(&cell_mm) {
             return Err(ExplorationError::CellSize(cell_mm));
         }
-        Ok(Self { cell_mm, tiles: HashMap::new(), version: 0, bounds: None, counts: [0; 4] })
+        Ok(Self { cell_mm, tiles: HashMap::default(), version: 0, bounds: None, counts: [0; 4] })
     }
 
     pub fn cell_mm(&self) -> f64 {

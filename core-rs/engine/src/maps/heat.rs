@@ -12,6 +12,8 @@
 
 use serde::{Deserialize, Serialize};
 use std::collections::HashMap;
+
+use super::tile_hash::TileHash;
 use thiserror::Error;
 
 use super::blob::{read_section_header, write_section_header, check_tile, MapBlobError, Reader, Writer, HEAT_TAG};
@@ -98,7 +100,7 @@ pub struct TileInfo {
 pub struct HeatMap {
     cell_mm: f64,
     version: u64,
-    tiles: HashMap<(i32, i32), Tile>,
+    tiles: HashMap<(i32, i32), Tile, TileHash>,
 }
 
 impl HeatMap {
@@ -109,7 +111,7 @@ impl HeatMap {
         Ok(HeatMap {
             cell_mm,
             version: 0,
-            tiles: HashMap::new(),
+            tiles: HashMap::default(),
         })
     }
 

@@ -5,6 +5,7 @@ pub mod blob;
 pub mod heat;
 pub mod grid;
 pub mod exploration;
+pub mod tile_hash;
 
 /// Both maps out of a blob from `Core::export_maps`, checked whole (magic, version, checksum, every
 /// section): what `Core::import_maps` installs, and what the page's map files are made from.

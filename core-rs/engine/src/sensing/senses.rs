@@ -54,28 +54,30 @@ impl Senses {
     pub fn obstacle_ahead(&self, pose: Pose, sweep_deg: f64, range_mm: f64, margin_mm: f64) -> Option<f64> {
         let step = (self.map.cell_mm() / 2.0).max(5.0);
         let half = (sweep_deg / 2.0).clamp(0.0, 90.0);
+        // A NaN sweep would never reach its end: look straight ahead only.
+        let half = if half.is_nan() { 0.0 } else { half };
         let a_step = 3.0;
-        let mut best: Option<f64> = None;
+        // The fan's directions (and each one's |sin| for the lateral reach) are the same at every
+        // distance: computed once per call, not once per distance step.
+        let mut fan: Vec<(nalgebra::Vector2<f64>, f64)> = Vec::new();
+        let mut a = -half;
+        loop {
+            fan.push((forward(pose.heading_deg + a), a.to_radians().sin().abs()));
+            if a >= half {
+                break;
+            }
+            a = (a + a_step).min(half);
+        }
         let mut d = 0.0;
         while d <= range_mm {
             let reach = self.radius_mm + d;
-            let mut a = -half;
-            loop {
-                let dir = forward(pose.heading_deg + a);
-                let lateral = reach * a.to_radians().sin().abs();
+            for &(dir, sin_abs) in &fan {
+                let lateral = reach * sin_abs;
                 if lateral <= self.radius_mm + margin_mm
                     && self.map.get_at_mm(pose.x_mm + dir.x * reach, pose.y_mm + dir.y * reach) == Cell::Obstacle
                 {
-                    best = Some(d);
-                    break;
+                    return Some(d);
                 }
-                if a >= half {
-                    break;
-                }
-                a = (a + a_step).min(half);
-            }
-            if best.is_some() {
-                return best;
             }
             d += step;
         }

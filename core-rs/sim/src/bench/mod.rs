@@ -3,6 +3,7 @@
 
 pub mod navigation;
 pub mod emulator;
+pub mod explore;
 pub mod localisation;
 pub mod oi;
 pub mod tasks;
