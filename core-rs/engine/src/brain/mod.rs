@@ -21,7 +21,7 @@ use crate::controller::{
 };
 use crate::geometry::Pose;
 use crate::ir_range;
-use crate::localisation::{LocalisationKind, LocalisationStatus, WallLocaliser};
+use crate::localisation::{Bumps, LocalisationKind, LocalisationStatus, WallLocaliser};
 use crate::kinematics::WheelSpeeds;
 use crate::maps::blob::{self, MapBlobError};
 use crate::maps::grid::GridMap;
@@ -168,12 +168,8 @@ pub struct Core {
 }
 
 fn localiser_from_config(c: &Config) -> Option<WallLocaliser> {
-    let radius_mm = c.f64(keys::ROBOT_RADIUS_MM);
-    match LocalisationKind::parse(c.choice(keys::TRACKER_LOCALISATION)) {
-        Some(LocalisationKind::WallHeading) => Some(WallLocaliser::new(radius_mm, false)),
-        Some(LocalisationKind::Walls) => Some(WallLocaliser::new(radius_mm, true)),
-        Some(LocalisationKind::None) | None => None,
-    }
+    let kind = LocalisationKind::parse(c.choice(keys::TRACKER_LOCALISATION))?;
+    WallLocaliser::for_kind(kind, c.f64(keys::ROBOT_RADIUS_MM))
 }
 
 impl Core {
@@ -314,7 +310,8 @@ impl Core {
             self.ir_range_mm = ir_range::analog_to_mm(s.cargo_bay_analog).map(|mm| mm - ir_range::SENSOR_OFFSET_MM);
         }
         if let (Some(w), Some(d)) = (self.localiser.as_mut(), moved_mm) {
-            if let Some(c) = w.observe(self.tracker.pose(), d, self.ir_range_mm) {
+            let bumps = Bumps { left: s.bump_left, right: s.bump_right };
+            if let Some(c) = w.observe_frame(self.tracker.pose(), d, self.ir_range_mm, bumps, Some(self.exploration.map())) {
                 self.tracker.correct(c.heading_deg, c.dx_mm, c.dy_mm);
             }
         }
@@ -720,7 +717,9 @@ impl Core {
                 RobotMap::from_config(&next).map_err(|e| CoreError::Settings(e.to_string()))?;
         }
         self.tracker.set_calibration(calibration_from_config(&next, self.exact_encoders));
-        if next.choice(keys::TRACKER_LOCALISATION) != self.config.choice(keys::TRACKER_LOCALISATION) {
+        // The localiser places hits one body radius ahead: a new radius makes its old hits wrong.
+        let localisation = |c: &Config| (c.choice(keys::TRACKER_LOCALISATION).to_string(), c.f64(keys::ROBOT_RADIUS_MM));
+        if localisation(&next) != localisation(&self.config) {
             self.localiser = localiser_from_config(&next);
         }
         let waiting: Vec<&str> = Config::schema()

@@ -9,6 +9,8 @@
 //! 17 mm of sideways error per metre driven), so the heading prior removes most of the drift and the
 //! landmarks most of the rest. Rooms that are not right-angled switch the prior off by themselves.
 
+pub mod hit_field;
+pub mod scan_match;
 pub mod wall_heading;
 pub mod wall_landmarks;
 pub mod wall_line;
@@ -17,6 +19,8 @@ use nalgebra::Vector2;
 use serde::{Deserialize, Serialize};
 
 use crate::geometry::Pose;
+use crate::maps::exploration::ExplorationMap;
+pub use scan_match::{Bumps, ScanMatchStatus, ScanMatcher};
 pub use wall_heading::{WallHeading, WallHeadingStatus};
 use wall_landmarks::WallLandmarks;
 use wall_line::{turn, WallLineFinder};
@@ -30,16 +34,20 @@ pub enum LocalisationKind {
     WallHeading,
     /// The heading as above, and the position corrected from walls seen again.
     Walls,
+    /// The recent IR hits matched against the older ones (`scan_match`), with the wall-grid heading
+    /// prior where the room is right-angled.
+    ScanMatch,
 }
 
 impl LocalisationKind {
-    pub const NAMES: [&'static str; 3] = ["none", "wall-heading", "walls"];
+    pub const NAMES: [&'static str; 4] = ["none", "wall-heading", "walls", "scan-match"];
 
     pub fn parse(name: &str) -> Option<Self> {
         match name {
             "none" => Some(Self::None),
             "wall-heading" => Some(Self::WallHeading),
             "walls" => Some(Self::Walls),
+            "scan-match" => Some(Self::ScanMatch),
             _ => None,
         }
     }
@@ -62,6 +70,8 @@ pub struct LocalisationStatus {
     pub lines: u32,
     pub landmarks: usize,
     pub position_corrections: u32,
+    /// The scan matcher's state (`scan-match` only).
+    pub scan: Option<ScanMatchStatus>,
 }
 
 #[derive(Debug, Clone)]
@@ -69,6 +79,7 @@ pub struct WallLocaliser {
     finder: WallLineFinder,
     heading: WallHeading,
     landmarks: Option<WallLandmarks>,
+    scan: Option<ScanMatcher>,
     lines: u32,
 }
 
@@ -76,7 +87,17 @@ impl WallLocaliser {
     /// `radius_mm`: the body radius (the IR range is measured from the bumper); `positions`: also
     /// correct the position from walls seen again.
     pub fn new(radius_mm: f64, positions: bool) -> Self {
-        WallLocaliser { finder: WallLineFinder::new(radius_mm), heading: WallHeading::default(), landmarks: positions.then(WallLandmarks::default), lines: 0 }
+        WallLocaliser { finder: WallLineFinder::new(radius_mm), heading: WallHeading::default(), landmarks: positions.then(WallLandmarks::default), scan: None, lines: 0 }
+    }
+
+    /// The localiser `tracker.localisation` asks for, `None` for odometry alone.
+    pub fn for_kind(kind: LocalisationKind, radius_mm: f64) -> Option<Self> {
+        match kind {
+            LocalisationKind::None => None,
+            LocalisationKind::WallHeading => Some(Self::new(radius_mm, false)),
+            LocalisationKind::Walls => Some(Self::new(radius_mm, true)),
+            LocalisationKind::ScanMatch => Some(WallLocaliser { scan: Some(ScanMatcher::new(radius_mm)), ..Self::new(radius_mm, false) }),
+        }
     }
 
     pub fn status(&self) -> LocalisationStatus {
@@ -84,7 +105,8 @@ impl WallLocaliser {
             heading: self.heading.status(),
             lines: self.lines,
             landmarks: self.landmarks.as_ref().map_or(0, WallLandmarks::len),
-            position_corrections: self.landmarks.as_ref().map_or(0, WallLandmarks::resightings),
+            position_corrections: self.landmarks.as_ref().map_or(0, WallLandmarks::resightings) + self.scan.as_ref().map_or(0, |s| s.status().matches),
+            scan: self.scan.as_ref().map(ScanMatcher::status),
         }
     }
 
@@ -96,6 +118,26 @@ impl WallLocaliser {
         if let Some(l) = self.landmarks.as_mut() {
             l.clear();
         }
+        if let Some(s) = self.scan.as_mut() {
+            s.pose_jumped();
+        }
+    }
+
+    /// One sensor frame with everything the localisation may use: the wall lines, and for the scan
+    /// matcher the bumpers and the robot map. Returns the correction to apply, if any.
+    pub fn observe_frame(&mut self, pose: Pose, moved_mm: f64, ir_range_mm: Option<f64>, bumps: Bumps, map: Option<&ExplorationMap>) -> Option<PoseCorrection> {
+        let walls = self.observe(pose, moved_mm, ir_range_mm);
+        let Some(scan) = self.scan.as_mut() else { return walls };
+        let robot = Vector2::new(pose.x_mm, pose.y_mm);
+        let mut pose = pose;
+        if let Some(c) = &walls {
+            scan.corrected(robot, c);
+            pose = Pose { x_mm: pose.x_mm + c.dx_mm, y_mm: pose.y_mm + c.dy_mm, heading_deg: pose.heading_deg + c.heading_deg };
+        }
+        let Some(m) = scan.observe(pose, moved_mm, ir_range_mm, bumps, map) else { return walls };
+        // Both: the wall correction first (about the robot), then the match's about where that put it.
+        let w = walls.unwrap_or_default();
+        Some(PoseCorrection { heading_deg: w.heading_deg + m.heading_deg, dx_mm: w.dx_mm + m.dx_mm, dy_mm: w.dy_mm + m.dy_mm })
     }
 
     /// One sensor frame (see `WallLineFinder::observe`). Returns the correction to apply, if any.
