@@ -490,6 +490,18 @@ fn the_robot_map_starts_over_only_when_its_cell_size_changes() {
 }
 
 #[test]
+fn the_localiser_is_rebuilt_for_a_new_robot_radius() {
+    let mut c = Core::new(CoreConfig::default()).unwrap();
+    let radius = |c: &Core| c.localiser.as_ref().map(WallLocaliser::radius_mm);
+    assert_eq!(radius(&c), Some(165.0));
+    c.import_settings_json(r#"{"robot.radius_mm": 180}"#).unwrap();
+    assert_eq!(radius(&c), Some(180.0));
+    c.import_settings_json(r#"{"tracker.localisation": "scan-match"}"#).unwrap();
+    assert_eq!(radius(&c), Some(180.0));
+    assert!(c.localisation().and_then(|l| l.scan).is_some());
+}
+
+#[test]
 fn auto_calibration_follows_the_page_s_exact_encoders_flag() {
     let ready = |json: &str| {
         let cfg: CoreConfig = serde_json::from_str(json).unwrap();

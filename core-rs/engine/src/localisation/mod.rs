@@ -90,6 +90,11 @@ impl WallLocaliser {
         WallLocaliser { finder: WallLineFinder::new(radius_mm), heading: WallHeading::default(), landmarks: positions.then(WallLandmarks::default), scan: None, lines: 0 }
     }
 
+    /// The body radius the hits are placed with.
+    pub fn radius_mm(&self) -> f64 {
+        self.finder.radius_mm()
+    }
+
     /// The localiser `tracker.localisation` asks for, `None` for odometry alone.
     pub fn for_kind(kind: LocalisationKind, radius_mm: f64) -> Option<Self> {
         match kind {

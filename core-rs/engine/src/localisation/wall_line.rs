@@ -56,6 +56,10 @@ impl WallLineFinder {
         WallLineFinder { radius_mm, run: VecDeque::new(), travel_mm: 0.0 }
     }
 
+    pub fn radius_mm(&self) -> f64 {
+        self.radius_mm
+    }
+
     /// Distance driven so far, mm.
     pub fn travel_mm(&self) -> f64 {
         self.travel_mm
