@@ -47,3 +47,20 @@ fn walls_keep_the_tracked_heading_where_odometry_alone_drifts() {
         assert!(walls.p95_deg < alone.p95_deg, "seed {seed}: p95 {:.1}° with walls vs {:.1}° alone", walls.p95_deg, alone.p95_deg);
     }
 }
+
+/// The scan matcher in the same flat. Measured (seed 1, 20 min): heading p95 5.1° against 7.5° with
+/// odometry alone, but position p95 593 mm against 473 mm — issue 12's bound (150 mm, 3°) is NOT
+/// reached, see docs/BENCHMARKS.md. What is asserted is what holds: it matches, it does not think itself
+/// lost, and it keeps the heading closer than odometry alone does.
+#[test]
+fn scan_matching_keeps_the_heading_closer_than_odometry_alone() {
+    let seed = 1;
+    let alone = run("none", seed).pose_error.expect("figures");
+    let matched = run("scan-match", seed);
+    let status = matched.localisation.expect("localisation status");
+    let scan = status.scan.expect("scan matcher status");
+    let matched = matched.pose_error.expect("figures");
+    eprintln!("seed {seed}: odometry alone {alone:?}\n  scan-match {matched:?}\n  {status:?}");
+    assert!(scan.matches >= 50 && !scan.lost, "{scan:?}");
+    assert!(matched.p95_deg < 0.8 * alone.p95_deg, "heading p95 {:.1}° with scan-match vs {:.1}° alone", matched.p95_deg, alone.p95_deg);
+}

@@ -4,10 +4,13 @@
 
 use super::Workload;
 use emss_engine::geometry::{forward, Pose};
-use emss_engine::localisation::WallLocaliser;
+use emss_engine::localisation::{Bumps, LocalisationKind, WallLocaliser};
 
 pub fn workloads() -> Vec<Workload> {
-    vec![Workload { name: "localisation_10000_frames", unit: "10 000 sensor frames (150 s of stream)", run: localisation_10000_frames }]
+    vec![
+        Workload { name: "localisation_10000_frames", unit: "10 000 sensor frames (150 s of stream)", run: localisation_10000_frames },
+        Workload { name: "scan_match_10000_frames", unit: "10 000 sensor frames (150 s of stream)", run: scan_match_10000_frames },
+    ]
 }
 
 const ROOM_MM: f64 = 4000.0;
@@ -25,7 +28,16 @@ fn ir_range_mm(p: Pose) -> Option<f64> {
 }
 
 fn localisation_10000_frames() -> f64 {
-    let mut l = WallLocaliser::new(RADIUS_MM, true);
+    drive(WallLocaliser::new(RADIUS_MM, true))
+}
+
+/// The same drive through `tracker.localisation = scan-match`: the wall lines and a point-to-line match
+/// of the hit window every 200 mm of progress.
+fn scan_match_10000_frames() -> f64 {
+    drive(WallLocaliser::for_kind(LocalisationKind::ScanMatch, RADIUS_MM).expect("a localiser"))
+}
+
+fn drive(mut l: WallLocaliser) -> f64 {
     let mut pose = Pose { x_mm: 1000.0, y_mm: 1000.0, heading_deg: 3.0 };
     let mut sum = 0.0;
     let mut turning = 0u32;
@@ -44,11 +56,11 @@ fn localisation_10000_frames() -> f64 {
         if turning == 0 && range.is_some_and(|r| r < 150.0) {
             turning = 120; // 180° on the spot
         }
-        if let Some(c) = l.observe(pose, moved, range) {
+        if let Some(c) = l.observe_frame(pose, moved, range, Bumps::default(), None) {
             sum += c.heading_deg + c.dx_mm + c.dy_mm;
         }
     }
-    sum + f64::from(l.status().lines)
+    sum + f64::from(l.status().lines) + l.status().scan.map_or(0.0, |s| f64::from(s.matches))
 }
 
 #[cfg(test)]
@@ -60,5 +72,7 @@ mod tests {
         let a = localisation_10000_frames();
         assert!(a.is_finite() && a >= 2.0, "{a}");
         assert_eq!(a, localisation_10000_frames());
+        let m = scan_match_10000_frames();
+        assert!(m.is_finite() && m >= 2.0, "{m}");
     }
 }

@@ -18,7 +18,7 @@ import { PACK_CAPACITY_MAH, startingChargeMah } from './panels/battery-text';
 import { poseText } from './viewport/home-base';
 import { SerialPanel } from './panels/serial';
 import { Session } from './session';
-import type { Scene } from './viewport/layers';
+import { scanCov, type Scene } from './viewport/layers';
 import { Viewport } from './viewport/viewport';
 import type { PageHandle } from '../../app/routes';
 import { Editors } from '../editors/editors';
@@ -774,7 +774,10 @@ class InterfacePage {
       heat: s.heat,
       exploration: s.exploration,
       tracked: snap?.pose ?? null,
-      tracked_heading_uncertainty_deg: snap?.localisation?.heading.right_angled ? snap.localisation.heading.heading_uncertainty_deg : null,
+      tracked_heading_uncertainty_deg: snap?.localisation?.scan
+        ? 2 * snap.localisation.scan.sd_heading_deg
+        : snap?.localisation?.heading.right_angled ? snap.localisation.heading.heading_uncertainty_deg : null,
+      tracked_position_cov_mm2: scanCov(snap?.localisation?.scan),
       truth: emulating ? s.truth : null,
       path_mm: s.path,
       // The Core's snapshot (CoreSnapshot, declared from the Rust struct) carries no planned path:

@@ -4,6 +4,7 @@
 import { toScreen, type Camera } from './camera';
 import type { HeatStore } from './heat-store';
 import type { Pose } from '../../../core/types';
+import type { ScanMatchStatus } from '../../../core/rust-types/ScanMatchStatus';
 import { buoySectors, dockedPose, forward } from './home-base';
 
 export type Ctx = CanvasRenderingContext2D;
@@ -22,6 +23,8 @@ export interface Scene {
   tracked: Pose | null;
   /** ± how far the tracked heading may be off (the localisation's estimate), deg; drawn as a wedge. */
   tracked_heading_uncertainty_deg?: number | null;
+  /** The tracked position's covariance (the scan matcher's), mm²; drawn as its 2σ ellipse. */
+  tracked_position_cov_mm2?: { xx: number; xy: number; yy: number } | null;
   truth: Pose | null;
   path_mm: [number, number][];
   nav_points_mm: [number, number][];
@@ -170,6 +173,7 @@ export function drawObjects(ctx: Ctx, c: Camera, s: Scene): void {
   }
   if (s.truth) robot(ctx, c, s.truth, true);
   if (s.tracked && s.tracked_heading_uncertainty_deg != null) headingWedge(ctx, c, s.tracked, s.tracked_heading_uncertainty_deg);
+  if (s.tracked && s.tracked_position_cov_mm2) positionEllipse(ctx, c, s.tracked, s.tracked_position_cov_mm2);
   if (s.tracked) robot(ctx, c, s.tracked, false);
   ctx.restore();
 }
@@ -189,6 +193,35 @@ function headingWedge(ctx: Ctx, c: Camera, p: Pose, u_deg: number): void {
   ctx.closePath();
   ctx.fillStyle = WEDGE_COLOUR;
   ctx.fill();
+}
+
+/** Half-axes (mm) and the major axis's angle (rad, screen frame: y down) of the 2σ ellipse of a 2×2
+ * covariance; null when it is not one (negative or not finite). */
+export function ellipseOf(cov: { xx: number; xy: number; yy: number }): { a_mm: number; b_mm: number; angle_rad: number } | null {
+  const { xx, xy, yy } = cov;
+  if (![xx, xy, yy].every(Number.isFinite) || xx < 0 || yy < 0) return null;
+  const mid = (xx + yy) / 2;
+  const half = Math.sqrt(((xx - yy) / 2) ** 2 + xy * xy);
+  const [l1, l2] = [mid + half, Math.max(mid - half, 0)];
+  return { a_mm: 2 * Math.sqrt(l1), b_mm: 2 * Math.sqrt(l2), angle_rad: 0.5 * Math.atan2(2 * xy, xx - yy) };
+}
+
+/** The position covariance of the scan matcher's status, for the scene. */
+export function scanCov(scan: ScanMatchStatus | null | undefined): { xx: number; xy: number; yy: number } | null {
+  return scan ? { xx: scan.sd_x_mm ** 2, xy: scan.cov_xy_mm2, yy: scan.sd_y_mm ** 2 } : null;
+}
+
+export const ELLIPSE_COLOUR = 'rgba(255, 209, 102, 0.8)';
+/** The tracked position's uncertainty: its 2σ ellipse (x right, y down, the floor frame's axes). */
+function positionEllipse(ctx: Ctx, c: Camera, p: Pose, cov: { xx: number; xy: number; yy: number }): void {
+  const e = ellipseOf(cov);
+  if (!e) return;
+  const [sx, sy] = toScreen(c, p.x_mm, p.y_mm);
+  ctx.beginPath();
+  ctx.ellipse(sx, sy, Math.max(e.a_mm * c.px_per_mm, 2), Math.max(e.b_mm * c.px_per_mm, 2), e.angle_rad, 0, 2 * Math.PI);
+  ctx.strokeStyle = ELLIPSE_COLOUR;
+  ctx.lineWidth = 1.5;
+  ctx.stroke();
 }
 
 /** The robot as a disc with a heading line; heading θ faces (cos θ, −sin θ) on screen (y down). */
