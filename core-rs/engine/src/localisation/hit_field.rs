@@ -6,7 +6,9 @@
 
 use std::collections::HashMap;
 
-use nalgebra::{Matrix2, SymmetricEigen, Vector2};
+use nalgebra::Vector2;
+
+use super::wall_line::principal_line;
 
 const BUCKET_MM: f64 = 100.0;
 /// A point closer than this to one already stored adds nothing; a bucket keeps at most this many.
@@ -88,23 +90,13 @@ impl HitField {
 }
 
 /// The unit normal of the line through `points`, or `None` when they are too few or not on a line.
-pub fn line_normal(around: &[Vector2<f64>]) -> Option<Vector2<f64>> {
-        if around.len() < MIN_LINE_POINTS {
-            return None;
-        }
-        let n = around.len() as f64;
-        let mean = around.iter().fold(Vector2::zeros(), |a, q| a + q) / n;
-        let cov = around.iter().fold(Matrix2::zeros(), |a, q| {
-            let d = q - mean;
-            a + d * d.transpose()
-        }) / n;
-        let eig = SymmetricEigen::new(cov);
-        let (major, minor) = if eig.eigenvalues[0] >= eig.eigenvalues[1] { (0, 1) } else { (1, 0) };
-        let rms = eig.eigenvalues[minor].max(0.0).sqrt();
-        if eig.eigenvalues[major] <= 0.0 || rms > MAX_FLATNESS * eig.eigenvalues[major].sqrt() || rms > MAX_LINE_RMS_MM {
-            return None;
-        }
-        Some(eig.eigenvectors.column(minor).into_owned())
+pub fn line_normal(points: &[Vector2<f64>]) -> Option<Vector2<f64>> {
+    if points.len() < MIN_LINE_POINTS {
+        return None;
+    }
+    let l = principal_line(points)?;
+    let flat = l.sd_along_mm > 0.0 && l.rms_mm <= MAX_FLATNESS * l.sd_along_mm && l.rms_mm <= MAX_LINE_RMS_MM;
+    flat.then_some(l.normal)
 }
 
 #[cfg(test)]

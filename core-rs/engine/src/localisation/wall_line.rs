@@ -107,9 +107,21 @@ impl WallLineFinder {
     }
 }
 
-/// The straight wall the points lie on, or `None` when they are too few, too short or not on one line.
-pub fn fit_wall(points: &[Vector2<f64>], robot: Vector2<f64>) -> Option<WallLine> {
-    if points.len() < MIN_HITS || !robot.iter().all(|v| v.is_finite()) {
+/// The principal line of a point set: through the mean, along the direction of largest spread.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PrincipalLine {
+    pub mean: Vector2<f64>,
+    /// Unit direction along the line and its normal.
+    pub dir: Vector2<f64>,
+    pub normal: Vector2<f64>,
+    /// RMS distance of the points from the line, and their spread along it (standard deviations), mm.
+    pub rms_mm: f64,
+    pub sd_along_mm: f64,
+}
+
+/// The points' principal line (a 2×2 eigen-decomposition of their scatter); `None` without points.
+pub fn principal_line(points: &[Vector2<f64>]) -> Option<PrincipalLine> {
+    if points.is_empty() {
         return None;
     }
     let n = points.len() as f64;
@@ -120,8 +132,21 @@ pub fn fit_wall(points: &[Vector2<f64>], robot: Vector2<f64>) -> Option<WallLine
     }) / n;
     let eig = SymmetricEigen::new(cov);
     let (major, minor) = if eig.eigenvalues[0] >= eig.eigenvalues[1] { (0, 1) } else { (1, 0) };
-    let rms_mm = eig.eigenvalues[minor].max(0.0).sqrt();
-    let dir = eig.eigenvectors.column(major).into_owned();
+    Some(PrincipalLine {
+        mean,
+        dir: eig.eigenvectors.column(major).into_owned(),
+        normal: eig.eigenvectors.column(minor).into_owned(),
+        rms_mm: eig.eigenvalues[minor].max(0.0).sqrt(),
+        sd_along_mm: eig.eigenvalues[major].max(0.0).sqrt(),
+    })
+}
+
+/// The straight wall the points lie on, or `None` when they are too few, too short or not on one line.
+pub fn fit_wall(points: &[Vector2<f64>], robot: Vector2<f64>) -> Option<WallLine> {
+    if points.len() < MIN_HITS || !robot.iter().all(|v| v.is_finite()) {
+        return None;
+    }
+    let PrincipalLine { mean, dir, rms_mm, .. } = principal_line(points)?;
     let along = points.iter().map(|p| (p - mean).dot(&dir));
     let (lo, hi) = along.fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), a| (lo.min(a), hi.max(a)));
     let span_mm = hi - lo;
