@@ -25,6 +25,7 @@ pub mod odometry_error;
 pub mod navigation;
 pub mod config;
 pub mod maps;
+pub mod coverage;
 pub mod tracker;
 pub mod localisation;
 pub mod controller;

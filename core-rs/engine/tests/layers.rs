@@ -11,7 +11,7 @@ use std::path::{Path, PathBuf};
 const LAYERS: &[&str] = &[
     "geometry", "spline", "kinematics", "ir_range", "light_bumper", "encoders", "odometry_error",
     "navigation", "config",
-    "maps", "tracker", "localisation", "controller", "motion", "power",
+    "maps", "coverage", "tracker", "localisation", "controller", "motion", "power",
     "sensing",
     "tasks",
     "discovery",

@@ -1,0 +1,112 @@
+//! The coverage planner: the grid kept up to date, the passes in order, one run at a time.
+//!
+//! `step` is resumable: the grid's update is sliced by the work allowance, and a run is planned only
+//! once the grid has caught up with the map (the robot holds still meanwhile). A target the robot was
+//! sent to `MAX_ATTEMPTS` times without reaching it is given up, so a cell the map shows as reachable
+//! but the floor does not cannot hold the sweep forever.
+
+use std::collections::HashMap;
+
+use nalgebra::Vector2;
+
+use super::grid::{CoverageGrid, CoverageSettings, CoverageSettingsError, Key};
+use super::ordering::{next_run, Pass};
+use super::path::run_waypoints_mm;
+use crate::maps::exploration::ExplorationMap;
+
+/// Runs sent to one target before it is given up.
+pub const MAX_ATTEMPTS: u8 = 3;
+/// Longest run in coverage cells: the sweep re-plans at least this often, on the map as it is then.
+pub const MAX_RUN_CELLS: usize = 40;
+
+#[derive(Debug, Clone, PartialEq)]
+pub enum PlanStep {
+    /// The grid is still catching up with the map: call again next tick.
+    Working,
+    /// Drive through these points (mm, the map's frame), then call again.
+    Drive { pass: Pass, points_mm: Vec<Vector2<f64>> },
+    /// Every pass is done: nothing reachable is left to sweep.
+    Done,
+}
+
+#[derive(Debug, Clone)]
+pub struct CoveragePlanner {
+    grid: CoverageGrid,
+    pass: Pass,
+    heading: (i32, i32),
+    begun: bool,
+    attempts: HashMap<Key, u8>,
+    runs: u32,
+    given_up: u32,
+}
+
+impl CoveragePlanner {
+    pub fn new(s: CoverageSettings, fine_mm: f64) -> Result<Self, CoverageSettingsError> {
+        Ok(Self { grid: CoverageGrid::new(s, fine_mm)?, pass: Pass::Edges, heading: (1, 0), begun: false, attempts: HashMap::new(), runs: 0, given_up: 0 })
+    }
+
+    pub fn grid(&self) -> &CoverageGrid {
+        &self.grid
+    }
+
+    pub fn pass(&self) -> Pass {
+        self.pass
+    }
+
+    pub fn runs(&self) -> u32 {
+        self.runs
+    }
+
+    pub fn given_up(&self) -> u32 {
+        self.given_up
+    }
+
+    /// The robot's centre is here now (every tick while sweeping).
+    pub fn visit(&mut self, x_mm: f64, y_mm: f64) {
+        self.grid.visit(x_mm, y_mm);
+    }
+
+    /// Plan on: bring the grid up to date within `max_work`, then the next run from `from_mm`. Returns
+    /// the step and the work used.
+    pub fn step(&mut self, map: &ExplorationMap, from_mm: (f64, f64), max_work: u64) -> (PlanStep, u64) {
+        if !self.begun {
+            self.grid.begin(map);
+            self.begun = true;
+        }
+        let mut used = self.grid.work(map, max_work);
+        if !self.grid.up_to_date() {
+            return (PlanStep::Working, used);
+        }
+        self.begun = false;
+        loop {
+            if let Some(run) = next_run(&self.grid, map, from_mm, self.heading, self.pass, MAX_RUN_CELLS) {
+                used += run.expanded as u64;
+                let target = run.sweep[0].0;
+                let n = self.attempts.entry(target).or_insert(0);
+                *n += 1;
+                if *n >= MAX_ATTEMPTS || self.pass == Pass::Missed {
+                    // The last try (or the go-back pass's only one): not chosen again.
+                    self.grid.give_up(target);
+                    self.given_up += u32::from(self.pass != Pass::Missed);
+                }
+                if self.pass == Pass::Missed {
+                    for (k, _) in &run.sweep {
+                        self.grid.mark_missed_tried(*k);
+                    }
+                }
+                if let [.., a, b] = run.sweep.as_slice() {
+                    let d = (b.0 .0 - a.0 .0, b.0 .1 - a.0 .1);
+                    if d.0.abs() + d.1.abs() == 1 {
+                        self.heading = d;
+                    }
+                }
+                self.runs += 1;
+                return (PlanStep::Drive { pass: self.pass, points_mm: run_waypoints_mm(&run.points_mm()) }, used);
+            }
+            match self.pass.next() {
+                Some(p) => self.pass = p,
+                None => return (PlanStep::Done, used),
+            }
+        }
+    }
+}
