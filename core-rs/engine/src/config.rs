@@ -372,6 +372,9 @@ pub mod keys {
     pub const SPLINE_DISCOVERY_CUT_LEVEL: IntKey = IntKey("spline_discovery.terrain_cut_level");
     pub const SPLINE_DISCOVERY_MAX_HEIGHT: IntKey = IntKey("spline_discovery.terrain_max_height");
     pub const SPLINE_DISCOVERY_CUT_POINT_DISTANCE_MM: FloatKey = FloatKey("spline_discovery.cut_point_distance_mm");
+    pub const SPLINE_DISCOVERY_SWEEP_PLANNER: ChoiceKey = ChoiceKey("spline_discovery.sweep_planner");
+    pub const SPLINE_DISCOVERY_SWEEP_LANE_MM: FloatKey = FloatKey("spline_discovery.sweep_lane_mm");
+    pub const SPLINE_DISCOVERY_SWEEP_WALL_MARGIN_MM: FloatKey = FloatKey("spline_discovery.sweep_wall_margin_mm");
     pub const SPLINE_NAV_INTERVAL_MS: IntKey = IntKey("spline_navigation.interval_ms");
     pub const SPLINE_NAV_RESET_WHEN_DONE: BoolKey = BoolKey("spline_navigation.reset_nav_points_when_done");
     pub const SPLINE_NAV_ALIGN: BoolKey = BoolKey("spline_navigation.align_robot_with_spline");
@@ -478,6 +481,9 @@ pub static SCHEMA: &[SettingSpec] = &[
     s!("spline_discovery", SPLINE_DISCOVERY_CUT_LEVEL.range(1, 10000, 3), "SPLINEDISCOVERYTASK_TERRAIN_CUT_LEVEL", "steps", Now, "Height of the terrain cut points, in flood steps (cells) from the known area; lowered when it gives too few points"),
     s!("spline_discovery", SPLINE_DISCOVERY_MAX_HEIGHT.range(1, 10000, 60), "SPLINEDISCOVERYTASK_TERRAIN_MAP_MAX_HEIGHT", "steps", Now, "Maximum height of the terrain points, in flood steps (cells); the flood caps here"),
     s!("spline_discovery", SPLINE_DISCOVERY_CUT_POINT_DISTANCE_MM.range(10.0, 5000.0, 300.0), "SPLINEDISCOVERYTASK_TERRAIN_CUT_POINT_DISTANCE_MM", "mm", Now, "Minimum distance between two terrain cut points"),
+    s!("spline_discovery", SPLINE_DISCOVERY_SWEEP_PLANNER.among(&["coverage", "cut_level"], "coverage"), "", "", Now, "How the sweep phase (mode map_then_sweep) plans once the room is mapped: coverage: walls first, then boustrophedon lanes, then back for what was missed (engine/src/coverage); cut_level: the height map's cut level on swept cells only"),
+    s!("spline_discovery", SPLINE_DISCOVERY_SWEEP_LANE_MM.range(100.0, 330.0, 300.0), "", "mm", Now, "Spacing of the coverage sweep's lanes (at most the robot's 330 mm width; less overlaps the lanes)"),
+    s!("spline_discovery", SPLINE_DISCOVERY_SWEEP_WALL_MARGIN_MM.range(0.0, 200.0, 20.0), "", "mm", Now, "How far the coverage sweep keeps the robot's edge from the centre of a wall's map cell (less sweeps closer and bumps more)"),
     s!("spline_navigation", SPLINE_NAV_INTERVAL_MS.range(15, 1000, 15), "SPLINENAVIGATIONTASK_INTERVAL", "ms", Now, "Interval between commands (ticks of the wheel splines)"),
     s!("spline_navigation", SPLINE_NAV_RESET_WHEN_DONE.flag(true), "SPLINENAVIGATIONTASK_RESET_NAV_POINTS_WHEN_DONE", "", Now, "Delete the navigation points when done (else keep the tick offset)"),
     s!("spline_navigation", SPLINE_NAV_ALIGN.flag(true), "SPLINENAVIGATIONTASK_ALIGN_ROBOT_WITH_SPLINE", "", Now, "Turn the robot onto the spline's starting direction before traversal"),

@@ -13,6 +13,7 @@
 
 use std::collections::{HashMap, HashSet, VecDeque};
 
+use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
 use crate::maps::exploration::{Cell, ExplorationMap, TILE_CELLS};
@@ -20,7 +21,7 @@ use crate::maps::exploration::{Cell, ExplorationMap, TILE_CELLS};
 /// A coverage cell's (column, row).
 pub type Key = (i32, i32);
 
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct CoverageSettings {
     /// Side of a coverage cell and spacing of the sweep's lanes, mm. A little under the robot's width so
     /// that neighbouring lanes overlap and a pose that drifts a few centimetres leaves no strip unswept.
@@ -34,7 +35,7 @@ pub struct CoverageSettings {
 
 impl Default for CoverageSettings {
     fn default() -> Self {
-        Self { lane_mm: 300.0, radius_mm: 165.0, wall_margin_mm: 55.0 }
+        Self { lane_mm: 300.0, radius_mm: 165.0, wall_margin_mm: 20.0 }
     }
 }
 

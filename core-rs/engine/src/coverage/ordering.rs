@@ -17,7 +17,7 @@ use crate::maps::exploration::ExplorationMap;
 /// A cell still counts as to be swept while at least this many of its fine cells are unswept.
 pub const MIN_UNSWEPT: u32 = 2;
 /// The go-back pass visits a stand only when it would sweep at least this many unswept fine cells.
-pub const MIN_MISSED_GAIN: u32 = 1;
+pub const MIN_MISSED_GAIN: u32 = 3;
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Pass {

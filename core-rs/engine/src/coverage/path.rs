@@ -6,13 +6,21 @@ use nalgebra::Vector2;
 
 /// How far a dropped point may lie off the line between the points kept around it, mm.
 pub const COLLINEAR_MM: f64 = 20.0;
+/// Points closer than this to the one before are dropped, mm.
+pub const MIN_SPACING_MM: f64 = 5.0;
 /// Longest straight stretch between two kept points, mm: a long lane still gets a way point now and
 /// then, so a re-plan from the middle of it starts from a nearby point.
 pub const MAX_STRETCH_MM: f64 = 3000.0;
 
 /// The points in order with the middle of every straight stretch dropped.
 pub fn run_waypoints_mm(points: &[(f64, f64)]) -> Vec<Vector2<f64>> {
-    let pts: Vec<Vector2<f64>> = points.iter().map(|p| Vector2::new(p.0, p.1)).collect();
+    // Two cells can share a stand (pressed into the same corner): the spline needs distinct points.
+    let mut pts: Vec<Vector2<f64>> = Vec::with_capacity(points.len());
+    for p in points.iter().map(|p| Vector2::new(p.0, p.1)) {
+        if pts.last().is_none_or(|l: &Vector2<f64>| (p - l).norm() > MIN_SPACING_MM) {
+            pts.push(p);
+        }
+    }
     let mut out: Vec<Vector2<f64>> = Vec::new();
     let mut i = 0;
     while i < pts.len() {
@@ -61,5 +69,7 @@ mod tests {
         assert!(w.len() <= 6, "{}", w.len());
         assert_eq!(run_waypoints_mm(&[]), Vec::<Vector2<f64>>::new());
         assert_eq!(run_waypoints_mm(&[(5.0, 5.0)]).len(), 1);
+        // A point repeated (two cells sharing a corner stand) is kept once.
+        assert_eq!(run_waypoints_mm(&[(0.0, 0.0), (300.0, 0.0), (300.0, 0.0), (300.0, 300.0)]).len(), 3);
     }
 }

@@ -38,11 +38,13 @@ pub struct CoveragePlanner {
     attempts: HashMap<Key, u8>,
     runs: u32,
     given_up: u32,
+    /// Length of the runs planned, per pass (edges, interior, missed), the way there included, mm.
+    planned_mm: [f64; 3],
 }
 
 impl CoveragePlanner {
     pub fn new(s: CoverageSettings, fine_mm: f64) -> Result<Self, CoverageSettingsError> {
-        Ok(Self { grid: CoverageGrid::new(s, fine_mm)?, pass: Pass::Edges, heading: (1, 0), begun: false, attempts: HashMap::new(), runs: 0, given_up: 0 })
+        Ok(Self { grid: CoverageGrid::new(s, fine_mm)?, pass: Pass::Edges, heading: (1, 0), begun: false, attempts: HashMap::new(), runs: 0, given_up: 0, planned_mm: [0.0; 3] })
     }
 
     pub fn grid(&self) -> &CoverageGrid {
@@ -57,8 +59,19 @@ impl CoveragePlanner {
         self.runs
     }
 
+    /// Length of the runs planned so far per pass (edges, interior, missed), mm.
+    pub fn planned_mm(&self) -> [f64; 3] {
+        self.planned_mm
+    }
+
     pub fn given_up(&self) -> u32 {
         self.given_up
+    }
+
+    /// The map has grown where the sweep had not been (an exploration trip to a frontier): start the
+    /// passes over, so the new floor gets its edges and lanes too. What was swept stays visited.
+    pub fn reopen(&mut self) {
+        self.pass = Pass::Edges;
     }
 
     /// The robot's centre is here now (every tick while sweeping).
@@ -101,6 +114,9 @@ impl CoveragePlanner {
                     }
                 }
                 self.runs += 1;
+                let pts = run.points_mm();
+                let len: f64 = std::iter::once(from_mm).chain(pts.iter().copied()).collect::<Vec<_>>().windows(2).map(|w| (w[1].0 - w[0].0).hypot(w[1].1 - w[0].1)).sum();
+                self.planned_mm[self.pass as usize] += len;
                 return (PlanStep::Drive { pass: self.pass, points_mm: run_waypoints_mm(&run.points_mm()) }, used);
             }
             match self.pass.next() {

@@ -143,30 +143,31 @@ fn sweep(rows: &[String], start: (f64, f64)) -> Swept {
     Swept { missed, reachable: truth.len(), path_mm, bound_mm, runs: p.runs() }
 }
 
-/// Measured (100 mm cells, 300 mm lanes, 55 mm wall margin): 6–11 fine cells missed of 694–1916
-/// (0.3–1.2 %: single cells in corners and where two wall stands meet), path 1.4–2.1 × the bound.
+/// Measured (100 mm cells, 300 mm lanes, 20 mm wall margin): rectangle and obstacle room 0 fine cells
+/// missed, path 1.27 × the bound; L 7 of 975, 1.55 ×; corridor 4 of 700, 1.62 × (single cells in
+/// corners and where two wall stands meet; the corridor is driven there and back).
 fn check(label: &str, s: &Swept, max_ratio: f64) {
     assert!(s.reachable > 20, "{label}: a real floor");
-    assert!(s.missed as f64 <= 0.015 * s.reachable as f64, "{label}: all but 1.5 % of the reachable cells swept ({} of {} missed)", s.missed, s.reachable);
+    assert!(s.missed as f64 <= 0.01 * s.reachable as f64, "{label}: all but 1 % of the reachable cells swept ({} of {} missed)", s.missed, s.reachable);
     assert!(s.path_mm <= max_ratio * s.bound_mm, "{label}: path {:.0} mm over {max_ratio} × bound {:.0} mm", s.path_mm, s.bound_mm);
     assert!(s.runs >= 2, "{label}: edges, then the interior");
 }
 
 #[test]
 fn a_rectangle_is_swept_whole() {
-    check("rectangle", &sweep(&room(40, 25, &[]), (500.0, 500.0)), 1.8);
+    check("rectangle", &sweep(&room(40, 25, &[]), (500.0, 500.0)), 1.4);
 }
 
 #[test]
 fn an_l_shape_is_swept_whole() {
     // 4 × 4 m with its top-right 2.5 × 2.5 m walled off.
-    check("L", &sweep(&room(40, 40, &[(16, 0, 41, 25)]), (500.0, 3500.0)), 1.8);
+    check("L", &sweep(&room(40, 40, &[(16, 0, 41, 25)]), (500.0, 3500.0)), 1.7);
 }
 
 #[test]
 fn a_room_with_an_obstacle_is_swept_round_it() {
     // A 1 × 0.8 m table block in a 5 × 4 m room.
-    check("obstacle", &sweep(&room(50, 40, &[(20, 15, 29, 22)]), (500.0, 500.0)), 1.6);
+    check("obstacle", &sweep(&room(50, 40, &[(20, 15, 29, 22)]), (500.0, 500.0)), 1.4);
 }
 
 #[test]
@@ -174,5 +175,5 @@ fn a_narrow_corridor_is_swept_in_one_lane() {
     // A 0.5 m wide, 6 m long corridor off a 2 × 2 m room: one lane fits.
     let mut rows = room(80, 20, &[(21, 0, 81, 7), (21, 13, 81, 21)]);
     rows.truncate(22);
-    check("corridor", &sweep(&rows, (500.0, 500.0)), 2.3);
+    check("corridor", &sweep(&rows, (500.0, 500.0)), 1.8);
 }

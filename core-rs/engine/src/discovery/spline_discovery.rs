@@ -22,7 +22,9 @@ use super::recovery::{freer_side_deg, Recovery};
 use crate::sensing::Senses;
 use super::planner::Work;
 use super::{CutPlan, CutPlanJob, CutPlanSettings};
+use super::frontier::{FrontierJob, FrontierSettings};
 use crate::config::{keys, Config, IntKey};
+use crate::coverage::{CoveragePlanner, CoverageSettings, PlanStep};
 use crate::maps::exploration::{Cell, ExplorationMap};
 use crate::discovery::bounce::DiscoveryTask;
 use crate::tasks::spline_navigation::SplineNavigationTask;
@@ -64,6 +66,28 @@ pub struct SplineDiscoverySettings {
     /// Planning work per tick, in cells (see `planner::Work`): a re-plan needing more is finished over
     /// the next ticks while the robot stands still.
     pub plan_budget: u64,
+    /// How the sweep phase plans (`then_sweep`): the coverage planner, or the cut level on swept cells.
+    pub sweep_planner: SweepPlanner,
+    /// The coverage planner's lanes and wall margin (its radius is `robot_radius_mm`).
+    pub coverage: CoverageSettings,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum SweepPlanner {
+    /// `crate::coverage`: walls first, boustrophedon lanes, then back for what was missed.
+    Coverage,
+    /// The report's planner again, with only swept cells counting as discovered.
+    CutLevel,
+}
+
+impl SweepPlanner {
+    pub fn from_name(name: &str) -> Option<Self> {
+        match name {
+            "coverage" => Some(Self::Coverage),
+            "cut_level" => Some(Self::CutLevel),
+            _ => None,
+        }
+    }
 }
 
 impl Default for SplineDiscoverySettings {
@@ -98,6 +122,8 @@ impl Default for SplineDiscoverySettings {
             confirm_explored: true,
             then_sweep: true,
             plan_budget: super::frontier_task::PLAN_BUDGET,
+            sweep_planner: SweepPlanner::Coverage,
+            coverage: CoverageSettings::default(),
         }
     }
 }
@@ -125,6 +151,12 @@ impl SplineDiscoverySettings {
                 ..d.plan
             },
             robot_radius_mm: c.f64(keys::ROBOT_RADIUS_MM),
+            sweep_planner: SweepPlanner::from_name(c.choice(keys::SPLINE_DISCOVERY_SWEEP_PLANNER)).unwrap_or(d.sweep_planner),
+            coverage: CoverageSettings {
+                lane_mm: c.f64(keys::SPLINE_DISCOVERY_SWEEP_LANE_MM),
+                wall_margin_mm: c.f64(keys::SPLINE_DISCOVERY_SWEEP_WALL_MARGIN_MM),
+                radius_mm: c.f64(keys::ROBOT_RADIUS_MM),
+            },
             ..d
         }
     }
@@ -137,6 +169,10 @@ enum Phase {
     /// A re-plan too large for one tick, going on (the robot holds still meanwhile); `whole` once the
     /// local window said explored and the whole map is being looked over.
     Planning { job: Box<CutPlanJob>, whole: bool },
+    /// The coverage planner catching up with the map before its next run (the robot holds still).
+    SweepPlanning,
+    /// The sweep has nothing left on the map: the nearest frontier, to map (and then sweep) beyond it.
+    FrontierPlanning(Box<FrontierJob>),
     Follow(Box<SplineNavigationTask>),
     Recover(Recovery),
     /// Back along the robot's own recent path first (it was driven, so it is free — the way out of a
@@ -177,7 +213,19 @@ pub struct SplineDiscoveryTask {
     plan_ticks: u64,
     sliced_plans: u32,
     max_tick_expansions: u64,
+    /// The sweep phase's planner (`SweepPlanner::Coverage`), from when the mapping phase ended.
+    coverage: Option<Box<CoveragePlanner>>,
+    /// Following a coverage run (the look-ahead then stops only for what is in the way right now).
+    sweeping_run: bool,
+    /// Frontier goals driven to after the coverage plan ran out, so none is chosen twice.
+    frontier_goals: Vec<(i32, i32)>,
 }
+
+/// Trips to a frontier after the coverage plan ran out, at most: sweeping and exploring interleave
+/// until the map shows no reachable frontier, or this many trips have not finished it.
+const MAX_FRONTIER_TRIPS: usize = 30;
+/// A frontier trip's way points: every this many cells of its A* path.
+const FRONTIER_WAYPOINT_EVERY: usize = 3;
 
 /// Shortest time between two look-ahead re-plans; a plan needs a moment to turn the robot away.
 const LOOKAHEAD_REPLAN_COOLDOWN_MS: f64 = 1000.0;
@@ -190,6 +238,17 @@ const BACKTRACK_SPACING_MM: f64 = 250.0;
 
 impl SplineDiscoveryTask {
     pub fn new(s: SplineDiscoverySettings) -> Result<Self, TaskError> {
+        let mut coverage = None;
+        if s.sweep_planner == SweepPlanner::Coverage {
+            // Checked now so bad settings fail the task's start, not its sweep an hour later.
+            let p = CoveragePlanner::new(CoverageSettings { radius_mm: s.robot_radius_mm, ..s.coverage }, s.cell_mm)
+                .map_err(|e| TaskError::BadParameter { name: "coverage".into(), value: format!("{:?}", s.coverage), allowed: e.to_string() })?;
+            // Sweeping from the start (mode `sweep`): the coverage planner sweeps what the map shows and
+            // goes to the nearest frontier when that is done, so exploring and sweeping interleave.
+            if s.plan.discovered == Discovered::OpenOnly {
+                coverage = Some(Box::new(p));
+            }
+        }
         let senses = Senses::new(s.cell_mm, s.robot_radius_mm)
             .map_err(|e| TaskError::BadParameter { name: "cell_mm".into(), value: s.cell_mm.to_string(), allowed: e.to_string() })?;
         Ok(Self {
@@ -217,6 +276,9 @@ impl SplineDiscoveryTask {
             plan_ticks: 0,
             sliced_plans: 0,
             max_tick_expansions: 0,
+            coverage,
+            sweeping_run: false,
+            frontier_goals: Vec::new(),
         })
     }
 
@@ -244,6 +306,14 @@ impl SplineDiscoveryTask {
             return false;
         }
         self.s.plan.discovered = Discovered::OpenOnly;
+        if self.s.sweep_planner == SweepPlanner::Coverage {
+            let s = CoverageSettings { radius_mm: self.s.robot_radius_mm, ..self.s.coverage };
+            match CoveragePlanner::new(s, self.s.cell_mm) {
+                Ok(p) => self.coverage = Some(Box::new(p)),
+                // Checked when the task was made; a robot radius changed since falls back to the cut level.
+                Err(_) => self.s.sweep_planner = SweepPlanner::CutLevel,
+            }
+        }
         self.mapped_at_ms = Some(ctx.now_ms - self.started_ms.unwrap_or(ctx.now_ms));
         self.confirming_explored = false;
         self.escapes_since_progress = 0;
@@ -303,12 +373,43 @@ impl SplineDiscoveryTask {
             }
             return Ok(self.escape());
         }
+        if self.coverage.is_some() {
+            return self.plan_sweep(ctx, work);
+        }
         let job = CutPlanJob::new(self.senses.map.clone(), ctx.pose, &self.s.plan).map_err(|e| TaskError::Failed(e.to_string()))?;
         let phase = self.go_on_planning(Box::new(job), false, ctx, work)?;
         if matches!(phase, Phase::Planning { .. }) {
             self.sliced_plans += 1;
         }
         Ok(phase)
+    }
+
+    /// One tick of the coverage planner: the grid brought up to date within `work`, then its next run.
+    fn plan_sweep(&mut self, ctx: &TaskContext, work: &mut Work) -> Result<Phase, TaskError> {
+        let Some(cov) = self.coverage.as_mut() else { return Ok(Phase::Plan) };
+        self.plan_ticks += 1;
+        let allowed = self.s.plan_budget.saturating_sub(work.used()).max(1);
+        let (step, used) = cov.step(&self.senses.map, (ctx.pose.x_mm, ctx.pose.y_mm), allowed);
+        work.take_batch(used.min(allowed));
+        match step {
+            PlanStep::Working => Ok(Phase::SweepPlanning),
+            PlanStep::Done if self.frontier_goals.len() < MAX_FRONTIER_TRIPS => {
+                let s = FrontierSettings { inflate_mm: self.s.robot_radius_mm - 15.0, ..FrontierSettings::default() };
+                Ok(Phase::FrontierPlanning(Box::new(FrontierJob::new(&self.senses.map, ctx.pose, &s, &self.frontier_goals))))
+            }
+            PlanStep::Done => Ok(Phase::Done("explored and swept: the coverage plan has nothing left to sweep".into())),
+            PlanStep::Drive { points_mm, .. } => {
+                let here = Vector2::new(ctx.pose.x_mm, ctx.pose.y_mm);
+                let points: Vec<Vector2<f64>> = points_mm.into_iter().filter(|p| (p - here).norm() > 1.0).collect();
+                self.last_plan_points = points.len();
+                self.last_level = None;
+                if points.is_empty() {
+                    return Ok(Phase::SweepPlanning);
+                }
+                self.sweeping_run = true;
+                Ok(Phase::Follow(Box::new(SplineNavigationTask::new(points, None)?)))
+            }
+        }
     }
 
     /// One tick of a re-plan: on with the job as far as `work` allows, then what the plan says.
@@ -377,7 +478,37 @@ impl SplineDiscoveryTask {
                 Phase::Start => {
                     self.phase = if self.s.initial_scan { Phase::Scan(Recovery::without_backup(360.0, ctx.settings)) } else { Phase::Plan };
                 }
-                Phase::Plan => self.phase = self.replan(ctx, work)?,
+                Phase::Plan => {
+                    self.sweeping_run = false;
+                    self.phase = self.replan(ctx, work)?;
+                    if matches!(self.phase, Phase::Follow(_)) && work.used() > 0 && self.coverage.is_some() {
+                        return Ok(TaskStep::Drive(Default::default()));
+                    }
+                }
+                Phase::SweepPlanning | Phase::FrontierPlanning(_) if work.exhausted() => return Ok(TaskStep::Drive(Default::default())),
+                Phase::FrontierPlanning(job) => match job.step(work) {
+                    None => return Ok(TaskStep::Drive(Default::default())),
+                    Some(None) => self.phase = Phase::Done("explored and swept: the coverage plan has nothing left and no frontier is reachable".into()),
+                    Some(Some(t)) => {
+                        self.frontier_goals.push(t.goal);
+                        let n = t.waypoints_mm.len();
+                        let points: Vec<Vector2<f64>> = t.waypoints_mm.iter().enumerate()
+                            .filter(|(i, _)| *i > 0 && (i % FRONTIER_WAYPOINT_EVERY == 0 || *i + 1 == n))
+                            .map(|(_, p)| Vector2::new(p[0], p[1])).collect();
+                        if let Some(c) = self.coverage.as_mut() {
+                            c.reopen();
+                        }
+                        self.phase = if points.is_empty() { Phase::Plan } else { Phase::Follow(Box::new(SplineNavigationTask::new(points, None)?)) };
+                        return Ok(TaskStep::Drive(Default::default()));
+                    }
+                },
+                Phase::SweepPlanning => {
+                    self.phase = self.plan_sweep(ctx, work)?;
+                    if !matches!(self.phase, Phase::Done(_)) {
+                        // Driving starts next tick, as after a sliced cut-level plan.
+                        return Ok(TaskStep::Drive(Default::default()));
+                    }
+                }
                 Phase::Planning { .. } if work.exhausted() => return Ok(TaskStep::Drive(Default::default())),
                 Phase::Planning { .. } => {
                     let Phase::Planning { job, whole } = std::mem::replace(&mut self.phase, Phase::Plan) else { unreachable!() };
@@ -404,9 +535,18 @@ impl SplineDiscoveryTask {
                     }
                 }
                 Phase::Follow(nav) => {
-                    let ahead = self.senses.obstacle_ahead(ctx.pose, self.s.sweep_deg, self.s.range_mm, 20.0);
+                    // A coverage run goes up to its wall on purpose: only what is closer than half the
+                    // wall margin is in the way, and a far obstacle needs no re-plan (the run is short
+                    // and the next one is planned on the map as it is then).
+                    let (range_mm, critical_mm) = if self.sweeping_run {
+                        let c = (self.s.coverage.wall_margin_mm / 2.0).min(self.s.critical_mm);
+                        (c, c)
+                    } else {
+                        (self.s.range_mm, self.s.critical_mm)
+                    };
+                    let ahead = self.senses.obstacle_ahead(ctx.pose, self.s.sweep_deg, range_mm, 20.0);
                     match ahead {
-                        Some(d) if d <= self.s.critical_mm => {
+                        Some(d) if d <= critical_mm => {
                             self.critical_turns += 1;
                             self.last_was_collision = true;
                             let turn = freer_side_deg(&self.senses.map, ctx.pose, self.s.robot_radius_mm, self.s.detour_deg);
@@ -470,6 +610,9 @@ impl Task for SplineDiscoveryTask {
             }
             self.trail.push_back(here);
         }
+        if let Some(cov) = self.coverage.as_mut() {
+            cov.visit(ctx.pose.x_mm, ctx.pose.y_mm);
+        }
         let known = self.known();
         let grew = known >= self.known_at_progress + self.s.stall_min_cells;
         if grew {
@@ -502,7 +645,7 @@ impl Task for SplineDiscoveryTask {
 
 
     fn planning(&self) -> bool {
-        matches!(self.phase, Phase::Plan | Phase::Planning { .. })
+        matches!(self.phase, Phase::Plan | Phase::Planning { .. } | Phase::SweepPlanning | Phase::FrontierPlanning(_))
     }
 
     fn observe(&mut self, ctx: &TaskContext) -> Result<(), TaskError> {
@@ -546,6 +689,13 @@ impl Task for SplineDiscoveryTask {
             "seen_free_cells": m.count(Cell::SeenFree),
             "obstacle_cells": m.count(Cell::Obstacle),
             "cell_mm": m.cell_mm(),
+            "sweep_planner": match self.s.sweep_planner { SweepPlanner::Coverage => "coverage", SweepPlanner::CutLevel => "cut_level" },
+            "sweep_pass": self.coverage.as_ref().map(|c| c.pass().name()),
+            "sweep_runs": self.coverage.as_ref().map(|c| c.runs()),
+            "sweep_given_up": self.coverage.as_ref().map(|c| c.given_up()),
+            "sweep_frontier_trips": self.frontier_goals.len(),
+            "sweep_planned_m": self.coverage.as_ref().map(|c| c.planned_mm().map(|mm| (mm / 1000.0).round())),
+            "sweep_cells_recomputed": self.coverage.as_ref().map(|c| c.grid().recomputed()),
             "finished_reason": match &self.phase { Phase::Done(r) => Some(r.clone()), _ => None },
         })
     }
