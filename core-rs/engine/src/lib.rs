@@ -7,7 +7,7 @@
 //!
 //! 1. `geometry`, `spline`, `kinematics`, `ir_range`, `odometry_error` — vocabulary and sensor models
 //! 2. `navigation`, `config`
-//! 3. `maps`, `tracker`, `localisation`, `controller`, `motion`, `power`
+//! 3. `maps`, `coverage` (the sweep planner over the robot's map), `tracker`, `localisation`, `controller`, `motion`, `power`
 //! 4. `sensing` — the picture of what the robot senses, shared by tasks, discovery and the robot map
 //! 5. `tasks` — the `Task` trait, the Task Manager and the driving tasks
 //! 6. `discovery` — the exploration tasks and their planners
