@@ -86,6 +86,8 @@ fn point_for(grid: &CoverageGrid, key: Key, pass: Pass) -> Option<(f64, f64)> {
     }
 }
 
+/// How many rings of cells around a robot standing where no stand is are searched for one to start from.
+const SEED_RINGS: i32 = 4;
 const FOUR: [(i32, i32); 4] = [(1, 0), (-1, 0), (0, 1), (0, -1)];
 const EIGHT: [(i32, i32); 8] = [(1, 0), (1, 1), (0, 1), (-1, 1), (-1, 0), (-1, -1), (0, -1), (1, -1)];
 
@@ -120,13 +122,20 @@ fn nearest_target(grid: &CoverageGrid, start: Key, pass: Pass) -> Option<(Key, V
         parent.insert(start, None);
         queue.push_back(start);
     } else {
-        // The robot stands where no stand is (pressed to a wall, or its map drifted): start from the
-        // standable cells around it.
-        for d in EIGHT {
-            let k = add(start, d);
-            if standable(k) {
-                parent.insert(k, None);
-                queue.push_back(k);
+        // The robot stands where no stand is (pressed to a wall, or its map drifted under it): start
+        // from the standable cells of the nearest ring around it that has any.
+        for ring in 1..=SEED_RINGS {
+            for dj in -ring..=ring {
+                for di in -ring..=ring {
+                    let k = add(start, (di, dj));
+                    if (di.abs() == ring || dj.abs() == ring) && standable(k) {
+                        parent.insert(k, None);
+                        queue.push_back(k);
+                    }
+                }
+            }
+            if !queue.is_empty() {
+                break;
             }
         }
     }
@@ -284,6 +293,16 @@ mod tests {
             let (a, b) = (w[0].0, w[1].0);
             assert!((a.0 - b.0).abs() <= 1 && (a.1 - b.1).abs() <= 1, "neighbours: {a:?} {b:?}");
         }
+    }
+
+    #[test]
+    fn a_robot_standing_off_every_stand_still_finds_the_nearest_run() {
+        // Two cells (600 mm) from the room, in a pocket the map shows no stand in: the search starts from
+        // the nearest ring that has stands instead of giving up.
+        let m = room(30, 21);
+        let g = grid_of(&m);
+        let run = next_run(&g, &m, (-650.0, 1000.0), (1, 0), Pass::Interior, 5).expect("a run from off the map");
+        assert!(!run.sweep.is_empty());
     }
 
     #[test]
