@@ -399,7 +399,7 @@ fn to_index(v: f64) -> i32 {
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
 
     /// A `w`×`h` fine-cell room of SeenFree floor with an Obstacle ring around it (100 mm cells).

@@ -261,24 +261,13 @@ fn lanes(grid: &CoverageGrid, map: &ExplorationMap, run: &mut Run, heading: (i32
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::coverage::grid::tests::room;
     use crate::coverage::grid::{CoverageGrid, CoverageSettings};
-    use crate::maps::exploration::Cell;
 
     fn grid_of(m: &ExplorationMap) -> CoverageGrid {
         let mut g = CoverageGrid::new(CoverageSettings::default(), 100.0).unwrap();
         g.update_all(m);
         g
-    }
-
-    fn room(w: i32, h: i32) -> ExplorationMap {
-        let mut m = ExplorationMap::new(100.0).unwrap();
-        for r in -1..=h {
-            for c in -1..=w {
-                let wall = r < 0 || c < 0 || r >= h || c >= w;
-                m.set(c, r, if wall { Cell::Obstacle } else { Cell::SeenFree });
-            }
-        }
-        m
     }
 
     #[test]
