@@ -46,10 +46,8 @@ const MAX_TURN_DEG_S: f64 = 60.0;
 const TURN_IN_PLACE_DEG: f64 = 50.0;
 /// Share of the lateral offset removed from the believed emitter per centred frame.
 const LINE_CORRECTION: f64 = 0.15;
-/// Beams lost this long while homing: search (homing on the buoys alone, only once also
-/// `LOST_BLIND_MM` farther on toward the believed base).
+/// Beams lost this long while homing: search.
 const LOST_MS: f64 = 2500.0;
-const LOST_BLIND_MM: f64 = 900.0;
 /// Back off after a bump, ms at mm/s (about 300 mm).
 const BACKOFF_MS: f64 = 2500.0;
 const BACKOFF_MM_S: f64 = 120.0;
@@ -186,8 +184,6 @@ pub struct DockTask {
     backed_out: bool,
     /// Times the robot moved onto the measured line again in this approach.
     realigns: u32,
-    /// Where the beams were lost while homing (the robot carries on blind for `LOST_BLIND_MM`).
-    lost_at: Option<Vector2<f64>>,
     /// Where the last approach down the measured line is.
     final_leg: FinalLeg,
     /// Why the last approach was spoiled (the task carries on; shown to the user).
@@ -220,7 +216,6 @@ impl DockTask {
             plain_homing: false,
             last_miss: None,
             final_leg: FinalLeg::Check,
-            lost_at: None,
             realigns: 0,
             back_out: None,
             backed_out: false,
@@ -550,16 +545,9 @@ impl DockTask {
                     }
                     if beams.any() {
                         *lost_ms = 0.0;
-                        self.lost_at = None;
                     } else {
                         *lost_ms += ctx.dt_ms.max(1.0);
-                        let lost_at = *self.lost_at.get_or_insert(pos);
-                        // Homing on the buoys alone, a beam lost is most often a shadow (a table leg, a
-                        // box) between the robot and the base: carry on toward the believed base through
-                        // it (a bump there goes round the obstacle) before turning to look.
-                        let blind_ok = self.finder.is_none() && self.axis.is_none() && (pos - lost_at).norm() < LOST_BLIND_MM;
-                        if *lost_ms > LOST_MS && !blind_ok {
-                            self.lost_at = None;
+                        if *lost_ms > LOST_MS {
                             self.searches += 1;
                             self.losses += 1;
                             // Losing the beams is cheap to recover from (turn and look); only a robot
