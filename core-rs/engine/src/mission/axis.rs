@@ -41,7 +41,7 @@ enum Stage {
     Out { from: Vector2<f64>, was_in: bool, dir: f64 },
     /// Backward across the wedge until the receiver leaves it on the other side.
     Back { from: Vector2<f64>, first_edge: Vector2<f64>, was_in: bool, first_side: i32, dir: f64 },
-    /// Away from the base along the believed line (backward, still facing it).
+    /// Toward the base along the believed line.
     Advance { from: Vector2<f64> },
 }
 
@@ -70,20 +70,15 @@ pub struct AxisFinder {
     /// against something the bumper, which is at the front, cannot feel).
     stage_ms: Option<f64>,
     last_stage: Option<std::mem::Discriminant<Stage>>,
-    /// Where the robot last moved `STUCK_MM`, and when.
-    moved: Option<(Vector2<f64>, f64)>,
 }
 
-/// A drive that moves the tracked pose less than `STUCK_MM` in `STUCK_MS` is stuck.
-const STUCK_MM: f64 = 5.0;
-const STUCK_MS: f64 = 1500.0;
 /// Longest any stage may take, ms: the longest sweep at its speed, with room to spare.
 const STAGE_LIMIT_MS: f64 = (MAX_SWEEP_MM / CUT_SPEED_MM_S) * 1000.0 * 1.5;
 
 impl AxisFinder {
     /// Starts with the robot somewhere in or near the wedge; `line_deg` the believed heading toward the base.
     pub fn new(line_deg: f64) -> Self {
-        AxisFinder { line_deg, stage: Stage::Turn { target_deg: line_deg + 90.0, then: Next::Cut }, cuts: Vec::new(), stage_ms: None, last_stage: None, moved: None }
+        AxisFinder { line_deg, stage: Stage::Turn { target_deg: line_deg + 90.0, then: Next::Cut }, cuts: Vec::new(), stage_ms: None, last_stage: None }
     }
 
     pub fn tick(&mut self, now_ms: f64, pose: Pose, beams: Beams) -> AxisStep {
@@ -96,19 +91,6 @@ impl AxisFinder {
             return AxisStep::GiveUp;
         }
         let here = Vector2::new(pose.x_mm, pose.y_mm);
-        let driving = matches!(self.stage, Stage::Out { .. } | Stage::Back { .. } | Stage::Advance { .. });
-        match self.moved {
-            Some((at, t)) if (here - at).norm() < STUCK_MM => {
-                if driving && now_ms - t > STUCK_MS {
-                    // Driving yet not moving: backed into something the bumper at the front cannot feel.
-                    return AxisStep::GiveUp;
-                }
-            }
-            _ => self.moved = Some((here, now_ms)),
-        }
-        if !driving {
-            self.moved = Some((here, now_ms));
-        }
         let inside = beams.centred();
         match self.stage {
             Stage::Turn { target_deg, then } => {
@@ -134,11 +116,6 @@ impl AxisFinder {
                     return AxisStep::Drive(WheelSpeeds::default());
                 }
                 if was_in && !inside {
-                    if beams.side() == 0 {
-                        // Out of the wedge into no beam at all: something shadows the emitter (or the
-                        // buoys' range ends here), so this is no edge of the wedge.
-                        return AxisStep::GiveUp;
-                    }
                     self.stage = Stage::Back { from: here, first_edge: receiver(pose), was_in: false, first_side: beams.side(), dir: -dir };
                     return AxisStep::Drive(WheelSpeeds::default());
                 }
@@ -151,19 +128,17 @@ impl AxisFinder {
                     return AxisStep::GiveUp;
                 }
                 if was_in && !inside {
-                    if beams.side() != -first_side {
-                        // Left on the side it entered from (a flicker), or into no beam at all (a
-                        // shadow): not the far edge.
+                    if beams.side() == first_side && first_side != 0 {
+                        // Left on the side it entered from: a flicker, not the far edge.
                         return AxisStep::GiveUp;
                     }
                     self.cuts.push((first_edge + receiver(pose)) / 2.0);
                     if self.cuts.len() >= 2 {
-                        // The second cut is the farther one: the line runs from it to the first.
-                        let d = self.cuts[0] - self.cuts[1];
+                        let d = self.cuts[1] - self.cuts[0];
                         if d.norm() < ADVANCE_MM / 2.0 {
                             return AxisStep::GiveUp;
                         }
-                        return AxisStep::Found { point: self.cuts[0], toward_base_deg: heading_of(d) };
+                        return AxisStep::Found { point: self.cuts[1], toward_base_deg: heading_of(d) };
                     }
                     self.stage = Stage::Turn { target_deg: self.line_deg, then: Next::Advance };
                     return AxisStep::Drive(WheelSpeeds::default());
@@ -177,9 +152,7 @@ impl AxisFinder {
                     self.stage = Stage::Turn { target_deg: self.line_deg + 90.0, then: Next::Cut };
                     return AxisStep::Drive(WheelSpeeds::default());
                 }
-                // Backward, facing the base: the second cut farther out leaves the room in front of the
-                // base for a square last approach (a cut nearer in may be where there is no room left).
-                AxisStep::Drive(WheelSpeeds { left_mm_s: -ADVANCE_SPEED_MM_S, right_mm_s: -ADVANCE_SPEED_MM_S })
+                AxisStep::Drive(WheelSpeeds { left_mm_s: ADVANCE_SPEED_MM_S, right_mm_s: ADVANCE_SPEED_MM_S })
             }
         }
     }

@@ -39,6 +39,8 @@ const SIDE_CORRECTION_NEAR_DEG: f64 = 12.0;
 const SIDESTEP_MM_S: f64 = 60.0;
 /// Closer than this to the believed emitter the robot holds the line's heading, mm.
 const NEAR_MM: f64 = 500.0;
+/// On the measured line, the beams' side correction, degrees.
+const FINAL_SIDE_DEG: f64 = 6.0;
 /// Turn-rate gain, (deg/s) per degree of heading error, and its limit.
 const TURN_GAIN_PER_S: f64 = 2.5;
 const MAX_TURN_DEG_S: f64 = 60.0;
@@ -53,38 +55,13 @@ const BACKOFF_MS: f64 = 2500.0;
 const BACKOFF_MM_S: f64 = 120.0;
 /// Each approach may take this long before it counts as a miss, ms.
 const APPROACH_TIMEOUT_MS: f64 = 150_000.0;
-/// The centre line is measured (two cuts across the wedge, `axis`) when the robot is on it outside the
-/// force field and at most this far from the believed emitter, mm.
-const FIND_LINE_TO_MM: f64 = 2000.0;
-/// Line measurements per approach, each retry at least this much nearer the believed emitter, mm.
-const FINDER_TRIES: u32 = 2;
-const FINDER_RETRY_NEARER_MM: f64 = 200.0;
-/// A robot on the contacts faces the base within this, degrees (a Create's contacts close only
-/// when it is about square to the base).
-const DOCKED_PLAY_DEG: f64 = 15.0;
-/// Out of the force field this far (backward) before measuring the line, mm, at mm/s.
-const BACK_OUT_MM: f64 = 250.0;
-const BACK_OUT_MM_S: f64 = 100.0;
-/// Cross-track look-ahead of the last approach down the measured line, mm, and its steering limit:
-/// gentle, so the robot meets the contacts square.
-const FINAL_LOOKAHEAD_MM: f64 = 600.0;
-const FINAL_MAX_STEER_DEG: f64 = 6.0;
-/// Farther off the measured line than this (or turned from it by more than `ALIGN_HEADING_DEG`), the
-/// robot first moves onto the line `ALIGN_BACK_MM` farther out, then turns square to it.
-const ALIGN_LATERAL_MM: f64 = 15.0;
-const ALIGN_HEADING_DEG: f64 = 8.0;
-const ALIGN_BACK_MM: f64 = 250.0;
-const ALIGN_ARRIVED_MM: f64 = 10.0;
-const ALIGN_SPEED_MM_S: f64 = 70.0;
-const ALIGN_TURN_MM_S: f64 = 60.0;
-/// Farther off the line than this on the straight last approach, the robot moves onto it again, at
-/// most `MAX_REALIGNS` times per approach, mm.
-const REALIGN_LATERAL_MM: f64 = 50.0;
-const MAX_REALIGNS: u32 = 2;
-/// Square to the measured line within this before the straight last approach, degrees.
-const SQUARE_DEG: f64 = 1.0;
-/// Obstacles gone round on the way in before a bump counts as a spoiled approach.
-const MAX_DETOURS: u32 = 12;
+/// The centre line is measured (two cuts across the wedge, `axis`) when the robot is on it this far
+/// from the believed emitter, mm.
+const FIND_LINE_FROM_MM: f64 = 600.0;
+const FIND_LINE_TO_MM: f64 = 1500.0;
+/// Cross-track look-ahead of the last approach down the measured line, mm, and its steering limit.
+const FINAL_LOOKAHEAD_MM: f64 = 250.0;
+const FINAL_MAX_STEER_DEG: f64 = 25.0;
 /// Beams lost this many times per allowed attempt fail the task.
 const LOSSES_PER_ATTEMPT: u32 = 4;
 /// An approach that gets no `PROGRESS_MM` nearer the base in `NO_PROGRESS_MS` is spoiled.
@@ -131,25 +108,11 @@ enum State {
     /// Turning on the spot at search spot `spot` (or driving there first).
     Search { spot: usize, route: Option<Route>, turned_deg: f64, last_heading: f64 },
     BackOff { left_ms: f64 },
-    /// Bumped into something on the way in, outside the force field: round it (`seek.rs`'s bounce).
-    Detour { seek: Box<Seek> },
     /// The map's way home failed (drift bent it) or the search spots saw nothing: bounce toward where
     /// the base should be (`seek.rs`) until a beam is seen.
     Wander { seek: Box<Seek>, since_ms: f64, why: &'static str },
     Docked { since_ms: f64 },
     Failed(String),
-}
-
-/// The last approach down the measured line (`DockTask::final_approach`).
-#[derive(Debug, Clone, Copy, PartialEq)]
-enum FinalLeg {
-    /// Decide: onto the line first, or straight down it.
-    Check,
-    /// To a point on the line, a little farther out than the robot is.
-    Onto { target: Vector2<f64> },
-    /// Turn on the spot square to the line.
-    Square,
-    Straight,
 }
 
 pub struct DockTask {
@@ -161,8 +124,6 @@ pub struct DockTask {
     /// Times the beams were lost while homing.
     losses: u32,
     bumps: u32,
-    /// Obstacles gone round on the way in (bumps outside the force field).
-    detours: u32,
     searches: u32,
     max_attempts: u32,
     /// Set once the re-anchor request went out.
@@ -175,19 +136,6 @@ pub struct DockTask {
     axis: Option<(Vector2<f64>, f64)>,
     /// The measurement gave up once: home on the beams alone.
     plain_homing: bool,
-    /// Line measurements begun in this approach, and how far from the believed emitter the last began.
-    finder_tries: u32,
-    finder_from: Option<(f64, f64)>,
-    /// Backing out of the force field to measure the line: where the field was last received.
-    back_out: Option<Vector2<f64>>,
-    /// Backed out once in this approach.
-    backed_out: bool,
-    /// Times the robot moved onto the measured line again in this approach.
-    realigns: u32,
-    /// Where the last approach down the measured line is.
-    final_leg: FinalLeg,
-    /// Why the last approach was spoiled (the task carries on; shown to the user).
-    last_miss: Option<String>,
 }
 
 impl Default for DockTask {
@@ -205,7 +153,6 @@ impl DockTask {
             attempts: 0,
             losses: 0,
             bumps: 0,
-            detours: 0,
             searches: 0,
             max_attempts: 5,
             anchored: false,
@@ -214,13 +161,6 @@ impl DockTask {
             finder: None,
             axis: None,
             plain_homing: false,
-            last_miss: None,
-            final_leg: FinalLeg::Check,
-            realigns: 0,
-            back_out: None,
-            backed_out: false,
-            finder_tries: 0,
-            finder_from: None,
         }
     }
 
@@ -229,7 +169,7 @@ impl DockTask {
             State::Start | State::Route(_) => DockPhase::Route,
             State::Home { .. } => DockPhase::Home,
             State::Search { .. } | State::Wander { .. } => DockPhase::Search,
-            State::BackOff { .. } | State::Detour { .. } => DockPhase::BackOff,
+            State::BackOff { .. } => DockPhase::BackOff,
             State::Docked { .. } => DockPhase::Docked,
             State::Failed(_) => DockPhase::Failed,
         }
@@ -251,15 +191,6 @@ impl DockTask {
     fn miss(&mut self, why: &str) -> State {
         self.finder = None;
         self.attempts += 1;
-        self.last_miss = Some(why.to_string());
-        self.final_leg = FinalLeg::Check;
-        self.back_out = None;
-        self.backed_out = false;
-        self.realigns = 0;
-        self.finder_tries = 0;
-        self.finder_from = None;
-        // The measurement may have given up on a passing shadow: try it again next time.
-        self.plain_homing = false;
         if self.attempts >= self.max_attempts {
             State::Failed(format!("{why}; gave up after {} approaches (dock.max_attempts)", self.attempts))
         } else {
@@ -286,7 +217,10 @@ impl DockTask {
     fn home(&mut self, ctx: &TaskContext, beams: Beams) -> WheelSpeeds {
         let pos = Vector2::new(ctx.pose.x_mm, ctx.pose.y_mm);
         if let Some((point, toward)) = self.axis {
-            return self.final_approach(ctx, point, toward, beams);
+            let lateral = (pos - point).dot(&crate::geometry::left_of(toward));
+            let steer = (lateral / FINAL_LOOKAHEAD_MM).atan().to_degrees().clamp(-FINAL_MAX_STEER_DEG, FINAL_MAX_STEER_DEG);
+            // The beams still have the last word on the side: the measured line may be a little off.
+            return Self::steer(ctx, toward - steer + f64::from(beams.side()) * FINAL_SIDE_DEG, beams);
         }
         if let Some(f) = self.finder.as_mut() {
             match f.tick(ctx.now_ms, ctx.pose, beams) {
@@ -298,9 +232,7 @@ impl DockTask {
                 }
                 AxisStep::GiveUp => {
                     self.finder = None;
-                    self.finder_tries += 1;
-                    // Once more from nearer in (a shadow or an obstacle may spoil one spot only).
-                    self.plain_homing = self.finder_tries >= FINDER_TRIES;
+                    self.plain_homing = true;
                 }
             }
         }
@@ -308,28 +240,7 @@ impl DockTask {
         let line_deg = normalize_deg(base.heading_deg + 180.0);
         let emitter = self.emitter.get_or_insert(Vector2::new(base.x_mm, base.y_mm));
         let dist_est = (*emitter - pos).norm();
-        if let Some(from) = self.back_out {
-            // Backing out of the force field along the line to measure it from outside.
-            let from = if beams.field { pos } else { from };
-            if (pos - from).norm() >= BACK_OUT_MM {
-                self.back_out = None;
-            } else {
-                self.back_out = Some(from);
-                return WheelSpeeds { left_mm_s: -BACK_OUT_MM_S, right_mm_s: -BACK_OUT_MM_S };
-            }
-        }
-        if !self.plain_homing && !self.backed_out && beams.centred() && beams.field {
-            // On the centre line but already close, with the line not measured: arriving now would
-            // leave the docked heading unknown (and likely askew). Back out of the field first.
-            self.backed_out = true;
-            self.back_out = Some(pos);
-            return WheelSpeeds::default();
-        }
-        // Outside the force field (the receiver is over 600 mm from the emitter, whatever the belief
-        // says) and within the believed buoy range, with room for the second cut farther out.
-        let retry_ok = self.finder_from.is_none_or(|(d, _)| dist_est < d - FINDER_RETRY_NEARER_MM);
-        if !self.plain_homing && retry_ok && beams.centred() && !beams.field && dist_est <= FIND_LINE_TO_MM {
-            self.finder_from = Some((dist_est, ctx.now_ms));
+        if !self.plain_homing && beams.centred() && !beams.field && (FIND_LINE_FROM_MM..=FIND_LINE_TO_MM).contains(&dist_est) {
             self.finder = Some(AxisFinder::new(line_deg));
             return WheelSpeeds::default();
         }
@@ -363,72 +274,6 @@ impl DockTask {
         Self::steer(ctx, desired, beams)
     }
 
-    /// The last approach down the measured line: first onto it and square to it (turning on the spot,
-    /// a little farther out than the robot is), then straight down it, holding its heading. Steering
-    /// onto the line on the way in would meet the base askew and off-centre, where the contacts do not
-    /// close and the robot pushes against the wall behind the base.
-    fn final_approach(&mut self, ctx: &TaskContext, point: Vector2<f64>, toward: f64, beams: Beams) -> WheelSpeeds {
-        let pos = Vector2::new(ctx.pose.x_mm, ctx.pose.y_mm);
-        let left = crate::geometry::left_of(toward);
-        let lateral = (pos - point).dot(&left);
-        let wheel_base = 2.0 * ctx.settings.f64(keys::ROBOT_WHEEL_OFFSET_MM);
-        let spin = |err: f64| {
-            let w = ALIGN_TURN_MM_S.min(err.abs() * 3.0 + 10.0) * err.signum();
-            WheelSpeeds { left_mm_s: -w, right_mm_s: w }
-        };
-        loop {
-            match self.final_leg {
-                FinalLeg::Check => {
-                    let herr = heading_difference_deg(ctx.pose.heading_deg, toward);
-                    self.final_leg = if lateral.abs() > ALIGN_LATERAL_MM || herr.abs() > ALIGN_HEADING_DEG {
-                        FinalLeg::Onto { target: pos - left * lateral - forward(toward) * ALIGN_BACK_MM }
-                    } else {
-                        FinalLeg::Straight
-                    };
-                }
-                FinalLeg::Onto { target } => {
-                    let to = target - pos;
-                    if to.norm() <= ALIGN_ARRIVED_MM {
-                        self.final_leg = FinalLeg::Square;
-                        continue;
-                    }
-                    let err = heading_difference_deg(ctx.pose.heading_deg, heading_of(to));
-                    if err.abs() > 4.0 && to.norm() > 3.0 * ALIGN_ARRIVED_MM {
-                        return spin(err);
-                    }
-                    if to.dot(&forward(ctx.pose.heading_deg)) <= 0.0 {
-                        // Passed it (close in, where the robot no longer turns toward it).
-                        self.final_leg = FinalLeg::Square;
-                        continue;
-                    }
-                    return wheels_for(ALIGN_SPEED_MM_S, (err * TURN_GAIN_PER_S).clamp(-20.0, 20.0), wheel_base);
-                }
-                FinalLeg::Square => {
-                    let err = heading_difference_deg(ctx.pose.heading_deg, toward);
-                    if err.abs() > SQUARE_DEG {
-                        return spin(err);
-                    }
-                    self.final_leg = FinalLeg::Straight;
-                }
-                FinalLeg::Straight => {
-                    if lateral.abs() > REALIGN_LATERAL_MM && self.realigns < MAX_REALIGNS {
-                        // Well off the line (a correction of the tracked pose moved it): onto it again.
-                        self.realigns += 1;
-                        self.final_leg = FinalLeg::Check;
-                        continue;
-                    }
-                    // A gentle pull onto the line; the heading stays within a few degrees of square.
-                    let steer = (lateral / FINAL_LOOKAHEAD_MM).atan().to_degrees().clamp(-FINAL_MAX_STEER_DEG, FINAL_MAX_STEER_DEG);
-                    let desired = toward - steer;
-                    let err = heading_difference_deg(ctx.pose.heading_deg, desired);
-                    let speed = ctx.settings.f64(keys::DOCK_SPEED_MM_S);
-                    let v = if beams.field { speed * 0.75 } else { speed };
-                    return wheels_for(v, (err * TURN_GAIN_PER_S).clamp(-MAX_TURN_DEG_S, MAX_TURN_DEG_S), wheel_base);
-                }
-            }
-        }
-    }
-
     fn step(&mut self, ctx: &TaskContext, work: &mut Work) -> Result<TaskStep, TaskError> {
         let beams = Beams::of(ctx);
         if ctx.on_home_base() && !matches!(self.state, State::Failed(_)) {
@@ -438,11 +283,8 @@ impl DockTask {
                 if let Some(b) = self.base {
                     let docked = super::docked_pose_at(b);
                     // The robot is square to the base up to how far it is turned from the centre line
-                    // it measured (in its own frame). Without a measurement its own heading is the best
-                    // it knows of how it sits, within the contacts' play (they close only within
-                    // `DOCKED_PLAY_DEG` of square).
-                    let toward = self.axis.map_or(normalize_deg(b.heading_deg + 180.0), |(_, t)| t);
-                    let off = heading_difference_deg(toward, ctx.pose.heading_deg).clamp(-DOCKED_PLAY_DEG, DOCKED_PLAY_DEG);
+                    // it measured (in its own frame); without a measurement, square.
+                    let off = self.axis.map_or(0.0, |(_, toward)| heading_difference_deg(toward, ctx.pose.heading_deg).clamp(-15.0, 15.0));
                     self.requests.push(TaskRequest::Reanchor(Pose { heading_deg: normalize_deg(docked.heading_deg + off), ..docked }));
                 }
             }
@@ -516,8 +358,7 @@ impl DockTask {
                 State::Home { lost_ms, started_ms, best } => {
                     // Progress toward the believed emitter, outside the line measurement's sideways cuts.
                     let d = (self.emitter.unwrap_or(Vector2::new(base.x_mm, base.y_mm)) - pos).norm();
-                    // (Moving onto the measured line may take the robot a little farther out first.)
-                    if self.finder.is_some() || self.back_out.is_some() || matches!(self.final_leg, FinalLeg::Onto { .. } | FinalLeg::Square) || d < best.0 - PROGRESS_MM {
+                    if self.finder.is_some() || d < best.0 - PROGRESS_MM {
                         *best = (d, ctx.now_ms);
                     } else if ctx.now_ms - best.1 > NO_PROGRESS_MS {
                         self.state = self.miss("no nearer the base in 20 s (short of the contacts, or beside them)");
@@ -525,17 +366,6 @@ impl DockTask {
                     }
                     if ctx.bumped() {
                         self.bumps += 1;
-                        if !beams.field && self.axis.is_none() && self.finder.is_none() {
-                            // Outside the force field the robot is not at the base yet: something
-                            // stands between it and the base. Go round it (bounce toward the base)
-                            // and home again once the beams are back; no approach onto the base
-                            // was spoiled.
-                            self.detours += 1;
-                            if self.detours <= MAX_DETOURS {
-                                self.state = State::Detour { seek: Box::new(Seek::after_bump(emitter)) };
-                                continue;
-                            }
-                        }
                         self.state = self.miss("bumped while homing on the beams");
                         continue;
                     }
@@ -556,26 +386,12 @@ impl DockTask {
                                 State::Failed(format!("lost the beams {} times while homing (dock.max_attempts × {LOSSES_PER_ATTEMPT})", self.losses))
                             } else {
                                 self.finder = None;
-                                self.final_leg = FinalLeg::Check;
                                 State::Search { spot: 0, route: None, turned_deg: 0.0, last_heading: ctx.pose.heading_deg }
                             };
                             continue;
                         }
                     }
                     return Ok(TaskStep::Drive(self.home(ctx, beams)));
-                }
-                State::Detour { seek } => {
-                    if seek.aiming() && beams.any() {
-                        self.state = State::Home { lost_ms: 0.0, started_ms: ctx.now_ms, best: (f64::INFINITY, ctx.now_ms) };
-                        continue;
-                    }
-                    if seek.aiming() {
-                        // Round the obstacle and no beam: search from here.
-                        self.searches += 1;
-                        self.state = State::Search { spot: 0, route: None, turned_deg: 0.0, last_heading: ctx.pose.heading_deg };
-                        continue;
-                    }
-                    return Ok(TaskStep::Drive(seek.tick(ctx)));
                 }
                 State::BackOff { left_ms } => {
                     if *left_ms > 0.0 {
@@ -665,14 +481,12 @@ impl Task for DockTask {
             "phase": self.phase().name(),
             "attempts": self.attempts,
             "bumps": self.bumps,
-            "detours": self.detours,
             "beams_lost": self.losses,
             "searches": self.searches,
             "docked": self.phase() == DockPhase::Docked,
             "route_mm": self.route_mm,
             "line_measured": self.axis.is_some(),
             "reason": self.failure(),
-            "last_miss": self.last_miss,
             "finished_reason": (self.phase() == DockPhase::Docked).then_some("docked: packet 34 reports the Home Base"),
         })
     }

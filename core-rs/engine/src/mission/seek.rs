@@ -44,16 +44,6 @@ impl Seek {
         Seek { goal, leg: None, bounces: 0 }
     }
 
-    /// Whether it is aiming at the goal again (not backing off, turning away or driving the stretch away).
-    pub fn aiming(&self) -> bool {
-        matches!(self.leg, Some(Leg::Aim { .. }))
-    }
-
-    /// Starts with a bounce (back off, turn away, drive a stretch): the robot has just bumped.
-    pub fn after_bump(goal: Vector2<f64>) -> Self {
-        Seek { goal, leg: Some(Leg::Back { left_ms: BACK_MS }), bounces: 0 }
-    }
-
     pub fn tick(&mut self, ctx: &TaskContext) -> WheelSpeeds {
         let pos = Vector2::new(ctx.pose.x_mm, ctx.pose.y_mm);
         let wheel_base = 2.0 * ctx.settings.f64(keys::ROBOT_WHEEL_OFFSET_MM);
