@@ -12,7 +12,6 @@
 
 use std::collections::HashMap;
 
-use super::tile_hash::TileHash;
 
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
@@ -80,7 +79,7 @@ const BUMP_RIGHT_DEG: [f64; 3] = [-30.0, -45.0, -60.0];
 #[derive(Debug, Clone)]
 pub struct ExplorationMap {
     cell_mm: f64,
-    tiles: HashMap<(i32, i32), Tile, TileHash>,
+    tiles: super::TileTable<Tile>,
     version: u64,
     /// Inclusive cell bounds of everything ever written, (min_col, min_row, max_col, max_row).
     bounds: Option<(i32, i32, i32, i32)>,

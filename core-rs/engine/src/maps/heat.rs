@@ -13,7 +13,6 @@
 use serde::{Deserialize, Serialize};
 use std::collections::HashMap;
 
-use super::tile_hash::TileHash;
 use thiserror::Error;
 
 use super::blob::{read_section_header, write_section_header, check_tile, MapBlobError, Reader, Writer, HEAT_TAG};
@@ -100,7 +99,7 @@ pub struct TileInfo {
 pub struct HeatMap {
     cell_mm: f64,
     version: u64,
-    tiles: HashMap<(i32, i32), Tile, TileHash>,
+    tiles: super::TileTable<Tile>,
 }
 
 impl HeatMap {

@@ -5,7 +5,12 @@ pub mod blob;
 pub mod heat;
 pub mod grid;
 pub mod exploration;
-pub mod tile_hash;
+
+/// A map's tiles by their (column, row). The maps look a tile up for every cell they read or paint
+/// (the planners, the look-ahead and the sensing do so thousands of times a tick), and the keys are the
+/// robot's own cell coordinates, never chosen by an attacker: foldhash's fast fixed-seed hash instead of
+/// the standard SipHash. Nothing depends on the table's order (every export sorts the tiles).
+type TileTable<T> = std::collections::HashMap<(i32, i32), T, foldhash::fast::FixedState>;
 
 /// Both maps out of a blob from `Core::export_maps`, checked whole (magic, version, checksum, every
 /// section): what `Core::import_maps` installs, and what the page's map files are made from.
