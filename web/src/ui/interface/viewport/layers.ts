@@ -8,6 +8,12 @@ import type { ScanMatchStatus } from '../../../core/rust-types/ScanMatchStatus';
 import { buoySectors, dockedPose, forward } from './home-base';
 
 export type Ctx = CanvasRenderingContext2D;
+/** A 2×2 position covariance in the floor frame (x right, y down), mm². */
+export interface PositionCov {
+  xx: number;
+  xy: number;
+  yy: number;
+}
 
 export const ROBOT_RADIUS_MM = 165;
 
@@ -24,7 +30,7 @@ export interface Scene {
   /** ± how far the tracked heading may be off (the localisation's estimate), deg; drawn as a wedge. */
   tracked_heading_uncertainty_deg?: number | null;
   /** The tracked position's covariance (the scan matcher's), mm²; drawn as its 2σ ellipse. */
-  tracked_position_cov_mm2?: { xx: number; xy: number; yy: number } | null;
+  tracked_position_cov_mm2?: PositionCov | null;
   truth: Pose | null;
   path_mm: [number, number][];
   nav_points_mm: [number, number][];
@@ -197,7 +203,7 @@ function headingWedge(ctx: Ctx, c: Camera, p: Pose, u_deg: number): void {
 
 /** Half-axes (mm) and the major axis's angle (rad, screen frame: y down) of the 2σ ellipse of a 2×2
  * covariance; null when it is not one (negative or not finite). */
-export function ellipseOf(cov: { xx: number; xy: number; yy: number }): { a_mm: number; b_mm: number; angle_rad: number } | null {
+export function ellipseOf(cov: PositionCov): { a_mm: number; b_mm: number; angle_rad: number } | null {
   const { xx, xy, yy } = cov;
   if (![xx, xy, yy].every(Number.isFinite) || xx < 0 || yy < 0) return null;
   const mid = (xx + yy) / 2;
@@ -207,13 +213,13 @@ export function ellipseOf(cov: { xx: number; xy: number; yy: number }): { a_mm: 
 }
 
 /** The position covariance of the scan matcher's status, for the scene. */
-export function scanCov(scan: ScanMatchStatus | null | undefined): { xx: number; xy: number; yy: number } | null {
+export function scanCov(scan: ScanMatchStatus | null | undefined): PositionCov | null {
   return scan ? { xx: scan.sd_x_mm ** 2, xy: scan.cov_xy_mm2, yy: scan.sd_y_mm ** 2 } : null;
 }
 
 export const ELLIPSE_COLOUR = 'rgba(255, 209, 102, 0.8)';
 /** The tracked position's uncertainty: its 2σ ellipse (x right, y down, the floor frame's axes). */
-function positionEllipse(ctx: Ctx, c: Camera, p: Pose, cov: { xx: number; xy: number; yy: number }): void {
+function positionEllipse(ctx: Ctx, c: Camera, p: Pose, cov: PositionCov): void {
   const e = ellipseOf(cov);
   if (!e) return;
   const [sx, sy] = toScreen(c, p.x_mm, p.y_mm);
