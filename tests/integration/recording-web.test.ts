@@ -171,7 +171,7 @@ describe('recording a live session in the core worker', () => {
     await S.run(20_000);
     const piecesBefore = S.pieces.length;
     recording.testFault('throw', 'injected: out of memory');
-    await S.run(8000); // a batch or two reach the failing writer
+    await S.run(12_000); // a batch reaches the failing writer (the timer hands one over every 10 s)
     const failed = S.states().find((m) => m.error);
     expect(failed?.error).toMatch(/^The recording stopped: the recording worker failed: injected: out of memory\. The robot and the Core were not affected/);
     expect(failed?.error).toMatch(/saved as a complete file/);
@@ -189,8 +189,8 @@ describe('recording a live session in the core worker', () => {
     // What was recorded up to the failure is a complete file: it reads and replays.
     const { replay, rec } = await replayed(S.file());
     expect(rec.complete).toBe(true);
-    // Up to the batch the writer failed on (a batch is at most ~5 s of events).
-    expect(rec.durationMs).toBeGreaterThan(20_000 - 6000);
+    // Up to the batch the writer failed on (a batch is at most ~11 s of events: the 10 s hand-over on a 1 s timer).
+    expect(rec.durationMs).toBeGreaterThan(20_000 - 11_000);
     expect(replay.replayCore!.snapshot().exploration_known_cells).toBeGreaterThan(0);
     replay.stop();
     await loop.stop();

@@ -48,6 +48,18 @@ describe('the core worker loop', () => {
     await loop.stop();
   });
 
+  it("gives each chunk of bytes the loop clock's time it arrived at", async () => {
+    const { port, core, clock, loop } = await setup();
+    clock.advance(40);
+    port.send(streamFrame([7, 0]));
+    await tick();
+    clock.advance(15);
+    port.send(streamFrame([7, 0]));
+    await tick();
+    expect(core.arrivals).toEqual([clock.now() - 15, clock.now()]);
+    await loop.stop();
+  });
+
   it('an emergency stop goes out at once, not on the next frame', async () => {
     const { port, loop } = await setup();
     loop.command((c) => c.setJoystick(0, 1));

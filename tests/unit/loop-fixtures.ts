@@ -31,7 +31,10 @@ export class ScriptedCore implements CoreLike {
     this.startups += 1;
     return Uint8Array.of(128, 131, 148, 2, 19, 20);
   };
-  onSerialBytes = (b: Uint8Array): void => {
+  /** The arrival time the loop gave with each chunk (a recording's journal stamps the bytes with it). */
+  arrivals: (number | undefined)[] = [];
+  onSerialBytes = (b: Uint8Array, atMs?: number): void => {
+    this.arrivals.push(atMs);
     this.fed.push(...b);
     this.pending.push(...b);
     this.parse();

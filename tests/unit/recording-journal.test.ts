@@ -79,4 +79,22 @@ describe('the journal taps', () => {
     expect(calls).toEqual(['onSerialBytes', 'tick']);
     expect(hub.failures.map((e) => (e as Error).message)).toEqual(['journal broke', 'journal broke']);
   });
+
+  it("stamps the bytes with the loop's own clock reading when it gives one, and reads the hub's clock only when not", () => {
+    const { inner } = fakeCore({ running: false, log: [] });
+    const { hub, batches } = journalled();
+    let reads = 0;
+    hub.now = () => (reads++, 500);
+    const core = new JournalingCore(inner, hub);
+    core.onSerialBytes(Uint8Array.of(1, 2), 123.25);
+    expect(reads).toBe(0);
+    core.onSerialBytes(Uint8Array.of(3));
+    expect(reads).toBe(1);
+    hub.journal!.flush();
+    const rx = batches.flatMap((b) => [...readBatch(b)]).filter((e) => e.kind === 'rx');
+    expect(rx.map((e) => e.kind === 'rx' && [e.nowMs, [...e.bytes]])).toEqual([
+      [123.25, [1, 2]],
+      [500, [3]],
+    ]);
+  });
 });

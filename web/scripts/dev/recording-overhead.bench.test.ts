@@ -28,6 +28,10 @@ import { coreFrom, startPoseOf } from '../../src/core/robot';
 
 const SIM_S = Number(process.env.EMSS_BENCH_SIM_S ?? 600);
 const REPEATS = Number(process.env.EMSS_BENCH_REPEATS ?? 3);
+const PAIRS = Number(process.env.EMSS_BENCH_PAIRS ?? 60);
+/** Ticks of each A/B replay (2 simulated minutes): short runs, many of them, so a burst of the
+ * machine's other load spoils a few pairs, not the figure. */
+const SEGMENT_TICKS = Number(process.env.EMSS_BENCH_SEGMENT_TICKS ?? 8000);
 const BUNDLE = fileURLToPath(new URL('../../../node_modules/.cache/emss-bench/recording-writer.mjs', import.meta.url));
 
 /** The writer thread's code as one ES module (the schemas' `?raw` imports inlined, packages external). */
@@ -55,8 +59,25 @@ function threadCpuNs(): number {
   return Number(readFileSync(`/proc/self/task/${process.pid}/schedstat`, 'utf8').split(' ')[0]);
 }
 
-function threadWriter(): WriterLink {
-  const w = new Worker(BUNDLE);
+/** A writer thread that only answers as the real one does (each batch's buffer back, a ~44 kB piece
+ * of file per batch — the real one's 16 MB an hour in 10 s batches —, the end on Stop) and writes
+ * nothing: the Core's thread pays for the messages, and no writer's work runs beside it. */
+const ANSWERING_WRITER = `
+const { parentPort } = require('node:worker_threads');
+let total = 0;
+parentPort.on('message', (m) => {
+  if (m.type === 'batch') {
+    parentPort.postMessage({ type: 'ack', seq: m.seq, buffer: m.buffer }, [m.buffer]);
+    const bytes = new Uint8Array(44000);
+    total += bytes.length;
+    parentPort.postMessage({ type: 'data', bytes, total }, [bytes.buffer]);
+  } else if (m.type === 'finish') {
+    parentPort.postMessage({ type: 'done', bytes: new Uint8Array(8), total: total + 8 });
+  }
+});`;
+
+function threadWriter(answerOnly = false): WriterLink {
+  const w = answerOnly ? new Worker(ANSWERING_WRITER, { eval: true }) : new Worker(BUNDLE);
   const link: WriterLink = { post: (m, transfer) => w.postMessage(m, (transfer ?? []) as ArrayBuffer[]), onMessage: null, onError: null, terminate: () => void w.terminate() };
   w.on('message', (m) => link.onMessage?.(m));
   w.on('error', (e) => link.onError?.(e.message));
@@ -100,7 +121,7 @@ async function session(wasm: Awaited<ReturnType<typeof loadWasmInNode>>, record:
     seed: 5,
     noise: true,
     exactEncoders: false,
-    writer: threadWriter,
+    writer: () => threadWriter(),
     // The session runs ~15× faster than real time: the writer's timeout is in its clock.
     writerTimeoutMs: SIM_S * 1000,
     instrument: (inner) => {
@@ -152,18 +173,23 @@ async function session(wasm: Awaited<ReturnType<typeof loadWasmInNode>>, record:
 }
 
 /**
- * The same session's Core input replayed in a tight loop (no emulator, no awaits): a Core behind the
+ * The same session's Core input replayed in a tight loop (no emulator; the event loop turns once a
+ * simulated second): a Core behind the
  * journal's taps with no recording (A) and with one, the writer on its thread (B); the loop's
  * snapshots every 250 ms and the recorder's 1 s timer as in the worker. Short runs, so the least of
  * several repeats is the cost without the other sessions' preemptions; B − A is the recorder's.
  */
-async function replayAB(wasm: Awaited<ReturnType<typeof loadWasmInNode>>, file: Uint8Array, record: boolean): Promise<{ ms: number; cpuMs: number; ticks: number }> {
-  const rec = await readRecording(file);
+type Side = 'off' | 'answering' | 'mcap';
+
+async function replayAB(wasm: Awaited<ReturnType<typeof loadWasmInNode>>, rec: Awaited<ReturnType<typeof readRecording>>, side: Side, maxTicks: number): Promise<{ ms: number; cpuMs: number; processCpuMs: number; ticks: number }> {
   const config = rec.start.config;
   const timers: (() => void)[] = [];
-  const recording = new WorkerRecording(() => undefined, (_ms, fn) => (timers.push(fn), () => undefined), threadWriter, 1e12);
+  const record = side !== 'off';
+  const recording = new WorkerRecording(() => undefined, (_ms, fn) => (timers.push(fn), () => undefined), () => threadWriter(side === 'answering'), 1e12);
   let now = 0;
-  recording.hub.now = () => now;
+  // The page's hub reads performance.now() at every call; the replay's clock is the recorded one, so
+  // the read is made (and paid for) and its value dropped.
+  recording.hub.now = () => (performance.now(), now);
   const core = new JournalingCore(coreFrom(wasm, config, startPoseOf(config)), recording.hub);
   const out = new TappedTransport({ open: async () => undefined, write: async () => undefined, onBytes: () => undefined, onDisconnect: () => undefined, close: async () => undefined }, recording.hub);
   if (record) {
@@ -174,8 +200,10 @@ async function replayAB(wasm: Awaited<ReturnType<typeof loadWasmInNode>>, file: 
   let ticks = 0;
   const t0 = performance.now();
   const c0 = threadCpuNs();
+  const p0 = process.cpuUsage();
   for (const e of rec.events) {
-    if (e.kind === 'rx') core.onSerialBytes(e.bytes);
+    if (ticks >= maxTicks) break;
+    if (e.kind === 'rx') core.onSerialBytes(e.bytes, e.nowMs); // the loop's own clock reading, as in the worker
     else if (e.kind === 'tick') {
       now = e.nowMs;
       if (e.wallMs !== null) core.setWallClock(e.wallMs);
@@ -183,7 +211,12 @@ async function replayAB(wasm: Awaited<ReturnType<typeof loadWasmInNode>>, file: 
       if (bytes.length) void out.write(bytes);
       ticks++;
       if (ticks % 17 === 0) core.snapshot(); // the loop's log drain, 250 ms
-      if (ticks % 67 === 0) for (const f of timers) f(); // the recorder's 1 s timer
+      if (ticks % 67 === 0) {
+        for (const f of timers) f(); // the recorder's 1 s timer
+        // The worker's event loop turns between frames: the writer's answers (the batch buffers given
+        // back for reuse) are taken in, as in the page. Both sides yield alike.
+        await new Promise<void>((r) => setImmediate(r));
+      }
     } else if (e.kind === 'input' && REPLAYED_OPS.has(e.input.op) && e.input.op in wasmCalls) {
       try {
         wasmCalls[e.input.op]!.apply(core.wasm, e.input.args);
@@ -193,11 +226,12 @@ async function replayAB(wasm: Awaited<ReturnType<typeof loadWasmInNode>>, file: 
     }
   }
   const cpuMs = (threadCpuNs() - c0) / 1e6;
+  const p1 = process.cpuUsage(p0);
   const ms = performance.now() - t0;
   await recording.ending(core);
   await recording.settled();
   core.free();
-  return { ms, cpuMs, ticks };
+  return { ms, cpuMs, processCpuMs: (p1.user + p1.system) / 1000, ticks };
 }
 
 const median = (xs: number[]): number => [...xs].sort((a, b) => a - b)[Math.floor(xs.length / 2)]!;
@@ -211,20 +245,32 @@ it(`recording ${SIM_S} s of a session in the worker loop, the writer on its own 
     off.push(await session(wasm, false));
     on.push(await session(wasm, true));
   }
-  // The Core's and the recorder's thread CPU time, from the recorded session replayed tight (A/B, least of 5).
-  const file = on[0]!.file;
-  const a: number[] = [];
-  const b: number[] = [];
+  // The Core's and the recorder's thread CPU time, from the recorded session replayed tight: PAIRS
+  // rounds of three runs — no recording (off), a recording whose writer only answers (answering: the
+  // Core's thread's own cost, the writer's work absent as it nearly is in the page, where it runs
+  // ~1 ms a second on another core), and the real writer on its thread (mcap: its work crowded 60×
+  // denser beside the Core's than in real time, so the machine's shared caches and cores count too) —,
+  // the order rotating so drifts in the machine's load fall on all alike. The figures are the medians
+  // of the rounds' differences against off.
+  const rec = await readRecording(on[0]!.file);
+  const sides: Side[] = ['off', 'answering', 'mcap'];
+  const cpu: Record<Side, number[]> = { off: [], answering: [], mcap: [] };
+  const others: Record<Side, number[]> = { off: [], answering: [], mcap: [] };
   let ticks = 0;
-  for (let r = 0; r < 5; r++) {
-    const x = await replayAB(wasm, file, false);
-    const y = await replayAB(wasm, file, true);
-    a.push(x.cpuMs);
-    b.push(y.cpuMs);
-    ticks = x.ticks;
+  for (const side of sides) await replayAB(wasm, rec, side, SEGMENT_TICKS); // warm-up: the JIT's tiers, the writer's bundle
+  for (let r = 0; r < PAIRS; r++) {
+    for (let k = 0; k < 3; k++) {
+      const side = sides[(r + k) % 3]!;
+      const x = await replayAB(wasm, rec, side, SEGMENT_TICKS);
+      cpu[side].push(x.cpuMs);
+      others[side].push(x.processCpuMs - x.cpuMs);
+      ticks = x.ticks;
+    }
   }
-  const aUs = (1000 * Math.min(...a)) / ticks;
-  const bUs = (1000 * Math.min(...b)) / ticks;
+  const usPerTick = (ms: number) => (1000 * ms) / ticks;
+  const diffs = (side: Side) => cpu[side].map((x, i) => x - cpu.off[i]!);
+  const aUs = usPerTick(median(cpu.off));
+  const recUsOf = (side: Side) => usPerTick(median(diffs(side)));
   const steps = on[0]!.steps;
   const perStep = (xs: number[]) => (1000 * median(xs)) / steps; // µs
   const coreUs = perStep(on.map((x) => x.coreMs));
@@ -233,12 +279,18 @@ it(`recording ${SIM_S} s of a session in the worker loop, the writer on its own 
   const recUs = withUs - withoutUs;
   console.log(JSON.stringify({
     replay_ticks: ticks,
+    replay_rounds: PAIRS,
     replay_core_us_per_tick: aUs,
-    replay_with_recorder_us_per_tick: bUs,
-    replay_recorder_us_per_tick: bUs - aUs,
-    replay_overhead_percent: (100 * (bUs - aUs)) / aUs,
-    replay_a_cpu_ms: a.map(Math.round),
-    replay_b_cpu_ms: b.map(Math.round),
+    replay_recorder_us_per_tick: recUsOf('answering'),
+    replay_overhead_percent: (100 * recUsOf('answering')) / aUs,
+    replay_overhead_percent_by_round: diffs('answering').map((d, i) => Math.round((1000 * d) / cpu.off[i]!) / 10),
+    replay_with_writer_beside_us_per_tick: recUsOf('mcap'),
+    replay_with_writer_beside_overhead_percent: (100 * recUsOf('mcap')) / aUs,
+    // The process's other threads (the writer's, V8's helpers), less their share without a recording.
+    replay_writer_thread_us_per_tick: usPerTick(median(others.mcap) - median(others.off)),
+    replay_off_cpu_ms: cpu.off.map(Math.round),
+    replay_answering_cpu_ms: cpu.answering.map(Math.round),
+    replay_mcap_cpu_ms: cpu.mcap.map(Math.round),
     sim_s: SIM_S,
     repeats: REPEATS,
     steps,

@@ -94,11 +94,13 @@ export class RobotCore {
  */
 export type CoreLike = Pick<
   RobotCore,
-  'startupBytes' | 'onSerialBytes' | 'tick' | 'setJoystick' | 'releaseEmergencyStop' | 'blockMove' | 'blockTurn' | 'snapshot' | 'heatTilesSince' | 'free'
+  'startupBytes' | 'tick' | 'setJoystick' | 'releaseEmergencyStop' | 'blockMove' | 'blockTurn' | 'snapshot' | 'heatTilesSince' | 'free'
 > &
   Partial<Pick<RobotCore, 'disconnected' | 'explorationTilesSince' | 'setWallClock' | 'wasm' | 'takePanicMessage' | 'stopMotion'>> & {
     /** The stop bytes to write at once, or nothing (the next tick sends them). */
     emergencyStop(): Uint8Array | void;
+    /** `atMs`: when the bytes arrived by the loop's clock, for a recording's journal (the Core has no use for it). */
+    onSerialBytes(bytes: Uint8Array, atMs?: number): void;
   };
 
 /** The emulator's own starting charge when the page names none (EmulatorConfig's default), mAh. */

@@ -5,10 +5,12 @@
 // happens in the recording worker (recording/writer-host.ts), which reads the batch back in order
 // (`readBatch`) and returns the buffer for the next one.
 
-/** Events per batch: at a frame every 15 ms (rx, tick, sometimes tx) a batch holds ~5 s. */
-export const BATCH_EVENTS = 1024;
-/** The serial bytes a batch holds (a frame's 56 bytes × ~400 frames, with room); a fuller batch goes early. */
-export const BATCH_POOL_BYTES = 64 * 1024;
+/** Events per batch: at a frame every 15 ms (a few rx chunks, a tick, sometimes tx) a batch holds
+ * ~15 s, so the timer's hand-over (recording-control.ts, every 10 s) is what usually sends it. Each
+ * hand-over costs the Core's thread a message (~40 µs) and an answer: fewer, larger batches. */
+export const BATCH_EVENTS = 4096;
+/** The serial bytes a batch holds (a frame's 56 bytes × ~1700 frames, with room); a fuller batch goes early. */
+export const BATCH_POOL_BYTES = 256 * 1024;
 /** A chunk of bytes larger than this goes as its own object (a copy), not through the pool. */
 const POOL_MAX_CHUNK = 4096;
 

@@ -32,13 +32,14 @@ export const JOURNALED_WASM_METHODS = new Set([
   'dock_now',
 ]);
 
-/** Serial bytes into the journal (rx: from the robot, tx: to it); a journal that throws ends the recording. */
-function journalSerial(hub: RecordingHub, tx: boolean, bytes: Uint8Array): void {
+/** Serial bytes into the journal (rx: from the robot, tx: to it) at `atMs` (the hub's clock when the
+ * caller has no reading of its own); a journal that throws ends the recording. */
+function journalSerial(hub: RecordingHub, tx: boolean, bytes: Uint8Array, atMs?: number): void {
   const j = hub.journal;
   if (!j) return;
   try {
-    if (tx) j.tx(hub.now(), bytes);
-    else j.rx(hub.now(), bytes);
+    if (tx) j.tx(atMs ?? hub.now(), bytes);
+    else j.rx(atMs ?? hub.now(), bytes);
   } catch (e) {
     hub.failed(e);
   }
@@ -96,8 +97,10 @@ export class JournalingCore implements Journaled {
     this.record('startup_bytes', []);
     return this.inner.startupBytes();
   }
-  onSerialBytes(bytes: Uint8Array): void {
-    journalSerial(this.hub, false, bytes);
+  /** `atMs`: the loop's own reading of its clock (the hub's) when the bytes arrived. A clock read costs
+   * a Chromium worker ~0.4 µs, as much as the journal's append, and chunks come several a tick. */
+  onSerialBytes(bytes: Uint8Array, atMs?: number): void {
+    journalSerial(this.hub, false, bytes, atMs);
     this.inner.onSerialBytes(bytes);
   }
   setWallClock(wallMs: number): void {

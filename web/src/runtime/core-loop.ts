@@ -268,10 +268,12 @@ export class CoreLoop {
   private onBytes(bytes: Uint8Array): void {
     if (this.state !== 'connecting' && this.state !== 'connected') return;
     if (this.dead) return;
-    const t0 = performance.now();
+    // One clock reading for the frame's timing and the bytes' arrival (a recording's journal stamps them
+    // with it instead of reading the clock again).
+    const t0 = this.clock.now();
     this.rxTotal += bytes.length;
     pushCapped(this.rx, bytes);
-    this.guard(() => this.core.onSerialBytes(bytes));
+    this.guard(() => this.core.onSerialBytes(bytes, t0));
     if (this.dead) return;
     if (!this.firstByteSeen) {
       this.firstByteSeen = true;
@@ -290,7 +292,7 @@ export class CoreLoop {
         this.setState('connected', back ? 'Reconnected: the same session goes on (the robot starts stopped).' : undefined);
       }
     }
-    keepRecent(this.frameMs, performance.now() - t0);
+    keepRecent(this.frameMs, this.clock.now() - t0);
   }
 
   private onTimer(): void {

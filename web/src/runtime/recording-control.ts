@@ -21,9 +21,9 @@ export interface WriterLink {
 }
 
 /** The status line ("Recording: 1.2 MB so far") is refreshed this often, and the batch in hand is handed
- * over once it is this old, so a quiet robot's events still reach the file within a few seconds. */
+ * over once it is this old, so a quiet robot's events still reach the file within ten seconds or so. */
 const TIMER_MS = 1000;
-export const HAND_OVER_AFTER_MS = 4000;
+export const HAND_OVER_AFTER_MS = 10_000;
 /** A batch the recording worker has not read after this long means it is dead or hopelessly behind. */
 export const WRITER_TIMEOUT_MS = 15_000;
 
