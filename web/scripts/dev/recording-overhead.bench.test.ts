@@ -7,9 +7,11 @@
 // step on the Core's thread, in wall time and in the thread's own CPU time (Linux schedstat, so the
 // writer's thread and the other processes on the machine do not count); the recorder's cost there is
 // the difference of the steps' totals (medians of the repeats), against the Core's own time; and the
-// recorder's own code timed apart by part. Then the first session's input replayed tight without and
-// with a recording (`replayAB`, the figure docs/BENCHMARKS.md quotes). Stop's one-off cost (the final
-// maps, the last batch) is reported apart. Prints it all and the file's size per hour. Run:
+// recorder's own code timed apart by part. Then the figure docs/BENCHMARKS.md quotes: the first
+// session's input replayed tight in short segments (`replayAB`), in rounds of three — no recording,
+// a recording whose writer only answers, the real writer — the median of the rounds' differences.
+// Stop's one-off cost (the final maps, the last batch) is reported apart. Prints it all and the file's
+// size per hour. Run (EMSS_BENCH_REPEATS, EMSS_BENCH_PAIRS, EMSS_BENCH_SEGMENT_TICKS, EMSS_BENCH_SIM_S):
 //   npx vitest run --config web/scripts/dev/vitest.bench.config.ts
 import { it } from 'vitest';
 import { readFileSync } from 'node:fs';
@@ -173,11 +175,10 @@ async function session(wasm: Awaited<ReturnType<typeof loadWasmInNode>>, record:
 }
 
 /**
- * The same session's Core input replayed in a tight loop (no emulator; the event loop turns once a
- * simulated second): a Core behind the
- * journal's taps with no recording (A) and with one, the writer on its thread (B); the loop's
- * snapshots every 250 ms and the recorder's 1 s timer as in the worker. Short runs, so the least of
- * several repeats is the cost without the other sessions' preemptions; B − A is the recorder's.
+ * The session's Core input replayed in a tight loop (no emulator; the event loop turns once a simulated
+ * second), its first `maxTicks` ticks: a Core behind the journal's taps with no recording (`off`) or
+ * with one (`answering`, `mcap`: see `ANSWERING_WRITER`); the loop's snapshots every 250 ms and the
+ * recorder's 1 s timer as in the worker.
  */
 type Side = 'off' | 'answering' | 'mcap';
 
