@@ -120,7 +120,8 @@ describe('recording and replay in the Interface', () => {
     // A failure inside the writer (caught there): the file up to it is ended properly and downloaded.
     await page.click('#record');
     await until(page, () => document.querySelector('#record-status')?.textContent?.startsWith('Recording:'));
-    await coreTime(page, 6000);
+    // Past the first hand-over (every 10 s): what reached the writer before the failure is in the file.
+    await coreTime(page, 12_000);
     const download = page.waitForEvent('download', { timeout: 30_000 });
     await page.evaluate(() => (window as any).__emss.sendRaw({ type: 'test-record-fault', kind: 'throw', message: 'injected by recording.e2e' }));
     const file = join(mkdtempSync(join(tmpdir(), 'emss-rec-')), 'failed.mcap');
