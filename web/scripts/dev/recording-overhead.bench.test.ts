@@ -16,7 +16,7 @@
 import { it } from 'vitest';
 import { readFileSync } from 'node:fs';
 import { fileURLToPath } from 'node:url';
-import { isMainThread, Worker } from 'node:worker_threads';
+import { isMainThread, MessageChannel, Worker } from 'node:worker_threads';
 import { rolldown } from 'rolldown';
 import { loadWasmInNode } from '../../../tests/support/wasm-node';
 import { RecordedSession } from '../../../tests/support/recording-session';
@@ -186,7 +186,10 @@ async function replayAB(wasm: Awaited<ReturnType<typeof loadWasmInNode>>, rec: A
   const config = rec.start.config;
   const timers: (() => void)[] = [];
   const record = side !== 'off';
-  const recording = new WorkerRecording(() => undefined, (_ms, fn) => (timers.push(fn), () => undefined), () => threadWriter(side === 'answering'), 1e12);
+  // The file's pieces go on to the page as in the worker (a real post, its buffer transferred).
+  const toPage = new MessageChannel();
+  toPage.port2.on('message', () => undefined);
+  const recording = new WorkerRecording((m, transfer) => toPage.port1.postMessage(m, (transfer ?? []) as ArrayBuffer[]), (_ms, fn) => (timers.push(fn), () => undefined), () => threadWriter(side === 'answering'), 1e12);
   let now = 0;
   // The page's hub reads performance.now() at every call; the replay's clock is the recorded one, so
   // the read is made (and paid for) and its value dropped.
@@ -231,6 +234,7 @@ async function replayAB(wasm: Awaited<ReturnType<typeof loadWasmInNode>>, rec: A
   const ms = performance.now() - t0;
   await recording.ending(core);
   await recording.settled();
+  toPage.port1.close();
   core.free();
   return { ms, cpuMs, processCpuMs: (p1.user + p1.system) / 1000, ticks };
 }
