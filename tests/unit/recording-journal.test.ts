@@ -65,6 +65,18 @@ describe('the journal taps', () => {
     expect(withLog?.kind === 'snapshot' && JSON.parse(withLog.snapshot.json).log[0].message).toBe('hello');
   });
 
+  it('an idle task list is taken once, not every 10 s', () => {
+    const { inner, calls } = fakeCore({ running: false, log: [] });
+    const { hub } = journalled();
+    const core = new JournalingCore(inner, hub);
+    core.journalStarted(0);
+    for (let t = 0; t <= 3 * TASKS_EVERY_MS; t += 250) {
+      hub.t = t;
+      core.snapshot();
+    }
+    expect(calls.filter((c) => c === 'tasks_json')).toHaveLength(1);
+  });
+
   it('a journal that throws ends the recording; the Core still gets the bytes and the tick', () => {
     const { inner, calls } = fakeCore({ running: false, log: [] });
     const { hub } = journalled();

@@ -82,11 +82,12 @@ export class JournalingCore implements Journaled {
   }
 
   /** Whether a due snapshot takes a fresh task list: `tasks_json` costs the Core's thread more than a
-   * tick (~0.17 ms for a running Discovery), so it is taken when something changed, else every 10 s;
-   * the writer repeats the last one in the snapshots between. */
+   * tick (~0.1 ms: code this rarely run stays in the engine's baseline tier), so it is taken when
+   * something changed, else every 10 s while a task runs (its progress and figures move; an idle
+   * list does not); the writer repeats the last one in the snapshots between. */
   private tasksDue(nowMs: number, s: CoreSnapshot): boolean {
     const changed = this.tasksStale || s.task_running !== this.taskRunning;
-    if (!changed && nowMs < this.nextTasksMs) return false;
+    if (!changed && (!s.task_running || nowMs < this.nextTasksMs)) return false;
     this.tasksStale = false;
     this.taskRunning = s.task_running;
     this.nextTasksMs = nowMs + TASKS_EVERY_MS;
