@@ -196,20 +196,38 @@ pub fn flood(grid: &StatusGrid, start: (usize, usize), max_height: u32, mode: Fl
 }
 
 /// `flood` as a job that stops when its `Work` is spent (one unit per queue pop) and goes on later.
+///
+/// It floods its own copy of the grid with a one-cell border around it (`OUTSIDE`, marked reached
+/// from the start so it is never queued), so the inner loops step by fixed index offsets without
+/// bounds checks. The pops are those of a plain breadth-first flood of the grid: phase 1 pops every
+/// reached cell once, phase 2 every source and every unknown cell it lowers once — counts that do not
+/// depend on the order of the neighbours, nor do the reached set or the heights (multi-source
+/// breadth-first distances), so neither does the `Work` a step takes.
 #[derive(Debug, Clone)]
 pub struct FloodJob {
-    start: (usize, usize),
+    /// The grid's own size; the padded one is (cols + 2) × (rows + 2).
+    cols: usize,
+    rows: usize,
+    /// Padded index of the start cell.
+    start: usize,
     cap: i32,
     mode: FloodMode,
     /// 1: finding the reached cells; 2: heights.
     phase: u8,
+    /// The padded grid's statuses (`Status as u8`, or `OUTSIDE` on the border).
+    cells: Vec<u8>,
     reached: Vec<bool>,
     heights: Vec<i32>,
-    /// The breadth-first queue as cells packed `col | row << 16` (sides are at most 1024); `head` is
-    /// the front. A plain vector read forward is the same first-in-first-out order as a deque.
+    /// The breadth-first queue of padded indices; `head` is the front. A plain vector read forward
+    /// is the same first-in-first-out order as a deque.
     queue: Vec<u32>,
     head: usize,
 }
+
+const UNKNOWN: u8 = Status::Unknown as u8;
+const OBSTACLE: u8 = Status::Obstacle as u8;
+/// The padded grid's border: not a cell of the grid.
+const OUTSIDE: u8 = 3;
 
 impl FloodJob {
     pub fn new(grid: &StatusGrid, start: (usize, usize), max_height: u32, mode: FloodMode) -> Result<Self, HeightMapError> {
@@ -217,40 +235,71 @@ impl FloodJob {
             return Err(HeightMapError::MaxHeight(max_height));
         }
         let (sc, sr) = grid.check(start.0 as i64, start.1 as i64)?;
-        let n = grid.cols * grid.rows;
-        let mut reached = vec![false; n];
-        reached[sr * grid.cols + sc] = true;
-        let mut queue = Vec::with_capacity(n);
-        queue.push(pack(sc, sr));
-        Ok(Self { start: (sc, sr), cap: max_height as i32, mode, phase: 1, reached, heights: Vec::new(), queue, head: 0 })
+        let (cols, rows) = (grid.cols, grid.rows);
+        let pc = cols + 2;
+        let n = pc * (rows + 2);
+        let mut cells = vec![OUTSIDE; n];
+        for (r, row) in grid.cells.chunks_exact(cols).enumerate() {
+            let at = (r + 1) * pc + 1;
+            for (slot, &st) in cells[at..at + cols].iter_mut().zip(row) {
+                *slot = st as u8;
+            }
+        }
+        let reached: Vec<bool> = cells.iter().map(|&c| c == OUTSIDE).collect();
+        let mut job = Self { cols, rows, start: (sr + 1) * pc + sc + 1, cap: max_height as i32, mode, phase: 1, cells, reached, heights: Vec::new(), queue: Vec::with_capacity(cols * rows), head: 0 };
+        job.reached[job.start] = true;
+        job.queue.push(job.start as u32);
+        Ok(job)
+    }
+
+    /// The 8 steps from padded index `i` in the order of `neighbours8`, each where `step_allowed`
+    /// lets it (in blocking mode a diagonal between two obstacles touching at a corner is closed),
+    /// as `f(padded index)`. A step onto the border is offered too; the callers never take it.
+    #[inline(always)]
+    fn for_each_step(cells: &[u8], pc: usize, mode: FloodMode, i: usize, mut f: impl FnMut(usize)) {
+        let block = mode == FloodMode::ObstaclesBlock;
+        let (up, down) = (i - pc, i + pc);
+        let corner_open = |a: usize, b: usize| !(block && cells[a] == OBSTACLE && cells[b] == OBSTACLE);
+        if corner_open(up, i - 1) {
+            f(up - 1);
+        }
+        f(up);
+        if corner_open(up, i + 1) {
+            f(up + 1);
+        }
+        f(i - 1);
+        f(i + 1);
+        if corner_open(down, i - 1) {
+            f(down - 1);
+        }
+        f(down);
+        if corner_open(down, i + 1) {
+            f(down + 1);
+        }
     }
 
     /// The height map once done; None when `work` ran out first (call again with the same grid).
-    pub fn step(&mut self, grid: &StatusGrid, work: &mut super::planner::Work) -> Option<HeightMap> {
-        let (cols, rows) = (grid.cols, grid.rows);
-        let idx = |c: usize, r: usize| r * cols + c;
+    pub fn step(&mut self, _grid: &StatusGrid, work: &mut super::planner::Work) -> Option<HeightMap> {
+        let (cols, rows, pc) = (self.cols, self.rows, self.cols + 2);
         let mode = self.mode;
-        let propagates = |s: Status| s != Status::Obstacle || mode == FloodMode::Report;
-        let (sc, sr) = self.start;
-        let start_i = idx(sc, sr);
+        let propagates = |s: u8| s != OBSTACLE || mode == FloodMode::Report;
+        let start = self.start;
         if self.phase == 1 {
             // Phase 1: which cells the flood reaches at all.
             while self.head < self.queue.len() {
                 if !work.take() {
                     return None;
                 }
-                let (c, r) = unpack(self.queue[self.head]);
+                let i = self.queue[self.head] as usize;
                 self.head += 1;
-                let i = idx(c, r);
-                if i != start_i && !propagates(grid.cells[i]) {
+                if i != start && !propagates(self.cells[i]) {
                     continue;
                 }
-                let reached = &mut self.reached;
-                let queue = &mut self.queue;
-                for_each_step(grid, c, r, mode, |n, nc, nr| {
+                let (reached, queue) = (&mut self.reached, &mut self.queue);
+                Self::for_each_step(&self.cells, pc, mode, i, |n| {
                     if !reached[n] {
                         reached[n] = true;
-                        queue.push(pack(nc, nr));
+                        queue.push(n as u32);
                     }
                 });
             }
@@ -259,18 +308,18 @@ impl FloodJob {
             // propagate.
             self.queue.clear();
             self.head = 0;
-            self.heights = vec![UNREACHED; cols * rows];
-            for i in 0..cols * rows {
-                if self.reached[i] && grid.cells[i] != Status::Unknown {
+            self.heights = vec![UNREACHED; self.cells.len()];
+            for (i, &st) in self.cells.iter().enumerate() {
+                if st != OUTSIDE && self.reached[i] && st != UNKNOWN {
                     self.heights[i] = 0;
-                    if propagates(grid.cells[i]) {
-                        self.queue.push(pack(i % cols, i / cols));
+                    if propagates(st) {
+                        self.queue.push(i as u32);
                     }
                 }
             }
-            if self.heights[start_i] == UNREACHED || !propagates(grid.cells[start_i]) {
-                self.heights[start_i] = 0;
-                self.queue.push(pack(sc, sr));
+            if self.heights[start] == UNREACHED || !propagates(self.cells[start]) {
+                self.heights[start] = 0;
+                self.queue.push(start as u32);
             }
             self.phase = 2;
         }
@@ -278,18 +327,23 @@ impl FloodJob {
             if !work.take() {
                 return None;
             }
-            let (c, r) = unpack(self.queue[self.head]);
+            let i = self.queue[self.head] as usize;
             self.head += 1;
-            let h = (self.heights[idx(c, r)] + 1).min(self.cap);
-            let (reached, heights, queue) = (&self.reached, &mut self.heights, &mut self.queue);
-            for_each_step(grid, c, r, mode, |n, nc, nr| {
-                if reached[n] && heights[n] == UNREACHED && grid.cells[n] == Status::Unknown {
+            let h = (self.heights[i] + 1).min(self.cap);
+            let (cells, reached, heights, queue) = (&self.cells, &self.reached, &mut self.heights, &mut self.queue);
+            Self::for_each_step(cells, pc, mode, i, |n| {
+                if reached[n] && heights[n] == UNREACHED && cells[n] == UNKNOWN {
                     heights[n] = h;
-                    queue.push(pack(nc, nr));
+                    queue.push(n as u32);
                 }
             });
         }
-        let heights = std::mem::take(&mut self.heights);
+        let padded = std::mem::take(&mut self.heights);
+        let mut heights = Vec::with_capacity(cols * rows);
+        for r in 0..rows {
+            let at = (r + 1) * pc + 1;
+            heights.extend_from_slice(&padded[at..at + cols]);
+        }
         let mut peak = None;
         let mut peak_height = 0;
         for (i, &h) in heights.iter().enumerate() {
@@ -299,43 +353,6 @@ impl FloodJob {
             }
         }
         Some(HeightMap { cols, rows, heights, peak, peak_height })
-    }
-}
-
-fn pack(c: usize, r: usize) -> u32 {
-    (c as u32) | ((r as u32) << 16)
-}
-
-fn unpack(p: u32) -> (usize, usize) {
-    ((p & 0xffff) as usize, (p >> 16) as usize)
-}
-
-/// The flood's steps from cell (`c`, `r`): the 8 neighbours in `neighbours8`'s order, each where
-/// `step_allowed` lets it, as `f(index, col, row)`. The flood's inner loop, without iterator chains.
-#[inline]
-fn for_each_step(grid: &StatusGrid, c: usize, r: usize, mode: FloodMode, mut f: impl FnMut(usize, usize, usize)) {
-    let (cols, rows) = (grid.cols as isize, grid.rows as isize);
-    let (c, r) = (c as isize, r as isize);
-    for dr in -1isize..=1 {
-        let nr = r + dr;
-        if nr < 0 || nr >= rows {
-            continue;
-        }
-        for dc in -1isize..=1 {
-            let nc = c + dc;
-            if (dc == 0 && dr == 0) || nc < 0 || nc >= cols {
-                continue;
-            }
-            if dc != 0 && dr != 0 && mode == FloodMode::ObstaclesBlock {
-                // step_allowed: a diagonal between two obstacles touching at a corner is closed.
-                let a = grid.cells[(r * cols + nc) as usize];
-                let b = grid.cells[(nr * cols + c) as usize];
-                if a == Status::Obstacle && b == Status::Obstacle {
-                    continue;
-                }
-            }
-            f((nr * cols + nc) as usize, nc as usize, nr as usize);
-        }
     }
 }
 
@@ -545,6 +562,28 @@ mod tests {
                 if g.cells[i] != Status::Unknown && v != UNREACHED { prop_assert_eq!(v, 0); }
                 prop_assert!(v <= max as i32);
             }
+        }
+
+        /// The flood's work is that of a plain breadth-first flood, whatever its queue does inside:
+        /// phase 1 pops each reached cell once (every cell with a height), phase 2 each source (a reached
+        /// known cell that propagates, or the robot's cell when it is unknown or an obstacle) and each
+        /// reached unknown cell once. Sliced plans rely on it: the same work per tick, the same ticks.
+        #[test]
+        fn the_floods_work_is_one_pop_per_reached_cell_and_per_lowered_one((g, s, max) in arb_grid(), report in any::<bool>()) {
+            let mode = if report { FloodMode::Report } else { FloodMode::ObstaclesBlock };
+            let h = flood(&g, s, max, mode).unwrap();
+            let start = s.1 * g.cols + s.0;
+            let propagates = |st: Status| st != Status::Obstacle || report;
+            let reached = h.heights.iter().filter(|&&v| v != UNREACHED).count() as u64;
+            let known_sources = (0..g.cells.len())
+                .filter(|&i| h.heights[i] != UNREACHED && g.cells[i] != Status::Unknown && propagates(g.cells[i]))
+                .count() as u64;
+            let unknown = (0..g.cells.len()).filter(|&i| i != start && h.heights[i] != UNREACHED && g.cells[i] == Status::Unknown).count() as u64;
+            let start_source = u64::from(g.cells[start] == Status::Unknown || !propagates(g.cells[start]));
+            let mut job = FloodJob::new(&g, s, max, mode).unwrap();
+            let mut w = crate::discovery::planner::Work::unlimited();
+            prop_assert!(job.step(&g, &mut w).is_some());
+            prop_assert_eq!(w.used(), reached + known_sources + start_source + unknown);
         }
     }
 }

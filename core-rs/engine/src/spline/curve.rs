@@ -168,7 +168,7 @@ impl Curve2D {
     pub fn at(&self, u: f64) -> CurvePoint {
         let n = self.xs.len();
         let u = if u.is_nan() { 0.0 } else { u.clamp(0.0, n as f64) };
-        let node = (u.floor() as usize).min(n - 1);
+        let node = (u as usize).min(n - 1); // u ≥ 0: truncation is the floor (see `d1_at`)
         self.eval(node, u - node as f64)
     }
 
@@ -177,7 +177,9 @@ impl Curve2D {
     pub fn d1_at(&self, u: f64) -> Vector2<f64> {
         let n = self.xs.len();
         let u = if u.is_nan() { 0.0 } else { u.clamp(0.0, n as f64) };
-        let node = (u.floor() as usize).min(n - 1);
+        // u is in [0, n] here, so truncation is its floor (`f64::floor` is a libm call on the
+        // baseline x86-64 target, and this runs many times per wheel node).
+        let node = (u as usize).min(n - 1);
         let t = u - node as f64;
         Vector2::new(self.xs[node].first_derivative(t), self.ys[node].first_derivative(t))
     }
