@@ -107,8 +107,10 @@ pub fn plan_cut_path(map: &ExplorationMap, pose: Pose, s: &CutPlanSettings) -> R
 
 enum CutStage {
     Flood { grid: StatusGrid, job: height_map::FloodJob },
-    /// The routed plan's distance field, `pass` 0 with the margins, 1 on the bare obstacles.
-    Field { heights: HeightMap, pass: usize, grid: planner::PassGrid, job: planner::DistanceJob, peak: Option<(i32, i32)> },
+    /// Which cells the routed plan can reach, `pass` 0 with the margins, 1 on the bare obstacles.
+    Reach { heights: HeightMap, pass: usize, grid: planner::PassGrid, job: planner::ReachJob, peak: Option<(i32, i32)> },
+    /// The way to the nearest of the chosen level's reachable cut points `pts`.
+    Nearest { heights: HeightMap, grid: planner::PassGrid, level: i32, pts: Vec<(i32, i32)>, job: planner::NearestJob },
     /// A* to the tour's first point when the way there bends around something.
     Way { heights: HeightMap, level: i32, run: Vec<Pt>, job: GridAstar },
     Done,
@@ -162,13 +164,22 @@ impl CutPlanJob {
                         return Some(done);
                     }
                 }
-                CutStage::Field { heights, pass, grid, mut job, peak } => {
+                CutStage::Reach { heights, pass, grid, mut job, peak } => {
                     if !job.step(&grid, work) {
-                        self.stage = CutStage::Field { heights, pass, grid, job, peak };
+                        self.stage = CutStage::Reach { heights, pass, grid, job, peak };
                         return None;
                     }
-                    let field = job.into_field(&grid);
-                    if let Some(done) = self.after_field(heights, pass, grid, field, peak) {
+                    let reach = job.into_reach(&grid);
+                    if let Some(done) = self.after_reach(heights, pass, grid, reach, peak) {
+                        return Some(done);
+                    }
+                }
+                CutStage::Nearest { heights, grid, level, pts, mut job } => {
+                    let Some(nearest) = job.step(&grid, work) else {
+                        self.stage = CutStage::Nearest { heights, grid, level, pts, job };
+                        return None;
+                    };
+                    if let Some(done) = self.after_nearest(heights, grid, level, pts, nearest) {
                         return Some(done);
                     }
                 }
@@ -232,16 +243,20 @@ impl CutPlanJob {
         let start = self.map.cell_of(self.pose.x_mm, self.pose.y_mm);
         let mut grid = planner::PassGrid::from_exploration(&self.map, inflate_mm, margin, true);
         grid.open_way_out(start, WAY_OUT_STEPS);
-        let job = planner::DistanceJob::new(&grid, start);
-        self.stage = CutStage::Field { heights, pass, grid, job, peak };
+        let job = planner::ReachJob::new(&grid, start);
+        self.stage = CutStage::Reach { heights, pass, grid, job, peak };
     }
 
-    fn after_field(
+    /// The level and its reachable cut points (or the peak, or the second pass); then the way to the
+    /// nearest of them. Reachability is all the level needs, and only the distance to the nearest
+    /// point after it: a breadth-first pass and a Dijkstra that stops there instead of a distance
+    /// field over the whole map (the same answer: `planner::NearestJob`).
+    fn after_reach(
         &mut self,
         heights: HeightMap,
         pass: usize,
         grid: planner::PassGrid,
-        field: planner::DistanceField,
+        field: planner::Reach,
         mut peak: Option<(i32, i32)>,
     ) -> Option<(CutPlan, HeightMap)> {
         let s = self.s;
@@ -251,7 +266,7 @@ impl CutPlanJob {
         let start = self.map.cell_of(self.pose.x_mm, self.pose.y_mm);
         let chosen = (1..=top).rev().find_map(|level| {
             let pts: Vec<(i32, i32)> =
-                cut_level::cut_points(&heights, level).into_iter().map(map_cell).filter(|&(c, r)| field.get(c, r).is_some()).collect();
+                cut_level::cut_points(&heights, level).into_iter().map(map_cell).filter(|&(c, r)| field.contains(c, r)).collect();
             (pts.len() >= s.min_points.max(1)).then_some((level, pts))
         });
         let Some((level, pts)) = chosen else {
@@ -259,7 +274,7 @@ impl CutPlanJob {
             let mut best: Option<((i32, i32), i32)> = None;
             for (i, &h) in heights.heights.iter().enumerate() {
                 let c = map_cell((i % heights.cols, i / heights.cols));
-                if h > 0 && field.get(c.0, c.1).is_some() && best.is_none_or(|(_, bh)| h > bh) {
+                if h > 0 && field.contains(c.0, c.1) && best.is_none_or(|(_, bh)| h > bh) {
                     best = Some((c, h));
                 }
             }
@@ -277,16 +292,33 @@ impl CutPlanJob {
             };
             return Some((plan, heights));
         };
-        let first = pts
-            .iter()
-            .copied()
-            .min_by(|a, b| field.get(a.0, a.1).unwrap_or(f64::INFINITY).total_cmp(&field.get(b.0, b.1).unwrap_or(f64::INFINITY)))
-            .unwrap_or(pts[0]);
+        let job = planner::NearestJob::new(&grid, start, &pts);
+        self.stage = CutStage::Nearest { heights, grid, level, pts, job };
+        None
+    }
+
+    /// The tour from the nearest cut point along the way (`nearest`: its distance and every point at
+    /// that distance), led there by A* when the way bends.
+    fn after_nearest(
+        &mut self,
+        heights: HeightMap,
+        grid: planner::PassGrid,
+        level: i32,
+        pts: Vec<(i32, i32)>,
+        nearest: Option<(f64, Vec<(i32, i32)>)>,
+    ) -> Option<(CutPlan, HeightMap)> {
+        let s = self.s;
+        let start = self.map.cell_of(self.pose.x_mm, self.pose.y_mm);
+        // Of the points at the least distance, the first in `pts`' order (row-major), as a minimum
+        // over `pts` picks it.
+        let (first, along) = match &nearest {
+            Some((d, at)) => (pts.iter().copied().find(|p| at.contains(p)).unwrap_or(pts[0]), *d),
+            None => (pts[0], 0.0),
+        };
         let pts_mm: Vec<Pt> = pts.iter().map(|&p| self.center_mm(p)).collect();
         let from = Some(self.center_mm(first));
         let run = if s.max_jump_mm > 0.0 { nearest_neighbour_run(&pts_mm, from, s.max_jump_mm) } else { sort_nearest_neighbour(&pts_mm, from) };
         let crow = ((first.0 - start.0) as f64).hypot((first.1 - start.1) as f64);
-        let along = field.get(first.0, first.1).unwrap_or(0.0);
         if along > 1.2 * crow + 2.0 {
             let job = GridAstar { job: planner::AstarJob::new(&grid, start, first), grid };
             self.stage = CutStage::Way { heights, level, run, job };

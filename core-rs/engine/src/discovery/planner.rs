@@ -446,26 +446,140 @@ impl DistanceJob {
             if !work.take() {
                 return false;
             }
-            let Some(Reverse(key)) = self.heap.pop() else { break };
-            let gc = f64::from_bits((key >> 64) as u64);
-            let (lc, lr) = (((key >> 32) as u64 & 0xffff_ffff) as usize, (key as u64 & 0xffff_ffff) as usize);
-            if gc > self.dist[lr * g.cols + lc] {
-                continue;
+            self.pop_and_relax(g);
+        }
+        true
+    }
+
+    /// Pops the nearest queued entry (the queue must not be empty) and relaxes its moves unless it is
+    /// stale: (its grid-local index, whether it was live).
+    fn pop_and_relax(&mut self, g: &PassGrid) -> (usize, bool) {
+        let Some(Reverse(key)) = self.heap.pop() else { return (0, false) };
+        let gc = f64::from_bits((key >> 64) as u64);
+        let (lc, lr) = (((key >> 32) as u64 & 0xffff_ffff) as usize, (key as u64 & 0xffff_ffff) as usize);
+        let ci = lr * g.cols + lc;
+        if gc > self.dist[ci] {
+            return (ci, false);
+        }
+        let (dist, heap) = (&mut self.dist, &mut self.heap);
+        g.for_each_move(lc, lr, |ni, nlc, nlr, cost| {
+            if gc + cost < dist[ni] - 1e-12 {
+                dist[ni] = gc + cost;
+                heap.push(Reverse(dist_key(gc + cost, nlc, nlr)));
             }
-            let (dist, heap) = (&mut self.dist, &mut self.heap);
-            g.for_each_move(lc, lr, |ni, nlc, nlr, cost| {
-                if gc + cost < dist[ni] - 1e-12 {
-                    dist[ni] = gc + cost;
-                    heap.push(Reverse(dist_key(gc + cost, nlc, nlr)));
+        });
+        (ci, true)
+    }
+
+    /// The field (complete only after `step` returned true).
+    pub fn into_field(self, g: &PassGrid) -> DistanceField {
+        DistanceField { grid_origin: g.origin, cols: g.cols, rows: g.rows, dist: self.dist }
+    }
+}
+
+/// Which cells the start reaches with `distance_field`'s moves — the cells where that field is finite —
+/// found breadth-first: one pass over the component, no queue ordering, one `Work` unit per cell.
+#[derive(Debug, Clone)]
+pub struct ReachJob {
+    reached: Vec<bool>,
+    /// Grid-local indices in breadth-first order; `head` is the front.
+    queue: Vec<u32>,
+    head: usize,
+}
+
+/// The cells a `ReachJob` found, addressed in map cell coordinates like `DistanceField`.
+#[derive(Debug, Clone)]
+pub struct Reach {
+    grid_origin: (i32, i32),
+    cols: usize,
+    rows: usize,
+    reached: Vec<bool>,
+}
+
+impl Reach {
+    pub fn contains(&self, c: i32, r: i32) -> bool {
+        let (lc, lr) = (c - self.grid_origin.0, r - self.grid_origin.1);
+        lc >= 0 && lr >= 0 && (lc as usize) < self.cols && (lr as usize) < self.rows && self.reached[lr as usize * self.cols + lc as usize]
+    }
+}
+
+impl ReachJob {
+    /// From `start` (counted reached even when blocked, as the distance field counts it).
+    pub fn new(g: &PassGrid, start: (i32, i32)) -> Self {
+        let mut job = Self { reached: vec![false; g.cols * g.rows], queue: Vec::new(), head: 0 };
+        if let Some(si) = g.index(start.0, start.1) {
+            job.reached[si] = true;
+            job.queue.push(si as u32);
+        }
+        job
+    }
+
+    /// True when done; false when `work` ran out first.
+    pub fn step(&mut self, g: &PassGrid, work: &mut Work) -> bool {
+        while self.head < self.queue.len() {
+            if !work.take() {
+                return false;
+            }
+            let i = self.queue[self.head] as usize;
+            self.head += 1;
+            let (reached, queue) = (&mut self.reached, &mut self.queue);
+            g.for_each_move(i % g.cols, i / g.cols, |ni, _, _, _| {
+                if !reached[ni] {
+                    reached[ni] = true;
+                    queue.push(ni as u32);
                 }
             });
         }
         true
     }
 
-    /// The field (complete only after `step` returned true).
-    pub fn into_field(self, g: &PassGrid) -> DistanceField {
-        DistanceField { grid_origin: g.origin, cols: g.cols, rows: g.rows, dist: self.dist }
+    pub fn into_reach(self, g: &PassGrid) -> Reach {
+        Reach { grid_origin: g.origin, cols: g.cols, rows: g.rows, reached: self.reached }
+    }
+}
+
+/// `distance_field`'s Dijkstra stopped as soon as the nearest of some target cells is known: the same
+/// pops in the same order up to there, so the same distance (to the bit) and the same targets at it.
+#[derive(Debug, Clone)]
+pub struct NearestJob {
+    field: DistanceJob,
+    /// Grid-local targets.
+    target: Vec<bool>,
+    /// Distance of the nearest target once one is popped, and every target popped at it.
+    found: Option<(f64, Vec<(i32, i32)>)>,
+}
+
+impl NearestJob {
+    /// Targets outside the grid are ignored.
+    pub fn new(g: &PassGrid, start: (i32, i32), targets: &[(i32, i32)]) -> Self {
+        let mut target = vec![false; g.cols * g.rows];
+        for &(c, r) in targets {
+            if let Some(i) = g.index(c, r) {
+                target[i] = true;
+            }
+        }
+        Self { field: DistanceJob::new(g, start), target, found: None }
+    }
+
+    /// `Some(Some((distance, the targets at that distance, map cells in pop order)))` when done,
+    /// `Some(None)` when no target is reachable, `None` when `work` ran out first.
+    pub fn step(&mut self, g: &PassGrid, work: &mut Work) -> Option<Option<(f64, Vec<(i32, i32)>)>> {
+        loop {
+            let Some(&Reverse(key)) = self.field.heap.peek() else { return Some(self.found.take()) };
+            let gc = f64::from_bits((key >> 64) as u64);
+            if self.found.as_ref().is_some_and(|(d, _)| gc.to_bits() != d.to_bits()) {
+                // Everything still queued is farther (or a stale entry of a cell already settled).
+                return Some(self.found.take());
+            }
+            if !work.take() {
+                return None;
+            }
+            let (ci, live) = self.field.pop_and_relax(g);
+            if live && self.target[ci] {
+                let cell = (g.origin.0 + (ci % g.cols) as i32, g.origin.1 + (ci / g.cols) as i32);
+                self.found.get_or_insert_with(|| (gc, Vec::new())).1.push(cell);
+            }
+        }
     }
 }
 
@@ -592,6 +706,51 @@ mod tests {
     }
 
     proptest! {
+        /// The breadth-first reach is where the distance field is finite, and the stopped Dijkstra
+        /// finds the least field value over the targets, to the bit, with every target at it — sliced
+        /// into small steps, as the plans run them.
+        #[test]
+        fn reach_and_nearest_agree_with_the_whole_distance_field(
+            bits in prop::collection::vec(0u8..10, 30 * 20), sc in 0i32..30, sr in 0i32..20,
+            targets in prop::collection::vec((0i32..30, 0i32..20), 0..12),
+        ) {
+            let mut g = PassGrid::blocked((4, -7), 30, 20);
+            for (i, b) in bits.iter().enumerate() {
+                g.set(4 + i as i32 % 30, -7 + i as i32 / 30, *b >= 3);
+            }
+            let start = (4 + sc, -7 + sr);
+            let targets: Vec<(i32, i32)> = targets.iter().map(|&(c, r)| (4 + c, -7 + r)).collect();
+            let field = distance_field(&g, start);
+            let mut reach = ReachJob::new(&g, start);
+            while !reach.step(&g, &mut Work::new(5)) {}
+            let reach = reach.into_reach(&g);
+            for r in -8..14 {
+                for c in 3..35 {
+                    prop_assert_eq!(reach.contains(c, r), field.get(c, r).is_some(), "({}, {})", c, r);
+                }
+            }
+            let mut job = NearestJob::new(&g, start, &targets);
+            let found = loop {
+                if let Some(f) = job.step(&g, &mut Work::new(3)) {
+                    break f;
+                }
+            };
+            let best = targets.iter().filter_map(|&(c, r)| field.get(c, r)).min_by(f64::total_cmp);
+            match (found, best) {
+                (None, None) => {}
+                (Some((d, at)), Some(b)) => {
+                    prop_assert_eq!(d.to_bits(), b.to_bits());
+                    let mut want: Vec<(i32, i32)> = targets.iter().copied().filter(|&(c, r)| field.get(c, r).is_some_and(|v| v.to_bits() == b.to_bits())).collect();
+                    want.sort();
+                    want.dedup();
+                    let mut at = at;
+                    at.sort();
+                    prop_assert_eq!(at, want);
+                }
+                (f, b) => prop_assert!(false, "nearest {:?}, field {:?}", f, b),
+            }
+        }
+
         /// A* length equals the Dijkstra distance, and the path is a legal chain of moves.
         #[test]
         fn astar_agrees_with_dijkstra(bits in prop::collection::vec(any::<bool>(), 64), gx in 0i32..8, gy in 0i32..8) {
