@@ -243,7 +243,15 @@ impl CutPlanJob {
         let start = self.map.cell_of(self.pose.x_mm, self.pose.y_mm);
         let mut grid = planner::PassGrid::from_exploration(&self.map, inflate_mm, margin, true);
         grid.open_way_out(start, WAY_OUT_STEPS);
-        let job = planner::ReachJob::new(&grid, start);
+        // The cut points of every level `after_reach` may choose, highest first: the search stops
+        // once the level it will choose is known, without the rest of the map.
+        let origin = self.origin;
+        let top = self.s.cut_level.min(heights.max_height());
+        let levels: Vec<Vec<(i32, i32)>> = (1..=top)
+            .rev()
+            .map(|level| cut_level::cut_points(&heights, level).into_iter().map(|(c, r)| (origin.0 + c as i32, origin.1 + r as i32)).collect())
+            .collect();
+        let job = planner::ReachJob::until_group(&grid, start, &levels, self.s.min_points.max(1));
         self.stage = CutStage::Reach { heights, pass, grid, job, peak };
     }
 

@@ -485,6 +485,13 @@ pub struct ReachJob {
     /// Grid-local indices in breadth-first order; `head` is the front.
     queue: Vec<u32>,
     head: usize,
+    /// Optional early stop (`ReachJob::until_group`): each cell's group + 1 (0: none), the group
+    /// sizes inside the grid, how many of each are reached, and the least count that decides.
+    group_of: Vec<u32>,
+    size: Vec<usize>,
+    got: Vec<usize>,
+    min_count: usize,
+    decided: bool,
 }
 
 /// The cells a `ReachJob` found, addressed in map cell coordinates like `DistanceField`.
@@ -506,29 +513,91 @@ impl Reach {
 impl ReachJob {
     /// From `start` (counted reached even when blocked, as the distance field counts it).
     pub fn new(g: &PassGrid, start: (i32, i32)) -> Self {
-        let mut job = Self { reached: vec![false; g.cols * g.rows], queue: Vec::new(), head: 0 };
+        Self::until_group(g, start, &[], 0)
+    }
+
+    /// `new` that may stop before the whole component is known, as soon as the answer to one
+    /// question is: which is the first of `groups` (cells in map coordinates, in order of preference)
+    /// whose reachable cells number at least `min_count`. It stops when some group is wholly reached
+    /// with at least `min_count` cells inside the grid and every group before it has fewer than
+    /// `min_count` there (so can never qualify) or is wholly reached too. The reach it gives then is
+    /// complete for that group and for those before it; with no such group it runs to the end.
+    /// The groups are disjoint (a cell in two counts for the first only), as cut levels are.
+    pub fn until_group(g: &PassGrid, start: (i32, i32), groups: &[Vec<(i32, i32)>], min_count: usize) -> Self {
+        let n = g.cols * g.rows;
+        let mut job = Self {
+            reached: vec![false; n],
+            queue: Vec::new(),
+            head: 0,
+            group_of: if groups.is_empty() { Vec::new() } else { vec![0; n] },
+            size: vec![0; groups.len()],
+            got: vec![0; groups.len()],
+            min_count: min_count.max(1),
+            decided: false,
+        };
+        for (k, cells) in groups.iter().enumerate() {
+            for &(c, r) in cells {
+                if let Some(i) = g.index(c, r) {
+                    if job.group_of[i] == 0 {
+                        job.group_of[i] = k as u32 + 1;
+                        job.size[k] += 1;
+                    }
+                }
+            }
+        }
         if let Some(si) = g.index(start.0, start.1) {
-            job.reached[si] = true;
+            job.mark(si);
             job.queue.push(si as u32);
         }
         job
     }
 
+    fn mark(&mut self, i: usize) {
+        self.reached[i] = true;
+        if let Some(&k) = self.group_of.get(i) {
+            if k > 0 {
+                let k = k as usize - 1;
+                self.got[k] += 1;
+                if self.got[k] == self.size[k] {
+                    self.decided = self.is_decided();
+                }
+            }
+        }
+    }
+
+    fn is_decided(&self) -> bool {
+        for (&size, &got) in self.size.iter().zip(&self.got) {
+            if got == size && size >= self.min_count {
+                return true;
+            }
+            if got < size && size >= self.min_count {
+                return false;
+            }
+        }
+        false
+    }
+
     /// True when done; false when `work` ran out first.
     pub fn step(&mut self, g: &PassGrid, work: &mut Work) -> bool {
-        while self.head < self.queue.len() {
+        let mut fresh = Vec::with_capacity(8);
+        while self.head < self.queue.len() && !self.decided {
             if !work.take() {
                 return false;
             }
             let i = self.queue[self.head] as usize;
             self.head += 1;
-            let (reached, queue) = (&mut self.reached, &mut self.queue);
+            let reached = &self.reached;
             g.for_each_move(i % g.cols, i / g.cols, |ni, _, _, _| {
                 if !reached[ni] {
-                    reached[ni] = true;
-                    queue.push(ni as u32);
+                    fresh.push(ni);
                 }
             });
+            for ni in fresh.drain(..) {
+                if !self.reached[ni] {
+                    self.mark(ni);
+                    self.queue.push(ni as u32);
+                }
+            }
         }
         true
     }
@@ -712,7 +781,7 @@ mod tests {
         #[test]
         fn reach_and_nearest_agree_with_the_whole_distance_field(
             bits in prop::collection::vec(0u8..10, 30 * 20), sc in 0i32..30, sr in 0i32..20,
-            targets in prop::collection::vec((0i32..30, 0i32..20), 0..12),
+            targets in prop::collection::vec((-4i32..34, -4i32..24), 0..12),
         ) {
             let mut g = PassGrid::blocked((4, -7), 30, 20);
             for (i, b) in bits.iter().enumerate() {
@@ -729,6 +798,25 @@ mod tests {
                     prop_assert_eq!(reach.contains(c, r), field.get(c, r).is_some(), "({}, {})", c, r);
                 }
             }
+            // Stopped early: the first group of targets with at least 2 reachable cells, and its
+            // reachable cells, are those of the whole field.
+            let mut distinct = targets.clone();
+            distinct.sort();
+            distinct.dedup();
+            // Groups of 3, some with cells outside the grid (never reachable).
+            let groups: Vec<Vec<(i32, i32)>> = distinct.chunks(3).map(|c| c.to_vec()).collect();
+            let choose = |reached: &dyn Fn(i32, i32) -> bool| {
+                groups.iter().enumerate().find_map(|(k, cells)| {
+                    let mut at: Vec<(i32, i32)> = cells.iter().copied().filter(|&(c, r)| reached(c, r)).collect();
+                    at.sort();
+                    at.dedup();
+                    (at.len() >= 2).then_some((k, at))
+                })
+            };
+            let mut early = ReachJob::until_group(&g, start, &groups, 2);
+            while !early.step(&g, &mut Work::new(4)) {}
+            let early = early.into_reach(&g);
+            prop_assert_eq!(choose(&|c, r| early.contains(c, r)), choose(&|c, r| field.get(c, r).is_some()));
             let mut job = NearestJob::new(&g, start, &targets);
             let found = loop {
                 if let Some(f) = job.step(&g, &mut Work::new(3)) {
