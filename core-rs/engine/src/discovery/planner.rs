@@ -446,26 +446,209 @@ impl DistanceJob {
             if !work.take() {
                 return false;
             }
-            let Some(Reverse(key)) = self.heap.pop() else { break };
-            let gc = f64::from_bits((key >> 64) as u64);
-            let (lc, lr) = (((key >> 32) as u64 & 0xffff_ffff) as usize, (key as u64 & 0xffff_ffff) as usize);
-            if gc > self.dist[lr * g.cols + lc] {
-                continue;
-            }
-            let (dist, heap) = (&mut self.dist, &mut self.heap);
-            g.for_each_move(lc, lr, |ni, nlc, nlr, cost| {
-                if gc + cost < dist[ni] - 1e-12 {
-                    dist[ni] = gc + cost;
-                    heap.push(Reverse(dist_key(gc + cost, nlc, nlr)));
-                }
-            });
+            self.pop_and_relax(g);
         }
         true
+    }
+
+    /// Pops the nearest queued entry (the queue must not be empty) and relaxes its moves unless it is
+    /// stale: (its grid-local index, whether it was live).
+    fn pop_and_relax(&mut self, g: &PassGrid) -> (usize, bool) {
+        let Some(Reverse(key)) = self.heap.pop() else { return (0, false) };
+        let gc = f64::from_bits((key >> 64) as u64);
+        let (lc, lr) = (((key >> 32) as u64 & 0xffff_ffff) as usize, (key as u64 & 0xffff_ffff) as usize);
+        let ci = lr * g.cols + lc;
+        if gc > self.dist[ci] {
+            return (ci, false);
+        }
+        let (dist, heap) = (&mut self.dist, &mut self.heap);
+        g.for_each_move(lc, lr, |ni, nlc, nlr, cost| {
+            if gc + cost < dist[ni] - 1e-12 {
+                dist[ni] = gc + cost;
+                heap.push(Reverse(dist_key(gc + cost, nlc, nlr)));
+            }
+        });
+        (ci, true)
     }
 
     /// The field (complete only after `step` returned true).
     pub fn into_field(self, g: &PassGrid) -> DistanceField {
         DistanceField { grid_origin: g.origin, cols: g.cols, rows: g.rows, dist: self.dist }
+    }
+}
+
+/// Which cells the start reaches with `distance_field`'s moves — the cells where that field is finite —
+/// found breadth-first: one pass over the component, no queue ordering, one `Work` unit per cell.
+#[derive(Debug, Clone)]
+pub struct ReachJob {
+    reached: Vec<bool>,
+    /// Grid-local indices in breadth-first order; `head` is the front.
+    queue: Vec<u32>,
+    head: usize,
+    /// Optional early stop (`ReachJob::until_group`): each cell's group + 1 (0: none), the group
+    /// sizes inside the grid, how many of each are reached, and the least count that decides.
+    group_of: Vec<u32>,
+    size: Vec<usize>,
+    got: Vec<usize>,
+    min_count: usize,
+    decided: bool,
+}
+
+/// The cells a `ReachJob` found, addressed in map cell coordinates like `DistanceField`.
+#[derive(Debug, Clone)]
+pub struct Reach {
+    grid_origin: (i32, i32),
+    cols: usize,
+    rows: usize,
+    reached: Vec<bool>,
+}
+
+impl Reach {
+    pub fn contains(&self, c: i32, r: i32) -> bool {
+        let (lc, lr) = (c - self.grid_origin.0, r - self.grid_origin.1);
+        lc >= 0 && lr >= 0 && (lc as usize) < self.cols && (lr as usize) < self.rows && self.reached[lr as usize * self.cols + lc as usize]
+    }
+}
+
+impl ReachJob {
+    /// From `start` (counted reached even when blocked, as the distance field counts it).
+    pub fn new(g: &PassGrid, start: (i32, i32)) -> Self {
+        Self::until_group(g, start, &[], 0)
+    }
+
+    /// `new` that may stop before the whole component is known, as soon as the answer to one
+    /// question is: which is the first of `groups` (cells in map coordinates, in order of preference)
+    /// whose reachable cells number at least `min_count`. It stops when some group is wholly reached
+    /// with at least `min_count` cells inside the grid and every group before it has fewer than
+    /// `min_count` there (so can never qualify) or is wholly reached too. The reach it gives then is
+    /// complete for that group and for those before it; with no such group it runs to the end.
+    /// The groups are disjoint (a cell in two counts for the first only), as cut levels are.
+    pub fn until_group(g: &PassGrid, start: (i32, i32), groups: &[Vec<(i32, i32)>], min_count: usize) -> Self {
+        let n = g.cols * g.rows;
+        let mut job = Self {
+            reached: vec![false; n],
+            queue: Vec::new(),
+            head: 0,
+            group_of: if groups.is_empty() { Vec::new() } else { vec![0; n] },
+            size: vec![0; groups.len()],
+            got: vec![0; groups.len()],
+            min_count: min_count.max(1),
+            decided: false,
+        };
+        for (k, cells) in groups.iter().enumerate() {
+            for &(c, r) in cells {
+                if let Some(i) = g.index(c, r) {
+                    if job.group_of[i] == 0 {
+                        job.group_of[i] = k as u32 + 1;
+                        job.size[k] += 1;
+                    }
+                }
+            }
+        }
+        if let Some(si) = g.index(start.0, start.1) {
+            job.mark(si);
+            job.queue.push(si as u32);
+        }
+        job
+    }
+
+    fn mark(&mut self, i: usize) {
+        self.reached[i] = true;
+        if let Some(&k) = self.group_of.get(i) {
+            if k > 0 {
+                let k = k as usize - 1;
+                self.got[k] += 1;
+                if self.got[k] == self.size[k] {
+                    self.decided = self.is_decided();
+                }
+            }
+        }
+    }
+
+    fn is_decided(&self) -> bool {
+        for (&size, &got) in self.size.iter().zip(&self.got) {
+            if got == size && size >= self.min_count {
+                return true;
+            }
+            if got < size && size >= self.min_count {
+                return false;
+            }
+        }
+        false
+    }
+
+    /// True when done; false when `work` ran out first.
+    pub fn step(&mut self, g: &PassGrid, work: &mut Work) -> bool {
+        let mut fresh = Vec::with_capacity(8);
+        while self.head < self.queue.len() && !self.decided {
+            if !work.take() {
+                return false;
+            }
+            let i = self.queue[self.head] as usize;
+            self.head += 1;
+            let reached = &self.reached;
+            g.for_each_move(i % g.cols, i / g.cols, |ni, _, _, _| {
+                if !reached[ni] {
+                    fresh.push(ni);
+                }
+            });
+            for ni in fresh.drain(..) {
+                if !self.reached[ni] {
+                    self.mark(ni);
+                    self.queue.push(ni as u32);
+                }
+            }
+        }
+        true
+    }
+
+    pub fn into_reach(self, g: &PassGrid) -> Reach {
+        Reach { grid_origin: g.origin, cols: g.cols, rows: g.rows, reached: self.reached }
+    }
+}
+
+/// `distance_field`'s Dijkstra stopped as soon as the nearest of some target cells is known: the same
+/// pops in the same order up to there, so the same distance (to the bit) and the same targets at it.
+#[derive(Debug, Clone)]
+pub struct NearestJob {
+    field: DistanceJob,
+    /// Grid-local targets.
+    target: Vec<bool>,
+    /// Distance of the nearest target once one is popped, and every target popped at it.
+    found: Option<(f64, Vec<(i32, i32)>)>,
+}
+
+impl NearestJob {
+    /// Targets outside the grid are ignored.
+    pub fn new(g: &PassGrid, start: (i32, i32), targets: &[(i32, i32)]) -> Self {
+        let mut target = vec![false; g.cols * g.rows];
+        for &(c, r) in targets {
+            if let Some(i) = g.index(c, r) {
+                target[i] = true;
+            }
+        }
+        Self { field: DistanceJob::new(g, start), target, found: None }
+    }
+
+    /// `Some(Some((distance, the targets at that distance, map cells in pop order)))` when done,
+    /// `Some(None)` when no target is reachable, `None` when `work` ran out first.
+    pub fn step(&mut self, g: &PassGrid, work: &mut Work) -> Option<Option<(f64, Vec<(i32, i32)>)>> {
+        loop {
+            let Some(&Reverse(key)) = self.field.heap.peek() else { return Some(self.found.take()) };
+            let gc = f64::from_bits((key >> 64) as u64);
+            if self.found.as_ref().is_some_and(|(d, _)| gc.to_bits() != d.to_bits()) {
+                // Everything still queued is farther (or a stale entry of a cell already settled).
+                return Some(self.found.take());
+            }
+            if !work.take() {
+                return None;
+            }
+            let (ci, live) = self.field.pop_and_relax(g);
+            if live && self.target[ci] {
+                let cell = (g.origin.0 + (ci % g.cols) as i32, g.origin.1 + (ci / g.cols) as i32);
+                self.found.get_or_insert_with(|| (gc, Vec::new())).1.push(cell);
+            }
+        }
     }
 }
 
@@ -592,6 +775,70 @@ mod tests {
     }
 
     proptest! {
+        /// The breadth-first reach is where the distance field is finite, and the stopped Dijkstra
+        /// finds the least field value over the targets, to the bit, with every target at it — sliced
+        /// into small steps, as the plans run them.
+        #[test]
+        fn reach_and_nearest_agree_with_the_whole_distance_field(
+            bits in prop::collection::vec(0u8..10, 30 * 20), sc in 0i32..30, sr in 0i32..20,
+            targets in prop::collection::vec((-4i32..34, -4i32..24), 0..12),
+        ) {
+            let mut g = PassGrid::blocked((4, -7), 30, 20);
+            for (i, b) in bits.iter().enumerate() {
+                g.set(4 + i as i32 % 30, -7 + i as i32 / 30, *b >= 3);
+            }
+            let start = (4 + sc, -7 + sr);
+            let targets: Vec<(i32, i32)> = targets.iter().map(|&(c, r)| (4 + c, -7 + r)).collect();
+            let field = distance_field(&g, start);
+            let mut reach = ReachJob::new(&g, start);
+            while !reach.step(&g, &mut Work::new(5)) {}
+            let reach = reach.into_reach(&g);
+            for r in -8..14 {
+                for c in 3..35 {
+                    prop_assert_eq!(reach.contains(c, r), field.get(c, r).is_some(), "({}, {})", c, r);
+                }
+            }
+            // Stopped early: the first group of targets with at least 2 reachable cells, and its
+            // reachable cells, are those of the whole field.
+            let mut distinct = targets.clone();
+            distinct.sort();
+            distinct.dedup();
+            // Groups of 3, some with cells outside the grid (never reachable).
+            let groups: Vec<Vec<(i32, i32)>> = distinct.chunks(3).map(|c| c.to_vec()).collect();
+            let choose = |reached: &dyn Fn(i32, i32) -> bool| {
+                groups.iter().enumerate().find_map(|(k, cells)| {
+                    let mut at: Vec<(i32, i32)> = cells.iter().copied().filter(|&(c, r)| reached(c, r)).collect();
+                    at.sort();
+                    at.dedup();
+                    (at.len() >= 2).then_some((k, at))
+                })
+            };
+            let mut early = ReachJob::until_group(&g, start, &groups, 2);
+            while !early.step(&g, &mut Work::new(4)) {}
+            let early = early.into_reach(&g);
+            prop_assert_eq!(choose(&|c, r| early.contains(c, r)), choose(&|c, r| field.get(c, r).is_some()));
+            let mut job = NearestJob::new(&g, start, &targets);
+            let found = loop {
+                if let Some(f) = job.step(&g, &mut Work::new(3)) {
+                    break f;
+                }
+            };
+            let best = targets.iter().filter_map(|&(c, r)| field.get(c, r)).min_by(f64::total_cmp);
+            match (found, best) {
+                (None, None) => {}
+                (Some((d, at)), Some(b)) => {
+                    prop_assert_eq!(d.to_bits(), b.to_bits());
+                    let mut want: Vec<(i32, i32)> = targets.iter().copied().filter(|&(c, r)| field.get(c, r).is_some_and(|v| v.to_bits() == b.to_bits())).collect();
+                    want.sort();
+                    want.dedup();
+                    let mut at = at;
+                    at.sort();
+                    prop_assert_eq!(at, want);
+                }
+                (f, b) => prop_assert!(false, "nearest {:?}, field {:?}", f, b),
+            }
+        }
+
         /// A* length equals the Dijkstra distance, and the path is a legal chain of moves.
         #[test]
         fn astar_agrees_with_dijkstra(bits in prop::collection::vec(any::<bool>(), 64), gx in 0i32..8, gy in 0i32..8) {
