@@ -39,14 +39,19 @@ fn run(localisation: &str, seed: u64) -> RunResult {
 
 #[test]
 fn walls_keep_the_tracked_heading_where_odometry_alone_drifts() {
-    for seed in [1, 2] {
-        let alone = run("none", seed).pose_error.expect("figures");
-        let walls = run(LOCALISATION, seed);
-        let status = walls.localisation.expect("localisation status");
-        let walls = walls.pose_error.expect("figures");
-        eprintln!("seed {seed}: odometry alone {alone:?}\n  with walls {walls:?}\n  {status:?}");
-        assert!(status.heading.right_angled && status.heading.corrections >= 5, "{status:?}");
-        assert!(walls.p95_deg < alone.p95_deg, "seed {seed}: p95 {:.1}° with walls vs {:.1}° alone", walls.p95_deg, alone.p95_deg);
+    // `walls` (the default, a fixed share of each line's disagreement) and `walls-filter` (the Kalman
+    // heading filter). Measured: heading p95 odometry alone 7.5° / 7.2° (seeds 1 / 2), walls 5.5° /
+    // 2.8°, walls-filter 5.2° / 2.9°; the 3° bound is not held on seed 1 by either.
+    for localisation in [LOCALISATION, "walls-filter"] {
+        for seed in [1, 2] {
+            let alone = run("none", seed).pose_error.expect("figures");
+            let walls = run(localisation, seed);
+            let status = walls.localisation.expect("localisation status");
+            let walls = walls.pose_error.expect("figures");
+            eprintln!("seed {seed}: odometry alone {alone:?}\n  with {localisation} {walls:?}\n  {status:?}");
+            assert!(status.heading.right_angled && status.heading.corrections >= 5, "{localisation}: {status:?}");
+            assert!(walls.p95_deg < alone.p95_deg, "{localisation}, seed {seed}: p95 {:.1}° vs {:.1}° alone", walls.p95_deg, alone.p95_deg);
+        }
     }
 }
 

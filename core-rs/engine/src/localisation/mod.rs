@@ -9,6 +9,7 @@
 //! 17 mm of sideways error per metre driven), so the heading prior removes most of the drift and the
 //! landmarks most of the rest. Rooms that are not right-angled switch the prior off by themselves.
 
+pub mod heading_filter;
 pub mod hit_field;
 pub mod scan_match;
 pub mod wall_heading;
@@ -20,6 +21,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::geometry::Pose;
 use crate::maps::exploration::ExplorationMap;
+use heading_filter::HeadingFilter;
 pub use scan_match::{Bumps, ScanMatchStatus, ScanMatcher};
 pub use wall_heading::{WallHeading, WallHeadingStatus};
 use wall_landmarks::WallLandmarks;
@@ -34,19 +36,22 @@ pub enum LocalisationKind {
     WallHeading,
     /// The heading as above, and the position corrected from walls seen again.
     Walls,
+    /// As `Walls`, with the heading prior a Kalman filter over (heading error, grid) (`heading_filter`).
+    WallsFilter,
     /// The recent IR hits matched against the older ones (`scan_match`), with the wall-grid heading
     /// prior where the room is right-angled.
     ScanMatch,
 }
 
 impl LocalisationKind {
-    pub const NAMES: [&'static str; 4] = ["none", "wall-heading", "walls", "scan-match"];
+    pub const NAMES: [&'static str; 5] = ["none", "wall-heading", "walls", "walls-filter", "scan-match"];
 
     pub fn parse(name: &str) -> Option<Self> {
         match name {
             "none" => Some(Self::None),
             "wall-heading" => Some(Self::WallHeading),
             "walls" => Some(Self::Walls),
+            "walls-filter" => Some(Self::WallsFilter),
             "scan-match" => Some(Self::ScanMatch),
             _ => None,
         }
@@ -74,20 +79,66 @@ pub struct LocalisationStatus {
     pub scan: Option<ScanMatchStatus>,
 }
 
+/// Wheel travel per degree turned on the spot: half the Create's 258 mm wheel base, in mm per degree
+/// (the heading drift model counts both driving and turning).
+const TURN_WHEEL_MM_PER_DEG: f64 = 129.0 * std::f64::consts::PI / 180.0;
+
+/// The heading prior in use: a fixed share of each line's disagreement (`wall_heading`), or the
+/// Kalman filter (`heading_filter`).
+#[derive(Debug, Clone)]
+enum HeadingPrior {
+    Share(WallHeading),
+    Filter(HeadingFilter),
+}
+
+impl HeadingPrior {
+    fn status(&self) -> WallHeadingStatus {
+        match self {
+            HeadingPrior::Share(h) => h.status(),
+            HeadingPrior::Filter(h) => h.status(),
+        }
+    }
+
+    fn grid_deg(&self) -> Option<f64> {
+        match self {
+            HeadingPrior::Share(h) => h.grid_deg(),
+            HeadingPrior::Filter(h) => h.grid_deg(),
+        }
+    }
+
+    fn judge(&mut self, line: &wall_line::WallLine, travel_mm: f64) -> Option<f64> {
+        match self {
+            HeadingPrior::Share(h) => h.judge(line, travel_mm),
+            HeadingPrior::Filter(h) => h.judge(line),
+        }
+    }
+}
+
 #[derive(Debug, Clone)]
 pub struct WallLocaliser {
     finder: WallLineFinder,
-    heading: WallHeading,
+    heading: HeadingPrior,
     landmarks: Option<WallLandmarks>,
     scan: Option<ScanMatcher>,
     lines: u32,
+    /// The heading the last frame left the pose at (after its correction), for the turn since.
+    last_heading_deg: Option<f64>,
+    bumping: bool,
 }
 
 impl WallLocaliser {
     /// `radius_mm`: the body radius (the IR range is measured from the bumper); `positions`: also
     /// correct the position from walls seen again.
     pub fn new(radius_mm: f64, positions: bool) -> Self {
-        WallLocaliser { finder: WallLineFinder::new(radius_mm), heading: WallHeading::default(), landmarks: positions.then(WallLandmarks::default), scan: None, lines: 0 }
+        WallLocaliser {
+            finder: WallLineFinder::new(radius_mm),
+            heading: HeadingPrior::Share(WallHeading::default()),
+            landmarks: positions.then(WallLandmarks::default),
+            scan: None,
+            lines: 0,
+            last_heading_deg: None,
+            bumping: false,
+        }
     }
 
     /// The body radius the hits are placed with.
@@ -101,6 +152,7 @@ impl WallLocaliser {
             LocalisationKind::None => None,
             LocalisationKind::WallHeading => Some(Self::new(radius_mm, false)),
             LocalisationKind::Walls => Some(Self::new(radius_mm, true)),
+            LocalisationKind::WallsFilter => Some(WallLocaliser { heading: HeadingPrior::Filter(HeadingFilter::default()), ..Self::new(radius_mm, true) }),
             LocalisationKind::ScanMatch => Some(WallLocaliser { scan: Some(ScanMatcher::new(radius_mm)), ..Self::new(radius_mm, false) }),
         }
     }
@@ -120,6 +172,7 @@ impl WallLocaliser {
     /// angle of the building, and the jump's heading is the base's, in the same frame.
     pub fn pose_jumped(&mut self) {
         self.finder.clear();
+        self.last_heading_deg = None;
         if let Some(l) = self.landmarks.as_mut() {
             l.clear();
         }
@@ -131,6 +184,20 @@ impl WallLocaliser {
     /// One sensor frame with everything the localisation may use: the wall lines, and for the scan
     /// matcher the bumpers and the robot map. Returns the correction to apply, if any.
     pub fn observe_frame(&mut self, pose: Pose, moved_mm: f64, ir_range_mm: Option<f64>, bumps: Bumps, map: Option<&ExplorationMap>) -> Option<PoseCorrection> {
+        let out = self.observe_both(pose, moved_mm, ir_range_mm, bumps, map);
+        let c = out.unwrap_or_default();
+        self.last_heading_deg = Some(pose.heading_deg + c.heading_deg).filter(|h| h.is_finite());
+        out
+    }
+
+    fn observe_both(&mut self, pose: Pose, moved_mm: f64, ir_range_mm: Option<f64>, bumps: Bumps, map: Option<&ExplorationMap>) -> Option<PoseCorrection> {
+        let turned_deg = self.last_heading_deg.map_or(0.0, |h| crate::geometry::normalize_deg(pose.heading_deg - h).abs());
+        let bumping = bumps.left || bumps.right;
+        let wheel_mm = if moved_mm.is_finite() { moved_mm.abs() } else { 0.0 } + if turned_deg.is_finite() { turned_deg * TURN_WHEEL_MM_PER_DEG } else { 0.0 };
+        if let HeadingPrior::Filter(h) = &mut self.heading {
+            h.predict(wheel_mm, bumping && !self.bumping);
+        }
+        self.bumping = bumping;
         let walls = self.observe(pose, moved_mm, ir_range_mm);
         let Some(scan) = self.scan.as_mut() else { return walls };
         let robot = Vector2::new(pose.x_mm, pose.y_mm);
@@ -145,8 +212,9 @@ impl WallLocaliser {
         Some(PoseCorrection { heading_deg: w.heading_deg + m.heading_deg, dx_mm: w.dx_mm + m.dx_mm, dy_mm: w.dy_mm + m.dy_mm })
     }
 
-    /// One sensor frame (see `WallLineFinder::observe`). Returns the correction to apply, if any.
-    pub fn observe(&mut self, pose: Pose, moved_mm: f64, ir_range_mm: Option<f64>) -> Option<PoseCorrection> {
+    /// One sensor frame's wall line, if one ended (see `WallLineFinder::observe`). Returns the
+    /// correction to apply, if any.
+    fn observe(&mut self, pose: Pose, moved_mm: f64, ir_range_mm: Option<f64>) -> Option<PoseCorrection> {
         let mut line = self.finder.observe(pose, moved_mm, ir_range_mm)?;
         self.lines += 1;
         let heading_deg = self.heading.judge(&line, self.finder.travel_mm()).unwrap_or(0.0);
