@@ -25,7 +25,7 @@ const repo = path.resolve(path.dirname(fileURLToPath(import.meta.url)), '..', '.
 const START = '<!-- explore:start -->';
 const END = '<!-- explore:end -->';
 const STRATEGIES = ['discovery', 'spline-discovery', 'frontier'];
-const LOCALISATIONS = ['none', 'wall-heading', 'walls'];
+const LOCALISATIONS = ['none', 'wall-heading', 'walls', 'walls-filter', 'scan-match'];
 
 function parseArgs(argv) {
   const o = { noise: ['on'], budgetS: 7200, seeds: 3, jobs: os.cpus().length, maps: null, strategies: STRATEGIES, build: true, params: [], localisations: ['none', 'walls'], out: path.join(repo, 'docs', 'BENCHMARKS.md') };
