@@ -12,13 +12,9 @@
 //! (diagonals, round furniture) are ignored. The filter starts once `GRID_VOTES` lines agree; a room
 //! that is not right-angled switches it off as in `wall_heading`.
 
-
-use super::wall_heading::{off_grid_deg, WallHeadingStatus};
+use super::wall_heading::{off_grid_deg, RightAngleJudge, WallHeadingStatus, GRID_AGREE_DEG, GRID_VOTES};
 use super::wall_line::WallLine;
 
-/// Lines that must agree (within `GRID_AGREE_DEG`, modulo 90°) before the grid is taken as known.
-const GRID_VOTES: usize = 3;
-const GRID_AGREE_DEG: f64 = 4.0;
 /// Votes kept while no grid is known (the oldest go first).
 const MAX_VOTES: usize = 64;
 /// The odometry's heading random walk, deg² per metre of wheel travel (mean of both wheels' |travel|,
@@ -37,13 +33,6 @@ const GRID_PRIOR_DEG2: f64 = 900.0;
 const GATE_SIGMAS: f64 = 3.0;
 const MIN_GATE_DEG: f64 = 5.0;
 const MAX_GATE_DEG: f64 = 15.0;
-/// The room is right-angled while at least this share of the lines judged lies on the grid.
-const MIN_ON_GRID_SHARE: f64 = 0.75;
-/// A line counts as on the grid, for judging whether the room is right-angled, within the gate but
-/// never more than this: a hexagonal room's walls lie 30° off any right-angled grid.
-const ON_GRID_MAX_DEG: f64 = 12.0;
-/// Lines judged before the share is trusted either way.
-const MIN_LINES_JUDGED: u32 = 10;
 
 /// One line's angle, kept while the grid is not known yet.
 #[derive(Debug, Clone, Copy)]
@@ -65,8 +54,7 @@ pub struct HeadingFilter {
     p_gg: f64,
     /// Wheel travel so far, m.
     travel_m: f64,
-    lines_judged: u32,
-    lines_on_grid: u32,
+    judged: RightAngleJudge,
     corrections: u32,
     last_correction_deg: f64,
 }
@@ -75,8 +63,8 @@ impl HeadingFilter {
     pub fn status(&self) -> WallHeadingStatus {
         WallHeadingStatus {
             grid_deg: self.grid_deg,
-            lines_judged: self.lines_judged,
-            lines_on_grid: self.lines_on_grid,
+            lines_judged: self.judged.lines_judged,
+            lines_on_grid: self.judged.lines_on_grid,
             right_angled: self.right_angled(),
             corrections: self.corrections,
             last_correction_deg: self.last_correction_deg,
@@ -94,10 +82,7 @@ impl HeadingFilter {
     }
 
     fn right_angled(&self) -> bool {
-        // Not before enough lines were judged: a wrong pull early costs more than a late start.
-        self.grid_deg.is_some()
-            && self.lines_judged >= MIN_LINES_JUDGED
-            && f64::from(self.lines_on_grid) >= MIN_ON_GRID_SHARE * f64::from(self.lines_judged)
+        self.grid_deg.is_some() && self.judged.right_angled()
     }
 
     /// The odometry moved: `wheel_travel_mm` (mean of both wheels' |travel|), and whether a bumper
@@ -126,8 +111,7 @@ impl HeadingFilter {
         }
         let s = self.p_ee + 2.0 * self.p_eg + self.p_gg + var_deg2;
         let gate = (GATE_SIGMAS * s.sqrt()).clamp(MIN_GATE_DEG, MAX_GATE_DEG);
-        self.lines_judged += 1;
-        self.lines_on_grid += u32::from(off.abs() <= gate.min(ON_GRID_MAX_DEG));
+        self.judged.judge(off, gate);
         if off.abs() > gate {
             return None;
         }

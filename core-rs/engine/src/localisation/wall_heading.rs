@@ -14,8 +14,8 @@ use serde::{Deserialize, Serialize};
 use super::wall_line::WallLine;
 
 /// Lines that must agree (within `GRID_AGREE_DEG`, modulo 90°) before the grid is taken as known.
-const GRID_VOTES: usize = 3;
-const GRID_AGREE_DEG: f64 = 4.0;
+pub(super) const GRID_VOTES: usize = 3;
+pub(super) const GRID_AGREE_DEG: f64 = 4.0;
 /// A line within this much of the grid corrects the heading; plus the drift allowance below.
 const BASE_TOLERANCE_DEG: f64 = 5.0;
 const TOLERANCE_PER_M_DEG: f64 = 0.25;
@@ -53,8 +53,7 @@ pub struct WallHeading {
     votes: Vec<f64>,
     grid_deg: Option<f64>,
     travel_at_correction_mm: f64,
-    lines_judged: u32,
-    lines_on_grid: u32,
+    judged: RightAngleJudge,
     corrections: u32,
     last_correction_deg: f64,
     tolerance_deg: f64,
@@ -64,8 +63,8 @@ impl WallHeading {
     pub fn status(&self) -> WallHeadingStatus {
         WallHeadingStatus {
             grid_deg: self.grid_deg,
-            lines_judged: self.lines_judged,
-            lines_on_grid: self.lines_on_grid,
+            lines_judged: self.judged.lines_judged,
+            lines_on_grid: self.judged.lines_on_grid,
             right_angled: self.right_angled(),
             corrections: self.corrections,
             last_correction_deg: self.last_correction_deg,
@@ -78,10 +77,7 @@ impl WallHeading {
     }
 
     fn right_angled(&self) -> bool {
-        // Not before enough lines were judged: a wrong pull early costs more than a late start.
-        self.grid_deg.is_some()
-            && self.lines_judged >= MIN_LINES_JUDGED
-            && f64::from(self.lines_on_grid) >= MIN_ON_GRID_SHARE * f64::from(self.lines_judged)
+        self.grid_deg.is_some() && self.judged.right_angled()
     }
 
     /// The heading correction a line calls for, deg (`None`: it says nothing about the heading).
@@ -94,9 +90,7 @@ impl WallHeading {
             return None;
         };
         let off = off_grid_deg(line.angle_deg, grid);
-        self.lines_judged += 1;
-        // Drift before the first corrections turns walls off the grid; the tolerance allows for it.
-        self.lines_on_grid += u32::from(off.abs() <= self.tolerance_deg.min(ON_GRID_MAX_DEG));
+        self.judged.judge(off, self.tolerance_deg);
         if off.abs() > self.tolerance_deg || !self.right_angled() {
             return None;
         }
@@ -125,6 +119,28 @@ impl WallHeading {
 /// `angle` relative to the grid, wrapped into [−45°, 45°).
 pub fn off_grid_deg(angle_deg: f64, grid_deg: f64) -> f64 {
     (angle_deg - grid_deg + 45.0).rem_euclid(90.0) - 45.0
+}
+
+/// Whether the room is right-angled: the lines judged against the grid and those on it (shared with
+/// `heading_filter`).
+#[derive(Debug, Clone, Copy, Default)]
+pub(super) struct RightAngleJudge {
+    pub lines_judged: u32,
+    pub lines_on_grid: u32,
+}
+
+impl RightAngleJudge {
+    /// A line `off_deg` off the grid, judged with the tolerance in force.
+    pub fn judge(&mut self, off_deg: f64, tolerance_deg: f64) {
+        self.lines_judged += 1;
+        // Drift before the first corrections turns walls off the grid; the tolerance allows for it.
+        self.lines_on_grid += u32::from(off_deg.abs() <= tolerance_deg.min(ON_GRID_MAX_DEG));
+    }
+
+    /// Not before enough lines were judged: a wrong pull early costs more than a late start.
+    pub fn right_angled(&self) -> bool {
+        self.lines_judged >= MIN_LINES_JUDGED && f64::from(self.lines_on_grid) >= MIN_ON_GRID_SHARE * f64::from(self.lines_judged)
+    }
 }
 
 #[cfg(test)]
