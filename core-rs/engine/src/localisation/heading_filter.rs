@@ -62,13 +62,10 @@ pub struct HeadingFilter {
 impl HeadingFilter {
     pub fn status(&self) -> WallHeadingStatus {
         WallHeadingStatus {
-            grid_deg: self.grid_deg,
-            lines_judged: self.judged.lines_judged,
-            lines_on_grid: self.judged.lines_on_grid,
-            right_angled: self.right_angled(),
             corrections: self.corrections,
             last_correction_deg: self.last_correction_deg,
             heading_uncertainty_deg: 2.0 * self.heading_var_deg2().sqrt(),
+            ..self.judged.status(self.grid_deg)
         }
     }
 

@@ -62,13 +62,10 @@ pub struct WallHeading {
 impl WallHeading {
     pub fn status(&self) -> WallHeadingStatus {
         WallHeadingStatus {
-            grid_deg: self.grid_deg,
-            lines_judged: self.judged.lines_judged,
-            lines_on_grid: self.judged.lines_on_grid,
-            right_angled: self.right_angled(),
             corrections: self.corrections,
             last_correction_deg: self.last_correction_deg,
             heading_uncertainty_deg: self.tolerance_deg.max(BASE_TOLERANCE_DEG),
+            ..self.judged.status(self.grid_deg)
         }
     }
 
@@ -135,6 +132,17 @@ impl RightAngleJudge {
         self.lines_judged += 1;
         // Drift before the first corrections turns walls off the grid; the tolerance allows for it.
         self.lines_on_grid += u32::from(off_deg.abs() <= tolerance_deg.min(ON_GRID_MAX_DEG));
+    }
+
+    /// The judgement's part of the status, with the grid it was made against.
+    pub fn status(&self, grid_deg: Option<f64>) -> WallHeadingStatus {
+        WallHeadingStatus {
+            grid_deg,
+            lines_judged: self.lines_judged,
+            lines_on_grid: self.lines_on_grid,
+            right_angled: grid_deg.is_some() && self.right_angled(),
+            ..WallHeadingStatus::default()
+        }
     }
 
     /// Not before enough lines were judged: a wrong pull early costs more than a late start.
