@@ -10,11 +10,17 @@
 //! 3. **Search** when the beams are not where the map says: turn on the spot at the approach point,
 //!    then at wider spots around the base; when the map's way fails or the spots see nothing, seek: a
 //!    bounce biased toward the believed base (`seek.rs`), for at most ten minutes.
-//! 4. A bump or losing the beams close in spoils an approach: back off and home again, at most
-//!    `dock.max_attempts` times; then fail with the reason (the Task Manager stops the robot).
+//!    Bouncing alternates with re-planning the way on the map every `REROUTE_EVERY_MS`.
+//! 4. A bump inside the force field spoils an approach: back off and home again, at most
+//!    `dock.max_attempts` times; then fail with the reason (the Task Manager stops the robot). A bump
+//!    outside it is something between the robot and the base: bounce round it (`Detour`) and home on.
+//!    Beams lost twice in the same place are a shadow (a pillar, a table leg between emitter and
+//!    receiver): bounce off sideways too, and never measure the line again from inside a shadow.
 //!
 //! Docked, the task asks the Core to re-anchor the tracked pose to the base's docked pose: each dock
-//! wipes out the drift since the last one, and the maps keep their frame.
+//! wipes out the drift since the last one, and the maps keep their frame. The heading is the base's
+//! docked heading turned by how far the robot is turned from the measured centre line, or, with no
+//! line measured, its own tracked heading clamped into the contacts' play (±`CONTACT_PLAY_DEG`).
 
 use super::axis::{AxisFinder, AxisStep};
 use super::beams::Beams;
@@ -35,6 +41,9 @@ pub const APPROACH_MM: f64 = 1000.0;
 /// the last half metre (where the wedge is a few centimetres wide and a small turn is enough).
 const SIDE_CORRECTION_FAR_DEG: f64 = 35.0;
 const SIDE_CORRECTION_NEAR_DEG: f64 = 12.0;
+/// How far a robot on the contacts may be turned from facing the base, degrees: the contacts are
+/// short strips under its front, so it sits square to within this.
+const CONTACT_PLAY_DEG: f64 = 15.0;
 /// Speed of the sideways step onto the centre line beside the base, mm/s.
 const SIDESTEP_MM_S: f64 = 60.0;
 /// Closer than this to the believed emitter the robot holds the line's heading, mm.
@@ -62,13 +71,22 @@ const FIND_LINE_TO_MM: f64 = 1500.0;
 /// Cross-track look-ahead of the last approach down the measured line, mm, and its steering limit.
 const FINAL_LOOKAHEAD_MM: f64 = 250.0;
 const FINAL_MAX_STEER_DEG: f64 = 25.0;
+/// Bounces round obstacles met while homing, per allowed attempt, and the longest one may take, ms.
+const DETOURS_PER_ATTEMPT: u32 = 4;
+const DETOUR_MS: f64 = 20_000.0;
+/// Beams lost again within this of where they were last lost: a shadow on the way; bounce off it, mm.
+const LOSS_REPEAT_MM: f64 = 500.0;
 /// Beams lost this many times per allowed attempt fail the task.
 const LOSSES_PER_ATTEMPT: u32 = 4;
 /// An approach that gets no `PROGRESS_MM` nearer the base in `NO_PROGRESS_MS` is spoiled.
 const PROGRESS_MM: f64 = 30.0;
 const NO_PROGRESS_MS: f64 = 20_000.0;
-/// Longest bounce in search of a beam before the task fails, ms.
+/// Longest search for a beam by bouncing (and the re-planned ways between bounces) before the task
+/// fails, ms.
 const WANDER_MS: f64 = 600_000.0;
+/// After bouncing this long without a beam, plan the way home on the map again from where the bounces
+/// led: in a building of rooms the bounces alone rarely find the door the map knows, ms.
+const REROUTE_EVERY_MS: f64 = 90_000.0;
 /// Longest wait on the contacts for the robot's drop to Passive, ms.
 const SETTLE_MS: f64 = 1000.0;
 /// Spots searched around the base: (ahead of the emitter mm, to its left mm).
@@ -111,6 +129,9 @@ enum State {
     /// The map's way home failed (drift bent it) or the search spots saw nothing: bounce toward where
     /// the base should be (`seek.rs`) until a beam is seen.
     Wander { seek: Box<Seek>, since_ms: f64, why: &'static str },
+    /// Bumped into something while homing, outside the force field (so not the base): bounce off it
+    /// (back, turn away, a stretch; `seek.rs`) and home again, without spoiling the approach.
+    Detour { seek: Box<Seek>, since_ms: f64 },
     Docked { since_ms: f64 },
     Failed(String),
 }
@@ -136,6 +157,12 @@ pub struct DockTask {
     axis: Option<(Vector2<f64>, f64)>,
     /// The measurement gave up once: home on the beams alone.
     plain_homing: bool,
+    /// Bounces round obstacles (and beam shadows) met while homing (each a `Detour`).
+    detours: u32,
+    /// Where (tracked) the beams were last lost while homing.
+    last_loss: Option<Vector2<f64>>,
+    /// When the search by bouncing (`Wander`) and re-planning must have found a beam, ms.
+    seek_deadline_ms: Option<f64>,
 }
 
 impl Default for DockTask {
@@ -161,6 +188,9 @@ impl DockTask {
             finder: None,
             axis: None,
             plain_homing: false,
+            seek_deadline_ms: None,
+            detours: 0,
+            last_loss: None,
         }
     }
 
@@ -169,6 +199,7 @@ impl DockTask {
             State::Start | State::Route(_) => DockPhase::Route,
             State::Home { .. } => DockPhase::Home,
             State::Search { .. } | State::Wander { .. } => DockPhase::Search,
+            State::Detour { .. } => DockPhase::Home,
             State::BackOff { .. } => DockPhase::BackOff,
             State::Docked { .. } => DockPhase::Docked,
             State::Failed(_) => DockPhase::Failed,
@@ -282,9 +313,15 @@ impl DockTask {
                 self.attempts += 1;
                 if let Some(b) = self.base {
                     let docked = super::docked_pose_at(b);
-                    // The robot is square to the base up to how far it is turned from the centre line
-                    // it measured (in its own frame); without a measurement, square.
-                    let off = self.axis.map_or(0.0, |(_, toward)| heading_difference_deg(toward, ctx.pose.heading_deg).clamp(-15.0, 15.0));
+                    // On the contacts the robot faces the base up to the contacts' play. How far it is
+                    // turned within that play: from the centre line it measured (in its own frame), or
+                    // else its own tracked heading, which drifts far less between docks than the
+                    // play allows (assuming square would make an error of up to the whole play).
+                    let off = match self.axis {
+                        Some((_, toward)) => heading_difference_deg(toward, ctx.pose.heading_deg),
+                        None => heading_difference_deg(docked.heading_deg, ctx.pose.heading_deg),
+                    }
+                    .clamp(-CONTACT_PLAY_DEG, CONTACT_PLAY_DEG);
                     self.requests.push(TaskRequest::Reanchor(Pose { heading_deg: normalize_deg(docked.heading_deg + off), ..docked }));
                 }
             }
@@ -346,11 +383,16 @@ impl DockTask {
                         self.state = State::Home { lost_ms: 0.0, started_ms: ctx.now_ms, best: (f64::INFINITY, ctx.now_ms) };
                         continue;
                     }
-                    if ctx.now_ms - *since_ms > WANDER_MS {
+                    let deadline = *self.seek_deadline_ms.get_or_insert(*since_ms + WANDER_MS);
+                    if ctx.now_ms > deadline {
                         self.state = State::Failed(format!(
                             "no Home Base beams seen: {why}, and {:.0} min of searching the room found none; is home_base.pose right ({:.0}, {:.0}) mm, and the base powered?",
                             WANDER_MS / 60_000.0, base.x_mm, base.y_mm
                         ));
+                        continue;
+                    }
+                    if ctx.now_ms - *since_ms > REROUTE_EVERY_MS {
+                        self.state = State::Route(Route::new(Self::spot(base, SEARCH_SPOTS[0]), ROUTE_SPEED_MM_S, ctx.settings.f64(keys::ROBOT_RADIUS_MM)));
                         continue;
                     }
                     return Ok(TaskStep::Drive(seek.tick(ctx)));
@@ -366,6 +408,14 @@ impl DockTask {
                     }
                     if ctx.bumped() {
                         self.bumps += 1;
+                        // Outside the force field the bump is not the base but something between the
+                        // robot and it (a table leg, a chair): go round it, a bounded number of times.
+                        if !beams.field && self.finder.is_none() && self.detours < DETOURS_PER_ATTEMPT * self.max_attempts {
+                            self.detours += 1;
+                            self.state = State::Detour { seek: Box::new(Seek::after_bump(Vector2::new(base.x_mm, base.y_mm) + forward(base.heading_deg) * APPROACH_MM)), since_ms: ctx.now_ms };
+                            continue;
+                        }
+                        self.finder = None;
                         self.state = self.miss("bumped while homing on the beams");
                         continue;
                     }
@@ -380,10 +430,27 @@ impl DockTask {
                         if *lost_ms > LOST_MS {
                             self.searches += 1;
                             self.losses += 1;
+                            if self.finder.is_some() {
+                                // Lost while measuring the line: the cuts turn and sweep the receiver
+                                // where it is, and here that is a shadow (a pillar or a table leg between
+                                // it and the emitter). Measuring again from the same spot would lose the
+                                // beams the same way: home on the buoys, which leads out of the shadow.
+                                self.plain_homing = true;
+                            }
                             // Losing the beams is cheap to recover from (turn and look); only a robot
                             // that keeps losing them has a reason to give up.
+                            let again_here = self.last_loss.is_some_and(|p| (p - pos).norm() < LOSS_REPEAT_MM);
+                            self.last_loss = Some(pos);
                             self.state = if self.losses > LOSSES_PER_ATTEMPT * self.max_attempts {
                                 State::Failed(format!("lost the beams {} times while homing (dock.max_attempts × {LOSSES_PER_ATTEMPT})", self.losses))
+                            } else if again_here {
+                                // Lost again where they were lost before: the way from here toward the
+                                // base runs into a shadow (something between the emitter and the
+                                // receiver), and turning on the spot only finds the beams to lose them
+                                // the same way. Bounce off sideways first, as off an obstacle.
+                                self.finder = None;
+                                self.detours += 1;
+                                State::Detour { seek: Box::new(Seek::after_bump(Vector2::new(base.x_mm, base.y_mm) + forward(base.heading_deg) * APPROACH_MM)), since_ms: ctx.now_ms }
                             } else {
                                 self.finder = None;
                                 State::Search { spot: 0, route: None, turned_deg: 0.0, last_heading: ctx.pose.heading_deg }
@@ -392,6 +459,13 @@ impl DockTask {
                         }
                     }
                     return Ok(TaskStep::Drive(self.home(ctx, beams)));
+                }
+                State::Detour { seek, since_ms } => {
+                    if seek.bounced() || ctx.now_ms - *since_ms > DETOUR_MS {
+                        self.state = State::Home { lost_ms: 0.0, started_ms: ctx.now_ms, best: (f64::INFINITY, ctx.now_ms) };
+                        continue;
+                    }
+                    return Ok(TaskStep::Drive(seek.tick(ctx)));
                 }
                 State::BackOff { left_ms } => {
                     if *left_ms > 0.0 {
@@ -481,6 +555,7 @@ impl Task for DockTask {
             "phase": self.phase().name(),
             "attempts": self.attempts,
             "bumps": self.bumps,
+            "detours": self.detours,
             "beams_lost": self.losses,
             "searches": self.searches,
             "docked": self.phase() == DockPhase::Docked,
@@ -506,5 +581,57 @@ impl Task for DockTask {
 
     fn take_requests(&mut self) -> Vec<TaskRequest> {
         std::mem::take(&mut self.requests)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::config::Config;
+    use crate::power::BatteryView;
+
+    /// The heading the task re-anchors to on arriving on the contacts with the tracked `heading_deg`
+    /// (no centre line measured), for a base whose beams point along 30°.
+    fn reanchored_heading(heading_deg: f64) -> f64 {
+        let cfg = Config::new();
+        let mut ctx = TaskContext::new(&cfg);
+        let base = Pose { x_mm: 100.0, y_mm: 200.0, heading_deg: 30.0 };
+        ctx.home_base = Some(base);
+        ctx.pose = Pose { heading_deg, ..super::super::docked_pose_at(base) };
+        ctx.battery = Some(BatteryView {
+            percent: 50.0,
+            charge_mah: 1500.0,
+            capacity_mah: 3000.0,
+            voltage_mv: 15_000.0,
+            current_ma: 0.0,
+            temperature_c: 25.0,
+            charging_state: emss_oi::ChargingState::NotCharging,
+            on_home_base: true,
+            internal_charger: false,
+            time_left_s: None,
+            mah_per_m: 1.5,
+            consumption_measured: false,
+        });
+        let mut dock = DockTask::new();
+        dock.tick(&ctx).expect("docked");
+        match dock.take_requests().as_slice() {
+            [TaskRequest::Reanchor(p)] => {
+                let docked = super::super::docked_pose_at(base);
+                assert!((p.x_mm - docked.x_mm).hypot(p.y_mm - docked.y_mm) < 1e-9, "position: {p:?}");
+                heading_difference_deg(docked.heading_deg, p.heading_deg)
+            }
+            r => panic!("one re-anchor request expected, got {r:?}"),
+        }
+    }
+
+    #[test]
+    fn the_reanchor_keeps_the_tracked_heading_within_the_contacts_play() {
+        // Facing the base (beams along 30°: the docked heading is 210°) turned by less than the play:
+        // the tracked heading is kept, not overwritten by "square".
+        assert!((reanchored_heading(218.0) - 8.0).abs() < 1e-9);
+        assert!((reanchored_heading(203.5) + 6.5).abs() < 1e-9);
+        // Turned beyond what the contacts allow: the tracked heading has drifted; clamp to the play.
+        assert!((reanchored_heading(240.0) - CONTACT_PLAY_DEG).abs() < 1e-9);
+        assert!((reanchored_heading(170.0) + CONTACT_PLAY_DEG).abs() < 1e-9);
     }
 }

@@ -44,6 +44,16 @@ impl Seek {
         Seek { goal, leg: None, bounces: 0 }
     }
 
+    /// A seek that starts with the bounce off an obstacle just bumped (back off, turn away, a stretch).
+    pub fn after_bump(goal: Vector2<f64>) -> Self {
+        Seek { goal, leg: Some(Leg::Back { left_ms: BACK_MS }), bounces: 0 }
+    }
+
+    /// Done bouncing off the last obstacle: aiming at the goal again after at least one bounce.
+    pub fn bounced(&self) -> bool {
+        self.bounces > 0 && matches!(self.leg, Some(Leg::Aim { .. }))
+    }
+
     pub fn tick(&mut self, ctx: &TaskContext) -> WheelSpeeds {
         let pos = Vector2::new(ctx.pose.x_mm, ctx.pose.y_mm);
         let wheel_base = 2.0 * ctx.settings.f64(keys::ROBOT_WHEEL_OFFSET_MM);
