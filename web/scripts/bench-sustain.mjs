@@ -83,6 +83,11 @@ function stopText(reason) {
 const mean = (xs) => xs.reduce((a, b) => a + b, 0) / xs.length;
 const f = (x, d) => (Number.isFinite(x) ? x.toFixed(d) : '–');
 
+/** How many docks' pose errors (mm, °) are within issue 11's 50 mm and 5°. */
+function withinTarget(errs) {
+  return errs.filter((e) => e[0] <= 50 && e[1] <= 5).length;
+}
+
 function table(results, maps, opts, wallS) {
   const cpu = os.cpus()[0]?.model?.trim() ?? 'unknown CPU';
   const lines = ['## Self-sustaining benchmark (mission, docking, charging)', ''];
@@ -93,17 +98,18 @@ function table(results, maps, opts, wallS) {
     `${opts.simS} simulated s (${(opts.simS / 3600).toFixed(1)} h)${opts.settings.length ? `, ${opts.settings.map((s) => `\`--set ${s}\``).join(' ')}` : ''}, full battery at the start, seeds 1…${opts.seeds}, start at each map's \`start_*\` facing 0°. ` +
     'docks / attempts: arrivals on the contacts (the emulator\'s contact state) and approaches the Dock task made; strandings: the battery ran out ' +
     'off the base; falls: drops; cycles: times charging started; swept 2 h / 8 h: share of the sweepable floor the true footprint covered by then; ' +
-    'pose error after dock: true against tracked pose 1 s after each arrival (after the re-anchor), worst of all docks; battery min: lowest charge; ' +
+    'why: docks made to re-anchor the pose (`mission.anchor_every_m`) / because the charge no longer covered the way home (the rest: the exploration ended); ' +
+    'pose error after dock: true against tracked pose 1 s after each arrival (after the re-anchor), worst of all docks, and how many docks were within 50 mm and 5°; battery min: lowest charge; ' +
     'wall: wall time of one run.');
   lines.push('');
-  lines.push('| map (base) | seed | docks / attempts | strandings | falls | cycles | charging h | swept 2 h | swept end | pose error after dock, worst (mm, °) | battery min % | stop | wall s |');
-  lines.push('|---|---|---|---|---|---|---|---|---|---|---|---|---|');
+  lines.push('| map (base) | seed | docks / attempts | why: anchor / battery | strandings | falls | cycles | charging h | swept 2 h | swept end | pose error after dock, worst (mm, °) | within 50 mm, 5° | battery min % | stop | wall s |');
+  lines.push('|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|');
   for (const m of maps) {
     const rs = results.filter((x) => x.job.map.name === m.name).sort((a, b) => a.job.seed - b.job.seed);
     for (const x of rs) {
       const base = `${m.name} (${x.job.dock.x}, ${x.job.dock.y}, ${x.job.dock.h}°${x.job.dock.placed ? ', placed' : ''})`;
       if (x.error) {
-        lines.push(`| ${base} | ${x.job.seed} | failed: ${x.error} |||||||||||`);
+        lines.push(`| ${base} | ${x.job.seed} | failed: ${x.error} |||||||||||||`);
         continue;
       }
       const r = x.r;
@@ -111,8 +117,8 @@ function table(results, maps, opts, wallS) {
       const errs = s.pose_error_after_dock ?? [];
       const worstD = errs.length ? Math.max(...errs.map((e) => e[0])) : NaN;
       const worstA = errs.length ? Math.max(...errs.map((e) => e[1])) : NaN;
-      lines.push(`| ${base} | ${x.job.seed} | ${s.docks} / ${s.dock_attempts} | ${s.strandings} | ${s.falls} | ${s.charge_cycles} | ` +
-        `${f(s.time_charging_s / 3600, 1)} | ${f(s.swept_coverage_2h, 2)} | ${f(r.swept_coverage, 2)} | ${f(worstD, 0)}, ${f(worstA, 1)} | ` +
+      lines.push(`| ${base} | ${x.job.seed} | ${s.docks} / ${s.dock_attempts} | ${r.anchor_docks ?? '–'} / ${r.battery_docks ?? '–'} | ${s.strandings} | ${s.falls} | ${s.charge_cycles} | ` +
+        `${f(s.time_charging_s / 3600, 1)} | ${f(s.swept_coverage_2h, 2)} | ${f(r.swept_coverage, 2)} | ${f(worstD, 0)}, ${f(worstA, 1)} | ${withinTarget(errs)}/${errs.length} | ` +
         `${f(s.battery_min_percent, 0)} | ${stopText(r.stop_reason)} | ${f(r.wall_s, 0)} |`);
     }
   }
@@ -122,9 +128,12 @@ function table(results, maps, opts, wallS) {
     const attempts = ok.reduce((a, r) => a + (r.sustain?.dock_attempts ?? 0), 0);
     const strand = ok.reduce((a, r) => a + (r.sustain?.strandings ?? 0), 0);
     const allErr = ok.flatMap((r) => r.sustain?.pose_error_after_dock ?? []);
+    const anchor = ok.reduce((a, r) => a + (r.anchor_docks ?? 0), 0);
+    const battery = ok.reduce((a, r) => a + (r.battery_docks ?? 0), 0);
     lines.push('');
     lines.push(`Over all ${ok.length} runs: ${docks} docks in ${attempts} approaches (${f((100 * docks) / Math.max(1, attempts), 0)} %), ${strand} strandings, ` +
-      `mean pose error after a dock ${f(mean(allErr.map((e) => e[0])), 0)} mm / ${f(mean(allErr.map((e) => e[1])), 1)}° (worst ${f(Math.max(...allErr.map((e) => e[0])), 0)} mm / ${f(Math.max(...allErr.map((e) => e[1])), 1)}°).`);
+      `mean pose error after a dock ${f(mean(allErr.map((e) => e[0])), 0)} mm / ${f(mean(allErr.map((e) => e[1])), 1)}° (worst ${f(Math.max(...allErr.map((e) => e[0])), 0)} mm / ${f(Math.max(...allErr.map((e) => e[1])), 1)}°), ` +
+      `${withinTarget(allErr)} of ${allErr.length} docks within 50 mm and 5°; ${anchor} docks to re-anchor the pose, ${battery} because of the battery.`);
   }
   return lines.join('\n');
 }

@@ -10,12 +10,11 @@
 //! 3. **Search** when the beams are not where the map says: turn on the spot at the approach point,
 //!    then at wider spots around the base; when the map's way fails or the spots see nothing, seek: a
 //!    bounce biased toward the believed base (`seek.rs`), for at most ten minutes.
-//!    Bouncing alternates with re-planning the way on the map every `REROUTE_EVERY_MS`.
 //! 4. A bump inside the force field spoils an approach: back off and home again, at most
 //!    `dock.max_attempts` times; then fail with the reason (the Task Manager stops the robot). A bump
 //!    outside it is something between the robot and the base: bounce round it (`Detour`) and home on.
 //!    Beams lost twice in the same place are a shadow (a pillar, a table leg between emitter and
-//!    receiver): bounce off sideways too, and never measure the line again from inside a shadow.
+//!    receiver): bounce off sideways too, so the next try (and its line measurement) starts elsewhere.
 //!
 //! Docked, the task asks the Core to re-anchor the tracked pose to the base's docked pose: each dock
 //! wipes out the drift since the last one, and the maps keep their frame. The heading is the base's
@@ -81,12 +80,8 @@ const LOSSES_PER_ATTEMPT: u32 = 4;
 /// An approach that gets no `PROGRESS_MM` nearer the base in `NO_PROGRESS_MS` is spoiled.
 const PROGRESS_MM: f64 = 30.0;
 const NO_PROGRESS_MS: f64 = 20_000.0;
-/// Longest search for a beam by bouncing (and the re-planned ways between bounces) before the task
-/// fails, ms.
+/// Longest bounce in search of a beam before the task fails, ms.
 const WANDER_MS: f64 = 600_000.0;
-/// After bouncing this long without a beam, plan the way home on the map again from where the bounces
-/// led: in a building of rooms the bounces alone rarely find the door the map knows, ms.
-const REROUTE_EVERY_MS: f64 = 90_000.0;
 /// Longest wait on the contacts for the robot's drop to Passive, ms.
 const SETTLE_MS: f64 = 1000.0;
 /// Spots searched around the base: (ahead of the emitter mm, to its left mm).
@@ -161,8 +156,6 @@ pub struct DockTask {
     detours: u32,
     /// Where (tracked) the beams were last lost while homing.
     last_loss: Option<Vector2<f64>>,
-    /// When the search by bouncing (`Wander`) and re-planning must have found a beam, ms.
-    seek_deadline_ms: Option<f64>,
 }
 
 impl Default for DockTask {
@@ -188,7 +181,6 @@ impl DockTask {
             finder: None,
             axis: None,
             plain_homing: false,
-            seek_deadline_ms: None,
             detours: 0,
             last_loss: None,
         }
@@ -383,16 +375,11 @@ impl DockTask {
                         self.state = State::Home { lost_ms: 0.0, started_ms: ctx.now_ms, best: (f64::INFINITY, ctx.now_ms) };
                         continue;
                     }
-                    let deadline = *self.seek_deadline_ms.get_or_insert(*since_ms + WANDER_MS);
-                    if ctx.now_ms > deadline {
+                    if ctx.now_ms - *since_ms > WANDER_MS {
                         self.state = State::Failed(format!(
                             "no Home Base beams seen: {why}, and {:.0} min of searching the room found none; is home_base.pose right ({:.0}, {:.0}) mm, and the base powered?",
                             WANDER_MS / 60_000.0, base.x_mm, base.y_mm
                         ));
-                        continue;
-                    }
-                    if ctx.now_ms - *since_ms > REROUTE_EVERY_MS {
-                        self.state = State::Route(Route::new(Self::spot(base, SEARCH_SPOTS[0]), ROUTE_SPEED_MM_S, ctx.settings.f64(keys::ROBOT_RADIUS_MM)));
                         continue;
                     }
                     return Ok(TaskStep::Drive(seek.tick(ctx)));
@@ -430,13 +417,6 @@ impl DockTask {
                         if *lost_ms > LOST_MS {
                             self.searches += 1;
                             self.losses += 1;
-                            if self.finder.is_some() {
-                                // Lost while measuring the line: the cuts turn and sweep the receiver
-                                // where it is, and here that is a shadow (a pillar or a table leg between
-                                // it and the emitter). Measuring again from the same spot would lose the
-                                // beams the same way: home on the buoys, which leads out of the shadow.
-                                self.plain_homing = true;
-                            }
                             // Losing the beams is cheap to recover from (turn and look); only a robot
                             // that keeps losing them has a reason to give up.
                             let again_here = self.last_loss.is_some_and(|p| (p - pos).norm() < LOSS_REPEAT_MM);
@@ -483,7 +463,10 @@ impl DockTask {
                     }
                 }
                 State::Search { spot, route, turned_deg, last_heading } => {
-                    if beams.any() {
+                    // A glimpse on the way to a search spot where the beams were just lost is the
+                    // same shadow's edge again: drive on to the spot and look from there.
+                    let glimpse = route.is_some() && self.last_loss.is_some_and(|p| (p - pos).norm() < LOSS_REPEAT_MM);
+                    if beams.any() && !glimpse {
                         self.state = State::Home { lost_ms: 0.0, started_ms: ctx.now_ms, best: (f64::INFINITY, ctx.now_ms) };
                         continue;
                     }
