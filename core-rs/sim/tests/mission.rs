@@ -96,6 +96,26 @@ fn a_base_that_is_not_there_fails_with_its_reason_robot_stopped() {
 }
 
 #[test]
+fn a_re_anchoring_dock_that_fails_is_given_up_once_and_the_mission_explores_on() {
+    // No base on the floor, but the robot believes in one; a full battery, so only re-anchoring (every
+    // 5 m driven) sends it looking. Every try fails: the first re-anchoring is given up and the robot
+    // explores on; the second in a row ends the mission (unanchored, the way home would be lost too).
+    let mut o = RunOptions::new("mission", Pose { x_mm: 1000.0, y_mm: 1500.0, heading_deg: 0.0 });
+    o.dock = None;
+    o.max_sim_s = 7200.0;
+    o.settings.push(base_setting(BASE));
+    o.settings.push(("mission.anchor_every_m".into(), "5".into()));
+    let r = run_on_map(PhysicalMap::test_room(), &o, &mut |_| {}).unwrap();
+    assert_eq!(r.figures["anchors_given_up"].as_u64(), Some(1), "{}", r.figures);
+    assert_eq!(r.figures["docks"].as_u64(), Some(0));
+    let TaskState::Failed(reason) = &r.state else { panic!("expected the second re-anchoring to end it, got {:?} ({})", r.state, r.stop_reason) };
+    assert!(reason.contains("docking failed 3 times"), "{reason}");
+    // Between the two it explored: more than one re-anchoring's 5 m.
+    let phases: Vec<&str> = r.figures["phases"].as_array().unwrap().iter().map(|p| p["phase"].as_str().unwrap()).collect();
+    assert!(phases.windows(2).any(|w| w == ["docking", "exploring"]), "{phases:?}");
+}
+
+#[test]
 fn a_mission_explores_goes_home_charges_and_resumes() {
     // A small battery: 400 mAh, 100 above the 10 % reserve, sends it home long before the room is explored.
     let mut o = RunOptions::new("mission", Pose { x_mm: 1000.0, y_mm: 1500.0, heading_deg: 0.0 });

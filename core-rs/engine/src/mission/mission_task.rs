@@ -9,7 +9,10 @@
 //! explores afresh). Odometry drifts with distance, so it also docks every `mission.anchor_every_m`
 //! to re-anchor the pose on the base (touch and go unless the charge is low). A dock that fails is
 //! tried again from where the robot then is, `DOCK_RETRIES` times, before the mission fails with the
-//! robot stopped. The paused exploration still sees every tick (`Task::observe`), so its map grows on
+//! robot stopped — unless the dock was only to re-anchor the pose: then the charge is not short, so it
+//! explores on once and tries again one `mission.anchor_every_m` later (a second re-anchoring in a row
+//! that fails ends the mission: the pose drifting on unanchored, the way home for the battery would be
+//! lost too, and the robot stranded). The paused exploration still sees every tick (`Task::observe`), so its map grows on
 //! the way home too.
 
 use super::dock::DockTask;
@@ -25,6 +28,8 @@ use serde::Serialize;
 
 /// Fresh docking tries after a failed one, before the mission gives up.
 const DOCK_RETRIES: u32 = 2;
+/// Re-anchoring docks in a row whose every try failed that the mission explores on from.
+const ANCHOR_GIVE_UPS_IN_ROW: u32 = 1;
 /// How often the way home is re-priced, ms.
 const PRICE_EVERY_MS: f64 = 5000.0;
 /// Planning work per tick for pricing the way home (on top of the exploration's own).
@@ -117,6 +122,9 @@ pub struct MissionTask {
     since_anchor_mm: f64,
     last_pos: Option<Vector2<f64>>,
     anchor_docks: u32,
+    /// Re-anchoring docks given up (every try failed) and explored on from: in all, and since the last dock.
+    anchors_given_up: u32,
+    anchors_given_up_in_row: u32,
     /// Docks made because the charge no longer covered the way home (or on "Dock now").
     battery_docks: u32,
     /// Failed docking tries since the last dock.
@@ -147,6 +155,8 @@ impl MissionTask {
             since_anchor_mm: 0.0,
             last_pos: None,
             anchor_docks: 0,
+            anchors_given_up: 0,
+            anchors_given_up_in_row: 0,
             battery_docks: 0,
             dock_failures: 0,
         })
@@ -263,6 +273,7 @@ impl MissionTask {
                         Ok(TaskStep::Finished) => {
                             self.docks += 1;
                             self.dock_failures = 0;
+                            self.anchors_given_up_in_row = 0;
                             self.dock_attempts += dock.attempts;
                             self.since_anchor_mm = 0.0;
                             match why {
@@ -275,7 +286,16 @@ impl MissionTask {
                         Err(e) => {
                             self.dock_attempts += dock.attempts;
                             self.dock_failures += 1;
-                            if self.dock_failures > DOCK_RETRIES {
+                            if self.dock_failures > DOCK_RETRIES && why == Why::Anchor && self.anchors_given_up_in_row < ANCHOR_GIVE_UPS_IN_ROW {
+                                // Only the pose's re-anchoring failed, and the battery did not ask for
+                                // it: losing the mission for it would waste the charge left.
+                                self.anchors_given_up += 1;
+                                self.anchors_given_up_in_row += 1;
+                                self.dock_failures = 0;
+                                self.since_anchor_mm = 0.0;
+                                self.explore.resumed(ctx);
+                                self.state = State::Exploring;
+                            } else if self.dock_failures > DOCK_RETRIES {
                                 self.state = State::Failed(format!("docking failed {} times; the last: {e}", self.dock_failures));
                             } else {
                                 // From wherever the failed try left the robot: the way home is planned anew.
@@ -399,6 +419,7 @@ impl Task for MissionTask {
             "passes": self.passes,
             "docks": self.docks,
             "anchor_docks": self.anchor_docks,
+            "anchors_given_up": self.anchors_given_up,
             "battery_docks": self.battery_docks,
             "driven_since_dock_m": self.since_anchor_mm / 1000.0,
             "dock_attempts": self.dock_attempts,
