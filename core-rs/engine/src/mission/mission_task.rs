@@ -286,7 +286,10 @@ impl MissionTask {
                         Err(e) => {
                             self.dock_attempts += dock.attempts;
                             self.dock_failures += 1;
-                            if self.dock_failures > DOCK_RETRIES && why == Why::Anchor && self.anchors_given_up_in_row < ANCHOR_GIVE_UPS_IN_ROW {
+                            if self.dock_failures <= DOCK_RETRIES {
+                                // From wherever the failed try left the robot: the way home is planned anew.
+                                self.start_docking(why);
+                            } else if why == Why::Anchor && self.anchors_given_up_in_row < ANCHOR_GIVE_UPS_IN_ROW {
                                 // Only the pose's re-anchoring failed, and the battery did not ask for
                                 // it: losing the mission for it would waste the charge left.
                                 self.anchors_given_up += 1;
@@ -295,11 +298,8 @@ impl MissionTask {
                                 self.since_anchor_mm = 0.0;
                                 self.explore.resumed(ctx);
                                 self.state = State::Exploring;
-                            } else if self.dock_failures > DOCK_RETRIES {
-                                self.state = State::Failed(format!("docking failed {} times; the last: {e}", self.dock_failures));
                             } else {
-                                // From wherever the failed try left the robot: the way home is planned anew.
-                                self.start_docking(why);
+                                self.state = State::Failed(format!("docking failed {} times; the last: {e}", self.dock_failures));
                             }
                         }
                     }
