@@ -5,11 +5,14 @@
 // `discovery::metrics::exploration_figures` (robot's map vs. ground truth). The table goes into
 // docs/BENCHMARKS.md between <!-- explore:start --> and <!-- explore:end --> (other sections untouched).
 //
-//   node web/scripts/bench-explore.mjs [--budget-s 7200] [--seeds 3] [--jobs <cpus>] [--maps a,b]
+//   node web/scripts/bench-explore.mjs [--budget-s 7200] [--seeds 3] [--jobs <cpus>] [--maps a,b] [--maps-dir DIR]
 //                                      [--strategies discovery,spline-discovery,frontier] [--no-build]
 //                                      [--param strategy:key=value …] [--noise on|off|both] [--out docs/BENCHMARKS.md]
 //                                      [--localisation none,walls]
 //
+// `--maps-dir` runs on the plans of another folder with an index.json instead of the bundled ones (e.g.
+// floor plans from web/scripts/dev/synth-floorplans.mjs, which no strategy was tuned on); the table
+// then goes to DIR/BENCHMARKS.md unless `--out` says otherwise.
 // `--localisation` lists the `tracker.localisation` values to run each strategy with (default: without
 // and with the wall localisation, side by side).
 // `--noise both` adds a second table with the emulator's odometry and IR noise off, to separate what a
@@ -28,7 +31,8 @@ const STRATEGIES = ['discovery', 'spline-discovery', 'frontier'];
 const LOCALISATIONS = ['none', 'wall-heading', 'walls', 'walls-filter', 'scan-match'];
 
 function parseArgs(argv) {
-  const o = { noise: ['on'], budgetS: 7200, seeds: 3, jobs: os.cpus().length, maps: null, strategies: STRATEGIES, build: true, params: [], localisations: ['none', 'walls'], out: path.join(repo, 'docs', 'BENCHMARKS.md') };
+  const o = { noise: ['on'], budgetS: 7200, seeds: 3, jobs: os.cpus().length, maps: null, mapsDir: null, strategies: STRATEGIES, build: true, params: [], localisations: ['none', 'walls'], out: path.join(repo, 'docs', 'BENCHMARKS.md') };
+  let outGiven = false;
   const num = (flag, v, lo, hi) => {
     const x = Number(v);
     if (!Number.isFinite(x) || x < lo || x > hi) throw new Error(`${flag} ${JSON.stringify(v)} is outside the allowed range [${lo}, ${hi}]`);
@@ -44,6 +48,7 @@ function parseArgs(argv) {
     else if (a === '--seeds') o.seeds = Math.round(num(a, v(), 1, 100));
     else if (a === '--jobs') o.jobs = Math.round(num(a, v(), 1, 256));
     else if (a === '--maps') o.maps = v().split(',').filter(Boolean);
+    else if (a === '--maps-dir') o.mapsDir = v();
     else if (a === '--strategies') {
       o.strategies = v().split(',').filter(Boolean);
       for (const s of o.strategies) if (!STRATEGIES.includes(s)) throw new Error(`--strategies: ${s} is not one of ${STRATEGIES.join(', ')}`);
@@ -60,9 +65,14 @@ function parseArgs(argv) {
     } else if (a === '--localisation') {
       o.localisations = v().split(',').filter(Boolean);
       for (const l of o.localisations) if (!LOCALISATIONS.includes(l)) throw new Error(`--localisation: ${l} is not one of ${LOCALISATIONS.join(', ')}`);
-    } else if (a === '--out') o.out = path.resolve(v());
+    } else if (a === '--out') {
+      o.out = path.resolve(v());
+      outGiven = true;
+    }
     else throw new Error(`unknown option ${a}`);
   }
+  // Figures of other plans go beside them, not over the bundled maps' section of docs/BENCHMARKS.md.
+  if (o.mapsDir && !outGiven) o.out = path.join(path.resolve(o.mapsDir), 'BENCHMARKS.md');
   return o;
 }
 
@@ -155,8 +165,14 @@ async function main() {
     console.error(`bench-explore: ${e.message}`);
     process.exit(2);
   }
+  let maps;
+  try {
+    maps = loadMaps(opts.maps, opts.mapsDir);
+  } catch (e) {
+    console.error(`bench-explore: ${e.message}`);
+    process.exit(2);
+  }
   const bin = emssSimBinary('bench-explore', opts.build);
-  const maps = loadMaps(opts.maps);
   if (!maps.length) {
     console.error('bench-explore: no maps found (public/maps/index.json)');
     process.exit(2);

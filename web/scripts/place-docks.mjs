@@ -36,7 +36,7 @@ function dir(headingDeg) {
 }
 
 /** Squared distance (px²) from each pixel centre to the nearest wall pixel centre (Felzenszwalb's 1-D passes). */
-function distanceField(wall, w, h) {
+export function distanceField(wall, w, h) {
   const INF = 1e12;
   const f = new Float64Array(w * h);
   const line = (get, set, n) => {
