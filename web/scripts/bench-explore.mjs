@@ -32,7 +32,6 @@ const LOCALISATIONS = ['none', 'wall-heading', 'walls', 'walls-filter', 'scan-ma
 
 function parseArgs(argv) {
   const o = { noise: ['on'], budgetS: 7200, seeds: 3, jobs: os.cpus().length, maps: null, mapsDir: null, strategies: STRATEGIES, build: true, params: [], localisations: ['none', 'walls'], out: path.join(repo, 'docs', 'BENCHMARKS.md') };
-  let outGiven = false;
   const num = (flag, v, lo, hi) => {
     const x = Number(v);
     if (!Number.isFinite(x) || x < lo || x > hi) throw new Error(`${flag} ${JSON.stringify(v)} is outside the allowed range [${lo}, ${hi}]`);
@@ -65,14 +64,11 @@ function parseArgs(argv) {
     } else if (a === '--localisation') {
       o.localisations = v().split(',').filter(Boolean);
       for (const l of o.localisations) if (!LOCALISATIONS.includes(l)) throw new Error(`--localisation: ${l} is not one of ${LOCALISATIONS.join(', ')}`);
-    } else if (a === '--out') {
-      o.out = path.resolve(v());
-      outGiven = true;
-    }
+    } else if (a === '--out') o.out = path.resolve(v());
     else throw new Error(`unknown option ${a}`);
   }
   // Figures of other plans go beside them, not over the bundled maps' section of docs/BENCHMARKS.md.
-  if (o.mapsDir && !outGiven) o.out = path.join(path.resolve(o.mapsDir), 'BENCHMARKS.md');
+  if (o.mapsDir && !argv.includes('--out')) o.out = path.join(path.resolve(o.mapsDir), 'BENCHMARKS.md');
   return o;
 }
 

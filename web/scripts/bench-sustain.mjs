@@ -7,7 +7,10 @@
 // <!-- sustain:end --> (other sections untouched).
 //
 //   node web/scripts/bench-sustain.mjs [--sim-s 28800] [--seeds 3] [--jobs <cpus>] [--maps a,b] [--no-build]
-//                                      [--set setting=value …] [--out docs/BENCHMARKS.md]
+//                                      [--set setting=value …] [--out docs/BENCHMARKS.md] [--maps-dir DIR]
+//
+// `--maps-dir` runs on the plans of another folder with an index.json (e.g. from
+// web/scripts/dev/synth-floorplans.mjs) instead of the bundled ones, into DIR/BENCHMARKS.md unless `--out` is given.
 //
 // A map without a `dock_*` pose in its index.json gets one from place-docks.mjs's rules (against a wall,
 // beams into the start's room, 1.5 m free approach); the robot is told where its base is
@@ -26,7 +29,7 @@ const START = '<!-- sustain:start -->';
 const END = '<!-- sustain:end -->';
 
 function parseArgs(argv) {
-  const o = { simS: 28800, seeds: 3, jobs: os.cpus().length, maps: null, build: true, settings: [], out: path.join(repo, 'docs', 'BENCHMARKS.md') };
+  const o = { simS: 28800, seeds: 3, jobs: os.cpus().length, maps: null, mapsDir: null, build: true, settings: [], out: path.join(repo, 'docs', 'BENCHMARKS.md') };
   const num = (flag, v, lo, hi) => {
     const x = Number(v);
     if (!Number.isFinite(x) || x < lo || x > hi) throw new Error(`${flag} ${JSON.stringify(v)} is outside the allowed range [${lo}, ${hi}]`);
@@ -42,6 +45,7 @@ function parseArgs(argv) {
     else if (a === '--seeds') o.seeds = Math.round(num(a, v(), 1, 100));
     else if (a === '--jobs') o.jobs = Math.round(num(a, v(), 1, 256));
     else if (a === '--maps') o.maps = v().split(',').filter(Boolean);
+    else if (a === '--maps-dir') o.mapsDir = v();
     else if (a === '--no-build') o.build = false;
     else if (a === '--set') {
       const kv = v();
@@ -51,6 +55,7 @@ function parseArgs(argv) {
     else if (a === '--out') o.out = path.resolve(v());
     else throw new Error(`unknown option ${a}`);
   }
+  if (o.mapsDir && !argv.includes('--out')) o.out = path.join(path.resolve(o.mapsDir), 'BENCHMARKS.md');
   return o;
 }
 
@@ -147,8 +152,14 @@ async function main() {
     console.error(`bench-sustain: ${e.message}`);
     process.exit(2);
   }
+  let maps;
+  try {
+    maps = loadMaps(opts.maps, opts.mapsDir);
+  } catch (e) {
+    console.error(`bench-sustain: ${e.message}`);
+    process.exit(2);
+  }
   const bin = emssSimBinary('bench-sustain', opts.build);
-  const maps = loadMaps(opts.maps);
   if (!maps.length) {
     console.error('bench-sustain: no maps found');
     process.exit(2);
