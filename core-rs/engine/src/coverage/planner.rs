@@ -40,11 +40,12 @@ pub struct CoveragePlanner {
     given_up: u32,
     /// Length of the runs planned, per pass (edges, interior, missed), the way there included, mm.
     planned_mm: [f64; 3],
+    passes_skipped: u32,
 }
 
 impl CoveragePlanner {
     pub fn new(s: CoverageSettings, fine_mm: f64) -> Result<Self, CoverageSettingsError> {
-        Ok(Self { grid: CoverageGrid::new(s, fine_mm)?, pass: Pass::Edges, heading: (1, 0), begun: false, attempts: HashMap::new(), runs: 0, given_up: 0, planned_mm: [0.0; 3] })
+        Ok(Self { grid: CoverageGrid::new(s, fine_mm)?, pass: Pass::Edges, heading: (1, 0), begun: false, attempts: HashMap::new(), runs: 0, given_up: 0, planned_mm: [0.0; 3], passes_skipped: 0 })
     }
 
     pub fn grid(&self) -> &CoverageGrid {
@@ -72,6 +73,25 @@ impl CoveragePlanner {
     /// passes over, so the new floor gets its edges and lanes too. What was swept stays visited.
     pub fn reopen(&mut self) {
         self.pass = Pass::Edges;
+    }
+
+    /// The pass in hand has stopped gaining floor (its runs fail, or sweep nothing new): go on with the
+    /// next one, so a wall-following pass that the map's bends keep spoiling does not cost the lanes
+    /// and the go-back pass. False in the last pass.
+    pub fn skip_pass(&mut self) -> bool {
+        match self.pass.next() {
+            Some(p) => {
+                self.pass = p;
+                self.passes_skipped += 1;
+                true
+            }
+            None => false,
+        }
+    }
+
+    /// How many passes were left unfinished because they stopped gaining floor.
+    pub fn passes_skipped(&self) -> u32 {
+        self.passes_skipped
     }
 
     /// The robot's centre is here now (every tick while sweeping).

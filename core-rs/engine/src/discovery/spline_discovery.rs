@@ -363,6 +363,14 @@ impl SplineDiscoveryTask {
                 // What is left unknown cannot be reached or seen: the map is as good as it gets.
                 return Ok(Phase::Plan);
             }
+            if self.escapes_since_progress >= self.s.max_escapes && self.coverage.as_mut().is_some_and(|c| c.skip_pass()) {
+                // A sweep pass that stopped gaining is not the end of the sweep: the next pass plans
+                // other runs (lanes instead of wall edges, then the go-back for what was missed).
+                self.escapes_since_progress = 0;
+                self.replans_since_progress = 0;
+                self.progress_ms = None;
+                return Ok(Phase::SweepPlanning);
+            }
             if self.escapes_since_progress >= self.s.max_escapes {
                 return Ok(Phase::Done(format!(
                     "stalled: the map gained nothing in {:.0} s over {} re-plans and {} escapes",
@@ -693,6 +701,7 @@ impl Task for SplineDiscoveryTask {
             "sweep_pass": self.coverage.as_ref().map(|c| c.pass().name()),
             "sweep_runs": self.coverage.as_ref().map(|c| c.runs()),
             "sweep_given_up": self.coverage.as_ref().map(|c| c.given_up()),
+            "sweep_passes_skipped": self.coverage.as_ref().map(|c| c.passes_skipped()),
             "sweep_frontier_trips": self.frontier_goals.len(),
             "sweep_planned_m": self.coverage.as_ref().map(|c| c.planned_mm().map(|mm| (mm / 1000.0).round())),
             "sweep_cells_recomputed": self.coverage.as_ref().map(|c| c.grid().recomputed()),
@@ -705,6 +714,7 @@ impl Task for SplineDiscoveryTask {
 mod tests {
     use super::*;
     use crate::geometry::Pose;
+    use crate::coverage::Pass;
 
     #[test]
     fn the_schema_defaults_are_the_task_defaults_and_every_key_is_read() {
@@ -746,6 +756,32 @@ mod tests {
         assert_eq!(t.escapes, 1);
         t.trail.clear();
         assert!(matches!(t.escape(), Phase::Escape { back: None, .. }), "no trail: the bounce alone");
+    }
+
+    #[test]
+    fn a_stalled_sweep_pass_gives_way_to_the_next_and_only_the_last_ends_the_task() {
+        let settings = Config::new();
+        let mut t = SplineDiscoveryTask::new(SplineDiscoverySettings::default()).unwrap();
+        let mut ctx = TaskContext::new(&settings);
+        assert!(t.start_sweeping(&ctx), "the mapping phase ends into the coverage sweep");
+        let stall_ms = t.s.stall_s * 1000.0 + 1.0;
+        let stall = |t: &mut SplineDiscoveryTask, ctx: &mut TaskContext| {
+            // Every escape spent, five re-plans and the stall window gone by without a gain.
+            t.progress_ms = Some(ctx.now_ms);
+            ctx.now_ms += stall_ms;
+            t.escapes_since_progress = t.s.max_escapes;
+            t.replans_since_progress = 4;
+            t.replan(ctx, &mut Work::new(t.s.plan_budget)).unwrap()
+        };
+        for next in [Pass::Interior, Pass::Missed] {
+            let phase = stall(&mut t, &mut ctx);
+            assert!(matches!(phase, Phase::SweepPlanning), "the sweep goes on with the next pass: {}", t.figures());
+            assert_eq!(t.coverage.as_ref().map(|c| c.pass()), Some(next));
+            assert_eq!(t.escapes_since_progress, 0, "the next pass gets its own escapes");
+        }
+        assert_eq!(t.figures()["sweep_passes_skipped"], 2);
+        let Phase::Done(why) = stall(&mut t, &mut ctx) else { panic!("the last pass's stall ends the task") };
+        assert!(why.starts_with("stalled"), "{why}");
     }
 
     #[test]
