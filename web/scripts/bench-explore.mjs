@@ -6,7 +6,7 @@
 // docs/BENCHMARKS.md between <!-- explore:start --> and <!-- explore:end --> (other sections untouched).
 //
 //   node web/scripts/bench-explore.mjs [--budget-s 7200] [--seeds 3] [--jobs <cpus>] [--maps a,b] [--maps-dir DIR]
-//                                      [--strategies discovery,spline-discovery,frontier] [--no-build]
+//                                      [--strategies discovery,spline-discovery,frontier] [--no-build] [--bin path/to/emss-sim]
 //                                      [--param strategy:key=value …] [--noise on|off|both] [--out docs/BENCHMARKS.md]
 //                                      [--localisation none,walls]
 //
@@ -31,7 +31,7 @@ const STRATEGIES = ['discovery', 'spline-discovery', 'frontier'];
 const LOCALISATIONS = ['none', 'wall-heading', 'walls', 'walls-filter', 'scan-match'];
 
 function parseArgs(argv) {
-  const o = { noise: ['on'], budgetS: 7200, seeds: 3, jobs: os.cpus().length, maps: null, mapsDir: null, strategies: STRATEGIES, build: true, params: [], localisations: ['none', 'walls'], out: path.join(repo, 'docs', 'BENCHMARKS.md') };
+  const o = { noise: ['on'], budgetS: 7200, seeds: 3, jobs: os.cpus().length, maps: null, mapsDir: null, bin: null, strategies: STRATEGIES, build: true, params: [], localisations: ['none', 'walls'], out: path.join(repo, 'docs', 'BENCHMARKS.md') };
   const num = (flag, v, lo, hi) => {
     const x = Number(v);
     if (!Number.isFinite(x) || x < lo || x > hi) throw new Error(`${flag} ${JSON.stringify(v)} is outside the allowed range [${lo}, ${hi}]`);
@@ -52,6 +52,7 @@ function parseArgs(argv) {
       o.strategies = v().split(',').filter(Boolean);
       for (const s of o.strategies) if (!STRATEGIES.includes(s)) throw new Error(`--strategies: ${s} is not one of ${STRATEGIES.join(', ')}`);
     } else if (a === '--no-build') o.build = false;
+    else if (a === '--bin') o.bin = path.resolve(v());
     else if (a === '--noise') {
       const n = v();
       if (!['on', 'off', 'both'].includes(n)) throw new Error(`--noise ${JSON.stringify(n)}: allowed on | off | both`);
@@ -168,7 +169,7 @@ async function main() {
     console.error(`bench-explore: ${e.message}`);
     process.exit(2);
   }
-  const bin = emssSimBinary('bench-explore', opts.build);
+  const bin = opts.bin ?? emssSimBinary('bench-explore', opts.build);
   if (!maps.length) {
     console.error('bench-explore: no maps found (public/maps/index.json)');
     process.exit(2);
@@ -200,7 +201,8 @@ async function main() {
   });
   const body = ['## Exploration benchmark', '', ...opts.noise.map((n) => table(results, maps, opts.strategies, opts, wallS, n) + '\n')].join('\n').trimEnd();
   writeExploreSection(opts.out, body, keptNotes(opts.out));
-  const raw = path.join(repo, 'core-rs', 'target', 'bench-explore.json');
+  // Beside a table written elsewhere, so two runs side by side (an A/B with --bin) keep their own.
+  const raw = opts.out !== path.join(repo, 'docs', 'BENCHMARKS.md') ? path.join(path.dirname(opts.out), 'bench-explore.json') : path.join(repo, 'core-rs', 'target', 'bench-explore.json');
   writeFileSync(raw, JSON.stringify(results.map((x) => ({ map: x.job.map.name, strategy: x.job.strategy, localisation: x.job.localisation, seed: x.job.seed, noise: x.job.noise, error: x.error, ...x.r })), null, 1));
   console.log(`bench-explore: wrote ${path.relative(repo, opts.out)} (raw results: ${path.relative(repo, raw)}) in ${(wallS / 60).toFixed(1)} min`);
   if (results.some((x) => x.error)) process.exitCode = 1;

@@ -6,7 +6,7 @@
 // exploration metrics. The table goes into docs/BENCHMARKS.md between <!-- sustain:start --> and
 // <!-- sustain:end --> (other sections untouched).
 //
-//   node web/scripts/bench-sustain.mjs [--sim-s 28800] [--seeds 3] [--jobs <cpus>] [--maps a,b] [--no-build]
+//   node web/scripts/bench-sustain.mjs [--sim-s 28800] [--seeds 3] [--jobs <cpus>] [--maps a,b] [--no-build] [--bin path/to/emss-sim]
 //                                      [--set setting=value …] [--out docs/BENCHMARKS.md] [--maps-dir DIR]
 //
 // `--maps-dir` runs on the plans of another folder with an index.json (e.g. from
@@ -29,7 +29,7 @@ const START = '<!-- sustain:start -->';
 const END = '<!-- sustain:end -->';
 
 function parseArgs(argv) {
-  const o = { simS: 28800, seeds: 3, jobs: os.cpus().length, maps: null, mapsDir: null, build: true, settings: [], out: path.join(repo, 'docs', 'BENCHMARKS.md') };
+  const o = { simS: 28800, seeds: 3, jobs: os.cpus().length, maps: null, mapsDir: null, bin: null, build: true, settings: [], out: path.join(repo, 'docs', 'BENCHMARKS.md') };
   const num = (flag, v, lo, hi) => {
     const x = Number(v);
     if (!Number.isFinite(x) || x < lo || x > hi) throw new Error(`${flag} ${JSON.stringify(v)} is outside the allowed range [${lo}, ${hi}]`);
@@ -47,6 +47,7 @@ function parseArgs(argv) {
     else if (a === '--maps') o.maps = v().split(',').filter(Boolean);
     else if (a === '--maps-dir') o.mapsDir = v();
     else if (a === '--no-build') o.build = false;
+    else if (a === '--bin') o.bin = path.resolve(v());
     else if (a === '--set') {
       const kv = v();
       if (!/^[a-z_.]+=.+$/.test(kv)) throw new Error(`--set ${JSON.stringify(kv)} is not setting=value`);
@@ -159,7 +160,7 @@ async function main() {
     console.error(`bench-sustain: ${e.message}`);
     process.exit(2);
   }
-  const bin = emssSimBinary('bench-sustain', opts.build);
+  const bin = opts.bin ?? emssSimBinary('bench-sustain', opts.build);
   if (!maps.length) {
     console.error('bench-sustain: no maps found');
     process.exit(2);
@@ -184,7 +185,8 @@ async function main() {
   });
   const used = maps.filter((m) => jobs.some((j) => j.map === m));
   writeSection(opts.out, START, END, table(results, used, opts, wallS));
-  const raw = path.join(repo, 'core-rs', 'target', 'bench-sustain.json');
+  // Beside a table written elsewhere, so two runs side by side (an A/B with --bin) keep their own.
+  const raw = opts.out !== path.join(repo, 'docs', 'BENCHMARKS.md') ? path.join(path.dirname(opts.out), 'bench-sustain.json') : path.join(repo, 'core-rs', 'target', 'bench-sustain.json');
   writeFileSync(raw, JSON.stringify(results.map((x) => ({ map: x.job.map.name, seed: x.job.seed, dock: x.job.dock, error: x.error, ...x.r })), null, 1));
   console.log(`bench-sustain: wrote ${path.relative(repo, opts.out)} (raw: ${path.relative(repo, raw)}) in ${(wallS / 60).toFixed(1)} min`);
   if (results.some((x) => x.error)) process.exitCode = 1;
