@@ -8,17 +8,20 @@ import { fileURLToPath } from 'node:url';
 
 const repo = path.resolve(path.dirname(fileURLToPath(import.meta.url)), '..', '..');
 
+/** The `--maps-dir` value as an absolute folder; throws naming it when it has no index.json. */
+export function mapsDirArg(value) {
+  const dir = path.resolve(value);
+  if (!existsSync(path.join(dir, 'index.json'))) throw new Error(`--maps-dir ${value}: no index.json in ${dir}`);
+  return dir;
+}
+
 /**
  * Maps of public/maps and, when present, ../shared/maps (same name: the first wins); with `mapsDir`
  * (a folder with an index.json of the same convention, e.g. from web/scripts/dev/synth-floorplans.mjs)
  * only that folder's maps.
  */
 export function loadMaps(filter, mapsDir = null) {
-  if (mapsDir) {
-    const dir = path.resolve(mapsDir);
-    if (!existsSync(path.join(dir, 'index.json'))) throw new Error(`--maps-dir ${mapsDir}: no index.json in ${dir}`);
-    return mapsOf([dir], filter);
-  }
+  if (mapsDir) return mapsOf([mapsDir], filter);
   const dirs = [path.join(repo, 'public', 'maps'), path.resolve(repo, '..', 'shared', 'maps')];
   // In a git worktree the shared folder sits beside the main checkout, not beside the worktree.
   const common = spawnSync('git', ['rev-parse', '--path-format=absolute', '--git-common-dir'], { cwd: repo, encoding: 'utf8' });

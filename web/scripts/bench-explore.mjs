@@ -19,7 +19,7 @@
 // strategy does from what the drifting odometry does to its map.
 
 import { existsSync, readFileSync, writeFileSync } from 'node:fs';
-import { emssSimBinary, loadMaps, runJson, runPool, writeSection } from './bench-common.mjs';
+import { emssSimBinary, loadMaps, mapsDirArg, runJson, runPool, writeSection } from './bench-common.mjs';
 import os from 'node:os';
 import path from 'node:path';
 import { fileURLToPath } from 'node:url';
@@ -47,7 +47,7 @@ function parseArgs(argv) {
     else if (a === '--seeds') o.seeds = Math.round(num(a, v(), 1, 100));
     else if (a === '--jobs') o.jobs = Math.round(num(a, v(), 1, 256));
     else if (a === '--maps') o.maps = v().split(',').filter(Boolean);
-    else if (a === '--maps-dir') o.mapsDir = v();
+    else if (a === '--maps-dir') o.mapsDir = mapsDirArg(v());
     else if (a === '--strategies') {
       o.strategies = v().split(',').filter(Boolean);
       for (const s of o.strategies) if (!STRATEGIES.includes(s)) throw new Error(`--strategies: ${s} is not one of ${STRATEGIES.join(', ')}`);
@@ -162,13 +162,7 @@ async function main() {
     console.error(`bench-explore: ${e.message}`);
     process.exit(2);
   }
-  let maps;
-  try {
-    maps = loadMaps(opts.maps, opts.mapsDir);
-  } catch (e) {
-    console.error(`bench-explore: ${e.message}`);
-    process.exit(2);
-  }
+  const maps = loadMaps(opts.maps, opts.mapsDir);
   const bin = opts.bin ?? emssSimBinary('bench-explore', opts.build);
   if (!maps.length) {
     console.error('bench-explore: no maps found (public/maps/index.json)');

@@ -20,7 +20,7 @@ import { readFileSync, writeFileSync } from 'node:fs';
 import os from 'node:os';
 import path from 'node:path';
 import { fileURLToPath } from 'node:url';
-import { emssSimBinary, loadMaps, runJson, runPool, writeSection } from './bench-common.mjs';
+import { emssSimBinary, loadMaps, mapsDirArg, runJson, runPool, writeSection } from './bench-common.mjs';
 import { placeDock } from './place-docks.mjs';
 import { decodePngRgba } from './png-rgba.mjs';
 
@@ -45,7 +45,7 @@ function parseArgs(argv) {
     else if (a === '--seeds') o.seeds = Math.round(num(a, v(), 1, 100));
     else if (a === '--jobs') o.jobs = Math.round(num(a, v(), 1, 256));
     else if (a === '--maps') o.maps = v().split(',').filter(Boolean);
-    else if (a === '--maps-dir') o.mapsDir = v();
+    else if (a === '--maps-dir') o.mapsDir = mapsDirArg(v());
     else if (a === '--no-build') o.build = false;
     else if (a === '--bin') o.bin = path.resolve(v());
     else if (a === '--set') {
@@ -153,13 +153,7 @@ async function main() {
     console.error(`bench-sustain: ${e.message}`);
     process.exit(2);
   }
-  let maps;
-  try {
-    maps = loadMaps(opts.maps, opts.mapsDir);
-  } catch (e) {
-    console.error(`bench-sustain: ${e.message}`);
-    process.exit(2);
-  }
+  const maps = loadMaps(opts.maps, opts.mapsDir);
   const bin = opts.bin ?? emssSimBinary('bench-sustain', opts.build);
   if (!maps.length) {
     console.error('bench-sustain: no maps found');
