@@ -410,6 +410,7 @@ pub mod keys {
     pub const TRACKER_KIND: ChoiceKey = ChoiceKey("tracker.kind");
     pub const TRACKER_CALIBRATION: ChoiceKey = ChoiceKey("tracker.odometry_calibration");
     pub const TRACKER_LOCALISATION: ChoiceKey = ChoiceKey("tracker.localisation");
+    pub const TRACKER_UNREAD_TURN: BoolKey = BoolKey("tracker.unread_turn");
     pub const GENERAL_GRID_SIZE_MM: FloatKey = FloatKey("general.grid_size_mm");
     pub const HOME_BASE_POSE: PoseKey = PoseKey("home_base.pose");
     pub const BATTERY_WARN_PERCENT: FloatKey = FloatKey("battery.warn_percent");
@@ -519,6 +520,7 @@ pub static SCHEMA: &[SettingSpec] = &[
     s!("tracker", TRACKER_KIND.among(&["raw", "arc"], "arc"), "", "", Connect, "Movement tracker: the report's raw update or the exact arc"),
     s!("tracker", TRACKER_CALIBRATION.among(&CalibrationKind::NAMES, "auto"), "", "", Now, "Undo the encoders' speed-dependent under-reporting measured in table 7-1 (auto: unless the emulator's encoders are exact), or take readings as they are"),
     s!("tracker", TRACKER_LOCALISATION.among(&["none", "wall-heading", "walls", "walls-filter", "scan-match"], "walls"), "", "", Now, "Correct the tracked pose from the walls the IR range finder sweeps: match the last metres of IR hits and head-on bumps against everything seen before, in rooms of any shape, plus the right-angle heading prior where walls meet at right angles (scan-match); or, where most walls meet at right angles, the heading (wall-heading), the heading and the position from walls seen again (walls), the same with the heading prior a Kalman filter over heading error and wall grid, weighing each wall by its fit and the drift since the last (walls-filter); or trust odometry alone (none)"),
+    s!("tracker", TRACKER_UNREAD_TURN.flag(true), "", "", Now, "Add to the tracked heading the half degree the Create has most likely turned but not yet reported (its angle packet is whole degrees, the fraction carried to the next read); robots with encoder counts report no such lag"),
     s!("general", GENERAL_GRID_SIZE_MM.range(10.0, 10000.0, 500.0), "GRID_SIZE_MM", "mm", Now, "Grid size (the core's grid map and the viewport's Grid layer)"),
     s!("home_base", HOME_BASE_POSE.unset(), "", "mm,mm,deg", Now, "Where the Home Base stands in the robot's frame: its emitter, x_mm,y_mm,heading_deg with the beams pointing along the heading (empty: learnt when the robot starts on the contacts)"),
     s!("battery", BATTERY_WARN_PERCENT.range(0.0, 100.0, 25.0), "", "%", Now, "Warn in the Interface when the charge falls below this"),

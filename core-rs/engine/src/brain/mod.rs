@@ -167,6 +167,12 @@ pub struct Core {
     led_sent: Option<(u8, u8)>,
 }
 
+/// Whether the tracker should allow for the angle packet's unread fraction: asked for, and a robot
+/// whose odometry is the whole-degree angle packet (not encoder counts).
+fn integer_angle(c: &Config, model: Model) -> bool {
+    c.bool(keys::TRACKER_UNREAD_TURN) && model.spec().encoders.is_none()
+}
+
 fn localiser_from_config(c: &Config) -> Option<WallLocaliser> {
     let kind = LocalisationKind::parse(c.choice(keys::TRACKER_LOCALISATION))?;
     WallLocaliser::for_kind(kind, c.f64(keys::ROBOT_RADIUS_MM))
@@ -200,6 +206,7 @@ impl Core {
         }
         let mut tracker = MovementTracker::new(tracker_kind, start);
         tracker.set_calibration(calibration_from_config(&config, exact_encoders));
+        tracker.set_integer_angle(integer_angle(&config, cfg.model));
         let mut core = Core {
             session: OiSession::new(cfg.full_mode, cfg.model),
             watchdog: Watchdog::default(),
@@ -717,6 +724,7 @@ impl Core {
                 RobotMap::from_config(&next).map_err(|e| CoreError::Settings(e.to_string()))?;
         }
         self.tracker.set_calibration(calibration_from_config(&next, self.exact_encoders));
+        self.tracker.set_integer_angle(integer_angle(&next, self.model));
         // The localiser places hits one body radius ahead: a new radius makes its old hits wrong.
         let localisation = |c: &Config| (c.choice(keys::TRACKER_LOCALISATION).to_string(), c.f64(keys::ROBOT_RADIUS_MM));
         if localisation(&next) != localisation(&self.config) {
