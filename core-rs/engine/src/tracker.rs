@@ -149,9 +149,22 @@ impl MovementTracker {
         }
     }
 
-    /// The estimated pose: the integrated one, with the unread part of the turn.
+    /// The pose integrated from the readings: what the controller steers by. It holds still while no
+    /// reading comes, where the estimate below jumps by a degree when the turn reverses; steering by
+    /// the estimate would chase that jump (a turn onto a heading then never settles).
     pub fn pose(&self) -> Pose {
+        self.pose
+    }
+
+    /// The best estimate of the pose: the integrated one with the turn the robot has most likely made
+    /// but not yet reported. What the sensors' readings are placed with, and what the Core reports.
+    pub fn estimate(&self) -> Pose {
         Pose { heading_deg: normalize_heading_deg(self.pose.heading_deg + self.unread_turn_deg), ..self.pose }
+    }
+
+    /// The turn made but not yet reported (the estimate less the integrated heading), deg.
+    pub fn unread_turn_deg(&self) -> f64 {
+        self.unread_turn_deg
     }
 
     pub fn total_distance_mm(&self) -> f64 {
@@ -177,7 +190,7 @@ impl MovementTracker {
     /// distance driven and the heat trail go on. Returns how far the tracked pose was off, mm and deg.
     pub fn reanchor(&mut self, pose: Pose) -> (f64, f64) {
         let off_mm = (self.pose.x_mm - pose.x_mm).hypot(self.pose.y_mm - pose.y_mm);
-        let off_deg = normalize_heading_deg(self.pose().heading_deg - pose.heading_deg).abs();
+        let off_deg = normalize_heading_deg(self.estimate().heading_deg - pose.heading_deg).abs();
         // The robot still holds its unread fraction: the integrated heading is that much short of it.
         self.pose = Pose { heading_deg: normalize_heading_deg(pose.heading_deg - self.unread_turn_deg), ..pose };
         // A move across the jump would paint a trail the robot never drove.
@@ -197,7 +210,7 @@ impl MovementTracker {
         }
     }
 
-    /// Integrates one odometry reading and returns the new pose. Invalid readings are counted and
+    /// Integrates one odometry reading and returns the new estimate. Invalid readings are counted and
     /// ignored (the pose stays), never a panic.
     pub fn update(&mut self, distance_mm: f64, angle_deg: f64) -> Pose {
         let valid = distance_mm.is_finite()
@@ -206,10 +219,10 @@ impl MovementTracker {
             && angle_deg.abs() <= MAX_READING_DEG;
         if !valid {
             self.rejected_readings = self.rejected_readings.saturating_add(1);
-            return self.pose();
+            return self.estimate();
         }
         if distance_mm == 0.0 && angle_deg == 0.0 {
-            return self.pose();
+            return self.estimate();
         }
         if self.integer_angle && angle_deg.abs() >= WHOLE_DEGREE_READING_DEG {
             self.unread_turn_deg = UNREAD_TURN_DEG.copysign(angle_deg);
@@ -225,7 +238,7 @@ impl MovementTracker {
             self.moves.remove(0);
         }
         self.moves.push(TrackerMove { from, to });
-        self.pose()
+        self.estimate()
     }
 
     /// The moves since the last call, oldest first.
@@ -419,8 +432,9 @@ mod tests {
         assert_abs_diff_eq!(t.update(0.0, 2.0).heading_deg, 2.5, epsilon = 1e-12);
         assert_abs_diff_eq!(t.update(0.0, -1.0).heading_deg, 0.5, epsilon = 1e-12);
         assert_abs_diff_eq!(t.update(50.0, 0.0).heading_deg, 0.5, epsilon = 1e-12); // a straight move keeps it
+        assert_abs_diff_eq!(t.pose().heading_deg, 0.0, epsilon = 1e-12); // the controller's pose: integrated
         t.reanchor(Pose { heading_deg: 90.0, ..origin() });
-        assert_abs_diff_eq!(t.pose().heading_deg, 90.0, epsilon = 1e-12);
+        assert_abs_diff_eq!(t.estimate().heading_deg, 90.0, epsilon = 1e-12);
     }
 
     #[test]

@@ -318,7 +318,7 @@ impl Core {
         }
         if let (Some(w), Some(d)) = (self.localiser.as_mut(), moved_mm) {
             let bumps = Bumps { left: s.bump_left, right: s.bump_right };
-            if let Some(c) = w.observe_frame(self.tracker.pose(), d, self.ir_range_mm, bumps, Some(self.exploration.map())) {
+            if let Some(c) = w.observe_frame(self.tracker.estimate(), d, self.ir_range_mm, bumps, Some(self.exploration.map())) {
                 self.tracker.correct(c.heading_deg, c.dx_mm, c.dy_mm);
             }
         }
@@ -525,6 +525,7 @@ impl Core {
         ctx.now_ms = now_ms;
         ctx.dt_ms = dt_ms;
         ctx.pose = self.tracker.pose();
+        ctx.unread_turn_deg = self.tracker.unread_turn_deg();
         ctx.bump_left = s.bump_left;
         ctx.bump_right = s.bump_right;
         ctx.ir_range_mm = s.ir_range_mm;
@@ -837,8 +838,9 @@ impl Core {
         &self.tracker
     }
 
+    /// The best estimate of the pose (the tracker's, with the turn not yet reported).
     pub fn pose(&self) -> Pose {
-        self.tracker.pose()
+        self.tracker.estimate()
     }
 
     pub fn sensors(&self) -> &SensorFrame {
@@ -899,7 +901,7 @@ impl Core {
         let reason = self.controller.emergency_stop_reason().map(|r| r.to_string());
         CoreSnapshot {
             time_ms: self.now_ms,
-            pose: self.tracker.pose(),
+            pose: self.tracker.estimate(),
             wheels: self.controller.last_output(),
             controller: self.controller.kind(),
             tracker: self.tracker.kind(),

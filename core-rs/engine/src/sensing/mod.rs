@@ -20,8 +20,12 @@ pub struct TaskContext<'a> {
     pub now_ms: f64,
     /// Time since the previous task tick.
     pub dt_ms: f64,
-    /// The movement tracker's pose (odometry), not the truth.
+    /// The movement tracker's pose (odometry), not the truth: what the robot steers by.
     pub pose: Pose,
+    /// The turn the robot has most likely made but not yet reported (the angle packet's carried
+    /// fraction, `MovementTracker::unread_turn_deg`), deg: what the sensors saw is placed with the pose
+    /// turned by this ([`sensing_pose`](Self::sensing_pose)).
+    pub unread_turn_deg: f64,
     pub bump_left: bool,
     pub bump_right: bool,
     /// Distance of the obstacle ahead from the bumper, `None` when nothing is within range: the IR
@@ -61,6 +65,7 @@ impl<'a> TaskContext<'a> {
             now_ms: 0.0,
             dt_ms: 0.0,
             pose: Pose::default(),
+            unread_turn_deg: 0.0,
             bump_left: false,
             bump_right: false,
             ir_range_mm: None,
@@ -77,6 +82,12 @@ impl<'a> TaskContext<'a> {
             robot_map: None,
             settings,
         }
+    }
+
+    /// The pose to place what the sensors see with: the tracked pose and the turn not yet reported.
+    pub fn sensing_pose(&self) -> Pose {
+        let lag = if self.unread_turn_deg.is_finite() { self.unread_turn_deg } else { 0.0 };
+        Pose { heading_deg: self.pose.heading_deg + lag, ..self.pose }
     }
 
     pub fn bumped(&self) -> bool {

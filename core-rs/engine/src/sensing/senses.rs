@@ -23,7 +23,7 @@ impl Senses {
     }
 
     pub fn update(&mut self, ctx: &TaskContext) -> Result<(), ExplorationError> {
-        let p = ctx.pose;
+        let p = ctx.sensing_pose();
         self.map.mark_footprint(p, self.radius_mm)?;
         if let Some(gaps) = ctx.light_bumper_mm {
             // The light bumper: six short rays from the bumper edge, each claiming free space only up
