@@ -200,7 +200,7 @@ mod tests {
 
     fn wall(angle_deg: f64) -> WallLine {
         // 20 points, 3 mm RMS over 400 mm: a fit error of about 0.1°, the floor dominates.
-        WallLine { angle_deg, rms_mm: 3.0, span_mm: 400.0, points: vec![Vector2::zeros(); 20], robot: Vector2::zeros() }
+        WallLine { angle_deg, rms_mm: 3.0, span_mm: 400.0, points: vec![Vector2::zeros(); 20], robot: Vector2::zeros(), last_hit_travel_mm: 0.0 }
     }
 
     /// Learns the grid at `grid` from three lines and judges ten more on it, so the room is taken as

@@ -16,6 +16,11 @@ use super::wall_line::WallLine;
 /// Lines that must agree (within `GRID_AGREE_DEG`, modulo 90°) before the grid is taken as known.
 pub(super) const GRID_VOTES: usize = 3;
 pub(super) const GRID_AGREE_DEG: f64 = 4.0;
+/// Lines that end before the robot has driven this far come from the spin on the start pose: their
+/// heading error is the spin's alone (no translation has happened), so two of them that agree fix the
+/// grid better than any three lines seen later, which carry whatever drift the first metres brought.
+const START_SPIN_TRAVEL_MM: f64 = 100.0;
+const START_SPIN_VOTES: usize = 2;
 /// A line within this much of the grid corrects the heading; plus the drift allowance below.
 const BASE_TOLERANCE_DEG: f64 = 5.0;
 const TOLERANCE_PER_M_DEG: f64 = 0.25;
@@ -50,7 +55,8 @@ pub struct WallHeadingStatus {
 
 #[derive(Debug, Clone, Default)]
 pub struct WallHeading {
-    votes: Vec<f64>,
+    /// Each line's angle modulo 90° and the distance driven when its last hit was taken, mm.
+    votes: Vec<(f64, f64)>,
     grid_deg: Option<f64>,
     travel_at_correction_mm: f64,
     judged: RightAngleJudge,
@@ -83,7 +89,7 @@ impl WallHeading {
         let since_m = (travel_mm - self.travel_at_correction_mm).max(0.0) / 1000.0;
         self.tolerance_deg = (BASE_TOLERANCE_DEG + TOLERANCE_PER_M_DEG * since_m).min(MAX_TOLERANCE_DEG);
         let Some(grid) = self.grid_deg else {
-            self.vote(line.angle_deg, travel_mm);
+            self.vote(line.angle_deg, line.last_hit_travel_mm, travel_mm);
             return None;
         };
         let off = off_grid_deg(line.angle_deg, grid);
@@ -98,19 +104,32 @@ impl WallHeading {
         Some(c)
     }
 
-    fn vote(&mut self, angle_deg: f64, travel_mm: f64) {
-        self.votes.push(angle_deg.rem_euclid(90.0));
-        // The first angle that `GRID_VOTES` lines agree on (modulo 90°) is the grid.
-        for &a in &self.votes {
-            let near: Vec<f64> = self.votes.iter().map(|&b| off_grid_deg(b, a)).filter(|d| d.abs() <= GRID_AGREE_DEG).collect();
-            if near.len() >= GRID_VOTES {
-                let mean = near.iter().sum::<f64>() / near.len() as f64;
-                self.grid_deg = Some((a + mean).rem_euclid(90.0));
-                self.travel_at_correction_mm = travel_mm;
-                return;
-            }
+    /// A line's vote: its angle, the distance driven at its last hit and now, mm.
+    fn vote(&mut self, angle_deg: f64, hit_travel_mm: f64, travel_mm: f64) {
+        self.votes.push((angle_deg.rem_euclid(90.0), hit_travel_mm));
+        let spin: Vec<f64> = self.votes.iter().filter(|v| v.1 <= START_SPIN_TRAVEL_MM).map(|v| v.0).collect();
+        // Lines end after their last hit; the first whose hits came after the spin says it is over.
+        let spinning = hit_travel_mm <= START_SPIN_TRAVEL_MM;
+        // The start spin's lines first, once it is over (or once they alone are enough); then, if
+        // they were too few to agree, the first angle `GRID_VOTES` lines of any time agree on.
+        let grid = if spinning {
+            agreed(&spin, GRID_VOTES)
+        } else {
+            agreed(&spin, START_SPIN_VOTES).or_else(|| agreed(&self.votes.iter().map(|v| v.0).collect::<Vec<_>>(), GRID_VOTES))
+        };
+        if let Some(g) = grid {
+            self.grid_deg = Some(g);
+            self.travel_at_correction_mm = travel_mm;
         }
     }
+}
+
+/// The first angle (modulo 90°) that at least `votes` of the angles agree on, as their mean.
+fn agreed(angles: &[f64], votes: usize) -> Option<f64> {
+    angles.iter().find_map(|&a| {
+        let near: Vec<f64> = angles.iter().map(|&b| off_grid_deg(b, a)).filter(|d| d.abs() <= GRID_AGREE_DEG).collect();
+        (near.len() >= votes).then(|| (a + near.iter().sum::<f64>() / near.len() as f64).rem_euclid(90.0))
+    })
 }
 
 /// `angle` relative to the grid, wrapped into [−45°, 45°).
@@ -157,7 +176,12 @@ mod tests {
     use nalgebra::Vector2;
 
     fn wall(angle_deg: f64) -> WallLine {
-        WallLine { angle_deg, rms_mm: 3.0, span_mm: 400.0, points: Vec::new(), robot: Vector2::zeros() }
+        wall_at(angle_deg, 0.0)
+    }
+
+    /// A wall line whose last hit was taken after `travel_mm` of driving.
+    fn wall_at(angle_deg: f64, travel_mm: f64) -> WallLine {
+        WallLine { angle_deg, rms_mm: 3.0, span_mm: 400.0, points: Vec::new(), robot: Vector2::zeros(), last_hit_travel_mm: travel_mm }
     }
 
     #[test]
@@ -192,6 +216,28 @@ mod tests {
         }
         assert!(!h.status().right_angled, "{:?}", h.status());
         assert_eq!(corrections, 0, "no corrections in a room that is not right-angled");
+    }
+
+    #[test]
+    fn the_start_spins_lines_fix_the_grid_before_the_drifted_later_ones() {
+        // Two walls seen in the spin on the start pose at 1.0° and 91.2° (grid 1.1°); then, after the
+        // first metres drifted the heading by 3°, three lines at 4°, 94°, 184°. The first three agreeing
+        // lines of any time (1.0, 1.2, 4.0) would make a grid of 2.07°: the spin's two make it 1.1°.
+        let mut h = WallHeading::default();
+        assert_eq!(h.judge(&wall(1.0), 260.0), None, "a line ends once the robot drove on without a hit");
+        assert_eq!(h.judge(&wall_at(91.2, 20.0), 300.0), None);
+        assert_eq!(h.status().grid_deg, None, "the spin is not over yet, and two lines are not three");
+        h.judge(&wall_at(4.0, 900.0), 900.0);
+        let g = h.status().grid_deg.expect("grid learnt once the spin is over");
+        assert!((g - 1.1).abs() < 1e-9, "{g}");
+        // With only one line in the spin, the first three agreeing lines decide, as before.
+        let mut h = WallHeading::default();
+        h.judge(&wall(1.0), 0.0);
+        for (a, travel) in [(4.0, 900.0), (94.0, 1500.0)] {
+            h.judge(&wall_at(a, travel), travel);
+        }
+        let g = h.status().grid_deg.expect("three agreeing lines");
+        assert!((g - 3.0).abs() < 1e-9, "{g}");
     }
 
     #[test]

@@ -150,7 +150,7 @@ mod tests {
     /// A sighting of the wall along x (angle 0°) at y = `y_mm`, x from `x0` to `x0 + 400`, seen from
     /// the robot at (x0 + 200, `robot_y`).
     fn along_x(y_mm: f64, x0: f64, robot_y: f64) -> WallLine {
-        WallLine { angle_deg: 0.0, rms_mm: 2.0, span_mm: 400.0, points: line(Vector2::new(x0, y_mm), 0.0, 21, 20.0, 2.0), robot: Vector2::new(x0 + 200.0, robot_y) }
+        WallLine { angle_deg: 0.0, rms_mm: 2.0, span_mm: 400.0, points: line(Vector2::new(x0, y_mm), 0.0, 21, 20.0, 2.0), robot: Vector2::new(x0 + 200.0, robot_y), last_hit_travel_mm: 0.0 }
     }
 
     #[test]

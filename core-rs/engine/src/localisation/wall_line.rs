@@ -34,6 +34,9 @@ pub struct WallLine {
     pub points: Vec<Vector2<f64>>,
     /// Where the robot was when the run ended (the side of the wall it saw it from).
     pub robot: Vector2<f64>,
+    /// The distance driven when the run's last hit was taken, mm (the run may end later, once the
+    /// robot drove on without a hit).
+    pub last_hit_travel_mm: f64,
 }
 
 #[derive(Debug, Clone)]
@@ -102,8 +105,9 @@ impl WallLineFinder {
     }
 
     fn close(&mut self, robot: Vector2<f64>) -> Option<WallLine> {
+        let last_hit_travel_mm = self.run.back().map_or(self.travel_mm, |h| h.travel_mm);
         let points: Vec<Vector2<f64>> = self.run.drain(..).map(|h| h.p).collect();
-        fit_wall(&points, robot)
+        fit_wall(&points, robot).map(|w| WallLine { last_hit_travel_mm, ..w })
     }
 }
 
@@ -155,7 +159,7 @@ pub fn fit_wall(points: &[Vector2<f64>], robot: Vector2<f64>) -> Option<WallLine
     }
     // forward(θ) = (cos θ, −sin θ): the angle of a direction (x, y) is atan2(−y, x).
     let angle_deg = (-dir.y).atan2(dir.x).to_degrees();
-    Some(WallLine { angle_deg, rms_mm, span_mm, points: points.to_vec(), robot })
+    Some(WallLine { angle_deg, rms_mm, span_mm, points: points.to_vec(), robot, last_hit_travel_mm: 0.0 })
 }
 
 /// `v` turned by `angle_deg` in the heading convention: forward(θ)·r ↦ forward(θ + angle)·r.
@@ -214,6 +218,8 @@ pub(crate) mod tests {
         }
         assert_eq!(lines.len(), 1);
         assert!(same_line_deg(lines[0].angle_deg, 90.0) < 0.1, "{:?}", lines[0].angle_deg);
+        // It ended 250 mm of driving after its last hit, which came after 41 mm.
+        assert!((lines[0].last_hit_travel_mm - 41.0).abs() < 1e-9 && f.travel_mm() > 290.0, "{} {}", lines[0].last_hit_travel_mm, f.travel_mm());
     }
 
     #[test]
