@@ -71,3 +71,22 @@ fn scan_matching_keeps_the_heading_closer_than_odometry_alone() {
     assert!(scan.matches >= 50 && !scan.lost, "{scan:?}");
     assert!(matched.p95_deg < 0.8 * alone.p95_deg, "heading p95 {:.1}° with scan-match vs {:.1}° alone", matched.p95_deg, alone.p95_deg);
 }
+
+/// `tracker.unread_turn` reports the heading with the half degree the angle packet has not yet carried,
+/// but the controller must go on steering by the integrated heading: steering by an estimate that jumps
+/// a degree whenever a turn reverses made every turn onto a heading hunt for ever (measured: 3.8 m driven
+/// in 2 simulated hours). With it on, the robot explores as far as without.
+#[test]
+fn the_unread_turn_allowance_does_not_stop_the_robot_exploring() {
+    let path_m = |unread: &str| {
+        let mut o = RunOptions::new("spline-discovery", Pose { x_mm: 2000.0, y_mm: 2500.0, heading_deg: 0.0 });
+        o.noise = true;
+        o.seed = 1;
+        o.max_sim_s = 300.0;
+        o.settings = vec![("tracker.localisation".into(), "none".into()), ("tracker.unread_turn".into(), unread.into())];
+        run_on_map(flat(), &o, &mut |_| {}).expect("the run starts").path_mm / 1000.0
+    };
+    let (off, on) = (path_m("false"), path_m("true"));
+    eprintln!("driven in 5 minutes: {off:.1} m without the allowance, {on:.1} m with");
+    assert!(off > 20.0 && on > 0.7 * off, "{on:.1} m with the allowance against {off:.1} m without");
+}
