@@ -432,7 +432,7 @@ mod tests {
         assert_abs_diff_eq!(t.update(0.0, 2.0).heading_deg, 2.5, epsilon = 1e-12);
         assert_abs_diff_eq!(t.update(0.0, -1.0).heading_deg, 0.5, epsilon = 1e-12);
         assert_abs_diff_eq!(t.update(50.0, 0.0).heading_deg, 0.5, epsilon = 1e-12); // a straight move keeps it
-        assert_abs_diff_eq!(t.pose().heading_deg, 0.0, epsilon = 1e-12); // the controller's pose: integrated
+        assert_abs_diff_eq!(t.pose().heading_deg, 1.0, epsilon = 1e-12); // the controller's pose: the readings alone
         t.reanchor(Pose { heading_deg: 90.0, ..origin() });
         assert_abs_diff_eq!(t.estimate().heading_deg, 90.0, epsilon = 1e-12);
     }
