@@ -167,6 +167,12 @@ pub struct Core {
     led_sent: Option<(u8, u8)>,
 }
 
+/// Whether the tracker should allow for the angle packet's unread fraction: asked for, and a robot
+/// whose odometry is the whole-degree angle packet (not encoder counts).
+fn integer_angle(c: &Config, model: Model) -> bool {
+    c.bool(keys::TRACKER_UNREAD_TURN) && model.spec().encoders.is_none()
+}
+
 fn localiser_from_config(c: &Config) -> Option<WallLocaliser> {
     let kind = LocalisationKind::parse(c.choice(keys::TRACKER_LOCALISATION))?;
     WallLocaliser::for_kind(kind, c.f64(keys::ROBOT_RADIUS_MM))
@@ -200,6 +206,7 @@ impl Core {
         }
         let mut tracker = MovementTracker::new(tracker_kind, start);
         tracker.set_calibration(calibration_from_config(&config, exact_encoders));
+        tracker.set_integer_angle(integer_angle(&config, cfg.model));
         let mut core = Core {
             session: OiSession::new(cfg.full_mode, cfg.model),
             watchdog: Watchdog::default(),
@@ -311,7 +318,7 @@ impl Core {
         }
         if let (Some(w), Some(d)) = (self.localiser.as_mut(), moved_mm) {
             let bumps = Bumps { left: s.bump_left, right: s.bump_right };
-            if let Some(c) = w.observe_frame(self.tracker.pose(), d, self.ir_range_mm, bumps, Some(self.exploration.map())) {
+            if let Some(c) = w.observe_frame(self.tracker.estimate(), d, self.ir_range_mm, bumps, Some(self.exploration.map())) {
                 self.tracker.correct(c.heading_deg, c.dx_mm, c.dy_mm);
             }
         }
@@ -518,6 +525,7 @@ impl Core {
         ctx.now_ms = now_ms;
         ctx.dt_ms = dt_ms;
         ctx.pose = self.tracker.pose();
+        ctx.unread_turn_deg = self.tracker.unread_turn_deg();
         ctx.bump_left = s.bump_left;
         ctx.bump_right = s.bump_right;
         ctx.ir_range_mm = s.ir_range_mm;
@@ -717,6 +725,7 @@ impl Core {
                 RobotMap::from_config(&next).map_err(|e| CoreError::Settings(e.to_string()))?;
         }
         self.tracker.set_calibration(calibration_from_config(&next, self.exact_encoders));
+        self.tracker.set_integer_angle(integer_angle(&next, self.model));
         // The localiser places hits one body radius ahead: a new radius makes its old hits wrong.
         let localisation = |c: &Config| (c.choice(keys::TRACKER_LOCALISATION).to_string(), c.f64(keys::ROBOT_RADIUS_MM));
         if localisation(&next) != localisation(&self.config) {
@@ -829,8 +838,9 @@ impl Core {
         &self.tracker
     }
 
+    /// The best estimate of the pose (the tracker's, with the turn not yet reported).
     pub fn pose(&self) -> Pose {
-        self.tracker.pose()
+        self.tracker.estimate()
     }
 
     pub fn sensors(&self) -> &SensorFrame {
@@ -891,7 +901,7 @@ impl Core {
         let reason = self.controller.emergency_stop_reason().map(|r| r.to_string());
         CoreSnapshot {
             time_ms: self.now_ms,
-            pose: self.tracker.pose(),
+            pose: self.tracker.estimate(),
             wheels: self.controller.last_output(),
             controller: self.controller.kind(),
             tracker: self.tracker.kind(),
