@@ -328,7 +328,7 @@ impl SplineDiscoveryTask {
         // The next stall window starts after the escape.
         self.progress_ms = None;
         let points = self.backtrack_points();
-        let back = if points.is_empty() { None } else { SplineNavigationTask::new(points, None).ok().map(Box::new) };
+        let back = if points.is_empty() { None } else { SplineNavigationTask::new(points, None).ok().map(SplineNavigationTask::planning_lazily).map(Box::new) };
         Phase::Escape { back, bounce: Box::new(DiscoveryTask::new(Some(self.s.escape_s))) }
     }
 
@@ -407,7 +407,7 @@ impl SplineDiscoveryTask {
                     return Ok(Phase::SweepPlanning);
                 }
                 self.sweeping_run = true;
-                Ok(Phase::Follow(Box::new(SplineNavigationTask::new(points, None)?)))
+                Ok(Phase::Follow(Box::new(SplineNavigationTask::new(points, None)?.planning_lazily())))
             }
         }
     }
@@ -464,7 +464,7 @@ impl SplineDiscoveryTask {
             let length_mm: f64 = std::iter::once(here).chain(points.iter().copied()).collect::<Vec<_>>().windows(2).map(|w| (w[1] - w[0]).norm()).sum();
             self.stall_allowance_ms = self.stall_allowance_ms.max(length_mm / speed_mm_s * 1000.0);
         }
-        Ok(Phase::Follow(Box::new(SplineNavigationTask::new(points, None)?)))
+        Ok(Phase::Follow(Box::new(SplineNavigationTask::new(points, None)?.planning_lazily())))
     }
     /// The task's phases for one tick (at most three transitions), planning within `work`.
     fn step_phases(&mut self, ctx: &TaskContext, work: &mut Work) -> Result<TaskStep, TaskError> {
@@ -498,7 +498,7 @@ impl SplineDiscoveryTask {
                         if let Some(c) = self.coverage.as_mut() {
                             c.reopen();
                         }
-                        self.phase = if points.is_empty() { Phase::Plan } else { Phase::Follow(Box::new(SplineNavigationTask::new(points, None)?)) };
+                        self.phase = if points.is_empty() { Phase::Plan } else { Phase::Follow(Box::new(SplineNavigationTask::new(points, None)?.planning_lazily())) };
                         return Ok(TaskStep::Drive(Default::default()));
                     }
                 },

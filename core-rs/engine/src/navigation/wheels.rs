@@ -44,11 +44,27 @@ pub struct WheelSplines {
     steps: Vec<WheelStep>,
     nodes: Vec<WheelNode>,
     rebuilds: u32,
+    /// The interval the rest of the path is still to be planned for, while the plan has not reached
+    /// the end of the curve (a lazy plan: see `build_lazy`); `None` once the last node is planned.
+    pending_interval_ms: Option<f64>,
 }
 
 impl WheelSplines {
     /// Builds the navigation curve through `points_mm` and plans every tick.
     pub fn build(points_mm: &[Vector2<f64>], settings: NavigationSettings) -> Result<WheelSplines, NavError> {
+        let mut ws = WheelSplines::build_lazy(points_mm, settings)?;
+        ws.plan_while(|_| true)?;
+        Ok(ws)
+    }
+
+    /// Builds the navigation curve through `points_mm` and plans its ticks only as far as they are
+    /// asked for: `wheel_speed` plans up to the tick it answers, `plan_through_node` and
+    /// `plan_past_arc` further. A path that is cut short (a re-plan, an obstacle) costs only the ticks
+    /// driven, and each tick is the one `build` plans (the same step from the same node). Until the
+    /// plan is complete, `steps`, `nodes`, `tick_count` and the figures from them cover the ticks
+    /// planned so far; a plan that would exceed `MAX_TICKS` ticks part-way (turns on the spot beyond
+    /// the estimate) is found when planning gets there, and `wheel_speed` answers Finished from then on.
+    pub fn build_lazy(points_mm: &[Vector2<f64>], settings: NavigationSettings) -> Result<WheelSplines, NavError> {
         settings.validate()?;
         let points = with_start_points(points_mm, &settings)?;
         let kernel = settings.kernel.curve_kernel(settings.start_pose.map(|p| p.heading_deg));
@@ -59,10 +75,39 @@ impl WheelSplines {
         if estimate > MAX_TICKS as f64 {
             return Err(NavError::TooManyTicks { ticks: estimate as usize, max: MAX_TICKS });
         }
-        let mut ws = WheelSplines { settings, path, start_heading_deg, steps: Vec::new(), nodes: Vec::new(), rebuilds: 0 };
+        let mut ws = WheelSplines {
+            settings,
+            path,
+            start_heading_deg,
+            steps: Vec::new(),
+            nodes: Vec::new(),
+            rebuilds: 0,
+            pending_interval_ms: None,
+        };
         ws.nodes.push(ws.node_at(0.0, start_heading_deg));
         ws.plan_from(0, settings.interval_ms)?;
+        // The node driving starts from (`alignment_angle_deg` reads it).
+        ws.plan_through_node(settings.tick_offset as usize)?;
         Ok(ws)
+    }
+
+    /// Whether every tick to the end of the curve is planned.
+    pub fn fully_planned(&self) -> bool {
+        self.pending_interval_ms.is_none()
+    }
+
+    /// Plans ticks until node `k` exists or the plan is complete.
+    pub fn plan_through_node(&mut self, k: usize) -> Result<(), NavError> {
+        self.plan_while(|ws| ws.nodes.len() <= k)
+    }
+
+    /// Plans ticks until the last planned node lies more than `ahead_mm` of arc length beyond node
+    /// `from` (which must be planned), or the plan is complete: so every node up to `ahead_mm` past
+    /// `from`, and the first one beyond, is there. The comparison is `s − s_from > ahead_mm`, as a
+    /// caller scanning the nodes writes it, so the two agree to the last bit.
+    pub fn plan_past_arc(&mut self, from: usize, ahead_mm: f64) -> Result<(), NavError> {
+        let Some(s0) = self.nodes.get(from).map(|n| n.s_mm) else { return Ok(()) };
+        self.plan_while(|ws| ws.nodes.last().is_some_and(|n| n.s_mm - s0 <= ahead_mm))
     }
 
     /// Wheel speeds for `tick` (counted from the tick offset), or Finished after the last node.
@@ -77,6 +122,9 @@ impl WheelSplines {
             return WheelSpeedStep::Finished;
         }
         let node = self.settings.tick_offset as usize + tick as usize;
+        if self.plan_through_node(node + 1).is_err() {
+            return WheelSpeedStep::Finished;
+        }
         let Some(step) = self.steps.get(node) else {
             return WheelSpeedStep::Finished;
         };
@@ -85,7 +133,7 @@ impl WheelSplines {
                 return WheelSpeedStep::Finished;
             }
         } else if (interval_ms - step.interval_ms).abs() > self.settings.interval_flexibility_ms {
-            if self.plan_from(node, interval_ms).is_err() {
+            if self.plan_from(node, interval_ms).and_then(|()| self.plan_through_node(node + 1)).is_err() {
                 return WheelSpeedStep::Finished;
             }
             self.rebuilds += 1;
@@ -100,7 +148,11 @@ impl WheelSplines {
     /// the robot really is. `tick` is the tick the robot is at (counted like `wheel_speed`'s); the
     /// way points not yet passed are kept and the robot's position and heading become the
     /// automatic start points. The caller restarts its tick count at 0 for the new plan.
-    pub fn rebuilt_from_pose(&self, pose: crate::geometry::Pose, tick: u32) -> Result<WheelSplines, NavError> {
+    /// The new plan is built like this one (`build`, or `build_lazy` while this one is not yet
+    /// complete).
+    pub fn rebuilt_from_pose(&mut self, pose: crate::geometry::Pose, tick: u32) -> Result<WheelSplines, NavError> {
+        let lazy = !self.fully_planned();
+        self.plan_through_node(self.settings.tick_offset as usize + tick as usize)?;
         let node = (self.settings.tick_offset as usize + tick as usize).min(self.nodes.len() - 1);
         let s_now = self.nodes[node].s_mm;
         let points = self.path.points();
@@ -110,7 +162,11 @@ impl WheelSplines {
             .collect();
         let settings =
             NavigationSettings { auto_start_points: true, start_pose: Some(pose), tick_offset: 0, ..self.settings };
-        WheelSplines::build(&remaining, settings)
+        if lazy {
+            WheelSplines::build_lazy(&remaining, settings)
+        } else {
+            WheelSplines::build(&remaining, settings)
+        }
     }
 
     /// The signed turn, degrees, that aligns a robot heading `current_heading_deg` with the curve
@@ -147,6 +203,9 @@ impl WheelSplines {
     /// Start answering `wheel_speed(0)` at node `offset` (the report's setTickOffset).
     pub fn set_tick_offset(&mut self, offset: u32) {
         self.settings.tick_offset = offset;
+        // `alignment_angle_deg` reads the node driving starts from; a failure here shows up as
+        // Finished at the first `wheel_speed`.
+        let _ = self.plan_through_node(offset as usize);
     }
     /// How often the dynamic interval re-planned.
     pub fn rebuild_count(&self) -> u32 {
@@ -207,9 +266,50 @@ impl WheelSplines {
         WheelNode { s_mm, heading_deg, center, left: center + side, right: center - side }
     }
 
-    /// Replaces the plan from node `from` on with one for `interval_ms`.
+    /// Replaces the plan from node `from` on with one for `interval_ms`, to be planned tick by tick
+    /// by `plan_while`. Refuses a plan whose estimate alone is over `MAX_TICKS`.
     fn plan_from(&mut self, from: usize, interval_ms: f64) -> Result<(), NavError> {
-        let start = self.nodes[from];
+        let s_from = self.nodes[from].s_mm;
+        let st = &self.settings;
+        let dt_s = interval_ms / 1000.0;
+        let budget_mm = st.max_wheel_speed_mm_s * dt_s;
+        let nominal_mm = st.target_speed_mm_s * dt_s;
+        let remaining_ticks = ((self.path.length_mm() - s_from) / nominal_mm.min(budget_mm)).ceil();
+        if from as f64 + remaining_ticks > MAX_TICKS as f64 {
+            return Err(NavError::TooManyTicks { ticks: from + remaining_ticks as usize, max: MAX_TICKS });
+        }
+        self.steps.truncate(from);
+        self.nodes.truncate(from + 1);
+        self.pending_interval_ms = Some(interval_ms);
+        Ok(())
+    }
+
+    /// Plans one tick after another while the plan is incomplete and `more(self)` holds. On an error
+    /// (over `MAX_TICKS`) the ticks planned so far stay and the rest is dropped.
+    fn plan_while(&mut self, mut more: impl FnMut(&WheelSplines) -> bool) -> Result<(), NavError> {
+        while let Some(interval_ms) = self.pending_interval_ms {
+            if !more(self) {
+                break;
+            }
+            let Some((step, heading, u)) = self.next_step(interval_ms) else {
+                self.pending_interval_ms = None;
+                break;
+            };
+            if self.steps.len() >= MAX_TICKS {
+                self.pending_interval_ms = None;
+                return Err(NavError::TooManyTicks { ticks: MAX_TICKS + 1, max: MAX_TICKS });
+            }
+            let node = self.node_at_param(step.s_end_mm, heading, u);
+            self.steps.push(step);
+            self.nodes.push(node);
+        }
+        Ok(())
+    }
+
+    /// The tick after the last planned node, for `interval_ms`, with the heading and the curve
+    /// parameter of the node it ends at; `None` at the end of the curve.
+    fn next_step(&self, interval_ms: f64) -> Option<(WheelStep, f64, f64)> {
+        let last = self.nodes.last()?;
         let st = &self.settings;
         let total = self.path.length_mm();
         let dt_s = interval_ms / 1000.0;
@@ -219,84 +319,66 @@ impl WheelSplines {
         let max_turn_rad = budget_mm / b;
         // Progress that counts as moving on; below it a cusp is turned on the spot.
         let min_progress_mm = (1e-3 * nominal_mm).max(1e-3);
-        let remaining_ticks = ((total - start.s_mm) / nominal_mm.min(budget_mm)).ceil();
-        if from as f64 + remaining_ticks > MAX_TICKS as f64 {
-            return Err(NavError::TooManyTicks { ticks: from + remaining_ticks as usize, max: MAX_TICKS });
-        }
-
         let path = &self.path;
-        let (mut s, mut heading) = (start.s_mm, start.heading_deg);
-        let mut steps = Vec::with_capacity(remaining_ticks as usize + 1);
-        // (arc length, heading, curve parameter) of each new node: the parameter is the one the
-        // tick's own turn was computed at, so placing the node needs no second arc-length inversion.
-        let mut nodes = Vec::with_capacity(remaining_ticks as usize + 1);
-        while total - s > 1e-6 {
-            if from + steps.len() >= MAX_TICKS {
-                return Err(NavError::TooManyTicks { ticks: MAX_TICKS + 1, max: MAX_TICKS });
-            }
-            // The turn to the curve's heading ds further on, and the curve parameter there.
-            let turn_to = |ds: f64| {
-                let (u, h) = path.param_and_heading_at_arc(s + ds);
-                (heading_difference_deg(heading, h).to_radians(), u)
-            };
-            // The faster wheel of an arc with centre distance ds and turn Δθ rolls ds + b·|Δθ|.
-            let fits = |ds: f64, turn: f64| ds + b * turn.abs() <= budget_mm * (1.0 + 1e-12);
-            let ds_max = nominal_mm.min(total - s);
-            let (turn_max, u_max) = turn_to(ds_max);
-            let (ds, turn, u) = if fits(ds_max, turn_max) {
-                (ds_max, turn_max, u_max)
-            } else {
-                // Too tight for the target speed: the longest tick that keeps the wheels in limit, by
-                // halving. 16 halvings put it within ds_max / 65 536 (a third of a micrometre at the
-                // Create's top speed); more only cost time on the tick that builds the spline (the
-                // tick budget, docs/BENCHMARKS.md). Halving on purpose: a regula-falsi search, tried
-                // here, picked other tick lengths on hairpins, where the limit is not monotonic, and
-                // made Spline Discovery stall on aws_small_house (all three seeds).
-                let (mut lo, mut hi) = (0.0, ds_max);
-                // The turn and parameter at `lo` once a halving step has accepted it.
-                let mut at_lo: Option<(f64, f64)> = None;
-                for _ in 0..16 {
-                    let mid = 0.5 * (lo + hi);
-                    let (t, u) = turn_to(mid);
-                    if fits(mid, t) {
-                        lo = mid;
-                        at_lo = Some((t, u));
-                    } else {
-                        hi = mid;
-                    }
-                }
-                if lo >= min_progress_mm.min(ds_max) {
-                    let (t, u) = at_lo.unwrap_or_else(|| turn_to(lo));
-                    (lo, t, u)
-                } else {
-                    // The curve turns faster than the wheels can follow (a cusp, or a hairpin much
-                    // tighter than b): turn on the spot towards the heading a little further on.
-                    let ahead = min_progress_mm.min(ds_max);
-                    let (turn, u) = turn_to(ahead);
-                    if fits(ahead, turn) {
-                        (ahead, turn, u)
-                    } else {
-                        (0.0, turn.clamp(-max_turn_rad, max_turn_rad), path.param_at_arc(s))
-                    }
-                }
-            };
-            steps.push(WheelStep {
-                s_start_mm: s,
-                s_end_mm: s + ds,
-                turn_rad: turn,
-                interval_ms,
-                speeds: WheelSpeeds { left_mm_s: (ds - b * turn) / dt_s, right_mm_s: (ds + b * turn) / dt_s },
-            });
-            s += ds;
-            heading = normalize_deg(heading + turn.to_degrees());
-            nodes.push((s, heading, u));
+        let (s, heading) = (last.s_mm, last.heading_deg);
+        if total - s <= 1e-6 {
+            return None;
         }
-        self.steps.truncate(from);
-        self.steps.extend(steps);
-        self.nodes.truncate(from + 1);
-        let new_nodes: Vec<WheelNode> = nodes.into_iter().map(|(s, h, u)| self.node_at_param(s, h, u)).collect();
-        self.nodes.extend(new_nodes);
-        Ok(())
+        // The turn to the curve's heading ds further on, and the curve parameter there: the node is
+        // placed at that parameter, so it needs no second arc-length inversion.
+        let turn_to = |ds: f64| {
+            let (u, h) = path.param_and_heading_at_arc(s + ds);
+            (heading_difference_deg(heading, h).to_radians(), u)
+        };
+        // The faster wheel of an arc with centre distance ds and turn Δθ rolls ds + b·|Δθ|.
+        let fits = |ds: f64, turn: f64| ds + b * turn.abs() <= budget_mm * (1.0 + 1e-12);
+        let ds_max = nominal_mm.min(total - s);
+        let (turn_max, u_max) = turn_to(ds_max);
+        let (ds, turn, u) = if fits(ds_max, turn_max) {
+            (ds_max, turn_max, u_max)
+        } else {
+            // Too tight for the target speed: the longest tick that keeps the wheels in limit, by
+            // halving. 16 halvings put it within ds_max / 65 536 (a third of a micrometre at the
+            // Create's top speed); more only cost time on the tick that builds the spline (the
+            // tick budget, docs/BENCHMARKS.md). Halving on purpose: a regula-falsi search, tried
+            // here, picked other tick lengths on hairpins, where the limit is not monotonic, and
+            // made Spline Discovery stall on aws_small_house (all three seeds).
+            let (mut lo, mut hi) = (0.0, ds_max);
+            // The turn and parameter at `lo` once a halving step has accepted it.
+            let mut at_lo: Option<(f64, f64)> = None;
+            for _ in 0..16 {
+                let mid = 0.5 * (lo + hi);
+                let (t, u) = turn_to(mid);
+                if fits(mid, t) {
+                    lo = mid;
+                    at_lo = Some((t, u));
+                } else {
+                    hi = mid;
+                }
+            }
+            if lo >= min_progress_mm.min(ds_max) {
+                let (t, u) = at_lo.unwrap_or_else(|| turn_to(lo));
+                (lo, t, u)
+            } else {
+                // The curve turns faster than the wheels can follow (a cusp, or a hairpin much
+                // tighter than b): turn on the spot towards the heading a little further on.
+                let ahead = min_progress_mm.min(ds_max);
+                let (turn, u) = turn_to(ahead);
+                if fits(ahead, turn) {
+                    (ahead, turn, u)
+                } else {
+                    (0.0, turn.clamp(-max_turn_rad, max_turn_rad), path.param_at_arc(s))
+                }
+            }
+        };
+        let step = WheelStep {
+            s_start_mm: s,
+            s_end_mm: s + ds,
+            turn_rad: turn,
+            interval_ms,
+            speeds: WheelSpeeds { left_mm_s: (ds - b * turn) / dt_s, right_mm_s: (ds + b * turn) / dt_s },
+        };
+        Some((step, normalize_deg(heading + turn.to_degrees()), u))
     }
 }
 

@@ -67,6 +67,8 @@ pub struct SplineNavigationTask {
     /// Detour points waiting for the turn on the spot that comes before them (see `DETOUR_CLOSE_MM`).
     pending_detour: Vec<Vector2<f64>>,
     last_reference: Option<Pose>,
+    /// Plan the wheel ticks only as far as they are driven (`WheelSplines::build_lazy`).
+    lazy_plan: bool,
 }
 
 /// The navigation settings the Spline Navigation task plans with (and the editor's curve preview
@@ -118,7 +120,17 @@ impl SplineNavigationTask {
             pending_detour: Vec::new(),
             kept_tick_offset: None,
             last_reference: None,
+            lazy_plan: false,
         })
+    }
+
+    /// The same task, planning its wheel ticks only as far as it drives them: it drives exactly as
+    /// the eager one, but a path abandoned part-way (Spline Discovery re-plans long before most of
+    /// its paths end) costs only the ticks driven. `progress` is then the share of the curve's
+    /// length driven, and the `ticks` figure counts the ticks planned so far.
+    pub fn planning_lazily(mut self) -> Self {
+        self.lazy_plan = true;
+        self
     }
 
     fn nav_settings(&self, s: &Config, start: Pose) -> NavigationSettings {
@@ -127,16 +139,19 @@ impl SplineNavigationTask {
 
     fn build(&mut self, s: &Config, start: Pose, points: &[Vector2<f64>]) -> Result<(), TaskError> {
         let settings = self.nav_settings(s, start);
-        let ws = WheelSplines::build(points, settings).map_err(|e| TaskError::Failed(format!("navigation: {e}")))?;
+        let built = if self.lazy_plan { WheelSplines::build_lazy(points, settings) } else { WheelSplines::build(points, settings) };
+        let ws = built.map_err(|e| TaskError::Failed(format!("navigation: {e}")))?;
         self.splines = Some(ws);
         Ok(())
     }
 
     /// The reference pose at `t_ms` after the start of the plan (between two wheel nodes).
-    fn reference_at(&self, t_ms: f64, interval_ms: f64) -> Option<(Pose, usize)> {
-        let ws = self.splines.as_ref()?;
-        let nodes = ws.nodes();
+    fn reference_at(&mut self, t_ms: f64, interval_ms: f64) -> Option<(Pose, usize)> {
+        let ws = self.splines.as_mut()?;
         let k_f = (t_ms / interval_ms).max(0.0);
+        // The two nodes read below (a lazy plan; an error shows as Finished at the next tick).
+        let _ = ws.plan_through_node((k_f.floor() as usize).saturating_add(1));
+        let nodes = ws.nodes();
         let k = (k_f.floor() as usize).min(nodes.len().saturating_sub(1));
         let a = nodes.get(k)?;
         let b = nodes.get(k + 1).unwrap_or(a);
@@ -160,7 +175,7 @@ impl SplineNavigationTask {
     /// one beside the obstacle before its near face and one five body radii further on, so the new
     /// curve runs past the obstacle parallel to the old heading (a single forward beam cannot see how
     /// deep the obstacle is; if it is deeper, the beam sees it again and the task re-plans again).
-    fn detour_points(&self, ctx: &TaskContext, from_node: usize) -> Option<[Vector2<f64>; 2]> {
+    fn detour_points(&mut self, ctx: &TaskContext, from_node: usize) -> Option<[Vector2<f64>; 2]> {
         let s = ctx.settings;
         let range = ctx.ir_range_mm?;
         if !s.bool(keys::SPLINE_NAV_REPLAN) || range > s.f64(keys::SPLINE_NAV_CRITICAL_AREA_MM) {
@@ -174,9 +189,11 @@ impl SplineNavigationTask {
         let ahead = forward(ctx.pose.heading_deg);
         // The IR reads from the robot's front; the obstacle surface is that far beyond the bumper.
         let obstacle = p + ahead * (radius + range);
-        let ws = self.splines.as_ref()?;
-        let nodes = ws.nodes();
+        let ws = self.splines.as_mut()?;
         let horizon_mm = radius + range + 2.0 * radius;
+        // Every node the scan below reads (a lazy plan).
+        let _ = ws.plan_past_arc(from_node, horizon_mm);
+        let nodes = ws.nodes();
         let s0 = nodes.get(from_node)?.s_mm;
         let on_curve = nodes[from_node..]
             .iter()
@@ -310,6 +327,10 @@ impl Task for SplineNavigationTask {
     fn progress(&self) -> f64 {
         match (&self.phase, self.splines.as_ref()) {
             (Phase::Done, _) => 1.0,
+            (Phase::Follow { .. }, Some(ws)) if !ws.fully_planned() => {
+                let s_mm = ws.nodes().get(self.tick as usize).or(ws.nodes().last()).map_or(0.0, |n| n.s_mm);
+                (s_mm / ws.path_length_mm()).clamp(0.0, 1.0)
+            }
             (Phase::Follow { .. }, Some(ws)) if ws.tick_count() > 0 => (self.tick as f64 / ws.tick_count() as f64).min(1.0),
             _ => 0.0,
         }
