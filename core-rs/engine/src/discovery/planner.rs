@@ -16,6 +16,9 @@ pub struct PassGrid {
     pub origin: (i32, i32),
     pub cols: usize,
     pub rows: usize,
+    /// Row-major over the grid with a one-cell border of blocked cells around it, (cols + 2) ×
+    /// (rows + 2): the searches' neighbour loop steps by fixed offsets without bounds checks, and a
+    /// step off the grid lands on the border, which is never passable.
     passable: Vec<bool>,
 }
 
@@ -27,7 +30,19 @@ impl PassGrid {
     pub fn blocked(origin: (i32, i32), cols: usize, rows: usize) -> Self {
         let cols = cols.max(1);
         let rows = rows.max(1).min(MAX_GRID_CELLS / cols).max(1);
-        Self { origin, cols, rows, passable: vec![false; cols * rows] }
+        Self { origin, cols, rows, passable: vec![false; (cols + 2) * (rows + 2)] }
+    }
+
+    /// Index into `passable` of the grid-local cell (`lc`, `lr`).
+    #[inline]
+    fn padded(&self, lc: usize, lr: usize) -> usize {
+        (lr + 1) * (self.cols + 2) + lc + 1
+    }
+
+    /// Whether the cell at grid-local index `i` (row-major, `index`'s) is passable.
+    #[inline]
+    fn passable_local(&self, i: usize) -> bool {
+        self.passable[self.padded(i % self.cols, i / self.cols)]
     }
 
     /// From an ASCII picture (`#` blocked, anything else passable), origin (0, 0). For tests.
@@ -68,7 +83,8 @@ impl PassGrid {
         let mut obstacles = Vec::new();
         for (i, &b) in bytes.iter().enumerate() {
             let cell = Cell::from_u8(b);
-            g.passable[i] = cell.is_free() || (unknown_passable && cell == Cell::Unknown);
+            let p = g.padded(i % g.cols, i / g.cols);
+            g.passable[p] = cell.is_free() || (unknown_passable && cell == Cell::Unknown);
             if cell == Cell::Obstacle {
                 obstacles.push((origin.0 + (i % g.cols) as i32, origin.1 + (i / g.cols) as i32));
             }
@@ -97,7 +113,15 @@ impl PassGrid {
     }
 
     pub fn passable(&self, c: i32, r: i32) -> bool {
-        self.index(c, r).is_some_and(|i| self.passable[i])
+        self.padded_of(c, r).is_some_and(|p| self.passable[p])
+    }
+
+    /// Index into `passable` of map cell (c, r), if it is in the grid.
+    #[inline]
+    fn padded_of(&self, c: i32, r: i32) -> Option<usize> {
+        let lc = c.checked_sub(self.origin.0)?;
+        let lr = r.checked_sub(self.origin.1)?;
+        (lc >= 0 && lr >= 0 && (lc as usize) < self.cols && (lr as usize) < self.rows).then(|| self.padded(lc as usize, lr as usize))
     }
 
     /// When `start` is blocked — the robot stands inside an inflated margin, say after drift put a wall
@@ -141,8 +165,8 @@ impl PassGrid {
     }
 
     pub fn set(&mut self, c: i32, r: i32, passable: bool) {
-        if let Some(i) = self.index(c, r) {
-            self.passable[i] = passable;
+        if let Some(p) = self.padded_of(c, r) {
+            self.passable[p] = passable;
         }
     }
 
@@ -174,16 +198,20 @@ impl PassGrid {
     /// arithmetic on the local grid instead of map coordinates checked cell by cell.
     #[inline]
     fn for_each_move(&self, lc: usize, lr: usize, mut f: impl FnMut(usize, usize, usize, f64)) {
-        let (cols, rows) = (self.cols as isize, self.rows as isize);
-        let open = |c: isize, r: isize| c >= 0 && r >= 0 && c < cols && r < rows && self.passable[(r * cols + c) as usize];
+        let cols = self.cols as isize;
+        let pc = cols + 2;
+        let p = self.padded(lc, lr) as isize;
+        // Off the grid is the blocked border (`passable`), so no bounds checks.
+        let open = |dc: isize, dr: isize| self.passable[(p + dr * pc + dc) as usize];
         let (c, r) = (lc as isize, lr as isize);
         for &(dc, dr) in &MOVES {
-            let (nc, nr) = (c + dc as isize, r + dr as isize);
-            if !open(nc, nr) {
+            let (dc, dr) = (dc as isize, dr as isize);
+            if !open(dc, dr) {
                 continue;
             }
+            let (nc, nr) = (c + dc, r + dr);
             let cost = if dc != 0 && dr != 0 {
-                if !open(nc, r) || !open(c, nr) {
+                if !open(dc, 0) || !open(0, dr) {
                     continue;
                 }
                 std::f64::consts::SQRT_2
@@ -320,7 +348,7 @@ impl AstarJob {
             job.trivial = Some(None);
             return job;
         };
-        if start != goal && !g.passable[gi] {
+        if start != goal && !g.passable_local(gi) {
             job.trivial = Some(None);
             return job;
         }

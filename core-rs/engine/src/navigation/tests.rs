@@ -239,7 +239,7 @@ fn automatic_start_points_start_at_the_robot_along_its_heading() {
 #[test]
 fn rebuilding_from_the_real_pose_keeps_the_remaining_way_points() {
     let pts = [v(0.0, 0.0), v(1000.0, 0.0), v(2000.0, 500.0), v(3000.0, 500.0)];
-    let ws = WheelSplines::build(&pts, settings(200.0, 100.0)).unwrap();
+    let mut ws = WheelSplines::build(&pts, settings(200.0, 100.0)).unwrap();
     // At tick 60 (1200 mm along) the tracker says the robot is 30 mm off to its left, 5° off.
     let node = ws.nodes()[60];
     let off = node.center + 30.0 * left_of(node.heading_deg);
@@ -316,5 +316,48 @@ proptest! {
             Err(NavError::Spline(crate::spline::SplineError::DuplicatePoint { .. })) => {}
             Err(e) => prop_assert!(false, "unexpected error {}", e),
         }
+    }
+
+    /// A lazy plan answers every tick as the eager one does, bit for bit, and its nodes are the eager
+    /// ones whatever look-ahead (`plan_past_arc`, `plan_through_node`) is asked of it in between.
+    #[test]
+    fn a_lazy_plan_is_the_eager_plan_tick_by_tick(
+        raw in prop::collection::vec((-3000.0f64..3000.0, -3000.0f64..3000.0), 2..8),
+        speed in 20.0f64..500.0, kernel in 0usize..3, ahead_mm in 0.0f64..800.0, every in 1usize..9,
+        heading in -180.0f64..180.0,
+    ) {
+        let pts: Vec<Vector2<f64>> = raw.iter().map(|&(x, y)| v(x, y)).collect();
+        let kernel = [NavKernel::Natural, NavKernel::Clamped, NavKernel::CatmullRom][kernel];
+        let start = crate::geometry::Pose { x_mm: 10.0, y_mm: -20.0, heading_deg: heading };
+        let st = NavigationSettings { kernel, auto_start_points: true, start_pose: Some(start), ..settings(speed, 100.0) };
+        let (Ok(eager), Ok(mut lazy)) = (WheelSplines::build(&pts, st), WheelSplines::build_lazy(&pts, st)) else {
+            return Ok(());
+        };
+        prop_assert!(eager.fully_planned());
+        prop_assert_eq!(lazy.alignment_angle_deg(33.0).to_bits(), eager.alignment_angle_deg(33.0).to_bits());
+        let mut tick = 0u32;
+        loop {
+            let got = lazy.wheel_speed(tick, 100.0);
+            prop_assert!(tick == 0 || !lazy.fully_planned() || lazy.tick_count() == eager.tick_count());
+            match (got, eager.steps().get(tick as usize)) {
+                (WheelSpeedStep::Speeds(w), Some(step)) => {
+                    prop_assert_eq!(w.left_mm_s.to_bits(), step.speeds.left_mm_s.to_bits());
+                    prop_assert_eq!(w.right_mm_s.to_bits(), step.speeds.right_mm_s.to_bits());
+                }
+                (WheelSpeedStep::Finished, None) => break,
+                (g, e) => prop_assert!(false, "tick {}: lazy {:?}, eager {:?}", tick, g, e),
+            }
+            if tick as usize % every == 0 {
+                prop_assert!(lazy.plan_past_arc(tick as usize, ahead_mm).is_ok());
+            }
+            // Whatever is planned so far is the eager plan's beginning.
+            let n = lazy.nodes().len();
+            prop_assert!(n <= eager.nodes().len());
+            prop_assert_eq!(lazy.nodes(), &eager.nodes()[..n]);
+            prop_assert_eq!(lazy.steps(), &eager.steps()[..n - 1]);
+            tick += 1;
+        }
+        prop_assert!(lazy.fully_planned());
+        prop_assert_eq!(lazy.nodes(), eager.nodes());
     }
 }

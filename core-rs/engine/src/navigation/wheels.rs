@@ -47,14 +47,14 @@ pub struct WheelSplines {
     /// The interval the rest of the path is still to be planned for, while the plan has not reached
     /// the end of the curve (a lazy plan: see `build_lazy`); `None` once the last node is planned.
     pending_interval_ms: Option<f64>,
+    /// Built by `build_lazy`: a re-plan (dynamic interval) is planned lazily too; else to the end.
+    lazy: bool,
 }
 
 impl WheelSplines {
     /// Builds the navigation curve through `points_mm` and plans every tick.
     pub fn build(points_mm: &[Vector2<f64>], settings: NavigationSettings) -> Result<WheelSplines, NavError> {
-        let mut ws = WheelSplines::build_lazy(points_mm, settings)?;
-        ws.plan_while(|_| true)?;
-        Ok(ws)
+        WheelSplines::build_planned(points_mm, settings, false)
     }
 
     /// Builds the navigation curve through `points_mm` and plans its ticks only as far as they are
@@ -65,6 +65,10 @@ impl WheelSplines {
     /// planned so far; a plan that would exceed `MAX_TICKS` ticks part-way (turns on the spot beyond
     /// the estimate) is found when planning gets there, and `wheel_speed` answers Finished from then on.
     pub fn build_lazy(points_mm: &[Vector2<f64>], settings: NavigationSettings) -> Result<WheelSplines, NavError> {
+        WheelSplines::build_planned(points_mm, settings, true)
+    }
+
+    fn build_planned(points_mm: &[Vector2<f64>], settings: NavigationSettings, lazy: bool) -> Result<WheelSplines, NavError> {
         settings.validate()?;
         let points = with_start_points(points_mm, &settings)?;
         let kernel = settings.kernel.curve_kernel(settings.start_pose.map(|p| p.heading_deg));
@@ -83,6 +87,7 @@ impl WheelSplines {
             nodes: Vec::new(),
             rebuilds: 0,
             pending_interval_ms: None,
+            lazy,
         };
         ws.nodes.push(ws.node_at(0.0, start_heading_deg));
         ws.plan_from(0, settings.interval_ms)?;
@@ -148,10 +153,8 @@ impl WheelSplines {
     /// the robot really is. `tick` is the tick the robot is at (counted like `wheel_speed`'s); the
     /// way points not yet passed are kept and the robot's position and heading become the
     /// automatic start points. The caller restarts its tick count at 0 for the new plan.
-    /// The new plan is built like this one (`build`, or `build_lazy` while this one is not yet
-    /// complete).
+    /// The new plan is built like this one (`build` or `build_lazy`).
     pub fn rebuilt_from_pose(&mut self, pose: crate::geometry::Pose, tick: u32) -> Result<WheelSplines, NavError> {
-        let lazy = !self.fully_planned();
         self.plan_through_node(self.settings.tick_offset as usize + tick as usize)?;
         let node = (self.settings.tick_offset as usize + tick as usize).min(self.nodes.len() - 1);
         let s_now = self.nodes[node].s_mm;
@@ -162,11 +165,7 @@ impl WheelSplines {
             .collect();
         let settings =
             NavigationSettings { auto_start_points: true, start_pose: Some(pose), tick_offset: 0, ..self.settings };
-        if lazy {
-            WheelSplines::build_lazy(&remaining, settings)
-        } else {
-            WheelSplines::build(&remaining, settings)
-        }
+        WheelSplines::build_planned(&remaining, settings, self.lazy)
     }
 
     /// The signed turn, degrees, that aligns a robot heading `current_heading_deg` with the curve
@@ -266,8 +265,9 @@ impl WheelSplines {
         WheelNode { s_mm, heading_deg, center, left: center + side, right: center - side }
     }
 
-    /// Replaces the plan from node `from` on with one for `interval_ms`, to be planned tick by tick
-    /// by `plan_while`. Refuses a plan whose estimate alone is over `MAX_TICKS`.
+    /// Replaces the plan from node `from` on with one for `interval_ms`: planned to the end, or for a
+    /// lazy plan tick by tick as `plan_while` is asked. Refuses a plan whose estimate alone is over
+    /// `MAX_TICKS`.
     fn plan_from(&mut self, from: usize, interval_ms: f64) -> Result<(), NavError> {
         let s_from = self.nodes[from].s_mm;
         let st = &self.settings;
@@ -281,6 +281,9 @@ impl WheelSplines {
         self.steps.truncate(from);
         self.nodes.truncate(from + 1);
         self.pending_interval_ms = Some(interval_ms);
+        if !self.lazy {
+            self.plan_while(|_| true)?;
+        }
         Ok(())
     }
 

@@ -149,7 +149,8 @@ impl SplineNavigationTask {
     fn reference_at(&mut self, t_ms: f64, interval_ms: f64) -> Option<(Pose, usize)> {
         let ws = self.splines.as_mut()?;
         let k_f = (t_ms / interval_ms).max(0.0);
-        // The two nodes read below (a lazy plan; an error shows as Finished at the next tick).
+        // The two nodes read below (a lazy plan; `wheel_speed` has planned them already for this
+        // tick, so this only keeps the method right on its own; an error shows as Finished next tick).
         let _ = ws.plan_through_node((k_f.floor() as usize).saturating_add(1));
         let nodes = ws.nodes();
         let k = (k_f.floor() as usize).min(nodes.len().saturating_sub(1));
@@ -405,5 +406,45 @@ mod tests {
             }
         }
         assert!(last_err < 5.0, "still {last_err} mm off the line");
+    }
+
+    /// Planned lazily, the task commands what the eager one does, bit for bit, through obstacle
+    /// detours (which scan the nodes ahead) and the Align phase they bring.
+    #[test]
+    fn a_lazily_planned_task_drives_exactly_as_the_eager_one() {
+        let pts: Vec<Vector2<f64>> =
+            [(1500.0, 0.0), (2500.0, 900.0), (1600.0, 2000.0), (300.0, 1600.0), (0.0, 600.0)].iter().map(|&(x, y)| Vector2::new(x, y)).collect();
+        let cfg = Config::new();
+        let mut eager = SplineNavigationTask::new(pts.clone(), None).unwrap();
+        let mut lazy = SplineNavigationTask::new(pts, None).unwrap().planning_lazily();
+        let mut pose = Pose { x_mm: 0.0, y_mm: 0.0, heading_deg: 20.0 };
+        let (mut detours, mut ticks) = (0, 0);
+        for k in 0..6000 {
+            let mut ctx = TaskContext::new(&cfg);
+            ctx.now_ms = k as f64 * 15.0;
+            ctx.dt_ms = 15.0;
+            ctx.pose = pose;
+            // An obstacle seen now and then, near (a detour with a turn first) or farther.
+            ctx.ir_range_mm = match k % 700 {
+                200..=203 => Some(120.0),
+                450..=452 => Some(300.0),
+                _ => None,
+            };
+            let (a, b) = (eager.tick(&ctx).unwrap(), lazy.tick(&ctx).unwrap());
+            ticks += 1;
+            match (a, b) {
+                (TaskStep::Drive(a), TaskStep::Drive(b)) => {
+                    assert_eq!((a.left_mm_s.to_bits(), a.right_mm_s.to_bits()), (b.left_mm_s.to_bits(), b.right_mm_s.to_bits()), "tick {k}");
+                    pose = crate::kinematics::exact_step(pose, a, 15.0, 258.0);
+                }
+                (TaskStep::Finished, TaskStep::Finished) => break,
+                (a, b) => panic!("tick {k}: eager {a:?}, lazy {b:?}"),
+            }
+            detours = eager.replans;
+            assert_eq!(lazy.replans, eager.replans);
+        }
+        assert!(detours >= 2, "{detours} detours");
+        assert!(ticks > 500 && ticks < 6000, "{ticks} ticks");
+        assert!(!lazy.splines.as_ref().unwrap().fully_planned() || eager.splines.as_ref().unwrap().tick_count() == lazy.splines.as_ref().unwrap().tick_count());
     }
 }
