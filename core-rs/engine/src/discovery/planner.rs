@@ -80,13 +80,17 @@ impl PassGrid {
         let rows = (r1 - r0 + 1 + 2 * m) as usize;
         let mut g = PassGrid::blocked(origin, cols, rows);
         let bytes = map.rect_bytes(origin.0, origin.1, g.cols, g.rows);
-        let mut obstacles = Vec::new();
-        for (i, &b) in bytes.iter().enumerate() {
-            let cell = Cell::from_u8(b);
-            let p = g.padded(i % g.cols, i / g.cols);
-            g.passable[p] = cell.is_free() || (unknown_passable && cell == Cell::Unknown);
-            if cell == Cell::Obstacle {
-                obstacles.push((origin.0 + (i % g.cols) as i32, origin.1 + (i / g.cols) as i32));
+        // Obstacle cells, grid-local.
+        let mut obstacles: Vec<(usize, usize)> = Vec::new();
+        let pc = g.cols + 2;
+        for (lr, row) in bytes.chunks_exact(g.cols).take(g.rows).enumerate() {
+            let at = (lr + 1) * pc + 1;
+            for (lc, &b) in row.iter().enumerate() {
+                let cell = Cell::from_u8(b);
+                g.passable[at + lc] = cell.is_free() || (unknown_passable && cell == Cell::Unknown);
+                if cell == Cell::Obstacle {
+                    obstacles.push((lc, lr));
+                }
             }
         }
         let k = if inflate_mm.is_finite() && inflate_mm > 0.0 { (inflate_mm / map.cell_mm()).ceil() as i32 } else { 0 };
@@ -96,10 +100,24 @@ impl PassGrid {
             .flat_map(|dr| (-k..=k).map(move |dc| (dc, dr)))
             .filter(|&(dc, dr)| ((dc * dc + dr * dr) as f64) < lim)
             .collect();
-        for (oc, or) in obstacles {
-            g.set(oc, or, false);
-            for &(dc, dr) in &offsets {
-                g.set(oc + dc, or + dr, false);
+        // The same cells `set` would block, by fixed offsets where the whole disc is in the grid
+        // (nearly always: the margin is wider than the disc); only the order of the writes differs.
+        let step_of = |&(dc, dr): &(i32, i32)| dr as isize * pc as isize + dc as isize;
+        let padded_offsets: Vec<isize> = offsets.iter().map(step_of).collect();
+        let ku = k as usize;
+        for (lc, lr) in obstacles {
+            if lc >= ku && lr >= ku && lc + ku < g.cols && lr + ku < g.rows {
+                let p = g.padded(lc, lr) as isize;
+                g.passable[p as usize] = false;
+                for &o in &padded_offsets {
+                    g.passable[(p + o) as usize] = false;
+                }
+            } else {
+                let (oc, or) = (origin.0 + lc as i32, origin.1 + lr as i32);
+                g.set(oc, or, false);
+                for &(dc, dr) in &offsets {
+                    g.set(oc + dc, or + dr, false);
+                }
             }
         }
         g
@@ -510,8 +528,8 @@ impl DistanceJob {
 #[derive(Debug, Clone)]
 pub struct ReachJob {
     reached: Vec<bool>,
-    /// Grid-local indices in breadth-first order; `head` is the front.
-    queue: Vec<u32>,
+    /// Grid-local (column, row) in breadth-first order; `head` is the front.
+    queue: Vec<(u32, u32)>,
     head: usize,
     /// Optional early stop (`ReachJob::until_group`): each cell's group + 1 (0: none), the group
     /// sizes inside the grid, how many of each are reached, and the least count that decides.
@@ -575,7 +593,7 @@ impl ReachJob {
         }
         if let Some(si) = g.index(start.0, start.1) {
             job.mark(si);
-            job.queue.push(si as u32);
+            job.queue.push(((si % g.cols) as u32, (si / g.cols) as u32));
         }
         job
     }
@@ -612,18 +630,18 @@ impl ReachJob {
             if !work.take() {
                 return false;
             }
-            let i = self.queue[self.head] as usize;
+            let (lc, lr) = self.queue[self.head];
             self.head += 1;
             let reached = &self.reached;
-            g.for_each_move(i % g.cols, i / g.cols, |ni, _, _, _| {
+            g.for_each_move(lc as usize, lr as usize, |ni, nc, nr, _| {
                 if !reached[ni] {
-                    fresh.push(ni);
+                    fresh.push((ni, nc as u32, nr as u32));
                 }
             });
-            for ni in fresh.drain(..) {
+            for (ni, nc, nr) in fresh.drain(..) {
                 if !self.reached[ni] {
                     self.mark(ni);
-                    self.queue.push(ni as u32);
+                    self.queue.push((nc, nr));
                 }
             }
         }
@@ -800,6 +818,40 @@ mod tests {
         };
         assert_eq!(path, astar(&g, (0, 0), (16, 3)));
         assert!(path.is_some());
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig { cases: 64, ..ProptestConfig::default() })]
+        /// The grid against its definition, cell by cell: free (or unknown when asked) and no
+        /// obstacle centre closer than the inflation radius; whether an obstacle's disc lies wholly
+        /// inside the grid or is cut by its edge (margins 0..3, radii up to 4 cells).
+        #[test]
+        fn the_pass_grid_is_its_definition(
+            cells in prop::collection::vec(0u8..4, 120), inflate_mm in 0.0f64..400.0, margin in 0i32..4, unknown in any::<bool>(),
+        ) {
+            let mut m = ExplorationMap::new(100.0).unwrap();
+            for (i, &k) in cells.iter().enumerate() {
+                let cell = [Cell::Unknown, Cell::Open, Cell::SeenFree, Cell::Obstacle][k as usize];
+                if cell != Cell::Unknown {
+                    m.set((i % 12) as i32 - 3, (i / 12) as i32 - 2, cell);
+                }
+            }
+            let g = PassGrid::from_exploration(&m, inflate_mm, margin, unknown);
+            let Some((c0, r0, c1, r1)) = m.bounds() else { return Ok(()) };
+            prop_assert_eq!(g.origin, (c0 - margin, r0 - margin));
+            let lim = (inflate_mm / 100.0).powi(2);
+            for r in r0 - margin - 2..=r1 + margin + 2 {
+                for c in c0 - margin - 2..=c1 + margin + 2 {
+                    let inside = c >= c0 - margin && c <= c1 + margin && r >= r0 - margin && r <= r1 + margin;
+                    let cell = m.get(c, r);
+                    let near = (c - 5..=c + 5).any(|oc| (r - 5..=r + 5).any(|or| {
+                        m.get(oc, or) == Cell::Obstacle && (((oc - c).pow(2) + (or - r).pow(2)) as f64) < lim
+                    }));
+                    let want = inside && (cell.is_free() || (unknown && cell == Cell::Unknown)) && !near;
+                    prop_assert_eq!(g.passable(c, r), want, "({}, {})", c, r);
+                }
+            }
+        }
     }
 
     proptest! {
