@@ -5,7 +5,10 @@
 //! line, so their midpoint is on it. Two such cuts, one farther out and one nearer, give the line's
 //! direction in the robot's own (tracked) frame, however much that frame has drifted: the last approach
 //! then drives down the real line and arrives square, and the docked heading can be re-anchored from
-//! how far the robot is turned from that line.
+//! how far the robot is turned from that line. After each cut the robot, still square to the line,
+//! drives its centre onto it and turns along it, so the next stretch starts on the line and the last
+//! approach needs no steering (converging on the line at an angle over the last few hundred
+//! millimetres arrives turned, beyond the contacts' play).
 
 use super::beams::Beams;
 use crate::geometry::{forward, heading_difference_deg, heading_of, Pose};
@@ -43,12 +46,17 @@ enum Stage {
     Back { from: Vector2<f64>, first_edge: Vector2<f64>, was_in: bool, first_side: i32, dir: f64 },
     /// Toward the base along the believed line.
     Advance { from: Vector2<f64> },
+    /// Along the present heading (square to the line) until the centre is on the line through
+    /// `point` heading `line_deg`; then turn along it and go on to `then`.
+    Centre { point: Vector2<f64>, line_deg: f64, then: Next },
 }
 
 #[derive(Debug, Clone, Copy, PartialEq)]
 enum Next {
     Cut,
     Advance,
+    /// The line is measured and the robot on it, facing the base.
+    Done,
 }
 
 /// What the finder wants this tick.
@@ -70,7 +78,20 @@ pub struct AxisFinder {
     /// against something the bumper, which is at the front, cannot feel).
     stage_ms: Option<f64>,
     last_stage: Option<std::mem::Discriminant<Stage>>,
+    /// Where the robot last was when it had moved or turned noticeably, and when: a robot that is told
+    /// to drive and does not move is stuck (backing into something the front bumper cannot feel).
+    last_moved: Option<(Pose, f64)>,
+    /// The measured line once both cuts are in: a point on it and its heading toward the base.
+    found: Option<(Vector2<f64>, f64)>,
 }
+
+/// A robot that neither moves `STUCK_MM` nor turns `STUCK_DEG` in `STUCK_MS` while the finder drives it
+/// is stuck: give up rather than push on for the whole stage limit.
+const STUCK_MM: f64 = 15.0;
+const STUCK_DEG: f64 = 3.0;
+const STUCK_MS: f64 = 2500.0;
+/// Centred on the line when within this of it, mm.
+const CENTRED_MM: f64 = 3.0;
 
 /// Longest any stage may take, ms: the longest sweep at its speed, with room to spare.
 const STAGE_LIMIT_MS: f64 = (MAX_SWEEP_MM / CUT_SPEED_MM_S) * 1000.0 * 1.5;
@@ -78,7 +99,26 @@ const STAGE_LIMIT_MS: f64 = (MAX_SWEEP_MM / CUT_SPEED_MM_S) * 1000.0 * 1.5;
 impl AxisFinder {
     /// Starts with the robot somewhere in or near the wedge; `line_deg` the believed heading toward the base.
     pub fn new(line_deg: f64) -> Self {
-        AxisFinder { line_deg, stage: Stage::Turn { target_deg: line_deg + 90.0, then: Next::Cut }, cuts: Vec::new(), stage_ms: None, last_stage: None }
+        AxisFinder {
+            line_deg,
+            stage: Stage::Turn { target_deg: line_deg + 90.0, then: Next::Cut },
+            cuts: Vec::new(),
+            stage_ms: None,
+            last_stage: None,
+            last_moved: None,
+            found: None,
+        }
+    }
+
+    /// Whether `pose` has stayed put (position and heading) for `STUCK_MS`.
+    fn stuck(&mut self, now_ms: f64, pose: Pose) -> bool {
+        let (p, t) = *self.last_moved.get_or_insert((pose, now_ms));
+        let moved = (pose.x_mm - p.x_mm).hypot(pose.y_mm - p.y_mm) > STUCK_MM || heading_difference_deg(p.heading_deg, pose.heading_deg).abs() > STUCK_DEG;
+        if moved {
+            self.last_moved = Some((pose, now_ms));
+            return false;
+        }
+        now_ms - t > STUCK_MS
     }
 
     pub fn tick(&mut self, now_ms: f64, pose: Pose, beams: Beams) -> AxisStep {
@@ -87,7 +127,7 @@ impl AxisFinder {
             self.last_stage = Some(d);
             self.stage_ms = Some(now_ms);
         }
-        if self.stage_ms.is_some_and(|t| now_ms - t > STAGE_LIMIT_MS) {
+        if self.stage_ms.is_some_and(|t| now_ms - t > STAGE_LIMIT_MS) || self.stuck(now_ms, pose) {
             return AxisStep::GiveUp;
         }
         let here = Vector2::new(pose.x_mm, pose.y_mm);
@@ -102,8 +142,25 @@ impl AxisFinder {
                 self.stage = match then {
                     Next::Cut => Stage::Out { from: here, was_in: inside, dir: 1.0 },
                     Next::Advance => Stage::Advance { from: here },
+                    Next::Done => {
+                        let (point, toward_base_deg) = self.found.unwrap_or((here, self.line_deg));
+                        return AxisStep::Found { point, toward_base_deg };
+                    }
                 };
                 AxisStep::Drive(WheelSpeeds::default())
+            }
+            Stage::Centre { point, line_deg, then } => {
+                // Signed travel along the heading that puts the centre on the line.
+                let n = crate::geometry::left_of(line_deg);
+                let across = forward(pose.heading_deg).dot(&n);
+                let off = (here - point).dot(&n);
+                if across.abs() < 0.5 || off.abs() <= CENTRED_MM {
+                    self.stage = Stage::Turn { target_deg: line_deg, then };
+                    return AxisStep::Drive(WheelSpeeds::default());
+                }
+                let travel = -off / across;
+                let v = CUT_SPEED_MM_S.min(travel.abs() * 2.0 + 10.0) * travel.signum();
+                AxisStep::Drive(WheelSpeeds { left_mm_s: v, right_mm_s: v })
             }
             Stage::Out { from, was_in, dir } => {
                 let travelled = (here - from).norm();
@@ -132,15 +189,18 @@ impl AxisFinder {
                         // Left on the side it entered from: a flicker, not the far edge.
                         return AxisStep::GiveUp;
                     }
-                    self.cuts.push((first_edge + receiver(pose)) / 2.0);
+                    let mid = (first_edge + receiver(pose)) / 2.0;
+                    self.cuts.push(mid);
                     if self.cuts.len() >= 2 {
                         let d = self.cuts[1] - self.cuts[0];
                         if d.norm() < ADVANCE_MM / 2.0 {
                             return AxisStep::GiveUp;
                         }
-                        return AxisStep::Found { point: self.cuts[1], toward_base_deg: heading_of(d) };
+                        self.found = Some((mid, heading_of(d)));
+                        self.stage = Stage::Centre { point: mid, line_deg: heading_of(d), then: Next::Done };
+                        return AxisStep::Drive(WheelSpeeds::default());
                     }
-                    self.stage = Stage::Turn { target_deg: self.line_deg, then: Next::Advance };
+                    self.stage = Stage::Centre { point: mid, line_deg: self.line_deg, then: Next::Advance };
                     return AxisStep::Drive(WheelSpeeds::default());
                 }
                 self.stage = Stage::Back { from, first_edge, was_in: was_in || inside, first_side, dir };
@@ -170,7 +230,7 @@ mod tests {
     }
 
     /// Drives the finder with a perfect unicycle; the tracked frame is turned by `frame_deg`.
-    fn run(frame_deg: f64, start: Pose) -> (Vector2<f64>, f64) {
+    fn run(frame_deg: f64, start: Pose) -> (Vector2<f64>, f64, Pose) {
         let mut true_pose = start;
         let rot = |v: Vector2<f64>, deg: f64| {
             let (s, c) = deg.to_radians().sin_cos();
@@ -192,7 +252,7 @@ mod tests {
                     true_pose.y_mm += d.y;
                     true_pose.heading_deg = normalize_deg(true_pose.heading_deg + omega.to_degrees() * dt);
                 }
-                AxisStep::Found { point, toward_base_deg } => return (point, toward_base_deg),
+                AxisStep::Found { point, toward_base_deg } => return (point, toward_base_deg, true_pose),
                 AxisStep::GiveUp => panic!("frame {frame_deg}, start {start:?}: gave up at {true_pose:?} in {:?} after cuts {:?}", f.stage, f.cuts),
             }
         }
@@ -200,9 +260,29 @@ mod tests {
     }
 
     #[test]
+    fn a_robot_that_does_not_move_gives_up_within_seconds() {
+        // Backing into something the front bumper cannot feel: the wheels are told to turn, the pose
+        // stays. The finder gives up long before its stage limit.
+        let mut f = AxisFinder::new(180.0);
+        let stuck = Pose { x_mm: 1000.0, y_mm: 0.0, heading_deg: 270.0 };
+        let centred = Beams { red: true, green: true, field: false };
+        for i in 0..2000 {
+            let t = f64::from(i) * 15.0;
+            if f.tick(t, stuck, centred) == AxisStep::GiveUp {
+                assert!(t <= STUCK_MS + 100.0, "gave up only after {t} ms");
+                return;
+            }
+        }
+        panic!("never gave up");
+    }
+
+    #[test]
     fn two_cuts_find_the_line_through_a_turned_frame() {
         for (frame_deg, y) in [(0.0, 30.0), (8.0, -60.0), (-12.0, 150.0), (5.0, -150.0)] {
-            let (point, dir) = run(frame_deg, Pose { x_mm: 1100.0, y_mm: y, heading_deg: 180.0 });
+            let (point, dir, robot) = run(frame_deg, Pose { x_mm: 1100.0, y_mm: y, heading_deg: 180.0 });
+            // Done, the robot stands on the true line (y = 0) facing the base (180°), ready to drive straight on.
+            assert!(robot.y_mm.abs() < 8.0, "frame {frame_deg}°: robot {:.1} mm off the line", robot.y_mm);
+            assert!(normalize_deg(robot.heading_deg - 180.0).abs() < 2.5, "frame {frame_deg}°: robot turned {:.2}° from the line", normalize_deg(robot.heading_deg - 180.0));
             // In the tracked frame the true line (the +x axis toward the base, heading 180°) is turned by frame_deg.
             let err = normalize_deg(dir - (180.0 + frame_deg));
             assert!(err.abs() < 1.5, "frame {frame_deg}°: line found at {dir:.2}°, off by {err:.2}°");

@@ -21,7 +21,7 @@
 //! docked heading turned by how far the robot is turned from the measured centre line, or, with no
 //! line measured, its own tracked heading clamped into the contacts' play (±`CONTACT_PLAY_DEG`).
 
-use super::axis::{AxisFinder, AxisStep};
+use super::axis::{receiver, AxisFinder, AxisStep};
 use super::beams::Beams;
 use super::route::{Route, RouteStep};
 use super::seek::Seek;
@@ -65,8 +65,15 @@ const BACKOFF_MM_S: f64 = 120.0;
 const APPROACH_TIMEOUT_MS: f64 = 150_000.0;
 /// The centre line is measured (two cuts across the wedge, `axis`) when the robot is on it this far
 /// from the believed emitter, mm.
-const FIND_LINE_FROM_MM: f64 = 600.0;
-const FIND_LINE_TO_MM: f64 = 1500.0;
+const FIND_LINE_FROM_MM: f64 = 650.0;
+const FIND_LINE_TO_MM: f64 = 1100.0;
+/// Line measurements tried per approach before homing on the beams alone (each that gives up leaves
+/// the robot nearer, where the wedge is narrower and the cuts shorter).
+const LINE_TRIES: u32 = 3;
+/// Share of the way to a position consistent with what the buoys say that the believed emitter is
+/// moved per frame (a few frames in a row agree before it has moved far: one stray reading does not
+/// throw it).
+const BEAM_CORRECTION: f64 = 0.2;
 /// Cross-track look-ahead of the last approach down the measured line, mm, and its steering limit.
 const FINAL_LOOKAHEAD_MM: f64 = 250.0;
 const FINAL_MAX_STEER_DEG: f64 = 25.0;
@@ -87,6 +94,14 @@ const SETTLE_MS: f64 = 1000.0;
 /// Spots searched around the base: (ahead of the emitter mm, to its left mm).
 const SEARCH_SPOTS: [(f64, f64); 5] = [(1000.0, 0.0), (1500.0, 700.0), (1500.0, -700.0), (2000.0, 0.0), (600.0, 0.0)];
 const ROUTE_SPEED_MM_S: f64 = 200.0;
+/// What a Create's Home Base reaches (its published behaviour, as the emulator models it): the buoys
+/// overlap this far either side of the centre line and each covers this far to its side, degrees; the
+/// buoys reach this far, and the force field this far, mm. Used only to keep the believed emitter
+/// consistent with what is received, so a little generous.
+const BUOY_OVERLAP_DEG: f64 = 6.0;
+const BUOY_SECTOR_DEG: f64 = 60.0;
+const BUOY_RANGE_MM: f64 = 2500.0;
+const FIELD_RANGE_MM: f64 = 650.0;
 /// Planning work per tick (cell expansions, see `planner::Work`).
 const PLAN_BUDGET: u64 = 8_000;
 
@@ -150,12 +165,14 @@ pub struct DockTask {
     finder: Option<AxisFinder>,
     /// The measured centre line: a point on it and its heading toward the base (tracked frame).
     axis: Option<(Vector2<f64>, f64)>,
-    /// The measurement gave up once: home on the beams alone.
-    plain_homing: bool,
+    /// Line measurements given up (stuck, no clean edges); after `LINE_TRIES` home on the beams alone.
+    line_tries: u32,
     /// Bounces round obstacles (and beam shadows) met while homing (each a `Detour`).
     detours: u32,
     /// Where (tracked) the beams were last lost while homing.
     last_loss: Option<Vector2<f64>>,
+    /// Spoiled approaches by reason (what `miss` was told), for the figures.
+    pub misses: std::collections::BTreeMap<&'static str, u32>,
 }
 
 impl Default for DockTask {
@@ -180,9 +197,10 @@ impl DockTask {
             route_mm: 0.0,
             finder: None,
             axis: None,
-            plain_homing: false,
+            line_tries: 0,
             detours: 0,
             last_loss: None,
+            misses: std::collections::BTreeMap::new(),
         }
     }
 
@@ -198,6 +216,11 @@ impl DockTask {
         }
     }
 
+    /// Whether the centre line was measured (the re-anchor's heading then comes from it).
+    pub fn line_measured(&self) -> bool {
+        self.axis.is_some()
+    }
+
     pub fn failure(&self) -> Option<&str> {
         match &self.state {
             State::Failed(r) => Some(r),
@@ -211,8 +234,9 @@ impl DockTask {
     }
 
     /// A spoiled approach: back off and try again, or fail when the attempts are used up.
-    fn miss(&mut self, why: &str) -> State {
+    fn miss(&mut self, why: &'static str) -> State {
         self.finder = None;
+        *self.misses.entry(why).or_default() += 1;
         self.attempts += 1;
         if self.attempts >= self.max_attempts {
             State::Failed(format!("{why}; gave up after {} approaches (dock.max_attempts)", self.attempts))
@@ -255,15 +279,18 @@ impl DockTask {
                 }
                 AxisStep::GiveUp => {
                     self.finder = None;
-                    self.plain_homing = true;
+                    self.line_tries += 1;
                 }
             }
         }
         let base = self.base.unwrap_or_default();
         let line_deg = normalize_deg(base.heading_deg + 180.0);
         let emitter = self.emitter.get_or_insert(Vector2::new(base.x_mm, base.y_mm));
+        if let Some(consistent) = consistent_emitter(*emitter, receiver(ctx.pose), base.heading_deg, beams) {
+            *emitter += (consistent - *emitter) * BEAM_CORRECTION;
+        }
         let dist_est = (*emitter - pos).norm();
-        if !self.plain_homing && beams.centred() && !beams.field && (FIND_LINE_FROM_MM..=FIND_LINE_TO_MM).contains(&dist_est) {
+        if self.line_tries < LINE_TRIES && beams.centred() && !beams.field && (FIND_LINE_FROM_MM..=FIND_LINE_TO_MM).contains(&dist_est) {
             self.finder = Some(AxisFinder::new(line_deg));
             return WheelSpeeds::default();
         }
@@ -334,6 +361,8 @@ impl DockTask {
         for _ in 0..3 {
             let base = self.base.unwrap_or_default(); // set by `tick` before this runs
             let emitter = self.emitter.unwrap_or(Vector2::new(base.x_mm, base.y_mm));
+            // The search spots around the emitter as the beams have corrected it.
+            let spot_at = |k: usize| Self::spot(Pose { x_mm: emitter.x, y_mm: emitter.y, ..base }, SEARCH_SPOTS[k]);
             match &mut self.state {
                 State::Docked { .. } => return Ok(TaskStep::Finished),
                 State::Failed(r) => return Err(TaskError::Failed(r.clone())),
@@ -342,7 +371,7 @@ impl DockTask {
                     self.state = if beams.any() && close {
                         State::Home { lost_ms: 0.0, started_ms: ctx.now_ms, best: (f64::INFINITY, ctx.now_ms) }
                     } else {
-                        State::Route(Route::new(Self::spot(base, SEARCH_SPOTS[0]), ROUTE_SPEED_MM_S, ctx.settings.f64(keys::ROBOT_RADIUS_MM)))
+                        State::Route(Route::new(spot_at(0), ROUTE_SPEED_MM_S, ctx.settings.f64(keys::ROBOT_RADIUS_MM)))
                     };
                 }
                 State::Route(route) => {
@@ -366,7 +395,7 @@ impl DockTask {
                         RouteStep::GaveUp => {
                             self.route_mm += route.planned_mm;
                             self.searches += 1;
-                            self.state = State::Wander { seek: Box::new(Seek::new(Self::spot(base, SEARCH_SPOTS[0]))), since_ms: ctx.now_ms, why: "the way home on the robot's map kept running into obstacles" };
+                            self.state = State::Wander { seek: Box::new(Seek::new(spot_at(0))), since_ms: ctx.now_ms, why: "the way home on the robot's map kept running into obstacles" };
                         }
                     }
                 }
@@ -488,16 +517,45 @@ impl DockTask {
                     }
                     *spot += 1;
                     if *spot >= SEARCH_SPOTS.len() {
-                        self.state = State::Wander { seek: Box::new(Seek::new(Self::spot(base, SEARCH_SPOTS[0]))), since_ms: ctx.now_ms, why: "none at the 5 spots around where the base should be" };
+                        self.state = State::Wander { seek: Box::new(Seek::new(spot_at(0))), since_ms: ctx.now_ms, why: "none at the 5 spots around where the base should be" };
                         continue;
                     }
-                    *route = Some(Route::new(Self::spot(base, SEARCH_SPOTS[*spot]), ROUTE_SPEED_MM_S, ctx.settings.f64(keys::ROBOT_RADIUS_MM)));
+                    *route = Some(Route::new(spot_at(*spot), ROUTE_SPEED_MM_S, ctx.settings.f64(keys::ROBOT_RADIUS_MM)));
                     return Ok(TaskStep::Drive(WheelSpeeds::default()));
                 }
             }
         }
         Ok(TaskStep::Drive(WheelSpeeds::default()))
     }
+}
+
+/// Where the believed emitter must move (the nearest such place, the base's heading taken as
+/// known) for a receiver at `rx` to read `beams` from it, or None when it already could: a buoy
+/// reaches `BUOY_RANGE_MM`, red alone is received only on the base's left beyond the overlap, green
+/// alone on its right, both only inside the overlap, the force field only within its range. The
+/// tracked position drifts far more than the heading between docks, and with the belief out by a
+/// metre or two the robot would otherwise steer for a place the beams contradict (and the cuts of the
+/// line measurement would never start).
+fn consistent_emitter(emitter: Vector2<f64>, rx: Vector2<f64>, base_heading_deg: f64, beams: Beams) -> Option<Vector2<f64>> {
+    if !beams.any() {
+        return None;
+    }
+    let v = rx - emitter;
+    let dist = v.norm().max(1.0);
+    let phi = normalize_deg(heading_of(v) - base_heading_deg);
+    let (lo, hi) = match (beams.red, beams.green) {
+        (true, false) => (BUOY_OVERLAP_DEG + 2.0, BUOY_SECTOR_DEG - 2.0),
+        (false, true) => (-(BUOY_SECTOR_DEG - 2.0), -(BUOY_OVERLAP_DEG + 2.0)),
+        (true, true) => (-BUOY_OVERLAP_DEG, BUOY_OVERLAP_DEG),
+        (false, false) => (-90.0, 90.0), // the force field alone: in front of the base
+    };
+    let max_mm = if beams.field { FIELD_RANGE_MM } else { BUOY_RANGE_MM };
+    let phi_ok = phi.clamp(lo, hi);
+    let dist_ok = dist.min(max_mm);
+    if phi_ok == phi && dist_ok == dist {
+        return None;
+    }
+    Some(rx - forward(base_heading_deg + phi_ok) * dist_ok)
 }
 
 /// The side correction at `dist_mm` from the believed emitter: from the near to the far value
@@ -544,6 +602,7 @@ impl Task for DockTask {
             "docked": self.phase() == DockPhase::Docked,
             "route_mm": self.route_mm,
             "line_measured": self.axis.is_some(),
+            "misses": self.misses,
             "reason": self.failure(),
             "finished_reason": (self.phase() == DockPhase::Docked).then_some("docked: packet 34 reports the Home Base"),
         })

@@ -129,6 +129,10 @@ pub struct MissionTask {
     battery_docks: u32,
     /// Failed docking tries since the last dock.
     dock_failures: u32,
+    /// Every dock's spoiled approaches by reason, and every failed dock's reason.
+    misses: std::collections::BTreeMap<String, u32>,
+    /// Each dock: when (mission s), and whether the Dock task measured the centre line for it.
+    dock_log: Vec<(f64, bool)>,
 }
 
 impl MissionTask {
@@ -159,6 +163,8 @@ impl MissionTask {
             anchors_given_up_in_row: 0,
             battery_docks: 0,
             dock_failures: 0,
+            misses: std::collections::BTreeMap::new(),
+            dock_log: Vec::new(),
         })
     }
 
@@ -268,10 +274,19 @@ impl MissionTask {
                     self.explore.observe(ctx)?;
                     let step = dock.tick(ctx);
                     self.requests.extend(dock.take_requests());
+                    if step.is_err() || matches!(step, Ok(TaskStep::Finished)) {
+                        for (why, n) in &dock.misses {
+                            *self.misses.entry(format!("missed: {why}")).or_default() += n;
+                        }
+                        if let Err(e) = &step {
+                            *self.misses.entry(format!("failed: {e}")).or_default() += 1;
+                        }
+                    }
                     match step {
                         Ok(TaskStep::Drive(w)) => return Ok(TaskStep::Drive(w)),
                         Ok(TaskStep::Finished) => {
                             self.docks += 1;
+                            self.dock_log.push(((ctx.now_ms - self.started_ms.unwrap_or(ctx.now_ms)) / 1000.0, dock.line_measured()));
                             self.dock_failures = 0;
                             self.anchors_given_up_in_row = 0;
                             self.dock_attempts += dock.attempts;
@@ -423,6 +438,8 @@ impl Task for MissionTask {
             "battery_docks": self.battery_docks,
             "driven_since_dock_m": self.since_anchor_mm / 1000.0,
             "dock_attempts": self.dock_attempts,
+            "dock_misses": self.misses,
+            "dock_log": self.dock_log,
             "cycles": self.charge_cycles,
             "next_return_s": self.next_return_s,
             "home_path_mm": self.home_mm,
