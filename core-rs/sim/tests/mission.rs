@@ -70,6 +70,49 @@ fn docks_despite_a_drifted_belief_of_where_the_base_is() {
 }
 
 #[test]
+fn docks_when_the_belief_of_where_the_base_is_is_out_by_more_than_a_metre() {
+    // The robot believes the base 1.2 m north of where it stands (and turned 4°): from the believed
+    // approach point it sees only the red buoy, at about 50° on the base's left, which says the
+    // emitter cannot be where it believes. It moves its belief to agree with the beams and docks.
+    let believed = Pose { x_mm: 60.0, y_mm: 300.0, heading_deg: 4.0 };
+    for seed in [1, 2] {
+        let mut o = RunOptions::new("dock", Pose { x_mm: 2000.0, y_mm: 700.0, heading_deg: 0.0 });
+        o.dock = Some(BASE);
+        o.noise = true;
+        o.seed = seed;
+        o.max_sim_s = 600.0;
+        o.settings.push(base_setting(believed));
+        let r = run_on_map(PhysicalMap::test_room(), &o, &mut |_| {}).unwrap();
+        assert!(r.sustain.as_ref().unwrap().docked, "seed {seed}: {} {:?}", r.stop_reason, r.figures);
+        assert_eq!(r.figures["attempts"].as_u64(), Some(1), "seed {seed}: docked at the first approach: {:?}", r.figures);
+    }
+}
+
+#[test]
+fn every_dock_measures_the_centre_line_and_re_anchors_within_5_degrees() {
+    // From several starts and seeds, noise on: the heading the re-anchor gives comes from the measured
+    // centre line (not the tracked heading clamped into the contacts' play), so it is within 5° of the
+    // truth, and the robot arrives square enough to dock at the first approach.
+    for (i, start) in [
+        Pose { x_mm: 900.0, y_mm: 1500.0, heading_deg: 180.0 },
+        Pose { x_mm: 2400.0, y_mm: 600.0, heading_deg: 90.0 },
+        Pose { x_mm: 1800.0, y_mm: 2600.0, heading_deg: 30.0 },
+        Pose { x_mm: 1100.0, y_mm: 1150.0, heading_deg: -120.0 },
+    ]
+    .into_iter()
+    .enumerate()
+    {
+        let r = dock_from(start, true, 11 + i as u64);
+        let s = r.sustain.as_ref().expect("sustain figures");
+        assert!(s.docked, "start {start:?}: {} {:?}", r.stop_reason, r.figures);
+        assert_eq!(r.figures["line_measured"].as_bool(), Some(true), "start {start:?}: {:?}", r.figures);
+        assert_eq!(r.figures["attempts"].as_u64(), Some(1), "start {start:?}: {:?}", r.figures);
+        let (d, a) = s.pose_error_after_dock[0];
+        assert!(d <= 50.0 && a <= 5.0, "start {start:?}: pose error after the dock {d:.0} mm {a:.1}°");
+    }
+}
+
+#[test]
 fn a_battery_that_runs_out_off_the_base_is_a_stranding() {
     // Bounce Discovery does not watch the battery: 20 mAh last about a minute.
     let mut o = RunOptions::new("discovery", Pose { x_mm: 1500.0, y_mm: 1500.0, heading_deg: 0.0 });
@@ -96,23 +139,29 @@ fn a_base_that_is_not_there_fails_with_its_reason_robot_stopped() {
 }
 
 #[test]
-fn a_re_anchoring_dock_that_fails_is_given_up_once_and_the_mission_explores_on() {
+fn re_anchoring_docks_that_fail_are_given_up_while_the_charge_lasts_then_the_mission_ends() {
     // No base on the floor, but the robot believes in one; a full battery, so only re-anchoring (every
-    // 5 m driven) sends it looking. Every try fails: the first re-anchoring is given up and the robot
-    // explores on; the second in a row ends the mission (unanchored, the way home would be lost too).
+    // 5 m driven) sends it looking. Every try fails: the first re-anchoring is given up whatever the
+    // charge, further ones while the charge is at least mission.anchor_charge_below_percent (set to
+    // 60 % here); the first to fail below that ends the mission, robot stopped, not stranded.
     let mut o = RunOptions::new("mission", Pose { x_mm: 1000.0, y_mm: 1500.0, heading_deg: 0.0 });
     o.dock = None;
-    o.max_sim_s = 7200.0;
+    o.max_sim_s = 14_400.0;
+    o.battery_mah = Some(3000.0); // full, and watched (strandings, the lowest charge)
     o.settings.push(base_setting(BASE));
     o.settings.push(("mission.anchor_every_m".into(), "5".into()));
+    o.settings.push(("mission.anchor_charge_below_percent".into(), "60".into()));
     let r = run_on_map(PhysicalMap::test_room(), &o, &mut |_| {}).unwrap();
-    assert_eq!(r.figures["anchors_given_up"].as_u64(), Some(1), "{}", r.figures);
+    let given_up = r.figures["anchors_given_up"].as_u64().unwrap();
+    assert!(given_up >= 2, "more than the first re-anchoring given up: {}", r.figures);
     assert_eq!(r.figures["docks"].as_u64(), Some(0));
-    let TaskState::Failed(reason) = &r.state else { panic!("expected the second re-anchoring to end it, got {:?} ({})", r.state, r.stop_reason) };
+    let TaskState::Failed(reason) = &r.state else { panic!("expected a re-anchoring below 60 % to end it, got {:?} ({})", r.state, r.stop_reason) };
     assert!(reason.contains("docking failed 3 times"), "{reason}");
-    // Between the two it explored: more than one re-anchoring's 5 m.
+    let s = r.sustain.as_ref().unwrap();
+    assert_eq!(s.strandings, 0);
+    assert!(s.battery_min_percent < 60.0 && s.battery_min_percent > 10.0, "ended below 60 % with charge to spare: {s:?}");
     let phases: Vec<&str> = r.figures["phases"].as_array().unwrap().iter().map(|p| p["phase"].as_str().unwrap()).collect();
-    assert!(phases.windows(2).any(|w| w == ["docking", "exploring"]), "{phases:?}");
+    assert!(phases.windows(2).filter(|w| *w == ["docking", "exploring"]).count() >= 2, "{phases:?}");
 }
 
 #[test]

@@ -102,6 +102,7 @@ const BUOY_OVERLAP_DEG: f64 = 6.0;
 const BUOY_SECTOR_DEG: f64 = 60.0;
 const BUOY_RANGE_MM: f64 = 2500.0;
 const FIELD_RANGE_MM: f64 = 650.0;
+const FIELD_MIN_MM: f64 = 550.0;
 /// Planning work per tick (cell expansions, see `planner::Work`).
 const PLAN_BUDGET: u64 = 8_000;
 
@@ -219,6 +220,11 @@ impl DockTask {
     /// Whether the centre line was measured (the re-anchor's heading then comes from it).
     pub fn line_measured(&self) -> bool {
         self.axis.is_some()
+    }
+
+    /// Line measurements that gave up.
+    pub fn line_tries(&self) -> u32 {
+        self.line_tries
     }
 
     pub fn failure(&self) -> Option<&str> {
@@ -549,9 +555,11 @@ fn consistent_emitter(emitter: Vector2<f64>, rx: Vector2<f64>, base_heading_deg:
         (true, true) => (-BUOY_OVERLAP_DEG, BUOY_OVERLAP_DEG),
         (false, false) => (-90.0, 90.0), // the force field alone: in front of the base
     };
-    let max_mm = if beams.field { FIELD_RANGE_MM } else { BUOY_RANGE_MM };
+    // A buoy without the force field: the receiver is beyond the field's reach (the same line of
+    // sight carries both).
+    let (min_mm, max_mm) = if beams.field { (0.0, FIELD_RANGE_MM) } else { (FIELD_MIN_MM, BUOY_RANGE_MM) };
     let phi_ok = phi.clamp(lo, hi);
-    let dist_ok = dist.min(max_mm);
+    let dist_ok = dist.clamp(min_mm, max_mm);
     if phi_ok == phi && dist_ok == dist {
         return None;
     }
@@ -602,6 +610,7 @@ impl Task for DockTask {
             "docked": self.phase() == DockPhase::Docked,
             "route_mm": self.route_mm,
             "line_measured": self.axis.is_some(),
+            "line_tries_given_up": self.line_tries,
             "misses": self.misses,
             "reason": self.failure(),
             "finished_reason": (self.phase() == DockPhase::Docked).then_some("docked: packet 34 reports the Home Base"),
@@ -664,6 +673,44 @@ mod tests {
             }
             r => panic!("one re-anchor request expected, got {r:?}"),
         }
+    }
+
+    #[test]
+    fn the_believed_emitter_moves_to_agree_with_the_buoys() {
+        // Base heading 0° (beams along +x); a receiver at (1000, 0) relative to a believed emitter at
+        // the origin is straight down the centre line, phi 0.
+        let e = Vector2::new(0.0, 0.0);
+        let rx = Vector2::new(1000.0, 0.0);
+        let red = Beams { red: true, green: false, field: false };
+        let green = Beams { red: false, green: true, field: false };
+        let both = Beams { red: true, green: true, field: false };
+        // Centred, on the line: nothing to correct. Nothing received: no evidence either way.
+        assert_eq!(consistent_emitter(e, rx, 0.0, both), None);
+        assert_eq!(consistent_emitter(e, rx, 0.0, Beams::default()), None);
+        // Red alone says the receiver is on the base's left, at least 8° off the line (6° overlap + 2°):
+        // the emitter moves so, at the same distance.
+        let moved = consistent_emitter(e, rx, 0.0, red).expect("moved");
+        let v = rx - moved;
+        assert!((v.norm() - 1000.0).abs() < 1e-6);
+        assert!((normalize_deg(heading_of(v)) - 8.0).abs() < 1e-6, "phi {}", heading_of(v));
+        let v = rx - consistent_emitter(e, rx, 0.0, green).expect("moved");
+        assert!((normalize_deg(heading_of(v)) + 8.0).abs() < 1e-6);
+        // Already consistent (red at 30° on the left): left alone.
+        let rx30 = forward(30.0) * 1500.0;
+        assert_eq!(consistent_emitter(e, rx30, 0.0, red), None);
+        // A buoy received 3 m out: the emitter is within 2.5 m.
+        let far = Vector2::new(3000.0, 0.0);
+        let m = consistent_emitter(e, far, 0.0, both).expect("moved");
+        assert!(((far - m).norm() - BUOY_RANGE_MM).abs() < 1e-6);
+        // The force field is received only close: 650 mm at most.
+        let field = Beams { red: true, green: true, field: true };
+        let m = consistent_emitter(e, rx, 0.0, field).expect("moved");
+        assert!(((rx - m).norm() - FIELD_RANGE_MM).abs() < 1e-6);
+        // Both buoys but no field: beyond the field's reach, so not 300 mm away.
+        let near = Vector2::new(300.0, 0.0);
+        let m = consistent_emitter(e, near, 0.0, both).expect("moved");
+        assert!(((near - m).norm() - FIELD_MIN_MM).abs() < 1e-6);
+        assert!((m.y).abs() < 1e-6, "along the line: {m:?}");
     }
 
     #[test]

@@ -10,9 +10,9 @@
 //! to re-anchor the pose on the base (touch and go unless the charge is low). A dock that fails is
 //! tried again from where the robot then is, `DOCK_RETRIES` times, before the mission fails with the
 //! robot stopped — unless the dock was only to re-anchor the pose: then the charge is not short, so it
-//! explores on once and tries again one `mission.anchor_every_m` later (a second re-anchoring in a row
-//! that fails ends the mission: the pose drifting on unanchored, the way home for the battery would be
-//! lost too, and the robot stranded). The paused exploration still sees every tick (`Task::observe`), so its map grows on
+//! explores on and tries again one `mission.anchor_every_m` later (once whatever the charge; again
+//! only while the charge is at least `mission.anchor_charge_below_percent`, so a base it cannot find
+//! ends the mission while the charge left can still stop it safely, never stranded). The paused exploration still sees every tick (`Task::observe`), so its map grows on
 //! the way home too.
 
 use super::dock::DockTask;
@@ -28,7 +28,8 @@ use serde::Serialize;
 
 /// Fresh docking tries after a failed one, before the mission gives up.
 const DOCK_RETRIES: u32 = 2;
-/// Re-anchoring docks in a row whose every try failed that the mission explores on from.
+/// Re-anchoring docks in a row whose every try failed that the mission explores on from whatever
+/// the charge (more while the charge is at least `mission.anchor_charge_below_percent`).
 const ANCHOR_GIVE_UPS_IN_ROW: u32 = 1;
 /// How often the way home is re-priced, ms.
 const PRICE_EVERY_MS: f64 = 5000.0;
@@ -131,8 +132,9 @@ pub struct MissionTask {
     dock_failures: u32,
     /// Every dock's spoiled approaches by reason, and every failed dock's reason.
     misses: std::collections::BTreeMap<String, u32>,
-    /// Each dock: when (mission s), and whether the Dock task measured the centre line for it.
-    dock_log: Vec<(f64, bool)>,
+    /// Each dock: when (mission s), whether the Dock task measured the centre line for it, and how many
+    /// of its measurements gave up.
+    dock_log: Vec<(f64, bool, u32)>,
 }
 
 impl MissionTask {
@@ -286,7 +288,7 @@ impl MissionTask {
                         Ok(TaskStep::Drive(w)) => return Ok(TaskStep::Drive(w)),
                         Ok(TaskStep::Finished) => {
                             self.docks += 1;
-                            self.dock_log.push(((ctx.now_ms - self.started_ms.unwrap_or(ctx.now_ms)) / 1000.0, dock.line_measured()));
+                            self.dock_log.push(((ctx.now_ms - self.started_ms.unwrap_or(ctx.now_ms)) / 1000.0, dock.line_measured(), dock.line_tries()));
                             self.dock_failures = 0;
                             self.anchors_given_up_in_row = 0;
                             self.dock_attempts += dock.attempts;
@@ -304,9 +306,17 @@ impl MissionTask {
                             if self.dock_failures <= DOCK_RETRIES {
                                 // From wherever the failed try left the robot: the way home is planned anew.
                                 self.start_docking(why);
-                            } else if why == Why::Anchor && self.anchors_given_up_in_row < ANCHOR_GIVE_UPS_IN_ROW {
+                            } else if why == Why::Anchor
+                                && (self.anchors_given_up_in_row < ANCHOR_GIVE_UPS_IN_ROW
+                                    || ctx.battery.is_some_and(|b| b.percent >= ctx.settings.f64(keys::MISSION_ANCHOR_CHARGE_BELOW_PERCENT)))
+                            {
                                 // Only the pose's re-anchoring failed, and the battery did not ask for
-                                // it: losing the mission for it would waste the charge left.
+                                // it: losing the mission for it would waste the charge left. Exploring
+                                // on takes the robot elsewhere (a drifted pose often has it searching
+                                // the wrong side of a wall), and the next re-anchoring looks again from
+                                // there. Past the first in a row only while the charge is at least
+                                // `mission.anchor_charge_below_percent`: an unanchored pose keeps
+                                // drifting, and the way home the battery will need must still be found.
                                 self.anchors_given_up += 1;
                                 self.anchors_given_up_in_row += 1;
                                 self.dock_failures = 0;
