@@ -98,6 +98,8 @@ fn every_dock_measures_the_centre_line_and_re_anchors_within_5_degrees() {
         Pose { x_mm: 2400.0, y_mm: 600.0, heading_deg: 90.0 },
         Pose { x_mm: 1800.0, y_mm: 2600.0, heading_deg: 30.0 },
         Pose { x_mm: 1100.0, y_mm: 1150.0, heading_deg: -120.0 },
+        // Inside the force field on the line, facing the base: backs out of the field to measure.
+        Pose { x_mm: 480.0, y_mm: 1500.0, heading_deg: 180.0 },
     ]
     .into_iter()
     .enumerate()

@@ -41,7 +41,7 @@ enum Stage {
     Turn { target_deg: f64, then: Next },
     /// Across the wedge (forward, or backward when `dir` is −1 after forward found nothing) until the
     /// receiver leaves it, having been in it.
-    Out { from: Vector2<f64>, was_in: bool, dir: f64 },
+    Out { from: Vector2<f64>, was_in: bool, dir: f64, reversed: bool },
     /// Backward across the wedge until the receiver leaves it on the other side.
     Back { from: Vector2<f64>, first_edge: Vector2<f64>, was_in: bool, first_side: i32, dir: f64 },
     /// Toward the base along the believed line.
@@ -140,7 +140,10 @@ impl AxisFinder {
                     return AxisStep::Drive(WheelSpeeds { left_mm_s: -w, right_mm_s: w });
                 }
                 self.stage = match then {
-                    Next::Cut => Stage::Out { from: here, was_in: inside, dir: 1.0 },
+                    // Turning square to the line swings the receiver (ahead of the centre) sideways:
+                    // out of the wedge, it is back over where it was by backing up, so cut backward
+                    // first rather than seek the wedge the far way round.
+                    Next::Cut => Stage::Out { from: here, was_in: inside, dir: if inside { 1.0 } else { -1.0 }, reversed: false },
                     Next::Advance => Stage::Advance { from: here },
                     Next::Done => {
                         let (point, toward_base_deg) = self.found.unwrap_or((here, self.line_deg));
@@ -162,21 +165,21 @@ impl AxisFinder {
                 let v = CUT_SPEED_MM_S.min(travel.abs() * 2.0 + 10.0) * travel.signum();
                 AxisStep::Drive(WheelSpeeds { left_mm_s: v, right_mm_s: v })
             }
-            Stage::Out { from, was_in, dir } => {
+            Stage::Out { from, was_in, dir, reversed } => {
                 let travelled = (here - from).norm();
                 if travelled > MAX_SWEEP_MM {
                     return AxisStep::GiveUp;
                 }
-                if !was_in && !inside && travelled > SEEK_MM && dir > 0.0 {
+                if !was_in && !inside && travelled > SEEK_MM && !reversed {
                     // The wedge is the other way.
-                    self.stage = Stage::Out { from: here, was_in: false, dir: -1.0 };
+                    self.stage = Stage::Out { from: here, was_in: false, dir: -dir, reversed: true };
                     return AxisStep::Drive(WheelSpeeds::default());
                 }
                 if was_in && !inside {
                     self.stage = Stage::Back { from: here, first_edge: receiver(pose), was_in: false, first_side: beams.side(), dir: -dir };
                     return AxisStep::Drive(WheelSpeeds::default());
                 }
-                self.stage = Stage::Out { from, was_in: was_in || inside, dir };
+                self.stage = Stage::Out { from, was_in: was_in || inside, dir, reversed };
                 let v = CUT_SPEED_MM_S * dir;
                 AxisStep::Drive(WheelSpeeds { left_mm_s: v, right_mm_s: v })
             }

@@ -70,6 +70,12 @@ const FIND_LINE_TO_MM: f64 = 1100.0;
 /// Line measurements tried per approach before homing on the beams alone (each that gives up leaves
 /// the robot nearer, where the wedge is narrower and the cuts shorter).
 const LINE_TRIES: u32 = 3;
+/// Backing out of the force field to measure the line: speed, mm/s, and at most how far, mm, and how
+/// long, ms.
+const RETREAT_MM_S: f64 = 100.0;
+const RETRY_NEARER_MM: f64 = 150.0;
+const RETREAT_MAX_MM: f64 = 700.0;
+const RETREAT_MAX_MS: f64 = 12_000.0;
 /// Share of the way to a position consistent with what the buoys say that the believed emitter is
 /// moved per frame (a few frames in a row agree before it has moved far: one stray reading does not
 /// throw it).
@@ -166,8 +172,13 @@ pub struct DockTask {
     finder: Option<AxisFinder>,
     /// The measured centre line: a point on it and its heading toward the base (tracked frame).
     axis: Option<(Vector2<f64>, f64)>,
-    /// Line measurements given up (stuck, no clean edges); after `LINE_TRIES` home on the beams alone.
+    /// Line measurements given up (stuck, no clean edges) or retreats to make one; after `LINE_TRIES`
+    /// home on the beams alone.
     line_tries: u32,
+    /// Backing out of the force field along the line to measure it: from where, and since when.
+    retreat: Option<(Vector2<f64>, f64)>,
+    /// How far from the believed emitter the last line measurement began, mm.
+    last_try_mm: Option<f64>,
     /// Bounces round obstacles (and beam shadows) met while homing (each a `Detour`).
     detours: u32,
     /// Where (tracked) the beams were last lost while homing.
@@ -199,6 +210,8 @@ impl DockTask {
             finder: None,
             axis: None,
             line_tries: 0,
+            retreat: None,
+            last_try_mm: None,
             detours: 0,
             last_loss: None,
             misses: std::collections::BTreeMap::new(),
@@ -242,6 +255,7 @@ impl DockTask {
     /// A spoiled approach: back off and try again, or fail when the attempts are used up.
     fn miss(&mut self, why: &'static str) -> State {
         self.finder = None;
+        self.retreat = None;
         *self.misses.entry(why).or_default() += 1;
         self.attempts += 1;
         if self.attempts >= self.max_attempts {
@@ -296,8 +310,32 @@ impl DockTask {
             *emitter += (consistent - *emitter) * BEAM_CORRECTION;
         }
         let dist_est = (*emitter - pos).norm();
-        if self.line_tries < LINE_TRIES && beams.centred() && !beams.field && (FIND_LINE_FROM_MM..=FIND_LINE_TO_MM).contains(&dist_est) {
+        if let Some((from, since_ms)) = self.retreat {
+            // Backing out along the line to where it can be measured.
+            let out = (pos - from).norm();
+            let far_enough = !beams.field && dist_est >= FIND_LINE_FROM_MM + 50.0;
+            if far_enough || out > RETREAT_MAX_MM || ctx.now_ms - since_ms > RETREAT_MAX_MS || !beams.centred() {
+                self.retreat = None;
+            } else {
+                return WheelSpeeds { left_mm_s: -RETREAT_MM_S, right_mm_s: -RETREAT_MM_S };
+            }
+        }
+        // A try that gave up is not repeated on the spot (it would meet the same obstacle): the next
+        // starts `RETRY_NEARER_MM` nearer the base.
+        let fresh_spot = self.last_try_mm.is_none_or(|d| dist_est < d - RETRY_NEARER_MM);
+        if self.line_tries < LINE_TRIES && fresh_spot && beams.centred() && !beams.field && (FIND_LINE_FROM_MM..=FIND_LINE_TO_MM).contains(&dist_est) {
+            self.last_try_mm = Some(dist_est);
             self.finder = Some(AxisFinder::new(line_deg));
+            return WheelSpeeds::default();
+        }
+        if self.line_tries < LINE_TRIES && self.last_try_mm.is_none() && beams.centred() && beams.field && self.axis.is_none() {
+            // Reached the force field unmeasured (came in from the side, or the belief put the base
+            // nearer than it is): the tracked heading alone is too loose for the re-anchor (and the
+            // arrival). On the line, facing the base, back straight out of the field and measure.
+            // Each retreat counts as a try, so this cannot go on and on; after a measurement that gave
+            // up, the next is nearer, not back out.
+            self.line_tries += 1;
+            self.retreat = Some((pos, ctx.now_ms));
             return WheelSpeeds::default();
         }
         if beams.centred() {
@@ -422,7 +460,7 @@ impl DockTask {
                 State::Home { lost_ms, started_ms, best } => {
                     // Progress toward the believed emitter, outside the line measurement's sideways cuts.
                     let d = (self.emitter.unwrap_or(Vector2::new(base.x_mm, base.y_mm)) - pos).norm();
-                    if self.finder.is_some() || d < best.0 - PROGRESS_MM {
+                    if self.finder.is_some() || self.retreat.is_some() || d < best.0 - PROGRESS_MM {
                         *best = (d, ctx.now_ms);
                     } else if ctx.now_ms - best.1 > NO_PROGRESS_MS {
                         self.state = self.miss("no nearer the base in 20 s (short of the contacts, or beside them)");
