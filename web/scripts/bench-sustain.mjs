@@ -7,7 +7,10 @@
 // <!-- sustain:end --> (other sections untouched).
 //
 //   node web/scripts/bench-sustain.mjs [--sim-s 28800] [--seeds 3] [--jobs <cpus>] [--maps a,b] [--no-build]
-//                                      [--set setting=value …] [--out docs/BENCHMARKS.md]
+//                                      [--set setting=value …] [--out docs/BENCHMARKS.md] [--from-raw <file>]
+//
+// --from-raw re-renders the table from a previous run's raw results (core-rs/target/bench-sustain.json)
+// without running anything (the same --sim-s/--seeds/--set must be given for the setup line).
 //
 // A map without a `dock_*` pose in its index.json gets one from place-docks.mjs's rules (against a wall,
 // beams into the start's room, 1.5 m free approach); the robot is told where its base is
@@ -26,7 +29,7 @@ const START = '<!-- sustain:start -->';
 const END = '<!-- sustain:end -->';
 
 function parseArgs(argv) {
-  const o = { simS: 28800, seeds: 3, jobs: os.cpus().length, maps: null, build: true, settings: [], out: path.join(repo, 'docs', 'BENCHMARKS.md') };
+  const o = { simS: 28800, seeds: 3, jobs: os.cpus().length, maps: null, build: true, settings: [], out: path.join(repo, 'docs', 'BENCHMARKS.md'), fromRaw: null };
   const num = (flag, v, lo, hi) => {
     const x = Number(v);
     if (!Number.isFinite(x) || x < lo || x > hi) throw new Error(`${flag} ${JSON.stringify(v)} is outside the allowed range [${lo}, ${hi}]`);
@@ -49,6 +52,7 @@ function parseArgs(argv) {
       o.settings.push(kv);
     }
     else if (a === '--out') o.out = path.resolve(v());
+    else if (a === '--from-raw') o.fromRaw = path.resolve(v());
     else throw new Error(`unknown option ${a}`);
   }
   return o;
@@ -134,6 +138,18 @@ function table(results, maps, opts, wallS) {
     lines.push(`Over all ${ok.length} runs: ${docks} docks in ${attempts} approaches (${f((100 * docks) / Math.max(1, attempts), 0)} %), ${strand} strandings, ` +
       `mean pose error after a dock ${f(mean(allErr.map((e) => e[0])), 0)} mm / ${f(mean(allErr.map((e) => e[1])), 1)}° (worst ${f(Math.max(...allErr.map((e) => e[0])), 0)} mm / ${f(Math.max(...allErr.map((e) => e[1])), 1)}°), ` +
       `${withinTarget(allErr)} of ${allErr.length} docks within 50 mm and 5°; ${anchor} docks to re-anchor the pose, ${battery} because of the battery.`);
+    // Why approaches were spoiled and docks failed (the mission's `dock_misses`), most frequent first.
+    const why = new Map();
+    for (const r of ok) {
+      for (const [k, n] of Object.entries(r.figures?.dock_misses ?? {})) {
+        const key = k.replace(/; gave up after \d+ approaches.*$/, '').replace(/\(dock\.max_attempts[^)]*\)/, '').replace(/; is home_base\.pose right.*$/, '').replace(/^failed: task failed: /, 'failed: ').trim();
+        why.set(key, (why.get(key) ?? 0) + n);
+      }
+    }
+    if (why.size) {
+      lines.push('');
+      lines.push(`Missed approaches and failed docks by reason: ${[...why].sort((a, b) => b[1] - a[1]).map(([k, n]) => `${n}× ${k}`).join('; ')}.`);
+    }
   }
   return lines.join('\n');
 }
@@ -147,8 +163,23 @@ async function main() {
     console.error(`bench-sustain: ${e.message}`);
     process.exit(2);
   }
-  const bin = emssSimBinary('bench-sustain', opts.build);
   const maps = loadMaps(opts.maps);
+  if (opts.fromRaw) {
+    // Re-render only: the runs' results as the last run wrote them.
+    const raw = JSON.parse(readFileSync(opts.fromRaw, 'utf8'));
+    if (!Array.isArray(raw?.runs) || !Number.isFinite(raw?.wall_s)) {
+      console.error(`bench-sustain: ${opts.fromRaw} is not a raw results file ({ wall_s, runs: [...] })`);
+      process.exit(2);
+    }
+    const runs = raw.runs;
+    const results = runs.map(({ map, seed, dock, error, ...r }) => ({ job: { map: maps.find((m) => m.name === map) ?? { name: map }, seed, dock }, error, r: error ? undefined : r }));
+    const used = maps.filter((m) => results.some((x) => x.job.map === m));
+    const wallS = raw.wall_s;
+    writeSection(opts.out, START, END, table(results, used, opts, wallS));
+    console.log(`bench-sustain: re-rendered ${path.relative(repo, opts.out)} from ${path.relative(repo, opts.fromRaw)}`);
+    return;
+  }
+  const bin = emssSimBinary('bench-sustain', opts.build);
   if (!maps.length) {
     console.error('bench-sustain: no maps found');
     process.exit(2);
@@ -174,7 +205,7 @@ async function main() {
   const used = maps.filter((m) => jobs.some((j) => j.map === m));
   writeSection(opts.out, START, END, table(results, used, opts, wallS));
   const raw = path.join(repo, 'core-rs', 'target', 'bench-sustain.json');
-  writeFileSync(raw, JSON.stringify(results.map((x) => ({ map: x.job.map.name, seed: x.job.seed, dock: x.job.dock, error: x.error, ...x.r })), null, 1));
+  writeFileSync(raw, JSON.stringify({ wall_s: wallS, runs: results.map((x) => ({ map: x.job.map.name, seed: x.job.seed, dock: x.job.dock, error: x.error, ...x.r })) }, null, 1));
   console.log(`bench-sustain: wrote ${path.relative(repo, opts.out)} (raw: ${path.relative(repo, raw)}) in ${(wallS / 60).toFixed(1)} min`);
   if (results.some((x) => x.error)) process.exitCode = 1;
 }

@@ -7,6 +7,12 @@
 //!    believes in, turned toward the centre line while off it; on the centre line the believed emitter
 //!    is moved onto the line through the robot, so drift in the remembered position fades as it homes.
 //!    Slow onto the base; success is packet 34's Home Base bit (never a guess from the pose).
+//!    What the buoys say also keeps the believed emitter honest (`consistent_emitter`): red alone puts
+//!    the robot on the base's left beyond the overlap, both inside it, a buoy without the force field
+//!    beyond the field's reach; a belief that contradicts them is moved to agree, so a pose drifted
+//!    by a metre or two still homes. The centre line is measured once on it (`axis`, at most
+//!    `LINE_TRIES` tries, each nearer); a robot that reaches the force field unmeasured backs out
+//!    along the line to measure it, so the re-anchor's heading comes from the line.
 //! 3. **Search** when the beams are not where the map says: turn on the spot at the approach point,
 //!    then at wider spots around the base; when the map's way fails or the spots see nothing, seek: a
 //!    bounce biased toward the believed base (`seek.rs`), for at most ten minutes.
