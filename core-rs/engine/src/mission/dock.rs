@@ -288,6 +288,10 @@ impl DockTask {
     /// Beam homing for one tick: measure the centre line once on it, then drive down the measured
     /// line; until then (or when measuring fails) steer by the buoys.
     fn home(&mut self, ctx: &TaskContext, beams: Beams) -> WheelSpeeds {
+        // The geometry (the wedge's edges, where a reading puts the emitter) is the omnidirectional
+        // receiver's, on the bumper's front; a Create 2's side receivers, merged into `beams` for
+        // steering, would see "both buoys" off the line.
+        let omni = Beams::decode(&ctx.home_base_codes, ctx.ir_byte);
         let pos = Vector2::new(ctx.pose.x_mm, ctx.pose.y_mm);
         if let Some((point, toward)) = self.axis {
             let lateral = (pos - point).dot(&crate::geometry::left_of(toward));
@@ -296,7 +300,7 @@ impl DockTask {
             return Self::steer(ctx, toward - steer + f64::from(beams.side()) * FINAL_SIDE_DEG, beams);
         }
         if let Some(f) = self.finder.as_mut() {
-            match f.tick(ctx.now_ms, ctx.pose, beams) {
+            match f.tick(ctx.now_ms, ctx.pose, omni) {
                 AxisStep::Drive(w) => return w,
                 AxisStep::Found { point, toward_base_deg } => {
                     self.axis = Some((point, toward_base_deg));
@@ -312,15 +316,15 @@ impl DockTask {
         let base = self.base.unwrap_or_default();
         let line_deg = normalize_deg(base.heading_deg + 180.0);
         let emitter = self.emitter.get_or_insert(Vector2::new(base.x_mm, base.y_mm));
-        if let Some(consistent) = consistent_emitter(*emitter, receiver(ctx.pose), base.heading_deg, beams) {
+        if let Some(consistent) = consistent_emitter(*emitter, receiver(ctx.pose), base.heading_deg, omni) {
             *emitter += (consistent - *emitter) * BEAM_CORRECTION;
         }
         let dist_est = (*emitter - pos).norm();
         if let Some((from, since_ms)) = self.retreat {
             // Backing out along the line to where it can be measured.
             let out = (pos - from).norm();
-            let far_enough = !beams.field && dist_est >= FIND_LINE_FROM_MM + 50.0;
-            if far_enough || out > RETREAT_MAX_MM || ctx.now_ms - since_ms > RETREAT_MAX_MS || !beams.centred() {
+            let far_enough = !omni.field && dist_est >= FIND_LINE_FROM_MM + 50.0;
+            if far_enough || out > RETREAT_MAX_MM || ctx.now_ms - since_ms > RETREAT_MAX_MS || !omni.centred() {
                 self.retreat = None;
             } else {
                 return WheelSpeeds { left_mm_s: -RETREAT_MM_S, right_mm_s: -RETREAT_MM_S };
@@ -329,12 +333,12 @@ impl DockTask {
         // A try that gave up is not repeated on the spot (it would meet the same obstacle): the next
         // starts `RETRY_NEARER_MM` nearer the base.
         let fresh_spot = self.last_try_mm.is_none_or(|d| dist_est < d - RETRY_NEARER_MM);
-        if self.line_tries < LINE_TRIES && fresh_spot && beams.centred() && !beams.field && (FIND_LINE_FROM_MM..=FIND_LINE_TO_MM).contains(&dist_est) {
+        if self.line_tries < LINE_TRIES && fresh_spot && omni.centred() && !omni.field && (FIND_LINE_FROM_MM..=FIND_LINE_TO_MM).contains(&dist_est) {
             self.last_try_mm = Some(dist_est);
             self.finder = Some(AxisFinder::new(line_deg));
             return WheelSpeeds::default();
         }
-        if self.line_tries < LINE_TRIES && self.last_try_mm.is_none() && beams.centred() && beams.field && self.axis.is_none() {
+        if self.line_tries < LINE_TRIES && self.last_try_mm.is_none() && omni.centred() && omni.field && self.axis.is_none() {
             // Reached the force field unmeasured (came in from the side, or the belief put the base
             // nearer than it is): the tracked heading alone is too loose for the re-anchor (and the
             // arrival). On the line, facing the base, back straight out of the field and measure.
