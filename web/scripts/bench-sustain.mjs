@@ -172,7 +172,10 @@ async function main() {
       process.exit(2);
     }
     const runs = raw.runs;
-    const results = runs.map(({ map, seed, dock, error, ...r }) => ({ job: { map: maps.find((m) => m.name === map) ?? { name: map }, seed, dock }, error, r: error ? undefined : r }));
+    const results = runs.map(({ map, seed, dock, error, ...r }) => {
+      const m = maps.find((x) => x.name === map) ?? { name: map };
+      return { job: { map: m, seed, dock: Number.isFinite(dock?.x) ? dock : dockOf(m) }, error, r: error ? undefined : r };
+    });
     const used = maps.filter((m) => results.some((x) => x.job.map === m));
     const wallS = raw.wall_s;
     writeSection(opts.out, START, END, table(results, used, opts, wallS));
@@ -205,7 +208,7 @@ async function main() {
   const used = maps.filter((m) => jobs.some((j) => j.map === m));
   writeSection(opts.out, START, END, table(results, used, opts, wallS));
   const raw = path.join(repo, 'core-rs', 'target', 'bench-sustain.json');
-  writeFileSync(raw, JSON.stringify({ wall_s: wallS, runs: results.map((x) => ({ map: x.job.map.name, seed: x.job.seed, dock: x.job.dock, error: x.error, ...x.r })) }, null, 1));
+  writeFileSync(raw, JSON.stringify({ wall_s: wallS, runs: results.map((x) => ({ ...x.r, map: x.job.map.name, seed: x.job.seed, dock: x.job.dock, error: x.error })) }, null, 1));
   console.log(`bench-sustain: wrote ${path.relative(repo, opts.out)} (raw: ${path.relative(repo, raw)}) in ${(wallS / 60).toFixed(1)} min`);
   if (results.some((x) => x.error)) process.exitCode = 1;
 }
