@@ -7,6 +7,12 @@
 //!    believes in, turned toward the centre line while off it; on the centre line the believed emitter
 //!    is moved onto the line through the robot, so drift in the remembered position fades as it homes.
 //!    Slow onto the base; success is packet 34's Home Base bit (never a guess from the pose).
+//!    What the buoys say also keeps the believed emitter honest (`consistent_emitter`): red alone puts
+//!    the robot on the base's left beyond the overlap, both inside it, a buoy without the force field
+//!    beyond the field's reach; a belief that contradicts them is moved to agree, so a pose drifted
+//!    by a metre or two still homes. The centre line is measured once on it (`axis`, at most
+//!    `LINE_TRIES` tries, each nearer); a robot that reaches the force field unmeasured backs out
+//!    along the line to measure it, so the re-anchor's heading comes from the line.
 //! 3. **Search** when the beams are not where the map says: turn on the spot at the approach point,
 //!    then at wider spots around the base; when the map's way fails or the spots see nothing, seek: a
 //!    bounce biased toward the believed base (`seek.rs`), for at most ten minutes.
@@ -21,7 +27,7 @@
 //! docked heading turned by how far the robot is turned from the measured centre line, or, with no
 //! line measured, its own tracked heading clamped into the contacts' play (±`CONTACT_PLAY_DEG`).
 
-use super::axis::{AxisFinder, AxisStep};
+use super::axis::{receiver, AxisFinder, AxisStep};
 use super::beams::Beams;
 use super::route::{Route, RouteStep};
 use super::seek::Seek;
@@ -65,8 +71,21 @@ const BACKOFF_MM_S: f64 = 120.0;
 const APPROACH_TIMEOUT_MS: f64 = 150_000.0;
 /// The centre line is measured (two cuts across the wedge, `axis`) when the robot is on it this far
 /// from the believed emitter, mm.
-const FIND_LINE_FROM_MM: f64 = 600.0;
-const FIND_LINE_TO_MM: f64 = 1500.0;
+const FIND_LINE_FROM_MM: f64 = 650.0;
+const FIND_LINE_TO_MM: f64 = 1100.0;
+/// Line measurements tried per approach before homing on the beams alone (each that gives up leaves
+/// the robot nearer, where the wedge is narrower and the cuts shorter).
+const LINE_TRIES: u32 = 3;
+/// Backing out of the force field to measure the line: speed, mm/s, and at most how far, mm, and how
+/// long, ms.
+const RETREAT_MM_S: f64 = 100.0;
+const RETRY_NEARER_MM: f64 = 150.0;
+const RETREAT_MAX_MM: f64 = 700.0;
+const RETREAT_MAX_MS: f64 = 12_000.0;
+/// Share of the way to a position consistent with what the buoys say that the believed emitter is
+/// moved per frame (a few frames in a row agree before it has moved far: one stray reading does not
+/// throw it).
+const BEAM_CORRECTION: f64 = 0.2;
 /// Cross-track look-ahead of the last approach down the measured line, mm, and its steering limit.
 const FINAL_LOOKAHEAD_MM: f64 = 250.0;
 const FINAL_MAX_STEER_DEG: f64 = 25.0;
@@ -87,6 +106,15 @@ const SETTLE_MS: f64 = 1000.0;
 /// Spots searched around the base: (ahead of the emitter mm, to its left mm).
 const SEARCH_SPOTS: [(f64, f64); 5] = [(1000.0, 0.0), (1500.0, 700.0), (1500.0, -700.0), (2000.0, 0.0), (600.0, 0.0)];
 const ROUTE_SPEED_MM_S: f64 = 200.0;
+/// What a Create's Home Base reaches (its published behaviour, as the emulator models it): the buoys
+/// overlap this far either side of the centre line and each covers this far to its side, degrees; the
+/// buoys reach this far, and the force field this far, mm. Used only to keep the believed emitter
+/// consistent with what is received, so a little generous.
+const BUOY_OVERLAP_DEG: f64 = 6.0;
+const BUOY_SECTOR_DEG: f64 = 60.0;
+const BUOY_RANGE_MM: f64 = 2500.0;
+const FIELD_RANGE_MM: f64 = 650.0;
+const FIELD_MIN_MM: f64 = 550.0;
 /// Planning work per tick (cell expansions, see `planner::Work`).
 const PLAN_BUDGET: u64 = 8_000;
 
@@ -150,12 +178,19 @@ pub struct DockTask {
     finder: Option<AxisFinder>,
     /// The measured centre line: a point on it and its heading toward the base (tracked frame).
     axis: Option<(Vector2<f64>, f64)>,
-    /// The measurement gave up once: home on the beams alone.
-    plain_homing: bool,
+    /// Line measurements given up (stuck, no clean edges) or retreats to make one; after `LINE_TRIES`
+    /// home on the beams alone.
+    line_tries: u32,
+    /// Backing out of the force field along the line to measure it: from where, and since when.
+    retreat: Option<(Vector2<f64>, f64)>,
+    /// How far from the believed emitter the last line measurement began, mm.
+    last_try_mm: Option<f64>,
     /// Bounces round obstacles (and beam shadows) met while homing (each a `Detour`).
     detours: u32,
     /// Where (tracked) the beams were last lost while homing.
     last_loss: Option<Vector2<f64>>,
+    /// Spoiled approaches by reason (what `miss` was told), for the figures.
+    pub misses: std::collections::BTreeMap<&'static str, u32>,
 }
 
 impl Default for DockTask {
@@ -180,9 +215,12 @@ impl DockTask {
             route_mm: 0.0,
             finder: None,
             axis: None,
-            plain_homing: false,
+            line_tries: 0,
+            retreat: None,
+            last_try_mm: None,
             detours: 0,
             last_loss: None,
+            misses: std::collections::BTreeMap::new(),
         }
     }
 
@@ -198,6 +236,16 @@ impl DockTask {
         }
     }
 
+    /// Whether the centre line was measured (the re-anchor's heading then comes from it).
+    pub fn line_measured(&self) -> bool {
+        self.axis.is_some()
+    }
+
+    /// Line measurements that gave up.
+    pub fn line_tries(&self) -> u32 {
+        self.line_tries
+    }
+
     pub fn failure(&self) -> Option<&str> {
         match &self.state {
             State::Failed(r) => Some(r),
@@ -211,8 +259,10 @@ impl DockTask {
     }
 
     /// A spoiled approach: back off and try again, or fail when the attempts are used up.
-    fn miss(&mut self, why: &str) -> State {
+    fn miss(&mut self, why: &'static str) -> State {
         self.finder = None;
+        self.retreat = None;
+        *self.misses.entry(why).or_default() += 1;
         self.attempts += 1;
         if self.attempts >= self.max_attempts {
             State::Failed(format!("{why}; gave up after {} approaches (dock.max_attempts)", self.attempts))
@@ -238,6 +288,10 @@ impl DockTask {
     /// Beam homing for one tick: measure the centre line once on it, then drive down the measured
     /// line; until then (or when measuring fails) steer by the buoys.
     fn home(&mut self, ctx: &TaskContext, beams: Beams) -> WheelSpeeds {
+        // The geometry (the wedge's edges, where a reading puts the emitter) is the omnidirectional
+        // receiver's, on the bumper's front; a Create 2's side receivers, merged into `beams` for
+        // steering, would see "both buoys" off the line.
+        let omni = Beams::decode(&ctx.home_base_codes, ctx.ir_byte);
         let pos = Vector2::new(ctx.pose.x_mm, ctx.pose.y_mm);
         if let Some((point, toward)) = self.axis {
             let lateral = (pos - point).dot(&crate::geometry::left_of(toward));
@@ -246,7 +300,7 @@ impl DockTask {
             return Self::steer(ctx, toward - steer + f64::from(beams.side()) * FINAL_SIDE_DEG, beams);
         }
         if let Some(f) = self.finder.as_mut() {
-            match f.tick(ctx.now_ms, ctx.pose, beams) {
+            match f.tick(ctx.now_ms, ctx.pose, omni) {
                 AxisStep::Drive(w) => return w,
                 AxisStep::Found { point, toward_base_deg } => {
                     self.axis = Some((point, toward_base_deg));
@@ -255,16 +309,43 @@ impl DockTask {
                 }
                 AxisStep::GiveUp => {
                     self.finder = None;
-                    self.plain_homing = true;
+                    self.line_tries += 1;
                 }
             }
         }
         let base = self.base.unwrap_or_default();
         let line_deg = normalize_deg(base.heading_deg + 180.0);
         let emitter = self.emitter.get_or_insert(Vector2::new(base.x_mm, base.y_mm));
+        if let Some(consistent) = consistent_emitter(*emitter, receiver(ctx.pose), base.heading_deg, omni) {
+            *emitter += (consistent - *emitter) * BEAM_CORRECTION;
+        }
         let dist_est = (*emitter - pos).norm();
-        if !self.plain_homing && beams.centred() && !beams.field && (FIND_LINE_FROM_MM..=FIND_LINE_TO_MM).contains(&dist_est) {
+        if let Some((from, since_ms)) = self.retreat {
+            // Backing out along the line to where it can be measured.
+            let out = (pos - from).norm();
+            let far_enough = !omni.field && dist_est >= FIND_LINE_FROM_MM + 50.0;
+            if far_enough || out > RETREAT_MAX_MM || ctx.now_ms - since_ms > RETREAT_MAX_MS || !omni.centred() {
+                self.retreat = None;
+            } else {
+                return WheelSpeeds { left_mm_s: -RETREAT_MM_S, right_mm_s: -RETREAT_MM_S };
+            }
+        }
+        // A try that gave up is not repeated on the spot (it would meet the same obstacle): the next
+        // starts `RETRY_NEARER_MM` nearer the base.
+        let fresh_spot = self.last_try_mm.is_none_or(|d| dist_est < d - RETRY_NEARER_MM);
+        if self.line_tries < LINE_TRIES && fresh_spot && omni.centred() && !omni.field && (FIND_LINE_FROM_MM..=FIND_LINE_TO_MM).contains(&dist_est) {
+            self.last_try_mm = Some(dist_est);
             self.finder = Some(AxisFinder::new(line_deg));
+            return WheelSpeeds::default();
+        }
+        if self.line_tries < LINE_TRIES && self.last_try_mm.is_none() && omni.centred() && omni.field && self.axis.is_none() {
+            // Reached the force field unmeasured (came in from the side, or the belief put the base
+            // nearer than it is): the tracked heading alone is too loose for the re-anchor (and the
+            // arrival). On the line, facing the base, back straight out of the field and measure.
+            // Each retreat counts as a try, so this cannot go on and on; after a measurement that gave
+            // up, the next is nearer, not back out.
+            self.line_tries += 1;
+            self.retreat = Some((pos, ctx.now_ms));
             return WheelSpeeds::default();
         }
         if beams.centred() {
@@ -334,6 +415,8 @@ impl DockTask {
         for _ in 0..3 {
             let base = self.base.unwrap_or_default(); // set by `tick` before this runs
             let emitter = self.emitter.unwrap_or(Vector2::new(base.x_mm, base.y_mm));
+            // The search spots around the emitter as the beams have corrected it.
+            let spot_at = |k: usize| Self::spot(Pose { x_mm: emitter.x, y_mm: emitter.y, ..base }, SEARCH_SPOTS[k]);
             match &mut self.state {
                 State::Docked { .. } => return Ok(TaskStep::Finished),
                 State::Failed(r) => return Err(TaskError::Failed(r.clone())),
@@ -342,7 +425,7 @@ impl DockTask {
                     self.state = if beams.any() && close {
                         State::Home { lost_ms: 0.0, started_ms: ctx.now_ms, best: (f64::INFINITY, ctx.now_ms) }
                     } else {
-                        State::Route(Route::new(Self::spot(base, SEARCH_SPOTS[0]), ROUTE_SPEED_MM_S, ctx.settings.f64(keys::ROBOT_RADIUS_MM)))
+                        State::Route(Route::new(spot_at(0), ROUTE_SPEED_MM_S, ctx.settings.f64(keys::ROBOT_RADIUS_MM)))
                     };
                 }
                 State::Route(route) => {
@@ -366,7 +449,7 @@ impl DockTask {
                         RouteStep::GaveUp => {
                             self.route_mm += route.planned_mm;
                             self.searches += 1;
-                            self.state = State::Wander { seek: Box::new(Seek::new(Self::spot(base, SEARCH_SPOTS[0]))), since_ms: ctx.now_ms, why: "the way home on the robot's map kept running into obstacles" };
+                            self.state = State::Wander { seek: Box::new(Seek::new(spot_at(0))), since_ms: ctx.now_ms, why: "the way home on the robot's map kept running into obstacles" };
                         }
                     }
                 }
@@ -387,7 +470,7 @@ impl DockTask {
                 State::Home { lost_ms, started_ms, best } => {
                     // Progress toward the believed emitter, outside the line measurement's sideways cuts.
                     let d = (self.emitter.unwrap_or(Vector2::new(base.x_mm, base.y_mm)) - pos).norm();
-                    if self.finder.is_some() || d < best.0 - PROGRESS_MM {
+                    if self.finder.is_some() || self.retreat.is_some() || d < best.0 - PROGRESS_MM {
                         *best = (d, ctx.now_ms);
                     } else if ctx.now_ms - best.1 > NO_PROGRESS_MS {
                         self.state = self.miss("no nearer the base in 20 s (short of the contacts, or beside them)");
@@ -488,16 +571,47 @@ impl DockTask {
                     }
                     *spot += 1;
                     if *spot >= SEARCH_SPOTS.len() {
-                        self.state = State::Wander { seek: Box::new(Seek::new(Self::spot(base, SEARCH_SPOTS[0]))), since_ms: ctx.now_ms, why: "none at the 5 spots around where the base should be" };
+                        self.state = State::Wander { seek: Box::new(Seek::new(spot_at(0))), since_ms: ctx.now_ms, why: "none at the 5 spots around where the base should be" };
                         continue;
                     }
-                    *route = Some(Route::new(Self::spot(base, SEARCH_SPOTS[*spot]), ROUTE_SPEED_MM_S, ctx.settings.f64(keys::ROBOT_RADIUS_MM)));
+                    *route = Some(Route::new(spot_at(*spot), ROUTE_SPEED_MM_S, ctx.settings.f64(keys::ROBOT_RADIUS_MM)));
                     return Ok(TaskStep::Drive(WheelSpeeds::default()));
                 }
             }
         }
         Ok(TaskStep::Drive(WheelSpeeds::default()))
     }
+}
+
+/// Where the believed emitter must move (the nearest such place, the base's heading taken as
+/// known) for a receiver at `rx` to read `beams` from it, or None when it already could: a buoy
+/// reaches `BUOY_RANGE_MM`, red alone is received only on the base's left beyond the overlap, green
+/// alone on its right, both only inside the overlap, the force field only within its range. The
+/// tracked position drifts far more than the heading between docks, and with the belief out by a
+/// metre or two the robot would otherwise steer for a place the beams contradict (and the cuts of the
+/// line measurement would never start).
+fn consistent_emitter(emitter: Vector2<f64>, rx: Vector2<f64>, base_heading_deg: f64, beams: Beams) -> Option<Vector2<f64>> {
+    if !beams.any() {
+        return None;
+    }
+    let v = rx - emitter;
+    let dist = v.norm().max(1.0);
+    let phi = normalize_deg(heading_of(v) - base_heading_deg);
+    let (lo, hi) = match (beams.red, beams.green) {
+        (true, false) => (BUOY_OVERLAP_DEG + 2.0, BUOY_SECTOR_DEG - 2.0),
+        (false, true) => (-(BUOY_SECTOR_DEG - 2.0), -(BUOY_OVERLAP_DEG + 2.0)),
+        (true, true) => (-BUOY_OVERLAP_DEG, BUOY_OVERLAP_DEG),
+        (false, false) => (-90.0, 90.0), // the force field alone: in front of the base
+    };
+    // A buoy without the force field: the receiver is beyond the field's reach (the same line of
+    // sight carries both).
+    let (min_mm, max_mm) = if beams.field { (0.0, FIELD_RANGE_MM) } else { (FIELD_MIN_MM, BUOY_RANGE_MM) };
+    let phi_ok = phi.clamp(lo, hi);
+    let dist_ok = dist.clamp(min_mm, max_mm);
+    if phi_ok == phi && dist_ok == dist {
+        return None;
+    }
+    Some(rx - forward(base_heading_deg + phi_ok) * dist_ok)
 }
 
 /// The side correction at `dist_mm` from the believed emitter: from the near to the far value
@@ -544,6 +658,8 @@ impl Task for DockTask {
             "docked": self.phase() == DockPhase::Docked,
             "route_mm": self.route_mm,
             "line_measured": self.axis.is_some(),
+            "line_tries_given_up": self.line_tries,
+            "misses": self.misses,
             "reason": self.failure(),
             "finished_reason": (self.phase() == DockPhase::Docked).then_some("docked: packet 34 reports the Home Base"),
         })
@@ -605,6 +721,44 @@ mod tests {
             }
             r => panic!("one re-anchor request expected, got {r:?}"),
         }
+    }
+
+    #[test]
+    fn the_believed_emitter_moves_to_agree_with_the_buoys() {
+        // Base heading 0° (beams along +x); a receiver at (1000, 0) relative to a believed emitter at
+        // the origin is straight down the centre line, phi 0.
+        let e = Vector2::new(0.0, 0.0);
+        let rx = Vector2::new(1000.0, 0.0);
+        let red = Beams { red: true, green: false, field: false };
+        let green = Beams { red: false, green: true, field: false };
+        let both = Beams { red: true, green: true, field: false };
+        // Centred, on the line: nothing to correct. Nothing received: no evidence either way.
+        assert_eq!(consistent_emitter(e, rx, 0.0, both), None);
+        assert_eq!(consistent_emitter(e, rx, 0.0, Beams::default()), None);
+        // Red alone says the receiver is on the base's left, at least 8° off the line (6° overlap + 2°):
+        // the emitter moves so, at the same distance.
+        let moved = consistent_emitter(e, rx, 0.0, red).expect("moved");
+        let v = rx - moved;
+        assert!((v.norm() - 1000.0).abs() < 1e-6);
+        assert!((normalize_deg(heading_of(v)) - 8.0).abs() < 1e-6, "phi {}", heading_of(v));
+        let v = rx - consistent_emitter(e, rx, 0.0, green).expect("moved");
+        assert!((normalize_deg(heading_of(v)) + 8.0).abs() < 1e-6);
+        // Already consistent (red at 30° on the left): left alone.
+        let rx30 = forward(30.0) * 1500.0;
+        assert_eq!(consistent_emitter(e, rx30, 0.0, red), None);
+        // A buoy received 3 m out: the emitter is within 2.5 m.
+        let far = Vector2::new(3000.0, 0.0);
+        let m = consistent_emitter(e, far, 0.0, both).expect("moved");
+        assert!(((far - m).norm() - BUOY_RANGE_MM).abs() < 1e-6);
+        // The force field is received only close: 650 mm at most.
+        let field = Beams { red: true, green: true, field: true };
+        let m = consistent_emitter(e, rx, 0.0, field).expect("moved");
+        assert!(((rx - m).norm() - FIELD_RANGE_MM).abs() < 1e-6);
+        // Both buoys but no field: beyond the field's reach, so not 300 mm away.
+        let near = Vector2::new(300.0, 0.0);
+        let m = consistent_emitter(e, near, 0.0, both).expect("moved");
+        assert!(((near - m).norm() - FIELD_MIN_MM).abs() < 1e-6);
+        assert!((m.y).abs() < 1e-6, "along the line: {m:?}");
     }
 
     #[test]
