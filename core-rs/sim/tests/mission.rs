@@ -217,3 +217,36 @@ fn the_robot_dropping_to_passive_on_the_base_is_no_emergency_stop_for_a_dock() {
 }
 
 
+
+#[test]
+fn an_undock_blocked_behind_goes_on_exploring_instead_of_backing_until_the_battery_is_flat() {
+    // A post 150 mm behind the robot as it sits on the contacts (centre 260 mm east of the emitter,
+    // facing it): backing off the 450 mm hits it with the rear, which has no bumper, and the wheels
+    // stop without a word.
+    let (w, h, mut rgba) = emss_emulator::physical::test_room_rgba();
+    let s = emss_emulator::physical::TEST_ROOM_MM_PER_PX;
+    for row in 0..h {
+        for col in 0..w {
+            let (x, y) = ((f64::from(col) + 0.5) * s, (f64::from(row) + 0.5) * s);
+            if (575.0..700.0).contains(&x) && (1380.0..1620.0).contains(&y) {
+                rgba[((row * w + col) * 4 + 3) as usize] = 255;
+            }
+        }
+    }
+    let map = PhysicalMap::from_rgba(w, h, &rgba, s).unwrap();
+    // On the contacts with more than the resume level: it undocks at once.
+    let mut o = RunOptions::new("mission", Pose { x_mm: 260.0, y_mm: 1500.0, heading_deg: 180.0 });
+    o.dock = Some(BASE);
+    o.battery_mah = Some(2700.0);
+    o.max_sim_s = 300.0;
+    o.settings.push(base_setting(BASE));
+    o.settings.push(("battery.resume_percent".into(), "80".into()));
+    let r = run_on_map(map, &o, &mut |_| {}).unwrap();
+    let phases: Vec<&str> = r.figures["phases"].as_array().unwrap().iter().map(|p| p["phase"].as_str().unwrap()).collect();
+    let undock = phases.iter().position(|p| *p == "undocking").unwrap_or_else(|| panic!("no undocking in {phases:?}"));
+    assert_eq!(phases.get(undock + 1), Some(&"exploring"), "the undock ends and the exploration goes on: {phases:?} ({})", r.stop_reason);
+    let p = &r.figures["phases"][undock];
+    let took_s = p["end_s"].as_f64().unwrap() - p["start_s"].as_f64().unwrap();
+    assert!(took_s < 40.0, "the undock took {took_s:.0} s");
+    assert_eq!(r.sustain.as_ref().unwrap().strandings, 0);
+}

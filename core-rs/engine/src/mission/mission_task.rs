@@ -39,6 +39,10 @@ const PRICE_BUDGET: u64 = 6000;
 const UNDOCK_BACK_MM: f64 = 450.0;
 const UNDOCK_TURN_DEG: f64 = 180.0;
 const UNDOCK_MM_S: f64 = 120.0;
+/// The longest the backing off (3.75 s free) and the turn (about 4 s free) may take before the
+/// mission goes on exploring from where the robot is, ms.
+const UNDOCK_BACK_LIMIT_MS: f64 = 10_000.0;
+const UNDOCK_TURN_LIMIT_MS: f64 = 15_000.0;
 /// Wait for the robot to report Safe after asking for control, ms, before backing off anyway.
 const TAKE_CONTROL_WAIT_MS: f64 = 1500.0;
 
@@ -91,7 +95,8 @@ enum State {
     Exploring,
     Docking { dock: Box<DockTask>, why: Why },
     Charging { why: Why },
-    Undocking { asked_ms: f64, from: Option<Vector2<f64>>, turn_from: Option<f64>, turned_deg: f64 },
+    /// `back_ms` / `turn_ms`: when the backing off and the turn began (each has a time limit).
+    Undocking { asked_ms: f64, from: Option<Vector2<f64>>, turn_from: Option<f64>, turned_deg: f64, back_ms: Option<f64>, turn_ms: Option<f64> },
     Done(String),
     Failed(String),
 }
@@ -345,12 +350,12 @@ impl MissionTask {
                     };
                     if why != Why::Last && b.is_some_and(|b| b.percent >= resume) {
                         self.requests.push(TaskRequest::TakeControl);
-                        self.state = State::Undocking { asked_ms: ctx.now_ms, from: None, turn_from: None, turned_deg: 0.0 };
+                        self.state = State::Undocking { asked_ms: ctx.now_ms, from: None, turn_from: None, turned_deg: 0.0, back_ms: None, turn_ms: None };
                         continue;
                     }
                     return Ok(TaskStep::Drive(WheelSpeeds::default()));
                 }
-                State::Undocking { asked_ms, from, turn_from, turned_deg } => {
+                State::Undocking { asked_ms, from, turn_from, turned_deg, back_ms, turn_ms } => {
                     self.explore.observe(ctx)?;
                     let in_control = matches!(ctx.oi_mode, Some(emss_oi::OiMode::Safe | emss_oi::OiMode::Full));
                     if !in_control {
@@ -363,13 +368,19 @@ impl MissionTask {
                     }
                     let here = Vector2::new(ctx.pose.x_mm, ctx.pose.y_mm);
                     let start = *from.get_or_insert(here);
-                    if (here - start).norm() < UNDOCK_BACK_MM && turn_from.is_none() {
+                    // The Create has no bumper behind: something there stops the wheels without a
+                    // word, and backing on would hold the robot in Safe, off the contacts, until
+                    // the battery is flat. So each step has a time limit, then the next one.
+                    let backing_since = *back_ms.get_or_insert(ctx.now_ms);
+                    let backed_long_enough = ctx.now_ms - backing_since > UNDOCK_BACK_LIMIT_MS;
+                    if (here - start).norm() < UNDOCK_BACK_MM && turn_from.is_none() && !backed_long_enough {
                         return Ok(TaskStep::Drive(WheelSpeeds { left_mm_s: -UNDOCK_MM_S, right_mm_s: -UNDOCK_MM_S }));
                     }
                     let last_heading = turn_from.get_or_insert(ctx.pose.heading_deg);
                     *turned_deg += heading_difference_deg(*last_heading, ctx.pose.heading_deg).abs();
                     *last_heading = ctx.pose.heading_deg;
-                    if *turned_deg < UNDOCK_TURN_DEG - 2.0 {
+                    let turning_since = *turn_ms.get_or_insert(ctx.now_ms);
+                    if *turned_deg < UNDOCK_TURN_DEG - 2.0 && ctx.now_ms - turning_since <= UNDOCK_TURN_LIMIT_MS {
                         return Ok(TaskStep::Drive(WheelSpeeds { left_mm_s: -100.0, right_mm_s: 100.0 }));
                     }
                     self.explore.resumed(ctx);

@@ -105,6 +105,11 @@ pub enum RouteStep {
     GaveUp,
 }
 
+/// When the map has no way for the body, the share of its radius a second plan keeps clear: a door
+/// that noise dots or a drifted wall line narrowed on the map is often still wide enough on the
+/// floor, and driving straight at a goal in another room only meets the wall between.
+const TIGHT_RADIUS_SHARE: f64 = 0.6;
+
 /// Bumps, and re-plans, after which a route gives up.
 const MAX_BUMPS: u32 = 12;
 const MAX_REPLANS: u32 = 40;
@@ -128,6 +133,8 @@ pub struct Route {
     /// Closest the robot has come to the goal, and when it last got 100 mm closer.
     best_mm: f64,
     best_ms: Option<f64>,
+    /// The map had no way for the whole body: plans keep `TIGHT_RADIUS_SHARE` of it clear.
+    pub tight: bool,
 }
 
 /// An obstacle this close ahead on the range finder (from the bumper) ends the leg: back off, re-plan
@@ -141,11 +148,19 @@ const BACKUP_MM_S: f64 = 120.0;
 
 impl Route {
     pub fn new(goal: Vector2<f64>, speed_mm_s: f64, radius_mm: f64) -> Route {
-        Route { goal, speed_mm_s, radius_mm, leg: None, replans: 0, bumps: 0, planned_mm: 0.0, best_mm: f64::INFINITY, best_ms: None }
+        Route { goal, speed_mm_s, radius_mm, leg: None, replans: 0, bumps: 0, planned_mm: 0.0, best_mm: f64::INFINITY, best_ms: None, tight: false }
     }
 
     pub fn goal(&self) -> Vector2<f64> {
         self.goal
+    }
+
+    fn planning_radius_mm(&self) -> f64 {
+        if self.tight {
+            self.radius_mm * TIGHT_RADIUS_SHARE
+        } else {
+            self.radius_mm
+        }
     }
 
     fn follow(&self, pts: Vec<Vector2<f64>>) -> Plan {
@@ -188,7 +203,7 @@ impl Route {
                 None => {
                     self.replans += 1;
                     self.leg = Some(match ctx.robot_map {
-                        Some(m) if m.bounds().is_some() => Leg::Planning(RouteJob::new(m, ctx.pose, self.goal, self.radius_mm)),
+                        Some(m) if m.bounds().is_some() => Leg::Planning(RouteJob::new(m, ctx.pose, self.goal, self.planning_radius_mm())),
                         _ => Leg::Follow(self.follow(Vec::new())),
                     });
                 }
@@ -196,6 +211,11 @@ impl Route {
                     None => {
                         self.leg = Some(Leg::Planning(job));
                         return RouteStep::Drive(WheelSpeeds::default());
+                    }
+                    Some(pts) if pts.is_empty() && !self.tight && ctx.robot_map.is_some_and(|m| m.bounds().is_some()) => {
+                        self.tight = true;
+                        let m = ctx.robot_map.expect("checked above");
+                        self.leg = Some(Leg::Planning(RouteJob::new(m, ctx.pose, self.goal, self.planning_radius_mm())));
                     }
                     Some(pts) => {
                         self.planned_mm = path_length_mm(&[&[here][..], &pts[..]].concat());
@@ -238,5 +258,62 @@ impl DistanceEstimate {
     pub fn step(&mut self, work: &mut Work, goal: Vector2<f64>) -> Option<f64> {
         let pts = self.job.step(work)?;
         Some(if pts.len() <= 1 { (goal - self.from).norm() * 1.5 } else { path_length_mm(&[&[self.from][..], &pts[..]].concat()) })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::config::Config;
+    use crate::maps::exploration::Cell;
+
+    /// A closed 2 m room on the map whose only door is two cells (200 mm) wide: too narrow for the
+    /// body's full clearance on cell centres, wide enough for the tight plan.
+    fn room_with_a_narrow_door() -> ExplorationMap {
+        let mut m = ExplorationMap::new(100.0).unwrap();
+        for r in 0..=20 {
+            for c in 0..=20 {
+                let wall = r == 0 || c == 0 || r == 20 || c == 20;
+                let door = c == 20 && (10..=11).contains(&r);
+                m.set(c, r, if wall && !door { Cell::Obstacle } else { Cell::Open });
+            }
+        }
+        m
+    }
+
+    fn plan_from(map: &ExplorationMap, from: Pose, goal: Vector2<f64>) -> Route {
+        let settings = Config::new();
+        let mut ctx = TaskContext::new(&settings);
+        ctx.pose = from;
+        ctx.robot_map = Some(map);
+        let mut route = Route::new(goal, 200.0, 165.0);
+        for _ in 0..200 {
+            let step = route.tick(&ctx, &mut Work::new(20_000));
+            ctx.now_ms += 15.0;
+            if matches!(step, RouteStep::Drive(w) if w.left_mm_s != 0.0 || w.right_mm_s != 0.0) {
+                break;
+            }
+        }
+        route
+    }
+
+    #[test]
+    fn a_door_the_map_narrowed_below_the_body_is_planned_through_with_the_tight_clearance() {
+        let map = room_with_a_narrow_door();
+        let from = Pose { x_mm: 500.0, y_mm: 500.0, heading_deg: 0.0 };
+        let goal = Vector2::new(3000.0, 500.0);
+        let route = plan_from(&map, from, goal);
+        assert!(route.tight, "no way for the whole body, so the second plan is the tight one");
+        // Through the door (x 2050, y 1100), not straight through the east wall.
+        let straight = (goal - Vector2::new(from.x_mm, from.y_mm)).norm();
+        assert!(route.planned_mm > straight + 300.0, "planned {:.0} mm against {straight:.0} mm straight", route.planned_mm);
+        // A door as wide as the body needs is planned with the full clearance.
+        let mut wide = room_with_a_narrow_door();
+        for r in 8..=13 {
+            wide.set(20, r, Cell::Open);
+        }
+        let route = plan_from(&wide, from, goal);
+        assert!(!route.tight);
+        assert!(route.planned_mm > straight + 300.0, "planned {:.0} mm", route.planned_mm);
     }
 }
