@@ -258,6 +258,11 @@ impl DockTask {
         e + forward(base.heading_deg) * ahead + crate::geometry::left_of(base.heading_deg) * left
     }
 
+    /// Round an obstacle met on the way in: bounce off it, then home again toward the approach point.
+    fn detour(base: Pose, now_ms: f64) -> State {
+        State::Detour { seek: Box::new(Seek::after_bump(Self::spot(base, (APPROACH_MM, 0.0)))), since_ms: now_ms }
+    }
+
     /// A spoiled approach: back off and try again, or fail when the attempts are used up.
     fn miss(&mut self, why: &'static str) -> State {
         self.finder = None;
@@ -482,7 +487,7 @@ impl DockTask {
                         // robot and it (a table leg, a chair): go round it, a bounded number of times.
                         if !beams.field && self.finder.is_none() && self.detours < DETOURS_PER_ATTEMPT * self.max_attempts {
                             self.detours += 1;
-                            self.state = State::Detour { seek: Box::new(Seek::after_bump(Vector2::new(base.x_mm, base.y_mm) + forward(base.heading_deg) * APPROACH_MM)), since_ms: ctx.now_ms };
+                            self.state = Self::detour(base, ctx.now_ms);
                             continue;
                         }
                         self.finder = None;
@@ -513,7 +518,7 @@ impl DockTask {
                                 // the same way. Bounce off sideways first, as off an obstacle.
                                 self.finder = None;
                                 self.detours += 1;
-                                State::Detour { seek: Box::new(Seek::after_bump(Vector2::new(base.x_mm, base.y_mm) + forward(base.heading_deg) * APPROACH_MM)), since_ms: ctx.now_ms }
+                                Self::detour(base, ctx.now_ms)
                             } else {
                                 self.finder = None;
                                 State::Search { spot: 0, route: None, turned_deg: 0.0, last_heading: ctx.pose.heading_deg }

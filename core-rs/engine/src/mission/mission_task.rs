@@ -95,8 +95,9 @@ enum State {
     Exploring,
     Docking { dock: Box<DockTask>, why: Why },
     Charging { why: Why },
-    /// `back_ms` / `turn_ms`: when the backing off and the turn began (each has a time limit).
-    Undocking { asked_ms: f64, from: Option<Vector2<f64>>, turn_from: Option<f64>, turned_deg: f64, back_ms: Option<f64>, turn_ms: Option<f64> },
+    /// `back`: where and when (ms) the backing off began; `turn`: the last heading and when the turn
+    /// began (each step has a time limit).
+    Undocking { asked_ms: f64, back: Option<(Vector2<f64>, f64)>, turn: Option<(f64, f64)>, turned_deg: f64 },
     Done(String),
     Failed(String),
 }
@@ -350,12 +351,12 @@ impl MissionTask {
                     };
                     if why != Why::Last && b.is_some_and(|b| b.percent >= resume) {
                         self.requests.push(TaskRequest::TakeControl);
-                        self.state = State::Undocking { asked_ms: ctx.now_ms, from: None, turn_from: None, turned_deg: 0.0, back_ms: None, turn_ms: None };
+                        self.state = State::Undocking { asked_ms: ctx.now_ms, back: None, turn: None, turned_deg: 0.0 };
                         continue;
                     }
                     return Ok(TaskStep::Drive(WheelSpeeds::default()));
                 }
-                State::Undocking { asked_ms, from, turn_from, turned_deg, back_ms, turn_ms } => {
+                State::Undocking { asked_ms, back, turn, turned_deg } => {
                     self.explore.observe(ctx)?;
                     let in_control = matches!(ctx.oi_mode, Some(emss_oi::OiMode::Safe | emss_oi::OiMode::Full));
                     if !in_control {
@@ -367,20 +368,18 @@ impl MissionTask {
                         return Ok(TaskStep::Drive(WheelSpeeds::default()));
                     }
                     let here = Vector2::new(ctx.pose.x_mm, ctx.pose.y_mm);
-                    let start = *from.get_or_insert(here);
+                    let (start, backing_since) = *back.get_or_insert((here, ctx.now_ms));
                     // The Create has no bumper behind: something there stops the wheels without a
                     // word, and backing on would hold the robot in Safe, off the contacts, until
                     // the battery is flat. So each step has a time limit, then the next one.
-                    let backing_since = *back_ms.get_or_insert(ctx.now_ms);
                     let backed_long_enough = ctx.now_ms - backing_since > UNDOCK_BACK_LIMIT_MS;
-                    if (here - start).norm() < UNDOCK_BACK_MM && turn_from.is_none() && !backed_long_enough {
+                    if (here - start).norm() < UNDOCK_BACK_MM && turn.is_none() && !backed_long_enough {
                         return Ok(TaskStep::Drive(WheelSpeeds { left_mm_s: -UNDOCK_MM_S, right_mm_s: -UNDOCK_MM_S }));
                     }
-                    let last_heading = turn_from.get_or_insert(ctx.pose.heading_deg);
+                    let (last_heading, turning_since) = turn.get_or_insert((ctx.pose.heading_deg, ctx.now_ms));
                     *turned_deg += heading_difference_deg(*last_heading, ctx.pose.heading_deg).abs();
                     *last_heading = ctx.pose.heading_deg;
-                    let turning_since = *turn_ms.get_or_insert(ctx.now_ms);
-                    if *turned_deg < UNDOCK_TURN_DEG - 2.0 && ctx.now_ms - turning_since <= UNDOCK_TURN_LIMIT_MS {
+                    if *turned_deg < UNDOCK_TURN_DEG - 2.0 && ctx.now_ms - *turning_since <= UNDOCK_TURN_LIMIT_MS {
                         return Ok(TaskStep::Drive(WheelSpeeds { left_mm_s: -100.0, right_mm_s: 100.0 }));
                     }
                     self.explore.resumed(ctx);

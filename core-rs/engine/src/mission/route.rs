@@ -155,11 +155,13 @@ impl Route {
         self.goal
     }
 
-    fn planning_radius_mm(&self) -> f64 {
-        if self.tight {
-            self.radius_mm * TIGHT_RADIUS_SHARE
-        } else {
-            self.radius_mm
+    /// A plan on the robot's map from where the robot is (keeping the tight clearance once the map had
+    /// no way for the whole body); without a map, straight at the goal.
+    fn plan_leg(&self, ctx: &TaskContext) -> Leg {
+        let radius_mm = if self.tight { self.radius_mm * TIGHT_RADIUS_SHARE } else { self.radius_mm };
+        match ctx.robot_map {
+            Some(m) if m.bounds().is_some() => Leg::Planning(RouteJob::new(m, ctx.pose, self.goal, radius_mm)),
+            _ => Leg::Follow(self.follow(Vec::new())),
         }
     }
 
@@ -202,20 +204,16 @@ impl Route {
             match self.leg.take() {
                 None => {
                     self.replans += 1;
-                    self.leg = Some(match ctx.robot_map {
-                        Some(m) if m.bounds().is_some() => Leg::Planning(RouteJob::new(m, ctx.pose, self.goal, self.planning_radius_mm())),
-                        _ => Leg::Follow(self.follow(Vec::new())),
-                    });
+                    self.leg = Some(self.plan_leg(ctx));
                 }
                 Some(Leg::Planning(mut job)) => match job.step(work) {
                     None => {
                         self.leg = Some(Leg::Planning(job));
                         return RouteStep::Drive(WheelSpeeds::default());
                     }
-                    Some(pts) if pts.is_empty() && !self.tight && ctx.robot_map.is_some_and(|m| m.bounds().is_some()) => {
+                    Some(pts) if pts.is_empty() && !self.tight => {
                         self.tight = true;
-                        let m = ctx.robot_map.expect("checked above");
-                        self.leg = Some(Leg::Planning(RouteJob::new(m, ctx.pose, self.goal, self.planning_radius_mm())));
+                        self.leg = Some(self.plan_leg(ctx));
                     }
                     Some(pts) => {
                         self.planned_mm = path_length_mm(&[&[here][..], &pts[..]].concat());
