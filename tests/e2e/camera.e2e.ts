@@ -6,7 +6,8 @@ import { mkdtempSync, readFileSync } from 'node:fs';
 import { tmpdir } from 'node:os';
 import { join } from 'node:path';
 import { afterEach, describe, expect, it } from 'vitest';
-import { openApp, type AppPage } from './support/browser';
+import type { AppPage } from './support/browser';
+import { openConnected } from './support/app';
 import { until } from './support/wait';
 import { POSE_KEYWORD, pngTextChunks } from '../../web/src/ui/interface/camera/camera-model';
 import { mcapRecords } from '../../web/src/recording/reader';
@@ -20,16 +21,9 @@ afterEach(async () => {
   app = null;
 });
 
-async function openConnected(args: string[]): Promise<AppPage> {
-  const a = await openApp('#/interface', { args });
-  await until(a.page, () => (window as any).__emss?.link() === 'connected');
-  await until(a.page, () => !!(window as any).__emss.snapshot()?.pose);
-  return a;
-}
-
 describe('the Camera panel', () => {
   it('shows the camera beside the viewport and in the Present view, and saves pose-stamped snapshots', async () => {
-    app = await openConnected(FAKE_CAMERA);
+    app = await openConnected('#/interface', { args: FAKE_CAMERA });
     const { page, context } = app;
     await page.selectOption('#camera-resolution', '640x480');
     await page.click('#camera-start');
@@ -104,7 +98,7 @@ describe('the Camera panel', () => {
   });
 
   it('says so when the camera permission is refused', async () => {
-    app = await openConnected(['--use-fake-device-for-media-stream', '--deny-permission-prompts']);
+    app = await openConnected('#/interface', { args: ['--use-fake-device-for-media-stream', '--deny-permission-prompts'] });
     await app.page.click('#camera-start');
     await until(app.page, () => document.getElementById('camera-status')?.dataset.error === 'true');
     expect(await app.page.locator('#camera-status').innerText()).toContain('Camera permission was refused');
@@ -114,7 +108,7 @@ describe('the Camera panel', () => {
   });
 
   it('says so when there is no camera', async () => {
-    app = await openConnected(['--use-fake-ui-for-media-stream']); // permission given, but this machine has no camera
+    app = await openConnected('#/interface', { args: ['--use-fake-ui-for-media-stream'] }); // permission given, but this machine has no camera
     await app.page.click('#camera-start');
     await until(app.page, () => document.getElementById('camera-status')?.dataset.error === 'true');
     expect(await app.page.locator('#camera-status').innerText()).toContain('No camera was found');
@@ -122,7 +116,7 @@ describe('the Camera panel', () => {
   });
 
   it('puts a still into a running recording every few seconds, as small foxglove.CompressedImage JPEGs', async () => {
-    app = await openConnected(FAKE_CAMERA);
+    app = await openConnected('#/interface', { args: FAKE_CAMERA });
     const { page } = app;
     // No File System Access API: the recording downloads at Stop.
     await page.evaluate(() => delete (window as unknown as { showSaveFilePicker?: unknown }).showSaveFilePicker);

@@ -3,7 +3,8 @@
 // form, the emulated robot (ground truth) ending near the last point while the task shows Finished;
 // a setting changed, refused when out of range, kept across a reload and used by the new core.
 import { afterEach, describe, expect, it } from 'vitest';
-import { openApp, type AppPage } from './support/browser';
+import type { AppPage } from './support/browser';
+import { openConnected, type Pose } from './support/app';
 import { until } from './support/wait';
 
 let app: AppPage | null = null;
@@ -11,21 +12,6 @@ afterEach(async () => {
   await app?.close();
   app = null;
 });
-
-interface Pose {
-  x_mm: number;
-  y_mm: number;
-  heading_deg: number;
-}
-
-async function openConnected(map: string): Promise<AppPage> {
-  const a = await openApp(`#/interface?map=${map}`);
-  await a.page.waitForFunction(() => (window as any).__emss?.link() === 'connected', undefined, { timeout: 30_000 });
-  await a.page.waitForFunction(() => !!(window as any).__emss.snapshot()?.pose && !!(window as any).__emss.truth(), undefined, { timeout: 30_000 });
-  await a.page.waitForFunction(() => (window as any).__emssEditors?.ready(), undefined, { timeout: 30_000 });
-  await a.page.waitForSelector('#task-editor');
-  return a;
-}
 
 /** Page coordinates of a floor point in viewport 1 (its camera, its canvas's place on the page). */
 async function screenOf(a: AppPage, x_mm: number, y_mm: number): Promise<[number, number]> {
@@ -43,7 +29,7 @@ async function screenOf(a: AppPage, x_mm: number, y_mm: number): Promise<[number
 describe('editors on the emulator', () => {
   it('three nav points clicked on the viewport, a Spline Navigation task queued in the Task Editor: the robot arrives and the task shows Finished', async () => {
     // nav2_depot: open floor around the start (14675, 7475) for several metres to the right and up.
-    app = await openConnected('nav2_depot');
+    app = await openConnected('#/interface?map=nav2_depot', { truth: true, editors: true });
     const { page } = app;
     const vp = page.locator('[data-viewport="1"]');
     await vp.locator('label', { hasText: 'Follow' }).locator('input').uncheck(); // keep the camera still while clicking
@@ -97,7 +83,7 @@ describe('editors on the emulator', () => {
   });
 
   it('the Task tool queues a Straight Path Move at the clicked point; Env Info reads the maps under the cursor', async () => {
-    app = await openConnected('nav2_depot');
+    app = await openConnected('#/interface?map=nav2_depot', { truth: true, editors: true });
     const { page } = app;
     const vp = page.locator('[data-viewport="1"]');
     await vp.locator('label', { hasText: 'Follow' }).locator('input').uncheck();
@@ -119,7 +105,7 @@ describe('editors on the emulator', () => {
   });
 
   it('a changed setting is validated inline, reaches the running core, and is kept across a reload', async () => {
-    app = await openConnected('turtlebot3_world');
+    app = await openConnected('#/interface?map=turtlebot3_world', { truth: true, editors: true });
     const { page } = app;
     await page.click('#settings-editor > summary');
     await page.fill('#settings-editor input[type=search]', 'watchdog');
@@ -161,7 +147,7 @@ describe('editors on the emulator', () => {
   });
 
   it('shows when each setting applies, colours as a colour input, and the page controls are settings', async () => {
-    app = await openConnected('turtlebot3_world');
+    app = await openConnected('#/interface?map=turtlebot3_world', { truth: true, editors: true });
     const { page } = app;
     await page.click('#settings-editor > summary');
     const applies = (key: string) => page.getAttribute(`#settings-editor [data-key="${key}"] .ed-applies`, 'data-applies');

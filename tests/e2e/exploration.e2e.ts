@@ -3,7 +3,8 @@
 // drawn from the Core's own map (tracked pose, IR, bumps; never the emulator's ground truth) — grows
 // while the robot explores. Screenshots go to artifacts/e2e/.
 import { afterEach, describe, expect, it } from 'vitest';
-import { openApp, type AppPage, type CanvasPixels } from './support/browser';
+import type { AppPage, CanvasPixels } from './support/browser';
+import { openConnected } from './support/app';
 import { coreTime, frames, until } from './support/wait';
 
 let app: AppPage | null = null;
@@ -11,15 +12,6 @@ afterEach(async () => {
   await app?.close();
   app = null;
 });
-
-async function openConnected(map: string): Promise<AppPage> {
-  const a = await openApp(`#/interface?map=${map}`);
-  await a.page.waitForFunction(() => (window as any).__emss?.link() === 'connected', undefined, { timeout: 30_000 });
-  await a.page.waitForFunction(() => !!(window as any).__emss.snapshot()?.pose && !!(window as any).__emss.truth(), undefined, { timeout: 30_000 });
-  await a.page.waitForFunction(() => (window as any).__emssEditors?.ready(), undefined, { timeout: 30_000 });
-  await a.page.waitForSelector('#task-editor');
-  return a;
-}
 
 /** Viewport 1 shows only the given layers, the camera still (no follow). */
 async function onlyLayers(a: AppPage, on: string[]): Promise<void> {
@@ -70,7 +62,7 @@ const mapState = (a: AppPage): Promise<MapState> =>
 
 describe('the robot map in the Interface', () => {
   it('a Spline Discovery queued in the Task Editor makes the Exploration layer grow', async () => {
-    app = await openConnected('turtlebot3_world');
+    app = await openConnected('#/interface?map=turtlebot3_world', { truth: true, editors: true });
     const { page } = app;
     await onlyLayers(app, ['exploration']);
     // The first frames already mark the footprint at the start: the layer is there before any task.
@@ -117,7 +109,7 @@ describe('the robot map in the Interface', () => {
   });
 
   it('the Exploration layer can be switched off per viewport', async () => {
-    app = await openConnected('turtlebot3_world');
+    app = await openConnected('#/interface?map=turtlebot3_world', { truth: true, editors: true });
     const { page } = app;
     await onlyLayers(app, ['exploration']);
     await until(page, () => (window as any).__emss.exploration().known_cells > 0);

@@ -7,6 +7,7 @@
 import { readFileSync } from 'node:fs';
 import { afterEach, describe, expect, it } from 'vitest';
 import { hexRgb, colourNear, openApp, type AppPage } from './support/browser';
+import { type Pose } from './support/app';
 import { WAIT_MS, coreTime, frames, poll, until } from './support/wait';
 
 let app: AppPage | null = null;
@@ -14,12 +15,6 @@ afterEach(async () => {
   await app?.close();
   app = null;
 });
-
-interface Pose {
-  x_mm: number;
-  y_mm: number;
-  heading_deg: number;
-}
 
 const MAP = 'turtlebot3_world';
 const index = JSON.parse(readFileSync(new URL('../../public/maps/index.json', import.meta.url), 'utf8')) as {

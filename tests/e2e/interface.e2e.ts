@@ -3,6 +3,7 @@
 // and a pulled cable is reported. Screenshots go to artifacts/e2e/.
 import { afterEach, describe, expect, it } from 'vitest';
 import { openApp, type AppPage, type CanvasPixels } from './support/browser';
+import { openConnected, type Pose } from './support/app';
 import { openWithFakeSerialPort } from './support/fake-serial';
 import { WAIT_MS, coreTime, frames, poll, robotStopped, until } from './support/wait';
 
@@ -12,24 +13,11 @@ afterEach(async () => {
   app = null;
 });
 
-interface Pose {
-  x_mm: number;
-  y_mm: number;
-  heading_deg: number;
-}
 interface Sample {
   t: number;
   pose: Pose | null;
   truth: Pose | null;
   wheels: { left_mm_s: number; right_mm_s: number } | null;
-}
-
-async function openConnected(map: string): Promise<AppPage> {
-  const a = await openApp(`#/interface?map=${map}`);
-  await a.page.waitForFunction(() => (window as any).__emss?.link() === 'connected', undefined, { timeout: 30_000 });
-  // Wait for the first snapshot with a pose.
-  await a.page.waitForFunction(() => !!(window as any).__emss.snapshot()?.pose && !!(window as any).__emss.truth(), undefined, { timeout: 30_000 });
-  return a;
 }
 
 /** No ramp: the held key is full forward at once, so "as far as the speed says" is a clean product. */
@@ -125,7 +113,7 @@ describe('emss Interface with a Create over (fake) WebSerial', () => {
 
 describe('emss Interface on the emulator', () => {
   it('opens connected to the emulator and shows the raw bytes in the Serial Port panel', async () => {
-    app = await openConnected('aws_small_house');
+    app = await openConnected('#/interface?map=aws_small_house', { truth: true });
     const { page } = app;
     expect(await page.textContent('#link-status')).toContain('Connected (emulator)');
     await page.click('#tab-serial');
@@ -140,7 +128,7 @@ describe('emss Interface on the emulator', () => {
   });
 
   it('holding Up for one second drives about as far as the wheel speed says, and paints a green trail', async () => {
-    app = await openConnected('aws_small_house');
+    app = await openConnected('#/interface?map=aws_small_house', { truth: true });
     const { page } = app;
     await noRamp(app);
     await page.locator('[data-viewport="1"] canvas').click(); // focus the page, not a form control
@@ -190,7 +178,7 @@ describe('emss Interface on the emulator', () => {
   });
 
   it('driving into a wall shows red and the robot stops', async () => {
-    app = await openConnected('nav2_depot'); // a wall 1.8 m ahead of the start
+    app = await openConnected('#/interface?map=nav2_depot', { truth: true }); // a wall 1.8 m ahead of the start
     const { page } = app;
     await noRamp(app);
     await page.locator('[data-viewport="1"] canvas').click();
@@ -224,7 +212,7 @@ describe('emss Interface on the emulator', () => {
   });
 
   it('the E-STOP button stops a moving robot', async () => {
-    app = await openConnected('aws_small_house');
+    app = await openConnected('#/interface?map=aws_small_house', { truth: true });
     const { page } = app;
     await noRamp(app);
     await page.locator('[data-viewport="1"] canvas').click();
@@ -247,7 +235,7 @@ describe('emss Interface on the emulator', () => {
   });
 
   it('the watchdog stops the robot when frames stop, says why, and driving resumes only on the user\'s action', async () => {
-    app = await openConnected('aws_small_house');
+    app = await openConnected('#/interface?map=aws_small_house', { truth: true });
     const { page } = app;
     await noRamp(app);
     await page.locator('[data-viewport="1"] canvas').click();
@@ -303,7 +291,7 @@ describe('emss Interface on the emulator', () => {
   });
 
   it('a pulled cable shows its message, and Connect works again', async () => {
-    app = await openConnected('aws_small_house');
+    app = await openConnected('#/interface?map=aws_small_house', { truth: true });
     const { page } = app;
     await page.evaluate(() => (window as any).__emss.unplug());
     await page.waitForFunction(() => (window as any).__emss.link() === 'disconnected', undefined, { timeout: 30_000 });
@@ -316,7 +304,7 @@ describe('emss Interface on the emulator', () => {
   });
 
   it('the on-screen joystick drives on a drag and springs back on release', async () => {
-    app = await openConnected('aws_small_house');
+    app = await openConnected('#/interface?map=aws_small_house', { truth: true });
     const { page } = app;
     await noRamp(app);
     const box = (await page.locator('.joystick').boundingBox())!;
@@ -365,7 +353,7 @@ describe('emss Interface on the emulator', () => {
   });
 
   it('the viewport zooms with the wheel around the cursor and pans by dragging', async () => {
-    app = await openConnected('aws_small_house');
+    app = await openConnected('#/interface?map=aws_small_house', { truth: true });
     const { page } = app;
     const canvas = page.locator('[data-viewport="1"] canvas');
     const box = (await canvas.boundingBox())!;
@@ -399,7 +387,7 @@ describe('emss Interface on the emulator', () => {
   });
 
   it('several viewports, one popped out into its own window that draws the same floor', async () => {
-    app = await openConnected('aws_small_house');
+    app = await openConnected('#/interface?map=aws_small_house', { truth: true });
     const { page, context } = app;
     await page.click('#add-viewport');
     expect(await page.locator('.viewport').count()).toBe(2);

@@ -8,7 +8,8 @@
 // gets its animation frames there (checked) — so the test does to the Interface what hiding does.
 import { afterEach, describe, expect, it } from 'vitest';
 import type { Page } from 'playwright-core';
-import { openApp, type AppPage } from './support/browser';
+import type { AppPage } from './support/browser';
+import { openConnected } from './support/app';
 import { until } from './support/wait';
 
 let app: AppPage | null = null;
@@ -16,14 +17,6 @@ afterEach(async () => {
   await app?.close();
   app = null;
 });
-
-async function openConnected(): Promise<AppPage> {
-  const a = await openApp('#/interface');
-  await until(a.page, () => (window as any).__emss?.link() === 'connected');
-  await until(a.page, () => !!(window as any).__emss.snapshot()?.pose);
-  await until(a.page, () => (window as any).__emssEditors?.ready());
-  return a;
-}
 
 /** A Test Move (a spin on the spot: nothing to bump into), queued and started from the Task Editor like
  * a user would; returns once the wheels turn. */
@@ -89,7 +82,7 @@ async function measure(view: Page, hook: '__emssPresent' | '__emssView', ms: num
 
 describe('views fed by the core worker', () => {
   it('the Present view keeps drawing the turning robot while the Interface is hidden', async () => {
-    app = await openConnected();
+    app = await openConnected('#/interface', { editors: true });
     const { page, context } = app;
     const [present] = await Promise.all([context.waitForEvent('page'), page.click('#open-present')]);
     await present.waitForLoadState('load');
@@ -130,7 +123,7 @@ describe('views fed by the core worker', () => {
   });
 
   it('a popped-out viewport keeps drawing the turning robot while the Interface is hidden', async () => {
-    app = await openConnected();
+    app = await openConnected('#/interface', { editors: true });
     const { page, context } = app;
     const [popout] = await Promise.all([context.waitForEvent('page'), page.locator('[data-viewport="1"] button:has-text("Pop out")').click()]);
     await until(popout, () => !!(window as any).__emssView?.pose());

@@ -4,8 +4,9 @@
 // control). Times to stop are counted in the Core's sensor frames (15 ms of the robot's clock each)
 // and printed for docs/RELIABILITY.md; they are figures, not assertions (timing is never asserted).
 import { afterEach, describe, expect, it } from 'vitest';
-import { openApp, type AppPage } from './support/browser';
-import { coreFrames, until, WAIT_MS } from './support/wait';
+import type { AppPage } from './support/browser';
+import { openConnected } from './support/app';
+import { coreFrames, until } from './support/wait';
 
 let app: AppPage | null = null;
 afterEach(async () => {
@@ -13,10 +14,9 @@ afterEach(async () => {
   app = null;
 });
 
-async function openConnected(): Promise<AppPage> {
-  const a = await openApp('#/interface?map=aws_small_house');
-  await a.page.waitForFunction(() => (window as any).__emss?.link() === 'connected', undefined, { timeout: WAIT_MS });
-  await a.page.waitForFunction(() => !!(window as any).__emss.snapshot()?.pose, undefined, { timeout: WAIT_MS });
+/** The Interface connected, with the speed ramps off so a stop shows in the very next frames. */
+async function openWithoutRamps(): Promise<AppPage> {
+  const a = await openConnected('#/interface?map=aws_small_house');
   for (const label of ['Acceleration', 'Deceleration']) {
     const input = a.page.locator(`input[aria-label^="${label}"]`);
     await input.fill('0');
@@ -46,7 +46,7 @@ function report(fault: string, frames: number): void {
 
 describe('faults in the page stop the robot', () => {
   it('Escape stops the robot while the user is typing in a field', async () => {
-    app = await openConnected();
+    app = await openWithoutRamps();
     await driveWithKey(app);
     const field = app.page.locator('input[aria-label^="Acceleration"]');
     await field.focus();
@@ -62,7 +62,7 @@ describe('faults in the page stop the robot', () => {
   });
 
   it("a popped-out viewport's own E-STOP button stops the robot", async () => {
-    app = await openConnected();
+    app = await openWithoutRamps();
     const [popup] = await Promise.all([app.context.waitForEvent('page'), app.page.click('[data-viewport="1"] button:has-text("Pop out")')]);
     await popup.waitForSelector('.popout-estop');
     await app.page.evaluate(() => (window as any).__emss.drive(0, 1));
@@ -78,7 +78,7 @@ describe('faults in the page stop the robot', () => {
   });
 
   it('a hidden tab with a key held: the driver lets go at once', async () => {
-    app = await openConnected();
+    app = await openWithoutRamps();
     await driveWithKey(app);
     const t0 = await coreFrames(app.page);
     await app.page.evaluate(() => {
@@ -94,7 +94,7 @@ describe('faults in the page stop the robot', () => {
   });
 
   it('a page that stops repeating a held control (stalled, or a lost message): the Core dead-man stops the robot', async () => {
-    app = await openConnected();
+    app = await openWithoutRamps();
     // One joystick message and no repeat, as if the page had frozen right after sending it.
     await app.page.evaluate(() => (window as any).__emss.drive(0, 1));
     await until(app.page, () => ((window as any).__emss.snapshot()?.wheels.left_mm_s ?? 0) > 100);
@@ -108,7 +108,7 @@ describe('faults in the page stop the robot', () => {
   });
 
   it('leaving the page (pagehide) while driving sends the stop', async () => {
-    app = await openConnected();
+    app = await openWithoutRamps();
     await driveWithKey(app);
     const t0 = await coreFrames(app.page);
     await app.page.evaluate(() => window.dispatchEvent(new PageTransitionEvent('pagehide')));

@@ -41,6 +41,11 @@ export function btn(text: string, onClick: () => void, attrs: Attrs = {}, doc: D
   return b;
 }
 
+/** A tooltip that is also the control's accessible name, for buttons that show only a sign (↑ ↓ ✕ ↺). */
+export function named(title: string): Attrs {
+  return { title, 'aria-label': title };
+}
+
 /** A check box in its label, `change` called with the new state. */
 export function checkbox(doc: Document, text: string, on: boolean, change: (on: boolean) => void): { label: HTMLLabelElement; box: HTMLInputElement } {
   const box = hIn(doc, 'input', { type: 'checkbox' });

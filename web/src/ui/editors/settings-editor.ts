@@ -3,7 +3,7 @@
 // takes effect (at once, or at the next connect); a refused value shows the core's message beside the
 // field and changes nothing. Reset per key and for all; export and import (JSON or report KEY=VALUE).
 import { filterSettings, groupSettings, message, settle, type SettingSpec, type SettingsStore } from './settings-store';
-import { hIn } from '../dom';
+import { btn, hIn, named } from '../dom';
 
 export class SettingsEditor {
   readonly root: HTMLElement;
@@ -41,15 +41,15 @@ export class SettingsEditor {
     });
     const actions = hIn(doc, 'div', { class: 'row' });
     actions.append(
-      this.button('Reset all', () => {
+      btn('Reset all', () => {
         this.store.resetAll();
         this.say('Every setting is back to its default.', false);
-      }, 'settings-reset-all'),
-      this.button('Export JSON', () => this.download('emss-settings.json', this.store.exportJson(), 'application/json'), 'settings-export-json'),
-      this.button('Export KEY=VALUE', () => this.download('emssCore.config', this.store.exportKeyValues(), 'text/plain'), 'settings-export-kv'),
+      }, { id: 'settings-reset-all' }, doc),
+      btn('Export JSON', () => this.download('emss-settings.json', this.store.exportJson(), 'application/json'), { id: 'settings-export-json' }, doc),
+      btn('Export KEY=VALUE', () => this.download('emssCore.config', this.store.exportKeyValues(), 'text/plain'), { id: 'settings-export-kv' }, doc),
     );
     const importRow = hIn(doc, 'div', { class: 'row' });
-    importRow.append(this.button('Import', () => this.importText(this.importBox.value, 'the pasted text'), 'settings-import'), file);
+    importRow.append(btn('Import', () => this.importText(this.importBox.value, 'the pasted text'), { id: 'settings-import' }, doc), file);
     this.root.append(summary, this.search, this.body, actions, this.importBox, importRow, this.status);
     this.build();
     store.onChange((changed) => {
@@ -120,7 +120,7 @@ export class SettingsEditor {
       ? 'Takes effect at once: the running core uses the new value without reconnecting.'
       : 'Takes effect at the next connect: the core reads it only when it is created.';
     row.dataset.applies = s.applies;
-    const reset = this.button('↺', () => this.store.reset(s.key), '', `Reset ${s.key} to ${String(s.default)}`);
+    const reset = btn('↺', () => this.store.reset(s.key), named(`Reset ${s.key} to ${String(s.default)}`), doc);
     const error = hIn(doc, 'div');
     error.className = 'ed-error';
     error.setAttribute('role', 'alert');
@@ -205,18 +205,5 @@ export class SettingsEditor {
   private say(text: string, error: boolean): void {
     this.status.textContent = text;
     this.status.dataset.error = String(error);
-  }
-
-  private button(label: string, click: () => void, id = '', title = ''): HTMLButtonElement {
-    const b = hIn(this.doc, 'button');
-    b.type = 'button';
-    b.textContent = label;
-    if (id) b.id = id;
-    if (title) {
-      b.title = title;
-      b.setAttribute('aria-label', title);
-    }
-    b.addEventListener('click', click);
-    return b;
   }
 }

@@ -5,7 +5,7 @@ import type { TaskListReply, TaskRow } from '../../runtime/editor-messages';
 import type { EditorClient } from './editor-client';
 import { buildForm, formParams, type TaskSpec } from './task-form';
 import { message } from './settings-store';
-import { hIn } from '../dom';
+import { btn, hIn, named } from '../dom';
 
 export const TASK_POLL_MS = 250;
 
@@ -42,9 +42,9 @@ export class TaskEditor {
     this.list.setAttribute('role', 'list');
     const controls = hIn(doc, 'div', { class: 'row' });
     controls.append(
-      this.button('Start queue', () => this.run({ cmd: 'start-tasks' }), 'tasks-start'),
-      this.button('Stop running task', () => this.run({ cmd: 'stop-tasks' }), 'tasks-stop'),
-      this.button('Clear', () => this.run({ cmd: 'clear-tasks' }), 'tasks-clear'),
+      btn('Start queue', () => this.run({ cmd: 'start-tasks' }), { id: 'tasks-start' }, this.doc),
+      btn('Stop running task', () => this.run({ cmd: 'stop-tasks' }), { id: 'tasks-stop' }, this.doc),
+      btn('Clear', () => this.run({ cmd: 'clear-tasks' }), { id: 'tasks-clear' }, this.doc),
     );
     this.taskSel = hIn(doc, 'select');
     this.taskSel.id = 'task-kind';
@@ -59,7 +59,7 @@ export class TaskEditor {
     const startLabel = hIn(doc, 'label');
     startLabel.append(this.startNow, ' start the queue');
     const add = hIn(doc, 'div', { class: 'row' });
-    add.append(this.button('Add task', () => void this.add(), 'task-add'), startLabel);
+    add.append(btn('Add task', () => void this.add(), { id: 'task-add' }, this.doc), startLabel);
     this.status = hIn(doc, 'div', { class: 'ed-status' });
     this.status.setAttribute('role', 'status');
     this.status.id = 'task-status';
@@ -180,9 +180,9 @@ export class TaskEditor {
           state,
           bar,
           pct,
-          this.button('↑', () => this.run({ cmd: 'move-task', id: r.id, index: i - 1 }), '', i === 0, `Move task ${r.id} up`),
-          this.button('↓', () => this.run({ cmd: 'move-task', id: r.id, index: i + 1 }), '', i === this.rows.length - 1, `Move task ${r.id} down`),
-          this.button('✕', () => this.run({ cmd: 'remove-task', id: r.id }), '', false, `Remove task ${r.id}`),
+          enabled(btn('↑', () => this.run({ cmd: 'move-task', id: r.id, index: i - 1 }), named(`Move task ${r.id} up`), this.doc), i > 0),
+          enabled(btn('↓', () => this.run({ cmd: 'move-task', id: r.id, index: i + 1 }), named(`Move task ${r.id} down`), this.doc), i < this.rows.length - 1),
+          btn('✕', () => this.run({ cmd: 'remove-task', id: r.id }), named(`Remove task ${r.id}`), this.doc),
         );
         return row;
       }),
@@ -193,18 +193,9 @@ export class TaskEditor {
     this.status.textContent = text;
     this.status.dataset.error = String(error);
   }
+}
 
-  private button(label: string, click: () => void, id = '', disabled = false, title = ''): HTMLButtonElement {
-    const b = hIn(this.doc, 'button');
-    b.type = 'button';
-    b.textContent = label;
-    if (id) b.id = id;
-    if (title) {
-      b.title = title;
-      b.setAttribute('aria-label', title);
-    }
-    b.disabled = disabled;
-    b.addEventListener('click', click);
-    return b;
-  }
+function enabled(b: HTMLButtonElement, on: boolean): HTMLButtonElement {
+  b.disabled = !on;
+  return b;
 }

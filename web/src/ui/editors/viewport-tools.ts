@@ -5,7 +5,7 @@
 // press and drag to point the beams). The viewport calls in through `ViewportTools`; the nav points
 // are one list shared by every viewport.
 import { toFloor, toScreen, type Camera } from '../interface/viewport/camera';
-import { drawHomeBase } from '../interface/viewport/layers';
+import { drawHomeBase, polyline } from '../interface/viewport/layers';
 import { DRAG_MIN_PX, placedBase } from '../interface/viewport/home-base';
 import type { Pose } from '../../core/types';
 import type { ToolViewport, ViewportTools } from '../interface/viewport/tools';
@@ -323,9 +323,9 @@ export class EditorViewportTools implements ViewportTools {
     const curve = this.currentCurve();
     ctx.save();
     if (curve) {
-      line(ctx, c, curve.left, 'rgba(255, 190, 90, 0.35)', 1);
-      line(ctx, c, curve.right, 'rgba(255, 190, 90, 0.35)', 1);
-      line(ctx, c, curve.curve, 'rgba(255, 170, 40, 0.95)', 2);
+      polyline(ctx, c, curve.left, 'rgba(255, 190, 90, 0.35)', 1);
+      polyline(ctx, c, curve.right, 'rgba(255, 190, 90, 0.35)', 1);
+      polyline(ctx, c, curve.curve, 'rgba(255, 170, 40, 0.95)', 2);
     }
     ctx.font = '11px system-ui, sans-serif';
     this.nav.points.forEach(([x, y], i) => {
@@ -368,17 +368,4 @@ export class EditorViewportTools implements ViewportTools {
 function local(vp: ToolViewport, e: PointerEvent): [number, number] {
   const r = vp.canvas.getBoundingClientRect();
   return [e.clientX - r.left, e.clientY - r.top];
-}
-
-function line(ctx: CanvasRenderingContext2D, c: Camera, pts: [number, number][], color: string, width: number): void {
-  if (pts.length < 2) return;
-  ctx.beginPath();
-  pts.forEach(([x, y], i) => {
-    const [sx, sy] = toScreen(c, x, y);
-    if (i === 0) ctx.moveTo(sx, sy);
-    else ctx.lineTo(sx, sy);
-  });
-  ctx.strokeStyle = color;
-  ctx.lineWidth = width;
-  ctx.stroke();
 }

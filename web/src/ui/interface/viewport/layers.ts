@@ -258,7 +258,8 @@ function robot(ctx: Ctx, c: Camera, p: Pose, ghost: boolean): void {
   ctx.stroke();
 }
 
-function polyline(ctx: Ctx, c: Camera, pts: [number, number][], color: string, width: number): void {
+/** A line through floor points (mm), drawn in screen pixels of the camera. */
+export function polyline(ctx: Ctx, c: Camera, pts: [number, number][], color: string, width: number): void {
   ctx.beginPath();
   pts.forEach(([x, y], i) => {
     const [sx, sy] = toScreen(c, x, y);
