@@ -5,7 +5,8 @@
 // `node web/scripts/test.mjs e2e vitest` (or `npm test -- e2e`) runs only the named parts:
 // rust, prepare, typecheck, vitest, e2e.
 import { join } from 'node:path';
-import { ROOT, CORE, log, run, chromePath } from './toolchain.mjs';
+import { existsSync } from 'node:fs';
+import { ROOT, CORE, TOOLS, log, run, capture, chromePath } from './toolchain.mjs';
 
 const KEYS = ['rust', 'prepare', 'typecheck', 'vitest', 'e2e'];
 const only = process.argv.slice(2);
@@ -28,7 +29,26 @@ function part(name, fn) {
   }
 }
 
-part('rust core (cargo test)', () => run('cargo', ['test', '--manifest-path', join(CORE, 'Cargo.toml')]));
+// The third-party Create 2 client test (core-rs/sim/tests/create2_clients.rs) drives the emulator with
+// pycreate2 from PyPI; its venv lives in .tools/ so every clone makes its own. Without it the test is
+// skipped, which the summary says.
+const PYCREATE2_VENV = join(TOOLS, 'pycreate2-venv');
+function pycreate2Ready() {
+  const python = join(PYCREATE2_VENV, 'bin', 'python');
+  return existsSync(python) && capture(python, ['-c', 'import pycreate2, serial']) !== null;
+}
+part('rust core (cargo test)', () => {
+  if (!pycreate2Ready()) {
+    log('test', `installing pycreate2 for the third-party client test into ${PYCREATE2_VENV}`);
+    try {
+      run('sh', [join(CORE, 'sim', 'scripts', 'pycreate2-venv.sh')], { env: { ...process.env, EMSS_PYCREATE2_VENV: PYCREATE2_VENV } });
+    } catch (e) {
+      console.error(`[emss test] pycreate2 could not be installed (${e.message}); its client test will be skipped`);
+    }
+  }
+  run('cargo', ['test', '--manifest-path', join(CORE, 'Cargo.toml')], { env: { ...process.env, EMSS_PYCREATE2_VENV: PYCREATE2_VENV } });
+  if (!pycreate2Ready()) return 'passed, but SKIPPED the pycreate2 client test: no Python venv with pycreate2 (needs python3-venv and PyPI)';
+});
 part('prepare (wasm build)', () => run('node', [join(ROOT, 'web', 'scripts', 'prepare.mjs')]));
 part('typecheck (tsc)', () => run('npx', ['tsc', '--noEmit', '-p', 'tsconfig.json']));
 part('vitest (units + wasm integration)', () => run('npx', ['vitest', 'run', '--config', 'vitest.config.ts']));
@@ -45,7 +65,7 @@ part('e2e (headless chromium)', () => {
 });
 
 console.log('\nemss test summary:');
-const mark = (r) => (r === 'passed' ? '✔' : r.startsWith('SKIPPED') ? '⚠' : '✘');
+const mark = (r) => (r === 'passed' ? '✔' : r.includes('SKIPPED') ? '⚠' : '✘');
 for (const [name, result] of parts) console.log(`  ${mark(result)} ${name}: ${result}`);
 const failed = parts.filter(([, r]) => r.startsWith('FAILED')).length;
 const skipped = parts.filter(([, r]) => r.startsWith('SKIPPED')).length;

@@ -2,7 +2,8 @@
 //! as they would drive a real robot: `scripts/pycreate2_client.py` runs pycreate2 (PyPI) — start,
 //! safe, the 80-byte sensor read, Drive Direct with the encoder counts checked against the distance,
 //! a checksummed stream, pause, its own shutdown. The Python side needs pycreate2; where it is not
-//! installed the test says so and is skipped, not failed (`scripts/pycreate2-venv.sh` installs it).
+//! installed the test says so and is skipped, not failed (`npm test` installs it with
+//! `scripts/pycreate2-venv.sh` into `.tools/pycreate2-venv`).
 //! Which Python: `EMSS_PYCREATE2_PYTHON`, else the venv the script makes, else `python3`.
 
 use std::path::PathBuf;
@@ -11,12 +12,14 @@ use std::process::Command;
 mod common;
 
 fn python_with_pycreate2() -> Option<PathBuf> {
-    let venv = std::env::var("EMSS_PYCREATE2_VENV").unwrap_or_else(|_| "/tmp/emss-pycreate2-venv".into());
+    let venv = std::env::var("EMSS_PYCREATE2_VENV")
+        .map(PathBuf::from)
+        .unwrap_or_else(|_| PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../.tools/pycreate2-venv"));
     let candidates: Vec<PathBuf> = std::env::var("EMSS_PYCREATE2_PYTHON")
         .ok()
         .map(PathBuf::from)
         .into_iter()
-        .chain([PathBuf::from(venv).join("bin/python"), PathBuf::from("python3")])
+        .chain([venv.join("bin/python"), PathBuf::from("python3")])
         .collect();
     candidates.into_iter().find(|py| {
         Command::new(py).args(["-c", "import pycreate2, serial"]).output().map(|o| o.status.success()).unwrap_or(false)
