@@ -241,40 +241,31 @@ impl PhysicalMap {
             return true;
         }
         let r2 = radius_mm * radius_mm;
-        let (c0, c1, r0, r1) = self.cell_span(x_mm, y_mm, radius_mm);
-        for row in r0..=r1 {
-            for col in c0..=c1 {
-                if self.cell_px(col, row) == Cell::Obstacle {
-                    let q = self.nearest_in_cell(col, row, x_mm, y_mm);
-                    if (q.x - x_mm).powi(2) + (q.y - y_mm).powi(2) < r2 {
-                        return true;
-                    }
-                }
-            }
-        }
-        false
+        self.obstacles_near(x_mm, y_mm, radius_mm).any(|(_, d2)| d2 < r2)
     }
 
     /// Nearest points of every obstacle cell within `radius_mm` of (x, y) (inclusive): where a disc of
     /// that radius touches the walls. Used to decide which bumper switch a contact presses.
     pub fn contact_points(&self, x_mm: f64, y_mm: f64, radius_mm: f64) -> Vec<Vector2<f64>> {
-        let mut out = Vec::new();
         if !(x_mm.is_finite() && y_mm.is_finite() && radius_mm.is_finite()) {
-            return out;
+            return Vec::new();
         }
         let r2 = radius_mm * radius_mm;
+        self.obstacles_near(x_mm, y_mm, radius_mm).filter(|&(_, d2)| d2 <= r2).map(|(q, _)| q).collect()
+    }
+
+    /// The nearest point of each obstacle cell in the square that holds a disc of `radius_mm` about
+    /// (x, y), row by row, with its squared distance from (x, y): the one scan collision and contact
+    /// share, so "touching counts as free" is decided in one place (their `<` and `<=`).
+    fn obstacles_near(&self, x_mm: f64, y_mm: f64, radius_mm: f64) -> impl Iterator<Item = (Vector2<f64>, f64)> + '_ {
         let (c0, c1, r0, r1) = self.cell_span(x_mm, y_mm, radius_mm);
-        for row in r0..=r1 {
-            for col in c0..=c1 {
-                if self.cell_px(col, row) == Cell::Obstacle {
-                    let q = self.nearest_in_cell(col, row, x_mm, y_mm);
-                    if (q.x - x_mm).powi(2) + (q.y - y_mm).powi(2) <= r2 {
-                        out.push(q);
-                    }
-                }
-            }
-        }
-        out
+        (r0..=r1)
+            .flat_map(move |row| (c0..=c1).map(move |col| (col, row)))
+            .filter(move |&(col, row)| self.cell_px(col, row) == Cell::Obstacle)
+            .map(move |(col, row)| {
+                let q = self.nearest_in_cell(col, row, x_mm, y_mm);
+                (q, (q.x - x_mm).powi(2) + (q.y - y_mm).powi(2))
+            })
     }
 
     /// Distance from (x, y) along `heading_deg` to the first obstacle (the map's edge counts), or
