@@ -2,7 +2,7 @@
 //! from the original Create, and properties of its codec (round trips, garbage never panics).
 
 use crate::fuzz;
-use crate::tests::strategies::{arb_command2, arb_create2_packet_id, arb_frame2};
+use crate::tests::strategies::{arb_command2, arb_create2_packet_id, arb_frame2, round_trip_packet};
 use crate::{
     decode_packet, encode_packet, encode_stream_frame, link_budget_for, packet_len, Command, CommandDecoder,
     Model, OiError, PacketId, SensorFrame, StreamEvent, StreamParser,
@@ -200,14 +200,7 @@ proptest! {
     /// whole of group 100 gives the frame back.
     #[test]
     fn create_2_packets_round_trip(frame in arb_frame2(), pid in arb_create2_packet_id()) {
-        let mut bytes = Vec::new();
-        encode_packet(pid, &frame, &mut bytes);
-        prop_assert_eq!(bytes.len(), packet_len(pid));
-        let mut back = SensorFrame::default();
-        decode_packet(pid, &bytes, &mut back).map_err(|e| TestCaseError::fail(e.to_string()))?;
-        let mut again = Vec::new();
-        encode_packet(pid, &back, &mut again);
-        prop_assert_eq!(&again, &bytes);
+        let back = round_trip_packet(pid, &frame)?;
         if pid == PacketId::GROUP_100 {
             prop_assert_eq!(back, frame);
         }

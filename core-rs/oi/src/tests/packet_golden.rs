@@ -1,9 +1,9 @@
 //! Each sensor packet's decode from known bytes (negative values included), sizes from the spec's
 //! table, and the encoder as the decoder's inverse.
 
-use super::strategies::arb_frame;
+use super::strategies::{arb_frame, round_trip_packet};
 use crate::{
-    decode_packet, encode_packet, group_members, packet_len, ChargingState, OiError, OiMode, PacketId, SensorFrame,
+    decode_packet, group_members, packet_len, ChargingState, OiError, OiMode, PacketId, SensorFrame,
 };
 use proptest::prelude::*;
 
@@ -147,14 +147,7 @@ proptest! {
     #[test]
     fn encode_then_decode_is_identity_for_every_packet(frame in arb_frame(), raw_id in 0u8..=42) {
         let pid = id(raw_id);
-        let mut bytes = Vec::new();
-        encode_packet(pid, &frame, &mut bytes);
-        prop_assert_eq!(bytes.len(), packet_len(pid));
-        let mut back = SensorFrame::default();
-        decode_packet(pid, &bytes, &mut back).map_err(|e| TestCaseError::fail(e.to_string()))?;
-        let mut again = Vec::new();
-        encode_packet(pid, &back, &mut again);
-        prop_assert_eq!(&again, &bytes);
+        let back = round_trip_packet(pid, &frame)?;
         if pid == PacketId::GROUP_6 {
             prop_assert_eq!(back, frame);
         }

@@ -1,8 +1,9 @@
 //! proptest strategies: valid sensor frames, stream requests and commands.
 
 use crate::command::{DriveRadius, Note};
-use crate::{packet_len, ChargingState, Command, OiMode, PacketId, SensorFrame};
+use crate::{decode_packet, encode_packet, packet_len, ChargingState, Command, OiMode, PacketId, SensorFrame};
 use proptest::prelude::*;
+use proptest::test_runner::TestCaseError;
 
 pub(crate) fn arb_packet_id() -> impl Strategy<Value = PacketId> {
     (0u8..=42).prop_map(|i| PacketId::new(i).expect("0–42 are valid"))
@@ -206,4 +207,18 @@ pub(crate) fn arb_command2() -> impl Strategy<Value = Command> {
         (0u8..=6, 0u8..=23, 0u8..=59).prop_map(|(day, hour, minute)| Command::SetDayTime { day, hour, minute }),
         Just(Command::Stop),
     ]
+}
+
+/// Encodes packet `pid` of `frame`, checks the length and that decoding then encoding again gives the
+/// same bytes, and returns the decoded frame (the caller compares it where the packet carries it all).
+pub(crate) fn round_trip_packet(pid: PacketId, frame: &SensorFrame) -> Result<SensorFrame, TestCaseError> {
+    let mut bytes = Vec::new();
+    encode_packet(pid, frame, &mut bytes);
+    prop_assert_eq!(bytes.len(), packet_len(pid));
+    let mut back = SensorFrame::default();
+    decode_packet(pid, &bytes, &mut back).map_err(|e| TestCaseError::fail(e.to_string()))?;
+    let mut again = Vec::new();
+    encode_packet(pid, &back, &mut again);
+    prop_assert_eq!(&again, &bytes);
+    Ok(back)
 }
