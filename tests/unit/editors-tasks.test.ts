@@ -5,6 +5,7 @@ import { beforeAll, describe, expect, it, vi } from 'vitest';
 import { loadWasmInNode } from '../support/wasm-node';
 import { handleEditorMessage, runEditorCommand, type FromCoreEditor, type TaskListReply, type ToCoreEditor, type WasmEditorCore } from '../../web/src/runtime/editor-messages';
 import { EditorClient } from '../../web/src/ui/editors/editor-client';
+import { progressShown } from '../../web/src/ui/editors/task-editor';
 import { allowedText, checkField, formParams, placeholderText, type TaskSpec } from '../../web/src/ui/editors/task-form';
 
 type Wasm = { task_specs_json(): string; Core: new (settings: string) => WasmEditorCore & { free(): void } };
@@ -132,5 +133,14 @@ describe('editor client', () => {
     } finally {
       vi.useRealTimers();
     }
+  });
+});
+
+describe("a task row's progress", () => {
+  it('reads as a percentage once the task reports one, and as working (no value) while a running task has said nothing', () => {
+    expect(progressShown({ state: 'Running', progress: 0 })).toEqual({ value: null, text: '…', title: 'Running; this task has not said how far it is' });
+    expect(progressShown({ state: 'Running', progress: 0.426 })).toMatchObject({ value: 0.426, text: '43%' });
+    expect(progressShown({ state: 'Waiting', progress: 0 })).toMatchObject({ value: 0, text: '0%' });
+    expect(progressShown({ state: 'Finished', progress: 1 })).toMatchObject({ value: 1, text: '100%' });
   });
 });

@@ -168,13 +168,14 @@ export class TaskEditor {
         const state = hIn(doc, 'span');
         state.className = 'ed-task-state';
         state.textContent = 'reason' in r && r.reason ? `${r.state}: ${r.reason}` : r.state;
+        const shown = progressShown(r);
         const bar = hIn(doc, 'progress');
         bar.max = 1;
-        bar.value = r.progress;
-        bar.title = `${Math.round(r.progress * 100)} %`;
+        if (shown.value !== null) bar.value = shown.value;
+        bar.title = shown.title;
         const pct = hIn(doc, 'span');
         pct.className = 'ed-task-pct';
-        pct.textContent = `${Math.round(r.progress * 100)}%`;
+        pct.textContent = shown.text;
         row.append(
           label,
           state,
@@ -198,4 +199,12 @@ export class TaskEditor {
 function enabled(b: HTMLButtonElement, on: boolean): HTMLButtonElement {
   b.disabled = !on;
   return b;
+}
+
+/** How a row's progress reads. A running task at 0 has reported nothing yet, and an exploration
+ * reports nothing until the room is done: an indeterminate bar says "working" where 0 % reads as stuck. */
+export function progressShown(r: Pick<TaskRow, 'state' | 'progress'>): { value: number | null; text: string; title: string } {
+  if (r.state === 'Running' && r.progress === 0) return { value: null, text: '…', title: 'Running; this task has not said how far it is' };
+  const pct = Math.round(Math.min(1, Math.max(0, r.progress)) * 100);
+  return { value: r.progress, text: `${pct}%`, title: `${pct} %` };
 }
