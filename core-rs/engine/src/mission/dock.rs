@@ -82,6 +82,14 @@ const RETREAT_MM_S: f64 = 100.0;
 const RETRY_NEARER_MM: f64 = 150.0;
 const RETREAT_MAX_MM: f64 = 700.0;
 const RETREAT_MAX_MS: f64 = 12_000.0;
+/// Off the line this long in a row while backing out: the retreat has left the wedge, ms.
+const RETREAT_OFF_LINE_MS: f64 = 600.0;
+/// A retreat backs out turning onto the line's heading, so it starts only with the robot facing the
+/// base to within this, degrees (crossing the wedge sideways, as the step beside the base does, it
+/// would back off the line).
+const RETREAT_FACING_DEG: f64 = 45.0;
+/// Retreats out of the force field to measure the line, per dock.
+const MAX_RETREATS: u32 = 2;
 /// Share of the way to a position consistent with what the buoys say that the believed emitter is
 /// moved per frame (a few frames in a row agree before it has moved far: one stray reading does not
 /// throw it).
@@ -92,6 +100,9 @@ const FINAL_MAX_STEER_DEG: f64 = 25.0;
 /// Bounces round obstacles met while homing, per allowed attempt, and the longest one may take, ms.
 const DETOURS_PER_ATTEMPT: u32 = 4;
 const DETOUR_MS: f64 = 20_000.0;
+/// An obstacle on the range finder within the Core's IR stop distance plus this, outside the force
+/// field, counts as bumped into while homing, mm.
+const BLOCKED_MARGIN_MM: f64 = 20.0;
 /// Beams lost again within this of where they were last lost: a shadow on the way; bounce off it, mm.
 const LOSS_REPEAT_MM: f64 = 500.0;
 /// Beams lost this many times per allowed attempt fail the task.
@@ -159,6 +170,15 @@ enum State {
     Failed(String),
 }
 
+/// Backing out of the force field along the centre line to measure it: from where, since when, and
+/// for how long in a row the omni receiver has been off the line.
+#[derive(Debug, Clone, Copy)]
+struct Retreat {
+    from: Vector2<f64>,
+    since_ms: f64,
+    off_line_ms: f64,
+}
+
 pub struct DockTask {
     state: State,
     /// Where the robot believes the emitter is; moved onto the centre line while homing.
@@ -181,8 +201,13 @@ pub struct DockTask {
     /// Line measurements given up (stuck, no clean edges) or retreats to make one; after `LINE_TRIES`
     /// home on the beams alone.
     line_tries: u32,
-    /// Backing out of the force field along the line to measure it: from where, and since when.
-    retreat: Option<(Vector2<f64>, f64)>,
+    /// Backing out of the force field along the line to measure it.
+    retreat: Option<Retreat>,
+    /// Retreats made in this dock, and whether the next measurement is the one a retreat made room for.
+    retreats: u32,
+    measure_after_retreat: bool,
+    /// Measurements begun on the way in (before any retreat), at most `LINE_TRIES`.
+    far_tries: u32,
     /// How far from the believed emitter the last line measurement began, mm.
     last_try_mm: Option<f64>,
     /// Bounces round obstacles (and beam shadows) met while homing (each a `Detour`).
@@ -217,6 +242,9 @@ impl DockTask {
             axis: None,
             line_tries: 0,
             retreat: None,
+            retreats: 0,
+            measure_after_retreat: false,
+            far_tries: 0,
             last_try_mm: None,
             detours: 0,
             last_loss: None,
@@ -325,32 +353,50 @@ impl DockTask {
             *emitter += (consistent - *emitter) * BEAM_CORRECTION;
         }
         let dist_est = (*emitter - pos).norm();
-        if let Some((from, since_ms)) = self.retreat {
-            // Backing out along the line to where it can be measured.
-            let out = (pos - from).norm();
+        if let Some(r) = self.retreat.as_mut() {
+            // Backing out of the force field to where the line can be measured, turning back onto the
+            // line's heading as it goes (it may have come in at an angle). One frame without a buoy is
+            // the IR's noise, not the robot out of the beams: only `RETREAT_OFF_LINE_MS` of none in a
+            // row ends the retreat early. (Ending it as soon as one buoy dropped out started a fresh
+            // retreat on the next frame, and that flicker used up every try in a fraction of a second.)
+            r.off_line_ms = if omni.red || omni.green { 0.0 } else { r.off_line_ms + ctx.dt_ms.max(1.0) };
+            let out = (pos - r.from).norm();
             let far_enough = !omni.field && dist_est >= FIND_LINE_FROM_MM + 50.0;
-            if far_enough || out > RETREAT_MAX_MM || ctx.now_ms - since_ms > RETREAT_MAX_MS || !omni.centred() {
+            if far_enough || out > RETREAT_MAX_MM || ctx.now_ms - r.since_ms > RETREAT_MAX_MS || r.off_line_ms > RETREAT_OFF_LINE_MS {
                 self.retreat = None;
             } else {
-                return WheelSpeeds { left_mm_s: -RETREAT_MM_S, right_mm_s: -RETREAT_MM_S };
+                let err = heading_difference_deg(ctx.pose.heading_deg, line_deg);
+                let wheel_base = 2.0 * ctx.settings.f64(keys::ROBOT_WHEEL_OFFSET_MM);
+                return wheels_for(-RETREAT_MM_S, (err * TURN_GAIN_PER_S).clamp(-MAX_TURN_DEG_S, MAX_TURN_DEG_S), wheel_base);
             }
         }
         // A try that gave up is not repeated on the spot (it would meet the same obstacle): the next
-        // starts `RETRY_NEARER_MM` nearer the base.
+        // starts `RETRY_NEARER_MM` nearer the base. Right after a retreat the belief's distance is
+        // fresh from the force field's edge, so the measurement starts there, in the wedge or beside it
+        // (the finder looks for it on both sides).
         let fresh_spot = self.last_try_mm.is_none_or(|d| dist_est < d - RETRY_NEARER_MM);
-        if self.line_tries < LINE_TRIES && fresh_spot && omni.centred() && !omni.field && (FIND_LINE_FROM_MM..=FIND_LINE_TO_MM).contains(&dist_est) {
+        let far_try = self.far_tries < LINE_TRIES && fresh_spot && omni.centred();
+        let after_retreat = self.measure_after_retreat && (omni.red || omni.green);
+        if (far_try || after_retreat) && !omni.field && (FIND_LINE_FROM_MM..=FIND_LINE_TO_MM).contains(&dist_est) {
+            if !after_retreat {
+                self.far_tries += 1;
+            }
+            self.measure_after_retreat = false;
             self.last_try_mm = Some(dist_est);
             self.finder = Some(AxisFinder::new(line_deg));
             return WheelSpeeds::default();
         }
-        if self.line_tries < LINE_TRIES && self.last_try_mm.is_none() && omni.centred() && omni.field && self.axis.is_none() {
-            // Reached the force field unmeasured (came in from the side, or the belief put the base
-            // nearer than it is): the tracked heading alone is too loose for the re-anchor (and the
-            // arrival). On the line, facing the base, back straight out of the field and measure.
-            // Each retreat counts as a try, so this cannot go on and on; after a measurement that gave
-            // up, the next is nearer, not back out.
+        let facing_base = heading_difference_deg(ctx.pose.heading_deg, line_deg).abs() < RETREAT_FACING_DEG;
+        if self.retreats < MAX_RETREATS && omni.centred() && omni.field && facing_base {
+            // Reached the force field unmeasured (came in from the side, the belief put the base
+            // nearer than it is, or the measurements farther out met a shadow): the tracked heading
+            // alone is too loose for the re-anchor (and the arrival). Back out of the field and
+            // measure there, where the force field's edge has just fixed the distance to the base and
+            // nothing stands between it and the robot. At most `MAX_RETREATS` per dock.
+            self.retreats += 1;
             self.line_tries += 1;
-            self.retreat = Some((pos, ctx.now_ms));
+            self.measure_after_retreat = true;
+            self.retreat = Some(Retreat { from: pos, since_ms: ctx.now_ms, off_line_ms: 0.0 });
             return WheelSpeeds::default();
         }
         if beams.centred() {
@@ -481,7 +527,12 @@ impl DockTask {
                         self.state = self.miss("no nearer the base in 20 s (short of the contacts, or beside them)");
                         continue;
                     }
-                    if ctx.bumped() {
+                    // Something right ahead on the range finder, outside the force field (so not the
+                    // base), with the robot free to drive: the Core's IR stop holds the robot short of it
+                    // without a bump, so the approach would only stall there until its time runs out.
+                    let ahead_mm = ctx.settings.f64(keys::EMSS_IR_EMERGENCY_STOP_BUFFER_MM) + BLOCKED_MARGIN_MM;
+                    let blocked = !beams.field && self.finder.is_none() && self.retreat.is_none() && ctx.ir_range_mm.is_some_and(|r| r < ahead_mm);
+                    if ctx.bumped() || blocked {
                         self.bumps += 1;
                         // Outside the force field the bump is not the base but something between the
                         // robot and it (a table leg, a chair): go round it, a bounded number of times.
