@@ -97,6 +97,12 @@ const BEAM_CORRECTION: f64 = 0.2;
 /// Cross-track look-ahead of the last approach down the measured line, mm, and its steering limit.
 const FINAL_LOOKAHEAD_MM: f64 = 250.0;
 const FINAL_MAX_STEER_DEG: f64 = 25.0;
+/// Farther than this off the measured line (outside the force field), the robot first drives back
+/// onto it square, mm; on it within `REJOIN_DONE_MM`, then turns to face the base to within
+/// `REJOIN_FACING_DEG`.
+const REJOIN_LATERAL_MM: f64 = 150.0;
+const REJOIN_DONE_MM: f64 = 40.0;
+const REJOIN_FACING_DEG: f64 = 4.0;
 /// Bounces round obstacles met while homing, per allowed attempt, and the longest one may take, ms.
 const DETOURS_PER_ATTEMPT: u32 = 4;
 const DETOUR_MS: f64 = 20_000.0;
@@ -203,6 +209,8 @@ pub struct DockTask {
     line_tries: u32,
     /// Backing out of the force field along the line to measure it.
     retreat: Option<Retreat>,
+    /// Driving back onto the measured line, to this point on it (tracked frame).
+    rejoin: Option<Vector2<f64>>,
     /// Retreats made in this dock, and whether the next measurement is the one a retreat made room for.
     retreats: u32,
     measure_after_retreat: bool,
@@ -243,6 +251,7 @@ impl DockTask {
             line_tries: 0,
             retreat: None,
             retreats: 0,
+            rejoin: None,
             measure_after_retreat: false,
             far_tries: 0,
             last_try_mm: None,
@@ -295,6 +304,7 @@ impl DockTask {
     fn miss(&mut self, why: &'static str) -> State {
         self.finder = None;
         self.retreat = None;
+        self.rejoin = None;
         *self.misses.entry(why).or_default() += 1;
         self.attempts += 1;
         if self.attempts >= self.max_attempts {
@@ -309,13 +319,20 @@ impl DockTask {
         let err = heading_difference_deg(ctx.pose.heading_deg, desired);
         let speed = ctx.settings.f64(keys::DOCK_SPEED_MM_S);
         let v = if err.abs() > TURN_IN_PLACE_DEG { 0.0 } else if beams.field { speed * 0.75 } else { speed };
+        if v == 0.0 {
+            return Self::turn_to(ctx, desired);
+        }
+        let turn = (err * TURN_GAIN_PER_S).clamp(-MAX_TURN_DEG_S, MAX_TURN_DEG_S);
+        wheels_for(v, turn, 2.0 * ctx.settings.f64(keys::ROBOT_WHEEL_OFFSET_MM))
+    }
+
+    /// Turning on the spot toward `heading_deg` at the homing turn rate.
+    fn turn_to(ctx: &TaskContext, heading_deg: f64) -> WheelSpeeds {
+        let err = heading_difference_deg(ctx.pose.heading_deg, heading_deg);
         let turn = (err * TURN_GAIN_PER_S).clamp(-MAX_TURN_DEG_S, MAX_TURN_DEG_S);
         let wheel_base = 2.0 * ctx.settings.f64(keys::ROBOT_WHEEL_OFFSET_MM);
-        if v == 0.0 {
-            let w = (turn.abs().max(20.0) * turn.signum()).to_radians() * wheel_base / 2.0;
-            return WheelSpeeds { left_mm_s: -w, right_mm_s: w };
-        }
-        wheels_for(v, turn, wheel_base)
+        let w = (turn.abs().max(20.0) * turn.signum()).to_radians() * wheel_base / 2.0;
+        WheelSpeeds { left_mm_s: -w, right_mm_s: w }
     }
 
     /// Beam homing for one tick: measure the centre line once on it, then drive down the measured
@@ -328,6 +345,24 @@ impl DockTask {
         let pos = Vector2::new(ctx.pose.x_mm, ctx.pose.y_mm);
         if let Some((point, toward)) = self.axis {
             let lateral = (pos - point).dot(&crate::geometry::left_of(toward));
+            if self.rejoin.is_none() && lateral.abs() > REJOIN_LATERAL_MM && !beams.field {
+                // Far off the measured line (a detour round something on it, or a back-off): steering
+                // back onto it at the final approach's angle would arrive beside the base, so first
+                // drive square across onto the line, level with where the robot is, and face the base.
+                let along = (pos - point).dot(&forward(toward));
+                self.rejoin = Some(point + forward(toward) * along);
+            }
+            if let Some(target) = self.rejoin {
+                let to = target - pos;
+                let passed = to.norm() < 2.0 * REJOIN_DONE_MM && to.dot(&forward(ctx.pose.heading_deg)) < 0.0;
+                if to.norm() > REJOIN_DONE_MM && !passed {
+                    return Self::steer(ctx, heading_of(to), beams);
+                }
+                if heading_difference_deg(ctx.pose.heading_deg, toward).abs() > REJOIN_FACING_DEG {
+                    return Self::turn_to(ctx, toward);
+                }
+                self.rejoin = None;
+            }
             let steer = (lateral / FINAL_LOOKAHEAD_MM).atan().to_degrees().clamp(-FINAL_MAX_STEER_DEG, FINAL_MAX_STEER_DEG);
             // The beams still have the last word on the side: the measured line may be a little off.
             return Self::steer(ctx, toward - steer + f64::from(beams.side()) * FINAL_SIDE_DEG, beams);
@@ -521,7 +556,7 @@ impl DockTask {
                 State::Home { lost_ms, started_ms, best } => {
                     // Progress toward the believed emitter, outside the line measurement's sideways cuts.
                     let d = (self.emitter.unwrap_or(Vector2::new(base.x_mm, base.y_mm)) - pos).norm();
-                    if self.finder.is_some() || self.retreat.is_some() || d < best.0 - PROGRESS_MM {
+                    if self.finder.is_some() || self.retreat.is_some() || self.rejoin.is_some() || d < best.0 - PROGRESS_MM {
                         *best = (d, ctx.now_ms);
                     } else if ctx.now_ms - best.1 > NO_PROGRESS_MS {
                         self.state = self.miss("no nearer the base in 20 s (short of the contacts, or beside them)");
@@ -536,7 +571,12 @@ impl DockTask {
                         self.bumps += 1;
                         // Outside the force field the bump is not the base but something between the
                         // robot and it (a table leg, a chair): go round it, a bounded number of times.
-                        if !beams.field && self.finder.is_none() && self.detours < DETOURS_PER_ATTEMPT * self.max_attempts {
+                        // A line measurement that runs into it (its advance toward the base meets what
+                        // stands on the line) is given up, not the approach.
+                        if !beams.field && self.detours < DETOURS_PER_ATTEMPT * self.max_attempts {
+                            if self.finder.take().is_some() {
+                                self.line_tries += 1;
+                            }
                             self.detours += 1;
                             self.state = Self::detour(base, ctx.now_ms);
                             continue;
