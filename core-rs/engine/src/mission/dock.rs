@@ -819,6 +819,102 @@ mod tests {
         }
     }
 
+    /// The Create's packet-17 code for what the omni receiver gets.
+    fn ir_code(red: bool, green: bool, field: bool) -> u8 {
+        (0..=255u8).find(|&c| Beams::from_ir_byte(c) == Beams { red, green, field }).expect("a Home Base code")
+    }
+
+    /// A base at the origin with its beams along 90°, and a context with the robot `ahead_mm` out on
+    /// its centre line (`left_mm` to its left, seen from the base), facing it.
+    fn near_base(cfg: &Config, ahead_mm: f64, left_mm: f64) -> TaskContext<'_> {
+        let base = Pose { x_mm: 0.0, y_mm: 0.0, heading_deg: 90.0 };
+        let mut ctx = TaskContext::new(cfg);
+        ctx.home_base = Some(base);
+        ctx.dt_ms = 15.0;
+        let at = DockTask::spot(base, (ahead_mm, left_mm));
+        ctx.pose = Pose { x_mm: at.x, y_mm: at.y, heading_deg: normalize_deg(base.heading_deg + 180.0) };
+        ctx
+    }
+
+    #[test]
+    fn a_retreat_out_of_the_force_field_rides_out_one_buoy_flickering_and_costs_one_try() {
+        let cfg = Config::new();
+        let mut ctx = near_base(&cfg, 400.0, 0.0);
+        let mut dock = DockTask::new();
+        ctx.ir_byte = ir_code(true, true, true);
+        dock.tick(&ctx).expect("homing");
+        assert!(dock.retreat.is_some(), "centred in the field, facing the base, unmeasured: back out to measure");
+        assert_eq!(dock.line_tries(), 1);
+        // The wedge's edge flickers: every other frame has the red buoy alone. The retreat goes on
+        // backing out, and no fresh retreat (another try) starts on the next centred frame.
+        for k in 0..40 {
+            ctx.now_ms += ctx.dt_ms;
+            ctx.ir_byte = if k % 2 == 0 { ir_code(true, false, true) } else { ir_code(true, true, true) };
+            let TaskStep::Drive(w) = dock.tick(&ctx).expect("homing") else { panic!("still docking") };
+            assert!(w.left_mm_s < 0.0 && w.right_mm_s < 0.0, "frame {k}: backing out, got {w:?}");
+        }
+        assert_eq!(dock.line_tries(), 1, "one retreat, not one per flicker");
+        // No buoy at all for longer than the grace: the retreat has left the beams and ends.
+        for _ in 0..60 {
+            ctx.now_ms += ctx.dt_ms;
+            ctx.ir_byte = 255;
+            dock.tick(&ctx).expect("homing");
+        }
+        assert!(dock.retreat.is_none());
+    }
+
+    #[test]
+    fn an_obstacle_the_ir_stop_holds_the_robot_short_of_while_homing_is_gone_round() {
+        let cfg = Config::new();
+        // 1.5 m out on the line, both buoys, no force field: whatever is 90 mm ahead is not the base.
+        let mut ctx = near_base(&cfg, 1500.0, 0.0);
+        ctx.ir_byte = ir_code(true, true, false);
+        ctx.ir_range_mm = Some(cfg.f64(keys::EMSS_IR_EMERGENCY_STOP_BUFFER_MM) - 10.0);
+        let mut dock = DockTask::new();
+        let TaskStep::Drive(w) = dock.tick(&ctx).expect("homing") else { panic!("still docking") };
+        assert_eq!(dock.figures()["detours"], 1, "no bump, yet blocked: a detour");
+        assert!(w.left_mm_s < 0.0 && w.right_mm_s < 0.0, "backing off it first: {w:?}");
+        // The same reading inside the force field is the base itself: no detour.
+        let mut ctx = near_base(&cfg, 500.0, 0.0);
+        ctx.ir_byte = ir_code(true, true, true);
+        ctx.ir_range_mm = Some(60.0);
+        let mut dock = DockTask::new();
+        dock.tick(&ctx).expect("homing");
+        assert_eq!(dock.figures()["detours"], 0);
+    }
+
+    #[test]
+    fn far_off_the_measured_line_the_robot_drives_back_onto_it_square_before_the_last_approach() {
+        let cfg = Config::new();
+        let mut ctx = near_base(&cfg, 1000.0, 0.0);
+        ctx.ir_byte = ir_code(true, true, false);
+        let mut dock = DockTask::new();
+        dock.tick(&ctx).expect("homing");
+        let base = ctx.home_base.unwrap();
+        let on_line = DockTask::spot(base, (1000.0, 0.0));
+        dock.finder = None;
+        dock.axis = Some((on_line, -90.0));
+        // 400 mm to the base's left of the measured line, 900 mm out, facing the base, red alone.
+        let off = DockTask::spot(base, (900.0, 400.0));
+        ctx.pose = Pose { x_mm: off.x, y_mm: off.y, heading_deg: -90.0 };
+        ctx.ir_byte = ir_code(true, false, false);
+        ctx.now_ms += 15.0;
+        let TaskStep::Drive(w) = dock.tick(&ctx).expect("homing") else { panic!("still docking") };
+        let target = dock.rejoin.expect("rejoining the line");
+        assert!((target - DockTask::spot(base, (900.0, 0.0))).norm() < 1e-6, "square across, level with the robot: {target:?}");
+        assert!((w.left_mm_s + w.right_mm_s).abs() < 1e-9 && w.left_mm_s != 0.0, "turns on the spot to cross: {w:?}");
+        // On the line, still turned across: it faces the base before going on.
+        ctx.pose = Pose { x_mm: target.x, y_mm: target.y, heading_deg: 0.0 };
+        let TaskStep::Drive(w) = dock.tick(&ctx).expect("homing") else { panic!("still docking") };
+        assert!(w.left_mm_s > 0.0 && w.right_mm_s < 0.0, "turning clockwise to face the base (-90°): {w:?}");
+        // Facing it: the final approach takes over.
+        ctx.pose.heading_deg = -90.0;
+        ctx.ir_byte = ir_code(true, true, false);
+        let TaskStep::Drive(w) = dock.tick(&ctx).expect("homing") else { panic!("still docking") };
+        assert!(dock.rejoin.is_none());
+        assert!(w.left_mm_s > 0.0 && w.right_mm_s > 0.0, "down the line: {w:?}");
+    }
+
     #[test]
     fn the_believed_emitter_moves_to_agree_with_the_buoys() {
         // Base heading 0° (beams along +x); a receiver at (1000, 0) relative to a believed emitter at
