@@ -250,3 +250,22 @@ fn an_undock_blocked_behind_goes_on_exploring_instead_of_backing_until_the_batte
     assert!(took_s < 40.0, "the undock took {took_s:.0} s");
     assert_eq!(r.sustain.as_ref().unwrap().strandings, 0);
 }
+
+#[test]
+fn a_robot_in_the_force_field_turned_from_the_line_backs_out_onto_it_and_measures_it() {
+    // It came in at an angle: its receiver (140 mm ahead of its centre) on the centre line inside the
+    // force field, the robot turned 35° from facing the base. Backing straight out at that angle left
+    // the wedge at once (and the buoys' flicker at its edge ended each retreat in a frame, so every try
+    // was gone in a fraction of a second); it backs out turning onto the line, then measures it.
+    for (i, turned_deg) in [35.0, -35.0].into_iter().enumerate() {
+        let heading_deg = 180.0 + turned_deg;
+        let f = emss_engine::geometry::forward(heading_deg) * 140.0;
+        let start = Pose { x_mm: 420.0 - f.x, y_mm: 1500.0 - f.y, heading_deg };
+        let r = dock_from(start, true, 21 + i as u64);
+        let s = r.sustain.as_ref().expect("sustain figures");
+        assert!(s.docked, "turned {turned_deg}°: {} {:?}", r.stop_reason, r.figures);
+        assert_eq!(r.figures["line_measured"].as_bool(), Some(true), "turned {turned_deg}°: {:?}", r.figures);
+        let (d, a) = s.pose_error_after_dock[0];
+        assert!(d <= 50.0 && a <= 5.0, "turned {turned_deg}°: pose error after the dock {d:.0} mm {a:.1}°");
+    }
+}
