@@ -106,9 +106,6 @@ const REJOIN_FACING_DEG: f64 = 4.0;
 /// Bounces round obstacles met while homing, per allowed attempt, and the longest one may take, ms.
 const DETOURS_PER_ATTEMPT: u32 = 4;
 const DETOUR_MS: f64 = 20_000.0;
-/// An obstacle on the range finder within the Core's IR stop distance plus this, outside the force
-/// field, counts as bumped into while homing, mm.
-const BLOCKED_MARGIN_MM: f64 = 20.0;
 /// Beams lost again within this of where they were last lost: a shadow on the way; bounce off it, mm.
 const LOSS_REPEAT_MM: f64 = 500.0;
 /// Beams lost this many times per allowed attempt fail the task.
@@ -562,12 +559,7 @@ impl DockTask {
                         self.state = self.miss("no nearer the base in 20 s (short of the contacts, or beside them)");
                         continue;
                     }
-                    // Something right ahead on the range finder, outside the force field (so not the
-                    // base), with the robot free to drive: the Core's IR stop holds the robot short of it
-                    // without a bump, so the approach would only stall there until its time runs out.
-                    let ahead_mm = ctx.settings.f64(keys::EMSS_IR_EMERGENCY_STOP_BUFFER_MM) + BLOCKED_MARGIN_MM;
-                    let blocked = !beams.field && self.finder.is_none() && self.retreat.is_none() && ctx.ir_range_mm.is_some_and(|r| r < ahead_mm);
-                    if ctx.bumped() || blocked {
+                    if ctx.bumped() {
                         self.bumps += 1;
                         // Outside the force field the bump is not the base but something between the
                         // robot and it (a table leg, a chair): go round it, a bounded number of times.
@@ -861,26 +853,6 @@ mod tests {
             dock.tick(&ctx).expect("homing");
         }
         assert!(dock.retreat.is_none());
-    }
-
-    #[test]
-    fn an_obstacle_the_ir_stop_holds_the_robot_short_of_while_homing_is_gone_round() {
-        let cfg = Config::new();
-        // 1.5 m out on the line, both buoys, no force field: whatever is 90 mm ahead is not the base.
-        let mut ctx = near_base(&cfg, 1500.0, 0.0);
-        ctx.ir_byte = ir_code(true, true, false);
-        ctx.ir_range_mm = Some(cfg.f64(keys::EMSS_IR_EMERGENCY_STOP_BUFFER_MM) - 10.0);
-        let mut dock = DockTask::new();
-        let TaskStep::Drive(w) = dock.tick(&ctx).expect("homing") else { panic!("still docking") };
-        assert_eq!(dock.figures()["detours"], 1, "no bump, yet blocked: a detour");
-        assert!(w.left_mm_s < 0.0 && w.right_mm_s < 0.0, "backing off it first: {w:?}");
-        // The same reading inside the force field is the base itself: no detour.
-        let mut ctx = near_base(&cfg, 500.0, 0.0);
-        ctx.ir_byte = ir_code(true, true, true);
-        ctx.ir_range_mm = Some(60.0);
-        let mut dock = DockTask::new();
-        dock.tick(&ctx).expect("homing");
-        assert_eq!(dock.figures()["detours"], 0);
     }
 
     #[test]
