@@ -82,6 +82,14 @@ const RETREAT_MM_S: f64 = 100.0;
 const RETRY_NEARER_MM: f64 = 150.0;
 const RETREAT_MAX_MM: f64 = 700.0;
 const RETREAT_MAX_MS: f64 = 12_000.0;
+/// Off the line this long in a row while backing out: the retreat has left the wedge, ms.
+const RETREAT_OFF_LINE_MS: f64 = 600.0;
+/// A retreat backs out turning onto the line's heading, so it starts only with the robot facing the
+/// base to within this, degrees (crossing the wedge sideways, as the step beside the base does, it
+/// would back off the line).
+const RETREAT_FACING_DEG: f64 = 45.0;
+/// Retreats out of the force field to measure the line, per dock.
+const MAX_RETREATS: u32 = 2;
 /// Share of the way to a position consistent with what the buoys say that the believed emitter is
 /// moved per frame (a few frames in a row agree before it has moved far: one stray reading does not
 /// throw it).
@@ -89,6 +97,12 @@ const BEAM_CORRECTION: f64 = 0.2;
 /// Cross-track look-ahead of the last approach down the measured line, mm, and its steering limit.
 const FINAL_LOOKAHEAD_MM: f64 = 250.0;
 const FINAL_MAX_STEER_DEG: f64 = 25.0;
+/// Farther than this off the measured line (outside the force field), the robot first drives back
+/// onto it square, mm; on it within `REJOIN_DONE_MM`, then turns to face the base to within
+/// `REJOIN_FACING_DEG`.
+const REJOIN_LATERAL_MM: f64 = 150.0;
+const REJOIN_DONE_MM: f64 = 40.0;
+const REJOIN_FACING_DEG: f64 = 4.0;
 /// Bounces round obstacles met while homing, per allowed attempt, and the longest one may take, ms.
 const DETOURS_PER_ATTEMPT: u32 = 4;
 const DETOUR_MS: f64 = 20_000.0;
@@ -159,6 +173,15 @@ enum State {
     Failed(String),
 }
 
+/// Backing out of the force field along the centre line to measure it: from where, since when, and
+/// for how long in a row the omni receiver has been off the line.
+#[derive(Debug, Clone, Copy)]
+struct Retreat {
+    from: Vector2<f64>,
+    since_ms: f64,
+    off_line_ms: f64,
+}
+
 pub struct DockTask {
     state: State,
     /// Where the robot believes the emitter is; moved onto the centre line while homing.
@@ -181,8 +204,15 @@ pub struct DockTask {
     /// Line measurements given up (stuck, no clean edges) or retreats to make one; after `LINE_TRIES`
     /// home on the beams alone.
     line_tries: u32,
-    /// Backing out of the force field along the line to measure it: from where, and since when.
-    retreat: Option<(Vector2<f64>, f64)>,
+    /// Backing out of the force field along the line to measure it.
+    retreat: Option<Retreat>,
+    /// Driving back onto the measured line, to this point on it (tracked frame).
+    rejoin: Option<Vector2<f64>>,
+    /// Retreats made in this dock, and whether the next measurement is the one a retreat made room for.
+    retreats: u32,
+    measure_after_retreat: bool,
+    /// Measurements begun on the way in (before any retreat), at most `LINE_TRIES`.
+    far_tries: u32,
     /// How far from the believed emitter the last line measurement began, mm.
     last_try_mm: Option<f64>,
     /// Bounces round obstacles (and beam shadows) met while homing (each a `Detour`).
@@ -217,6 +247,10 @@ impl DockTask {
             axis: None,
             line_tries: 0,
             retreat: None,
+            retreats: 0,
+            rejoin: None,
+            measure_after_retreat: false,
+            far_tries: 0,
             last_try_mm: None,
             detours: 0,
             last_loss: None,
@@ -267,6 +301,7 @@ impl DockTask {
     fn miss(&mut self, why: &'static str) -> State {
         self.finder = None;
         self.retreat = None;
+        self.rejoin = None;
         *self.misses.entry(why).or_default() += 1;
         self.attempts += 1;
         if self.attempts >= self.max_attempts {
@@ -281,13 +316,20 @@ impl DockTask {
         let err = heading_difference_deg(ctx.pose.heading_deg, desired);
         let speed = ctx.settings.f64(keys::DOCK_SPEED_MM_S);
         let v = if err.abs() > TURN_IN_PLACE_DEG { 0.0 } else if beams.field { speed * 0.75 } else { speed };
+        if v == 0.0 {
+            return Self::turn_to(ctx, desired);
+        }
+        let turn = (err * TURN_GAIN_PER_S).clamp(-MAX_TURN_DEG_S, MAX_TURN_DEG_S);
+        wheels_for(v, turn, 2.0 * ctx.settings.f64(keys::ROBOT_WHEEL_OFFSET_MM))
+    }
+
+    /// Turning on the spot toward `heading_deg` at the homing turn rate.
+    fn turn_to(ctx: &TaskContext, heading_deg: f64) -> WheelSpeeds {
+        let err = heading_difference_deg(ctx.pose.heading_deg, heading_deg);
         let turn = (err * TURN_GAIN_PER_S).clamp(-MAX_TURN_DEG_S, MAX_TURN_DEG_S);
         let wheel_base = 2.0 * ctx.settings.f64(keys::ROBOT_WHEEL_OFFSET_MM);
-        if v == 0.0 {
-            let w = (turn.abs().max(20.0) * turn.signum()).to_radians() * wheel_base / 2.0;
-            return WheelSpeeds { left_mm_s: -w, right_mm_s: w };
-        }
-        wheels_for(v, turn, wheel_base)
+        let w = (turn.abs().max(20.0) * turn.signum()).to_radians() * wheel_base / 2.0;
+        WheelSpeeds { left_mm_s: -w, right_mm_s: w }
     }
 
     /// Beam homing for one tick: measure the centre line once on it, then drive down the measured
@@ -300,6 +342,24 @@ impl DockTask {
         let pos = Vector2::new(ctx.pose.x_mm, ctx.pose.y_mm);
         if let Some((point, toward)) = self.axis {
             let lateral = (pos - point).dot(&crate::geometry::left_of(toward));
+            if self.rejoin.is_none() && lateral.abs() > REJOIN_LATERAL_MM && !beams.field {
+                // Far off the measured line (a detour round something on it, or a back-off): steering
+                // back onto it at the final approach's angle would arrive beside the base, so first
+                // drive square across onto the line, level with where the robot is, and face the base.
+                let along = (pos - point).dot(&forward(toward));
+                self.rejoin = Some(point + forward(toward) * along);
+            }
+            if let Some(target) = self.rejoin {
+                let to = target - pos;
+                let passed = to.norm() < 2.0 * REJOIN_DONE_MM && to.dot(&forward(ctx.pose.heading_deg)) < 0.0;
+                if to.norm() > REJOIN_DONE_MM && !passed {
+                    return Self::steer(ctx, heading_of(to), beams);
+                }
+                if heading_difference_deg(ctx.pose.heading_deg, toward).abs() > REJOIN_FACING_DEG {
+                    return Self::turn_to(ctx, toward);
+                }
+                self.rejoin = None;
+            }
             let steer = (lateral / FINAL_LOOKAHEAD_MM).atan().to_degrees().clamp(-FINAL_MAX_STEER_DEG, FINAL_MAX_STEER_DEG);
             // The beams still have the last word on the side: the measured line may be a little off.
             return Self::steer(ctx, toward - steer + f64::from(beams.side()) * FINAL_SIDE_DEG, beams);
@@ -325,32 +385,50 @@ impl DockTask {
             *emitter += (consistent - *emitter) * BEAM_CORRECTION;
         }
         let dist_est = (*emitter - pos).norm();
-        if let Some((from, since_ms)) = self.retreat {
-            // Backing out along the line to where it can be measured.
-            let out = (pos - from).norm();
+        if let Some(r) = self.retreat.as_mut() {
+            // Backing out of the force field to where the line can be measured, turning back onto the
+            // line's heading as it goes (it may have come in at an angle). One frame without a buoy is
+            // the IR's noise, not the robot out of the beams: only `RETREAT_OFF_LINE_MS` of none in a
+            // row ends the retreat early. (Ending it as soon as one buoy dropped out started a fresh
+            // retreat on the next frame, and that flicker used up every try in a fraction of a second.)
+            r.off_line_ms = if omni.red || omni.green { 0.0 } else { r.off_line_ms + ctx.dt_ms.max(1.0) };
+            let out = (pos - r.from).norm();
             let far_enough = !omni.field && dist_est >= FIND_LINE_FROM_MM + 50.0;
-            if far_enough || out > RETREAT_MAX_MM || ctx.now_ms - since_ms > RETREAT_MAX_MS || !omni.centred() {
+            if far_enough || out > RETREAT_MAX_MM || ctx.now_ms - r.since_ms > RETREAT_MAX_MS || r.off_line_ms > RETREAT_OFF_LINE_MS {
                 self.retreat = None;
             } else {
-                return WheelSpeeds { left_mm_s: -RETREAT_MM_S, right_mm_s: -RETREAT_MM_S };
+                let err = heading_difference_deg(ctx.pose.heading_deg, line_deg);
+                let wheel_base = 2.0 * ctx.settings.f64(keys::ROBOT_WHEEL_OFFSET_MM);
+                return wheels_for(-RETREAT_MM_S, (err * TURN_GAIN_PER_S).clamp(-MAX_TURN_DEG_S, MAX_TURN_DEG_S), wheel_base);
             }
         }
         // A try that gave up is not repeated on the spot (it would meet the same obstacle): the next
-        // starts `RETRY_NEARER_MM` nearer the base.
+        // starts `RETRY_NEARER_MM` nearer the base. Right after a retreat the belief's distance is
+        // fresh from the force field's edge, so the measurement starts there, in the wedge or beside it
+        // (the finder looks for it on both sides).
         let fresh_spot = self.last_try_mm.is_none_or(|d| dist_est < d - RETRY_NEARER_MM);
-        if self.line_tries < LINE_TRIES && fresh_spot && omni.centred() && !omni.field && (FIND_LINE_FROM_MM..=FIND_LINE_TO_MM).contains(&dist_est) {
+        let far_try = self.far_tries < LINE_TRIES && fresh_spot && omni.centred();
+        let after_retreat = self.measure_after_retreat && (omni.red || omni.green);
+        if (far_try || after_retreat) && !omni.field && (FIND_LINE_FROM_MM..=FIND_LINE_TO_MM).contains(&dist_est) {
+            if !after_retreat {
+                self.far_tries += 1;
+            }
+            self.measure_after_retreat = false;
             self.last_try_mm = Some(dist_est);
             self.finder = Some(AxisFinder::new(line_deg));
             return WheelSpeeds::default();
         }
-        if self.line_tries < LINE_TRIES && self.last_try_mm.is_none() && omni.centred() && omni.field && self.axis.is_none() {
-            // Reached the force field unmeasured (came in from the side, or the belief put the base
-            // nearer than it is): the tracked heading alone is too loose for the re-anchor (and the
-            // arrival). On the line, facing the base, back straight out of the field and measure.
-            // Each retreat counts as a try, so this cannot go on and on; after a measurement that gave
-            // up, the next is nearer, not back out.
+        let facing_base = heading_difference_deg(ctx.pose.heading_deg, line_deg).abs() < RETREAT_FACING_DEG;
+        if self.retreats < MAX_RETREATS && omni.centred() && omni.field && facing_base {
+            // Reached the force field unmeasured (came in from the side, the belief put the base
+            // nearer than it is, or the measurements farther out met a shadow): the tracked heading
+            // alone is too loose for the re-anchor (and the arrival). Back out of the field and
+            // measure there, where the force field's edge has just fixed the distance to the base and
+            // nothing stands between it and the robot. At most `MAX_RETREATS` per dock.
+            self.retreats += 1;
             self.line_tries += 1;
-            self.retreat = Some((pos, ctx.now_ms));
+            self.measure_after_retreat = true;
+            self.retreat = Some(Retreat { from: pos, since_ms: ctx.now_ms, off_line_ms: 0.0 });
             return WheelSpeeds::default();
         }
         if beams.centred() {
@@ -475,7 +553,7 @@ impl DockTask {
                 State::Home { lost_ms, started_ms, best } => {
                     // Progress toward the believed emitter, outside the line measurement's sideways cuts.
                     let d = (self.emitter.unwrap_or(Vector2::new(base.x_mm, base.y_mm)) - pos).norm();
-                    if self.finder.is_some() || self.retreat.is_some() || d < best.0 - PROGRESS_MM {
+                    if self.finder.is_some() || self.retreat.is_some() || self.rejoin.is_some() || d < best.0 - PROGRESS_MM {
                         *best = (d, ctx.now_ms);
                     } else if ctx.now_ms - best.1 > NO_PROGRESS_MS {
                         self.state = self.miss("no nearer the base in 20 s (short of the contacts, or beside them)");
@@ -485,7 +563,12 @@ impl DockTask {
                         self.bumps += 1;
                         // Outside the force field the bump is not the base but something between the
                         // robot and it (a table leg, a chair): go round it, a bounded number of times.
-                        if !beams.field && self.finder.is_none() && self.detours < DETOURS_PER_ATTEMPT * self.max_attempts {
+                        // A line measurement that runs into it (its advance toward the base meets what
+                        // stands on the line) is given up, not the approach.
+                        if !beams.field && self.detours < DETOURS_PER_ATTEMPT * self.max_attempts {
+                            if self.finder.take().is_some() {
+                                self.line_tries += 1;
+                            }
                             self.detours += 1;
                             self.state = Self::detour(base, ctx.now_ms);
                             continue;
@@ -726,6 +809,82 @@ mod tests {
             }
             r => panic!("one re-anchor request expected, got {r:?}"),
         }
+    }
+
+    /// The Create's packet-17 code for what the omni receiver gets.
+    fn ir_code(red: bool, green: bool, field: bool) -> u8 {
+        (0..=255u8).find(|&c| Beams::from_ir_byte(c) == Beams { red, green, field }).expect("a Home Base code")
+    }
+
+    /// A base at the origin with its beams along 90°, and a context with the robot `ahead_mm` out on
+    /// its centre line (`left_mm` to its left, seen from the base), facing it.
+    fn near_base(cfg: &Config, ahead_mm: f64, left_mm: f64) -> TaskContext<'_> {
+        let base = Pose { x_mm: 0.0, y_mm: 0.0, heading_deg: 90.0 };
+        let mut ctx = TaskContext::new(cfg);
+        ctx.home_base = Some(base);
+        ctx.dt_ms = 15.0;
+        let at = DockTask::spot(base, (ahead_mm, left_mm));
+        ctx.pose = Pose { x_mm: at.x, y_mm: at.y, heading_deg: normalize_deg(base.heading_deg + 180.0) };
+        ctx
+    }
+
+    #[test]
+    fn a_retreat_out_of_the_force_field_rides_out_one_buoy_flickering_and_costs_one_try() {
+        let cfg = Config::new();
+        let mut ctx = near_base(&cfg, 400.0, 0.0);
+        let mut dock = DockTask::new();
+        ctx.ir_byte = ir_code(true, true, true);
+        dock.tick(&ctx).expect("homing");
+        assert!(dock.retreat.is_some(), "centred in the field, facing the base, unmeasured: back out to measure");
+        assert_eq!(dock.line_tries(), 1);
+        // The wedge's edge flickers: every other frame has the red buoy alone. The retreat goes on
+        // backing out, and no fresh retreat (another try) starts on the next centred frame.
+        for k in 0..40 {
+            ctx.now_ms += ctx.dt_ms;
+            ctx.ir_byte = if k % 2 == 0 { ir_code(true, false, true) } else { ir_code(true, true, true) };
+            let TaskStep::Drive(w) = dock.tick(&ctx).expect("homing") else { panic!("still docking") };
+            assert!(w.left_mm_s < 0.0 && w.right_mm_s < 0.0, "frame {k}: backing out, got {w:?}");
+        }
+        assert_eq!(dock.line_tries(), 1, "one retreat, not one per flicker");
+        // No buoy at all for longer than the grace: the retreat has left the beams and ends.
+        for _ in 0..60 {
+            ctx.now_ms += ctx.dt_ms;
+            ctx.ir_byte = 255;
+            dock.tick(&ctx).expect("homing");
+        }
+        assert!(dock.retreat.is_none());
+    }
+
+    #[test]
+    fn far_off_the_measured_line_the_robot_drives_back_onto_it_square_before_the_last_approach() {
+        let cfg = Config::new();
+        let mut ctx = near_base(&cfg, 1000.0, 0.0);
+        ctx.ir_byte = ir_code(true, true, false);
+        let mut dock = DockTask::new();
+        dock.tick(&ctx).expect("homing");
+        let base = ctx.home_base.unwrap();
+        let on_line = DockTask::spot(base, (1000.0, 0.0));
+        dock.finder = None;
+        dock.axis = Some((on_line, -90.0));
+        // 400 mm to the base's left of the measured line, 900 mm out, facing the base, red alone.
+        let off = DockTask::spot(base, (900.0, 400.0));
+        ctx.pose = Pose { x_mm: off.x, y_mm: off.y, heading_deg: -90.0 };
+        ctx.ir_byte = ir_code(true, false, false);
+        ctx.now_ms += 15.0;
+        let TaskStep::Drive(w) = dock.tick(&ctx).expect("homing") else { panic!("still docking") };
+        let target = dock.rejoin.expect("rejoining the line");
+        assert!((target - DockTask::spot(base, (900.0, 0.0))).norm() < 1e-6, "square across, level with the robot: {target:?}");
+        assert!((w.left_mm_s + w.right_mm_s).abs() < 1e-9 && w.left_mm_s != 0.0, "turns on the spot to cross: {w:?}");
+        // On the line, still turned across: it faces the base before going on.
+        ctx.pose = Pose { x_mm: target.x, y_mm: target.y, heading_deg: 0.0 };
+        let TaskStep::Drive(w) = dock.tick(&ctx).expect("homing") else { panic!("still docking") };
+        assert!(w.left_mm_s > 0.0 && w.right_mm_s < 0.0, "turning clockwise to face the base (-90°): {w:?}");
+        // Facing it: the final approach takes over.
+        ctx.pose.heading_deg = -90.0;
+        ctx.ir_byte = ir_code(true, true, false);
+        let TaskStep::Drive(w) = dock.tick(&ctx).expect("homing") else { panic!("still docking") };
+        assert!(dock.rejoin.is_none());
+        assert!(w.left_mm_s > 0.0 && w.right_mm_s > 0.0, "down the line: {w:?}");
     }
 
     #[test]
