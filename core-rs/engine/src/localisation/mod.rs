@@ -11,6 +11,9 @@
 
 pub mod heading_filter;
 pub mod hit_field;
+pub mod likelihood_field;
+pub mod particles;
+pub mod rng;
 pub mod scan_match;
 pub mod wall_heading;
 pub mod wall_landmarks;
@@ -22,6 +25,7 @@ use serde::{Deserialize, Serialize};
 use crate::geometry::Pose;
 use crate::maps::exploration::ExplorationMap;
 use heading_filter::HeadingFilter;
+use particles::ParticleFilter;
 pub use scan_match::{Bumps, ScanMatchStatus, ScanMatcher};
 pub use wall_heading::{WallHeading, WallHeadingStatus};
 use wall_landmarks::WallLandmarks;
@@ -41,10 +45,13 @@ pub enum LocalisationKind {
     /// The recent IR hits matched against the older ones (`scan_match`), with the wall-grid heading
     /// prior where the room is right-angled.
     ScanMatch,
+    /// Monte Carlo localisation against the robot's own older hits (`particles`), with the wall-grid
+    /// heading prior where the room is right-angled.
+    Particles,
 }
 
 impl LocalisationKind {
-    pub const NAMES: [&'static str; 5] = ["none", "wall-heading", "walls", "walls-filter", "scan-match"];
+    pub const NAMES: [&'static str; 6] = ["none", "wall-heading", "walls", "walls-filter", "scan-match", "particles"];
 
     pub fn parse(name: &str) -> Option<Self> {
         match name {
@@ -53,6 +60,7 @@ impl LocalisationKind {
             "walls" => Some(Self::Walls),
             "walls-filter" => Some(Self::WallsFilter),
             "scan-match" => Some(Self::ScanMatch),
+            "particles" => Some(Self::Particles),
             _ => None,
         }
     }
@@ -75,7 +83,7 @@ pub struct LocalisationStatus {
     pub lines: u32,
     pub landmarks: usize,
     pub position_corrections: u32,
-    /// The scan matcher's state (`scan-match` only).
+    /// The scan matcher's state (`scan-match`), or the particle cloud's in the same terms (`particles`).
     pub scan: Option<ScanMatchStatus>,
 }
 
@@ -120,6 +128,7 @@ pub struct WallLocaliser {
     heading: HeadingPrior,
     landmarks: Option<WallLandmarks>,
     scan: Option<ScanMatcher>,
+    particles: Option<ParticleFilter>,
     lines: u32,
     /// The heading the last frame left the pose at (after its correction), for the turn since.
     last_heading_deg: Option<f64>,
@@ -135,6 +144,7 @@ impl WallLocaliser {
             heading: HeadingPrior::Share(WallHeading::default()),
             landmarks: positions.then(WallLandmarks::default),
             scan: None,
+            particles: None,
             lines: 0,
             last_heading_deg: None,
             bumping: false,
@@ -154,6 +164,7 @@ impl WallLocaliser {
             LocalisationKind::Walls => Some(Self::new(radius_mm, true)),
             LocalisationKind::WallsFilter => Some(WallLocaliser { heading: HeadingPrior::Filter(HeadingFilter::default()), ..Self::new(radius_mm, true) }),
             LocalisationKind::ScanMatch => Some(WallLocaliser { scan: Some(ScanMatcher::new(radius_mm)), ..Self::new(radius_mm, false) }),
+            LocalisationKind::Particles => Some(WallLocaliser { particles: Some(ParticleFilter::new(radius_mm)), ..Self::new(radius_mm, false) }),
         }
     }
 
@@ -163,7 +174,7 @@ impl WallLocaliser {
             lines: self.lines,
             landmarks: self.landmarks.as_ref().map_or(0, WallLandmarks::len),
             position_corrections: self.landmarks.as_ref().map_or(0, WallLandmarks::resightings) + self.scan.as_ref().map_or(0, |s| s.status().matches),
-            scan: self.scan.as_ref().map(ScanMatcher::status),
+            scan: self.scan.as_ref().map(ScanMatcher::status).or_else(|| self.particles.as_ref().map(ParticleFilter::status)),
         }
     }
 
@@ -178,6 +189,9 @@ impl WallLocaliser {
         }
         if let Some(s) = self.scan.as_mut() {
             s.pose_jumped();
+        }
+        if let Some(p) = self.particles.as_mut() {
+            p.pose_jumped();
         }
     }
 
@@ -199,6 +213,15 @@ impl WallLocaliser {
         }
         self.bumping = bumping;
         let walls = self.observe(pose, moved_mm, ir_range_mm);
+        if let Some(cloud) = self.particles.as_mut() {
+            cloud.set_heading_held(self.heading.status().right_angled);
+            // The heading prior's turn reaches the cloud as part of the frame's step (about each
+            // particle), then the cloud weighs the frame's readings.
+            let pose = walls.map_or(pose, |c| Pose { x_mm: pose.x_mm + c.dx_mm, y_mm: pose.y_mm + c.dy_mm, heading_deg: pose.heading_deg + c.heading_deg });
+            let Some(m) = cloud.observe(pose, moved_mm, ir_range_mm, bumps, map) else { return walls };
+            let w = walls.unwrap_or_default();
+            return Some(PoseCorrection { heading_deg: w.heading_deg + m.heading_deg, dx_mm: w.dx_mm + m.dx_mm, dy_mm: w.dy_mm + m.dy_mm });
+        }
         let Some(scan) = self.scan.as_mut() else { return walls };
         let robot = Vector2::new(pose.x_mm, pose.y_mm);
         let mut pose = pose;

@@ -353,7 +353,7 @@ fn initial_cov() -> Matrix3<f64> {
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
 
     /// A closed room given as wall segments; the IR range from the bumper straight ahead, if within
@@ -415,9 +415,9 @@ mod tests {
 
     /// Odometry with the encoders' per-reading jitter of the emulator's table 7-1 model (3 % per wheel)
     /// and what a calibration leaves of the table's bias (1 % of distance, 0.3 % of turns).
-    struct Odometry {
-        rng: u64,
-        noise: bool,
+    pub(crate) struct Odometry {
+        pub rng: u64,
+        pub noise: bool,
     }
 
     impl Odometry {
@@ -434,7 +434,7 @@ mod tests {
         }
 
         /// The reading (distance, turn) for a true step.
-        fn read(&mut self, d: f64, a: f64) -> (f64, f64) {
+        pub fn read(&mut self, d: f64, a: f64) -> (f64, f64) {
             if !self.noise {
                 return (d, a);
             }
@@ -454,7 +454,7 @@ mod tests {
         lost_at: Option<usize>,
     }
 
-    fn p95(v: &[f64]) -> f64 {
+    pub(crate) fn p95(v: &[f64]) -> f64 {
         let mut s = v.to_vec();
         s.sort_by(f64::total_cmp);
         s[(s.len() * 95 / 100).min(s.len() - 1)]
