@@ -90,3 +90,24 @@ fn the_unread_turn_allowance_does_not_stop_the_robot_exploring() {
     eprintln!("driven in 5 minutes: {off:.1} m without the allowance, {on:.1} m with");
     assert!(off > 20.0 && on > 0.7 * off, "{on:.1} m with the allowance against {off:.1} m without");
 }
+
+/// The particle filter (`tracker.localisation = particles`) in the same flat, 20 min, seeds 1 and 2,
+/// against odometry alone. Issue 12's bound (150 mm, 3°) is NOT asserted: it is not reached (see
+/// docs/BENCHMARKS.md, "Monte Carlo localisation"). What is asserted is what the figures show holds:
+/// the cloud is weighed and resampled, it does not think itself lost, and the position p95 stays below
+/// odometry alone's. Measured: position p95 377 / 376 mm against 473 / 402 mm alone (seeds 1 / 2),
+/// heading p95 5.8° / 3.5° against 7.5° / 7.2°.
+#[test]
+fn particles_keep_the_position_closer_than_odometry_alone() {
+    for seed in [1, 2] {
+        let alone = run("none", seed).pose_error.expect("figures");
+        let run_pf = run("particles", seed);
+        let status = run_pf.localisation.expect("localisation status");
+        let cloud = status.scan.expect("the cloud's status");
+        let pf = run_pf.pose_error.expect("figures");
+        eprintln!("seed {seed}: odometry alone {alone:?}\n  particles {pf:?}\n  {status:?}");
+        assert!(cloud.tries >= 500 && cloud.matches >= 10 && cloud.reference_hits >= 500 && !cloud.lost, "{cloud:?}");
+        assert!(cloud.sd_x_mm.is_finite() && cloud.sd_x_mm > 0.0, "{cloud:?}");
+        assert!(pf.p95_mm < alone.p95_mm, "seed {seed}: position p95 {:.0} mm with particles vs {:.0} mm alone", pf.p95_mm, alone.p95_mm);
+    }
+}

@@ -450,11 +450,15 @@ mod tests {
     /// jitter with `noise`); the tracked pose integrates the odometry and, with `filter`, takes the
     /// corrections of `tracker.localisation = particles` (the cloud and the wall-grid heading prior).
     /// `disturb(frame, truth, tracked)` may move either.
-    fn closed_loop(room: &Room, frames: usize, noise: bool, filter: bool, mut disturb: impl FnMut(usize, &mut Pose, &mut Pose)) -> Run {
+    fn closed_loop(room: &Room, frames: usize, noise: bool, filter: bool, disturb: impl FnMut(usize, &mut Pose, &mut Pose)) -> Run {
+        closed_loop_with(LocalisationKind::Particles, room, frames, noise, filter, disturb)
+    }
+
+    fn closed_loop_with(kind: LocalisationKind, room: &Room, frames: usize, noise: bool, filter: bool, mut disturb: impl FnMut(usize, &mut Pose, &mut Pose)) -> Run {
         let start = Pose { x_mm: 1000.0, y_mm: 1200.0, heading_deg: 17.0 };
         let path = bounce(room, start, frames, 130.0);
         let mut odo = Odometry { rng: 0x9e37_79b9_7f4a_7c15, noise };
-        let mut l = WallLocaliser::for_kind(LocalisationKind::Particles, 165.0).expect("a localiser");
+        let mut l = WallLocaliser::for_kind(kind, 165.0).expect("a localiser");
         let mut map = ExplorationMap::new(100.0).expect("cell size");
         let mut tracked = start;
         let mut shift = Vector2::zeros();
@@ -520,7 +524,9 @@ mod tests {
         let run = closed_loop(&room, 40_000, true, true, |_, _, _| {});
         let (a, m, ad, md) = (p95(&alone.errors_mm), p95(&run.errors_mm), p95(&alone.errors_deg), p95(&run.errors_deg));
         assert!(a > 500.0 && ad > 15.0, "odometry alone should drift: {a:.0} mm {ad:.1}°");
-        // Measured: 322 mm and 7.7° against 601 mm and 23° alone.
+        // Measured: 322 mm and 7.7° against 601 mm and 23° alone. (The wall-grid prior without the
+        // cloud, `wall-heading`, holds this small room to 281 mm and 8.6°: here the cloud adds nothing
+        // to the position; in the corridor below it does.)
         assert!(m < 0.65 * a && md < 0.5 * ad, "{m:.0} mm {md:.1}° (alone {a:.0} mm {ad:.1}°), {:?}", run.status);
         assert_eq!(run.lost_at, None);
     }
@@ -530,9 +536,12 @@ mod tests {
         let c = Room::rect(8000.0, 1200.0);
         let alone = closed_loop(&c, 40_000, true, false, |_, _, _| {});
         let run = closed_loop(&c, 40_000, true, true, |_, _, _| {});
-        let (across, across_alone) = (p95(&run.errors_y_mm), p95(&alone.errors_y_mm));
-        // Measured: across 510 mm against 1202 mm alone; in all 521 mm against 1256 mm.
-        assert!(across < 0.5 * across_alone, "across {across:.0} mm (alone {across_alone:.0})");
+        let prior = closed_loop_with(LocalisationKind::WallHeading, &c, 40_000, true, true, |_, _, _| {});
+        let (across, across_alone, across_prior) = (p95(&run.errors_y_mm), p95(&alone.errors_y_mm), p95(&prior.errors_y_mm));
+        // Measured: across 510 mm against 1202 mm alone and 647 mm with the wall-grid prior without the
+        // cloud; in all 521 mm against 1256 mm alone and 649 mm with the prior.
+        assert!(across < 0.5 * across_alone && across < across_prior, "across {across:.0} mm (alone {across_alone:.0}, prior {across_prior:.0})");
+        assert!(p95(&run.errors_mm) < p95(&prior.errors_mm), "{:.0} mm (prior alone {:.0})", p95(&run.errors_mm), p95(&prior.errors_mm));
         assert!(p95(&run.errors_mm) < 0.5 * p95(&alone.errors_mm), "{:.0} mm (alone {:.0})", p95(&run.errors_mm), p95(&alone.errors_mm));
     }
 

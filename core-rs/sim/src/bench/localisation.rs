@@ -10,6 +10,7 @@ pub fn workloads() -> Vec<Workload> {
     vec![
         Workload { name: "localisation_10000_frames", unit: "10 000 sensor frames (150 s of stream)", run: localisation_10000_frames },
         Workload { name: "scan_match_10000_frames", unit: "10 000 sensor frames (150 s of stream)", run: scan_match_10000_frames },
+        Workload { name: "particles_10000_frames", unit: "10 000 sensor frames (150 s of stream)", run: particles_10000_frames },
     ]
 }
 
@@ -35,6 +36,12 @@ fn localisation_10000_frames() -> f64 {
 /// of the hit window every 200 mm of progress.
 fn scan_match_10000_frames() -> f64 {
     drive(WallLocaliser::for_kind(LocalisationKind::ScanMatch, RADIUS_MM).expect("a localiser"))
+}
+
+/// The same drive through `tracker.localisation = particles`: the wall lines and the 256-particle cloud
+/// weighed by every IR reading 20 mm from the last.
+fn particles_10000_frames() -> f64 {
+    drive(WallLocaliser::for_kind(LocalisationKind::Particles, RADIUS_MM).expect("a localiser"))
 }
 
 fn drive(mut l: WallLocaliser) -> f64 {
@@ -74,5 +81,8 @@ mod tests {
         assert_eq!(a, localisation_10000_frames());
         let m = scan_match_10000_frames();
         assert!(m.is_finite() && m >= 2.0, "{m}");
+        let p = particles_10000_frames();
+        assert!(p.is_finite() && p >= 2.0, "{p}");
+        assert_eq!(p, particles_10000_frames());
     }
 }
