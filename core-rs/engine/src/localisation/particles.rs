@@ -43,7 +43,7 @@ const MIN_SPACING_MM: f64 = 20.0;
 /// and of the heading per mm of wheel travel (deg²/mm). The noise-on runs' heading error grows by
 /// 0.15–0.30 deg² per metre (docs/BENCHMARKS.md), but single IR readings hold the heading too weakly:
 /// with that much heading spread the cloud's mean heading wandered (heading p95 7–20° against 5–8°
-/// with `walls` in 20-minute runs), so the cloud gets a sixth of it; and where the wall-grid prior
+/// with `walls` in 20-minute runs), so the cloud gets an eighth of it; and where the wall-grid prior
 /// holds the heading (a right-angled building) none at all: the prior turns every particle with the
 /// tracked pose, and the cloud estimates the position only (with heading spread, 2-hour runs ended
 /// 10–14° off where `walls` ended 6–7°).
