@@ -433,7 +433,7 @@ fn bump_side_deg(bumps: Bumps) -> f64 {
 
 #[cfg(test)]
 mod tests {
-    use super::super::scan_match::tests::{bounce, p95, Odometry, Room};
+    use super::super::scan_match::tests::{bounce, corrected, dead_reckon, p95, Odometry, Room};
     use super::super::{LocalisationKind, WallLocaliser};
     use super::*;
 
@@ -466,15 +466,14 @@ mod tests {
         for (i, (planned, d, a)) in path.iter().enumerate() {
             let mut truth = Pose { x_mm: planned.x_mm + shift.x, y_mm: planned.y_mm + shift.y, heading_deg: planned.heading_deg };
             let (od, oa) = odo.read(*d, *a);
-            let h = tracked.heading_deg + oa / 2.0;
-            tracked = Pose { x_mm: tracked.x_mm + forward(h).x * od, y_mm: tracked.y_mm + forward(h).y * od, heading_deg: normalize_deg(tracked.heading_deg + oa) };
+            tracked = dead_reckon(tracked, od, oa);
             let before = truth;
             disturb(i, &mut truth, &mut tracked);
             shift += Vector2::new(truth.x_mm - before.x_mm, truth.y_mm - before.y_mm);
             let _ = map.mark_footprint(tracked, 165.0);
             if filter {
                 if let Some(c) = l.observe_frame(tracked, od, room.range_mm(truth, 165.0), Bumps::default(), Some(&map)) {
-                    tracked = Pose { x_mm: tracked.x_mm + c.dx_mm, y_mm: tracked.y_mm + c.dy_mm, heading_deg: normalize_deg(tracked.heading_deg + c.heading_deg) };
+                    tracked = corrected(tracked, &c);
                 }
                 if run.lost_at.is_none() && l.status().scan.is_some_and(|s| s.lost) {
                     run.lost_at = Some(i);

@@ -445,6 +445,17 @@ pub(crate) mod tests {
         }
     }
 
+    /// The tracked pose after one odometry reading (distance, turn), along the chord.
+    pub(crate) fn dead_reckon(tracked: Pose, od: f64, oa: f64) -> Pose {
+        let h = tracked.heading_deg + oa / 2.0;
+        Pose { x_mm: tracked.x_mm + forward(h).x * od, y_mm: tracked.y_mm + forward(h).y * od, heading_deg: normalize_deg(tracked.heading_deg + oa) }
+    }
+
+    /// The tracked pose with a localisation correction applied (as the tracker applies it).
+    pub(crate) fn corrected(tracked: Pose, c: &PoseCorrection) -> Pose {
+        Pose { x_mm: tracked.x_mm + c.dx_mm, y_mm: tracked.y_mm + c.dy_mm, heading_deg: normalize_deg(tracked.heading_deg + c.heading_deg) }
+    }
+
     struct Run {
         errors_mm: Vec<f64>,
         errors_deg: Vec<f64>,
@@ -475,8 +486,7 @@ pub(crate) mod tests {
             // The truth is the planned path plus whatever a disturbance moved it by since.
             let mut truth = Pose { x_mm: planned.x_mm + shift.x_mm, y_mm: planned.y_mm + shift.y_mm, heading_deg: planned.heading_deg };
             let (od, oa) = odo.read(*d, *a);
-            let h = tracked.heading_deg + oa / 2.0;
-            tracked = Pose { x_mm: tracked.x_mm + forward(h).x * od, y_mm: tracked.y_mm + forward(h).y * od, heading_deg: normalize_deg(tracked.heading_deg + oa) };
+            tracked = dead_reckon(tracked, od, oa);
             let before = truth;
             disturb(i, &mut truth, &mut tracked);
             shift.x_mm += truth.x_mm - before.x_mm;
@@ -484,7 +494,7 @@ pub(crate) mod tests {
             let _ = map.mark_footprint(tracked, 165.0);
             if matching {
                 if let Some(c) = m.observe(tracked, od, room.range_mm(truth, 165.0), Bumps::default(), Some(&map)) {
-                    tracked = Pose { x_mm: tracked.x_mm + c.dx_mm, y_mm: tracked.y_mm + c.dy_mm, heading_deg: normalize_deg(tracked.heading_deg + c.heading_deg) };
+                    tracked = corrected(tracked, &c);
                 }
                 if run.lost_at.is_none() && m.status().lost {
                     run.lost_at = Some(i);
