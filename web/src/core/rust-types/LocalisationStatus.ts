@@ -7,6 +7,6 @@ import type { WallHeadingStatus } from "./WallHeadingStatus";
  */
 export type LocalisationStatus = { heading: WallHeadingStatus, lines: number, landmarks: number, position_corrections: number, 
 /**
- * The scan matcher's state (`scan-match` only).
+ * The scan matcher's state (`scan-match`), or the particle cloud's in the same terms (`particles`).
  */
 scan: ScanMatchStatus | null, };
