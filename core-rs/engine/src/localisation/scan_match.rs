@@ -353,7 +353,7 @@ fn initial_cov() -> Matrix3<f64> {
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
 
     /// A closed room given as wall segments; the IR range from the bumper straight ahead, if within
@@ -415,9 +415,9 @@ mod tests {
 
     /// Odometry with the encoders' per-reading jitter of the emulator's table 7-1 model (3 % per wheel)
     /// and what a calibration leaves of the table's bias (1 % of distance, 0.3 % of turns).
-    struct Odometry {
-        rng: u64,
-        noise: bool,
+    pub(crate) struct Odometry {
+        pub rng: u64,
+        pub noise: bool,
     }
 
     impl Odometry {
@@ -434,7 +434,7 @@ mod tests {
         }
 
         /// The reading (distance, turn) for a true step.
-        fn read(&mut self, d: f64, a: f64) -> (f64, f64) {
+        pub fn read(&mut self, d: f64, a: f64) -> (f64, f64) {
             if !self.noise {
                 return (d, a);
             }
@@ -443,6 +443,17 @@ mod tests {
             let (l, r) = (l * (1.0 + 0.03 * self.gauss()), r * (1.0 + 0.03 * self.gauss()));
             ((l + r) / 2.0 * 0.99, ((r - l) / base).to_degrees() * 1.003)
         }
+    }
+
+    /// The tracked pose after one odometry reading (distance, turn), along the chord.
+    pub(crate) fn dead_reckon(tracked: Pose, od: f64, oa: f64) -> Pose {
+        let h = tracked.heading_deg + oa / 2.0;
+        Pose { x_mm: tracked.x_mm + forward(h).x * od, y_mm: tracked.y_mm + forward(h).y * od, heading_deg: normalize_deg(tracked.heading_deg + oa) }
+    }
+
+    /// The tracked pose with a localisation correction applied (as the tracker applies it).
+    pub(crate) fn corrected(tracked: Pose, c: &PoseCorrection) -> Pose {
+        Pose { x_mm: tracked.x_mm + c.dx_mm, y_mm: tracked.y_mm + c.dy_mm, heading_deg: normalize_deg(tracked.heading_deg + c.heading_deg) }
     }
 
     struct Run {
@@ -454,7 +465,7 @@ mod tests {
         lost_at: Option<usize>,
     }
 
-    fn p95(v: &[f64]) -> f64 {
+    pub(crate) fn p95(v: &[f64]) -> f64 {
         let mut s = v.to_vec();
         s.sort_by(f64::total_cmp);
         s[(s.len() * 95 / 100).min(s.len() - 1)]
@@ -475,8 +486,7 @@ mod tests {
             // The truth is the planned path plus whatever a disturbance moved it by since.
             let mut truth = Pose { x_mm: planned.x_mm + shift.x_mm, y_mm: planned.y_mm + shift.y_mm, heading_deg: planned.heading_deg };
             let (od, oa) = odo.read(*d, *a);
-            let h = tracked.heading_deg + oa / 2.0;
-            tracked = Pose { x_mm: tracked.x_mm + forward(h).x * od, y_mm: tracked.y_mm + forward(h).y * od, heading_deg: normalize_deg(tracked.heading_deg + oa) };
+            tracked = dead_reckon(tracked, od, oa);
             let before = truth;
             disturb(i, &mut truth, &mut tracked);
             shift.x_mm += truth.x_mm - before.x_mm;
@@ -484,7 +494,7 @@ mod tests {
             let _ = map.mark_footprint(tracked, 165.0);
             if matching {
                 if let Some(c) = m.observe(tracked, od, room.range_mm(truth, 165.0), Bumps::default(), Some(&map)) {
-                    tracked = Pose { x_mm: tracked.x_mm + c.dx_mm, y_mm: tracked.y_mm + c.dy_mm, heading_deg: normalize_deg(tracked.heading_deg + c.heading_deg) };
+                    tracked = corrected(tracked, &c);
                 }
                 if run.lost_at.is_none() && m.status().lost {
                     run.lost_at = Some(i);
