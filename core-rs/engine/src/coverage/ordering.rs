@@ -77,7 +77,8 @@ pub fn is_target(grid: &CoverageGrid, key: Key, pass: Pass) -> bool {
     }
 }
 
-fn point_for(grid: &CoverageGrid, key: Key, pass: Pass) -> Option<(f64, f64)> {
+/// Where the robot's centre stands to sweep `key` in `pass`.
+pub fn point_for(grid: &CoverageGrid, key: Key, pass: Pass) -> Option<(f64, f64)> {
     let c = grid.cell(key)?;
     if pass == Pass::Missed {
         c.missed_anchor_mm

@@ -9,9 +9,11 @@ use std::collections::HashMap;
 
 use nalgebra::Vector2;
 
+use super::bridge::{Bridge, BridgeStep};
 use super::grid::{CoverageGrid, CoverageSettings, CoverageSettingsError, Key};
 use super::ordering::{next_run, Pass};
 use super::path::run_waypoints_mm;
+use crate::discovery::planner::Work;
 use crate::maps::exploration::ExplorationMap;
 
 /// Runs sent to one target before it is given up.
@@ -41,11 +43,14 @@ pub struct CoveragePlanner {
     /// Length of the runs planned, per pass (edges, interior, missed), the way there included, mm.
     planned_mm: [f64; 3],
     passes_skipped: u32,
+    /// A pass's stands lead to nothing still to sweep: the way to its nearest target over the fine map.
+    bridge: Option<Box<Bridge>>,
+    bridges: u32,
 }
 
 impl CoveragePlanner {
     pub fn new(s: CoverageSettings, fine_mm: f64) -> Result<Self, CoverageSettingsError> {
-        Ok(Self { grid: CoverageGrid::new(s, fine_mm)?, pass: Pass::Edges, heading: (1, 0), begun: false, attempts: HashMap::new(), runs: 0, given_up: 0, planned_mm: [0.0; 3], passes_skipped: 0 })
+        Ok(Self { grid: CoverageGrid::new(s, fine_mm)?, pass: Pass::Edges, heading: (1, 0), begun: false, attempts: HashMap::new(), runs: 0, given_up: 0, planned_mm: [0.0; 3], passes_skipped: 0, bridge: None, bridges: 0 })
     }
 
     pub fn grid(&self) -> &CoverageGrid {
@@ -73,6 +78,7 @@ impl CoveragePlanner {
     /// passes over, so the new floor gets its edges and lanes too. What was swept stays visited.
     pub fn reopen(&mut self) {
         self.pass = Pass::Edges;
+        self.bridge = None;
     }
 
     /// The pass in hand has stopped gaining floor (its runs fail, or sweep nothing new): go on with the
@@ -82,11 +88,17 @@ impl CoveragePlanner {
         match self.pass.next() {
             Some(p) => {
                 self.pass = p;
+                self.bridge = None;
                 self.passes_skipped += 1;
                 true
             }
             None => false,
         }
+    }
+
+    /// Runs planned over the fine map to cells the coverage stands did not lead to.
+    pub fn bridges(&self) -> u32 {
+        self.bridges
     }
 
     /// How many passes were left unfinished because they stopped gaining floor.
@@ -112,37 +124,64 @@ impl CoveragePlanner {
         }
         self.begun = false;
         loop {
-            if let Some(run) = next_run(&self.grid, map, from_mm, self.heading, self.pass, MAX_RUN_CELLS) {
-                used += run.expanded as u64;
-                let target = run.sweep[0].0;
-                let n = self.attempts.entry(target).or_insert(0);
-                *n += 1;
-                if *n >= MAX_ATTEMPTS || self.pass == Pass::Missed {
-                    // The last try (or the go-back pass's only one): not chosen again.
-                    self.grid.give_up(target);
-                    self.given_up += u32::from(self.pass != Pass::Missed);
-                }
-                if self.pass == Pass::Missed {
-                    for (k, _) in &run.sweep {
-                        self.grid.mark_missed_tried(*k);
+            if self.bridge.is_none() {
+                if let Some(run) = next_run(&self.grid, map, from_mm, self.heading, self.pass, MAX_RUN_CELLS) {
+                    used += run.expanded as u64;
+                    // A go-back run is its one cell (`ordering`), so the attempt marks all of it tried.
+                    self.attempt(run.sweep[0].0);
+                    if let [.., a, b] = run.sweep.as_slice() {
+                        let d = (b.0 .0 - a.0 .0, b.0 .1 - a.0 .1);
+                        if d.0.abs() + d.1.abs() == 1 {
+                            self.heading = d;
+                        }
                     }
+                    return (self.drive(from_mm, &run.points_mm()), used);
                 }
-                if let [.., a, b] = run.sweep.as_slice() {
-                    let d = (b.0 .0 - a.0 .0, b.0 .1 - a.0 .1);
-                    if d.0.abs() + d.1.abs() == 1 {
-                        self.heading = d;
+                // Nothing the stands lead to: is anything of this pass left on the floor beyond them?
+                self.bridge = Bridge::new(&self.grid, map, from_mm, self.pass).map(Box::new);
+            }
+            if let Some(bridge) = self.bridge.as_mut() {
+                let mut work = Work::new(max_work.saturating_sub(used).max(1));
+                let step = bridge.step(map, &mut work);
+                used += work.used();
+                match step {
+                    BridgeStep::Working => return (PlanStep::Working, used),
+                    BridgeStep::Found { target, points_mm } => {
+                        self.bridge = None;
+                        // An attempt like any run's, so a target the floor does not let the robot
+                        // reach is given up and the bridge cannot send it there for ever.
+                        self.attempt(target);
+                        self.bridges += 1;
+                        return (self.drive(from_mm, &points_mm), used);
                     }
+                    BridgeStep::Unreachable => self.bridge = None,
                 }
-                self.runs += 1;
-                let pts = run.points_mm();
-                let len: f64 = std::iter::once(from_mm).chain(pts.iter().copied()).collect::<Vec<_>>().windows(2).map(|w| (w[1].0 - w[0].0).hypot(w[1].1 - w[0].1)).sum();
-                self.planned_mm[self.pass as usize] += len;
-                return (PlanStep::Drive { pass: self.pass, points_mm: run_waypoints_mm(&run.points_mm()) }, used);
             }
             match self.pass.next() {
                 Some(p) => self.pass = p,
                 None => return (PlanStep::Done, used),
             }
         }
+    }
+
+    /// One more run sent to `target`; the last allowed (or the go-back pass's only one) gives it up.
+    fn attempt(&mut self, target: Key) {
+        let n = self.attempts.entry(target).or_insert(0);
+        *n += 1;
+        if *n >= MAX_ATTEMPTS || self.pass == Pass::Missed {
+            self.grid.give_up(target);
+            self.given_up += u32::from(self.pass != Pass::Missed);
+        }
+        if self.pass == Pass::Missed {
+            self.grid.mark_missed_tried(target);
+        }
+    }
+
+    /// The run through `points` (mm) from `from_mm`, counted in the pass's planned length.
+    fn drive(&mut self, from_mm: (f64, f64), points: &[(f64, f64)]) -> PlanStep {
+        self.runs += 1;
+        let len: f64 = std::iter::once(from_mm).chain(points.iter().copied()).collect::<Vec<_>>().windows(2).map(|w| (w[1].0 - w[0].0).hypot(w[1].1 - w[0].1)).sum();
+        self.planned_mm[self.pass as usize] += len;
+        PlanStep::Drive { pass: self.pass, points_mm: run_waypoints_mm(points) }
     }
 }

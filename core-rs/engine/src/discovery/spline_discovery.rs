@@ -701,6 +701,7 @@ impl Task for SplineDiscoveryTask {
             "sweep_pass": self.coverage.as_ref().map(|c| c.pass().name()),
             "sweep_runs": self.coverage.as_ref().map(|c| c.runs()),
             "sweep_given_up": self.coverage.as_ref().map(|c| c.given_up()),
+            "sweep_bridges": self.coverage.as_ref().map(|c| c.bridges()),
             "sweep_passes_skipped": self.coverage.as_ref().map(|c| c.passes_skipped()),
             "sweep_frontier_trips": self.frontier_goals.len(),
             "sweep_planned_m": self.coverage.as_ref().map(|c| c.planned_mm().map(|mm| (mm / 1000.0).round())),
