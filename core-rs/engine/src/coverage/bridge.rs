@@ -25,6 +25,9 @@ const WAYPOINT_EVERY_CELLS: usize = 3;
 /// is given up; a tight one costs a bump or two, which the spline navigation backs off from.
 const SHRINK_MM: [f64; 3] = [15.0, 50.0, 90.0];
 
+/// Fine cell of each target's stand, with its coverage cell and the stand, mm.
+type Targets = HashMap<(i32, i32), (Key, (f64, f64))>;
+
 #[derive(Debug, Clone)]
 enum Search {
     Nearest(NearestJob),
@@ -39,8 +42,7 @@ pub struct Bridge {
     /// Index into `SHRINK_MM` of the grid in hand.
     level: usize,
     start: (i32, i32),
-    /// Fine cell of each target's stand, with its coverage cell and the stand, mm.
-    targets: HashMap<(i32, i32), (Key, (f64, f64))>,
+    targets: Targets,
     search: Search,
 }
 
@@ -57,7 +59,7 @@ pub enum BridgeStep {
 impl Bridge {
     /// `None` when the pass has no target left at all.
     pub fn new(cov: &CoverageGrid, map: &ExplorationMap, from_mm: (f64, f64), pass: Pass) -> Option<Self> {
-        let targets: HashMap<(i32, i32), (Key, (f64, f64))> = cov
+        let targets: Targets = cov
             .cells()
             .filter(|(k, _)| is_target(cov, *k, pass))
             .filter_map(|(k, _)| point_for(cov, k, pass).map(|p| (map.cell_of(p.0, p.1), (k, p))))
@@ -71,7 +73,7 @@ impl Bridge {
         Some(Self { grid, radius_mm, level: 0, start, targets, search })
     }
 
-    fn search(map: &ExplorationMap, radius_mm: f64, level: usize, start: (i32, i32), targets: &HashMap<(i32, i32), (Key, (f64, f64))>) -> (PassGrid, Search) {
+    fn search(map: &ExplorationMap, radius_mm: f64, level: usize, start: (i32, i32), targets: &Targets) -> (PassGrid, Search) {
         let mut grid = PassGrid::from_exploration(map, (radius_mm - SHRINK_MM[level]).max(0.0), 2, false);
         grid.open_way_out(start, WAY_OUT_CELLS);
         let mut cells: Vec<(i32, i32)> = targets.keys().copied().collect();
