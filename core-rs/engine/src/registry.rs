@@ -105,7 +105,7 @@ pub static TASKS: &[TaskSpec] = &[
         handles_contacts: true,
         params: &[
             ParamSpec { name: "max_s", unit: "s", kind: MAX_S, default: "0", default_setting: None, description: "Stop after this long (0 = until explored)" },
-            ParamSpec { name: "mode", unit: "", kind: ParamKind::Choice { choices: &["map_then_sweep", "map", "sweep"] }, default: "map_then_sweep", default_setting: None, description: "map: done when the room is known (seen or swept); sweep: done when its floor is swept; map_then_sweep: map first, then sweep the floor it has only seen" },
+            ParamSpec { name: "mode", unit: "", kind: ParamKind::Choice { choices: &["sweep", "map_then_sweep", "map"] }, default: "sweep", default_setting: None, description: "sweep: sweep the floor as it is found (coverage lanes, frontiers when they run out, the height map for what is left), done when it is swept; map_then_sweep: map first, then sweep the floor it has only seen; map: done when the room is known (seen or swept), the report's discovery" },
             ParamSpec { name: "stall_s", unit: "s", kind: ParamKind::Number { min: 5.0, max: 86_400.0 }, default: "60", default_setting: None, description: "Escape (bounce for a while) when the map gains nothing for this long; give up after three escapes in a row that gain nothing" },
             ParamSpec { name: "stall", unit: "", kind: ParamKind::Choice { choices: &["scaled", "fixed"] }, default: "scaled", default_setting: None, description: "scaled: stall_s plus the drive time of the longest plan since the map last grew; fixed: stall_s alone" },
         ],
@@ -355,7 +355,7 @@ mod tests {
         let cfg = Config::new();
         let e = |r: Result<Box<dyn Task>, TaskError>| r.err().map(|e| e.to_string()).unwrap_or_default();
         let m = e(build("spline-discovery", &kv(&[("mode", "paint")]), &[], &cfg));
-        assert!(m.contains("paint") && m.contains("map | sweep"), "{m}");
+        assert!(m.contains("paint") && m.contains("sweep | map_then_sweep | map"), "{m}");
         let m = e(build("spline-discovery", &kv(&[("max_s", "-1")]), &[], &cfg));
         assert!(m.contains("-1") && m.contains("[0, 1000000] s"), "{m}");
         let m = e(build("frontier", &kv(&[("choice", "random")]), &[], &cfg));

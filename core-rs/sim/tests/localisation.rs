@@ -31,9 +31,10 @@ fn run(localisation: &str, seed: u64) -> RunResult {
     o.noise = true;
     o.seed = seed;
     o.max_sim_s = 1200.0;
-    // The path these figures were measured on: the sweep phase on the cut level (the coverage sweep's
-    // lanes are another workload; issue 12's benchmark measures it).
+    // The path these figures were measured on: the height map first, then the sweep phase on the cut
+    // level (the coverage sweep's lanes are another workload; issue 12's benchmark measures it).
     o.settings = vec![("tracker.localisation".into(), localisation.into()), ("spline_discovery.sweep_planner".into(), "cut_level".into())];
+    o.params = vec![("mode".into(), "map_then_sweep".into())];
     run_on_map(flat(), &o, &mut |_| {}).expect("the run starts")
 }
 

@@ -9,11 +9,11 @@
 //! - `ordering`: which cells to sweep next — the walls first (following the edge cells round), then the
 //!   interior in boustrophedon lanes, each run reached over the shortest way through sweepable cells
 //!   (the backtracking of BA*, Viet et al. 2013), and at the end the cells the sweep missed.
-//! - `bridge`: when a pass ends with cells left that its stands do not lead to (a doorway too narrow
-//!   for a sweeping stand), the way there planned over the fine map at the body's radius.
+//! When a pass has cells left that no stand leads to (a doorway narrower on the map than a stand), the
+//! planner says so (`PlanStep::Stranded`) and its caller plans the way there over the fine map
+//! (`discovery::sweep_bridge`, a layer above).
 //! - `path`: the chosen cells as way points for the wheel splines, straight runs thinned to their ends.
 
-pub mod bridge;
 pub mod grid;
 pub mod ordering;
 pub mod path;

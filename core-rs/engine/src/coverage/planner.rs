@@ -9,11 +9,9 @@ use std::collections::HashMap;
 
 use nalgebra::Vector2;
 
-use super::bridge::{Bridge, BridgeStep};
 use super::grid::{CoverageGrid, CoverageSettings, CoverageSettingsError, Key};
-use super::ordering::{next_run, Pass};
+use super::ordering::{is_target, next_run, point_for, Pass};
 use super::path::run_waypoints_mm;
-use crate::discovery::planner::Work;
 use crate::maps::exploration::ExplorationMap;
 
 /// Runs sent to one target before it is given up.
@@ -27,6 +25,10 @@ pub enum PlanStep {
     Working,
     /// Drive through these points (mm, the map's frame), then call again.
     Drive { pass: Pass, points_mm: Vec<Vector2<f64>> },
+    /// The pass in hand has cells left, but no stand leads to them from here: plan a way to one of
+    /// `targets()` over the fine map and report it with `bridged`, or call `step` again to go on with
+    /// the next pass.
+    Stranded,
     /// Every pass is done: nothing reachable is left to sweep.
     Done,
 }
@@ -43,14 +45,14 @@ pub struct CoveragePlanner {
     /// Length of the runs planned, per pass (edges, interior, missed), the way there included, mm.
     planned_mm: [f64; 3],
     passes_skipped: u32,
-    /// A pass's stands lead to nothing still to sweep: the way to its nearest target over the fine map.
-    bridge: Option<Box<Bridge>>,
+    /// `Stranded` was said for the pass in hand: the next `step` that finds no run goes on to the next.
+    stranded: bool,
     bridges: u32,
 }
 
 impl CoveragePlanner {
     pub fn new(s: CoverageSettings, fine_mm: f64) -> Result<Self, CoverageSettingsError> {
-        Ok(Self { grid: CoverageGrid::new(s, fine_mm)?, pass: Pass::Edges, heading: (1, 0), begun: false, attempts: HashMap::new(), runs: 0, given_up: 0, planned_mm: [0.0; 3], passes_skipped: 0, bridge: None, bridges: 0 })
+        Ok(Self { grid: CoverageGrid::new(s, fine_mm)?, pass: Pass::Edges, heading: (1, 0), begun: false, attempts: HashMap::new(), runs: 0, given_up: 0, planned_mm: [0.0; 3], passes_skipped: 0, stranded: false, bridges: 0 })
     }
 
     pub fn grid(&self) -> &CoverageGrid {
@@ -78,7 +80,7 @@ impl CoveragePlanner {
     /// passes over, so the new floor gets its edges and lanes too. What was swept stays visited.
     pub fn reopen(&mut self) {
         self.pass = Pass::Edges;
-        self.bridge = None;
+        self.stranded = false;
     }
 
     /// The pass in hand has stopped gaining floor (its runs fail, or sweep nothing new): go on with the
@@ -88,7 +90,7 @@ impl CoveragePlanner {
         match self.pass.next() {
             Some(p) => {
                 self.pass = p;
-                self.bridge = None;
+                self.stranded = false;
                 self.passes_skipped += 1;
                 true
             }
@@ -124,44 +126,47 @@ impl CoveragePlanner {
         }
         self.begun = false;
         loop {
-            if self.bridge.is_none() {
-                if let Some(run) = next_run(&self.grid, map, from_mm, self.heading, self.pass, MAX_RUN_CELLS) {
-                    used += run.expanded as u64;
-                    // A go-back run is its one cell (`ordering`), so the attempt marks all of it tried.
-                    self.attempt(run.sweep[0].0);
-                    if let [.., a, b] = run.sweep.as_slice() {
-                        let d = (b.0 .0 - a.0 .0, b.0 .1 - a.0 .1);
-                        if d.0.abs() + d.1.abs() == 1 {
-                            self.heading = d;
-                        }
+            if let Some(run) = next_run(&self.grid, map, from_mm, self.heading, self.pass, MAX_RUN_CELLS) {
+                used += run.expanded as u64;
+                // A go-back run is its one cell (`ordering`), so the attempt marks all of it tried.
+                self.attempt(run.sweep[0].0);
+                if let [.., a, b] = run.sweep.as_slice() {
+                    let d = (b.0 .0 - a.0 .0, b.0 .1 - a.0 .1);
+                    if d.0.abs() + d.1.abs() == 1 {
+                        self.heading = d;
                     }
-                    return (self.drive(from_mm, &run.points_mm()), used);
                 }
-                // Nothing the stands lead to: is anything of this pass left on the floor beyond them?
-                self.bridge = Bridge::new(&self.grid, map, from_mm, self.pass).map(Box::new);
+                return (self.drive(from_mm, &run.points_mm()), used);
             }
-            if let Some(bridge) = self.bridge.as_mut() {
-                let mut work = Work::new(max_work.saturating_sub(used).max(1));
-                let step = bridge.step(map, &mut work);
-                used += work.used();
-                match step {
-                    BridgeStep::Working => return (PlanStep::Working, used),
-                    BridgeStep::Found { target, points_mm } => {
-                        self.bridge = None;
-                        // An attempt like any run's, so a target the floor does not let the robot
-                        // reach is given up and the bridge cannot send it there for ever.
-                        self.attempt(target);
-                        self.bridges += 1;
-                        return (self.drive(from_mm, &points_mm), used);
-                    }
-                    BridgeStep::Unreachable => self.bridge = None,
-                }
+            // Nothing the stands lead to: is anything of this pass left on the floor beyond them?
+            if !self.stranded && self.grid.cells().any(|(k, _)| is_target(&self.grid, k, self.pass)) {
+                self.stranded = true;
+                return (PlanStep::Stranded, used);
             }
+            self.stranded = false;
             match self.pass.next() {
                 Some(p) => self.pass = p,
                 None => return (PlanStep::Done, used),
             }
         }
+    }
+
+    /// The pass's cells still to sweep, with the stand each is swept from (mm).
+    pub fn targets(&self) -> Vec<(Key, (f64, f64))> {
+        let mut t: Vec<(Key, (f64, f64))> = self.grid.cells().filter(|(k, _)| is_target(&self.grid, *k, self.pass)).filter_map(|(k, _)| point_for(&self.grid, k, self.pass).map(|p| (k, p))).collect();
+        // The same order every run: the grid's iteration order is not part of any result.
+        t.sort_unstable_by_key(|(k, _)| *k);
+        t
+    }
+
+    /// After `Stranded`: the way (mm, ending on `target`'s stand) the caller found to one of the
+    /// targets. Counted as an attempt like any run's, so a target the floor does not let the robot
+    /// reach is given up and cannot be bridged to for ever.
+    pub fn bridged(&mut self, target: Key, from_mm: (f64, f64), points_mm: &[(f64, f64)]) -> PlanStep {
+        self.stranded = false;
+        self.attempt(target);
+        self.bridges += 1;
+        self.drive(from_mm, points_mm)
     }
 
     /// One more run sent to `target`; the last allowed (or the go-back pass's only one) gives it up.

@@ -93,8 +93,6 @@ struct Swept {
     path_mm: f64,
     bound_mm: f64,
     runs: u32,
-    bridges: u32,
-    map: ExplorationMap,
 }
 
 /// Sweep the floor with the planner and an ideal robot; the figures against the truth.
@@ -114,7 +112,9 @@ fn sweep(rows: &[String], start: (f64, f64)) -> Swept {
     for _ in 0..10_000 {
         let (step, _) = p.step(&m, at, 20_000);
         match step {
-            PlanStep::Working => continue,
+            // No way over the fine map here (that is `discovery::sweep_bridge`, a layer up): on with the
+            // next pass.
+            PlanStep::Working | PlanStep::Stranded => continue,
             PlanStep::Done => break,
             PlanStep::Drive { points_mm, .. } => {
                 for q in points_mm {
@@ -142,7 +142,7 @@ fn sweep(rows: &[String], start: (f64, f64)) -> Swept {
     }
     let bound_mm = truth.len() as f64 * CELL_MM * CELL_MM / 330.0;
     eprintln!("reachable {} missed {missed} path {path_mm:.0} mm bound {bound_mm:.0} mm ({:.2}×) runs {}", truth.len(), path_mm / bound_mm, p.runs());
-    Swept { missed, reachable: truth.len(), path_mm, bound_mm, runs: p.runs(), bridges: p.bridges(), map: m }
+    Swept { missed, reachable: truth.len(), path_mm, bound_mm, runs: p.runs() }
 }
 
 /// Measured (100 mm cells, 300 mm lanes, 20 mm wall margin): rectangle and obstacle room 0 fine cells
@@ -180,16 +180,3 @@ fn a_narrow_corridor_is_swept_in_one_lane() {
     check("corridor", &sweep(&rows, (500.0, 500.0)), 1.8);
 }
 
-#[test]
-fn a_pocket_whose_way_out_is_too_narrow_for_a_stand_is_left_for_the_rest_of_the_floor() {
-    // Two 1.5 × 2 m rooms either side of a 300 mm wall with a 200 mm gap in it: too narrow for a
-    // sweeping stand (and for the way home's inflation), as a doorway can look on a map whose walls
-    // the hits have thickened. The robot starts in the left room, as if it had driven in.
-    let mut rows = room(33, 20, &[(16, 0, 18, 9), (16, 12, 18, 21)]);
-    rows.truncate(22);
-    let s = sweep(&rows, (500.0, 1000.0));
-    let right: Vec<(i32, i32)> = (19..=33).flat_map(|c| (1..=20).map(move |r| (c, r))).collect();
-    let open = right.iter().filter(|&&(c, r)| s.map.get(c, r) == Cell::Open).count();
-    assert!(s.bridges >= 1, "the way out is planned over the fine map");
-    assert!(open as f64 >= 0.85 * right.len() as f64, "the right room is swept too: {open} of {} cells", right.len());
-}

@@ -11,6 +11,7 @@ pub mod path_sort;
 pub mod planner;
 pub mod recovery;
 pub mod spline_discovery;
+pub mod sweep_bridge;
 
 use nalgebra::Vector2;
 use serde::{Deserialize, Serialize};

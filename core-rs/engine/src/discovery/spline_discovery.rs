@@ -25,6 +25,7 @@ use super::{CutPlan, CutPlanJob, CutPlanSettings};
 use super::frontier::{FrontierJob, FrontierSettings};
 use crate::config::{keys, Config, IntKey};
 use crate::coverage::{CoveragePlanner, CoverageSettings, PlanStep};
+use super::sweep_bridge::{Bridge, BridgeStep};
 use crate::maps::exploration::{Cell, ExplorationMap};
 use crate::discovery::bounce::DiscoveryTask;
 use crate::tasks::spline_navigation::SplineNavigationTask;
@@ -173,6 +174,8 @@ enum Phase {
     SweepPlanning,
     /// The sweep has nothing left on the map: the nearest frontier, to map (and then sweep) beyond it.
     FrontierPlanning(Box<FrontierJob>),
+    /// The sweep's pass has cells left that its stands do not lead to: the way there over the fine map.
+    Bridging(Box<Bridge>),
     Follow(Box<SplineNavigationTask>),
     Recover(Recovery),
     /// Back along the robot's own recent path first (it was driven, so it is free — the way out of a
@@ -219,6 +222,9 @@ pub struct SplineDiscoveryTask {
     sweeping_run: bool,
     /// Frontier goals driven to after the coverage plan ran out, so none is chosen twice.
     frontier_goals: Vec<(i32, i32)>,
+    /// Sweeping from the start ran out (no frontier the map leads to, or a stall) and the report's
+    /// height-map discovery took over to map what is left, to be swept after it.
+    handed_over_ms: Option<f64>,
 }
 
 /// Trips to a frontier after the coverage plan ran out, at most: sweeping and exploring interleave
@@ -279,6 +285,7 @@ impl SplineDiscoveryTask {
             coverage,
             sweeping_run: false,
             frontier_goals: Vec::new(),
+            handed_over_ms: None,
         })
     }
 
@@ -315,6 +322,26 @@ impl SplineDiscoveryTask {
             }
         }
         self.mapped_at_ms = Some(ctx.now_ms - self.started_ms.unwrap_or(ctx.now_ms));
+        self.confirming_explored = false;
+        self.escapes_since_progress = 0;
+        self.replans_since_progress = 0;
+        self.progress_ms = None;
+        true
+    }
+
+    /// Mode `sweep` has run out of what its map leads to: the frontiers it can reach are gone (a way on
+    /// can be narrower on the map than the frontier search's inflation) or its sweep stalled. The cut
+    /// level of the height map finds its way differently (it drives toward the unknown's heights, not
+    /// to a frontier cell's A* path), so before the task ends it maps what is left as mode
+    /// `map_then_sweep` does, and sweeps that afterwards with a fresh coverage plan. Once only.
+    fn hand_over_to_mapping(&mut self, ctx: &TaskContext) -> bool {
+        if self.handed_over_ms.is_some() || self.s.then_sweep || self.coverage.is_none() || self.s.plan.discovered != Discovered::OpenOnly {
+            return false;
+        }
+        self.handed_over_ms = Some(ctx.now_ms - self.started_ms.unwrap_or(ctx.now_ms));
+        self.coverage = None;
+        self.s.plan.discovered = Discovered::OpenOrSeen;
+        self.s.then_sweep = true;
         self.confirming_explored = false;
         self.escapes_since_progress = 0;
         self.replans_since_progress = 0;
@@ -371,6 +398,9 @@ impl SplineDiscoveryTask {
                 self.progress_ms = None;
                 return Ok(Phase::SweepPlanning);
             }
+            if self.escapes_since_progress >= self.s.max_escapes && self.hand_over_to_mapping(ctx) {
+                return Ok(Phase::Plan);
+            }
             if self.escapes_since_progress >= self.s.max_escapes {
                 return Ok(Phase::Done(format!(
                     "stalled: the map gained nothing in {:.0} s over {} re-plans and {} escapes",
@@ -401,10 +431,15 @@ impl SplineDiscoveryTask {
         work.take_batch(used.min(allowed));
         match step {
             PlanStep::Working => Ok(Phase::SweepPlanning),
+            PlanStep::Stranded => match Bridge::new(&cov.targets(), &self.senses.map, (ctx.pose.x_mm, ctx.pose.y_mm), self.s.robot_radius_mm) {
+                Some(b) => Ok(Phase::Bridging(Box::new(b))),
+                None => Ok(Phase::SweepPlanning),
+            },
             PlanStep::Done if self.frontier_goals.len() < MAX_FRONTIER_TRIPS => {
                 let s = FrontierSettings { inflate_mm: self.s.robot_radius_mm - 15.0, ..FrontierSettings::default() };
                 Ok(Phase::FrontierPlanning(Box::new(FrontierJob::new(&self.senses.map, ctx.pose, &s, &self.frontier_goals))))
             }
+            PlanStep::Done if self.hand_over_to_mapping(ctx) => Ok(Phase::Plan),
             PlanStep::Done => Ok(Phase::Done("explored and swept: the coverage plan has nothing left to sweep".into())),
             PlanStep::Drive { points_mm, .. } => {
                 let here = Vector2::new(ctx.pose.x_mm, ctx.pose.y_mm);
@@ -493,9 +528,30 @@ impl SplineDiscoveryTask {
                         return Ok(TaskStep::Drive(Default::default()));
                     }
                 }
-                Phase::SweepPlanning | Phase::FrontierPlanning(_) if work.exhausted() => return Ok(TaskStep::Drive(Default::default())),
+                Phase::SweepPlanning | Phase::FrontierPlanning(_) | Phase::Bridging(_) if work.exhausted() => return Ok(TaskStep::Drive(Default::default())),
+                Phase::Bridging(b) => match b.step(&self.senses.map, work) {
+                    BridgeStep::Working => return Ok(TaskStep::Drive(Default::default())),
+                    BridgeStep::Unreachable => self.phase = Phase::SweepPlanning,
+                    BridgeStep::Found { target, points_mm } => {
+                        let from = (ctx.pose.x_mm, ctx.pose.y_mm);
+                        let Some(PlanStep::Drive { points_mm, .. }) = self.coverage.as_mut().map(|c| c.bridged(target, from, &points_mm)) else {
+                            self.phase = Phase::SweepPlanning;
+                            continue;
+                        };
+                        let here = Vector2::new(from.0, from.1);
+                        let points_mm: Vec<Vector2<f64>> = points_mm.into_iter().filter(|p| (p - here).norm() > 1.0).collect();
+                        if points_mm.is_empty() {
+                            self.phase = Phase::SweepPlanning;
+                            continue;
+                        }
+                        self.sweeping_run = true;
+                        self.phase = Phase::Follow(Box::new(SplineNavigationTask::new(points_mm, None)?.planning_lazily()));
+                        return Ok(TaskStep::Drive(Default::default()));
+                    }
+                },
                 Phase::FrontierPlanning(job) => match job.step(work) {
                     None => return Ok(TaskStep::Drive(Default::default())),
+                    Some(None) if self.hand_over_to_mapping(ctx) => self.phase = Phase::Plan,
                     Some(None) => self.phase = Phase::Done("explored and swept: the coverage plan has nothing left and no frontier is reachable".into()),
                     Some(Some(t)) => {
                         self.frontier_goals.push(t.goal);
@@ -653,7 +709,7 @@ impl Task for SplineDiscoveryTask {
 
 
     fn planning(&self) -> bool {
-        matches!(self.phase, Phase::Plan | Phase::Planning { .. } | Phase::SweepPlanning | Phase::FrontierPlanning(_))
+        matches!(self.phase, Phase::Plan | Phase::Planning { .. } | Phase::SweepPlanning | Phase::FrontierPlanning(_) | Phase::Bridging(_))
     }
 
     fn observe(&mut self, ctx: &TaskContext) -> Result<(), TaskError> {
@@ -702,6 +758,7 @@ impl Task for SplineDiscoveryTask {
             "sweep_runs": self.coverage.as_ref().map(|c| c.runs()),
             "sweep_given_up": self.coverage.as_ref().map(|c| c.given_up()),
             "sweep_bridges": self.coverage.as_ref().map(|c| c.bridges()),
+            "handed_over_to_mapping_s": self.handed_over_ms.map(|ms| (ms / 1000.0).round()),
             "sweep_passes_skipped": self.coverage.as_ref().map(|c| c.passes_skipped()),
             "sweep_frontier_trips": self.frontier_goals.len(),
             "sweep_planned_m": self.coverage.as_ref().map(|c| c.planned_mm().map(|mm| (mm / 1000.0).round())),
@@ -782,6 +839,40 @@ mod tests {
         }
         assert_eq!(t.figures()["sweep_passes_skipped"], 2);
         let Phase::Done(why) = stall(&mut t, &mut ctx) else { panic!("the last pass's stall ends the task") };
+        assert!(why.starts_with("stalled"), "{why}");
+    }
+
+    #[test]
+    fn sweeping_from_the_start_hands_over_to_the_height_map_once_before_it_ends() {
+        let settings = Config::new();
+        let mut s = SplineDiscoverySettings::default();
+        // Mode `sweep`, as the registry builds it.
+        s.plan.discovered = Discovered::OpenOnly;
+        s.then_sweep = false;
+        let mut t = SplineDiscoveryTask::new(s).unwrap();
+        let mut ctx = TaskContext::new(&settings);
+        assert!(t.coverage.is_some(), "sweeping from the start");
+        let stall_ms = t.s.stall_s * 1000.0 + 1.0;
+        let mut stall = |t: &mut SplineDiscoveryTask| {
+            t.progress_ms = Some(ctx.now_ms);
+            ctx.now_ms += stall_ms;
+            t.escapes_since_progress = t.s.max_escapes;
+            t.replans_since_progress = 4;
+            t.replan(&ctx, &mut Work::new(t.s.plan_budget)).unwrap()
+        };
+        // The edge and lane passes give way as in every sweep; the go-back pass's stall hands over.
+        for _ in 0..2 {
+            assert!(matches!(stall(&mut t), Phase::SweepPlanning));
+        }
+        assert!(matches!(stall(&mut t), Phase::Plan), "the height map maps what is left: {}", t.figures());
+        assert!(t.coverage.is_none() && t.s.then_sweep && t.s.plan.discovered == Discovered::OpenOrSeen);
+        assert!(t.figures()["handed_over_to_mapping_s"].is_number());
+        // Its mapping ends into a fresh sweep, whose last stall ends the task: no second hand-over.
+        assert!(t.start_sweeping(&TaskContext::new(&settings)));
+        for _ in 0..2 {
+            assert!(matches!(stall(&mut t), Phase::SweepPlanning));
+        }
+        let Phase::Done(why) = stall(&mut t) else { panic!("the second sweep's last stall ends the task") };
         assert!(why.starts_with("stalled"), "{why}");
     }
 

@@ -1,6 +1,6 @@
-//! The way to the sweep's next cell when the coverage cells do not lead there.
+//! The way to the coverage sweep's next cell when the coverage cells do not lead there.
 //!
-//! `ordering` reaches its targets through coverage cells with a stand, and a stand keeps the full
+//! `coverage::ordering` reaches its targets through coverage cells with a stand, and a stand keeps the full
 //! sweeping clearance (radius and wall margin). A doorway or a gap between furniture can be too narrow
 //! for a stand and still wide enough to drive through, so the robot can end a pass in a part of the
 //! floor whose stands connect to nothing still to sweep: the pass would end with most of the floor
@@ -9,9 +9,8 @@
 
 use std::collections::HashMap;
 
-use super::grid::{CoverageGrid, Key};
-use super::ordering::{is_target, point_for, Pass};
-use crate::discovery::planner::{AstarJob, NearestJob, PassGrid, Work};
+use super::planner::{AstarJob, NearestJob, PassGrid, Work};
+use crate::coverage::grid::Key;
 use crate::maps::exploration::ExplorationMap;
 
 /// Fine cells a robot standing in the inflated margin may cross to get out of it.
@@ -57,17 +56,13 @@ pub enum BridgeStep {
 }
 
 impl Bridge {
-    /// `None` when the pass has no target left at all.
-    pub fn new(cov: &CoverageGrid, map: &ExplorationMap, from_mm: (f64, f64), pass: Pass) -> Option<Self> {
-        let targets: Targets = cov
-            .cells()
-            .filter(|(k, _)| is_target(cov, *k, pass))
-            .filter_map(|(k, _)| point_for(cov, k, pass).map(|p| (map.cell_of(p.0, p.1), (k, p))))
-            .collect();
+    /// A search from the robot at `from_mm` to the nearest of `targets` (coverage cells and their
+    /// stands, mm) for a body of `radius_mm`; `None` when there is no target at all.
+    pub fn new(targets: &[(Key, (f64, f64))], map: &ExplorationMap, from_mm: (f64, f64), radius_mm: f64) -> Option<Self> {
+        let targets: Targets = targets.iter().map(|&(k, p)| (map.cell_of(p.0, p.1), (k, p))).collect();
         if targets.is_empty() {
             return None;
         }
-        let radius_mm = cov.settings().radius_mm;
         let start = map.cell_of(from_mm.0, from_mm.1);
         let (grid, search) = Self::search(map, radius_mm, 0, start, &targets);
         Some(Self { grid, radius_mm, level: 0, start, targets, search })
@@ -124,5 +119,98 @@ impl Bridge {
                 },
             }
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::coverage::{CoveragePlanner, CoverageSettings, PlanStep};
+    use crate::geometry::Pose;
+    use crate::maps::exploration::Cell;
+
+    /// Two 1.5 × 2 m rooms (100 mm cells) either side of a 300 mm wall with a 200 mm gap in it: too
+    /// narrow for a sweeping stand and for the way home's inflation, as a doorway can look on a map
+    /// whose walls the hits have thickened.
+    fn two_rooms() -> ExplorationMap {
+        let mut m = ExplorationMap::new(100.0).unwrap();
+        for r in 0..22 {
+            for c in 0..35 {
+                let outer = r == 0 || c == 0 || r == 21 || c == 34;
+                let wall = (16..=18).contains(&c) && !(10..=11).contains(&r);
+                m.set(c, r, if outer || wall { Cell::Obstacle } else { Cell::SeenFree });
+            }
+        }
+        m
+    }
+
+    /// An ideal robot (straight lines, its footprint marked as it goes) swept by the coverage planner,
+    /// with or without the bridge; the fine cells of the right room swept, and the bridges driven.
+    fn sweep_from_the_left(bridge: bool) -> (usize, usize, u32) {
+        let mut m = two_rooms();
+        let s = CoverageSettings::default();
+        let mut p = CoveragePlanner::new(s, 100.0).unwrap();
+        let mut at = (500.0, 1000.0);
+        let mark = |m: &mut ExplorationMap, p: &mut CoveragePlanner, x: f64, y: f64| {
+            m.mark_footprint(Pose { x_mm: x, y_mm: y, heading_deg: 0.0 }, s.radius_mm).unwrap();
+            p.visit(x, y);
+        };
+        mark(&mut m, &mut p, at.0, at.1);
+        for _ in 0..5_000 {
+            let (step, _) = p.step(&m, at, 20_000);
+            let points = match step {
+                PlanStep::Working => continue,
+                PlanStep::Done => break,
+                PlanStep::Stranded if !bridge => continue,
+                PlanStep::Stranded => {
+                    let Some(mut b) = Bridge::new(&p.targets(), &m, at, s.radius_mm) else { continue };
+                    match b.step(&m, &mut Work::unlimited()) {
+                        BridgeStep::Found { target, points_mm } => match p.bridged(target, at, &points_mm) {
+                            PlanStep::Drive { points_mm, .. } => points_mm,
+                            other => panic!("a bridged run is driven: {other:?}"),
+                        },
+                        _ => continue,
+                    }
+                }
+                PlanStep::Drive { points_mm, .. } => points_mm,
+            };
+            for q in points {
+                let n = ((q.x - at.0).hypot(q.y - at.1) / 20.0).ceil().max(1.0) as usize;
+                for i in 1..=n {
+                    let t = i as f64 / n as f64;
+                    let (x, y) = (at.0 + (q.x - at.0) * t, at.1 + (q.y - at.1) * t);
+                    assert!(m.get_at_mm(x, y) != Cell::Obstacle, "the way never enters a wall: ({x:.0}, {y:.0})");
+                    mark(&mut m, &mut p, x, y);
+                }
+                at = (q.x, q.y);
+            }
+        }
+        let right: Vec<(i32, i32)> = (19..=33).flat_map(|c| (1..=20).map(move |r| (c, r))).collect();
+        let swept = right.iter().filter(|&&(c, r)| m.get(c, r) == Cell::Open).count();
+        (swept, right.len(), p.bridges())
+    }
+
+    #[test]
+    fn a_pocket_whose_way_out_is_too_narrow_for_a_stand_is_left_for_the_rest_of_the_floor() {
+        let (swept, of, bridges) = sweep_from_the_left(true);
+        assert!(bridges >= 1, "the way out is planned over the fine map");
+        assert!(swept as f64 >= 0.85 * of as f64, "the right room is swept too: {swept} of {of} cells");
+        // Without the bridge the sweep ends in the left room.
+        let (swept, _, bridges) = sweep_from_the_left(false);
+        assert_eq!((swept, bridges), (0, 0));
+    }
+
+    #[test]
+    fn no_target_no_search_and_a_walled_off_target_is_unreachable() {
+        let m = two_rooms();
+        assert!(Bridge::new(&[], &m, (500.0, 1000.0), 165.0).is_none());
+        let mut closed = m.clone();
+        for r in 10..=11 {
+            for c in 16..=18 {
+                closed.set(c, r, Cell::Obstacle);
+            }
+        }
+        let mut b = Bridge::new(&[((9, 3), (2500.0, 1000.0))], &closed, (500.0, 1000.0), 165.0).unwrap();
+        assert_eq!(b.step(&closed, &mut Work::unlimited()), BridgeStep::Unreachable);
     }
 }
