@@ -5,7 +5,7 @@
 //! where the robot is; a goal that cannot be reached on the map is driven to straight.
 
 use crate::discovery::planner::{AstarJob, PassGrid, Work};
-use crate::geometry::Pose;
+use crate::geometry::{forward, Pose};
 use crate::kinematics::WheelSpeeds;
 use crate::maps::exploration::ExplorationMap;
 use crate::motion::{Plan, Segment, SegmentStep};
@@ -18,6 +18,12 @@ const WAYPOINT_EVERY_CELLS: usize = 3;
 const GOAL_SEARCH_CELLS: i32 = 6;
 /// Cells the planning grid reaches beyond the map's known bounds.
 const MARGIN_CELLS: i32 = 10;
+/// Round a place the robot ran into, re-plans keep the robot's centre this far away, mm: what it
+/// met is there whatever the map says (a wall drawn dashed, or drawn a little off by drift, leaves
+/// gaps the planner would otherwise aim for again and again).
+const BUMP_BLOCK_MM: f64 = 250.0;
+/// Where on the bumper a one-sided bump touched, from straight ahead, degrees.
+const BUMP_SIDE_DEG: f64 = 40.0;
 
 /// A path's length on the map: the planner's estimate of a drive, mm.
 pub fn path_length_mm(points: &[Vector2<f64>]) -> f64 {
@@ -70,8 +76,27 @@ pub struct RouteJob {
 
 impl RouteJob {
     pub fn new(map: &ExplorationMap, from: Pose, goal: Vector2<f64>, radius_mm: f64) -> RouteJob {
+        Self::avoiding(map, from, goal, radius_mm, &[])
+    }
+
+    /// As `new`, keeping the robot's centre `BUMP_BLOCK_MM` from each of `touched` (places it ran
+    /// into, tracked frame).
+    pub fn avoiding(map: &ExplorationMap, from: Pose, goal: Vector2<f64>, radius_mm: f64, touched: &[Vector2<f64>]) -> RouteJob {
         let start = map.cell_of(from.x_mm, from.y_mm);
         let mut grid = pass_grid(map, radius_mm, start, map.cell_of(goal.x, goal.y));
+        let cell_mm = map.cell_mm();
+        let reach = (BUMP_BLOCK_MM / cell_mm).ceil() as i32;
+        for p in touched {
+            let (pc, pr) = map.cell_of(p.x, p.y);
+            for dr in -reach..=reach {
+                for dc in -reach..=reach {
+                    let (cx, cy) = ((f64::from(pc + dc) + 0.5) * cell_mm, (f64::from(pr + dr) + 0.5) * cell_mm);
+                    if (Vector2::new(cx, cy) - p).norm() <= BUMP_BLOCK_MM {
+                        grid.set(pc + dc, pr + dr, false);
+                    }
+                }
+            }
+        }
         grid.open_way_out(start, 6);
         let goal_cell = free_goal(&grid, map.cell_of(goal.x, goal.y));
         let job = goal_cell.map(|g| AstarJob::new(&grid, start, g));
@@ -135,6 +160,8 @@ pub struct Route {
     best_ms: Option<f64>,
     /// The map had no way for the whole body: plans keep `TIGHT_RADIUS_SHARE` of it clear.
     pub tight: bool,
+    /// Where the robot ran into something on this route (tracked frame): re-plans keep clear of them.
+    touched: Vec<Vector2<f64>>,
 }
 
 /// An obstacle this close ahead on the range finder (from the bumper) ends the leg: back off, re-plan
@@ -148,7 +175,7 @@ const BACKUP_MM_S: f64 = 120.0;
 
 impl Route {
     pub fn new(goal: Vector2<f64>, speed_mm_s: f64, radius_mm: f64) -> Route {
-        Route { goal, speed_mm_s, radius_mm, leg: None, replans: 0, bumps: 0, planned_mm: 0.0, best_mm: f64::INFINITY, best_ms: None, tight: false }
+        Route { goal, speed_mm_s, radius_mm, leg: None, replans: 0, bumps: 0, planned_mm: 0.0, best_mm: f64::INFINITY, best_ms: None, tight: false, touched: Vec::new() }
     }
 
     pub fn goal(&self) -> Vector2<f64> {
@@ -160,7 +187,7 @@ impl Route {
     fn plan_leg(&self, ctx: &TaskContext) -> Leg {
         let radius_mm = if self.tight { self.radius_mm * TIGHT_RADIUS_SHARE } else { self.radius_mm };
         match ctx.robot_map {
-            Some(m) if m.bounds().is_some() => Leg::Planning(RouteJob::new(m, ctx.pose, self.goal, radius_mm)),
+            Some(m) if m.bounds().is_some() => Leg::Planning(RouteJob::avoiding(m, ctx.pose, self.goal, radius_mm, &self.touched)),
             _ => Leg::Follow(self.follow(Vec::new())),
         }
     }
@@ -184,8 +211,15 @@ impl Route {
         let following = matches!(self.leg, Some(Leg::Follow(_)));
         if ctx.bumped() && !matches!(self.leg, Some(Leg::Backup { .. })) {
             self.bumps += 1;
+            let side_deg = match (ctx.bump_left, ctx.bump_right) {
+                (true, false) => BUMP_SIDE_DEG,
+                (false, true) => -BUMP_SIDE_DEG,
+                _ => 0.0,
+            };
+            self.touched.push(here + forward(ctx.pose.heading_deg + side_deg) * self.radius_mm);
             self.leg = Some(Leg::Backup { left_ms: BACKUP_MS });
-        } else if following && ctx.ir_range_mm.is_some_and(|r| r < CRITICAL_IR_MM) {
+        } else if let Some(r) = ctx.ir_range_mm.filter(|&r| following && r < CRITICAL_IR_MM) {
+            self.touched.push(here + forward(ctx.pose.heading_deg) * (self.radius_mm + r));
             self.leg = Some(Leg::Backup { left_ms: BACKUP_MS / 2.0 });
         }
         let to_goal = (here - self.goal).norm();

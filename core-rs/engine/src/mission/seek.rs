@@ -264,7 +264,10 @@ impl Seek {
             self.leg = Some(Leg::Aim { from: pos });
             return WheelSpeeds::default();
         }
-        if !matches!(touch, Touch::None) && !matches!(f.step, Along::Back { .. }) {
+        // Only driving on reacts to a touch: while backing off or turning away the bumper (or the
+        // range finder, which still sees the wall a moment) says nothing new, and reacting again
+        // would back off forever without ever turning.
+        if !matches!(touch, Touch::None) && moving {
             let turn_deg = match touch {
                 Touch::WallSide => GLANCE_TURN_DEG,
                 Touch::Both => HEAD_ON_TURN_DEG,
