@@ -14,8 +14,9 @@
 //!    `LINE_TRIES` tries, each nearer); a robot that reaches the force field unmeasured backs out
 //!    along the line to measure it, so the re-anchor's heading comes from the line.
 //! 3. **Search** when the beams are not where the map says: turn on the spot at the approach point,
-//!    then at wider spots around the base; when the map's way fails or the spots see nothing, seek: a
-//!    bounce biased toward the believed base (`seek.rs`), for at most ten minutes.
+//!    then at wider spots around the base; when the map's way fails or the spots see nothing, seek
+//!    (`seek.rs`): aim at the believed base and follow the walls met on the way (out of the room by
+//!    its door when the base is in another), for at most ten minutes; then fail, robot stopped.
 //! 4. A bump inside the force field spoils an approach: back off and home again, at most
 //!    `dock.max_attempts` times; then fail with the reason (the Task Manager stops the robot). A bump
 //!    outside it is something between the robot and the base: bounce round it (`Detour`) and home on.
@@ -163,8 +164,8 @@ enum State {
     /// Turning on the spot at search spot `spot` (or driving there first).
     Search { spot: usize, route: Option<Route>, turned_deg: f64, last_heading: f64 },
     BackOff { left_ms: f64 },
-    /// The map's way home failed (drift bent it) or the search spots saw nothing: bounce toward where
-    /// the base should be (`seek.rs`) until a beam is seen.
+    /// The map's way home failed (drift bent it) or the search spots saw nothing: aim at where the
+    /// base should be and follow the walls met (`seek.rs`) until a beam is seen.
     Wander { seek: Box<Seek>, since_ms: f64, why: &'static str },
     /// Bumped into something while homing, outside the force field (so not the base): bounce off it
     /// (back, turn away, a stretch; `seek.rs`) and home again, without spoiling the approach.
@@ -219,6 +220,8 @@ pub struct DockTask {
     detours: u32,
     /// Where (tracked) the beams were last lost while homing.
     last_loss: Option<Vector2<f64>>,
+    /// Walls followed while searching (`Wander`).
+    wall_follows: u32,
     /// Spoiled approaches by reason (what `miss` was told), for the figures.
     pub misses: std::collections::BTreeMap<&'static str, u32>,
 }
@@ -254,6 +257,7 @@ impl DockTask {
             last_try_mm: None,
             detours: 0,
             last_loss: None,
+            wall_follows: 0,
             misses: std::collections::BTreeMap::new(),
         }
     }
@@ -548,7 +552,10 @@ impl DockTask {
                         ));
                         continue;
                     }
-                    return Ok(TaskStep::Drive(seek.tick(ctx)));
+                    let before = seek.follows;
+                    let w = seek.tick(ctx);
+                    self.wall_follows += seek.follows - before;
+                    return Ok(TaskStep::Drive(w));
                 }
                 State::Home { lost_ms, started_ms, best } => {
                     // Progress toward the believed emitter, outside the line measurement's sideways cuts.
@@ -743,6 +750,7 @@ impl Task for DockTask {
             "detours": self.detours,
             "beams_lost": self.losses,
             "searches": self.searches,
+            "wall_follows": self.wall_follows,
             "docked": self.phase() == DockPhase::Docked,
             "route_mm": self.route_mm,
             "line_measured": self.axis.is_some(),
@@ -923,6 +931,43 @@ mod tests {
         let m = consistent_emitter(e, near, 0.0, both).expect("moved");
         assert!(((near - m).norm() - FIELD_MIN_MM).abs() < 1e-6);
         assert!((m.y).abs() < 1e-6, "along the line: {m:?}");
+    }
+
+    #[test]
+    fn a_search_after_the_maps_way_failed_follows_the_walls_and_ends_in_a_failure_stopped() {
+        let cfg = Config::new();
+        let mut ctx = near_base(&cfg, 4000.0, 0.0);
+        let mut dock = DockTask::new();
+        dock.tick(&ctx).expect("routing");
+        let base = ctx.home_base.unwrap();
+        dock.state = State::Wander { seek: Box::new(Seek::new(DockTask::spot(base, (APPROACH_MM, 0.0)))), since_ms: ctx.now_ms, why: "test" };
+        // Aiming at the approach point, it meets something head-on: a wall follow begins.
+        ctx.bump_left = true;
+        ctx.bump_right = true;
+        ctx.now_ms += 15.0;
+        let TaskStep::Drive(w) = dock.tick(&ctx).expect("searching") else { panic!("still docking") };
+        assert!(w.left_mm_s < 0.0 && w.right_mm_s < 0.0, "backs off first: {w:?}");
+        assert_eq!(dock.figures()["wall_follows"], 1);
+        assert_eq!(dock.phase(), DockPhase::Search);
+        ctx.bump_left = false;
+        ctx.bump_right = false;
+        // No beam in ten minutes: a failure with its reason (the Task Manager stops the robot).
+        ctx.now_ms += WANDER_MS + 15.0;
+        let r = dock.tick(&ctx);
+        match r {
+            Err(TaskError::Failed(why)) => assert!(why.contains("no Home Base beams seen: test"), "{why}"),
+            other => panic!("expected a failure, got {other:?}"),
+        }
+        assert_eq!(dock.phase(), DockPhase::Failed);
+        // A beam in view during the search hands over to homing instead.
+        let mut dock = DockTask::new();
+        let mut ctx = near_base(&cfg, 2000.0, 0.0);
+        dock.tick(&ctx).expect("routing");
+        dock.state = State::Wander { seek: Box::new(Seek::new(DockTask::spot(base, (APPROACH_MM, 0.0)))), since_ms: ctx.now_ms, why: "test" };
+        ctx.ir_byte = ir_code(true, true, false);
+        ctx.now_ms += 15.0;
+        dock.tick(&ctx).expect("homing");
+        assert_eq!(dock.phase(), DockPhase::Home);
     }
 
     #[test]

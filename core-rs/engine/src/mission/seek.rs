@@ -308,3 +308,153 @@ impl Seek {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::config::Config;
+    use crate::geometry::{forward, Pose};
+
+    #[test]
+    fn a_bounce_backs_off_then_turns_away_then_aims_again() {
+        let cfg = Config::new();
+        let mut ctx = TaskContext::new(&cfg);
+        ctx.dt_ms = 15.0;
+        ctx.pose = Pose { x_mm: 0.0, y_mm: 0.0, heading_deg: 0.0 };
+        let mut s = Seek::after_bump(Vector2::new(2000.0, 0.0));
+        let w = s.tick(&ctx);
+        assert!(w.left_mm_s < 0.0 && w.right_mm_s < 0.0, "a bump backs off: {w:?}");
+        for _ in 0..60 {
+            s.tick(&ctx);
+        }
+        let w = s.tick(&ctx);
+        assert!(w.left_mm_s < 0.0 && w.right_mm_s > 0.0, "then turns away (counter-clockwise first): {w:?}");
+        assert!(!s.following(), "a bounce never follows walls");
+    }
+
+    #[test]
+    fn a_search_aims_at_the_goal_and_follows_what_it_meets_with_the_wall_on_its_right() {
+        let cfg = Config::new();
+        let mut ctx = TaskContext::new(&cfg);
+        ctx.dt_ms = 15.0;
+        ctx.pose = Pose { x_mm: 0.0, y_mm: 0.0, heading_deg: 0.0 };
+        let mut s = Seek::new(Vector2::new(2000.0, 0.0));
+        let w = s.tick(&ctx);
+        assert!(w.left_mm_s > 0.0 && (w.left_mm_s - w.right_mm_s).abs() < 1e-9, "straight at the goal ahead: {w:?}");
+        ctx.bump_left = true;
+        ctx.bump_right = true;
+        let w = s.tick(&ctx);
+        assert!(s.following() && s.follows == 1);
+        assert!(w.left_mm_s < 0.0 && w.right_mm_s < 0.0, "met head-on: backs off: {w:?}");
+        ctx.bump_left = false;
+        ctx.bump_right = false;
+        for _ in 0..60 {
+            s.tick(&ctx);
+        }
+        let w = s.tick(&ctx);
+        assert!(w.left_mm_s < 0.0 && w.right_mm_s > 0.0, "turns to its left, away from the wall: {w:?}");
+        ctx.pose.heading_deg = 60.0;
+        s.tick(&ctx);
+        let w = s.tick(&ctx);
+        assert!(w.left_mm_s > w.right_mm_s && w.right_mm_s > 0.0, "arcs back toward the wall on its right: {w:?}");
+        // Touching it on the right only (a glancing touch): a small turn away, and on along it.
+        ctx.bump_right = true;
+        let w = s.tick(&ctx);
+        assert!(w.left_mm_s < 0.0 && w.right_mm_s < 0.0, "{w:?}");
+        assert!(s.following());
+    }
+
+    /// A floor of axis-aligned boxes (x0, y0, x1, y1, mm) the robot (a disc) cannot enter.
+    struct Floor(Vec<(f64, f64, f64, f64)>);
+
+    impl Floor {
+        /// The nearest point of any box within `radius_mm` of `p`, if one is.
+        fn touch(&self, p: Vector2<f64>, radius_mm: f64) -> Option<Vector2<f64>> {
+            self.0
+                .iter()
+                .map(|&(x0, y0, x1, y1)| Vector2::new(p.x.clamp(x0, x1), p.y.clamp(y0, y1)))
+                .filter(|q| (q - p).norm() < radius_mm)
+                .min_by(|a, b| (a - p).norm().total_cmp(&(b - p).norm()))
+        }
+    }
+
+    /// Drives a search on `floor` from `start` toward `goal` (a disc robot, bumper across its front
+    /// half) until within `reach_mm` of `target` (where the beams would be seen); the simulated ms
+    /// that took, or None within `max_ms`.
+    fn search(floor: &Floor, start: Pose, goal: Vector2<f64>, target: Vector2<f64>, reach_mm: f64, max_ms: f64) -> Option<f64> {
+        let cfg = Config::new();
+        let radius = cfg.f64(keys::ROBOT_RADIUS_MM);
+        let wheel_base = 2.0 * cfg.f64(keys::ROBOT_WHEEL_OFFSET_MM);
+        let mut ctx = TaskContext::new(&cfg);
+        ctx.dt_ms = 15.0;
+        ctx.pose = start;
+        let mut s = Seek::new(goal);
+        while ctx.now_ms < max_ms {
+            let p = Vector2::new(ctx.pose.x_mm, ctx.pose.y_mm);
+            if (p - target).norm() < reach_mm {
+                return Some(ctx.now_ms);
+            }
+            // The bumper is pressed by anything touching the front half, left or right of ahead.
+            let ahead = p + forward(ctx.pose.heading_deg) * 2.0;
+            let (mut left, mut right) = (false, false);
+            if let Some(q) = floor.touch(ahead, radius) {
+                let bearing = heading_difference_deg(ctx.pose.heading_deg, heading_of(q - p));
+                if bearing.abs() < 90.0 {
+                    left = bearing > -10.0;
+                    right = bearing < 10.0;
+                }
+            }
+            ctx.bump_left = left;
+            ctx.bump_right = right;
+            let w = s.tick(&ctx);
+            let dt_s = ctx.dt_ms / 1000.0;
+            let v = (w.left_mm_s + w.right_mm_s) / 2.0;
+            let turn_deg = ((w.right_mm_s - w.left_mm_s) / wheel_base).to_degrees() * dt_s;
+            let heading = ctx.pose.heading_deg + turn_deg;
+            let next = p + forward(heading) * v * dt_s;
+            ctx.pose.heading_deg = crate::geometry::normalize_deg(heading);
+            if floor.touch(next, radius).is_none() {
+                ctx.pose.x_mm = next.x;
+                ctx.pose.y_mm = next.y;
+            }
+            ctx.now_ms += ctx.dt_ms;
+        }
+        None
+    }
+
+    /// Two 4 m × 4 m rooms side by side with an 800 mm door in the wall between them.
+    fn two_rooms(door_y: (f64, f64)) -> Floor {
+        Floor(vec![
+            (-100.0, -100.0, 8100.0, 0.0),
+            (-100.0, 4000.0, 8100.0, 4100.0),
+            (-100.0, -100.0, 0.0, 4100.0),
+            (8000.0, -100.0, 8100.0, 4100.0),
+            (3960.0, 0.0, 4040.0, door_y.0),
+            (3960.0, door_y.1, 4040.0, 4000.0),
+        ])
+    }
+
+    #[test]
+    fn a_search_leaves_the_room_through_its_door_for_a_goal_behind_the_wall() {
+        // The goal 1.6 m into the east room, straight through the wall from the robot (at least 1.8 m
+        // from anywhere in the west room); the door at either end of the wall or in its middle.
+        let goal = Vector2::new(5600.0, 1000.0);
+        for door in [(3000.0, 3800.0), (200.0, 1000.0), (1800.0, 2600.0)] {
+            for start in [Pose { x_mm: 2000.0, y_mm: 1000.0, heading_deg: 0.0 }, Pose { x_mm: 1000.0, y_mm: 3000.0, heading_deg: 135.0 }] {
+                let t = search(&two_rooms(door), start, goal, goal, 1000.0, 600_000.0);
+                assert!(t.is_some(), "door {door:?}, start {start:?}: not within 1 m of the goal in 10 min");
+            }
+        }
+    }
+
+    #[test]
+    fn a_search_reaching_the_spot_without_the_base_there_follows_the_walls_round_it() {
+        // The believed spot is in the middle of a room; the base (where the beams would be seen)
+        // stands against the far wall's corner, 2.9 m from the spot.
+        let floor = Floor(vec![(-100.0, -100.0, 6100.0, 0.0), (-100.0, 5000.0, 6100.0, 5100.0), (-100.0, -100.0, 0.0, 5100.0), (6000.0, -100.0, 6100.0, 5100.0)]);
+        let goal = Vector2::new(3000.0, 2500.0);
+        let base = Vector2::new(5500.0, 4500.0);
+        let t = search(&floor, Pose { x_mm: 1000.0, y_mm: 1000.0, heading_deg: 0.0 }, goal, base, 1000.0, 600_000.0);
+        assert!(t.is_some(), "never came within 1 m of the base in 10 min");
+    }
+}
