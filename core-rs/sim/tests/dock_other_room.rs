@@ -115,6 +115,7 @@ fn dock_through_the_real_door(seed: u64, max_s: f64) -> (bool, serde_json::Value
 fn a_base_in_the_other_room_is_found_through_the_real_door_when_the_map_has_it_elsewhere() {
     for seed in [1, 2] {
         let (docked, figures) = dock_through_the_real_door(seed, 900.0);
+        eprintln!("seed {seed}: {figures}");
         assert!(docked, "seed {seed}: not on the contacts within 15 min: {figures}");
     }
 }
