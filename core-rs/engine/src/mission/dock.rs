@@ -114,8 +114,13 @@ const LOSSES_PER_ATTEMPT: u32 = 4;
 /// An approach that gets no `PROGRESS_MM` nearer the base in `NO_PROGRESS_MS` is spoiled.
 const PROGRESS_MM: f64 = 30.0;
 const NO_PROGRESS_MS: f64 = 20_000.0;
-/// Longest bounce in search of a beam before the task fails, ms.
+/// Longest search for a beam (`Wander`) before the task fails, ms.
 const WANDER_MS: f64 = 600_000.0;
+/// While searching, the map's way is tried again from where the robot got to after this long, ms,
+/// at most `WANDER_ROUTES` times per search; places run into are remembered, at most `MAX_TOUCHED`.
+const WANDER_REPLAN_MS: f64 = 60_000.0;
+const WANDER_ROUTES: u32 = 4;
+const MAX_TOUCHED: usize = 400;
 /// Longest wait on the contacts for the robot's drop to Passive, ms.
 const SETTLE_MS: f64 = 1000.0;
 /// Spots searched around the base: (ahead of the emitter mm, to its left mm).
@@ -166,7 +171,9 @@ enum State {
     BackOff { left_ms: f64 },
     /// The map's way home failed (drift bent it) or the search spots saw nothing: aim at where the
     /// base should be and follow the walls met (`seek.rs`) until a beam is seen.
-    Wander { seek: Box<Seek>, since_ms: f64, why: &'static str },
+    /// Every `WANDER_REPLAN_MS` of it the way is planned again on the map from where the robot got to,
+    /// clear of every place it ran into (`route`, while it runs).
+    Wander { seek: Box<Seek>, since_ms: f64, why: &'static str, route: Option<Route>, replan_ms: f64 },
     /// Bumped into something while homing, outside the force field (so not the base): bounce off it
     /// (back, turn away, a stretch; `seek.rs`) and home again, without spoiling the approach.
     Detour { seek: Box<Seek>, since_ms: f64 },
@@ -220,8 +227,12 @@ pub struct DockTask {
     detours: u32,
     /// Where (tracked) the beams were last lost while homing.
     last_loss: Option<Vector2<f64>>,
-    /// Walls followed while searching (`Wander`).
+    /// Walls followed while searching (`Wander`), and routes re-planned during the searches.
     wall_follows: u32,
+    wander_routes: u32,
+    /// Where the robot ran into something on the way home or searching (tracked frame): routes
+    /// planned while searching keep clear of them.
+    touched: Vec<Vector2<f64>>,
     /// Spoiled approaches by reason (what `miss` was told), for the figures.
     pub misses: std::collections::BTreeMap<&'static str, u32>,
 }
@@ -258,6 +269,8 @@ impl DockTask {
             detours: 0,
             last_loss: None,
             wall_follows: 0,
+            wander_routes: 0,
+            touched: Vec::new(),
             misses: std::collections::BTreeMap::new(),
         }
     }
@@ -294,6 +307,11 @@ impl DockTask {
     fn spot(base: Pose, (ahead, left): (f64, f64)) -> Vector2<f64> {
         let e = Vector2::new(base.x_mm, base.y_mm);
         e + forward(base.heading_deg) * ahead + crate::geometry::left_of(base.heading_deg) * left
+    }
+
+    /// A search from here for a base believed near `goal` (see `State::Wander`).
+    fn wander(goal: Vector2<f64>, now_ms: f64, why: &'static str) -> State {
+        State::Wander { seek: Box::new(Seek::new(goal)), since_ms: now_ms, why, route: None, replan_ms: now_ms }
     }
 
     /// Round an obstacle met on the way in: bounce off it, then home again toward the approach point.
@@ -536,25 +554,53 @@ impl DockTask {
                         RouteStep::GaveUp => {
                             self.route_mm += route.planned_mm;
                             self.searches += 1;
-                            self.state = State::Wander { seek: Box::new(Seek::new(spot_at(0))), since_ms: ctx.now_ms, why: "the way home on the robot's map kept running into obstacles" };
+                            self.touched.extend_from_slice(route.touched());
+                            self.state = Self::wander(spot_at(0), ctx.now_ms, "the way home on the robot's map kept running into obstacles");
                         }
                     }
                 }
-                State::Wander { seek, since_ms, why } => {
+                State::Wander { seek, since_ms, why, route, replan_ms } => {
                     if beams.any() {
                         self.state = State::Home { lost_ms: 0.0, started_ms: ctx.now_ms, best: (f64::INFINITY, ctx.now_ms) };
                         continue;
                     }
                     if ctx.now_ms - *since_ms > WANDER_MS {
                         self.state = State::Failed(format!(
-                            "no Home Base beams seen: {why}, and {:.0} min of searching the room found none; is home_base.pose right ({:.0}, {:.0}) mm, and the base powered?",
+                            "no Home Base beams seen: {why}, and {:.0} min of searching (following the walls out of the room, re-planning from where it got to) found none; is home_base.pose right ({:.0}, {:.0}) mm, and the base powered?",
                             WANDER_MS / 60_000.0, base.x_mm, base.y_mm
                         ));
                         continue;
                     }
+                    if let Some(r) = route {
+                        match r.tick(ctx, work) {
+                            RouteStep::Drive(w) => return Ok(TaskStep::Drive(w)),
+                            step => {
+                                self.touched.clear();
+                                self.touched.extend_from_slice(r.touched());
+                                *route = None;
+                                *replan_ms = ctx.now_ms;
+                                if step == RouteStep::Arrived {
+                                    // At the approach point, and still no beam: search the walls round it.
+                                    *seek = Box::new(Seek::new(spot_at(0)));
+                                }
+                            }
+                        }
+                    }
                     let before = seek.follows;
                     let w = seek.tick(ctx);
                     self.wall_follows += seek.follows - before;
+                    self.touched.extend(seek.take_touched());
+                    if self.touched.len() > MAX_TOUCHED {
+                        let extra = self.touched.len() - MAX_TOUCHED;
+                        self.touched.drain(..extra);
+                    }
+                    if ctx.now_ms - *replan_ms > WANDER_REPLAN_MS && self.wander_routes < WANDER_ROUTES * self.max_attempts {
+                        // The robot may have left the room the map's way failed in: from here the map
+                        // may lead on, clear of everything run into so far.
+                        self.wander_routes += 1;
+                        *replan_ms = ctx.now_ms;
+                        *route = Some(Route::avoiding(spot_at(0), ROUTE_SPEED_MM_S, ctx.settings.f64(keys::ROBOT_RADIUS_MM), self.touched.clone()));
+                    }
                     return Ok(TaskStep::Drive(w));
                 }
                 State::Home { lost_ms, started_ms, best } => {
@@ -666,7 +712,7 @@ impl DockTask {
                     }
                     *spot += 1;
                     if *spot >= SEARCH_SPOTS.len() {
-                        self.state = State::Wander { seek: Box::new(Seek::new(spot_at(0))), since_ms: ctx.now_ms, why: "none at the 5 spots around where the base should be" };
+                        self.state = Self::wander(spot_at(0), ctx.now_ms, "none at the 5 spots around where the base should be");
                         continue;
                     }
                     *route = Some(Route::new(spot_at(*spot), ROUTE_SPEED_MM_S, ctx.settings.f64(keys::ROBOT_RADIUS_MM)));
@@ -751,6 +797,7 @@ impl Task for DockTask {
             "beams_lost": self.losses,
             "searches": self.searches,
             "wall_follows": self.wall_follows,
+            "search_routes": self.wander_routes,
             "docked": self.phase() == DockPhase::Docked,
             "route_mm": self.route_mm,
             "line_measured": self.axis.is_some(),
@@ -940,7 +987,7 @@ mod tests {
         let mut dock = DockTask::new();
         dock.tick(&ctx).expect("routing");
         let base = ctx.home_base.unwrap();
-        dock.state = State::Wander { seek: Box::new(Seek::new(DockTask::spot(base, (APPROACH_MM, 0.0)))), since_ms: ctx.now_ms, why: "test" };
+        dock.state = DockTask::wander(DockTask::spot(base, (APPROACH_MM, 0.0)), ctx.now_ms, "test");
         // Aiming at the approach point, it meets something head-on: a wall follow begins.
         ctx.bump_left = true;
         ctx.bump_right = true;
@@ -963,7 +1010,7 @@ mod tests {
         let mut dock = DockTask::new();
         let mut ctx = near_base(&cfg, 2000.0, 0.0);
         dock.tick(&ctx).expect("routing");
-        dock.state = State::Wander { seek: Box::new(Seek::new(DockTask::spot(base, (APPROACH_MM, 0.0)))), since_ms: ctx.now_ms, why: "test" };
+        dock.state = DockTask::wander(DockTask::spot(base, (APPROACH_MM, 0.0)), ctx.now_ms, "test");
         ctx.ir_byte = ir_code(true, true, false);
         ctx.now_ms += 15.0;
         dock.tick(&ctx).expect("homing");

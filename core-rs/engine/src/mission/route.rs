@@ -160,8 +160,10 @@ pub struct Route {
     best_ms: Option<f64>,
     /// The map had no way for the whole body: plans keep `TIGHT_RADIUS_SHARE` of it clear.
     pub tight: bool,
-    /// Where the robot ran into something on this route (tracked frame): re-plans keep clear of them.
+    /// Where the robot ran into something (tracked frame): re-plans keep clear of them.
     touched: Vec<Vector2<f64>>,
+    /// Only the map's way: a map with none gives up rather than driving straight at the goal.
+    map_only: bool,
 }
 
 /// An obstacle this close ahead on the range finder (from the bumper) ends the leg: back off, re-plan
@@ -175,7 +177,18 @@ const BACKUP_MM_S: f64 = 120.0;
 
 impl Route {
     pub fn new(goal: Vector2<f64>, speed_mm_s: f64, radius_mm: f64) -> Route {
-        Route { goal, speed_mm_s, radius_mm, leg: None, replans: 0, bumps: 0, planned_mm: 0.0, best_mm: f64::INFINITY, best_ms: None, tight: false, touched: Vec::new() }
+        Route { goal, speed_mm_s, radius_mm, leg: None, replans: 0, bumps: 0, planned_mm: 0.0, best_mm: f64::INFINITY, best_ms: None, tight: false, touched: Vec::new(), map_only: false }
+    }
+
+    /// A route that keeps clear of `touched` (places run into before) and follows only a way the map
+    /// has (a search re-planning from where it got to: driving straight is what it already does).
+    pub fn avoiding(goal: Vector2<f64>, speed_mm_s: f64, radius_mm: f64, touched: Vec<Vector2<f64>>) -> Route {
+        Route { touched, map_only: true, ..Route::new(goal, speed_mm_s, radius_mm) }
+    }
+
+    /// Where the robot ran into something on this route (and before it, for `avoiding`).
+    pub fn touched(&self) -> &[Vector2<f64>] {
+        &self.touched
     }
 
     pub fn goal(&self) -> Vector2<f64> {
@@ -249,6 +262,7 @@ impl Route {
                         self.tight = true;
                         self.leg = Some(self.plan_leg(ctx));
                     }
+                    Some(pts) if pts.is_empty() && self.map_only => return RouteStep::GaveUp,
                     Some(pts) => {
                         self.planned_mm = path_length_mm(&[&[here][..], &pts[..]].concat());
                         self.leg = Some(Leg::Follow(self.follow(pts)));

@@ -110,17 +110,19 @@ pub struct Seek {
     side: f64,
     /// Follows begun, for the figures.
     pub follows: u32,
+    /// Where the robot ran into something since the last `take_touched` (tracked frame).
+    touched: Vec<Vector2<f64>>,
 }
 
 impl Seek {
     /// A search for the base from here: aim at `goal`, follow what is met.
     pub fn new(goal: Vector2<f64>) -> Self {
-        Seek { goal, leg: None, bounces: 0, follows_walls: true, side: 1.0, follows: 0 }
+        Seek { goal, leg: None, bounces: 0, follows_walls: true, side: 1.0, follows: 0, touched: Vec::new() }
     }
 
     /// A bounce off an obstacle just bumped (back off, turn away, a stretch), then aim at `goal`.
     pub fn after_bump(goal: Vector2<f64>) -> Self {
-        Seek { goal, leg: Some(Leg::Back { left_ms: BACK_MS }), bounces: 0, follows_walls: false, side: 1.0, follows: 0 }
+        Seek { goal, leg: Some(Leg::Back { left_ms: BACK_MS }), bounces: 0, follows_walls: false, side: 1.0, follows: 0, touched: Vec::new() }
     }
 
     /// Done bouncing off the last obstacle: aiming at the goal again after at least one bounce.
@@ -131,6 +133,24 @@ impl Seek {
     /// Following a wall now.
     pub fn following(&self) -> bool {
         matches!(self.leg, Some(Leg::Follow(_)))
+    }
+
+    /// Where the robot ran into something since the last call (tracked frame): a re-plan on the
+    /// map keeps clear of them.
+    pub fn take_touched(&mut self) -> Vec<Vector2<f64>> {
+        std::mem::take(&mut self.touched)
+    }
+
+    /// Where on the robot's outline the bumper (or the range finder) says it met something.
+    fn contact(ctx: &TaskContext, pos: Vector2<f64>) -> Vector2<f64> {
+        let radius = ctx.settings.f64(keys::ROBOT_RADIUS_MM);
+        let (side_deg, beyond_mm) = match (ctx.bump_left, ctx.bump_right) {
+            (true, false) => (40.0, 0.0),
+            (false, true) => (-40.0, 0.0),
+            (true, true) => (0.0, 0.0),
+            (false, false) => (0.0, ctx.ir_range_mm.unwrap_or(0.0)),
+        };
+        pos + crate::geometry::forward(ctx.pose.heading_deg + side_deg) * (radius + beyond_mm)
     }
 
     fn start_follow(&mut self, pos: Vector2<f64>, touch: Touch) -> Leg {
@@ -166,6 +186,7 @@ impl Seek {
         let leg = *self.leg.get_or_insert(Leg::Aim { from: pos });
         match leg {
             Leg::Aim { .. } | Leg::Away { .. } if blocked => {
+                self.touched.push(Self::contact(ctx, pos));
                 let next = if self.follows_walls && matches!(leg, Leg::Aim { .. }) {
                     self.start_follow(pos, Touch::Both)
                 } else {
@@ -268,6 +289,7 @@ impl Seek {
         // range finder, which still sees the wall a moment) says nothing new, and reacting again
         // would back off forever without ever turning.
         if !matches!(touch, Touch::None) && moving {
+            self.touched.push(Self::contact(ctx, pos));
             let turn_deg = match touch {
                 Touch::WallSide => GLANCE_TURN_DEG,
                 Touch::Both => HEAD_ON_TURN_DEG,
