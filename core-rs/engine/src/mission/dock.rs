@@ -1018,6 +1018,31 @@ mod tests {
     }
 
     #[test]
+    fn a_search_tries_the_maps_way_again_from_where_it_got_to_clear_of_what_it_ran_into() {
+        let cfg = Config::new();
+        let mut ctx = near_base(&cfg, 4000.0, 0.0);
+        let mut dock = DockTask::new();
+        dock.tick(&ctx).expect("routing");
+        let base = ctx.home_base.unwrap();
+        dock.state = DockTask::wander(DockTask::spot(base, (APPROACH_MM, 0.0)), ctx.now_ms, "test");
+        // Something met while searching is remembered for the next plan.
+        ctx.bump_left = true;
+        ctx.now_ms += 15.0;
+        dock.tick(&ctx).expect("searching");
+        ctx.bump_left = false;
+        assert_eq!(dock.touched.len(), 1);
+        assert_eq!(dock.figures()["search_routes"], 0);
+        // A minute on, the map's way is planned again from here.
+        for _ in 0..2 {
+            ctx.now_ms += WANDER_REPLAN_MS / 2.0 + 15.0;
+            dock.tick(&ctx).expect("searching");
+        }
+        assert_eq!(dock.figures()["search_routes"], 1);
+        assert!(matches!(&dock.state, State::Wander { route: Some(r), .. } if r.touched().len() == 1));
+        assert_eq!(dock.phase(), DockPhase::Search);
+    }
+
+    #[test]
     fn the_reanchor_keeps_the_tracked_heading_within_the_contacts_play() {
         // Facing the base (beams along 30°: the docked heading is 210°) turned by less than the play:
         // the tracked heading is kept, not overwritten by "square".

@@ -343,6 +343,37 @@ mod tests {
         route
     }
 
+    /// The length of the way `RouteJob::avoiding` plans, mm (None: no way on the map).
+    fn planned(map: &ExplorationMap, from: Pose, goal: Vector2<f64>, touched: &[Vector2<f64>]) -> Option<f64> {
+        let mut job = RouteJob::avoiding(map, from, goal, 165.0, touched);
+        let pts = job.step(&mut Work::new(1_000_000)).expect("planned within the budget");
+        (!pts.is_empty()).then(|| path_length_mm(&[&[Vector2::new(from.x_mm, from.y_mm)][..], &pts[..]].concat()))
+    }
+
+    #[test]
+    fn a_plan_keeps_clear_of_where_the_robot_ran_into_something() {
+        // A closed room split by a wall (x 2000 mm) with two 600 mm gaps the map has open: one straight
+        // ahead, one 2 m aside. The robot ran into the near one (the map's gap is not on the floor).
+        let mut m = ExplorationMap::new(100.0).unwrap();
+        for r in -10..=40 {
+            for c in 0..=40 {
+                let gap = (8..=13).contains(&r) || (28..=33).contains(&r);
+                let edge = r == -10 || r == 40 || c == 0 || c == 40;
+                m.set(c, r, if edge || (c == 20 && !gap) { Cell::Obstacle } else { Cell::Open });
+            }
+        }
+        let from = Pose { x_mm: 1000.0, y_mm: 1100.0, heading_deg: 0.0 };
+        let goal = Vector2::new(3000.0, 1100.0);
+        let straight = planned(&m, from, goal, &[]).expect("a way");
+        assert!(straight < 2100.0, "through the near gap: {straight:.0} mm");
+        let touched = [Vector2::new(2000.0, 1100.0)];
+        let round = planned(&m, from, goal, &touched).expect("a way");
+        assert!(round > straight + 2000.0, "through the far gap: {round:.0} mm against {straight:.0} mm");
+        // Both gaps run into: the map has no way left, and a search's route gives up on it.
+        let both = [Vector2::new(2000.0, 1100.0), Vector2::new(2000.0, 3100.0)];
+        assert_eq!(planned(&m, from, goal, &both), None);
+    }
+
     #[test]
     fn a_door_the_map_narrowed_below_the_body_is_planned_through_with_the_tight_clearance() {
         let map = room_with_a_narrow_door();
