@@ -581,7 +581,7 @@ impl DockTask {
                                 *replan_ms = ctx.now_ms;
                                 if step == RouteStep::Arrived {
                                     // At the approach point, and still no beam: search the walls round it.
-                                    *seek = Box::new(Seek::new(spot_at(0)));
+                                    **seek = Seek::new(spot_at(0));
                                 }
                             }
                         }
