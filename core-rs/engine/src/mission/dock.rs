@@ -14,8 +14,9 @@
 //!    `LINE_TRIES` tries, each nearer); a robot that reaches the force field unmeasured backs out
 //!    along the line to measure it, so the re-anchor's heading comes from the line.
 //! 3. **Search** when the beams are not where the map says: turn on the spot at the approach point,
-//!    then at wider spots around the base; when the map's way fails or the spots see nothing, seek: a
-//!    bounce biased toward the believed base (`seek.rs`), for at most ten minutes.
+//!    then at wider spots around the base; when the map's way fails or the spots see nothing, seek
+//!    (`seek.rs`): aim at the believed base and follow the walls met on the way (out of the room by
+//!    its door when the base is in another), for at most ten minutes; then fail, robot stopped.
 //! 4. A bump inside the force field spoils an approach: back off and home again, at most
 //!    `dock.max_attempts` times; then fail with the reason (the Task Manager stops the robot). A bump
 //!    outside it is something between the robot and the base: bounce round it (`Detour`) and home on.
@@ -113,8 +114,13 @@ const LOSSES_PER_ATTEMPT: u32 = 4;
 /// An approach that gets no `PROGRESS_MM` nearer the base in `NO_PROGRESS_MS` is spoiled.
 const PROGRESS_MM: f64 = 30.0;
 const NO_PROGRESS_MS: f64 = 20_000.0;
-/// Longest bounce in search of a beam before the task fails, ms.
+/// Longest search for a beam (`Wander`) before the task fails, ms.
 const WANDER_MS: f64 = 600_000.0;
+/// While searching, the map's way is tried again from where the robot got to after this long, ms,
+/// at most `WANDER_ROUTES` times per search; places run into are remembered, at most `MAX_TOUCHED`.
+const WANDER_REPLAN_MS: f64 = 60_000.0;
+const WANDER_ROUTES: u32 = 4;
+const MAX_TOUCHED: usize = 400;
 /// Longest wait on the contacts for the robot's drop to Passive, ms.
 const SETTLE_MS: f64 = 1000.0;
 /// Spots searched around the base: (ahead of the emitter mm, to its left mm).
@@ -163,9 +169,11 @@ enum State {
     /// Turning on the spot at search spot `spot` (or driving there first).
     Search { spot: usize, route: Option<Route>, turned_deg: f64, last_heading: f64 },
     BackOff { left_ms: f64 },
-    /// The map's way home failed (drift bent it) or the search spots saw nothing: bounce toward where
-    /// the base should be (`seek.rs`) until a beam is seen.
-    Wander { seek: Box<Seek>, since_ms: f64, why: &'static str },
+    /// The map's way home failed (drift bent it) or the search spots saw nothing: aim at where the
+    /// base should be and follow the walls met (`seek.rs`) until a beam is seen.
+    /// Every `WANDER_REPLAN_MS` of it the way is planned again on the map from where the robot got to,
+    /// clear of every place it ran into (`route`, while it runs).
+    Wander { seek: Box<Seek>, since_ms: f64, why: &'static str, route: Option<Route>, replan_ms: f64 },
     /// Bumped into something while homing, outside the force field (so not the base): bounce off it
     /// (back, turn away, a stretch; `seek.rs`) and home again, without spoiling the approach.
     Detour { seek: Box<Seek>, since_ms: f64 },
@@ -219,6 +227,12 @@ pub struct DockTask {
     detours: u32,
     /// Where (tracked) the beams were last lost while homing.
     last_loss: Option<Vector2<f64>>,
+    /// Walls followed while searching (`Wander`), and routes re-planned during the searches.
+    wall_follows: u32,
+    wander_routes: u32,
+    /// Where the robot ran into something on the way home or searching (tracked frame): routes
+    /// planned while searching keep clear of them.
+    touched: Vec<Vector2<f64>>,
     /// Spoiled approaches by reason (what `miss` was told), for the figures.
     pub misses: std::collections::BTreeMap<&'static str, u32>,
 }
@@ -254,6 +268,9 @@ impl DockTask {
             last_try_mm: None,
             detours: 0,
             last_loss: None,
+            wall_follows: 0,
+            wander_routes: 0,
+            touched: Vec::new(),
             misses: std::collections::BTreeMap::new(),
         }
     }
@@ -290,6 +307,11 @@ impl DockTask {
     fn spot(base: Pose, (ahead, left): (f64, f64)) -> Vector2<f64> {
         let e = Vector2::new(base.x_mm, base.y_mm);
         e + forward(base.heading_deg) * ahead + crate::geometry::left_of(base.heading_deg) * left
+    }
+
+    /// A search from here for a base believed near `goal` (see `State::Wander`).
+    fn wander(goal: Vector2<f64>, now_ms: f64, why: &'static str) -> State {
+        State::Wander { seek: Box::new(Seek::new(goal)), since_ms: now_ms, why, route: None, replan_ms: now_ms }
     }
 
     /// Round an obstacle met on the way in: bounce off it, then home again toward the approach point.
@@ -532,23 +554,54 @@ impl DockTask {
                         RouteStep::GaveUp => {
                             self.route_mm += route.planned_mm;
                             self.searches += 1;
-                            self.state = State::Wander { seek: Box::new(Seek::new(spot_at(0))), since_ms: ctx.now_ms, why: "the way home on the robot's map kept running into obstacles" };
+                            self.touched.extend_from_slice(route.touched());
+                            self.state = Self::wander(spot_at(0), ctx.now_ms, "the way home on the robot's map kept running into obstacles");
                         }
                     }
                 }
-                State::Wander { seek, since_ms, why } => {
+                State::Wander { seek, since_ms, why, route, replan_ms } => {
                     if beams.any() {
                         self.state = State::Home { lost_ms: 0.0, started_ms: ctx.now_ms, best: (f64::INFINITY, ctx.now_ms) };
                         continue;
                     }
                     if ctx.now_ms - *since_ms > WANDER_MS {
                         self.state = State::Failed(format!(
-                            "no Home Base beams seen: {why}, and {:.0} min of searching the room found none; is home_base.pose right ({:.0}, {:.0}) mm, and the base powered?",
+                            "no Home Base beams seen: {why}, and {:.0} min of searching (following the walls out of the room, re-planning from where it got to) found none; is home_base.pose right ({:.0}, {:.0}) mm, and the base powered?",
                             WANDER_MS / 60_000.0, base.x_mm, base.y_mm
                         ));
                         continue;
                     }
-                    return Ok(TaskStep::Drive(seek.tick(ctx)));
+                    if let Some(r) = route {
+                        match r.tick(ctx, work) {
+                            RouteStep::Drive(w) => return Ok(TaskStep::Drive(w)),
+                            step => {
+                                self.touched.clear();
+                                self.touched.extend_from_slice(r.touched());
+                                *route = None;
+                                *replan_ms = ctx.now_ms;
+                                if step == RouteStep::Arrived {
+                                    // At the approach point, and still no beam: search the walls round it.
+                                    **seek = Seek::new(spot_at(0));
+                                }
+                            }
+                        }
+                    }
+                    let before = seek.follows;
+                    let w = seek.tick(ctx);
+                    self.wall_follows += seek.follows - before;
+                    self.touched.extend(seek.take_touched());
+                    if self.touched.len() > MAX_TOUCHED {
+                        let extra = self.touched.len() - MAX_TOUCHED;
+                        self.touched.drain(..extra);
+                    }
+                    if ctx.now_ms - *replan_ms > WANDER_REPLAN_MS && self.wander_routes < WANDER_ROUTES * self.max_attempts {
+                        // The robot may have left the room the map's way failed in: from here the map
+                        // may lead on, clear of everything run into so far.
+                        self.wander_routes += 1;
+                        *replan_ms = ctx.now_ms;
+                        *route = Some(Route::avoiding(spot_at(0), ROUTE_SPEED_MM_S, ctx.settings.f64(keys::ROBOT_RADIUS_MM), self.touched.clone()));
+                    }
+                    return Ok(TaskStep::Drive(w));
                 }
                 State::Home { lost_ms, started_ms, best } => {
                     // Progress toward the believed emitter, outside the line measurement's sideways cuts.
@@ -659,7 +712,7 @@ impl DockTask {
                     }
                     *spot += 1;
                     if *spot >= SEARCH_SPOTS.len() {
-                        self.state = State::Wander { seek: Box::new(Seek::new(spot_at(0))), since_ms: ctx.now_ms, why: "none at the 5 spots around where the base should be" };
+                        self.state = Self::wander(spot_at(0), ctx.now_ms, "none at the 5 spots around where the base should be");
                         continue;
                     }
                     *route = Some(Route::new(spot_at(*spot), ROUTE_SPEED_MM_S, ctx.settings.f64(keys::ROBOT_RADIUS_MM)));
@@ -743,6 +796,8 @@ impl Task for DockTask {
             "detours": self.detours,
             "beams_lost": self.losses,
             "searches": self.searches,
+            "wall_follows": self.wall_follows,
+            "search_routes": self.wander_routes,
             "docked": self.phase() == DockPhase::Docked,
             "route_mm": self.route_mm,
             "line_measured": self.axis.is_some(),
@@ -923,6 +978,68 @@ mod tests {
         let m = consistent_emitter(e, near, 0.0, both).expect("moved");
         assert!(((near - m).norm() - FIELD_MIN_MM).abs() < 1e-6);
         assert!((m.y).abs() < 1e-6, "along the line: {m:?}");
+    }
+
+    #[test]
+    fn a_search_after_the_maps_way_failed_follows_the_walls_and_ends_in_a_failure_stopped() {
+        let cfg = Config::new();
+        let mut ctx = near_base(&cfg, 4000.0, 0.0);
+        let mut dock = DockTask::new();
+        dock.tick(&ctx).expect("routing");
+        let base = ctx.home_base.unwrap();
+        dock.state = DockTask::wander(DockTask::spot(base, (APPROACH_MM, 0.0)), ctx.now_ms, "test");
+        // Aiming at the approach point, it meets something head-on: a wall follow begins.
+        ctx.bump_left = true;
+        ctx.bump_right = true;
+        ctx.now_ms += 15.0;
+        let TaskStep::Drive(w) = dock.tick(&ctx).expect("searching") else { panic!("still docking") };
+        assert!(w.left_mm_s < 0.0 && w.right_mm_s < 0.0, "backs off first: {w:?}");
+        assert_eq!(dock.figures()["wall_follows"], 1);
+        assert_eq!(dock.phase(), DockPhase::Search);
+        ctx.bump_left = false;
+        ctx.bump_right = false;
+        // No beam in ten minutes: a failure with its reason (the Task Manager stops the robot).
+        ctx.now_ms += WANDER_MS + 15.0;
+        let r = dock.tick(&ctx);
+        match r {
+            Err(TaskError::Failed(why)) => assert!(why.contains("no Home Base beams seen: test"), "{why}"),
+            other => panic!("expected a failure, got {other:?}"),
+        }
+        assert_eq!(dock.phase(), DockPhase::Failed);
+        // A beam in view during the search hands over to homing instead.
+        let mut dock = DockTask::new();
+        let mut ctx = near_base(&cfg, 2000.0, 0.0);
+        dock.tick(&ctx).expect("routing");
+        dock.state = DockTask::wander(DockTask::spot(base, (APPROACH_MM, 0.0)), ctx.now_ms, "test");
+        ctx.ir_byte = ir_code(true, true, false);
+        ctx.now_ms += 15.0;
+        dock.tick(&ctx).expect("homing");
+        assert_eq!(dock.phase(), DockPhase::Home);
+    }
+
+    #[test]
+    fn a_search_tries_the_maps_way_again_from_where_it_got_to_clear_of_what_it_ran_into() {
+        let cfg = Config::new();
+        let mut ctx = near_base(&cfg, 4000.0, 0.0);
+        let mut dock = DockTask::new();
+        dock.tick(&ctx).expect("routing");
+        let base = ctx.home_base.unwrap();
+        dock.state = DockTask::wander(DockTask::spot(base, (APPROACH_MM, 0.0)), ctx.now_ms, "test");
+        // Something met while searching is remembered for the next plan.
+        ctx.bump_left = true;
+        ctx.now_ms += 15.0;
+        dock.tick(&ctx).expect("searching");
+        ctx.bump_left = false;
+        assert_eq!(dock.touched.len(), 1);
+        assert_eq!(dock.figures()["search_routes"], 0);
+        // A minute on, the map's way is planned again from here.
+        for _ in 0..2 {
+            ctx.now_ms += WANDER_REPLAN_MS / 2.0 + 15.0;
+            dock.tick(&ctx).expect("searching");
+        }
+        assert_eq!(dock.figures()["search_routes"], 1);
+        assert!(matches!(&dock.state, State::Wander { route: Some(r), .. } if r.touched().len() == 1));
+        assert_eq!(dock.phase(), DockPhase::Search);
     }
 
     #[test]
