@@ -23,9 +23,12 @@ const CUT_SPEED_MM_S: f64 = 50.0;
 const ADVANCE_SPEED_MM_S: f64 = 80.0;
 pub const ADVANCE_MM: f64 = 350.0;
 /// A cut that finds no edge within this much travel is given up, mm; one that has not entered the
-/// wedge after `SEEK_MM` turns round.
+/// wedge after `SEEK_MM` turns round (`SIDE_SEEK_MM` when a buoy said which way the wedge is: a
+/// receiver beside the wedge may be its own swing, `RECEIVER_FORWARD_MM`, plus the robot's offset
+/// from the line away from it).
 const MAX_SWEEP_MM: f64 = 900.0;
 const SEEK_MM: f64 = 250.0;
+const SIDE_SEEK_MM: f64 = 600.0;
 /// Turn on the spot until within this of the target heading, degrees.
 const TURN_DONE_DEG: f64 = 2.0;
 const TURN_WHEEL_MM_S: f64 = 60.0;
@@ -41,7 +44,8 @@ enum Stage {
     Turn { target_deg: f64, then: Next },
     /// Across the wedge (forward, or backward when `dir` is −1 after forward found nothing) until the
     /// receiver leaves it, having been in it.
-    Out { from: Vector2<f64>, was_in: bool, dir: f64, reversed: bool },
+    /// `seek_mm`: how far it goes without entering the wedge before turning round.
+    Out { from: Vector2<f64>, was_in: bool, dir: f64, reversed: bool, seek_mm: f64 },
     /// Backward across the wedge until the receiver leaves it on the other side.
     Back { from: Vector2<f64>, first_edge: Vector2<f64>, was_in: bool, first_side: i32, dir: f64 },
     /// Toward the base along the believed line.
@@ -143,7 +147,18 @@ impl AxisFinder {
                     // Turning square to the line swings the receiver (ahead of the centre) sideways:
                     // out of the wedge, it is back over where it was by backing up, so cut backward
                     // first rather than seek the wedge the far way round.
-                    Next::Cut => Stage::Out { from: here, was_in: inside, dir: if inside { 1.0 } else { -1.0 }, reversed: false },
+                    // One buoy alone says which side of the wedge the receiver is on: square to the
+                    // line (turned left of it), forward is toward the base's right, where a red-only
+                    // (its left) receiver finds the wedge. Guessing backward there, a robot beside the
+                    // line turned round just short of the wedge and swept the far way until it gave up.
+                    Next::Cut => {
+                        let (dir, seek_mm) = match (inside, beams.side()) {
+                            (true, _) => (1.0, SEEK_MM),
+                            (false, 0) => (-1.0, SEEK_MM),
+                            (false, side) => (f64::from(side), SIDE_SEEK_MM),
+                        };
+                        Stage::Out { from: here, was_in: inside, dir, reversed: false, seek_mm }
+                    }
                     Next::Advance => Stage::Advance { from: here },
                     Next::Done => {
                         let (point, toward_base_deg) = self.found.unwrap_or((here, self.line_deg));
@@ -165,21 +180,21 @@ impl AxisFinder {
                 let v = CUT_SPEED_MM_S.min(travel.abs() * 2.0 + 10.0) * travel.signum();
                 AxisStep::Drive(WheelSpeeds { left_mm_s: v, right_mm_s: v })
             }
-            Stage::Out { from, was_in, dir, reversed } => {
+            Stage::Out { from, was_in, dir, reversed, seek_mm } => {
                 let travelled = (here - from).norm();
                 if travelled > MAX_SWEEP_MM {
                     return AxisStep::GiveUp;
                 }
-                if !was_in && !inside && travelled > SEEK_MM && !reversed {
+                if !was_in && !inside && travelled > seek_mm && !reversed {
                     // The wedge is the other way.
-                    self.stage = Stage::Out { from: here, was_in: false, dir: -dir, reversed: true };
+                    self.stage = Stage::Out { from: here, was_in: false, dir: -dir, reversed: true, seek_mm };
                     return AxisStep::Drive(WheelSpeeds::default());
                 }
                 if was_in && !inside {
                     self.stage = Stage::Back { from: here, first_edge: receiver(pose), was_in: false, first_side: beams.side(), dir: -dir };
                     return AxisStep::Drive(WheelSpeeds::default());
                 }
-                self.stage = Stage::Out { from, was_in: was_in || inside, dir, reversed };
+                self.stage = Stage::Out { from, was_in: was_in || inside, dir, reversed, seek_mm };
                 let v = CUT_SPEED_MM_S * dir;
                 AxisStep::Drive(WheelSpeeds { left_mm_s: v, right_mm_s: v })
             }
@@ -292,6 +307,19 @@ mod tests {
             // The point lies on the (turned) line: its distance from it is small.
             let n = forward(180.0 + frame_deg + 90.0);
             assert!(point.dot(&n).abs() < 10.0, "frame {frame_deg}°: point {point:?} is {:.1} mm off", point.dot(&n));
+        }
+    }
+
+    #[test]
+    fn a_cut_begun_beside_the_wedge_goes_the_way_the_buoy_says() {
+        // Beside the wedge after backing out of the force field (the Dock task measures from there
+        // too): turning square to the line swings the receiver farther out on one side. The cut must
+        // head for the wedge the buoy points to, not turn round short of it and sweep away from it.
+        for (frame_deg, y) in [(0.0, 230.0), (0.0, -230.0), (6.0, 260.0), (-9.0, -260.0)] {
+            let (_, dir, robot) = run(frame_deg, Pose { x_mm: 900.0, y_mm: y, heading_deg: 180.0 });
+            assert!(robot.y_mm.abs() < 8.0, "frame {frame_deg}°, start {y}: robot {:.1} mm off the line", robot.y_mm);
+            let err = normalize_deg(dir - (180.0 + frame_deg));
+            assert!(err.abs() < 1.5, "frame {frame_deg}°, start {y}: line found at {dir:.2}°, off by {err:.2}°");
         }
     }
 }
