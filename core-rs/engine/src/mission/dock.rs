@@ -26,8 +26,7 @@
 //! Docked, the task asks the Core to re-anchor the tracked pose to the base's docked pose: each dock
 //! wipes out the drift since the last one, and the maps keep their frame. The heading is the base's
 //! docked heading turned by how far the robot is turned from the measured centre line, or, with no
-//! line measured, its own tracked heading when that is within the contacts' play (±`CONTACT_PLAY_DEG`),
-//! else square (a heading beyond the play has drifted by more than it).
+//! line measured, its own tracked heading clamped into the contacts' play (±`CONTACT_PLAY_DEG`).
 
 use super::axis::{receiver, AxisFinder, AxisStep};
 use super::beams::Beams;
@@ -496,21 +495,11 @@ impl DockTask {
                     // turned within that play: from the centre line it measured (in its own frame), or
                     // else its own tracked heading, which drifts far less between docks than the
                     // play allows (assuming square would make an error of up to the whole play).
-                    // A tracked heading turned beyond the play has drifted by more than the play
-                    // itself: it says nothing of how the robot sits, and clamping kept most of the
-                    // drift (12.5° on stage_cave). The beams, not that heading, steered it onto the
-                    // contacts, and beam-steered arrivals sit near square: take square.
                     let off = match self.axis {
-                        Some((_, toward)) => heading_difference_deg(toward, ctx.pose.heading_deg).clamp(-CONTACT_PLAY_DEG, CONTACT_PLAY_DEG),
-                        None => {
-                            let tracked = heading_difference_deg(docked.heading_deg, ctx.pose.heading_deg);
-                            if tracked.abs() <= CONTACT_PLAY_DEG {
-                                tracked
-                            } else {
-                                0.0
-                            }
-                        }
-                    };
+                        Some((_, toward)) => heading_difference_deg(toward, ctx.pose.heading_deg),
+                        None => heading_difference_deg(docked.heading_deg, ctx.pose.heading_deg),
+                    }
+                    .clamp(-CONTACT_PLAY_DEG, CONTACT_PLAY_DEG);
                     self.requests.push(TaskRequest::Reanchor(Pose { heading_deg: normalize_deg(docked.heading_deg + off), ..docked }));
                 }
             }
@@ -1059,13 +1048,8 @@ mod tests {
         // the tracked heading is kept, not overwritten by "square".
         assert!((reanchored_heading(218.0) - 8.0).abs() < 1e-9);
         assert!((reanchored_heading(203.5) + 6.5).abs() < 1e-9);
-    }
-
-    #[test]
-    fn a_tracked_heading_beyond_the_contacts_play_reanchors_square() {
-        // Turned beyond what the contacts allow: the tracked heading has drifted by more than the
-        // play, so it is no guide to how the robot sits; clamping it kept most of the drift.
-        assert!(reanchored_heading(232.4).abs() < 1e-9);
-        assert!(reanchored_heading(170.0).abs() < 1e-9);
+        // Turned beyond what the contacts allow: the tracked heading has drifted; clamp to the play.
+        assert!((reanchored_heading(240.0) - CONTACT_PLAY_DEG).abs() < 1e-9);
+        assert!((reanchored_heading(170.0) + CONTACT_PLAY_DEG).abs() < 1e-9);
     }
 }
