@@ -441,18 +441,22 @@ impl SplineDiscoveryTask {
             }
             PlanStep::Done if self.hand_over_to_mapping(ctx) => Ok(Phase::Plan),
             PlanStep::Done => Ok(Phase::Done("explored and swept: the coverage plan has nothing left to sweep".into())),
-            PlanStep::Drive { points_mm, .. } => {
-                let here = Vector2::new(ctx.pose.x_mm, ctx.pose.y_mm);
-                let points: Vec<Vector2<f64>> = points_mm.into_iter().filter(|p| (p - here).norm() > 1.0).collect();
-                self.last_plan_points = points.len();
-                self.last_level = None;
-                if points.is_empty() {
-                    return Ok(Phase::SweepPlanning);
-                }
-                self.sweeping_run = true;
-                Ok(Phase::Follow(Box::new(SplineNavigationTask::new(points, None)?.planning_lazily())))
-            }
+            PlanStep::Drive { points_mm, .. } => self.sweep_run(points_mm, ctx),
         }
+    }
+
+    /// Follow a coverage run (planned by the grid's stands or bridged over the fine map), less the
+    /// points the robot already stands on; with none left, plan on.
+    fn sweep_run(&mut self, points_mm: Vec<Vector2<f64>>, ctx: &TaskContext) -> Result<Phase, TaskError> {
+        let here = Vector2::new(ctx.pose.x_mm, ctx.pose.y_mm);
+        let points: Vec<Vector2<f64>> = points_mm.into_iter().filter(|p| (p - here).norm() > 1.0).collect();
+        self.last_plan_points = points.len();
+        self.last_level = None;
+        if points.is_empty() {
+            return Ok(Phase::SweepPlanning);
+        }
+        self.sweeping_run = true;
+        Ok(Phase::Follow(Box::new(SplineNavigationTask::new(points, None)?.planning_lazily())))
     }
 
     /// One tick of a re-plan: on with the job as far as `work` allows, then what the plan says.
@@ -538,15 +542,10 @@ impl SplineDiscoveryTask {
                             self.phase = Phase::SweepPlanning;
                             continue;
                         };
-                        let here = Vector2::new(from.0, from.1);
-                        let points_mm: Vec<Vector2<f64>> = points_mm.into_iter().filter(|p| (p - here).norm() > 1.0).collect();
-                        if points_mm.is_empty() {
-                            self.phase = Phase::SweepPlanning;
-                            continue;
+                        self.phase = self.sweep_run(points_mm, ctx)?;
+                        if matches!(self.phase, Phase::Follow(_)) {
+                            return Ok(TaskStep::Drive(Default::default()));
                         }
-                        self.sweeping_run = true;
-                        self.phase = Phase::Follow(Box::new(SplineNavigationTask::new(points_mm, None)?.planning_lazily()));
-                        return Ok(TaskStep::Drive(Default::default()));
                     }
                 },
                 Phase::FrontierPlanning(job) => match job.step(work) {
