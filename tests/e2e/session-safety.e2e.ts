@@ -137,6 +137,14 @@ describe('a real Create is safe, and no session data is lost', () => {
     expect(mapsBefore.heat.length).toBeGreaterThan(0);
     expect(knownBefore).toBeGreaterThan(0);
 
+    // The page's own opening connect is held loading its map until Restore has been clicked: the two
+    // connects overlap, as they do on a slow machine, and the restored one must win.
+    let releaseMap: () => void = () => undefined;
+    const mapHeld = new Promise<void>((r) => (releaseMap = r));
+    await page.route('**/maps/aws_small_house.png', async (route) => {
+      await mapHeld;
+      await route.continue();
+    });
     await page.reload();
     const offer = page.locator('#restore-offer');
     await offer.waitFor({ state: 'visible', timeout: WAIT_MS });
@@ -144,6 +152,8 @@ describe('a real Create is safe, and no session data is lost', () => {
     expect(text).toMatch(/^Restore the session of \d\d:\d\d\? \(map aws_small_house, pose x \d+ mm, y \d+ mm, θ -?\d+°, 1 task/);
     expect(text).toMatch(/heat and robot maps \(\d+ KiB\)/);
     await page.click('#restore-session');
+    await new Promise((r) => setTimeout(r, 300));
+    releaseMap();
     await until(page, (p: { x_mm: number; y_mm: number; heading_deg: number }) => {
       const s = (window as any).__emss;
       const q = s.link() === 'connected' && s.snapshot()?.pose;

@@ -105,7 +105,8 @@ async function connect(m: Extract<ToCore, { type: 'connect' }>): Promise<void> {
   }
   await recording.connected(core, coreConfig, m.maps);
   loop = new CoreLoop(core, transport, clock, post, { reopen, noFramesMessage: noFramesMessage(m.settings.model ?? 'create') });
-  await loop.start();
+  // Not awaited: a port that never finishes opening must not hold up the Disconnect queued behind it.
+  void loop.start();
 }
 
 async function openReplay(bytes: Uint8Array): Promise<void> {
@@ -134,6 +135,18 @@ async function disconnect(): Promise<void> {
     // a core that trapped cannot be freed; the worker's memory goes with the next core
   }
   core = null;
+}
+
+/**
+ * Connect, disconnect and replay run one after another. Overlapping ones (a restored session's connect
+ * beside the page's own) would interleave at their awaits and leave two loops running, the older one
+ * still posting frames from a Core the page no longer shows.
+ */
+let lifecycle: Promise<void> = Promise.resolve();
+function inTurn(op: () => Promise<void>): void {
+  lifecycle = lifecycle.then(op).catch((e: unknown) => {
+    post({ type: 'link', state: 'error', kind: 'failed', message: `The link could not change state: ${String((e as Error)?.message ?? e)}` });
+  });
 }
 
 // The port coming back is worth an attempt at once, not at the end of the back-off.
@@ -178,10 +191,10 @@ self.onmessage = (ev: MessageEvent<ToCore>) => {
   }
   switch (m.type) {
     case 'connect':
-      void connect(m);
+      inTurn(() => connect(m));
       return;
     case 'disconnect':
-      void disconnect().then(() => post({ type: 'link', state: 'idle' }));
+      inTurn(() => disconnect().then(() => post({ type: 'link', state: 'idle' })));
       return;
     case 'view-map':
       feed?.setMap(m.map);
@@ -208,7 +221,7 @@ self.onmessage = (ev: MessageEvent<ToCore>) => {
       void recording.set(m.on, m.map, core && loop && !loop.failed ? { core, config: coreConfig } : null);
       return;
     case 'replay-open':
-      void openReplay(m.bytes);
+      inTurn(() => openReplay(m.bytes));
       return;
     case 'replay-control':
       void replay?.control(m);

@@ -99,6 +99,10 @@ class InterfacePage {
   /** Which robot (issue 15): the port's baud, the Core's model, the emulated robot. */
   private readonly robot = new RobotChoice();
   private readonly connectBtn = btn('Connect', () => void this.connect(), { id: 'connect' });
+  /** The connect in progress (connect() queues behind it). */
+  private connecting: Promise<void> = Promise.resolve();
+  /** The user chose Restore: the page's own opening connect is not made (the restore connects). */
+  private restoreChosen = false;
   private readonly disconnectBtn = btn('Disconnect', () => this.disconnect(), { id: 'disconnect' });
   private readonly status = h('div', { class: 'status', role: 'status', id: 'link-status', 'data-state': 'idle' }, 'Not connected.');
   private readonly banner = h('div', { class: 'banner', role: 'alert', id: 'safety-banner' });
@@ -420,7 +424,7 @@ class InterfacePage {
     if (!offered) this.startSaving();
     // Opens connected to the emulator, so the app shows something useful with no robot at hand.
     const params = new URLSearchParams(location.hash.split('?')[1] ?? '');
-    if (params.get('autoconnect') !== '0' && this.maps.length && !this.recording.replayWanted) {
+    if (params.get('autoconnect') !== '0' && this.maps.length && !this.recording.replayWanted && !this.restoreChosen) {
       const want = params.get('map');
       if (want && this.maps.some((m) => m.name === want)) this.mapSel.value = want;
       await this.connect();
@@ -459,6 +463,8 @@ class InterfacePage {
     const answer = async (yes: boolean): Promise<void> => {
       this.restoreOffer.hidden = true;
       if (yes) {
+        this.restoreChosen = true;
+        await this.connecting; // an opening connect already under way ends first, then is replaced
         await this.stopForRestore();
         this.restoreSession(session);
         this.startSaving();
@@ -585,7 +591,17 @@ class InterfacePage {
     };
   }
 
-  private async connect(): Promise<void> {
+  /**
+   * Connects one at a time: the restore offer's Connect and the page's own opening one may both be
+   * asked for while the first is still loading its map; the second waits, so the last asked wins.
+   */
+  private connect(): Promise<void> {
+    const next = this.connecting.then(() => this.connectNow());
+    this.connecting = next.catch(() => undefined);
+    return next;
+  }
+
+  private async connectNow(): Promise<void> {
     this.recording.beforeConnect();
     this.setBanner('');
     this.connectBtn.disabled = true;
