@@ -4,7 +4,7 @@
 // puts the robot's tracked pose, the queue, the log and the heat and robot maps back.
 import { afterEach, describe, expect, it } from 'vitest';
 import { openApp, type AppPage } from './support/browser';
-import { until, WAIT_MS } from './support/wait';
+import { poll, until, WAIT_MS } from './support/wait';
 
 let app: AppPage | null = null;
 afterEach(async () => {
@@ -154,11 +154,17 @@ describe('a real Create is safe, and no session data is lost', () => {
     await page.click('#restore-session');
     await new Promise((r) => setTimeout(r, 300));
     releaseMap();
-    await until(page, (p: { x_mm: number; y_mm: number; heading_deg: number }) => {
-      const s = (window as any).__emss;
-      const q = s.link() === 'connected' && s.snapshot()?.pose;
-      return q && Math.abs(q.x_mm - p.x_mm) < 1 && Math.abs(q.y_mm - p.y_mm) < 1 && Math.abs(q.heading_deg - p.heading_deg) < 0.5;
-    }, saved.pose);
+    // Polled from here so a failure says where the robot was and what the page logged.
+    const p = saved.pose as { x_mm: number; y_mm: number; heading_deg: number };
+    await poll(
+      () => page.evaluate(() => {
+        const s = (window as any).__emss;
+        return { link: s.link(), pose: s.snapshot()?.pose ?? null, truth: s.truth?.() ?? null, frames: s.snapshot()?.frames ?? null, log: String(s.history()).split('\n').slice(-8) };
+      }),
+      (v) => v.link === 'connected' && v.pose !== null && Math.abs(v.pose.x_mm - p.x_mm) < 1 && Math.abs(v.pose.y_mm - p.y_mm) < 1 && Math.abs(v.pose.heading_deg - p.heading_deg) < 0.5,
+      WAIT_MS,
+      `the restored pose ${JSON.stringify(p)}`,
+    );
     // The restored Core imported the maps before its first frame: the Heat and Exploration layers hold
     // every tile they held before the reload, with the robot parked where it was.
     await until(page, (before: { heat: string[]; exploration: string[] }) => {

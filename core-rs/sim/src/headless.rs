@@ -285,8 +285,18 @@ pub fn run_on_map(map: PhysicalMap, opts: &RunOptions, on_step: &mut dyn FnMut(&
     let mut coverage_2h_trail: Option<usize> = None;
     let mut pose_errors = PoseErrorLog::new(odom_start, opts.start);
     let mut steps = 0u64;
+    // A developer's window into a headless run: EMSS_SIM_LOG=1 prints the Core's log to stderr as it goes.
+    let print_log = std::env::var_os("EMSS_SIM_LOG").is_some();
+    let mut log_seq = 0u64;
     lp.run_until(opts.max_sim_s * 1000.0, |lp| {
         let (emu, core) = (&lp.emu, &lp.core);
+        if print_log {
+            for e in core.log_since(log_seq) {
+                log_seq = e.seq;
+                let t = emu.true_pose();
+                eprintln!("{:9.2} [{}] {} (true {:.0},{:.0},{:.1}°)", e.time_ms / 1000.0, e.source, e.message, t.x_mm, t.y_mm, t.heading_deg);
+            }
+        }
         let truth = emu.true_pose();
         let cmd = core.controller().last_output();
         let st = emu.state();

@@ -75,5 +75,8 @@ export interface EmulatorParams {
   model?: RobotModel;
 }
 
-/** On the emulator's byte port: raw bytes both ways, or the end of the link. */
-export type PortMessage = { type: 'bytes'; bytes: Uint8Array } | { type: 'unplugged'; reason: string };
+/**
+ * On the emulator's byte port: raw bytes both ways, the end of the link, or (once, from the emulator)
+ * that the emulated robot is powered and listening.
+ */
+export type PortMessage = { type: 'bytes'; bytes: Uint8Array } | { type: 'unplugged'; reason: string } | { type: 'ready' };

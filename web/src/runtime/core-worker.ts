@@ -26,6 +26,11 @@ let coreConfig: Record<string, unknown> = {};
 let replay: ReplayLoop | null = null;
 
 const post = (m: FromCore): void => self.postMessage(m);
+/** `post` for what one connection (or replay) says: its link states carry its number. */
+const postFor =
+  (connection: number) =>
+  (m: FromCore): void =>
+    post(m.type === 'link' ? { ...m, connection } : m);
 // The heartbeat runs on the worker's own timer, whatever the loop is doing: a worker stuck in a call
 // (a hang in the core) stops sending it, and the page stops the robot itself.
 setInterval(() => post({ type: 'alive' }), HEARTBEAT_MS);
@@ -68,13 +73,17 @@ const feed =
       )
     : null;
 
+/** How long the emulator worker may take to come up before Connect fails, ms. */
+const EMULATOR_START_MS = 20_000;
+
 async function connect(m: Extract<ToCore, { type: 'connect' }>): Promise<void> {
   await disconnect();
+  const say = postFor(m.connection);
   let transport: Transport;
   let reopen: (() => Promise<Transport>) | undefined;
   try {
     if (m.transport.kind === 'emulator') {
-      transport = new MessagePortTransport(m.transport.port);
+      transport = new MessagePortTransport(m.transport.port, EMULATOR_START_MS);
     } else {
       const info = m.transport.info;
       const baud = m.transport.baud; // the chosen robot model's
@@ -84,7 +93,7 @@ async function connect(m: Extract<ToCore, { type: 'connect' }>): Promise<void> {
     }
   } catch (e) {
     const err = classifySerialError(e, 'open');
-    post({ type: 'link', state: 'error', kind: err.kind, message: err.message });
+    say({ type: 'link', state: 'error', kind: err.kind, message: err.message });
     return;
   }
   transport = new TappedTransport(transport, recording.hub);
@@ -92,7 +101,7 @@ async function connect(m: Extract<ToCore, { type: 'connect' }>): Promise<void> {
     core = new JournalingCore(await createCore(m.settings, m.startPose), recording.hub);
     coreConfig = { ...m.settings, start_pose: m.startPose };
   } catch (e) {
-    post({ type: 'link', state: 'error', kind: 'failed', message: `The core could not start: ${(e as Error).message ?? String(e)}` });
+    say({ type: 'link', state: 'error', kind: 'failed', message: `The core could not start: ${(e as Error).message ?? String(e)}` });
     return;
   }
   if (m.maps) {
@@ -104,21 +113,22 @@ async function connect(m: Extract<ToCore, { type: 'connect' }>): Promise<void> {
     }
   }
   await recording.connected(core, coreConfig, m.maps);
-  loop = new CoreLoop(core, transport, clock, post, { reopen, noFramesMessage: noFramesMessage(m.settings.model ?? 'create') });
+  loop = new CoreLoop(core, transport, clock, say, { reopen, noFramesMessage: noFramesMessage(m.settings.model ?? 'create') });
   // Not awaited: a port that never finishes opening must not hold up the Disconnect queued behind it.
   void loop.start();
 }
 
-async function openReplay(bytes: Uint8Array): Promise<void> {
+async function openReplay(bytes: Uint8Array, connection: number): Promise<void> {
   await disconnect();
+  const say = postFor(connection);
   try {
     const rec = await readRecording(bytes);
-    replay = new ReplayLoop(rec, createCoreFromConfig, clock, post);
+    replay = new ReplayLoop(rec, createCoreFromConfig, clock, say);
     await replay.start();
   } catch (e) {
     replay?.stop();
     replay = null;
-    post({ type: 'link', state: 'error', kind: 'failed', message: `The recording cannot be replayed: ${String((e as Error).message ?? e)}` });
+    say({ type: 'link', state: 'error', kind: 'failed', message: `The recording cannot be replayed: ${String((e as Error).message ?? e)}` });
   }
 }
 
@@ -194,7 +204,7 @@ self.onmessage = (ev: MessageEvent<ToCore>) => {
       inTurn(() => connect(m));
       return;
     case 'disconnect':
-      inTurn(() => disconnect().then(() => post({ type: 'link', state: 'idle' })));
+      inTurn(() => disconnect().then(() => post({ type: 'link', state: 'idle', connection: m.connection })));
       return;
     case 'view-map':
       feed?.setMap(m.map);
@@ -221,7 +231,7 @@ self.onmessage = (ev: MessageEvent<ToCore>) => {
       void recording.set(m.on, m.map, core && loop && !loop.failed ? { core, config: coreConfig } : null);
       return;
     case 'replay-open':
-      inTurn(() => openReplay(m.bytes));
+      inTurn(() => openReplay(m.bytes, m.connection));
       return;
     case 'replay-control':
       void replay?.control(m);

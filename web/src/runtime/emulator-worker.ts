@@ -18,7 +18,11 @@ let mutedUntil = 0;
 
 const post = (m: FromEmulator): void => self.postMessage(m);
 
+/** Bumped by every start and stop: a start whose emulator finishes loading after a stop must not run. */
+let generation = 0;
+
 function stop(): void {
+  generation += 1;
   if (timer) clearInterval(timer);
   timer = null;
   port?.close();
@@ -29,17 +33,26 @@ function stop(): void {
 
 async function start(m: Extract<ToEmulator, { type: 'start' }>): Promise<void> {
   stop();
+  const mine = generation;
+  let created: RobotEmulator;
   try {
-    emu = await createEmulator(m);
+    created = await createEmulator(m);
   } catch (e) {
-    post({ type: 'error', message: `The emulator could not start: ${String(e)}` });
+    if (mine === generation) post({ type: 'error', message: `The emulator could not start: ${String(e)}` });
     return;
   }
+  if (mine !== generation) {
+    created.free(); // stopped (or started again) while it loaded
+    return;
+  }
+  emu = created;
   port = m.port;
   port.onmessage = (ev: MessageEvent<PortMessage>) => {
     if (ev.data.type === 'bytes') emu?.write(ev.data.bytes);
   };
   port.start();
+  // The far end of the "cable" is powered: the Core's no-answer clock may start.
+  port.postMessage({ type: 'ready' } satisfies PortMessage);
   let last = performance.now();
   let lastTruth = 0;
   timer = setInterval(() => {

@@ -10,11 +10,15 @@ export type LinkState = 'idle' | 'connecting' | 'connected' | 'disconnected' | '
 export type TransportChoice = { kind: 'serial'; info: PortInfo | null; baud?: number } | { kind: 'emulator'; port: MessagePort };
 
 export type ToCore =
-  /** `maps`: a saved session's map blob (`RobotCore.exportMaps`), imported before the first frame. */
-  | { type: 'connect'; transport: TransportChoice; settings: CoreSettings; startPose: Pose | null; maps?: Uint8Array }
+  /**
+   * `maps`: a saved session's map blob (`RobotCore.exportMaps`), imported before the first frame.
+   * `connection`: the page's number for this connect; the link states of it carry it back.
+   */
+  | { type: 'connect'; connection: number; transport: TransportChoice; settings: CoreSettings; startPose: Pose | null; maps?: Uint8Array }
   /** Asks for the Core's maps blob; answered by `{ type: 'maps' }`. */
   | { type: 'export-maps' }
-  | { type: 'disconnect' }
+  /** Ends connection `connection` (its `idle` carries the number back). */
+  | { type: 'disconnect'; connection: number }
   | { type: 'joystick'; x: number; y: number }
   | { type: 'estop' }
   | { type: 'release-estop' }
@@ -28,7 +32,7 @@ export type ToCore =
   /** A camera still for the recording in progress (JPEG; dropped when none runs). */
   | { type: 'record-camera'; jpeg: Uint8Array }
   /** Replays an MCAP recording instead of a robot (runtime/replay-loop.ts). */
-  | { type: 'replay-open'; bytes: Uint8Array }
+  | { type: 'replay-open'; connection: number; bytes: Uint8Array }
   | { type: 'replay-control'; playing?: boolean; speed?: ReplaySpeed; seek_ms?: number };
 
 /** The floor plan the Interface's emulator runs on, so a view in another tab can draw the Physical layer
@@ -57,7 +61,11 @@ export interface TickStats {
 }
 
 export type FromCore =
-  | { type: 'link'; state: LinkState; kind?: TransportErrorKind; message?: string }
+  /**
+   * `connection`: the connect, replay or disconnect this state belongs to. The page ignores the states
+   * of one it has since replaced: a superseded loop's late "idle" must not stop the new emulator.
+   */
+  | { type: 'link'; state: LinkState; kind?: TransportErrorKind; message?: string; connection?: number }
   /** The answer to `export-maps`: the blob, or null with no live Core (nothing to replace the saved one). */
   | { type: 'maps'; blob: Uint8Array | null }
   | { type: 'notice'; level: 'info' | 'warning' | 'error'; message: string }

@@ -9,7 +9,17 @@ export class MessagePortTransport implements Transport {
   private bytesCbs: ((b: Uint8Array) => void)[] = [];
   private disconnectCbs: ((reason: string) => void)[] = [];
 
-  constructor(private readonly port: MessagePort) {}
+  private readyCb: (() => void) | null = null;
+
+  /**
+   * `startMs`: wait this long for the emulator's `ready` before the link counts as open (the emulator
+   * worker loads its WASM and the floor plan first, seconds on a loaded machine, and the Core's
+   * one-second no-answer limit is meant for a switched-off Create, not for that). Absent: open at once.
+   */
+  constructor(
+    private readonly port: MessagePort,
+    private readonly startMs: number | null = null,
+  ) {}
 
   onBytes(cb: (b: Uint8Array) => void): void {
     this.bytesCbs.push(cb);
@@ -20,8 +30,10 @@ export class MessagePortTransport implements Transport {
   }
 
   async open(): Promise<void> {
+    const ready = new Promise<boolean>((resolve) => (this.readyCb = () => resolve(true)));
     this.port.onmessage = (ev: MessageEvent<PortMessage>) => {
       const m = ev.data;
+      if (m.type === 'ready') return void this.readyCb?.();
       if (!this.open_) return;
       if (m.type === 'bytes') for (const cb of this.bytesCbs) cb(m.bytes);
       else if (m.type === 'unplugged') {
@@ -30,6 +42,14 @@ export class MessagePortTransport implements Transport {
       }
     };
     this.port.start();
+    if (this.startMs !== null) {
+      let timer: ReturnType<typeof setTimeout> | undefined;
+      const late = new Promise<boolean>((resolve) => (timer = setTimeout(() => resolve(false), this.startMs!)));
+      const ok = await Promise.race([ready, late]);
+      clearTimeout(timer);
+      this.readyCb = null;
+      if (!ok) throw new TransportError('no-answer', `The emulator did not start within ${this.startMs! / 1000} s (it loads its WASM and the floor plan first): the machine may be overloaded. Click Connect to try again.`);
+    }
     this.open_ = true;
   }
 

@@ -894,6 +894,11 @@ impl Core {
         self.log.push(level, source, message);
     }
 
+    /// The log entries after `after_seq` (0: all still held), without consuming them as `snapshot` does.
+    pub fn log_since(&self, after_seq: u64) -> Vec<LogEntry> {
+        self.log.since(after_seq)
+    }
+
     /// The page's view of the core; `log` holds the entries since the previous snapshot.
     pub fn snapshot(&mut self) -> CoreSnapshot {
         let log = self.log.since(self.snapshot_seq);

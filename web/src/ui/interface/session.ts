@@ -62,6 +62,8 @@ export class Session {
   /** The baud the serial link was opened at (the chosen robot model's), for the page-side stop. */
   private serialBaud: number = CREATE_SERIAL_OPTIONS.baudRate;
   private kind: 'emulator' | 'serial' | null = null;
+  /** The number of the latest connect or replay sent to the core worker (its link states carry it). */
+  private connection = 0;
   /** The Core's maps as last fetched (saved with the session; a restored session's until the Core changes them). */
   maps: SavedMaps | null = null;
   private mapsWaiters: ((blob: Uint8Array | null) => void)[] = [];
@@ -129,7 +131,7 @@ export class Session {
     };
     emu.postMessage(start, [ch.port1, rgba.buffer]);
     const core: CoreSettings = { ...settings, exactEncoders: !noise };
-    this.toCore({ type: 'connect', transport: { kind: 'emulator', port: ch.port2 }, settings: core, startPose: plan.start, ...withMaps(maps) }, [ch.port2]);
+    this.toCore({ type: 'connect', connection: ++this.connection, transport: { kind: 'emulator', port: ch.port2 }, settings: core, startPose: plan.start, ...withMaps(maps) }, [ch.port2]);
   }
 
   /** Record on (from the next Connect, or from now while connected) or off (the file is finished). */
@@ -148,7 +150,7 @@ export class Session {
     this.stopEmulator();
     this.kind = null;
     this.replaying = true;
-    this.toCore({ type: 'replay-open', bytes }, [bytes.buffer as ArrayBuffer]);
+    this.toCore({ type: 'replay-open', connection: ++this.connection, bytes }, [bytes.buffer as ArrayBuffer]);
   }
 
   replayControl(c: { playing?: boolean; speed?: ReplaySpeed; seek_ms?: number }): void {
@@ -162,7 +164,7 @@ export class Session {
     this.kind = 'serial';
     this.serialInfo = info;
     this.serialBaud = robotModel(settings.model).baud;
-    this.toCore({ type: 'connect', transport: { kind: 'serial', info, baud: robotModel(settings.model).baud }, settings, startPose, ...withMaps(maps) });
+    this.toCore({ type: 'connect', connection: ++this.connection, transport: { kind: 'serial', info, baud: robotModel(settings.model).baud }, settings, startPose, ...withMaps(maps) });
   }
 
   /**
@@ -190,7 +192,7 @@ export class Session {
 
   disconnect(): void {
     this.replaying = false;
-    this.toCore({ type: 'disconnect' });
+    this.toCore({ type: 'disconnect', connection: this.connection });
     this.stopEmulator();
   }
 
@@ -351,6 +353,7 @@ export class Session {
       return;
     }
     if (m.type === 'link') {
+      if (m.connection !== undefined && m.connection !== this.connection) return; // of a connect since replaced
       this.link = m.state;
       this.waitingSince = 0;
       if (m.state !== 'connected' && m.state !== 'connecting') this.stopEmulator();
