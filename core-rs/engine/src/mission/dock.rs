@@ -26,7 +26,8 @@
 //! Docked, the task asks the Core to re-anchor the tracked pose to the base's docked pose: each dock
 //! wipes out the drift since the last one, and the maps keep their frame. The heading is the base's
 //! docked heading turned by how far the robot is turned from the measured centre line, or, with no
-//! line measured, its own tracked heading clamped into the contacts' play (±`CONTACT_PLAY_DEG`).
+//! line measured, its own tracked heading; the three (square, line, tracked) are voted on by their median
+//! (`super::reanchor_pose`), and the result is clamped into the contacts' play.
 
 use super::axis::{receiver, AxisFinder, AxisStep};
 use super::beams::Beams;
@@ -47,9 +48,6 @@ pub const APPROACH_MM: f64 = 1000.0;
 /// the last half metre (where the wedge is a few centimetres wide and a small turn is enough).
 const SIDE_CORRECTION_FAR_DEG: f64 = 35.0;
 const SIDE_CORRECTION_NEAR_DEG: f64 = 12.0;
-/// How far a robot on the contacts may be turned from facing the base, degrees: the contacts are
-/// short strips under its front, so it sits square to within this.
-const CONTACT_PLAY_DEG: f64 = 15.0;
 /// Speed of the sideways step onto the centre line beside the base, mm/s.
 const SIDESTEP_MM_S: f64 = 60.0;
 /// Closer than this to the believed emitter the robot holds the line's heading, mm.
@@ -490,17 +488,11 @@ impl DockTask {
                 self.anchored = true;
                 self.attempts += 1;
                 if let Some(b) = self.base {
-                    let docked = super::docked_pose_at(b);
-                    // On the contacts the robot faces the base up to the contacts' play. How far it is
-                    // turned within that play: from the centre line it measured (in its own frame), or
-                    // else its own tracked heading, which drifts far less between docks than the
-                    // play allows (assuming square would make an error of up to the whole play).
-                    let off = match self.axis {
-                        Some((_, toward)) => heading_difference_deg(toward, ctx.pose.heading_deg),
-                        None => heading_difference_deg(docked.heading_deg, ctx.pose.heading_deg),
-                    }
-                    .clamp(-CONTACT_PLAY_DEG, CONTACT_PLAY_DEG);
-                    self.requests.push(TaskRequest::Reanchor(Pose { heading_deg: normalize_deg(docked.heading_deg + off), ..docked }));
+                    // On the contacts the robot faces the base up to the contacts' play; how far it is
+                    // turned within it is voted on by square, the centre line it measured (in its own
+                    // frame) and its tracked heading (`reanchor_pose`).
+                    let line_off = self.axis.map(|(_, toward)| heading_difference_deg(toward, ctx.pose.heading_deg));
+                    self.requests.push(TaskRequest::Reanchor(super::reanchor_pose(b, ctx.pose.heading_deg, line_off)));
                 }
             }
             let since = match self.state {
@@ -1049,7 +1041,7 @@ mod tests {
         assert!((reanchored_heading(218.0) - 8.0).abs() < 1e-9);
         assert!((reanchored_heading(203.5) + 6.5).abs() < 1e-9);
         // Turned beyond what the contacts allow: the tracked heading has drifted; clamp to the play.
-        assert!((reanchored_heading(240.0) - CONTACT_PLAY_DEG).abs() < 1e-9);
-        assert!((reanchored_heading(170.0) + CONTACT_PLAY_DEG).abs() < 1e-9);
+        assert!((reanchored_heading(240.0) - super::super::CONTACT_PLAY_DEG).abs() < 1e-9);
+        assert!((reanchored_heading(170.0) + super::super::CONTACT_PLAY_DEG).abs() < 1e-9);
     }
 }

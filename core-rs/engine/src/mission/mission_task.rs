@@ -129,6 +129,8 @@ pub struct MissionTask {
     since_anchor_mm: f64,
     last_pos: Option<Vector2<f64>>,
     anchor_docks: u32,
+    /// Arrivals on the contacts the exploration drove onto (no Dock task), re-anchored all the same.
+    chance_anchors: u32,
     /// Re-anchoring docks given up (every try failed) and explored on from: in all, and since the last dock.
     anchors_given_up: u32,
     anchors_given_up_in_row: u32,
@@ -167,6 +169,7 @@ impl MissionTask {
             since_anchor_mm: 0.0,
             last_pos: None,
             anchor_docks: 0,
+            chance_anchors: 0,
             anchors_given_up: 0,
             anchors_given_up_in_row: 0,
             battery_docks: 0,
@@ -257,6 +260,13 @@ impl MissionTask {
                 State::Exploring => {
                     if ctx.on_home_base() {
                         // Started (or left) on the contacts: charge first if needed, else leave.
+                        // Having driven there (the exploration's way crossed the base), the arrival
+                        // fixes the pose as a dock does: the contacts close only in the docked pose.
+                        if self.since_anchor_mm > 0.0 {
+                            self.requests.push(TaskRequest::Reanchor(super::reanchor_pose(base, ctx.pose.heading_deg, None)));
+                            self.since_anchor_mm = 0.0;
+                            self.chance_anchors += 1;
+                        }
                         self.state = State::Charging { why: Why::Battery };
                         continue;
                     }
@@ -454,6 +464,7 @@ impl Task for MissionTask {
             "passes": self.passes,
             "docks": self.docks,
             "anchor_docks": self.anchor_docks,
+            "chance_anchors": self.chance_anchors,
             "anchors_given_up": self.anchors_given_up,
             "battery_docks": self.battery_docks,
             "driven_since_dock_m": self.since_anchor_mm / 1000.0,
@@ -501,5 +512,90 @@ impl Task for MissionTask {
 
     fn take_requests(&mut self) -> Vec<TaskRequest> {
         std::mem::take(&mut self.requests)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::config::Config;
+    use crate::power::BatteryView;
+
+    /// An exploration that drives straight on and never ends.
+    struct Onward;
+    impl Task for Onward {
+        fn name(&self) -> &str {
+            "onward"
+        }
+        fn tick(&mut self, _: &TaskContext) -> Result<TaskStep, TaskError> {
+            Ok(TaskStep::Drive(WheelSpeeds { left_mm_s: 200.0, right_mm_s: 200.0 }))
+        }
+        fn progress(&self) -> f64 {
+            0.0
+        }
+        fn figures(&self) -> serde_json::Value {
+            serde_json::json!({})
+        }
+    }
+
+    fn battery(on_home_base: bool) -> BatteryView {
+        BatteryView {
+            percent: 90.0,
+            charge_mah: 2700.0,
+            capacity_mah: 3000.0,
+            voltage_mv: 15_000.0,
+            current_ma: -500.0,
+            temperature_c: 25.0,
+            charging_state: emss_oi::ChargingState::NotCharging,
+            on_home_base,
+            internal_charger: false,
+            time_left_s: None,
+            mah_per_m: 1.5,
+            consumption_measured: false,
+        }
+    }
+
+    #[test]
+    fn driving_onto_the_contacts_while_exploring_re_anchors_the_pose_as_a_dock_does() {
+        let cfg = Config::new();
+        let mut ctx = TaskContext::new(&cfg);
+        let base = Pose { x_mm: 0.0, y_mm: 0.0, heading_deg: 0.0 };
+        ctx.home_base = Some(base);
+        ctx.battery = Some(battery(false));
+        let mut m = MissionTask::new(Box::new(|| Ok(Box::new(Onward) as Box<dyn Task>)), 0).unwrap();
+        // Exploring a few metres, the tracked pose drifted 300 mm and 7° by the time it crosses the base.
+        for i in 0..100 {
+            ctx.now_ms = f64::from(i) * 15.0;
+            ctx.pose = Pose { x_mm: 3000.0 - f64::from(i) * 28.0, y_mm: 300.0, heading_deg: 187.0 };
+            m.tick(&ctx).unwrap();
+        }
+        assert!(m.take_requests().is_empty());
+        ctx.battery = Some(battery(true));
+        ctx.now_ms += 15.0;
+        m.tick(&ctx).unwrap();
+        let reqs = m.take_requests();
+        let anchor = reqs.iter().find_map(|r| match r {
+            TaskRequest::Reanchor(p) => Some(*p),
+            _ => None,
+        });
+        let p = anchor.expect("a re-anchor request");
+        let docked = super::super::docked_pose_at(base);
+        assert!((p.x_mm - docked.x_mm).hypot(p.y_mm - docked.y_mm) < 1e-9, "{p:?}");
+        assert!(crate::geometry::heading_difference_deg(187.0, p.heading_deg).abs() < 1e-9, "the tracked heading, within the play, is kept: {p:?}");
+        assert_eq!(m.figures()["chance_anchors"], 1);
+        assert_eq!(m.phase(), MissionPhase::Charging);
+    }
+
+    #[test]
+    fn starting_on_the_contacts_is_not_an_arrival() {
+        let cfg = Config::new();
+        let mut ctx = TaskContext::new(&cfg);
+        ctx.home_base = Some(Pose { x_mm: 0.0, y_mm: 0.0, heading_deg: 0.0 });
+        ctx.battery = Some(battery(true));
+        ctx.pose = super::super::docked_pose_at(ctx.home_base.unwrap());
+        let mut m = MissionTask::new(Box::new(|| Ok(Box::new(Onward) as Box<dyn Task>)), 0).unwrap();
+        m.tick(&ctx).unwrap();
+        assert!(!m.take_requests().iter().any(|r| matches!(r, TaskRequest::Reanchor(_))));
+        assert_eq!(m.figures()["chance_anchors"], 0);
     }
 }
