@@ -190,6 +190,15 @@ describe('samples from snapshots', () => {
     expect(a).toMatchObject({ voltage_mv: 15000, bump_left: 1, [BATTERY_PERCENT]: 80, [TRACKED_HEADING]: 0 });
     expect(sm.sample(snap({ time_ms: 5, frames: 1 }))).toBeNull();
     expect(signalUnit(BATTERY_PERCENT)).toBe('%');
+  });
+
+  it('frames that came bunched, before the Core clock moved a millisecond, add no second sample at that time', () => {
+    const sm = new SignalSampler();
+    expect(sm.sample(snap({ time_ms: 12_915, frames: 7 }))).not.toBeNull();
+    expect(sm.sample(snap({ time_ms: 12_915.4, frames: 8 }))).toBeNull();
+    expect(sm.sample(snap({ time_ms: 12_930, frames: 9 }))).not.toBeNull();
+    // A new Core (its time and frames start again) samples from its first frame.
+    expect(sm.sample(snap({ time_ms: 15, frames: 1 }))).not.toBeNull();
     expect(signalUnit(TRACKED_SPEED)).toBe('mm/s');
   });
 

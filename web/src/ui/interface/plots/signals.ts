@@ -27,18 +27,27 @@ interface PoseAt {
 
 /**
  * Turns the snapshots the page pulls (one per displayed frame) into samples: a snapshot whose sensor
- * frame count has not moved adds nothing, so at most one sample per sensor frame is kept.
+ * frame count has not moved adds nothing, so at most one sample per sensor frame is kept. Nor does
+ * one whose Core time is within a millisecond of the last sample's (frames that arrived bunched on a
+ * loaded machine, parsed before the Core's clock moved): a time series has one value per time, and
+ * the CSV export's times are to the millisecond.
  */
 export class SignalSampler {
   private lastFrames = -1;
+  private lastTime_ms = -Infinity;
   private poses: PoseAt[] = [];
 
   /** The sample of a snapshot with a new sensor frame, or null. */
   sample(snap: CoreSnapshot): Record<string, number> | null {
     // frames 0: the Core has no sensor frame yet, so nothing of the robot to plot.
     if (snap.frames === this.lastFrames || snap.frames === 0) return null;
-    if (snap.frames < this.lastFrames) this.poses = []; // a new Core
+    if (snap.frames < this.lastFrames || snap.time_ms < this.lastTime_ms) {
+      this.poses = []; // a new Core
+      this.lastTime_ms = -Infinity;
+    }
     this.lastFrames = snap.frames;
+    if (snap.time_ms < this.lastTime_ms + 1) return null;
+    this.lastTime_ms = snap.time_ms;
     const out: Record<string, number> = {};
     for (const [k, v] of Object.entries(flatten(snap.sensors ?? {}))) {
       if (typeof v === 'number') out[k] = v;
