@@ -290,14 +290,13 @@ pub fn run_on_map(map: PhysicalMap, opts: &RunOptions, on_step: &mut dyn FnMut(&
     let mut log_seq = 0u64;
     lp.run_until(opts.max_sim_s * 1000.0, |lp| {
         let (emu, core) = (&lp.emu, &lp.core);
+        let truth = emu.true_pose();
         if print_log {
             for e in core.log_since(log_seq) {
                 log_seq = e.seq;
-                let t = emu.true_pose();
-                eprintln!("{:9.2} [{}] {} (true {:.0},{:.0},{:.1}°)", e.time_ms / 1000.0, e.source, e.message, t.x_mm, t.y_mm, t.heading_deg);
+                eprintln!("{:9.2} [{}] {} (true {:.0},{:.0},{:.1}°)", e.time_ms / 1000.0, e.source, e.message, truth.x_mm, truth.y_mm, truth.heading_deg);
             }
         }
-        let truth = emu.true_pose();
         let cmd = core.controller().last_output();
         let st = emu.state();
         let charging = st.charging_state != emss_oi::ChargingState::NotCharging;

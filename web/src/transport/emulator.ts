@@ -42,13 +42,14 @@ export class MessagePortTransport implements Transport {
       }
     };
     this.port.start();
-    if (this.startMs !== null) {
+    const startMs = this.startMs;
+    if (startMs !== null) {
       let timer: ReturnType<typeof setTimeout> | undefined;
-      const late = new Promise<boolean>((resolve) => (timer = setTimeout(() => resolve(false), this.startMs!)));
+      const late = new Promise<boolean>((resolve) => (timer = setTimeout(() => resolve(false), startMs)));
       const ok = await Promise.race([ready, late]);
       clearTimeout(timer);
       this.readyCb = null;
-      if (!ok) throw new TransportError('no-answer', `The emulator did not start within ${this.startMs! / 1000} s (it loads its WASM and the floor plan first): the machine may be overloaded. Click Connect to try again.`);
+      if (!ok) throw new TransportError('no-answer', `The emulator did not start within ${startMs / 1000} s (it loads its WASM and the floor plan first): the machine may be overloaded. Click Connect to try again.`);
     }
     this.open_ = true;
   }

@@ -972,14 +972,20 @@ mod tests {
         assert!((m.y).abs() < 1e-6, "along the line: {m:?}");
     }
 
+    /// 4 m from the base, its route begun, then searching (the map's way failed) toward the approach point.
+    fn searching(cfg: &Config) -> (TaskContext<'_>, DockTask) {
+        let ctx = near_base(cfg, 4000.0, 0.0);
+        let mut dock = DockTask::new();
+        dock.tick(&ctx).expect("routing");
+        dock.state = DockTask::wander(DockTask::spot(ctx.home_base.unwrap(), (APPROACH_MM, 0.0)), ctx.now_ms, "test");
+        (ctx, dock)
+    }
+
     #[test]
     fn a_search_after_the_maps_way_failed_follows_the_walls_and_ends_in_a_failure_stopped() {
         let cfg = Config::new();
-        let mut ctx = near_base(&cfg, 4000.0, 0.0);
-        let mut dock = DockTask::new();
-        dock.tick(&ctx).expect("routing");
+        let (mut ctx, mut dock) = searching(&cfg);
         let base = ctx.home_base.unwrap();
-        dock.state = DockTask::wander(DockTask::spot(base, (APPROACH_MM, 0.0)), ctx.now_ms, "test");
         // Aiming at the approach point, it meets something head-on: a wall follow begins.
         ctx.bump_left = true;
         ctx.bump_right = true;
@@ -1012,11 +1018,7 @@ mod tests {
     #[test]
     fn a_search_tries_the_maps_way_again_from_where_it_got_to_clear_of_what_it_ran_into() {
         let cfg = Config::new();
-        let mut ctx = near_base(&cfg, 4000.0, 0.0);
-        let mut dock = DockTask::new();
-        dock.tick(&ctx).expect("routing");
-        let base = ctx.home_base.unwrap();
-        dock.state = DockTask::wander(DockTask::spot(base, (APPROACH_MM, 0.0)), ctx.now_ms, "test");
+        let (mut ctx, mut dock) = searching(&cfg);
         // Something met while searching is remembered for the next plan.
         ctx.bump_left = true;
         ctx.now_ms += 15.0;

@@ -101,8 +101,6 @@ class InterfacePage {
   private readonly connectBtn = btn('Connect', () => void this.connect(), { id: 'connect' });
   /** The connect in progress (connect() queues behind it). */
   private connecting: Promise<void> = Promise.resolve();
-  /** The user chose Restore: the page's own opening connect is not made (the restore connects). */
-  private restoreChosen = false;
   private readonly disconnectBtn = btn('Disconnect', () => this.disconnect(), { id: 'disconnect' });
   private readonly status = h('div', { class: 'status', role: 'status', id: 'link-status', 'data-state': 'idle' }, 'Not connected.');
   private readonly banner = h('div', { class: 'banner', role: 'alert', id: 'safety-banner' });
@@ -424,7 +422,7 @@ class InterfacePage {
     if (!offered) this.startSaving();
     // Opens connected to the emulator, so the app shows something useful with no robot at hand.
     const params = new URLSearchParams(location.hash.split('?')[1] ?? '');
-    if (params.get('autoconnect') !== '0' && this.maps.length && !this.recording.replayWanted && !this.restoreChosen) {
+    if (params.get('autoconnect') !== '0' && this.maps.length && !this.recording.replayWanted) {
       const want = params.get('map');
       if (want && this.maps.some((m) => m.name === want)) this.mapSel.value = want;
       await this.connect();
@@ -463,8 +461,7 @@ class InterfacePage {
     const answer = async (yes: boolean): Promise<void> => {
       this.restoreOffer.hidden = true;
       if (yes) {
-        this.restoreChosen = true;
-        await this.connecting; // an opening connect already under way ends first, then is replaced
+        await this.connecting; // the page's opening connect (always asked before this click) ends first, then is replaced
         await this.stopForRestore();
         this.restoreSession(session);
         this.startSaving();
