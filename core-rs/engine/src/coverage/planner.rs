@@ -59,6 +59,11 @@ impl CoveragePlanner {
         &self.grid
     }
 
+    #[cfg(test)]
+    pub(crate) fn grid_mut_for_tests(&mut self) -> &mut CoverageGrid {
+        &mut self.grid
+    }
+
     pub fn pass(&self) -> Pass {
         self.pass
     }
@@ -96,6 +101,22 @@ impl CoveragePlanner {
             }
             None => false,
         }
+    }
+
+    /// The robot keeps bumping at this point (mm): no pass, the go-back one included, sends it to a cell
+    /// whose stand or centre lies within `radius_mm` of it. Returns how many cells were given up.
+    pub fn give_up_around(&mut self, x_mm: f64, y_mm: f64, radius_mm: f64) -> usize {
+        let near = |p: (f64, f64)| (p.0 - x_mm).hypot(p.1 - y_mm) <= radius_mm;
+        let keys: Vec<Key> = self.grid.cells()
+            .filter(|(k, c)| near(self.grid.center_mm(*k)) || c.anchor_mm.is_some_and(near) || c.missed_anchor_mm.is_some_and(near))
+            .map(|(k, _)| k)
+            .filter(|k| !(self.grid.given_up(*k) && self.grid.missed_tried(*k)))
+            .collect();
+        for k in &keys {
+            self.grid.give_up(*k);
+            self.grid.mark_missed_tried(*k);
+        }
+        keys.len()
     }
 
     /// Runs planned over the fine map to cells the coverage stands did not lead to.

@@ -3,6 +3,7 @@
 //! `maps::exploration::ExplorationMap`.
 
 pub mod bounce;
+pub mod bump_spots;
 pub mod cut_level;
 pub mod frontier;
 pub mod frontier_task;

@@ -18,12 +18,14 @@ use serde::{Deserialize, Serialize};
 
 use super::cut_level::Termination;
 use super::height_map::Discovered;
+use super::bump_spots::{BumpSpots, Spot, SPOT_RADIUS_MM};
 use super::recovery::{freer_side_deg, Recovery};
 use crate::sensing::Senses;
 use super::planner::Work;
 use super::{CutPlan, CutPlanJob, CutPlanSettings};
 use super::frontier::{FrontierJob, FrontierSettings};
 use crate::config::{keys, Config, IntKey};
+use crate::geometry::{heading_of, normalize_deg};
 use crate::coverage::{CoveragePlanner, CoverageSettings, PlanStep};
 use super::sweep_bridge::{Bridge, BridgeStep};
 use crate::maps::exploration::{Cell, ExplorationMap};
@@ -220,12 +222,25 @@ pub struct SplineDiscoveryTask {
     coverage: Option<Box<CoveragePlanner>>,
     /// Following a coverage run (the look-ahead then stops only for what is in the way right now).
     sweeping_run: bool,
+    /// Following the way to a frontier (for the path figures).
+    following_frontier: bool,
     /// Frontier goals driven to after the coverage plan ran out, so none is chosen twice.
     frontier_goals: Vec<(i32, i32)>,
     /// Sweeping from the start ran out (no frontier the map leads to, or a stall) and the report's
     /// height-map discovery took over to map what is left, to be swept after it.
     handed_over_ms: Option<f64>,
+    /// Recent bump contacts, to notice a spot the plans keep leading back into.
+    bump_spots: BumpSpots,
+    /// Coverage cells given up because they lie at such a spot.
+    spot_cells_given_up: usize,
+    /// Tracked distance driven in each kind of phase (`PATH_KINDS`), mm, and the last pose it was
+    /// measured from: where the path goes, for the benchmark's path over the sweep's bound.
+    path_by_kind_mm: [f64; PATH_KINDS.len()],
+    last_xy_mm: Option<Vector2<f64>>,
 }
+
+/// What the robot drives for, in `SplineDiscoveryTask::figures`' `path_m`.
+const PATH_KINDS: [&str; 5] = ["sweep", "explore", "frontier", "escape", "recover"];
 
 /// Trips to a frontier after the coverage plan ran out, at most: sweeping and exploring interleave
 /// until the map shows no reachable frontier, or this many trips have not finished it.
@@ -241,6 +256,9 @@ const TRAIL_POINTS: usize = 200;
 /// How far one escape backs along the trail, and the spacing of its way points.
 const BACKTRACK_MM: f64 = 2000.0;
 const BACKTRACK_SPACING_MM: f64 = 250.0;
+/// Sweep cells whose stand or centre is this close to such a spot are given up: the spot's own reach
+/// and half a lane beyond it.
+const SPOT_GIVE_UP_MM: f64 = SPOT_RADIUS_MM + 150.0;
 
 impl SplineDiscoveryTask {
     pub fn new(s: SplineDiscoverySettings) -> Result<Self, TaskError> {
@@ -286,6 +304,11 @@ impl SplineDiscoveryTask {
             sweeping_run: false,
             frontier_goals: Vec::new(),
             handed_over_ms: None,
+            bump_spots: BumpSpots::default(),
+            spot_cells_given_up: 0,
+            path_by_kind_mm: [0.0; PATH_KINDS.len()],
+            last_xy_mm: None,
+            following_frontier: false,
         })
     }
 
@@ -357,6 +380,31 @@ impl SplineDiscoveryTask {
         let points = self.backtrack_points();
         let back = if points.is_empty() { None } else { SplineNavigationTask::new(points, None).ok().map(SplineNavigationTask::planning_lazily).map(Box::new) };
         Phase::Escape { back, bounce: Box::new(DiscoveryTask::new(Some(self.s.escape_s))) }
+    }
+
+    /// Which of `PATH_KINDS` the phase in hand drives for.
+    fn path_kind(&self) -> usize {
+        match &self.phase {
+            Phase::Follow(_) if self.sweeping_run => 0,
+            Phase::Follow(_) if self.following_frontier => 2,
+            Phase::Follow(_) => 1,
+            Phase::Escape { .. } => 3,
+            Phase::Scan(_) | Phase::Recover(_) => 4,
+            _ => 1,
+        }
+    }
+
+    /// A spot the robot has bumped into again and again: give up the sweep's cells there, since a plan
+    /// that leads into it would only lead into it again, and turn to face away from it (not by the
+    /// fixed detour of a single bump, which brought it back). Backing out along the trail as well was
+    /// measured and did worse (16 seeds × 3 plans): its turn-around spins cost heading.
+    fn leave_spot(&mut self, spot: Spot, ctx: &TaskContext) -> Phase {
+        if let Some(c) = self.coverage.as_mut() {
+            self.spot_cells_given_up += c.give_up_around(spot.centre_mm.x, spot.centre_mm.y, SPOT_GIVE_UP_MM);
+        }
+        let away = Vector2::new(ctx.pose.x_mm, ctx.pose.y_mm) - spot.centre_mm;
+        let turn = if away.norm() > 1.0 { normalize_deg(heading_of(away) - ctx.pose.heading_deg) } else { 180.0 };
+        Phase::Recover(Recovery::new(turn, ctx.settings))
     }
 
     /// Up to `BACKTRACK_MM` of the trail, newest first, thinned, and taken off the trail so that the
@@ -527,6 +575,7 @@ impl SplineDiscoveryTask {
                 }
                 Phase::Plan => {
                     self.sweeping_run = false;
+                    self.following_frontier = false;
                     self.phase = self.replan(ctx, work)?;
                     if matches!(self.phase, Phase::Follow(_)) && work.used() > 0 && self.coverage.is_some() {
                         return Ok(TaskStep::Drive(Default::default()));
@@ -562,6 +611,7 @@ impl SplineDiscoveryTask {
                             c.reopen();
                         }
                         self.phase = if points.is_empty() { Phase::Plan } else { Phase::Follow(Box::new(SplineNavigationTask::new(points, None)?.planning_lazily())) };
+                        self.following_frontier = true;
                         return Ok(TaskStep::Drive(Default::default()));
                     }
                 },
@@ -666,6 +716,10 @@ impl Task for SplineDiscoveryTask {
         self.senses.update(ctx).map_err(|e| TaskError::Failed(format!("robot map: {e}")))?;
         self.started_ms.get_or_insert(ctx.now_ms);
         let here = Vector2::new(ctx.pose.x_mm, ctx.pose.y_mm);
+        if let Some(last) = self.last_xy_mm.replace(here) {
+            let kind = self.path_kind();
+            self.path_by_kind_mm[kind] += (here - last).norm();
+        }
         let backtracking = matches!(&self.phase, Phase::Escape { back: Some(_), .. });
         if !backtracking && self.trail.back().is_none_or(|p| (here - p).norm() >= TRAIL_SPACING_MM) {
             if self.trail.len() >= TRAIL_POINTS {
@@ -690,8 +744,13 @@ impl Task for SplineDiscoveryTask {
         }
         if ctx.bumped() && !matches!(self.phase, Phase::Recover(_) | Phase::Escape { .. } | Phase::Done(_)) {
             self.bumps += 1;
-            let both = freer_side_deg(&self.senses.map, ctx.pose, self.s.robot_radius_mm, self.s.detour_deg);
-            self.phase = Phase::Recover(Recovery::after_bump(ctx.bump_left, ctx.bump_right, self.s.detour_deg, both, ctx.settings));
+            self.phase = match self.bump_spots.bumped(ctx.now_ms, ctx.pose, self.s.robot_radius_mm, ctx.bump_left, ctx.bump_right) {
+                Some(spot) => self.leave_spot(spot, ctx),
+                None => {
+                    let both = freer_side_deg(&self.senses.map, ctx.pose, self.s.robot_radius_mm, self.s.detour_deg);
+                    Phase::Recover(Recovery::after_bump(ctx.bump_left, ctx.bump_right, self.s.detour_deg, both, ctx.settings))
+                }
+            };
         }
         let mut work = Work::new(self.s.plan_budget);
         let step = self.step_phases(ctx, &mut work);
@@ -722,6 +781,7 @@ impl Task for SplineDiscoveryTask {
             self.phase = Phase::Plan;
         }
         self.trail.clear();
+        self.bump_spots.clear();
         self.progress_ms = None;
         self.escapes_since_progress = 0;
         self.last_was_collision = false;
@@ -737,6 +797,9 @@ impl Task for SplineDiscoveryTask {
         serde_json::json!({
             "replans": self.replans,
             "bumps": self.bumps,
+            "bump_spots": self.bump_spots.found(),
+            "bump_spot_cells_given_up": self.spot_cells_given_up,
+            "path_m": PATH_KINDS.iter().zip(self.path_by_kind_mm).map(|(k, mm)| (k.to_string(), serde_json::json!((mm / 100.0).round() / 10.0))).collect::<serde_json::Map<_, _>>(),
             "critical_turns": self.critical_turns,
             "peak_drives": self.peak_drives,
             "escapes": self.escapes,
@@ -873,6 +936,45 @@ mod tests {
         }
         let Phase::Done(why) = stall(&mut t) else { panic!("the second sweep's last stall ends the task") };
         assert!(why.starts_with("stalled"), "{why}");
+    }
+
+    #[test]
+    fn bumping_again_and_again_at_one_spot_gives_its_cells_up() {
+        let settings = Config::new();
+        let mut s = SplineDiscoverySettings::default();
+        // Mode `sweep`, as the registry builds it.
+        s.plan.discovered = Discovered::OpenOnly;
+        s.then_sweep = false;
+        let mut t = SplineDiscoveryTask::new(s).unwrap();
+        // A known floor around the robot, so the coverage grid has cells to give up.
+        let mut known = ExplorationMap::new(t.s.cell_mm).unwrap();
+        for r in -20..20 {
+            for c in -20..20 {
+                known.set(c, r, Cell::SeenFree);
+            }
+        }
+        t.senses.map = known;
+        let cov = t.coverage.as_mut().unwrap();
+        cov.grid_mut_for_tests().update_all(&t.senses.map);
+        // It keeps bumping head-on at x = 0.
+        let mut ctx = TaskContext::new(&settings);
+        ctx.bump_left = true;
+        ctx.bump_right = true;
+        for i in 0..3 {
+            t.phase = Phase::Plan;
+            ctx.now_ms = f64::from(i) * 3000.0;
+            ctx.pose = Pose { x_mm: f64::from(i) * 10.0, y_mm: 0.0, heading_deg: 0.0 };
+            let _ = t.tick(&ctx).unwrap();
+            assert!(matches!(t.phase, Phase::Recover(_)), "bump {i}: backs off and turns as after any bump");
+            assert_eq!(t.figures()["bump_spots"], u32::from(i == 2), "bump {i}: only the third makes a spot");
+        }
+        let given_up = t.figures()["bump_spot_cells_given_up"].as_u64().unwrap();
+        assert!(given_up >= 4, "the sweep's cells at the spot are given up: {given_up}");
+        let cov = t.coverage.as_ref().unwrap();
+        let spot_key = cov.grid().key_of(185.0, 0.0);
+        assert!(cov.grid().given_up(spot_key) && cov.grid().missed_tried(spot_key), "not even the go-back pass returns there");
+        let far_key = cov.grid().key_of(-1500.0, -1500.0);
+        assert!(!cov.grid().given_up(far_key), "cells elsewhere stay to sweep");
     }
 
     #[test]

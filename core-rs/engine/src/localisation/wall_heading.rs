@@ -137,20 +137,49 @@ pub fn off_grid_deg(angle_deg: f64, grid_deg: f64) -> f64 {
     (angle_deg - grid_deg + 45.0).rem_euclid(90.0) - 45.0
 }
 
+/// The latest lines judged, whose common offset from the grid is the heading's drift.
+const RECENT_LINES: usize = 9;
+/// Fewest recent lines whose median is taken as the common offset.
+const MIN_RECENT_LINES: usize = 5;
+
 /// Whether the room is right-angled: the lines judged against the grid and those on it (shared with
 /// `heading_filter`).
 #[derive(Debug, Clone, Copy, Default)]
 pub(super) struct RightAngleJudge {
     pub lines_judged: u32,
     pub lines_on_grid: u32,
+    /// The last `RECENT_LINES` lines' offsets from the grid, deg (a ring; `recent_n` of them filled).
+    recent: [f64; RECENT_LINES],
+    recent_n: usize,
 }
 
 impl RightAngleJudge {
-    /// A line `off_deg` off the grid, judged with the tolerance in force.
+    /// A line `off_deg` off the grid, judged with the tolerance in force. It is on the grid when it is
+    /// within the tolerance of it, or within `GRID_AGREE_DEG` of the recent lines' common offset: walls
+    /// at right angles seen under a heading that has drifted all lie off the grid by the same amount,
+    /// and counting them off would switch the prior off just when the heading needs it most (a room
+    /// whose walls are not at right angles gives offsets that do not agree).
     pub fn judge(&mut self, off_deg: f64, tolerance_deg: f64) {
+        if !off_deg.is_finite() {
+            return;
+        }
+        self.recent[self.lines_judged as usize % RECENT_LINES] = off_deg;
         self.lines_judged += 1;
-        // Drift before the first corrections turns walls off the grid; the tolerance allows for it.
-        self.lines_on_grid += u32::from(off_deg.abs() <= tolerance_deg.min(ON_GRID_MAX_DEG));
+        self.recent_n = (self.recent_n + 1).min(RECENT_LINES);
+        let within = off_deg.abs() <= tolerance_deg.min(ON_GRID_MAX_DEG);
+        let shared = self.shared_offset_deg().is_some_and(|m| (off_deg - m).abs() <= GRID_AGREE_DEG);
+        self.lines_on_grid += u32::from(within || shared);
+    }
+
+    /// The recent lines' median offset, when there are enough of them and it is a drift the
+    /// correction could still take back.
+    fn shared_offset_deg(&self) -> Option<f64> {
+        if self.recent_n < MIN_RECENT_LINES {
+            return None;
+        }
+        let mut r: Vec<f64> = self.recent[..self.recent_n].to_vec();
+        r.sort_by(f64::total_cmp);
+        Some(r[r.len() / 2]).filter(|m| m.abs() <= MAX_TOLERANCE_DEG)
     }
 
     /// The judgement's part of the status, with the grid it was made against.
@@ -201,6 +230,26 @@ mod tests {
         assert!((c + GAIN * 3.0).abs() < 1e-9, "{c}");
         // A diagonal wall (45° off the grid) says nothing.
         assert_eq!(h.judge(&wall(55.0), 300.0), None);
+    }
+
+    #[test]
+    fn walls_seen_under_a_drifted_heading_keep_the_prior_on() {
+        let mut h = WallHeading::default();
+        for (i, a) in [0.0, 90.0, 180.0].iter().enumerate() {
+            h.judge(&wall(*a), 100.0 * i as f64);
+        }
+        for k in 0..10 {
+            h.judge(&wall(90.0 * f64::from(k) + 0.5), 1000.0 + 500.0 * f64::from(k));
+        }
+        assert!(h.status().right_angled);
+        // The heading then drifts 9° (a stretch of curves): every wall of the right-angled building
+        // now lies 9° off the grid, more than the tolerance until the drift allowance has grown.
+        let mut corrections = 0;
+        for k in 0..16 {
+            corrections += u32::from(h.judge(&wall(90.0 * f64::from(k) + 9.0), 6000.0 + 2500.0 * f64::from(k)).is_some());
+        }
+        assert!(h.status().right_angled, "the walls agree with each other: {:?}", h.status());
+        assert!(corrections >= 1, "the drift is taken back once the tolerance reaches it: {:?}", h.status());
     }
 
     #[test]
