@@ -836,6 +836,14 @@ mod tests {
     use crate::geometry::Pose;
     use crate::coverage::Pass;
 
+    /// A task in mode `sweep`, as the registry builds it.
+    fn sweeping_task() -> SplineDiscoveryTask {
+        let mut s = SplineDiscoverySettings::default();
+        s.plan.discovered = Discovered::OpenOnly;
+        s.then_sweep = false;
+        SplineDiscoveryTask::new(s).unwrap()
+    }
+
     #[test]
     fn the_schema_defaults_are_the_task_defaults_and_every_key_is_read() {
         // The schema and the tuned defaults must agree, so the Settings Editor shows what runs.
@@ -907,11 +915,7 @@ mod tests {
     #[test]
     fn sweeping_from_the_start_hands_over_to_the_height_map_once_before_it_ends() {
         let settings = Config::new();
-        let mut s = SplineDiscoverySettings::default();
-        // Mode `sweep`, as the registry builds it.
-        s.plan.discovered = Discovered::OpenOnly;
-        s.then_sweep = false;
-        let mut t = SplineDiscoveryTask::new(s).unwrap();
+        let mut t = sweeping_task();
         let mut ctx = TaskContext::new(&settings);
         assert!(t.coverage.is_some(), "sweeping from the start");
         let stall_ms = t.s.stall_s * 1000.0 + 1.0;
@@ -941,11 +945,7 @@ mod tests {
     #[test]
     fn bumping_again_and_again_at_one_spot_gives_its_cells_up() {
         let settings = Config::new();
-        let mut s = SplineDiscoverySettings::default();
-        // Mode `sweep`, as the registry builds it.
-        s.plan.discovered = Discovered::OpenOnly;
-        s.then_sweep = false;
-        let mut t = SplineDiscoveryTask::new(s).unwrap();
+        let mut t = sweeping_task();
         // A known floor around the robot, so the coverage grid has cells to give up.
         let mut known = ExplorationMap::new(t.s.cell_mm).unwrap();
         for r in -20..20 {
