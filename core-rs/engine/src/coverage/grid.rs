@@ -187,6 +187,11 @@ impl CoverageGrid {
         self.given_up.insert(key);
     }
 
+    /// The give-up was the robot's fault, not the cell's (see `CoveragePlanner::refund`).
+    pub fn take_back_give_up(&mut self, key: Key) {
+        self.given_up.remove(&key);
+    }
+
     pub fn given_up(&self, key: Key) -> bool {
         self.given_up.contains(&key)
     }

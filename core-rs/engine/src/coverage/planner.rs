@@ -48,11 +48,13 @@ pub struct CoveragePlanner {
     /// `Stranded` was said for the pass in hand: the next `step` that finds no run goes on to the next.
     stranded: bool,
     bridges: u32,
+    /// The target of the last run planned (bridged or not), and whether planning it gave it up.
+    last_target: Option<(Key, bool)>,
 }
 
 impl CoveragePlanner {
     pub fn new(s: CoverageSettings, fine_mm: f64) -> Result<Self, CoverageSettingsError> {
-        Ok(Self { grid: CoverageGrid::new(s, fine_mm)?, pass: Pass::Edges, heading: (1, 0), begun: false, attempts: HashMap::new(), runs: 0, given_up: 0, planned_mm: [0.0; 3], passes_skipped: 0, stranded: false, bridges: 0 })
+        Ok(Self { grid: CoverageGrid::new(s, fine_mm)?, pass: Pass::Edges, heading: (1, 0), begun: false, attempts: HashMap::new(), runs: 0, given_up: 0, planned_mm: [0.0; 3], passes_skipped: 0, stranded: false, bridges: 0, last_target: None })
     }
 
     pub fn grid(&self) -> &CoverageGrid {
@@ -117,6 +119,20 @@ impl CoveragePlanner {
             self.grid.mark_missed_tried(*k);
         }
         keys.len()
+    }
+
+    /// The last run was stopped before it got going, by something at the robot's own stand: it does not
+    /// count against its target.
+    pub fn refund(&mut self) {
+        if let Some((k, gave_up)) = self.last_target.take() {
+            if let Some(n) = self.attempts.get_mut(&k) {
+                *n = n.saturating_sub(1);
+            }
+            if gave_up {
+                self.grid.take_back_give_up(k);
+                self.given_up = self.given_up.saturating_sub(1);
+            }
+        }
     }
 
     /// Runs planned over the fine map to cells the coverage stands did not lead to.
@@ -194,10 +210,12 @@ impl CoveragePlanner {
     fn attempt(&mut self, target: Key) {
         let n = self.attempts.entry(target).or_insert(0);
         *n += 1;
+        let was = self.grid.given_up(target);
         if *n >= MAX_ATTEMPTS || self.pass == Pass::Missed {
             self.grid.give_up(target);
             self.given_up += u32::from(self.pass != Pass::Missed);
         }
+        self.last_target = Some((target, !was && self.grid.given_up(target) && self.pass != Pass::Missed));
         if self.pass == Pass::Missed {
             self.grid.mark_missed_tried(target);
         }
@@ -209,5 +227,32 @@ impl CoveragePlanner {
         let len: f64 = std::iter::once(from_mm).chain(points.iter().copied()).collect::<Vec<_>>().windows(2).map(|w| (w[1].0 - w[0].0).hypot(w[1].1 - w[0].1)).sum();
         self.planned_mm[self.pass as usize] += len;
         PlanStep::Drive { pass: self.pass, points_mm: run_waypoints_mm(points) }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_refund_takes_back_the_last_attempt_and_the_give_up_it_made() {
+        let mut p = CoveragePlanner::new(CoverageSettings::default(), 100.0).unwrap();
+        let k = (3, 4);
+        for _ in 0..MAX_ATTEMPTS {
+            p.attempt(k);
+        }
+        assert!(p.grid.given_up(k) && p.given_up() == 1);
+        p.refund();
+        assert!(!p.grid.given_up(k), "the robot's own stand stopped the run: the cell stays to sweep");
+        assert_eq!((p.attempts[&k], p.given_up()), (MAX_ATTEMPTS - 1, 0));
+        // Once per run: a second refund has nothing to take back.
+        p.refund();
+        assert_eq!(p.attempts[&k], MAX_ATTEMPTS - 1);
+        // A cell given up before the last attempt stays given up.
+        let j = (5, 5);
+        p.grid.give_up(j);
+        p.attempt(j);
+        p.refund();
+        assert!(p.grid.given_up(j));
     }
 }

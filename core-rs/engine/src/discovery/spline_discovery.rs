@@ -224,6 +224,10 @@ pub struct SplineDiscoveryTask {
     sweeping_run: bool,
     /// Following the way to a frontier (for the path figures).
     following_frontier: bool,
+    /// Where the coverage run in hand began, mm, and how many runs in a row stopped before they got
+    /// going.
+    run_start_mm: Option<Vector2<f64>>,
+    stuck_runs: u32,
     /// Frontier goals driven to after the coverage plan ran out, so none is chosen twice.
     frontier_goals: Vec<(i32, i32)>,
     /// Sweeping from the start ran out (no frontier the map leads to, or a stall) and the report's
@@ -256,6 +260,10 @@ const TRAIL_POINTS: usize = 200;
 /// How far one escape backs along the trail, and the spacing of its way points.
 const BACKTRACK_MM: f64 = 2000.0;
 const BACKTRACK_SPACING_MM: f64 = 250.0;
+/// A coverage run that has taken the robot less than this far was stopped before it got going, mm.
+const RUN_GOT_GOING_MM: f64 = 50.0;
+/// Coverage runs in a row stopped before they got going, before an escape.
+const MAX_STUCK_RUNS: u32 = 3;
 /// Sweep cells whose stand or centre is this close to such a spot are given up: the spot's own reach
 /// and half a lane beyond it.
 const SPOT_GIVE_UP_MM: f64 = SPOT_RADIUS_MM + 150.0;
@@ -309,6 +317,8 @@ impl SplineDiscoveryTask {
             path_by_kind_mm: [0.0; PATH_KINDS.len()],
             last_xy_mm: None,
             following_frontier: false,
+            run_start_mm: None,
+            stuck_runs: 0,
         })
     }
 
@@ -504,6 +514,7 @@ impl SplineDiscoveryTask {
             return Ok(Phase::SweepPlanning);
         }
         self.sweeping_run = true;
+        self.run_start_mm = Some(here);
         Ok(Phase::Follow(Box::new(SplineNavigationTask::new(points, None)?.planning_lazily())))
     }
 
@@ -663,6 +674,24 @@ impl SplineDiscoveryTask {
                             self.critical_turns += 1;
                             self.last_was_collision = true;
                             let turn = freer_side_deg(&self.senses.map, ctx.pose, self.s.robot_radius_mm, self.s.detour_deg);
+                            let here = Vector2::new(ctx.pose.x_mm, ctx.pose.y_mm);
+                            let stuck = self.sweeping_run && self.run_start_mm.is_some_and(|p| (here - p).norm() < RUN_GOT_GOING_MM);
+                            if stuck {
+                                // Stopped where it stands (a contact its map marked at the bumper): that is
+                                // not the target's fault, and turning on the spot would give every target
+                                // that way up in seconds. Back off; after a few in a row, escape.
+                                if let Some(c) = self.coverage.as_mut() {
+                                    c.refund();
+                                }
+                                self.stuck_runs += 1;
+                                if self.stuck_runs >= MAX_STUCK_RUNS {
+                                    self.stuck_runs = 0;
+                                    self.phase = self.escape();
+                                } else {
+                                    self.phase = Phase::Recover(Recovery::new(turn, ctx.settings));
+                                }
+                                continue;
+                            }
                             self.phase = Phase::Recover(Recovery::without_backup(turn, ctx.settings));
                             continue;
                         }
@@ -673,6 +702,9 @@ impl SplineDiscoveryTask {
                         }
                         Some(_) => {}
                         None => self.last_was_collision = false,
+                    }
+                    if self.sweeping_run && self.run_start_mm.is_some_and(|p| (Vector2::new(ctx.pose.x_mm, ctx.pose.y_mm) - p).norm() >= RUN_GOT_GOING_MM) {
+                        self.stuck_runs = 0;
                     }
                     match nav.tick(ctx)? {
                         TaskStep::Drive(w) => return Ok(TaskStep::Drive(w)),
@@ -975,6 +1007,43 @@ mod tests {
         assert!(cov.grid().given_up(spot_key) && cov.grid().missed_tried(spot_key), "not even the go-back pass returns there");
         let far_key = cov.grid().key_of(-1500.0, -1500.0);
         assert!(!cov.grid().given_up(far_key), "cells elsewhere stay to sweep");
+    }
+
+    #[test]
+    fn runs_stopped_where_the_robot_stands_back_off_cost_their_targets_nothing_and_end_in_an_escape() {
+        let settings = Config::new();
+        let mut t = sweeping_task();
+        // A contact marked right at the bumper, straight ahead of the robot at the origin facing +x.
+        t.senses.map.set(1, 0, Cell::Obstacle);
+        t.trail = (-20..=0).map(|i| Vector2::new(f64::from(i) * 100.0, 50.0)).collect();
+        let mut ctx = TaskContext::new(&settings);
+        ctx.pose = Pose { x_mm: 0.0, y_mm: 50.0, heading_deg: 0.0 };
+        let run = |t: &mut SplineDiscoveryTask| {
+            t.sweeping_run = true;
+            t.run_start_mm = Some(Vector2::new(0.0, 50.0));
+            t.phase = Phase::Follow(Box::new(SplineNavigationTask::new(vec![Vector2::new(1000.0, 50.0)], None).unwrap()));
+        };
+        for i in 0..MAX_STUCK_RUNS {
+            run(&mut t);
+            ctx.now_ms += 1000.0;
+            let step = t.tick(&ctx).unwrap();
+            if i + 1 < MAX_STUCK_RUNS {
+                assert!(matches!(t.phase, Phase::Recover(_)), "run {i}: backs off and turns");
+                // Backing off first (a turn alone would leave it facing the same contact).
+                assert!(matches!(step, TaskStep::Drive(w) if w.left_mm_s < 0.0 && w.right_mm_s < 0.0), "run {i}: {step:?}");
+            } else {
+                assert!(matches!(t.phase, Phase::Escape { .. }), "the third in a row escapes");
+            }
+        }
+        // A run stopped after it got going is the usual critical turn, on the spot.
+        let mut t = sweeping_task();
+        t.senses.map.set(1, 0, Cell::Obstacle);
+        run(&mut t);
+        t.run_start_mm = Some(Vector2::new(-500.0, 50.0));
+        let step = t.tick(&ctx).unwrap();
+        assert!(matches!(t.phase, Phase::Recover(_)));
+        assert!(matches!(step, TaskStep::Drive(w) if w.left_mm_s * w.right_mm_s < 0.0), "{step:?}");
+        assert_eq!(t.stuck_runs, 0);
     }
 
     #[test]
