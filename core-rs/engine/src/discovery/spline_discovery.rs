@@ -25,7 +25,7 @@ use super::planner::Work;
 use super::{CutPlan, CutPlanJob, CutPlanSettings};
 use super::frontier::{FrontierJob, FrontierSettings};
 use crate::config::{keys, Config, IntKey};
-use crate::geometry::{heading_of, normalize_deg};
+use crate::geometry::{heading_difference_deg, heading_of};
 use crate::coverage::{CoveragePlanner, CoverageSettings, PlanStep};
 use super::sweep_bridge::{Bridge, BridgeStep};
 use crate::maps::exploration::{Cell, ExplorationMap};
@@ -220,14 +220,13 @@ pub struct SplineDiscoveryTask {
     max_tick_expansions: u64,
     /// The sweep phase's planner (`SweepPlanner::Coverage`), from when the mapping phase ended.
     coverage: Option<Box<CoveragePlanner>>,
-    /// Following a coverage run (the look-ahead then stops only for what is in the way right now).
-    sweeping_run: bool,
+    /// Following a coverage run begun here, mm (the look-ahead then stops only for what is in the way
+    /// right now).
+    sweep_run_from_mm: Option<Vector2<f64>>,
+    /// Coverage runs in a row stopped before they got going.
+    stuck_runs: u32,
     /// Following the way to a frontier (for the path figures).
     following_frontier: bool,
-    /// Where the coverage run in hand began, mm, and how many runs in a row stopped before they got
-    /// going.
-    run_start_mm: Option<Vector2<f64>>,
-    stuck_runs: u32,
     /// Frontier goals driven to after the coverage plan ran out, so none is chosen twice.
     frontier_goals: Vec<(i32, i32)>,
     /// Sweeping from the start ran out (no frontier the map leads to, or a stall) and the report's
@@ -309,7 +308,7 @@ impl SplineDiscoveryTask {
             sliced_plans: 0,
             max_tick_expansions: 0,
             coverage,
-            sweeping_run: false,
+            sweep_run_from_mm: None,
             frontier_goals: Vec::new(),
             handed_over_ms: None,
             bump_spots: BumpSpots::default(),
@@ -317,7 +316,6 @@ impl SplineDiscoveryTask {
             path_by_kind_mm: [0.0; PATH_KINDS.len()],
             last_xy_mm: None,
             following_frontier: false,
-            run_start_mm: None,
             stuck_runs: 0,
         })
     }
@@ -395,7 +393,7 @@ impl SplineDiscoveryTask {
     /// Which of `PATH_KINDS` the phase in hand drives for.
     fn path_kind(&self) -> usize {
         match &self.phase {
-            Phase::Follow(_) if self.sweeping_run => 0,
+            Phase::Follow(_) if self.sweep_run_from_mm.is_some() => 0,
             Phase::Follow(_) if self.following_frontier => 2,
             Phase::Follow(_) => 1,
             Phase::Escape { .. } => 3,
@@ -413,8 +411,23 @@ impl SplineDiscoveryTask {
             self.spot_cells_given_up += c.give_up_around(spot.centre_mm.x, spot.centre_mm.y, SPOT_GIVE_UP_MM);
         }
         let away = Vector2::new(ctx.pose.x_mm, ctx.pose.y_mm) - spot.centre_mm;
-        let turn = if away.norm() > 1.0 { normalize_deg(heading_of(away) - ctx.pose.heading_deg) } else { 180.0 };
+        let turn = if away.norm() > 1.0 { heading_difference_deg(ctx.pose.heading_deg, heading_of(away)) } else { 180.0 };
         Phase::Recover(Recovery::new(turn, ctx.settings))
+    }
+
+    /// A coverage run stopped where the robot stands (a contact its map marked at the bumper): that is
+    /// not the target's fault, and turning on the spot would give every target that way up in seconds.
+    /// Back off as after a bump; after a few in a row, escape.
+    fn run_stopped_before_it_got_going(&mut self, turn_deg: f64, ctx: &TaskContext) -> Phase {
+        if let Some(c) = self.coverage.as_mut() {
+            c.refund();
+        }
+        self.stuck_runs += 1;
+        if self.stuck_runs < MAX_STUCK_RUNS {
+            return Phase::Recover(Recovery::new(turn_deg, ctx.settings));
+        }
+        self.stuck_runs = 0;
+        self.escape()
     }
 
     /// Up to `BACKTRACK_MM` of the trail, newest first, thinned, and taken off the trail so that the
@@ -513,8 +526,7 @@ impl SplineDiscoveryTask {
         if points.is_empty() {
             return Ok(Phase::SweepPlanning);
         }
-        self.sweeping_run = true;
-        self.run_start_mm = Some(here);
+        self.sweep_run_from_mm = Some(here);
         Ok(Phase::Follow(Box::new(SplineNavigationTask::new(points, None)?.planning_lazily())))
     }
 
@@ -585,7 +597,7 @@ impl SplineDiscoveryTask {
                     self.phase = if self.s.initial_scan { Phase::Scan(Recovery::without_backup(360.0, ctx.settings)) } else { Phase::Plan };
                 }
                 Phase::Plan => {
-                    self.sweeping_run = false;
+                    self.sweep_run_from_mm = None;
                     self.following_frontier = false;
                     self.phase = self.replan(ctx, work)?;
                     if matches!(self.phase, Phase::Follow(_)) && work.used() > 0 && self.coverage.is_some() {
@@ -662,7 +674,9 @@ impl SplineDiscoveryTask {
                     // A coverage run goes up to its wall on purpose: only what is closer than half the
                     // wall margin is in the way, and a far obstacle needs no re-plan (the run is short
                     // and the next one is planned on the map as it is then).
-                    let (range_mm, critical_mm) = if self.sweeping_run {
+                    // How far the coverage run in hand has taken the robot, mm.
+                    let run_moved_mm = self.sweep_run_from_mm.map(|p| (Vector2::new(ctx.pose.x_mm, ctx.pose.y_mm) - p).norm());
+                    let (range_mm, critical_mm) = if run_moved_mm.is_some() {
                         let c = (self.s.coverage.wall_margin_mm / 2.0).min(self.s.critical_mm);
                         (c, c)
                     } else {
@@ -674,25 +688,11 @@ impl SplineDiscoveryTask {
                             self.critical_turns += 1;
                             self.last_was_collision = true;
                             let turn = freer_side_deg(&self.senses.map, ctx.pose, self.s.robot_radius_mm, self.s.detour_deg);
-                            let here = Vector2::new(ctx.pose.x_mm, ctx.pose.y_mm);
-                            let stuck = self.sweeping_run && self.run_start_mm.is_some_and(|p| (here - p).norm() < RUN_GOT_GOING_MM);
-                            if stuck {
-                                // Stopped where it stands (a contact its map marked at the bumper): that is
-                                // not the target's fault, and turning on the spot would give every target
-                                // that way up in seconds. Back off; after a few in a row, escape.
-                                if let Some(c) = self.coverage.as_mut() {
-                                    c.refund();
-                                }
-                                self.stuck_runs += 1;
-                                if self.stuck_runs >= MAX_STUCK_RUNS {
-                                    self.stuck_runs = 0;
-                                    self.phase = self.escape();
-                                } else {
-                                    self.phase = Phase::Recover(Recovery::new(turn, ctx.settings));
-                                }
-                                continue;
-                            }
-                            self.phase = Phase::Recover(Recovery::without_backup(turn, ctx.settings));
+                            self.phase = if run_moved_mm.is_some_and(|d| d < RUN_GOT_GOING_MM) {
+                                self.run_stopped_before_it_got_going(turn, ctx)
+                            } else {
+                                Phase::Recover(Recovery::without_backup(turn, ctx.settings))
+                            };
                             continue;
                         }
                         Some(_) if !self.last_was_collision && ctx.now_ms - self.last_replan_ms > LOOKAHEAD_REPLAN_COOLDOWN_MS => {
@@ -703,7 +703,7 @@ impl SplineDiscoveryTask {
                         Some(_) => {}
                         None => self.last_was_collision = false,
                     }
-                    if self.sweeping_run && self.run_start_mm.is_some_and(|p| (Vector2::new(ctx.pose.x_mm, ctx.pose.y_mm) - p).norm() >= RUN_GOT_GOING_MM) {
+                    if run_moved_mm.is_some_and(|d| d >= RUN_GOT_GOING_MM) {
                         self.stuck_runs = 0;
                     }
                     match nav.tick(ctx)? {
@@ -1019,8 +1019,7 @@ mod tests {
         let mut ctx = TaskContext::new(&settings);
         ctx.pose = Pose { x_mm: 0.0, y_mm: 50.0, heading_deg: 0.0 };
         let run = |t: &mut SplineDiscoveryTask| {
-            t.sweeping_run = true;
-            t.run_start_mm = Some(Vector2::new(0.0, 50.0));
+            t.sweep_run_from_mm = Some(Vector2::new(0.0, 50.0));
             t.phase = Phase::Follow(Box::new(SplineNavigationTask::new(vec![Vector2::new(1000.0, 50.0)], None).unwrap()));
         };
         for i in 0..MAX_STUCK_RUNS {
@@ -1039,7 +1038,7 @@ mod tests {
         let mut t = sweeping_task();
         t.senses.map.set(1, 0, Cell::Obstacle);
         run(&mut t);
-        t.run_start_mm = Some(Vector2::new(-500.0, 50.0));
+        t.sweep_run_from_mm = Some(Vector2::new(-500.0, 50.0));
         let step = t.tick(&ctx).unwrap();
         assert!(matches!(t.phase, Phase::Recover(_)));
         assert!(matches!(step, TaskStep::Drive(w) if w.left_mm_s * w.right_mm_s < 0.0), "{step:?}");
