@@ -19,8 +19,8 @@ use crate::sensing::TaskContext;
 pub struct Recovery {
     backup_left_ms: f64,
     turn: Plan,
-    /// Which way the turn goes (+1 counter-clockwise), for turning on while pressed.
-    sign: f64,
+    /// The turn planned, degrees (positive counter-clockwise); turning on while pressed goes the same way.
+    turn_deg: f64,
     /// Turned on beyond the first turn because the bumper was still pressed, degrees.
     extra_deg: f64,
 }
@@ -34,8 +34,7 @@ const PRESSED_MAX_DEG: f64 = 360.0;
 impl Recovery {
     /// `turn_deg` positive = counter-clockwise.
     pub fn new(turn_deg: f64, settings: &Config) -> Self {
-        let sign = if turn_deg < 0.0 { -1.0 } else { 1.0 };
-        Self { backup_left_ms: BACKUP_MS, turn: Self::turn_plan(turn_deg, settings), sign, extra_deg: 0.0 }
+        Self { backup_left_ms: BACKUP_MS, turn: Self::turn_plan(turn_deg, settings), turn_deg, extra_deg: 0.0 }
     }
 
     fn turn_plan(turn_deg: f64, settings: &Config) -> Plan {
@@ -70,11 +69,17 @@ impl Recovery {
                 SegmentStep::Drive(w) => return Some(w),
                 SegmentStep::Done if ctx.bumped() && self.extra_deg < PRESSED_MAX_DEG => {
                     self.extra_deg += PRESSED_STEP_DEG;
-                    self.turn = Self::turn_plan(self.sign * PRESSED_STEP_DEG, ctx.settings);
+                    let sign = if self.turn_deg < 0.0 { -1.0 } else { 1.0 };
+                    self.turn = Self::turn_plan(sign * PRESSED_STEP_DEG, ctx.settings);
                 }
                 SegmentStep::Done => return None,
             }
         }
+    }
+
+    /// The turn planned after the back-off, degrees (positive counter-clockwise).
+    pub fn turn_deg(&self) -> f64 {
+        self.turn_deg
     }
 
     /// Degrees turned on beyond the planned turn because the bumper stayed pressed.

@@ -390,6 +390,14 @@ impl SplineDiscoveryTask {
         Phase::Escape { back, bounce: Box::new(DiscoveryTask::new(Some(self.s.escape_s))) }
     }
 
+    /// The robot is here now: the stretch since the last tick goes to the phase in hand.
+    fn count_path(&mut self, here: Vector2<f64>) {
+        if let Some(last) = self.last_xy_mm.replace(here) {
+            let kind = self.path_kind();
+            self.path_by_kind_mm[kind] += (here - last).norm();
+        }
+    }
+
     /// Which of `PATH_KINDS` the phase in hand drives for.
     fn path_kind(&self) -> usize {
         match &self.phase {
@@ -748,10 +756,7 @@ impl Task for SplineDiscoveryTask {
         self.senses.update(ctx).map_err(|e| TaskError::Failed(format!("robot map: {e}")))?;
         self.started_ms.get_or_insert(ctx.now_ms);
         let here = Vector2::new(ctx.pose.x_mm, ctx.pose.y_mm);
-        if let Some(last) = self.last_xy_mm.replace(here) {
-            let kind = self.path_kind();
-            self.path_by_kind_mm[kind] += (here - last).norm();
-        }
+        self.count_path(here);
         let backtracking = matches!(&self.phase, Phase::Escape { back: Some(_), .. });
         if !backtracking && self.trail.back().is_none_or(|p| (here - p).norm() >= TRAIL_SPACING_MM) {
             if self.trail.len() >= TRAIL_POINTS {
@@ -997,8 +1002,12 @@ mod tests {
             ctx.now_ms = f64::from(i) * 3000.0;
             ctx.pose = Pose { x_mm: f64::from(i) * 10.0, y_mm: 0.0, heading_deg: 0.0 };
             let _ = t.tick(&ctx).unwrap();
-            assert!(matches!(t.phase, Phase::Recover(_)), "bump {i}: backs off and turns as after any bump");
+            let Phase::Recover(r) = &t.phase else { panic!("bump {i}: backs off and turns as after any bump") };
             assert_eq!(t.figures()["bump_spots"], u32::from(i == 2), "bump {i}: only the third makes a spot");
+            // The spot is straight ahead: leaving it is turning round; a single head-on bump turns by the
+            // detour angle.
+            let expected = if i == 2 { 180.0 } else { t.s.detour_deg };
+            assert!((r.turn_deg().abs() - expected).abs() < 15.0, "bump {i}: turn {}°", r.turn_deg());
         }
         let given_up = t.figures()["bump_spot_cells_given_up"].as_u64().unwrap();
         assert!(given_up >= 4, "the sweep's cells at the spot are given up: {given_up}");
@@ -1043,6 +1052,30 @@ mod tests {
         assert!(matches!(t.phase, Phase::Recover(_)));
         assert!(matches!(step, TaskStep::Drive(w) if w.left_mm_s * w.right_mm_s < 0.0), "{step:?}");
         assert_eq!(t.stuck_runs, 0);
+    }
+
+    #[test]
+    fn the_path_figures_count_each_stretch_for_the_phase_that_drove_it() {
+        let settings = Config::new();
+        let mut t = sweeping_task();
+        let drive = |t: &mut SplineDiscoveryTask, x0: f64, x1: f64| {
+            for i in 0..=10 {
+                t.count_path(Vector2::new(x0 + (x1 - x0) * f64::from(i) / 10.0, 0.0));
+            }
+        };
+        let nav = || Phase::Follow(Box::new(SplineNavigationTask::new(vec![Vector2::new(5000.0, 0.0)], None).unwrap()));
+        t.phase = nav();
+        t.sweep_run_from_mm = Some(Vector2::zeros());
+        drive(&mut t, 0.0, 1000.0);
+        t.sweep_run_from_mm = None;
+        t.following_frontier = true;
+        drive(&mut t, 1000.0, 1500.0);
+        t.following_frontier = false;
+        drive(&mut t, 1500.0, 1700.0);
+        t.phase = Phase::Recover(Recovery::new(45.0, &settings));
+        drive(&mut t, 1700.0, 1800.0);
+        let path = &t.figures()["path_m"];
+        assert_eq!((path["sweep"].as_f64(), path["frontier"].as_f64(), path["explore"].as_f64(), path["recover"].as_f64()), (Some(1.0), Some(0.5), Some(0.2), Some(0.1)), "{path}");
     }
 
     #[test]
