@@ -523,3 +523,36 @@ fn table_7_1_calibration_keeps_the_tracked_pose_close_with_noise_on() {
     }
     assert!(cal_sum < none_sum / 4.0, "calibrated {cal_sum}° vs uncalibrated {none_sum}°");
 }
+
+#[test]
+fn discovery_blocked_behind_after_a_bump_turns_out_instead_of_reversing_for_ever() {
+    // A chair leg ahead and to the side (the bumper meets it, the forward IR ray misses it) and a
+    // table leg right behind: the back-off after the bump moves the robot 15 mm and stalls. A Create
+    // has no bumper at the back, so nothing says so but the time the back-off takes.
+    let (w, h, mut rgba) = emss_emulator::physical::test_room_rgba();
+    let s = emss_emulator::physical::TEST_ROOM_MM_PER_PX;
+    let start = Pose { x_mm: 1500.0, y_mm: 2000.0, heading_deg: 0.0 };
+    let ahead = (1500.0 + 215.0 * 40f64.to_radians().cos(), 2000.0 + 215.0 * 40f64.to_radians().sin());
+    let behind = (1297.0, 2000.0);
+    for row in 0..h {
+        for col in 0..w {
+            let (x, y) = ((f64::from(col) + 0.5) * s, (f64::from(row) + 0.5) * s);
+            let post = |c: (f64, f64)| (x - c.0).abs() < 30.0 && (y - c.1).abs() < 30.0;
+            if post(ahead) || post(behind) {
+                rgba[((row * w + col) * 4 + 3) as usize] = 255;
+            }
+        }
+    }
+    let map = emss_emulator::physical::PhysicalMap::from_rgba(w, h, &rgba, s).unwrap();
+    let mut lp = ClosedLoop::at(start).map(map).build().unwrap();
+    lp.start_streaming();
+    let id = lp.core.add_task("discovery", &[], &[]).unwrap();
+    lp.core.tasks_mut().start();
+    let mut farthest_mm = 0.0f64;
+    lp.run_ms(30_000.0, |lp| farthest_mm = farthest_mm.max(dist(lp.true_pose(), start)));
+    let figures = lp.core.tasks().figures(id).unwrap_or_default();
+    println!("blocked behind: farthest {farthest_mm:.0} mm from the start, collisions {}, {figures}", lp.emu.collisions());
+    assert!(lp.emu.collisions() >= 1, "the bumper met the leg ahead");
+    assert!(figures["backups_cut_short"].as_u64().unwrap_or(0) >= 1, "{figures}");
+    assert!(farthest_mm > 500.0, "stayed between the legs: {farthest_mm:.0} mm at most from the start");
+}

@@ -11,11 +11,20 @@ use crate::maps::exploration::ExplorationMap;
 use crate::geometry::Pose;
 use crate::kinematics::WheelSpeeds;
 
+/// A back-off ends after this many times the time its distance takes, moved or not. The bumper is at
+/// the front only: backing into a chair leg or a table behind stalls the wheels with nothing pressed,
+/// and a back-off that waited for its distance reversed into it for the rest of the run (an
+/// exploration of aws_small_house stood between a table's legs from 1000 s to 7200 s). Turning on
+/// the spot is always possible for a round body.
+const BACKUP_TIME_ALLOWANCE: f64 = 2.0;
+/// And never less than this, ms (a short distance at full speed still needs the wheels to spin up).
+const MIN_BACKUP_MS: f64 = 1000.0;
+
 #[derive(Debug, Clone)]
 enum Phase {
     Forward,
-    /// Reversing after a bump: where it started and which way to turn afterwards (+1 = left).
-    Backup { from: Pose, turn_sign: f64 },
+    /// Reversing after a bump: where and when it started, and which way to turn afterwards (+1 = left).
+    Backup { from: Pose, since_ms: f64, turn_sign: f64 },
     Turn { plan: Plan, turn_sign: f64 },
 }
 
@@ -24,6 +33,8 @@ pub struct DiscoveryTask {
     bumps: u32,
     ir_stops: u32,
     turns: u32,
+    /// Back-offs that ran out of time before their distance (something behind the robot).
+    backups_cut_short: u32,
     path_mm: f64,
     last_pose: Option<Pose>,
     /// Optional limit so a queued discovery can end by itself; `None` runs until stopped.
@@ -43,6 +54,7 @@ impl DiscoveryTask {
             bumps: 0,
             ir_stops: 0,
             turns: 0,
+            backups_cut_short: 0,
             path_mm: 0.0,
             last_pose: None,
             max_s,
@@ -101,7 +113,7 @@ impl Task for DiscoveryTask {
                 Phase::Forward => {
                     if ctx.bumped() {
                         self.bumps += 1;
-                        self.phase = Phase::Backup { from: ctx.pose, turn_sign: away };
+                        self.phase = Phase::Backup { from: ctx.pose, since_ms: ctx.now_ms, turn_sign: away };
                         continue;
                     }
                     if ir_blocked {
@@ -118,15 +130,19 @@ impl Task for DiscoveryTask {
                     };
                     return Ok(TaskStep::Drive(WheelSpeeds { left_mm_s: v, right_mm_s: v }));
                 }
-                Phase::Backup { from, turn_sign } => {
+                Phase::Backup { from, since_ms, turn_sign } => {
                     let moved = ((ctx.pose.x_mm - from.x_mm).powi(2) + (ctx.pose.y_mm - from.y_mm).powi(2)).sqrt();
-                    if moved >= s.f64(keys::DISCOVERY_BACKUP_MM) {
+                    let backup_mm = s.f64(keys::DISCOVERY_BACKUP_MM);
+                    let v = turn_speed;
+                    let allowed_ms = (BACKUP_TIME_ALLOWANCE * backup_mm / v.max(1.0) * 1000.0).max(MIN_BACKUP_MS);
+                    let blocked_behind = ctx.now_ms - *since_ms >= allowed_ms;
+                    if moved >= backup_mm || blocked_behind {
+                        self.backups_cut_short += u32::from(blocked_behind && moved < backup_mm);
                         let sign = *turn_sign;
                         self.turns += 1;
                         self.phase = Phase::Turn { plan: Self::turn_plan(detour, sign, turn_speed), turn_sign: sign };
                         continue;
                     }
-                    let v = turn_speed;
                     return Ok(TaskStep::Drive(WheelSpeeds { left_mm_s: -v, right_mm_s: -v }));
                 }
                 Phase::Turn { plan, turn_sign } => match plan.tick(&ctx.pose, s) {
@@ -164,6 +180,7 @@ impl Task for DiscoveryTask {
             "bumps": self.bumps,
             "ir_stops": self.ir_stops,
             "turns": self.turns,
+            "backups_cut_short": self.backups_cut_short,
             "tracked_path_mm": self.path_mm,
             "elapsed_s": self.elapsed_s,
         })
@@ -221,5 +238,34 @@ mod tests {
         let f = t.figures();
         assert!(f["ir_stops"].as_u64().unwrap_or(0) >= 5, "{f}");
         assert!(f["tracked_path_mm"].as_f64().unwrap_or(0.0) > 10000.0, "{f}");
+    }
+
+    /// Bumped at the front with something right behind: reversing moves nothing (a Create has no
+    /// bumper at the back; its wheels just stall). The back-off must give up and turn.
+    #[test]
+    fn a_back_off_blocked_from_behind_ends_in_a_turn() {
+        let cfg = Config::new();
+        let mut t = DiscoveryTask::new(None);
+        let pose = Pose { x_mm: 1000.0, y_mm: 1000.0, heading_deg: 90.0 };
+        let mut reversing_ticks = 0;
+        let mut turned = false;
+        for k in 0..2000 {
+            let mut ctx = crate::tasks::TaskContext::new(&cfg);
+            ctx.now_ms = k as f64 * 15.0;
+            ctx.dt_ms = 15.0;
+            ctx.pose = pose;
+            ctx.bump_left = k == 1;
+            let TaskStep::Drive(w) = t.tick(&ctx).unwrap() else { panic!("the bounce runs until stopped") };
+            if w.left_mm_s < 0.0 && w.right_mm_s < 0.0 {
+                reversing_ticks += 1;
+            } else if k > 1 && (w.left_mm_s - w.right_mm_s).abs() > 1.0 {
+                turned = true;
+                break;
+            }
+        }
+        assert!(turned, "never turned after {reversing_ticks} ticks of reversing into the obstacle behind");
+        let allowed_ticks = (MIN_BACKUP_MS / 15.0).ceil() as usize + 1;
+        assert!(reversing_ticks <= allowed_ticks, "reversed {reversing_ticks} ticks, at most {allowed_ticks}");
+        assert_eq!(t.figures()["backups_cut_short"], 1);
     }
 }
