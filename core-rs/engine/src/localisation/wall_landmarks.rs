@@ -15,8 +15,13 @@ use super::wall_line::{turn, WallLine};
 use super::wall_heading::off_grid_deg;
 
 /// Largest drift across a wall that a re-sighting may correct, mm. Parallel walls closer than this
-/// (the two faces of a thin wall) are told apart by the side they are seen from.
-const GATE_MM: f64 = 250.0;
+/// (the two faces of a thin wall) are told apart by the side they are seen from, and a sighting two
+/// landmarks could explain is ignored. The tracked position drifts 0.6–0.9 m on average over a
+/// 2-hour sweep, so a tighter gate (250 mm was tried) let most re-sightings start a second landmark
+/// for the same wall instead of correcting: over 24 seeds a 600 mm gate cut stage_cave's mean
+/// position error from 868 to 735 mm and raised its map accuracy by 0.02; 900 mm cost aws_small_house
+/// coverage.
+const GATE_MM: f64 = 600.0;
 /// Extents must overlap by this much (after `EXTENT_MARGIN_MM` on each side of the landmark), mm.
 const MIN_OVERLAP_MM: f64 = 100.0;
 const EXTENT_MARGIN_MM: f64 = 150.0;
