@@ -361,6 +361,22 @@ pub fn test_room_rgba() -> (u32, u32, Vec<u8>) {
     (w, h, rgba)
 }
 
+/// The test room with more obstacles: each `[x0, x1) × [y0, y1)` in mm (pixel centres inside are
+/// walls), for tests that need a post or a leg where the room has none.
+pub fn test_room_with_boxes(boxes_mm: &[(f64, f64, f64, f64)]) -> Result<PhysicalMap, MapError> {
+    let (w, h, mut rgba) = test_room_rgba();
+    let s = TEST_ROOM_MM_PER_PX;
+    for row in 0..h {
+        for col in 0..w {
+            let (x, y) = ((f64::from(col) + 0.5) * s, (f64::from(row) + 0.5) * s);
+            if boxes_mm.iter().any(|&(x0, y0, x1, y1)| (x0..x1).contains(&x) && (y0..y1).contains(&y)) {
+                rgba[((row * w + col) * 4 + 3) as usize] = 255;
+            }
+        }
+    }
+    PhysicalMap::from_rgba(w, h, &rgba, s)
+}
+
 /// The test room as PNG bytes (for the `emss-sim` end-to-end tests and for drawing it elsewhere).
 pub fn test_room_png() -> Result<Vec<u8>, MapError> {
     let (w, h, rgba) = test_room_rgba();

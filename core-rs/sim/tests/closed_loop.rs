@@ -529,21 +529,12 @@ fn discovery_blocked_behind_after_a_bump_turns_out_instead_of_reversing_for_ever
     // A chair leg ahead and to the side (the bumper meets it, the forward IR ray misses it) and a
     // table leg right behind: the back-off after the bump moves the robot 15 mm and stalls. A Create
     // has no bumper at the back, so nothing says so but the time the back-off takes.
-    let (w, h, mut rgba) = emss_emulator::physical::test_room_rgba();
-    let s = emss_emulator::physical::TEST_ROOM_MM_PER_PX;
     let start = Pose { x_mm: 1500.0, y_mm: 2000.0, heading_deg: 0.0 };
-    let ahead = (1500.0 + 215.0 * 40f64.to_radians().cos(), 2000.0 + 215.0 * 40f64.to_radians().sin());
-    let behind = (1297.0, 2000.0);
-    for row in 0..h {
-        for col in 0..w {
-            let (x, y) = ((f64::from(col) + 0.5) * s, (f64::from(row) + 0.5) * s);
-            let post = |c: (f64, f64)| (x - c.0).abs() < 30.0 && (y - c.1).abs() < 30.0;
-            if post(ahead) || post(behind) {
-                rgba[((row * w + col) * 4 + 3) as usize] = 255;
-            }
-        }
-    }
-    let map = emss_emulator::physical::PhysicalMap::from_rgba(w, h, &rgba, s).unwrap();
+    // A 60 mm leg centred 215 mm from the robot, 40° off its heading; a 60 × 40 mm leg whose face
+    // is 15 mm behind the body (1500 − 165 − 1320).
+    let ahead = (1640.0, 2100.0, 1700.0, 2160.0);
+    let behind = (1260.0, 1980.0, 1320.0, 2020.0);
+    let map = emss_emulator::physical::test_room_with_boxes(&[ahead, behind]).unwrap();
     let mut lp = ClosedLoop::at(start).map(map).build().unwrap();
     lp.start_streaming();
     let id = lp.core.add_task("discovery", &[], &[]).unwrap();

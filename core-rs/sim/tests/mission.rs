@@ -223,17 +223,7 @@ fn an_undock_blocked_behind_goes_on_exploring_instead_of_backing_until_the_batte
     // A post 150 mm behind the robot as it sits on the contacts (centre 260 mm east of the emitter,
     // facing it): backing off the 450 mm hits it with the rear, which has no bumper, and the wheels
     // stop without a word.
-    let (w, h, mut rgba) = emss_emulator::physical::test_room_rgba();
-    let s = emss_emulator::physical::TEST_ROOM_MM_PER_PX;
-    for row in 0..h {
-        for col in 0..w {
-            let (x, y) = ((f64::from(col) + 0.5) * s, (f64::from(row) + 0.5) * s);
-            if (575.0..700.0).contains(&x) && (1380.0..1620.0).contains(&y) {
-                rgba[((row * w + col) * 4 + 3) as usize] = 255;
-            }
-        }
-    }
-    let map = PhysicalMap::from_rgba(w, h, &rgba, s).unwrap();
+    let map = emss_emulator::physical::test_room_with_boxes(&[(575.0, 1380.0, 700.0, 1620.0)]).unwrap();
     // On the contacts with more than the resume level: it undocks at once.
     let mut o = RunOptions::new("mission", Pose { x_mm: 260.0, y_mm: 1500.0, heading_deg: 180.0 });
     o.dock = Some(BASE);

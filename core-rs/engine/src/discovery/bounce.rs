@@ -135,9 +135,9 @@ impl Task for DiscoveryTask {
                     let backup_mm = s.f64(keys::DISCOVERY_BACKUP_MM);
                     let v = turn_speed;
                     let allowed_ms = (BACKUP_TIME_ALLOWANCE * backup_mm / v.max(1.0) * 1000.0).max(MIN_BACKUP_MS);
-                    let blocked_behind = ctx.now_ms - *since_ms >= allowed_ms;
-                    if moved >= backup_mm || blocked_behind {
-                        self.backups_cut_short += u32::from(blocked_behind && moved < backup_mm);
+                    if moved >= backup_mm || ctx.now_ms - *since_ms >= allowed_ms {
+                        // Out of time short of the distance: something behind the robot.
+                        self.backups_cut_short += u32::from(moved < backup_mm);
                         let sign = *turn_sign;
                         self.turns += 1;
                         self.phase = Phase::Turn { plan: Self::turn_plan(detour, sign, turn_speed), turn_sign: sign };
