@@ -547,3 +547,55 @@ fn discovery_blocked_behind_after_a_bump_turns_out_instead_of_reversing_for_ever
     assert!(figures["backups_cut_short"].as_u64().unwrap_or(0) >= 1, "{figures}");
     assert!(farthest_mm > 500.0, "stayed between the legs: {farthest_mm:.0} mm at most from the start");
 }
+
+#[test]
+fn the_way_in_leads_out_of_a_chair_leg_pocket_without_touching_a_leg() {
+    use emss_engine::discovery::way_in::WayIn;
+    use emss_engine::motion::SegmentStep;
+    use nalgebra::Vector2;
+    // Four 100 mm legs 350 mm apart round the robot's 330 mm body, as under a chair; the robot came in
+    // from below (+y) and has jostled inside for a minute and a half, facing a leg.
+    let legs = [(1225.0, 1225.0, 1325.0, 1325.0), (1675.0, 1225.0, 1775.0, 1325.0), (1225.0, 1675.0, 1325.0, 1775.0), (1675.0, 1675.0, 1775.0, 1775.0)];
+    let start = Pose { x_mm: 1500.0, y_mm: 1500.0, heading_deg: 45.0 };
+    let map = emss_emulator::physical::test_room_with_boxes(&legs).unwrap();
+    let mut lp = ClosedLoop::at(start).map(map).build().unwrap();
+    lp.start_streaming();
+    let mut way_in = WayIn::new();
+    let mut now_ms = 0.0;
+    for i in 0..=13 {
+        way_in.visit(Vector2::new(1500.0, 2800.0 - f64::from(i) * 100.0), now_ms);
+        now_ms += 500.0;
+    }
+    for k in 0..180 {
+        way_in.visit(Vector2::new(1500.0 + f64::from(k % 3) * 20.0, 1500.0 + f64::from(k % 2) * 30.0), now_ms);
+        now_ms += 500.0;
+    }
+    assert!(way_in.confined(now_ms));
+    let here = lp.tracked_pose();
+    let points = way_in.way_out(Vector2::new(here.x_mm, here.y_mm));
+    assert!(!points.is_empty(), "a way out");
+    let mut plan = WayIn::plan(Vector2::new(here.x_mm, here.y_mm), here.heading_deg, &points, 100.0);
+    let mut done = false;
+    for _ in 0..emss_sim::fixture::steps_in(40_000.0) {
+        let pose = lp.tracked_pose();
+        let w = match plan.tick(&pose, lp.core.config()) {
+            SegmentStep::Drive(w) => w,
+            SegmentStep::Done => {
+                done = true;
+                WheelSpeeds::default()
+            }
+        };
+        if let Err(e) = lp.core.set_wheel_speeds(w) {
+            panic!("the way out drove at a leg: {e}");
+        }
+        if done {
+            break;
+        }
+        lp.step();
+    }
+    let end = lp.true_pose();
+    println!("way out: ended at ({:.0}, {:.0}), collisions {}", end.x_mm, end.y_mm, lp.emu.collisions());
+    assert!(done, "the way out ended");
+    assert_eq!(lp.emu.collisions(), 0, "no leg touched");
+    assert!(end.y_mm > 1775.0 + 165.0 && (end.x_mm - 1500.0).abs() < 200.0, "out below the legs: ({:.0}, {:.0})", end.x_mm, end.y_mm);
+}

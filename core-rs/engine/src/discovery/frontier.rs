@@ -136,6 +136,11 @@ pub struct FrontierJob {
     groups: Vec<Vec<(i32, i32)>>,
     best: Option<(f64, usize, (i32, i32))>,
     stage: Stage,
+    /// Cells the robot's start reaches, once the distance field is done.
+    reached: Option<usize>,
+    /// The map had frontiers (of the least size) when the job began, and this many free cells.
+    had_frontiers: bool,
+    free_cells: usize,
 }
 
 impl FrontierJob {
@@ -146,6 +151,8 @@ impl FrontierJob {
         let groups: Vec<Vec<(i32, i32)>> =
             group_frontiers(&frontier_cells(map)).into_iter().filter(|g| g.len() >= s.min_size_cells.max(1)).collect();
         let field = DistanceJob::new(&grid, start);
+        let had_frontiers = !groups.is_empty();
+        let free_cells = map.count(Cell::Open) + map.count(Cell::SeenFree);
         Self {
             grid,
             start,
@@ -156,6 +163,9 @@ impl FrontierJob {
             groups,
             best: None,
             stage: Stage::Field(field),
+            reached: None,
+            had_frontiers,
+            free_cells,
         }
     }
 
@@ -169,7 +179,9 @@ impl FrontierJob {
                         return None;
                     }
                     let Stage::Field(job) = std::mem::replace(&mut self.stage, Stage::Done) else { unreachable!() };
-                    self.stage = Stage::Choose { field: job.into_field(&self.grid), next: 0 };
+                    let field = job.into_field(&self.grid);
+                    self.reached = Some(field.reached());
+                    self.stage = Stage::Choose { field, next: 0 };
                 }
                 Stage::Choose { field, next } => {
                     let cell_mm = self.cell_mm;
@@ -235,6 +247,18 @@ impl FrontierJob {
         }
     }
 }
+
+impl FrontierJob {
+    /// The map has frontiers, and the robot reaches less than `SEALED_SHARE` of its free cells: when no
+    /// frontier is reachable, the robot is shut in by its own map (a gap it came through that its map
+    /// has since closed, or a map bent by drift), not done.
+    pub fn sealed_in(&self) -> bool {
+        self.had_frontiers && self.reached.is_some_and(|n| (n as f64) < SEALED_SHARE * self.free_cells as f64)
+    }
+}
+
+/// See `FrontierJob::sealed_in`.
+const SEALED_SHARE: f64 = 0.25;
 
 /// Whether (c, r) is a frontier cell of `map` now (free, with an unknown 4-neighbour): `frontier_cells`
 /// for one cell.
@@ -313,6 +337,38 @@ mod tests {
         // No corner cutting past (5,4) or (5,6): the gap is entered from (6,5) and left to (4,5).
         // (7,2)→(6,5) is √2+2, through the gap 2, (4,5)→(1,3) is 2√2+1: in all 5 + 3√2.
         assert!((t.path.length_cells - (5.0 + 3.0 * std::f64::consts::SQRT_2)).abs() < 1e-9, "{:?}", t.path);
+    }
+
+    #[test]
+    fn a_robot_shut_in_a_small_corner_of_its_map_is_sealed_in_not_done() {
+        // The robot's map: a big room with an unknown doorway on the right, and a 2 × 2 pocket on the
+        // left whose way in the map has closed (a leg marked one cell more).
+        let pic = "\
+            ##############\n\
+            #..#.........?\n\
+            #..#.........?\n\
+            ####.........#\n\
+            #............#\n\
+            #............#\n\
+            ##############\n";
+        let m = map_from(pic, 100.0);
+        let settings = FrontierSettings { inflate_mm: 0.0, min_size_cells: 2, approach_mm: 0.0, choice: FrontierChoice::Nearest };
+        let run = |x_mm: f64, y_mm: f64| {
+            let mut job = FrontierJob::new(&m, Pose { x_mm, y_mm, heading_deg: 0.0 }, &settings, &[]);
+            let answer = loop {
+                if let Some(a) = job.step(&mut Work::unlimited()) {
+                    break a;
+                }
+            };
+            (answer.is_some(), job.sealed_in())
+        };
+        assert_eq!(run(150.0, 150.0), (false, true), "in the pocket: no frontier, and sealed in");
+        assert_eq!(run(600.0, 450.0), (true, false), "in the room: the doorway");
+        // The doorway known to be a wall: no frontier anywhere, so done, not sealed.
+        let closed = map_from(&pic.replace('?', "#"), 100.0);
+        let mut job = FrontierJob::new(&closed, Pose { x_mm: 150.0, y_mm: 150.0, heading_deg: 0.0 }, &settings, &[]);
+        assert_eq!(job.step(&mut Work::unlimited()).map(|a| a.is_some()), Some(false));
+        assert!(!job.sealed_in());
     }
 
     #[test]

@@ -455,7 +455,6 @@ impl DistanceField {
     }
 
     /// How many cells the start reaches (itself included).
-    #[cfg(test)]
     pub fn reached(&self) -> usize {
         self.dist.iter().filter(|d| d.is_finite()).count()
     }

@@ -20,6 +20,7 @@ use super::cut_level::Termination;
 use super::height_map::Discovered;
 use super::bump_spots::{BumpSpots, Spot, SPOT_RADIUS_MM};
 use super::recovery::{freer_side_deg, Recovery};
+use super::way_in::WayIn;
 use crate::sensing::Senses;
 use super::planner::Work;
 use super::{CutPlan, CutPlanJob, CutPlanSettings};
@@ -30,6 +31,7 @@ use crate::coverage::{CoveragePlanner, CoverageSettings, PlanStep};
 use super::sweep_bridge::{Bridge, BridgeStep};
 use crate::maps::exploration::{Cell, ExplorationMap};
 use crate::discovery::bounce::DiscoveryTask;
+use crate::motion::{Plan, SegmentStep};
 use crate::tasks::spline_navigation::SplineNavigationTask;
 use crate::tasks::{Task, TaskContext, TaskError, TaskStep};
 
@@ -182,8 +184,56 @@ enum Phase {
     Recover(Recovery),
     /// Back along the robot's own recent path first (it was driven, so it is free — the way out of a
     /// pocket the map's margins close), then the bounce.
-    Escape { back: Option<Box<SplineNavigationTask>>, bounce: Box<DiscoveryTask> },
+    Escape { back: Option<Box<Backtrack>>, bounce: Box<DiscoveryTask> },
     Done(String),
+}
+
+/// The escape's drive back: along the trail, or the way out of a spot the robot has not left.
+struct Backtrack {
+    drive: BackDrive,
+    /// The way out ends by this time, ms, even if something holds the robot.
+    until_ms: f64,
+    /// Where and when the way out last got on (moved or turned by `WAY_OUT_PROGRESS_*`): held longer
+    /// than `WAY_OUT_STALL_MS` (by what its way leads through, when the tracked pose has drifted
+    /// since it came in), it ends.
+    progress: Option<(crate::geometry::Pose, f64)>,
+}
+
+impl Backtrack {
+    /// The wheel speeds for this tick, or `None` when the backtrack is over.
+    fn tick(&mut self, ctx: &TaskContext) -> Result<Option<crate::kinematics::WheelSpeeds>, TaskError> {
+        if ctx.bumped() || ctx.now_ms > self.until_ms {
+            return Ok(None);
+        }
+        if matches!(self.drive, BackDrive::WayOut(_)) {
+            let p = ctx.pose;
+            match self.progress {
+                Some((q, _)) if (p.x_mm - q.x_mm).hypot(p.y_mm - q.y_mm) < WAY_OUT_PROGRESS_MM
+                    && heading_difference_deg(q.heading_deg, p.heading_deg).abs() < WAY_OUT_PROGRESS_DEG => {}
+                _ => self.progress = Some((p, ctx.now_ms)),
+            }
+            if self.progress.is_some_and(|(_, t)| ctx.now_ms - t > WAY_OUT_STALL_MS) {
+                return Ok(None);
+            }
+        }
+        Ok(match &mut self.drive {
+            BackDrive::Trail(nav) => match nav.tick(ctx)? {
+                TaskStep::Drive(w) => Some(w),
+                TaskStep::Finished => None,
+            },
+            BackDrive::WayOut(plan) => match plan.tick(&ctx.pose, ctx.settings) {
+                SegmentStep::Drive(w) => Some(w),
+                SegmentStep::Done => None,
+            },
+        })
+    }
+}
+
+enum BackDrive {
+    /// A spline along the trail's recent points.
+    Trail(SplineNavigationTask),
+    /// Straight legs back along the way in, turning on the spot between them.
+    WayOut(Plan),
 }
 
 pub struct SplineDiscoveryTask {
@@ -211,6 +261,12 @@ pub struct SplineDiscoveryTask {
     confirming_explored: bool,
     /// Tracked positions at least `TRAIL_SPACING_MM` apart, newest last (the backtrack's way out).
     trail: std::collections::VecDeque<Vector2<f64>>,
+    /// The loop-free way the robot came, for the way out of a spot it has not left for a while.
+    way_in: WayIn,
+    /// Escapes that took that way out.
+    ways_out: u32,
+    /// Escapes instead of finishing, the robot shut in by its own map (`FrontierJob::sealed_in`).
+    sealed_escapes: u32,
     /// When the mapping phase ended (then_sweep), ms since the task started.
     mapped_at_ms: Option<f64>,
     started_ms: Option<f64>,
@@ -259,6 +315,29 @@ const TRAIL_POINTS: usize = 200;
 /// How far one escape backs along the trail, and the spacing of its way points.
 const BACKTRACK_MM: f64 = 2000.0;
 const BACKTRACK_SPACING_MM: f64 = 250.0;
+/// A way out may take this long per mm of its way points, plus `WAY_OUT_SLACK_MS`: a slow crawl along
+/// it, not a robot held fast.
+const WAY_OUT_MS_PER_MM: f64 = 1000.0 / 50.0;
+const WAY_OUT_SLACK_MS: f64 = 10_000.0;
+/// The way out has got on when it has moved this far, mm, or turned this much, deg…
+const WAY_OUT_PROGRESS_MM: f64 = 50.0;
+const WAY_OUT_PROGRESS_DEG: f64 = 20.0;
+/// …and is held when it has not for this long, ms.
+const WAY_OUT_STALL_MS: f64 = 4000.0;
+/// The way out drives slowly: it squeezes past what it came in by.
+const WAY_OUT_SPEED_MM_S: f64 = 100.0;
+
+/// How long a way out from `from` through `points` may take, ms.
+fn way_time_ms(from: Vector2<f64>, points: &[Vector2<f64>]) -> f64 {
+    let mut len_mm = 0.0;
+    let mut prev = from;
+    for &p in points {
+        len_mm += (p - prev).norm();
+        prev = p;
+    }
+    len_mm * WAY_OUT_MS_PER_MM + WAY_OUT_SLACK_MS
+}
+
 /// A coverage run that has taken the robot less than this far was stopped before it got going, mm.
 const RUN_GOT_GOING_MM: f64 = 50.0;
 /// Coverage runs in a row stopped before they got going, before an escape.
@@ -304,6 +383,9 @@ impl SplineDiscoveryTask {
             mapped_at_ms: None,
             started_ms: None,
             trail: std::collections::VecDeque::new(),
+            way_in: WayIn::new(),
+            ways_out: 0,
+            sealed_escapes: 0,
             plan_ticks: 0,
             sliced_plans: 0,
             max_tick_expansions: 0,
@@ -380,13 +462,31 @@ impl SplineDiscoveryTask {
         true
     }
 
-    fn escape(&mut self) -> Phase {
+    fn escape(&mut self, now_ms: f64, heading_deg: f64) -> Phase {
         self.escapes += 1;
         self.escapes_since_progress += 1;
         // The next stall window starts after the escape.
         self.progress_ms = None;
-        let points = self.backtrack_points();
-        let back = if points.is_empty() { None } else { SplineNavigationTask::new(points, None).ok().map(SplineNavigationTask::planning_lazily).map(Box::new) };
+        // Out of a spot the robot has not left for a while, the way it came in; else the recent trail.
+        let way_out = self.last_xy_mm
+            .filter(|_| self.way_in.confined(now_ms))
+            .map(|here| (here, self.way_in.way_out(here)))
+            .filter(|(_, points)| !points.is_empty());
+        let back = match way_out {
+            Some((here, points)) => {
+                self.ways_out += 1;
+                Some(Box::new(Backtrack {
+                    drive: BackDrive::WayOut(WayIn::plan(here, heading_deg, &points, WAY_OUT_SPEED_MM_S)),
+                    until_ms: now_ms + way_time_ms(here, &points),
+                    progress: None,
+                }))
+            }
+            None => {
+                let points = self.backtrack_points();
+                let nav = if points.is_empty() { None } else { SplineNavigationTask::new(points, None).ok() };
+                nav.map(|nav| Box::new(Backtrack { drive: BackDrive::Trail(nav.planning_lazily()), until_ms: f64::INFINITY, progress: None }))
+            }
+        };
         Phase::Escape { back, bounce: Box::new(DiscoveryTask::new(Some(self.s.escape_s))) }
     }
 
@@ -435,7 +535,7 @@ impl SplineDiscoveryTask {
             return Phase::Recover(Recovery::new(turn_deg, ctx.settings));
         }
         self.stuck_runs = 0;
-        self.escape()
+        self.escape(ctx.now_ms, ctx.pose.heading_deg)
     }
 
     /// Up to `BACKTRACK_MM` of the trail, newest first, thinned, and taken off the trail so that the
@@ -488,7 +588,7 @@ impl SplineDiscoveryTask {
                     self.escapes_since_progress
                 )));
             }
-            return Ok(self.escape());
+            return Ok(self.escape(ctx.now_ms, ctx.pose.heading_deg));
         }
         if self.coverage.is_some() {
             return self.plan_sweep(ctx, work);
@@ -563,7 +663,7 @@ impl SplineDiscoveryTask {
         let points = match plan {
             CutPlan::Explored if self.s.confirm_explored && !self.confirming_explored => {
                 self.confirming_explored = true;
-                return Ok(self.escape());
+                return Ok(self.escape(ctx.now_ms, ctx.pose.heading_deg));
             }
             CutPlan::Explored if self.start_sweeping(ctx) => return Ok(Phase::Plan),
             CutPlan::Explored if self.mapped_at_ms.is_some() => return Ok(Phase::Done("explored and swept: no height above the termination level".into())),
@@ -628,11 +728,18 @@ impl SplineDiscoveryTask {
                         }
                     }
                 },
-                Phase::FrontierPlanning(job) => match job.step(work) {
-                    None => return Ok(TaskStep::Drive(Default::default())),
-                    Some(None) if self.hand_over_to_mapping(ctx) => self.phase = Phase::Plan,
-                    Some(None) => self.phase = Phase::Done("explored and swept: the coverage plan has nothing left and no frontier is reachable".into()),
-                    Some(Some(t)) => {
+                Phase::FrontierPlanning(job) => match (job.step(work), job.sealed_in()) {
+                    (None, _) => return Ok(TaskStep::Drive(Default::default())),
+                    (Some(None), _) if self.hand_over_to_mapping(ctx) => self.phase = Phase::Plan,
+                    (Some(None), sealed) => {
+                        self.phase = if sealed && self.escapes_since_progress < self.s.max_escapes {
+                            self.sealed_escapes += 1;
+                            self.escape(ctx.now_ms, ctx.pose.heading_deg)
+                        } else {
+                            Phase::Done("explored and swept: the coverage plan has nothing left and no frontier is reachable".into())
+                        };
+                    }
+                    (Some(Some(t)), _) => {
                         self.frontier_goals.push(t.goal);
                         let n = t.waypoints_mm.len();
                         let points: Vec<Vector2<f64>> = t.waypoints_mm.iter().enumerate()
@@ -664,12 +771,10 @@ impl SplineDiscoveryTask {
                     }
                 }
                 Phase::Escape { back, bounce } => {
-                    if let Some(nav) = back {
+                    if let Some(b) = back {
                         // A bump ends the backtrack; the bounce deals with it on this very tick.
-                        if !ctx.bumped() {
-                            if let TaskStep::Drive(w) = nav.tick(ctx)? {
-                                return Ok(TaskStep::Drive(w));
-                            }
+                        if let Some(w) = b.tick(ctx)? {
+                            return Ok(TaskStep::Drive(w));
                         }
                         *back = None;
                     }
@@ -764,6 +869,7 @@ impl Task for SplineDiscoveryTask {
             }
             self.trail.push_back(here);
         }
+        self.way_in.visit(here, ctx.now_ms);
         if let Some(cov) = self.coverage.as_mut() {
             cov.visit(ctx.pose.x_mm, ctx.pose.y_mm);
         }
@@ -818,6 +924,7 @@ impl Task for SplineDiscoveryTask {
             self.phase = Phase::Plan;
         }
         self.trail.clear();
+        self.way_in.clear();
         self.bump_spots.clear();
         self.progress_ms = None;
         self.escapes_since_progress = 0;
@@ -840,6 +947,8 @@ impl Task for SplineDiscoveryTask {
             "critical_turns": self.critical_turns,
             "peak_drives": self.peak_drives,
             "escapes": self.escapes,
+            "ways_out": self.ways_out,
+            "sealed_escapes": self.sealed_escapes,
             "phase": if self.s.plan.discovered == Discovered::OpenOnly { "sweep" } else { "map" },
             "mapped_at_s": self.mapped_at_ms.map(|ms| ms / 1000.0),
             "cut_level": self.last_level,
@@ -912,15 +1021,76 @@ mod tests {
     }
 
     #[test]
+    fn an_escape_from_a_spot_the_robot_has_not_left_for_a_minute_takes_the_way_in_back() {
+        let mut t = SplineDiscoveryTask::new(SplineDiscoverySettings::default()).unwrap();
+        // In along +x to 3 m, then a minute and a half of jostling within 100 mm there: the trail is
+        // all jostle, the way in is not.
+        let mut now_ms = 0.0;
+        for i in 0..=30 {
+            t.way_in.visit(Vector2::new(f64::from(i) * 100.0, 0.0), now_ms);
+            now_ms += 500.0;
+        }
+        t.trail = (0..200).map(|i| Vector2::new(3000.0 - f64::from(i % 2) * 100.0, 0.0)).collect();
+        for k in 0..180 {
+            let here = Vector2::new(3000.0 - f64::from(k % 3) * 50.0, f64::from(k % 2) * 60.0);
+            t.way_in.visit(here, now_ms);
+            t.last_xy_mm = Some(here);
+            now_ms += 500.0;
+        }
+        let Phase::Escape { back: Some(b), .. } = t.escape(now_ms, 90.0) else { panic!("an escape with a drive back") };
+        assert!(matches!(b.drive, BackDrive::WayOut(_)), "the way in, not the trail");
+        assert_eq!(t.ways_out, 1);
+        assert!(b.until_ms.is_finite() && b.until_ms > now_ms, "the way out is timed: {}", b.until_ms);
+        // Not confined (just arrived): the trail as before.
+        let mut fresh = SplineDiscoveryTask::new(SplineDiscoverySettings::default()).unwrap();
+        fresh.trail = t.trail.clone();
+        fresh.way_in = WayIn::new();
+        fresh.way_in.visit(Vector2::new(0.0, 0.0), 0.0);
+        fresh.last_xy_mm = Some(Vector2::new(3000.0, 0.0));
+        let Phase::Escape { back: Some(b), .. } = fresh.escape(1000.0, 90.0) else { panic!("an escape with a drive back") };
+        assert!(matches!(b.drive, BackDrive::Trail(_)));
+        assert_eq!(fresh.ways_out, 0);
+    }
+
+    #[test]
+    fn a_way_out_held_fast_ends_after_the_stall_time_one_that_gets_on_does_not() {
+        let settings = Config::new();
+        let here = Vector2::new(1000.0, 1000.0);
+        let way = [Vector2::new(1000.0, 2000.0), Vector2::new(1000.0, 3000.0)];
+        let mut held = Backtrack { drive: BackDrive::WayOut(WayIn::plan(here, -90.0, &way, 100.0)), until_ms: way_time_ms(here, &way), progress: None };
+        let mut going = Backtrack { drive: BackDrive::WayOut(WayIn::plan(here, -90.0, &way, 100.0)), until_ms: way_time_ms(here, &way), progress: None };
+        let mut ctx = TaskContext::new(&settings);
+        ctx.pose = Pose { x_mm: here.x, y_mm: here.y, heading_deg: -90.0 };
+        let mut held_ended_ms = None;
+        for k in 0..=400 {
+            ctx.now_ms = f64::from(k) * 15.0;
+            if held_ended_ms.is_none() && held.tick(&ctx).unwrap().is_none() {
+                held_ended_ms = Some(ctx.now_ms);
+            }
+        }
+        let ended = held_ended_ms.expect("a way out held fast ends");
+        assert!((WAY_OUT_STALL_MS..WAY_OUT_STALL_MS + 100.0).contains(&ended), "ended at {ended} ms");
+        // Driving on at 100 mm/s along the way (+y is heading -90°): still going after the stall time.
+        for k in 0..=400 {
+            ctx.now_ms = f64::from(k) * 15.0;
+            ctx.pose.y_mm = here.y + ctx.now_ms * 0.1;
+            assert!(going.tick(&ctx).unwrap().is_some(), "ended at {} ms while getting on", ctx.now_ms);
+        }
+        // A bump ends it at once.
+        ctx.bump_left = true;
+        assert!(going.tick(&ctx).unwrap().is_none());
+    }
+
+    #[test]
     fn an_escape_starts_with_the_backtrack_when_there_is_a_trail() {
         let mut t = SplineDiscoverySettings::default();
         t.escape_s = 30.0;
         let mut t = SplineDiscoveryTask::new(t).unwrap();
         t.trail = (0..=30).map(|i| Vector2::new(f64::from(i) * 100.0, 0.0)).collect();
-        assert!(matches!(t.escape(), Phase::Escape { back: Some(_), .. }), "backs along the trail first");
+        assert!(matches!(t.escape(0.0, 0.0), Phase::Escape { back: Some(_), .. }), "backs along the trail first");
         assert_eq!(t.escapes, 1);
         t.trail.clear();
-        assert!(matches!(t.escape(), Phase::Escape { back: None, .. }), "no trail: the bounce alone");
+        assert!(matches!(t.escape(0.0, 0.0), Phase::Escape { back: None, .. }), "no trail: the bounce alone");
     }
 
     #[test]
