@@ -25,10 +25,10 @@ const CONFINED_MM: f64 = 600.0;
 const CONFINED_MS: f64 = 60_000.0;
 /// The way out ends at the first point this far from where the robot stands, mm…
 const OUT_MM: f64 = 1000.0;
-/// …or where the path ends, if that is at least this far, mm. (A sweep crosses its own path again and
-/// again, so little of it is left loop-free: what is left is a short way from the start to here.)
+/// …or where the path ends, or after `MAX_BACK_MM` of it, if that is at least this far, mm. (A sweep
+/// crosses its own path again and again, so little of it is left loop-free: what is left is a short
+/// way from the start to here.)
 const MIN_OUT_MM: f64 = 500.0;
-/// …or after this much of the path, mm.
 const MAX_BACK_MM: f64 = 4000.0;
 /// Way points of the way out, at least this far apart, mm.
 const OUT_SPACING_MM: f64 = 200.0;
@@ -84,10 +84,12 @@ impl WayIn {
         let mut out: Vec<Vector2<f64>> = Vec::new();
         let mut walked = 0.0;
         let mut prev = here;
+        let mut whole_path = true;
         for &p in self.path.iter().rev() {
             walked += (p - prev).norm();
             prev = p;
             if walked > MAX_BACK_MM {
+                whole_path = false;
                 break;
             }
             let far = (p - here).norm() >= OUT_MM;
@@ -98,13 +100,17 @@ impl WayIn {
                 return out;
             }
         }
-        match self.path.front() {
-            Some(&first) if (first - here).norm() >= MIN_OUT_MM => {
+        // Walked to the path's start: it ends the way out, if it is far enough. Cut short by
+        // `MAX_BACK_MM`, the way out ends where it got to, never at a point farther back along the path.
+        if whole_path {
+            if let Some(&first) = self.path.front() {
                 if out.last() != Some(&first) {
                     out.push(first);
                 }
-                out
             }
+        }
+        match out.last() {
+            Some(last) if (last - here).norm() >= MIN_OUT_MM => out,
             _ => Vec::new(),
         }
     }
@@ -188,6 +194,35 @@ mod tests {
         s.visit(v(10.0, 0.0), 59_000.0);
         assert!(!s.confined(59_000.0), "not yet a minute");
         assert!(s.confined(60_000.0));
+    }
+
+    #[test]
+    fn a_way_out_cut_short_ends_where_it_got_to_not_at_the_paths_start() {
+        // 10 m straight in, then lanes 0.8 m long and 150 mm apart (loop-free, every point within 1 m
+        // of the end) for more than `MAX_BACK_MM`.
+        let mut w = WayIn::new();
+        let mut t = 0.0;
+        let mut visit = |w: &mut WayIn, x: f64, y: f64| {
+            w.visit(v(x, y), t);
+            t += 500.0;
+        };
+        for i in 0..=100 {
+            visit(&mut w, -10_000.0 + f64::from(i) * 100.0, 0.0);
+        }
+        let mut end = v(0.0, 0.0);
+        for lane in 0..6 {
+            let y = f64::from(lane) * 150.0;
+            for i in 0..=8 {
+                let x = if lane % 2 == 0 { f64::from(i) * 100.0 } else { 800.0 - f64::from(i) * 100.0 };
+                visit(&mut w, x, y);
+                end = v(x, y);
+            }
+        }
+        let out = w.way_out(end);
+        assert!(out.iter().all(|p| p.x >= -1.0), "no leg back to the path's start 10 m away: {out:?}");
+        if let Some(last) = out.last() {
+            assert!((last - end).norm() >= MIN_OUT_MM, "{out:?}");
+        }
     }
 
     #[test]
