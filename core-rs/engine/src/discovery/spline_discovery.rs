@@ -1082,6 +1082,39 @@ mod tests {
     }
 
     #[test]
+    fn no_reachable_frontier_while_shut_in_a_corner_of_the_map_escapes_instead_of_finishing() {
+        use super::super::frontier::FrontierChoice;
+        // The robot's map: a big room with an unknown doorway, and the robot in a 2 × 2 pocket whose
+        // way in its map has closed.
+        let pocket = "##############\n#..#.........?\n#..#.........?\n####.........#\n#............#\n##############";
+        let map_of = |pic: &str| {
+            let mut m = ExplorationMap::new(100.0).unwrap();
+            for (r, line) in pic.lines().enumerate() {
+                for (c, ch) in line.chars().enumerate() {
+                    m.set(c as i32, r as i32, match ch { '.' => Cell::Open, '#' => Cell::Obstacle, _ => Cell::Unknown });
+                }
+            }
+            m
+        };
+        let settings = Config::new();
+        let mut ctx = TaskContext::new(&settings);
+        ctx.pose = Pose { x_mm: 150.0, y_mm: 150.0, heading_deg: 0.0 };
+        let fs = FrontierSettings { inflate_mm: 0.0, min_size_cells: 2, approach_mm: 0.0, choice: FrontierChoice::Nearest };
+        let outcome = |map: &ExplorationMap, escapes_since_progress: u32| {
+            let mut t = SplineDiscoveryTask::new(SplineDiscoverySettings::default()).unwrap();
+            t.last_xy_mm = Some(Vector2::new(ctx.pose.x_mm, ctx.pose.y_mm));
+            t.escapes_since_progress = escapes_since_progress;
+            t.phase = Phase::FrontierPlanning(Box::new(FrontierJob::new(map, ctx.pose, &fs, &[])));
+            let mut work = Work::new(t.s.plan_budget);
+            let _ = t.step_phases(&ctx, &mut work).unwrap();
+            (matches!(t.phase, Phase::Escape { .. }), matches!(t.phase, Phase::Done(_)), t.sealed_escapes)
+        };
+        assert_eq!(outcome(&map_of(pocket), 0), (true, false, 1), "shut in: an escape, not the end");
+        assert_eq!(outcome(&map_of(pocket), 3), (false, true, 0), "after three escapes without a gain: done");
+        assert_eq!(outcome(&map_of(&pocket.replace('?', "#")), 0), (false, true, 0), "no frontier anywhere: done");
+    }
+
+    #[test]
     fn an_escape_starts_with_the_backtrack_when_there_is_a_trail() {
         let mut t = SplineDiscoverySettings::default();
         t.escape_s = 30.0;
