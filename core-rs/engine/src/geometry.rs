@@ -34,6 +34,11 @@ pub fn left_of(heading_deg: f64) -> Vector2<f64> {
     Vector2::new(-r.sin(), -r.cos())
 }
 
+/// A polyline's length through `points`, mm.
+pub fn path_length_mm(points: &[Vector2<f64>]) -> f64 {
+    points.windows(2).map(|w| (w[1] - w[0]).norm()).sum()
+}
+
 /// Heading, in degrees in (−180, 180], of a direction vector in the floor frame.
 pub fn heading_of(direction: Vector2<f64>) -> f64 {
     // atan2 gives −180 for (−1, +0) (−y = −0); fold it into the documented (−180, 180].

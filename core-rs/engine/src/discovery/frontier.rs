@@ -246,9 +246,7 @@ impl FrontierJob {
             }
         }
     }
-}
 
-impl FrontierJob {
     /// The map has frontiers, and the robot reaches less than `SEALED_SHARE` of its free cells: when no
     /// frontier is reachable, the robot is shut in by its own map (a gap it came through that its map
     /// has since closed, or a map bent by drift), not done.

@@ -26,7 +26,8 @@ use super::planner::Work;
 use super::{CutPlan, CutPlanJob, CutPlanSettings};
 use super::frontier::{FrontierJob, FrontierSettings};
 use crate::config::{keys, Config, IntKey};
-use crate::geometry::{heading_difference_deg, heading_of};
+use crate::geometry::{heading_difference_deg, heading_of, path_length_mm, Pose};
+use crate::kinematics::WheelSpeeds;
 use crate::coverage::{CoveragePlanner, CoverageSettings, PlanStep};
 use super::sweep_bridge::{Bridge, BridgeStep};
 use crate::maps::exploration::{Cell, ExplorationMap};
@@ -188,52 +189,55 @@ enum Phase {
     Done(String),
 }
 
-/// The escape's drive back: along the trail, or the way out of a spot the robot has not left.
-struct Backtrack {
-    drive: BackDrive,
-    /// The way out ends by this time, ms, even if something holds the robot.
-    until_ms: f64,
-    /// Where and when the way out last got on (moved or turned by `WAY_OUT_PROGRESS_*`): held longer
-    /// than `WAY_OUT_STALL_MS` (by what its way leads through, when the tracked pose has drifted
-    /// since it came in), it ends.
-    progress: Option<(crate::geometry::Pose, f64)>,
+/// The escape's drive back.
+enum Backtrack {
+    /// A spline along the trail's recent points.
+    Trail(SplineNavigationTask),
+    /// Straight legs back along the way in, turning on the spot between them. It ends by `until_ms`
+    /// even if something holds the robot, and once it has not got on (moved or turned by
+    /// `WAY_OUT_PROGRESS_*`) since `progress` for `WAY_OUT_STALL_MS`: held by what its way leads
+    /// through, when the tracked pose has drifted since it came in.
+    WayOut { plan: Plan, until_ms: f64, progress: Option<(Pose, f64)> },
 }
 
 impl Backtrack {
-    /// The wheel speeds for this tick, or `None` when the backtrack is over.
-    fn tick(&mut self, ctx: &TaskContext) -> Result<Option<crate::kinematics::WheelSpeeds>, TaskError> {
-        if ctx.bumped() || ctx.now_ms > self.until_ms {
+    fn way_out(here: Vector2<f64>, heading_deg: f64, points: &[Vector2<f64>], now_ms: f64) -> Self {
+        let len_mm = path_length_mm(&[&[here][..], points].concat());
+        Backtrack::WayOut {
+            plan: WayIn::plan(here, heading_deg, points, WAY_OUT_SPEED_MM_S),
+            until_ms: now_ms + len_mm * WAY_OUT_MS_PER_MM + WAY_OUT_SLACK_MS,
+            progress: None,
+        }
+    }
+
+    /// The wheel speeds for this tick, or `None` when the backtrack is over (a bump ends either kind).
+    fn tick(&mut self, ctx: &TaskContext) -> Result<Option<WheelSpeeds>, TaskError> {
+        if ctx.bumped() {
             return Ok(None);
         }
-        if matches!(self.drive, BackDrive::WayOut(_)) {
-            let p = ctx.pose;
-            match self.progress {
-                Some((q, _)) if (p.x_mm - q.x_mm).hypot(p.y_mm - q.y_mm) < WAY_OUT_PROGRESS_MM
-                    && heading_difference_deg(q.heading_deg, p.heading_deg).abs() < WAY_OUT_PROGRESS_DEG => {}
-                _ => self.progress = Some((p, ctx.now_ms)),
-            }
-            if self.progress.is_some_and(|(_, t)| ctx.now_ms - t > WAY_OUT_STALL_MS) {
-                return Ok(None);
-            }
-        }
-        Ok(match &mut self.drive {
-            BackDrive::Trail(nav) => match nav.tick(ctx)? {
+        match self {
+            Backtrack::Trail(nav) => Ok(match nav.tick(ctx)? {
                 TaskStep::Drive(w) => Some(w),
                 TaskStep::Finished => None,
-            },
-            BackDrive::WayOut(plan) => match plan.tick(&ctx.pose, ctx.settings) {
-                SegmentStep::Drive(w) => Some(w),
-                SegmentStep::Done => None,
-            },
-        })
+            }),
+            Backtrack::WayOut { plan, until_ms, progress } => {
+                let p = ctx.pose;
+                match progress {
+                    Some((q, _)) if (p.x_mm - q.x_mm).hypot(p.y_mm - q.y_mm) < WAY_OUT_PROGRESS_MM
+                        && heading_difference_deg(q.heading_deg, p.heading_deg).abs() < WAY_OUT_PROGRESS_DEG => {}
+                    _ => *progress = Some((p, ctx.now_ms)),
+                }
+                let held = progress.is_some_and(|(_, t)| ctx.now_ms - t > WAY_OUT_STALL_MS);
+                if held || ctx.now_ms > *until_ms {
+                    return Ok(None);
+                }
+                Ok(match plan.tick(&ctx.pose, ctx.settings) {
+                    SegmentStep::Drive(w) => Some(w),
+                    SegmentStep::Done => None,
+                })
+            }
+        }
     }
-}
-
-enum BackDrive {
-    /// A spline along the trail's recent points.
-    Trail(SplineNavigationTask),
-    /// Straight legs back along the way in, turning on the spot between them.
-    WayOut(Plan),
 }
 
 pub struct SplineDiscoveryTask {
@@ -326,17 +330,6 @@ const WAY_OUT_PROGRESS_DEG: f64 = 20.0;
 const WAY_OUT_STALL_MS: f64 = 4000.0;
 /// The way out drives slowly: it squeezes past what it came in by.
 const WAY_OUT_SPEED_MM_S: f64 = 100.0;
-
-/// How long a way out from `from` through `points` may take, ms.
-fn way_time_ms(from: Vector2<f64>, points: &[Vector2<f64>]) -> f64 {
-    let mut len_mm = 0.0;
-    let mut prev = from;
-    for &p in points {
-        len_mm += (p - prev).norm();
-        prev = p;
-    }
-    len_mm * WAY_OUT_MS_PER_MM + WAY_OUT_SLACK_MS
-}
 
 /// A coverage run that has taken the robot less than this far was stopped before it got going, mm.
 const RUN_GOT_GOING_MM: f64 = 50.0;
@@ -462,30 +455,21 @@ impl SplineDiscoveryTask {
         true
     }
 
-    fn escape(&mut self, now_ms: f64, heading_deg: f64) -> Phase {
+    fn escape(&mut self, ctx: &TaskContext) -> Phase {
         self.escapes += 1;
         self.escapes_since_progress += 1;
         // The next stall window starts after the escape.
         self.progress_ms = None;
         // Out of a spot the robot has not left for a while, the way it came in; else the recent trail.
-        let way_out = self.last_xy_mm
-            .filter(|_| self.way_in.confined(now_ms))
-            .map(|here| (here, self.way_in.way_out(here)))
-            .filter(|(_, points)| !points.is_empty());
-        let back = match way_out {
-            Some((here, points)) => {
-                self.ways_out += 1;
-                Some(Box::new(Backtrack {
-                    drive: BackDrive::WayOut(WayIn::plan(here, heading_deg, &points, WAY_OUT_SPEED_MM_S)),
-                    until_ms: now_ms + way_time_ms(here, &points),
-                    progress: None,
-                }))
-            }
-            None => {
-                let points = self.backtrack_points();
-                let nav = if points.is_empty() { None } else { SplineNavigationTask::new(points, None).ok() };
-                nav.map(|nav| Box::new(Backtrack { drive: BackDrive::Trail(nav.planning_lazily()), until_ms: f64::INFINITY, progress: None }))
-            }
+        let here = Vector2::new(ctx.pose.x_mm, ctx.pose.y_mm);
+        let way_out = if self.way_in.confined(ctx.now_ms) { self.way_in.way_out(here) } else { Vec::new() };
+        let back = if way_out.is_empty() {
+            let points = self.backtrack_points();
+            let nav = if points.is_empty() { None } else { SplineNavigationTask::new(points, None).ok() };
+            nav.map(|nav| Box::new(Backtrack::Trail(nav.planning_lazily())))
+        } else {
+            self.ways_out += 1;
+            Some(Box::new(Backtrack::way_out(here, ctx.pose.heading_deg, &way_out, ctx.now_ms)))
         };
         Phase::Escape { back, bounce: Box::new(DiscoveryTask::new(Some(self.s.escape_s))) }
     }
@@ -535,7 +519,7 @@ impl SplineDiscoveryTask {
             return Phase::Recover(Recovery::new(turn_deg, ctx.settings));
         }
         self.stuck_runs = 0;
-        self.escape(ctx.now_ms, ctx.pose.heading_deg)
+        self.escape(ctx)
     }
 
     /// Up to `BACKTRACK_MM` of the trail, newest first, thinned, and taken off the trail so that the
@@ -588,7 +572,7 @@ impl SplineDiscoveryTask {
                     self.escapes_since_progress
                 )));
             }
-            return Ok(self.escape(ctx.now_ms, ctx.pose.heading_deg));
+            return Ok(self.escape(ctx));
         }
         if self.coverage.is_some() {
             return self.plan_sweep(ctx, work);
@@ -663,7 +647,7 @@ impl SplineDiscoveryTask {
         let points = match plan {
             CutPlan::Explored if self.s.confirm_explored && !self.confirming_explored => {
                 self.confirming_explored = true;
-                return Ok(self.escape(ctx.now_ms, ctx.pose.heading_deg));
+                return Ok(self.escape(ctx));
             }
             CutPlan::Explored if self.start_sweeping(ctx) => return Ok(Phase::Plan),
             CutPlan::Explored if self.mapped_at_ms.is_some() => return Ok(Phase::Done("explored and swept: no height above the termination level".into())),
@@ -734,7 +718,7 @@ impl SplineDiscoveryTask {
                     (Some(None), sealed) => {
                         self.phase = if sealed && self.escapes_since_progress < self.s.max_escapes {
                             self.sealed_escapes += 1;
-                            self.escape(ctx.now_ms, ctx.pose.heading_deg)
+                            self.escape(ctx)
                         } else {
                             Phase::Done("explored and swept: the coverage plan has nothing left and no frontier is reachable".into())
                         };
@@ -1031,24 +1015,28 @@ mod tests {
             now_ms += 500.0;
         }
         t.trail = (0..200).map(|i| Vector2::new(3000.0 - f64::from(i % 2) * 100.0, 0.0)).collect();
+        let settings = Config::new();
+        let mut ctx = TaskContext::new(&settings);
         for k in 0..180 {
             let here = Vector2::new(3000.0 - f64::from(k % 3) * 50.0, f64::from(k % 2) * 60.0);
             t.way_in.visit(here, now_ms);
-            t.last_xy_mm = Some(here);
+            ctx.pose = Pose { x_mm: here.x, y_mm: here.y, heading_deg: 90.0 };
             now_ms += 500.0;
         }
-        let Phase::Escape { back: Some(b), .. } = t.escape(now_ms, 90.0) else { panic!("an escape with a drive back") };
-        assert!(matches!(b.drive, BackDrive::WayOut(_)), "the way in, not the trail");
+        ctx.now_ms = now_ms;
+        let Phase::Escape { back: Some(b), .. } = t.escape(&ctx) else { panic!("an escape with a drive back") };
+        let Backtrack::WayOut { until_ms, .. } = *b else { panic!("the way in, not the trail") };
         assert_eq!(t.ways_out, 1);
-        assert!(b.until_ms.is_finite() && b.until_ms > now_ms, "the way out is timed: {}", b.until_ms);
+        assert!(until_ms.is_finite() && until_ms > now_ms, "the way out is timed: {until_ms}");
         // Not confined (just arrived): the trail as before.
         let mut fresh = SplineDiscoveryTask::new(SplineDiscoverySettings::default()).unwrap();
         fresh.trail = t.trail.clone();
         fresh.way_in = WayIn::new();
         fresh.way_in.visit(Vector2::new(0.0, 0.0), 0.0);
-        fresh.last_xy_mm = Some(Vector2::new(3000.0, 0.0));
-        let Phase::Escape { back: Some(b), .. } = fresh.escape(1000.0, 90.0) else { panic!("an escape with a drive back") };
-        assert!(matches!(b.drive, BackDrive::Trail(_)));
+        ctx.now_ms = 1000.0;
+        ctx.pose = Pose { x_mm: 3000.0, y_mm: 0.0, heading_deg: 90.0 };
+        let Phase::Escape { back: Some(b), .. } = fresh.escape(&ctx) else { panic!("an escape with a drive back") };
+        assert!(matches!(*b, Backtrack::Trail(_)));
         assert_eq!(fresh.ways_out, 0);
     }
 
@@ -1057,8 +1045,8 @@ mod tests {
         let settings = Config::new();
         let here = Vector2::new(1000.0, 1000.0);
         let way = [Vector2::new(1000.0, 2000.0), Vector2::new(1000.0, 3000.0)];
-        let mut held = Backtrack { drive: BackDrive::WayOut(WayIn::plan(here, -90.0, &way, 100.0)), until_ms: way_time_ms(here, &way), progress: None };
-        let mut going = Backtrack { drive: BackDrive::WayOut(WayIn::plan(here, -90.0, &way, 100.0)), until_ms: way_time_ms(here, &way), progress: None };
+        let mut held = Backtrack::way_out(here, -90.0, &way, 0.0);
+        let mut going = Backtrack::way_out(here, -90.0, &way, 0.0);
         let mut ctx = TaskContext::new(&settings);
         ctx.pose = Pose { x_mm: here.x, y_mm: here.y, heading_deg: -90.0 };
         let mut held_ended_ms = None;
@@ -1102,7 +1090,6 @@ mod tests {
         let fs = FrontierSettings { inflate_mm: 0.0, min_size_cells: 2, approach_mm: 0.0, choice: FrontierChoice::Nearest };
         let outcome = |map: &ExplorationMap, escapes_since_progress: u32| {
             let mut t = SplineDiscoveryTask::new(SplineDiscoverySettings::default()).unwrap();
-            t.last_xy_mm = Some(Vector2::new(ctx.pose.x_mm, ctx.pose.y_mm));
             t.escapes_since_progress = escapes_since_progress;
             t.phase = Phase::FrontierPlanning(Box::new(FrontierJob::new(map, ctx.pose, &fs, &[])));
             let mut work = Work::new(t.s.plan_budget);
@@ -1120,10 +1107,12 @@ mod tests {
         t.escape_s = 30.0;
         let mut t = SplineDiscoveryTask::new(t).unwrap();
         t.trail = (0..=30).map(|i| Vector2::new(f64::from(i) * 100.0, 0.0)).collect();
-        assert!(matches!(t.escape(0.0, 0.0), Phase::Escape { back: Some(_), .. }), "backs along the trail first");
+        let settings = Config::new();
+        let ctx = TaskContext::new(&settings);
+        assert!(matches!(t.escape(&ctx), Phase::Escape { back: Some(_), .. }), "backs along the trail first");
         assert_eq!(t.escapes, 1);
         t.trail.clear();
-        assert!(matches!(t.escape(0.0, 0.0), Phase::Escape { back: None, .. }), "no trail: the bounce alone");
+        assert!(matches!(t.escape(&ctx), Phase::Escape { back: None, .. }), "no trail: the bounce alone");
     }
 
     #[test]

@@ -5,7 +5,7 @@
 //! where the robot is; a goal that cannot be reached on the map is driven to straight.
 
 use crate::discovery::planner::{AstarJob, PassGrid, Work};
-use crate::geometry::{forward, Pose};
+use crate::geometry::{forward, path_length_mm, Pose};
 use crate::kinematics::WheelSpeeds;
 use crate::maps::exploration::ExplorationMap;
 use crate::motion::{Plan, Segment, SegmentStep};
@@ -24,11 +24,6 @@ const MARGIN_CELLS: i32 = 10;
 const BUMP_BLOCK_MM: f64 = 250.0;
 /// Where on the bumper a one-sided bump touched, from straight ahead, degrees.
 const BUMP_SIDE_DEG: f64 = 40.0;
-
-/// A path's length on the map: the planner's estimate of a drive, mm.
-pub fn path_length_mm(points: &[Vector2<f64>]) -> f64 {
-    points.windows(2).map(|w| (w[1] - w[0]).norm()).sum()
-}
 
 /// The planning grid for a robot of `radius_mm` on `map`, covering what the map knows and both ends
 /// of the way (either may lie in space the map has not seen).
