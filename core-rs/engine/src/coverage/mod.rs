@@ -25,4 +25,4 @@ mod tests;
 pub use grid::{CoverageCell, CoverageGrid, CoverageSettings, CoverageSettingsError};
 pub use ordering::{next_run, Pass, Run};
 pub use path::run_waypoints_mm;
-pub use planner::{CoveragePlanner, PlanStep};
+pub use planner::{CoveragePlanner, PlanStep, PlannerFigures};

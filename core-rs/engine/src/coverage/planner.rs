@@ -33,6 +33,34 @@ pub enum PlanStep {
     Done,
 }
 
+/// What a planner did, for the figures; summed over the planners of one run (a task that maps
+/// between two sweeps starts a fresh planner for the second, and the first's work still counts).
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct PlannerFigures {
+    pub runs: u32,
+    pub given_up: u32,
+    pub bridges: u32,
+    pub passes_skipped: u32,
+    /// Per pass (edges, interior, missed), the way there included, mm.
+    pub planned_mm: [f64; 3],
+    pub cells_recomputed: u64,
+}
+
+impl std::ops::Add for PlannerFigures {
+    type Output = PlannerFigures;
+
+    fn add(self, o: PlannerFigures) -> PlannerFigures {
+        PlannerFigures {
+            runs: self.runs + o.runs,
+            given_up: self.given_up + o.given_up,
+            bridges: self.bridges + o.bridges,
+            passes_skipped: self.passes_skipped + o.passes_skipped,
+            planned_mm: [0, 1, 2].map(|i| self.planned_mm[i] + o.planned_mm[i]),
+            cells_recomputed: self.cells_recomputed + o.cells_recomputed,
+        }
+    }
+}
+
 #[derive(Debug, Clone)]
 pub struct CoveragePlanner {
     grid: CoverageGrid,
@@ -143,6 +171,10 @@ impl CoveragePlanner {
     /// How many passes were left unfinished because they stopped gaining floor.
     pub fn passes_skipped(&self) -> u32 {
         self.passes_skipped
+    }
+
+    pub fn figures(&self) -> PlannerFigures {
+        PlannerFigures { runs: self.runs, given_up: self.given_up, bridges: self.bridges, passes_skipped: self.passes_skipped, planned_mm: self.planned_mm, cells_recomputed: self.grid.recomputed() }
     }
 
     /// The robot's centre is here now (every tick while sweeping).

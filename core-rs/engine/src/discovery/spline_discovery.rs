@@ -28,7 +28,7 @@ use super::frontier::{FrontierJob, FrontierSettings};
 use crate::config::{keys, Config, IntKey};
 use crate::geometry::{heading_difference_deg, heading_of, path_length_mm, Pose};
 use crate::kinematics::WheelSpeeds;
-use crate::coverage::{CoveragePlanner, CoverageSettings, PlanStep};
+use crate::coverage::{CoveragePlanner, CoverageSettings, PlanStep, PlannerFigures};
 use super::sweep_bridge::{Bridge, BridgeStep};
 use crate::maps::exploration::{Cell, ExplorationMap};
 use crate::discovery::bounce::DiscoveryTask;
@@ -280,6 +280,8 @@ pub struct SplineDiscoveryTask {
     max_tick_expansions: u64,
     /// The sweep phase's planner (`SweepPlanner::Coverage`), from when the mapping phase ended.
     coverage: Option<Box<CoveragePlanner>>,
+    /// The figures of the coverage planners this run dropped (the one before a hand-over to mapping).
+    earlier_sweeps: Option<PlannerFigures>,
     /// Following a coverage run begun here, mm (the look-ahead then stops only for what is in the way
     /// right now).
     sweep_run_from_mm: Option<Vector2<f64>>,
@@ -383,6 +385,7 @@ impl SplineDiscoveryTask {
             sliced_plans: 0,
             max_tick_expansions: 0,
             coverage,
+            earlier_sweeps: None,
             sweep_run_from_mm: None,
             frontier_goals: Vec::new(),
             handed_over_ms: None,
@@ -422,7 +425,10 @@ impl SplineDiscoveryTask {
         if self.s.sweep_planner == SweepPlanner::Coverage {
             let s = CoverageSettings { radius_mm: self.s.robot_radius_mm, ..self.s.coverage };
             match CoveragePlanner::new(s, self.s.cell_mm) {
-                Ok(p) => self.coverage = Some(Box::new(p)),
+                Ok(p) => {
+                    self.retire_coverage();
+                    self.coverage = Some(Box::new(p));
+                }
                 // Checked when the task was made; a robot radius changed since falls back to the cut level.
                 Err(_) => self.s.sweep_planner = SweepPlanner::CutLevel,
             }
@@ -435,6 +441,21 @@ impl SplineDiscoveryTask {
         true
     }
 
+    /// Drop the coverage planner in hand, keeping its figures for the run's totals.
+    fn retire_coverage(&mut self) {
+        if let Some(c) = self.coverage.take() {
+            self.earlier_sweeps = Some(self.earlier_sweeps.unwrap_or_default() + c.figures());
+        }
+    }
+
+    /// The coverage planners' figures over the whole run, `None` if no planner ever ran.
+    fn sweep_figures(&self) -> Option<PlannerFigures> {
+        match (self.earlier_sweeps, self.coverage.as_ref().map(|c| c.figures())) {
+            (None, None) => None,
+            (a, b) => Some(a.unwrap_or_default() + b.unwrap_or_default()),
+        }
+    }
+
     /// Mode `sweep` has run out of what its map leads to: the frontiers it can reach are gone (a way on
     /// can be narrower on the map than the frontier search's inflation) or its sweep stalled. The cut
     /// level of the height map finds its way differently (it drives toward the unknown's heights, not
@@ -445,7 +466,7 @@ impl SplineDiscoveryTask {
             return false;
         }
         self.handed_over_ms = Some(ctx.now_ms - self.started_ms.unwrap_or(ctx.now_ms));
-        self.coverage = None;
+        self.retire_coverage();
         self.s.plan.discovered = Discovered::OpenOrSeen;
         self.s.then_sweep = true;
         self.confirming_explored = false;
@@ -922,6 +943,7 @@ impl Task for SplineDiscoveryTask {
 
     fn figures(&self) -> serde_json::Value {
         let m = &self.senses.map;
+        let sweeps = self.sweep_figures();
         serde_json::json!({
             "replans": self.replans,
             "bumps": self.bumps,
@@ -947,14 +969,14 @@ impl Task for SplineDiscoveryTask {
             "cell_mm": m.cell_mm(),
             "sweep_planner": match self.s.sweep_planner { SweepPlanner::Coverage => "coverage", SweepPlanner::CutLevel => "cut_level" },
             "sweep_pass": self.coverage.as_ref().map(|c| c.pass().name()),
-            "sweep_runs": self.coverage.as_ref().map(|c| c.runs()),
-            "sweep_given_up": self.coverage.as_ref().map(|c| c.given_up()),
-            "sweep_bridges": self.coverage.as_ref().map(|c| c.bridges()),
+            "sweep_runs": sweeps.map(|f| f.runs),
+            "sweep_given_up": sweeps.map(|f| f.given_up),
+            "sweep_bridges": sweeps.map(|f| f.bridges),
             "handed_over_to_mapping_s": self.handed_over_ms.map(|ms| (ms / 1000.0).round()),
-            "sweep_passes_skipped": self.coverage.as_ref().map(|c| c.passes_skipped()),
+            "sweep_passes_skipped": sweeps.map(|f| f.passes_skipped),
             "sweep_frontier_trips": self.frontier_goals.len(),
-            "sweep_planned_m": self.coverage.as_ref().map(|c| c.planned_mm().map(|mm| (mm / 1000.0).round())),
-            "sweep_cells_recomputed": self.coverage.as_ref().map(|c| c.grid().recomputed()),
+            "sweep_planned_m": sweeps.map(|f| f.planned_mm.map(|mm| (mm / 1000.0).round())),
+            "sweep_cells_recomputed": sweeps.map(|f| f.cells_recomputed),
             "finished_reason": match &self.phase { Phase::Done(r) => Some(r.clone()), _ => None },
         })
     }
@@ -1162,11 +1184,14 @@ mod tests {
         assert!(matches!(stall(&mut t), Phase::Plan), "the height map maps what is left: {}", t.figures());
         assert!(t.coverage.is_none() && t.s.then_sweep && t.s.plan.discovered == Discovered::OpenOrSeen);
         assert!(t.figures()["handed_over_to_mapping_s"].is_number());
+        // The dropped planner's work stays in the run's figures.
+        assert_eq!(t.figures()["sweep_passes_skipped"], 2, "{}", t.figures());
         // Its mapping ends into a fresh sweep, whose last stall ends the task: no second hand-over.
         assert!(t.start_sweeping(&TaskContext::new(&settings)));
         for _ in 0..2 {
             assert!(matches!(stall(&mut t), Phase::SweepPlanning));
         }
+        assert_eq!(t.figures()["sweep_passes_skipped"], 4, "both sweeps' skipped passes: {}", t.figures());
         let Phase::Done(why) = stall(&mut t) else { panic!("the second sweep's last stall ends the task") };
         assert!(why.starts_with("stalled"), "{why}");
     }
