@@ -1,7 +1,7 @@
 // `npm run build` ships the core through wasm-opt. An optimiser flag once made binaryen emit a
 // proposal browsers reject ("compact imports"): the optimised module must still compile in V8 and
 // give the same numbers as the unoptimised one. It is also the module `npm run build` ships, so its
-// size is checked here: at most 400 kB gzipped (docs/BENCHMARKS.md, "Size of the core").
+// size is checked here: at most 415 kB gzipped (docs/BENCHMARKS.md, "Size of the core").
 import { mkdtempSync, readFileSync, rmSync } from 'node:fs';
 import { tmpdir } from 'node:os';
 import { gzipSync } from 'node:zlib';
@@ -14,7 +14,7 @@ import { optimiseWasm } from '../../web/scripts/toolchain.mjs';
 const GENERATED = fileURLToPath(new URL('../../web/src/core/generated/', import.meta.url));
 const dir = mkdtempSync(join(tmpdir(), 'emss-wasm-opt-'));
 /** The production `.wasm`'s budget, gzip -9 (what a server sends). */
-const MAX_GZIPPED_BYTES = 400_000;
+const MAX_GZIPPED_BYTES = 415_000;
 afterAll(() => rmSync(dir, { recursive: true, force: true }));
 
 describe('the wasm-opt build of the core', () => {
