@@ -68,21 +68,18 @@ pub struct CoveragePlanner {
     heading: (i32, i32),
     begun: bool,
     attempts: HashMap<Key, u8>,
-    runs: u32,
-    given_up: u32,
-    /// Length of the runs planned, per pass (edges, interior, missed), the way there included, mm.
-    planned_mm: [f64; 3],
-    passes_skipped: u32,
+    /// Runs, give-ups, bridges, skipped passes and planned length so far (`cells_recomputed` is the
+    /// grid's own count, filled in by `figures`).
+    counts: PlannerFigures,
     /// `Stranded` was said for the pass in hand: the next `step` that finds no run goes on to the next.
     stranded: bool,
-    bridges: u32,
     /// The target of the last run planned (bridged or not), and whether planning it gave it up.
     last_target: Option<(Key, bool)>,
 }
 
 impl CoveragePlanner {
     pub fn new(s: CoverageSettings, fine_mm: f64) -> Result<Self, CoverageSettingsError> {
-        Ok(Self { grid: CoverageGrid::new(s, fine_mm)?, pass: Pass::Edges, heading: (1, 0), begun: false, attempts: HashMap::new(), runs: 0, given_up: 0, planned_mm: [0.0; 3], passes_skipped: 0, stranded: false, bridges: 0, last_target: None })
+        Ok(Self { grid: CoverageGrid::new(s, fine_mm)?, pass: Pass::Edges, heading: (1, 0), begun: false, attempts: HashMap::new(), counts: PlannerFigures::default(), stranded: false, last_target: None })
     }
 
     pub fn grid(&self) -> &CoverageGrid {
@@ -99,16 +96,16 @@ impl CoveragePlanner {
     }
 
     pub fn runs(&self) -> u32 {
-        self.runs
+        self.counts.runs
     }
 
     /// Length of the runs planned so far per pass (edges, interior, missed), mm.
     pub fn planned_mm(&self) -> [f64; 3] {
-        self.planned_mm
+        self.counts.planned_mm
     }
 
     pub fn given_up(&self) -> u32 {
-        self.given_up
+        self.counts.given_up
     }
 
     /// The map has grown where the sweep had not been (an exploration trip to a frontier): start the
@@ -126,7 +123,7 @@ impl CoveragePlanner {
             Some(p) => {
                 self.pass = p;
                 self.stranded = false;
-                self.passes_skipped += 1;
+                self.counts.passes_skipped += 1;
                 true
             }
             None => false,
@@ -158,23 +155,23 @@ impl CoveragePlanner {
             }
             if gave_up {
                 self.grid.take_back_give_up(k);
-                self.given_up = self.given_up.saturating_sub(1);
+                self.counts.given_up = self.counts.given_up.saturating_sub(1);
             }
         }
     }
 
     /// Runs planned over the fine map to cells the coverage stands did not lead to.
     pub fn bridges(&self) -> u32 {
-        self.bridges
+        self.counts.bridges
     }
 
     /// How many passes were left unfinished because they stopped gaining floor.
     pub fn passes_skipped(&self) -> u32 {
-        self.passes_skipped
+        self.counts.passes_skipped
     }
 
     pub fn figures(&self) -> PlannerFigures {
-        PlannerFigures { runs: self.runs, given_up: self.given_up, bridges: self.bridges, passes_skipped: self.passes_skipped, planned_mm: self.planned_mm, cells_recomputed: self.grid.recomputed() }
+        PlannerFigures { cells_recomputed: self.grid.recomputed(), ..self.counts }
     }
 
     /// The robot's centre is here now (every tick while sweeping).
@@ -234,7 +231,7 @@ impl CoveragePlanner {
     pub fn bridged(&mut self, target: Key, from_mm: (f64, f64), points_mm: &[(f64, f64)]) -> PlanStep {
         self.stranded = false;
         self.attempt(target);
-        self.bridges += 1;
+        self.counts.bridges += 1;
         self.drive(from_mm, points_mm)
     }
 
@@ -245,7 +242,7 @@ impl CoveragePlanner {
         let was = self.grid.given_up(target);
         if *n >= MAX_ATTEMPTS || self.pass == Pass::Missed {
             self.grid.give_up(target);
-            self.given_up += u32::from(self.pass != Pass::Missed);
+            self.counts.given_up += u32::from(self.pass != Pass::Missed);
         }
         self.last_target = Some((target, !was && self.grid.given_up(target) && self.pass != Pass::Missed));
         if self.pass == Pass::Missed {
@@ -255,9 +252,9 @@ impl CoveragePlanner {
 
     /// The run through `points` (mm) from `from_mm`, counted in the pass's planned length.
     fn drive(&mut self, from_mm: (f64, f64), points: &[(f64, f64)]) -> PlanStep {
-        self.runs += 1;
+        self.counts.runs += 1;
         let len: f64 = std::iter::once(from_mm).chain(points.iter().copied()).collect::<Vec<_>>().windows(2).map(|w| (w[1].0 - w[0].0).hypot(w[1].1 - w[0].1)).sum();
-        self.planned_mm[self.pass as usize] += len;
+        self.counts.planned_mm[self.pass as usize] += len;
         PlanStep::Drive { pass: self.pass, points_mm: run_waypoints_mm(points) }
     }
 }

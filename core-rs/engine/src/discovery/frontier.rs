@@ -138,8 +138,7 @@ pub struct FrontierJob {
     stage: Stage,
     /// Cells the robot's start reaches, once the distance field is done.
     reached: Option<usize>,
-    /// The map had frontiers (of the least size) when the job began, and this many free cells.
-    had_frontiers: bool,
+    /// The map's free cells when the job began.
     free_cells: usize,
 }
 
@@ -151,7 +150,6 @@ impl FrontierJob {
         let groups: Vec<Vec<(i32, i32)>> =
             group_frontiers(&frontier_cells(map)).into_iter().filter(|g| g.len() >= s.min_size_cells.max(1)).collect();
         let field = DistanceJob::new(&grid, start);
-        let had_frontiers = !groups.is_empty();
         let free_cells = map.count(Cell::Open) + map.count(Cell::SeenFree);
         Self {
             grid,
@@ -164,7 +162,6 @@ impl FrontierJob {
             best: None,
             stage: Stage::Field(field),
             reached: None,
-            had_frontiers,
             free_cells,
         }
     }
@@ -251,7 +248,9 @@ impl FrontierJob {
     /// frontier is reachable, the robot is shut in by its own map (a gap it came through that its map
     /// has since closed, or a map bent by drift), not done.
     pub fn sealed_in(&self) -> bool {
-        self.had_frontiers && self.reached.is_some_and(|n| (n as f64) < SEALED_SHARE * self.free_cells as f64)
+        // A chosen group is taken out of its slot, never the slot itself: `groups` still says whether
+        // there were any.
+        !self.groups.is_empty() && self.reached.is_some_and(|n| (n as f64) < SEALED_SHARE * self.free_cells as f64)
     }
 }
 
