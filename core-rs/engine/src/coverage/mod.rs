@@ -9,8 +9,7 @@
 //! - `ordering`: which cells to sweep next — the walls first (following the edge cells round), then the
 //!   interior in boustrophedon lanes, each run reached over the shortest way through sweepable cells
 //!   (the backtracking of BA*, Viet et al. 2013), and at the end the cells the sweep missed.
-//! - `path`: the chosen cells as way points for the wheel splines, straight runs thinned to their ends,
-//!   the points beside each corner, and one every metre (so the spline keeps to the lanes).
+//! - `path`: the chosen cells as way points for the wheel splines, straight runs thinned to their ends.
 //!
 //! When a pass has cells left that no stand leads to (a doorway narrower on the map than a stand), the
 //! planner says so (`PlanStep::Stranded`) and its caller plans the way there over the fine map
