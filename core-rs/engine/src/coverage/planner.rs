@@ -95,19 +95,6 @@ impl CoveragePlanner {
         self.pass
     }
 
-    pub fn runs(&self) -> u32 {
-        self.counts.runs
-    }
-
-    /// Length of the runs planned so far per pass (edges, interior, missed), mm.
-    pub fn planned_mm(&self) -> [f64; 3] {
-        self.counts.planned_mm
-    }
-
-    pub fn given_up(&self) -> u32 {
-        self.counts.given_up
-    }
-
     /// The map has grown where the sweep had not been (an exploration trip to a frontier): start the
     /// passes over, so the new floor gets its edges and lanes too. What was swept stays visited.
     pub fn reopen(&mut self) {
@@ -160,16 +147,8 @@ impl CoveragePlanner {
         }
     }
 
-    /// Runs planned over the fine map to cells the coverage stands did not lead to.
-    pub fn bridges(&self) -> u32 {
-        self.counts.bridges
-    }
-
-    /// How many passes were left unfinished because they stopped gaining floor.
-    pub fn passes_skipped(&self) -> u32 {
-        self.counts.passes_skipped
-    }
-
+    /// Runs, give-ups, bridges over the fine map, passes skipped for gaining nothing, planned length
+    /// per pass, and the grid cells recomputed, so far.
     pub fn figures(&self) -> PlannerFigures {
         PlannerFigures { cells_recomputed: self.grid.recomputed(), ..self.counts }
     }
@@ -270,10 +249,10 @@ mod tests {
         for _ in 0..MAX_ATTEMPTS {
             p.attempt(k);
         }
-        assert!(p.grid.given_up(k) && p.given_up() == 1);
+        assert!(p.grid.given_up(k) && p.figures().given_up == 1);
         p.refund();
         assert!(!p.grid.given_up(k), "the robot's own stand stopped the run: the cell stays to sweep");
-        assert_eq!((p.attempts[&k], p.given_up()), (MAX_ATTEMPTS - 1, 0));
+        assert_eq!((p.attempts[&k], p.figures().given_up), (MAX_ATTEMPTS - 1, 0));
         // Once per run: a second refund has nothing to take back.
         p.refund();
         assert_eq!(p.attempts[&k], MAX_ATTEMPTS - 1);

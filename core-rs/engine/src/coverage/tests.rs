@@ -141,8 +141,8 @@ fn sweep(rows: &[String], start: (f64, f64)) -> Swept {
         }
     }
     let bound_mm = truth.len() as f64 * CELL_MM * CELL_MM / 330.0;
-    eprintln!("reachable {} missed {missed} path {path_mm:.0} mm bound {bound_mm:.0} mm ({:.2}×) runs {}", truth.len(), path_mm / bound_mm, p.runs());
-    Swept { missed, reachable: truth.len(), path_mm, bound_mm, runs: p.runs() }
+    eprintln!("reachable {} missed {missed} path {path_mm:.0} mm bound {bound_mm:.0} mm ({:.2}×) runs {}", truth.len(), path_mm / bound_mm, p.figures().runs);
+    Swept { missed, reachable: truth.len(), path_mm, bound_mm, runs: p.figures().runs }
 }
 
 /// Measured (100 mm cells, 300 mm lanes, 20 mm wall margin): rectangle and obstacle room 0 fine cells

@@ -450,10 +450,7 @@ impl SplineDiscoveryTask {
 
     /// The coverage planners' figures over the whole run, `None` if no planner ever ran.
     fn sweep_figures(&self) -> Option<PlannerFigures> {
-        match (self.earlier_sweeps, self.coverage.as_ref().map(|c| c.figures())) {
-            (None, None) => None,
-            (a, b) => Some(a.unwrap_or_default() + b.unwrap_or_default()),
-        }
+        self.earlier_sweeps.into_iter().chain(self.coverage.as_ref().map(|c| c.figures())).reduce(|a, b| a + b)
     }
 
     /// Mode `sweep` has run out of what its map leads to: the frontiers it can reach are gone (a way on

@@ -187,7 +187,7 @@ mod tests {
         }
         let right: Vec<(i32, i32)> = (19..=33).flat_map(|c| (1..=20).map(move |r| (c, r))).collect();
         let swept = right.iter().filter(|&&(c, r)| m.get(c, r) == Cell::Open).count();
-        (swept, right.len(), p.bridges())
+        (swept, right.len(), p.figures().bridges)
     }
 
     #[test]
