@@ -108,7 +108,7 @@ impl HeadingFilter {
         }
         let s = self.p_ee + 2.0 * self.p_eg + self.p_gg + var_deg2;
         let gate = (GATE_SIGMAS * s.sqrt()).clamp(MIN_GATE_DEG, MAX_GATE_DEG);
-        self.judged.judge(off, gate);
+        self.judged.judge(off, gate, false);
         if off.abs() > gate {
             return None;
         }

@@ -5,9 +5,10 @@
 //! while the heading has hardly drifted. From then on each line within the tolerance of the grid
 //! corrects the heading by part of the difference. The tolerance grows with the distance driven since
 //! the last correction (drift grows with it), so a long stretch without walls does not lock the prior
-//! out; walls far off the grid (diagonals, round furniture) are ignored. A room that is not
-//! right-angled (most lines off the grid) switches the prior off rather than let it pull the heading
-//! toward a grid that is not there.
+//! out; walls far off the grid (diagonals, round furniture) are ignored. A heading that drifted past
+//! the tolerance's cap is caught again when walls across each other agree on how far it drifted. A
+//! room that is not right-angled (most lines off the grid) switches the prior off rather than let it
+//! pull the heading toward a grid that is not there.
 
 use serde::{Deserialize, Serialize};
 
@@ -34,6 +35,18 @@ const MIN_ON_GRID_SHARE: f64 = 0.75;
 const ON_GRID_MAX_DEG: f64 = 12.0;
 /// Lines judged before the share is trusted either way.
 const MIN_LINES_JUDGED: u32 = 10;
+/// A line beyond the tolerance's cap still corrects when this many of the lines judged just before it
+/// agree with it (within `GRID_AGREE_DEG`, as they would be seen now), one of them across it. A
+/// heading that drifted past the cap (a stretch whose walls were too few to correct it; measured: 8
+/// lines in the first 70 m) shows as walls of both directions off by the same amount; judged one by
+/// one they all lay off the grid, and the prior switched itself off for the rest of the run. A
+/// slanted wall seen again and again agrees with itself, never with a wall across it.
+const AGREEING_LINES: usize = 2;
+/// The lines judged just before, kept for that agreement.
+const AGREEMENT_LINES: usize = 4;
+/// How far an agreement reaches: the drift allowance without the tolerance's cap, and never beyond
+/// this (walls 45° off the grid are as near to it one way as the other).
+const MAX_AGREED_DEG: f64 = 40.0;
 
 /// What the prior knows, for the snapshot and the figures.
 #[cfg_attr(feature = "ts", derive(ts_rs::TS))]
@@ -63,6 +76,9 @@ pub struct WallHeading {
     corrections: u32,
     last_correction_deg: f64,
     tolerance_deg: f64,
+    /// The last lines: each one's offset from the grid as it would be seen now (each correction
+    /// since turned it with the heading) and its direction, deg; the newest last.
+    recent: std::collections::VecDeque<RecentLine>,
 }
 
 impl WallHeading {
@@ -93,11 +109,27 @@ impl WallHeading {
             return None;
         };
         let off = off_grid_deg(line.angle_deg, grid);
-        self.judged.judge(off, self.tolerance_deg);
-        if off.abs() > self.tolerance_deg || !self.right_angled() {
+        let agreeing: Vec<&RecentLine> = self.recent.iter().filter(|r| (off - r.off_deg).abs() <= GRID_AGREE_DEG).collect();
+        let across = agreeing.iter().any(|r| crate::geometry::normalize_deg(2.0 * (line.angle_deg - r.angle_deg)).abs() > 90.0);
+        // Only beyond the tolerance's cap: within it each line is judged on its own (walls of an
+        // irregular room agree by chance too often to take them whole there: measured). And only as
+        // far as the drift since the last correction could reach.
+        let reach_deg = (BASE_TOLERANCE_DEG + TOLERANCE_PER_M_DEG * since_m).min(MAX_AGREED_DEG);
+        let agreed = agreeing.len() >= AGREEING_LINES && across && off.abs() > MAX_TOLERANCE_DEG && off.abs() <= reach_deg;
+        // Lines that agree are one measurement of the drift, better than any of them: taken whole.
+        let agreed_off = (off + agreeing.iter().map(|r| r.off_deg).sum::<f64>()) / (agreeing.len() + 1) as f64;
+        self.judged.judge(off, self.tolerance_deg, agreed);
+        if self.recent.len() >= AGREEMENT_LINES {
+            self.recent.pop_front();
+        }
+        self.recent.push_back(RecentLine { off_deg: off, angle_deg: line.angle_deg });
+        if !(off.abs() <= self.tolerance_deg || agreed) || !self.right_angled() {
             return None;
         }
-        let c = -GAIN * off;
+        let c = if agreed { -agreed_off } else { -GAIN * off };
+        for r in &mut self.recent {
+            r.off_deg += c;
+        }
         self.corrections += 1;
         self.last_correction_deg = c;
         self.travel_at_correction_mm = travel_mm;
@@ -122,6 +154,12 @@ impl WallHeading {
             self.travel_at_correction_mm = travel_mm;
         }
     }
+}
+
+#[derive(Debug, Clone, Copy)]
+struct RecentLine {
+    off_deg: f64,
+    angle_deg: f64,
 }
 
 /// The first angle (modulo 90°) that at least `votes` of the angles agree on, as their mean.
@@ -158,8 +196,9 @@ impl RightAngleJudge {
     /// within the tolerance of it, or within `GRID_AGREE_DEG` of the recent lines' common offset: walls
     /// at right angles seen under a heading that has drifted all lie off the grid by the same amount,
     /// and counting them off would switch the prior off just when the heading needs it most (a room
-    /// whose walls are not at right angles gives offsets that do not agree).
-    pub fn judge(&mut self, off_deg: f64, tolerance_deg: f64) {
+    /// whose walls are not at right angles gives offsets that do not agree). `agreed`: the line agrees
+    /// with recent lines across it (see `AGREEING_LINES`), so it is on the grid however far off.
+    pub fn judge(&mut self, off_deg: f64, tolerance_deg: f64, agreed: bool) {
         if !off_deg.is_finite() {
             return;
         }
@@ -168,7 +207,7 @@ impl RightAngleJudge {
         self.recent_n = (self.recent_n + 1).min(RECENT_LINES);
         let within = off_deg.abs() <= tolerance_deg.min(ON_GRID_MAX_DEG);
         let shared = self.shared_offset_deg().is_some_and(|m| (off_deg - m).abs() <= GRID_AGREE_DEG);
-        self.lines_on_grid += u32::from(within || shared);
+        self.lines_on_grid += u32::from(within || shared || agreed);
     }
 
     /// The recent lines' median offset, when there are enough of them and it is a drift the
@@ -250,6 +289,61 @@ mod tests {
         }
         assert!(h.status().right_angled, "the walls agree with each other: {:?}", h.status());
         assert!(corrections >= 1, "the drift is taken back once the tolerance reaches it: {:?}", h.status());
+    }
+
+    /// The grid learnt at 0° and the room judged right-angled, all within the first metre.
+    fn learnt_at_0() -> WallHeading {
+        let mut h = WallHeading::default();
+        for k in 0..13 {
+            h.judge(&wall(90.0 * f64::from(k % 4)), 50.0 * f64::from(k));
+        }
+        assert!(h.status().right_angled, "{:?}", h.status());
+        h
+    }
+
+    /// Walls seen after `travel_mm` of driving, `off_deg` off the grid, alternately along and across
+    /// it (or all along it), each seen under the corrections made so far; returns those corrections.
+    fn walls_off(h: &mut WallHeading, off_deg: f64, travel_mm: f64, across: bool) -> Vec<f64> {
+        let mut corrections = Vec::new();
+        for k in 0..6 {
+            let dir = if across { 90.0 * f64::from(k % 2) } else { 180.0 * f64::from(k % 2) };
+            let a = off_deg + dir + corrections.iter().sum::<f64>();
+            if let Some(c) = h.judge(&wall(a), travel_mm + 200.0 * f64::from(k)) {
+                corrections.push(c);
+            }
+        }
+        corrections
+    }
+
+    #[test]
+    fn a_heading_drifted_beyond_the_tolerance_is_caught_again_by_walls_that_agree() {
+        // 80 m without a wall that corrected: the heading drifted by 18°, past the tolerance's 15°
+        // cap. Every wall now lies 18° off; walls of both directions agree on it, so the room stays
+        // right-angled and the heading is taken back.
+        let mut h = learnt_at_0();
+        let corrections = walls_off(&mut h, 18.0, 80_000.0, true);
+        assert!(h.status().right_angled, "{:?}", h.status());
+        let left: f64 = 18.0 + corrections.iter().sum::<f64>();
+        assert!(corrections.len() >= 3 && left.abs() < 3.0, "{corrections:?}: {left}° left");
+    }
+
+    #[test]
+    fn agreeing_walls_say_nothing_beyond_the_drift_the_travel_allows() {
+        // The same walls 18° off, a metre after the grid was learnt: no drift gets that far so soon
+        // (a wing of the building turned by 18°, not the heading).
+        let mut h = learnt_at_0();
+        assert_eq!(walls_off(&mut h, 18.0, 1000.0, true), Vec::<f64>::new());
+        // Walls 30° off after 80 m (a hexagonal bay): beyond the allowance still.
+        let mut h = learnt_at_0();
+        assert_eq!(walls_off(&mut h, 30.0, 80_000.0, true), Vec::<f64>::new());
+    }
+
+    #[test]
+    fn one_slanted_wall_seen_again_and_again_is_not_an_agreement() {
+        // A wall 18° off the grid, driven along in runs after 80 m: its lines agree with each other,
+        // but no wall across it does, so it is a slanted wall, not a turned heading.
+        let mut h = learnt_at_0();
+        assert_eq!(walls_off(&mut h, 18.0, 80_000.0, false), Vec::<f64>::new());
     }
 
     #[test]
