@@ -347,6 +347,18 @@ mod tests {
     }
 
     #[test]
+    fn garbage_lines_never_poison_the_agreement() {
+        // Lines with no finite angle say nothing, and the walls after them are judged as before.
+        let mut h = learnt_at_0();
+        for (k, a) in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY].iter().enumerate() {
+            assert_eq!(h.judge(&wall(*a), 80_000.0 + 100.0 * k as f64), None);
+        }
+        let corrections = walls_off(&mut h, 18.0, 81_000.0, true);
+        let left: f64 = 18.0 + corrections.iter().sum::<f64>();
+        assert!(left.abs() < 3.0 && h.status().right_angled, "{corrections:?}: {left}° left");
+    }
+
+    #[test]
     fn a_room_that_is_not_right_angled_switches_the_prior_off() {
         let mut h = WallHeading::default();
         for a in [0.0, 90.0, 180.0] {
