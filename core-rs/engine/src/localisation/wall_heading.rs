@@ -13,6 +13,7 @@
 use serde::{Deserialize, Serialize};
 
 use super::wall_line::WallLine;
+use crate::geometry::normalize_deg;
 
 /// Lines that must agree (within `GRID_AGREE_DEG`, modulo 90°) before the grid is taken as known.
 pub(super) const GRID_VOTES: usize = 3;
@@ -103,21 +104,23 @@ impl WallHeading {
     /// `travel_mm` is the distance driven so far.
     pub fn judge(&mut self, line: &WallLine, travel_mm: f64) -> Option<f64> {
         let since_m = (travel_mm - self.travel_at_correction_mm).max(0.0) / 1000.0;
-        self.tolerance_deg = (BASE_TOLERANCE_DEG + TOLERANCE_PER_M_DEG * since_m).min(MAX_TOLERANCE_DEG);
+        let drift_allowance_deg = BASE_TOLERANCE_DEG + TOLERANCE_PER_M_DEG * since_m;
+        self.tolerance_deg = drift_allowance_deg.min(MAX_TOLERANCE_DEG);
         let Some(grid) = self.grid_deg else {
             self.vote(line.angle_deg, line.last_hit_travel_mm, travel_mm);
             return None;
         };
         let off = off_grid_deg(line.angle_deg, grid);
         let agreeing: Vec<&RecentLine> = self.recent.iter().filter(|r| (off - r.off_deg).abs() <= GRID_AGREE_DEG).collect();
-        let across = agreeing.iter().any(|r| crate::geometry::normalize_deg(2.0 * (line.angle_deg - r.angle_deg)).abs() > 90.0);
+        let across = agreeing.iter().any(|r| normalize_deg(2.0 * (line.angle_deg - r.angle_deg)).abs() > 90.0);
         // Only beyond the tolerance's cap: within it each line is judged on its own (walls of an
         // irregular room agree by chance too often to take them whole there: measured). And only as
         // far as the drift since the last correction could reach.
-        let reach_deg = (BASE_TOLERANCE_DEG + TOLERANCE_PER_M_DEG * since_m).min(MAX_AGREED_DEG);
-        let agreed = agreeing.len() >= AGREEING_LINES && across && off.abs() > MAX_TOLERANCE_DEG && off.abs() <= reach_deg;
+        let reach_deg = drift_allowance_deg.min(MAX_AGREED_DEG);
         // Lines that agree are one measurement of the drift, better than any of them: taken whole.
-        let agreed_off = (off + agreeing.iter().map(|r| r.off_deg).sum::<f64>()) / (agreeing.len() + 1) as f64;
+        let agreed_off_deg = (agreeing.len() >= AGREEING_LINES && across && off.abs() > MAX_TOLERANCE_DEG && off.abs() <= reach_deg)
+            .then(|| (off + agreeing.iter().map(|r| r.off_deg).sum::<f64>()) / (agreeing.len() + 1) as f64);
+        let agreed = agreed_off_deg.is_some();
         self.judged.judge(off, self.tolerance_deg, agreed);
         if self.recent.len() >= AGREEMENT_LINES {
             self.recent.pop_front();
@@ -126,7 +129,7 @@ impl WallHeading {
         if !(off.abs() <= self.tolerance_deg || agreed) || !self.right_angled() {
             return None;
         }
-        let c = if agreed { -agreed_off } else { -GAIN * off };
+        let c = agreed_off_deg.map_or(-GAIN * off, |a| -a);
         for r in &mut self.recent {
             r.off_deg += c;
         }
