@@ -94,6 +94,14 @@ describe('the robot map in the Interface', () => {
     expect(after.version).toBeGreaterThan(before.version);
     // The page's copy agrees with the core's snapshot (within a frame of exploring).
     expect(Math.abs(after.known - after.snapshotKnown)).toBeLessThan(0.2 * after.known + 50);
+    // The default localisation (walls) says how far off the position may be, more the farther it drove:
+    // what the viewport draws as the tracked pose's ellipse.
+    const uncertainty = await page.evaluate(() => (window as any).__emss.snapshot()?.localisation?.position ?? null);
+    console.log(`position uncertainty after exploring: ${JSON.stringify(uncertainty)}`);
+    expect(uncertainty).not.toBeNull();
+    expect(uncertainty.sd_x_mm).toBeGreaterThan(5);
+    expect(uncertainty.sd_y_mm).toBeGreaterThan(5);
+    expect(Number.isFinite(uncertainty.cov_xy_mm2)).toBe(true);
 
     await frames(page, 3); // one more drawn frame with the last tiles
     const px1 = classify(await app.canvasPixels('[data-viewport="1"] canvas'));

@@ -1,5 +1,6 @@
 import { describe, expect, it } from 'vitest';
-import { ellipseOf, scanCov } from '../../web/src/ui/interface/viewport/layers';
+import { ellipseOf, positionCov } from '../../web/src/ui/interface/viewport/layers';
+import type { ScanMatchStatus } from '../../web/src/core/rust-types/ScanMatchStatus';
 
 // The viewport's uncertainty ellipse: the 2σ half-axes along the covariance's eigenvectors.
 describe('ellipseOf', () => {
@@ -24,9 +25,10 @@ describe('ellipseOf', () => {
     expect(ellipseOf({ xx: NaN, xy: 0, yy: 1 })).toBeNull();
   });
 
-  it('reads the scan matcher status', () => {
-    const cov = scanCov({ tries: 1, matches: 1, window_points: 0, reference_hits: 0, sd_x_mm: 30, sd_y_mm: 10, cov_xy_mm2: 5, sd_heading_deg: 1, last_support: 1, lost: false });
-    expect(cov).toEqual({ xx: 900, xy: 5, yy: 100 });
-    expect(scanCov(null)).toBeNull();
+  it('reads the scan matcher status and the wall landmarks\' uncertainty', () => {
+    const scan: ScanMatchStatus = { tries: 1, matches: 1, window_points: 0, reference_hits: 0, sd_x_mm: 30, sd_y_mm: 10, cov_xy_mm2: 5, sd_heading_deg: 1, last_support: 1, lost: false };
+    expect(positionCov(scan)).toEqual({ xx: 900, xy: 5, yy: 100 });
+    expect(positionCov({ sd_x_mm: 400, sd_y_mm: 300, cov_xy_mm2: -1500 })).toEqual({ xx: 160000, xy: -1500, yy: 90000 });
+    expect(positionCov(null)).toBeNull();
   });
 });

@@ -85,6 +85,17 @@ pub struct LocalisationStatus {
     pub position_corrections: u32,
     /// The scan matcher's state (`scan-match`), or the particle cloud's in the same terms (`particles`).
     pub scan: Option<ScanMatchStatus>,
+    /// How far off the tracked position may be, with the wall landmarks (`walls`, `walls-filter`).
+    pub position: Option<PositionUncertainty>,
+}
+
+/// The tracked position's uncertainty: standard deviations and the x/y covariance (mm, mm²).
+#[cfg_attr(feature = "ts", derive(ts_rs::TS))]
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
+pub struct PositionUncertainty {
+    pub sd_x_mm: f64,
+    pub sd_y_mm: f64,
+    pub cov_xy_mm2: f64,
 }
 
 /// Wheel travel per degree turned on the spot: half the Create's 258 mm wheel base, in mm per degree
@@ -175,6 +186,10 @@ impl WallLocaliser {
             landmarks: self.landmarks.as_ref().map_or(0, WallLandmarks::len),
             position_corrections: self.landmarks.as_ref().map_or(0, WallLandmarks::resightings) + self.scan.as_ref().map_or(0, |s| s.status().matches),
             scan: self.scan.as_ref().map(ScanMatcher::status).or_else(|| self.particles.as_ref().map(ParticleFilter::status)),
+            position: self.landmarks.as_ref().map(|l| {
+                let cov = l.position_cov_mm2(self.finder.travel_mm(), wall_landmarks::drift_scale(self.heading.status().heading_uncertainty_deg));
+                PositionUncertainty { sd_x_mm: cov[(0, 0)].sqrt(), sd_y_mm: cov[(1, 1)].sqrt(), cov_xy_mm2: cov[(0, 1)] }
+            }),
         }
     }
 
@@ -249,7 +264,7 @@ impl WallLocaliser {
                 *p = robot + turn(*p - robot, heading_deg);
             }
             line.angle_deg += heading_deg;
-            if let Some(d) = landmarks.observe(&line, grid) {
+            if let Some(d) = landmarks.observe(&line, grid, self.finder.travel_mm(), wall_landmarks::drift_scale(self.heading.status().heading_uncertainty_deg)) {
                 correction.dx_mm = d.x;
                 correction.dy_mm = d.y;
             }

@@ -18,7 +18,7 @@ import { PACK_CAPACITY_MAH, startingChargeMah } from './panels/battery-text';
 import { poseText } from './viewport/home-base';
 import { SerialPanel } from './panels/serial';
 import { Session } from './session';
-import { scanCov, type Scene } from './viewport/layers';
+import { positionCov, type Scene } from './viewport/layers';
 import { Viewport } from './viewport/viewport';
 import type { PageHandle } from '../../app/routes';
 import { Editors } from '../editors/editors';
@@ -790,7 +790,7 @@ class InterfacePage {
       tracked_heading_uncertainty_deg: snap?.localisation?.scan
         ? 2 * snap.localisation.scan.sd_heading_deg
         : snap?.localisation?.heading.right_angled ? snap.localisation.heading.heading_uncertainty_deg : null,
-      tracked_position_cov_mm2: scanCov(snap?.localisation?.scan),
+      tracked_position_cov_mm2: positionCov(snap?.localisation?.scan ?? snap?.localisation?.position),
       truth: emulating ? s.truth : null,
       path_mm: s.path,
       // The Core's snapshot (CoreSnapshot, declared from the Rust struct) carries no planned path:

@@ -212,9 +212,9 @@ export function ellipseOf(cov: PositionCov): { a_mm: number; b_mm: number; angle
   return { a_mm: 2 * Math.sqrt(l1), b_mm: 2 * Math.sqrt(l2), angle_rad: 0.5 * Math.atan2(2 * xy, xx - yy) };
 }
 
-/** The position covariance of the scan matcher's status, for the scene. */
-export function scanCov(scan: ScanMatchStatus | null | undefined): PositionCov | null {
-  return scan ? { xx: scan.sd_x_mm ** 2, xy: scan.cov_xy_mm2, yy: scan.sd_y_mm ** 2 } : null;
+/** A status's position uncertainty (the scan matcher's, the particle cloud's or the wall landmarks'), for the scene. */
+export function positionCov(u: Pick<ScanMatchStatus, 'sd_x_mm' | 'sd_y_mm' | 'cov_xy_mm2'> | null | undefined): PositionCov | null {
+  return u ? { xx: u.sd_x_mm ** 2, xy: u.cov_xy_mm2, yy: u.sd_y_mm ** 2 } : null;
 }
 
 export const ELLIPSE_COLOUR = 'rgba(255, 209, 102, 0.8)';
