@@ -293,6 +293,22 @@ mod tests {
     }
 
     #[test]
+    fn a_landmark_seen_from_a_well_placed_pose_becomes_surer_itself() {
+        let mut w = WallLandmarks::default();
+        // A made early (sure); after 50 m, B made (as unsure as the robot was then).
+        w.observe(&along_x(1000.0, 0.0, 600.0), 0.0, 1000.0, 1.0);
+        w.observe(&along_x(3000.0, 0.0, 2600.0), 0.0, 51_000.0, 1.0);
+        // A seen again puts the robot back; B seen from there is then known about as well as the robot.
+        w.observe(&along_x(1000.0, 100.0, 600.0), 0.0, 51_000.0, 1.0);
+        w.observe(&along_x(3000.0, 100.0, 2600.0), 0.0, 51_000.0, 1.0);
+        // 50 m on, B alone brings the robot back about as far as A would have.
+        w.observe(&along_x(3000.0, 200.0, 2600.0), 0.0, 101_000.0, 1.0);
+        let (_, y) = vars(&w, 101_000.0);
+        let unsure_b = DRIFT_MM2_PER_MM * 51_000.0 + SIGHTING_VAR_MM2;
+        assert!(y < 0.6 * unsure_b, "{y} vs B as made {unsure_b}");
+    }
+
+    #[test]
     fn the_uncertainty_turns_with_the_grid_and_restarts_on_a_jump() {
         let mut w = WallLandmarks::default();
         let turned = |l: WallLine| WallLine { angle_deg: l.angle_deg + 30.0, points: l.points.iter().map(|&p| turn(p, 30.0)).collect(), robot: turn(l.robot, 30.0), ..l };
