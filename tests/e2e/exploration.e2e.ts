@@ -96,12 +96,19 @@ describe('the robot map in the Interface', () => {
     expect(Math.abs(after.known - after.snapshotKnown)).toBeLessThan(0.2 * after.known + 50);
     // The default localisation (walls) says how far off the position may be, more the farther it drove:
     // what the viewport draws as the tracked pose's ellipse.
-    const uncertainty = await page.evaluate(() => (window as any).__emss.snapshot()?.localisation?.position ?? null);
-    console.log(`position uncertainty after exploring: ${JSON.stringify(uncertainty)}`);
+    const { uncertainty, drawn } = await page.evaluate(() => {
+      const w = window as any;
+      return { uncertainty: w.__emss.snapshot()?.localisation?.position ?? null, drawn: w.__emss.trackedUncertainty().cov_mm2 };
+    });
+    console.log(`position uncertainty after exploring: ${JSON.stringify(uncertainty)}; given to the viewports: ${JSON.stringify(drawn)}`);
     expect(uncertainty).not.toBeNull();
     expect(uncertainty.sd_x_mm).toBeGreaterThan(5);
     expect(uncertainty.sd_y_mm).toBeGreaterThan(5);
     expect(Number.isFinite(uncertainty.cov_xy_mm2)).toBe(true);
+    // The viewports draw the ellipse from what the snapshot of the same moment says (a frame apart at most).
+    expect(drawn).not.toBeNull();
+    expect(Math.sqrt(drawn.xx)).toBeCloseTo(uncertainty.sd_x_mm, -1);
+    expect(Math.sqrt(drawn.yy)).toBeCloseTo(uncertainty.sd_y_mm, -1);
 
     await frames(page, 3); // one more drawn frame with the last tiles
     const px1 = classify(await app.canvasPixels('[data-viewport="1"] canvas'));
