@@ -356,7 +356,7 @@ pub fn run_on_map(map: PhysicalMap, opts: &RunOptions, on_step: &mut dyn FnMut(&
         keep(&mut true_trail, truth);
         keep(&mut odo_trail, core.pose());
         if steps % POSE_ERROR_EVERY_STEPS == 0 {
-            pose_errors.record(truth, core.pose(), core.localisation().and_then(|l| l.position));
+            pose_errors.record(truth, core.pose(), core.position_uncertainty());
         }
         steps += 1;
 
@@ -379,7 +379,7 @@ pub fn run_on_map(map: PhysicalMap, opts: &RunOptions, on_step: &mut dyn FnMut(&
         tap.finish(lp.t_ms, &mut lp.core).map_err(HeadlessError::Record)?;
     }
     let ClosedLoop { emu, core, t_ms, .. } = lp;
-    pose_errors.record(emu.true_pose(), core.pose(), core.localisation().and_then(|l| l.position));
+    pose_errors.record(emu.true_pose(), core.pose(), core.position_uncertainty());
     let eval_cell_mm = emu.map().mm_per_px().max(EVAL_CELL_MIN_MM);
     sustain.docked = emu.state().docked;
     true_trail.push(emu.true_pose());

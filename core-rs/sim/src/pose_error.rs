@@ -72,17 +72,14 @@ impl PoseErrorLog {
         self.angle_deg.push(if a.is_finite() { a as f32 } else { 180.0 });
     }
 
-    /// The squared Mahalanobis distance of the truth from `tracked` under `u` (turned into the floor
-    /// frame), `None` when `u` is not a proper covariance.
+    /// The squared Mahalanobis distance of the truth from `tracked` under `u`, in the odometry frame
+    /// where `u` is; `None` when `u` is not a proper covariance.
     fn mahalanobis2(&self, truth: Pose, tracked: Pose, u: PositionUncertainty) -> Option<f64> {
-        let (x, y) = self.frame.to_floor(tracked.x_mm, tracked.y_mm);
-        let (s, c) = self.heading_offset_deg.to_radians().sin_cos();
-        let (ex, ey) = (truth.x_mm - x, truth.y_mm - y);
-        // The error in the odometry frame, where the covariance is (`OdomToFloor::to_odom`'s turn).
-        let (ox, oy) = (c * ex - s * ey, s * ex + c * ey);
+        let (tx, ty) = self.frame.to_odom(truth.x_mm, truth.y_mm);
+        let (ex, ey) = (tx - tracked.x_mm, ty - tracked.y_mm);
         let (vxx, vyy, vxy) = (u.sd_x_mm * u.sd_x_mm, u.sd_y_mm * u.sd_y_mm, u.cov_xy_mm2);
         let det = vxx * vyy - vxy * vxy;
-        let m2 = (vyy * ox * ox - 2.0 * vxy * ox * oy + vxx * oy * oy) / det;
+        let m2 = (vyy * ex * ex - 2.0 * vxy * ex * ey + vxx * ey * ey) / det;
         (det > 0.0 && m2.is_finite()).then_some(m2)
     }
 

@@ -21,7 +21,7 @@ use crate::controller::{
 };
 use crate::geometry::Pose;
 use crate::ir_range;
-use crate::localisation::{Bumps, LocalisationKind, LocalisationStatus, WallLocaliser};
+use crate::localisation::{Bumps, LocalisationKind, LocalisationStatus, PositionUncertainty, WallLocaliser};
 use crate::kinematics::WheelSpeeds;
 use crate::maps::blob::{self, MapBlobError};
 use crate::maps::grid::GridMap;
@@ -854,6 +854,12 @@ impl Core {
     /// What the wall heading prior knows (`None` with `tracker.localisation = none`).
     pub fn localisation(&self) -> Option<LocalisationStatus> {
         self.localiser.as_ref().map(WallLocaliser::status)
+    }
+
+    /// How far off the tracked position may be (`LocalisationStatus::position` alone, for callers that
+    /// sample it every few steps).
+    pub fn position_uncertainty(&self) -> Option<PositionUncertainty> {
+        self.localiser.as_ref()?.position_uncertainty()
     }
 
     pub fn ir_range_mm(&self) -> Option<f64> {

@@ -186,11 +186,19 @@ impl WallLocaliser {
             landmarks: self.landmarks.as_ref().map_or(0, WallLandmarks::len),
             position_corrections: self.landmarks.as_ref().map_or(0, WallLandmarks::resightings) + self.scan.as_ref().map_or(0, |s| s.status().matches),
             scan: self.scan.as_ref().map(ScanMatcher::status).or_else(|| self.particles.as_ref().map(ParticleFilter::status)),
-            position: self.landmarks.as_ref().map(|l| {
-                let cov = l.position_cov_mm2(self.finder.travel_mm(), wall_landmarks::drift_scale(self.heading.status().heading_uncertainty_deg));
-                PositionUncertainty { sd_x_mm: cov[(0, 0)].sqrt(), sd_y_mm: cov[(1, 1)].sqrt(), cov_xy_mm2: cov[(0, 1)] }
-            }),
+            position: self.position_uncertainty(),
         }
+    }
+
+    /// How far off the tracked position may be (with the wall landmarks; `None` without them).
+    pub fn position_uncertainty(&self) -> Option<PositionUncertainty> {
+        let cov = self.landmarks.as_ref()?.position_cov_mm2(self.finder.travel_mm(), self.drift_scale());
+        Some(PositionUncertainty { sd_x_mm: cov[(0, 0)].sqrt(), sd_y_mm: cov[(1, 1)].sqrt(), cov_xy_mm2: cov[(0, 1)] })
+    }
+
+    /// How fast the position drifts now, for the landmarks' variances (`wall_landmarks::drift_scale`).
+    fn drift_scale(&self) -> f64 {
+        wall_landmarks::drift_scale(self.heading.status().heading_uncertainty_deg)
     }
 
     /// The pose jumped (a re-anchor on the Home Base): the run in progress is dropped, and so are the
@@ -257,6 +265,7 @@ impl WallLocaliser {
         self.lines += 1;
         let heading_deg = self.heading.judge(&line, self.finder.travel_mm()).unwrap_or(0.0);
         let mut correction = PoseCorrection { heading_deg, ..PoseCorrection::default() };
+        let drift_scale = self.drift_scale();
         if let (Some(landmarks), Some(grid)) = (self.landmarks.as_mut(), self.heading.grid_deg()) {
             // The line as it would have been seen with the corrected heading: turned about the robot.
             let robot = Vector2::new(pose.x_mm, pose.y_mm);
@@ -264,7 +273,7 @@ impl WallLocaliser {
                 *p = robot + turn(*p - robot, heading_deg);
             }
             line.angle_deg += heading_deg;
-            if let Some(d) = landmarks.observe(&line, grid, self.finder.travel_mm(), wall_landmarks::drift_scale(self.heading.status().heading_uncertainty_deg)) {
+            if let Some(d) = landmarks.observe(&line, grid, self.finder.travel_mm(), drift_scale) {
                 correction.dx_mm = d.x;
                 correction.dy_mm = d.y;
             }

@@ -104,20 +104,22 @@ impl WallLandmarks {
     /// The tracked position's covariance in the floor frame, mm² (`travel_mm`: the distance driven
     /// so far; `drift_scale`: see `drift_scale`).
     pub fn position_cov_mm2(&self, travel_mm: f64, drift_scale: f64) -> Matrix2<f64> {
-        let grown = drift_scale * DRIFT_MM2_PER_MM * (travel_mm - self.var_travel_mm).max(0.0);
-        let along = Matrix2::new(self.var_mm2[0] + grown, 0.0, 0.0, self.var_mm2[1] + grown);
-        // The grid's axes in the floor frame, turned as `turn` turns.
-        let (s, c) = self.grid_deg.unwrap_or(0.0).to_radians().sin_cos();
-        let turn = Matrix2::new(c, s, -s, c);
-        turn * along * turn.transpose()
+        let grown = self.grown_mm2(travel_mm, drift_scale);
+        // The grid's axes in the floor frame.
+        let (first, second) = (turn(Vector2::new(1.0, 0.0), self.grid_deg.unwrap_or(0.0)), turn(Vector2::new(0.0, 1.0), self.grid_deg.unwrap_or(0.0)));
+        first * first.transpose() * (self.var_mm2[0] + grown) + second * second.transpose() * (self.var_mm2[1] + grown)
+    }
+
+    /// What the variances have grown by since `var_travel_mm`, mm².
+    fn grown_mm2(&self, travel_mm: f64, drift_scale: f64) -> f64 {
+        drift_scale * DRIFT_MM2_PER_MM * (travel_mm - self.var_travel_mm).max(0.0)
     }
 
     fn drive_to(&mut self, travel_mm: f64, drift_scale: f64) {
-        if travel_mm.is_finite() && travel_mm > self.var_travel_mm {
-            for v in &mut self.var_mm2 {
-                *v += drift_scale * DRIFT_MM2_PER_MM * (travel_mm - self.var_travel_mm);
-            }
-            self.var_travel_mm = travel_mm;
+        if travel_mm.is_finite() {
+            let grown = self.grown_mm2(travel_mm, drift_scale);
+            self.var_mm2.iter_mut().for_each(|v| *v += grown);
+            self.var_travel_mm = self.var_travel_mm.max(travel_mm);
         }
     }
 

@@ -1024,11 +1024,8 @@ class InterfacePage {
       link: () => this.session.link,
       snapshot: () => this.session.snapshot,
       truth: () => this.session.truth,
-      /** The tracked pose's uncertainty as the viewports are given it (ellipse and wedge). */
-      trackedUncertainty: () => {
-        const scene = this.scene();
-        return { cov_mm2: scene.tracked_position_cov_mm2 ?? null, heading_deg: scene.tracked_heading_uncertainty_deg ?? null };
-      },
+      /** The tracked position's uncertainty as the viewports are given it (the ellipse). */
+      trackedUncertainty: () => ({ cov_mm2: this.scene().tracked_position_cov_mm2 ?? null }),
       stats: () => this.session.stats,
       status: () => this.status.textContent,
       unplug: () => this.session.unplugEmulator(),

@@ -4,7 +4,7 @@
 import { toScreen, type Camera } from './camera';
 import type { HeatStore } from './heat-store';
 import type { Pose } from '../../../core/types';
-import type { ScanMatchStatus } from '../../../core/rust-types/ScanMatchStatus';
+import type { PositionUncertainty } from '../../../core/rust-types/PositionUncertainty';
 import { buoySectors, dockedPose, forward } from './home-base';
 
 export type Ctx = CanvasRenderingContext2D;
@@ -213,7 +213,7 @@ export function ellipseOf(cov: PositionCov): { a_mm: number; b_mm: number; angle
 }
 
 /** A status's position uncertainty (the scan matcher's, the particle cloud's or the wall landmarks'), for the scene. */
-export function positionCov(u: Pick<ScanMatchStatus, 'sd_x_mm' | 'sd_y_mm' | 'cov_xy_mm2'> | null | undefined): PositionCov | null {
+export function positionCov(u: PositionUncertainty | null | undefined): PositionCov | null {
   return u ? { xx: u.sd_x_mm ** 2, xy: u.cov_xy_mm2, yy: u.sd_y_mm ** 2 } : null;
 }
 
