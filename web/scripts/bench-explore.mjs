@@ -105,17 +105,17 @@ function table(results, maps, strategies, opts, wallS, noise) {
     'collisions = the emulator\'s bumper contacts (it stops the body touching a wall, never inside); wall overlaps = 15 ms steps in which the true 330 mm disc (less 0.5 mm) overlaps a wall pixel (`emss-sim run` `overlap_steps`). ' +
     'pose p95 = 95th percentile over the run of the tracked pose\'s error against the truth (mm / °, sampled every 60 ms; ' +
     '`sim::pose_error`), final = at the end; localisation = `tracker.localisation` (none: odometry alone; walls: the wall-grid ' +
-    'heading prior and walls re-seen as landmarks, `engine/src/localisation/`). Mean ± sample standard deviation over the seeds; "ended" counts runs that finished by themselves before the budget.');
+    'heading prior and walls re-seen as landmarks, `engine/src/localisation/`); escaping / recovering = share of the run\'s time spent in the stall guard\'s escapes and in the turns (and back-offs) after bumps and obstacles (spline-discovery\'s `time_s`; – for the strategies without it). Mean ± sample standard deviation over the seeds; "ended" counts runs that finished by themselves before the budget.');
   lines.push('');
-  lines.push('| map (sweepable m²) | strategy | localisation | swept | mapped | accuracy | wall recall | path m | sim s | collisions | wall overlaps | path / bound | path / swept bound | pose p95 mm / ° | pose final mm | ended |');
-  lines.push('|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|');
+  lines.push('| map (sweepable m²) | strategy | localisation | swept | mapped | accuracy | wall recall | path m | sim s | collisions | wall overlaps | path / bound | path / swept bound | pose p95 mm / ° | pose final mm | escaping / recovering % | ended |');
+  lines.push('|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|');
   for (const m of maps) {
     for (const s of strategies) for (const loc of opts.localisations) {
       const rs = results.filter((x) => x.job.map.name === m.name && x.job.strategy === s && x.job.localisation === loc && x.job.noise === noise);
       const ok = rs.filter((x) => x.r).map((x) => x.r);
       const bad = rs.filter((x) => x.error);
       if (!ok.length) {
-        lines.push(`| ${m.name} | ${s} | ${loc} | failed: ${bad[0]?.error ?? 'no runs'} |||||||||||||`);
+        lines.push(`| ${m.name} | ${s} | ${loc} | failed: ${bad[0]?.error ?? 'no runs'} ||||||||||||||`);
         continue;
       }
       const col = (k) => ok.map((r) => Number(r[k]));
@@ -125,10 +125,13 @@ function table(results, maps, strategies, opts, wallS, noise) {
       const sweptRatio = ok.map((r) => r.path_mm / (r.sweep_lower_bound_mm * Math.max(r.swept_coverage, 1e-9)));
       const ended = ok.filter((r) => r.finished).length;
       const pe = (k) => ok.map((r) => Number(r.pose_error?.[k] ?? NaN));
+      // Where the hours went: a stall and its escape cost minutes that no path figure shows.
+      const timeShare = (k) => ok.map((r) => 100 * Number(r.time_s?.[k] ?? NaN) / r.sim_s);
+      const timeCell = ok.every((r) => r.time_s) ? `${fmt(timeShare('escape'), 1, 0)} / ${fmt(timeShare('recover'), 1, 0)}` : '–';
       lines.push(`| ${m.name} (${area.toFixed(0)}) | ${s} | ${loc} | ${fmt(col('swept_coverage'), 1, 2)} | ${fmt(col('mapped_coverage'), 1, 2)} | ` +
         `${fmt(col('map_accuracy'), 1, 2)} | ${fmt(col('wall_recall'), 1, 2)} | ${fmt(col('path_mm'), 0.001, 0)} | ${fmt(col('sim_s'), 1, 0)} | ` +
         `${fmt(col('collisions'), 1, 1)} | ${fmt(col('overlap_steps'), 1, 0)} | ${fmt(ratio, 1, 2)} | ${fmt(sweptRatio, 1, 2)} | ` +
-        `${fmt(pe('p95_mm'), 1, 0)} / ${fmt(pe('p95_deg'), 1, 1)} | ${fmt(pe('final_mm'), 1, 0)} | ${ended}/${ok.length}${bad.length ? ` (${bad.length} failed)` : ''} |`);
+        `${fmt(pe('p95_mm'), 1, 0)} / ${fmt(pe('p95_deg'), 1, 1)} | ${fmt(pe('final_mm'), 1, 0)} | ${timeCell} | ${ended}/${ok.length}${bad.length ? ` (${bad.length} failed)` : ''} |`);
     }
   }
   lines.push('');

@@ -302,9 +302,13 @@ pub struct SplineDiscoveryTask {
     /// measured from: where the path goes, for the benchmark's path over the sweep's bound.
     path_by_kind_mm: [f64; PATH_KINDS.len()],
     last_xy_mm: Option<Vector2<f64>>,
+    /// Time spent in each kind of phase, the same kinds and `planning` last (`time_s`), ms: where the
+    /// run's hours go (a stall and its escape cost minutes that no path figure shows).
+    time_by_kind_ms: [f64; PATH_KINDS.len() + 1],
 }
 
-/// What the robot drives for, in `SplineDiscoveryTask::figures`' `path_m`.
+/// What the robot drives for, in `SplineDiscoveryTask::figures`' `path_m` (and `time_s`, which adds
+/// `planning`: held still while a plan is worked out).
 const PATH_KINDS: [&str; 5] = ["sweep", "explore", "frontier", "escape", "recover"];
 
 /// Trips to a frontier after the coverage plan ran out, at most: sweeping and exploring interleave
@@ -392,6 +396,7 @@ impl SplineDiscoveryTask {
             bump_spots: BumpSpots::default(),
             spot_cells_given_up: 0,
             path_by_kind_mm: [0.0; PATH_KINDS.len()],
+            time_by_kind_ms: [0.0; PATH_KINDS.len() + 1],
             last_xy_mm: None,
             following_frontier: false,
             stuck_runs: 0,
@@ -497,6 +502,14 @@ impl SplineDiscoveryTask {
         if let Some(last) = self.last_xy_mm.replace(here) {
             let kind = self.path_kind();
             self.path_by_kind_mm[kind] += (here - last).norm();
+        }
+    }
+
+    /// The tick before's command has driven for the phase in hand for `dt_ms`.
+    fn count_time(&mut self, dt_ms: f64) {
+        if dt_ms.is_finite() && dt_ms > 0.0 {
+            let kind = if self.planning() { PATH_KINDS.len() } else { self.path_kind() };
+            self.time_by_kind_ms[kind] += dt_ms;
         }
     }
 
@@ -864,6 +877,7 @@ impl Task for SplineDiscoveryTask {
         self.started_ms.get_or_insert(ctx.now_ms);
         let here = Vector2::new(ctx.pose.x_mm, ctx.pose.y_mm);
         self.count_path(here);
+        self.count_time(ctx.dt_ms);
         let backtracking = matches!(&self.phase, Phase::Escape { back: Some(_), .. });
         if !backtracking && self.trail.back().is_none_or(|p| (here - p).norm() >= TRAIL_SPACING_MM) {
             if self.trail.len() >= TRAIL_POINTS {
@@ -947,6 +961,7 @@ impl Task for SplineDiscoveryTask {
             "bump_spots": self.bump_spots.found(),
             "bump_spot_cells_given_up": self.spot_cells_given_up,
             "path_m": PATH_KINDS.iter().zip(self.path_by_kind_mm).map(|(k, mm)| (k.to_string(), serde_json::json!((mm / 100.0).round() / 10.0))).collect::<serde_json::Map<_, _>>(),
+            "time_s": PATH_KINDS.iter().chain(std::iter::once(&"planning")).zip(self.time_by_kind_ms).map(|(k, ms)| (k.to_string(), serde_json::json!((ms / 100.0).round() / 10.0))).collect::<serde_json::Map<_, _>>(),
             "critical_turns": self.critical_turns,
             "peak_drives": self.peak_drives,
             "escapes": self.escapes,
@@ -1290,6 +1305,17 @@ mod tests {
         drive(&mut t, 1700.0, 1800.0);
         let path = &t.figures()["path_m"];
         assert_eq!((path["sweep"].as_f64(), path["frontier"].as_f64(), path["explore"].as_f64(), path["recover"].as_f64()), (Some(1.0), Some(0.5), Some(0.2), Some(0.1)), "{path}");
+        // Time, the same kinds and the planning the robot holds still for.
+        t.count_time(1500.0);
+        t.phase = Phase::SweepPlanning;
+        t.count_time(700.0);
+        t.count_time(f64::NAN);
+        t.count_time(-5.0);
+        t.phase = nav();
+        t.sweep_run_from_mm = Some(Vector2::zeros());
+        t.count_time(2000.0);
+        let time = &t.figures()["time_s"];
+        assert_eq!((time["recover"].as_f64(), time["planning"].as_f64(), time["sweep"].as_f64(), time["escape"].as_f64()), (Some(1.5), Some(0.7), Some(2.0), Some(0.0)), "{time}");
     }
 
     #[test]
