@@ -10,13 +10,13 @@
 // Usage: node web/scripts/bench-browser.mjs [--seconds 10]   (run `node web/scripts/prepare.mjs` first)
 import { createServer } from 'vite';
 import { chromium } from 'playwright-core';
-import { existsSync } from 'node:fs';
+import { ensureChromium } from './toolchain.mjs';
 import { fileURLToPath } from 'node:url';
 
 const ROOT = fileURLToPath(new URL('../..', import.meta.url));
 const seconds = Number(process.argv[process.argv.indexOf('--seconds') + 1]) || 10;
-const chrome = [process.env.CHROME_PATH, '/usr/bin/chromium', '/usr/bin/chromium-browser'].find((p) => p && existsSync(p));
-if (!chrome) throw new Error('no Chromium: set CHROME_PATH or `apt-get install -y chromium`');
+const chrome = ensureChromium();
+if (!chrome) throw new Error('no Chromium, and none could be installed: set CHROME_PATH or `apt-get install -y chromium`');
 
 const server = await createServer({
   configFile: `${ROOT}vite.config.ts`,

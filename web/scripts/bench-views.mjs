@@ -7,7 +7,8 @@
 // Usage: node web/scripts/bench-views.mjs [--seconds 10] [--no-write]   (run `node web/scripts/prepare.mjs` first)
 import { createServer } from 'vite';
 import { chromium } from 'playwright-core';
-import { existsSync, mkdtempSync, rmSync } from 'node:fs';
+import { ensureChromium } from './toolchain.mjs';
+import { mkdtempSync, rmSync } from 'node:fs';
 import { tmpdir, cpus, loadavg } from 'node:os';
 import { join } from 'node:path';
 import { fileURLToPath } from 'node:url';
@@ -17,8 +18,8 @@ const ROOT = fileURLToPath(new URL('../..', import.meta.url));
 const arg = (name) => process.argv[process.argv.indexOf(name) + 1];
 const seconds = Number(process.argv.includes('--seconds') ? arg('--seconds') : 10) || 10;
 const write = !process.argv.includes('--no-write');
-const chrome = [process.env.CHROME_PATH, '/usr/bin/chromium', '/usr/bin/chromium-browser'].find((p) => p && existsSync(p));
-if (!chrome) throw new Error('no Chromium: set CHROME_PATH or `apt-get install -y chromium`');
+const chrome = ensureChromium();
+if (!chrome) throw new Error('no Chromium, and none could be installed: set CHROME_PATH or `apt-get install -y chromium`');
 
 const server = await createServer({ configFile: `${ROOT}vite.config.ts`, root: `${ROOT}web`, logLevel: 'warn', server: { host: '127.0.0.1', port: 0, hmr: false } });
 await server.listen();

@@ -3,12 +3,13 @@
 // 512 px one whose drawing sits inside the middle 80 % (the safe zone a launcher may crop to).
 // Usage: node web/scripts/make-icons.mjs   (the PNGs are committed; re-run after changing the SVG)
 import { chromium } from 'playwright-core';
-import { existsSync, readFileSync } from 'node:fs';
+import { ensureChromium } from './toolchain.mjs';
+import { readFileSync } from 'node:fs';
 import { fileURLToPath } from 'node:url';
 
 const ICONS = fileURLToPath(new URL('../../public/icons/', import.meta.url));
-const chrome = [process.env.CHROME_PATH, '/usr/bin/chromium', '/usr/bin/chromium-browser'].find((p) => p && existsSync(p));
-if (!chrome) throw new Error('no Chromium: set CHROME_PATH or `apt-get install -y chromium`');
+const chrome = ensureChromium();
+if (!chrome) throw new Error('no Chromium, and none could be installed: set CHROME_PATH or `apt-get install -y chromium`');
 const svg = readFileSync(`${ICONS}emss.svg`, 'utf8');
 const dataUrl = `data:image/svg+xml;base64,${Buffer.from(svg).toString('base64')}`;
 

@@ -6,7 +6,7 @@
 // rust, prepare, typecheck, vitest, e2e.
 import { join } from 'node:path';
 import { existsSync } from 'node:fs';
-import { ROOT, CORE, TOOLS, log, run, capture, chromePath } from './toolchain.mjs';
+import { ROOT, CORE, TOOLS, log, run, capture, ensureChromium } from './toolchain.mjs';
 
 const KEYS = ['rust', 'prepare', 'typecheck', 'vitest', 'e2e'];
 const only = process.argv.slice(2);
@@ -53,9 +53,9 @@ part('prepare (wasm build)', () => run('node', [join(ROOT, 'web', 'scripts', 'pr
 part('typecheck (tsc)', () => run('npx', ['tsc', '--noEmit', '-p', 'tsconfig.json']));
 part('vitest (units + wasm integration)', () => run('npx', ['vitest', 'run', '--config', 'vitest.config.ts']));
 part('e2e (headless chromium)', () => {
-  const chrome = chromePath();
+  const chrome = ensureChromium();
   if (!chrome) {
-    const why = process.env.CHROME_PATH ? `CHROME_PATH=${process.env.CHROME_PATH} does not exist` : 'no system Chromium';
+    const why = process.env.CHROME_PATH ? `CHROME_PATH=${process.env.CHROME_PATH} does not exist` : 'no system Chromium, and none could be installed';
     const msg = `NO CHROMIUM FOUND (${why}): set CHROME_PATH or \`apt-get install -y chromium\`; the e2e tests did not run`;
     console.error(`\n\x1b[41m\x1b[97m ${msg} \x1b[0m\n`);
     if (process.env.CI) throw new Error(msg);

@@ -80,3 +80,35 @@ export function chromePath() {
   const candidates = ['/usr/bin/chromium', '/usr/bin/chromium-browser', '/usr/bin/google-chrome'];
   return candidates.find((p) => existsSync(p)) ?? null;
 }
+
+/**
+ * A Chromium for the e2e tests and the browser benchmarks, installed when the machine has none: as
+ * root with apt (Debian's `chromium`, as `.ci/run` does), else Playwright's own build (`playwright-core
+ * install chromium`, into ~/.cache/ms-playwright). A CHROME_PATH that does not exist is not replaced:
+ * the user asked for that one. Returns the path, or null with the reasons logged.
+ */
+export function ensureChromium() {
+  const found = chromePath();
+  if (found || process.env.CHROME_PATH) return found;
+  if (process.getuid?.() === 0 && capture('sh', ['-c', 'command -v apt-get']) !== null) {
+    log('chromium', 'no Chromium on this machine: installing Debian\'s chromium with apt-get');
+    const env = { ...process.env, DEBIAN_FRONTEND: 'noninteractive' };
+    try {
+      run('apt-get', ['update', '-qq'], { env });
+      run('apt-get', ['install', '-y', '-qq', 'chromium'], { env });
+    } catch (e) {
+      console.error(`[emss chromium] apt-get could not install chromium: ${e.message}`);
+    }
+    const installed = chromePath();
+    if (installed) return installed;
+  }
+  log('chromium', 'installing Playwright\'s Chromium (npx playwright-core install chromium)');
+  try {
+    run('npx', ['playwright-core', 'install', 'chromium']);
+  } catch (e) {
+    console.error(`[emss chromium] Playwright's Chromium could not be installed: ${e.message}`);
+    return null;
+  }
+  const path = capture('node', ['-e', "import('playwright-core').then((m) => console.log(m.chromium.executablePath()))"])?.trim();
+  return path && existsSync(path) ? path : null;
+}
