@@ -845,6 +845,12 @@ impl SplineDiscoveryTask {
     }
 }
 
+/// Figures kept per kind (`PATH_KINDS`, then `planning` where there is one more), from mm or ms to
+/// m or s with one decimal.
+fn per_kind_in_thousands(values: &[f64]) -> serde_json::Value {
+    PATH_KINDS.iter().chain(std::iter::once(&"planning")).zip(values).map(|(k, v)| (k.to_string(), serde_json::json!((v / 100.0).round() / 10.0))).collect::<serde_json::Map<_, _>>().into()
+}
+
 /// `s` with its window grown to cover every cell the map has written, centred on the robot, or `None`
 /// when the window already does.
 fn whole_map_window(map: &ExplorationMap, pose: crate::geometry::Pose, s: &CutPlanSettings) -> Option<CutPlanSettings> {
@@ -960,8 +966,8 @@ impl Task for SplineDiscoveryTask {
             "bumps": self.bumps,
             "bump_spots": self.bump_spots.found(),
             "bump_spot_cells_given_up": self.spot_cells_given_up,
-            "path_m": PATH_KINDS.iter().zip(self.path_by_kind_mm).map(|(k, mm)| (k.to_string(), serde_json::json!((mm / 100.0).round() / 10.0))).collect::<serde_json::Map<_, _>>(),
-            "time_s": PATH_KINDS.iter().chain(std::iter::once(&"planning")).zip(self.time_by_kind_ms).map(|(k, ms)| (k.to_string(), serde_json::json!((ms / 100.0).round() / 10.0))).collect::<serde_json::Map<_, _>>(),
+            "path_m": per_kind_in_thousands(&self.path_by_kind_mm),
+            "time_s": per_kind_in_thousands(&self.time_by_kind_ms),
             "critical_turns": self.critical_turns,
             "peak_drives": self.peak_drives,
             "escapes": self.escapes,

@@ -106,7 +106,8 @@ impl WallLandmarks {
     pub fn position_cov_mm2(&self, travel_mm: f64, drift_scale: f64) -> Matrix2<f64> {
         let grown = self.grown_mm2(travel_mm, drift_scale);
         // The grid's axes in the floor frame.
-        let (first, second) = (turn(Vector2::new(1.0, 0.0), self.grid_deg.unwrap_or(0.0)), turn(Vector2::new(0.0, 1.0), self.grid_deg.unwrap_or(0.0)));
+        let grid_deg = self.grid_deg.unwrap_or(0.0);
+        let (first, second) = (turn(Vector2::new(1.0, 0.0), grid_deg), turn(Vector2::new(0.0, 1.0), grid_deg));
         first * first.transpose() * (self.var_mm2[0] + grown) + second * second.transpose() * (self.var_mm2[1] + grown)
     }
 
