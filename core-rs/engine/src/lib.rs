@@ -5,7 +5,7 @@
 //! Modules are layered; each may use only the modules in the layers above it (checked by
 //! `tests/layers.rs`):
 //!
-//! 1. `geometry`, `spline`, `kinematics`, `ir_range`, `odometry_error` — vocabulary and sensor models
+//! 1. `geometry`, `spline`, `kinematics`, `ir_range`, `light_bumper`, `wall_sensor`, `odometry_error` — vocabulary and sensor models
 //! 2. `navigation`, `config`
 //! 3. `maps`, `coverage` (the sweep planner over the robot's map), `tracker`, `localisation`, `controller`, `motion`, `power`
 //! 4. `sensing` — the picture of what the robot senses, shared by tasks, discovery and the robot map
@@ -20,6 +20,7 @@ pub mod spline;
 pub mod kinematics;
 pub mod ir_range;
 pub mod light_bumper;
+pub mod wall_sensor;
 pub mod encoders;
 pub mod odometry_error;
 pub mod navigation;

@@ -9,7 +9,7 @@ use std::path::{Path, PathBuf};
 
 /// Bottom to top. A new top-level module must be placed here, or this test fails.
 const LAYERS: &[&str] = &[
-    "geometry", "spline", "kinematics", "ir_range", "light_bumper", "encoders", "odometry_error",
+    "geometry", "spline", "kinematics", "ir_range", "light_bumper", "wall_sensor", "encoders", "odometry_error",
     "navigation", "config",
     "maps", "coverage", "tracker", "localisation", "controller", "motion", "power",
     "sensing",

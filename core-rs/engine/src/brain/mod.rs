@@ -318,7 +318,7 @@ impl Core {
         }
         if let (Some(w), Some(d)) = (self.localiser.as_mut(), moved_mm) {
             let bumps = Bumps { left: s.bump_left, right: s.bump_right };
-            if let Some(c) = w.observe_frame(self.tracker.estimate(), d, self.ir_range_mm, bumps, Some(self.exploration.map())) {
+            if let Some(c) = w.observe_frame(self.tracker.estimate(), d, self.ir_range_mm, packets.contains(&PacketId::WALL) && s.wall, bumps, Some(self.exploration.map())) {
                 self.tracker.correct(c.heading_deg, c.dx_mm, c.dy_mm);
             }
         }
@@ -530,6 +530,7 @@ impl Core {
         ctx.bump_right = s.bump_right;
         ctx.ir_range_mm = s.ir_range_mm;
         ctx.wheel_drop = s.wheel_drop;
+        ctx.wall = self.received[8] && self.sensors.wall;
         ctx.emergency_stop = self.controller.emergency_stop_reason().is_some();
         ctx.joystick = (self.controller.mode() == EmssMode::Joystick).then_some(joystick);
         ctx.ir_byte = if self.received[17] { self.sensors.ir_byte } else { self.model.spec().ir_nothing };

@@ -13,6 +13,7 @@ pub mod planner;
 pub mod recovery;
 pub mod spline_discovery;
 pub mod sweep_bridge;
+pub mod wall_follow;
 pub mod way_in;
 
 use nalgebra::Vector2;

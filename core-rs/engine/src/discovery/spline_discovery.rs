@@ -9,8 +9,8 @@
 //!
 //! Guards the report lacks: the cut level can fail to give three points (then drive to the peak, or
 //! stop); and a stall guard notices when re-plans stop adding anything to the map. A stall first sends
-//! the robot on an escape — a spell of the bounce Discovery, which needs no plan and so is not misled by
-//! a map that odometry drift has bent out of shape — and ends the task only when escapes stop helping
+//! the robot on an escape — back along its trail, then a spell of wall following, which needs no plan
+//! and so is not misled by a map that odometry drift has bent out of shape — and ends the task only when escapes stop helping
 //! too, so it cannot re-plan forever.
 
 use nalgebra::Vector2;
@@ -31,7 +31,7 @@ use crate::kinematics::WheelSpeeds;
 use crate::coverage::{CoveragePlanner, CoverageSettings, PlanStep, PlannerFigures};
 use super::sweep_bridge::{Bridge, BridgeStep};
 use crate::maps::exploration::{Cell, ExplorationMap};
-use crate::discovery::bounce::DiscoveryTask;
+use super::wall_follow::WallFollow;
 use crate::motion::{Plan, SegmentStep};
 use crate::tasks::spline_navigation::SplineNavigationTask;
 use crate::tasks::{Task, TaskContext, TaskError, TaskStep};
@@ -59,7 +59,7 @@ pub struct SplineDiscoverySettings {
     pub stall_scales_with_drive: bool,
     /// Turn once on the spot at the start so the IR paints a first circle of the room.
     pub initial_scan: bool,
-    /// Length of one escape (bounce Discovery) after a stall, s.
+    /// Length of one escape's wall following after a stall, s.
     pub escape_s: f64,
     /// Stalls in a row, each followed by an escape that taught the map nothing, before the task ends.
     pub max_escapes: u32,
@@ -184,8 +184,8 @@ enum Phase {
     Follow(Box<SplineNavigationTask>),
     Recover(Recovery),
     /// Back along the robot's own recent path first (it was driven, so it is free — the way out of a
-    /// pocket the map's margins close), then the bounce.
-    Escape { back: Option<Box<Backtrack>>, bounce: Box<DiscoveryTask> },
+    /// pocket the map's margins close), then along the nearest wall it meets (`wall_follow`).
+    Escape { back: Option<Box<Backtrack>>, follow: Box<WallFollow> },
     Done(String),
 }
 
@@ -271,6 +271,8 @@ pub struct SplineDiscoveryTask {
     ways_out: u32,
     /// Escapes instead of finishing, the robot shut in by its own map (`FrontierJob::sealed_in`).
     sealed_escapes: u32,
+    /// The escapes' time with the wall sensor on, ms (how much of them followed a wall).
+    escape_on_wall_ms: f64,
     /// When the mapping phase ended (then_sweep), ms since the task started.
     mapped_at_ms: Option<f64>,
     started_ms: Option<f64>,
@@ -385,6 +387,7 @@ impl SplineDiscoveryTask {
             way_in: WayIn::new(),
             ways_out: 0,
             sealed_escapes: 0,
+            escape_on_wall_ms: 0.0,
             plan_ticks: 0,
             sliced_plans: 0,
             max_tick_expansions: 0,
@@ -494,7 +497,7 @@ impl SplineDiscoveryTask {
             self.ways_out += 1;
             Some(Box::new(Backtrack::way_out(here, ctx.pose.heading_deg, &way_out, ctx.now_ms)))
         };
-        Phase::Escape { back, bounce: Box::new(DiscoveryTask::new(Some(self.s.escape_s))) }
+        Phase::Escape { back, follow: Box::new(WallFollow::new(self.s.escape_s)) }
     }
 
     /// The robot is here now: the stretch since the last tick goes to the phase in hand.
@@ -785,17 +788,20 @@ impl SplineDiscoveryTask {
                         return Ok(TaskStep::Drive(Default::default()));
                     }
                 }
-                Phase::Escape { back, bounce } => {
+                Phase::Escape { back, follow } => {
                     if let Some(b) = back {
-                        // A bump ends the backtrack; the bounce deals with it on this very tick.
+                        // A bump ends the backtrack; the follower deals with it on this very tick.
                         if let Some(w) = b.tick(ctx)? {
                             return Ok(TaskStep::Drive(w));
                         }
                         *back = None;
                     }
-                    match bounce.tick(ctx)? {
+                    match follow.tick(ctx)? {
                         TaskStep::Drive(w) => return Ok(TaskStep::Drive(w)),
-                        TaskStep::Finished => self.phase = Phase::Plan,
+                        TaskStep::Finished => {
+                            self.escape_on_wall_ms += follow.on_wall_s() * 1000.0;
+                            self.phase = Phase::Plan;
+                        }
                     }
                 }
                 Phase::Follow(nav) => {
@@ -973,6 +979,7 @@ impl Task for SplineDiscoveryTask {
             "escapes": self.escapes,
             "ways_out": self.ways_out,
             "sealed_escapes": self.sealed_escapes,
+            "escape_on_wall_s": (self.escape_on_wall_ms / 1000.0).round(),
             "phase": if self.s.plan.discovered == Discovered::OpenOnly { "sweep" } else { "map" },
             "mapped_at_s": self.mapped_at_ms.map(|ms| ms / 1000.0),
             "cut_level": self.last_level,
@@ -1039,7 +1046,7 @@ mod tests {
         assert_eq!(xs, vec![2700.0, 2400.0, 2100.0, 1800.0, 1500.0, 1200.0]);
         // What was backtracked over is gone; the next escape starts from there.
         assert_eq!(t.trail.back().map(|p| p.x), Some(900.0));
-        // No trail, no backtrack (the escape is the bounce alone).
+        // No trail, no backtrack (the escape is the wall following alone).
         t.trail.clear();
         assert!(t.backtrack_points().is_empty());
     }
@@ -1152,7 +1159,7 @@ mod tests {
         assert!(matches!(t.escape(&ctx), Phase::Escape { back: Some(_), .. }), "backs along the trail first");
         assert_eq!(t.escapes, 1);
         t.trail.clear();
-        assert!(matches!(t.escape(&ctx), Phase::Escape { back: None, .. }), "no trail: the bounce alone");
+        assert!(matches!(t.escape(&ctx), Phase::Escape { back: None, .. }), "no trail: the wall following alone");
     }
 
     #[test]

@@ -2,7 +2,8 @@
 //!
 //! The Create here senses sparsely: one forward IR range finder, bumpers, a binary wall sensor. What a
 //! single forward ray does give, whenever the robot turns or curves in front of a wall, is a run of
-//! hits along that wall: a short straight segment (`wall_line`). Indoors most walls meet at right
+//! hits along that wall: a short straight segment (`wall_line`). The wall sensor gives the same while
+//! the robot follows a wall on its right (`discovery::wall_follow`). Indoors most walls meet at right
 //! angles, so every such segment says what the heading error is, modulo 90°, once the building's wall
 //! grid is known (`wall_heading`); and a wall seen a second time says how far the position drifted
 //! across it (`wall_landmarks`). Heading error is what makes dead reckoning drift (a degree off is
@@ -24,6 +25,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::geometry::Pose;
 use crate::maps::exploration::ExplorationMap;
+use crate::wall_sensor;
 use heading_filter::HeadingFilter;
 use particles::ParticleFilter;
 pub use scan_match::{Bumps, ScanMatchStatus, ScanMatcher};
@@ -102,6 +104,10 @@ pub struct PositionUncertainty {
 /// (the heading drift model counts both driving and turning).
 const TURN_WHEEL_MM_PER_DEG: f64 = 129.0 * std::f64::consts::PI / 180.0;
 
+/// The most a frame may turn per mm driven for its wall-sensor hit to count, deg/mm: the wall
+/// follower's turn away from a wall it holds is 0.045°/mm, its turn back toward one up to 0.22°/mm.
+const MAX_SIDE_TURN_DEG_PER_MM: f64 = 0.06;
+
 /// The heading prior in use: a fixed share of each line's disagreement (`wall_heading`), or the
 /// Kalman filter (`heading_filter`).
 #[derive(Debug, Clone)]
@@ -136,6 +142,8 @@ impl HeadingPrior {
 #[derive(Debug, Clone)]
 pub struct WallLocaliser {
     finder: WallLineFinder,
+    /// Lines from the wall sensor's hits along the robot's right side.
+    side: WallLineFinder,
     heading: HeadingPrior,
     landmarks: Option<WallLandmarks>,
     scan: Option<ScanMatcher>,
@@ -152,6 +160,7 @@ impl WallLocaliser {
     pub fn new(radius_mm: f64, positions: bool) -> Self {
         WallLocaliser {
             finder: WallLineFinder::new(radius_mm),
+            side: WallLineFinder::new(radius_mm),
             heading: HeadingPrior::Share(WallHeading::default()),
             landmarks: positions.then(WallLandmarks::default),
             scan: None,
@@ -206,6 +215,7 @@ impl WallLocaliser {
     /// angle of the building, and the jump's heading is the base's, in the same frame.
     pub fn pose_jumped(&mut self) {
         self.finder.clear();
+        self.side.clear();
         self.last_heading_deg = None;
         if let Some(l) = self.landmarks.as_mut() {
             l.clear();
@@ -218,16 +228,17 @@ impl WallLocaliser {
         }
     }
 
-    /// One sensor frame with everything the localisation may use: the wall lines, and for the scan
-    /// matcher the bumpers and the robot map. Returns the correction to apply, if any.
-    pub fn observe_frame(&mut self, pose: Pose, moved_mm: f64, ir_range_mm: Option<f64>, bumps: Bumps, map: Option<&ExplorationMap>) -> Option<PoseCorrection> {
-        let out = self.observe_both(pose, moved_mm, ir_range_mm, bumps, map);
+    /// One sensor frame with everything the localisation may use: the wall lines (from the IR range
+    /// and from the wall sensor, `wall`), and for the scan matcher the bumpers and the robot map.
+    /// Returns the correction to apply, if any.
+    pub fn observe_frame(&mut self, pose: Pose, moved_mm: f64, ir_range_mm: Option<f64>, wall: bool, bumps: Bumps, map: Option<&ExplorationMap>) -> Option<PoseCorrection> {
+        let out = self.observe_both(pose, moved_mm, ir_range_mm, wall, bumps, map);
         let c = out.unwrap_or_default();
         self.last_heading_deg = Some(pose.heading_deg + c.heading_deg).filter(|h| h.is_finite());
         out
     }
 
-    fn observe_both(&mut self, pose: Pose, moved_mm: f64, ir_range_mm: Option<f64>, bumps: Bumps, map: Option<&ExplorationMap>) -> Option<PoseCorrection> {
+    fn observe_both(&mut self, pose: Pose, moved_mm: f64, ir_range_mm: Option<f64>, wall: bool, bumps: Bumps, map: Option<&ExplorationMap>) -> Option<PoseCorrection> {
         let turned_deg = self.last_heading_deg.map_or(0.0, |h| crate::geometry::normalize_deg(pose.heading_deg - h).abs());
         let bumping = bumps.left || bumps.right;
         let wheel_mm = if moved_mm.is_finite() { moved_mm.abs() } else { 0.0 } + if turned_deg.is_finite() { turned_deg * TURN_WHEEL_MM_PER_DEG } else { 0.0 };
@@ -235,7 +246,10 @@ impl WallLocaliser {
             h.predict(wheel_mm, bumping && !self.bumping);
         }
         self.bumping = bumping;
-        let walls = self.observe(pose, moved_mm, ir_range_mm);
+        // The wall sensor places its wall only while the robot drives along it: turning, the sensor
+        // sweeps round the body with the bit still on, and those points lie on no wall.
+        let along_wall = wall && moved_mm > 0.5 && turned_deg <= MAX_SIDE_TURN_DEG_PER_MM * moved_mm;
+        let walls = self.observe(pose, moved_mm, ir_range_mm, along_wall);
         if let Some(cloud) = self.particles.as_mut() {
             cloud.set_heading_held(self.heading.status().right_angled);
             // The heading prior's turn reaches the cloud as part of the frame's step (about each
@@ -258,10 +272,13 @@ impl WallLocaliser {
         Some(PoseCorrection { heading_deg: w.heading_deg + m.heading_deg, dx_mm: w.dx_mm + m.dx_mm, dy_mm: w.dy_mm + m.dy_mm })
     }
 
-    /// One sensor frame's wall line, if one ended (see `WallLineFinder::observe`). Returns the
-    /// correction to apply, if any.
-    fn observe(&mut self, pose: Pose, moved_mm: f64, ir_range_mm: Option<f64>) -> Option<PoseCorrection> {
-        let mut line = self.finder.observe(pose, moved_mm, ir_range_mm)?;
+    /// One sensor frame's wall line, if one ended (see `WallLineFinder::observe`), from the IR range
+    /// or the wall sensor. Returns the correction to apply, if any.
+    fn observe(&mut self, pose: Pose, moved_mm: f64, ir_range_mm: Option<f64>, wall: bool) -> Option<PoseCorrection> {
+        let seen = wall.then(|| wall_sensor::seen_point(pose, self.finder.radius_mm()));
+        let side = self.side.observe_point(pose, moved_mm, seen);
+        // Both ending on one frame is rare; the IR's line is the surer one (its hits are ranged).
+        let mut line = self.finder.observe(pose, moved_mm, ir_range_mm).or(side)?;
         self.lines += 1;
         let heading_deg = self.heading.judge(&line, self.finder.travel_mm()).unwrap_or(0.0);
         let mut correction = PoseCorrection { heading_deg, ..PoseCorrection::default() };
@@ -293,5 +310,36 @@ mod tests {
         let Kind::Choice { choices } = spec.kind else { panic!("{:?}", spec.kind) };
         assert_eq!(choices, &LocalisationKind::NAMES[..]);
         assert!(choices.iter().all(|c| LocalisationKind::parse(c).is_some()));
+    }
+
+    /// Drives `frames` steps of 50 ms at `wheels` from `pose`, the wall sensor reading `wall`;
+    /// returns where it ended.
+    fn drive(l: &mut WallLocaliser, mut pose: Pose, wheels: crate::kinematics::WheelSpeeds, frames: usize, wall: bool) -> Pose {
+        for _ in 0..frames {
+            let next = crate::kinematics::exact_step(pose, wheels, 50.0, 258.0);
+            let moved = (next.x_mm - pose.x_mm).hypot(next.y_mm - pose.y_mm) * wheels.linear_mm_s().signum();
+            pose = next;
+            l.observe_frame(pose, moved, None, wall, Bumps::default(), None);
+        }
+        pose
+    }
+
+    #[test]
+    fn a_wall_held_by_the_wall_sensor_is_a_line_and_an_arc_with_the_sensor_on_is_none() {
+        use crate::kinematics::WheelSpeeds;
+        let straight = WheelSpeeds { left_mm_s: 200.0, right_mm_s: 200.0 };
+        // 1.5 m along a wall with the sensor on, then 300 mm on without it: the run ends as a line
+        // along the heading (0°), the IR having seen nothing.
+        let mut l = WallLocaliser::new(165.0, true);
+        let p = drive(&mut l, Pose::default(), straight, 150, true);
+        drive(&mut l, p, straight, 30, false);
+        assert_eq!(l.status().lines, 1, "{:?}", l.status());
+        // A 25° arc of 700 mm radius with the sensor on: the points it would place lie on a curve
+        // smooth enough to pass for a wall (about 7 mm RMS), and on no wall at all.
+        let mut l = WallLocaliser::new(165.0, true);
+        let arc = WheelSpeeds { left_mm_s: 163.1, right_mm_s: 236.9 };
+        let p = drive(&mut l, Pose::default(), arc, 31, true);
+        drive(&mut l, p, straight, 30, false);
+        assert_eq!(l.status().lines, 0, "{:?}", l.status());
     }
 }

@@ -472,7 +472,7 @@ mod tests {
             shift += Vector2::new(truth.x_mm - before.x_mm, truth.y_mm - before.y_mm);
             let _ = map.mark_footprint(tracked, 165.0);
             if filter {
-                if let Some(c) = l.observe_frame(tracked, od, room.range_mm(truth, 165.0), Bumps::default(), Some(&map)) {
+                if let Some(c) = l.observe_frame(tracked, od, room.range_mm(truth, 165.0), false, Bumps::default(), Some(&map)) {
                     tracked = corrected(tracked, &c);
                 }
                 if run.lost_at.is_none() && l.status().scan.is_some_and(|s| s.lost) {

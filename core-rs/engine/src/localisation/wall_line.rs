@@ -76,14 +76,18 @@ impl WallLineFinder {
     /// One sensor frame: the tracked pose after its odometry, the distance driven in it, the IR range
     /// from the bumper. Returns a wall line when a run just ended as one.
     pub fn observe(&mut self, pose: Pose, moved_mm: f64, ir_range_mm: Option<f64>) -> Option<WallLine> {
+        let robot = Vector2::new(pose.x_mm, pose.y_mm);
+        let hit = ir_range_mm.filter(|r| r.is_finite() && *r >= 0.0 && *r <= MAX_RANGE_MM).map(|r| robot + forward(pose.heading_deg) * (self.radius_mm + r));
+        self.observe_point(pose, moved_mm, hit)
+    }
+
+    /// One sensor frame with the surface point a sensor saw, if it saw one.
+    pub fn observe_point(&mut self, pose: Pose, moved_mm: f64, point: Option<Vector2<f64>>) -> Option<WallLine> {
         if moved_mm.is_finite() {
             self.travel_mm += moved_mm.abs();
         }
         let robot = Vector2::new(pose.x_mm, pose.y_mm);
-        let hit = ir_range_mm
-            .filter(|r| r.is_finite() && *r >= 0.0 && *r <= MAX_RANGE_MM)
-            .map(|r| Hit { p: robot + forward(pose.heading_deg) * (self.radius_mm + r), travel_mm: self.travel_mm })
-            .filter(|h| h.p.iter().all(|v| v.is_finite()));
+        let hit = point.map(|p| Hit { p, travel_mm: self.travel_mm }).filter(|h| h.p.iter().all(|v| v.is_finite()));
         let Some(hit) = hit else {
             let stale = self.run.back().is_some_and(|last| self.travel_mm - last.travel_mm > MAX_TRAVEL_GAP_MM);
             return if stale { self.close(robot) } else { None };

@@ -35,6 +35,8 @@ pub struct TaskContext<'a> {
     /// `light_bumper::SENSOR_ANGLES_DEG`), `None` for nothing within reach. `None` on a robot without.
     pub light_bumper_mm: Option<[Option<f64>; 6]>,
     pub wheel_drop: bool,
+    /// The wall sensor (packet 8): a wall close on the robot's right.
+    pub wall: bool,
     /// A latched emergency stop is engaged (the user's, the watchdog's, a wheel drop, or a bump /
     /// IR-buffer stop under a task that does not handle contacts); the controller already forces
     /// zero speed and the Task Manager interrupts the running task.
@@ -71,6 +73,7 @@ impl<'a> TaskContext<'a> {
             ir_range_mm: None,
             light_bumper_mm: None,
             wheel_drop: false,
+            wall: false,
             emergency_stop: false,
             joystick: None,
             ir_byte: 255,

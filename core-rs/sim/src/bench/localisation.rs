@@ -63,7 +63,7 @@ fn drive(mut l: WallLocaliser) -> f64 {
         if turning == 0 && range.is_some_and(|r| r < 150.0) {
             turning = 120; // 180° on the spot
         }
-        if let Some(c) = l.observe_frame(pose, moved, range, Bumps::default(), None) {
+        if let Some(c) = l.observe_frame(pose, moved, range, false, Bumps::default(), None) {
             sum += c.heading_deg + c.dx_mm + c.dy_mm;
         }
     }
