@@ -11,6 +11,17 @@ use crate::maps::exploration::ExplorationMap;
 use crate::geometry::Pose;
 use crate::kinematics::WheelSpeeds;
 
+/// How near the IR range the controller holds forward motion back (its emergency-stop buffer, with
+/// 10 mm to spare), mm; 0 with the emergency stop off. A task that waits for the way ahead to clear
+/// must turn from before this, or it asks to go ahead for ever.
+pub(crate) fn forward_held_back_within_mm(s: &crate::config::Config) -> f64 {
+    if s.bool(keys::EMSS_EMERGENCY_STOP_ENABLED) {
+        s.f64(keys::EMSS_IR_EMERGENCY_STOP_BUFFER_MM) + 10.0
+    } else {
+        0.0
+    }
+}
+
 /// A back-off ends after this many times the time its distance takes, moved or not. The bumper is at
 /// the front only: backing into a chair leg or a table behind stalls the wheels with nothing pressed,
 /// and a back-off that waited for its distance reversed into it for the rest of the run (an
@@ -98,14 +109,9 @@ impl Task for DiscoveryTask {
         let range = s.f64(keys::DISCOVERY_RANGE_MM);
         let detour = s.f64(keys::DISCOVERY_DETOUR_ANGLE_DEG);
         let turn_speed = s.f64(keys::DISCOVERY_TURN_SPEED_MM_S);
-        // Inside the IR emergency-stop buffer the controller holds forward motion back, so a range
-        // set below it would leave the task asking to go ahead forever: turn there too.
-        let buffer = if s.bool(keys::EMSS_EMERGENCY_STOP_ENABLED) {
-            s.f64(keys::EMSS_IR_EMERGENCY_STOP_BUFFER_MM) + 10.0
-        } else {
-            0.0
-        };
-        let ir_blocked = ctx.ir_range_mm.is_some_and(|d| d < range.max(buffer));
+        // A range set below the IR stop's buffer would leave the task asking to go ahead forever:
+        // turn there too.
+        let ir_blocked = ctx.ir_range_mm.is_some_and(|d| d < range.max(forward_held_back_within_mm(s)));
         // Turn away from the bumped side; the IR sees straight ahead, so turn left by default.
         let away = if ctx.bump_left && !ctx.bump_right { -1.0 } else { 1.0 };
         loop {

@@ -10,8 +10,8 @@
 //! Guards the report lacks: the cut level can fail to give three points (then drive to the peak, or
 //! stop); and a stall guard notices when re-plans stop adding anything to the map. A stall first sends
 //! the robot on an escape — back along its trail, then a spell of wall following, which needs no plan
-//! and so is not misled by a map that odometry drift has bent out of shape — and ends the task only when escapes stop helping
-//! too, so it cannot re-plan forever.
+//! and so is not misled by a map that odometry drift has bent out of shape — and ends the task only
+//! when escapes stop helping too, so it cannot re-plan forever.
 
 use nalgebra::Vector2;
 use serde::{Deserialize, Serialize};

@@ -6,8 +6,11 @@
 //! holds is a straight line seen from a known side, which the localisation uses
 //! (`localisation::WallLocaliser`).
 
+use nalgebra::Vector2;
+
+use super::bounce::forward_held_back_within_mm;
 use crate::config::keys;
-use crate::geometry::{normalize_deg, Pose};
+use crate::geometry::{distance_mm, heading_difference_deg, Pose};
 use crate::kinematics::WheelSpeeds;
 use crate::sensing::TaskContext;
 use crate::tasks::{TaskError, TaskStep};
@@ -75,7 +78,7 @@ impl WallFollow {
 
     /// The turn since the last tick, deg (positive = left).
     fn turned_deg(&mut self, pose: Pose) -> f64 {
-        let d = self.last_heading_deg.map_or(0.0, |h| normalize_deg(pose.heading_deg - h));
+        let d = self.last_heading_deg.map_or(0.0, |h| heading_difference_deg(h, pose.heading_deg));
         self.last_heading_deg = Some(pose.heading_deg).filter(|h| h.is_finite());
         if d.is_finite() {
             d
@@ -97,12 +100,10 @@ impl WallFollow {
             self.on_wall_s += ctx.dt_ms.max(0.0) / 1000.0;
         }
         let s = ctx.settings;
-        // Inside the IR emergency-stop buffer the controller holds forward motion back: a corner
-        // must be turned from before that.
-        let buffer = if s.bool(keys::EMSS_EMERGENCY_STOP_ENABLED) { s.f64(keys::EMSS_IR_EMERGENCY_STOP_BUFFER_MM) + 10.0 } else { 0.0 };
-        let blocked = ctx.ir_range_mm.is_some_and(|d| d < CORNER_MM.max(buffer));
+        let blocked = ctx.ir_range_mm.is_some_and(|d| d < CORNER_MM.max(forward_held_back_within_mm(s)));
         let turn_speed = s.f64(keys::DISCOVERY_TURN_SPEED_MM_S);
-        let gone_mm = |p: Pose| ((ctx.pose.x_mm - p.x_mm).powi(2) + (ctx.pose.y_mm - p.y_mm).powi(2)).sqrt();
+        let at = |p: Pose| Vector2::new(p.x_mm, p.y_mm);
+        let gone_mm = |p: Pose| distance_mm(at(ctx.pose), at(p));
         let v = FOLLOW_SPEED_MM_S;
         // Each arm either drives or moves to another phase; the phases after a bump or a corner
         // drive on this same tick, so the loop ends within three turns.
@@ -157,7 +158,7 @@ impl WallFollow {
 mod tests {
     use super::*;
     use crate::config::Config;
-    use crate::geometry::forward;
+    use crate::geometry::{forward, normalize_deg};
     use crate::kinematics::exact_step;
     use nalgebra::Vector2;
 

@@ -1,7 +1,7 @@
 //! What the robot senses, as one picture: the tracked pose, the bumpers, the IR range, the wall sensor,
-//! the wheel drops, the latched stop and the joystick, with the settings in force. The Core builds it each tick; tasks,
-//! the exploration tasks and the robot map all read it, and none of them reads anything else about
-//! the robot. [`senses`] turns the picture into the robot's own map.
+//! the wheel drops, the latched stop and the joystick, with the settings in force. The Core builds it
+//! each tick; tasks, the exploration tasks and the robot map all read it, and none of them reads
+//! anything else about the robot. [`senses`] turns the picture into the robot's own map.
 
 pub mod senses;
 
