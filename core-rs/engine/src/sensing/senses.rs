@@ -3,6 +3,7 @@
 
 use crate::geometry::{forward, Pose};
 use crate::light_bumper;
+use crate::wall_sensor;
 use crate::maps::exploration::{Cell, ExplorationError, ExplorationMap};
 use super::TaskContext;
 
@@ -10,7 +11,7 @@ use super::TaskContext;
 /// miss is still trustworthy.
 pub const IR_FREE_MAX_MM: f64 = 700.0;
 
-/// The robot's map, fed from the tracked pose, the IR range and the bumpers — nothing else.
+/// The robot's map, fed from the tracked pose, the IR range, the bumpers and the wall sensor — nothing else.
 #[derive(Debug, Clone)]
 pub struct Senses {
     pub map: ExplorationMap,
@@ -43,6 +44,16 @@ impl Senses {
         }
         if ctx.bumped() {
             self.map.mark_bump(p, self.radius_mm, ctx.bump_left, ctx.bump_right)?;
+        }
+        if ctx.wall {
+            // The wall sensor: a wall within its few centimetres on the right. Wherever the sensor
+            // looks while the bit is on, the point is within a cell of that wall; a cell the body has
+            // driven over stays Open.
+            let q = wall_sensor::seen_point(p, self.radius_mm);
+            let (col, row) = self.map.cell_of(q.x, q.y);
+            if self.map.get(col, row) != Cell::Open {
+                self.map.set(col, row, Cell::Obstacle);
+            }
         }
         Ok(())
     }
@@ -93,6 +104,29 @@ mod tests {
 
     /// The light bumper marks its six short rays; unlike the range finder it claims no free space
     /// beyond its 150 mm reach, and what it sees is an obstacle in the sensor's own direction.
+    #[test]
+    fn the_wall_sensor_marks_the_wall_on_the_right_and_never_floor_the_body_drove_over() {
+        let cfg = Config::new();
+        let mut ctx = TaskContext::new(&cfg);
+        ctx.pose = Pose { x_mm: 2000.0, y_mm: 2000.0, heading_deg: 0.0 };
+        let seen = wall_sensor::seen_point(ctx.pose, 165.0);
+        let mut s = Senses::new(50.0, 165.0).unwrap();
+        s.update(&ctx).unwrap();
+        assert_ne!(s.map.get_at_mm(seen.x, seen.y), Cell::Obstacle, "the sensor off says nothing");
+        ctx.wall = true;
+        s.update(&ctx).unwrap();
+        assert_eq!(s.map.get_at_mm(seen.x, seen.y), Cell::Obstacle, "the sensor on: a wall to the right ({seen:?})");
+        // Where the body has been, the floor is known free: the sensor does not paint a wall there.
+        let mut s = Senses::new(50.0, 165.0).unwrap();
+        ctx.wall = false;
+        ctx.pose = Pose { x_mm: seen.x, y_mm: seen.y, heading_deg: 0.0 };
+        s.update(&ctx).unwrap();
+        ctx.pose = Pose { x_mm: 2000.0, y_mm: 2000.0, heading_deg: 0.0 };
+        ctx.wall = true;
+        s.update(&ctx).unwrap();
+        assert_eq!(s.map.get_at_mm(seen.x, seen.y), Cell::Open);
+    }
+
     #[test]
     fn the_light_bumper_marks_six_short_rays_and_nothing_beyond_its_reach() {
         let cfg = Config::new();
