@@ -106,7 +106,7 @@ pub static TASKS: &[TaskSpec] = &[
         params: &[
             ParamSpec { name: "max_s", unit: "s", kind: MAX_S, default: "0", default_setting: None, description: "Stop after this long (0 = until explored)" },
             ParamSpec { name: "mode", unit: "", kind: ParamKind::Choice { choices: &["sweep", "map_then_sweep", "map"] }, default: "sweep", default_setting: None, description: "sweep: sweep the floor as it is found (coverage lanes, frontiers when they run out, the height map for what is left), done when it is swept; map_then_sweep: map first, then sweep the floor it has only seen; map: done when the room is known (seen or swept), the report's discovery" },
-            ParamSpec { name: "stall_s", unit: "s", kind: ParamKind::Number { min: 5.0, max: 86_400.0 }, default: "60", default_setting: None, description: "Escape (bounce for a while) when the map gains nothing for this long; give up after three escapes in a row that gain nothing" },
+            ParamSpec { name: "stall_s", unit: "s", kind: ParamKind::Number { min: 5.0, max: 86_400.0 }, default: "60", default_setting: None, description: "Escape (back along the trail, then 45 s following a wall with the wall sensor) when the map gains nothing for this long; give up after three escapes in a row that gain nothing" },
             ParamSpec { name: "stall", unit: "", kind: ParamKind::Choice { choices: &["scaled", "fixed"] }, default: "scaled", default_setting: None, description: "scaled: stall_s plus the drive time of the longest plan since the map last grew; fixed: stall_s alone" },
         ],
     },
