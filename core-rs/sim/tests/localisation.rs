@@ -3,7 +3,9 @@
 
 use emss_emulator::physical::PhysicalMap;
 use emss_engine::geometry::Pose;
+use emss_engine::localisation::ScanMatchStatus;
 use emss_sim::headless::{run_on_map, RunOptions, RunResult};
+use emss_sim::pose_error::PoseErrorFigures;
 
 const MM_PER_PX: f64 = 20.0;
 const LOCALISATION: &str = "walls";
@@ -38,6 +40,17 @@ fn run(localisation: &str, seed: u64) -> RunResult {
     run_on_map(flat(), &o, &mut |_| {}).expect("the run starts")
 }
 
+/// One seed with odometry alone and with `localisation`: both runs' pose errors and the localiser's
+/// scan status (the scan matcher's, or the particle cloud's).
+fn against_odometry_alone(localisation: &str, seed: u64) -> (PoseErrorFigures, PoseErrorFigures, ScanMatchStatus) {
+    let alone = run("none", seed).pose_error.expect("figures");
+    let with = run(localisation, seed);
+    let status = with.localisation.expect("localisation status");
+    let figures = with.pose_error.expect("figures");
+    eprintln!("seed {seed}: odometry alone {alone:?}\n  {localisation} {figures:?}\n  {status:?}");
+    (alone, figures, status.scan.expect("a scan status"))
+}
+
 #[test]
 fn walls_keep_the_tracked_heading_where_odometry_alone_drifts() {
     // `walls` (the default, a fixed share of each line's disagreement) and `walls-filter` (the Kalman
@@ -68,12 +81,7 @@ fn walls_keep_the_tracked_heading_where_odometry_alone_drifts() {
 fn scan_matching_keeps_the_heading_closer_than_odometry_alone() {
     let (mut alone_deg, mut matched_deg, mut lost) = (0.0, 0.0, 0);
     for seed in 1..=4 {
-        let alone = run("none", seed).pose_error.expect("figures");
-        let matched = run("scan-match", seed);
-        let status = matched.localisation.expect("localisation status");
-        let scan = status.scan.expect("scan matcher status");
-        let matched = matched.pose_error.expect("figures");
-        eprintln!("seed {seed}: odometry alone {alone:?}\n  scan-match {matched:?}\n  {status:?}");
+        let (alone, matched, scan) = against_odometry_alone("scan-match", seed);
         assert!(scan.matches >= 50, "seed {seed}: {scan:?}");
         lost += usize::from(scan.lost);
         alone_deg += alone.p95_deg;
@@ -115,12 +123,7 @@ fn the_unread_turn_allowance_does_not_stop_the_robot_exploring() {
 fn particles_keep_the_position_closer_than_odometry_alone() {
     let (mut alone_mm, mut pf_mm, mut better) = (0.0, 0.0, 0);
     for seed in 1..=4 {
-        let alone = run("none", seed).pose_error.expect("figures");
-        let run_pf = run("particles", seed);
-        let status = run_pf.localisation.expect("localisation status");
-        let cloud = status.scan.expect("the cloud's status");
-        let pf = run_pf.pose_error.expect("figures");
-        eprintln!("seed {seed}: odometry alone {alone:?}\n  particles {pf:?}\n  {status:?}");
+        let (alone, pf, cloud) = against_odometry_alone("particles", seed);
         assert!(cloud.tries >= 500 && cloud.matches >= 10 && cloud.reference_hits >= 500 && !cloud.lost, "seed {seed}: {cloud:?}");
         assert!(cloud.sd_x_mm.is_finite() && cloud.sd_x_mm > 0.0, "{cloud:?}");
         better += usize::from(pf.p95_mm < alone.p95_mm);
