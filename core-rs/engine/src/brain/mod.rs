@@ -152,6 +152,10 @@ pub struct Core {
     ir_range_mm: Option<f64>,
     /// The heading prior from walls (`tracker.localisation`), `None` when odometry alone is trusted.
     localiser: Option<WallLocaliser>,
+    /// Whether the wall bit (packet 8) is believed: `wall_sensor::StuckGuard` over the frames.
+    wall_guard: crate::wall_sensor::StuckGuard,
+    /// The last frame's wall bit as believed (false when the frame had no packet 8).
+    wall_believed: bool,
     /// The Create 2's light bumper gaps (packet order), once streamed.
     light_bumper_mm: Option<[Option<f64>; 6]>,
     model: Model,
@@ -222,6 +226,8 @@ impl Core {
             sensors: SensorFrame::default(),
             ir_range_mm: None,
             localiser: localiser_from_config(&config),
+            wall_guard: Default::default(),
+            wall_believed: false,
             light_bumper_mm: None,
             model: cfg.model,
             now_ms: 0.0,
@@ -297,8 +303,10 @@ impl Core {
             }
         }
         let mut moved_mm = None;
+        let mut turned_deg = 0.0;
         if let Some(r) = self.intake.frame(packets, &s) {
             let (d, a) = self.tracker.corrected(r.distance_mm, r.angle_deg, r.left_mm_s, r.right_mm_s);
+            turned_deg = a;
             self.intake.add_motion(d, a);
             self.tracker.update(d, a);
             let moves = self.tracker.take_moves();
@@ -316,9 +324,10 @@ impl Core {
             // Table 7-2 gives the distance from the sensor; the controller's limits are from the front.
             self.ir_range_mm = ir_range::analog_to_mm(s.cargo_bay_analog).map(|mm| mm - ir_range::SENSOR_OFFSET_MM);
         }
+        self.believe_wall(packets.contains(&PacketId::WALL) && s.wall, turned_deg);
         if let (Some(w), Some(d)) = (self.localiser.as_mut(), moved_mm) {
             let bumps = Bumps { left: s.bump_left, right: s.bump_right };
-            if let Some(c) = w.observe_frame(self.tracker.estimate(), d, self.ir_range_mm, packets.contains(&PacketId::WALL) && s.wall, bumps, Some(self.exploration.map())) {
+            if let Some(c) = w.observe_frame(self.tracker.estimate(), d, self.ir_range_mm, self.wall_believed, bumps, Some(self.exploration.map())) {
                 self.tracker.correct(c.heading_deg, c.dx_mm, c.dy_mm);
             }
         }
@@ -497,6 +506,18 @@ impl Core {
     }
 
     /// The dead-man: a joystick deflection not repeated within `MANUAL_DEADMAN_MS` is dropped.
+    /// The wall bit as the tasks, the localisation and the robot map take it: not while it is judged
+    /// stuck on (`wall_sensor::StuckGuard`), which the log says once each time.
+    fn believe_wall(&mut self, wall: bool, turned_deg: f64) {
+        let was_stuck = self.wall_guard.stuck();
+        self.wall_believed = self.wall_guard.frame(wall, turned_deg);
+        if self.wall_guard.stuck() && !was_stuck {
+            self.log(LogLevel::Warning, "robot", "wall sensor (packet 8) on through two whole turns: ignored until it reads off (stuck, or a light shining into it?)".into());
+        } else if was_stuck && !self.wall_guard.stuck() {
+            self.log(LogLevel::Info, "robot", "wall sensor reads off again: believed again".into());
+        }
+    }
+
     fn expire_manual_driving(&mut self, now_ms: f64) {
         let Some(at) = self.joystick_at_ms else { return };
         let silent_ms = now_ms - at;
@@ -530,7 +551,7 @@ impl Core {
         ctx.bump_right = s.bump_right;
         ctx.ir_range_mm = s.ir_range_mm;
         ctx.wheel_drop = s.wheel_drop;
-        ctx.wall = self.received[8] && self.sensors.wall;
+        ctx.wall = self.wall_believed;
         ctx.emergency_stop = self.controller.emergency_stop_reason().is_some();
         ctx.joystick = (self.controller.mode() == EmssMode::Joystick).then_some(joystick);
         ctx.ir_byte = if self.received[17] { self.sensors.ir_byte } else { self.model.spec().ir_nothing };

@@ -836,3 +836,52 @@ fn the_create_2_refuses_commands_it_lacks_and_names_a_wrong_model_stream() {
     assert!(m.contains("iRobot Create 2") && m.contains("115200"), "{m}");
     assert_eq!(c.snapshot().frames, 0);
 }
+
+/// A wall bit stuck on would line every path in the robot map with a wall that is not there. The Core
+/// believes it until the robot has turned two whole turns with it on, says so in the log, and believes
+/// it again once it has read off.
+#[test]
+fn a_wall_sensor_stuck_on_is_ignored_until_it_reads_off() {
+    use crate::maps::exploration::Cell;
+    let mut c = connected();
+    let mut t = 0.0;
+    let mut feed = |c: &mut Core, wall: bool, distance_mm: i16, angle_deg: i16| {
+        t += 15.0;
+        c.on_serial_bytes(&frame_bytes(&SensorFrame { wall, distance_mm, angle_deg, ..quiet_frame() }));
+        c.tick(t);
+    };
+    let walls = |c: &Core| c.exploration().map().count(Cell::Obstacle);
+    // The snapshot hands over the log lines since the last one.
+    let mut log = Vec::new();
+    let mut said = |c: &mut Core, level: LogLevel, text: &str| {
+        log.extend(c.snapshot().log);
+        log.iter().filter(|e| e.level == level && e.message.contains(text)).count()
+    };
+    let stuck = "wall sensor (packet 8) on through two whole turns";
+    // Driving with the bit on: a wall to the right, believed.
+    for _ in 0..20 {
+        feed(&mut c, true, 20, 0);
+    }
+    let believed = walls(&c);
+    assert!(believed >= 3, "{believed} wall cells along 400 mm");
+    // Spinning with it still on: two whole turns, then the log says it is ignored.
+    for _ in 0..71 {
+        feed(&mut c, true, 0, 10);
+    }
+    assert_eq!(said(&mut c, LogLevel::Warning, stuck), 0, "710° is not yet two turns");
+    feed(&mut c, true, 0, 10);
+    assert_eq!(said(&mut c, LogLevel::Warning, stuck), 1);
+    let at_stuck = walls(&c);
+    for _ in 0..20 {
+        feed(&mut c, true, 20, 0);
+    }
+    assert_eq!(walls(&c), at_stuck, "no wall marked while the bit is stuck");
+    assert_eq!(said(&mut c, LogLevel::Warning, stuck), 1, "said once");
+    // It reads off once: believed again.
+    feed(&mut c, false, 0, 0);
+    assert_eq!(said(&mut c, LogLevel::Info, "wall sensor reads off again"), 1);
+    for _ in 0..20 {
+        feed(&mut c, true, 20, 0);
+    }
+    assert!(walls(&c) > at_stuck, "believed again: {} wall cells, {at_stuck} before", walls(&c));
+}
