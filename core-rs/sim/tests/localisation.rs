@@ -3,7 +3,7 @@
 
 use emss_emulator::physical::PhysicalMap;
 use emss_engine::geometry::Pose;
-use emss_engine::localisation::ScanMatchStatus;
+use emss_engine::localisation::LocalisationStatus;
 use emss_sim::headless::{run_on_map, RunOptions, RunResult};
 use emss_sim::pose_error::PoseErrorFigures;
 
@@ -41,31 +41,35 @@ fn run(localisation: &str, seed: u64) -> RunResult {
 }
 
 /// One seed with odometry alone and with `localisation`: both runs' pose errors and the localiser's
-/// scan status (the scan matcher's, or the particle cloud's).
-fn against_odometry_alone(localisation: &str, seed: u64) -> (PoseErrorFigures, PoseErrorFigures, ScanMatchStatus) {
+/// status.
+fn against_odometry_alone(localisation: &str, seed: u64) -> (PoseErrorFigures, PoseErrorFigures, LocalisationStatus) {
     let alone = run("none", seed).pose_error.expect("figures");
     let with = run(localisation, seed);
     let status = with.localisation.expect("localisation status");
     let figures = with.pose_error.expect("figures");
     eprintln!("seed {seed}: odometry alone {alone:?}\n  {localisation} {figures:?}\n  {status:?}");
-    (alone, figures, status.scan.expect("a scan status"))
+    (alone, figures, status)
 }
 
+/// `walls` (the default, a fixed share of each line's disagreement) and `walls-filter` (the Kalman heading
+/// filter), 20 min, seeds 1–4, against odometry alone. Asserted: the prior is on and corrects on every run,
+/// and the heading p95 is below odometry alone's on at least 3 of the 4 seeds and on their sum (one seed
+/// alone is rerouted by any change to the exploration; see the scan matcher's test). Measured: heading
+/// p95 odometry alone 8.1 / 8.5 / 25.0 / 9.1° (seeds 1–4), walls 4.9 / 2.8 / 4.2 / 3.2°, walls-filter
+/// 4.9 / 3.0 / 4.0 / 3.0°; the 3° bound is held on one seed only.
 #[test]
 fn walls_keep_the_tracked_heading_where_odometry_alone_drifts() {
-    // `walls` (the default, a fixed share of each line's disagreement) and `walls-filter` (the Kalman
-    // heading filter). Measured: heading p95 odometry alone 7.5° / 7.2° (seeds 1 / 2), walls 5.5° /
-    // 2.8°, walls-filter 5.2° / 2.9°; the 3° bound is not held on seed 1 by either.
     for localisation in [LOCALISATION, "walls-filter"] {
-        for seed in [1, 2] {
-            let alone = run("none", seed).pose_error.expect("figures");
-            let walls = run(localisation, seed);
-            let status = walls.localisation.expect("localisation status");
-            let walls = walls.pose_error.expect("figures");
-            eprintln!("seed {seed}: odometry alone {alone:?}\n  with {localisation} {walls:?}\n  {status:?}");
-            assert!(status.heading.right_angled && status.heading.corrections >= 5, "{localisation}: {status:?}");
-            assert!(walls.p95_deg < alone.p95_deg, "{localisation}, seed {seed}: p95 {:.1}° vs {:.1}° alone", walls.p95_deg, alone.p95_deg);
+        let (mut alone_deg, mut walls_deg, mut better) = (0.0, 0.0, 0);
+        for seed in 1..=4 {
+            let (alone, walls, status) = against_odometry_alone(localisation, seed);
+            assert!(status.heading.right_angled && status.heading.corrections >= 5, "{localisation}, seed {seed}: {status:?}");
+            better += usize::from(walls.p95_deg < alone.p95_deg);
+            alone_deg += alone.p95_deg;
+            walls_deg += walls.p95_deg;
         }
+        assert!(better >= 3, "{localisation}: heading p95 below odometry alone's on only {better} of 4 seeds");
+        assert!(walls_deg < alone_deg, "{localisation}: heading p95 summed over 4 seeds {walls_deg:.1}° vs {alone_deg:.1}° alone");
     }
 }
 
@@ -81,7 +85,8 @@ fn walls_keep_the_tracked_heading_where_odometry_alone_drifts() {
 fn scan_matching_keeps_the_heading_closer_than_odometry_alone() {
     let (mut alone_deg, mut matched_deg, mut lost) = (0.0, 0.0, 0);
     for seed in 1..=4 {
-        let (alone, matched, scan) = against_odometry_alone("scan-match", seed);
+        let (alone, matched, status) = against_odometry_alone("scan-match", seed);
+        let scan = status.scan.expect("scan matcher status");
         assert!(scan.matches >= 50, "seed {seed}: {scan:?}");
         lost += usize::from(scan.lost);
         alone_deg += alone.p95_deg;
@@ -123,7 +128,8 @@ fn the_unread_turn_allowance_does_not_stop_the_robot_exploring() {
 fn particles_keep_the_position_closer_than_odometry_alone() {
     let (mut alone_mm, mut pf_mm, mut better) = (0.0, 0.0, 0);
     for seed in 1..=4 {
-        let (alone, pf, cloud) = against_odometry_alone("particles", seed);
+        let (alone, pf, status) = against_odometry_alone("particles", seed);
+        let cloud = status.scan.expect("the cloud's status");
         assert!(cloud.tries >= 500 && cloud.matches >= 10 && cloud.reference_hits >= 500 && !cloud.lost, "seed {seed}: {cloud:?}");
         assert!(cloud.sd_x_mm.is_finite() && cloud.sd_x_mm > 0.0, "{cloud:?}");
         better += usize::from(pf.p95_mm < alone.p95_mm);
