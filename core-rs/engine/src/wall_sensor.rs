@@ -33,6 +33,7 @@ const STUCK_TURN_DEG: f64 = 720.0;
 /// it is judged stuck until it reads off again.
 #[derive(Debug, Clone, Default)]
 pub struct StuckGuard {
+    on: bool,
     turned_on_deg: f64,
     stuck: bool,
 }
@@ -45,13 +46,19 @@ impl StuckGuard {
             *self = StuckGuard::default();
             return false;
         }
+        self.on = true;
         if turned_deg.is_finite() {
             self.turned_on_deg += turned_deg.abs();
         }
         if self.turned_on_deg >= STUCK_TURN_DEG {
             self.stuck = true;
         }
-        !self.stuck
+        self.believed()
+    }
+
+    /// The last frame's bit as believed: on, and not judged stuck.
+    pub fn believed(&self) -> bool {
+        self.on && !self.stuck
     }
 
     /// The bit is on and judged stuck.

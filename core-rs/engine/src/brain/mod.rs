@@ -152,10 +152,8 @@ pub struct Core {
     ir_range_mm: Option<f64>,
     /// The heading prior from walls (`tracker.localisation`), `None` when odometry alone is trusted.
     localiser: Option<WallLocaliser>,
-    /// Whether the wall bit (packet 8) is believed: `wall_sensor::StuckGuard` over the frames.
+    /// The last frame's wall bit (packet 8; off when the frame had none), and whether it is believed.
     wall_guard: crate::wall_sensor::StuckGuard,
-    /// The last frame's wall bit as believed (false when the frame had no packet 8).
-    wall_believed: bool,
     /// The Create 2's light bumper gaps (packet order), once streamed.
     light_bumper_mm: Option<[Option<f64>; 6]>,
     model: Model,
@@ -227,7 +225,6 @@ impl Core {
             ir_range_mm: None,
             localiser: localiser_from_config(&config),
             wall_guard: Default::default(),
-            wall_believed: false,
             light_bumper_mm: None,
             model: cfg.model,
             now_ms: 0.0,
@@ -327,7 +324,7 @@ impl Core {
         self.believe_wall(packets.contains(&PacketId::WALL) && s.wall, turned_deg);
         if let (Some(w), Some(d)) = (self.localiser.as_mut(), moved_mm) {
             let bumps = Bumps { left: s.bump_left, right: s.bump_right };
-            if let Some(c) = w.observe_frame(self.tracker.estimate(), d, self.ir_range_mm, self.wall_believed, bumps, Some(self.exploration.map())) {
+            if let Some(c) = w.observe_frame(self.tracker.estimate(), d, self.ir_range_mm, self.wall_guard.believed(), bumps, Some(self.exploration.map())) {
                 self.tracker.correct(c.heading_deg, c.dx_mm, c.dy_mm);
             }
         }
@@ -505,12 +502,11 @@ impl Core {
         v
     }
 
-    /// The dead-man: a joystick deflection not repeated within `MANUAL_DEADMAN_MS` is dropped.
     /// The wall bit as the tasks, the localisation and the robot map take it: not while it is judged
     /// stuck on (`wall_sensor::StuckGuard`), which the log says once each time.
     fn believe_wall(&mut self, wall: bool, turned_deg: f64) {
         let was_stuck = self.wall_guard.stuck();
-        self.wall_believed = self.wall_guard.frame(wall, turned_deg);
+        self.wall_guard.frame(wall, turned_deg);
         if self.wall_guard.stuck() && !was_stuck {
             self.log(LogLevel::Warning, "robot", "wall sensor (packet 8) on through two whole turns: ignored until it reads off (stuck, or a light shining into it?)".into());
         } else if was_stuck && !self.wall_guard.stuck() {
@@ -518,6 +514,7 @@ impl Core {
         }
     }
 
+    /// The dead-man: a joystick deflection not repeated within `MANUAL_DEADMAN_MS` is dropped.
     fn expire_manual_driving(&mut self, now_ms: f64) {
         let Some(at) = self.joystick_at_ms else { return };
         let silent_ms = now_ms - at;
@@ -551,7 +548,7 @@ impl Core {
         ctx.bump_right = s.bump_right;
         ctx.ir_range_mm = s.ir_range_mm;
         ctx.wheel_drop = s.wheel_drop;
-        ctx.wall = self.wall_believed;
+        ctx.wall = self.wall_guard.believed();
         ctx.emergency_stop = self.controller.emergency_stop_reason().is_some();
         ctx.joystick = (self.controller.mode() == EmssMode::Joystick).then_some(joystick);
         ctx.ir_byte = if self.received[17] { self.sensors.ir_byte } else { self.model.spec().ir_nothing };

@@ -226,11 +226,24 @@ impl ExplorationMap {
             }
         }
         if let Some((col, row)) = hit_cell {
-            if self.get(col, row) != Cell::Open {
-                self.set(col, row, Cell::Obstacle);
-            }
+            self.mark_hit_cell(col, row);
         }
         Ok(())
+    }
+
+    /// A short-range sensor's hit at a point (the wall sensor's): its cell becomes Obstacle unless the
+    /// robot's own footprint already proved it Open, as for the IR ray's hit.
+    pub fn mark_hit(&mut self, x_mm: f64, y_mm: f64) -> Result<(), ExplorationError> {
+        check_pose(Pose { x_mm, y_mm, heading_deg: 0.0 })?;
+        let (col, row) = self.cell_of(x_mm, y_mm);
+        self.mark_hit_cell(col, row);
+        Ok(())
+    }
+
+    fn mark_hit_cell(&mut self, col: i32, row: i32) {
+        if self.get(col, row) != Cell::Open {
+            self.set(col, row, Cell::Obstacle);
+        }
     }
 
     /// Bumper contact at `pose`: a short arc of Obstacle cells just outside the body (radius + half a cell)

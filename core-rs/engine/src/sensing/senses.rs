@@ -50,10 +50,7 @@ impl Senses {
             // looks while the bit is on, the point is within a cell of that wall; a cell the body has
             // driven over stays Open.
             let q = wall_sensor::seen_point(p, self.radius_mm);
-            let (col, row) = self.map.cell_of(q.x, q.y);
-            if self.map.get(col, row) != Cell::Open {
-                self.map.set(col, row, Cell::Obstacle);
-            }
+            self.map.mark_hit(q.x, q.y)?;
         }
         Ok(())
     }
@@ -102,8 +99,6 @@ mod tests {
     use crate::config::Config;
     use crate::geometry::forward;
 
-    /// The light bumper marks its six short rays; unlike the range finder it claims no free space
-    /// beyond its 150 mm reach, and what it sees is an obstacle in the sensor's own direction.
     #[test]
     fn the_wall_sensor_marks_the_wall_on_the_right_and_never_floor_the_body_drove_over() {
         let cfg = Config::new();
@@ -127,6 +122,8 @@ mod tests {
         assert_eq!(s.map.get_at_mm(seen.x, seen.y), Cell::Open);
     }
 
+    /// The light bumper marks its six short rays; unlike the range finder it claims no free space
+    /// beyond its 150 mm reach, and what it sees is an obstacle in the sensor's own direction.
     #[test]
     fn the_light_bumper_marks_six_short_rays_and_nothing_beyond_its_reach() {
         let cfg = Config::new();
