@@ -8,6 +8,13 @@ import { fileURLToPath } from 'node:url';
 
 const repo = path.resolve(path.dirname(fileURLToPath(import.meta.url)), '..', '..');
 
+/** A command-line number within [lo, hi]; throws naming the flag, the value and the range. */
+export function numberArg(flag, value, lo, hi) {
+  const x = Number(value);
+  if (!Number.isFinite(x) || x < lo || x > hi) throw new Error(`${flag} ${JSON.stringify(value)} is outside the allowed range [${lo}, ${hi}]`);
+  return x;
+}
+
 /** The `--maps-dir` value as an absolute folder; throws naming it when it has no index.json. */
 export function mapsDirArg(value) {
   const dir = path.resolve(value);

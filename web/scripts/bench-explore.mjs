@@ -19,7 +19,7 @@
 // strategy does from what the drifting odometry does to its map.
 
 import { existsSync, readFileSync, writeFileSync } from 'node:fs';
-import { emssSimBinary, loadMaps, mapsDirArg, runJson, runPool, writeSection } from './bench-common.mjs';
+import { emssSimBinary, loadMaps, mapsDirArg, numberArg, runJson, runPool, writeSection } from './bench-common.mjs';
 import os from 'node:os';
 import path from 'node:path';
 import { fileURLToPath } from 'node:url';
@@ -32,20 +32,15 @@ const LOCALISATIONS = ['none', 'wall-heading', 'walls', 'walls-filter', 'scan-ma
 
 function parseArgs(argv) {
   const o = { noise: ['on'], budgetS: 7200, seeds: 3, jobs: os.cpus().length, maps: null, mapsDir: null, bin: null, strategies: STRATEGIES, build: true, params: [], localisations: ['none', 'walls'], out: path.join(repo, 'docs', 'BENCHMARKS.md') };
-  const num = (flag, v, lo, hi) => {
-    const x = Number(v);
-    if (!Number.isFinite(x) || x < lo || x > hi) throw new Error(`${flag} ${JSON.stringify(v)} is outside the allowed range [${lo}, ${hi}]`);
-    return x;
-  };
   for (let i = 0; i < argv.length; i++) {
     const a = argv[i];
     const v = () => {
       if (i + 1 >= argv.length) throw new Error(`${a} needs a value`);
       return argv[++i];
     };
-    if (a === '--budget-s') o.budgetS = num(a, v(), 1, 86400);
-    else if (a === '--seeds') o.seeds = Math.round(num(a, v(), 1, 100));
-    else if (a === '--jobs') o.jobs = Math.round(num(a, v(), 1, 256));
+    if (a === '--budget-s') o.budgetS = numberArg(a, v(), 1, 86400);
+    else if (a === '--seeds') o.seeds = Math.round(numberArg(a, v(), 1, 100));
+    else if (a === '--jobs') o.jobs = Math.round(numberArg(a, v(), 1, 256));
     else if (a === '--maps') o.maps = v().split(',').filter(Boolean);
     else if (a === '--maps-dir') o.mapsDir = mapsDirArg(v());
     else if (a === '--strategies') {

@@ -21,7 +21,7 @@ import { writeFileSync, mkdirSync } from 'node:fs';
 import os from 'node:os';
 import path from 'node:path';
 import { fileURLToPath } from 'node:url';
-import { emssSimBinary, loadMaps, mapsDirArg, runJson, runPool } from './bench-common.mjs';
+import { emssSimBinary, loadMaps, mapsDirArg, numberArg, runJson, runPool } from './bench-common.mjs';
 import { formatDifference, pairRuns, pairedDifferences, standardErrors, FIGURES } from './paired-stats.mjs';
 
 const repo = path.resolve(path.dirname(fileURLToPath(import.meta.url)), '..', '..');
@@ -32,11 +32,6 @@ export function parseArgs(argv) {
     aBin: null, bBin: null, aSet: [], bSet: [], maps: null, mapsDirs: [], seeds: 16, firstSeed: 1, noise: 'on',
     localisation: 'walls', task: 'spline-discovery', budgetS: 7200, jobs: os.cpus().length, build: true,
     out: path.join(repo, 'core-rs', 'target', 'bench-paired.json'),
-  };
-  const num = (flag, v, lo, hi) => {
-    const x = Number(v);
-    if (!Number.isFinite(x) || x < lo || x > hi) throw new Error(`${flag} ${JSON.stringify(v)} is outside the allowed range [${lo}, ${hi}]`);
-    return x;
   };
   const setting = (flag, v) => {
     if (!/^[a-z_][a-z0-9_.]*=.+$/.test(v)) throw new Error(`${flag} ${JSON.stringify(v)}: wants setting=value, e.g. tracker.unread_turn=true`);
@@ -54,15 +49,15 @@ export function parseArgs(argv) {
     else if (a === '--b-set') o.bSet.push(setting(a, v()));
     else if (a === '--maps') o.maps = v().split(',').filter(Boolean);
     else if (a === '--maps-dir') o.mapsDirs.push(mapsDirArg(v()));
-    else if (a === '--seeds') o.seeds = Math.round(num(a, v(), 1, 1000));
-    else if (a === '--first-seed') o.firstSeed = Math.round(num(a, v(), 0, 1e9));
+    else if (a === '--seeds') o.seeds = Math.round(numberArg(a, v(), 1, 1000));
+    else if (a === '--first-seed') o.firstSeed = Math.round(numberArg(a, v(), 0, 1e9));
     else if (a === '--noise') {
       o.noise = v();
       if (!['on', 'off'].includes(o.noise)) throw new Error(`--noise ${JSON.stringify(o.noise)}: allowed on | off`);
     } else if (a === '--localisation') o.localisation = v();
     else if (a === '--task') o.task = v();
-    else if (a === '--budget-s') o.budgetS = num(a, v(), 1, 86400);
-    else if (a === '--jobs') o.jobs = Math.round(num(a, v(), 1, 256));
+    else if (a === '--budget-s') o.budgetS = numberArg(a, v(), 1, 86400);
+    else if (a === '--jobs') o.jobs = Math.round(numberArg(a, v(), 1, 256));
     else if (a === '--no-build') o.build = false;
     else if (a === '--out') o.out = path.resolve(v());
     else throw new Error(`unknown option ${a}`);

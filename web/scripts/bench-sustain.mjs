@@ -22,7 +22,7 @@ import { readFileSync, writeFileSync } from 'node:fs';
 import os from 'node:os';
 import path from 'node:path';
 import { fileURLToPath } from 'node:url';
-import { emssSimBinary, loadMaps, mapsDirArg, runJson, runPool, writeSection } from './bench-common.mjs';
+import { emssSimBinary, loadMaps, mapsDirArg, numberArg, runJson, runPool, writeSection } from './bench-common.mjs';
 import { placeDock } from './place-docks.mjs';
 import { decodePngRgba } from './png-rgba.mjs';
 
@@ -32,20 +32,15 @@ const END = '<!-- sustain:end -->';
 
 function parseArgs(argv) {
   const o = { simS: 28800, seeds: 3, jobs: os.cpus().length, maps: null, mapsDir: null, bin: null, build: true, settings: [], out: path.join(repo, 'docs', 'BENCHMARKS.md'), fromRaw: null };
-  const num = (flag, v, lo, hi) => {
-    const x = Number(v);
-    if (!Number.isFinite(x) || x < lo || x > hi) throw new Error(`${flag} ${JSON.stringify(v)} is outside the allowed range [${lo}, ${hi}]`);
-    return x;
-  };
   for (let i = 0; i < argv.length; i++) {
     const a = argv[i];
     const v = () => {
       if (i + 1 >= argv.length) throw new Error(`${a} needs a value`);
       return argv[++i];
     };
-    if (a === '--sim-s') o.simS = num(a, v(), 60, 86400);
-    else if (a === '--seeds') o.seeds = Math.round(num(a, v(), 1, 100));
-    else if (a === '--jobs') o.jobs = Math.round(num(a, v(), 1, 256));
+    if (a === '--sim-s') o.simS = numberArg(a, v(), 60, 86400);
+    else if (a === '--seeds') o.seeds = Math.round(numberArg(a, v(), 1, 100));
+    else if (a === '--jobs') o.jobs = Math.round(numberArg(a, v(), 1, 256));
     else if (a === '--maps') o.maps = v().split(',').filter(Boolean);
     else if (a === '--maps-dir') o.mapsDir = mapsDirArg(v());
     else if (a === '--no-build') o.build = false;
