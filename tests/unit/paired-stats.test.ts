@@ -58,14 +58,15 @@ describe('paired differences', () => {
 
 describe('bench-paired arguments', () => {
   it('reads a settings comparison over fresh seeds', () => {
-    const o = parseArgs(['--b-set', 'tracker.unread_turn=true', '--seeds', '8', '--first-seed', '17', '--noise', 'off', '--jobs', '2']);
-    expect([o.bSet, o.aSet, o.seeds, o.firstSeed, o.noise, o.jobs, o.localisation, o.budgetS]).toEqual([['tracker.unread_turn=true'], [], 8, 17, 'off', 2, 'walls', 7200]);
+    const o = parseArgs(['--b-set', 'tracker.unread_turn=true', '--seeds', '8', '--first-seed', '17', '--noise', 'off', '--jobs', '2', '--model', 'create2']);
+    expect([o.bSet, o.aSet, o.seeds, o.firstSeed, o.noise, o.jobs, o.localisation, o.budgetS, o.model]).toEqual([['tracker.unread_turn=true'], [], 8, 17, 'off', 2, 'walls', 7200, 'create2']);
   });
 
   it('refuses bad values by name', () => {
     expect(() => parseArgs(['--b-set', 'unread_turn'])).toThrow(/--b-set "unread_turn": wants setting=value/);
     expect(() => parseArgs(['--seeds', '0'])).toThrow(/--seeds "0" is outside the allowed range \[1, 1000\]/);
     expect(() => parseArgs(['--noise', 'both'])).toThrow(/--noise "both": allowed on \| off/);
+    expect(() => parseArgs(['--model', 'roomba'])).toThrow(/--model "roomba": allowed create \| create2/);
     expect(() => parseArgs(['--maps-dir', '/nonexistent-plans'])).toThrow(/no index.json/);
     expect(() => parseArgs(['--seed', '3'])).toThrow(/unknown option --seed/);
     expect(() => parseArgs(['--a-bin'])).toThrow(/--a-bin needs a value/);

@@ -11,6 +11,7 @@ export interface PairedOptions {
   noise: 'on' | 'off';
   localisation: string;
   task: string;
+  model: 'create' | 'create2';
   budgetS: number;
   jobs: number;
   build: boolean;

@@ -9,7 +9,7 @@
 //
 //   node web/scripts/bench-paired.mjs [--a-bin PATH] [--b-bin PATH] [--a-set key=value …] [--b-set key=value …]
 //        [--maps a,b] [--maps-dir DIR …] [--seeds 16] [--first-seed 1] [--noise on|off] [--localisation walls]
-//        [--task spline-discovery] [--budget-s 7200] [--jobs <cpus>] [--no-build] [--out FILE]
+//        [--task spline-discovery] [--model create|create2] [--budget-s 7200] [--jobs <cpus>] [--no-build] [--out FILE]
 //
 // Without `--a-bin`/`--b-bin` both sides use this checkout's release emss-sim (built first unless
 // `--no-build`): then `--b-set` (or `--a-set`) is the difference, e.g. `--b-set tracker.unread_turn=true`.
@@ -30,7 +30,7 @@ const MIN_PAIRS_FOR_BOLD = 10;
 export function parseArgs(argv) {
   const o = {
     aBin: null, bBin: null, aSet: [], bSet: [], maps: null, mapsDirs: [], seeds: 16, firstSeed: 1, noise: 'on',
-    localisation: 'walls', task: 'spline-discovery', budgetS: 7200, jobs: os.cpus().length, build: true,
+    localisation: 'walls', task: 'spline-discovery', model: 'create', budgetS: 7200, jobs: os.cpus().length, build: true,
     out: path.join(repo, 'core-rs', 'target', 'bench-paired.json'),
   };
   const setting = (flag, v) => {
@@ -56,6 +56,10 @@ export function parseArgs(argv) {
       if (!['on', 'off'].includes(o.noise)) throw new Error(`--noise ${JSON.stringify(o.noise)}: allowed on | off`);
     } else if (a === '--localisation') o.localisation = v();
     else if (a === '--task') o.task = v();
+    else if (a === '--model') {
+      o.model = v();
+      if (!['create', 'create2'].includes(o.model)) throw new Error(`--model ${JSON.stringify(o.model)}: allowed create | create2`);
+    }
     else if (a === '--budget-s') o.budgetS = numberArg(a, v(), 1, 86400);
     else if (a === '--jobs') o.jobs = Math.round(numberArg(a, v(), 1, 256));
     else if (a === '--no-build') o.build = false;
@@ -69,7 +73,7 @@ function runOne(job) {
   const m = job.plan;
   const args = ['run', '--map', m.png, '--mm-per-px', String(m.mm_per_px), '--start', `${m.start_x_mm},${m.start_y_mm},0`,
     '--task', job.task, '--noise', job.noise, '--seed', String(job.seed), '--max-sim-s', String(job.budgetS), '--json',
-    '--set', `tracker.localisation=${job.localisation}`];
+    '--set', `tracker.localisation=${job.localisation}`, '--model', job.model];
   for (const s of job.sets) args.push('--set', s);
   return runJson(job.bin, args, job);
 }
@@ -116,7 +120,7 @@ async function main() {
   const jobs = [];
   for (const plan of plans) {
     for (let seed = o.firstSeed; seed < o.firstSeed + o.seeds; seed++) {
-      const base = { plan, map: `${plan.group}/${plan.name}`, group: plan.group, seed, noise: o.noise, task: o.task, localisation: o.localisation, budgetS: o.budgetS };
+      const base = { plan, map: `${plan.group}/${plan.name}`, group: plan.group, seed, noise: o.noise, task: o.task, model: o.model, localisation: o.localisation, budgetS: o.budgetS };
       // A and B of a pair side by side in the queue, so both meet the same load on the machine.
       jobs.push({ ...base, side: 'A', bin: aBin, sets: o.aSet }, { ...base, side: 'B', bin: bBin, sets: o.bSet });
     }
@@ -124,7 +128,7 @@ async function main() {
   // Big plans first: they take longest, so the pool does not end waiting on one.
   jobs.sort((x, y) => (y.plan.robot_sweepable_area_m2 ?? 0) - (x.plan.robot_sweepable_area_m2 ?? 0));
   console.log(`bench-paired: ${jobs.length / 2} pairs (${plans.length} plans × ${o.seeds} seeds from ${o.firstSeed}), ${o.task}, ` +
-    `localisation ${o.localisation}, noise ${o.noise}, ${o.budgetS} s simulated, ${o.jobs} in parallel`);
+    `${o.model}, localisation ${o.localisation}, noise ${o.noise}, ${o.budgetS} s simulated, ${o.jobs} in parallel`);
   console.log(`  A: ${aBin}${o.aSet.length ? ` --set ${o.aSet.join(' --set ')}` : ''}`);
   console.log(`  B: ${bBin}${o.bSet.length ? ` --set ${o.bSet.join(' --set ')}` : ''}`);
   const { results, wallS } = await runPool(jobs, o.jobs, runOne, (res, n, total, el) => {
