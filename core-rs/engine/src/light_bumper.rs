@@ -51,6 +51,15 @@ pub fn ranges_mm(signals: [u16; 6]) -> [Option<f64>; 6] {
     signals.map(signal_to_mm)
 }
 
+/// The surface point each sensor sees from `pose`, in the floor frame (`None`: nothing within reach).
+pub fn seen_points(pose: crate::geometry::Pose, ranges: &[Option<f64>; 6]) -> [Option<nalgebra::Vector2<f64>>; 6] {
+    let centre = nalgebra::Vector2::new(pose.x_mm, pose.y_mm);
+    std::array::from_fn(|i| {
+        let gap = ranges[i].filter(|g| g.is_finite() && *g >= 0.0 && *g <= REACH_MM)?;
+        Some(centre + crate::geometry::forward(pose.heading_deg + SENSOR_ANGLES_DEG[i]) * (BUMPER_RADIUS_MM + gap))
+    })
+}
+
 /// What stands in the robot's way, as a forward range finder would report it: of the points the six
 /// sensors see, those inside the corridor the body sweeps driving straight on (no farther to the side
 /// than its radius), each as its distance along the heading beyond the body's front; the nearest. A

@@ -324,7 +324,7 @@ impl Core {
         self.believe_wall(packets.contains(&PacketId::WALL) && s.wall, turned_deg);
         if let (Some(w), Some(d)) = (self.localiser.as_mut(), moved_mm) {
             let bumps = Bumps { left: s.bump_left, right: s.bump_right };
-            if let Some(c) = w.observe_frame(self.tracker.estimate(), d, self.ir_range_mm, self.wall_guard.believed(), bumps, Some(self.exploration.map())) {
+            if let Some(c) = w.observe_frame_with_light(self.tracker.estimate(), d, self.ir_range_mm, self.light_bumper_mm.as_ref(), self.wall_guard.believed(), bumps, Some(self.exploration.map())) {
                 self.tracker.correct(c.heading_deg, c.dx_mm, c.dy_mm);
             }
         }

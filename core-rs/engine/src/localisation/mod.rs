@@ -3,7 +3,8 @@
 //! The Create here senses sparsely: one forward IR range finder, bumpers, a binary wall sensor. What a
 //! single forward ray does give, whenever the robot turns or curves in front of a wall, is a run of
 //! hits along that wall: a short straight segment (`wall_line`). The wall sensor gives the same while
-//! the robot follows a wall on its right (`discovery::wall_follow`). Indoors most walls meet at right
+//! the robot follows a wall on its right (`discovery::wall_follow`), and on the Create 2 each of the
+//! light bumper's six short rays as it passes a wall (`light_bumper::seen_points`). Indoors most walls meet at right
 //! angles, so every such segment says what the heading error is, modulo 90°, once the building's wall
 //! grid is known (`wall_heading`); and a wall seen a second time says how far the position drifted
 //! across it (`wall_landmarks`). Heading error is what makes dead reckoning drift (a degree off is
@@ -144,6 +145,9 @@ pub struct WallLocaliser {
     finder: WallLineFinder,
     /// Lines from the wall sensor's hits along the robot's right side.
     side: WallLineFinder,
+    /// Lines from each of the Create 2's light-bumper sensors (packets 46–51), which stand in for the
+    /// range finder there: its forward reading alone, one short ray, gave a 2-hour run about 30 lines.
+    light: [WallLineFinder; 6],
     heading: HeadingPrior,
     landmarks: Option<WallLandmarks>,
     scan: Option<ScanMatcher>,
@@ -161,6 +165,7 @@ impl WallLocaliser {
         WallLocaliser {
             finder: WallLineFinder::new(radius_mm),
             side: WallLineFinder::new(radius_mm),
+            light: std::array::from_fn(|_| WallLineFinder::new(radius_mm)),
             heading: HeadingPrior::Share(WallHeading::default()),
             landmarks: positions.then(WallLandmarks::default),
             scan: None,
@@ -216,6 +221,7 @@ impl WallLocaliser {
     pub fn pose_jumped(&mut self) {
         self.finder.clear();
         self.side.clear();
+        self.light.iter_mut().for_each(WallLineFinder::clear);
         self.last_heading_deg = None;
         if let Some(l) = self.landmarks.as_mut() {
             l.clear();
@@ -232,13 +238,22 @@ impl WallLocaliser {
     /// and from the wall sensor, `wall`), and for the scan matcher the bumpers and the robot map.
     /// Returns the correction to apply, if any.
     pub fn observe_frame(&mut self, pose: Pose, moved_mm: f64, ir_range_mm: Option<f64>, wall: bool, bumps: Bumps, map: Option<&ExplorationMap>) -> Option<PoseCorrection> {
-        let out = self.observe_both(pose, moved_mm, ir_range_mm, wall, bumps, map);
+        self.observe_frame_with_light(pose, moved_mm, ir_range_mm, None, wall, bumps, map)
+    }
+
+    /// `observe_frame` with the light bumper's six gaps (`light_bumper::ranges_mm`) where the robot has
+    /// one: each sensor's hits are a run of their own, and its forward reading in `ir_range_mm` is then
+    /// not used again.
+    #[allow(clippy::too_many_arguments)]
+    pub fn observe_frame_with_light(&mut self, pose: Pose, moved_mm: f64, ir_range_mm: Option<f64>, light_mm: Option<&[Option<f64>; 6]>, wall: bool, bumps: Bumps, map: Option<&ExplorationMap>) -> Option<PoseCorrection> {
+        let out = self.observe_both(pose, moved_mm, ir_range_mm, light_mm, wall, bumps, map);
         let c = out.unwrap_or_default();
         self.last_heading_deg = Some(pose.heading_deg + c.heading_deg).filter(|h| h.is_finite());
         out
     }
 
-    fn observe_both(&mut self, pose: Pose, moved_mm: f64, ir_range_mm: Option<f64>, wall: bool, bumps: Bumps, map: Option<&ExplorationMap>) -> Option<PoseCorrection> {
+    #[allow(clippy::too_many_arguments)]
+    fn observe_both(&mut self, pose: Pose, moved_mm: f64, ir_range_mm: Option<f64>, light_mm: Option<&[Option<f64>; 6]>, wall: bool, bumps: Bumps, map: Option<&ExplorationMap>) -> Option<PoseCorrection> {
         let turned_deg = self.last_heading_deg.map_or(0.0, |h| crate::geometry::normalize_deg(pose.heading_deg - h).abs());
         let bumping = bumps.left || bumps.right;
         let wheel_mm = if moved_mm.is_finite() { moved_mm.abs() } else { 0.0 } + if turned_deg.is_finite() { turned_deg * TURN_WHEEL_MM_PER_DEG } else { 0.0 };
@@ -249,7 +264,7 @@ impl WallLocaliser {
         // The wall sensor places its wall only while the robot drives along it: turning, the sensor
         // sweeps round the body with the bit still on, and those points lie on no wall.
         let along_wall = wall && moved_mm > 0.5 && turned_deg <= MAX_SIDE_TURN_DEG_PER_MM * moved_mm;
-        let walls = self.observe(pose, moved_mm, ir_range_mm, along_wall);
+        let walls = self.observe(pose, moved_mm, ir_range_mm, light_mm, along_wall);
         if let Some(cloud) = self.particles.as_mut() {
             cloud.set_heading_held(self.heading.status().right_angled);
             // The heading prior's turn reaches the cloud as part of the frame's step (about each
@@ -274,11 +289,18 @@ impl WallLocaliser {
 
     /// One sensor frame's wall line, if one ended (see `WallLineFinder::observe`), from the IR range
     /// or the wall sensor. Returns the correction to apply, if any.
-    fn observe(&mut self, pose: Pose, moved_mm: f64, ir_range_mm: Option<f64>, wall: bool) -> Option<PoseCorrection> {
+    fn observe(&mut self, pose: Pose, moved_mm: f64, ir_range_mm: Option<f64>, light_mm: Option<&[Option<f64>; 6]>, wall: bool) -> Option<PoseCorrection> {
         let seen = wall.then(|| wall_sensor::seen_point(pose, self.finder.radius_mm()));
         let side = self.side.observe_point(pose, moved_mm, seen);
-        // Both ending on one frame is rare; the IR's line is the surer one (its hits are ranged).
-        let mut line = self.finder.observe(pose, moved_mm, ir_range_mm).or(side)?;
+        let mut light = None;
+        if let Some(gaps) = light_mm {
+            for (finder, point) in self.light.iter_mut().zip(crate::light_bumper::seen_points(pose, gaps)) {
+                light = light.or(finder.observe_point(pose, moved_mm, point));
+            }
+        }
+        let ir = self.finder.observe(pose, moved_mm, if light_mm.is_some() { None } else { ir_range_mm });
+        // Two ending on one frame is rare; ranged hits make the surer line, then the wall sensor's.
+        let mut line = ir.or(light).or(side)?;
         self.lines += 1;
         let heading_deg = self.heading.judge(&line, self.finder.travel_mm()).unwrap_or(0.0);
         let mut correction = PoseCorrection { heading_deg, ..PoseCorrection::default() };
@@ -322,6 +344,31 @@ mod tests {
             l.observe_frame(pose, moved, None, wall, Bumps::default(), None);
         }
         pose
+    }
+
+    #[test]
+    fn a_wall_alongside_seen_by_the_light_bumpers_side_sensor_is_a_line() {
+        use crate::light_bumper::{BUMPER_RADIUS_MM, SENSOR_ANGLES_DEG};
+        // A Create 2 drives 1.5 m along y = 0 with a wall 250 mm to its right (y = −250), then 300 mm past
+        // its end. Only the right sensor (−65°) reaches it: (165 + gap)·sin 65° = 250 gives a 111 mm gap.
+        let gaps = |x_mm: f64| -> [Option<f64>; 6] {
+            std::array::from_fn(|i| {
+                let down = -SENSOR_ANGLES_DEG[i].to_radians().sin();
+                let gap = (down > 0.0).then(|| 250.0 / down - BUMPER_RADIUS_MM).filter(|g| *g <= crate::light_bumper::REACH_MM);
+                gap.filter(|_| x_mm <= 1500.0)
+            })
+        };
+        assert_eq!(gaps(0.0).iter().flatten().count(), 1);
+        let forward_only = |g: &[Option<f64>; 6]| crate::light_bumper::ahead_mm(g);
+        let (mut with_light, mut alone) = (WallLocaliser::new(165.0, true), WallLocaliser::new(165.0, true));
+        for step in 1..=180 {
+            let pose = Pose { x_mm: f64::from(step) * 10.0, y_mm: 0.0, heading_deg: 0.0 };
+            let g = gaps(pose.x_mm);
+            with_light.observe_frame_with_light(pose, 10.0, forward_only(&g), Some(&g), false, Bumps::default(), None);
+            alone.observe_frame(pose, 10.0, forward_only(&g), false, Bumps::default(), None);
+        }
+        assert_eq!(with_light.status().lines, 1, "{:?}", with_light.status());
+        assert_eq!(alone.status().lines, 0, "the forward reading does not see a wall alongside");
     }
 
     #[test]
