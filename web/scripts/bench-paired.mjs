@@ -150,7 +150,11 @@ async function main() {
   const failed = results.filter((x) => x.error);
   // One line per distinct error: a bad setting fails every run the same way.
   const why = new Map();
-  for (const f of failed) why.set(`${f.job.side}: ${f.error}`, [...(why.get(`${f.job.side}: ${f.error}`) ?? []), `${f.job.map} seed ${f.job.seed}`]);
+  for (const f of failed) {
+    const key = `${f.job.side}: ${f.error}`;
+    if (!why.has(key)) why.set(key, []);
+    why.get(key).push(`${f.job.map} seed ${f.job.seed}`);
+  }
   for (const [e, runs] of why) console.error(`bench-paired: ${runs.length} run(s) failed, ${e} (first: ${runs[0]})`);
   mkdirSync(path.dirname(o.out), { recursive: true });
   writeFileSync(o.out, JSON.stringify(results.map((x) => ({ side: x.job.side, map: x.job.map, seed: x.job.seed, noise: x.job.noise, sets: x.job.sets, error: x.error, ...x.r })), null, 1));

@@ -4,12 +4,13 @@
 //! single forward ray does give, whenever the robot turns or curves in front of a wall, is a run of
 //! hits along that wall: a short straight segment (`wall_line`). The wall sensor gives the same while
 //! the robot follows a wall on its right (`discovery::wall_follow`), and on the Create 2 each of the
-//! light bumper's six short rays as it passes a wall (`light_bumper::seen_points`). Indoors most walls meet at right
-//! angles, so every such segment says what the heading error is, modulo 90°, once the building's wall
-//! grid is known (`wall_heading`); and a wall seen a second time says how far the position drifted
-//! across it (`wall_landmarks`). Heading error is what makes dead reckoning drift (a degree off is
-//! 17 mm of sideways error per metre driven), so the heading prior removes most of the drift and the
-//! landmarks most of the rest. Rooms that are not right-angled switch the prior off by themselves.
+//! light bumper's six short rays as it passes a wall (`light_bumper::seen_points`). Indoors most walls
+//! meet at right angles, so every such segment says what the heading error is, modulo 90°, once the
+//! building's wall grid is known (`wall_heading`); and a wall seen a second time says how far the
+//! position drifted across it (`wall_landmarks`). Heading error is what makes dead reckoning drift (a
+//! degree off is 17 mm of sideways error per metre driven), so the heading prior removes most of the
+//! drift and the landmarks most of the rest. Rooms that are not right-angled switch the prior off by
+//! themselves.
 
 pub mod heading_filter;
 pub mod hit_field;
@@ -295,6 +296,7 @@ impl WallLocaliser {
         let mut light = None;
         if let Some(gaps) = light_mm {
             for (finder, point) in self.light.iter_mut().zip(crate::light_bumper::seen_points(pose, gaps)) {
+                // Every finder takes its point each frame (`or` is eager): a skipped frame would break its run.
                 light = light.or(finder.observe_point(pose, moved_mm, point));
             }
         }
