@@ -84,6 +84,25 @@ mod tests {
     use super::*;
 
     #[test]
+    fn each_sensor_sees_its_point_on_its_own_side() {
+        // Gap 100 mm on the right sensor (−65°) and 50 mm on the front left (38°), robot at the origin
+        // facing +x: the points 265 mm and 215 mm from the centre along those bearings, worked by hand.
+        // The floor frame's y points down (`geometry`), so the robot's right is +y.
+        let gaps = [None, Some(50.0), None, None, None, Some(100.0)];
+        let p = seen_points(crate::geometry::Pose::default(), &gaps);
+        let right = p[5].expect("right sensor");
+        let front_left = p[1].expect("front left sensor");
+        assert!((right.x - 111.99).abs() < 0.01 && (right.y - 240.17).abs() < 0.01, "{right:?}");
+        assert!((front_left.x - 169.42).abs() < 0.01 && (front_left.y + 132.37).abs() < 0.01, "{front_left:?}");
+        assert_eq!(p.iter().flatten().count(), 2);
+        // Facing 90° (up the screen, −y) the right sensor looks toward +x; a gap beyond the reach is nothing.
+        let turned = seen_points(crate::geometry::Pose { heading_deg: 90.0, ..Default::default() }, &[None, None, None, None, None, Some(100.0)]);
+        let r = turned[5].expect("right sensor");
+        assert!((r.x - 240.17).abs() < 0.01 && (r.y + 111.99).abs() < 0.01, "{r:?}");
+        assert!(seen_points(crate::geometry::Pose::default(), &[Some(REACH_MM + 1.0); 6]).iter().all(Option::is_none));
+    }
+
+    #[test]
     fn the_model_is_inverse_square_and_its_inverse_round_trips() {
         assert_eq!(mm_to_signal(0.0), 4095);
         assert_eq!(mm_to_signal(20.0), 1024); // a quarter of 4095, rounded

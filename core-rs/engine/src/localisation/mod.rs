@@ -351,7 +351,7 @@ mod tests {
     #[test]
     fn a_wall_alongside_seen_by_the_light_bumpers_side_sensor_is_a_line() {
         use crate::light_bumper::{BUMPER_RADIUS_MM, SENSOR_ANGLES_DEG};
-        // A Create 2 drives 1.5 m along y = 0 with a wall 250 mm to its right (y = −250), then 300 mm past
+        // A Create 2 drives 1.5 m along y = 0 with a wall 250 mm to its right (y = 250: y points down), then 300 mm past
         // its end. Only the right sensor (−65°) reaches it: (165 + gap)·sin 65° = 250 gives a 111 mm gap.
         let gaps = |x_mm: f64| -> [Option<f64>; 6] {
             std::array::from_fn(|i| {
